@@ -1,0 +1,84 @@
+// commit.wgsl — end-of-step soil update: history (z1, p1), shear displacement, pass count,
+// slip sinkage, surface (follows the track down, rebounds elastically when it leaves),
+// and this step's scratch pressure / shear stress for output.
+// soil.wgsl is prepended. CPU twin: src/cpu/commit.rs `commit`.
+//
+// Runs over the tiles active this step and the previous one, so cells that just left
+// contact rebound and end their pass. Each cell is touched by exactly one invocation.
+
+@group(0) @binding(0) var<uniform> P: Params;
+@group(0) @binding(1) var<uniform> S: Soil;
+@group(0) @binding(2) var<storage, read> fps: array<Footprint>;
+@group(0) @binding(3) var<storage, read> tiles: array<u32>;
+@group(0) @binding(4) var<storage, read_write> cells: array<Cell>;
+
+fn commit_cell(c: Cell, x: f32, y: f32) -> Cell {
+    var best: Eval;
+    best.hit = false;
+    var kb = 0u;
+    for (var k = 0u; k < P.n_fp; k++) {
+        let e = eval_cell(S, fps[k], c, x, y, P.cell_m, P.dt_s);
+        if (e.hit && (!best.hit || e.bottom < best.bottom)) {
+            best = e;
+            kb = k;
+        }
+    }
+    var o = c;
+    if (!best.hit) {
+        o.flags = c.flags & ~F_IN_CONTACT;
+        o.surf = c.z0 - c.ss - rebound_sinkage(S, c.z1);
+        o.p = 0.0;
+        o.tau = 0.0;
+        return o;
+    }
+    var passes = c.flags & PASS_MASK;
+    var flags = c.flags;
+    if ((c.flags & F_IN_CONTACT) == 0u) {
+        flags = flags & ~F_SHEARED_PREV;
+        if (passes > 0u && c.jmax >= S.sheared_after_m) {
+            flags = flags | F_SHEARED_PREV;
+        }
+        passes = min(passes + 1u, PASS_MASK);
+    }
+    flags = (flags & ~PASS_MASK) | passes | F_IN_CONTACT;
+    if (S.pressure_model == 1u && best.zc > S.mat_thickness_m) {
+        flags = flags | F_BOGGED;
+    }
+    o.flags = flags;
+    if (best.zc > c.z1) {
+        o.z1 = best.zc;
+        o.p1 = best.p;
+    }
+    let jl = length(best.j);
+    o.jx = best.j.x;
+    o.jy = best.j.y;
+    o.jmax = max(c.jmax, jl);
+    o.ss = max(c.ss, slip_sinkage_target(S, fps[kb], jl, best.zc));
+    o.surf = best.bottom;
+    o.p = best.p;
+    o.tau = best.tau;
+    return o;
+}
+
+@compute @workgroup_size(16)
+fn commit(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>) {
+    let slot = wid.y * 65535u + wid.x;
+    if (slot >= P.n_tiles) {
+        return;
+    }
+    let tile = tiles[slot];
+    let tx = tile % P.ntx;
+    let ty = tile / P.ntx;
+    let row = lid.x;
+    let iy = ty * TILE + row;
+    for (var col = 0u; col < TILE; col++) {
+        let ix = tx * TILE + col;
+        if (ix >= P.nx || iy >= P.ny) {
+            continue;
+        }
+        let idx = tile * TILE_CELLS + row * TILE + col;
+        let x = P.x0 + (f32(ix) + 0.5) * P.cell_m;
+        let y = P.y0 + (f32(iy) + 0.5) * P.cell_m;
+        cells[idx] = commit_cell(cells[idx], x, y);
+    }
+}

@@ -1,0 +1,33 @@
+// reduce.wgsl — per-footprint wrench reduction of the row partials written by contact.wgsl.
+// soil.wgsl is prepended. CPU twin: src/cpu/reduce.rs `reduce`.
+//
+// One invocation per (footprint, component) sums all rows sequentially in row order:
+// a fixed order, so the same inputs give the same bits, and no barrier tree (which on the
+// software adapter cost more than the whole contact pass).
+
+@group(0) @binding(0) var<uniform> P: Params;
+@group(0) @binding(1) var<storage, read> partials: array<f32>;
+@group(0) @binding(2) var<storage, read_write> wrenches: array<f32>;
+
+@compute @workgroup_size(64)
+fn reduce(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let idx = gid.x;
+    if (idx >= MAX_FP * NCOMP) {
+        return;
+    }
+    let k = idx / NCOMP;
+    let q = idx % NCOMP;
+    var s = 0.0;
+    if (k < P.n_fp) {
+        let rows = P.n_tiles * TILE;
+        for (var r = 0u; r < rows; r++) {
+            let v = partials[r * MAX_FP * NCOMP + idx];
+            if (q == 13u) {
+                s = max(s, v);
+            } else {
+                s += v;
+            }
+        }
+    }
+    wrenches[idx] = s;
+}

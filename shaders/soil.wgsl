@@ -1,0 +1,325 @@
+// soil.wgsl — structs and per-cell soil functions shared by every kernel.
+// Prepended to contact.wgsl and commit.wgsl at load time (see src/gpu/shaders.rs).
+//
+// Every struct here is kept in sync with its #[repr(C)] Pod twin in Rust:
+//   Cell      <-> src/grid/cell.rs      `Cell`
+//   Params    <-> src/grid/params.rs    `Params`
+//   Soil      <-> src/soil/params.rs    `SoilGpu`
+//   Footprint <-> src/footprint.rs      `Footprint`
+// and every function has a CPU twin of the same name in src/soil/*.rs or src/cpu/*.rs.
+// tests/layout.rs checks sizes and field offsets with naga.
+
+const TILE: u32 = 16u;
+const TILE_CELLS: u32 = 256u;
+const MAX_FP: u32 = 8u;
+const NCOMP: u32 = 16u;
+const BIG: f32 = 1.0e30;
+// Steep parts of the sprocket/idler arcs: the Bekker law is a vertical-pressure law, so
+// the reaction on an inclined element is p·A_h·n/n_z. Capping 1/n_z keeps a near-vertical
+// arc end from producing unbounded horizontal force (slope ≤ ~72.5°).
+const MIN_NZ: f32 = 0.3;
+
+// Cell flag bits (low 16 bits: pass count).
+const PASS_MASK: u32 = 0xFFFFu;
+const F_IN_CONTACT: u32 = 0x10000u;
+const F_SHEARED_PREV: u32 = 0x20000u;
+const F_BOGGED: u32 = 0x40000u;
+
+// 44 bytes per cell.
+struct Cell {
+    z0: f32,    // original surface height [m]
+    surf: f32,  // current surface height [m]
+    z1: f32,    // deepest compression sinkage reached [m], below the slip-lowered original surface
+    p1: f32,    // pressure at z1 [Pa]
+    jx: f32,    // shear displacement of this pass, world x [m]
+    jy: f32,    // shear displacement of this pass, world y [m]
+    jmax: f32,  // largest |j| ever reached [m]
+    ss: f32,    // slip sinkage applied (permanent lowering) [m]
+    p: f32,     // this step's normal pressure [Pa] (scratch)
+    tau: f32,   // this step's shear stress magnitude [Pa] (scratch)
+    flags: u32, // pass count | F_* bits
+}
+
+struct Params {
+    nx: u32,
+    ny: u32,
+    ntx: u32,
+    n_tiles: u32,
+    cell_m: f32,
+    dt_s: f32,
+    step: u32,
+    n_fp: u32,
+    x0: f32,
+    y0: f32,
+    pad0: u32,
+    pad1: u32,
+}
+
+struct Soil {
+    pressure_model: u32, // 0 Bekker, 1 peat surface mat
+    reload_law: u32,     // 0 linear (rs), 1 rutted Bekker (kcr, kphir)
+    shear_model: u32,    // 0 Janosi-Hanamoto, 1 Wong hump, 2 SSP
+    slip_sinkage: u32,   // 0 none, 1 Reece, 2 Baek
+    kc: f32,
+    kphi: f32,
+    n: f32,
+    rs: f32,
+    kcr: f32,
+    kphir: f32,
+    kp: f32,
+    mm: f32,
+    c: f32,
+    tan_phi: f32,
+    tan_phir: f32,
+    k_jh: f32,
+    kr: f32,
+    kw: f32,
+    k_omega: f32,
+    ssp_res_ratio: f32,
+    cpm: f32,
+    cpr: f32,
+    kpm: f32,
+    kpr: f32,
+    sheared_after_m: f32,
+    mat_thickness_m: f32,
+    residual_on_sheared: u32,
+    pad0: u32,
+}
+
+struct Footprint {
+    cx: f32,  // centre of the lower run's bottom, world [m]
+    cy: f32,
+    cz: f32,
+    cos_yaw: f32,
+    sin_yaw: f32,
+    cos_pitch: f32, // pitch > 0: nose up
+    sin_pitch: f32,
+    tan_roll: f32,  // lateral slope of the bottom (roll > 0: left side up)
+    half_len: f32,  // half the straight lower run [m]
+    half_width: f32,
+    r_front: f32,   // idler/sprocket radius at the front end; 0 = vertical end
+    r_rear: f32,
+    bekker_b: f32,  // smaller dimension of the loaded area [m]
+    hyd_diam: f32,  // 2Lb/(L+b) for the peat model [m]
+    v_belt: f32,    // belt speed relative to the frame [m/s], > 0 drives forward
+    slip: f32,      // track slip (for Reece slip sinkage)
+    vx: f32,        // velocity of the centre [m/s]
+    vy: f32,
+    vz: f32,
+    wx: f32,        // angular velocity [rad/s]
+    wy: f32,
+    wz: f32,
+    grouser_h: f32,
+    shear_width_factor: f32, // (b + 2 h_g)/b with side faces, else 1
+    pad0: f32,
+    pad1: f32,
+}
+
+// Result of evaluating one cell against one footprint.
+struct Eval {
+    hit: bool,
+    zc: f32,       // compression sinkage below the slip-lowered original surface [m]
+    bottom: f32,   // track bottom height at the cell [m]
+    p: f32,
+    tau: f32,
+    area: f32,     // loaded horizontal area h²·coverage [m²]
+    n: vec3<f32>,  // unit bottom normal (up, into the track)
+    vs: vec3<f32>, // tangential slip velocity of the track relative to the soil [m/s]
+    j: vec2<f32>,  // shear displacement after this step [m]
+    d: f32,        // along-track coordinate (horizontal) of the cell, + = front half
+    rel: vec3<f32>, // cell point relative to the track centre [m]
+}
+
+fn virgin_pressure(s: Soil, b: f32, dh: f32, z: f32) -> f32 {
+    if (z <= 0.0) {
+        return 0.0;
+    }
+    if (s.pressure_model == 1u) {
+        return s.kp * z + (4.0 * s.mm / dh) * z * z;
+    }
+    return (s.kc / b + s.kphi) * pow(z, s.n);
+}
+
+// Sinkage (below the slip-lowered original surface) of the unloaded, rebounded surface.
+fn rebound_sinkage(s: Soil, z1: f32) -> f32 {
+    return z1 * (1.0 - s.rs);
+}
+
+// Pressure at compression sinkage zc for a cell whose history is (z1, p1).
+// `earlier` is true when the cell was loaded in an earlier pass (rutted-soil reload).
+fn cell_pressure(s: Soil, b: f32, dh: f32, z1: f32, p1: f32, zc: f32, earlier: bool) -> f32 {
+    if (zc >= z1 || z1 <= 0.0) {
+        return virgin_pressure(s, b, dh, zc);
+    }
+    let zu = rebound_sinkage(s, z1);
+    if (zc <= zu) {
+        return 0.0;
+    }
+    if (s.reload_law == 1u && earlier) {
+        let pr = (s.kcr / b + s.kphir) * pow(zc - zu, s.n);
+        return min(pr, p1);
+    }
+    // Linear law: k = p1/(z1·rs) so that p(zu) = 0.
+    return p1 * (1.0 - (z1 - zc) / (z1 * s.rs));
+}
+
+fn shear_stress(s: Soil, j: f32, p: f32, residual: bool) -> f32 {
+    if (residual) {
+        return max(p, 0.0) * s.tan_phir * (1.0 - exp(-j / s.k_jh));
+    }
+    let tmax = s.c + max(p, 0.0) * s.tan_phi;
+    if (s.shear_model == 1u) {
+        let a = 1.0 / (s.kr * (1.0 - exp(-1.0))) - 1.0;
+        return tmax * s.kr * (1.0 + a * exp(1.0 - j / s.kw)) * (1.0 - exp(-j / s.kw));
+    }
+    if (s.shear_model == 2u) {
+        let e = exp(-j / s.k_omega);
+        let m = (1.0 - s.cpm) * (1.0 - s.cpm) - (e - s.cpm) * (e - s.cpm);
+        let r = (e - s.cpr) * (e - s.cpr) - (1.0 - s.cpr) * (1.0 - s.cpr);
+        return s.kpm * m * tmax + s.kpr * r * (s.ssp_res_ratio * tmax);
+    }
+    return tmax * (1.0 - exp(-j / s.k_jh));
+}
+
+// Slip sinkage the cell should have reached for shear displacement |j| at compression zc.
+fn slip_sinkage_target(s: Soil, fp: Footprint, j: f32, zc: f32) -> f32 {
+    if (s.slip_sinkage == 1u) {
+        let i = clamp(fp.slip, 0.0, 0.95);
+        return fp.grouser_h * i / (1.0 - i);
+    }
+    if (s.slip_sinkage == 2u) {
+        let jm = 0.009 * (j * 1000.0);
+        return zc * 2.78 * (1.0 - exp(-pow(jm, 1.77)));
+    }
+    return 0.0;
+}
+
+// Height of the track bottom above fp.cz along the horizontal along-track coordinate d,
+// as (height, normal_along, normal_up, along_coverage). height = BIG where no bottom.
+// The bottom is the lower envelope of the convex hull of the lower run and both end
+// circles (all tangent to the run's line), rotated by the pitch.
+fn profile_bottom(fp: Footprint, d: f32, h: f32) -> vec4<f32> {
+    let ct = fp.cos_pitch;
+    let st = fp.sin_pitch;
+    let seg = fp.half_len * ct;
+    var r_end = fp.r_rear;
+    if (d >= 0.0) {
+        r_end = fp.r_front;
+    }
+    var cov = 1.0;
+    if (r_end <= 0.0) {
+        // Vertical end: partial coverage of the cell straddling it (exact when aligned).
+        cov = clamp((seg - abs(d)) / h + 0.5, 0.0, 1.0);
+    }
+    var best = BIG;
+    var na = 0.0;
+    var nu = 1.0;
+    if (abs(d) <= seg || (r_end <= 0.0 && cov > 0.0)) {
+        best = d * st / ct;
+        na = -st;
+        nu = ct;
+    }
+    if (fp.r_front > 0.0) {
+        let r = fp.r_front;
+        let dc = fp.half_len * ct - r * st;
+        let hc = fp.half_len * st + r * ct;
+        let q = d - dc;
+        if (abs(q) < r) {
+            let hh = hc - sqrt(r * r - q * q);
+            if (hh < best) {
+                best = hh;
+                na = -q / r;
+                nu = (hc - hh) / r;
+            }
+        }
+    }
+    if (fp.r_rear > 0.0) {
+        let r = fp.r_rear;
+        let dc = -fp.half_len * ct - r * st;
+        let hc = -fp.half_len * st + r * ct;
+        let q = d - dc;
+        if (abs(q) < r) {
+            let hh = hc - sqrt(r * r - q * q);
+            if (hh < best) {
+                best = hh;
+                na = -q / r;
+                nu = (hc - hh) / r;
+            }
+        }
+    }
+    return vec4<f32>(best, na, nu, cov);
+}
+
+// Evaluate cell `c` at world (x, y) against footprint `fp`, without changing anything.
+fn eval_cell(s: Soil, fp: Footprint, c: Cell, x: f32, y: f32, h: f32, dt: f32) -> Eval {
+    var e: Eval;
+    e.hit = false;
+    e.zc = 0.0;
+    e.bottom = BIG;
+    e.p = 0.0;
+    e.tau = 0.0;
+    e.area = 0.0;
+    e.n = vec3<f32>(0.0, 0.0, 1.0);
+    e.vs = vec3<f32>(0.0, 0.0, 0.0);
+    e.j = vec2<f32>(0.0, 0.0);
+    e.rel = vec3<f32>(0.0, 0.0, 0.0);
+    let dx = x - fp.cx;
+    let dy = y - fp.cy;
+    let d = dx * fp.cos_yaw + dy * fp.sin_yaw;
+    let sl = -dx * fp.sin_yaw + dy * fp.cos_yaw;
+    e.d = d;
+    let cov_s = clamp((fp.half_width - abs(sl)) / h + 0.5, 0.0, 1.0);
+    if (cov_s <= 0.0) {
+        return e;
+    }
+    let pb = profile_bottom(fp, d, h);
+    if (pb.x >= BIG || pb.w <= 0.0) {
+        return e;
+    }
+    let bottom = fp.cz + pb.x + sl * fp.tan_roll;
+    let base = c.z0 - c.ss;
+    let zc = base - bottom;
+    let passes = c.flags & PASS_MASK;
+    let new_pass = (c.flags & F_IN_CONTACT) == 0u;
+    var earlier_passes = passes;
+    if (!new_pass) {
+        earlier_passes = passes - 1u;
+    }
+    let p = cell_pressure(s, fp.bekker_b, fp.hyd_diam, c.z1, c.p1, zc, earlier_passes > 0u);
+    if (p <= 0.0) {
+        return e;
+    }
+    e.hit = true;
+    e.zc = zc;
+    e.bottom = bottom;
+    e.p = p;
+    e.area = h * h * cov_s * pb.w;
+    let uh = vec3<f32>(fp.cos_yaw, fp.sin_yaw, 0.0);
+    let vh = vec3<f32>(-fp.sin_yaw, fp.cos_yaw, 0.0);
+    e.n = normalize(pb.y * uh + pb.z * vec3<f32>(0.0, 0.0, 1.0) - pb.z * fp.tan_roll * vh);
+    let t = pb.z * uh - pb.y * vec3<f32>(0.0, 0.0, 1.0);
+    e.rel = vec3<f32>(dx, dy, bottom - fp.cz);
+    let vframe = vec3<f32>(fp.vx, fp.vy, fp.vz) + cross(vec3<f32>(fp.wx, fp.wy, fp.wz), e.rel);
+    let vbp = vframe - fp.v_belt * t;
+    e.vs = vbp - dot(vbp, e.n) * e.n;
+    // A belt element carries its shear displacement from the front of the contact, so
+    // the cell's j grows at the slip rate times (cell speed along the belt / belt speed):
+    // at steady slip i this gives Wong's j = i·x (x from the front). Without a belt
+    // (plates) it is the plain time integral.
+    var f = 1.0;
+    if (abs(fp.v_belt) > 1.0e-6) {
+        f = clamp(dot(vframe, t) / fp.v_belt, 0.0, 10.0);
+    }
+    var j0 = vec2<f32>(c.jx, c.jy);
+    if (new_pass) {
+        j0 = vec2<f32>(0.0, 0.0);
+    }
+    e.j = j0 + e.vs.xy * (f * dt);
+    var residual = (c.flags & F_SHEARED_PREV) != 0u;
+    if (new_pass) {
+        residual = c.jmax >= s.sheared_after_m && passes > 0u;
+    }
+    residual = residual && s.residual_on_sheared == 1u;
+    e.tau = shear_stress(s, length(e.j), p, residual);
+    return e;
+}

@@ -1,0 +1,167 @@
+//! Adapter selection, for the edges (the CLI, tests, benchmarks). The simulation itself
+//! takes an injected `wgpu::Device`/`Queue`.
+//!
+//! Honours `WGPU_BACKEND` (e.g. `vulkan`, `gl`) and `WGPU_ADAPTER_NAME` (case-insensitive
+//! substring of the adapter name). Without `WGPU_BACKEND` only the primary backends
+//! (Vulkan, Metal, DX12) are searched: GL compute is too limited for these kernels.
+
+use crate::backend::BackendInfo;
+use crate::gpu::GpuKernels;
+
+/// Which kind of adapter to use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum AdapterChoice {
+    /// A hardware GPU when present, else the software adapter.
+    Auto,
+    /// Only a hardware GPU.
+    Gpu,
+    /// Only the software adapter (Mesa lavapipe).
+    Software,
+}
+
+/// Why no adapter could be had.
+#[derive(Debug, thiserror::Error)]
+pub enum AdapterError {
+    /// Nothing matched.
+    #[error("no {wanted} adapter found{filter}; for the software adapter install a Vulkan driver: apt-get install mesa-vulkan-drivers")]
+    NotFound {
+        /// What was asked for.
+        wanted: &'static str,
+        /// The WGPU_ADAPTER_NAME filter in force, if any.
+        filter: String,
+    },
+    /// The device could not be created.
+    #[error("cannot open adapter {name}: {reason}")]
+    Device {
+        /// Adapter.
+        name: String,
+        /// wgpu's reason.
+        reason: String,
+    },
+}
+
+/// One adapter as listed by `rutgrid adapters`.
+#[derive(Clone, Debug)]
+pub struct AdapterEntry {
+    /// wgpu's description.
+    pub info: wgpu::AdapterInfo,
+    /// Whether it is the software rasteriser.
+    pub software: bool,
+}
+
+fn instance() -> wgpu::Instance {
+    let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
+    desc.backends = wgpu::Backends::PRIMARY;
+    wgpu::Instance::new(desc.with_env())
+}
+
+fn rank(t: wgpu::DeviceType) -> u32 {
+    match t {
+        wgpu::DeviceType::DiscreteGpu => 0,
+        wgpu::DeviceType::IntegratedGpu => 1,
+        wgpu::DeviceType::VirtualGpu => 2,
+        wgpu::DeviceType::Other => 3,
+        wgpu::DeviceType::Cpu => 4,
+    }
+}
+
+fn name_filter() -> Option<String> {
+    std::env::var("WGPU_ADAPTER_NAME")
+        .ok()
+        .filter(|s| !s.is_empty())
+        .map(|s| s.to_lowercase())
+}
+
+fn matches(choice: AdapterChoice, info: &wgpu::AdapterInfo) -> bool {
+    let software = info.device_type == wgpu::DeviceType::Cpu;
+    let by_kind = match choice {
+        AdapterChoice::Auto => true,
+        AdapterChoice::Gpu => !software,
+        AdapterChoice::Software => software,
+    };
+    by_kind && name_filter().is_none_or(|f| info.name.to_lowercase().contains(&f))
+}
+
+/// Every adapter the instance sees, best first.
+pub fn list() -> Vec<AdapterEntry> {
+    let inst = instance();
+    let mut v: Vec<AdapterEntry> =
+        pollster::block_on(inst.enumerate_adapters(wgpu::Backends::all()))
+            .into_iter()
+            .map(|a| {
+                let info = a.get_info();
+                AdapterEntry {
+                    software: info.device_type == wgpu::DeviceType::Cpu,
+                    info,
+                }
+            })
+            .collect();
+    v.sort_by_key(|e| rank(e.info.device_type));
+    v
+}
+
+/// An opened device with its queue and a description for reports.
+pub struct GpuContext {
+    /// The device.
+    pub device: wgpu::Device,
+    /// Its queue.
+    pub queue: wgpu::Queue,
+    /// The adapter's description.
+    pub info: wgpu::AdapterInfo,
+}
+
+impl GpuContext {
+    /// Description in the form summary.json reports.
+    pub fn backend_info(&self) -> BackendInfo {
+        BackendInfo {
+            name: self.info.name.clone(),
+            device_type: format!("{:?}", self.info.device_type),
+            backend: format!("{:?}", self.info.backend),
+        }
+    }
+
+    /// Compile the soil kernels on this device.
+    pub fn kernels(&self) -> Result<GpuKernels, crate::Error> {
+        GpuKernels::new(self.device.clone(), self.queue.clone(), self.backend_info())
+    }
+}
+
+/// Open the best adapter allowed by `choice` (and `WGPU_ADAPTER_NAME`).
+pub fn open(choice: AdapterChoice) -> Result<GpuContext, AdapterError> {
+    let inst = instance();
+    let mut adapters: Vec<wgpu::Adapter> =
+        pollster::block_on(inst.enumerate_adapters(wgpu::Backends::all()))
+            .into_iter()
+            .filter(|a| matches(choice, &a.get_info()))
+            .collect();
+    adapters.sort_by_key(|a| rank(a.get_info().device_type));
+    let Some(adapter) = adapters.into_iter().next() else {
+        return Err(AdapterError::NotFound {
+            wanted: match choice {
+                AdapterChoice::Auto => "GPU or software",
+                AdapterChoice::Gpu => "hardware GPU",
+                AdapterChoice::Software => "software (CPU)",
+            },
+            filter: name_filter()
+                .map(|f| format!(" matching WGPU_ADAPTER_NAME={f}"))
+                .unwrap_or_default(),
+        });
+    };
+    let info = adapter.get_info();
+    let desc = wgpu::DeviceDescriptor {
+        label: Some("rutgrid"),
+        required_limits: adapter.limits(),
+        ..Default::default()
+    };
+    let (device, queue) =
+        pollster::block_on(adapter.request_device(&desc)).map_err(|e| AdapterError::Device {
+            name: info.name.clone(),
+            reason: e.to_string(),
+        })?;
+    Ok(GpuContext {
+        device,
+        queue,
+        info,
+    })
+}

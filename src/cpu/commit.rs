@@ -1,0 +1,76 @@
+//! CPU twin of `shaders/commit.wgsl`.
+
+use crate::footprint::Footprint;
+use crate::grid::{
+    Cell, Params, F_BOGGED, F_IN_CONTACT, F_SHEARED_PREV, PASS_MASK, TILE, TILE_CELLS,
+};
+use crate::soil::{self, SoilGpu, PRESSURE_PEAT};
+
+use super::contact::best_footprint;
+
+/// Twin of `commit_cell` in commit.wgsl.
+pub fn commit_cell(p: &Params, s: &SoilGpu, fps: &[Footprint], c: &Cell, x: f32, y: f32) -> Cell {
+    let mut o = *c;
+    let Some((kb, best)) = best_footprint(p, s, fps, c, x, y) else {
+        o.flags = c.flags & !F_IN_CONTACT;
+        o.surf = c.z0 - c.ss - soil::rebound_sinkage(s, c.z1);
+        o.p = 0.0;
+        o.tau = 0.0;
+        return o;
+    };
+    let mut passes = c.flags & PASS_MASK;
+    let mut flags = c.flags;
+    if c.flags & F_IN_CONTACT == 0 {
+        flags &= !F_SHEARED_PREV;
+        if passes > 0 && c.jmax >= s.sheared_after_m {
+            flags |= F_SHEARED_PREV;
+        }
+        passes = (passes + 1).min(PASS_MASK);
+    }
+    flags = (flags & !PASS_MASK) | passes | F_IN_CONTACT;
+    if s.pressure_model == PRESSURE_PEAT && best.zc > s.mat_thickness_m {
+        flags |= F_BOGGED;
+    }
+    o.flags = flags;
+    if best.zc > c.z1 {
+        o.z1 = best.zc;
+        o.p1 = best.p;
+    }
+    let jl = best.j.length();
+    o.jx = best.j.x;
+    o.jy = best.j.y;
+    o.jmax = c.jmax.max(jl);
+    let fp = &fps[kb];
+    o.ss = c.ss.max(soil::slip_sinkage_target(
+        s,
+        fp.slip,
+        fp.grouser_h,
+        jl,
+        best.zc,
+    ));
+    o.surf = best.bottom;
+    o.p = best.p;
+    o.tau = best.tau;
+    o
+}
+
+/// Twin of the `commit` kernel over the tiles in `tiles`.
+pub fn commit(p: &Params, s: &SoilGpu, fps: &[Footprint], tiles: &[u32], cells: &mut [Cell]) {
+    for &tile in tiles.iter().take(p.n_tiles as usize) {
+        let tx = tile % p.ntx;
+        let ty = tile / p.ntx;
+        for row in 0..TILE {
+            let iy = ty * TILE + row;
+            for col in 0..TILE {
+                let ix = tx * TILE + col;
+                if ix >= p.nx || iy >= p.ny {
+                    continue;
+                }
+                let idx = (tile * TILE_CELLS + row * TILE + col) as usize;
+                let x = p.x0 + (ix as f32 + 0.5) * p.cell_m;
+                let y = p.y0 + (iy as f32 + 0.5) * p.cell_m;
+                cells[idx] = commit_cell(p, s, fps, &cells[idx], x, y);
+            }
+        }
+    }
+}

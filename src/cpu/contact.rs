@@ -1,0 +1,117 @@
+//! CPU twin of `shaders/contact.wgsl`.
+
+use glam::Vec3;
+
+use crate::footprint::{eval_cell, Eval, Footprint, MIN_NZ};
+use crate::grid::{Cell, Params, TILE, TILE_CELLS};
+use crate::soil::{SoilGpu, PRESSURE_PEAT};
+use crate::wrench::{MAX_FP, NCOMP, SLOT_MAX_ZC};
+
+/// Twin of `contribution` in contact.wgsl.
+pub fn contribution(s: &SoilGpu, fp: &Footprint, e: &Eval) -> [f32; NCOMP] {
+    let mut o = [0.0f32; NCOMP];
+    let inv_nz = 1.0 / e.n.z.max(MIN_NZ);
+    let fn_ = e.n * (e.p * e.area * inv_nz);
+    let vsl = e.vs.length();
+    let jl = e.j.length();
+    let dir = if vsl > 1.0e-9 {
+        -e.vs / vsl
+    } else if jl > 0.0 {
+        -Vec3::new(e.j.x, e.j.y, 0.0) / jl
+    } else {
+        Vec3::ZERO
+    };
+    let fs = dir * (e.tau * e.area * inv_nz * fp.shear_width_factor);
+    let f = fn_ + fs;
+    let m = e.rel.cross(f);
+    let uh = Vec3::new(fp.cos_yaw, fp.sin_yaw, 0.0);
+    let thrust = fs.dot(uh);
+    o[0] = f.x;
+    o[1] = f.y;
+    o[2] = f.z;
+    o[3] = m.x;
+    o[4] = m.y;
+    o[5] = m.z;
+    if e.d >= 0.0 {
+        o[6] = fn_.z;
+        o[8] = thrust;
+    } else {
+        o[7] = fn_.z;
+        o[9] = thrust;
+    }
+    o[10] = e.area;
+    o[11] = 1.0;
+    o[12] = fn_.dot(uh);
+    o[13] = e.zc;
+    o[14] = if s.pressure_model == PRESSURE_PEAT && e.zc > s.mat_thickness_m {
+        1.0
+    } else {
+        0.0
+    };
+    o[15] = e.p * e.area;
+    o
+}
+
+/// Deepest footprint over a cell, shared by contact and commit (the loop both kernels run).
+pub(crate) fn best_footprint(
+    p: &Params,
+    s: &SoilGpu,
+    fps: &[Footprint],
+    c: &Cell,
+    x: f32,
+    y: f32,
+) -> Option<(usize, Eval)> {
+    let mut best: Option<(usize, Eval)> = None;
+    for (k, fp) in fps.iter().enumerate().take(p.n_fp as usize) {
+        let e = eval_cell(s, fp, c, x, y, p.cell_m, p.dt_s);
+        if e.hit && best.as_ref().is_none_or(|(_, b)| e.bottom < b.bottom) {
+            best = Some((k, e));
+        }
+    }
+    best
+}
+
+/// Twin of the `contact` kernel: writes row partials `[row][footprint][component]`.
+pub fn contact(
+    p: &Params,
+    s: &SoilGpu,
+    fps: &[Footprint],
+    tiles: &[u32],
+    cells: &[Cell],
+    partials: &mut Vec<f32>,
+) {
+    let rows = tiles.len() * TILE as usize;
+    partials.clear();
+    partials.resize(rows * MAX_FP * NCOMP, 0.0);
+    for (slot, &tile) in tiles.iter().enumerate().take(p.n_tiles as usize) {
+        let tx = tile % p.ntx;
+        let ty = tile / p.ntx;
+        for row in 0..TILE {
+            let mut acc = [[0.0f32; NCOMP]; MAX_FP];
+            let iy = ty * TILE + row;
+            for col in 0..TILE {
+                let ix = tx * TILE + col;
+                if ix >= p.nx || iy >= p.ny {
+                    continue;
+                }
+                let c = &cells[(tile * TILE_CELLS + row * TILE + col) as usize];
+                let x = p.x0 + (ix as f32 + 0.5) * p.cell_m;
+                let y = p.y0 + (iy as f32 + 0.5) * p.cell_m;
+                if let Some((kb, e)) = best_footprint(p, s, fps, c, x, y) {
+                    let o = contribution(s, &fps[kb], &e);
+                    for q in 0..NCOMP {
+                        if q == SLOT_MAX_ZC {
+                            acc[kb][q] = acc[kb][q].max(o[q]);
+                        } else {
+                            acc[kb][q] += o[q];
+                        }
+                    }
+                }
+            }
+            let base = (slot * TILE as usize + row as usize) * MAX_FP * NCOMP;
+            for (k, a) in acc.iter().enumerate().take(p.n_fp as usize) {
+                partials[base + k * NCOMP..base + (k + 1) * NCOMP].copy_from_slice(a);
+            }
+        }
+    }
+}

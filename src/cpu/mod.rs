@@ -1,0 +1,59 @@
+//! CPU twins of the WGSL kernels (same names and loop structure). They are the oracle the
+//! tests compare the GPU path against, and a backend in their own right for tiny runs.
+
+mod commit;
+mod contact;
+mod reduce;
+
+pub use commit::{commit, commit_cell};
+pub use contact::{contact, contribution};
+pub use reduce::reduce;
+
+use crate::backend::{Kernels, StepInputs};
+use crate::error::Error;
+use crate::grid::Cell;
+
+/// The kernels run on the CPU, over a cell vector in the same tile-major layout.
+#[derive(Default)]
+pub struct CpuKernels {
+    cells: Vec<Cell>,
+    partials: Vec<f32>,
+}
+
+impl Kernels for CpuKernels {
+    fn upload_cells(&mut self, cells: &[Cell]) -> Result<(), Error> {
+        self.cells = cells.to_vec();
+        Ok(())
+    }
+    fn read_cells(&mut self) -> Result<Vec<Cell>, Error> {
+        Ok(self.cells.clone())
+    }
+    fn evaluate(&mut self, i: &StepInputs) -> Result<Vec<f32>, Error> {
+        contact(
+            i.contact_params,
+            i.soil,
+            i.fps,
+            i.tiles,
+            &self.cells,
+            &mut self.partials,
+        );
+        Ok(reduce(i.contact_params, &self.partials))
+    }
+    fn commit(&mut self, i: &StepInputs) -> Result<(), Error> {
+        commit(
+            i.commit_params,
+            i.soil,
+            i.fps,
+            i.commit_tiles,
+            &mut self.cells,
+        );
+        Ok(())
+    }
+    fn describe(&self) -> crate::backend::BackendInfo {
+        crate::backend::BackendInfo {
+            name: "CPU twin".into(),
+            device_type: "Cpu".into(),
+            backend: "rust".into(),
+        }
+    }
+}

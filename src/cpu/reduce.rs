@@ -1,0 +1,27 @@
+//! CPU twin of `shaders/reduce.wgsl`.
+
+use crate::grid::{Params, TILE};
+use crate::wrench::{MAX_FP, NCOMP, SLOT_MAX_ZC};
+
+/// Twin of the `reduce` kernel: one sequential sum per (footprint, component), rows in order.
+pub fn reduce(p: &Params, partials: &[f32]) -> Vec<f32> {
+    let mut out = vec![0.0f32; MAX_FP * NCOMP];
+    for (idx, o) in out.iter_mut().enumerate() {
+        let k = idx / NCOMP;
+        let q = idx % NCOMP;
+        let mut s = 0.0f32;
+        if k < p.n_fp as usize {
+            let rows = p.n_tiles as usize * TILE as usize;
+            for r in 0..rows {
+                let v = partials[r * MAX_FP * NCOMP + idx];
+                if q == SLOT_MAX_ZC {
+                    s = s.max(v);
+                } else {
+                    s += v;
+                }
+            }
+        }
+        *o = s;
+    }
+    out
+}

@@ -1,0 +1,296 @@
+//! Rigid track footprints: the bottom profile the contact kernel presses into the grid,
+//! and the CPU twins of `profile_bottom` / `eval_cell` from `shaders/soil.wgsl`.
+
+use bytemuck::{Pod, Zeroable};
+use glam::{Vec2, Vec3};
+
+use crate::grid::{Cell, F_IN_CONTACT, F_SHEARED_PREV, PASS_MASK};
+use crate::soil::{self, SoilGpu};
+
+/// Capped 1/n_z on steep arc ends (see `MIN_NZ` in soil.wgsl).
+pub const MIN_NZ: f32 = 0.3;
+const BIG: f32 = 1.0e30;
+
+/// One rigid footprint (a track's lower run with its end arcs, or a plate), 104 bytes.
+///
+/// Kept in sync with `struct Footprint` in `shaders/soil.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct Footprint {
+    /// Centre of the lower run's bottom, world x [m].
+    pub cx: f32,
+    /// Centre, world y [m].
+    pub cy: f32,
+    /// Centre, world z [m].
+    pub cz: f32,
+    /// cos(yaw).
+    pub cos_yaw: f32,
+    /// sin(yaw).
+    pub sin_yaw: f32,
+    /// cos(pitch); pitch > 0 is nose up.
+    pub cos_pitch: f32,
+    /// sin(pitch).
+    pub sin_pitch: f32,
+    /// tan(roll): lateral slope of the bottom, roll > 0 raises the left (+y) side.
+    pub tan_roll: f32,
+    /// Half the straight lower run [m].
+    pub half_len: f32,
+    /// Half the width [m].
+    pub half_width: f32,
+    /// Radius of the front wheel (idler or sprocket) [m]; 0 = vertical end.
+    pub r_front: f32,
+    /// Radius of the rear wheel [m]; 0 = vertical end.
+    pub r_rear: f32,
+    /// Smaller dimension of the loaded area, Bekker's b [m].
+    pub bekker_b: f32,
+    /// Hydraulic diameter 2Lb/(L + b) for the peat model [m].
+    pub hyd_diam: f32,
+    /// Belt speed relative to the frame [m/s]; > 0 drives forward.
+    pub v_belt: f32,
+    /// Track slip [-] (used by Reece slip sinkage).
+    pub slip: f32,
+    /// Velocity of the centre, x [m/s].
+    pub vx: f32,
+    /// Velocity of the centre, y [m/s].
+    pub vy: f32,
+    /// Velocity of the centre, z [m/s].
+    pub vz: f32,
+    /// Angular velocity, x [rad/s].
+    pub wx: f32,
+    /// Angular velocity, y [rad/s].
+    pub wy: f32,
+    /// Angular velocity, z [rad/s].
+    pub wz: f32,
+    /// Grouser height h_g [m].
+    pub grouser_h: f32,
+    /// Shear width factor: (b + 2·h_g)/b with grouser side faces, else 1.
+    pub shear_width_factor: f32,
+    /// Padding.
+    pub pad0: f32,
+    /// Padding.
+    pub pad1: f32,
+}
+
+/// Geometry of a footprint in its own frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FootprintShape {
+    /// Length of the straight lower run L [m].
+    pub length: f32,
+    /// Width b [m].
+    pub width: f32,
+    /// Front wheel radius [m] (0: vertical end, as a plate or the "flat" footprint).
+    pub r_front: f32,
+    /// Rear wheel radius [m].
+    pub r_rear: f32,
+    /// Grouser height [m].
+    pub grouser_h: f32,
+    /// Count the two grouser side faces in the shear width.
+    pub side_shear: bool,
+}
+
+/// Position and motion of a footprint.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FootprintPose {
+    /// Centre of the lower run's bottom [m].
+    pub center: Vec3,
+    /// Yaw [rad] (0: forward = +x).
+    pub yaw: f32,
+    /// Pitch [rad], nose up positive.
+    pub pitch: f32,
+    /// Roll [rad], left side up positive.
+    pub roll: f32,
+    /// Velocity of the centre [m/s].
+    pub velocity: Vec3,
+    /// Angular velocity [rad/s].
+    pub omega: Vec3,
+    /// Belt speed relative to the frame [m/s].
+    pub v_belt: f32,
+    /// Slip [-].
+    pub slip: f32,
+}
+
+impl Footprint {
+    /// Build the kernel record of `shape` at `pose`.
+    pub fn new(shape: &FootprintShape, pose: &FootprintPose) -> Self {
+        let (l, b) = (shape.length, shape.width);
+        Footprint {
+            cx: pose.center.x,
+            cy: pose.center.y,
+            cz: pose.center.z,
+            cos_yaw: pose.yaw.cos(),
+            sin_yaw: pose.yaw.sin(),
+            cos_pitch: pose.pitch.cos(),
+            sin_pitch: pose.pitch.sin(),
+            tan_roll: pose.roll.tan(),
+            half_len: 0.5 * l,
+            half_width: 0.5 * b,
+            r_front: shape.r_front,
+            r_rear: shape.r_rear,
+            bekker_b: l.min(b),
+            hyd_diam: 2.0 * l * b / (l + b),
+            v_belt: pose.v_belt,
+            slip: pose.slip,
+            vx: pose.velocity.x,
+            vy: pose.velocity.y,
+            vz: pose.velocity.z,
+            wx: pose.omega.x,
+            wy: pose.omega.y,
+            wz: pose.omega.z,
+            grouser_h: shape.grouser_h,
+            shear_width_factor: if shape.side_shear && b > 0.0 {
+                (b + 2.0 * shape.grouser_h) / b
+            } else {
+                1.0
+            },
+            pad0: 0.0,
+            pad1: 0.0,
+        }
+    }
+
+    /// World-space horizontal bounding box (xmin, xmax, ymin, ymax) of everything the
+    /// footprint can touch, padded by `margin` [m].
+    pub fn bounds(&self, margin: f32) -> (f32, f32, f32, f32) {
+        let along = self.half_len * self.cos_pitch.abs() + self.r_front.max(self.r_rear);
+        let lat = self.half_width;
+        let ex = along * self.cos_yaw.abs() + lat * self.sin_yaw.abs() + margin;
+        let ey = along * self.sin_yaw.abs() + lat * self.cos_yaw.abs() + margin;
+        (self.cx - ex, self.cx + ex, self.cy - ey, self.cy + ey)
+    }
+}
+
+/// Result of evaluating one cell against one footprint (twin of `struct Eval`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Eval {
+    /// The cell is pressed.
+    pub hit: bool,
+    /// Compression sinkage below the slip-lowered original surface [m].
+    pub zc: f32,
+    /// Track bottom height at the cell [m].
+    pub bottom: f32,
+    /// Normal pressure [Pa].
+    pub p: f32,
+    /// Shear stress [Pa].
+    pub tau: f32,
+    /// Loaded horizontal area [m²].
+    pub area: f32,
+    /// Unit bottom normal (up).
+    pub n: Vec3,
+    /// Tangential slip velocity of the track relative to the soil [m/s].
+    pub vs: Vec3,
+    /// Shear displacement after this step [m].
+    pub j: Vec2,
+    /// Along-track horizontal coordinate [m], ≥ 0 in the front half.
+    pub d: f32,
+    /// Cell point relative to the footprint centre [m].
+    pub rel: Vec3,
+}
+
+/// Twin of `profile_bottom` in soil.wgsl: (height above cz, normal along, normal up, along coverage).
+pub fn profile_bottom(fp: &Footprint, d: f32, h: f32) -> [f32; 4] {
+    let ct = fp.cos_pitch;
+    let st = fp.sin_pitch;
+    let seg = fp.half_len * ct;
+    let r_end = if d >= 0.0 { fp.r_front } else { fp.r_rear };
+    let mut cov = 1.0f32;
+    if r_end <= 0.0 {
+        cov = ((seg - d.abs()) / h + 0.5).clamp(0.0, 1.0);
+    }
+    let mut best = BIG;
+    let mut na = 0.0f32;
+    let mut nu = 1.0f32;
+    if d.abs() <= seg || (r_end <= 0.0 && cov > 0.0) {
+        best = d * st / ct;
+        na = -st;
+        nu = ct;
+    }
+    for (r, sign) in [(fp.r_front, 1.0f32), (fp.r_rear, -1.0f32)] {
+        if r > 0.0 {
+            let dc = sign * fp.half_len * ct - r * st;
+            let hc = sign * fp.half_len * st + r * ct;
+            let q = d - dc;
+            if q.abs() < r {
+                let hh = hc - (r * r - q * q).sqrt();
+                if hh < best {
+                    best = hh;
+                    na = -q / r;
+                    nu = (hc - hh) / r;
+                }
+            }
+        }
+    }
+    [best, na, nu, cov]
+}
+
+/// Twin of `eval_cell` in soil.wgsl: evaluate cell `c` at world (x, y), changing nothing.
+pub fn eval_cell(s: &SoilGpu, fp: &Footprint, c: &Cell, x: f32, y: f32, h: f32, dt: f32) -> Eval {
+    let mut e = Eval {
+        bottom: BIG,
+        n: Vec3::Z,
+        ..Default::default()
+    };
+    let dx = x - fp.cx;
+    let dy = y - fp.cy;
+    let d = dx * fp.cos_yaw + dy * fp.sin_yaw;
+    let sl = -dx * fp.sin_yaw + dy * fp.cos_yaw;
+    e.d = d;
+    let cov_s = ((fp.half_width - sl.abs()) / h + 0.5).clamp(0.0, 1.0);
+    if cov_s <= 0.0 {
+        return e;
+    }
+    let pb = profile_bottom(fp, d, h);
+    if pb[0] >= BIG || pb[3] <= 0.0 {
+        return e;
+    }
+    let bottom = fp.cz + pb[0] + sl * fp.tan_roll;
+    let base = c.z0 - c.ss;
+    let zc = base - bottom;
+    let passes = c.flags & PASS_MASK;
+    let new_pass = c.flags & F_IN_CONTACT == 0;
+    let earlier_passes = if new_pass {
+        passes
+    } else {
+        passes.wrapping_sub(1)
+    };
+    let p = soil::cell_pressure(
+        s,
+        fp.bekker_b,
+        fp.hyd_diam,
+        c.z1,
+        c.p1,
+        zc,
+        earlier_passes > 0,
+    );
+    if p <= 0.0 {
+        return e;
+    }
+    e.hit = true;
+    e.zc = zc;
+    e.bottom = bottom;
+    e.p = p;
+    e.area = h * h * cov_s * pb[3];
+    let uh = Vec3::new(fp.cos_yaw, fp.sin_yaw, 0.0);
+    let vh = Vec3::new(-fp.sin_yaw, fp.cos_yaw, 0.0);
+    e.n = (pb[1] * uh + pb[2] * Vec3::Z - pb[2] * fp.tan_roll * vh).normalize();
+    let t = pb[2] * uh - pb[1] * Vec3::Z;
+    e.rel = Vec3::new(dx, dy, bottom - fp.cz);
+    let vframe = Vec3::new(fp.vx, fp.vy, fp.vz) + Vec3::new(fp.wx, fp.wy, fp.wz).cross(e.rel);
+    let vbp = vframe - fp.v_belt * t;
+    e.vs = vbp - vbp.dot(e.n) * e.n;
+    let mut f = 1.0f32;
+    if fp.v_belt.abs() > 1.0e-6 {
+        f = (vframe.dot(t) / fp.v_belt).clamp(0.0, 10.0);
+    }
+    let j0 = if new_pass {
+        Vec2::ZERO
+    } else {
+        Vec2::new(c.jx, c.jy)
+    };
+    e.j = j0 + Vec2::new(e.vs.x, e.vs.y) * (f * dt);
+    let mut residual = c.flags & F_SHEARED_PREV != 0;
+    if new_pass {
+        residual = c.jmax >= s.sheared_after_m && passes > 0;
+    }
+    residual = residual && s.residual_on_sheared == 1;
+    e.tau = soil::shear_stress(s, e.j.length(), p, residual);
+    e
+}

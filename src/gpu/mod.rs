@@ -1,0 +1,440 @@
+//! The kernels on a wgpu device: buffers, pipelines and the per-step submission.
+//!
+//! Per step the CPU uploads the footprints (≤ 8 × 104 B), the active-tile lists and two
+//! 48-byte uniforms, and reads back 512 bytes of wrenches. The cell buffer never moves.
+
+pub mod shaders;
+
+use std::sync::{Arc, Mutex};
+
+use wgpu::util::DeviceExt;
+
+use crate::backend::{BackendInfo, Kernels, StepInputs};
+use crate::error::Error;
+use crate::footprint::Footprint;
+use crate::grid::{Cell, Params, TILE};
+use crate::soil::SoilGpu;
+use crate::wrench::{MAX_FP, NCOMP};
+
+const WRENCH_BYTES: u64 = (MAX_FP * NCOMP * 4) as u64;
+const MAX_GROUPS_X: u32 = 65535;
+
+struct Pipelines {
+    contact: wgpu::ComputePipeline,
+    reduce: wgpu::ComputePipeline,
+    commit: wgpu::ComputePipeline,
+}
+
+/// GPU-resident grid and kernels on an injected device/queue.
+pub struct GpuKernels {
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    info: BackendInfo,
+    pipes: Pipelines,
+    errors: Arc<Mutex<Option<String>>>,
+    cells: wgpu::Buffer,
+    n_cells: usize,
+    contact_params: wgpu::Buffer,
+    commit_params: wgpu::Buffer,
+    soil: wgpu::Buffer,
+    fps: wgpu::Buffer,
+    tiles: wgpu::Buffer,
+    commit_tiles: wgpu::Buffer,
+    partials: wgpu::Buffer,
+    wrenches: wgpu::Buffer,
+    staging: wgpu::Buffer,
+    tile_cap: usize,
+    commit_tile_cap: usize,
+    bind: Option<[wgpu::BindGroup; 3]>,
+}
+
+fn storage(
+    device: &wgpu::Device,
+    label: &str,
+    size: u64,
+    extra: wgpu::BufferUsages,
+) -> wgpu::Buffer {
+    device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        size: size.max(16),
+        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST | extra,
+        mapped_at_creation: false,
+    })
+}
+
+fn uniform(device: &wgpu::Device, label: &str, size: u64) -> wgpu::Buffer {
+    device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        size,
+        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    })
+}
+
+fn partial_bytes(tiles: usize) -> u64 {
+    (tiles * TILE as usize * MAX_FP * NCOMP * 4) as u64
+}
+
+impl GpuKernels {
+    /// Compile the kernels on `device`. `info` names the adapter for reports.
+    pub fn new(device: wgpu::Device, queue: wgpu::Queue, info: BackendInfo) -> Result<Self, Error> {
+        let errors: Arc<Mutex<Option<String>>> = Arc::new(Mutex::new(None));
+        let sink = errors.clone();
+        device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
+            let mut g = sink.lock().unwrap_or_else(|p| p.into_inner());
+            if g.is_none() {
+                *g = Some(
+                    e.to_string()
+                        .lines()
+                        .next()
+                        .unwrap_or("unknown")
+                        .to_string(),
+                );
+            }
+        }));
+        let pipe = |name: &str, body: &str| {
+            let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some(name),
+                source: wgpu::ShaderSource::Wgsl(shaders::compose(body).into()),
+            });
+            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(name),
+                layout: None,
+                module: &module,
+                entry_point: Some(name),
+                compilation_options: Default::default(),
+                cache: None,
+            })
+        };
+        let pipes = Pipelines {
+            contact: pipe("contact", shaders::CONTACT),
+            reduce: pipe("reduce", shaders::REDUCE),
+            commit: pipe("commit", shaders::COMMIT),
+        };
+        let tile_cap = 64;
+        let k = GpuKernels {
+            cells: storage(&device, "cells", 16, wgpu::BufferUsages::COPY_SRC),
+            n_cells: 0,
+            contact_params: uniform(
+                &device,
+                "contact params",
+                std::mem::size_of::<Params>() as u64,
+            ),
+            commit_params: uniform(
+                &device,
+                "commit params",
+                std::mem::size_of::<Params>() as u64,
+            ),
+            soil: uniform(&device, "soil", std::mem::size_of::<SoilGpu>() as u64),
+            fps: storage(
+                &device,
+                "footprints",
+                (MAX_FP * std::mem::size_of::<Footprint>()) as u64,
+                wgpu::BufferUsages::empty(),
+            ),
+            tiles: storage(
+                &device,
+                "tiles",
+                (tile_cap * 4) as u64,
+                wgpu::BufferUsages::empty(),
+            ),
+            commit_tiles: storage(
+                &device,
+                "commit tiles",
+                (tile_cap * 4) as u64,
+                wgpu::BufferUsages::empty(),
+            ),
+            partials: storage(
+                &device,
+                "partials",
+                partial_bytes(tile_cap),
+                wgpu::BufferUsages::empty(),
+            ),
+            wrenches: storage(
+                &device,
+                "wrenches",
+                WRENCH_BYTES,
+                wgpu::BufferUsages::COPY_SRC,
+            ),
+            staging: device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("wrench readback"),
+                size: WRENCH_BYTES,
+                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            }),
+            tile_cap,
+            commit_tile_cap: tile_cap,
+            bind: None,
+            device,
+            queue,
+            info,
+            pipes,
+            errors,
+        };
+        k.check()?;
+        Ok(k)
+    }
+
+    fn check(&self) -> Result<(), Error> {
+        let mut g = self.errors.lock().unwrap_or_else(|p| p.into_inner());
+        match g.take() {
+            Some(msg) => Err(Error::Gpu(msg)),
+            None => Ok(()),
+        }
+    }
+
+    fn wait(&self) -> Result<(), Error> {
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| Error::Gpu(e.to_string()))?;
+        self.check()
+    }
+
+    fn ensure_capacity(&mut self, tiles: usize, commit_tiles: usize) {
+        if tiles > self.tile_cap {
+            self.tile_cap = tiles.next_power_of_two();
+            self.tiles = storage(
+                &self.device,
+                "tiles",
+                (self.tile_cap * 4) as u64,
+                wgpu::BufferUsages::empty(),
+            );
+            self.partials = storage(
+                &self.device,
+                "partials",
+                partial_bytes(self.tile_cap),
+                wgpu::BufferUsages::empty(),
+            );
+            self.bind = None;
+        }
+        if commit_tiles > self.commit_tile_cap {
+            self.commit_tile_cap = commit_tiles.next_power_of_two();
+            self.commit_tiles = storage(
+                &self.device,
+                "commit tiles",
+                (self.commit_tile_cap * 4) as u64,
+                wgpu::BufferUsages::empty(),
+            );
+            self.bind = None;
+        }
+        if self.bind.is_none() {
+            fn group(
+                device: &wgpu::Device,
+                p: &wgpu::ComputePipeline,
+                bufs: &[&wgpu::Buffer],
+            ) -> wgpu::BindGroup {
+                let entries: Vec<wgpu::BindGroupEntry<'_>> = bufs
+                    .iter()
+                    .enumerate()
+                    .map(|(i, b)| wgpu::BindGroupEntry {
+                        binding: i as u32,
+                        resource: b.as_entire_binding(),
+                    })
+                    .collect();
+                device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: None,
+                    layout: &p.get_bind_group_layout(0),
+                    entries: &entries,
+                })
+            }
+            let group =
+                |p: &wgpu::ComputePipeline, bufs: &[&wgpu::Buffer]| group(&self.device, p, bufs);
+            self.bind = Some([
+                group(
+                    &self.pipes.contact,
+                    &[
+                        &self.contact_params,
+                        &self.soil,
+                        &self.fps,
+                        &self.tiles,
+                        &self.cells,
+                        &self.partials,
+                    ],
+                ),
+                group(
+                    &self.pipes.reduce,
+                    &[&self.contact_params, &self.partials, &self.wrenches],
+                ),
+                group(
+                    &self.pipes.commit,
+                    &[
+                        &self.commit_params,
+                        &self.soil,
+                        &self.fps,
+                        &self.commit_tiles,
+                        &self.cells,
+                    ],
+                ),
+            ]);
+        }
+    }
+
+    fn upload(&mut self, i: &StepInputs) {
+        self.ensure_capacity(i.tiles.len(), i.commit_tiles.len());
+        let q = &self.queue;
+        q.write_buffer(
+            &self.contact_params,
+            0,
+            bytemuck::bytes_of(i.contact_params),
+        );
+        q.write_buffer(&self.commit_params, 0, bytemuck::bytes_of(i.commit_params));
+        q.write_buffer(&self.soil, 0, bytemuck::bytes_of(i.soil));
+        if !i.fps.is_empty() {
+            q.write_buffer(&self.fps, 0, bytemuck::cast_slice(i.fps));
+        }
+        if !i.tiles.is_empty() {
+            q.write_buffer(&self.tiles, 0, bytemuck::cast_slice(i.tiles));
+        }
+        if !i.commit_tiles.is_empty() {
+            q.write_buffer(&self.commit_tiles, 0, bytemuck::cast_slice(i.commit_tiles));
+        }
+    }
+
+    fn groups(n_tiles: usize) -> (u32, u32) {
+        let n = n_tiles as u32;
+        (n.min(MAX_GROUPS_X), n.div_ceil(MAX_GROUPS_X))
+    }
+
+    fn encode(&self, i: &StepInputs, evaluate: bool, commit: bool) -> wgpu::CommandEncoder {
+        let bind = self.bind.as_ref().expect("bind groups built in upload");
+        let mut enc = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("step"),
+            });
+        if evaluate {
+            {
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("contact+reduce"),
+                    timestamp_writes: None,
+                });
+                if !i.tiles.is_empty() {
+                    let (gx, gy) = Self::groups(i.tiles.len());
+                    pass.set_pipeline(&self.pipes.contact);
+                    pass.set_bind_group(0, &bind[0], &[]);
+                    pass.dispatch_workgroups(gx, gy, 1);
+                }
+                pass.set_pipeline(&self.pipes.reduce);
+                pass.set_bind_group(0, &bind[1], &[]);
+                pass.dispatch_workgroups(((MAX_FP * NCOMP) as u32).div_ceil(64), 1, 1);
+            }
+            enc.copy_buffer_to_buffer(&self.wrenches, 0, &self.staging, 0, WRENCH_BYTES);
+        }
+        if commit && !i.commit_tiles.is_empty() {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("commit"),
+                timestamp_writes: None,
+            });
+            let (gx, gy) = Self::groups(i.commit_tiles.len());
+            pass.set_pipeline(&self.pipes.commit);
+            pass.set_bind_group(0, &bind[2], &[]);
+            pass.dispatch_workgroups(gx, gy, 1);
+        }
+        enc
+    }
+
+    fn read_staging(&self) -> Result<Vec<f32>, Error> {
+        let slice = self.staging.slice(..);
+        slice.map_async(wgpu::MapMode::Read, |_| {});
+        self.wait()?;
+        let out = {
+            let view = slice
+                .get_mapped_range()
+                .map_err(|e| Error::Gpu(e.to_string()))?;
+            bytemuck::cast_slice::<u8, f32>(&view).to_vec()
+        };
+        self.staging.unmap();
+        Ok(out)
+    }
+
+    fn run(
+        &mut self,
+        i: &StepInputs,
+        evaluate: bool,
+        commit: bool,
+    ) -> Result<Option<Vec<f32>>, Error> {
+        self.upload(i);
+        let enc = self.encode(i, evaluate, commit);
+        self.queue.submit([enc.finish()]);
+        if evaluate {
+            Ok(Some(self.read_staging()?))
+        } else {
+            self.check()?;
+            Ok(None)
+        }
+    }
+
+    /// Limits of the device (for sizing checks).
+    pub fn limits(&self) -> wgpu::Limits {
+        self.device.limits()
+    }
+}
+
+impl Kernels for GpuKernels {
+    fn upload_cells(&mut self, cells: &[Cell]) -> Result<(), Error> {
+        let bytes = std::mem::size_of_val(cells) as u64;
+        let limits = self.device.limits();
+        let limit = limits
+            .max_storage_buffer_binding_size
+            .min(limits.max_buffer_size);
+        if bytes > limit {
+            return Err(Error::GridTooLarge {
+                cells: cells.len(),
+                bytes,
+                limit,
+            });
+        }
+        self.cells = self
+            .device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("cells"),
+                contents: bytemuck::cast_slice(cells),
+                usage: wgpu::BufferUsages::STORAGE
+                    | wgpu::BufferUsages::COPY_DST
+                    | wgpu::BufferUsages::COPY_SRC,
+            });
+        self.n_cells = cells.len();
+        self.bind = None;
+        self.check()
+    }
+
+    fn read_cells(&mut self) -> Result<Vec<Cell>, Error> {
+        let size = (self.n_cells * std::mem::size_of::<Cell>()) as u64;
+        let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("cell readback"),
+            size: size.max(16),
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let mut enc = self.device.create_command_encoder(&Default::default());
+        enc.copy_buffer_to_buffer(&self.cells, 0, &staging, 0, size);
+        self.queue.submit([enc.finish()]);
+        let slice = staging.slice(..size);
+        slice.map_async(wgpu::MapMode::Read, |_| {});
+        self.wait()?;
+        let out = {
+            let view = slice
+                .get_mapped_range()
+                .map_err(|e| Error::Gpu(e.to_string()))?;
+            bytemuck::cast_slice::<u8, Cell>(&view).to_vec()
+        };
+        staging.unmap();
+        Ok(out)
+    }
+
+    fn evaluate(&mut self, i: &StepInputs) -> Result<Vec<f32>, Error> {
+        Ok(self.run(i, true, false)?.unwrap_or_default())
+    }
+
+    fn commit(&mut self, i: &StepInputs) -> Result<(), Error> {
+        self.run(i, false, true).map(|_| ())
+    }
+
+    fn step(&mut self, i: &StepInputs) -> Result<Vec<f32>, Error> {
+        Ok(self.run(i, true, true)?.unwrap_or_default())
+    }
+
+    fn describe(&self) -> BackendInfo {
+        self.info.clone()
+    }
+}

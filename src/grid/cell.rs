@@ -1,0 +1,65 @@
+//! The per-cell soil state stored in the GPU grid buffer.
+
+use bytemuck::{Pod, Zeroable};
+
+/// Low 16 bits of [`Cell::flags`]: number of distinct contact episodes (passes).
+pub const PASS_MASK: u32 = 0xFFFF;
+/// Flag: the cell was in contact at the last commit (a pass is under way).
+pub const F_IN_CONTACT: u32 = 0x1_0000;
+/// Flag: the cell had been sheared (|j| ≥ `soil.shear.sheared_after_m`) before the current pass.
+pub const F_SHEARED_PREV: u32 = 0x2_0000;
+/// Flag: peat cell pressed deeper than the surface-mat thickness ("bogged").
+pub const F_BOGGED: u32 = 0x4_0000;
+
+/// One soil cell: 44 bytes (11 × 4-byte words), no padding.
+///
+/// Kept in sync with `struct Cell` in `shaders/soil.wgsl` (checked by `tests/layout.rs`).
+/// Sinkages are positive downward. `z1` and the elastic rebound are measured from the
+/// slip-lowered original surface `z0 - ss`; the unloaded surface lies `z1·(1 − rs)` below it.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct Cell {
+    /// Original surface height [m].
+    pub z0: f32,
+    /// Current surface height [m]: the track bottom while in contact, the rebounded surface after.
+    pub surf: f32,
+    /// Deepest compression sinkage ever reached [m] (virgin-compression front).
+    pub z1: f32,
+    /// Pressure at `z1` [Pa].
+    pub p1: f32,
+    /// Shear displacement of the current/last pass, world x [m].
+    pub jx: f32,
+    /// Shear displacement of the current/last pass, world y [m].
+    pub jy: f32,
+    /// Largest |j| ever reached [m].
+    pub jmax: f32,
+    /// Slip sinkage applied so far [m] (permanent lowering of the surface).
+    pub ss: f32,
+    /// Normal pressure of the last committed step [Pa] (scratch, for output).
+    pub p: f32,
+    /// Shear stress magnitude of the last committed step [Pa] (scratch, for output).
+    pub tau: f32,
+    /// Pass count in the low 16 bits, `F_*` flags above.
+    pub flags: u32,
+}
+
+impl Cell {
+    /// A virgin cell with its surface at height `z0` [m].
+    pub fn virgin(z0: f32) -> Self {
+        Cell {
+            z0,
+            surf: z0,
+            ..Default::default()
+        }
+    }
+
+    /// Number of passes (contact episodes) so far.
+    pub fn passes(&self) -> u32 {
+        self.flags & PASS_MASK
+    }
+
+    /// Rut depth below the original surface [m] (positive down).
+    pub fn depth(&self) -> f32 {
+        self.z0 - self.surf
+    }
+}

@@ -1,0 +1,107 @@
+//! The dense heightfield grid: cell layout, tile addressing, initial surfaces.
+//!
+//! Cells are stored tile-major: 16 × 16 cell tiles, each tile's 256 cells contiguous,
+//! tiles in row-major order. Kernels only visit the tiles a footprint can touch, so a
+//! step costs in proportion to the contact patch, and a later sparse store only has to
+//! map tile ids to slots.
+
+mod cell;
+mod params;
+mod surface;
+
+pub use cell::{Cell, F_BOGGED, F_IN_CONTACT, F_SHEARED_PREV, PASS_MASK};
+pub use params::Params;
+pub use surface::{InitialSurface, SurfaceError};
+
+/// Cells along one edge of a tile.
+pub const TILE: u32 = 16;
+/// Cells per tile.
+pub const TILE_CELLS: u32 = TILE * TILE;
+
+/// Size and placement of a grid.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GridSpec {
+    /// Cells along x.
+    pub nx: u32,
+    /// Cells along y.
+    pub ny: u32,
+    /// Cell spacing h [m].
+    pub cell_m: f32,
+    /// World x of the lower-left corner [m].
+    pub x0: f32,
+    /// World y of the lower-left corner [m].
+    pub y0: f32,
+}
+
+impl GridSpec {
+    /// Tiles along x.
+    pub fn ntx(&self) -> u32 {
+        self.nx.div_ceil(TILE)
+    }
+    /// Tiles along y.
+    pub fn nty(&self) -> u32 {
+        self.ny.div_ceil(TILE)
+    }
+    /// Total tiles.
+    pub fn n_tiles(&self) -> u32 {
+        self.ntx() * self.nty()
+    }
+    /// Length of the cell buffer (whole tiles, so edge tiles are padded).
+    pub fn storage_len(&self) -> usize {
+        self.n_tiles() as usize * TILE_CELLS as usize
+    }
+    /// Storage index of cell (ix, iy).
+    pub fn index(&self, ix: u32, iy: u32) -> usize {
+        let tile = (iy / TILE) * self.ntx() + ix / TILE;
+        (tile * TILE_CELLS + (iy % TILE) * TILE + ix % TILE) as usize
+    }
+    /// World (x, y) of the centre of cell (ix, iy).
+    pub fn center(&self, ix: u32, iy: u32) -> (f32, f32) {
+        (
+            self.x0 + (ix as f32 + 0.5) * self.cell_m,
+            self.y0 + (iy as f32 + 0.5) * self.cell_m,
+        )
+    }
+    /// Cell containing world point (x, y), if inside the grid.
+    pub fn cell_at(&self, x: f32, y: f32) -> Option<(u32, u32)> {
+        let fx = ((x - self.x0) / self.cell_m).floor();
+        let fy = ((y - self.y0) / self.cell_m).floor();
+        if fx < 0.0 || fy < 0.0 || fx >= self.nx as f32 || fy >= self.ny as f32 {
+            return None;
+        }
+        Some((fx as u32, fy as u32))
+    }
+    /// Ids of the tiles overlapping the world rectangle [xmin, xmax] × [ymin, ymax].
+    pub fn tiles_in_rect(&self, xmin: f32, xmax: f32, ymin: f32, ymax: f32, out: &mut Vec<u32>) {
+        let span = self.cell_m * TILE as f32;
+        let clampi = |v: f32, n: u32| -> i64 { (v.floor() as i64).clamp(0, n as i64 - 1) };
+        if xmax < self.x0 || ymax < self.y0 {
+            return;
+        }
+        let x_end = self.x0 + self.nx as f32 * self.cell_m;
+        let y_end = self.y0 + self.ny as f32 * self.cell_m;
+        if xmin > x_end || ymin > y_end {
+            return;
+        }
+        let tx0 = clampi((xmin - self.x0) / span, self.ntx());
+        let tx1 = clampi((xmax - self.x0) / span, self.ntx());
+        let ty0 = clampi((ymin - self.y0) / span, self.nty());
+        let ty1 = clampi((ymax - self.y0) / span, self.nty());
+        for ty in ty0..=ty1 {
+            for tx in tx0..=tx1 {
+                out.push(ty as u32 * self.ntx() + tx as u32);
+            }
+        }
+    }
+    /// Cell buffer for a grid whose cells start virgin at the heights of `surface`.
+    pub fn build_cells(&self, surface: &InitialSurface) -> Vec<Cell> {
+        let mut cells = vec![Cell::default(); self.storage_len()];
+        for iy in 0..self.ny {
+            for ix in 0..self.nx {
+                let (x, y) = self.center(ix, iy);
+                cells[self.index(ix, iy)] = Cell::virgin(surface.height(x, y, self));
+            }
+        }
+        cells
+    }
+}

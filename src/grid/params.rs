@@ -1,0 +1,35 @@
+//! Per-step uniform parameters shared by all kernels.
+
+use bytemuck::{Pod, Zeroable};
+
+/// Grid and step parameters (uniform buffer, 48 bytes).
+///
+/// Kept in sync with `struct Params` in `shaders/soil.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct Params {
+    /// Cells along x.
+    pub nx: u32,
+    /// Cells along y.
+    pub ny: u32,
+    /// Tiles along x.
+    pub ntx: u32,
+    /// Number of tiles in the active-tile list of this dispatch.
+    pub n_tiles: u32,
+    /// Cell spacing h [m].
+    pub cell_m: f32,
+    /// Time step [s].
+    pub dt_s: f32,
+    /// Step counter (informational).
+    pub step: u32,
+    /// Number of footprints in use (≤ [`crate::MAX_FP`]).
+    pub n_fp: u32,
+    /// World x of the grid's lower-left corner [m].
+    pub x0: f32,
+    /// World y of the grid's lower-left corner [m].
+    pub y0: f32,
+    /// Padding to a 16-byte multiple (uniform buffer rule).
+    pub pad0: u32,
+    /// Padding.
+    pub pad1: u32,
+}

@@ -1,0 +1,67 @@
+//! Output files, written to a temporary file beside the target and renamed into place,
+//! so a crash never leaves half a file.
+
+use std::io::Write;
+use std::path::Path;
+
+use crate::error::Error;
+
+fn io(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
+    move |source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// Write `bytes` to `path` atomically (temp file + rename).
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Error> {
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    std::fs::create_dir_all(dir).map_err(io(dir))?;
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
+    {
+        let mut f = std::fs::File::create(&tmp).map_err(io(&tmp))?;
+        f.write_all(bytes).map_err(io(&tmp))?;
+        f.sync_all().map_err(io(&tmp))?;
+    }
+    std::fs::rename(&tmp, path).map_err(io(path))
+}
+
+/// A CSV table built in memory and written atomically.
+pub struct Table {
+    writer: csv::Writer<Vec<u8>>,
+}
+
+impl Table {
+    /// Start a table with a header row.
+    pub fn new<S: AsRef<str>>(header: &[S]) -> Self {
+        let mut writer = csv::Writer::from_writer(Vec::new());
+        writer
+            .write_record(header.iter().map(|s| s.as_ref()))
+            .expect("writing to memory cannot fail");
+        Table { writer }
+    }
+
+    /// Append a row of numbers. Values are printed with Rust's shortest round-trip
+    /// formatting, so equal bits give equal text (byte-identical reruns).
+    pub fn row(&mut self, values: &[f64]) {
+        self.writer
+            .write_record(values.iter().map(|v| format!("{v}")))
+            .expect("writing to memory cannot fail");
+    }
+
+    /// Write the table to `path` atomically.
+    pub fn save(self, path: &Path) -> Result<(), Error> {
+        let bytes = self.writer.into_inner().map_err(|e| Error::Io {
+            path: path.to_path_buf(),
+            source: std::io::Error::other(e.to_string()),
+        })?;
+        write_atomic(path, &bytes)
+    }
+}

@@ -1,0 +1,235 @@
+//! Up-front validation: every numeric key against its allowed range, every model's
+//! required keys present. Errors name the file, the key path and the range.
+
+use std::path::Path;
+
+use super::schema::*;
+use super::SceneError;
+use crate::soil::{self, SoilGpu};
+
+struct Check<'a> {
+    path: &'a Path,
+}
+
+impl Check<'_> {
+    /// lo < v ≤ hi (`open_lo`) or lo ≤ v ≤ hi.
+    fn range(&self, key: &str, v: f32, lo: f32, hi: f32, open_lo: bool) -> Result<(), SceneError> {
+        let ok = v.is_finite() && (if open_lo { v > lo } else { v >= lo }) && v <= hi;
+        if ok {
+            return Ok(());
+        }
+        let fmt = |x: f32| {
+            if x == f32::MAX {
+                "inf".to_string()
+            } else {
+                format!("{x}")
+            }
+        };
+        Err(SceneError::Range {
+            path: self.path.to_path_buf(),
+            key: key.into(),
+            value: format!("{v}"),
+            range: format!(
+                "{}{}, {}]",
+                if open_lo { "(" } else { "[" },
+                fmt(lo),
+                fmt(hi)
+            ),
+        })
+    }
+    fn pos(&self, key: &str, v: f32) -> Result<(), SceneError> {
+        self.range(key, v, 0.0, f32::MAX, true)
+    }
+    fn nonneg(&self, key: &str, v: f32) -> Result<(), SceneError> {
+        self.range(key, v, 0.0, f32::MAX, false)
+    }
+    fn required(&self, key: &str, v: Option<f32>, why: &str) -> Result<f32, SceneError> {
+        v.ok_or_else(|| SceneError::Schema {
+            path: self.path.to_path_buf(),
+            key: key.into(),
+            reason: format!("missing; required {why}"),
+        })
+    }
+}
+
+pub(super) fn validate(s: &Scene, path: &Path) -> Result<(), SceneError> {
+    let c = Check { path };
+    let t = &s.terrain;
+    c.range("terrain.cell_m", t.cell_m, 0.0005, 1.0, false)?;
+    c.pos("terrain.size_m[0]", t.size_m[0])?;
+    c.pos("terrain.size_m[1]", t.size_m[1])?;
+    let nx = (t.size_m[0] / t.cell_m).round();
+    let ny = (t.size_m[1] / t.cell_m).round();
+    c.range(
+        "terrain.size_m / terrain.cell_m (cells)",
+        nx * ny,
+        1.0,
+        4.0e8,
+        false,
+    )?;
+    c.range("terrain.slope_x_deg", t.slope_x_deg, -60.0, 60.0, false)?;
+    c.range("terrain.slope_y_deg", t.slope_y_deg, -60.0, 60.0, false)?;
+    if t.surface == SurfaceKind::Heightmap && t.heightmap.is_none() {
+        c.required(
+            "terrain.heightmap",
+            None,
+            "when terrain.surface = \"heightmap\"",
+        )?;
+    }
+    if let Some(scale) = t.heightmap_scale_m {
+        c.pos("terrain.heightmap_scale_m", scale)?;
+    }
+    soil_gpu(&s.soil, path)?;
+    c.range("sim.dt_s", s.sim.dt_s, 1e-6, 0.1, false)?;
+    c.pos("sim.duration_s", s.sim.duration_s)?;
+    c.nonneg("sim.settle_s", s.sim.settle_s)?;
+    let [w0, w1] = s.report.window_s;
+    c.nonneg("report.window_s[0]", w0)?;
+    c.range("report.window_s[1]", w1, w0, f32::MAX, false)?;
+    if let Some(p) = &s.plate {
+        c.range("plate.length_m", p.length_m, 0.0, 100.0, true)?;
+        c.range("plate.width_m", p.width_m, 0.0, 100.0, true)?;
+        c.range(
+            "plate.rate_mps",
+            p.rate_mps.unwrap_or(0.02),
+            0.0,
+            10.0,
+            true,
+        )?;
+        if p.targets_pa.is_empty() {
+            return Err(SceneError::Schema {
+                path: path.to_path_buf(),
+                key: "plate.targets_pa".into(),
+                reason: "needs at least one target pressure".into(),
+            });
+        }
+        for (i, v) in p.targets_pa.iter().enumerate() {
+            c.range(&format!("plate.targets_pa[{i}]"), *v, 0.0, 1.0e8, false)?;
+        }
+        c.range("plate.yaw_deg", p.yaw_deg, -360.0, 360.0, false)?;
+    }
+    if let Some(r) = &s.rig {
+        c.range("rig.length_m", r.length_m, 0.0, 100.0, true)?;
+        c.range("rig.width_m", r.width_m, 0.0, 100.0, true)?;
+        c.pos("rig.load_n", r.load_n)?;
+        c.range(
+            "rig.belt_speed_mps",
+            r.belt_speed_mps.unwrap_or(0.5),
+            0.0,
+            50.0,
+            true,
+        )?;
+        c.range("rig.grouser_h_m", r.grouser_h_m, 0.0, 1.0, false)?;
+        c.range("rig.wheel_radius_m", r.wheel_radius_m, 0.0, 5.0, false)?;
+        c.range(
+            "rig.settle_lengths",
+            r.settle_lengths.unwrap_or(1.5),
+            1.05,
+            100.0,
+            false,
+        )?;
+        c.range(
+            "rig.measure_lengths",
+            r.measure_lengths.unwrap_or(1.0),
+            0.0,
+            100.0,
+            true,
+        )?;
+    }
+    Ok(())
+}
+
+/// The kernels' soil record for a scene's `[soil]` (validating ranges and required keys).
+pub fn soil_gpu(s: &SoilSpec, path: &Path) -> Result<SoilGpu, SceneError> {
+    let c = Check { path };
+    let mut g = SoilGpu {
+        rs: s.rs,
+        c: s.c_pa,
+        mat_thickness_m: f32::MAX,
+        residual_on_sheared: s.shear.residual_on_sheared as u32,
+        sheared_after_m: s.shear.sheared_after_m,
+        k_jh: s.shear.k_m,
+        ..Default::default()
+    };
+    c.range("soil.rs", s.rs, 0.0, 1.0, true)?;
+    c.nonneg("soil.c_pa", s.c_pa)?;
+    c.range("soil.phi_deg", s.phi_deg, 0.0, 60.0, false)?;
+    c.nonneg("soil.gamma_n_m3", s.gamma_n_m3)?;
+    g.tan_phi = s.phi_deg.to_radians().tan();
+    let phir = match (s.phi_r_deg, s.ip_percent) {
+        (Some(v), _) => {
+            c.range("soil.phi_r_deg", v, 0.0, 60.0, false)?;
+            v
+        }
+        (None, Some(ip)) => {
+            c.range("soil.ip_percent", ip, 1.0, 500.0, false)?;
+            soil::closed_form::phi_r_from_ip_deg(ip as f64) as f32
+        }
+        (None, None) => s.phi_deg,
+    };
+    g.tan_phir = phir.to_radians().tan();
+    match s.pressure_model {
+        PressureModel::Bekker => {
+            let why = "when soil.pressure_model = \"bekker\"";
+            g.pressure_model = soil::PRESSURE_BEKKER;
+            g.kc = c.required("soil.kc", s.kc, why)?;
+            g.kphi = c.required("soil.kphi", s.kphi, why)?;
+            g.n = c.required("soil.n", s.n, why)?;
+            c.range("soil.kc", g.kc, -1.0e9, 1.0e9, false)?;
+            c.range("soil.kphi", g.kphi, -1.0e10, 1.0e10, false)?;
+            c.range("soil.n", g.n, 0.0, 2.0, true)?;
+        }
+        PressureModel::Peat => {
+            let why = "when soil.pressure_model = \"peat\"";
+            g.pressure_model = soil::PRESSURE_PEAT;
+            g.kp = c.required("soil.kp", s.kp, why)?;
+            g.mm = c.required("soil.mm", s.mm, why)?;
+            c.pos("soil.kp", g.kp)?;
+            c.nonneg("soil.mm", g.mm)?;
+            g.n = 1.0;
+            if let Some(t) = s.mat_thickness_m {
+                c.pos("soil.mat_thickness_m", t)?;
+                g.mat_thickness_m = t;
+            }
+        }
+    }
+    if s.reload_law == ReloadLaw::Rutted {
+        let why = "when soil.reload_law = \"rutted\"";
+        g.reload_law = soil::RELOAD_RUTTED;
+        g.kcr = c.required("soil.kcr", s.kcr, why)?;
+        g.kphir = c.required("soil.kphir", s.kphir, why)?;
+        c.range("soil.kcr", g.kcr, -1.0e9, 1.0e9, false)?;
+        c.range("soil.kphir", g.kphir, 0.0, 1.0e10, true)?;
+    }
+    let sh = &s.shear;
+    c.pos("soil.shear.k_m", sh.k_m)?;
+    c.nonneg("soil.shear.sheared_after_m", sh.sheared_after_m)?;
+    match sh.model {
+        ShearModel::Jh => g.shear_model = soil::SHEAR_JH,
+        ShearModel::Wong => {
+            g.shear_model = soil::SHEAR_WONG;
+            g.kr = sh.kr.unwrap_or(0.42);
+            g.kw = sh.kw_m.unwrap_or(0.037);
+            c.range("soil.shear.kr", g.kr, 0.0, 1.0, true)?;
+            c.pos("soil.shear.kw_m", g.kw)?;
+        }
+        ShearModel::Ssp => {
+            let why = "when soil.shear.model = \"ssp\"";
+            g.shear_model = soil::SHEAR_SSP;
+            g.k_omega = c.required("soil.shear.k_omega_m", sh.k_omega_m, why)?;
+            g.cpm = c.required("soil.shear.cpm", sh.cpm, why)?;
+            g.cpr = c.required("soil.shear.cpr", sh.cpr, why)?;
+            g.kpm = c.required("soil.shear.kpm", sh.kpm, why)?;
+            g.kpr = c.required("soil.shear.kpr", sh.kpr, why)?;
+            g.ssp_res_ratio = c.required("soil.shear.tau_res_ratio", sh.tau_res_ratio, why)?;
+            c.pos("soil.shear.k_omega_m", g.k_omega)?;
+            c.range("soil.shear.tau_res_ratio", g.ssp_res_ratio, 0.0, 2.0, false)?;
+        }
+    }
+    g.slip_sinkage = match s.slip_sinkage {
+        SlipSinkage::None => soil::SLIP_NONE,
+        SlipSinkage::Reece => soil::SLIP_REECE,
+        SlipSinkage::Baek => soil::SLIP_BAEK,
+    };
+    Ok(g)
+}

@@ -1,0 +1,106 @@
+//! Closed-form results of SPEC §3–§4 in f64: the oracles the grid is tested against and
+//! the numbers `rutgrid drawbar` prints beside the grid's own.
+
+/// Static Bekker sinkage [m] under uniform pressure `p` [Pa] on width `b` [m] (SPEC §3.1).
+pub fn static_sinkage(kc: f64, kphi: f64, n: f64, b: f64, p: f64) -> f64 {
+    (p / (kc / b + kphi)).powf(1.0 / n)
+}
+
+/// Mean over [0, L] of e^(−i·x/K), with U = i·L/K: (1 − e^(−U))/U.
+fn mean_exp(u: f64) -> f64 {
+    if u.abs() < 1e-12 {
+        1.0
+    } else {
+        (1.0 - (-u).exp()) / u
+    }
+}
+
+/// Whole-track Janosi–Hanamoto thrust [N] at slip `i`: (A·c + W·tanφ)·[1 − (1 − e^(−U))/U], U = i·L/K.
+pub fn thrust_jh(area: f64, w: f64, c: f64, tan_phi: f64, i: f64, l: f64, k: f64) -> f64 {
+    let u = i.abs() * l / k;
+    (area * c + w * tan_phi) * (1.0 - mean_exp(u)) * i.signum()
+}
+
+/// Residual J-H thrust on sheared soil [N]: c = 0, φ → φr.
+pub fn thrust_residual(w: f64, tan_phir: f64, i: f64, l: f64, k: f64) -> f64 {
+    thrust_jh(0.0, w, 0.0, tan_phir, i, l, k)
+}
+
+/// Whole-track Wong-hump thrust [N] at slip `i` (SPEC §4), U = i·L/Kw.
+pub fn thrust_wong(
+    area: f64,
+    w: f64,
+    c: f64,
+    tan_phi: f64,
+    i: f64,
+    l: f64,
+    kr: f64,
+    kw: f64,
+) -> f64 {
+    let u = i.abs() * l / kw;
+    let a = 1.0 / (kr * (1.0 - (-1.0f64).exp())) - 1.0;
+    let e1 = mean_exp(u);
+    let e2 = mean_exp(2.0 * u);
+    (area * c + w * tan_phi) * kr * (1.0 - e1 + a * std::f64::consts::E * (e1 - e2)) * i.signum()
+}
+
+/// SSP shear parameters (SPEC §4; τres given as a fraction of τmax).
+#[derive(Clone, Copy, Debug)]
+pub struct Ssp {
+    /// Kω [m].
+    pub k_omega: f64,
+    /// cpm.
+    pub cpm: f64,
+    /// cpr.
+    pub cpr: f64,
+    /// kpm.
+    pub kpm: f64,
+    /// kpr.
+    pub kpr: f64,
+    /// τres/τmax.
+    pub res_ratio: f64,
+}
+
+/// Whole-track SSP thrust [N]: the SSP τ integrated over [0, L] with j = i·x, using
+/// the closed-form means of e^(−ix/Kω) and e^(−2ix/Kω).
+pub fn thrust_ssp(area: f64, w: f64, c: f64, tan_phi: f64, i: f64, l: f64, s: Ssp) -> f64 {
+    let u = i.abs() * l / s.k_omega;
+    let e1 = mean_exp(u);
+    let e2 = mean_exp(2.0 * u);
+    let m = 1.0 - 2.0 * s.cpm - e2 + 2.0 * s.cpm * e1;
+    let r = e2 - 2.0 * s.cpr * e1 - 1.0 + 2.0 * s.cpr;
+    (area * c + w * tan_phi) * (s.kpm * m + s.kpr * s.res_ratio * r) * i.signum()
+}
+
+/// Residual friction angle [deg] estimated from the plasticity index Ip [%]: 1988·Ip^(−1.36).
+pub fn phi_r_from_ip_deg(ip_percent: f64) -> f64 {
+    1988.0 * ip_percent.powf(-1.36)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn xia_public_static_sinkage_is_28_7_cm() {
+        // SPEC §8: 7 t on 3.1 m², b = 0.55 m.
+        let p = 7000.0 * 9.81 / 3.1;
+        let z = static_sinkage(0.81e3, 3.88e4, 0.48, 0.55, p);
+        assert!((z - 0.287).abs() < 0.0015, "z = {z}");
+    }
+
+    #[test]
+    fn phi_r_estimate_matches_xia_rutted_angle() {
+        // Ip = 88.2 % gives φr ≈ 4.46° in the Xia table.
+        let phi = phi_r_from_ip_deg(88.2);
+        assert!((phi - 4.46).abs() < 0.05, "phi_r = {phi}");
+    }
+
+    #[test]
+    fn wong_tends_to_residual_and_jh_to_full() {
+        let f_jh = thrust_jh(1.0, 1000.0, 0.0, 1.0, 1.0, 1e6, 0.01);
+        assert!((f_jh - 1000.0).abs() < 1e-3);
+        let f_w = thrust_wong(1.0, 1000.0, 0.0, 1.0, 1.0, 1e6, 0.42, 0.037);
+        assert!((f_w - 420.0).abs() < 0.1, "{f_w}");
+    }
+}

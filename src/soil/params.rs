@@ -1,0 +1,88 @@
+//! Soil parameters as the kernels see them.
+
+use bytemuck::{Pod, Zeroable};
+
+/// Pressure–sinkage model for virgin loading.
+pub const PRESSURE_BEKKER: u32 = 0;
+/// Wong's peat surface-mat model.
+pub const PRESSURE_PEAT: u32 = 1;
+/// Linear unload/reload law with sinkage ratio rs.
+pub const RELOAD_LINEAR: u32 = 0;
+/// Rutted-soil reload law (kcr, kφr from the rebounded surface).
+pub const RELOAD_RUTTED: u32 = 1;
+/// Janosi–Hanamoto shear.
+pub const SHEAR_JH: u32 = 0;
+/// Wong's hump shear (peak then residual).
+pub const SHEAR_WONG: u32 = 1;
+/// SSP shear (saturated soft-plastic soil, Wang et al.).
+pub const SHEAR_SSP: u32 = 2;
+/// No slip sinkage.
+pub const SLIP_NONE: u32 = 0;
+/// Reece slip sinkage h_g·i/(1 − i).
+pub const SLIP_REECE: u32 = 1;
+/// Baek's Weibull slip sinkage on j.
+pub const SLIP_BAEK: u32 = 2;
+
+/// Soil parameters in SI units (uniform buffer, 112 bytes).
+///
+/// Kept in sync with `struct Soil` in `shaders/soil.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct SoilGpu {
+    /// `PRESSURE_*`.
+    pub pressure_model: u32,
+    /// `RELOAD_*`.
+    pub reload_law: u32,
+    /// `SHEAR_*`.
+    pub shear_model: u32,
+    /// `SLIP_*`.
+    pub slip_sinkage: u32,
+    /// Bekker kc [N/m^(n+1)].
+    pub kc: f32,
+    /// Bekker kφ [N/m^(n+2)].
+    pub kphi: f32,
+    /// Bekker exponent n [-].
+    pub n: f32,
+    /// Sinkage ratio rs [-] (elastic rebound fraction of z1).
+    pub rs: f32,
+    /// Rutted kc [N/m^(n+1)].
+    pub kcr: f32,
+    /// Rutted kφ [N/m^(n+2)].
+    pub kphir: f32,
+    /// Peat: stiffness of the underlying peat kp [N/m³].
+    pub kp: f32,
+    /// Peat: surface-mat stiffness mm [N/m³].
+    pub mm: f32,
+    /// Cohesion c [Pa].
+    pub c: f32,
+    /// tan φ.
+    pub tan_phi: f32,
+    /// tan φr (residual, for sheared cells).
+    pub tan_phir: f32,
+    /// J-H shear deformation modulus K [m] (also the residual model's K).
+    pub k_jh: f32,
+    /// Wong: Kr = τres/τmax.
+    pub kr: f32,
+    /// Wong: Kw [m].
+    pub kw: f32,
+    /// SSP: Kω [m].
+    pub k_omega: f32,
+    /// SSP: τres/τmax.
+    pub ssp_res_ratio: f32,
+    /// SSP cpm.
+    pub cpm: f32,
+    /// SSP cpr.
+    pub cpr: f32,
+    /// SSP kpm.
+    pub kpm: f32,
+    /// SSP kpr.
+    pub kpr: f32,
+    /// |j| [m] beyond which a cell counts as sheared for later passes.
+    pub sheared_after_m: f32,
+    /// Peat: surface-mat thickness [m]; deeper is reported as bogged.
+    pub mat_thickness_m: f32,
+    /// 1: cells sheared in an earlier pass use the residual J-H law.
+    pub residual_on_sheared: u32,
+    /// Padding.
+    pub pad0: u32,
+}
