@@ -5,6 +5,8 @@
 //
 // Runs over the tiles active this step and the previous one, so cells that just left
 // contact rebound and end their pass. Each cell is touched by exactly one invocation.
+// Tile entries carry the footprint mask as in contact.wgsl; tiles that are only in the
+// previous step's list have mask 0.
 
 @group(0) @binding(0) var<uniform> P: Params;
 @group(0) @binding(1) var<uniform> S: Soil;
@@ -12,11 +14,14 @@
 @group(0) @binding(3) var<storage, read> tiles: array<u32>;
 @group(0) @binding(4) var<storage, read_write> cells: array<Cell>;
 
-fn commit_cell(c: Cell, x: f32, y: f32) -> Cell {
+fn commit_cell(c: Cell, x: f32, y: f32, mask: u32) -> Cell {
     var best: Eval;
     best.hit = false;
     var kb = 0u;
     for (var k = 0u; k < P.n_fp; k++) {
+        if ((mask & (1u << k)) == 0u) {
+            continue;
+        }
         let e = eval_cell(S, fps[k], c, x, y, P.cell_m, P.dt_s);
         if (e.hit && (!best.hit || e.bottom < best.bottom)) {
             best = e;
@@ -60,25 +65,24 @@ fn commit_cell(c: Cell, x: f32, y: f32) -> Cell {
     return o;
 }
 
-@compute @workgroup_size(16)
+@compute @workgroup_size(16, 16)
 fn commit(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>) {
     let slot = wid.y * 65535u + wid.x;
     if (slot >= P.n_tiles) {
         return;
     }
-    let tile = tiles[slot];
+    let entry = tiles[slot];
+    let tile = entry & 0xFFFFFFu;
+    let mask = entry >> 24u;
     let tx = tile % P.ntx;
     let ty = tile / P.ntx;
-    let row = lid.x;
-    let iy = ty * TILE + row;
-    for (var col = 0u; col < TILE; col++) {
-        let ix = tx * TILE + col;
-        if (ix >= P.nx || iy >= P.ny) {
-            continue;
-        }
-        let idx = tile * TILE_CELLS + row * TILE + col;
-        let x = P.x0 + (f32(ix) + 0.5) * P.cell_m;
-        let y = P.y0 + (f32(iy) + 0.5) * P.cell_m;
-        cells[idx] = commit_cell(cells[idx], x, y);
+    let ix = tx * TILE + lid.x;
+    let iy = ty * TILE + lid.y;
+    if (ix >= P.nx || iy >= P.ny) {
+        return;
     }
+    let idx = tile * TILE_CELLS + lid.y * TILE + lid.x;
+    let x = P.x0 + (f32(ix) + 0.5) * P.cell_m;
+    let y = P.y0 + (f32(iy) + 0.5) * P.cell_m;
+    cells[idx] = commit_cell(cells[idx], x, y, mask);
 }

@@ -1,10 +1,16 @@
 // contact.wgsl — per-cell track–soil contact (evaluation only; history is changed by commit.wgsl).
 // soil.wgsl is prepended. CPU twin: src/cpu/contact.rs `contact` (same loop structure).
 //
-// One invocation per tile row (16 cells, processed in order), one workgroup per active tile.
-// Each invocation sums its cells' contributions per footprint into `partials`
-// (row-major: [row][footprint][component]); reduce.wgsl then sums rows in a fixed order,
-// so the result is deterministic without float atomics or barrier trees.
+// One workgroup per active tile, one invocation per cell. Each cell's contribution goes to
+// workgroup memory; after one barrier, 16 invocations each sum one tile row per footprint
+// (columns in order) into `partials` ([row][footprint][component]); reduce.wgsl then sums
+// rows in a fixed order. Deterministic without float atomics, and no barrier tree (a
+// 256-wide tree cost more than the whole contact pass on the software adapter).
+// Private arrays indexed by a run-time footprint index were slow there too, so the row
+// sums loop over footprints with plain vec4 accumulators.
+//
+// A tile entry is `tile_id | mask << 24`: the mask says which footprints' bounds overlap
+// the tile, so cells skip the others (uniform across the workgroup).
 
 @group(0) @binding(0) var<uniform> P: Params;
 @group(0) @binding(1) var<uniform> S: Soil;
@@ -57,29 +63,31 @@ fn contribution(fp: Footprint, e: Eval) -> array<f32, 16> {
     return o;
 }
 
-@compute @workgroup_size(16)
+const TILE_ID_MASK: u32 = 0xFFFFFFu;
+
+// Contributions of the tile's cells. Slot 11 (cell count) holds kb + 1 here (0: no contact);
+// the row sums turn it back into a count.
+var<workgroup> sh: array<array<vec4<f32>, 4>, 256>;
+
+@compute @workgroup_size(16, 16)
 fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>) {
     let slot = wid.y * 65535u + wid.x;
     if (slot >= P.n_tiles) {
         return;
     }
-    let tile = tiles[slot];
+    let entry = tiles[slot];
+    let tile = entry & TILE_ID_MASK;
+    let mask = entry >> 24u;
     let tx = tile % P.ntx;
     let ty = tile / P.ntx;
-    let row = lid.x;
-    var acc: array<array<f32, 16>, 8>;
-    for (var k = 0u; k < MAX_FP; k++) {
-        for (var q = 0u; q < NCOMP; q++) {
-            acc[k][q] = 0.0;
-        }
-    }
+    let row = lid.y;
+    let col = lid.x;
+    let li = row * TILE + col;
+    let ix = tx * TILE + col;
     let iy = ty * TILE + row;
-    for (var col = 0u; col < TILE; col++) {
-        let ix = tx * TILE + col;
-        if (ix >= P.nx || iy >= P.ny) {
-            continue;
-        }
-        let c = cells[tile * TILE_CELLS + row * TILE + col];
+    var o: array<f32, 16>;
+    if (ix < P.nx && iy < P.ny) {
+        let c = cells[tile * TILE_CELLS + li];
         let x = P.x0 + (f32(ix) + 0.5) * P.cell_m;
         let y = P.y0 + (f32(iy) + 0.5) * P.cell_m;
         // The deepest footprint over the cell wins (tracks never share a cell in practice).
@@ -87,6 +95,9 @@ fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
         best.hit = false;
         var kb = 0u;
         for (var k = 0u; k < P.n_fp; k++) {
+            if ((mask & (1u << k)) == 0u) {
+                continue;
+            }
             let e = eval_cell(S, fps[k], c, x, y, P.cell_m, P.dt_s);
             if (e.hit && (!best.hit || e.bottom < best.bottom)) {
                 best = e;
@@ -94,20 +105,51 @@ fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
             }
         }
         if (best.hit) {
-            let o = contribution(fps[kb], best);
-            for (var q = 0u; q < NCOMP; q++) {
-                if (q == 13u) {
-                    acc[kb][q] = max(acc[kb][q], o[q]);
-                } else {
-                    acc[kb][q] += o[q];
-                }
-            }
+            o = contribution(fps[kb], best);
+            o[11] = f32(kb + 1u);
         }
+    }
+    sh[li][0] = vec4<f32>(o[0], o[1], o[2], o[3]);
+    sh[li][1] = vec4<f32>(o[4], o[5], o[6], o[7]);
+    sh[li][2] = vec4<f32>(o[8], o[9], o[10], o[11]);
+    sh[li][3] = vec4<f32>(o[12], o[13], o[14], o[15]);
+    workgroupBarrier();
+    if (col != 0u) {
+        return;
     }
     let base = (slot * TILE + row) * MAX_FP * NCOMP;
     for (var k = 0u; k < P.n_fp; k++) {
-        for (var q = 0u; q < NCOMP; q++) {
-            partials[base + k * NCOMP + q] = acc[k][q];
+        var a0 = vec4<f32>(0.0);
+        var a1 = vec4<f32>(0.0);
+        var a2 = vec4<f32>(0.0);
+        var a3 = vec4<f32>(0.0);
+        if ((mask & (1u << k)) != 0u) {
+            for (var cc = 0u; cc < TILE; cc++) {
+                let q = sh[row * TILE + cc];
+                if (q[2].w == f32(k + 1u)) {
+                    a0 += q[0];
+                    a1 += q[1];
+                    a2 += vec4<f32>(q[2].xyz, 1.0);
+                    a3 = vec4<f32>(a3.x + q[3].x, max(a3.y, q[3].y), a3.z + q[3].z, a3.w + q[3].w);
+                }
+            }
         }
+        let b = base + k * NCOMP;
+        partials[b + 0u] = a0.x;
+        partials[b + 1u] = a0.y;
+        partials[b + 2u] = a0.z;
+        partials[b + 3u] = a0.w;
+        partials[b + 4u] = a1.x;
+        partials[b + 5u] = a1.y;
+        partials[b + 6u] = a1.z;
+        partials[b + 7u] = a1.w;
+        partials[b + 8u] = a2.x;
+        partials[b + 9u] = a2.y;
+        partials[b + 10u] = a2.z;
+        partials[b + 11u] = a2.w;
+        partials[b + 12u] = a3.x;
+        partials[b + 13u] = a3.y;
+        partials[b + 14u] = a3.z;
+        partials[b + 15u] = a3.w;
     }
 }

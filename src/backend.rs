@@ -7,6 +7,9 @@ use crate::grid::{Cell, GridSpec, InitialSurface, Params};
 use crate::soil::SoilGpu;
 use crate::wrench::{decode, Wrench, MAX_FP};
 
+/// Low 24 bits of a tile entry: the tile id; the high 8 bits are the footprint mask.
+pub const TILE_ID_MASK: u32 = 0xFF_FFFF;
+
 /// What a kernel set needs for one evaluation / commit.
 pub struct StepInputs<'a> {
     /// Params for contact/reduce (n_tiles = active tiles).
@@ -119,23 +122,42 @@ impl SoilGrid {
             });
         }
         self.fps = fps.to_vec();
-        self.tiles.clear();
+        // Tile entries are `tile_id | footprint_mask << 24` (see contact.wgsl).
         let margin = 2.0 * self.spec.cell_m;
-        for fp in fps {
+        let mut pairs: Vec<(u32, u32)> = Vec::new();
+        let mut ids = Vec::new();
+        for (k, fp) in fps.iter().enumerate() {
             let (x0, x1, y0, y1) = fp.bounds(margin);
-            self.spec.tiles_in_rect(x0, x1, y0, y1, &mut self.tiles);
+            ids.clear();
+            self.spec.tiles_in_rect(x0, x1, y0, y1, &mut ids);
+            pairs.extend(ids.iter().map(|&t| (t, 1u32 << k)));
         }
-        self.tiles.sort_unstable();
-        self.tiles.dedup();
-        self.commit_tiles.clear();
-        self.commit_tiles.extend_from_slice(&self.tiles);
-        self.commit_tiles.extend_from_slice(&self.last_committed);
-        self.commit_tiles.sort_unstable();
-        self.commit_tiles.dedup();
+        for &t in &self.last_committed {
+            pairs.push((t & TILE_ID_MASK, 0));
+        }
+        pairs.sort_unstable();
+        let merge = |pairs: &[(u32, u32)], keep_empty: bool| -> Vec<u32> {
+            let mut out: Vec<u32> = Vec::new();
+            let mut last = u32::MAX;
+            for &(t, m) in pairs {
+                if m == 0 && !keep_empty {
+                    continue;
+                }
+                if t == last {
+                    *out.last_mut().expect("pushed before") |= m << 24;
+                } else {
+                    out.push(t | m << 24);
+                    last = t;
+                }
+            }
+            out
+        };
+        self.tiles = merge(&pairs, false);
+        self.commit_tiles = merge(&pairs, true);
         Ok(())
     }
 
-    /// Tiles under the current footprints.
+    /// Tiles under the current footprints, as `tile_id | footprint_mask << 24`.
     pub fn active_tiles(&self) -> &[u32] {
         &self.tiles
     }
@@ -199,6 +221,18 @@ impl SoilGrid {
         let raw = self.run(|k, i| k.step(i))?;
         self.after_commit();
         Ok(decode(&raw, n))
+    }
+
+    /// Replace every cell (tile-major order, see [`GridSpec::index`]); for saved states and tests.
+    pub fn upload_cells(&mut self, cells: &[Cell]) -> Result<(), Error> {
+        if cells.len() != self.spec.storage_len() {
+            return Err(Error::Physics(format!(
+                "cell state has {} cells, the grid needs {}",
+                cells.len(),
+                self.spec.storage_len()
+            )));
+        }
+        self.kernels.upload_cells(cells)
     }
 
     /// Read every cell back (tile-major order, see [`GridSpec::index`]).

@@ -7,11 +7,12 @@ use crate::grid::{
 use crate::soil::{self, SoilGpu, PRESSURE_PEAT};
 
 use super::contact::best_footprint;
+use crate::backend::TILE_ID_MASK;
 
 /// Twin of `commit_cell` in commit.wgsl.
-pub fn commit_cell(p: &Params, s: &SoilGpu, fps: &[Footprint], c: &Cell, x: f32, y: f32) -> Cell {
+pub fn commit_cell(p: &Params, s: &SoilGpu, fps: &[Footprint], mask: u32, c: &Cell, x: f32, y: f32) -> Cell {
     let mut o = *c;
-    let Some((kb, best)) = best_footprint(p, s, fps, c, x, y) else {
+    let Some((kb, best)) = best_footprint(p, s, fps, mask, c, x, y) else {
         o.flags = c.flags & !F_IN_CONTACT;
         o.surf = c.z0 - c.ss - soil::rebound_sinkage(s, c.z1);
         o.p = 0.0;
@@ -56,7 +57,9 @@ pub fn commit_cell(p: &Params, s: &SoilGpu, fps: &[Footprint], c: &Cell, x: f32,
 
 /// Twin of the `commit` kernel over the tiles in `tiles`.
 pub fn commit(p: &Params, s: &SoilGpu, fps: &[Footprint], tiles: &[u32], cells: &mut [Cell]) {
-    for &tile in tiles.iter().take(p.n_tiles as usize) {
+    for &entry in tiles.iter().take(p.n_tiles as usize) {
+        let tile = entry & TILE_ID_MASK;
+        let mask = entry >> 24;
         let tx = tile % p.ntx;
         let ty = tile / p.ntx;
         for row in 0..TILE {
@@ -69,7 +72,7 @@ pub fn commit(p: &Params, s: &SoilGpu, fps: &[Footprint], tiles: &[u32], cells: 
                 let idx = (tile * TILE_CELLS + row * TILE + col) as usize;
                 let x = p.x0 + (ix as f32 + 0.5) * p.cell_m;
                 let y = p.y0 + (iy as f32 + 0.5) * p.cell_m;
-                cells[idx] = commit_cell(p, s, fps, &cells[idx], x, y);
+                cells[idx] = commit_cell(p, s, fps, mask, &cells[idx], x, y);
             }
         }
     }

@@ -3,6 +3,7 @@
 use glam::Vec3;
 
 use crate::footprint::{eval_cell, Eval, Footprint, MIN_NZ};
+use crate::backend::TILE_ID_MASK;
 use crate::grid::{Cell, Params, TILE, TILE_CELLS};
 use crate::soil::{SoilGpu, PRESSURE_PEAT};
 use crate::wrench::{MAX_FP, NCOMP, SLOT_MAX_ZC};
@@ -52,17 +53,22 @@ pub fn contribution(s: &SoilGpu, fp: &Footprint, e: &Eval) -> [f32; NCOMP] {
     o
 }
 
-/// Deepest footprint over a cell, shared by contact and commit (the loop both kernels run).
+/// Deepest footprint over a cell among those in `mask`, shared by contact and commit
+/// (the loop both kernels run).
 pub(crate) fn best_footprint(
     p: &Params,
     s: &SoilGpu,
     fps: &[Footprint],
+    mask: u32,
     c: &Cell,
     x: f32,
     y: f32,
 ) -> Option<(usize, Eval)> {
     let mut best: Option<(usize, Eval)> = None;
     for (k, fp) in fps.iter().enumerate().take(p.n_fp as usize) {
+        if mask & (1 << k) == 0 {
+            continue;
+        }
         let e = eval_cell(s, fp, c, x, y, p.cell_m, p.dt_s);
         if e.hit && best.as_ref().is_none_or(|(_, b)| e.bottom < b.bottom) {
             best = Some((k, e));
@@ -71,46 +77,56 @@ pub(crate) fn best_footprint(
     best
 }
 
-/// Twin of the `contact` kernel: writes row partials `[row][footprint][component]`.
-pub fn contact(
-    p: &Params,
-    s: &SoilGpu,
-    fps: &[Footprint],
-    tiles: &[u32],
-    cells: &[Cell],
-    partials: &mut Vec<f32>,
-) {
+/// Twin of the `contact` kernel: per-cell contributions of a tile (the workgroup memory),
+/// then one sum per tile row and footprint, columns in order, into row partials
+/// `[row][footprint][component]`.
+pub fn contact(p: &Params, s: &SoilGpu, fps: &[Footprint], tiles: &[u32], cells: &[Cell], partials: &mut Vec<f32>) {
     let rows = tiles.len() * TILE as usize;
     partials.clear();
     partials.resize(rows * MAX_FP * NCOMP, 0.0);
-    for (slot, &tile) in tiles.iter().enumerate().take(p.n_tiles as usize) {
+    let mut sh = [[0.0f32; NCOMP]; TILE_CELLS as usize];
+    for (slot, &entry) in tiles.iter().enumerate().take(p.n_tiles as usize) {
+        let tile = entry & TILE_ID_MASK;
+        let mask = entry >> 24;
         let tx = tile % p.ntx;
         let ty = tile / p.ntx;
         for row in 0..TILE {
-            let mut acc = [[0.0f32; NCOMP]; MAX_FP];
-            let iy = ty * TILE + row;
             for col in 0..TILE {
+                let li = (row * TILE + col) as usize;
                 let ix = tx * TILE + col;
-                if ix >= p.nx || iy >= p.ny {
-                    continue;
+                let iy = ty * TILE + row;
+                let mut o = [0.0f32; NCOMP];
+                if ix < p.nx && iy < p.ny {
+                    let c = &cells[(tile * TILE_CELLS) as usize + li];
+                    let x = p.x0 + (ix as f32 + 0.5) * p.cell_m;
+                    let y = p.y0 + (iy as f32 + 0.5) * p.cell_m;
+                    if let Some((kb, e)) = best_footprint(p, s, fps, mask, c, x, y) {
+                        o = contribution(s, &fps[kb], &e);
+                        o[11] = (kb + 1) as f32;
+                    }
                 }
-                let c = &cells[(tile * TILE_CELLS + row * TILE + col) as usize];
-                let x = p.x0 + (ix as f32 + 0.5) * p.cell_m;
-                let y = p.y0 + (iy as f32 + 0.5) * p.cell_m;
-                if let Some((kb, e)) = best_footprint(p, s, fps, c, x, y) {
-                    let o = contribution(s, &fps[kb], &e);
-                    for q in 0..NCOMP {
-                        if q == SLOT_MAX_ZC {
-                            acc[kb][q] = acc[kb][q].max(o[q]);
-                        } else {
-                            acc[kb][q] += o[q];
+                sh[li] = o;
+            }
+        }
+        for row in 0..TILE as usize {
+            let base = (slot * TILE as usize + row) * MAX_FP * NCOMP;
+            for k in 0..p.n_fp as usize {
+                let mut a = [0.0f32; NCOMP];
+                if mask & (1 << k) != 0 {
+                    for cc in 0..TILE as usize {
+                        let q = &sh[row * TILE as usize + cc];
+                        if q[11] == (k + 1) as f32 {
+                            for i in 0..NCOMP {
+                                a[i] = match i {
+                                    11 => a[i] + 1.0,
+                                    SLOT_MAX_ZC => a[i].max(q[i]),
+                                    _ => a[i] + q[i],
+                                };
+                            }
                         }
                     }
                 }
-            }
-            let base = (slot * TILE as usize + row as usize) * MAX_FP * NCOMP;
-            for (k, a) in acc.iter().enumerate().take(p.n_fp as usize) {
-                partials[base + k * NCOMP..base + (k + 1) * NCOMP].copy_from_slice(a);
+                partials[base + k * NCOMP..base + (k + 1) * NCOMP].copy_from_slice(&a);
             }
         }
     }

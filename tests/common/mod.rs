@@ -1,0 +1,61 @@
+//! Shared test helpers. GPU-path tests open the software adapter (or any adapter named by
+//! RUTGRID_TEST_ADAPTER=auto|gpu|software) and *fail* when none exists: CI must have lavapipe.
+#![allow(dead_code)]
+
+use rutgrid::adapter::{self, AdapterChoice};
+use rutgrid::cpu::CpuKernels;
+use rutgrid::grid::{GridSpec, InitialSurface};
+use rutgrid::soil::SoilGpu;
+use rutgrid::{Kernels, SoilGrid};
+
+/// The adapter the GPU-path tests use.
+pub fn choice() -> AdapterChoice {
+    match std::env::var("RUTGRID_TEST_ADAPTER").as_deref() {
+        Ok("gpu") => AdapterChoice::Gpu,
+        Ok("auto") => AdapterChoice::Auto,
+        _ => AdapterChoice::Software,
+    }
+}
+
+/// GPU kernels on the test adapter; panics (fails the test) when there is none.
+pub fn gpu_kernels() -> Box<dyn Kernels> {
+    if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
+        std::env::set_var("XDG_RUNTIME_DIR", std::env::temp_dir());
+    }
+    let ctx = adapter::open(choice()).unwrap_or_else(|e| panic!("GPU-path test needs an adapter: {e}"));
+    Box::new(ctx.kernels().expect("kernels compile"))
+}
+
+/// CPU twin kernels.
+pub fn cpu_kernels() -> Box<dyn Kernels> {
+    Box::new(CpuKernels::default())
+}
+
+/// A flat grid on the given kernels.
+pub fn flat_grid(spec: GridSpec, soil: SoilGpu, kernels: Box<dyn Kernels>) -> SoilGrid {
+    SoilGrid::new(spec, soil, &InitialSurface::Flat { height: 0.0 }, kernels).expect("grid")
+}
+
+/// The Xia et al. 2023 seafloor soil (SPEC §8), linear reload, Wong hump shear.
+pub fn xia_soil() -> SoilGpu {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/xia2023_plate.toml");
+    rutgrid::scene::load(&path, &[]).expect("xia scene").soil_gpu().expect("soil")
+}
+
+/// Tiny deterministic PRNG (xorshift), so failures reproduce.
+pub struct Rng(pub u64);
+impl Rng {
+    pub fn next(&mut self) -> u64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        self.0
+    }
+    /// Uniform in [lo, hi).
+    pub fn f(&mut self, lo: f32, hi: f32) -> f32 {
+        lo + (hi - lo) * ((self.next() >> 40) as f32 / (1u64 << 24) as f32)
+    }
+    pub fn pick(&mut self, n: u32) -> u32 {
+        (self.next() % n as u64) as u32
+    }
+}

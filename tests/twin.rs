@@ -1,0 +1,230 @@
+//! GPU kernels vs their CPU twins on identical inputs: random grids with random histories
+//! under random poses and soil models, and a physical case (the four Xia tracks).
+//!
+//! Tolerance: 1e-5 relative, plus an absolute floor of 1e-5 of the field's (or the
+//! wrench's) scale. The floor is needed because (a) per-footprint sums over thousands of
+//! cells cancel (lateral force, moments), so their error is relative to the summed
+//! magnitudes, not to the small result; and (b) cells exactly at the contact threshold
+//! carry pressures near zero that differ by pow/exp ULPs between lavapipe and libm.
+
+mod common;
+
+use common::*;
+use glam::Vec3;
+use rutgrid::footprint::{Footprint, FootprintPose, FootprintShape};
+use rutgrid::grid::{Cell, GridSpec, F_IN_CONTACT, F_SHEARED_PREV};
+use rutgrid::soil::{self, SoilGpu};
+use rutgrid::{SoilGrid, Wrench};
+
+fn random_soil(r: &mut Rng) -> SoilGpu {
+    let mut s = xia_soil();
+    s.pressure_model = r.pick(2);
+    s.kp = 2.0e5;
+    s.mm = 5.0e4;
+    s.mat_thickness_m = 0.15;
+    s.reload_law = r.pick(2);
+    s.kcr = 2.45e3;
+    s.kphir = 1.17e5;
+    s.shear_model = r.pick(3);
+    s.k_omega = 0.02;
+    s.cpm = 0.3;
+    s.cpr = 0.1;
+    s.kpm = 1.2;
+    s.kpr = 0.8;
+    s.ssp_res_ratio = 0.5;
+    s.slip_sinkage = r.pick(3);
+    s.residual_on_sheared = r.pick(2);
+    s
+}
+
+fn random_cells(spec: &GridSpec, soil: &SoilGpu, r: &mut Rng) -> Vec<Cell> {
+    let mut cells = vec![Cell::default(); spec.storage_len()];
+    for iy in 0..spec.ny {
+        for ix in 0..spec.nx {
+            let z0 = r.f(-0.02, 0.02);
+            let z1 = if r.pick(3) == 0 { 0.0 } else { r.f(0.0, 0.3) };
+            let mut c = Cell::virgin(z0);
+            c.z1 = z1;
+            c.p1 = soil::virgin_pressure(soil, 0.55, 0.8, z1);
+            c.ss = if r.pick(4) == 0 { r.f(0.0, 0.03) } else { 0.0 };
+            c.jx = r.f(-0.05, 0.05);
+            c.jy = r.f(-0.05, 0.05);
+            c.jmax = r.f(0.0, 0.08);
+            let passes = r.pick(4);
+            c.flags = passes
+                | if passes > 0 && r.pick(2) == 0 { F_IN_CONTACT } else { 0 }
+                | if r.pick(2) == 0 { F_SHEARED_PREV } else { 0 };
+            c.surf = z0 - c.ss - z1 * 0.9;
+            cells[spec.index(ix, iy)] = c;
+        }
+    }
+    cells
+}
+
+fn random_footprints(spec: &GridSpec, r: &mut Rng) -> Vec<Footprint> {
+    let n = 1 + r.pick(4) as usize;
+    (0..n)
+        .map(|_| {
+            let shape = FootprintShape {
+                length: r.f(0.3, 1.5),
+                width: r.f(0.15, 0.6),
+                r_front: if r.pick(2) == 0 { 0.0 } else { r.f(0.05, 0.3) },
+                r_rear: if r.pick(2) == 0 { 0.0 } else { r.f(0.05, 0.3) },
+                grouser_h: r.f(0.0, 0.05),
+                side_shear: r.pick(2) == 0,
+            };
+            let w = spec.nx as f32 * spec.cell_m;
+            let h = spec.ny as f32 * spec.cell_m;
+            let pose = FootprintPose {
+                center: Vec3::new(
+                    spec.x0 + r.f(0.2, 0.8) * w,
+                    spec.y0 + r.f(0.2, 0.8) * h,
+                    r.f(-0.3, -0.02),
+                ),
+                yaw: r.f(-3.14, 3.14),
+                pitch: r.f(-0.2, 0.2),
+                roll: r.f(-0.05, 0.05),
+                velocity: Vec3::new(r.f(-1.0, 1.0), r.f(-0.3, 0.3), r.f(-0.1, 0.1)),
+                omega: Vec3::new(r.f(-0.1, 0.1), r.f(-0.1, 0.1), r.f(-0.5, 0.5)),
+                v_belt: r.f(-1.0, 1.0),
+                slip: r.f(-0.5, 0.9),
+            };
+            Footprint::new(&shape, &pose)
+        })
+        .collect()
+}
+
+fn close(a: f32, b: f32, scale: f32) -> bool {
+    (a - b).abs() <= 1e-5 * b.abs() + 1e-5 * scale
+}
+
+fn compare_wrenches(case: &str, g: &[Wrench], c: &[Wrench]) {
+    assert_eq!(g.len(), c.len());
+    for (k, (g, c)) in g.iter().zip(c).enumerate() {
+        let fscale = c.force.length() + c.pressure_force.abs() + c.thrust_front.abs() + c.thrust_rear.abs();
+        let mscale = fscale * 3.0;
+        let pairs = [
+            ("Fx", g.force.x, c.force.x, fscale),
+            ("Fy", g.force.y, c.force.y, fscale),
+            ("Fz", g.force.z, c.force.z, fscale),
+            ("Mx", g.moment.x, c.moment.x, mscale),
+            ("My", g.moment.y, c.moment.y, mscale),
+            ("Mz", g.moment.z, c.moment.z, mscale),
+            ("normal_front", g.normal_front, c.normal_front, fscale),
+            ("normal_rear", g.normal_rear, c.normal_rear, fscale),
+            ("thrust_front", g.thrust_front, c.thrust_front, fscale),
+            ("thrust_rear", g.thrust_rear, c.thrust_rear, fscale),
+            ("area", g.area, c.area, c.area),
+            ("cells", g.cells, c.cells, c.cells.max(1.0) * 1e2),
+            ("pressure_along", g.pressure_along, c.pressure_along, fscale),
+            ("max_sinkage", g.max_sinkage, c.max_sinkage, 1.0),
+            ("bogged", g.bogged_cells, c.bogged_cells, c.cells.max(1.0) * 1e2),
+            ("pressure_force", g.pressure_force, c.pressure_force, fscale),
+        ];
+        for (name, a, b, scale) in pairs {
+            assert!(close(a, b, scale), "{case}: footprint {k} {name}: gpu {a} vs cpu {b} (scale {scale})");
+        }
+    }
+}
+
+fn compare_cells(case: &str, spec: &GridSpec, g: &[Cell], c: &[Cell]) {
+    let scale = |f: fn(&Cell) -> f32| c.iter().map(|x| f(x).abs()).fold(0.0f32, f32::max);
+    let fields: [(&str, fn(&Cell) -> f32); 10] = [
+        ("z0", |x| x.z0),
+        ("surf", |x| x.surf),
+        ("z1", |x| x.z1),
+        ("p1", |x| x.p1),
+        ("jx", |x| x.jx),
+        ("jy", |x| x.jy),
+        ("jmax", |x| x.jmax),
+        ("ss", |x| x.ss),
+        ("p", |x| x.p),
+        ("tau", |x| x.tau),
+    ];
+    let p_scale = scale(|x| x.p);
+    let scales: Vec<f32> = fields.iter().map(|(_, f)| scale(*f)).collect();
+    let mut hits = 0;
+    for iy in 0..spec.ny {
+        for ix in 0..spec.nx {
+            let i = spec.index(ix, iy);
+            let (a, b) = (&g[i], &c[i]);
+            if b.p > 0.0 {
+                hits += 1;
+            }
+            if a.flags != b.flags {
+                // Only a cell at the contact threshold may decide differently.
+                assert!(
+                    a.p.max(b.p) < 1e-4 * p_scale,
+                    "{case}: cell ({ix},{iy}) flags gpu {:#x} vs cpu {:#x} with p {} / {}",
+                    a.flags,
+                    b.flags,
+                    a.p,
+                    b.p
+                );
+                continue;
+            }
+            for ((name, f), &s) in fields.iter().zip(&scales) {
+                assert!(close(f(a), f(b), s), "{case}: cell ({ix},{iy}) {name}: gpu {} vs cpu {}", f(a), f(b));
+            }
+        }
+    }
+    assert!(hits > 0, "{case}: the case must press some cells");
+}
+
+fn run_both(case: &str, spec: GridSpec, soil: SoilGpu, cells: &[Cell], fps: &[Footprint], dt: f32) {
+    let mut grids: Vec<SoilGrid> = vec![flat_grid(spec, soil, gpu_kernels()), flat_grid(spec, soil, cpu_kernels())];
+    let mut w = Vec::new();
+    let mut out = Vec::new();
+    for g in grids.iter_mut() {
+        g.upload_cells(cells).unwrap();
+        g.set_dt(dt);
+        g.set_footprints(fps).unwrap();
+        w.push(g.evaluate().unwrap());
+        g.commit().unwrap();
+        // A second, moved step exercises the pass logic on committed state.
+        let moved: Vec<Footprint> = fps.iter().map(|f| Footprint { cx: f.cx + 0.03, cz: f.cz - 0.005, ..*f }).collect();
+        g.set_footprints(&moved).unwrap();
+        w.push(g.step().unwrap());
+        out.push(g.cells().unwrap());
+    }
+    compare_wrenches(&format!("{case} step 1"), &w[0], &w[2]);
+    compare_wrenches(&format!("{case} step 2"), &w[1], &w[3]);
+    compare_cells(case, &spec, &out[0], &out[1]);
+}
+
+#[test]
+fn gpu_matches_cpu_twin_on_random_grids_and_poses() {
+    let mut r = Rng(0x9E37_79B9_7F4A_7C15);
+    for case in 0..12 {
+        let spec = GridSpec { nx: 150 + r.pick(60), ny: 90 + r.pick(40), cell_m: 0.02, x0: -1.7, y0: -1.1 };
+        let soil = random_soil(&mut r);
+        let cells = random_cells(&spec, &soil, &mut r);
+        let fps = random_footprints(&spec, &mut r);
+        run_both(&format!("random case {case}"), spec, soil, &cells, &fps, r.f(1e-4, 5e-2));
+    }
+}
+
+#[test]
+fn gpu_matches_cpu_twin_on_xia_tracks() {
+    let spec = GridSpec { nx: 450, ny: 240, cell_m: 0.01, x0: -2.25, y0: -1.2 };
+    let soil = xia_soil();
+    let shape = FootprintShape { length: 1.41, width: 0.55, r_front: 0.175, r_rear: 0.226, grouser_h: 0.045, side_shear: true };
+    let fps: Vec<Footprint> = [(0.905, 0.8), (0.905, -0.8), (-0.905, 0.8), (-0.905, -0.8)]
+        .iter()
+        .map(|&(x, y)| {
+            Footprint::new(
+                &shape,
+                &FootprintPose {
+                    center: Vec3::new(x, y, -0.28),
+                    pitch: 0.02,
+                    velocity: Vec3::new(0.4, 0.0, 0.0),
+                    v_belt: 0.5,
+                    slip: 0.2,
+                    ..Default::default()
+                },
+            )
+        })
+        .collect();
+    let cells = spec.build_cells(&rutgrid::grid::InitialSurface::Flat { height: 0.0 });
+    run_both("xia four tracks", spec, soil, &cells, &fps, 1e-3);
+}
