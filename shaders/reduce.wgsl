@@ -1,7 +1,7 @@
 // reduce.wgsl — per-footprint wrench reduction of the row partials written by contact.wgsl.
 // soil.wgsl is prepended. CPU twin: src/cpu/reduce.rs `reduce`.
 //
-// One invocation per (footprint, component) sums all rows sequentially in row order:
+// One invocation per (footprint, component) sums all rows in row order:
 // a fixed order, so the same inputs give the same bits, and no barrier tree (which on the
 // software adapter cost more than the whole contact pass).
 
@@ -17,15 +17,27 @@ fn reduce(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let k = idx / NCOMP;
     let q = idx % NCOMP;
+    // Two-level sum (blocks of 64 rows, then the blocks): same fixed order every time, and
+    // the f32 round-off grows with 64 + rows/64 instead of rows.
     var s = 0.0;
     if (k < P.n_fp) {
         let rows = P.n_tiles * TILE;
-        for (var r = 0u; r < rows; r++) {
-            let v = partials[r * MAX_FP * NCOMP + idx];
+        var r = 0u;
+        while (r < rows) {
+            let end = min(r + 64u, rows);
+            var blk = 0.0;
+            for (; r < end; r++) {
+                let v = partials[r * MAX_FP * NCOMP + idx];
+                if (q == 13u) {
+                    blk = max(blk, v);
+                } else {
+                    blk += v;
+                }
+            }
             if (q == 13u) {
-                s = max(s, v);
+                s = max(s, blk);
             } else {
-                s += v;
+                s += blk;
             }
         }
     }

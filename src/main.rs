@@ -42,7 +42,7 @@ enum Cmd {
     Plate {
         /// Scene file (TOML) with a [plate] table.
         scene: PathBuf,
-        /// Output directory (plate.csv, summary.json).
+        /// Output directory (plate.csv, summary.json, rut.png).
         #[arg(long)]
         out: PathBuf,
         #[command(flatten)]
@@ -95,7 +95,7 @@ fn summary_base(
         "scene": scene.scene,
         "status": status,
         "adapter": grid.backend_info(),
-        "grid": { "nx": g.nx, "ny": g.ny, "cell_m": g.cell_m },
+        "grid": { "nx": g.nx, "ny": g.ny, "cell_m": rutgrid::output::decimal(g.cell_m) },
         "steps": grid.steps(),
         "sim_time_s": sim_time,
         "wall_time_s": wall,
@@ -135,6 +135,8 @@ fn cmd_plate(scene_path: &Path, out: &Path, c: &Common) -> Result<()> {
         table.row(&[r.t_s, r.sinkage_m, r.pressure_pa]);
     }
     table.save(&out.join("plate.csv"))?;
+    let cells = grid.cells()?;
+    rutgrid::output::write_depth_png(grid.spec(), &cells, &out.join("rut.png"))?;
     let mut summary = summary_base(
         &scene,
         &grid,

@@ -3,7 +3,7 @@
 use crate::grid::{Params, TILE};
 use crate::wrench::{MAX_FP, NCOMP, SLOT_MAX_ZC};
 
-/// Twin of the `reduce` kernel: one sequential sum per (footprint, component), rows in order.
+/// Twin of the `reduce` kernel: two-level sum per (footprint, component), rows in order.
 pub fn reduce(p: &Params, partials: &[f32]) -> Vec<f32> {
     let mut out = vec![0.0f32; MAX_FP * NCOMP];
     for (idx, o) in out.iter_mut().enumerate() {
@@ -12,12 +12,23 @@ pub fn reduce(p: &Params, partials: &[f32]) -> Vec<f32> {
         let mut s = 0.0f32;
         if k < p.n_fp as usize {
             let rows = p.n_tiles as usize * TILE as usize;
-            for r in 0..rows {
-                let v = partials[r * MAX_FP * NCOMP + idx];
+            let mut r = 0usize;
+            while r < rows {
+                let end = (r + 64).min(rows);
+                let mut blk = 0.0f32;
+                while r < end {
+                    let v = partials[r * MAX_FP * NCOMP + idx];
+                    if q == SLOT_MAX_ZC {
+                        blk = blk.max(v);
+                    } else {
+                        blk += v;
+                    }
+                    r += 1;
+                }
                 if q == SLOT_MAX_ZC {
-                    s = s.max(v);
+                    s = s.max(blk);
                 } else {
-                    s += v;
+                    s += blk;
                 }
             }
         }

@@ -1,0 +1,127 @@
+//! The binary: bad inputs exit non-zero with one line naming the key and the allowed range
+//! (never a panic); `plate` writes plate.csv with the contract's columns.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn bin() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_rutgrid"));
+    c.env_remove("XDG_RUNTIME_DIR");
+    c
+}
+
+fn scene_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes")
+}
+
+/// Run the binary and return (status ok, stderr).
+fn run(args: &[&str]) -> (bool, String, String) {
+    let out = bin().args(args).output().expect("run rutgrid");
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn expect_error(args: &[&str], must_contain: &[&str]) {
+    let (ok, _, err) = run(args);
+    assert!(!ok, "{args:?} should fail");
+    assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
+    let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
+    assert_eq!(lines.len(), 1, "{args:?}: expected one line, got {err:?}");
+    for m in must_contain {
+        assert!(lines[0].contains(m), "{args:?}: {:?} lacks {m:?}", lines[0]);
+    }
+}
+
+fn write_tmp(name: &str, text: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("rutgrid-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn plate_scene() -> String {
+    scene_dir().join("xia2023_plate.toml").to_string_lossy().into_owned()
+}
+
+#[test]
+fn missing_file_is_one_line() {
+    expect_error(&["plate", "no/such/scene.toml", "--out", "/tmp/x"], &["no/such/scene.toml", "cannot read scene"]);
+}
+
+#[test]
+fn malformed_toml_is_one_line() {
+    let p = write_tmp("bad.toml", "[terrain\ncell_m = 0.01\n");
+    expect_error(&["plate", p.to_str().unwrap(), "--out", "/tmp/x"], &["bad.toml", "malformed TOML"]);
+}
+
+#[test]
+fn negative_n_names_key_and_range() {
+    expect_error(&["plate", &plate_scene(), "--out", "/tmp/x", "--set", "soil.n=-0.5"], &["xia2023_plate.toml", "soil.n", "-0.5", "(0, 2]"]);
+}
+
+#[test]
+fn negative_plate_width_names_key_and_range() {
+    expect_error(&["plate", &plate_scene(), "--out", "/tmp/x", "--set", "plate.width_m=-0.55"], &["plate.width_m", "(0, 100]"]);
+}
+
+#[test]
+fn unknown_key_is_an_error() {
+    expect_error(&["plate", &plate_scene(), "--out", "/tmp/x", "--set", "soil.kphii=1"], &["soil", "unknown field `kphii`"]);
+    let text = std::fs::read_to_string(plate_scene()).unwrap().replace("[sim]", "[sim]\nfoo = 1");
+    let p = write_tmp("unknown.toml", &text);
+    expect_error(&["plate", p.to_str().unwrap(), "--out", "/tmp/x"], &["unknown.toml", "sim", "unknown field `foo`"]);
+}
+
+#[test]
+fn wrong_type_names_key() {
+    expect_error(&["plate", &plate_scene(), "--out", "/tmp/x", "--set", "terrain.cell_m=\"fine\""], &["terrain.cell_m", "invalid type"]);
+}
+
+#[test]
+fn missing_required_model_key_names_it() {
+    expect_error(
+        &["plate", &plate_scene(), "--out", "/tmp/x", "--set", "soil.pressure_model=peat"],
+        &["soil.kp", "required when soil.pressure_model = \"peat\""],
+    );
+}
+
+#[test]
+fn plate_writes_csv_with_contract_columns_and_clean_stderr() {
+    let out = std::env::temp_dir().join(format!("rutgrid-cli-plate-{}", std::process::id()));
+    let (ok, stdout, err) = run(&[
+        "plate",
+        &plate_scene(),
+        "--out",
+        out.to_str().unwrap(),
+        "--set",
+        "terrain.cell_m=0.02",
+        "--set",
+        "plate.rate_mps=0.2",
+        "--adapter",
+        "software",
+    ]);
+    assert!(ok, "plate failed: {err}");
+    assert!(err.trim().is_empty(), "stderr must stay clean (Mesa's XDG_RUNTIME_DIR warning included): {err:?}");
+    assert!(stdout.contains("22150 Pa @ 0.2878 m"), "{stdout}");
+    let csv = std::fs::read_to_string(out.join("plate.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(lines.next(), Some("t_s,sinkage_m,pressure_pa"));
+    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    let peak = rows.iter().map(|r| r[2]).fold(0.0, f64::max);
+    assert!((peak - 30000.0).abs() < 1.0, "final target reached: {peak}");
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["status"], "ok");
+    assert_eq!(summary["adapter"]["device_type"], "Cpu");
+    assert_eq!(summary["grid"]["cell_m"], 0.02);
+}
+
+#[test]
+fn adapters_lists_and_chooses() {
+    let (ok, stdout, err) = run(&["adapters"]);
+    assert!(ok, "{err}");
+    assert!(stdout.contains("would use"), "{stdout}");
+}
