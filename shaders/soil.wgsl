@@ -305,7 +305,9 @@ fn eval_cell(s: Soil, fp: Footprint, c: Cell, x: f32, y: f32, h: f32, dt: f32) -
     // A belt element carries its shear displacement from the front of the contact, so
     // the cell's j grows at the slip rate times (cell speed along the belt / belt speed):
     // at steady slip i this gives Wong's j = i·x (x from the front). Without a belt
-    // (plates) it is the plain time integral.
+    // (plates) it is the plain time integral. At a vertical end the increment is weighted
+    // by the covered fraction along the track, which makes the cell-average j exactly
+    // i·(distance of the edge past the cell centre) once the edge has crossed the cell.
     var f = 1.0;
     if (abs(fp.v_belt) > 1.0e-6) {
         f = clamp(dot(vframe, t) / fp.v_belt, 0.0, 10.0);
@@ -314,7 +316,7 @@ fn eval_cell(s: Soil, fp: Footprint, c: Cell, x: f32, y: f32, h: f32, dt: f32) -
     if (new_pass) {
         j0 = vec2<f32>(0.0, 0.0);
     }
-    e.j = j0 + e.vs.xy * (f * dt);
+    e.j = j0 + e.vs.xy * (f * dt * pb.w);
     var residual = (c.flags & F_SHEARED_PREV) != 0u;
     if (new_pass) {
         residual = c.jmax >= s.sheared_after_m && passes > 0u;

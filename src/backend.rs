@@ -223,6 +223,17 @@ impl SoilGrid {
         Ok(decode(&raw, n))
     }
 
+    /// Start over on virgin soil.
+    pub fn reset(&mut self, surface: &InitialSurface) -> Result<(), Error> {
+        self.kernels.upload_cells(&self.spec.build_cells(surface))?;
+        self.last_committed.clear();
+        self.fps.clear();
+        self.tiles.clear();
+        self.commit_tiles.clear();
+        self.step = 0;
+        Ok(())
+    }
+
     /// Replace every cell (tile-major order, see [`GridSpec::index`]); for saved states and tests.
     pub fn upload_cells(&mut self, cells: &[Cell]) -> Result<(), Error> {
         if cells.len() != self.spec.storage_len() {

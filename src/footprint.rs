@@ -285,7 +285,7 @@ pub fn eval_cell(s: &SoilGpu, fp: &Footprint, c: &Cell, x: f32, y: f32, h: f32, 
     } else {
         Vec2::new(c.jx, c.jy)
     };
-    e.j = j0 + Vec2::new(e.vs.x, e.vs.y) * (f * dt);
+    e.j = j0 + Vec2::new(e.vs.x, e.vs.y) * (f * dt * pb[3]);
     let mut residual = c.flags & F_SHEARED_PREV != 0;
     if new_pass {
         residual = c.jmax >= s.sheared_after_m && passes > 0;

@@ -14,6 +14,7 @@
 pub mod adapter;
 pub mod backend;
 pub mod cpu;
+pub mod drawbar;
 pub mod error;
 pub mod footprint;
 pub mod gpu;

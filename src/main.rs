@@ -3,6 +3,8 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use std::io::Write;
+
 use anyhow::{bail, Context, Result};
 use clap::{Args, Parser, Subcommand};
 
@@ -11,6 +13,13 @@ use rutgrid::output::{write_atomic, Table};
 use rutgrid::plate::{run_plate, PlateRig};
 use rutgrid::scene::{self, Scene};
 use rutgrid::SoilGrid;
+
+/// Print a line to stdout, ignoring a closed pipe (`rutgrid ... | head` must not panic).
+macro_rules! say {
+    ($($t:tt)*) => {{
+        let _ = writeln!(std::io::stdout(), $($t)*);
+    }};
+}
 
 #[derive(Parser)]
 #[command(
@@ -43,6 +52,22 @@ enum Cmd {
         /// Scene file (TOML) with a [plate] table.
         scene: PathBuf,
         /// Output directory (plate.csv, summary.json, rut.png).
+        #[arg(long)]
+        out: PathBuf,
+        #[command(flatten)]
+        common: Common,
+    },
+    /// Thrust–slip rig: one rigid track at fixed slips over fresh soil, to steady state.
+    Drawbar {
+        /// Scene file (TOML) with a [rig] table.
+        scene: PathBuf,
+        /// Slips FROM:TO:STEP (e.g. 0.02:0.5:0.02); each in [-0.95, 0.99].
+        #[arg(long, value_name = "FROM:TO:STEP")]
+        slip: String,
+        /// Passes over the same rut at each slip; the last pass is reported (2: residual shear).
+        #[arg(long, default_value_t = 1)]
+        passes: u32,
+        /// Output directory (drawbar.csv, summary.json).
         #[arg(long)]
         out: PathBuf,
         #[command(flatten)]
@@ -156,7 +181,7 @@ fn cmd_plate(scene_path: &Path, out: &Path, c: &Common) -> Result<()> {
             .iter()
             .map(|p| format!("{:.0} Pa @ {:.4} m", p.target_pa, p.sinkage_m))
             .collect();
-        println!(
+        say!(
             "plate: {} rows on {} ({}); {}; wrote {}",
             run.rows.len(),
             grid.backend_info().name,
@@ -168,15 +193,127 @@ fn cmd_plate(scene_path: &Path, out: &Path, c: &Common) -> Result<()> {
     Ok(())
 }
 
+/// Parse FROM:TO:STEP into the list of slips (inclusive of TO within round-off).
+fn parse_slips(arg: &str) -> Result<Vec<f32>> {
+    let parts: Vec<&str> = arg.split(':').collect();
+    let bad = || anyhow::anyhow!("--slip {arg}: expected FROM:TO:STEP with -0.95 <= FROM <= TO <= 0.99 and STEP > 0 (e.g. 0.02:0.5:0.02)");
+    let nums: Vec<f64> = match parts.len() {
+        1 => vec![parts[0].trim().parse().map_err(|_| bad())?; 2].into_iter().chain([1.0]).collect(),
+        3 => parts.iter().map(|p| p.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|_| bad())?,
+        _ => return Err(bad()),
+    };
+    let (from, to, step) = (nums[0], nums[1], nums[2]);
+    if !(from.is_finite() && to.is_finite() && step.is_finite()) || step <= 0.0 || from > to || from < -0.95 || to > 0.99 {
+        return Err(bad());
+    }
+    let n = ((to - from) / step + 1e-9).floor() as usize;
+    if n > 10_000 {
+        return Err(bad());
+    }
+    Ok((0..=n).map(|k| ((from + k as f64 * step) * 1e9).round() as f32 / 1e9).collect())
+}
+
+fn cmd_drawbar(scene_path: &Path, slip: &str, passes: u32, out: &Path, c: &Common) -> Result<()> {
+    use rutgrid::drawbar::{closed_form_thrust, run_drawbar, travel_m, DrawbarRig};
+    use rutgrid::soil::estimators;
+    let slips = parse_slips(slip)?;
+    if passes == 0 {
+        bail!("--passes 0: allowed 1 or more");
+    }
+    let scene = scene::load(scene_path, &c.sets)?;
+    let Some(rig) = scene.rig.clone() else {
+        bail!("{}: rig: missing; `rutgrid drawbar` needs a [rig] table", scene_path.display());
+    };
+    let mut grid = open_grid(&scene, c.adapter)?;
+    let g = *grid.spec();
+    let margin = rig.wheel_radius_m + 3.0 * g.cell_m;
+    let x_start = g.x0 + margin;
+    let need = rig.length_m + travel_m(&rig) + 2.0 * margin;
+    let have = g.nx as f32 * g.cell_m;
+    if need > have {
+        bail!(
+            "{}: terrain.size_m[0] = {have} m is too short for the rig; allowed >= {need:.3} m (track length + (settle_lengths + measure_lengths)·length + margins)",
+            scene_path.display()
+        );
+    }
+    if rig.width_m + 4.0 * g.cell_m > g.ny as f32 * g.cell_m {
+        bail!("{}: terrain.size_m[1] = {} m is narrower than the track; allowed >= {:.3} m", scene_path.display(), g.ny as f32 * g.cell_m, rig.width_m + 4.0 * g.cell_m);
+    }
+    let surface = scene.initial_surface()?;
+    let y = g.y0 + 0.5 * g.ny as f32 * g.cell_m;
+    let surface_z = surface.height(x_start, y, &g);
+    let soil = grid.soil().to_owned();
+    let sp = &scene.soil;
+    let phi = (sp.phi_deg as f64).to_radians();
+    let (nc0, ng0) = estimators::bearing_factors(phi);
+    let nc = sp.nc.map_or(nc0, |v| v as f64);
+    let ngamma = sp.ngamma.map_or(ng0, |v| v as f64);
+    let residual = passes > 1 && soil.residual_on_sheared == 1;
+    let header = [
+        "slip", "thrust_N", "normal_N", "R_compaction_N", "R_bulldozing_N", "drawbar_N", "sinkage_front_m", "sinkage_rear_m",
+        "thrust_front_N", "thrust_rear_N", "R_grid_N", "thrust_closed_form_N", "thrust_rel_error",
+    ];
+    let mut table = Table::new(&header);
+    let wall = Instant::now();
+    let b = rig.width_m as f64;
+    for &i in &slips {
+        grid.reset(&surface)?;
+        let rig_at = DrawbarRig { surface_z, y, x_start };
+        let mut pt = run_drawbar(&mut grid, &rig, rig_at, i)?;
+        for _ in 1..passes {
+            pt = run_drawbar(&mut grid, &rig, rig_at, i)?;
+        }
+        let z_rear = pt.sinkage_rear_m;
+        let rc = match scene.soil.pressure_model {
+            scene::PressureModel::Bekker => estimators::compaction(b, soil.kc as f64, soil.kphi as f64, soil.n as f64, z_rear),
+            scene::PressureModel::Peat => {
+                let (l, kp, mm) = (rig.length_m as f64, soil.kp as f64, soil.mm as f64);
+                let dh = 2.0 * l * b / (l + b);
+                b * (kp * z_rear * z_rear / 2.0 + 4.0 * mm / dh * z_rear.powi(3) / 3.0)
+            }
+        };
+        let rb = estimators::bulldozing(b, soil.c as f64, phi, sp.gamma_n_m3 as f64, nc, ngamma, z_rear);
+        let cf = closed_form_thrust(&rig, &soil, i as f64, residual);
+        let err = if cf.abs() > 0.0 { (pt.thrust_n - cf) / cf.abs() } else { 0.0 };
+        table.row(&[
+            rutgrid::output::decimal(i),
+            pt.thrust_n,
+            pt.normal_n,
+            rc,
+            rb,
+            pt.thrust_n - rc - rb,
+            pt.sinkage_front_m,
+            pt.sinkage_rear_m,
+            pt.thrust_front_n,
+            pt.thrust_rear_n,
+            -pt.pressure_along_n,
+            cf,
+            err,
+        ]);
+        if !c.quiet {
+            say!("slip {i:>6.3}: thrust {:>10.1} N (closed form {cf:>10.1} N, {:+.2} %), sinkage {:.4} m", pt.thrust_n, err * 100.0, z_rear);
+        }
+    }
+    table.save(&out.join("drawbar.csv"))?;
+    let mut summary = summary_base(&scene, &grid, "ok", 0.0, wall.elapsed().as_secs_f64());
+    summary["slips"] = serde_json::json!(slips.len());
+    summary["passes"] = serde_json::json!(passes);
+    write_json(&out.join("summary.json"), &summary)?;
+    if !c.quiet {
+        say!("wrote {}", out.join("drawbar.csv").display());
+    }
+    Ok(())
+}
+
 fn cmd_adapters(c: &Common) -> Result<()> {
     let all = adapter::list();
     if all.is_empty() {
-        println!(
+        say!(
             "no adapters found (install a Vulkan driver: apt-get install mesa-vulkan-drivers)"
         );
     }
     for a in &all {
-        println!(
+        say!(
             "{:<40} {:<14} {:<8} {}",
             a.info.name,
             format!("{:?}", a.info.device_type),
@@ -185,7 +322,7 @@ fn cmd_adapters(c: &Common) -> Result<()> {
         );
     }
     let chosen = adapter::open(c.adapter).context("selecting an adapter")?;
-    println!(
+    say!(
         "would use ({:?}): {} ({:?})",
         c.adapter, chosen.info.name, chosen.info.backend
     );
@@ -197,6 +334,7 @@ fn main() {
     let cli = Cli::parse();
     let result = match &cli.cmd {
         Cmd::Plate { scene, out, common } => cmd_plate(scene, out, common),
+        Cmd::Drawbar { scene, slip, passes, out, common } => cmd_drawbar(scene, slip, *passes, out, common),
         Cmd::Adapters { common } => cmd_adapters(common),
     };
     if let Err(e) = result {

@@ -194,6 +194,18 @@ pub struct SoilSpec {
     /// Soil unit weight γs [N/m³] (estimators; default 0).
     #[serde(default)]
     pub gamma_n_m3: f32,
+    /// Bearing-capacity factor Nc for the bulldozing estimator (default: from φ, Prandtl).
+    #[serde(default)]
+    pub nc: Option<f32>,
+    /// Bearing-capacity factor Nγ for the bulldozing estimator (default: from φ, Vesić).
+    #[serde(default)]
+    pub ngamma: Option<f32>,
+    /// Nc of rutted soil (default: from φr).
+    #[serde(default)]
+    pub ncr: Option<f32>,
+    /// Nγ of rutted soil (default: from φr).
+    #[serde(default)]
+    pub ngammar: Option<f32>,
     /// Shear model parameters.
     #[serde(default)]
     pub shear: ShearSpec,

@@ -2,6 +2,7 @@
 //! `shaders/soil.wgsl` (same names, same branches), plus the closed forms used as oracles.
 
 pub mod closed_form;
+pub mod estimators;
 mod params;
 
 pub use params::*;

@@ -1,0 +1,97 @@
+//! Classical resistance estimators (SPEC §6): textbook formulas reported beside the grid's
+//! own forces so users can compare with hand calculations. They never act on the vehicle.
+
+/// Bearing-capacity factors (Nc, Nγ) estimated from φ when a scene gives none:
+/// Prandtl/Reissner Nq = e^(π·tanφ)·tan²(45° + φ/2), Nc = (Nq − 1)·cotφ (5.14 at φ = 0),
+/// Vesić Nγ = 2·(Nq + 1)·tanφ.
+pub fn bearing_factors(phi_rad: f64) -> (f64, f64) {
+    let t = phi_rad.tan();
+    let nq = (std::f64::consts::PI * t).exp() * (std::f64::consts::FRAC_PI_4 + 0.5 * phi_rad).tan().powi(2);
+    let nc = if t > 1e-9 { (nq - 1.0) / t } else { 2.0 + std::f64::consts::PI };
+    (nc, 2.0 * (nq + 1.0) * t)
+}
+
+/// Compaction resistance Rc = b/(n+1)·(kc/b + kφ)·z^(n+1) [N], z = rut depth at the rear.
+pub fn compaction(b: f64, kc: f64, kphi: f64, n: f64, z: f64) -> f64 {
+    if z <= 0.0 {
+        return 0.0;
+    }
+    b / (n + 1.0) * (kc / b + kphi) * z.powf(n + 1.0)
+}
+
+/// Compaction with Baek slip sinkage: Rc0/L·∫0..L (3.78 − 2.78·e^(−(0.009·i·x)^1.77))^(n+1) dx,
+/// x in mm inside the exponent (midpoint rule, 2000 intervals).
+pub fn compaction_baek(rc0: f64, n: f64, i: f64, l: f64) -> f64 {
+    let m = 2000;
+    let dx = l / m as f64;
+    let s: f64 = (0..m)
+        .map(|k| {
+            let x_mm = (k as f64 + 0.5) * dx * 1000.0;
+            (3.78 - 2.78 * (-(0.009 * i.abs() * x_mm).powf(1.77)).exp()).powf(n + 1.0)
+        })
+        .sum();
+    rc0 * s * dx / l
+}
+
+/// Rankine passive bulldozing resistance Rb = b·[0.67·c·z·Kc + 0.5·z²·γs·Kγ] [N],
+/// Kc = (Nc − tanφ)·cos²φ, Kγ = (2·Nγ/tanφ + 1)·cos²φ.
+pub fn bulldozing(b: f64, c: f64, phi_rad: f64, gamma: f64, nc: f64, ngamma: f64, z: f64) -> f64 {
+    if z <= 0.0 {
+        return 0.0;
+    }
+    let (t, c2) = (phi_rad.tan(), phi_rad.cos().powi(2));
+    let kc = (nc - t) * c2;
+    let kg = if t > 1e-9 { (2.0 * ngamma / t + 1.0) * c2 } else { c2 };
+    b * (0.67 * c * z * kc + 0.5 * z * z * gamma * kg)
+}
+
+/// Xia's velocity coefficient CsV = 2·[1 − 1/(1 + (Vx/V0)^0.75)].
+pub fn velocity_coefficient(vx: f64, v0: f64) -> f64 {
+    2.0 * (1.0 - 1.0 / (1.0 + (vx.abs() / v0).powf(0.75)))
+}
+
+/// Wang's slip-sinkage resistance R_I = p_w·A·h_g·i/(L·(1 − i)) [N].
+pub fn slip_sinkage_resistance(p: f64, area: f64, hg: f64, i: f64, l: f64) -> f64 {
+    if i <= 0.0 || i >= 1.0 {
+        return 0.0;
+    }
+    p * area * hg * i / (l * (1.0 - i))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bearing_factors_match_tables() {
+        let (nc, ng) = bearing_factors(0.0);
+        assert!((nc - 5.14).abs() < 0.01 && ng.abs() < 1e-12);
+        // φ = 30°: Nc = 30.14, Nγ(Vesić) = 22.40.
+        let (nc, ng) = bearing_factors(30f64.to_radians());
+        assert!((nc - 30.14).abs() < 0.01, "{nc}");
+        assert!((ng - 22.40).abs() < 0.01, "{ng}");
+    }
+
+    #[test]
+    fn compaction_is_the_work_of_pressing_a_rut() {
+        // Rc = b·∫0..z p dz for Bekker p.
+        let (b, kc, kphi, n, z) = (0.55, 810.0, 38800.0, 0.48, 0.287);
+        let m = 100_000;
+        let dz = z / m as f64;
+        let w: f64 = (0..m).map(|k| (kc / b + kphi) * ((k as f64 + 0.5) * dz).powf(n)).sum::<f64>() * dz * b;
+        assert!((compaction(b, kc, kphi, n, z) - w).abs() < 1e-6 * w);
+    }
+
+    #[test]
+    fn baek_compaction_exceeds_static_and_grows_with_slip() {
+        let a = compaction_baek(100.0, 0.8, 0.1, 0.155);
+        let b = compaction_baek(100.0, 0.8, 0.5, 0.155);
+        assert!(a > 100.0 && b > a);
+        assert!((compaction_baek(100.0, 0.8, 0.0, 0.155) - 100.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn velocity_coefficient_is_one_at_v0() {
+        assert!((velocity_coefficient(0.5, 0.5) - 1.0).abs() < 1e-12);
+    }
+}
