@@ -37,7 +37,14 @@ fn xia_soil() -> SoilGpu {
 
 /// Four Xia tracks (1.41 × 0.55 m, 1.6 m apart, 0.4 m front/rear gap), driven at 20 % slip.
 fn tracks(z: f32) -> Vec<Footprint> {
-    let shape = FootprintShape { length: 1.41, width: 0.55, r_front: 0.175, r_rear: 0.226, grouser_h: 0.045, side_shear: false };
+    let shape = FootprintShape {
+        length: 1.41,
+        width: 0.55,
+        r_front: 0.175,
+        r_rear: 0.226,
+        grouser_h: 0.045,
+        side_shear: false,
+    };
     let mut v = Vec::new();
     for (x, y) in [(0.905, 0.8), (0.905, -0.8), (-0.905, 0.8), (-0.905, -0.8)] {
         let pose = FootprintPose {
@@ -53,13 +60,30 @@ fn tracks(z: f32) -> Vec<Footprint> {
 }
 
 fn measure(name: &str, kernels: Box<dyn Kernels>, cell_m: f32, iters: u32) -> serde_json::Value {
-    let spec = GridSpec { nx: (4.5 / cell_m) as u32, ny: (2.4 / cell_m) as u32, cell_m, x0: -2.25, y0: -1.2 };
-    let mut grid = SoilGrid::new(spec, xia_soil(), &InitialSurface::Flat { height: 0.0 }, kernels).expect("grid");
+    let spec = GridSpec {
+        nx: (4.5 / cell_m) as u32,
+        ny: (2.4 / cell_m) as u32,
+        cell_m,
+        x0: -2.25,
+        y0: -1.2,
+    };
+    let mut grid = SoilGrid::new(
+        spec,
+        xia_soil(),
+        &InitialSurface::Flat { height: 0.0 },
+        kernels,
+    )
+    .expect("grid");
     let info = grid.backend_info();
     grid.set_dt(1e-3);
     let fps = tracks(-0.25);
     grid.set_footprints(&fps).unwrap();
-    let cells_in_contact = grid.evaluate().unwrap().iter().map(|w| w.cells).sum::<f32>() as f64;
+    let cells_in_contact = grid
+        .evaluate()
+        .unwrap()
+        .iter()
+        .map(|w| w.cells)
+        .sum::<f32>() as f64;
     let tiles = grid.active_tiles().len();
     // warm-up
     for _ in 0..5 {
@@ -92,17 +116,37 @@ fn measure(name: &str, kernels: Box<dyn Kernels>, cell_m: f32, iters: u32) -> se
 }
 
 fn main() {
-    let cell_m: f32 = std::env::var("RUTGRID_BENCH_CELL_M").ok().and_then(|s| s.parse().ok()).unwrap_or(0.01);
-    let iters: u32 = std::env::var("RUTGRID_BENCH_ITERS").ok().and_then(|s| s.parse().ok()).unwrap_or(200);
+    let cell_m: f32 = std::env::var("RUTGRID_BENCH_CELL_M")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0.01);
+    let iters: u32 = std::env::var("RUTGRID_BENCH_ITERS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(200);
     let ctx = adapter::open(AdapterChoice::Auto).expect("adapter");
-    let gpu = measure("gpu", Box::new(ctx.kernels().expect("kernels")), cell_m, iters);
+    let gpu = measure(
+        "gpu",
+        Box::new(ctx.kernels().expect("kernels")),
+        cell_m,
+        iters,
+    );
     println!("{gpu}");
-    let cpu = measure("cpu_twin", Box::new(CpuKernels::default()), cell_m, (iters / 10).max(3));
+    let cpu = measure(
+        "cpu_twin",
+        Box::new(CpuKernels::default()),
+        cell_m,
+        (iters / 10).max(3),
+    );
     println!("{cpu}");
     let ratio = cpu["evaluate_s"].as_f64().unwrap() / gpu["evaluate_s"].as_f64().unwrap();
     let summary = serde_json::json!({"results": [gpu, cpu], "gpu_over_cpu_twin_speedup_evaluate": ratio,
         "gpu_over_cpu_twin_speedup_step": cpu["step_s"].as_f64().unwrap() / gpu["step_s"].as_f64().unwrap()});
     println!("{}", serde_json::json!({"speedup_evaluate": ratio}));
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("bench/results.json");
-    rutgrid::output::write_atomic(&path, (serde_json::to_string_pretty(&summary).unwrap() + "\n").as_bytes()).expect("write results");
+    rutgrid::output::write_atomic(
+        &path,
+        (serde_json::to_string_pretty(&summary).unwrap() + "\n").as_bytes(),
+    )
+    .expect("write results");
 }

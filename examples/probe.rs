@@ -1,20 +1,42 @@
-use glam::Vec3;
-use rutgrid::adapter::{self, AdapterChoice};
-use rutgrid::footprint::{Footprint, FootprintPose, FootprintShape};
-use rutgrid::grid::{GridSpec, InitialSurface};
-use rutgrid::soil::SoilGpu;
-use rutgrid::SoilGrid;
-use std::time::Instant;
+use rutgrid::drawbar::{placement, run_passes};
+use rutgrid::{adapter, SoilGrid};
 fn main() {
-    let ctx = adapter::open(AdapterChoice::Auto).unwrap();
-    let spec = GridSpec { nx: 450, ny: 240, cell_m: 0.01, x0: -2.25, y0: -1.2 };
-    let soil = SoilGpu { kc: 810.0, kphi: 38800.0, n: 0.48, rs: 0.1, k_jh: 0.025, mat_thickness_m: 1e30, ..Default::default() };
-    let mut g = SoilGrid::new(spec, soil, &InitialSurface::Flat { height: 0.0 }, Box::new(ctx.kernels().unwrap())).unwrap();
-    let shape = FootprintShape { length: 1.41, width: 0.55, r_front: 0.0, r_rear: 0.0, grouser_h: 0.0, side_shear: false };
-    let fps = vec![Footprint::new(&shape, &FootprintPose { center: Vec3::new(0.0, 0.0, -0.2), ..Default::default() })];
-    g.set_footprints(&fps).unwrap();
-    for i in 0..4 { let t = Instant::now(); g.evaluate().unwrap(); println!("eval {i}: {:.3} ms", t.elapsed().as_secs_f64()*1e3); }
-    for i in 0..3 { let t = Instant::now(); g.commit().unwrap(); g.evaluate().unwrap(); println!("commit+eval {i}: {:.3} ms", t.elapsed().as_secs_f64()*1e3); }
-    for i in 0..3 { let t = Instant::now(); g.step().unwrap(); println!("step {i}: {:.3} ms", t.elapsed().as_secs_f64()*1e3); }
-    let t = Instant::now(); let c = g.cells().unwrap(); println!("readback {} cells {:.3} ms", c.len(), t.elapsed().as_secs_f64()*1e3);
+    let sets: Vec<String> = std::env::args().skip(1).collect();
+    let s =
+        rutgrid::scene::load(std::path::Path::new("scenes/lete_sand_track.toml"), &sets).unwrap();
+    let surface = s.initial_surface().unwrap();
+    let ctx = adapter::open(adapter::AdapterChoice::Auto).unwrap();
+    let mut grid = SoilGrid::new(
+        s.grid_spec(),
+        s.soil_gpu().unwrap(),
+        &surface,
+        Box::new(ctx.kernels().unwrap()),
+    )
+    .unwrap();
+    let rig = s.rig.clone().unwrap();
+    let at = placement(grid.spec(), &rig, &surface).unwrap();
+    let pt = run_passes(&mut grid, &rig, at, 0.2, 1).unwrap();
+    println!("{pt:?}");
+    let g = *grid.spec();
+    let cells = grid.cells().unwrap();
+    let (_, iy) = g.cell_at(0.0, at.y).unwrap();
+    let front =
+        at.x_start + rig.length_m + rutgrid::drawbar::steps(&rig, g.cell_m) as f32 * 0.5 * g.cell_m;
+    for ix in (0..g.nx).step_by(5) {
+        let x = g.center(ix, iy).0;
+        if x > front - rig.length_m - 0.3 && x < front + 0.1 {
+            let c = cells[g.index(ix, iy)];
+            println!(
+                "xf {:7.3} ss {:.5} z1 {:.5} surf {:.5} j {:.4} p {:.0} passes {} flags {:x}",
+                front - x,
+                c.ss,
+                c.z1,
+                c.surf,
+                (c.jx * c.jx + c.jy * c.jy).sqrt(),
+                c.p,
+                c.passes(),
+                c.flags
+            );
+        }
+    }
 }

@@ -17,19 +17,20 @@
 fn commit_cell(c: Cell, x: f32, y: f32, mask: u32) -> Cell {
     var best: Eval;
     best.hit = false;
+    best.engaged = false;
     var kb = 0u;
     for (var k = 0u; k < P.n_fp; k++) {
         if ((mask & (1u << k)) == 0u) {
             continue;
         }
         let e = eval_cell(S, fps[k], c, x, y, P.cell_m, P.dt_s);
-        if (e.hit && (!best.hit || e.bottom < best.bottom)) {
+        if ((e.hit && (!best.hit || e.bottom < best.bottom)) || (e.engaged && !best.engaged)) {
             best = e;
             kb = k;
         }
     }
     var o = c;
-    if (!best.hit) {
+    if (!best.engaged) {
         o.flags = c.flags & ~F_IN_CONTACT;
         o.surf = c.z0 - c.ss - rebound_sinkage(S, c.z1);
         o.p = 0.0;
@@ -50,7 +51,7 @@ fn commit_cell(c: Cell, x: f32, y: f32, mask: u32) -> Cell {
         flags = flags | F_BOGGED;
     }
     o.flags = flags;
-    if (best.zc > c.z1) {
+    if (best.hit && best.zc > c.z1) {
         o.z1 = best.zc;
         o.p1 = best.p;
     }
@@ -59,7 +60,11 @@ fn commit_cell(c: Cell, x: f32, y: f32, mask: u32) -> Cell {
     o.jy = best.j.y;
     o.jmax = max(c.jmax, jl);
     o.ss = max(c.ss, slip_sinkage_target(S, fps[kb], jl, best.zc));
-    o.surf = best.bottom;
+    if (best.hit) {
+        o.surf = best.bottom;
+    } else {
+        o.surf = c.z0 - o.ss - rebound_sinkage(S, c.z1);
+    }
     o.p = best.p;
     o.tau = best.tau;
     return o;

@@ -93,13 +93,14 @@ fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
         // The deepest footprint over the cell wins (tracks never share a cell in practice).
         var best: Eval;
         best.hit = false;
+        best.engaged = false;
         var kb = 0u;
         for (var k = 0u; k < P.n_fp; k++) {
             if ((mask & (1u << k)) == 0u) {
                 continue;
             }
             let e = eval_cell(S, fps[k], c, x, y, P.cell_m, P.dt_s);
-            if (e.hit && (!best.hit || e.bottom < best.bottom)) {
+            if ((e.hit && (!best.hit || e.bottom < best.bottom)) || (e.engaged && !best.engaged)) {
                 best = e;
                 kb = k;
             }

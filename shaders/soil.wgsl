@@ -117,7 +117,8 @@ struct Footprint {
 
 // Result of evaluating one cell against one footprint.
 struct Eval {
-    hit: bool,
+    hit: bool,     // pressed: p > 0
+    engaged: bool, // pressed, or a pass under way with the grousers still in the soil
     zc: f32,       // compression sinkage below the slip-lowered original surface [m]
     bottom: f32,   // track bottom height at the cell [m]
     p: f32,
@@ -184,8 +185,13 @@ fn shear_stress(s: Soil, j: f32, p: f32, residual: bool) -> f32 {
 // Slip sinkage the cell should have reached for shear displacement |j| at compression zc.
 fn slip_sinkage_target(s: Soil, fp: Footprint, j: f32, zc: f32) -> f32 {
     if (s.slip_sinkage == 1u) {
+        // Reece's h_g·i/(1 − i), reached where j = i·L (the rear of the contact); the cell
+        // is lowered in proportion to its shear displacement on the way there.
         let i = clamp(fp.slip, 0.0, 0.95);
-        return fp.grouser_h * i / (1.0 - i);
+        if (i <= 0.0) {
+            return 0.0;
+        }
+        return fp.grouser_h * i / (1.0 - i) * min(1.0, j / (i * 2.0 * fp.half_len));
     }
     if (s.slip_sinkage == 2u) {
         let jm = 0.009 * (j * 1000.0);
@@ -254,6 +260,7 @@ fn profile_bottom(fp: Footprint, d: f32, h: f32) -> vec4<f32> {
 fn eval_cell(s: Soil, fp: Footprint, c: Cell, x: f32, y: f32, h: f32, dt: f32) -> Eval {
     var e: Eval;
     e.hit = false;
+    e.engaged = false;
     e.zc = 0.0;
     e.bottom = BIG;
     e.p = 0.0;
@@ -287,13 +294,20 @@ fn eval_cell(s: Soil, fp: Footprint, c: Cell, x: f32, y: f32, h: f32, dt: f32) -
     }
     let p = cell_pressure(s, fp.bekker_b, fp.hyd_diam, c.z1, c.p1, zc, earlier_passes > 0u);
     if (p <= 0.0) {
-        return e;
+        // A pass survives a gap smaller than the grouser height: the grousers still shear
+        // the soil (no pressure, no force), so j keeps growing. Plates (h_g = 0) end it.
+        let gap = rebound_sinkage(s, c.z1) - zc;
+        if (new_pass || gap >= fp.grouser_h) {
+            return e;
+        }
+    } else {
+        e.hit = true;
+        e.area = h * h * cov_s * pb.w;
     }
-    e.hit = true;
+    e.engaged = true;
     e.zc = zc;
     e.bottom = bottom;
-    e.p = p;
-    e.area = h * h * cov_s * pb.w;
+    e.p = max(p, 0.0);
     let uh = vec3<f32>(fp.cos_yaw, fp.sin_yaw, 0.0);
     let vh = vec3<f32>(-fp.sin_yaw, fp.cos_yaw, 0.0);
     e.n = normalize(pb.y * uh + pb.z * vec3<f32>(0.0, 0.0, 1.0) - pb.z * fp.tan_roll * vh);
@@ -322,6 +336,8 @@ fn eval_cell(s: Soil, fp: Footprint, c: Cell, x: f32, y: f32, h: f32, dt: f32) -
         residual = c.jmax >= s.sheared_after_m && passes > 0u;
     }
     residual = residual && s.residual_on_sheared == 1u;
-    e.tau = shear_stress(s, length(e.j), p, residual);
+    if (e.hit) {
+        e.tau = shear_stress(s, length(e.j), p, residual);
+    }
     return e;
 }

@@ -161,8 +161,10 @@ impl Footprint {
 /// Result of evaluating one cell against one footprint (twin of `struct Eval`).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Eval {
-    /// The cell is pressed.
+    /// The cell is pressed (p > 0).
     pub hit: bool,
+    /// Pressed, or a pass under way with the grousers still in the soil (gap < h_g).
+    pub engaged: bool,
     /// Compression sinkage below the slip-lowered original surface [m].
     pub zc: f32,
     /// Track bottom height at the cell [m].
@@ -261,13 +263,18 @@ pub fn eval_cell(s: &SoilGpu, fp: &Footprint, c: &Cell, x: f32, y: f32, h: f32, 
         earlier_passes > 0,
     );
     if p <= 0.0 {
-        return e;
+        let gap = soil::rebound_sinkage(s, c.z1) - zc;
+        if new_pass || gap >= fp.grouser_h {
+            return e;
+        }
+    } else {
+        e.hit = true;
+        e.area = h * h * cov_s * pb[3];
     }
-    e.hit = true;
+    e.engaged = true;
     e.zc = zc;
     e.bottom = bottom;
-    e.p = p;
-    e.area = h * h * cov_s * pb[3];
+    e.p = p.max(0.0);
     let uh = Vec3::new(fp.cos_yaw, fp.sin_yaw, 0.0);
     let vh = Vec3::new(-fp.sin_yaw, fp.cos_yaw, 0.0);
     e.n = (pb[1] * uh + pb[2] * Vec3::Z - pb[2] * fp.tan_roll * vh).normalize();
@@ -291,6 +298,8 @@ pub fn eval_cell(s: &SoilGpu, fp: &Footprint, c: &Cell, x: f32, y: f32, h: f32, 
         residual = c.jmax >= s.sheared_after_m && passes > 0;
     }
     residual = residual && s.residual_on_sheared == 1;
-    e.tau = soil::shear_stress(s, e.j.length(), p, residual);
+    if e.hit {
+        e.tau = soil::shear_stress(s, e.j.length(), p, residual);
+    }
     e
 }

@@ -196,25 +196,41 @@ fn cmd_plate(scene_path: &Path, out: &Path, c: &Common) -> Result<()> {
 /// Parse FROM:TO:STEP into the list of slips (inclusive of TO within round-off).
 fn parse_slips(arg: &str) -> Result<Vec<f32>> {
     let parts: Vec<&str> = arg.split(':').collect();
-    let bad = || anyhow::anyhow!("--slip {arg}: expected FROM:TO:STEP with -0.95 <= FROM <= TO <= 0.99 and STEP > 0 (e.g. 0.02:0.5:0.02)");
+    let bad = || {
+        anyhow::anyhow!("--slip {arg}: expected FROM:TO:STEP with -0.95 <= FROM <= TO <= 0.99 and STEP > 0 (e.g. 0.02:0.5:0.02)")
+    };
     let nums: Vec<f64> = match parts.len() {
-        1 => vec![parts[0].trim().parse().map_err(|_| bad())?; 2].into_iter().chain([1.0]).collect(),
-        3 => parts.iter().map(|p| p.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|_| bad())?,
+        1 => vec![parts[0].trim().parse().map_err(|_| bad())?; 2]
+            .into_iter()
+            .chain([1.0])
+            .collect(),
+        3 => parts
+            .iter()
+            .map(|p| p.trim().parse::<f64>())
+            .collect::<Result<_, _>>()
+            .map_err(|_| bad())?,
         _ => return Err(bad()),
     };
     let (from, to, step) = (nums[0], nums[1], nums[2]);
-    if !(from.is_finite() && to.is_finite() && step.is_finite()) || step <= 0.0 || from > to || from < -0.95 || to > 0.99 {
+    if !(from.is_finite() && to.is_finite() && step.is_finite())
+        || step <= 0.0
+        || from > to
+        || from < -0.95
+        || to > 0.99
+    {
         return Err(bad());
     }
     let n = ((to - from) / step + 1e-9).floor() as usize;
     if n > 10_000 {
         return Err(bad());
     }
-    Ok((0..=n).map(|k| ((from + k as f64 * step) * 1e9).round() as f32 / 1e9).collect())
+    Ok((0..=n)
+        .map(|k| ((from + k as f64 * step) * 1e9).round() as f32 / 1e9)
+        .collect())
 }
 
 fn cmd_drawbar(scene_path: &Path, slip: &str, passes: u32, out: &Path, c: &Common) -> Result<()> {
-    use rutgrid::drawbar::{closed_form_thrust, run_drawbar, travel_m, DrawbarRig};
+    use rutgrid::drawbar::{closed_form_thrust, placement, run_passes};
     use rutgrid::soil::estimators;
     let slips = parse_slips(slip)?;
     if passes == 0 {
@@ -222,26 +238,15 @@ fn cmd_drawbar(scene_path: &Path, slip: &str, passes: u32, out: &Path, c: &Commo
     }
     let scene = scene::load(scene_path, &c.sets)?;
     let Some(rig) = scene.rig.clone() else {
-        bail!("{}: rig: missing; `rutgrid drawbar` needs a [rig] table", scene_path.display());
-    };
-    let mut grid = open_grid(&scene, c.adapter)?;
-    let g = *grid.spec();
-    let margin = rig.wheel_radius_m + 3.0 * g.cell_m;
-    let x_start = g.x0 + margin;
-    let need = rig.length_m + travel_m(&rig) + 2.0 * margin;
-    let have = g.nx as f32 * g.cell_m;
-    if need > have {
         bail!(
-            "{}: terrain.size_m[0] = {have} m is too short for the rig; allowed >= {need:.3} m (track length + (settle_lengths + measure_lengths)·length + margins)",
+            "{}: rig: missing; `rutgrid drawbar` needs a [rig] table",
             scene_path.display()
         );
-    }
-    if rig.width_m + 4.0 * g.cell_m > g.ny as f32 * g.cell_m {
-        bail!("{}: terrain.size_m[1] = {} m is narrower than the track; allowed >= {:.3} m", scene_path.display(), g.ny as f32 * g.cell_m, rig.width_m + 4.0 * g.cell_m);
-    }
+    };
+    let mut grid = open_grid(&scene, c.adapter)?;
     let surface = scene.initial_surface()?;
-    let y = g.y0 + 0.5 * g.ny as f32 * g.cell_m;
-    let surface_z = surface.height(x_start, y, &g);
+    let rig_at = placement(grid.spec(), &rig, &surface)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", scene_path.display()))?;
     let soil = grid.soil().to_owned();
     let sp = &scene.soil;
     let phi = (sp.phi_deg as f64).to_radians();
@@ -250,31 +255,52 @@ fn cmd_drawbar(scene_path: &Path, slip: &str, passes: u32, out: &Path, c: &Commo
     let ngamma = sp.ngamma.map_or(ng0, |v| v as f64);
     let residual = passes > 1 && soil.residual_on_sheared == 1;
     let header = [
-        "slip", "thrust_N", "normal_N", "R_compaction_N", "R_bulldozing_N", "drawbar_N", "sinkage_front_m", "sinkage_rear_m",
-        "thrust_front_N", "thrust_rear_N", "R_grid_N", "thrust_closed_form_N", "thrust_rel_error",
+        "slip",
+        "thrust_N",
+        "normal_N",
+        "R_compaction_N",
+        "R_bulldozing_N",
+        "drawbar_N",
+        "sinkage_front_m",
+        "sinkage_rear_m",
+        "thrust_front_N",
+        "thrust_rear_N",
+        "R_grid_N",
+        "thrust_closed_form_N",
+        "thrust_rel_error",
     ];
     let mut table = Table::new(&header);
     let wall = Instant::now();
     let b = rig.width_m as f64;
     for &i in &slips {
         grid.reset(&surface)?;
-        let rig_at = DrawbarRig { surface_z, y, x_start };
-        let mut pt = run_drawbar(&mut grid, &rig, rig_at, i)?;
-        for _ in 1..passes {
-            pt = run_drawbar(&mut grid, &rig, rig_at, i)?;
-        }
+        let pt = run_passes(&mut grid, &rig, rig_at, i, passes)?;
         let z_rear = pt.sinkage_rear_m;
         let rc = match scene.soil.pressure_model {
-            scene::PressureModel::Bekker => estimators::compaction(b, soil.kc as f64, soil.kphi as f64, soil.n as f64, z_rear),
+            scene::PressureModel::Bekker => {
+                estimators::compaction(b, soil.kc as f64, soil.kphi as f64, soil.n as f64, z_rear)
+            }
             scene::PressureModel::Peat => {
                 let (l, kp, mm) = (rig.length_m as f64, soil.kp as f64, soil.mm as f64);
                 let dh = 2.0 * l * b / (l + b);
                 b * (kp * z_rear * z_rear / 2.0 + 4.0 * mm / dh * z_rear.powi(3) / 3.0)
             }
         };
-        let rb = estimators::bulldozing(b, soil.c as f64, phi, sp.gamma_n_m3 as f64, nc, ngamma, z_rear);
+        let rb = estimators::bulldozing(
+            b,
+            soil.c as f64,
+            phi,
+            sp.gamma_n_m3 as f64,
+            nc,
+            ngamma,
+            z_rear,
+        );
         let cf = closed_form_thrust(&rig, &soil, i as f64, residual);
-        let err = if cf.abs() > 0.0 { (pt.thrust_n - cf) / cf.abs() } else { 0.0 };
+        let err = if cf.abs() > 0.0 {
+            (pt.thrust_n - cf) / cf.abs()
+        } else {
+            0.0
+        };
         table.row(&[
             rutgrid::output::decimal(i),
             pt.thrust_n,
@@ -308,9 +334,7 @@ fn cmd_drawbar(scene_path: &Path, slip: &str, passes: u32, out: &Path, c: &Commo
 fn cmd_adapters(c: &Common) -> Result<()> {
     let all = adapter::list();
     if all.is_empty() {
-        say!(
-            "no adapters found (install a Vulkan driver: apt-get install mesa-vulkan-drivers)"
-        );
+        say!("no adapters found (install a Vulkan driver: apt-get install mesa-vulkan-drivers)");
     }
     for a in &all {
         say!(
@@ -324,7 +348,9 @@ fn cmd_adapters(c: &Common) -> Result<()> {
     let chosen = adapter::open(c.adapter).context("selecting an adapter")?;
     say!(
         "would use ({:?}): {} ({:?})",
-        c.adapter, chosen.info.name, chosen.info.backend
+        c.adapter,
+        chosen.info.name,
+        chosen.info.backend
     );
     Ok(())
 }
@@ -334,7 +360,13 @@ fn main() {
     let cli = Cli::parse();
     let result = match &cli.cmd {
         Cmd::Plate { scene, out, common } => cmd_plate(scene, out, common),
-        Cmd::Drawbar { scene, slip, passes, out, common } => cmd_drawbar(scene, slip, *passes, out, common),
+        Cmd::Drawbar {
+            scene,
+            slip,
+            passes,
+            out,
+            common,
+        } => cmd_drawbar(scene, slip, *passes, out, common),
         Cmd::Adapters { common } => cmd_adapters(common),
     };
     if let Err(e) = result {

@@ -44,47 +44,108 @@ fn write_tmp(name: &str, text: &str) -> PathBuf {
 }
 
 fn plate_scene() -> String {
-    scene_dir().join("xia2023_plate.toml").to_string_lossy().into_owned()
+    scene_dir()
+        .join("xia2023_plate.toml")
+        .to_string_lossy()
+        .into_owned()
 }
 
 #[test]
 fn missing_file_is_one_line() {
-    expect_error(&["plate", "no/such/scene.toml", "--out", "/tmp/x"], &["no/such/scene.toml", "cannot read scene"]);
+    expect_error(
+        &["plate", "no/such/scene.toml", "--out", "/tmp/x"],
+        &["no/such/scene.toml", "cannot read scene"],
+    );
 }
 
 #[test]
 fn malformed_toml_is_one_line() {
     let p = write_tmp("bad.toml", "[terrain\ncell_m = 0.01\n");
-    expect_error(&["plate", p.to_str().unwrap(), "--out", "/tmp/x"], &["bad.toml", "malformed TOML"]);
+    expect_error(
+        &["plate", p.to_str().unwrap(), "--out", "/tmp/x"],
+        &["bad.toml", "malformed TOML"],
+    );
 }
 
 #[test]
 fn negative_n_names_key_and_range() {
-    expect_error(&["plate", &plate_scene(), "--out", "/tmp/x", "--set", "soil.n=-0.5"], &["xia2023_plate.toml", "soil.n", "-0.5", "(0, 2]"]);
+    expect_error(
+        &[
+            "plate",
+            &plate_scene(),
+            "--out",
+            "/tmp/x",
+            "--set",
+            "soil.n=-0.5",
+        ],
+        &["xia2023_plate.toml", "soil.n", "-0.5", "(0, 2]"],
+    );
 }
 
 #[test]
 fn negative_plate_width_names_key_and_range() {
-    expect_error(&["plate", &plate_scene(), "--out", "/tmp/x", "--set", "plate.width_m=-0.55"], &["plate.width_m", "(0, 100]"]);
+    expect_error(
+        &[
+            "plate",
+            &plate_scene(),
+            "--out",
+            "/tmp/x",
+            "--set",
+            "plate.width_m=-0.55",
+        ],
+        &["plate.width_m", "(0, 100]"],
+    );
 }
 
 #[test]
 fn unknown_key_is_an_error() {
-    expect_error(&["plate", &plate_scene(), "--out", "/tmp/x", "--set", "soil.kphii=1"], &["soil", "unknown field `kphii`"]);
-    let text = std::fs::read_to_string(plate_scene()).unwrap().replace("[sim]", "[sim]\nfoo = 1");
+    expect_error(
+        &[
+            "plate",
+            &plate_scene(),
+            "--out",
+            "/tmp/x",
+            "--set",
+            "soil.kphii=1",
+        ],
+        &["soil", "unknown field `kphii`"],
+    );
+    let text = std::fs::read_to_string(plate_scene())
+        .unwrap()
+        .replace("[sim]", "[sim]\nfoo = 1");
     let p = write_tmp("unknown.toml", &text);
-    expect_error(&["plate", p.to_str().unwrap(), "--out", "/tmp/x"], &["unknown.toml", "sim", "unknown field `foo`"]);
+    expect_error(
+        &["plate", p.to_str().unwrap(), "--out", "/tmp/x"],
+        &["unknown.toml", "sim", "unknown field `foo`"],
+    );
 }
 
 #[test]
 fn wrong_type_names_key() {
-    expect_error(&["plate", &plate_scene(), "--out", "/tmp/x", "--set", "terrain.cell_m=\"fine\""], &["terrain.cell_m", "invalid type"]);
+    expect_error(
+        &[
+            "plate",
+            &plate_scene(),
+            "--out",
+            "/tmp/x",
+            "--set",
+            "terrain.cell_m=\"fine\"",
+        ],
+        &["terrain.cell_m", "invalid type"],
+    );
 }
 
 #[test]
 fn missing_required_model_key_names_it() {
     expect_error(
-        &["plate", &plate_scene(), "--out", "/tmp/x", "--set", "soil.pressure_model=peat"],
+        &[
+            "plate",
+            &plate_scene(),
+            "--out",
+            "/tmp/x",
+            "--set",
+            "soil.pressure_model=peat",
+        ],
         &["soil.kp", "required when soil.pressure_model = \"peat\""],
     );
 }
@@ -105,15 +166,21 @@ fn plate_writes_csv_with_contract_columns_and_clean_stderr() {
         "software",
     ]);
     assert!(ok, "plate failed: {err}");
-    assert!(err.trim().is_empty(), "stderr must stay clean (Mesa's XDG_RUNTIME_DIR warning included): {err:?}");
+    assert!(
+        err.trim().is_empty(),
+        "stderr must stay clean (Mesa's XDG_RUNTIME_DIR warning included): {err:?}"
+    );
     assert!(stdout.contains("22150 Pa @ 0.2878 m"), "{stdout}");
     let csv = std::fs::read_to_string(out.join("plate.csv")).unwrap();
     let mut lines = csv.lines();
     assert_eq!(lines.next(), Some("t_s,sinkage_m,pressure_pa"));
-    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
     let peak = rows.iter().map(|r| r[2]).fold(0.0, f64::max);
     assert!((peak - 30000.0).abs() < 1.0, "final target reached: {peak}");
-    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["status"], "ok");
     assert_eq!(summary["adapter"]["device_type"], "Cpu");
     assert_eq!(summary["grid"]["cell_m"], 0.02);

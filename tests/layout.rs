@@ -5,15 +5,19 @@
 use std::mem::{offset_of, size_of};
 
 use rutgrid::footprint::Footprint;
-use rutgrid::grid::{Cell, Params};
 use rutgrid::gpu::shaders;
+use rutgrid::grid::{Cell, Params};
 use rutgrid::soil::SoilGpu;
 
 fn validate(name: &str, src: &str) -> naga::Module {
-    let module = naga::front::wgsl::parse_str(src).unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(src)));
-    naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::all())
-        .validate(&module)
+    let module = naga::front::wgsl::parse_str(src)
         .unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(src)));
+    naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        naga::valid::Capabilities::all(),
+    )
+    .validate(&module)
+    .unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(src)));
     module
 }
 
@@ -28,7 +32,11 @@ fn every_wgsl_file_parses_and_validates() {
         }
         let stem = path.file_stem().unwrap().to_str().unwrap().to_string();
         let text = std::fs::read_to_string(&path).unwrap();
-        let src = if stem == "soil" { text.clone() } else { shaders::compose(&text) };
+        let src = if stem == "soil" {
+            text.clone()
+        } else {
+            shaders::compose(&text)
+        };
         let module = validate(&stem, &src);
         if stem != "soil" {
             assert!(
@@ -36,13 +44,19 @@ fn every_wgsl_file_parses_and_validates() {
                 "{stem}.wgsl must have an entry point named {stem}"
             );
             assert!(
-                shaders::KERNELS.iter().any(|(k, body)| *k == stem && *body == text),
+                shaders::KERNELS
+                    .iter()
+                    .any(|(k, body)| *k == stem && *body == text),
                 "{stem}.wgsl is not embedded in gpu::shaders::KERNELS"
             );
         }
         seen += 1;
     }
-    assert_eq!(seen, 1 + shaders::KERNELS.len(), "every kernel file is listed and validated");
+    assert_eq!(
+        seen,
+        1 + shaders::KERNELS.len(),
+        "every kernel file is listed and validated"
+    );
 }
 
 /// (name, offset) of a WGSL struct's members, and its size.
@@ -50,7 +64,13 @@ fn wgsl_layout(module: &naga::Module, name: &str) -> (Vec<(String, u32)>, u32) {
     for (_, ty) in module.types.iter() {
         if ty.name.as_deref() == Some(name) {
             if let naga::TypeInner::Struct { members, span } = &ty.inner {
-                return (members.iter().map(|m| (m.name.clone().unwrap(), m.offset)).collect(), *span);
+                return (
+                    members
+                        .iter()
+                        .map(|m| (m.name.clone().unwrap(), m.offset))
+                        .collect(),
+                    *span,
+                );
             }
         }
     }
@@ -67,8 +87,14 @@ macro_rules! layout {
 fn pod_structs_match_their_wgsl_twins() {
     let module = validate("soil", shaders::SOIL);
     let cases = [
-        ("Cell", layout!(Cell: z0, surf, z1, p1, jx, jy, jmax, ss, p, tau, flags)),
-        ("Params", layout!(Params: nx, ny, ntx, n_tiles, cell_m, dt_s, step, n_fp, x0, y0, pad0, pad1)),
+        (
+            "Cell",
+            layout!(Cell: z0, surf, z1, p1, jx, jy, jmax, ss, p, tau, flags),
+        ),
+        (
+            "Params",
+            layout!(Params: nx, ny, ntx, n_tiles, cell_m, dt_s, step, n_fp, x0, y0, pad0, pad1),
+        ),
         (
             "Soil",
             layout!(SoilGpu: pressure_model, reload_law, shear_model, slip_sinkage, kc, kphi, n, rs, kcr, kphir, kp, mm,
@@ -84,8 +110,14 @@ fn pod_structs_match_their_wgsl_twins() {
     ];
     for (name, (rust_fields, rust_size)) in cases {
         let (wgsl_fields, wgsl_size) = wgsl_layout(&module, name);
-        assert_eq!(wgsl_size, rust_size, "{name}: size WGSL {wgsl_size} vs Rust {rust_size}");
-        assert_eq!(wgsl_fields, rust_fields, "{name}: field names/offsets differ");
+        assert_eq!(
+            wgsl_size, rust_size,
+            "{name}: size WGSL {wgsl_size} vs Rust {rust_size}"
+        );
+        assert_eq!(
+            wgsl_fields, rust_fields,
+            "{name}: field names/offsets differ"
+        );
     }
     assert_eq!(size_of::<Cell>(), 44, "documented bytes per cell");
 }
@@ -94,14 +126,32 @@ fn pod_structs_match_their_wgsl_twins() {
 fn wgsl_constants_match_rust() {
     let src = shaders::SOIL;
     let konst = |name: &str| -> String {
-        let line = src.lines().find(|l| l.starts_with(&format!("const {name}:"))).unwrap_or_else(|| panic!("const {name}"));
-        line.split('=').nth(1).unwrap().trim().trim_end_matches(';').trim_end_matches('u').to_string()
+        let line = src
+            .lines()
+            .find(|l| l.starts_with(&format!("const {name}:")))
+            .unwrap_or_else(|| panic!("const {name}"));
+        line.split('=')
+            .nth(1)
+            .unwrap()
+            .trim()
+            .trim_end_matches(';')
+            .trim_end_matches('u')
+            .to_string()
     };
     assert_eq!(konst("MAX_FP"), rutgrid::MAX_FP.to_string());
     assert_eq!(konst("NCOMP"), rutgrid::NCOMP.to_string());
     assert_eq!(konst("TILE"), rutgrid::grid::TILE.to_string());
     assert_eq!(konst("MIN_NZ"), format!("{}", rutgrid::footprint::MIN_NZ));
-    assert_eq!(konst("F_IN_CONTACT"), format!("0x{:X}", rutgrid::grid::F_IN_CONTACT));
-    assert_eq!(konst("F_SHEARED_PREV"), format!("0x{:X}", rutgrid::grid::F_SHEARED_PREV));
-    assert_eq!(konst("F_BOGGED"), format!("0x{:X}", rutgrid::grid::F_BOGGED));
+    assert_eq!(
+        konst("F_IN_CONTACT"),
+        format!("0x{:X}", rutgrid::grid::F_IN_CONTACT)
+    );
+    assert_eq!(
+        konst("F_SHEARED_PREV"),
+        format!("0x{:X}", rutgrid::grid::F_SHEARED_PREV)
+    );
+    assert_eq!(
+        konst("F_BOGGED"),
+        format!("0x{:X}", rutgrid::grid::F_BOGGED)
+    );
 }

@@ -52,7 +52,11 @@ fn random_cells(spec: &GridSpec, soil: &SoilGpu, r: &mut Rng) -> Vec<Cell> {
             c.jmax = r.f(0.0, 0.08);
             let passes = r.pick(4);
             c.flags = passes
-                | if passes > 0 && r.pick(2) == 0 { F_IN_CONTACT } else { 0 }
+                | if passes > 0 && r.pick(2) == 0 {
+                    F_IN_CONTACT
+                } else {
+                    0
+                }
                 | if r.pick(2) == 0 { F_SHEARED_PREV } else { 0 };
             c.surf = z0 - c.ss - z1 * 0.9;
             cells[spec.index(ix, iy)] = c;
@@ -101,7 +105,8 @@ fn close(a: f32, b: f32, scale: f32) -> bool {
 fn compare_wrenches(case: &str, g: &[Wrench], c: &[Wrench]) {
     assert_eq!(g.len(), c.len());
     for (k, (g, c)) in g.iter().zip(c).enumerate() {
-        let fscale = c.force.length() + c.pressure_force.abs() + c.thrust_front.abs() + c.thrust_rear.abs();
+        let fscale =
+            c.force.length() + c.pressure_force.abs() + c.thrust_front.abs() + c.thrust_rear.abs();
         let mscale = fscale * 3.0;
         let pairs = [
             ("Fx", g.force.x, c.force.x, fscale),
@@ -118,11 +123,19 @@ fn compare_wrenches(case: &str, g: &[Wrench], c: &[Wrench]) {
             ("cells", g.cells, c.cells, c.cells.max(1.0) * 1e2),
             ("pressure_along", g.pressure_along, c.pressure_along, fscale),
             ("max_sinkage", g.max_sinkage, c.max_sinkage, 1.0),
-            ("bogged", g.bogged_cells, c.bogged_cells, c.cells.max(1.0) * 1e2),
+            (
+                "bogged",
+                g.bogged_cells,
+                c.bogged_cells,
+                c.cells.max(1.0) * 1e2,
+            ),
             ("pressure_force", g.pressure_force, c.pressure_force, fscale),
         ];
         for (name, a, b, scale) in pairs {
-            assert!(close(a, b, scale), "{case}: footprint {k} {name}: gpu {a} vs cpu {b} (scale {scale})");
+            assert!(
+                close(a, b, scale),
+                "{case}: footprint {k} {name}: gpu {a} vs cpu {b} (scale {scale})"
+            );
         }
     }
 }
@@ -164,7 +177,12 @@ fn compare_cells(case: &str, spec: &GridSpec, g: &[Cell], c: &[Cell]) {
                 continue;
             }
             for ((name, f), &s) in fields.iter().zip(&scales) {
-                assert!(close(f(a), f(b), s), "{case}: cell ({ix},{iy}) {name}: gpu {} vs cpu {}", f(a), f(b));
+                assert!(
+                    close(f(a), f(b), s),
+                    "{case}: cell ({ix},{iy}) {name}: gpu {} vs cpu {}",
+                    f(a),
+                    f(b)
+                );
             }
         }
     }
@@ -172,7 +190,10 @@ fn compare_cells(case: &str, spec: &GridSpec, g: &[Cell], c: &[Cell]) {
 }
 
 fn run_both(case: &str, spec: GridSpec, soil: SoilGpu, cells: &[Cell], fps: &[Footprint], dt: f32) {
-    let mut grids: Vec<SoilGrid> = vec![flat_grid(spec, soil, gpu_kernels()), flat_grid(spec, soil, cpu_kernels())];
+    let mut grids: Vec<SoilGrid> = vec![
+        flat_grid(spec, soil, gpu_kernels()),
+        flat_grid(spec, soil, cpu_kernels()),
+    ];
     let mut w = Vec::new();
     let mut out = Vec::new();
     for g in grids.iter_mut() {
@@ -182,7 +203,14 @@ fn run_both(case: &str, spec: GridSpec, soil: SoilGpu, cells: &[Cell], fps: &[Fo
         w.push(g.evaluate().unwrap());
         g.commit().unwrap();
         // A second, moved step exercises the pass logic on committed state.
-        let moved: Vec<Footprint> = fps.iter().map(|f| Footprint { cx: f.cx + 0.03, cz: f.cz - 0.005, ..*f }).collect();
+        let moved: Vec<Footprint> = fps
+            .iter()
+            .map(|f| Footprint {
+                cx: f.cx + 0.03,
+                cz: f.cz - 0.005,
+                ..*f
+            })
+            .collect();
         g.set_footprints(&moved).unwrap();
         w.push(g.step().unwrap());
         out.push(g.cells().unwrap());
@@ -196,19 +224,45 @@ fn run_both(case: &str, spec: GridSpec, soil: SoilGpu, cells: &[Cell], fps: &[Fo
 fn gpu_matches_cpu_twin_on_random_grids_and_poses() {
     let mut r = Rng(0x9E37_79B9_7F4A_7C15);
     for case in 0..12 {
-        let spec = GridSpec { nx: 150 + r.pick(60), ny: 90 + r.pick(40), cell_m: 0.02, x0: -1.7, y0: -1.1 };
+        let spec = GridSpec {
+            nx: 150 + r.pick(60),
+            ny: 90 + r.pick(40),
+            cell_m: 0.02,
+            x0: -1.7,
+            y0: -1.1,
+        };
         let soil = random_soil(&mut r);
         let cells = random_cells(&spec, &soil, &mut r);
         let fps = random_footprints(&spec, &mut r);
-        run_both(&format!("random case {case}"), spec, soil, &cells, &fps, r.f(1e-4, 5e-2));
+        run_both(
+            &format!("random case {case}"),
+            spec,
+            soil,
+            &cells,
+            &fps,
+            r.f(1e-4, 5e-2),
+        );
     }
 }
 
 #[test]
 fn gpu_matches_cpu_twin_on_xia_tracks() {
-    let spec = GridSpec { nx: 450, ny: 240, cell_m: 0.01, x0: -2.25, y0: -1.2 };
+    let spec = GridSpec {
+        nx: 450,
+        ny: 240,
+        cell_m: 0.01,
+        x0: -2.25,
+        y0: -1.2,
+    };
     let soil = xia_soil();
-    let shape = FootprintShape { length: 1.41, width: 0.55, r_front: 0.175, r_rear: 0.226, grouser_h: 0.045, side_shear: true };
+    let shape = FootprintShape {
+        length: 1.41,
+        width: 0.55,
+        r_front: 0.175,
+        r_rear: 0.226,
+        grouser_h: 0.045,
+        side_shear: true,
+    };
     let fps: Vec<Footprint> = [(0.905, 0.8), (0.905, -0.8), (-0.905, 0.8), (-0.905, -0.8)]
         .iter()
         .map(|&(x, y)| {

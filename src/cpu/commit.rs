@@ -10,7 +10,15 @@ use super::contact::best_footprint;
 use crate::backend::TILE_ID_MASK;
 
 /// Twin of `commit_cell` in commit.wgsl.
-pub fn commit_cell(p: &Params, s: &SoilGpu, fps: &[Footprint], mask: u32, c: &Cell, x: f32, y: f32) -> Cell {
+pub fn commit_cell(
+    p: &Params,
+    s: &SoilGpu,
+    fps: &[Footprint],
+    mask: u32,
+    c: &Cell,
+    x: f32,
+    y: f32,
+) -> Cell {
     let mut o = *c;
     let Some((kb, best)) = best_footprint(p, s, fps, mask, c, x, y) else {
         o.flags = c.flags & !F_IN_CONTACT;
@@ -33,7 +41,7 @@ pub fn commit_cell(p: &Params, s: &SoilGpu, fps: &[Footprint], mask: u32, c: &Ce
         flags |= F_BOGGED;
     }
     o.flags = flags;
-    if best.zc > c.z1 {
+    if best.hit && best.zc > c.z1 {
         o.z1 = best.zc;
         o.p1 = best.p;
     }
@@ -46,10 +54,15 @@ pub fn commit_cell(p: &Params, s: &SoilGpu, fps: &[Footprint], mask: u32, c: &Ce
         s,
         fp.slip,
         fp.grouser_h,
+        fp.half_len,
         jl,
         best.zc,
     ));
-    o.surf = best.bottom;
+    o.surf = if best.hit {
+        best.bottom
+    } else {
+        c.z0 - o.ss - soil::rebound_sinkage(s, c.z1)
+    };
     o.p = best.p;
     o.tau = best.tau;
     o

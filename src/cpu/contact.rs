@@ -2,8 +2,8 @@
 
 use glam::Vec3;
 
-use crate::footprint::{eval_cell, Eval, Footprint, MIN_NZ};
 use crate::backend::TILE_ID_MASK;
+use crate::footprint::{eval_cell, Eval, Footprint, MIN_NZ};
 use crate::grid::{Cell, Params, TILE, TILE_CELLS};
 use crate::soil::{SoilGpu, PRESSURE_PEAT};
 use crate::wrench::{MAX_FP, NCOMP, SLOT_MAX_ZC};
@@ -53,7 +53,8 @@ pub fn contribution(s: &SoilGpu, fp: &Footprint, e: &Eval) -> [f32; NCOMP] {
     o
 }
 
-/// Deepest footprint over a cell among those in `mask`, shared by contact and commit
+/// The footprint that presses a cell (the deepest), else one whose pass is still engaged,
+/// among those in `mask`; shared by contact and commit
 /// (the loop both kernels run).
 pub(crate) fn best_footprint(
     p: &Params,
@@ -70,7 +71,11 @@ pub(crate) fn best_footprint(
             continue;
         }
         let e = eval_cell(s, fp, c, x, y, p.cell_m, p.dt_s);
-        if e.hit && best.as_ref().is_none_or(|(_, b)| e.bottom < b.bottom) {
+        let better = match &best {
+            None => e.engaged,
+            Some((_, b)) => (e.hit && (!b.hit || e.bottom < b.bottom)) || (e.engaged && !b.engaged),
+        };
+        if better {
             best = Some((k, e));
         }
     }
@@ -80,7 +85,14 @@ pub(crate) fn best_footprint(
 /// Twin of the `contact` kernel: per-cell contributions of a tile (the workgroup memory),
 /// then one sum per tile row and footprint, columns in order, into row partials
 /// `[row][footprint][component]`.
-pub fn contact(p: &Params, s: &SoilGpu, fps: &[Footprint], tiles: &[u32], cells: &[Cell], partials: &mut Vec<f32>) {
+pub fn contact(
+    p: &Params,
+    s: &SoilGpu,
+    fps: &[Footprint],
+    tiles: &[u32],
+    cells: &[Cell],
+    partials: &mut Vec<f32>,
+) {
     let rows = tiles.len() * TILE as usize;
     partials.clear();
     partials.resize(rows * MAX_FP * NCOMP, 0.0);
@@ -100,7 +112,9 @@ pub fn contact(p: &Params, s: &SoilGpu, fps: &[Footprint], tiles: &[u32], cells:
                     let c = &cells[(tile * TILE_CELLS) as usize + li];
                     let x = p.x0 + (ix as f32 + 0.5) * p.cell_m;
                     let y = p.y0 + (iy as f32 + 0.5) * p.cell_m;
-                    if let Some((kb, e)) = best_footprint(p, s, fps, mask, c, x, y) {
+                    if let Some((kb, e)) =
+                        best_footprint(p, s, fps, mask, c, x, y).filter(|(_, e)| e.hit)
+                    {
                         o = contribution(s, &fps[kb], &e);
                         o[11] = (kb + 1) as f32;
                     }

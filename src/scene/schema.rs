@@ -341,6 +341,10 @@ pub struct RigSpec {
     /// Front/rear wheel radius [m] (default 0: flat plate with vertical ends).
     #[serde(default)]
     pub wheel_radius_m: f32,
+    /// The track trims freely in pitch, carrying the load at its centre (default true);
+    /// false holds it level.
+    #[serde(default = "default_true")]
+    pub pitch_free: bool,
     /// Travel before measuring, in track lengths (default 1.5).
     #[serde(default)]
     pub settle_lengths: Option<f32>,

@@ -155,7 +155,12 @@ pub fn soil_gpu(s: &SoilSpec, path: &Path) -> Result<SoilGpu, SceneError> {
     c.nonneg("soil.c_pa", s.c_pa)?;
     c.range("soil.phi_deg", s.phi_deg, 0.0, 60.0, false)?;
     c.nonneg("soil.gamma_n_m3", s.gamma_n_m3)?;
-    for (key, v) in [("soil.nc", s.nc), ("soil.ngamma", s.ngamma), ("soil.ncr", s.ncr), ("soil.ngammar", s.ngammar)] {
+    for (key, v) in [
+        ("soil.nc", s.nc),
+        ("soil.ngamma", s.ngamma),
+        ("soil.ncr", s.ncr),
+        ("soil.ngammar", s.ngammar),
+    ] {
         if let Some(v) = v {
             c.range(key, v, 0.0, 1.0e4, false)?;
         }

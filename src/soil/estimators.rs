@@ -6,8 +6,13 @@
 /// Vesić Nγ = 2·(Nq + 1)·tanφ.
 pub fn bearing_factors(phi_rad: f64) -> (f64, f64) {
     let t = phi_rad.tan();
-    let nq = (std::f64::consts::PI * t).exp() * (std::f64::consts::FRAC_PI_4 + 0.5 * phi_rad).tan().powi(2);
-    let nc = if t > 1e-9 { (nq - 1.0) / t } else { 2.0 + std::f64::consts::PI };
+    let nq = (std::f64::consts::PI * t).exp()
+        * (std::f64::consts::FRAC_PI_4 + 0.5 * phi_rad).tan().powi(2);
+    let nc = if t > 1e-9 {
+        (nq - 1.0) / t
+    } else {
+        2.0 + std::f64::consts::PI
+    };
     (nc, 2.0 * (nq + 1.0) * t)
 }
 
@@ -41,7 +46,11 @@ pub fn bulldozing(b: f64, c: f64, phi_rad: f64, gamma: f64, nc: f64, ngamma: f64
     }
     let (t, c2) = (phi_rad.tan(), phi_rad.cos().powi(2));
     let kc = (nc - t) * c2;
-    let kg = if t > 1e-9 { (2.0 * ngamma / t + 1.0) * c2 } else { c2 };
+    let kg = if t > 1e-9 {
+        (2.0 * ngamma / t + 1.0) * c2
+    } else {
+        c2
+    };
     b * (0.67 * c * z * kc + 0.5 * z * z * gamma * kg)
 }
 
@@ -78,7 +87,11 @@ mod tests {
         let (b, kc, kphi, n, z) = (0.55, 810.0, 38800.0, 0.48, 0.287);
         let m = 100_000;
         let dz = z / m as f64;
-        let w: f64 = (0..m).map(|k| (kc / b + kphi) * ((k as f64 + 0.5) * dz).powf(n)).sum::<f64>() * dz * b;
+        let w: f64 = (0..m)
+            .map(|k| (kc / b + kphi) * ((k as f64 + 0.5) * dz).powf(n))
+            .sum::<f64>()
+            * dz
+            * b;
         assert!((compaction(b, kc, kphi, n, z) - w).abs() < 1e-6 * w);
     }
 

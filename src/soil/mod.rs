@@ -69,11 +69,22 @@ pub fn shear_stress(s: &SoilGpu, j: f32, p: f32, residual: bool) -> f32 {
 }
 
 /// Slip sinkage [m] a cell should have reached at |j| and compression `zc`, for a footprint
-/// with slip `slip` and grouser height `grouser_h`. Twin of `slip_sinkage_target`.
-pub fn slip_sinkage_target(s: &SoilGpu, slip: f32, grouser_h: f32, j: f32, zc: f32) -> f32 {
+/// with slip `slip`, grouser height `grouser_h` and half length `half_len`.
+/// Twin of `slip_sinkage_target`.
+pub fn slip_sinkage_target(
+    s: &SoilGpu,
+    slip: f32,
+    grouser_h: f32,
+    half_len: f32,
+    j: f32,
+    zc: f32,
+) -> f32 {
     if s.slip_sinkage == SLIP_REECE {
         let i = slip.clamp(0.0, 0.95);
-        return grouser_h * i / (1.0 - i);
+        if i <= 0.0 {
+            return 0.0;
+        }
+        return grouser_h * i / (1.0 - i) * (j / (i * 2.0 * half_len)).min(1.0);
     }
     if s.slip_sinkage == SLIP_BAEK {
         let jm = 0.009 * (j * 1000.0);

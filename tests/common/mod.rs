@@ -22,7 +22,8 @@ pub fn gpu_kernels() -> Box<dyn Kernels> {
     if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
         std::env::set_var("XDG_RUNTIME_DIR", std::env::temp_dir());
     }
-    let ctx = adapter::open(choice()).unwrap_or_else(|e| panic!("GPU-path test needs an adapter: {e}"));
+    let ctx =
+        adapter::open(choice()).unwrap_or_else(|e| panic!("GPU-path test needs an adapter: {e}"));
     Box::new(ctx.kernels().expect("kernels compile"))
 }
 
@@ -39,7 +40,10 @@ pub fn flat_grid(spec: GridSpec, soil: SoilGpu, kernels: Box<dyn Kernels>) -> So
 /// The Xia et al. 2023 seafloor soil (SPEC §8), linear reload, Wong hump shear.
 pub fn xia_soil() -> SoilGpu {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/xia2023_plate.toml");
-    rutgrid::scene::load(&path, &[]).expect("xia scene").soil_gpu().expect("soil")
+    rutgrid::scene::load(&path, &[])
+        .expect("xia scene")
+        .soil_gpu()
+        .expect("soil")
 }
 
 /// Tiny deterministic PRNG (xorshift), so failures reproduce.
