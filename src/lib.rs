@@ -22,7 +22,9 @@ pub mod grid;
 pub mod output;
 pub mod plate;
 pub mod scene;
+pub mod sim;
 pub mod soil;
+pub mod vehicle;
 pub mod wrench;
 
 pub use backend::{BackendInfo, Kernels, SoilGrid};

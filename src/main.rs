@@ -47,6 +47,16 @@ struct Common {
 
 #[derive(Subcommand)]
 enum Cmd {
+    /// Run a vehicle scene: timeseries.csv, summary.json, rut.png.
+    Run {
+        /// Scene file (TOML) with a [vehicle] table.
+        scene: PathBuf,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+        #[command(flatten)]
+        common: Common,
+    },
     /// Virtual bevameter: press a rigid plate through the scene's target pressures.
     Plate {
         /// Scene file (TOML) with a [plate] table.
@@ -130,6 +140,63 @@ fn summary_base(
 fn write_json(path: &Path, v: &serde_json::Value) -> Result<()> {
     let text = serde_json::to_string_pretty(v)? + "\n";
     write_atomic(path, text.as_bytes())?;
+    Ok(())
+}
+
+fn cmd_run(scene_path: &Path, out: &Path, c: &Common) -> Result<()> {
+    let scene = scene::load(scene_path, &c.sets)?;
+    if scene.vehicle.is_none() {
+        bail!("{}: vehicle: missing; `rutgrid run` needs a [vehicle] table", scene_path.display());
+    }
+    let mut grid = open_grid(&scene, c.adapter)?;
+    let bar = if c.quiet {
+        indicatif::ProgressBar::hidden()
+    } else {
+        let b = indicatif::ProgressBar::new(1000);
+        b.set_style(
+            indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {percent}% ({elapsed} / ~{duration})")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        b.set_message(scene.scene.clone().unwrap_or_default());
+        b
+    };
+    let wall = Instant::now();
+    let res = rutgrid::sim::run_vehicle(&mut grid, &scene, |f| bar.set_position((f * 1000.0) as u64))?;
+    bar.finish_and_clear();
+    let wall = wall.elapsed().as_secs_f64();
+    let mut table = Table::new(&res.header);
+    for r in &res.rows {
+        table.row(r);
+    }
+    table.save(&out.join("timeseries.csv"))?;
+    let cells = grid.cells()?;
+    rutgrid::output::write_depth_png(grid.spec(), &cells, &out.join("rut.png"))?;
+    let mut summary = summary_base(&scene, &grid, &res.status, res.sim_time_s, wall);
+    summary["steps"] = serde_json::json!(res.steps);
+    summary["real_time_factor"] = serde_json::json!((res.sim_time_s + scene.sim.settle_s as f64) / wall.max(1e-9));
+    summary["report_window_s"] = serde_json::json!(scene.report.window_s.map(rutgrid::output::decimal));
+    let stats = rutgrid::sim::window_stats(&res, scene.report.window_s);
+    for key in ["mean", "min", "max"] {
+        summary[key] = stats[key].clone();
+    }
+    write_json(&out.join("summary.json"), &summary)?;
+    if res.status != "ok" {
+        bail!("{}: {} (outputs written to {})", scene_path.display(), res.status, out.display());
+    }
+    if !c.quiet {
+        let m = &stats["mean"];
+        say!(
+            "run: {} steps, {:.1} s simulated in {:.1} s on {}; over {:?} s: vx {:.3} m/s, body sinkage {:.3} m; wrote {}",
+            res.steps,
+            res.sim_time_s,
+            wall,
+            grid.backend_info().name,
+            scene.report.window_s,
+            m["vx_mps"].as_f64().unwrap_or(f64::NAN),
+            m["body.sinkage_m"].as_f64().unwrap_or(f64::NAN),
+            out.display()
+        );
+    }
     Ok(())
 }
 
@@ -359,6 +426,7 @@ fn main() {
     quiet_mesa();
     let cli = Cli::parse();
     let result = match &cli.cmd {
+        Cmd::Run { scene, out, common } => cmd_run(scene, out, common),
         Cmd::Plate { scene, out, common } => cmd_plate(scene, out, common),
         Cmd::Drawbar {
             scene,

@@ -45,6 +45,12 @@ pub struct Scene {
     /// Single-track thrust–slip rig (for `rutgrid drawbar`).
     #[serde(default)]
     pub rig: Option<RigSpec>,
+    /// The vehicle (for `rutgrid run`).
+    #[serde(default)]
+    pub vehicle: Option<VehicleSpec>,
+    /// Output options.
+    #[serde(default)]
+    pub output: OutputSpec,
     /// The file the scene came from (set by the loader).
     #[serde(skip)]
     pub source: PathBuf,
@@ -351,4 +357,254 @@ pub struct RigSpec {
     /// Travel over which the steady state is averaged, in track lengths (default 1).
     #[serde(default)]
     pub measure_lengths: Option<f32>,
+}
+
+fn default_gravity() -> f32 {
+    9.81
+}
+fn default_limit() -> f32 {
+    15.0
+}
+fn default_stop_k() -> f32 {
+    1.0e6
+}
+fn default_stop_c() -> f32 {
+    2.0e4
+}
+fn default_hinge_c() -> f32 {
+    5.0e3
+}
+fn default_output() -> f32 {
+    0.1
+}
+
+/// `vehicle.footprint`: how track bottoms press the soil (SPEC §7).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FootprintMode {
+    /// The real bottom profile: lower run plus sprocket and idler arcs.
+    #[default]
+    Profiled,
+    /// Flat rectangles of the nominal contact length with vertical ends (Bekker's assumption).
+    Flat,
+}
+
+/// Which end of a track carries the sprocket.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SprocketEnd {
+    /// Rear-sprocket drive.
+    #[default]
+    Rear,
+    /// Front-sprocket drive.
+    Front,
+}
+
+/// How a track frame is joined to the chassis.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum HingeKind {
+    /// Revolute pitch hinge through the track centre, with soft angle stops.
+    #[default]
+    Rotatable,
+    /// Rigidly attached.
+    Fixed,
+}
+
+/// Which drive schedule a track follows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Side {
+    /// `vehicle.drive.left`.
+    Left,
+    /// `vehicle.drive.right`.
+    Right,
+}
+
+/// Internal-resistance model (SPEC §6).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum InternalResistance {
+    /// Rin = Ci·W.
+    #[default]
+    Constant,
+    /// Rin = (8 − 2.94·e^(−(Vx/V0 − 1)))/100·W, capped at 8 % of W.
+    Velocity,
+}
+
+/// `[vehicle]`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VehicleSpec {
+    /// Footprint mode (default "profiled").
+    #[serde(default)]
+    pub footprint: FootprintMode,
+    /// Total mass (chassis + tracks) [kg].
+    pub mass_kg: f32,
+    /// Principal inertia [Ixx, Iyy, Izz] [kg·m²] (default: from `inertia_box_m`).
+    #[serde(default)]
+    pub inertia_kgm2: Option<[f32; 3]>,
+    /// Box [x, y, z] [m] whose uniform-density inertia is used when `inertia_kgm2` is absent.
+    #[serde(default)]
+    pub inertia_box_m: Option<[f32; 3]>,
+    /// Gravity [m/s²] (default 9.81).
+    #[serde(default = "default_gravity")]
+    pub gravity_mps2: f32,
+    /// Effective (underwater) weight [N]; overrides mass·g − buoyancy when given.
+    #[serde(default)]
+    pub weight_n: Option<f32>,
+    /// Buoyancy volume [m³] (default 0).
+    #[serde(default)]
+    pub buoyancy_volume_m3: f32,
+    /// Centre of buoyancy relative to the CG, body frame [m] (default [0, 0, 0]).
+    #[serde(default)]
+    pub buoyancy_center_m: [f32; 3],
+    /// Water density [kg/m³] for buoyancy and drag (default 0: in air, no water drag).
+    #[serde(default)]
+    pub water_density_kg_m3: f32,
+    /// Frontal area for water drag [m²] (default 0).
+    #[serde(default)]
+    pub frontal_area_m2: f32,
+    /// Drag coefficient Cd (default 0).
+    #[serde(default)]
+    pub drag_cd: f32,
+    /// Water current [vx, vy] [m/s] (default none).
+    #[serde(default)]
+    pub current_mps: [f32; 2],
+    /// Internal resistance model (default "constant").
+    #[serde(default)]
+    pub internal_resistance: InternalResistance,
+    /// Ci for the constant model [-] (default 0.05).
+    #[serde(default)]
+    pub ci: Option<f32>,
+    /// V0 [m/s] for the velocity coefficient and the velocity-dependent internal resistance (default 0.5).
+    #[serde(default)]
+    pub v0_mps: Option<f32>,
+    /// Apply Xia's velocity coefficient CsV to the bulldozing and compaction estimators (default false).
+    #[serde(default)]
+    pub velocity_coefficient: bool,
+    /// CG height above the tracks' lower runs with all tracks level [m].
+    pub cg_height_m: f32,
+    /// Initial CG position [x, y] [m] (default [0, 0]).
+    #[serde(default)]
+    pub start_m: [f32; 2],
+    /// Initial heading [deg] (default 0: +x).
+    #[serde(default)]
+    pub start_yaw_deg: f32,
+    /// The tracks (2 or more, at most 8).
+    pub tracks: Vec<TrackSpec>,
+    /// Sprocket schedules.
+    pub drive: DriveSpec,
+    /// External loads.
+    #[serde(default)]
+    pub loads: LoadsSpec,
+}
+
+/// `[[vehicle.tracks]]`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrackSpec {
+    /// Name used in the time-series columns (e.g. "front_left").
+    pub name: String,
+    /// Hinge point (track centre, halfway between the wheel centres) relative to the CG, body frame [m].
+    pub mount_m: [f32; 3],
+    /// Contact length of the lower run L [m].
+    pub length_m: f32,
+    /// Width b [m].
+    pub width_m: f32,
+    /// Grouser height h_g [m] (default 0).
+    #[serde(default)]
+    pub grouser_h_m: f32,
+    /// Grouser thickness [m] (informational; default 0).
+    #[serde(default)]
+    pub grouser_t_m: f32,
+    /// Sprocket pitch radius [m].
+    pub sprocket_radius_m: f32,
+    /// Idler radius [m].
+    pub idler_radius_m: f32,
+    /// Sprocket end (default "rear").
+    #[serde(default)]
+    pub sprocket: SprocketEnd,
+    /// Plate length (pitch) [m] (informational; default 0).
+    #[serde(default)]
+    pub plate_pitch_m: f32,
+    /// Plate count (informational; default 0).
+    #[serde(default)]
+    pub plate_count: u32,
+    /// Hinge (default "rotatable").
+    #[serde(default)]
+    pub hinge: HingeKind,
+    /// Pitch limit of a rotatable track, ± [deg] (default 15).
+    #[serde(default = "default_limit")]
+    pub limit_deg: f32,
+    /// Stiffness of the soft stops beyond the limit [N·m/rad] (default 1e6).
+    #[serde(default = "default_stop_k")]
+    pub stop_stiffness_nm_rad: f32,
+    /// Damping of the soft stops [N·m·s/rad] (default 2e4).
+    #[serde(default = "default_stop_c")]
+    pub stop_damping_nms_rad: f32,
+    /// Hinge damping everywhere [N·m·s/rad] (default 5e3).
+    #[serde(default = "default_hinge_c")]
+    pub hinge_damping_nms_rad: f32,
+    /// Pitch inertia of the track frame about its hinge [kg·m²] (default: 1/12 of the
+    /// track's share of the mass times (L + r_s + r_i)²).
+    #[serde(default)]
+    pub pitch_inertia_kgm2: Option<f32>,
+    /// Shear over b + 2·h_g (grouser side faces) (default false).
+    #[serde(default)]
+    pub side_shear: bool,
+    /// Drive schedule (default: "left" for mount y > 0, else "right").
+    #[serde(default)]
+    pub side: Option<Side>,
+}
+
+/// One RecurDyn-style STEP segment [t0_s, t1_s, from_deg_s, to_deg_s]: the sprocket speed
+/// goes from `from` to `to` by h0 + (h1 − h0)·Δ²·(3 − 2Δ), Δ = (t − t0)/(t1 − t0).
+pub type StepSegment = [f32; 4];
+
+/// `[vehicle.drive]`: sprocket angular-velocity schedules per side.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DriveSpec {
+    /// Left-side schedule: STEP segments in time order.
+    pub left: Vec<StepSegment>,
+    /// Right-side schedule (default: same as left).
+    #[serde(default)]
+    pub right: Option<Vec<StepSegment>>,
+}
+
+/// `[vehicle.loads]`: external loads on the chassis.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LoadsSpec {
+    /// Constant force at the CG, world frame [N] (cable, umbilical) (default 0).
+    #[serde(default)]
+    pub constant_n: [f32; 3],
+    /// Hitch point relative to the CG, body frame [m] (default [0, 0, 0]).
+    #[serde(default)]
+    pub hitch_m: [f32; 3],
+    /// Constant tow force at the hitch, world frame [N] (default 0).
+    #[serde(default)]
+    pub tow_n: [f32; 3],
+    /// Tow spring stiffness along x between the hitch and `tow_anchor_x_m` [N/m] (default 0: none).
+    #[serde(default)]
+    pub tow_spring_n_m: f32,
+    /// World x of the tow spring's anchor [m].
+    #[serde(default)]
+    pub tow_anchor_x_m: f32,
+}
+
+/// `[output]`: what `rutgrid run` writes.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSpec {
+    /// Interval between time-series rows [s] (default 0.1).
+    #[serde(default = "default_output")]
+    pub every_s: f32,
+}
+
+impl Default for OutputSpec {
+    fn default() -> Self {
+        OutputSpec { every_s: default_output() }
+    }
 }

@@ -1,0 +1,327 @@
+//! The rigid vehicle on the CPU: a 6-DOF chassis with 2…8 track frames, each on a revolute
+//! pitch hinge through its centre (soft stops beyond ±limit) or fixed, driven by sprocket
+//! schedules, loaded by the soil wrenches from the grid and by external loads.
+//!
+//! Integration is semi-implicit (symplectic) Euler at the scene's dt: velocities first,
+//! then positions with the new velocities; body rotation by Euler's equations in the body
+//! frame with a unit-quaternion update. Track frames carry only their pitch inertia
+//! about the hinge (their mass is in the chassis mass): a hinge passes the soil force and
+//! the moment components off its axis to the chassis; the axial moment turns the track.
+
+mod schedule;
+
+pub use schedule::Schedule;
+
+use glam::{Quat, Vec3};
+
+use crate::footprint::{Footprint, FootprintPose, FootprintShape};
+use crate::grid::{GridSpec, InitialSurface};
+use crate::scene::{FootprintMode, HingeKind, InternalResistance, Side, SprocketEnd, VehicleSpec};
+use crate::wrench::Wrench;
+
+/// One track's joint state.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Hinge {
+    /// Pitch of the track relative to the chassis [rad], nose up > 0.
+    pub angle: f32,
+    /// Its rate [rad/s].
+    pub rate: f32,
+}
+
+/// Kinematics of one track at the current state.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct TrackKin {
+    /// Centre of the lower run's bottom (world) [m].
+    pub center: Vec3,
+    /// Hinge point (world) [m].
+    pub hinge: Vec3,
+    /// Forward axis of the track (world).
+    pub forward: Vec3,
+    /// Belt speed [m/s].
+    pub v_belt: f32,
+    /// Slip (v_belt − v_ground)/v_belt [-], 0 without belt speed.
+    pub slip: f32,
+    /// Absolute pitch [rad], nose up > 0.
+    pub pitch: f32,
+}
+
+/// External loads of one step (for the outputs).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Loads {
+    /// Internal resistance magnitude [N].
+    pub internal_n: f32,
+    /// Water drag magnitude [N].
+    pub water_n: f32,
+}
+
+/// The vehicle's state and fixed data.
+#[derive(Clone, Debug)]
+pub struct Vehicle {
+    /// Scene data.
+    pub spec: VehicleSpec,
+    /// CG position (world) [m].
+    pub pos: Vec3,
+    /// Orientation body → world.
+    pub rot: Quat,
+    /// CG velocity (world) [m/s].
+    pub vel: Vec3,
+    /// Angular velocity in the body frame [rad/s].
+    pub omega_b: Vec3,
+    /// Track joints.
+    pub hinges: Vec<Hinge>,
+    shapes: Vec<FootprintShape>,
+    pitch_inertia: Vec<f32>,
+    inertia: Vec3,
+    schedules: [Schedule; 2],
+    /// Effective weight (gravity − buoyancy) [N].
+    pub weight_n: f32,
+}
+
+fn box_inertia(m: f32, b: [f32; 3]) -> Vec3 {
+    let [x, y, z] = b;
+    Vec3::new(m * (y * y + z * z) / 12.0, m * (x * x + z * z) / 12.0, m * (x * x + y * y) / 12.0)
+}
+
+impl Vehicle {
+    /// Place the vehicle with its lower runs level on the original surface at its start point.
+    pub fn new(spec: &VehicleSpec, surface: &InitialSurface, grid: &GridSpec) -> Self {
+        let n = spec.tracks.len() as f32;
+        let shapes = spec
+            .tracks
+            .iter()
+            .map(|t| {
+                let (rf, rr) = match t.sprocket {
+                    SprocketEnd::Rear => (t.idler_radius_m, t.sprocket_radius_m),
+                    SprocketEnd::Front => (t.sprocket_radius_m, t.idler_radius_m),
+                };
+                let flat = spec.footprint == FootprintMode::Flat;
+                FootprintShape {
+                    length: t.length_m,
+                    width: t.width_m,
+                    r_front: if flat { 0.0 } else { rf },
+                    r_rear: if flat { 0.0 } else { rr },
+                    grouser_h: t.grouser_h_m,
+                    side_shear: t.side_shear,
+                }
+            })
+            .collect();
+        let pitch_inertia = spec
+            .tracks
+            .iter()
+            .map(|t| {
+                t.pitch_inertia_kgm2.unwrap_or_else(|| {
+                    let span = t.length_m + t.sprocket_radius_m + t.idler_radius_m;
+                    spec.mass_kg / n * span * span / 12.0
+                })
+            })
+            .collect();
+        let inertia = spec
+            .inertia_kgm2
+            .map(Vec3::from)
+            .unwrap_or_else(|| box_inertia(spec.mass_kg, spec.inertia_box_m.unwrap_or([1.0; 3])));
+        let g = spec.gravity_mps2;
+        let weight_n = spec
+            .weight_n
+            .unwrap_or(spec.mass_kg * g - spec.buoyancy_volume_m3 * spec.water_density_kg_m3 * g);
+        let [x, y] = spec.start_m;
+        let z = surface.height(x, y, grid) + spec.cg_height_m;
+        let right = spec.drive.right.clone().unwrap_or_else(|| spec.drive.left.clone());
+        Vehicle {
+            spec: spec.clone(),
+            pos: Vec3::new(x, y, z),
+            rot: Quat::from_rotation_z(spec.start_yaw_deg.to_radians()),
+            vel: Vec3::ZERO,
+            omega_b: Vec3::ZERO,
+            hinges: vec![Hinge::default(); spec.tracks.len()],
+            shapes,
+            pitch_inertia,
+            inertia,
+            schedules: [Schedule::new(&spec.drive.left), Schedule::new(&right)],
+            weight_n,
+        }
+    }
+
+    fn side(&self, k: usize) -> usize {
+        let t = &self.spec.tracks[k];
+        match t.side {
+            Some(Side::Left) => 0,
+            Some(Side::Right) => 1,
+            None if t.mount_m[1] >= 0.0 => 0,
+            None => 1,
+        }
+    }
+
+    /// Sprocket angular velocity of track `k` at `t` [rad/s] (0 during settle, t < 0).
+    pub fn sprocket_omega(&self, k: usize, t: f32) -> f32 {
+        if t < 0.0 {
+            0.0
+        } else {
+            self.schedules[self.side(k)].omega(t)
+        }
+    }
+
+    /// World angular velocity of the chassis.
+    pub fn omega_world(&self) -> Vec3 {
+        self.rot * self.omega_b
+    }
+
+    fn track_rot(&self, k: usize) -> Quat {
+        self.rot * Quat::from_rotation_y(-self.hinges[k].angle)
+    }
+
+    /// Kinematics of track `k` at time `t`.
+    pub fn kin(&self, k: usize, t: f32) -> TrackKin {
+        let tr = &self.spec.tracks[k];
+        let hinge = self.pos + self.rot * Vec3::from(tr.mount_m);
+        let q = self.track_rot(k);
+        let up = q * Vec3::Z;
+        let forward = q * Vec3::X;
+        let center = hinge - up * (0.5 * (tr.sprocket_radius_m + tr.idler_radius_m));
+        let v_belt = tr.sprocket_radius_m * self.sprocket_omega(k, t);
+        let vc = self.point_velocity(k, center);
+        let fh = Vec3::new(forward.x, forward.y, 0.0).normalize_or_zero();
+        let v_ground = vc.dot(fh);
+        let slip = if v_belt.abs() > 1e-3 { (v_belt - v_ground) / v_belt } else { 0.0 };
+        TrackKin { center, hinge, forward, v_belt, slip, pitch: forward.z.clamp(-1.0, 1.0).asin() }
+    }
+
+    fn track_omega(&self, k: usize) -> Vec3 {
+        self.omega_world() - self.hinges[k].rate * (self.rot * Vec3::Y)
+    }
+
+    fn point_velocity(&self, k: usize, p: Vec3) -> Vec3 {
+        let hinge = self.pos + self.rot * Vec3::from(self.spec.tracks[k].mount_m);
+        let w = self.omega_world();
+        self.vel + w.cross(hinge - self.pos) + self.track_omega(k).cross(p - hinge)
+    }
+
+    /// The footprints of all tracks at time `t`.
+    pub fn footprints(&self, t: f32) -> Vec<Footprint> {
+        (0..self.spec.tracks.len())
+            .map(|k| {
+                let kin = self.kin(k, t);
+                let q = self.track_rot(k);
+                let lateral = q * Vec3::Y;
+                let pose = FootprintPose {
+                    center: kin.center,
+                    yaw: kin.forward.y.atan2(kin.forward.x),
+                    pitch: kin.pitch,
+                    roll: lateral.z.clamp(-1.0, 1.0).asin(),
+                    velocity: self.point_velocity(k, kin.center),
+                    omega: self.track_omega(k),
+                    v_belt: kin.v_belt,
+                    slip: kin.slip,
+                };
+                Footprint::new(&self.shapes[k], &pose)
+            })
+            .collect()
+    }
+
+    /// Body pitch [rad], nose up > 0.
+    pub fn pitch(&self) -> f32 {
+        (self.rot * Vec3::X).z.clamp(-1.0, 1.0).asin()
+    }
+    /// Body roll [rad], left side up > 0.
+    pub fn roll(&self) -> f32 {
+        (self.rot * Vec3::Y).z.clamp(-1.0, 1.0).asin()
+    }
+    /// Heading [rad].
+    pub fn yaw(&self) -> f32 {
+        let f = self.rot * Vec3::X;
+        f.y.atan2(f.x)
+    }
+
+    /// Advance one step under the soil wrenches `w` (one per track, at time `t`).
+    /// `gravity` scales the weight (settle ramp). Returns the external loads applied.
+    pub fn step(&mut self, w: &[Wrench], t: f32, dt: f32, gravity: f32) -> Loads {
+        let spec = &self.spec;
+        let mut force = Vec3::ZERO;
+        let mut torque = Vec3::ZERO; // world, about the CG
+        let g = spec.gravity_mps2;
+        if spec.weight_n.is_none() && spec.buoyancy_volume_m3 > 0.0 {
+            force.z -= spec.mass_kg * g * gravity;
+            let fb = Vec3::Z * (spec.buoyancy_volume_m3 * spec.water_density_kg_m3 * g * gravity);
+            force += fb;
+            torque += (self.rot * Vec3::from(spec.buoyancy_center_m)).cross(fb);
+        } else {
+            force.z -= self.weight_n * gravity;
+        }
+        let axis = self.rot * Vec3::Y;
+        let mut hinge_acc = vec![0.0f32; self.hinges.len()];
+        for (k, wr) in w.iter().enumerate() {
+            let kin = self.kin(k, t);
+            let m_h = wr.moment + (kin.center - kin.hinge).cross(wr.force);
+            force += wr.force;
+            torque += (kin.hinge - self.pos).cross(wr.force);
+            let tr = &spec.tracks[k];
+            match tr.hinge {
+                HingeKind::Fixed => torque += m_h,
+                HingeKind::Rotatable => {
+                    let m_axis = m_h.dot(axis);
+                    let h = self.hinges[k];
+                    let lim = tr.limit_deg.to_radians();
+                    let over = if h.angle > lim { h.angle - lim } else if h.angle < -lim { h.angle + lim } else { 0.0 };
+                    let mut joint = -tr.hinge_damping_nms_rad * h.rate;
+                    if over != 0.0 {
+                        joint += -tr.stop_stiffness_nm_rad * over - tr.stop_damping_nms_rad * h.rate;
+                    }
+                    // Nose-up angle turns about −axis; the joint torque acts back on the chassis.
+                    hinge_acc[k] = (-m_axis + joint) / self.pitch_inertia[k];
+                    torque += m_h - m_axis * axis + joint * axis;
+                }
+            }
+        }
+        // External loads.
+        let vh = Vec3::new(self.vel.x, self.vel.y, 0.0);
+        let speed = vh.length();
+        let v0 = spec.v0_mps.unwrap_or(0.5);
+        let rin = match spec.internal_resistance {
+            InternalResistance::Constant => spec.ci.unwrap_or(0.05) * self.weight_n,
+            InternalResistance::Velocity => {
+                let c = (8.0 - 2.94 * (-(speed / v0 - 1.0)).exp()) / 100.0;
+                c.clamp(0.0, 0.08) * self.weight_n
+            }
+        } * gravity;
+        // Smoothed sign: resistance vanishes at rest instead of chattering.
+        let rin_now = rin * (speed / 0.01).tanh();
+        if speed > 0.0 {
+            force -= vh / speed * rin_now;
+        }
+        let cur = Vec3::new(spec.current_mps[0], spec.current_mps[1], 0.0);
+        let vrel = vh - cur;
+        let drag = 0.5 * spec.drag_cd * spec.water_density_kg_m3 * spec.frontal_area_m2 * vrel.length_squared();
+        if vrel.length() > 0.0 {
+            force -= vrel.normalize() * drag;
+        }
+        let l = &spec.loads;
+        force += Vec3::from(l.constant_n);
+        let hitch = self.rot * Vec3::from(l.hitch_m);
+        let mut tow = Vec3::from(l.tow_n);
+        if l.tow_spring_n_m > 0.0 {
+            tow.x += -l.tow_spring_n_m * (self.pos.x + hitch.x - l.tow_anchor_x_m);
+        }
+        force += tow;
+        torque += hitch.cross(tow);
+        // Integrate (semi-implicit Euler).
+        self.vel += force / spec.mass_kg * dt;
+        self.pos += self.vel * dt;
+        let tb = self.rot.inverse() * torque;
+        let i = self.inertia;
+        let wb = self.omega_b;
+        let wdot = (tb - wb.cross(i * wb)) / i;
+        self.omega_b += wdot * dt;
+        let dq = Quat::from_scaled_axis(self.omega_b * dt);
+        self.rot = (self.rot * dq).normalize();
+        for (h, a) in self.hinges.iter_mut().zip(hinge_acc) {
+            h.rate += a * dt;
+            h.angle += h.rate * dt;
+        }
+        Loads { internal_n: rin_now, water_n: drag }
+    }
+
+    /// Whether every state value is finite and the speeds are physical.
+    pub fn is_sane(&self) -> bool {
+        let ok = |v: Vec3| v.is_finite() && v.length() < 1.0e3;
+        ok(self.pos) && ok(self.vel) && ok(self.omega_b) && self.rot.is_finite() && self.hinges.iter().all(|h| h.angle.is_finite() && h.rate.abs() < 1.0e3)
+    }
+}
