@@ -316,21 +316,36 @@ fn eval_cell(s: Soil, fp: Footprint, c: Cell, x: f32, y: f32, h: f32, dt: f32) -
     let vframe = vec3<f32>(fp.vx, fp.vy, fp.vz) + cross(vec3<f32>(fp.wx, fp.wy, fp.wz), e.rel);
     let vbp = vframe - fp.v_belt * t;
     e.vs = vbp - dot(vbp, e.n) * e.n;
-    // A belt element carries its shear displacement from the front of the contact, so
-    // the cell's j grows at the slip rate times (cell speed along the belt / belt speed):
-    // at steady slip i this gives Wong's j = i·x (x from the front). Without a belt
-    // (plates) it is the plain time integral. At a vertical end the increment is weighted
-    // by the covered fraction along the track, which makes the cell-average j exactly
-    // i·(distance of the edge past the cell centre) once the edge has crossed the cell.
-    var f = 1.0;
-    if (abs(fp.v_belt) > 1.0e-6) {
-        f = clamp(dot(vframe, t) / fp.v_belt, 0.0, 10.0);
-    }
+    // The shear displacement belongs to the belt element above the cell, which carries it
+    // from the front of the contact (Wong: j = i·x at steady slip). Seen from a fixed cell
+    // that is dj/dt = v_s − a·∂j/∂x, a = belt speed relative to the ground along the belt,
+    // with ∂j/∂x ≈ j/x and x the belt distance from the front end of the lower run
+    // (the cell-mean distance for cells straddling it):
+    // steady slip gives j = v_s·x/v_belt = i·x exactly, and a track spinning on the spot
+    // builds j → x from rest. Implicit in the relaxation term when it damps (a ≥ 0).
+    // Without a belt (plates) j is the plain time integral of the slip velocity.
     var j0 = vec2<f32>(c.jx, c.jy);
     if (new_pass) {
         j0 = vec2<f32>(0.0, 0.0);
     }
-    e.j = j0 + e.vs.xy * (f * dt * pb.w);
+    let src = e.vs.xy * dt;
+    if (abs(fp.v_belt) > 1.0e-6) {
+        let sgn = sign(fp.v_belt);
+        let a = abs(fp.v_belt) - sgn * dot(vframe, t);
+        // Cells straddling the front edge: the mean belt distance over their covered part.
+        let xr = fp.half_len * fp.cos_pitch - sgn * d;
+        var xb = xr;
+        if (xr < 0.5 * h) {
+            xb = max(0.5 * (xr + 0.5 * h), 0.05 * h);
+        }
+        if (a >= 0.0) {
+            e.j = (j0 + src) / (1.0 + a * dt / xb);
+        } else {
+            e.j = j0 + src - j0 * (a * dt / xb);
+        }
+    } else {
+        e.j = j0 + src;
+    }
     var residual = (c.flags & F_SHEARED_PREV) != 0u;
     if (new_pass) {
         residual = c.jmax >= s.sheared_after_m && passes > 0u;

@@ -283,16 +283,24 @@ pub fn eval_cell(s: &SoilGpu, fp: &Footprint, c: &Cell, x: f32, y: f32, h: f32, 
     let vframe = Vec3::new(fp.vx, fp.vy, fp.vz) + Vec3::new(fp.wx, fp.wy, fp.wz).cross(e.rel);
     let vbp = vframe - fp.v_belt * t;
     e.vs = vbp - vbp.dot(e.n) * e.n;
-    let mut f = 1.0f32;
+    let j0 = if new_pass { Vec2::ZERO } else { Vec2::new(c.jx, c.jy) };
+    let src = Vec2::new(e.vs.x, e.vs.y) * dt;
     if fp.v_belt.abs() > 1.0e-6 {
-        f = (vframe.dot(t) / fp.v_belt).clamp(0.0, 10.0);
-    }
-    let j0 = if new_pass {
-        Vec2::ZERO
+        let sgn = fp.v_belt.signum();
+        let a = fp.v_belt.abs() - sgn * vframe.dot(t);
+        let xr = fp.half_len * fp.cos_pitch - sgn * d;
+        let mut xb = xr;
+        if xr < 0.5 * h {
+            xb = (0.5 * (xr + 0.5 * h)).max(0.05 * h);
+        }
+        if a >= 0.0 {
+            e.j = (j0 + src) / (1.0 + a * dt / xb);
+        } else {
+            e.j = j0 + src - j0 * (a * dt / xb);
+        }
     } else {
-        Vec2::new(c.jx, c.jy)
-    };
-    e.j = j0 + Vec2::new(e.vs.x, e.vs.y) * (f * dt * pb[3]);
+        e.j = j0 + src;
+    }
     let mut residual = c.flags & F_SHEARED_PREV != 0;
     if new_pass {
         residual = c.jmax >= s.sheared_after_m && passes > 0;
