@@ -283,7 +283,11 @@ pub fn eval_cell(s: &SoilGpu, fp: &Footprint, c: &Cell, x: f32, y: f32, h: f32, 
     let vframe = Vec3::new(fp.vx, fp.vy, fp.vz) + Vec3::new(fp.wx, fp.wy, fp.wz).cross(e.rel);
     let vbp = vframe - fp.v_belt * t;
     e.vs = vbp - vbp.dot(e.n) * e.n;
-    let j0 = if new_pass { Vec2::ZERO } else { Vec2::new(c.jx, c.jy) };
+    let j0 = if new_pass {
+        Vec2::ZERO
+    } else {
+        Vec2::new(c.jx, c.jy)
+    };
     let src = Vec2::new(e.vs.x, e.vs.y) * dt;
     if fp.v_belt.abs() > 1.0e-6 {
         let sgn = fp.v_belt.signum();

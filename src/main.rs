@@ -146,7 +146,10 @@ fn write_json(path: &Path, v: &serde_json::Value) -> Result<()> {
 fn cmd_run(scene_path: &Path, out: &Path, c: &Common) -> Result<()> {
     let scene = scene::load(scene_path, &c.sets)?;
     if scene.vehicle.is_none() {
-        bail!("{}: vehicle: missing; `rutgrid run` needs a [vehicle] table", scene_path.display());
+        bail!(
+            "{}: vehicle: missing; `rutgrid run` needs a [vehicle] table",
+            scene_path.display()
+        );
     }
     let mut grid = open_grid(&scene, c.adapter)?;
     let bar = if c.quiet {
@@ -154,14 +157,17 @@ fn cmd_run(scene_path: &Path, out: &Path, c: &Common) -> Result<()> {
     } else {
         let b = indicatif::ProgressBar::new(1000);
         b.set_style(
-            indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {percent}% ({elapsed} / ~{duration})")
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+            indicatif::ProgressStyle::with_template(
+                "{msg} [{bar:40}] {percent}% ({elapsed} / ~{duration})",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
         );
         b.set_message(scene.scene.clone().unwrap_or_default());
         b
     };
     let wall = Instant::now();
-    let res = rutgrid::sim::run_vehicle(&mut grid, &scene, |f| bar.set_position((f * 1000.0) as u64))?;
+    let res =
+        rutgrid::sim::run_vehicle(&mut grid, &scene, |f| bar.set_position((f * 1000.0) as u64))?;
     bar.finish_and_clear();
     let wall = wall.elapsed().as_secs_f64();
     let mut table = Table::new(&res.header);
@@ -173,15 +179,22 @@ fn cmd_run(scene_path: &Path, out: &Path, c: &Common) -> Result<()> {
     rutgrid::output::write_depth_png(grid.spec(), &cells, &out.join("rut.png"))?;
     let mut summary = summary_base(&scene, &grid, &res.status, res.sim_time_s, wall);
     summary["steps"] = serde_json::json!(res.steps);
-    summary["real_time_factor"] = serde_json::json!((res.sim_time_s + scene.sim.settle_s as f64) / wall.max(1e-9));
-    summary["report_window_s"] = serde_json::json!(scene.report.window_s.map(rutgrid::output::decimal));
+    summary["real_time_factor"] =
+        serde_json::json!((res.sim_time_s + scene.sim.settle_s as f64) / wall.max(1e-9));
+    summary["report_window_s"] =
+        serde_json::json!(scene.report.window_s.map(rutgrid::output::decimal));
     let stats = rutgrid::sim::window_stats(&res, scene.report.window_s);
     for key in ["mean", "min", "max"] {
         summary[key] = stats[key].clone();
     }
     write_json(&out.join("summary.json"), &summary)?;
     if res.status != "ok" {
-        bail!("{}: {} (outputs written to {})", scene_path.display(), res.status, out.display());
+        bail!(
+            "{}: {} (outputs written to {})",
+            scene_path.display(),
+            res.status,
+            out.display()
+        );
     }
     if !c.quiet {
         let m = &stats["mean"];

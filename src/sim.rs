@@ -3,7 +3,8 @@
 //!
 //! Each step: footprints from the vehicle state go up → contact + reduce + commit in one
 //! submission → the wrenches come back → the vehicle integrates. Before t = 0 the weight
-//! is ramped in over the first half of `sim.settle_s` and held over the second, drive off.
+//! is ramped in over the first half of `sim.settle_s` and held over the second, drive off,
+//! with viscous damping of time constant settle_s/10 on every degree of freedom.
 
 use glam::Vec3;
 
@@ -65,7 +66,8 @@ impl Estimators {
             .iter()
             .map(|t| {
                 v.tracks.iter().any(|o| {
-                    o.mount_m[0] > t.mount_m[0] && (o.mount_m[1] - t.mount_m[1]).abs() < 0.5 * t.width_m.max(o.width_m)
+                    o.mount_m[0] > t.mount_m[0]
+                        && (o.mount_m[1] - t.mount_m[1]).abs() < 0.5 * t.width_m.max(o.width_m)
                 })
             })
             .collect();
@@ -91,8 +93,18 @@ impl Estimators {
     /// (compaction, bulldozing) [N] of track `k` with width `b` and rear sinkage `z`.
     fn track(&self, k: usize, b: f64, z: f64, vx: f64) -> (f64, f64) {
         let z = z.max(0.0);
-        let rc_at = |z: f64| if self.bekker { estimators::compaction(b, self.kc, self.kphi, self.n, z) } else { 0.0 };
-        let (phi, nc, ng) = if self.rutted[k] { (self.phi_r, self.ncr, self.ngammar) } else { (self.phi, self.nc, self.ngamma) };
+        let rc_at = |z: f64| {
+            if self.bekker {
+                estimators::compaction(b, self.kc, self.kphi, self.n, z)
+            } else {
+                0.0
+            }
+        };
+        let (phi, nc, ng) = if self.rutted[k] {
+            (self.phi_r, self.ncr, self.ngammar)
+        } else {
+            (self.phi, self.nc, self.ngamma)
+        };
         let c = if self.rutted[k] { 0.0 } else { self.c };
         let mut rb = estimators::bulldozing(b, c, phi, self.gamma, nc, ng, z);
         let mut rc = rc_at(z);
@@ -111,16 +123,38 @@ impl Estimators {
 /// The time-series header for a vehicle (SPEC §9 plus per-half forces and hinge angles).
 pub fn header(v: &VehicleSpec) -> Vec<String> {
     let mut h: Vec<String> = [
-        "t_s", "x_m", "y_m", "z_m", "vx_mps", "yaw_deg", "body.pitch_deg", "body.roll_deg", "body.sinkage_m", "R_internal_N",
-        "R_water_N", "drawbar_N",
+        "t_s",
+        "x_m",
+        "y_m",
+        "z_m",
+        "vx_mps",
+        "yaw_deg",
+        "body.pitch_deg",
+        "body.roll_deg",
+        "body.sinkage_m",
+        "R_internal_N",
+        "R_water_N",
+        "drawbar_N",
     ]
     .iter()
     .map(|s| s.to_string())
     .collect();
     for t in &v.tracks {
         for col in [
-            "pitch_deg", "slip", "sinkage_front_m", "sinkage_rear_m", "normal_N", "thrust_N", "torque_Nm", "R_compaction_N",
-            "R_bulldozing_N", "normal_front_N", "normal_rear_N", "thrust_front_N", "thrust_rear_N", "hinge_deg",
+            "pitch_deg",
+            "slip",
+            "sinkage_front_m",
+            "sinkage_rear_m",
+            "normal_N",
+            "thrust_N",
+            "torque_Nm",
+            "R_compaction_N",
+            "R_bulldozing_N",
+            "normal_front_N",
+            "normal_rear_N",
+            "thrust_front_N",
+            "thrust_rear_N",
+            "hinge_deg",
         ] {
             h.push(format!("{}.{col}", t.name));
         }
@@ -128,7 +162,15 @@ pub fn header(v: &VehicleSpec) -> Vec<String> {
     h
 }
 
-fn row(veh: &Vehicle, est: &Estimators, surface: &InitialSurface, grid: &SoilGrid, w: &[Wrench], t: f32, loads: crate::vehicle::Loads) -> Vec<f64> {
+fn row(
+    veh: &Vehicle,
+    est: &Estimators,
+    surface: &InitialSurface,
+    grid: &SoilGrid,
+    w: &[Wrench],
+    t: f32,
+    loads: crate::vehicle::Loads,
+) -> Vec<f64> {
     let g = grid.spec();
     let spec = &veh.spec;
     let vx = veh.vel.x as f64;
@@ -183,7 +225,11 @@ fn row(veh: &Vehicle, est: &Estimators, surface: &InitialSurface, grid: &SoilGri
 
 /// Run the scene's vehicle on `grid`. `progress(fraction)` is called now and then.
 /// A physical failure (divergence, leaving the terrain) ends the run with a status, not an error.
-pub fn run_vehicle(grid: &mut SoilGrid, scene: &Scene, mut progress: impl FnMut(f64)) -> Result<RunResult, Error> {
+pub fn run_vehicle(
+    grid: &mut SoilGrid,
+    scene: &Scene,
+    mut progress: impl FnMut(f64),
+) -> Result<RunResult, Error> {
     let spec = scene
         .vehicle
         .clone()
@@ -217,15 +263,21 @@ pub fn run_vehicle(grid: &mut SoilGrid, scene: &Scene, mut progress: impl FnMut(
             let (x0, x1, y0, y1) = f.bounds(0.0);
             x0 < g.x0 || y0 < g.y0 || x1 > x_end || y1 > y_end
         }) {
-            status = format!("stopped at t = {t:.3} s: a track left the terrain (at x = {:.2} m, y = {:.2} m)", fp.cx, fp.cy);
+            status = format!(
+                "stopped at t = {t:.3} s: a track left the terrain (at x = {:.2} m, y = {:.2} m)",
+                fp.cx, fp.cy
+            );
             break;
         }
         grid.set_footprints(&fps)?;
         let w = grid.step()?;
-        let loads = veh.step(&w, t, dt, gravity);
+        let tau = if k < 0 { 0.1 * scene.sim.settle_s } else { 0.0 };
+        let loads = veh.step(&w, t, dt, gravity, tau);
         steps += 1;
         if !veh.is_sane() {
-            status = format!("diverged at t = {t:.3} s (non-finite or runaway state); try a smaller sim.dt_s");
+            status = format!(
+                "diverged at t = {t:.3} s (non-finite or runaway state); try a smaller sim.dt_s"
+            );
             break;
         }
         if (k + settle_steps) % every == 0 {
@@ -236,7 +288,14 @@ pub fn run_vehicle(grid: &mut SoilGrid, scene: &Scene, mut progress: impl FnMut(
         }
     }
     progress(1.0);
-    Ok(RunResult { header, rows, status, steps, sim_time_s: t.max(0.0) as f64, vehicle: veh })
+    Ok(RunResult {
+        header,
+        rows,
+        status,
+        steps,
+        sim_time_s: t.max(0.0) as f64,
+        vehicle: veh,
+    })
 }
 
 /// mean, min and max of every column over rows with t in [t0, t1].
@@ -255,9 +314,18 @@ pub fn window_stats(res: &RunResult, window: [f32; 2]) -> serde_json::Value {
         }
         let vals = sel.iter().map(|r| r[c]);
         let n = sel.len() as f64;
-        mean.insert(name.clone(), serde_json::json!(vals.clone().sum::<f64>() / n));
-        min.insert(name.clone(), serde_json::json!(vals.clone().fold(f64::INFINITY, f64::min)));
-        max.insert(name.clone(), serde_json::json!(vals.fold(f64::NEG_INFINITY, f64::max)));
+        mean.insert(
+            name.clone(),
+            serde_json::json!(vals.clone().sum::<f64>() / n),
+        );
+        min.insert(
+            name.clone(),
+            serde_json::json!(vals.clone().fold(f64::INFINITY, f64::min)),
+        );
+        max.insert(
+            name.clone(),
+            serde_json::json!(vals.fold(f64::NEG_INFINITY, f64::max)),
+        );
     }
     serde_json::json!({ "rows": sel.len(), "mean": mean, "min": min, "max": max })
 }

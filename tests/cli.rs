@@ -192,3 +192,159 @@ fn adapters_lists_and_chooses() {
     assert!(ok, "{err}");
     assert!(stdout.contains("would use"), "{stdout}");
 }
+
+fn run_dir(tag: &str) -> PathBuf {
+    std::env::temp_dir().join(format!("rutgrid-cli-{tag}-{}", std::process::id()))
+}
+
+const COARSE: [&str; 6] = [
+    "--set",
+    "terrain.cell_m=0.05",
+    "--set",
+    "sim.dt_s=0.005",
+    "--set",
+    "sim.settle_s=1.0",
+];
+
+#[test]
+fn same_scene_twice_gives_byte_identical_timeseries() {
+    let scene = scene_dir().join("xia2023_four_track.toml");
+    let mut outs = Vec::new();
+    for k in 0..2 {
+        let out = run_dir(&format!("det{k}"));
+        let mut args = vec![
+            "run",
+            scene.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+            "--set",
+            "sim.duration_s=1.5",
+        ];
+        args.extend(COARSE);
+        let (ok, _, err) = run(&args);
+        assert!(ok, "{err}");
+        outs.push(std::fs::read(out.join("timeseries.csv")).unwrap());
+    }
+    assert!(outs[0].len() > 1000);
+    assert!(
+        outs[0] == outs[1],
+        "timeseries.csv differs between two identical runs"
+    );
+}
+
+/// Every scene in scenes/ runs a few simulated seconds on a coarse grid, with the
+/// subcommand its tables call for.
+#[test]
+fn every_scene_smoke_runs() {
+    let mut n = 0;
+    for entry in std::fs::read_dir(scene_dir()).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().and_then(|e| e.to_str()) != Some("toml") {
+            continue;
+        }
+        let text = std::fs::read_to_string(&path).unwrap();
+        let name = path.file_stem().unwrap().to_string_lossy().into_owned();
+        let out = run_dir(&format!("smoke-{name}"));
+        let p = path.to_str().unwrap();
+        let o = out.to_str().unwrap();
+        let (ok, _, err) = if text.contains("\n[vehicle]") {
+            let mut args = vec![
+                "run",
+                p,
+                "--out",
+                o,
+                "--quiet",
+                "--set",
+                "sim.duration_s=2.0",
+            ];
+            args.extend(COARSE);
+            let r = run(&args);
+            for f in ["timeseries.csv", "summary.json", "rut.png"] {
+                assert!(out.join(f).exists(), "{name}: {f} missing");
+            }
+            let s: serde_json::Value =
+                serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
+                    .unwrap();
+            for key in [
+                "scene",
+                "status",
+                "adapter",
+                "grid",
+                "steps",
+                "sim_time_s",
+                "wall_time_s",
+                "mean",
+                "min",
+                "max",
+            ] {
+                assert!(s.get(key).is_some(), "{name}: summary.json lacks {key}");
+            }
+            r
+        } else if text.contains("\n[rig]") {
+            run(&[
+                "drawbar",
+                p,
+                "--slip",
+                "0.1",
+                "--out",
+                o,
+                "--quiet",
+                "--set",
+                "rig.settle_lengths=1.1",
+                "--set",
+                "rig.measure_lengths=0.2",
+            ])
+        } else if text.contains("\n[plate]") {
+            run(&[
+                "plate",
+                p,
+                "--out",
+                o,
+                "--quiet",
+                "--set",
+                "terrain.cell_m=0.04",
+                "--set",
+                "plate.rate_mps=0.5",
+            ])
+        } else {
+            panic!("{name}: no [vehicle], [rig] or [plate] table");
+        };
+        assert!(ok, "{name}: {err}");
+        n += 1;
+    }
+    assert!(n >= 6, "scenes found: {n}");
+}
+
+#[test]
+fn run_without_vehicle_is_one_line() {
+    expect_error(
+        &["run", &plate_scene(), "--out", "/tmp/x"],
+        &["vehicle: missing"],
+    );
+}
+
+#[test]
+fn bad_track_key_names_the_track() {
+    let scene = scene_dir().join("xia2023_four_track.toml");
+    expect_error(
+        &[
+            "run",
+            scene.to_str().unwrap(),
+            "--out",
+            "/tmp/x",
+            "--set",
+            "vehicle.drive.left=[[1.0, 0.5, 0.0, 10.0]]",
+        ],
+        &["vehicle.drive.left[0][1] (t1_s)", "out of range"],
+    );
+    let text =
+        std::fs::read_to_string(&scene)
+            .unwrap()
+            .replacen("width_m = 0.55", "width_m = -0.55", 1);
+    let p = write_tmp("badtrack.toml", &text);
+    expect_error(
+        &["run", p.to_str().unwrap(), "--out", "/tmp/x"],
+        &["vehicle.tracks[0].width_m", "(0, 20]"],
+    );
+}

@@ -5,7 +5,8 @@
 //! wrench's) scale. The floor is needed because (a) per-footprint sums over thousands of
 //! cells cancel (lateral force, moments), so their error is relative to the summed
 //! magnitudes, not to the small result; and (b) cells exactly at the contact threshold
-//! carry pressures near zero that differ by pow/exp ULPs between lavapipe and libm.
+//! carry pressures near zero that differ by pow/exp ULPs between lavapipe and libm
+//! (p and τ get a 1e-4 floor, see `compare_cells`).
 
 mod common;
 
@@ -140,7 +141,7 @@ fn compare_wrenches(case: &str, g: &[Wrench], c: &[Wrench]) {
     }
 }
 
-fn compare_cells(case: &str, spec: &GridSpec, g: &[Cell], c: &[Cell]) {
+fn compare_cells(case: &str, spec: &GridSpec, g: &[Cell], c: &[Cell], input: &[Cell]) {
     let scale = |f: fn(&Cell) -> f32| c.iter().map(|x| f(x).abs()).fold(0.0f32, f32::max);
     let fields: [(&str, fn(&Cell) -> f32); 10] = [
         ("z0", |x| x.z0),
@@ -155,7 +156,20 @@ fn compare_cells(case: &str, spec: &GridSpec, g: &[Cell], c: &[Cell]) {
         ("tau", |x| x.tau),
     ];
     let p_scale = scale(|x| x.p);
-    let scales: Vec<f32> = fields.iter().map(|(_, f)| scale(*f)).collect();
+    // p and τ pass through the rutted reload law, whose slope (kcr/b + kφr)·n·(z − z_u)^(n−1)
+    // is unbounded at the rebound surface for n < 1: a cell just above it turns one ulp of
+    // z into a large relative change of p. Their floor is 1e-4 of the field's scale.
+    let scales: Vec<f32> = fields
+        .iter()
+        .map(|(name, f)| {
+            scale(*f)
+                * if *name == "p" || *name == "tau" {
+                    10.0
+                } else {
+                    1.0
+                }
+        })
+        .collect();
     let mut hits = 0;
     for iy in 0..spec.ny {
         for ix in 0..spec.nx {
@@ -179,9 +193,10 @@ fn compare_cells(case: &str, spec: &GridSpec, g: &[Cell], c: &[Cell]) {
             for ((name, f), &s) in fields.iter().zip(&scales) {
                 assert!(
                     close(f(a), f(b), s),
-                    "{case}: cell ({ix},{iy}) {name}: gpu {} vs cpu {}",
+                    "{case}: cell ({ix},{iy}) {name}: gpu {} vs cpu {}\n gpu   {a:?}\n cpu   {b:?}\n input {:?}",
                     f(a),
-                    f(b)
+                    f(b),
+                    input[i]
                 );
             }
         }
@@ -217,7 +232,7 @@ fn run_both(case: &str, spec: GridSpec, soil: SoilGpu, cells: &[Cell], fps: &[Fo
     }
     compare_wrenches(&format!("{case} step 1"), &w[0], &w[2]);
     compare_wrenches(&format!("{case} step 2"), &w[1], &w[3]);
-    compare_cells(case, &spec, &out[0], &out[1]);
+    compare_cells(case, &spec, &out[0], &out[1], cells);
 }
 
 #[test]

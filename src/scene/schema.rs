@@ -605,6 +605,8 @@ pub struct OutputSpec {
 
 impl Default for OutputSpec {
     fn default() -> Self {
-        OutputSpec { every_s: default_output() }
+        OutputSpec {
+            every_s: default_output(),
+        }
     }
 }

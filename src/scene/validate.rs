@@ -161,31 +161,63 @@ fn validate_vehicle(c: &Check, v: &VehicleSpec, _dt: f32) -> Result<(), SceneErr
         c.pos("vehicle.weight_n", w)?;
     }
     c.nonneg("vehicle.buoyancy_volume_m3", v.buoyancy_volume_m3)?;
-    c.range("vehicle.water_density_kg_m3", v.water_density_kg_m3, 0.0, 2000.0, false)?;
+    c.range(
+        "vehicle.water_density_kg_m3",
+        v.water_density_kg_m3,
+        0.0,
+        2000.0,
+        false,
+    )?;
     c.nonneg("vehicle.frontal_area_m2", v.frontal_area_m2)?;
     c.range("vehicle.drag_cd", v.drag_cd, 0.0, 10.0, false)?;
     c.range("vehicle.ci", v.ci.unwrap_or(0.05), 0.0, 0.5, false)?;
     c.range("vehicle.v0_mps", v.v0_mps.unwrap_or(0.5), 0.0, 100.0, true)?;
     c.range("vehicle.cg_height_m", v.cg_height_m, -10.0, 50.0, false)?;
-    let weight = v.weight_n.unwrap_or(v.mass_kg * v.gravity_mps2 - v.buoyancy_volume_m3 * v.water_density_kg_m3 * v.gravity_mps2);
-    c.range("vehicle (effective weight = mass·g − buoyancy, N)", weight, 0.0, f32::MAX, true)?;
+    let weight = v.weight_n.unwrap_or(
+        v.mass_kg * v.gravity_mps2 - v.buoyancy_volume_m3 * v.water_density_kg_m3 * v.gravity_mps2,
+    );
+    c.range(
+        "vehicle (effective weight = mass·g − buoyancy, N)",
+        weight,
+        0.0,
+        f32::MAX,
+        true,
+    )?;
     let n = v.tracks.len() as f32;
-    c.range("vehicle.tracks (count)", n, 2.0, crate::MAX_FP as f32, false)?;
+    c.range(
+        "vehicle.tracks (count)",
+        n,
+        2.0,
+        crate::MAX_FP as f32,
+        false,
+    )?;
     let mut names = std::collections::HashSet::new();
     for (k, t) in v.tracks.iter().enumerate() {
         let key = |f: &str| format!("vehicle.tracks[{k}].{f}");
-        let valid = !t.name.is_empty() && t.name.chars().all(|ch| ch.is_ascii_alphanumeric() || ch == '_');
+        let valid = !t.name.is_empty()
+            && t.name
+                .chars()
+                .all(|ch| ch.is_ascii_alphanumeric() || ch == '_');
         if !valid || !names.insert(t.name.clone()) {
             return Err(SceneError::Schema {
                 path: c.path.to_path_buf(),
                 key: key("name"),
-                reason: format!("{:?} must be unique and made of letters, digits and _", t.name),
+                reason: format!(
+                    "{:?} must be unique and made of letters, digits and _",
+                    t.name
+                ),
             });
         }
         c.range(&key("length_m"), t.length_m, 0.0, 100.0, true)?;
         c.range(&key("width_m"), t.width_m, 0.0, 20.0, true)?;
         c.range(&key("grouser_h_m"), t.grouser_h_m, 0.0, 1.0, false)?;
-        c.range(&key("sprocket_radius_m"), t.sprocket_radius_m, 0.0, 5.0, true)?;
+        c.range(
+            &key("sprocket_radius_m"),
+            t.sprocket_radius_m,
+            0.0,
+            5.0,
+            true,
+        )?;
         c.range(&key("idler_radius_m"), t.idler_radius_m, 0.0, 5.0, true)?;
         c.range(&key("limit_deg"), t.limit_deg, 0.0, 89.0, false)?;
         c.nonneg(&key("stop_stiffness_nm_rad"), t.stop_stiffness_nm_rad)?;
@@ -195,14 +227,29 @@ fn validate_vehicle(c: &Check, v: &VehicleSpec, _dt: f32) -> Result<(), SceneErr
             c.pos(&key("pitch_inertia_kgm2"), i)?;
         }
     }
-    for (side, segs) in [("left", Some(&v.drive.left)), ("right", v.drive.right.as_ref())] {
+    for (side, segs) in [
+        ("left", Some(&v.drive.left)),
+        ("right", v.drive.right.as_ref()),
+    ] {
         let Some(segs) = segs else { continue };
         let mut t_prev = f32::MIN;
         for (k, sg) in segs.iter().enumerate() {
             let key = format!("vehicle.drive.{side}[{k}]");
-            c.range(&format!("{key}[0] (t0_s)"), sg[0], t_prev.max(-1.0e6), 1.0e6, false)?;
+            c.range(
+                &format!("{key}[0] (t0_s)"),
+                sg[0],
+                t_prev.max(-1.0e6),
+                1.0e6,
+                false,
+            )?;
             c.range(&format!("{key}[1] (t1_s)"), sg[1], sg[0], 1.0e6, true)?;
-            c.range(&format!("{key}[2] (from_deg_s)"), sg[2], -1.0e5, 1.0e5, false)?;
+            c.range(
+                &format!("{key}[2] (from_deg_s)"),
+                sg[2],
+                -1.0e5,
+                1.0e5,
+                false,
+            )?;
             c.range(&format!("{key}[3] (to_deg_s)"), sg[3], -1.0e5, 1.0e5, false)?;
             t_prev = sg[1];
         }

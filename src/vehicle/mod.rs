@@ -79,7 +79,11 @@ pub struct Vehicle {
 
 fn box_inertia(m: f32, b: [f32; 3]) -> Vec3 {
     let [x, y, z] = b;
-    Vec3::new(m * (y * y + z * z) / 12.0, m * (x * x + z * z) / 12.0, m * (x * x + y * y) / 12.0)
+    Vec3::new(
+        m * (y * y + z * z) / 12.0,
+        m * (x * x + z * z) / 12.0,
+        m * (x * x + y * y) / 12.0,
+    )
 }
 
 impl Vehicle {
@@ -125,7 +129,11 @@ impl Vehicle {
             .unwrap_or(spec.mass_kg * g - spec.buoyancy_volume_m3 * spec.water_density_kg_m3 * g);
         let [x, y] = spec.start_m;
         let z = surface.height(x, y, grid) + spec.cg_height_m;
-        let right = spec.drive.right.clone().unwrap_or_else(|| spec.drive.left.clone());
+        let right = spec
+            .drive
+            .right
+            .clone()
+            .unwrap_or_else(|| spec.drive.left.clone());
         Vehicle {
             spec: spec.clone(),
             pos: Vec3::new(x, y, z),
@@ -181,8 +189,19 @@ impl Vehicle {
         let vc = self.point_velocity(k, center);
         let fh = Vec3::new(forward.x, forward.y, 0.0).normalize_or_zero();
         let v_ground = vc.dot(fh);
-        let slip = if v_belt.abs() > 1e-3 { (v_belt - v_ground) / v_belt } else { 0.0 };
-        TrackKin { center, hinge, forward, v_belt, slip, pitch: forward.z.clamp(-1.0, 1.0).asin() }
+        let slip = if v_belt.abs() > 1e-3 {
+            (v_belt - v_ground) / v_belt
+        } else {
+            0.0
+        };
+        TrackKin {
+            center,
+            hinge,
+            forward,
+            v_belt,
+            slip,
+            pitch: forward.z.clamp(-1.0, 1.0).asin(),
+        }
     }
 
     fn track_omega(&self, k: usize) -> Vec3 {
@@ -232,8 +251,11 @@ impl Vehicle {
     }
 
     /// Advance one step under the soil wrenches `w` (one per track, at time `t`).
-    /// `gravity` scales the weight (settle ramp). Returns the external loads applied.
-    pub fn step(&mut self, w: &[Wrench], t: f32, dt: f32, gravity: f32) -> Loads {
+    /// `gravity` scales the weight (settle ramp). `settle_tau` > 0 adds viscous damping of
+    /// every degree of freedom with that time constant (2·m/τ, 2·I/τ): used during settle
+    /// only, so the vehicle creeps into equilibrium instead of overshooting into plastic
+    /// soil that would never give the overshoot back. Returns the external loads applied.
+    pub fn step(&mut self, w: &[Wrench], t: f32, dt: f32, gravity: f32, settle_tau: f32) -> Loads {
         let spec = &self.spec;
         let mut force = Vec3::ZERO;
         let mut torque = Vec3::ZERO; // world, about the CG
@@ -260,10 +282,17 @@ impl Vehicle {
                     let m_axis = m_h.dot(axis);
                     let h = self.hinges[k];
                     let lim = tr.limit_deg.to_radians();
-                    let over = if h.angle > lim { h.angle - lim } else if h.angle < -lim { h.angle + lim } else { 0.0 };
+                    let over = if h.angle > lim {
+                        h.angle - lim
+                    } else if h.angle < -lim {
+                        h.angle + lim
+                    } else {
+                        0.0
+                    };
                     let mut joint = -tr.hinge_damping_nms_rad * h.rate;
                     if over != 0.0 {
-                        joint += -tr.stop_stiffness_nm_rad * over - tr.stop_damping_nms_rad * h.rate;
+                        joint +=
+                            -tr.stop_stiffness_nm_rad * over - tr.stop_damping_nms_rad * h.rate;
                     }
                     // Nose-up angle turns about −axis; the joint torque acts back on the chassis.
                     hinge_acc[k] = (-m_axis + joint) / self.pitch_inertia[k];
@@ -289,7 +318,11 @@ impl Vehicle {
         }
         let cur = Vec3::new(spec.current_mps[0], spec.current_mps[1], 0.0);
         let vrel = vh - cur;
-        let drag = 0.5 * spec.drag_cd * spec.water_density_kg_m3 * spec.frontal_area_m2 * vrel.length_squared();
+        let drag = 0.5
+            * spec.drag_cd
+            * spec.water_density_kg_m3
+            * spec.frontal_area_m2
+            * vrel.length_squared();
         if vrel.length() > 0.0 {
             force -= vrel.normalize() * drag;
         }
@@ -302,26 +335,42 @@ impl Vehicle {
         }
         force += tow;
         torque += hitch.cross(tow);
+        let damp = if settle_tau > 0.0 {
+            2.0 / settle_tau
+        } else {
+            0.0
+        };
+        force -= self.vel * (damp * spec.mass_kg);
         // Integrate (semi-implicit Euler).
         self.vel += force / spec.mass_kg * dt;
         self.pos += self.vel * dt;
-        let tb = self.rot.inverse() * torque;
         let i = self.inertia;
         let wb = self.omega_b;
+        let tb = self.rot.inverse() * torque - wb * i * damp;
         let wdot = (tb - wb.cross(i * wb)) / i;
         self.omega_b += wdot * dt;
         let dq = Quat::from_scaled_axis(self.omega_b * dt);
         self.rot = (self.rot * dq).normalize();
         for (h, a) in self.hinges.iter_mut().zip(hinge_acc) {
-            h.rate += a * dt;
+            h.rate += (a - damp * h.rate) * dt;
             h.angle += h.rate * dt;
         }
-        Loads { internal_n: rin_now, water_n: drag }
+        Loads {
+            internal_n: rin_now,
+            water_n: drag,
+        }
     }
 
     /// Whether every state value is finite and the speeds are physical.
     pub fn is_sane(&self) -> bool {
         let ok = |v: Vec3| v.is_finite() && v.length() < 1.0e3;
-        ok(self.pos) && ok(self.vel) && ok(self.omega_b) && self.rot.is_finite() && self.hinges.iter().all(|h| h.angle.is_finite() && h.rate.abs() < 1.0e3)
+        ok(self.pos)
+            && ok(self.vel)
+            && ok(self.omega_b)
+            && self.rot.is_finite()
+            && self
+                .hinges
+                .iter()
+                .all(|h| h.angle.is_finite() && h.rate.abs() < 1.0e3)
     }
 }

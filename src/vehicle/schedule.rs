@@ -13,12 +13,16 @@ pub struct Schedule {
 impl Schedule {
     /// A schedule from scene segments.
     pub fn new(segments: &[StepSegment]) -> Self {
-        Schedule { segments: segments.to_vec() }
+        Schedule {
+            segments: segments.to_vec(),
+        }
     }
 
     /// Sprocket angular velocity at `t` [rad/s].
     pub fn omega(&self, t: f32) -> f32 {
-        let Some(first) = self.segments.first() else { return 0.0 };
+        let Some(first) = self.segments.first() else {
+            return 0.0;
+        };
         let mut w = first[2];
         for s in &self.segments {
             let [t0, t1, h0, h1] = *s;

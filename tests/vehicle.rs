@@ -1,0 +1,180 @@
+//! The coupled vehicle ↔ grid loop on the GPU path (software adapter in CI), on the Xia
+//! et al. 2023 vehicle at a coarse grid (4 cm, dt 4 ms) so the suite stays short.
+
+mod common;
+
+use common::*;
+use rutgrid::scene::{self, Scene};
+use rutgrid::sim::{run_vehicle, RunResult};
+use rutgrid::soil::closed_form::static_sinkage;
+use rutgrid::SoilGrid;
+
+fn scene_file(name: &str, sets: &[&str]) -> Scene {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenes")
+        .join(name);
+    let mut all: Vec<String> = ["terrain.cell_m=0.04", "sim.dt_s=0.004", "sim.settle_s=3.0"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    all.extend(sets.iter().map(|s| s.to_string()));
+    scene::load(&path, &all).expect("scene")
+}
+
+fn run(scene: &Scene) -> (RunResult, SoilGrid) {
+    let mut grid = SoilGrid::new(
+        scene.grid_spec(),
+        scene.soil_gpu().unwrap(),
+        &scene.initial_surface().unwrap(),
+        gpu_kernels(),
+    )
+    .unwrap();
+    let res = run_vehicle(&mut grid, scene, |_| {}).expect("run");
+    assert_eq!(res.status, "ok");
+    (res, grid)
+}
+
+fn col(res: &RunResult, name: &str) -> usize {
+    res.header
+        .iter()
+        .position(|h| h == name)
+        .unwrap_or_else(|| panic!("no column {name}"))
+}
+
+fn at_t0(res: &RunResult) -> &Vec<f64> {
+    res.rows
+        .iter()
+        .find(|r| r[0].abs() < 1e-6)
+        .expect("a row at t = 0")
+}
+
+const TRACKS: [&str; 4] = ["front_left", "front_right", "rear_left", "rear_right"];
+
+fn mean_track_sinkage(res: &RunResult, row: &[f64]) -> f64 {
+    let mut s = 0.0;
+    for t in TRACKS {
+        s += row[col(res, &format!("{t}.sinkage_front_m"))]
+            + row[col(res, &format!("{t}.sinkage_rear_m"))];
+    }
+    s / 8.0
+}
+
+/// SPEC §7/§8: with flat footprints the settled vehicle sits at the Bekker static sinkage
+/// under p = W/A (28.7 cm) within 3 %; the profiled footprint (arcs add loaded area) sits
+/// no deeper.
+#[test]
+fn settle_reaches_static_sinkage_and_profiled_is_not_deeper() {
+    let flat = scene_file(
+        "xia2023_four_track.toml",
+        &["vehicle.footprint=flat", "sim.duration_s=0.02"],
+    );
+    let (res, _) = run(&flat);
+    let z_flat = mean_track_sinkage(&res, at_t0(&res));
+    let p = 7000.0 * 9.81 / (4.0 * 1.41 * 0.55);
+    let exact = static_sinkage(0.81e3, 3.88e4, 0.48, 0.55, p);
+    eprintln!("settle: flat {z_flat:.4} m vs Bekker {exact:.4} m");
+    assert!(
+        ((z_flat - exact) / exact).abs() < 0.03,
+        "flat settle {z_flat} vs {exact}"
+    );
+    let prof = scene_file("xia2023_four_track.toml", &["sim.duration_s=0.02"]);
+    let (res, _) = run(&prof);
+    let z_prof = mean_track_sinkage(&res, at_t0(&res));
+    eprintln!("settle: profiled {z_prof:.4} m");
+    assert!(
+        z_prof <= z_flat + 1e-4 && z_prof > 0.1,
+        "profiled {z_prof} vs flat {z_flat}"
+    );
+}
+
+/// A straight run on uniform soil: left/right symmetric, rotatable tracks within their
+/// limits, and the rear tracks run in the front tracks' ruts (pass count 2 on the grid).
+#[test]
+fn straight_run_symmetric_limits_held_and_rear_tracks_in_ruts() {
+    let s = scene_file("xia2023_four_track.toml", &["sim.duration_s=5.0"]);
+    let (res, mut grid) = run(&s);
+    let (yaw, y) = (col(&res, "yaw_deg"), col(&res, "y_m"));
+    for r in &res.rows {
+        assert!(r[yaw].abs() < 0.05, "yaw drift {} at t = {}", r[yaw], r[0]);
+        assert!(r[y].abs() < 2e-3, "lateral drift {} at t = {}", r[y], r[0]);
+        for t in TRACKS {
+            let h = r[col(&res, &format!("{t}.hinge_deg"))];
+            assert!(h.abs() <= 15.5, "{t} hinge {h}° beyond ±15° (+ soft stop)");
+        }
+        for (l, rr) in [("front_left", "front_right"), ("rear_left", "rear_right")] {
+            let (a, b) = (
+                r[col(&res, &format!("{l}.normal_N"))],
+                r[col(&res, &format!("{rr}.normal_N"))],
+            );
+            assert!(
+                (a - b).abs() <= 5e-3 * a.abs().max(b.abs()) + 1.0,
+                "{l} {a} vs {rr} {b} at t = {}",
+                r[0]
+            );
+        }
+    }
+    let last = res.rows.last().unwrap();
+    assert!(
+        last[col(&res, "vx_mps")] > 0.3,
+        "the vehicle drives: {}",
+        last[col(&res, "vx_mps")]
+    );
+    // The front tracks pressed x ∈ [0.4, 1.8] at the start; by now the rear tracks (whose
+    // contact started at x ≤ −0.4) have run over x ∈ [0.5, 0.9] on both sides.
+    let g = *grid.spec();
+    let cells = grid.cells().unwrap();
+    for y in [0.8f32, -0.8] {
+        for x in [0.5f32, 0.7, 0.9] {
+            let (ix, iy) = g.cell_at(x, y).unwrap();
+            let c = cells[g.index(ix, iy)];
+            assert_eq!(c.passes(), 2, "cell at ({x}, {y}): {} passes", c.passes());
+        }
+        // Between the tracks' start positions only the rear track has passed.
+        let (ix, iy) = g.cell_at(0.0, y).unwrap();
+        assert_eq!(cells[g.index(ix, iy)].passes(), 1);
+    }
+}
+
+#[test]
+fn fixed_tracks_pitch_with_the_body() {
+    let s = scene_file("xia2023_four_track_fixed.toml", &["sim.duration_s=3.0"]);
+    let (res, _) = run(&s);
+    let bp = col(&res, "body.pitch_deg");
+    let mut moved = 0.0f64;
+    for r in &res.rows {
+        for t in TRACKS {
+            let tp = r[col(&res, &format!("{t}.pitch_deg"))];
+            assert!(
+                (tp - r[bp]).abs() < 1e-3,
+                "{t} pitch {tp} vs body {} at t = {}",
+                r[bp],
+                r[0]
+            );
+            assert_eq!(r[col(&res, &format!("{t}.hinge_deg"))], 0.0);
+        }
+        moved = moved.max(r[bp].abs());
+    }
+    assert!(
+        moved > 0.01,
+        "the body does pitch (so the check means something): {moved}"
+    );
+}
+
+/// Skid steering: the left side at half the right side's sprocket speed turns the vehicle
+/// toward the slower (left) side, i.e. yaw grows.
+#[test]
+fn skid_steer_turns_toward_the_slower_side() {
+    let s = scene_file(
+        "xia2023_four_track.toml",
+        &[
+            "sim.duration_s=4.0",
+            "vehicle.drive.left=[[0.0, 1.0, 0.0, 63.38]]",
+            "vehicle.drive.right=[[0.0, 1.0, 0.0, 126.7606]]",
+        ],
+    );
+    let (res, _) = run(&s);
+    let last = res.rows.last().unwrap();
+    let yaw = last[col(&res, "yaw_deg")];
+    assert!(yaw > 0.2, "yaw {yaw}° should turn left");
+    assert!(last[col(&res, "y_m")] > 0.0);
+}
