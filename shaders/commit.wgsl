@@ -11,7 +11,7 @@
 @group(0) @binding(0) var<uniform> P: Params;
 @group(0) @binding(1) var<uniform> S: Soil;
 @group(0) @binding(2) var<storage, read> fps: array<Footprint>;
-@group(0) @binding(3) var<storage, read> tiles: array<u32>;
+@group(0) @binding(3) var<storage, read> tiles: array<vec2<u32>>;
 @group(0) @binding(4) var<storage, read_write> cells: array<Cell>;
 
 fn commit_cell(c: Cell, x: f32, y: f32, mask: u32) -> Cell {
@@ -72,11 +72,12 @@ fn commit_cell(c: Cell, x: f32, y: f32, mask: u32) -> Cell {
 
 @compute @workgroup_size(16, 16)
 fn commit(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>) {
-    let slot = wid.y * 65535u + wid.x;
-    if (slot >= P.n_tiles) {
+    let ti = wid.y * 65535u + wid.x;
+    if (ti >= P.n_tiles) {
         return;
     }
-    let entry = tiles[slot];
+    let entry = tiles[ti].x;
+    let slot = tiles[ti].y;
     let tile = entry & 0xFFFFFFu;
     let mask = entry >> 24u;
     let tx = tile % P.ntx;
@@ -86,7 +87,7 @@ fn commit(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) l
     if (ix >= P.nx || iy >= P.ny) {
         return;
     }
-    let idx = tile * TILE_CELLS + lid.y * TILE + lid.x;
+    let idx = slot * TILE_CELLS + lid.y * TILE + lid.x;
     let x = P.x0 + (f32(ix) + 0.5) * P.cell_m;
     let y = P.y0 + (f32(iy) + 0.5) * P.cell_m;
     cells[idx] = commit_cell(cells[idx], x, y, mask);

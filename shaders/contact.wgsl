@@ -9,13 +9,14 @@
 // Private arrays indexed by a run-time footprint index were slow there too, so the row
 // sums loop over footprints with plain vec4 accumulators.
 //
-// A tile entry is `tile_id | mask << 24`: the mask says which footprints' bounds overlap
-// the tile, so cells skip the others (uniform across the workgroup).
+// A tile entry is (`tile_id | mask << 24`, storage slot): the mask says which footprints'
+// bounds overlap the tile, so cells skip the others (uniform across the workgroup); the
+// slot says where the tile's cells are stored (only touched tiles are stored).
 
 @group(0) @binding(0) var<uniform> P: Params;
 @group(0) @binding(1) var<uniform> S: Soil;
 @group(0) @binding(2) var<storage, read> fps: array<Footprint>;
-@group(0) @binding(3) var<storage, read> tiles: array<u32>;
+@group(0) @binding(3) var<storage, read> tiles: array<vec2<u32>>;
 @group(0) @binding(4) var<storage, read> cells: array<Cell>;
 @group(0) @binding(5) var<storage, read_write> partials: array<f32>;
 
@@ -71,11 +72,12 @@ var<workgroup> sh: array<array<vec4<f32>, 4>, 256>;
 
 @compute @workgroup_size(16, 16)
 fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>) {
-    let slot = wid.y * 65535u + wid.x;
-    if (slot >= P.n_tiles) {
+    let ti = wid.y * 65535u + wid.x;
+    if (ti >= P.n_tiles) {
         return;
     }
-    let entry = tiles[slot];
+    let entry = tiles[ti].x;
+    let slot = tiles[ti].y;
     let tile = entry & TILE_ID_MASK;
     let mask = entry >> 24u;
     let tx = tile % P.ntx;
@@ -87,7 +89,7 @@ fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
     let iy = ty * TILE + row;
     var o: array<f32, 16>;
     if (ix < P.nx && iy < P.ny) {
-        let c = cells[tile * TILE_CELLS + li];
+        let c = cells[slot * TILE_CELLS + li];
         let x = P.x0 + (f32(ix) + 0.5) * P.cell_m;
         let y = P.y0 + (f32(iy) + 0.5) * P.cell_m;
         // The deepest footprint over the cell wins (tracks never share a cell in practice).
@@ -118,7 +120,7 @@ fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
     if (col != 0u) {
         return;
     }
-    let base = (slot * TILE + row) * MAX_FP * NCOMP;
+    let base = (ti * TILE + row) * MAX_FP * NCOMP;
     for (var k = 0u; k < P.n_fp; k++) {
         var a0 = vec4<f32>(0.0);
         var a1 = vec4<f32>(0.0);

@@ -3,12 +3,14 @@
 
 use crate::error::Error;
 use crate::footprint::Footprint;
-use crate::grid::{Cell, GridSpec, InitialSurface, Params};
+use crate::grid::{Cell, GridSpec, InitialSurface, Params, TILE_CELLS};
 use crate::soil::SoilGpu;
 use crate::wrench::{decode, Wrench, MAX_FP};
 
 /// Low 24 bits of a tile entry: the tile id; the high 8 bits are the footprint mask.
 pub const TILE_ID_MASK: u32 = 0xFF_FFFF;
+/// Slot table value of a tile that has never been touched (its cells are virgin).
+pub const NO_SLOT: u32 = u32::MAX;
 
 /// What a kernel set needs for one evaluation / commit.
 pub struct StepInputs<'a> {
@@ -20,10 +22,10 @@ pub struct StepInputs<'a> {
     pub soil: &'a SoilGpu,
     /// Footprints.
     pub fps: &'a [Footprint],
-    /// Tiles under the footprints now.
-    pub tiles: &'a [u32],
-    /// Tiles to commit.
-    pub commit_tiles: &'a [u32],
+    /// Tiles under the footprints now: [tile_id | footprint_mask << 24, storage slot].
+    pub tiles: &'a [[u32; 2]],
+    /// Tiles to commit, same form.
+    pub commit_tiles: &'a [[u32; 2]],
 }
 
 /// Which device ran the kernels (for summary.json).
@@ -37,12 +39,18 @@ pub struct BackendInfo {
     pub backend: String,
 }
 
-/// A set of kernels over a resident cell buffer.
+/// A set of kernels over a resident store of tiles (256 cells each, addressed by slot).
 pub trait Kernels {
-    /// Replace the cell buffer.
-    fn upload_cells(&mut self, cells: &[Cell]) -> Result<(), Error>;
-    /// Read the whole cell buffer back (tests and final outputs only: it costs the grid's size).
-    fn read_cells(&mut self) -> Result<Vec<Cell>, Error>;
+    /// Make room for at least `slots` tiles, keeping what is stored.
+    fn reserve_slots(&mut self, slots: usize) -> Result<(), Error>;
+    /// Store `cells` (256 per slot, in the order of `slots`) at the given slots.
+    fn write_tiles(&mut self, slots: &[u32], cells: &[Cell]) -> Result<(), Error>;
+    /// Read slots `0..n` back (tests and final outputs only: it costs the rut's size).
+    fn read_slots(&mut self, n: usize) -> Result<Vec<Cell>, Error>;
+    /// Bytes copied back from the device so far (0 for the CPU twin).
+    fn bytes_read_back(&self) -> u64 {
+        0
+    }
     /// contact + reduce; returns `MAX_FP × NCOMP` reduced components. Changes no history.
     fn evaluate(&mut self, i: &StepInputs) -> Result<Vec<f32>, Error>;
     /// commit the step for the given footprints.
@@ -61,28 +69,42 @@ pub trait Kernels {
 pub struct SoilGrid {
     spec: GridSpec,
     soil: SoilGpu,
+    surface: InitialSurface,
     kernels: Box<dyn Kernels>,
+    /// Storage slot of every tile, [`NO_SLOT`] while it is untouched (virgin).
+    slot_of: Vec<u32>,
+    n_slots: usize,
     fps: Vec<Footprint>,
-    tiles: Vec<u32>,
-    commit_tiles: Vec<u32>,
+    tiles: Vec<[u32; 2]>,
+    commit_tiles: Vec<[u32; 2]>,
     last_committed: Vec<u32>,
     step: u32,
     dt_s: f32,
 }
 
 impl SoilGrid {
-    /// Build a grid of virgin cells on `surface` and upload it to `kernels`.
+    /// A grid of virgin cells on `surface`. Tiles are stored on the device only once a
+    /// footprint can reach them, so memory grows with the rut, not with the terrain.
     pub fn new(
         spec: GridSpec,
         soil: SoilGpu,
         surface: &InitialSurface,
-        mut kernels: Box<dyn Kernels>,
+        kernels: Box<dyn Kernels>,
     ) -> Result<Self, Error> {
-        kernels.upload_cells(&spec.build_cells(surface))?;
+        if spec.n_tiles() as u64 > TILE_ID_MASK as u64 {
+            return Err(Error::Physics(format!(
+                "grid of {} tiles exceeds the {} tiles a tile entry can address; use a coarser terrain.cell_m",
+                spec.n_tiles(),
+                TILE_ID_MASK
+            )));
+        }
         Ok(SoilGrid {
             spec,
             soil,
+            surface: surface.clone(),
             kernels,
+            slot_of: vec![NO_SLOT; spec.n_tiles() as usize],
+            n_slots: 0,
             fps: Vec::new(),
             tiles: Vec::new(),
             commit_tiles: Vec::new(),
@@ -90,6 +112,61 @@ impl SoilGrid {
             step: 0,
             dt_s: 1e-3,
         })
+    }
+
+    /// Give every tile in `ids` a storage slot, uploading virgin cells for new ones.
+    fn allocate(&mut self, ids: impl Iterator<Item = u32>) -> Result<(), Error> {
+        let mut new_ids = Vec::new();
+        for t in ids {
+            if self.slot_of[t as usize] == NO_SLOT {
+                self.slot_of[t as usize] = self.n_slots as u32;
+                self.n_slots += 1;
+                new_ids.push(t);
+            }
+        }
+        if new_ids.is_empty() {
+            return Ok(());
+        }
+        self.kernels.reserve_slots(self.n_slots)?;
+        let mut cells = Vec::with_capacity(new_ids.len() * TILE_CELLS as usize);
+        for &t in &new_ids {
+            cells.extend(self.spec.virgin_tile(t, &self.surface));
+        }
+        let slots: Vec<u32> = new_ids.iter().map(|&t| self.slot_of[t as usize]).collect();
+        self.kernels.write_tiles(&slots, &cells)
+    }
+
+    /// Tiles stored on the device so far.
+    pub fn stored_tiles(&self) -> usize {
+        self.n_slots
+    }
+
+    /// Device memory of the stored cells [bytes].
+    pub fn cell_bytes(&self) -> u64 {
+        (self.n_slots * TILE_CELLS as usize * std::mem::size_of::<Cell>()) as u64
+    }
+
+    /// Storage slot of tile `tile`, if it has been touched.
+    pub fn slot(&self, tile: u32) -> Option<u32> {
+        self.slot_of
+            .get(tile as usize)
+            .copied()
+            .filter(|&s| s != NO_SLOT)
+    }
+
+    /// The slot table (tile id → slot or [`NO_SLOT`]).
+    pub fn slot_table(&self) -> &[u32] {
+        &self.slot_of
+    }
+
+    /// The kernels (for rendering and transfer accounting).
+    pub fn kernels_mut(&mut self) -> &mut dyn Kernels {
+        self.kernels.as_mut()
+    }
+
+    /// The original surface.
+    pub fn surface(&self) -> &InitialSurface {
+        &self.surface
     }
 
     /// The grid's geometry.
@@ -152,13 +229,21 @@ impl SoilGrid {
             }
             out
         };
-        self.tiles = merge(&pairs, false);
-        self.commit_tiles = merge(&pairs, true);
+        let tiles = merge(&pairs, false);
+        let commit_tiles = merge(&pairs, true);
+        self.allocate(commit_tiles.iter().map(|e| e & TILE_ID_MASK))?;
+        let with_slot = |v: Vec<u32>, slot_of: &[u32]| -> Vec<[u32; 2]> {
+            v.into_iter()
+                .map(|e| [e, slot_of[(e & TILE_ID_MASK) as usize]])
+                .collect()
+        };
+        self.tiles = with_slot(tiles, &self.slot_of);
+        self.commit_tiles = with_slot(commit_tiles, &self.slot_of);
         Ok(())
     }
 
-    /// Tiles under the current footprints, as `tile_id | footprint_mask << 24`.
-    pub fn active_tiles(&self) -> &[u32] {
+    /// Tiles under the current footprints, as [`tile_id | footprint_mask << 24`, slot].
+    pub fn active_tiles(&self) -> &[[u32; 2]] {
         &self.tiles
     }
 
@@ -197,7 +282,7 @@ impl SoilGrid {
     }
 
     fn after_commit(&mut self) {
-        self.last_committed.clone_from(&self.tiles);
+        self.last_committed = self.tiles.iter().map(|e| e[0] & TILE_ID_MASK).collect();
         self.step += 1;
     }
 
@@ -223,9 +308,11 @@ impl SoilGrid {
         Ok(decode(&raw, n))
     }
 
-    /// Start over on virgin soil.
+    /// Start over on virgin soil on `surface`.
     pub fn reset(&mut self, surface: &InitialSurface) -> Result<(), Error> {
-        self.kernels.upload_cells(&self.spec.build_cells(surface))?;
+        self.surface = surface.clone();
+        self.slot_of.iter_mut().for_each(|s| *s = NO_SLOT);
+        self.n_slots = 0;
         self.last_committed.clear();
         self.fps.clear();
         self.tiles.clear();
@@ -234,7 +321,8 @@ impl SoilGrid {
         Ok(())
     }
 
-    /// Replace every cell (tile-major order, see [`GridSpec::index`]); for saved states and tests.
+    /// Replace every cell (tile-major order, see [`GridSpec::index`]); for saved states and
+    /// tests. Every tile is stored afterwards.
     pub fn upload_cells(&mut self, cells: &[Cell]) -> Result<(), Error> {
         if cells.len() != self.spec.storage_len() {
             return Err(Error::Physics(format!(
@@ -243,11 +331,26 @@ impl SoilGrid {
                 self.spec.storage_len()
             )));
         }
-        self.kernels.upload_cells(cells)
+        self.allocate(0..self.spec.n_tiles())?;
+        let slots: Vec<u32> = (0..self.spec.n_tiles())
+            .map(|t| self.slot_of[t as usize])
+            .collect();
+        self.kernels.write_tiles(&slots, cells)
     }
 
-    /// Read every cell back (tile-major order, see [`GridSpec::index`]).
+    /// Every cell in tile-major order (see [`GridSpec::index`]): stored tiles read back,
+    /// untouched tiles virgin. Costs the stored tiles' size in transfer and the whole grid
+    /// in host memory: for tests and small grids; renders pool on the device instead.
     pub fn cells(&mut self) -> Result<Vec<Cell>, Error> {
-        self.kernels.read_cells()
+        let stored = self.kernels.read_slots(self.n_slots)?;
+        let tc = TILE_CELLS as usize;
+        let mut out = Vec::with_capacity(self.spec.storage_len());
+        for t in 0..self.spec.n_tiles() {
+            match self.slot(t) {
+                Some(s) => out.extend_from_slice(&stored[s as usize * tc..(s as usize + 1) * tc]),
+                None => out.extend(self.spec.virgin_tile(t, &self.surface)),
+            }
+        }
+        Ok(out)
     }
 }

@@ -69,8 +69,8 @@ pub fn commit_cell(
 }
 
 /// Twin of the `commit` kernel over the tiles in `tiles`.
-pub fn commit(p: &Params, s: &SoilGpu, fps: &[Footprint], tiles: &[u32], cells: &mut [Cell]) {
-    for &entry in tiles.iter().take(p.n_tiles as usize) {
+pub fn commit(p: &Params, s: &SoilGpu, fps: &[Footprint], tiles: &[[u32; 2]], cells: &mut [Cell]) {
+    for &[entry, slot] in tiles.iter().take(p.n_tiles as usize) {
         let tile = entry & TILE_ID_MASK;
         let mask = entry >> 24;
         let tx = tile % p.ntx;
@@ -82,7 +82,7 @@ pub fn commit(p: &Params, s: &SoilGpu, fps: &[Footprint], tiles: &[u32], cells: 
                 if ix >= p.nx || iy >= p.ny {
                     continue;
                 }
-                let idx = (tile * TILE_CELLS + row * TILE + col) as usize;
+                let idx = (slot * TILE_CELLS + row * TILE + col) as usize;
                 let x = p.x0 + (ix as f32 + 0.5) * p.cell_m;
                 let y = p.y0 + (iy as f32 + 0.5) * p.cell_m;
                 cells[idx] = commit_cell(p, s, fps, mask, &cells[idx], x, y);

@@ -89,7 +89,7 @@ pub fn contact(
     p: &Params,
     s: &SoilGpu,
     fps: &[Footprint],
-    tiles: &[u32],
+    tiles: &[[u32; 2]],
     cells: &[Cell],
     partials: &mut Vec<f32>,
 ) {
@@ -97,7 +97,7 @@ pub fn contact(
     partials.clear();
     partials.resize(rows * MAX_FP * NCOMP, 0.0);
     let mut sh = [[0.0f32; NCOMP]; TILE_CELLS as usize];
-    for (slot, &entry) in tiles.iter().enumerate().take(p.n_tiles as usize) {
+    for (ti, &[entry, slot]) in tiles.iter().enumerate().take(p.n_tiles as usize) {
         let tile = entry & TILE_ID_MASK;
         let mask = entry >> 24;
         let tx = tile % p.ntx;
@@ -109,7 +109,7 @@ pub fn contact(
                 let iy = ty * TILE + row;
                 let mut o = [0.0f32; NCOMP];
                 if ix < p.nx && iy < p.ny {
-                    let c = &cells[(tile * TILE_CELLS) as usize + li];
+                    let c = &cells[(slot * TILE_CELLS) as usize + li];
                     let x = p.x0 + (ix as f32 + 0.5) * p.cell_m;
                     let y = p.y0 + (iy as f32 + 0.5) * p.cell_m;
                     if let Some((kb, e)) =
@@ -123,7 +123,7 @@ pub fn contact(
             }
         }
         for row in 0..TILE as usize {
-            let base = (slot * TILE as usize + row) * MAX_FP * NCOMP;
+            let base = (ti * TILE as usize + row) * MAX_FP * NCOMP;
             for k in 0..p.n_fp as usize {
                 let mut a = [0.0f32; NCOMP];
                 if mask & (1 << k) != 0 {

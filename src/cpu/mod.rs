@@ -11,7 +11,7 @@ pub use reduce::reduce;
 
 use crate::backend::{Kernels, StepInputs};
 use crate::error::Error;
-use crate::grid::Cell;
+use crate::grid::{Cell, TILE_CELLS};
 
 /// The kernels run on the CPU, over a cell vector in the same tile-major layout.
 #[derive(Default)]
@@ -21,12 +21,23 @@ pub struct CpuKernels {
 }
 
 impl Kernels for CpuKernels {
-    fn upload_cells(&mut self, cells: &[Cell]) -> Result<(), Error> {
-        self.cells = cells.to_vec();
+    fn reserve_slots(&mut self, slots: usize) -> Result<(), Error> {
+        let n = slots * TILE_CELLS as usize;
+        if self.cells.len() < n {
+            self.cells.resize(n, Cell::default());
+        }
         Ok(())
     }
-    fn read_cells(&mut self) -> Result<Vec<Cell>, Error> {
-        Ok(self.cells.clone())
+    fn write_tiles(&mut self, slots: &[u32], cells: &[Cell]) -> Result<(), Error> {
+        let tc = TILE_CELLS as usize;
+        for (k, &s) in slots.iter().enumerate() {
+            let at = s as usize * tc;
+            self.cells[at..at + tc].copy_from_slice(&cells[k * tc..(k + 1) * tc]);
+        }
+        Ok(())
+    }
+    fn read_slots(&mut self, n: usize) -> Result<Vec<Cell>, Error> {
+        Ok(self.cells[..n * TILE_CELLS as usize].to_vec())
     }
     fn evaluate(&mut self, i: &StepInputs) -> Result<Vec<f32>, Error> {
         contact(

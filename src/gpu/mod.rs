@@ -7,12 +7,10 @@ pub mod shaders;
 
 use std::sync::{Arc, Mutex};
 
-use wgpu::util::DeviceExt;
-
 use crate::backend::{BackendInfo, Kernels, StepInputs};
 use crate::error::Error;
 use crate::footprint::Footprint;
-use crate::grid::{Cell, Params, TILE};
+use crate::grid::{Cell, Params, TILE, TILE_CELLS};
 use crate::soil::SoilGpu;
 use crate::wrench::{MAX_FP, NCOMP};
 
@@ -33,7 +31,8 @@ pub struct GpuKernels {
     pipes: Pipelines,
     errors: Arc<Mutex<Option<String>>>,
     cells: wgpu::Buffer,
-    n_cells: usize,
+    slot_cap: usize,
+    read_back: u64,
     contact_params: wgpu::Buffer,
     commit_params: wgpu::Buffer,
     soil: wgpu::Buffer,
@@ -83,13 +82,14 @@ impl GpuKernels {
         device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
             let mut g = sink.lock().unwrap_or_else(|p| p.into_inner());
             if g.is_none() {
-                *g = Some(
-                    e.to_string()
-                        .lines()
-                        .next()
-                        .unwrap_or("unknown")
-                        .to_string(),
-                );
+                let text = match &e {
+                    wgpu::Error::Validation { description, .. } => {
+                        format!("validation: {description}")
+                    }
+                    wgpu::Error::OutOfMemory { .. } => "out of device memory".to_string(),
+                    wgpu::Error::Internal { description, .. } => format!("internal: {description}"),
+                };
+                *g = Some(text.split_whitespace().collect::<Vec<_>>().join(" "));
             }
         }));
         let pipe = |name: &str, body: &str| {
@@ -114,7 +114,8 @@ impl GpuKernels {
         let tile_cap = 64;
         let k = GpuKernels {
             cells: storage(&device, "cells", 16, wgpu::BufferUsages::COPY_SRC),
-            n_cells: 0,
+            slot_cap: 0,
+            read_back: 0,
             contact_params: uniform(
                 &device,
                 "contact params",
@@ -135,13 +136,13 @@ impl GpuKernels {
             tiles: storage(
                 &device,
                 "tiles",
-                (tile_cap * 4) as u64,
+                (tile_cap * 8) as u64,
                 wgpu::BufferUsages::empty(),
             ),
             commit_tiles: storage(
                 &device,
                 "commit tiles",
-                (tile_cap * 4) as u64,
+                (tile_cap * 8) as u64,
                 wgpu::BufferUsages::empty(),
             ),
             partials: storage(
@@ -196,7 +197,7 @@ impl GpuKernels {
             self.tiles = storage(
                 &self.device,
                 "tiles",
-                (self.tile_cap * 4) as u64,
+                (self.tile_cap * 8) as u64,
                 wgpu::BufferUsages::empty(),
             );
             self.partials = storage(
@@ -212,7 +213,7 @@ impl GpuKernels {
             self.commit_tiles = storage(
                 &self.device,
                 "commit tiles",
-                (self.commit_tile_cap * 4) as u64,
+                (self.commit_tile_cap * 8) as u64,
                 wgpu::BufferUsages::empty(),
             );
             self.bind = None;
@@ -333,7 +334,7 @@ impl GpuKernels {
         enc
     }
 
-    fn read_staging(&self) -> Result<Vec<f32>, Error> {
+    fn read_staging(&mut self) -> Result<Vec<f32>, Error> {
         let slice = self.staging.slice(..);
         slice.map_async(wgpu::MapMode::Read, |_| {});
         self.wait()?;
@@ -344,6 +345,7 @@ impl GpuKernels {
             bytemuck::cast_slice::<u8, f32>(&view).to_vec()
         };
         self.staging.unmap();
+        self.read_back += WRENCH_BYTES;
         Ok(out)
     }
 
@@ -371,45 +373,77 @@ impl GpuKernels {
 }
 
 impl Kernels for GpuKernels {
-    fn upload_cells(&mut self, cells: &[Cell]) -> Result<(), Error> {
-        let bytes = std::mem::size_of_val(cells) as u64;
+    fn reserve_slots(&mut self, slots: usize) -> Result<(), Error> {
+        if slots <= self.slot_cap {
+            return Ok(());
+        }
+        let tile_bytes = (TILE_CELLS as usize * std::mem::size_of::<Cell>()) as u64;
         let limits = self.device.limits();
         let limit = limits
             .max_storage_buffer_binding_size
             .min(limits.max_buffer_size);
-        if bytes > limit {
+        let max_slots = (limit / tile_bytes) as usize;
+        if slots > max_slots {
             return Err(Error::GridTooLarge {
-                cells: cells.len(),
-                bytes,
+                cells: slots * TILE_CELLS as usize,
+                bytes: slots as u64 * tile_bytes,
                 limit,
             });
         }
-        self.cells = self
-            .device
-            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("cells"),
-                contents: bytemuck::cast_slice(cells),
-                usage: wgpu::BufferUsages::STORAGE
-                    | wgpu::BufferUsages::COPY_DST
-                    | wgpu::BufferUsages::COPY_SRC,
-            });
-        self.n_cells = cells.len();
+        // Grow geometrically; the old contents move on the device.
+        let cap = (slots.max(self.slot_cap * 2)).clamp(64, max_slots);
+        let new = storage(
+            &self.device,
+            "cells",
+            cap as u64 * tile_bytes,
+            wgpu::BufferUsages::COPY_SRC,
+        );
+        if self.slot_cap > 0 {
+            let mut enc = self.device.create_command_encoder(&Default::default());
+            enc.copy_buffer_to_buffer(&self.cells, 0, &new, 0, self.slot_cap as u64 * tile_bytes);
+            self.queue.submit([enc.finish()]);
+        }
+        self.cells = new;
+        self.slot_cap = cap;
         self.bind = None;
         self.check()
     }
 
-    fn read_cells(&mut self) -> Result<Vec<Cell>, Error> {
-        let size = (self.n_cells * std::mem::size_of::<Cell>()) as u64;
+    fn write_tiles(&mut self, slots: &[u32], cells: &[Cell]) -> Result<(), Error> {
+        let tc = TILE_CELLS as usize;
+        let tile_bytes = (tc * std::mem::size_of::<Cell>()) as u64;
+        // Runs of consecutive slots go up in one write.
+        let mut k = 0;
+        while k < slots.len() {
+            let mut e = k + 1;
+            while e < slots.len() && slots[e] == slots[e - 1] + 1 {
+                e += 1;
+            }
+            self.queue.write_buffer(
+                &self.cells,
+                slots[k] as u64 * tile_bytes,
+                bytemuck::cast_slice(&cells[k * tc..e * tc]),
+            );
+            k = e;
+        }
+        self.check()
+    }
+
+    fn read_slots(&mut self, n: usize) -> Result<Vec<Cell>, Error> {
+        let size = (n * TILE_CELLS as usize * std::mem::size_of::<Cell>()) as u64;
+        if size == 0 {
+            return Ok(Vec::new());
+        }
         let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("cell readback"),
-            size: size.max(16),
+            size,
             usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
         let mut enc = self.device.create_command_encoder(&Default::default());
         enc.copy_buffer_to_buffer(&self.cells, 0, &staging, 0, size);
         self.queue.submit([enc.finish()]);
-        let slice = staging.slice(..size);
+        let slice = staging.slice(..);
         slice.map_async(wgpu::MapMode::Read, |_| {});
         self.wait()?;
         let out = {
@@ -419,7 +453,12 @@ impl Kernels for GpuKernels {
             bytemuck::cast_slice::<u8, Cell>(&view).to_vec()
         };
         staging.unmap();
+        self.read_back += size;
         Ok(out)
+    }
+
+    fn bytes_read_back(&self) -> u64 {
+        self.read_back
     }
 
     fn evaluate(&mut self, i: &StepInputs) -> Result<Vec<f32>, Error> {

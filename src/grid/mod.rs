@@ -93,6 +93,24 @@ impl GridSpec {
             }
         }
     }
+    /// The 256 virgin cells of tile `tile` on `surface` (cells beyond the grid edge padded).
+    pub fn virgin_tile(&self, tile: u32, surface: &InitialSurface) -> Vec<Cell> {
+        let (tx, ty) = (tile % self.ntx(), tile / self.ntx());
+        let mut out = Vec::with_capacity(TILE_CELLS as usize);
+        for ly in 0..TILE {
+            for lx in 0..TILE {
+                let (ix, iy) = (tx * TILE + lx, ty * TILE + ly);
+                out.push(if ix < self.nx && iy < self.ny {
+                    let (x, y) = self.center(ix, iy);
+                    Cell::virgin(surface.height(x, y, self))
+                } else {
+                    Cell::default()
+                });
+            }
+        }
+        out
+    }
+
     /// Cell buffer for a grid whose cells start virgin at the heights of `surface`.
     pub fn build_cells(&self, surface: &InitialSurface) -> Vec<Cell> {
         let mut cells = vec![Cell::default(); self.storage_len()];
