@@ -61,6 +61,13 @@ pub trait Kernels {
         self.commit(i)?;
         Ok(w)
     }
+    /// Render a rut map from the stored tiles (`table`: tile id → slot) with colormap `lut`.
+    fn render(
+        &mut self,
+        p: &crate::render::RenderParams,
+        table: &[u32],
+        lut: &[u32],
+    ) -> Result<crate::render::RenderedMap, Error>;
     /// The device behind these kernels.
     fn describe(&self) -> BackendInfo;
 }
@@ -306,6 +313,36 @@ impl SoilGrid {
         let raw = self.run(|k, i| k.step(i))?;
         self.after_commit();
         Ok(decode(&raw, n))
+    }
+
+    /// Restore stored tiles (a saved state's slot table and cells).
+    pub fn load_tiles(&mut self, table: &[u32], cells: &[Cell]) -> Result<(), Error> {
+        if table.len() != self.slot_of.len() || cells.len() % TILE_CELLS as usize != 0 {
+            return Err(Error::Physics("saved state does not match the grid".into()));
+        }
+        let n = cells.len() / TILE_CELLS as usize;
+        self.kernels.reserve_slots(n)?;
+        let slots: Vec<u32> = (0..n as u32).collect();
+        self.kernels.write_tiles(&slots, cells)?;
+        self.slot_of.copy_from_slice(table);
+        self.n_slots = n;
+        Ok(())
+    }
+
+    /// Render a rut map on the kernels' device; only the image comes back.
+    pub fn render(
+        &mut self,
+        req: &crate::render::MapRequest,
+    ) -> Result<crate::render::RenderedMap, Error> {
+        let p = req.params(&self.spec);
+        if p.out_w == 0 || p.out_h == 0 || p.out_w > 16384 || p.out_h > 16384 {
+            return Err(Error::Physics(format!(
+                "map size {}×{} px; allowed 1…16384 per side",
+                p.out_w, p.out_h
+            )));
+        }
+        let lut = crate::render::viridis_lut();
+        self.kernels.render(&p, &self.slot_of, &lut)
     }
 
     /// Start over on virgin soil on `surface`.

@@ -10,7 +10,9 @@ use clap::{Args, Parser, Subcommand};
 
 use rutgrid::adapter::{self, AdapterChoice};
 use rutgrid::output::{write_atomic, Table};
+use rutgrid::picture::Panel;
 use rutgrid::plate::{run_plate, PlateRig};
+use rutgrid::render::{Field, MapRequest};
 use rutgrid::scene::{self, Scene};
 use rutgrid::SoilGrid;
 
@@ -45,15 +47,102 @@ struct Common {
     quiet: bool,
 }
 
+#[derive(Args, Clone)]
+struct MapArgs {
+    /// Field shown in rut maps.
+    #[arg(long, value_enum, default_value = "depth")]
+    map: Field,
+    /// Map size WIDTHxHEIGHT in pixels (default: one pixel per cell, at most 4096 a side).
+    #[arg(long, value_name = "WxH")]
+    size: Option<String>,
+    /// Colour range LO:HI in the field's SI unit (default: 0 to the field's maximum).
+    #[arg(long, value_name = "LO:HI")]
+    range: Option<String>,
+}
+
+impl MapArgs {
+    fn request(&self) -> Result<MapRequest> {
+        let size = match &self.size {
+            None => None,
+            Some(s) => {
+                let (w, h) = s
+                    .split_once(['x', 'X'])
+                    .and_then(|(w, h)| {
+                        Some((w.trim().parse::<u32>().ok()?, h.trim().parse::<u32>().ok()?))
+                    })
+                    .filter(|&(w, h)| (1..=16384).contains(&w) && (1..=16384).contains(&h))
+                    .ok_or_else(|| {
+                        anyhow::anyhow!(
+                            "--size {s}: expected WIDTHxHEIGHT, each 1…16384 (e.g. 2000x400)"
+                        )
+                    })?;
+                Some((w, h))
+            }
+        };
+        let range = match &self.range {
+            None => None,
+            Some(r) => {
+                let (a, b) = r
+                    .split_once(':')
+                    .and_then(|(a, b)| {
+                        Some((a.trim().parse::<f32>().ok()?, b.trim().parse::<f32>().ok()?))
+                    })
+                    .filter(|&(a, b)| a.is_finite() && b.is_finite() && b > a)
+                    .ok_or_else(|| {
+                        anyhow::anyhow!("--range {r}: expected LO:HI with HI > LO (e.g. 0:0.3)")
+                    })?;
+                Some((a, b))
+            }
+        };
+        Ok(MapRequest {
+            field: self.map,
+            size,
+            range,
+            ..Default::default()
+        })
+    }
+}
+
+/// Render `grid` per `req` and write the composed map PNG.
+fn write_map(grid: &mut SoilGrid, req: &MapRequest, path: &Path) -> Result<()> {
+    let map = grid.render(req)?;
+    let mpp = grid.spec().nx as f64 * grid.spec().cell_m as f64 / map.width as f64;
+    rutgrid::picture::write_map_png(path, &map, req.field, mpp)?;
+    Ok(())
+}
+
 #[derive(Subcommand)]
 enum Cmd {
-    /// Run a vehicle scene: timeseries.csv, summary.json, rut.png.
+    /// Run a vehicle scene: timeseries.csv, summary.json, rut.png, timeseries.png.
     Run {
         /// Scene file (TOML) with a [vehicle] table.
         scene: PathBuf,
         /// Output directory.
         #[arg(long)]
         out: PathBuf,
+        #[command(flatten)]
+        map: MapArgs,
+        /// Also write numbered map frames every SECONDS of simulated time into DIR/frames/.
+        #[arg(long, value_name = "SECONDS")]
+        png_every: Option<f32>,
+        /// Save the final grid state to FILE (re-render it with `rutgrid render`).
+        #[arg(long, value_name = "FILE")]
+        save_state: Option<PathBuf>,
+        /// Also export the final surface and rut depth (.npy float32, 16-bit PNG + JSON sidecar).
+        #[arg(long)]
+        export: bool,
+        #[command(flatten)]
+        common: Common,
+    },
+    /// Re-render a saved grid state (from `run --save-state`).
+    Render {
+        /// State file.
+        state: PathBuf,
+        /// Output PNG.
+        #[arg(long)]
+        out: PathBuf,
+        #[command(flatten)]
+        map: MapArgs,
         #[command(flatten)]
         common: Common,
     },
@@ -143,7 +232,21 @@ fn write_json(path: &Path, v: &serde_json::Value) -> Result<()> {
     Ok(())
 }
 
-fn cmd_run(scene_path: &Path, out: &Path, c: &Common) -> Result<()> {
+fn cmd_run(
+    scene_path: &Path,
+    out: &Path,
+    map: &MapArgs,
+    png_every: Option<f32>,
+    save_state: Option<&Path>,
+    export: bool,
+    c: &Common,
+) -> Result<()> {
+    let req = map.request()?;
+    if let Some(f) = png_every {
+        if !(f.is_finite() && f > 0.0) {
+            bail!("--png-every {f}: allowed > 0 seconds");
+        }
+    }
     let scene = scene::load(scene_path, &c.sets)?;
     if scene.vehicle.is_none() {
         bail!(
@@ -166,8 +269,19 @@ fn cmd_run(scene_path: &Path, out: &Path, c: &Common) -> Result<()> {
         b
     };
     let wall = Instant::now();
-    let res =
-        rutgrid::sim::run_vehicle(&mut grid, &scene, |f| bar.set_position((f * 1000.0) as u64))?;
+    let frames = out.join("frames");
+    let mut frame_no = 0usize;
+    let res = rutgrid::sim::run_vehicle_with_frames(
+        &mut grid,
+        &scene,
+        |f| bar.set_position((f * 1000.0) as u64),
+        png_every,
+        |grid, _t| {
+            let path = frames.join(format!("frame_{frame_no:05}.png"));
+            frame_no += 1;
+            write_map(grid, &req, &path).map_err(|e| rutgrid::Error::Physics(format!("{e:#}")))
+        },
+    )?;
     bar.finish_and_clear();
     let wall = wall.elapsed().as_secs_f64();
     let mut table = Table::new(&res.header);
@@ -175,9 +289,22 @@ fn cmd_run(scene_path: &Path, out: &Path, c: &Common) -> Result<()> {
         table.row(r);
     }
     table.save(&out.join("timeseries.csv"))?;
-    let cells = grid.cells()?;
-    rutgrid::output::write_depth_png(grid.spec(), &cells, &out.join("rut.png"))?;
+    write_map(&mut grid, &req, &out.join("rut.png"))?;
+    rutgrid::picture::write_plot_png(
+        &out.join("timeseries.png"),
+        1400,
+        1600,
+        &timeseries_panels(&res),
+    )?;
+    if export {
+        rutgrid::export::export_surfaces(&mut grid, out)?;
+    }
+    if let Some(p) = save_state {
+        rutgrid::export::save_state(&mut grid, scene.scene.as_deref().unwrap_or(""), p)?;
+    }
     let mut summary = summary_base(&scene, &grid, &res.status, res.sim_time_s, wall);
+    summary["stored_tiles"] = serde_json::json!(grid.stored_tiles());
+    summary["cell_bytes"] = serde_json::json!(grid.cell_bytes());
     summary["steps"] = serde_json::json!(res.steps);
     summary["real_time_factor"] =
         serde_json::json!((res.sim_time_s + scene.sim.settle_s as f64) / wall.max(1e-9));
@@ -213,6 +340,86 @@ fn cmd_run(scene_path: &Path, out: &Path, c: &Common) -> Result<()> {
     Ok(())
 }
 
+fn series(res: &rutgrid::sim::RunResult, col: &str) -> Vec<(f64, f64)> {
+    let c = res.header.iter().position(|h| h == col);
+    match c {
+        Some(c) => res.rows.iter().map(|r| (r[0], r[c])).collect(),
+        None => Vec::new(),
+    }
+}
+
+fn timeseries_panels(res: &rutgrid::sim::RunResult) -> Vec<Panel> {
+    let tracks: Vec<String> = res
+        .vehicle
+        .spec
+        .tracks
+        .iter()
+        .map(|t| t.name.clone())
+        .collect();
+    let panel = |title: &str, y: &str, cols: Vec<(String, String)>| Panel {
+        title: title.into(),
+        x_label: "t [s]".into(),
+        y_label: y.into(),
+        series: cols
+            .into_iter()
+            .map(|(name, col)| (name, series(res, &col)))
+            .collect(),
+    };
+    let per = |suffix: &str| {
+        tracks
+            .iter()
+            .map(|t| (format!("{t}"), format!("{t}.{suffix}")))
+            .collect::<Vec<_>>()
+    };
+    let mut sink = Vec::new();
+    for t in &tracks {
+        sink.push((format!("{t} front"), format!("{t}.sinkage_front_m")));
+        sink.push((format!("{t} rear"), format!("{t}.sinkage_rear_m")));
+    }
+    let mut pitch = vec![("body".to_string(), "body.pitch_deg".to_string())];
+    pitch.extend(per("pitch_deg"));
+    let mut res_cols = vec![
+        ("internal".to_string(), "R_internal_N".to_string()),
+        ("water".to_string(), "R_water_N".to_string()),
+        ("drawbar".to_string(), "drawbar_N".to_string()),
+    ];
+    for t in &tracks {
+        res_cols.push((format!("{t} compaction"), format!("{t}.R_compaction_N")));
+        res_cols.push((format!("{t} bulldozing"), format!("{t}.R_bulldozing_N")));
+    }
+    vec![
+        panel("velocity", "vx [m/s]", vec![("vx".into(), "vx_mps".into())]),
+        panel("slip", "slip [-]", per("slip")),
+        panel("sinkage (front / rear ends)", "sinkage [m]", sink),
+        panel("pitch", "pitch [deg]", pitch),
+        panel("resistances and drawbar pull", "force [N]", res_cols),
+    ]
+}
+
+fn cmd_render(state: &Path, out: &Path, map: &MapArgs, c: &Common) -> Result<()> {
+    let req = map.request()?;
+    let st = rutgrid::export::load_state(state)?;
+    let ctx = adapter::open(c.adapter)?;
+    let mut grid = SoilGrid::new(
+        st.spec,
+        rutgrid::soil::SoilGpu::default(),
+        &st.surface,
+        Box::new(ctx.kernels()?),
+    )?;
+    grid.load_tiles(&st.table, &st.cells)?;
+    write_map(&mut grid, &req, out)?;
+    if !c.quiet {
+        say!(
+            "render: {} ({}×{} cells) → {}",
+            st.scene,
+            st.spec.nx,
+            st.spec.ny,
+            out.display()
+        );
+    }
+    Ok(())
+}
+
 fn cmd_plate(scene_path: &Path, out: &Path, c: &Common) -> Result<()> {
     let scene = scene::load(scene_path, &c.sets)?;
     let Some(spec) = scene.plate.clone() else {
@@ -240,8 +447,23 @@ fn cmd_plate(scene_path: &Path, out: &Path, c: &Common) -> Result<()> {
         table.row(&[r.t_s, r.sinkage_m, r.pressure_pa]);
     }
     table.save(&out.join("plate.csv"))?;
-    let cells = grid.cells()?;
-    rutgrid::output::write_depth_png(grid.spec(), &cells, &out.join("rut.png"))?;
+    write_map(&mut grid, &MapRequest::default(), &out.join("rut.png"))?;
+    let pts: Vec<(f64, f64)> = run
+        .rows
+        .iter()
+        .map(|r| (r.sinkage_m, r.pressure_pa / 1000.0))
+        .collect();
+    rutgrid::picture::write_plot_png(
+        &out.join("plate.png"),
+        1000,
+        700,
+        &[Panel {
+            title: "virtual bevameter".into(),
+            x_label: "sinkage [m]".into(),
+            y_label: "pressure [kPa]".into(),
+            series: vec![("plate".into(), pts)],
+        }],
+    )?;
     let mut summary = summary_base(
         &scene,
         &grid,
@@ -439,7 +661,29 @@ fn main() {
     quiet_mesa();
     let cli = Cli::parse();
     let result = match &cli.cmd {
-        Cmd::Run { scene, out, common } => cmd_run(scene, out, common),
+        Cmd::Run {
+            scene,
+            out,
+            map,
+            png_every,
+            save_state,
+            export,
+            common,
+        } => cmd_run(
+            scene,
+            out,
+            map,
+            *png_every,
+            save_state.as_deref(),
+            *export,
+            common,
+        ),
+        Cmd::Render {
+            state,
+            out,
+            map,
+            common,
+        } => cmd_render(state, out, map, common),
         Cmd::Plate { scene, out, common } => cmd_plate(scene, out, common),
         Cmd::Drawbar {
             scene,

@@ -228,7 +228,19 @@ fn row(
 pub fn run_vehicle(
     grid: &mut SoilGrid,
     scene: &Scene,
+    progress: impl FnMut(f64),
+) -> Result<RunResult, Error> {
+    run_vehicle_with_frames(grid, scene, progress, None, |_, _| Ok(()))
+}
+
+/// [`run_vehicle`], calling `frame(grid, t)` every `frame_every_s` of simulated time from
+/// t = 0 (for animation frames).
+pub fn run_vehicle_with_frames(
+    grid: &mut SoilGrid,
+    scene: &Scene,
     mut progress: impl FnMut(f64),
+    frame_every_s: Option<f32>,
+    mut frame: impl FnMut(&mut SoilGrid, f32) -> Result<(), Error>,
 ) -> Result<RunResult, Error> {
     let spec = scene
         .vehicle
@@ -243,6 +255,7 @@ pub fn run_vehicle(
     let settle_steps = (scene.sim.settle_s / dt).round() as i64;
     let run_steps = (scene.sim.duration_s / dt).round() as i64;
     let every = ((scene.output.every_s / dt).round() as i64).max(1);
+    let frame_every = frame_every_s.map(|f| ((f / dt).round() as i64).max(1));
     let header = header(&spec);
     let mut rows = Vec::new();
     let mut status = "ok".to_string();
@@ -282,6 +295,11 @@ pub fn run_vehicle(
         }
         if (k + settle_steps) % every == 0 {
             rows.push(row(&veh, &est, &surface, grid, &w, t, loads));
+        }
+        if let Some(fe) = frame_every {
+            if k >= 0 && k % fe == 0 {
+                frame(grid, t)?;
+            }
         }
         if (k + settle_steps) % 500 == 0 {
             progress((k + settle_steps) as f64 / total as f64);

@@ -59,7 +59,11 @@ fn a_kilometre_of_terrain_stores_only_the_pressed_tiles() {
         )]
     };
     // Left behind: rebounded by rs·z1; still under the plate: at its bottom.
-    assert!((at(500.0).depth() - 0.18).abs() < 1e-4 && at(500.0).passes() == 1, "{:?}", at(500.0));
+    assert!(
+        (at(500.0).depth() - 0.18).abs() < 1e-4 && at(500.0).passes() == 1,
+        "{:?}",
+        at(500.0)
+    );
     assert!((at(990.0).depth() - 0.2).abs() < 1e-4, "{:?}", at(990.0));
     assert_eq!(at(250.0).depth(), 0.0);
     assert_eq!(at(250.0).passes(), 0);

@@ -4,6 +4,7 @@
 mod commit;
 mod contact;
 mod reduce;
+pub mod render;
 
 pub use commit::{commit, commit_cell};
 pub use contact::{contact, contribution};
@@ -59,6 +60,15 @@ impl Kernels for CpuKernels {
             &mut self.cells,
         );
         Ok(())
+    }
+    fn render(
+        &mut self,
+        p: &crate::render::RenderParams,
+        table: &[u32],
+        lut: &[u32],
+    ) -> Result<crate::render::RenderedMap, Error> {
+        let (pooled, top) = render::pool(p, table, &self.cells);
+        Ok(render::render(p, &pooled, top, lut))
     }
     fn describe(&self) -> crate::backend::BackendInfo {
         crate::backend::BackendInfo {

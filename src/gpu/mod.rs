@@ -11,6 +11,7 @@ use crate::backend::{BackendInfo, Kernels, StepInputs};
 use crate::error::Error;
 use crate::footprint::Footprint;
 use crate::grid::{Cell, Params, TILE, TILE_CELLS};
+use crate::render::{RenderParams, RenderedMap};
 use crate::soil::SoilGpu;
 use crate::wrench::{MAX_FP, NCOMP};
 
@@ -21,6 +22,8 @@ struct Pipelines {
     contact: wgpu::ComputePipeline,
     reduce: wgpu::ComputePipeline,
     commit: wgpu::ComputePipeline,
+    pool: wgpu::ComputePipeline,
+    render: wgpu::ComputePipeline,
 }
 
 /// GPU-resident grid and kernels on an injected device/queue.
@@ -92,24 +95,26 @@ impl GpuKernels {
                 *g = Some(text.split_whitespace().collect::<Vec<_>>().join(" "));
             }
         }));
-        let pipe = |name: &str, body: &str| {
+        let pipe = |name: &str, entry: &str, body: &str| {
             let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
                 label: Some(name),
                 source: wgpu::ShaderSource::Wgsl(shaders::compose(body).into()),
             });
             device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some(name),
+                label: Some(entry),
                 layout: None,
                 module: &module,
-                entry_point: Some(name),
+                entry_point: Some(entry),
                 compilation_options: Default::default(),
                 cache: None,
             })
         };
         let pipes = Pipelines {
-            contact: pipe("contact", shaders::CONTACT),
-            reduce: pipe("reduce", shaders::REDUCE),
-            commit: pipe("commit", shaders::COMMIT),
+            contact: pipe("contact", "contact", shaders::CONTACT),
+            reduce: pipe("reduce", "reduce", shaders::REDUCE),
+            commit: pipe("commit", "commit", shaders::COMMIT),
+            pool: pipe("render", "pool", shaders::RENDER),
+            render: pipe("render", "render", shaders::RENDER),
         };
         let tile_cap = 64;
         let k = GpuKernels {
@@ -471,6 +476,130 @@ impl Kernels for GpuKernels {
 
     fn step(&mut self, i: &StepInputs) -> Result<Vec<f32>, Error> {
         Ok(self.run(i, true, true)?.unwrap_or_default())
+    }
+
+    fn render(
+        &mut self,
+        p: &RenderParams,
+        table: &[u32],
+        lut: &[u32],
+    ) -> Result<RenderedMap, Error> {
+        let d = &self.device;
+        let px = (p.out_w * p.out_h) as u64;
+        let init = |label: &str, bytes: &[u8], usage: wgpu::BufferUsages| {
+            let b = d.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: (bytes.len() as u64).max(16),
+                usage: usage | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            self.queue.write_buffer(&b, 0, bytes);
+            b
+        };
+        let params = init(
+            "render params",
+            bytemuck::bytes_of(p),
+            wgpu::BufferUsages::UNIFORM,
+        );
+        let table_b = init(
+            "slot table",
+            bytemuck::cast_slice(table),
+            wgpu::BufferUsages::STORAGE,
+        );
+        let lut_b = init(
+            "lut",
+            bytemuck::cast_slice(lut),
+            wgpu::BufferUsages::STORAGE,
+        );
+        let range = init(
+            "range",
+            &[0u8; 16],
+            wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+        );
+        let pooled = storage(d, "pooled", px * 8, wgpu::BufferUsages::empty());
+        let image = storage(d, "image", px * 4, wgpu::BufferUsages::COPY_SRC);
+        let staging = d.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("image readback"),
+            size: px * 4 + 16,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let group = |pl: &wgpu::ComputePipeline, entries: &[(u32, &wgpu::Buffer)]| {
+            let e: Vec<wgpu::BindGroupEntry<'_>> = entries
+                .iter()
+                .map(|(i, b)| wgpu::BindGroupEntry {
+                    binding: *i,
+                    resource: b.as_entire_binding(),
+                })
+                .collect();
+            d.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: None,
+                layout: &pl.get_bind_group_layout(0),
+                entries: &e,
+            })
+        };
+        let g_pool = group(
+            &self.pipes.pool,
+            &[
+                (0, &params),
+                (1, &table_b),
+                (2, &self.cells),
+                (3, &pooled),
+                (4, &range),
+            ],
+        );
+        let g_render = group(
+            &self.pipes.render,
+            &[
+                (0, &params),
+                (3, &pooled),
+                (4, &range),
+                (5, &lut_b),
+                (6, &image),
+            ],
+        );
+        let mut enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("render"),
+        });
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("rut map"),
+                timestamp_writes: None,
+            });
+            let (gx, gy) = (p.out_w.div_ceil(8), p.out_h.div_ceil(8));
+            pass.set_pipeline(&self.pipes.pool);
+            pass.set_bind_group(0, &g_pool, &[]);
+            pass.dispatch_workgroups(gx, gy, 1);
+            pass.set_pipeline(&self.pipes.render);
+            pass.set_bind_group(0, &g_render, &[]);
+            pass.dispatch_workgroups(gx, gy, 1);
+        }
+        enc.copy_buffer_to_buffer(&image, 0, &staging, 0, px * 4);
+        enc.copy_buffer_to_buffer(&range, 0, &staging, px * 4, 16);
+        self.queue.submit([enc.finish()]);
+        let slice = staging.slice(..);
+        slice.map_async(wgpu::MapMode::Read, |_| {});
+        self.wait()?;
+        let (pixels, top) = {
+            let view = slice
+                .get_mapped_range()
+                .map_err(|e| Error::Gpu(e.to_string()))?;
+            let words: &[u32] = bytemuck::cast_slice(&view);
+            (
+                words[..px as usize].to_vec(),
+                f32::from_bits(words[px as usize]),
+            )
+        };
+        staging.unmap();
+        self.read_back += px * 4 + 16;
+        let vmax = if p.vmax <= p.vmin { top } else { p.vmax };
+        Ok(RenderedMap {
+            width: p.out_w,
+            height: p.out_h,
+            pixels,
+            vmin: p.vmin,
+            vmax,
+        })
     }
 
     fn describe(&self) -> BackendInfo {

@@ -8,10 +8,16 @@ pub const CONTACT: &str = include_str!("../../shaders/contact.wgsl");
 pub const REDUCE: &str = include_str!("../../shaders/reduce.wgsl");
 /// The commit kernel.
 pub const COMMIT: &str = include_str!("../../shaders/commit.wgsl");
+/// The rut-map kernels (`pool`, `render`).
+pub const RENDER: &str = include_str!("../../shaders/render.wgsl");
 
-/// Every kernel as (file stem, entry point, body). The entry point is the file stem.
-pub const KERNELS: &[(&str, &str)] =
-    &[("contact", CONTACT), ("reduce", REDUCE), ("commit", COMMIT)];
+/// Every kernel file as (file stem, body); each has an entry point named after its stem.
+pub const KERNELS: &[(&str, &str)] = &[
+    ("contact", CONTACT),
+    ("reduce", REDUCE),
+    ("commit", COMMIT),
+    ("render", RENDER),
+];
 
 /// Full source of a kernel: soil.wgsl followed by the kernel body.
 pub fn compose(body: &str) -> String {

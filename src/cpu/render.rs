@@ -1,0 +1,97 @@
+//! CPU twin of `shaders/render.wgsl` (`pool` and `render`).
+
+use glam::Vec3;
+
+use crate::grid::{Cell, PASS_MASK, TILE, TILE_CELLS};
+use crate::render::{RenderParams, RenderedMap};
+
+const NO_SLOT: u32 = u32::MAX;
+
+fn field_value(r: &RenderParams, c: &Cell) -> f32 {
+    match r.field {
+        1 => c.p,
+        2 => c.tau,
+        3 => (c.flags & PASS_MASK) as f32,
+        4 => c.ss,
+        _ => c.z0 - c.surf,
+    }
+}
+
+fn span(i: u32, per: f32, n: u32) -> (u32, u32) {
+    let a = ((i as f32 * per).floor() as u32).min(n - 1);
+    let b = (((i + 1) as f32 * per).floor() as u32).clamp(a + 1, n);
+    (a, b)
+}
+
+/// Twin of `pool`: per pixel (max of the field, −mean depth), and the field's maximum.
+pub fn pool(r: &RenderParams, table: &[u32], cells: &[Cell]) -> (Vec<[f32; 2]>, f32) {
+    let mut out = vec![[0.0f32; 2]; (r.out_w * r.out_h) as usize];
+    let mut top = 0.0f32;
+    for py in 0..r.out_h {
+        for px in 0..r.out_w {
+            let sx = span(px, r.px_x, r.nx);
+            let sy = span(r.out_h - 1 - py, r.px_y, r.ny);
+            let mut vmax = 0.0f32;
+            let mut dsum = 0.0f32;
+            for iy in sy.0..sy.1 {
+                for ix in sx.0..sx.1 {
+                    let s = table[((iy / TILE) * r.ntx + ix / TILE) as usize];
+                    if s != NO_SLOT {
+                        let c = &cells[(s * TILE_CELLS + (iy % TILE) * TILE + ix % TILE) as usize];
+                        vmax = vmax.max(field_value(r, c));
+                        dsum += c.z0 - c.surf;
+                    }
+                }
+            }
+            let n = ((sx.1 - sx.0) * (sy.1 - sy.0)) as f32;
+            out[(py * r.out_w + px) as usize] = [vmax, -dsum / n];
+            top = top.max(vmax.max(0.0));
+        }
+    }
+    (out, top)
+}
+
+/// Twin of `render`: colour-map and hill-shade the pooled field.
+pub fn render(r: &RenderParams, pooled: &[[f32; 2]], top: f32, lut: &[u32]) -> RenderedMap {
+    let (w, h) = (r.out_w, r.out_h);
+    let vmax = if r.vmax <= r.vmin { top } else { r.vmax };
+    let mut pixels = vec![0u32; (w * h) as usize];
+    let l = Vec3::new(-0.5, 0.5, 0.707_106_78).normalize();
+    for py in 0..h {
+        for px in 0..w {
+            let v = pooled[(py * w + px) as usize][0];
+            let t = if vmax > r.vmin {
+                ((v - r.vmin) / (vmax - r.vmin)).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let e = lut[(t * 255.0).round() as usize];
+            let rgb = Vec3::new(
+                (e & 255) as f32,
+                (e >> 8 & 255) as f32,
+                (e >> 16 & 255) as f32,
+            );
+            let xl = if px == 0 { px } else { px - 1 };
+            let xr = (px + 1).min(w - 1);
+            let yu = if py == 0 { py } else { py - 1 };
+            let yd = (py + 1).min(h - 1);
+            let dx = ((xr - xl) as f32).max(1.0) * r.px_x * r.cell_m;
+            let dy = ((yd - yu) as f32).max(1.0) * r.px_y * r.cell_m;
+            let dzdx = (pooled[(py * w + xr) as usize][1] - pooled[(py * w + xl) as usize][1]) / dx;
+            let dzdy = (pooled[(yu * w + px) as usize][1] - pooled[(yd * w + px) as usize][1]) / dy;
+            let n = Vec3::new(-r.exag * dzdx, -r.exag * dzdy, 1.0).normalize();
+            let shade = (n.dot(l) / l.z).clamp(0.0, 1.5);
+            let f = 1.0 + r.shade * (shade - 1.0);
+            let c = (rgb * f).round().clamp(Vec3::ZERO, Vec3::splat(255.0));
+            pixels[(py * w + px) as usize] =
+                c.x as u32 | (c.y as u32) << 8 | (c.z as u32) << 16 | 255 << 24;
+        }
+    }
+    RenderedMap {
+        width: w,
+        height: h,
+        pixels,
+        vmin: r.vmin,
+        vmax,
+    }
+}

@@ -1,0 +1,224 @@
+//! Rut maps: which field, at what size, with which colour range; the viridis lookup table
+//! both the GPU kernel and its CPU twin use; and the final picture (map, colour bar with
+//! labelled values, scale bar) composed with plotters and an embedded font.
+
+use bytemuck::{Pod, Zeroable};
+
+use crate::grid::GridSpec;
+
+/// Uniforms of `shaders/render.wgsl` (64 bytes). Kept in sync with `struct RenderParams` there.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct RenderParams {
+    /// Cells along x.
+    pub nx: u32,
+    /// Cells along y.
+    pub ny: u32,
+    /// Tiles along x.
+    pub ntx: u32,
+    /// [`Field`] as u32.
+    pub field: u32,
+    /// Image width [px].
+    pub out_w: u32,
+    /// Image height [px].
+    pub out_h: u32,
+    /// Padding.
+    pub pad0: u32,
+    /// Padding.
+    pub pad1: u32,
+    /// Cell spacing [m].
+    pub cell_m: f32,
+    /// Cells per pixel along x.
+    pub px_x: f32,
+    /// Cells per pixel along y.
+    pub px_y: f32,
+    /// Field value at the colormap's low end.
+    pub vmin: f32,
+    /// Field value at the high end; ≤ vmin: the field's maximum.
+    pub vmax: f32,
+    /// Vertical exaggeration of the relief for hill-shading.
+    pub exag: f32,
+    /// Hill-shading strength, 0 (flat colours) to 1.
+    pub shade: f32,
+    /// Padding.
+    pub pad2: f32,
+}
+
+/// What a rut map shows.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum Field {
+    /// Rut depth below the original surface [m].
+    #[default]
+    Depth,
+    /// Last committed normal pressure [Pa].
+    Pressure,
+    /// Last committed shear stress [Pa].
+    Shear,
+    /// Number of passes.
+    Passes,
+    /// Slip sinkage [m].
+    SlipSinkage,
+}
+
+impl Field {
+    /// Kernel code.
+    pub fn code(self) -> u32 {
+        match self {
+            Field::Depth => 0,
+            Field::Pressure => 1,
+            Field::Shear => 2,
+            Field::Passes => 3,
+            Field::SlipSinkage => 4,
+        }
+    }
+    /// Title and unit for the colour bar.
+    pub fn label(self) -> (&'static str, &'static str) {
+        match self {
+            Field::Depth => ("rut depth", "m"),
+            Field::Pressure => ("pressure", "kPa"),
+            Field::Shear => ("shear stress", "kPa"),
+            Field::Passes => ("passes", ""),
+            Field::SlipSinkage => ("slip sinkage", "m"),
+        }
+    }
+    /// Factor from the field's SI value to the unit shown.
+    pub fn display_scale(self) -> f64 {
+        match self {
+            Field::Pressure | Field::Shear => 1e-3,
+            _ => 1.0,
+        }
+    }
+}
+
+/// The viridis colormap as a polynomial fit (6th order per channel, within ~2/255 of
+/// matplotlib's table), evaluated in f64 and rounded once: 256 packed RGB entries.
+pub fn viridis_lut() -> Vec<u32> {
+    const C: [[f64; 3]; 7] = [
+        [
+            0.277_727_327_223_417_7,
+            0.005_407_344_544_966_578,
+            0.334_099_805_335_306_1,
+        ],
+        [
+            0.105_093_043_108_577_4,
+            1.404_613_529_898_575,
+            1.384_590_162_594_685,
+        ],
+        [
+            -0.330_861_828_725_556_3,
+            0.214_847_559_468_213,
+            0.095_095_163_028_236_59,
+        ],
+        [
+            -4.634_230_498_983_486,
+            -5.799_100_973_351_585,
+            -19.332_440_956_279_87,
+        ],
+        [
+            6.228_269_936_347_081,
+            14.179_933_366_805_09,
+            56.690_552_600_681_05,
+        ],
+        [
+            4.776_384_997_670_288,
+            -13.745_145_377_746_01,
+            -65.353_032_633_372_34,
+        ],
+        [
+            -5.435_455_855_934_631,
+            4.645_852_612_178_535,
+            26.312_435_249_583_2,
+        ],
+    ];
+    (0..256)
+        .map(|i| {
+            let t = i as f64 / 255.0;
+            let mut rgb = [0u32; 3];
+            for (ch, out) in rgb.iter_mut().enumerate() {
+                let mut v = C[6][ch];
+                for k in (0..6).rev() {
+                    v = C[k][ch] + t * v;
+                }
+                *out = (v.clamp(0.0, 1.0) * 255.0).round() as u32;
+            }
+            rgb[0] | rgb[1] << 8 | rgb[2] << 16
+        })
+        .collect()
+}
+
+/// Unpack a LUT or image entry to RGB bytes.
+pub fn rgb(v: u32) -> [u8; 3] {
+    [(v & 255) as u8, (v >> 8 & 255) as u8, (v >> 16 & 255) as u8]
+}
+
+/// How to render one map.
+#[derive(Clone, Copy, Debug)]
+pub struct MapRequest {
+    /// Field.
+    pub field: Field,
+    /// Image size [px]; `None`: one pixel per cell, scaled down to fit 4096 × 4096.
+    pub size: Option<(u32, u32)>,
+    /// Colour range; `None`: 0 to the field's maximum.
+    pub range: Option<(f32, f32)>,
+    /// Vertical exaggeration for the hill-shading (default 20).
+    pub exaggeration: f32,
+    /// Hill-shading strength 0…1 (default 0.8).
+    pub shade: f32,
+}
+
+impl Default for MapRequest {
+    fn default() -> Self {
+        MapRequest {
+            field: Field::Depth,
+            size: None,
+            range: None,
+            exaggeration: 20.0,
+            shade: 0.8,
+        }
+    }
+}
+
+impl MapRequest {
+    /// Kernel uniforms for grid `g`.
+    pub fn params(&self, g: &GridSpec) -> RenderParams {
+        let (w, h) = self.size.unwrap_or_else(|| {
+            let k = (g.nx.max(g.ny) as f32 / 4096.0).max(1.0);
+            (
+                ((g.nx as f32 / k).round() as u32).max(1),
+                ((g.ny as f32 / k).round() as u32).max(1),
+            )
+        });
+        let (vmin, vmax) = self.range.unwrap_or((0.0, -1.0));
+        RenderParams {
+            nx: g.nx,
+            ny: g.ny,
+            ntx: g.ntx(),
+            field: self.field.code(),
+            out_w: w,
+            out_h: h,
+            cell_m: g.cell_m,
+            px_x: g.nx as f32 / w as f32,
+            px_y: g.ny as f32 / h as f32,
+            vmin,
+            vmax,
+            exag: self.exaggeration,
+            shade: self.shade,
+            ..Default::default()
+        }
+    }
+}
+
+/// A rendered map: packed RGBA pixels, row 0 at the top (+y), and the colour range used.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RenderedMap {
+    /// Width [px].
+    pub width: u32,
+    /// Height [px].
+    pub height: u32,
+    /// Packed RGBA8 (r in the low byte).
+    pub pixels: Vec<u32>,
+    /// Field value at the low end of the colormap.
+    pub vmin: f32,
+    /// Field value at the high end.
+    pub vmax: f32,
+}
