@@ -166,7 +166,7 @@ enum Cmd {
         /// Passes over the same rut at each slip; the last pass is reported (2: residual shear).
         #[arg(long, default_value_t = 1)]
         passes: u32,
-        /// Output directory (drawbar.csv, summary.json).
+        /// Output directory (drawbar.csv, drawbar.png, summary.json).
         #[arg(long)]
         out: PathBuf,
         #[command(flatten)]
@@ -572,6 +572,7 @@ fn cmd_drawbar(scene_path: &Path, slip: &str, passes: u32, out: &Path, c: &Commo
         "thrust_rel_error",
     ];
     let mut table = Table::new(&header);
+    let mut rows: Vec<[f64; 13]> = Vec::new();
     let wall = Instant::now();
     let b = rig.width_m as f64;
     for &i in &slips {
@@ -603,7 +604,7 @@ fn cmd_drawbar(scene_path: &Path, slip: &str, passes: u32, out: &Path, c: &Commo
         } else {
             0.0
         };
-        table.row(&[
+        let row = [
             rutgrid::output::decimal(i),
             pt.thrust_n,
             pt.normal_n,
@@ -617,12 +618,36 @@ fn cmd_drawbar(scene_path: &Path, slip: &str, passes: u32, out: &Path, c: &Commo
             -pt.pressure_along_n,
             cf,
             err,
-        ]);
+        ];
+        table.row(&row);
+        rows.push(row);
         if !c.quiet {
             say!("slip {i:>6.3}: thrust {:>10.1} N (closed form {cf:>10.1} N, {:+.2} %), sinkage {:.4} m", pt.thrust_n, err * 100.0, z_rear);
         }
     }
     table.save(&out.join("drawbar.csv"))?;
+    let names = [
+        "thrust (grid)",
+        "thrust (closed form)",
+        "R_compaction",
+        "R_bulldozing",
+        "drawbar",
+    ];
+    let cols = [1usize, 11, 3, 4, 5];
+    let panel = Panel {
+        title: format!(
+            "{}: thrust, resistances and drawbar pull vs slip",
+            scene.scene.as_deref().unwrap_or("")
+        ),
+        x_label: "slip [-]".into(),
+        y_label: "force [N]".into(),
+        series: names
+            .iter()
+            .zip(cols)
+            .map(|(n, c)| (n.to_string(), rows.iter().map(|r| (r[0], r[c])).collect()))
+            .collect(),
+    };
+    rutgrid::picture::write_plot_png(&out.join("drawbar.png"), 1200, 800, &[panel])?;
     let mut summary = summary_base(&scene, &grid, "ok", 0.0, wall.elapsed().as_secs_f64());
     summary["slips"] = serde_json::json!(slips.len());
     summary["passes"] = serde_json::json!(passes);

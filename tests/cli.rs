@@ -233,12 +233,37 @@ fn same_scene_twice_gives_byte_identical_timeseries() {
     );
 }
 
+/// A plot PNG of the requested size whose plot areas hold coloured lines.
+fn assert_plot(path: &Path, w: u32, h: u32, panels: u32) {
+    let img = image::open(path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .to_rgb8();
+    assert_eq!(img.dimensions(), (w, h), "{}", path.display());
+    for k in 0..panels {
+        let (y0, y1) = (k * h / panels, (k + 1) * h / panels);
+        let coloured = (y0..y1)
+            .flat_map(|y| (0..w).map(move |x| (x, y)))
+            .filter(|&(x, y)| {
+                let [r, g, b] = img.get_pixel(x, y).0;
+                r.max(g).max(b) - r.min(g).min(b) > 60
+            })
+            .count();
+        assert!(
+            coloured > 300,
+            "{} panel {k}: only {coloured} coloured pixels",
+            path.display()
+        );
+    }
+}
+
 /// Every scene in scenes/ runs a few simulated seconds on a coarse grid, with the
 /// subcommand its tables call for.
 #[test]
 fn every_scene_smoke_runs() {
     let mut n = 0;
-    for entry in std::fs::read_dir(scene_dir()).unwrap() {
+    let mut entries: Vec<_> = std::fs::read_dir(scene_dir()).unwrap().collect();
+    entries.sort_by_key(|e| e.as_ref().map(|e| e.path()).ok());
+    for entry in entries {
         let path = entry.unwrap().path();
         if path.extension().and_then(|e| e.to_str()) != Some("toml") {
             continue;
@@ -263,6 +288,7 @@ fn every_scene_smoke_runs() {
             for f in ["timeseries.csv", "summary.json", "rut.png"] {
                 assert!(out.join(f).exists(), "{name}: {f} missing");
             }
+            assert_plot(&out.join("timeseries.png"), 1400, 1600, 5);
             let s: serde_json::Value =
                 serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
                     .unwrap();
@@ -346,5 +372,77 @@ fn bad_track_key_names_the_track() {
     expect_error(
         &["run", p.to_str().unwrap(), "--out", "/tmp/x"],
         &["vehicle.tracks[0].width_m", "(0, 20]"],
+    );
+}
+
+#[test]
+fn run_saves_state_frames_and_exports_and_render_rerenders() {
+    let scene = scene_dir().join("xia2023_four_track.toml");
+    let out = run_dir("state");
+    let state = out.join("state.bin");
+    let mut args = vec![
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+        "--set",
+        "sim.duration_s=1.0",
+        "--png-every",
+        "0.5",
+        "--save-state",
+        state.to_str().unwrap(),
+        "--export",
+        "--map",
+        "pressure",
+    ];
+    args.extend(COARSE);
+    let (ok, _, err) = run(&args);
+    assert!(ok, "{err}");
+    let frames: Vec<_> = std::fs::read_dir(out.join("frames")).unwrap().collect();
+    assert_eq!(frames.len(), 3, "frames at t = 0, 0.5, 1.0 s");
+    for f in [
+        "depth.npy",
+        "depth.png",
+        "depth.json",
+        "surface.npy",
+        "surface.png",
+        "surface.json",
+    ] {
+        assert!(out.join(f).exists(), "{f} missing");
+    }
+    let png = out.join("passes.png");
+    let (ok, _, err) = run(&[
+        "render",
+        state.to_str().unwrap(),
+        "--out",
+        png.to_str().unwrap(),
+        "--map",
+        "passes",
+        "--size",
+        "300x40",
+        "--quiet",
+    ]);
+    assert!(ok, "{err}");
+    let img = image::open(&png).unwrap();
+    assert_eq!(img.width(), 300 + rutgrid::picture::BAR_MARGIN);
+    assert_eq!(
+        img.height(),
+        40 + rutgrid::picture::TOP + rutgrid::picture::SCALE_MARGIN
+    );
+    expect_error(
+        &[
+            "render",
+            state.to_str().unwrap(),
+            "--out",
+            "/tmp/x.png",
+            "--size",
+            "0x5",
+        ],
+        &["--size 0x5", "1…16384"],
+    );
+    expect_error(
+        &["render", scene.to_str().unwrap(), "--out", "/tmp/x.png"],
+        &["not a rutgrid state"],
     );
 }
