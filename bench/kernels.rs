@@ -44,6 +44,7 @@ fn tracks(z: f32) -> Vec<Footprint> {
         r_rear: 0.226,
         grouser_h: 0.045,
         side_shear: false,
+        grousers: None,
     };
     let mut v = Vec::new();
     for (x, y) in [(0.905, 0.8), (0.905, -0.8), (-0.905, 0.8), (-0.905, -0.8)] {

@@ -8,14 +8,14 @@
 const NO_SLOT: u32 = 0xFFFFFFFFu;
 
 struct RenderParams {
-    nx: u32,
-    ny: u32,
-    ntx: u32,
+    nx: u32,      // cells of the rendered region along x
+    ny: u32,      // … along y
+    ntx: u32,     // tiles of the whole grid along x
     field: u32,   // 0 depth, 1 pressure, 2 shear, 3 passes, 4 slip sinkage
     out_w: u32,
     out_h: u32,
-    pad0: u32,
-    pad1: u32,
+    ix0: u32,     // region's first cell along x
+    iy0: u32,     // region's first cell along y
     cell_m: f32,
     px_x: f32,    // cells per pixel along x
     px_y: f32,    // cells per pixel along y
@@ -61,8 +61,10 @@ fn pool(@builtin(global_invocation_id) gid: vec3<u32>) {
     let sy = span(R.out_h - 1u - py, R.px_y, R.ny);
     var vmax = 0.0;
     var dsum = 0.0;
-    for (var iy = sy.x; iy < sy.y; iy++) {
-        for (var ix = sx.x; ix < sx.y; ix++) {
+    for (var ry = sy.x; ry < sy.y; ry++) {
+        for (var rx = sx.x; rx < sx.y; rx++) {
+            let ix = R.ix0 + rx;
+            let iy = R.iy0 + ry;
             let s = table[(iy / TILE) * R.ntx + ix / TILE];
             if (s != NO_SLOT) {
                 let c = cells[s * TILE_CELLS + (iy % TILE) * TILE + ix % TILE];

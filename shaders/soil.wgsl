@@ -111,8 +111,10 @@ struct Footprint {
     wz: f32,
     grouser_h: f32,
     shear_width_factor: f32, // (b + 2 h_g)/b with side faces, else 1
+    grouser_pitch: f32, // plate pitch of discrete grousers on the lower run; 0 = smooth belt
+    grouser_t: f32,     // grouser thickness
+    belt_phase: f32,    // belt travel [m]: grousers sit where (x' + phase) mod pitch < t
     pad0: f32,
-    pad1: f32,
 }
 
 // Result of evaluating one cell against one footprint.
@@ -224,6 +226,13 @@ fn profile_bottom(fp: Footprint, d: f32, h: f32) -> vec4<f32> {
         best = d * st / ct;
         na = -st;
         nu = ct;
+        // Discrete plates: grouser tips stand h_g proud of the belt and move with it.
+        if (fp.grouser_pitch > 0.0) {
+            let g = fract((d / ct + fp.belt_phase) / fp.grouser_pitch) * fp.grouser_pitch;
+            if (g < fp.grouser_t) {
+                best = best - fp.grouser_h;
+            }
+        }
     }
     if (fp.r_front > 0.0) {
         let r = fp.r_front;

@@ -62,6 +62,7 @@ pub fn rig_shape(spec: &RigSpec) -> FootprintShape {
         r_rear: spec.wheel_radius_m,
         grouser_h: spec.grouser_h_m,
         side_shear: spec.side_shear,
+        grousers: None,
     }
 }
 

@@ -11,7 +11,7 @@ use crate::soil::{self, SoilGpu};
 pub const MIN_NZ: f32 = 0.3;
 const BIG: f32 = 1.0e30;
 
-/// One rigid footprint (a track's lower run with its end arcs, or a plate), 104 bytes.
+/// One rigid footprint (a track's lower run with its end arcs, or a plate), 112 bytes.
 ///
 /// Kept in sync with `struct Footprint` in `shaders/soil.wgsl`.
 #[repr(C)]
@@ -65,10 +65,14 @@ pub struct Footprint {
     pub grouser_h: f32,
     /// Shear width factor: (b + 2·h_g)/b with grouser side faces, else 1.
     pub shear_width_factor: f32,
+    /// Plate pitch of discrete grousers on the lower run [m]; 0 = smooth belt.
+    pub grouser_pitch: f32,
+    /// Grouser thickness [m].
+    pub grouser_t: f32,
+    /// Belt travel [m]: grousers sit where (x' + phase) mod pitch < thickness.
+    pub belt_phase: f32,
     /// Padding.
     pub pad0: f32,
-    /// Padding.
-    pub pad1: f32,
 }
 
 /// Geometry of a footprint in its own frame.
@@ -86,6 +90,8 @@ pub struct FootprintShape {
     pub grouser_h: f32,
     /// Count the two grouser side faces in the shear width.
     pub side_shear: bool,
+    /// Discrete grousers: (plate pitch, grouser thickness) [m]; `None` = smooth belt.
+    pub grousers: Option<(f32, f32)>,
 }
 
 /// Position and motion of a footprint.
@@ -107,6 +113,8 @@ pub struct FootprintPose {
     pub v_belt: f32,
     /// Slip [-].
     pub slip: f32,
+    /// Belt travel so far [m] (positions the discrete grousers).
+    pub belt_phase: f32,
 }
 
 impl Footprint {
@@ -142,8 +150,10 @@ impl Footprint {
             } else {
                 1.0
             },
+            grouser_pitch: shape.grousers.map_or(0.0, |g| g.0),
+            grouser_t: shape.grousers.map_or(0.0, |g| g.1),
+            belt_phase: pose.belt_phase,
             pad0: 0.0,
-            pad1: 0.0,
         }
     }
 
@@ -204,6 +214,13 @@ pub fn profile_bottom(fp: &Footprint, d: f32, h: f32) -> [f32; 4] {
         best = d * st / ct;
         na = -st;
         nu = ct;
+        if fp.grouser_pitch > 0.0 {
+            let q = (d / ct + fp.belt_phase) / fp.grouser_pitch;
+            let g = (q - q.floor()) * fp.grouser_pitch;
+            if g < fp.grouser_t {
+                best -= fp.grouser_h;
+            }
+        }
     }
     for (r, sign) in [(fp.r_front, 1.0f32), (fp.r_rear, -1.0f32)] {
         if r > 0.0 {

@@ -58,6 +58,9 @@ struct MapArgs {
     /// Colour range LO:HI in the field's SI unit (default: 0 to the field's maximum).
     #[arg(long, value_name = "LO:HI")]
     range: Option<String>,
+    /// Render only the world rectangle X0:X1:Y0:Y1 [m] (a close-up).
+    #[arg(long, value_name = "X0:X1:Y0:Y1")]
+    region: Option<String>,
 }
 
 impl MapArgs {
@@ -94,10 +97,22 @@ impl MapArgs {
                 Some((a, b))
             }
         };
+        let region = match &self.region {
+            None => None,
+            Some(r) => {
+                let v: Vec<f32> = r.split(':').filter_map(|x| x.trim().parse().ok()).collect();
+                if v.len() != 4 || v.iter().any(|x| !x.is_finite()) || v[1] <= v[0] || v[3] <= v[2]
+                {
+                    bail!("--region {r}: expected X0:X1:Y0:Y1 in metres with X1 > X0 and Y1 > Y0");
+                }
+                Some([v[0], v[1], v[2], v[3]])
+            }
+        };
         Ok(MapRequest {
             field: self.map,
             size,
             range,
+            region,
             ..Default::default()
         })
     }
@@ -106,7 +121,8 @@ impl MapArgs {
 /// Render `grid` per `req` and write the composed map PNG.
 fn write_map(grid: &mut SoilGrid, req: &MapRequest, path: &Path) -> Result<()> {
     let map = grid.render(req)?;
-    let mpp = grid.spec().nx as f64 * grid.spec().cell_m as f64 / map.width as f64;
+    let (_, _, nx, _) = req.cell_region(grid.spec());
+    let mpp = nx as f64 * grid.spec().cell_m as f64 / map.width as f64;
     rutgrid::picture::write_map_png(path, &map, req.field, mpp)?;
     Ok(())
 }

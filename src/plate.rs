@@ -63,6 +63,7 @@ fn plate_footprint(spec: &PlateSpec, bottom_z: f32, vz: f32) -> Footprint {
         r_rear: 0.0,
         grouser_h: 0.0,
         side_shear: false,
+        grousers: None,
     };
     let pose = FootprintPose {
         center: Vec3::new(spec.center_m[0], spec.center_m[1], bottom_z),

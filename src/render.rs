@@ -10,11 +10,11 @@ use crate::grid::GridSpec;
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct RenderParams {
-    /// Cells along x.
+    /// Cells of the rendered region along x.
     pub nx: u32,
-    /// Cells along y.
+    /// Cells of the rendered region along y.
     pub ny: u32,
-    /// Tiles along x.
+    /// Tiles of the whole grid along x.
     pub ntx: u32,
     /// [`Field`] as u32.
     pub field: u32,
@@ -22,10 +22,10 @@ pub struct RenderParams {
     pub out_w: u32,
     /// Image height [px].
     pub out_h: u32,
-    /// Padding.
-    pub pad0: u32,
-    /// Padding.
-    pub pad1: u32,
+    /// First cell of the region along x.
+    pub ix0: u32,
+    /// First cell of the region along y.
+    pub iy0: u32,
     /// Cell spacing [m].
     pub cell_m: f32,
     /// Cells per pixel along x.
@@ -164,6 +164,8 @@ pub struct MapRequest {
     pub exaggeration: f32,
     /// Hill-shading strength 0…1 (default 0.8).
     pub shade: f32,
+    /// World rectangle [x0, x1, y0, y1] to render [m]; `None`: the whole grid.
+    pub region: Option<[f32; 4]>,
 }
 
 impl Default for MapRequest {
@@ -174,31 +176,46 @@ impl Default for MapRequest {
             range: None,
             exaggeration: 20.0,
             shade: 0.8,
+            region: None,
         }
     }
 }
 
 impl MapRequest {
+    /// The region in cells: (ix0, iy0, nx, ny), clipped to the grid.
+    pub fn cell_region(&self, g: &GridSpec) -> (u32, u32, u32, u32) {
+        let Some([x0, x1, y0, y1]) = self.region else {
+            return (0, 0, g.nx, g.ny);
+        };
+        let ci = |v: f32, o: f32, n: u32| (((v - o) / g.cell_m).floor().max(0.0) as u32).min(n - 1);
+        let (ix0, ix1) = (ci(x0.min(x1), g.x0, g.nx), ci(x0.max(x1), g.x0, g.nx));
+        let (iy0, iy1) = (ci(y0.min(y1), g.y0, g.ny), ci(y0.max(y1), g.y0, g.ny));
+        (ix0, iy0, ix1 - ix0 + 1, iy1 - iy0 + 1)
+    }
+
     /// Kernel uniforms for grid `g`.
     pub fn params(&self, g: &GridSpec) -> RenderParams {
+        let (ix0, iy0, nx, ny) = self.cell_region(g);
         let (w, h) = self.size.unwrap_or_else(|| {
-            let k = (g.nx.max(g.ny) as f32 / 4096.0).max(1.0);
+            let k = (nx.max(ny) as f32 / 4096.0).max(1.0);
             (
-                ((g.nx as f32 / k).round() as u32).max(1),
-                ((g.ny as f32 / k).round() as u32).max(1),
+                ((nx as f32 / k).round() as u32).max(1),
+                ((ny as f32 / k).round() as u32).max(1),
             )
         });
         let (vmin, vmax) = self.range.unwrap_or((0.0, -1.0));
         RenderParams {
-            nx: g.nx,
-            ny: g.ny,
+            nx,
+            ny,
             ntx: g.ntx(),
             field: self.field.code(),
             out_w: w,
             out_h: h,
+            ix0,
+            iy0,
             cell_m: g.cell_m,
-            px_x: g.nx as f32 / w as f32,
-            px_y: g.ny as f32 / h as f32,
+            px_x: nx as f32 / w as f32,
+            px_y: ny as f32 / h as f32,
             vmin,
             vmax,
             exag: self.exaggeration,

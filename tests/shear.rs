@@ -216,6 +216,7 @@ fn wong_hump_cell_values_on_cpu_twin_and_gpu() {
         r_rear: 0.0,
         grouser_h: 0.0,
         side_shear: false,
+        grousers: None,
     };
     let fp = Footprint::new(
         &shape,

@@ -77,6 +77,11 @@ fn random_footprints(spec: &GridSpec, r: &mut Rng) -> Vec<Footprint> {
                 r_rear: if r.pick(2) == 0 { 0.0 } else { r.f(0.05, 0.3) },
                 grouser_h: r.f(0.0, 0.05),
                 side_shear: r.pick(2) == 0,
+                grousers: if r.pick(2) == 0 {
+                    Some((r.f(0.05, 0.2), r.f(0.01, 0.04)))
+                } else {
+                    None
+                },
             };
             let w = spec.nx as f32 * spec.cell_m;
             let h = spec.ny as f32 * spec.cell_m;
@@ -93,6 +98,7 @@ fn random_footprints(spec: &GridSpec, r: &mut Rng) -> Vec<Footprint> {
                 omega: Vec3::new(r.f(-0.1, 0.1), r.f(-0.1, 0.1), r.f(-0.5, 0.5)),
                 v_belt: r.f(-1.0, 1.0),
                 slip: r.f(-0.5, 0.9),
+                belt_phase: r.f(0.0, 3.0),
             };
             Footprint::new(&shape, &pose)
         })
@@ -277,6 +283,7 @@ fn gpu_matches_cpu_twin_on_xia_tracks() {
         r_rear: 0.226,
         grouser_h: 0.045,
         side_shear: true,
+        grousers: None,
     };
     let fps: Vec<Footprint> = [(0.905, 0.8), (0.905, -0.8), (-0.905, 0.8), (-0.905, -0.8)]
         .iter()

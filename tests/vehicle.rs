@@ -178,3 +178,61 @@ fn skid_steer_turns_toward_the_slower_side() {
     assert!(yaw > 0.2, "yaw {yaw}° should turn left");
     assert!(last[col(&res, "y_m")] > 0.0);
 }
+
+/// Discrete plates: grousers standing h_g proud of the belt press marks into the rut at the
+/// plate pitch. The depth along a rear track's centre line, behind the vehicle, is periodic
+/// with a period of 0.133 m (within the 1-cell resolution of the grid's spacing).
+#[test]
+fn grousers_leave_marks_at_the_plate_pitch() {
+    let s = scene_file(
+        "xia2023_four_track.toml",
+        &[
+            "vehicle.grousers=true",
+            "terrain.cell_m=0.01",
+            "sim.dt_s=0.002",
+            "sim.settle_s=2.0",
+            "sim.duration_s=3.0",
+            "terrain.size_m=[8.0, 3.2]",
+        ],
+    );
+    let (res, mut grid) = run(&s);
+    assert_eq!(res.status, "ok");
+    let g = *grid.spec();
+    let cells = grid.cells().unwrap();
+    // The left tracks' line at y = 0.8 over x ∈ [-1.6, -0.5]: pressed by the rear left track
+    // at the start, and left behind it since.
+    let (_, iy) = g.cell_at(0.0, 0.8).unwrap();
+    let xs: Vec<u32> = (0..g.nx)
+        .filter(|&ix| (-1.6..-0.5).contains(&g.center(ix, iy).0))
+        .collect();
+    let depth: Vec<f64> = xs
+        .iter()
+        .map(|&ix| cells[g.index(ix, iy)].depth() as f64)
+        .collect();
+    let mean = depth.iter().sum::<f64>() / depth.len() as f64;
+    let amplitude = depth.iter().fold(0.0f64, |m, d| m.max((d - mean).abs()));
+    assert!(
+        amplitude > 0.01,
+        "grouser marks are at least 1 cm deep: {amplitude}"
+    );
+    // Dominant period by the discrete Fourier magnitude over candidate periods 5…40 cm.
+    let h = g.cell_m as f64;
+    let power = |period: f64| {
+        let (mut c, mut s_) = (0.0, 0.0);
+        for (k, d) in depth.iter().enumerate() {
+            let ph = 2.0 * std::f64::consts::PI * k as f64 * h / period;
+            c += (d - mean) * ph.cos();
+            s_ += (d - mean) * ph.sin();
+        }
+        c * c + s_ * s_
+    };
+    let best = (50..=400)
+        .map(|mm| mm as f64 / 1000.0)
+        .max_by(|a, b| power(*a).total_cmp(&power(*b)))
+        .unwrap();
+    eprintln!("grouser marks: amplitude {amplitude:.4} m, period {best:.3} m");
+    assert!(
+        (best - 0.133).abs() < 0.01,
+        "dominant period {best} m vs plate pitch 0.133 m"
+    );
+}

@@ -33,8 +33,9 @@ pub fn pool(r: &RenderParams, table: &[u32], cells: &[Cell]) -> (Vec<[f32; 2]>, 
             let sy = span(r.out_h - 1 - py, r.px_y, r.ny);
             let mut vmax = 0.0f32;
             let mut dsum = 0.0f32;
-            for iy in sy.0..sy.1 {
-                for ix in sx.0..sx.1 {
+            for ry in sy.0..sy.1 {
+                for rx in sx.0..sx.1 {
+                    let (ix, iy) = (r.ix0 + rx, r.iy0 + ry);
                     let s = table[((iy / TILE) * r.ntx + ix / TILE) as usize];
                     if s != NO_SLOT {
                         let c = &cells[(s * TILE_CELLS + (iy % TILE) * TILE + ix % TILE) as usize];

@@ -439,6 +439,11 @@ pub struct VehicleSpec {
     /// Footprint mode (default "profiled").
     #[serde(default)]
     pub footprint: FootprintMode,
+    /// Discrete plates: grousers (each track's `grouser_h_m`, `grouser_t_m`, at
+    /// `plate_pitch_m`) stand proud of the lower run and move with the belt, pressing grouser
+    /// marks into the rut (default false: smooth belt).
+    #[serde(default)]
+    pub grousers: bool,
     /// Total mass (chassis + tracks) [kg].
     pub mass_kg: f32,
     /// Principal inertia [Ixx, Iyy, Izz] [kg·m²] (default: from `inertia_box_m`).

@@ -223,6 +223,30 @@ fn validate_vehicle(c: &Check, v: &VehicleSpec, _dt: f32) -> Result<(), SceneErr
         c.nonneg(&key("stop_stiffness_nm_rad"), t.stop_stiffness_nm_rad)?;
         c.nonneg(&key("stop_damping_nms_rad"), t.stop_damping_nms_rad)?;
         c.nonneg(&key("hinge_damping_nms_rad"), t.hinge_damping_nms_rad)?;
+        if v.grousers {
+            let why = "when vehicle.grousers = true";
+            c.range(
+                &format!("{} ({why})", key("plate_pitch_m")),
+                t.plate_pitch_m,
+                0.0,
+                10.0,
+                true,
+            )?;
+            c.range(
+                &format!("{} ({why})", key("grouser_t_m")),
+                t.grouser_t_m,
+                0.0,
+                t.plate_pitch_m,
+                true,
+            )?;
+            c.range(
+                &format!("{} ({why})", key("grouser_h_m")),
+                t.grouser_h_m,
+                0.0,
+                1.0,
+                true,
+            )?;
+        }
         if let Some(i) = t.pitch_inertia_kgm2 {
             c.pos(&key("pitch_inertia_kgm2"), i)?;
         }

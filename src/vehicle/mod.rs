@@ -69,6 +69,8 @@ pub struct Vehicle {
     pub omega_b: Vec3,
     /// Track joints.
     pub hinges: Vec<Hinge>,
+    /// Belt travel of each track so far [m].
+    pub belt_travel: Vec<f32>,
     shapes: Vec<FootprintShape>,
     pitch_inertia: Vec<f32>,
     inertia: Vec3,
@@ -106,6 +108,7 @@ impl Vehicle {
                     r_rear: if flat { 0.0 } else { rr },
                     grouser_h: t.grouser_h_m,
                     side_shear: t.side_shear,
+                    grousers: spec.grousers.then_some((t.plate_pitch_m, t.grouser_t_m)),
                 }
             })
             .collect();
@@ -141,6 +144,7 @@ impl Vehicle {
             vel: Vec3::ZERO,
             omega_b: Vec3::ZERO,
             hinges: vec![Hinge::default(); spec.tracks.len()],
+            belt_travel: vec![0.0; spec.tracks.len()],
             shapes,
             pitch_inertia,
             inertia,
@@ -230,6 +234,7 @@ impl Vehicle {
                     omega: self.track_omega(k),
                     v_belt: kin.v_belt,
                     slip: kin.slip,
+                    belt_phase: self.belt_travel[k],
                 };
                 Footprint::new(&self.shapes[k], &pose)
             })
@@ -351,6 +356,10 @@ impl Vehicle {
         self.omega_b += wdot * dt;
         let dq = Quat::from_scaled_axis(self.omega_b * dt);
         self.rot = (self.rot * dq).normalize();
+        for k in 0..self.belt_travel.len() {
+            let vb = self.spec.tracks[k].sprocket_radius_m * self.sprocket_omega(k, t);
+            self.belt_travel[k] += vb * dt;
+        }
         for (h, a) in self.hinges.iter_mut().zip(hinge_acc) {
             h.rate += (a - damp * h.rate) * dt;
             h.angle += h.rate * dt;
