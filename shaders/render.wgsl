@@ -100,11 +100,15 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
         t = clamp((v - R.vmin) / (vmax - R.vmin), 0.0, 1.0);
     }
     let rgb = unpack_rgb(lut[u32(round(t * 255.0))]);
-    // Relief gradient by central differences (one-sided at the edges); +y is up the image.
-    let xl = select(px - 1u, px, px == 0u);
-    let xr = min(px + 1u, w - 1u);
-    let yu = select(py - 1u, py, py == 0u);
-    let yd = min(py + 1u, R.out_h - 1u);
+    // Relief gradient by central differences over at least one cell (an upsampled map
+    // would otherwise see each cell as a flat plateau with a cliff); one-sided at the
+    // edges; +y is up the image.
+    let stx = max(1u, u32(ceil(1.0 / R.px_x)));
+    let sty = max(1u, u32(ceil(1.0 / R.px_y)));
+    let xl = px - min(px, stx);
+    let xr = min(px + stx, w - 1u);
+    let yu = py - min(py, sty);
+    let yd = min(py + sty, R.out_h - 1u);
     let dx = max(f32(xr - xl), 1.0) * R.px_x * R.cell_m;
     let dy = max(f32(yd - yu), 1.0) * R.px_y * R.cell_m;
     let dzdx = (pooled[py * w + xr].y - pooled[py * w + xl].y) / dx;

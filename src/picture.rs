@@ -145,7 +145,11 @@ pub fn write_map_png(
         root.draw(&bar(vec![(x0 + len_px, y0 - 5), (x0 + len_px, y0 + 5)]))
             .map_err(|e| err(e.to_string()))?;
         root.draw(&Text::new(
-            format!("{} m", fmt_value(len_m)),
+            if len_m >= 1.0 {
+                format!("{len_m:.0} m")
+            } else {
+                format!("{} m", format!("{len_m:.3}").trim_end_matches('0'))
+            },
             (x0 + len_px + 8, y0 - 8),
             font(13),
         ))

@@ -160,9 +160,9 @@ pub struct MapRequest {
     pub size: Option<(u32, u32)>,
     /// Colour range; `None`: 0 to the field's maximum.
     pub range: Option<(f32, f32)>,
-    /// Vertical exaggeration for the hill-shading (default 20).
+    /// Vertical exaggeration for the hill-shading (default 1: true relief).
     pub exaggeration: f32,
-    /// Hill-shading strength 0…1 (default 0.8).
+    /// Hill-shading strength 0…1 (default 0.6).
     pub shade: f32,
     /// World rectangle [x0, x1, y0, y1] to render [m]; `None`: the whole grid.
     pub region: Option<[f32; 4]>,
@@ -174,8 +174,8 @@ impl Default for MapRequest {
             field: Field::Depth,
             size: None,
             range: None,
-            exaggeration: 20.0,
-            shade: 0.8,
+            exaggeration: 1.0,
+            shade: 0.6,
             region: None,
         }
     }

@@ -72,10 +72,12 @@ pub fn render(r: &RenderParams, pooled: &[[f32; 2]], top: f32, lut: &[u32]) -> R
                 (e >> 8 & 255) as f32,
                 (e >> 16 & 255) as f32,
             );
-            let xl = if px == 0 { px } else { px - 1 };
-            let xr = (px + 1).min(w - 1);
-            let yu = if py == 0 { py } else { py - 1 };
-            let yd = (py + 1).min(h - 1);
+            let stx = ((1.0 / r.px_x).ceil() as u32).max(1);
+            let sty = ((1.0 / r.px_y).ceil() as u32).max(1);
+            let xl = px - px.min(stx);
+            let xr = (px + stx).min(w - 1);
+            let yu = py - py.min(sty);
+            let yd = (py + sty).min(h - 1);
             let dx = ((xr - xl) as f32).max(1.0) * r.px_x * r.cell_m;
             let dy = ((yd - yu) as f32).max(1.0) * r.px_y * r.cell_m;
             let dzdx = (pooled[(py * w + xr) as usize][1] - pooled[(py * w + xl) as usize][1]) / dx;
