@@ -121,6 +121,19 @@ impl SoilGrid {
         })
     }
 
+    /// The grid, soil and original surface a scene describes, on `kernels`.
+    pub fn for_scene(
+        scene: &crate::scene::Scene,
+        kernels: Box<dyn Kernels>,
+    ) -> Result<Self, Error> {
+        SoilGrid::new(
+            scene.grid_spec(),
+            scene.soil_gpu()?,
+            &scene.initial_surface()?,
+            kernels,
+        )
+    }
+
     /// Give every tile in `ids` a storage slot, uploading virgin cells for new ones.
     fn allocate(&mut self, ids: impl Iterator<Item = u32>) -> Result<(), Error> {
         let mut new_ids = Vec::new();

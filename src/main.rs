@@ -213,14 +213,7 @@ fn quiet_mesa() {
 
 fn open_grid(scene: &Scene, choice: AdapterChoice) -> Result<SoilGrid> {
     let ctx = adapter::open(choice)?;
-    let kernels = ctx.kernels()?;
-    let grid = SoilGrid::new(
-        scene.grid_spec(),
-        scene.soil_gpu()?,
-        &scene.initial_surface()?,
-        Box::new(kernels),
-    )?;
-    Ok(grid)
+    Ok(SoilGrid::for_scene(scene, Box::new(ctx.kernels()?))?)
 }
 
 fn summary_base(
@@ -599,11 +592,13 @@ fn cmd_drawbar(scene_path: &Path, slip: &str, passes: u32, out: &Path, c: &Commo
             scene::PressureModel::Bekker => {
                 estimators::compaction(b, soil.kc as f64, soil.kphi as f64, soil.n as f64, z_rear)
             }
-            scene::PressureModel::Peat => {
-                let (l, kp, mm) = (rig.length_m as f64, soil.kp as f64, soil.mm as f64);
-                let dh = 2.0 * l * b / (l + b);
-                b * (kp * z_rear * z_rear / 2.0 + 4.0 * mm / dh * z_rear.powi(3) / 3.0)
-            }
+            scene::PressureModel::Peat => estimators::compaction_peat(
+                b,
+                rig.length_m as f64,
+                soil.kp as f64,
+                soil.mm as f64,
+                z_rear,
+            ),
         };
         let rb = estimators::bulldozing(
             b,

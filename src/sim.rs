@@ -47,6 +47,8 @@ struct Estimators {
     ncr: f64,
     ngammar: f64,
     bekker: bool,
+    kp: f64,
+    mm: f64,
     v0: f64,
     velocity: bool,
     /// Tracks running in another track's rut (same lateral band, mounted behind it).
@@ -84,20 +86,22 @@ impl Estimators {
             ncr: sp.ncr.map_or(ncr0, f64::from),
             ngammar: sp.ngammar.map_or(ngr0, f64::from),
             bekker: sp.pressure_model == PressureModel::Bekker,
+            kp: s.kp as f64,
+            mm: s.mm as f64,
             v0: v.v0_mps.unwrap_or(0.5) as f64,
             velocity: v.velocity_coefficient,
             rutted,
         })
     }
 
-    /// (compaction, bulldozing) [N] of track `k` with width `b` and rear sinkage `z`.
-    fn track(&self, k: usize, b: f64, z: f64, vx: f64) -> (f64, f64) {
+    /// (compaction, bulldozing) [N] of track `k` with width `b`, length `l` and rear sinkage `z`.
+    fn track(&self, k: usize, b: f64, l: f64, z: f64, vx: f64) -> (f64, f64) {
         let z = z.max(0.0);
         let rc_at = |z: f64| {
             if self.bekker {
                 estimators::compaction(b, self.kc, self.kphi, self.n, z)
             } else {
-                0.0
+                estimators::compaction_peat(b, l, self.kp, self.mm, z)
             }
         };
         let (phi, nc, ng) = if self.rutted[k] {
@@ -155,6 +159,7 @@ pub fn header(v: &VehicleSpec) -> Vec<String> {
             "thrust_front_N",
             "thrust_rear_N",
             "hinge_deg",
+            "R_grid_N",
         ] {
             h.push(format!("{}.{col}", t.name));
         }
@@ -184,7 +189,7 @@ fn row(
         let sink_at = |p: Vec3| (surface.height(p.x, p.y, g) - p.z) as f64;
         let (zf, zr) = (sink_at(kin.center + half), sink_at(kin.center - half));
         let wr = w.get(k).copied().unwrap_or_default();
-        let (rc, rb) = est.track(k, tr.width_m as f64, zr, vx);
+        let (rc, rb) = est.track(k, tr.width_m as f64, tr.length_m as f64, zr, vx);
         thrust_sum += wr.thrust() as f64;
         res_sum += rc + rb;
         per_track.extend([
@@ -202,6 +207,7 @@ fn row(
             wr.thrust_front as f64,
             wr.thrust_rear as f64,
             (veh.hinges[k].angle as f64).to_degrees(),
+            -wr.pressure_along as f64,
         ]);
     }
     let drawbar = thrust_sum - res_sum - loads.internal_n as f64 - loads.water_n as f64;

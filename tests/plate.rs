@@ -5,7 +5,7 @@ mod common;
 
 use common::*;
 use rutgrid::plate::{run_plate, PlateRig, PlateRun};
-use rutgrid::scene::{self, Scene};
+use rutgrid::scene::Scene;
 use rutgrid::soil::closed_form::static_sinkage;
 use rutgrid::SoilGrid;
 
@@ -15,19 +15,11 @@ const N: f64 = 0.48;
 const B: f64 = 0.55;
 
 fn xia_scene(sets: &[&str]) -> Scene {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/xia2023_plate.toml");
-    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    scene::load(&path, &sets).expect("scene")
+    scene_with("xia2023_plate.toml", sets)
 }
 
 fn run(scene: &Scene) -> (PlateRun, SoilGrid) {
-    let mut grid = SoilGrid::new(
-        scene.grid_spec(),
-        scene.soil_gpu().unwrap(),
-        &scene.initial_surface().unwrap(),
-        gpu_kernels(),
-    )
-    .unwrap();
+    let mut grid = gpu_grid(scene);
     let spec = scene.plate.clone().unwrap();
     let run = run_plate(
         &mut grid,

@@ -12,17 +12,15 @@ use glam::Vec3;
 use rutgrid::drawbar::{closed_form_thrust, placement, run_passes, DrawbarPoint};
 use rutgrid::footprint::{Footprint, FootprintPose, FootprintShape};
 use rutgrid::grid::{Cell, GridSpec, F_IN_CONTACT};
-use rutgrid::scene::{self, Scene};
+use rutgrid::scene::Scene;
 use rutgrid::soil::{self, SHEAR_WONG};
 use rutgrid::SoilGrid;
 
 const SLIPS: [f32; 5] = [0.02, 0.05, 0.1, 0.2, 0.5];
 
 fn scene_file(name: &str, sets: &[String]) -> Scene {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("scenes")
-        .join(name);
-    scene::load(&path, sets).expect("scene")
+    let sets: Vec<&str> = sets.iter().map(|s| s.as_str()).collect();
+    scene_with(name, &sets)
 }
 
 /// The Xia soil on a rig of one Xia track's patch (1.41 × 0.55 m at 22.15 kPa), h = L/100.
@@ -55,13 +53,7 @@ fn xia_rig(extra: &[&str]) -> Scene {
 
 fn run(scene: &Scene, slip: f32, passes: u32) -> (DrawbarPoint, SoilGrid) {
     let surface = scene.initial_surface().unwrap();
-    let mut grid = SoilGrid::new(
-        scene.grid_spec(),
-        scene.soil_gpu().unwrap(),
-        &surface,
-        gpu_kernels(),
-    )
-    .unwrap();
+    let mut grid = gpu_grid(scene);
     let rig = scene.rig.clone().unwrap();
     let at = placement(grid.spec(), &rig, &surface).unwrap();
     let pt = run_passes(&mut grid, &rig, at, slip, passes).expect("rig run");

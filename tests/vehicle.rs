@@ -4,31 +4,19 @@
 mod common;
 
 use common::*;
-use rutgrid::scene::{self, Scene};
+use rutgrid::scene::Scene;
 use rutgrid::sim::{run_vehicle, RunResult};
 use rutgrid::soil::closed_form::static_sinkage;
 use rutgrid::SoilGrid;
 
 fn scene_file(name: &str, sets: &[&str]) -> Scene {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("scenes")
-        .join(name);
-    let mut all: Vec<String> = ["terrain.cell_m=0.04", "sim.dt_s=0.004", "sim.settle_s=3.0"]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
-    all.extend(sets.iter().map(|s| s.to_string()));
-    scene::load(&path, &all).expect("scene")
+    let mut all = vec!["terrain.cell_m=0.04", "sim.dt_s=0.004", "sim.settle_s=3.0"];
+    all.extend_from_slice(sets);
+    scene_with(name, &all)
 }
 
 fn run(scene: &Scene) -> (RunResult, SoilGrid) {
-    let mut grid = SoilGrid::new(
-        scene.grid_spec(),
-        scene.soil_gpu().unwrap(),
-        &scene.initial_surface().unwrap(),
-        gpu_kernels(),
-    )
-    .unwrap();
+    let mut grid = gpu_grid(scene);
     let res = run_vehicle(&mut grid, scene, |_| {}).expect("run");
     assert_eq!(res.status, "ok");
     (res, grid)

@@ -24,6 +24,15 @@ pub fn compaction(b: f64, kc: f64, kphi: f64, n: f64, z: f64) -> f64 {
     b / (n + 1.0) * (kc / b + kphi) * z.powf(n + 1.0)
 }
 
+/// Compaction of Wong's peat mat: b·∫0..z (kp·z + 4·mm/D_h·z²) dz, D_h = 2Lb/(L + b) [N].
+pub fn compaction_peat(b: f64, l: f64, kp: f64, mm: f64, z: f64) -> f64 {
+    if z <= 0.0 {
+        return 0.0;
+    }
+    let dh = 2.0 * l * b / (l + b);
+    b * (kp * z * z / 2.0 + 4.0 * mm / dh * z * z * z / 3.0)
+}
+
 /// Compaction with Baek slip sinkage: Rc0/L·∫0..L (3.78 − 2.78·e^(−(0.009·i·x)^1.77))^(n+1) dx,
 /// x in mm inside the exponent (midpoint rule, 2000 intervals).
 pub fn compaction_baek(rc0: f64, n: f64, i: f64, l: f64) -> f64 {

@@ -37,6 +37,20 @@ pub fn flat_grid(spec: GridSpec, soil: SoilGpu, kernels: Box<dyn Kernels>) -> So
     SoilGrid::new(spec, soil, &InitialSurface::Flat { height: 0.0 }, kernels).expect("grid")
 }
 
+/// A scene from scenes/ with `--set`-style overrides.
+pub fn scene_with(name: &str, sets: &[&str]) -> rutgrid::scene::Scene {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenes")
+        .join(name);
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    rutgrid::scene::load(&path, &sets).expect("scene")
+}
+
+/// The scene's grid on the GPU kernels of the test adapter.
+pub fn gpu_grid(scene: &rutgrid::scene::Scene) -> SoilGrid {
+    SoilGrid::for_scene(scene, gpu_kernels()).expect("grid")
+}
+
 /// The Xia et al. 2023 seafloor soil (SPEC §8), linear reload, Wong hump shear.
 pub fn xia_soil() -> SoilGpu {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/xia2023_plate.toml");
