@@ -24,6 +24,7 @@ pub mod output;
 pub mod picture;
 pub mod plate;
 pub mod render;
+pub mod resistance;
 pub mod scene;
 pub mod sim;
 pub mod soil;

@@ -542,7 +542,6 @@ fn parse_slips(arg: &str) -> Result<Vec<f32>> {
 
 fn cmd_drawbar(scene_path: &Path, slip: &str, passes: u32, out: &Path, c: &Common) -> Result<()> {
     use rutgrid::drawbar::{closed_form_thrust, placement, run_passes};
-    use rutgrid::soil::estimators;
     let slips = parse_slips(slip)?;
     if passes == 0 {
         bail!("--passes 0: allowed 1 or more");
@@ -559,11 +558,8 @@ fn cmd_drawbar(scene_path: &Path, slip: &str, passes: u32, out: &Path, c: &Commo
     let rig_at = placement(grid.spec(), &rig, &surface)
         .map_err(|e| anyhow::anyhow!("{}: {e}", scene_path.display()))?;
     let soil = grid.soil().to_owned();
-    let sp = &scene.soil;
-    let phi = (sp.phi_deg as f64).to_radians();
-    let (nc0, ng0) = estimators::bearing_factors(phi);
-    let nc = sp.nc.map_or(nc0, |v| v as f64);
-    let ngamma = sp.ngamma.map_or(ng0, |v| v as f64);
+    // The rig has no velocity coefficient (no V0 in a rig scene).
+    let est = rutgrid::resistance::Resistances::new(&scene, 0.5, false)?;
     let residual = passes > 1 && soil.residual_on_sheared == 1;
     let header = [
         "slip",
@@ -588,27 +584,18 @@ fn cmd_drawbar(scene_path: &Path, slip: &str, passes: u32, out: &Path, c: &Commo
         grid.reset(&surface)?;
         let pt = run_passes(&mut grid, &rig, rig_at, i, passes)?;
         let z_rear = pt.sinkage_rear_m;
-        let rc = match scene.soil.pressure_model {
-            scene::PressureModel::Bekker => {
-                estimators::compaction(b, soil.kc as f64, soil.kphi as f64, soil.n as f64, z_rear)
-            }
-            scene::PressureModel::Peat => estimators::compaction_peat(
-                b,
-                rig.length_m as f64,
-                soil.kp as f64,
-                soil.mm as f64,
-                z_rear,
-            ),
-        };
-        let rb = estimators::bulldozing(
-            b,
-            soil.c as f64,
-            phi,
-            sp.gamma_n_m3 as f64,
-            nc,
-            ngamma,
-            z_rear,
-        );
+        // Rutted values on later passes over the same rut.
+        let (rc, rb) = est.track(&rutgrid::resistance::TrackLoad {
+            rutted: passes > 1,
+            width_m: b,
+            length_m: rig.length_m as f64,
+            grouser_h_m: rig.grouser_h_m as f64,
+            sinkage_front_m: pt.sinkage_front_m,
+            sinkage_rear_m: z_rear,
+            slip: i as f64,
+            vx_mps: 0.0,
+            load_n: rig.load_n as f64,
+        });
         let cf = closed_form_thrust(&rig, &soil, i as f64, residual);
         let err = if cf.abs() > 0.0 {
             (pt.thrust_n - cf) / cf.abs()

@@ -71,35 +71,3 @@ impl Table {
 pub fn decimal(x: f32) -> f64 {
     format!("{x}").parse().unwrap_or(x as f64)
 }
-
-/// Write a plain grayscale PNG of rut depth (white: untouched, black: deepest), one pixel
-/// per cell, +y at the top.
-pub fn write_depth_png(
-    spec: &crate::grid::GridSpec,
-    cells: &[crate::grid::Cell],
-    path: &Path,
-) -> Result<(), Error> {
-    let max_depth = (0..spec.ny)
-        .flat_map(|iy| (0..spec.nx).map(move |ix| (ix, iy)))
-        .map(|(ix, iy)| cells[spec.index(ix, iy)].depth())
-        .fold(0.0f32, f32::max);
-    let img = image::GrayImage::from_fn(spec.nx, spec.ny, |ix, row| {
-        let d = cells[spec.index(ix, spec.ny - 1 - row)].depth().max(0.0);
-        let v = if max_depth > 0.0 {
-            1.0 - d / max_depth
-        } else {
-            1.0
-        };
-        image::Luma([(v * 255.0).round() as u8])
-    });
-    let mut bytes = Vec::new();
-    img.write_to(
-        &mut std::io::Cursor::new(&mut bytes),
-        image::ImageFormat::Png,
-    )
-    .map_err(|e| Error::Io {
-        path: path.to_path_buf(),
-        source: std::io::Error::other(e.to_string()),
-    })?;
-    write_atomic(path, &bytes)
-}

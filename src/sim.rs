@@ -11,8 +11,8 @@ use glam::Vec3;
 use crate::backend::SoilGrid;
 use crate::error::Error;
 use crate::grid::InitialSurface;
-use crate::scene::{PressureModel, Scene, VehicleSpec};
-use crate::soil::estimators;
+use crate::resistance::{Resistances, TrackLoad};
+use crate::scene::{Scene, VehicleSpec};
 use crate::vehicle::Vehicle;
 use crate::wrench::Wrench;
 
@@ -31,97 +31,6 @@ pub struct RunResult {
     pub sim_time_s: f64,
     /// The vehicle at the end.
     pub vehicle: Vehicle,
-}
-
-/// Per-track estimator inputs that do not change during a run.
-struct Estimators {
-    kc: f64,
-    kphi: f64,
-    n: f64,
-    c: f64,
-    phi: f64,
-    phi_r: f64,
-    gamma: f64,
-    nc: f64,
-    ngamma: f64,
-    ncr: f64,
-    ngammar: f64,
-    bekker: bool,
-    kp: f64,
-    mm: f64,
-    v0: f64,
-    velocity: bool,
-    /// Tracks running in another track's rut (same lateral band, mounted behind it).
-    rutted: Vec<bool>,
-}
-
-impl Estimators {
-    fn new(scene: &Scene, v: &VehicleSpec) -> Result<Self, Error> {
-        let s = scene.soil_gpu()?;
-        let sp = &scene.soil;
-        let phi = (sp.phi_deg as f64).to_radians();
-        let phi_r = (s.tan_phir as f64).atan();
-        let (nc0, ng0) = estimators::bearing_factors(phi);
-        let (ncr0, ngr0) = estimators::bearing_factors(phi_r);
-        let rutted = v
-            .tracks
-            .iter()
-            .map(|t| {
-                v.tracks.iter().any(|o| {
-                    o.mount_m[0] > t.mount_m[0]
-                        && (o.mount_m[1] - t.mount_m[1]).abs() < 0.5 * t.width_m.max(o.width_m)
-                })
-            })
-            .collect();
-        Ok(Estimators {
-            kc: s.kc as f64,
-            kphi: s.kphi as f64,
-            n: s.n as f64,
-            c: s.c as f64,
-            phi,
-            phi_r,
-            gamma: sp.gamma_n_m3 as f64,
-            nc: sp.nc.map_or(nc0, f64::from),
-            ngamma: sp.ngamma.map_or(ng0, f64::from),
-            ncr: sp.ncr.map_or(ncr0, f64::from),
-            ngammar: sp.ngammar.map_or(ngr0, f64::from),
-            bekker: sp.pressure_model == PressureModel::Bekker,
-            kp: s.kp as f64,
-            mm: s.mm as f64,
-            v0: v.v0_mps.unwrap_or(0.5) as f64,
-            velocity: v.velocity_coefficient,
-            rutted,
-        })
-    }
-
-    /// (compaction, bulldozing) [N] of track `k` with width `b`, length `l` and rear sinkage `z`.
-    fn track(&self, k: usize, b: f64, l: f64, z: f64, vx: f64) -> (f64, f64) {
-        let z = z.max(0.0);
-        let rc_at = |z: f64| {
-            if self.bekker {
-                estimators::compaction(b, self.kc, self.kphi, self.n, z)
-            } else {
-                estimators::compaction_peat(b, l, self.kp, self.mm, z)
-            }
-        };
-        let (phi, nc, ng) = if self.rutted[k] {
-            (self.phi_r, self.ncr, self.ngammar)
-        } else {
-            (self.phi, self.nc, self.ngamma)
-        };
-        let c = if self.rutted[k] { 0.0 } else { self.c };
-        let mut rb = estimators::bulldozing(b, c, phi, self.gamma, nc, ng, z);
-        let mut rc = rc_at(z);
-        if self.velocity {
-            let csv = estimators::velocity_coefficient(vx, self.v0);
-            rb *= csv;
-            let zd = 0.05;
-            if z > zd {
-                rc = rc_at(zd) + csv * (rc - rc_at(zd));
-            }
-        }
-        (rc, rb)
-    }
 }
 
 /// The time-series header for a vehicle (SPEC §9 plus per-half forces and hinge angles).
@@ -169,7 +78,8 @@ pub fn header(v: &VehicleSpec) -> Vec<String> {
 
 fn row(
     veh: &Vehicle,
-    est: &Estimators,
+    est: &Resistances,
+    rutted: &[bool],
     surface: &InitialSurface,
     grid: &SoilGrid,
     w: &[Wrench],
@@ -189,7 +99,17 @@ fn row(
         let sink_at = |p: Vec3| (surface.height(p.x, p.y, g) - p.z) as f64;
         let (zf, zr) = (sink_at(kin.center + half), sink_at(kin.center - half));
         let wr = w.get(k).copied().unwrap_or_default();
-        let (rc, rb) = est.track(k, tr.width_m as f64, tr.length_m as f64, zr, vx);
+        let (rc, rb) = est.track(&TrackLoad {
+            rutted: rutted[k],
+            width_m: tr.width_m as f64,
+            length_m: tr.length_m as f64,
+            grouser_h_m: tr.grouser_h_m as f64,
+            sinkage_front_m: zf,
+            sinkage_rear_m: zr,
+            slip: kin.slip as f64,
+            vx_mps: vx,
+            load_n: wr.normal() as f64,
+        });
         thrust_sum += wr.thrust() as f64;
         res_sum += rc + rb;
         per_track.extend([
@@ -253,7 +173,12 @@ pub fn run_vehicle_with_frames(
         .clone()
         .ok_or_else(|| Error::Physics("scene has no [vehicle] table".into()))?;
     let surface = scene.initial_surface()?;
-    let est = Estimators::new(scene, &spec)?;
+    let est = Resistances::new(
+        scene,
+        spec.v0_mps.unwrap_or(0.5) as f64,
+        spec.velocity_coefficient,
+    )?;
+    let rutted = crate::resistance::rutted_tracks(&spec);
     let g = *grid.spec();
     let mut veh = Vehicle::new(&spec, &surface, &g);
     let dt = scene.sim.dt_s;
@@ -300,7 +225,7 @@ pub fn run_vehicle_with_frames(
             break;
         }
         if (k + settle_steps) % every == 0 {
-            rows.push(row(&veh, &est, &surface, grid, &w, t, loads));
+            rows.push(row(&veh, &est, &rutted, &surface, grid, &w, t, loads));
         }
         if let Some(fe) = frame_every {
             if k >= 0 && k % fe == 0 {
