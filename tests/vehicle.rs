@@ -224,3 +224,63 @@ fn grousers_leave_marks_at_the_plate_pitch() {
         "dominant period {best} m vs plate pitch 0.133 m"
     );
 }
+
+/// Horizontal force balance of the coupled loop at steady speed: the grid's longitudinal
+/// force on the tracks (thrust − R_grid) carries internal resistance, water drag and a tow
+/// force at the hitch. A 1 kN tow raises the slip. (Much more stalls the Xia vehicle: past
+/// the Wong hump's peak its thrust falls as slip grows.)
+#[test]
+fn steady_speed_balances_grid_forces_against_external_loads() {
+    let mean = |res: &RunResult, name: &str| {
+        let c = col(res, name);
+        let rows: Vec<&Vec<f64>> = res.rows.iter().filter(|r| r[0] >= 4.0).collect();
+        rows.iter().map(|r| r[c]).sum::<f64>() / rows.len() as f64
+    };
+    let mut slips = Vec::new();
+    for tow in [0.0f64, 1_000.0] {
+        let t = format!("vehicle.loads.tow_n=[{}, 0.0, 0.0]", -tow);
+        let s = scene_file("xia2023_four_track.toml", &["sim.duration_s=7.0", &t]);
+        let (res, _) = run(&s);
+        let grid: f64 = TRACKS
+            .iter()
+            .map(|k| mean(&res, &format!("{k}.thrust_N")) - mean(&res, &format!("{k}.R_grid_N")))
+            .sum();
+        let external = mean(&res, "R_internal_N") + mean(&res, "R_water_N") + tow;
+        eprintln!(
+            "tow {tow}: grid longitudinal {grid:.0} N vs external {external:.0} N, vx {:.3}",
+            mean(&res, "vx_mps")
+        );
+        assert!(
+            (grid - external).abs() < 0.05 * external,
+            "tow {tow}: grid {grid} vs external {external}"
+        );
+        slips.push(mean(&res, "front_left.slip"));
+    }
+    assert!(slips[1] > slips[0] + 0.005, "towing raises slip: {slips:?}");
+}
+
+/// Buoyancy: a heavier vehicle with a buoyancy volume whose effective weight equals the
+/// Xia vehicle's settles at the same Bekker sinkage.
+#[test]
+fn buoyancy_reduces_the_effective_weight() {
+    // 9000 kg − 1025 kg/m³ · 1.95122 m³ = 7000 kg of effective mass.
+    let s = scene_file(
+        "xia2023_four_track.toml",
+        &[
+            "vehicle.footprint=flat",
+            "sim.duration_s=0.02",
+            "vehicle.mass_kg=9000.0",
+            "vehicle.buoyancy_volume_m3=1.95122",
+        ],
+    );
+    let (res, _) = run(&s);
+    let z = mean_track_sinkage(&res, at_t0(&res));
+    let exact = static_sinkage(
+        0.81e3,
+        3.88e4,
+        0.48,
+        0.55,
+        7000.0 * 9.81 / (4.0 * 1.41 * 0.55),
+    );
+    assert!(((z - exact) / exact).abs() < 0.03, "settle {z} vs {exact}");
+}
