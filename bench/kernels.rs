@@ -45,6 +45,7 @@ fn tracks(z: f32) -> Vec<Footprint> {
         grouser_h: 0.045,
         side_shear: false,
         grousers: None,
+        trapezoid: None,
     };
     let mut v = Vec::new();
     for (x, y) in [(0.905, 0.8), (0.905, -0.8), (-0.905, 0.8), (-0.905, -0.8)] {

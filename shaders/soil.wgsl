@@ -114,6 +114,8 @@ struct Footprint {
     grouser_pitch: f32, // plate pitch of discrete grousers on the lower run; 0 = smooth belt
     grouser_t: f32,     // grouser thickness
     belt_phase: f32,    // belt travel [m]: grousers sit where (x' + phase) mod pitch < t
+    trap_len: f32,      // length of each raised end of a trapezoid lower run [m]; 0 = straight
+    trap_rise: f32,     // rise of the lower run at its ends [m]
     pad0: f32,
 }
 
@@ -226,6 +228,16 @@ fn profile_bottom(fp: Footprint, d: f32, h: f32) -> vec4<f32> {
         best = d * st / ct;
         na = -st;
         nu = ct;
+        // Trapezoid: the ends of the run rise linearly over trap_len (x' ≈ d/cosθ; the
+        // rise is a few cm, so its horizontal shift under pitch is negligible).
+        let xr = abs(d / ct) - (fp.half_len - fp.trap_len);
+        if (fp.trap_len > 0.0 && xr > 0.0) {
+            let slope = fp.trap_rise / fp.trap_len * sign(d);
+            best = best + min(xr, fp.trap_len) * abs(slope) * ct;
+            let nl = inverseSqrt(1.0 + slope * slope);
+            na = (-slope * ct - st) * nl;
+            nu = (-slope * st + ct) * nl;
+        }
         // Discrete plates: grouser tips stand h_g proud of the belt and move with it.
         if (fp.grouser_pitch > 0.0) {
             let g = fract((d / ct + fp.belt_phase) / fp.grouser_pitch) * fp.grouser_pitch;
@@ -236,8 +248,9 @@ fn profile_bottom(fp: Footprint, d: f32, h: f32) -> vec4<f32> {
     }
     if (fp.r_front > 0.0) {
         let r = fp.r_front;
-        let dc = fp.half_len * ct - r * st;
-        let hc = fp.half_len * st + r * ct;
+        let rz = r + fp.trap_rise;
+        let dc = fp.half_len * ct - rz * st;
+        let hc = fp.half_len * st + rz * ct;
         let q = d - dc;
         if (abs(q) < r) {
             let hh = hc - sqrt(r * r - q * q);
@@ -250,8 +263,9 @@ fn profile_bottom(fp: Footprint, d: f32, h: f32) -> vec4<f32> {
     }
     if (fp.r_rear > 0.0) {
         let r = fp.r_rear;
-        let dc = -fp.half_len * ct - r * st;
-        let hc = -fp.half_len * st + r * ct;
+        let rz = r + fp.trap_rise;
+        let dc = -fp.half_len * ct - rz * st;
+        let hc = -fp.half_len * st + rz * ct;
         let q = d - dc;
         if (abs(q) < r) {
             let hh = hc - sqrt(r * r - q * q);

@@ -63,6 +63,7 @@ pub fn rig_shape(spec: &RigSpec) -> FootprintShape {
         grouser_h: spec.grouser_h_m,
         side_shear: spec.side_shear,
         grousers: None,
+        trapezoid: None,
     }
 }
 

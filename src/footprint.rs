@@ -11,7 +11,7 @@ use crate::soil::{self, SoilGpu};
 pub const MIN_NZ: f32 = 0.3;
 const BIG: f32 = 1.0e30;
 
-/// One rigid footprint (a track's lower run with its end arcs, or a plate), 112 bytes.
+/// One rigid footprint (a track's lower run with its end arcs, or a plate), 120 bytes.
 ///
 /// Kept in sync with `struct Footprint` in `shaders/soil.wgsl`.
 #[repr(C)]
@@ -71,6 +71,10 @@ pub struct Footprint {
     pub grouser_t: f32,
     /// Belt travel [m]: grousers sit where (x' + phase) mod pitch < thickness.
     pub belt_phase: f32,
+    /// Length of each raised end of a trapezoid lower run [m]; 0 = straight.
+    pub trap_len: f32,
+    /// Rise of the lower run at its ends [m].
+    pub trap_rise: f32,
     /// Padding.
     pub pad0: f32,
 }
@@ -92,6 +96,8 @@ pub struct FootprintShape {
     pub side_shear: bool,
     /// Discrete grousers: (plate pitch, grouser thickness) [m]; `None` = smooth belt.
     pub grousers: Option<(f32, f32)>,
+    /// Trapezoid lower run: (length of each raised end, rise at the ends) [m]; `None` = straight.
+    pub trapezoid: Option<(f32, f32)>,
 }
 
 /// Position and motion of a footprint.
@@ -153,6 +159,8 @@ impl Footprint {
             grouser_pitch: shape.grousers.map_or(0.0, |g| g.0),
             grouser_t: shape.grousers.map_or(0.0, |g| g.1),
             belt_phase: pose.belt_phase,
+            trap_len: shape.trapezoid.map_or(0.0, |t| t.0.min(0.5 * l)),
+            trap_rise: shape.trapezoid.map_or(0.0, |t| t.1),
             pad0: 0.0,
         }
     }
@@ -214,6 +222,21 @@ pub fn profile_bottom(fp: &Footprint, d: f32, h: f32) -> [f32; 4] {
         best = d * st / ct;
         na = -st;
         nu = ct;
+        let xr = (d / ct).abs() - (fp.half_len - fp.trap_len);
+        if fp.trap_len > 0.0 && xr > 0.0 {
+            let slope = fp.trap_rise / fp.trap_len
+                * if d > 0.0 {
+                    1.0
+                } else if d < 0.0 {
+                    -1.0
+                } else {
+                    0.0
+                };
+            best += xr.min(fp.trap_len) * slope.abs() * ct;
+            let nl = 1.0 / (1.0 + slope * slope).sqrt();
+            na = (-slope * ct - st) * nl;
+            nu = (-slope * st + ct) * nl;
+        }
         if fp.grouser_pitch > 0.0 {
             let q = (d / ct + fp.belt_phase) / fp.grouser_pitch;
             let g = (q - q.floor()) * fp.grouser_pitch;
@@ -224,8 +247,9 @@ pub fn profile_bottom(fp: &Footprint, d: f32, h: f32) -> [f32; 4] {
     }
     for (r, sign) in [(fp.r_front, 1.0f32), (fp.r_rear, -1.0f32)] {
         if r > 0.0 {
-            let dc = sign * fp.half_len * ct - r * st;
-            let hc = sign * fp.half_len * st + r * ct;
+            let rz = r + fp.trap_rise;
+            let dc = sign * fp.half_len * ct - rz * st;
+            let hc = sign * fp.half_len * st + rz * ct;
             let q = d - dc;
             if q.abs() < r {
                 let hh = hc - (r * r - q * q).sqrt();
@@ -331,4 +355,48 @@ pub fn eval_cell(s: &SoilGpu, fp: &Footprint, c: &Cell, x: f32, y: f32, h: f32, 
         e.tau = soil::shear_stress(s, e.j.length(), p, residual);
     }
     e
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn fp(trapezoid: Option<(f32, f32)>, r: f32) -> Footprint {
+        let shape = FootprintShape {
+            length: 1.4,
+            width: 0.5,
+            r_front: r,
+            r_rear: r,
+            grouser_h: 0.0,
+            side_shear: false,
+            grousers: None,
+            trapezoid,
+        };
+        Footprint::new(&shape, &FootprintPose::default())
+    }
+
+    #[test]
+    fn trapezoid_ends_rise_linearly_and_tilt_the_normal() {
+        let f = fp(Some((0.2, 0.03)), 0.2);
+        let h = 0.01;
+        assert_eq!(profile_bottom(&f, 0.0, h)[0], 0.0);
+        assert_eq!(profile_bottom(&f, 0.45, h)[0], 0.0);
+        let mid = profile_bottom(&f, 0.6, h);
+        assert!(
+            (mid[0] - 0.015).abs() < 1e-6,
+            "half way up the raised end: {mid:?}"
+        );
+        let nl = 1.0 / 1.0225f32.sqrt();
+        assert!(
+            (mid[1] + 0.15 * nl).abs() < 1e-5 && (mid[2] - nl).abs() < 1e-5,
+            "front end leans back: {mid:?}"
+        );
+        let rear = profile_bottom(&f, -0.6, h);
+        assert!((rear[0] - 0.015).abs() < 1e-6 && rear[1] > 0.0);
+        // The wheel sits on the raised end: its lowest point is at the rise.
+        assert!((profile_bottom(&f, 0.7, h)[0] - 0.03).abs() < 1e-5);
+        assert!(profile_bottom(&f, 0.8, h)[0] > 0.03);
+        // Without the trapezoid the run is straight to its ends.
+        assert_eq!(profile_bottom(&fp(None, 0.2), 0.6, h)[0], 0.0);
+    }
 }

@@ -64,6 +64,7 @@ fn plate_footprint(spec: &PlateSpec, bottom_z: f32, vz: f32) -> Footprint {
         grouser_h: 0.0,
         side_shear: false,
         grousers: None,
+        trapezoid: None,
     };
     let pose = FootprintPose {
         center: Vec3::new(spec.center_m[0], spec.center_m[1], bottom_z),

@@ -121,6 +121,33 @@ fn unknown_key_is_an_error() {
 }
 
 #[test]
+fn indexed_override_reaches_one_track() {
+    let scene = scene_dir().join("xia2023_four_track.toml");
+    expect_error(
+        &[
+            "run",
+            scene.to_str().unwrap(),
+            "--out",
+            "/tmp/x",
+            "--set",
+            "vehicle.tracks[2].limit_deg=95",
+        ],
+        &["vehicle.tracks[2].limit_deg = 95", "[0, 89]"],
+    );
+    expect_error(
+        &[
+            "run",
+            scene.to_str().unwrap(),
+            "--out",
+            "/tmp/x",
+            "--set",
+            "vehicle.tracks[7].width_m=1",
+        ],
+        &["index out of range"],
+    );
+}
+
+#[test]
 fn wrong_type_names_key() {
     expect_error(
         &[

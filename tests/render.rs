@@ -104,6 +104,7 @@ fn gpu_map_matches_cpu_twin() {
         grouser_h: 0.0,
         side_shear: false,
         grousers: None,
+        trapezoid: None,
     };
     let mut maps = Vec::new();
     for kernels in [gpu_kernels(), cpu_kernels()] {
@@ -174,6 +175,7 @@ fn huge_grid_pools_on_the_device_and_keeps_the_deepest_rut() {
         grouser_h: 0.0,
         side_shear: false,
         grousers: None,
+        trapezoid: None,
     };
     let press = |g: &mut SoilGrid, s: &FootprintShape, x: f32, y: f32, z: f32| {
         g.set_footprints(&[Footprint::new(

@@ -209,6 +209,7 @@ fn wong_hump_cell_values_on_cpu_twin_and_gpu() {
         grouser_h: 0.0,
         side_shear: false,
         grousers: None,
+        trapezoid: None,
     };
     let fp = Footprint::new(
         &shape,

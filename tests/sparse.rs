@@ -27,6 +27,7 @@ fn a_kilometre_of_terrain_stores_only_the_pressed_tiles() {
         grouser_h: 0.0,
         side_shear: false,
         grousers: None,
+        trapezoid: None,
     };
     for x in [10.0f32, 500.0, 990.0] {
         let fp = Footprint::new(

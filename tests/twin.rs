@@ -82,6 +82,11 @@ fn random_footprints(spec: &GridSpec, r: &mut Rng) -> Vec<Footprint> {
                 } else {
                     None
                 },
+                trapezoid: if r.pick(2) == 0 {
+                    Some((r.f(0.05, 0.3), r.f(0.0, 0.05)))
+                } else {
+                    None
+                },
             };
             let w = spec.nx as f32 * spec.cell_m;
             let h = spec.ny as f32 * spec.cell_m;
@@ -284,6 +289,7 @@ fn gpu_matches_cpu_twin_on_xia_tracks() {
         grouser_h: 0.045,
         side_shear: true,
         grousers: None,
+        trapezoid: None,
     };
     let fps: Vec<Footprint> = [(0.905, 0.8), (0.905, -0.8), (-0.905, 0.8), (-0.905, -0.8)]
         .iter()

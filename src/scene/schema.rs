@@ -527,6 +527,12 @@ pub struct TrackSpec {
     pub sprocket_radius_m: f32,
     /// Idler radius [m].
     pub idler_radius_m: f32,
+    /// Trapezoid lower run: length of each raised end [m] (default 0: straight run).
+    #[serde(default)]
+    pub trapezoid_end_m: f32,
+    /// Trapezoid lower run: rise at the ends [m] (default 0).
+    #[serde(default)]
+    pub trapezoid_rise_m: f32,
     /// Sprocket end (default "rear").
     #[serde(default)]
     pub sprocket: SprocketEnd,

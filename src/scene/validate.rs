@@ -220,6 +220,20 @@ fn validate_vehicle(c: &Check, v: &VehicleSpec, _dt: f32) -> Result<(), SceneErr
         )?;
         c.range(&key("idler_radius_m"), t.idler_radius_m, 0.0, 5.0, true)?;
         c.range(&key("limit_deg"), t.limit_deg, 0.0, 89.0, false)?;
+        c.range(
+            &key("trapezoid_end_m"),
+            t.trapezoid_end_m,
+            0.0,
+            0.5 * t.length_m,
+            false,
+        )?;
+        c.range(
+            &key("trapezoid_rise_m"),
+            t.trapezoid_rise_m,
+            0.0,
+            0.5,
+            false,
+        )?;
         c.nonneg(&key("stop_stiffness_nm_rad"), t.stop_stiffness_nm_rad)?;
         c.nonneg(&key("stop_damping_nms_rad"), t.stop_damping_nms_rad)?;
         c.nonneg(&key("hinge_damping_nms_rad"), t.hinge_damping_nms_rad)?;

@@ -109,6 +109,8 @@ impl Vehicle {
                     grouser_h: t.grouser_h_m,
                     side_shear: t.side_shear,
                     grousers: spec.grousers.then_some((t.plate_pitch_m, t.grouser_t_m)),
+                    trapezoid: (t.trapezoid_end_m > 0.0 && t.trapezoid_rise_m > 0.0)
+                        .then_some((t.trapezoid_end_m, t.trapezoid_rise_m)),
                 }
             })
             .collect();
