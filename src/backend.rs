@@ -330,7 +330,7 @@ impl SoilGrid {
 
     /// Restore stored tiles (a saved state's slot table and cells).
     pub fn load_tiles(&mut self, table: &[u32], cells: &[Cell]) -> Result<(), Error> {
-        if table.len() != self.slot_of.len() || cells.len() % TILE_CELLS as usize != 0 {
+        if table.len() != self.slot_of.len() || !cells.len().is_multiple_of(TILE_CELLS as usize) {
             return Err(Error::Physics("saved state does not match the grid".into()));
         }
         let n = cells.len() / TILE_CELLS as usize;

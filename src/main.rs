@@ -377,7 +377,7 @@ fn timeseries_panels(res: &rutgrid::sim::RunResult) -> Vec<Panel> {
     let per = |suffix: &str| {
         tracks
             .iter()
-            .map(|t| (format!("{t}"), format!("{t}.{suffix}")))
+            .map(|t| (t.to_string(), format!("{t}.{suffix}")))
             .collect::<Vec<_>>()
     };
     let mut sink = Vec::new();

@@ -76,6 +76,7 @@ pub fn header(v: &VehicleSpec) -> Vec<String> {
     h
 }
 
+#[allow(clippy::too_many_arguments)]
 fn row(
     veh: &Vehicle,
     est: &Resistances,

@@ -96,7 +96,7 @@ fn random_footprints(spec: &GridSpec, r: &mut Rng) -> Vec<Footprint> {
                     spec.y0 + r.f(0.2, 0.8) * h,
                     r.f(-0.3, -0.02),
                 ),
-                yaw: r.f(-3.14, 3.14),
+                yaw: r.f(-std::f32::consts::PI, std::f32::consts::PI),
                 pitch: r.f(-0.2, 0.2),
                 roll: r.f(-0.05, 0.05),
                 velocity: Vec3::new(r.f(-1.0, 1.0), r.f(-0.3, 0.3), r.f(-0.1, 0.1)),
@@ -154,7 +154,8 @@ fn compare_wrenches(case: &str, g: &[Wrench], c: &[Wrench]) {
 
 fn compare_cells(case: &str, spec: &GridSpec, g: &[Cell], c: &[Cell], input: &[Cell]) {
     let scale = |f: fn(&Cell) -> f32| c.iter().map(|x| f(x).abs()).fold(0.0f32, f32::max);
-    let fields: [(&str, fn(&Cell) -> f32); 10] = [
+    type Field = (&'static str, fn(&Cell) -> f32);
+    let fields: [Field; 10] = [
         ("z0", |x| x.z0),
         ("surf", |x| x.surf),
         ("z1", |x| x.z1),

@@ -57,7 +57,7 @@ pub fn render(r: &RenderParams, pooled: &[[f32; 2]], top: f32, lut: &[u32]) -> R
     let (w, h) = (r.out_w, r.out_h);
     let vmax = if r.vmax <= r.vmin { top } else { r.vmax };
     let mut pixels = vec![0u32; (w * h) as usize];
-    let l = Vec3::new(-0.5, 0.5, 0.707_106_78).normalize();
+    let l = Vec3::new(-0.5, 0.5, std::f32::consts::FRAC_1_SQRT_2).normalize();
     for py in 0..h {
         for px in 0..w {
             let v = pooled[(py * w + px) as usize][0];

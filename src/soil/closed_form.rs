@@ -27,6 +27,7 @@ pub fn thrust_residual(w: f64, tan_phir: f64, i: f64, l: f64, k: f64) -> f64 {
 }
 
 /// Whole-track Wong-hump thrust [N] at slip `i` (SPEC §4), U = i·L/Kw.
+#[allow(clippy::too_many_arguments)]
 pub fn thrust_wong(
     area: f64,
     w: f64,
