@@ -29,45 +29,10 @@ fn commit_cell(c: Cell, x: f32, y: f32, mask: u32) -> Cell {
             kb = k;
         }
     }
-    var o = c;
     if (!best.engaged) {
-        o.flags = c.flags & ~F_IN_CONTACT;
-        o.surf = c.z0 - c.ss - rebound_sinkage(S, c.z1);
-        o.p = 0.0;
-        o.tau = 0.0;
-        return o;
+        return released(S, c);
     }
-    var passes = c.flags & PASS_MASK;
-    var flags = c.flags;
-    if ((c.flags & F_IN_CONTACT) == 0u) {
-        flags = flags & ~F_SHEARED_PREV;
-        if (passes > 0u && c.jmax >= S.sheared_after_m) {
-            flags = flags | F_SHEARED_PREV;
-        }
-        passes = min(passes + 1u, PASS_MASK);
-    }
-    flags = (flags & ~PASS_MASK) | passes | F_IN_CONTACT;
-    if (S.pressure_model == 1u && best.zc > S.mat_thickness_m) {
-        flags = flags | F_BOGGED;
-    }
-    o.flags = flags;
-    if (best.hit && best.zc > c.z1) {
-        o.z1 = best.zc;
-        o.p1 = best.p;
-    }
-    let jl = length(best.j);
-    o.jx = best.j.x;
-    o.jy = best.j.y;
-    o.jmax = max(c.jmax, jl);
-    o.ss = max(c.ss, slip_sinkage_target(S, fps[kb], jl, best.zc));
-    if (best.hit) {
-        o.surf = best.bottom;
-    } else {
-        o.surf = c.z0 - o.ss - rebound_sinkage(S, c.z1);
-    }
-    o.p = best.p;
-    o.tau = best.tau;
-    return o;
+    return committed(S, fps[kb], c, best);
 }
 
 @compute @workgroup_size(16, 16)

@@ -1,4 +1,6 @@
-// contact.wgsl — per-cell track–soil contact (evaluation only; history is changed by commit.wgsl).
+// contact.wgsl — per-cell track–soil contact. Evaluation only (history is changed by
+// commit.wgsl), unless Params.fused = 1: then each cell is also committed in place, so a
+// plain step evaluates every cell once.
 // soil.wgsl is prepended. CPU twin: src/cpu/contact.rs `contact` (same loop structure).
 //
 // One workgroup per active tile, one invocation per cell. Each cell's contribution goes to
@@ -17,7 +19,7 @@
 @group(0) @binding(1) var<uniform> S: Soil;
 @group(0) @binding(2) var<storage, read> fps: array<Footprint>;
 @group(0) @binding(3) var<storage, read> tiles: array<vec2<u32>>;
-@group(0) @binding(4) var<storage, read> cells: array<Cell>;
+@group(0) @binding(4) var<storage, read_write> cells: array<Cell>;
 @group(0) @binding(5) var<storage, read_write> partials: array<f32>;
 
 // Component slots of a per-footprint wrench (kept in sync with src/wrench.rs).
@@ -110,6 +112,15 @@ fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
         if (best.hit) {
             o = contribution(fps[kb], best);
             o[11] = f32(kb + 1u);
+        }
+        // Fused step: this cell is evaluated once and committed here (its own invocation
+        // only, so reading and writing in place is race-free).
+        if (P.fused == 1u) {
+            if (best.engaged) {
+                cells[slot * TILE_CELLS + li] = committed(S, fps[kb], c, best);
+            } else {
+                cells[slot * TILE_CELLS + li] = released(S, c);
+            }
         }
     }
     sh[li][0] = vec4<f32>(o[0], o[1], o[2], o[3]);

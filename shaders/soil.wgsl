@@ -51,7 +51,7 @@ struct Params {
     n_fp: u32,
     x0: f32,
     y0: f32,
-    pad0: u32,
+    fused: u32,   // 1: contact.wgsl also commits the cells it evaluates (one pass per step)
     pad1: u32,
 }
 
@@ -378,4 +378,52 @@ fn eval_cell(s: Soil, fp: Footprint, c: Cell, x: f32, y: f32, h: f32, dt: f32) -
         e.tau = shear_stress(s, length(e.j), p, residual);
     }
     return e;
+}
+
+// The cell after this step when no footprint engages it: the pass ends, the surface
+// rebounds elastically. Shared by commit.wgsl and the fused step in contact.wgsl.
+fn released(s: Soil, c: Cell) -> Cell {
+    var o = c;
+    o.flags = c.flags & ~F_IN_CONTACT;
+    o.surf = c.z0 - c.ss - rebound_sinkage(s, c.z1);
+    o.p = 0.0;
+    o.tau = 0.0;
+    return o;
+}
+
+// The cell after this step under footprint `fp`, which engages it with evaluation `e`:
+// pass count, z1/p1, shear displacement, slip sinkage, surface, scratch fields.
+fn committed(s: Soil, fp: Footprint, c: Cell, e: Eval) -> Cell {
+    var o = c;
+    var passes = c.flags & PASS_MASK;
+    var flags = c.flags;
+    if ((c.flags & F_IN_CONTACT) == 0u) {
+        flags = flags & ~F_SHEARED_PREV;
+        if (passes > 0u && c.jmax >= s.sheared_after_m) {
+            flags = flags | F_SHEARED_PREV;
+        }
+        passes = min(passes + 1u, PASS_MASK);
+    }
+    flags = (flags & ~PASS_MASK) | passes | F_IN_CONTACT;
+    if (s.pressure_model == 1u && e.zc > s.mat_thickness_m) {
+        flags = flags | F_BOGGED;
+    }
+    o.flags = flags;
+    if (e.hit && e.zc > c.z1) {
+        o.z1 = e.zc;
+        o.p1 = e.p;
+    }
+    let jl = length(e.j);
+    o.jx = e.j.x;
+    o.jy = e.j.y;
+    o.jmax = max(c.jmax, jl);
+    o.ss = max(c.ss, slip_sinkage_target(s, fp, jl, e.zc));
+    if (e.hit) {
+        o.surf = e.bottom;
+    } else {
+        o.surf = c.z0 - o.ss - rebound_sinkage(s, c.z1);
+    }
+    o.p = e.p;
+    o.tau = e.tau;
+    return o;
 }

@@ -55,7 +55,9 @@ pub trait Kernels {
     fn evaluate(&mut self, i: &StepInputs) -> Result<Vec<f32>, Error>;
     /// commit the step for the given footprints.
     fn commit(&mut self, i: &StepInputs) -> Result<(), Error>;
-    /// contact + reduce + commit in one go (one submission on the GPU).
+    /// A fused step (one submission on the GPU): contact with `contact_params.fused = 1`
+    /// commits the cells it evaluates; commit then releases `commit_tiles` (the tiles left
+    /// behind).
     fn step(&mut self, i: &StepInputs) -> Result<Vec<f32>, Error> {
         let w = self.evaluate(i)?;
         self.commit(i)?;
@@ -84,6 +86,8 @@ pub struct SoilGrid {
     fps: Vec<Footprint>,
     tiles: Vec<[u32; 2]>,
     commit_tiles: Vec<[u32; 2]>,
+    /// Tiles committed last step but out of reach now (the fused step's commit list).
+    leaving_tiles: Vec<[u32; 2]>,
     last_committed: Vec<u32>,
     step: u32,
     dt_s: f32,
@@ -115,6 +119,7 @@ impl SoilGrid {
             fps: Vec::new(),
             tiles: Vec::new(),
             commit_tiles: Vec::new(),
+            leaving_tiles: Vec::new(),
             last_committed: Vec::new(),
             step: 0,
             dt_s: 1e-3,
@@ -259,6 +264,13 @@ impl SoilGrid {
         };
         self.tiles = with_slot(tiles, &self.slot_of);
         self.commit_tiles = with_slot(commit_tiles, &self.slot_of);
+        // Both lists are sorted by tile id: the leaving tiles are those with mask 0.
+        self.leaving_tiles = self
+            .commit_tiles
+            .iter()
+            .copied()
+            .filter(|e| e[0] >> 24 == 0)
+            .collect();
         Ok(())
     }
 
@@ -279,24 +291,31 @@ impl SoilGrid {
             n_fp: self.fps.len() as u32,
             x0: self.spec.x0,
             y0: self.spec.y0,
-            pad0: 0,
+            fused: 0,
             pad1: 0,
         }
     }
 
     fn run<T>(
         &mut self,
+        fused: bool,
         f: impl FnOnce(&mut dyn Kernels, &StepInputs) -> Result<T, Error>,
     ) -> Result<T, Error> {
-        let cp = self.params(self.tiles.len());
-        let mp = self.params(self.commit_tiles.len());
+        let mut cp = self.params(self.tiles.len());
+        cp.fused = fused as u32;
+        let commit_tiles = if fused {
+            &self.leaving_tiles
+        } else {
+            &self.commit_tiles
+        };
+        let mp = self.params(commit_tiles.len());
         let inputs = StepInputs {
             contact_params: &cp,
             commit_params: &mp,
             soil: &self.soil,
             fps: &self.fps,
             tiles: &self.tiles,
-            commit_tiles: &self.commit_tiles,
+            commit_tiles,
         };
         f(self.kernels.as_mut(), &inputs)
     }
@@ -309,13 +328,13 @@ impl SoilGrid {
     /// Soil wrench on each footprint at the current poses, without changing the soil.
     pub fn evaluate(&mut self) -> Result<Vec<Wrench>, Error> {
         let n = self.fps.len();
-        let raw = self.run(|k, i| k.evaluate(i))?;
+        let raw = self.run(false, |k, i| k.evaluate(i))?;
         Ok(decode(&raw, n))
     }
 
     /// Commit the current poses into the soil history.
     pub fn commit(&mut self) -> Result<(), Error> {
-        self.run(|k, i| k.commit(i))?;
+        self.run(false, |k, i| k.commit(i))?;
         self.after_commit();
         Ok(())
     }
@@ -323,7 +342,7 @@ impl SoilGrid {
     /// Evaluate and commit in one go; returns the wrenches at the current poses.
     pub fn step(&mut self) -> Result<Vec<Wrench>, Error> {
         let n = self.fps.len();
-        let raw = self.run(|k, i| k.step(i))?;
+        let raw = self.run(true, |k, i| k.step(i))?;
         self.after_commit();
         Ok(decode(&raw, n))
     }
@@ -367,6 +386,7 @@ impl SoilGrid {
         self.fps.clear();
         self.tiles.clear();
         self.commit_tiles.clear();
+        self.leaving_tiles.clear();
         self.step = 0;
         Ok(())
     }

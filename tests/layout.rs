@@ -93,7 +93,7 @@ fn pod_structs_match_their_wgsl_twins() {
         ),
         (
             "Params",
-            layout!(Params: nx, ny, ntx, n_tiles, cell_m, dt_s, step, n_fp, x0, y0, pad0, pad1),
+            layout!(Params: nx, ny, ntx, n_tiles, cell_m, dt_s, step, n_fp, x0, y0, fused, pad1),
         ),
         (
             "Soil",

@@ -311,3 +311,56 @@ fn gpu_matches_cpu_twin_on_xia_tracks() {
     let cells = spec.build_cells(&rutgrid::grid::InitialSurface::Flat { height: 0.0 });
     run_both("xia four tracks", spec, soil, &cells, &fps, 1e-3);
 }
+
+/// The fused step (contact commits as it evaluates) leaves exactly the state and wrenches
+/// of a separate evaluate + commit, on the GPU and on the CPU twin.
+#[test]
+fn fused_step_equals_evaluate_then_commit() {
+    let mut r = Rng(0xD1B5_4A32_D192_ED03);
+    for case in 0..4 {
+        let spec = GridSpec {
+            nx: 160,
+            ny: 100,
+            cell_m: 0.02,
+            x0: -1.6,
+            y0: -1.0,
+        };
+        let soil = random_soil(&mut r);
+        let cells = random_cells(&spec, &soil, &mut r);
+        let fps = random_footprints(&spec, &mut r);
+        for (name, make) in [
+            ("gpu", gpu_kernels as fn() -> Box<dyn rutgrid::Kernels>),
+            ("cpu", cpu_kernels),
+        ] {
+            let mut out = Vec::new();
+            for fused in [false, true] {
+                let mut g = flat_grid(spec, soil, make());
+                g.upload_cells(&cells).unwrap();
+                g.set_dt(0.01);
+                let mut w = Vec::new();
+                for step in 0..3 {
+                    let moved: Vec<Footprint> = fps
+                        .iter()
+                        .map(|f| Footprint {
+                            cx: f.cx + 0.04 * step as f32,
+                            ..*f
+                        })
+                        .collect();
+                    g.set_footprints(&moved).unwrap();
+                    if fused {
+                        w.push(g.step().unwrap());
+                    } else {
+                        w.push(g.evaluate().unwrap());
+                        g.commit().unwrap();
+                    }
+                }
+                out.push((w, g.cells().unwrap()));
+            }
+            assert_eq!(out[0].0, out[1].0, "{name} case {case}: wrenches");
+            assert!(
+                out[0].1 == out[1].1,
+                "{name} case {case}: cells differ between fused and separate steps"
+            );
+        }
+    }
+}

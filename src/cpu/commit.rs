@@ -1,6 +1,6 @@
 //! CPU twin of `shaders/commit.wgsl`.
 
-use crate::footprint::Footprint;
+use crate::footprint::{Eval, Footprint};
 use crate::grid::{
     Cell, Params, F_BOGGED, F_IN_CONTACT, F_SHEARED_PREV, PASS_MASK, TILE, TILE_CELLS,
 };
@@ -19,14 +19,25 @@ pub fn commit_cell(
     x: f32,
     y: f32,
 ) -> Cell {
+    match best_footprint(p, s, fps, mask, c, x, y) {
+        Some((kb, best)) if best.engaged => committed(s, &fps[kb], c, &best),
+        _ => released(s, c),
+    }
+}
+
+/// Twin of `released` in soil.wgsl: the pass ends, the surface rebounds elastically.
+pub fn released(s: &SoilGpu, c: &Cell) -> Cell {
     let mut o = *c;
-    let Some((kb, best)) = best_footprint(p, s, fps, mask, c, x, y) else {
-        o.flags = c.flags & !F_IN_CONTACT;
-        o.surf = c.z0 - c.ss - soil::rebound_sinkage(s, c.z1);
-        o.p = 0.0;
-        o.tau = 0.0;
-        return o;
-    };
+    o.flags = c.flags & !F_IN_CONTACT;
+    o.surf = c.z0 - c.ss - soil::rebound_sinkage(s, c.z1);
+    o.p = 0.0;
+    o.tau = 0.0;
+    o
+}
+
+/// Twin of `committed` in soil.wgsl: the cell after this step under footprint `fp`.
+pub fn committed(s: &SoilGpu, fp: &Footprint, c: &Cell, e: &Eval) -> Cell {
+    let mut o = *c;
     let mut passes = c.flags & PASS_MASK;
     let mut flags = c.flags;
     if c.flags & F_IN_CONTACT == 0 {
@@ -37,34 +48,33 @@ pub fn commit_cell(
         passes = (passes + 1).min(PASS_MASK);
     }
     flags = (flags & !PASS_MASK) | passes | F_IN_CONTACT;
-    if s.pressure_model == PRESSURE_PEAT && best.zc > s.mat_thickness_m {
+    if s.pressure_model == PRESSURE_PEAT && e.zc > s.mat_thickness_m {
         flags |= F_BOGGED;
     }
     o.flags = flags;
-    if best.hit && best.zc > c.z1 {
-        o.z1 = best.zc;
-        o.p1 = best.p;
+    if e.hit && e.zc > c.z1 {
+        o.z1 = e.zc;
+        o.p1 = e.p;
     }
-    let jl = best.j.length();
-    o.jx = best.j.x;
-    o.jy = best.j.y;
+    let jl = e.j.length();
+    o.jx = e.j.x;
+    o.jy = e.j.y;
     o.jmax = c.jmax.max(jl);
-    let fp = &fps[kb];
     o.ss = c.ss.max(soil::slip_sinkage_target(
         s,
         fp.slip,
         fp.grouser_h,
         fp.half_len,
         jl,
-        best.zc,
+        e.zc,
     ));
-    o.surf = if best.hit {
-        best.bottom
+    o.surf = if e.hit {
+        e.bottom
     } else {
         c.z0 - o.ss - soil::rebound_sinkage(s, c.z1)
     };
-    o.p = best.p;
-    o.tau = best.tau;
+    o.p = e.p;
+    o.tau = e.tau;
     o
 }
 

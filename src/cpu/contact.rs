@@ -82,7 +82,8 @@ pub(crate) fn best_footprint(
     best
 }
 
-/// Twin of the `contact` kernel: per-cell contributions of a tile (the workgroup memory),
+/// Twin of the `contact` kernel (with `p.fused == 1` it also commits each cell, as the
+/// fused step does): per-cell contributions of a tile (the workgroup memory),
 /// then one sum per tile row and footprint, columns in order, into row partials
 /// `[row][footprint][component]`.
 pub fn contact(
@@ -90,7 +91,7 @@ pub fn contact(
     s: &SoilGpu,
     fps: &[Footprint],
     tiles: &[[u32; 2]],
-    cells: &[Cell],
+    cells: &mut [Cell],
     partials: &mut Vec<f32>,
 ) {
     let rows = tiles.len() * TILE as usize;
@@ -109,14 +110,20 @@ pub fn contact(
                 let iy = ty * TILE + row;
                 let mut o = [0.0f32; NCOMP];
                 if ix < p.nx && iy < p.ny {
-                    let c = &cells[(slot * TILE_CELLS) as usize + li];
+                    let at = (slot * TILE_CELLS) as usize + li;
+                    let c = cells[at];
                     let x = p.x0 + (ix as f32 + 0.5) * p.cell_m;
                     let y = p.y0 + (iy as f32 + 0.5) * p.cell_m;
-                    if let Some((kb, e)) =
-                        best_footprint(p, s, fps, mask, c, x, y).filter(|(_, e)| e.hit)
-                    {
-                        o = contribution(s, &fps[kb], &e);
+                    let best = best_footprint(p, s, fps, mask, &c, x, y);
+                    if let Some((kb, e)) = best.as_ref().filter(|(_, e)| e.hit) {
+                        o = contribution(s, &fps[*kb], e);
                         o[11] = (kb + 1) as f32;
+                    }
+                    if p.fused == 1 {
+                        cells[at] = match &best {
+                            Some((kb, e)) => super::commit::committed(s, &fps[*kb], &c, e),
+                            None => super::commit::released(s, &c),
+                        };
                     }
                 }
                 sh[li] = o;

@@ -46,7 +46,7 @@ impl Kernels for CpuKernels {
             i.soil,
             i.fps,
             i.tiles,
-            &self.cells,
+            &mut self.cells,
             &mut self.partials,
         );
         Ok(reduce(i.contact_params, &self.partials))

@@ -28,8 +28,8 @@ pub struct Params {
     pub x0: f32,
     /// World y of the grid's lower-left corner [m].
     pub y0: f32,
+    /// 1: the contact kernel also commits the cells it evaluates (a fused step).
+    pub fused: u32,
     /// Padding to a 16-byte multiple (uniform buffer rule).
-    pub pad0: u32,
-    /// Padding.
     pub pad1: u32,
 }
