@@ -123,6 +123,22 @@ pub struct FootprintPose {
     pub belt_phase: f32,
 }
 
+impl FootprintShape {
+    /// A rigid flat plate `length × width` with vertical ends, no grousers, smooth bottom.
+    pub fn plate(length: f32, width: f32) -> Self {
+        FootprintShape {
+            length,
+            width,
+            r_front: 0.0,
+            r_rear: 0.0,
+            grouser_h: 0.0,
+            side_shear: false,
+            grousers: None,
+            trapezoid: None,
+        }
+    }
+}
+
 impl Footprint {
     /// Build the kernel record of `shape` at `pose`.
     pub fn new(shape: &FootprintShape, pose: &FootprintPose) -> Self {

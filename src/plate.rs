@@ -56,16 +56,7 @@ pub struct PlateRig {
 }
 
 fn plate_footprint(spec: &PlateSpec, bottom_z: f32, vz: f32) -> Footprint {
-    let shape = FootprintShape {
-        length: spec.length_m,
-        width: spec.width_m,
-        r_front: 0.0,
-        r_rear: 0.0,
-        grouser_h: 0.0,
-        side_shear: false,
-        grousers: None,
-        trapezoid: None,
-    };
+    let shape = FootprintShape::plate(spec.length_m, spec.width_m);
     let pose = FootprintPose {
         center: Vec3::new(spec.center_m[0], spec.center_m[1], bottom_z),
         yaw: spec.yaw_deg.to_radians(),

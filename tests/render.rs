@@ -167,16 +167,6 @@ fn huge_grid_pools_on_the_device_and_keeps_the_deepest_rut() {
         y0: 0.0,
     };
     let mut g = flat_grid(spec, xia_soil(), gpu_kernels());
-    let plate = |l: f32, w: f32| FootprintShape {
-        length: l,
-        width: w,
-        r_front: 0.0,
-        r_rear: 0.0,
-        grouser_h: 0.0,
-        side_shear: false,
-        grousers: None,
-        trapezoid: None,
-    };
     let press = |g: &mut SoilGrid, s: &FootprintShape, x: f32, y: f32, z: f32| {
         g.set_footprints(&[Footprint::new(
             s,
@@ -188,11 +178,17 @@ fn huge_grid_pools_on_the_device_and_keeps_the_deepest_rut() {
         .unwrap();
         g.step().unwrap();
     };
-    press(&mut g, &plate(1.4, 0.5), 20.0, 10.0, -0.1);
-    press(&mut g, &plate(1.4, 0.5), 150.0, 30.0, -0.15);
+    press(&mut g, &FootprintShape::plate(1.4, 0.5), 20.0, 10.0, -0.1);
+    press(&mut g, &FootprintShape::plate(1.4, 0.5), 150.0, 30.0, -0.15);
     // The deepest: a 5 × 5 cm plate, half a pixel wide, pressed 0.3 m.
-    press(&mut g, &plate(0.05, 0.05), 123.455, 7.895, -0.3);
-    press(&mut g, &plate(1.4, 0.5), 60.0, 20.0, -0.05);
+    press(
+        &mut g,
+        &FootprintShape::plate(0.05, 0.05),
+        123.455,
+        7.895,
+        -0.3,
+    );
+    press(&mut g, &FootprintShape::plate(1.4, 0.5), 60.0, 20.0, -0.05);
     let before = g.kernels_mut().bytes_read_back();
     let map = g
         .render(&MapRequest {

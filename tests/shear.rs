@@ -201,16 +201,7 @@ fn wong_hump_cell_values_on_cpu_twin_and_gpu() {
     }
     grid.upload_cells(&cells).unwrap();
     let zc = (p / (s.kc / 0.55 + s.kphi)).powf(1.0 / s.n);
-    let shape = FootprintShape {
-        length: 1.0,
-        width: 0.55,
-        r_front: 0.0,
-        r_rear: 0.0,
-        grouser_h: 0.0,
-        side_shear: false,
-        grousers: None,
-        trapezoid: None,
-    };
+    let shape = FootprintShape::plate(1.0, 0.55);
     let fp = Footprint::new(
         &shape,
         &FootprintPose {

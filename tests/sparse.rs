@@ -19,16 +19,7 @@ fn a_kilometre_of_terrain_stores_only_the_pressed_tiles() {
         y0: -2.0,
     };
     let mut grid = flat_grid(spec, xia_soil(), gpu_kernels());
-    let shape = FootprintShape {
-        length: 1.41,
-        width: 0.55,
-        r_front: 0.0,
-        r_rear: 0.0,
-        grouser_h: 0.0,
-        side_shear: false,
-        grousers: None,
-        trapezoid: None,
-    };
+    let shape = FootprintShape::plate(1.41, 0.55);
     for x in [10.0f32, 500.0, 990.0] {
         let fp = Footprint::new(
             &shape,
