@@ -77,11 +77,10 @@ fn measure(name: &str, kernels: Box<dyn Kernels>, cell_m: f32, iters: u32) -> se
     )
     .expect("grid");
     let info = grid.backend_info();
-    grid.set_dt(1e-3);
+    let dt = 1e-3;
     let fps = tracks(-0.25);
-    grid.set_footprints(&fps).unwrap();
     let cells_in_contact = grid
-        .evaluate()
+        .evaluate(&fps, dt)
         .unwrap()
         .iter()
         .map(|w| w.cells)
@@ -89,16 +88,16 @@ fn measure(name: &str, kernels: Box<dyn Kernels>, cell_m: f32, iters: u32) -> se
     let tiles = grid.active_tiles().len();
     // warm-up
     for _ in 0..5 {
-        grid.evaluate().unwrap();
+        grid.evaluate(&fps, dt).unwrap();
     }
     let t = Instant::now();
     for _ in 0..iters {
-        grid.evaluate().unwrap();
+        grid.evaluate(&fps, dt).unwrap();
     }
     let eval_s = t.elapsed().as_secs_f64() / iters as f64;
     let t = Instant::now();
     for _ in 0..iters {
-        grid.step().unwrap();
+        grid.step(&fps, dt).unwrap();
     }
     let step_s = t.elapsed().as_secs_f64() / iters as f64;
     let visited = (tiles * 256) as f64;

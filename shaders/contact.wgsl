@@ -1,7 +1,8 @@
 // contact.wgsl — per-cell track–soil contact. Evaluation only (history is changed by
 // commit.wgsl), unless Params.fused = 1: then each cell is also committed in place, so a
 // plain step evaluates every cell once.
-// soil.wgsl is prepended. CPU twin: src/cpu/contact.rs `contact` (same loop structure).
+// soil.wgsl and step.wgsl are prepended. CPU twin: src/cpu/contact.rs `contact` (same
+// loop structure).
 //
 // One workgroup per active tile, one invocation per cell. Each cell's contribution goes to
 // workgroup memory; after one barrier, 16 invocations each sum one tile row per footprint
@@ -14,21 +15,13 @@
 // A tile entry is (`tile_id | mask << 24`, storage slot): the mask says which footprints'
 // bounds overlap the tile, so cells skip the others (uniform across the workgroup); the
 // slot says where the tile's cells are stored (only touched tiles are stored).
+// Bindings 0–4 are declared in step.wgsl.
 
-@group(0) @binding(0) var<uniform> P: Params;
-@group(0) @binding(1) var<uniform> S: Soil;
-@group(0) @binding(2) var<storage, read> fps: array<Footprint>;
-@group(0) @binding(3) var<storage, read> tiles: array<vec2<u32>>;
-@group(0) @binding(4) var<storage, read_write> cells: array<Cell>;
 @group(0) @binding(5) var<storage, read_write> partials: array<f32>;
 
-// Component slots of a per-footprint wrench (kept in sync with src/wrench.rs).
-// 0..2 force, 3..5 moment about the footprint centre, 6/7 normal force front/rear,
-// 8/9 thrust (shear force along the track axis) front/rear, 10 loaded area,
-// 11 cells in contact, 12 pressure force along the track axis, 13 max compression
-// sinkage (max-reduced), 14 bogged cells, 15 sum p·area.
-fn contribution(fp: Footprint, e: Eval) -> array<f32, 16> {
-    var o: array<f32, 16>;
+// One cell's share of its footprint's wrench, by the W_* slots of soil.wgsl.
+fn contribution(fp: Footprint, e: Eval) -> array<f32, NCOMP> {
+    var o: array<f32, NCOMP>;
     let inv_nz = 1.0 / max(e.n.z, MIN_NZ);
     let fn_ = e.n * (e.p * e.area * inv_nz);
     var dir = vec3<f32>(0.0, 0.0, 0.0);
@@ -44,44 +37,43 @@ fn contribution(fp: Footprint, e: Eval) -> array<f32, 16> {
     let m = cross(e.rel, f);
     let uh = vec3<f32>(fp.cos_yaw, fp.sin_yaw, 0.0);
     let thrust = dot(fs, uh);
-    o[0] = f.x;
-    o[1] = f.y;
-    o[2] = f.z;
-    o[3] = m.x;
-    o[4] = m.y;
-    o[5] = m.z;
+    o[W_FX] = f.x;
+    o[W_FY] = f.y;
+    o[W_FZ] = f.z;
+    o[W_MX] = m.x;
+    o[W_MY] = m.y;
+    o[W_MZ] = m.z;
     if (e.d >= 0.0) {
-        o[6] = fn_.z;
-        o[8] = thrust;
+        o[W_NORMAL_FRONT] = fn_.z;
+        o[W_THRUST_FRONT] = thrust;
     } else {
-        o[7] = fn_.z;
-        o[9] = thrust;
+        o[W_NORMAL_REAR] = fn_.z;
+        o[W_THRUST_REAR] = thrust;
     }
-    o[10] = e.area;
-    o[11] = 1.0;
-    o[12] = dot(fn_, uh);
-    o[13] = e.zc;
-    o[14] = select(0.0, 1.0, S.pressure_model == 1u && e.zc > S.mat_thickness_m);
-    o[15] = e.p * e.area;
+    o[W_AREA] = e.area;
+    o[W_CELLS] = 1.0;
+    o[W_PRESSURE_ALONG] = dot(fn_, uh);
+    o[W_MAX_ZC] = e.zc;
+    o[W_BOGGED] = select(0.0, 1.0, S.pressure_model == PRESSURE_PEAT && e.zc > S.mat_thickness_m);
+    o[W_PRESSURE_FORCE] = e.p * e.area;
     return o;
 }
 
-const TILE_ID_MASK: u32 = 0xFFFFFFu;
-
-// Contributions of the tile's cells. Slot 11 (cell count) holds kb + 1 here (0: no contact);
-// the row sums turn it back into a count.
-var<workgroup> sh: array<array<vec4<f32>, 4>, 256>;
+// Contributions of the tile's cells as four vec4s (slots 0–3, 4–7, 8–11, 12–15), and the
+// footprint each belongs to (k + 1; 0: no contact).
+var<workgroup> sh: array<array<vec4<f32>, 4>, TILE_CELLS>;
+var<workgroup> owner: array<u32, TILE_CELLS>;
 
 @compute @workgroup_size(16, 16)
 fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>) {
-    let ti = wid.y * 65535u + wid.x;
+    let ti = wid.y * MAX_GROUPS_X + wid.x;
     if (ti >= P.n_tiles) {
         return;
     }
     let entry = tiles[ti].x;
     let slot = tiles[ti].y;
     let tile = entry & TILE_ID_MASK;
-    let mask = entry >> 24u;
+    let mask = entry >> TILE_MASK_SHIFT;
     let tx = tile % P.ntx;
     let ty = tile / P.ntx;
     let row = lid.y;
@@ -89,35 +81,22 @@ fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
     let li = row * TILE + col;
     let ix = tx * TILE + col;
     let iy = ty * TILE + row;
-    var o: array<f32, 16>;
+    var o: array<f32, NCOMP>;
+    var own = 0u;
     if (ix < P.nx && iy < P.ny) {
         let c = cells[slot * TILE_CELLS + li];
         let x = P.x0 + (f32(ix) + 0.5) * P.cell_m;
         let y = P.y0 + (f32(iy) + 0.5) * P.cell_m;
-        // The deepest footprint over the cell wins (tracks never share a cell in practice).
-        var best: Eval;
-        best.hit = false;
-        best.engaged = false;
-        var kb = 0u;
-        for (var k = 0u; k < P.n_fp; k++) {
-            if ((mask & (1u << k)) == 0u) {
-                continue;
-            }
-            let e = eval_cell(S, fps[k], c, x, y, P.cell_m, P.dt_s);
-            if ((e.hit && (!best.hit || e.bottom < best.bottom)) || (e.engaged && !best.engaged)) {
-                best = e;
-                kb = k;
-            }
-        }
-        if (best.hit) {
-            o = contribution(fps[kb], best);
-            o[11] = f32(kb + 1u);
+        let best = best_footprint(c, x, y, mask);
+        if (best.e.hit) {
+            o = contribution(fps[best.k], best.e);
+            own = best.k + 1u;
         }
         // Fused step: this cell is evaluated once and committed here (its own invocation
         // only, so reading and writing in place is race-free).
         if (P.fused == 1u) {
-            if (best.engaged) {
-                cells[slot * TILE_CELLS + li] = committed(S, fps[kb], c, best);
+            if (best.e.engaged) {
+                cells[slot * TILE_CELLS + li] = committed(S, fps[best.k], c, best.e);
             } else {
                 cells[slot * TILE_CELLS + li] = released(S, c);
             }
@@ -127,6 +106,7 @@ fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
     sh[li][1] = vec4<f32>(o[4], o[5], o[6], o[7]);
     sh[li][2] = vec4<f32>(o[8], o[9], o[10], o[11]);
     sh[li][3] = vec4<f32>(o[12], o[13], o[14], o[15]);
+    owner[li] = own;
     workgroupBarrier();
     if (col != 0u) {
         return;
@@ -140,10 +120,11 @@ fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
         if ((mask & (1u << k)) != 0u) {
             for (var cc = 0u; cc < TILE; cc++) {
                 let q = sh[row * TILE + cc];
-                if (q[2].w == f32(k + 1u)) {
+                if (owner[row * TILE + cc] == k + 1u) {
                     a0 += q[0];
                     a1 += q[1];
-                    a2 += vec4<f32>(q[2].xyz, 1.0);
+                    a2 += q[2];
+                    // a3.y is slot W_MAX_ZC = 13, the one max-reduced slot.
                     a3 = vec4<f32>(a3.x + q[3].x, max(a3.y, q[3].y), a3.z + q[3].z, a3.w + q[3].w);
                 }
             }

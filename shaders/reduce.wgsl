@@ -5,7 +5,7 @@
 // a fixed order, so the same inputs give the same bits, and no barrier tree (which on the
 // software adapter cost more than the whole contact pass).
 
-@group(0) @binding(0) var<uniform> P: Params;
+@group(0) @binding(0) var<uniform> P: DispatchParams;
 @group(0) @binding(1) var<storage, read> partials: array<f32>;
 @group(0) @binding(2) var<storage, read_write> wrenches: array<f32>;
 
@@ -28,13 +28,13 @@ fn reduce(@builtin(global_invocation_id) gid: vec3<u32>) {
             var blk = 0.0;
             for (; r < end; r++) {
                 let v = partials[r * MAX_FP * NCOMP + idx];
-                if (q == 13u) {
+                if (q == W_MAX_ZC) {
                     blk = max(blk, v);
                 } else {
                     blk += v;
                 }
             }
-            if (q == 13u) {
+            if (q == W_MAX_ZC) {
                 s = max(s, blk);
             } else {
                 s += blk;

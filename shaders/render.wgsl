@@ -5,13 +5,11 @@
 // soil.wgsl is prepended. CPU twin: src/cpu/render.rs `pool` and `render`.
 // RenderParams is kept in sync with src/render.rs `RenderParams`.
 
-const NO_SLOT: u32 = 0xFFFFFFFFu;
-
 struct RenderParams {
     nx: u32,      // cells of the rendered region along x
     ny: u32,      // … along y
     ntx: u32,     // tiles of the whole grid along x
-    field: u32,   // 0 depth, 1 pressure, 2 shear, 3 passes, 4 slip sinkage
+    field: u32,   // FIELD_*
     out_w: u32,
     out_h: u32,
     ix0: u32,     // region's first cell along x
@@ -36,10 +34,10 @@ struct RenderParams {
 
 fn field_value(c: Cell) -> f32 {
     switch R.field {
-        case 1u: { return c.p; }
-        case 2u: { return c.tau; }
-        case 3u: { return f32(c.flags & PASS_MASK); }
-        case 4u: { return c.ss; }
+        case FIELD_PRESSURE: { return c.p; }
+        case FIELD_SHEAR: { return c.tau; }
+        case FIELD_PASSES: { return f32(c.flags & PASS_MASK); }
+        case FIELD_SLIP_SINKAGE: { return c.ss; }
         default: { return c.z0 - c.surf; }
     }
 }

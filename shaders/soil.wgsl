@@ -1,25 +1,72 @@
-// soil.wgsl — structs and per-cell soil functions shared by every kernel.
-// Prepended to contact.wgsl and commit.wgsl at load time (see src/gpu/shaders.rs).
+// soil.wgsl — structs, shared constants and per-cell soil functions, prepended to every
+// kernel at load time (see src/gpu/shaders.rs).
 //
 // Every struct here is kept in sync with its #[repr(C)] Pod twin in Rust:
-//   Cell      <-> src/grid/cell.rs      `Cell`
-//   Params    <-> src/grid/params.rs    `Params`
-//   Soil      <-> src/soil/params.rs    `SoilGpu`
-//   Footprint <-> src/footprint.rs      `Footprint`
-// and every function has a CPU twin of the same name in src/soil/*.rs or src/cpu/*.rs.
-// tests/layout.rs checks sizes and field offsets with naga.
+//   Cell           <-> src/grid/cell.rs    `Cell`
+//   DispatchParams <-> src/grid/dispatch.rs `DispatchParams`
+//   Soil           <-> src/soil/params.rs  `SoilGpu`
+//   Footprint      <-> src/footprint.rs    `Footprint`
+// every constant below has a Rust twin of the same name (kept in sync with the file named
+// beside it), and every function has a CPU twin of the same name in src/cpu/cell.rs.
+// tests/layout.rs checks sizes, field offsets, constants and twin names with naga.
 
+// Tiles (kept in sync with src/grid/tiles.rs).
 const TILE: u32 = 16u;
 const TILE_CELLS: u32 = 256u;
+// A tile entry is (tile_id | footprint_mask << TILE_MASK_SHIFT, storage slot).
+const TILE_ID_MASK: u32 = 0xFFFFFFu;
+const TILE_MASK_SHIFT: u32 = 24u;
+// Slot-table value of a tile that was never stored (its cells are virgin).
+const NO_SLOT: u32 = 0xFFFFFFFFu;
+// Workgroups per dispatch dimension; longer tile lists wrap into y.
+const MAX_GROUPS_X: u32 = 65535u;
+
+// Wrench reduction (kept in sync with src/wrench.rs): MAX_FP footprints × NCOMP slots.
 const MAX_FP: u32 = 8u;
 const NCOMP: u32 = 16u;
+const W_FX: u32 = 0u;              // force, world [N]
+const W_FY: u32 = 1u;
+const W_FZ: u32 = 2u;
+const W_MX: u32 = 3u;              // moment about the footprint centre [N·m]
+const W_MY: u32 = 4u;
+const W_MZ: u32 = 5u;
+const W_NORMAL_FRONT: u32 = 6u;    // vertical normal force, front half [N]
+const W_NORMAL_REAR: u32 = 7u;
+const W_THRUST_FRONT: u32 = 8u;    // shear force along the track axis, front half [N]
+const W_THRUST_REAR: u32 = 9u;
+const W_AREA: u32 = 10u;           // loaded horizontal area [m²]
+const W_CELLS: u32 = 11u;          // cells in contact
+const W_PRESSURE_ALONG: u32 = 12u; // pressure force along the track axis [N]
+const W_MAX_ZC: u32 = 13u;         // deepest compression sinkage [m] (max-reduced)
+const W_BOGGED: u32 = 14u;         // cells pressed through the peat mat
+const W_PRESSURE_FORCE: u32 = 15u; // Σ p·area [N]
+
+// Model ids (kept in sync with src/soil/params.rs).
+const PRESSURE_BEKKER: u32 = 0u;
+const PRESSURE_PEAT: u32 = 1u;
+const RELOAD_LINEAR: u32 = 0u;
+const RELOAD_RUTTED: u32 = 1u;
+const SHEAR_JH: u32 = 0u;
+const SHEAR_WONG: u32 = 1u;
+const SHEAR_SSP: u32 = 2u;
+const SLIP_NONE: u32 = 0u;
+const SLIP_REECE: u32 = 1u;
+const SLIP_BAEK: u32 = 2u;
+
+// Rut-map fields (kept in sync with src/render.rs).
+const FIELD_DEPTH: u32 = 0u;
+const FIELD_PRESSURE: u32 = 1u;
+const FIELD_SHEAR: u32 = 2u;
+const FIELD_PASSES: u32 = 3u;
+const FIELD_SLIP_SINKAGE: u32 = 4u;
+
 const BIG: f32 = 1.0e30;
 // Steep parts of the sprocket/idler arcs: the Bekker law is a vertical-pressure law, so
 // the reaction on an inclined element is p·A_h·n/n_z. Capping 1/n_z keeps a near-vertical
 // arc end from producing unbounded horizontal force (slope ≤ ~72.5°).
 const MIN_NZ: f32 = 0.3;
 
-// Cell flag bits (low 16 bits: pass count).
+// Cell flag bits (low 16 bits: pass count; kept in sync with src/grid/cell.rs).
 const PASS_MASK: u32 = 0xFFFFu;
 const F_IN_CONTACT: u32 = 0x10000u;
 const F_SHEARED_PREV: u32 = 0x20000u;
@@ -40,7 +87,7 @@ struct Cell {
     flags: u32, // pass count | F_* bits
 }
 
-struct Params {
+struct DispatchParams {
     nx: u32,
     ny: u32,
     ntx: u32,
@@ -56,10 +103,10 @@ struct Params {
 }
 
 struct Soil {
-    pressure_model: u32, // 0 Bekker, 1 peat surface mat
-    reload_law: u32,     // 0 linear (rs), 1 rutted Bekker (kcr, kphir)
-    shear_model: u32,    // 0 Janosi-Hanamoto, 1 Wong hump, 2 SSP
-    slip_sinkage: u32,   // 0 none, 1 Reece, 2 Baek
+    pressure_model: u32, // PRESSURE_*
+    reload_law: u32,     // RELOAD_*
+    shear_model: u32,    // SHEAR_*
+    slip_sinkage: u32,   // SLIP_*
     kc: f32,
     kphi: f32,
     n: f32,
@@ -139,7 +186,7 @@ fn virgin_pressure(s: Soil, b: f32, dh: f32, z: f32) -> f32 {
     if (z <= 0.0) {
         return 0.0;
     }
-    if (s.pressure_model == 1u) {
+    if (s.pressure_model == PRESSURE_PEAT) {
         return s.kp * z + (4.0 * s.mm / dh) * z * z;
     }
     return (s.kc / b + s.kphi) * pow(z, s.n);
@@ -160,7 +207,7 @@ fn cell_pressure(s: Soil, b: f32, dh: f32, z1: f32, p1: f32, zc: f32, earlier: b
     if (zc <= zu) {
         return 0.0;
     }
-    if (s.reload_law == 1u && earlier) {
+    if (s.reload_law == RELOAD_RUTTED && earlier) {
         let pr = (s.kcr / b + s.kphir) * pow(zc - zu, s.n);
         return min(pr, p1);
     }
@@ -173,11 +220,11 @@ fn shear_stress(s: Soil, j: f32, p: f32, residual: bool) -> f32 {
         return max(p, 0.0) * s.tan_phir * (1.0 - exp(-j / s.k_jh));
     }
     let tmax = s.c + max(p, 0.0) * s.tan_phi;
-    if (s.shear_model == 1u) {
+    if (s.shear_model == SHEAR_WONG) {
         let a = 1.0 / (s.kr * (1.0 - exp(-1.0))) - 1.0;
         return tmax * s.kr * (1.0 + a * exp(1.0 - j / s.kw)) * (1.0 - exp(-j / s.kw));
     }
-    if (s.shear_model == 2u) {
+    if (s.shear_model == SHEAR_SSP) {
         let e = exp(-j / s.k_omega);
         let m = (1.0 - s.cpm) * (1.0 - s.cpm) - (e - s.cpm) * (e - s.cpm);
         let r = (e - s.cpr) * (e - s.cpr) - (1.0 - s.cpr) * (1.0 - s.cpr);
@@ -188,7 +235,7 @@ fn shear_stress(s: Soil, j: f32, p: f32, residual: bool) -> f32 {
 
 // Slip sinkage the cell should have reached for shear displacement |j| at compression zc.
 fn slip_sinkage_target(s: Soil, fp: Footprint, j: f32, zc: f32) -> f32 {
-    if (s.slip_sinkage == 1u) {
+    if (s.slip_sinkage == SLIP_REECE) {
         // Reece's h_g·i/(1 − i), reached where j = i·L (the rear of the contact); the cell
         // is lowered in proportion to its shear displacement on the way there.
         let i = clamp(fp.slip, 0.0, 0.95);
@@ -197,7 +244,7 @@ fn slip_sinkage_target(s: Soil, fp: Footprint, j: f32, zc: f32) -> f32 {
         }
         return fp.grouser_h * i / (1.0 - i) * min(1.0, j / (i * 2.0 * fp.half_len));
     }
-    if (s.slip_sinkage == 2u) {
+    if (s.slip_sinkage == SLIP_BAEK) {
         let jm = 0.009 * (j * 1000.0);
         return zc * 2.78 * (1.0 - exp(-pow(jm, 1.77)));
     }
@@ -405,7 +452,7 @@ fn committed(s: Soil, fp: Footprint, c: Cell, e: Eval) -> Cell {
         passes = min(passes + 1u, PASS_MASK);
     }
     flags = (flags & ~PASS_MASK) | passes | F_IN_CONTACT;
-    if (s.pressure_model == 1u && e.zc > s.mat_thickness_m) {
+    if (s.pressure_model == PRESSURE_PEAT && e.zc > s.mat_thickness_m) {
         flags = flags | F_BOGGED;
     }
     o.flags = flags;

@@ -1,12 +1,13 @@
-//! Adapter selection, for the edges (the CLI, tests, benchmarks). The simulation itself
-//! takes an injected `wgpu::Device`/`Queue`.
+//! Adapter selection, for the edges (the CLI, tests, benchmarks, Python). The library
+//! itself takes injected kernels ([`crate::kernels::Kernels`]) built on an injected
+//! `wgpu::Device`/`Queue`.
 //!
 //! Honours `WGPU_BACKEND` (e.g. `vulkan`, `gl`) and `WGPU_ADAPTER_NAME` (case-insensitive
 //! substring of the adapter name). Without `WGPU_BACKEND` only the primary backends
 //! (Vulkan, Metal, DX12) are searched: GL compute is too limited for these kernels.
 
-use crate::backend::BackendInfo;
 use crate::gpu::GpuKernels;
+use crate::kernels::{BackendInfo, Kernels};
 
 /// Which kind of adapter to use.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Deserialize)]
@@ -18,6 +19,8 @@ pub enum AdapterChoice {
     Gpu,
     /// Only the software adapter (Mesa lavapipe).
     Software,
+    /// No Vulkan at all: the kernels' CPU twins on one core.
+    Cpu,
 }
 
 /// Why no adapter could be had.
@@ -79,6 +82,7 @@ fn matches(choice: AdapterChoice, info: &wgpu::AdapterInfo) -> bool {
         AdapterChoice::Auto => true,
         AdapterChoice::Gpu => !software,
         AdapterChoice::Software => software,
+        AdapterChoice::Cpu => false,
     };
     by_kind && name_filter().is_none_or(|f| info.name.to_lowercase().contains(&f))
 }
@@ -142,6 +146,7 @@ pub fn open(choice: AdapterChoice) -> Result<GpuContext, AdapterError> {
                 AdapterChoice::Auto => "GPU or software",
                 AdapterChoice::Gpu => "hardware GPU",
                 AdapterChoice::Software => "software (CPU)",
+                AdapterChoice::Cpu => "wgpu (--adapter cpu needs none)",
             },
             filter: name_filter()
                 .map(|f| format!(" matching WGPU_ADAPTER_NAME={f}"))
@@ -164,4 +169,31 @@ pub fn open(choice: AdapterChoice) -> Result<GpuContext, AdapterError> {
         queue,
         info,
     })
+}
+
+/// The kernels `choice` names: the CPU twins for [`AdapterChoice::Cpu`], else the WGSL
+/// kernels compiled on the adapter [`open`] picks.
+pub fn open_kernels(choice: AdapterChoice) -> Result<Box<dyn Kernels>, crate::Error> {
+    if choice == AdapterChoice::Cpu {
+        return Ok(Box::new(crate::cpu::CpuKernels::default()));
+    }
+    let ctx = open(choice).map_err(|e| crate::Error::NoAdapter(e.to_string()))?;
+    Ok(Box::new(ctx.kernels()?))
+}
+
+/// Mesa's software driver complains on stderr when XDG_RUNTIME_DIR is unset (as in CI);
+/// give it a private directory so a command's output stays clean. Call it at the start of
+/// a program, before any thread is spawned.
+pub fn quiet_mesa() {
+    if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
+        let dir = std::env::temp_dir().join(format!("rutgrid-xdg-{}", std::process::id()));
+        if std::fs::create_dir_all(&dir).is_ok() {
+            #[cfg(unix)]
+            {
+                use std::os::unix::fs::PermissionsExt;
+                let _ = std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o700));
+            }
+            std::env::set_var("XDG_RUNTIME_DIR", &dir);
+        }
+    }
 }

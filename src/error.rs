@@ -1,12 +1,14 @@
-//! Library errors.
+//! Library errors: each variant says what failed. The CLI prints them on one line.
+
+use std::path::PathBuf;
 
 /// Everything the library can fail with.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
-    /// No adapter matched the request.
+    /// No adapter could be opened (the message says what was looked for and how to get one).
     #[error("{0}")]
-    Adapter(#[from] crate::adapter::AdapterError),
-    /// The GPU reported an error (validation, out of memory, device lost).
+    NoAdapter(String),
+    /// The device reported an error (validation, out of memory, device lost, a failed map).
     #[error("GPU error: {0}")]
     Gpu(String),
     /// Too many footprints for one grid dispatch.
@@ -17,8 +19,16 @@ pub enum Error {
         /// Limit.
         max: usize,
     },
-    /// The grid does not fit the device's buffer limits.
-    #[error("grid of {cells} cells needs {bytes} bytes, more than this adapter's storage-buffer limit of {limit} bytes; use a coarser terrain.cell_m or a smaller terrain")]
+    /// More tiles than a tile entry can address.
+    #[error("grid of {tiles} tiles exceeds the {max} tiles a tile entry can address; use a coarser terrain.cell_m or a smaller terrain.size_m")]
+    TooManyTiles {
+        /// Tiles of the grid.
+        tiles: u64,
+        /// Limit.
+        max: u64,
+    },
+    /// The stored cells do not fit the device's buffer limits.
+    #[error("grid of {cells} stored cells needs {bytes} bytes, more than this adapter's storage-buffer limit of {limit} bytes; use a coarser terrain.cell_m or a smaller terrain")]
     GridTooLarge {
         /// Cells (padded to whole tiles).
         cells: usize,
@@ -27,21 +37,102 @@ pub enum Error {
         /// Adapter limit.
         limit: u64,
     },
+    /// A rut map of an unsupported size was requested.
+    #[error("map size {width}×{height} px; allowed 1…{max} per side")]
+    MapSize {
+        /// Requested width [px].
+        width: u32,
+        /// Requested height [px].
+        height: u32,
+        /// Largest side [px].
+        max: u32,
+    },
+    /// A cell array of the wrong length was uploaded.
+    #[error("cell state has {got} cells, the grid needs {need}")]
+    CellCount {
+        /// Cells given.
+        got: usize,
+        /// Cells the grid stores.
+        need: usize,
+    },
+    /// A saved state does not match the grid it is loaded into.
+    #[error("saved state does not match the grid: {0}")]
+    StateMismatch(String),
+    /// A file is not a state `rutgrid run --save-state` wrote.
+    #[error("{path}: not a rutgrid state: {reason}")]
+    BadState {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// The scene lacks the table a command drives.
+    #[error("{path}: {table}: missing; `rutgrid {command}` needs a [{table}] table")]
+    MissingBody {
+        /// The scene file.
+        path: PathBuf,
+        /// The table (`vehicle`, `plate`, `rig`).
+        table: &'static str,
+        /// The subcommand.
+        command: &'static str,
+    },
+    /// The drawbar rig found no pose at which the soil carries its load.
+    #[error("rig: no equilibrium for load {load_n} N at x = {x_m:.3} m (soil force {force_n:.1} N, pitch moment {moment_nm:.1} N·m)")]
+    NoEquilibrium {
+        /// The load [N].
+        load_n: f32,
+        /// Track centre [m].
+        x_m: f32,
+        /// Vertical soil force reached [N].
+        force_n: f32,
+        /// Pitch moment left [N·m].
+        moment_nm: f32,
+    },
+    /// The bevameter ran out of simulated time before reaching a target pressure.
+    #[error("plate did not reach {target_pa} Pa within sim.duration_s = {duration_s} s (at {sinkage_m:.4} m sinkage, {pressure_pa:.1} Pa); raise sim.duration_s or plate.rate_mps")]
+    PlateTarget {
+        /// The target [Pa].
+        target_pa: f64,
+        /// sim.duration_s [s].
+        duration_s: f32,
+        /// Sinkage reached [m].
+        sinkage_m: f32,
+        /// Pressure reached [Pa].
+        pressure_pa: f64,
+    },
+    /// A run stopped physically (diverged, left the terrain); its outputs were written.
+    #[error("{path}: {status} (outputs written to {out})")]
+    Stopped {
+        /// The scene file.
+        path: PathBuf,
+        /// Why it stopped.
+        status: String,
+        /// Where the outputs are.
+        out: PathBuf,
+    },
+    /// A command-line value outside its allowed range.
+    #[error("{0}")]
+    Argument(String),
     /// A scene problem.
     #[error("{0}")]
     Scene(#[from] crate::scene::SceneError),
     /// A heightmap problem.
     #[error("{0}")]
     Surface(#[from] crate::grid::SurfaceError),
-    /// Output could not be written.
+    /// Output could not be written (or an input file read).
     #[error("{path}: {source}")]
     Io {
         /// The file.
-        path: std::path::PathBuf,
+        path: PathBuf,
         /// Cause.
         source: std::io::Error,
     },
-    /// The simulation failed physically (divergence, no equilibrium).
-    #[error("{0}")]
-    Physics(String),
+    /// A picture could not be drawn or encoded.
+    #[error("{path}: cannot draw: {reason}")]
+    Draw {
+        /// The file.
+        path: PathBuf,
+        /// plotters' or the encoder's message.
+        reason: String,
+    },
 }

@@ -1,36 +1,40 @@
 //! rutgrid — terramechanics of tracked vehicles on soft ground.
 //!
-//! The ground is a dense heightfield grid of soil cells (see [`grid::Cell`], 44 bytes per
-//! cell) resident on a wgpu device. Each step the CPU hands the grid a few rigid
-//! footprints ([`footprint::Footprint`]); WGSL kernels evaluate Bekker/Wong contact per cell
-//! (`shaders/contact.wgsl`), reduce forces per footprint in a fixed order
-//! (`shaders/reduce.wgsl`) and commit each cell's history (`shaders/commit.wgsl`).
-//! The same kernels exist as CPU twins in [`cpu`], which the tests use as the oracle.
+//! The ground is a dense heightfield grid of soil cells ([`grid::Cell`], 44 bytes each)
+//! resident on a wgpu device; Bekker/Wong contact is evaluated per cell in WGSL kernels,
+//! whose CPU twins ([`cpu`]) are the tests' oracle and the `--adapter cpu` backend.
 //!
-//! The library takes an injected `wgpu::Device`/`Queue` ([`gpu::GpuKernels::new`]);
-//! [`adapter`] is a helper for the edges (CLI, tests, benchmarks).
+//! How a step flows: a scene file is parsed ([`scene`]) and resolved once into
+//! [`params::Params`]; a [`sim::Simulation`] owns the params, the [`soil_grid::SoilGrid`]
+//! (which alone drives the injected [`kernels::Kernels`]: [`gpu::GpuKernels`] on a
+//! `wgpu::Device`/`Queue` the caller opened, or [`cpu::CpuKernels`]), the clock and the
+//! driven body (vehicle, plate or drawbar rig). `Simulation::step` = the body's pose →
+//! footprints ([`footprint`]) → contact (+ commit) → reduce → the wrenches read back
+//! ([`wrench`]) → the body integrates ([`vehicle`]) → a row for the observer.
+//! [`output`] turns rows and the grid into files. [`adapter`] picks a device at the edges
+//! (CLI, tests, benchmarks).
 #![warn(missing_docs)]
 
 pub mod adapter;
-pub mod backend;
 pub mod cpu;
-pub mod drawbar;
 pub mod error;
-pub mod export;
 pub mod footprint;
 pub mod gpu;
 pub mod grid;
+pub mod kernels;
 pub mod output;
-pub mod picture;
-pub mod plate;
+pub mod params;
 pub mod render;
-pub mod resistance;
 pub mod scene;
 pub mod sim;
 pub mod soil;
+pub mod soil_grid;
 pub mod vehicle;
 pub mod wrench;
 
-pub use backend::{BackendInfo, Kernels, SoilGrid};
 pub use error::Error;
+pub use kernels::{BackendInfo, Kernels};
+pub use params::Params;
+pub use sim::Simulation;
+pub use soil_grid::SoilGrid;
 pub use wrench::{Wrench, MAX_FP, NCOMP};

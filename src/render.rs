@@ -1,10 +1,28 @@
-//! Rut maps: which field, at what size, with which colour range; the viridis lookup table
-//! both the GPU kernel and its CPU twin use; and the final picture (map, colour bar with
-//! labelled values, scale bar) composed with plotters and an embedded font.
+//! Rut maps: which field, at what size, with which colour range (a [`MapRequest`], parsed
+//! from the CLI's `--map/--size/--range/--region`), the render kernels' uniforms, and the
+//! viridis lookup table both the GPU kernel and its CPU twin use. The picture around the
+//! map is drawn in [`crate::output::picture`].
 
 use bytemuck::{Pod, Zeroable};
 
 use crate::grid::GridSpec;
+
+/// Largest side of a rendered map [px].
+pub const MAX_MAP_SIDE: u32 = 16384;
+/// Default size cap for a one-pixel-per-cell map [px per side].
+pub const DEFAULT_MAP_SIDE: u32 = 4096;
+
+/// Field codes of the render kernels (kept in sync with `FIELD_*` in soil.wgsl).
+/// Rut depth below the original surface.
+pub const FIELD_DEPTH: u32 = 0;
+/// Last committed normal pressure.
+pub const FIELD_PRESSURE: u32 = 1;
+/// Last committed shear stress.
+pub const FIELD_SHEAR: u32 = 2;
+/// Pass count.
+pub const FIELD_PASSES: u32 = 3;
+/// Slip sinkage.
+pub const FIELD_SLIP_SINKAGE: u32 = 4;
 
 /// Uniforms of `shaders/render.wgsl` (64 bytes). Kept in sync with `struct RenderParams` there.
 #[repr(C)]
@@ -64,11 +82,11 @@ impl Field {
     /// Kernel code.
     pub fn code(self) -> u32 {
         match self {
-            Field::Depth => 0,
-            Field::Pressure => 1,
-            Field::Shear => 2,
-            Field::Passes => 3,
-            Field::SlipSinkage => 4,
+            Field::Depth => FIELD_DEPTH,
+            Field::Pressure => FIELD_PRESSURE,
+            Field::Shear => FIELD_SHEAR,
+            Field::Passes => FIELD_PASSES,
+            Field::SlipSinkage => FIELD_SLIP_SINKAGE,
         }
     }
     /// Title and unit for the colour bar.
@@ -181,7 +199,83 @@ impl Default for MapRequest {
     }
 }
 
+/// A map option given on the command line that cannot be used.
+#[derive(Debug, thiserror::Error)]
+#[error("--{option} {value}: {expected}")]
+pub struct MapArgError {
+    /// The option (`size`, `range`, `region`).
+    pub option: &'static str,
+    /// The value given.
+    pub value: String,
+    /// What is allowed.
+    pub expected: &'static str,
+}
+
 impl MapRequest {
+    /// A request from the CLI's map options: `size` "WxH", `range` "LO:HI" (SI units),
+    /// `region` "X0:X1:Y0:Y1" (world metres).
+    pub fn from_args(
+        field: Field,
+        size: Option<&str>,
+        range: Option<&str>,
+        region: Option<&str>,
+    ) -> Result<Self, MapArgError> {
+        let size = match size {
+            None => None,
+            Some(s) => Some(
+                s.split_once(['x', 'X'])
+                    .and_then(|(w, h)| {
+                        Some((w.trim().parse::<u32>().ok()?, h.trim().parse::<u32>().ok()?))
+                    })
+                    .filter(|&(w, h)| {
+                        (1..=MAX_MAP_SIDE).contains(&w) && (1..=MAX_MAP_SIDE).contains(&h)
+                    })
+                    .ok_or_else(|| MapArgError {
+                        option: "size",
+                        value: s.into(),
+                        expected: "expected WIDTHxHEIGHT, each 1…16384 (e.g. 2000x400)",
+                    })?,
+            ),
+        };
+        let range = match range {
+            None => None,
+            Some(r) => Some(
+                r.split_once(':')
+                    .and_then(|(a, b)| {
+                        Some((a.trim().parse::<f32>().ok()?, b.trim().parse::<f32>().ok()?))
+                    })
+                    .filter(|&(a, b)| a.is_finite() && b.is_finite() && b > a)
+                    .ok_or_else(|| MapArgError {
+                        option: "range",
+                        value: r.into(),
+                        expected: "expected LO:HI with HI > LO (e.g. 0:0.3)",
+                    })?,
+            ),
+        };
+        let region = match region {
+            None => None,
+            Some(r) => {
+                let v: Vec<f32> = r.split(':').filter_map(|x| x.trim().parse().ok()).collect();
+                if v.len() != 4 || v.iter().any(|x| !x.is_finite()) || v[1] <= v[0] || v[3] <= v[2]
+                {
+                    return Err(MapArgError {
+                        option: "region",
+                        value: r.into(),
+                        expected: "expected X0:X1:Y0:Y1 in metres with X1 > X0 and Y1 > Y0",
+                    });
+                }
+                Some([v[0], v[1], v[2], v[3]])
+            }
+        };
+        Ok(MapRequest {
+            field,
+            size,
+            range,
+            region,
+            ..Default::default()
+        })
+    }
+
     /// The region in cells: (ix0, iy0, nx, ny), clipped to the grid.
     pub fn cell_region(&self, g: &GridSpec) -> (u32, u32, u32, u32) {
         let Some([x0, x1, y0, y1]) = self.region else {
@@ -197,7 +291,7 @@ impl MapRequest {
     pub fn params(&self, g: &GridSpec) -> RenderParams {
         let (ix0, iy0, nx, ny) = self.cell_region(g);
         let (w, h) = self.size.unwrap_or_else(|| {
-            let k = (nx.max(ny) as f32 / 4096.0).max(1.0);
+            let k = (nx.max(ny) as f32 / DEFAULT_MAP_SIDE as f32).max(1.0);
             (
                 ((nx as f32 / k).round() as u32).max(1),
                 ((ny as f32 / k).round() as u32).max(1),

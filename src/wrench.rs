@@ -1,13 +1,46 @@
-//! Per-footprint force sums read back from the reduction.
+//! Per-footprint force sums read back from the reduction, and the slots they occupy.
+//!
+//! The slot constants are kept in sync with the `W_*` constants of the same names in
+//! `shaders/soil.wgsl` (checked by `tests/layout.rs`).
 
 use glam::Vec3;
 
-/// Components per footprint in the reduction output (kept in sync with `NCOMP` in soil.wgsl).
+/// Components per footprint in the reduction output.
 pub const NCOMP: usize = 16;
-/// Most footprints one grid evaluates at once (kept in sync with `MAX_FP` in soil.wgsl).
+/// Most footprints one grid evaluates at once.
 pub const MAX_FP: usize = 8;
-/// Slot of the max-reduced component (max compression sinkage).
-pub const SLOT_MAX_ZC: usize = 13;
+/// Force x, world [N].
+pub const W_FX: usize = 0;
+/// Force y [N].
+pub const W_FY: usize = 1;
+/// Force z [N].
+pub const W_FZ: usize = 2;
+/// Moment x about the footprint centre [N·m].
+pub const W_MX: usize = 3;
+/// Moment y [N·m].
+pub const W_MY: usize = 4;
+/// Moment z [N·m].
+pub const W_MZ: usize = 5;
+/// Vertical normal force on the front half [N].
+pub const W_NORMAL_FRONT: usize = 6;
+/// Vertical normal force on the rear half [N].
+pub const W_NORMAL_REAR: usize = 7;
+/// Shear force along the track axis, front half [N].
+pub const W_THRUST_FRONT: usize = 8;
+/// Shear force along the track axis, rear half [N].
+pub const W_THRUST_REAR: usize = 9;
+/// Loaded horizontal area [m²].
+pub const W_AREA: usize = 10;
+/// Cells in contact.
+pub const W_CELLS: usize = 11;
+/// Pressure force along the track axis [N].
+pub const W_PRESSURE_ALONG: usize = 12;
+/// Deepest compression sinkage [m]: the one max-reduced slot.
+pub const W_MAX_ZC: usize = 13;
+/// Cells pressed through the peat surface mat.
+pub const W_BOGGED: usize = 14;
+/// Σ p·area [N].
+pub const W_PRESSURE_FORCE: usize = 15;
 
 /// Soil forces on one footprint, summed over its cells (world frame).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -42,18 +75,18 @@ impl Wrench {
     /// Decode one footprint's 16 reduced components.
     pub fn from_slots(s: &[f32]) -> Self {
         Wrench {
-            force: Vec3::new(s[0], s[1], s[2]),
-            moment: Vec3::new(s[3], s[4], s[5]),
-            normal_front: s[6],
-            normal_rear: s[7],
-            thrust_front: s[8],
-            thrust_rear: s[9],
-            area: s[10],
-            cells: s[11],
-            pressure_along: s[12],
-            max_sinkage: s[13],
-            bogged_cells: s[14],
-            pressure_force: s[15],
+            force: Vec3::new(s[W_FX], s[W_FY], s[W_FZ]),
+            moment: Vec3::new(s[W_MX], s[W_MY], s[W_MZ]),
+            normal_front: s[W_NORMAL_FRONT],
+            normal_rear: s[W_NORMAL_REAR],
+            thrust_front: s[W_THRUST_FRONT],
+            thrust_rear: s[W_THRUST_REAR],
+            area: s[W_AREA],
+            cells: s[W_CELLS],
+            pressure_along: s[W_PRESSURE_ALONG],
+            max_sinkage: s[W_MAX_ZC],
+            bogged_cells: s[W_BOGGED],
+            pressure_force: s[W_PRESSURE_FORCE],
         }
     }
     /// Total vertical normal force [N].

@@ -452,10 +452,10 @@ fn run_saves_state_frames_and_exports_and_render_rerenders() {
     ]);
     assert!(ok, "{err}");
     let img = image::open(&png).unwrap();
-    assert_eq!(img.width(), 300 + rutgrid::picture::BAR_MARGIN);
+    assert_eq!(img.width(), 300 + rutgrid::output::picture::BAR_MARGIN);
     assert_eq!(
         img.height(),
-        40 + rutgrid::picture::TOP + rutgrid::picture::SCALE_MARGIN
+        40 + rutgrid::output::picture::TOP + rutgrid::output::picture::SCALE_MARGIN
     );
     expect_error(
         &[

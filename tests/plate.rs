@@ -4,10 +4,9 @@
 mod common;
 
 use common::*;
-use rutgrid::plate::{run_plate, PlateRig, PlateRun};
-use rutgrid::scene::Scene;
+use rutgrid::sim::plate::PhaseEnd;
 use rutgrid::soil::closed_form::static_sinkage;
-use rutgrid::SoilGrid;
+use rutgrid::{Params as Scene, Simulation};
 
 const KC: f64 = 0.81e3;
 const KPHI: f64 = 3.88e4;
@@ -18,20 +17,34 @@ fn xia_scene(sets: &[&str]) -> Scene {
     scene_with("xia2023_plate.toml", sets)
 }
 
-fn run(scene: &Scene) -> (PlateRun, SoilGrid) {
-    let mut grid = gpu_grid(scene);
-    let spec = scene.plate.clone().unwrap();
-    let run = run_plate(
-        &mut grid,
-        &spec,
-        PlateRig {
-            dt_s: scene.sim.dt_s,
-            max_time_s: scene.sim.duration_s,
-            surface_z: 0.0,
-        },
-    )
-    .expect("plate run");
-    (run, grid)
+/// One `plate.csv` row.
+#[derive(Debug)]
+struct Row {
+    t_s: f64,
+    sinkage_m: f64,
+    pressure_pa: f64,
+}
+
+struct PlateRun {
+    rows: Vec<Row>,
+    phases: Vec<PhaseEnd>,
+}
+
+/// The scene's plate through `Simulation` on the GPU kernels.
+fn run(scene: &Scene) -> (PlateRun, Simulation) {
+    let mut sim = Simulation::plate(scene.clone(), gpu_kernels()).expect("simulation");
+    let rows = sim
+        .record()
+        .expect("plate run")
+        .into_iter()
+        .map(|r| Row {
+            t_s: r[0],
+            sinkage_m: r[1],
+            pressure_pa: r[2],
+        })
+        .collect();
+    let phases = sim.plate_run().unwrap().phases.clone();
+    (PlateRun { rows, phases }, sim)
 }
 
 fn static_error(cell_m: f32, yaw_deg: f32) -> (f64, f64) {
@@ -95,7 +108,7 @@ fn static_sinkage_matches_bekker_and_converges() {
 #[test]
 fn unload_rebounds_by_rs_z1_and_reload_returns_to_virgin_curve() {
     let s = xia_scene(&["plate.rate_mps=0.1"]);
-    let (run, mut grid) = run(&s);
+    let (run, mut sim) = run(&s);
     let ph = &run.phases;
     assert_eq!(ph.len(), 4);
     let z1 = ph[0].sinkage_m;
@@ -140,8 +153,8 @@ fn unload_rebounds_by_rs_z1_and_reload_returns_to_virgin_curve() {
     }
     assert!(checked > 5, "unloading rows checked: {checked}");
     // The grid remembers: every cell under the plate has z1 at the final sinkage and two passes.
-    let cells = grid.cells().unwrap();
-    let g = *grid.spec();
+    let cells = sim.cells().unwrap();
+    let g = *sim.grid().spec();
     let (ix, iy) = g.cell_at(0.0, 0.0).unwrap();
     let c = cells[g.index(ix, iy)];
     assert_eq!(c.passes(), 2, "load and reload are two contact episodes");

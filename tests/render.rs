@@ -71,15 +71,15 @@ fn groove_and_background_have_the_colormap_colours() {
     // The composed picture: colour bar ends are the colormap ends.
     let dir = std::env::temp_dir().join(format!("rutgrid-render-{}", std::process::id()));
     let path = dir.join("groove.png");
-    rutgrid::picture::write_map_png(&path, &map, Field::Depth, 0.01).unwrap();
+    rutgrid::output::picture::write_map_png(&path, &map, Field::Depth, 0.01).unwrap();
     let img = image::open(&path).unwrap().to_rgb8();
-    let bx = map.width + rutgrid::picture::BAR_X + rutgrid::picture::BAR_W / 2;
-    let top = img.get_pixel(bx, rutgrid::picture::TOP).0;
-    let bottom = img.get_pixel(bx, rutgrid::picture::TOP + map.height - 1).0;
+    let bx = map.width + rutgrid::output::picture::BAR_X + rutgrid::output::picture::BAR_W / 2;
+    let top = img.get_pixel(bx, rutgrid::output::picture::TOP).0;
+    let bottom = img.get_pixel(bx, rutgrid::output::picture::TOP + map.height - 1).0;
     assert_eq!(top, rgb(lut[255]));
     assert_eq!(bottom, rgb(lut[0]));
     assert_eq!(
-        img.get_pixel(48, rutgrid::picture::TOP + 63 - 32).0,
+        img.get_pixel(48, rutgrid::output::picture::TOP + 63 - 32).0,
         rgb(lut[128])
     );
 }
@@ -118,8 +118,7 @@ fn gpu_map_matches_cpu_twin() {
                 v_belt: 0.6,
                 ..Default::default()
             };
-            g.set_footprints(&[Footprint::new(&shape, &pose)]).unwrap();
-            g.step().unwrap();
+            g.step(&[Footprint::new(&shape, &pose)], 1e-3).unwrap();
         }
         for field in [Field::Depth, Field::Pressure, Field::Shear, Field::Passes] {
             maps.push(
@@ -168,15 +167,17 @@ fn huge_grid_pools_on_the_device_and_keeps_the_deepest_rut() {
     };
     let mut g = flat_grid(spec, xia_soil(), gpu_kernels());
     let press = |g: &mut SoilGrid, s: &FootprintShape, x: f32, y: f32, z: f32| {
-        g.set_footprints(&[Footprint::new(
-            s,
-            &FootprintPose {
-                center: Vec3::new(x, y, z),
-                ..Default::default()
-            },
-        )])
+        g.step(
+            &[Footprint::new(
+                s,
+                &FootprintPose {
+                    center: Vec3::new(x, y, z),
+                    ..Default::default()
+                },
+            )],
+            1e-3,
+        )
         .unwrap();
-        g.step().unwrap();
     };
     press(&mut g, &FootprintShape::plate(1.4, 0.5), 20.0, 10.0, -0.1);
     press(&mut g, &FootprintShape::plate(1.4, 0.5), 150.0, 30.0, -0.15);
@@ -189,14 +190,14 @@ fn huge_grid_pools_on_the_device_and_keeps_the_deepest_rut() {
         -0.3,
     );
     press(&mut g, &FootprintShape::plate(1.4, 0.5), 60.0, 20.0, -0.05);
-    let before = g.kernels_mut().bytes_read_back();
+    let before = g.bytes_read_back();
     let map = g
         .render(&MapRequest {
             size: Some((2000, 400)),
             ..Default::default()
         })
         .unwrap();
-    let moved = g.kernels_mut().bytes_read_back() - before;
+    let moved = g.bytes_read_back() - before;
     assert!(
         moved <= 2000 * 400 * 4 + 64,
         "render read back {moved} bytes"
@@ -228,11 +229,11 @@ fn npy_and_16_bit_png_round_trip_the_depth() {
     let mut g = groove_grid(gpu_kernels(), 0.05);
     let spec = *g.spec();
     let dir = std::env::temp_dir().join(format!("rutgrid-export-{}", std::process::id()));
-    rutgrid::export::export_surfaces(&mut g, &dir).unwrap();
     let cells = g.cells().unwrap();
-    let depth = rutgrid::export::field_rows(&spec, &cells, |c| c.depth());
+    rutgrid::output::export::export_fields(&spec, &cells, &dir).unwrap();
+    let depth = rutgrid::output::export::field_rows(&spec, &cells, |c| c.depth());
     let (rows, cols, back) =
-        rutgrid::export::npy_parse(&std::fs::read(dir.join("depth.npy")).unwrap()).unwrap();
+        rutgrid::output::export::npy_parse(&std::fs::read(dir.join("depth.npy")).unwrap()).unwrap();
     assert_eq!((rows, cols), (64, 96));
     assert_eq!(back, depth);
     let side: serde_json::Value =

@@ -9,12 +9,13 @@ mod common;
 
 use common::*;
 use glam::Vec3;
-use rutgrid::drawbar::{closed_form_thrust, placement, run_passes, DrawbarPoint};
+use rutgrid::cpu::cell::shear_stress;
 use rutgrid::footprint::{Footprint, FootprintPose, FootprintShape};
 use rutgrid::grid::{Cell, GridSpec, F_IN_CONTACT};
-use rutgrid::scene::Scene;
-use rutgrid::soil::{self, SHEAR_WONG};
-use rutgrid::SoilGrid;
+use rutgrid::sim::drawbar::{closed_form_thrust, DrawbarPoint};
+use rutgrid::sim::Body;
+use rutgrid::soil::SHEAR_WONG;
+use rutgrid::{Params as Scene, Simulation};
 
 const SLIPS: [f32; 5] = [0.02, 0.05, 0.1, 0.2, 0.5];
 
@@ -51,18 +52,22 @@ fn xia_rig(extra: &[&str]) -> Scene {
     scene_file("lete_sand_track.toml", &all)
 }
 
-fn run(scene: &Scene, slip: f32, passes: u32) -> (DrawbarPoint, SoilGrid) {
-    let surface = scene.initial_surface().unwrap();
-    let mut grid = gpu_grid(scene);
-    let rig = scene.rig.clone().unwrap();
-    let at = placement(grid.spec(), &rig, &surface).unwrap();
-    let pt = run_passes(&mut grid, &rig, at, slip, passes).expect("rig run");
-    (pt, grid)
+/// The rig at one slip through `Simulation` on the GPU kernels: its steady state and the
+/// simulation (for the cells it left).
+fn run(scene: &Scene, slip: f32, passes: u32) -> (DrawbarPoint, Simulation) {
+    let mut sim =
+        Simulation::drawbar(scene.clone(), gpu_kernels(), vec![slip], passes).expect("rig");
+    let rows = sim.record().expect("rig run");
+    assert_eq!(rows.len(), 1);
+    let Body::Drawbar(d) = sim.body() else {
+        unreachable!()
+    };
+    (d.points[0], sim)
 }
 
 fn check_thrust(label: &str, scene: &Scene, passes: u32) {
     let rig = scene.rig.clone().unwrap();
-    let soil = scene.soil_gpu().unwrap();
+    let soil = scene.soil;
     eprintln!("{label}: slip, grid thrust N, closed form N, rel error");
     for i in SLIPS {
         let (pt, _) = run(scene, i, passes);
@@ -135,7 +140,7 @@ fn second_pass_uses_residual_shear() {
 fn driven_track_pushes_forward_braked_track_backward() {
     let s = scene_file("lete_sand_track.toml", &[]);
     let rig = s.rig.clone().unwrap();
-    let soil = s.soil_gpu().unwrap();
+    let soil = s.soil;
     let (drive, _) = run(&s, 0.2, 1);
     let (brake, _) = run(&s, -0.2, 1);
     assert!(
@@ -161,18 +166,18 @@ fn wong_hump_cell_values_on_cpu_twin_and_gpu() {
     assert_eq!(s.shear_model, SHEAR_WONG);
     let p = 20_000.0f32;
     let tmax = s.c + p * s.tan_phi;
-    let at_kw = soil::shear_stress(&s, s.kw, p, false);
+    let at_kw = shear_stress(&s, s.kw, p, false);
     assert!(
         ((at_kw - tmax) / tmax).abs() < 1e-6,
         "CPU τ(Kw) {at_kw} vs τmax {tmax}"
     );
-    let far = soil::shear_stress(&s, 30.0 * s.kw, p, false);
+    let far = shear_stress(&s, 30.0 * s.kw, p, false);
     assert!(
         ((far - s.kr * tmax) / (s.kr * tmax)).abs() < 1e-5,
         "CPU τ(30 Kw) {far}"
     );
     let peak = (1..2000)
-        .map(|k| soil::shear_stress(&s, k as f32 * 1e-4, p, false))
+        .map(|k| shear_stress(&s, k as f32 * 1e-4, p, false))
         .fold(0.0f32, f32::max);
     assert!(
         peak > tmax && peak < 1.02 * tmax,
@@ -209,8 +214,7 @@ fn wong_hump_cell_values_on_cpu_twin_and_gpu() {
             ..Default::default()
         },
     );
-    grid.set_footprints(&[fp]).unwrap();
-    grid.step().unwrap();
+    grid.step(&[fp], 1e-3).unwrap();
     let out = grid.cells().unwrap();
     let c = out[spec.index(spec.cell_at(0.0, 0.0).unwrap().0, iy)];
     let tmax_gpu = s.c + c.p * s.tan_phi;
@@ -231,13 +235,16 @@ fn wong_hump_cell_values_on_cpu_twin_and_gpu() {
 
 /// Read the cells on the track's centre line under its final position: (x from the front
 /// edge, cell), rear first. The rig ends with its centre at x_start + L/2 + travel.
-fn centre_line(grid: &mut SoilGrid, scene: &Scene) -> Vec<(f32, Cell)> {
+fn centre_line(sim: &mut Simulation, scene: &Scene) -> Vec<(f32, Cell)> {
     let rig = scene.rig.clone().unwrap();
-    let g = *grid.spec();
-    let at = placement(&g, &rig, &scene.initial_surface().unwrap()).unwrap();
-    let steps = rutgrid::drawbar::steps(&rig, g.cell_m) as f32;
+    let g = scene.grid;
+    let Body::Drawbar(d) = sim.body() else {
+        unreachable!()
+    };
+    let at = d.placement();
+    let steps = rutgrid::sim::drawbar::steps(&rig, g.cell_m) as f32;
     let front = at.x_start + rig.length_m + steps * 0.5 * g.cell_m;
-    let cells = grid.cells().unwrap();
+    let cells = sim.cells().unwrap();
     let (_, iy) = g.cell_at(front, at.y).unwrap();
     (0..g.nx)
         .map(|ix| (ix, g.center(ix, iy).0))
@@ -267,8 +274,8 @@ fn baek_slip_sinkage_profile_follows_the_law() {
     .collect();
     let s = scene_file("lete_sand_track.toml", &sets);
     let i = 0.3f32;
-    let (_, mut grid) = run(&s, i, 1);
-    let line = centre_line(&mut grid, &s);
+    let (_, mut sim) = run(&s, i, 1);
+    let line = centre_line(&mut sim, &s);
     assert!(line.len() > 50);
     let ss_max = line.iter().map(|(_, c)| c.ss).fold(0.0f32, f32::max);
     assert!(ss_max > 0.0);
@@ -302,8 +309,8 @@ fn reece_slip_sinkage_profile_and_tail_down_trim() {
     let i = 0.2f32;
     let z_i = 0.05 * i / (1.0 - i);
     let l = s.rig.as_ref().unwrap().length_m;
-    let (pt, mut grid) = run(&s, i, 1);
-    let line = centre_line(&mut grid, &s);
+    let (pt, mut sim) = run(&s, i, 1);
+    let line = centre_line(&mut sim, &s);
     assert!(line.len() > 50);
     for (x, c) in &line {
         let expect = z_i * (x / l).min(1.0);

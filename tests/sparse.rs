@@ -28,8 +28,7 @@ fn a_kilometre_of_terrain_stores_only_the_pressed_tiles() {
                 ..Default::default()
             },
         );
-        grid.set_footprints(&[fp]).unwrap();
-        let w = grid.step().unwrap();
+        let w = grid.step(&[fp], 1e-3).unwrap();
         assert!(w[0].force.z > 0.0);
     }
     let dense = spec.storage_len() as u64 * 44;

@@ -14,8 +14,7 @@ fn plane_surface_rises_along_x() {
             "terrain.height_m=0.5",
         ],
     );
-    let g = s.grid_spec();
-    let surf = s.initial_surface().unwrap();
+    let (g, surf) = (s.grid, s.surface.clone());
     let (ix, iy) = g.cell_at(0.5, 0.0).unwrap();
     let (x, y) = g.center(ix, iy);
     let cells = g.build_cells(&surf);
@@ -43,9 +42,8 @@ fn heightmap_png_sets_the_original_surface() {
     let text = base.replace("size_m = [2.0, 1.0]", "size_m = [2.0, 1.0]\nsurface = \"heightmap\"\nheightmap = \"hm.png\"\nheightmap_scale_m = 0.3\nheight_m = -0.1");
     let path = dir.join("hm.toml");
     std::fs::write(&path, text).unwrap();
-    let s = rutgrid::scene::load(&path, &[]).unwrap();
-    let g = s.grid_spec();
-    let surf = s.initial_surface().unwrap();
+    let s = rutgrid::Params::load(&path, &[]).unwrap();
+    let (g, surf) = (s.grid, s.surface.clone());
     // Pixel centres sit at x = -0.75, -0.25, 0.25, 0.75 (the image spans the 2 m grid).
     for (k, x) in [-0.75f32, -0.25, 0.25, 0.75].iter().enumerate() {
         let z = surf.height(*x, 0.0, &g);
@@ -56,10 +54,6 @@ fn heightmap_png_sets_the_original_surface() {
     image::GrayImage::new(2, 2)
         .save(dir.join("hm.png"))
         .unwrap();
-    let err = rutgrid::scene::load(&path, &[])
-        .unwrap()
-        .initial_surface()
-        .unwrap_err()
-        .to_string();
+    let err = rutgrid::Params::load(&path, &[]).unwrap_err().to_string();
     assert!(err.contains("16-bit grayscale"), "{err}");
 }

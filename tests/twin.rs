@@ -14,7 +14,7 @@ use common::*;
 use glam::Vec3;
 use rutgrid::footprint::{Footprint, FootprintPose, FootprintShape};
 use rutgrid::grid::{Cell, GridSpec, F_IN_CONTACT, F_SHEARED_PREV};
-use rutgrid::soil::{self, SoilGpu};
+use rutgrid::soil::SoilGpu;
 use rutgrid::{SoilGrid, Wrench};
 
 fn random_soil(r: &mut Rng) -> SoilGpu {
@@ -46,7 +46,7 @@ fn random_cells(spec: &GridSpec, soil: &SoilGpu, r: &mut Rng) -> Vec<Cell> {
             let z1 = if r.pick(3) == 0 { 0.0 } else { r.f(0.0, 0.3) };
             let mut c = Cell::virgin(z0);
             c.z1 = z1;
-            c.p1 = soil::virgin_pressure(soil, 0.55, 0.8, z1);
+            c.p1 = rutgrid::cpu::cell::virgin_pressure(soil, 0.55, 0.8, z1);
             c.ss = if r.pick(4) == 0 { r.f(0.0, 0.03) } else { 0.0 };
             c.jx = r.f(-0.05, 0.05);
             c.jy = r.f(-0.05, 0.05);
@@ -225,9 +225,7 @@ fn run_both(case: &str, spec: GridSpec, soil: SoilGpu, cells: &[Cell], fps: &[Fo
     let mut out = Vec::new();
     for g in grids.iter_mut() {
         g.upload_cells(cells).unwrap();
-        g.set_dt(dt);
-        g.set_footprints(fps).unwrap();
-        w.push(g.evaluate().unwrap());
+        w.push(g.evaluate(fps, dt).unwrap());
         g.commit().unwrap();
         // A second, moved step exercises the pass logic on committed state.
         let moved: Vec<Footprint> = fps
@@ -238,8 +236,7 @@ fn run_both(case: &str, spec: GridSpec, soil: SoilGpu, cells: &[Cell], fps: &[Fo
                 ..*f
             })
             .collect();
-        g.set_footprints(&moved).unwrap();
-        w.push(g.step().unwrap());
+        w.push(g.step(&moved, dt).unwrap());
         out.push(g.cells().unwrap());
     }
     compare_wrenches(&format!("{case} step 1"), &w[0], &w[2]);
@@ -336,7 +333,7 @@ fn fused_step_equals_evaluate_then_commit() {
             for fused in [false, true] {
                 let mut g = flat_grid(spec, soil, make());
                 g.upload_cells(&cells).unwrap();
-                g.set_dt(0.01);
+                let dt = 0.01;
                 let mut w = Vec::new();
                 for step in 0..3 {
                     let moved: Vec<Footprint> = fps
@@ -346,11 +343,10 @@ fn fused_step_equals_evaluate_then_commit() {
                             ..*f
                         })
                         .collect();
-                    g.set_footprints(&moved).unwrap();
                     if fused {
-                        w.push(g.step().unwrap());
+                        w.push(g.step(&moved, dt).unwrap());
                     } else {
-                        w.push(g.evaluate().unwrap());
+                        w.push(g.evaluate(&moved, dt).unwrap());
                         g.commit().unwrap();
                     }
                 }

@@ -4,10 +4,15 @@
 mod common;
 
 use common::*;
-use rutgrid::scene::Scene;
-use rutgrid::sim::{run_vehicle, RunResult};
 use rutgrid::soil::closed_form::static_sinkage;
-use rutgrid::SoilGrid;
+use rutgrid::{Params as Scene, Simulation};
+
+/// What a vehicle run produced.
+struct RunResult {
+    header: Vec<String>,
+    rows: Vec<Vec<f64>>,
+    status: String,
+}
 
 fn scene_file(name: &str, sets: &[&str]) -> Scene {
     let mut all = vec!["terrain.cell_m=0.04", "sim.dt_s=0.004", "sim.settle_s=3.0"];
@@ -15,11 +20,17 @@ fn scene_file(name: &str, sets: &[&str]) -> Scene {
     scene_with(name, &all)
 }
 
-fn run(scene: &Scene) -> (RunResult, SoilGrid) {
-    let mut grid = gpu_grid(scene);
-    let res = run_vehicle(&mut grid, scene, |_| {}).expect("run");
+/// The scene's vehicle through `Simulation` on the GPU kernels, to the end.
+fn run(scene: &Scene) -> (RunResult, Simulation) {
+    let mut sim = Simulation::vehicle(scene.clone(), gpu_kernels()).expect("simulation");
+    let rows = sim.record().expect("run");
+    let res = RunResult {
+        header: sim.header(),
+        rows,
+        status: sim.status().to_string(),
+    };
     assert_eq!(res.status, "ok");
-    (res, grid)
+    (res, sim)
 }
 
 fn col(res: &RunResult, name: &str) -> usize {
@@ -80,7 +91,7 @@ fn settle_reaches_static_sinkage_and_profiled_is_not_deeper() {
 #[test]
 fn straight_run_symmetric_limits_held_and_rear_tracks_in_ruts() {
     let s = scene_file("xia2023_four_track.toml", &["sim.duration_s=5.0"]);
-    let (res, mut grid) = run(&s);
+    let (res, mut sim) = run(&s);
     let (yaw, y) = (col(&res, "yaw_deg"), col(&res, "y_m"));
     for r in &res.rows {
         assert!(r[yaw].abs() < 0.05, "yaw drift {} at t = {}", r[yaw], r[0]);
@@ -109,8 +120,8 @@ fn straight_run_symmetric_limits_held_and_rear_tracks_in_ruts() {
     );
     // The front tracks pressed x ∈ [0.4, 1.8] at the start; by now the rear tracks (whose
     // contact started at x ≤ −0.4) have run over x ∈ [0.5, 0.9] on both sides.
-    let g = *grid.spec();
-    let cells = grid.cells().unwrap();
+    let g = *sim.grid().spec();
+    let cells = sim.cells().unwrap();
     for y in [0.8f32, -0.8] {
         for x in [0.5f32, 0.7, 0.9] {
             let (ix, iy) = g.cell_at(x, y).unwrap();
@@ -183,10 +194,10 @@ fn grousers_leave_marks_at_the_plate_pitch() {
             "terrain.size_m=[8.0, 3.2]",
         ],
     );
-    let (res, mut grid) = run(&s);
+    let (res, mut sim) = run(&s);
     assert_eq!(res.status, "ok");
-    let g = *grid.spec();
-    let cells = grid.cells().unwrap();
+    let g = *sim.grid().spec();
+    let cells = sim.cells().unwrap();
     // The left tracks' line at y = 0.8 over x ∈ [-1.6, -0.5]: pressed by the rear left track
     // at the start, and left behind it since.
     let (_, iy) = g.cell_at(0.0, 0.8).unwrap();

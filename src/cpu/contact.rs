@@ -2,11 +2,13 @@
 
 use glam::Vec3;
 
-use crate::backend::TILE_ID_MASK;
-use crate::footprint::{eval_cell, Eval, Footprint, MIN_NZ};
-use crate::grid::{Cell, Params, TILE, TILE_CELLS};
+use super::cell::{committed, released, Eval, MIN_NZ};
+use super::step::best_footprint;
+use crate::footprint::Footprint;
+use crate::grid::tiles::{entry_mask, entry_tile};
+use crate::grid::{Cell, DispatchParams, TILE, TILE_CELLS};
 use crate::soil::{SoilGpu, PRESSURE_PEAT};
-use crate::wrench::{MAX_FP, NCOMP, SLOT_MAX_ZC};
+use crate::wrench::*;
 
 /// Twin of `contribution` in contact.wgsl.
 pub fn contribution(s: &SoilGpu, fp: &Footprint, e: &Eval) -> [f32; NCOMP] {
@@ -27,59 +29,30 @@ pub fn contribution(s: &SoilGpu, fp: &Footprint, e: &Eval) -> [f32; NCOMP] {
     let m = e.rel.cross(f);
     let uh = Vec3::new(fp.cos_yaw, fp.sin_yaw, 0.0);
     let thrust = fs.dot(uh);
-    o[0] = f.x;
-    o[1] = f.y;
-    o[2] = f.z;
-    o[3] = m.x;
-    o[4] = m.y;
-    o[5] = m.z;
+    o[W_FX] = f.x;
+    o[W_FY] = f.y;
+    o[W_FZ] = f.z;
+    o[W_MX] = m.x;
+    o[W_MY] = m.y;
+    o[W_MZ] = m.z;
     if e.d >= 0.0 {
-        o[6] = fn_.z;
-        o[8] = thrust;
+        o[W_NORMAL_FRONT] = fn_.z;
+        o[W_THRUST_FRONT] = thrust;
     } else {
-        o[7] = fn_.z;
-        o[9] = thrust;
+        o[W_NORMAL_REAR] = fn_.z;
+        o[W_THRUST_REAR] = thrust;
     }
-    o[10] = e.area;
-    o[11] = 1.0;
-    o[12] = fn_.dot(uh);
-    o[13] = e.zc;
-    o[14] = if s.pressure_model == PRESSURE_PEAT && e.zc > s.mat_thickness_m {
+    o[W_AREA] = e.area;
+    o[W_CELLS] = 1.0;
+    o[W_PRESSURE_ALONG] = fn_.dot(uh);
+    o[W_MAX_ZC] = e.zc;
+    o[W_BOGGED] = if s.pressure_model == PRESSURE_PEAT && e.zc > s.mat_thickness_m {
         1.0
     } else {
         0.0
     };
-    o[15] = e.p * e.area;
+    o[W_PRESSURE_FORCE] = e.p * e.area;
     o
-}
-
-/// The footprint that presses a cell (the deepest), else one whose pass is still engaged,
-/// among those in `mask`; shared by contact and commit
-/// (the loop both kernels run).
-pub(crate) fn best_footprint(
-    p: &Params,
-    s: &SoilGpu,
-    fps: &[Footprint],
-    mask: u32,
-    c: &Cell,
-    x: f32,
-    y: f32,
-) -> Option<(usize, Eval)> {
-    let mut best: Option<(usize, Eval)> = None;
-    for (k, fp) in fps.iter().enumerate().take(p.n_fp as usize) {
-        if mask & (1 << k) == 0 {
-            continue;
-        }
-        let e = eval_cell(s, fp, c, x, y, p.cell_m, p.dt_s);
-        let better = match &best {
-            None => e.engaged,
-            Some((_, b)) => (e.hit && (!b.hit || e.bottom < b.bottom)) || (e.engaged && !b.engaged),
-        };
-        if better {
-            best = Some((k, e));
-        }
-    }
-    best
 }
 
 /// Twin of the `contact` kernel (with `p.fused == 1` it also commits each cell, as the
@@ -87,7 +60,7 @@ pub(crate) fn best_footprint(
 /// then one sum per tile row and footprint, columns in order, into row partials
 /// `[row][footprint][component]`.
 pub fn contact(
-    p: &Params,
+    p: &DispatchParams,
     s: &SoilGpu,
     fps: &[Footprint],
     tiles: &[[u32; 2]],
@@ -98,9 +71,10 @@ pub fn contact(
     partials.clear();
     partials.resize(rows * MAX_FP * NCOMP, 0.0);
     let mut sh = [[0.0f32; NCOMP]; TILE_CELLS as usize];
+    let mut owner = [0u32; TILE_CELLS as usize];
     for (ti, &[entry, slot]) in tiles.iter().enumerate().take(p.n_tiles as usize) {
-        let tile = entry & TILE_ID_MASK;
-        let mask = entry >> 24;
+        let tile = entry_tile(entry);
+        let mask = entry_mask(entry);
         let tx = tile % p.ntx;
         let ty = tile / p.ntx;
         for row in 0..TILE {
@@ -109,24 +83,27 @@ pub fn contact(
                 let ix = tx * TILE + col;
                 let iy = ty * TILE + row;
                 let mut o = [0.0f32; NCOMP];
+                let mut own = 0u32;
                 if ix < p.nx && iy < p.ny {
                     let at = (slot * TILE_CELLS) as usize + li;
                     let c = cells[at];
                     let x = p.x0 + (ix as f32 + 0.5) * p.cell_m;
                     let y = p.y0 + (iy as f32 + 0.5) * p.cell_m;
-                    let best = best_footprint(p, s, fps, mask, &c, x, y);
-                    if let Some((kb, e)) = best.as_ref().filter(|(_, e)| e.hit) {
-                        o = contribution(s, &fps[*kb], e);
-                        o[11] = (kb + 1) as f32;
+                    let best = best_footprint(p, s, fps, &c, x, y, mask);
+                    if best.e.hit {
+                        o = contribution(s, &fps[best.k], &best.e);
+                        own = best.k as u32 + 1;
                     }
                     if p.fused == 1 {
-                        cells[at] = match &best {
-                            Some((kb, e)) => super::commit::committed(s, &fps[*kb], &c, e),
-                            None => super::commit::released(s, &c),
+                        cells[at] = if best.e.engaged {
+                            committed(s, &fps[best.k], &c, &best.e)
+                        } else {
+                            released(s, &c)
                         };
                     }
                 }
                 sh[li] = o;
+                owner[li] = own;
             }
         }
         for row in 0..TILE as usize {
@@ -136,12 +113,12 @@ pub fn contact(
                 if mask & (1 << k) != 0 {
                     for cc in 0..TILE as usize {
                         let q = &sh[row * TILE as usize + cc];
-                        if q[11] == (k + 1) as f32 {
+                        if owner[row * TILE as usize + cc] == k as u32 + 1 {
                             for i in 0..NCOMP {
-                                a[i] = match i {
-                                    11 => a[i] + 1.0,
-                                    SLOT_MAX_ZC => a[i].max(q[i]),
-                                    _ => a[i] + q[i],
+                                a[i] = if i == W_MAX_ZC {
+                                    a[i].max(q[i])
+                                } else {
+                                    a[i] + q[i]
                                 };
                             }
                         }

@@ -1,20 +1,26 @@
-//! CPU twins of the WGSL kernels (same names and loop structure). They are the oracle the
-//! tests compare the GPU path against, and a backend in their own right for tiny runs.
+//! CPU twins of the WGSL kernels: one file per shader, each function named and structured
+//! as its WGSL original (`cell.rs` twins `soil.wgsl`, `step.rs` twins `step.wgsl`). They are
+//! the oracle the tests compare the GPU path against, and the `--adapter cpu` backend for
+//! machines without any Vulkan driver. Their structure follows the kernels, never the
+//! other way round.
 
+pub mod cell;
 mod commit;
 mod contact;
 mod reduce;
 pub mod render;
+pub mod step;
 
 pub use commit::{commit, commit_cell};
 pub use contact::{contact, contribution};
 pub use reduce::reduce;
 
-use crate::backend::{Kernels, StepInputs};
 use crate::error::Error;
 use crate::grid::{Cell, TILE_CELLS};
+use crate::kernels::{BackendInfo, Kernels, StepInputs};
+use crate::render::{RenderParams, RenderedMap};
 
-/// The kernels run on the CPU, over a cell vector in the same tile-major layout.
+/// The kernels run on the CPU (one core), over a cell vector in the device's slot layout.
 #[derive(Default)]
 pub struct CpuKernels {
     cells: Vec<Cell>,
@@ -63,15 +69,15 @@ impl Kernels for CpuKernels {
     }
     fn render(
         &mut self,
-        p: &crate::render::RenderParams,
+        p: &RenderParams,
         table: &[u32],
         lut: &[u32],
-    ) -> Result<crate::render::RenderedMap, Error> {
+    ) -> Result<RenderedMap, Error> {
         let (pooled, top) = render::pool(p, table, &self.cells);
         Ok(render::render(p, &pooled, top, lut))
     }
-    fn describe(&self) -> crate::backend::BackendInfo {
-        crate::backend::BackendInfo {
+    fn describe(&self) -> BackendInfo {
+        BackendInfo {
             name: "CPU twin".into(),
             device_type: "Cpu".into(),
             backend: "rust".into(),

@@ -1,10 +1,10 @@
 //! CPU twin of `shaders/reduce.wgsl`.
 
-use crate::grid::{Params, TILE};
-use crate::wrench::{MAX_FP, NCOMP, SLOT_MAX_ZC};
+use crate::grid::{DispatchParams, TILE};
+use crate::wrench::{MAX_FP, NCOMP, W_MAX_ZC};
 
 /// Twin of the `reduce` kernel: two-level sum per (footprint, component), rows in order.
-pub fn reduce(p: &Params, partials: &[f32]) -> Vec<f32> {
+pub fn reduce(p: &DispatchParams, partials: &[f32]) -> Vec<f32> {
     let mut out = vec![0.0f32; MAX_FP * NCOMP];
     for (idx, o) in out.iter_mut().enumerate() {
         let k = idx / NCOMP;
@@ -18,14 +18,14 @@ pub fn reduce(p: &Params, partials: &[f32]) -> Vec<f32> {
                 let mut blk = 0.0f32;
                 while r < end {
                     let v = partials[r * MAX_FP * NCOMP + idx];
-                    if q == SLOT_MAX_ZC {
+                    if q == W_MAX_ZC {
                         blk = blk.max(v);
                     } else {
                         blk += v;
                     }
                     r += 1;
                 }
-                if q == SLOT_MAX_ZC {
+                if q == W_MAX_ZC {
                     s = s.max(blk);
                 } else {
                     s += blk;

@@ -2,22 +2,25 @@
 
 use glam::Vec3;
 
+use crate::grid::tiles::NO_SLOT;
 use crate::grid::{Cell, PASS_MASK, TILE, TILE_CELLS};
-use crate::render::{RenderParams, RenderedMap};
+use crate::render::{
+    RenderParams, RenderedMap, FIELD_PASSES, FIELD_PRESSURE, FIELD_SHEAR, FIELD_SLIP_SINKAGE,
+};
 
-const NO_SLOT: u32 = u32::MAX;
-
-fn field_value(r: &RenderParams, c: &Cell) -> f32 {
+/// Twin of `field_value` in render.wgsl.
+pub fn field_value(r: &RenderParams, c: &Cell) -> f32 {
     match r.field {
-        1 => c.p,
-        2 => c.tau,
-        3 => (c.flags & PASS_MASK) as f32,
-        4 => c.ss,
+        FIELD_PRESSURE => c.p,
+        FIELD_SHEAR => c.tau,
+        FIELD_PASSES => (c.flags & PASS_MASK) as f32,
+        FIELD_SLIP_SINKAGE => c.ss,
         _ => c.z0 - c.surf,
     }
 }
 
-fn span(i: u32, per: f32, n: u32) -> (u32, u32) {
+/// Twin of `span` in render.wgsl.
+pub fn span(i: u32, per: f32, n: u32) -> (u32, u32) {
     let a = ((i as f32 * per).floor() as u32).min(n - 1);
     let b = (((i + 1) as f32 * per).floor() as u32).clamp(a + 1, n);
     (a, b)
@@ -52,6 +55,15 @@ pub fn pool(r: &RenderParams, table: &[u32], cells: &[Cell]) -> (Vec<[f32; 2]>, 
     (out, top)
 }
 
+/// Twin of `unpack_rgb` in render.wgsl.
+pub fn unpack_rgb(v: u32) -> Vec3 {
+    Vec3::new(
+        (v & 255) as f32,
+        (v >> 8 & 255) as f32,
+        (v >> 16 & 255) as f32,
+    )
+}
+
 /// Twin of `render`: colour-map and hill-shade the pooled field.
 pub fn render(r: &RenderParams, pooled: &[[f32; 2]], top: f32, lut: &[u32]) -> RenderedMap {
     let (w, h) = (r.out_w, r.out_h);
@@ -66,12 +78,7 @@ pub fn render(r: &RenderParams, pooled: &[[f32; 2]], top: f32, lut: &[u32]) -> R
             } else {
                 0.0
             };
-            let e = lut[(t * 255.0).round() as usize];
-            let rgb = Vec3::new(
-                (e & 255) as f32,
-                (e >> 8 & 255) as f32,
-                (e >> 16 & 255) as f32,
-            );
+            let rgb = unpack_rgb(lut[(t * 255.0).round() as usize]);
             let stx = ((1.0 / r.px_x).ceil() as u32).max(1);
             let sty = ((1.0 / r.px_y).ceil() as u32).max(1);
             let xl = px - px.min(stx);

@@ -1,29 +1,60 @@
 //! The kernels on a wgpu device: buffers, pipelines and the per-step submission.
 //!
-//! Per step the CPU uploads the footprints (≤ 8 × 104 B), the active-tile lists and two
+//! Per step the CPU uploads the footprints (≤ 8 × 120 B), the active-tile lists and two
 //! 48-byte uniforms, and reads back 512 bytes of wrenches. The cell buffer never moves.
+//! One step is one list of dispatches ([`GpuKernels::encode`]): contact → reduce → copy
+//! the wrenches out → commit.
 
+pub mod bind;
+mod render;
 pub mod shaders;
 
 use std::sync::{Arc, Mutex};
 
-use crate::backend::{BackendInfo, Kernels, StepInputs};
 use crate::error::Error;
 use crate::footprint::Footprint;
-use crate::grid::{Cell, Params, TILE, TILE_CELLS};
+use crate::grid::tiles::MAX_GROUPS_X;
+use crate::grid::{Cell, DispatchParams, TILE, TILE_CELLS};
+use crate::kernels::{BackendInfo, Kernels, StepInputs};
 use crate::render::{RenderParams, RenderedMap};
 use crate::soil::SoilGpu;
 use crate::wrench::{MAX_FP, NCOMP};
 
 const WRENCH_BYTES: u64 = (MAX_FP * NCOMP * 4) as u64;
-const MAX_GROUPS_X: u32 = 65535;
+
+/// A compute pipeline with its explicit bind-group layout.
+struct Pipe {
+    pipeline: wgpu::ComputePipeline,
+    layout: wgpu::BindGroupLayout,
+    bindings: &'static [bind::Binding],
+}
 
 struct Pipelines {
-    contact: wgpu::ComputePipeline,
-    reduce: wgpu::ComputePipeline,
-    commit: wgpu::ComputePipeline,
-    pool: wgpu::ComputePipeline,
-    render: wgpu::ComputePipeline,
+    contact: Pipe,
+    reduce: Pipe,
+    commit: Pipe,
+    pool: Pipe,
+    render: Pipe,
+}
+
+/// Map `buffer` for reading, wait, and check that the map succeeded.
+fn map_read(device: &wgpu::Device, slice: wgpu::BufferSlice<'_>) -> Result<(), Error> {
+    let result: Arc<Mutex<Option<Result<(), wgpu::BufferAsyncError>>>> = Arc::new(Mutex::new(None));
+    let sink = result.clone();
+    slice.map_async(wgpu::MapMode::Read, move |r| {
+        *sink.lock().unwrap_or_else(|p| p.into_inner()) = Some(r);
+    });
+    device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .map_err(|e| Error::Gpu(e.to_string()))?;
+    let got = result.lock().unwrap_or_else(|p| p.into_inner()).take();
+    match got {
+        Some(Ok(())) => Ok(()),
+        Some(Err(e)) => Err(Error::Gpu(format!("mapping a readback buffer failed: {e}"))),
+        None => Err(Error::Gpu(
+            "a readback buffer was not mapped after the device went idle".into(),
+        )),
+    }
 }
 
 /// GPU-resident grid and kernels on an injected device/queue.
@@ -48,6 +79,7 @@ pub struct GpuKernels {
     tile_cap: usize,
     commit_tile_cap: usize,
     bind: Option<[wgpu::BindGroup; 3]>,
+    render_bufs: Option<render::RenderBuffers>,
 }
 
 fn storage(
@@ -95,26 +127,44 @@ impl GpuKernels {
                 *g = Some(text.split_whitespace().collect::<Vec<_>>().join(" "));
             }
         }));
-        let pipe = |name: &str, entry: &str, body: &str| {
+        let pipe = |name: &str, entry: &str| -> Pipe {
+            let k = shaders::kernel(name);
+            let bindings = k
+                .entries
+                .iter()
+                .find(|(e, _)| *e == entry)
+                .map(|(_, b)| *b)
+                .expect("entry points are registered with their kernel");
             let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
                 label: Some(name),
-                source: wgpu::ShaderSource::Wgsl(shaders::compose(body).into()),
+                source: wgpu::ShaderSource::Wgsl(shaders::compose(k).into()),
             });
-            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            let layout = bind::layout(&device, entry, bindings);
+            let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                 label: Some(entry),
-                layout: None,
+                bind_group_layouts: &[Some(&layout)],
+                immediate_size: 0,
+            });
+            let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(entry),
+                layout: Some(&pl),
                 module: &module,
                 entry_point: Some(entry),
                 compilation_options: Default::default(),
                 cache: None,
-            })
+            });
+            Pipe {
+                pipeline,
+                layout,
+                bindings,
+            }
         };
         let pipes = Pipelines {
-            contact: pipe("contact", "contact", shaders::CONTACT),
-            reduce: pipe("reduce", "reduce", shaders::REDUCE),
-            commit: pipe("commit", "commit", shaders::COMMIT),
-            pool: pipe("render", "pool", shaders::RENDER),
-            render: pipe("render", "render", shaders::RENDER),
+            contact: pipe("contact", "contact"),
+            reduce: pipe("reduce", "reduce"),
+            commit: pipe("commit", "commit"),
+            pool: pipe("render", "pool"),
+            render: pipe("render", "render"),
         };
         let tile_cap = 64;
         let k = GpuKernels {
@@ -124,12 +174,12 @@ impl GpuKernels {
             contact_params: uniform(
                 &device,
                 "contact params",
-                std::mem::size_of::<Params>() as u64,
+                std::mem::size_of::<DispatchParams>() as u64,
             ),
             commit_params: uniform(
                 &device,
                 "commit params",
-                std::mem::size_of::<Params>() as u64,
+                std::mem::size_of::<DispatchParams>() as u64,
             ),
             soil: uniform(&device, "soil", std::mem::size_of::<SoilGpu>() as u64),
             fps: storage(
@@ -171,6 +221,7 @@ impl GpuKernels {
             tile_cap,
             commit_tile_cap: tile_cap,
             bind: None,
+            render_bufs: None,
             device,
             queue,
             info,
@@ -187,13 +238,6 @@ impl GpuKernels {
             Some(msg) => Err(Error::Gpu(msg)),
             None => Ok(()),
         }
-    }
-
-    fn wait(&self) -> Result<(), Error> {
-        self.device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| Error::Gpu(e.to_string()))?;
-        self.check()
     }
 
     fn ensure_capacity(&mut self, tiles: usize, commit_tiles: usize) {
@@ -224,51 +268,38 @@ impl GpuKernels {
             self.bind = None;
         }
         if self.bind.is_none() {
-            fn group(
-                device: &wgpu::Device,
-                p: &wgpu::ComputePipeline,
-                bufs: &[&wgpu::Buffer],
-            ) -> wgpu::BindGroup {
-                let entries: Vec<wgpu::BindGroupEntry<'_>> = bufs
-                    .iter()
-                    .enumerate()
-                    .map(|(i, b)| wgpu::BindGroupEntry {
-                        binding: i as u32,
-                        resource: b.as_entire_binding(),
-                    })
-                    .collect();
-                device.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: None,
-                    layout: &p.get_bind_group_layout(0),
-                    entries: &entries,
-                })
-            }
-            let group =
-                |p: &wgpu::ComputePipeline, bufs: &[&wgpu::Buffer]| group(&self.device, p, bufs);
+            let d = &self.device;
+            let group = |p: &Pipe, bufs: &[(&str, &wgpu::Buffer)]| {
+                bind::group(d, &p.layout, p.bindings, bufs)
+            };
             self.bind = Some([
                 group(
                     &self.pipes.contact,
                     &[
-                        &self.contact_params,
-                        &self.soil,
-                        &self.fps,
-                        &self.tiles,
-                        &self.cells,
-                        &self.partials,
+                        ("P", &self.contact_params),
+                        ("S", &self.soil),
+                        ("fps", &self.fps),
+                        ("tiles", &self.tiles),
+                        ("cells", &self.cells),
+                        ("partials", &self.partials),
                     ],
                 ),
                 group(
                     &self.pipes.reduce,
-                    &[&self.contact_params, &self.partials, &self.wrenches],
+                    &[
+                        ("P", &self.contact_params),
+                        ("partials", &self.partials),
+                        ("wrenches", &self.wrenches),
+                    ],
                 ),
                 group(
                     &self.pipes.commit,
                     &[
-                        &self.commit_params,
-                        &self.soil,
-                        &self.fps,
-                        &self.commit_tiles,
-                        &self.cells,
+                        ("P", &self.commit_params),
+                        ("S", &self.soil),
+                        ("fps", &self.fps),
+                        ("tiles", &self.commit_tiles),
+                        ("cells", &self.cells),
                     ],
                 ),
             ]);
@@ -316,11 +347,11 @@ impl GpuKernels {
                 });
                 if !i.tiles.is_empty() {
                     let (gx, gy) = Self::groups(i.tiles.len());
-                    pass.set_pipeline(&self.pipes.contact);
+                    pass.set_pipeline(&self.pipes.contact.pipeline);
                     pass.set_bind_group(0, &bind[0], &[]);
                     pass.dispatch_workgroups(gx, gy, 1);
                 }
-                pass.set_pipeline(&self.pipes.reduce);
+                pass.set_pipeline(&self.pipes.reduce.pipeline);
                 pass.set_bind_group(0, &bind[1], &[]);
                 pass.dispatch_workgroups(((MAX_FP * NCOMP) as u32).div_ceil(64), 1, 1);
             }
@@ -332,7 +363,7 @@ impl GpuKernels {
                 timestamp_writes: None,
             });
             let (gx, gy) = Self::groups(i.commit_tiles.len());
-            pass.set_pipeline(&self.pipes.commit);
+            pass.set_pipeline(&self.pipes.commit.pipeline);
             pass.set_bind_group(0, &bind[2], &[]);
             pass.dispatch_workgroups(gx, gy, 1);
         }
@@ -341,8 +372,8 @@ impl GpuKernels {
 
     fn read_staging(&mut self) -> Result<Vec<f32>, Error> {
         let slice = self.staging.slice(..);
-        slice.map_async(wgpu::MapMode::Read, |_| {});
-        self.wait()?;
+        map_read(&self.device, slice)?;
+        self.check()?;
         let out = {
             let view = slice
                 .get_mapped_range()
@@ -449,8 +480,8 @@ impl Kernels for GpuKernels {
         enc.copy_buffer_to_buffer(&self.cells, 0, &staging, 0, size);
         self.queue.submit([enc.finish()]);
         let slice = staging.slice(..);
-        slice.map_async(wgpu::MapMode::Read, |_| {});
-        self.wait()?;
+        map_read(&self.device, slice)?;
+        self.check()?;
         let out = {
             let view = slice
                 .get_mapped_range()
@@ -484,122 +515,7 @@ impl Kernels for GpuKernels {
         table: &[u32],
         lut: &[u32],
     ) -> Result<RenderedMap, Error> {
-        let d = &self.device;
-        let px = (p.out_w * p.out_h) as u64;
-        let init = |label: &str, bytes: &[u8], usage: wgpu::BufferUsages| {
-            let b = d.create_buffer(&wgpu::BufferDescriptor {
-                label: Some(label),
-                size: (bytes.len() as u64).max(16),
-                usage: usage | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            });
-            self.queue.write_buffer(&b, 0, bytes);
-            b
-        };
-        let params = init(
-            "render params",
-            bytemuck::bytes_of(p),
-            wgpu::BufferUsages::UNIFORM,
-        );
-        let table_b = init(
-            "slot table",
-            bytemuck::cast_slice(table),
-            wgpu::BufferUsages::STORAGE,
-        );
-        let lut_b = init(
-            "lut",
-            bytemuck::cast_slice(lut),
-            wgpu::BufferUsages::STORAGE,
-        );
-        let range = init(
-            "range",
-            &[0u8; 16],
-            wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-        );
-        let pooled = storage(d, "pooled", px * 8, wgpu::BufferUsages::empty());
-        let image = storage(d, "image", px * 4, wgpu::BufferUsages::COPY_SRC);
-        let staging = d.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("image readback"),
-            size: px * 4 + 16,
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let group = |pl: &wgpu::ComputePipeline, entries: &[(u32, &wgpu::Buffer)]| {
-            let e: Vec<wgpu::BindGroupEntry<'_>> = entries
-                .iter()
-                .map(|(i, b)| wgpu::BindGroupEntry {
-                    binding: *i,
-                    resource: b.as_entire_binding(),
-                })
-                .collect();
-            d.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: None,
-                layout: &pl.get_bind_group_layout(0),
-                entries: &e,
-            })
-        };
-        let g_pool = group(
-            &self.pipes.pool,
-            &[
-                (0, &params),
-                (1, &table_b),
-                (2, &self.cells),
-                (3, &pooled),
-                (4, &range),
-            ],
-        );
-        let g_render = group(
-            &self.pipes.render,
-            &[
-                (0, &params),
-                (3, &pooled),
-                (4, &range),
-                (5, &lut_b),
-                (6, &image),
-            ],
-        );
-        let mut enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("render"),
-        });
-        {
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("rut map"),
-                timestamp_writes: None,
-            });
-            let (gx, gy) = (p.out_w.div_ceil(8), p.out_h.div_ceil(8));
-            pass.set_pipeline(&self.pipes.pool);
-            pass.set_bind_group(0, &g_pool, &[]);
-            pass.dispatch_workgroups(gx, gy, 1);
-            pass.set_pipeline(&self.pipes.render);
-            pass.set_bind_group(0, &g_render, &[]);
-            pass.dispatch_workgroups(gx, gy, 1);
-        }
-        enc.copy_buffer_to_buffer(&image, 0, &staging, 0, px * 4);
-        enc.copy_buffer_to_buffer(&range, 0, &staging, px * 4, 16);
-        self.queue.submit([enc.finish()]);
-        let slice = staging.slice(..);
-        slice.map_async(wgpu::MapMode::Read, |_| {});
-        self.wait()?;
-        let (pixels, top) = {
-            let view = slice
-                .get_mapped_range()
-                .map_err(|e| Error::Gpu(e.to_string()))?;
-            let words: &[u32] = bytemuck::cast_slice(&view);
-            (
-                words[..px as usize].to_vec(),
-                f32::from_bits(words[px as usize]),
-            )
-        };
-        staging.unmap();
-        self.read_back += px * 4 + 16;
-        let vmax = if p.vmax <= p.vmin { top } else { p.vmax };
-        Ok(RenderedMap {
-            width: p.out_w,
-            height: p.out_h,
-            pixels,
-            vmin: p.vmin,
-            vmax,
-        })
+        self.render_map(p, table, lut)
     }
 
     fn describe(&self) -> BackendInfo {

@@ -1,7 +1,13 @@
-//! WGSL sources, embedded at build time so the binary needs no files at run time.
+//! WGSL sources, embedded at build time so the binary needs no files at run time, and the
+//! one table that registers each kernel with its entry points, the shared fragments it is
+//! composed from, its bind-group layouts and its CPU twin.
 
-/// Shared structs and per-cell soil functions, prepended to every kernel.
+use super::bind::{self, Binding};
+
+/// Shared structs, constants and per-cell soil functions, prepended to every kernel.
 pub const SOIL: &str = include_str!("../../shaders/soil.wgsl");
+/// Bindings and the footprint choice shared by the per-step kernels.
+pub const STEP: &str = include_str!("../../shaders/step.wgsl");
 /// The contact kernel.
 pub const CONTACT: &str = include_str!("../../shaders/contact.wgsl");
 /// The wrench reduction kernel.
@@ -11,15 +17,71 @@ pub const COMMIT: &str = include_str!("../../shaders/commit.wgsl");
 /// The rut-map kernels (`pool`, `render`).
 pub const RENDER: &str = include_str!("../../shaders/render.wgsl");
 
-/// Every kernel file as (file stem, body); each has an entry point named after its stem.
-pub const KERNELS: &[(&str, &str)] = &[
-    ("contact", CONTACT),
-    ("reduce", REDUCE),
-    ("commit", COMMIT),
-    ("render", RENDER),
+/// One kernel file and everything that belongs to it.
+pub struct KernelSource {
+    /// File stem under `shaders/`.
+    pub name: &'static str,
+    /// The file's text.
+    pub body: &'static str,
+    /// Whether `step.wgsl` is composed in (after `soil.wgsl`).
+    pub with_step: bool,
+    /// Entry points with their bind-group layouts.
+    pub entries: &'static [(&'static str, &'static [Binding])],
+    /// The Rust file holding its CPU twin (one function per WGSL function, same names).
+    pub twin: &'static str,
+}
+
+/// Every kernel: a kernel without a twin and a layout cannot be registered.
+pub const KERNELS: &[KernelSource] = &[
+    KernelSource {
+        name: "contact",
+        body: CONTACT,
+        with_step: true,
+        entries: &[("contact", bind::CONTACT)],
+        twin: "src/cpu/contact.rs",
+    },
+    KernelSource {
+        name: "reduce",
+        body: REDUCE,
+        with_step: false,
+        entries: &[("reduce", bind::REDUCE)],
+        twin: "src/cpu/reduce.rs",
+    },
+    KernelSource {
+        name: "commit",
+        body: COMMIT,
+        with_step: true,
+        entries: &[("commit", bind::COMMIT)],
+        twin: "src/cpu/commit.rs",
+    },
+    KernelSource {
+        name: "render",
+        body: RENDER,
+        with_step: false,
+        entries: &[("pool", bind::POOL), ("render", bind::RENDER)],
+        twin: "src/cpu/render.rs",
+    },
 ];
 
-/// Full source of a kernel: soil.wgsl followed by the kernel body.
-pub fn compose(body: &str) -> String {
-    format!("{SOIL}\n{body}")
+/// The shared fragments with their CPU twins (checked like the kernels).
+pub const FRAGMENTS: &[(&str, &str, &str)] = &[
+    ("soil", SOIL, "src/cpu/cell.rs"),
+    ("step", STEP, "src/cpu/step.rs"),
+];
+
+/// Full source of a kernel: soil.wgsl, step.wgsl when it needs it, then its own body.
+pub fn compose(k: &KernelSource) -> String {
+    if k.with_step {
+        format!("{SOIL}\n{STEP}\n{}", k.body)
+    } else {
+        format!("{SOIL}\n{}", k.body)
+    }
+}
+
+/// The registered kernel named `name`.
+pub fn kernel(name: &str) -> &'static KernelSource {
+    KERNELS
+        .iter()
+        .find(|k| k.name == name)
+        .expect("every kernel the GPU path uses is registered in KERNELS")
 }

@@ -1,4 +1,4 @@
-//! The dense heightfield grid: cell layout, tile addressing, initial surfaces.
+//! The dense heightfield grid: cell layout, tile addressing and packing, initial surfaces.
 //!
 //! Cells are stored tile-major: 16 × 16 cell tiles, each tile's 256 cells contiguous,
 //! tiles in row-major order. Kernels only visit the tiles a footprint can touch, so a
@@ -6,17 +6,14 @@
 //! map tile ids to slots.
 
 mod cell;
-mod params;
+mod dispatch;
 mod surface;
+pub mod tiles;
 
 pub use cell::{Cell, F_BOGGED, F_IN_CONTACT, F_SHEARED_PREV, PASS_MASK};
-pub use params::Params;
+pub use dispatch::DispatchParams;
 pub use surface::{InitialSurface, SurfaceError};
-
-/// Cells along one edge of a tile.
-pub const TILE: u32 = 16;
-/// Cells per tile.
-pub const TILE_CELLS: u32 = TILE * TILE;
+pub use tiles::{TILE, TILE_CELLS};
 
 /// Size and placement of a grid.
 #[derive(Clone, Copy, Debug, PartialEq)]

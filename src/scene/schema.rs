@@ -1,25 +1,12 @@
-//! The scene schema. Units are in the key names' suffixes; defaults are in `scenes/README.md`
-//! and in the `default_*` functions here.
+//! The scene schema: the TOML as written, every table `deny_unknown_fields`. Units are in
+//! the key names' suffixes. A key whose default is not zero/false/empty is an `Option`
+//! here and gets its default in exactly one place, [`crate::params::defaults`], when the
+//! scene is resolved into [`crate::params::Params`]; every key is documented in
+//! `scenes/README.md`.
 
 use std::path::PathBuf;
 
 use serde::Deserialize;
-
-fn default_rs() -> f32 {
-    0.1
-}
-fn default_dt() -> f32 {
-    1e-3
-}
-fn default_k() -> f32 {
-    0.025
-}
-fn default_sheared_after() -> f32 {
-    0.001
-}
-fn default_true() -> bool {
-    true
-}
 
 /// A whole scene file.
 #[derive(Clone, Debug, Deserialize)]
@@ -51,7 +38,7 @@ pub struct Scene {
     /// Output options.
     #[serde(default)]
     pub output: OutputSpec,
-    /// The file the scene came from (set by the loader).
+    /// The file the scene came from (set by the loader; not a key).
     #[serde(skip)]
     pub source: PathBuf,
 }
@@ -165,8 +152,8 @@ pub struct SoilSpec {
     #[serde(default)]
     pub n: Option<f32>,
     /// Sinkage ratio rs [-] (default 0.1).
-    #[serde(default = "default_rs")]
-    pub rs: f32,
+    #[serde(default)]
+    pub rs: Option<f32>,
     /// Reload law (default "linear").
     #[serde(default)]
     pub reload_law: ReloadLaw,
@@ -221,15 +208,15 @@ pub struct SoilSpec {
 }
 
 /// `[soil.shear]`.
-#[derive(Clone, Debug, Deserialize)]
+#[derive(Clone, Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ShearSpec {
     /// Model (default "jh").
     #[serde(default)]
     pub model: ShearModel,
     /// J-H (and residual) shear deformation modulus K [m] (default 0.025).
-    #[serde(default = "default_k")]
-    pub k_m: f32,
+    #[serde(default)]
+    pub k_m: Option<f32>,
     /// Wong: Kr = τres/τmax [-] (default 0.42).
     #[serde(default)]
     pub kr: Option<f32>,
@@ -255,30 +242,11 @@ pub struct ShearSpec {
     #[serde(default)]
     pub tau_res_ratio: Option<f32>,
     /// Cells sheared in an earlier pass use the residual J-H law (default true).
-    #[serde(default = "default_true")]
-    pub residual_on_sheared: bool,
+    #[serde(default)]
+    pub residual_on_sheared: Option<bool>,
     /// |j| [m] from which a cell counts as sheared for later passes (default 0.001).
-    #[serde(default = "default_sheared_after")]
-    pub sheared_after_m: f32,
-}
-
-impl Default for ShearSpec {
-    fn default() -> Self {
-        ShearSpec {
-            model: ShearModel::Jh,
-            k_m: default_k(),
-            kr: None,
-            kw_m: None,
-            k_omega_m: None,
-            cpm: None,
-            cpr: None,
-            kpm: None,
-            kpr: None,
-            tau_res_ratio: None,
-            residual_on_sheared: true,
-            sheared_after_m: default_sheared_after(),
-        }
-    }
+    #[serde(default)]
+    pub sheared_after_m: Option<f32>,
 }
 
 /// `[sim]`.
@@ -286,8 +254,8 @@ impl Default for ShearSpec {
 #[serde(deny_unknown_fields)]
 pub struct Sim {
     /// Time step [s] (default 0.001).
-    #[serde(default = "default_dt")]
-    pub dt_s: f32,
+    #[serde(default)]
+    pub dt_s: Option<f32>,
     /// Simulated time from t = 0 [s] (plate/drawbar: upper limit).
     pub duration_s: f32,
     /// Settle time before t = 0 [s] (default 0).
@@ -349,33 +317,14 @@ pub struct RigSpec {
     pub wheel_radius_m: f32,
     /// The track trims freely in pitch, carrying the load at its centre (default true);
     /// false holds it level.
-    #[serde(default = "default_true")]
-    pub pitch_free: bool,
+    #[serde(default)]
+    pub pitch_free: Option<bool>,
     /// Travel before measuring, in track lengths (default 1.5).
     #[serde(default)]
     pub settle_lengths: Option<f32>,
     /// Travel over which the steady state is averaged, in track lengths (default 1).
     #[serde(default)]
     pub measure_lengths: Option<f32>,
-}
-
-fn default_gravity() -> f32 {
-    9.81
-}
-fn default_limit() -> f32 {
-    15.0
-}
-fn default_stop_k() -> f32 {
-    1.0e6
-}
-fn default_stop_c() -> f32 {
-    2.0e4
-}
-fn default_hinge_c() -> f32 {
-    5.0e3
-}
-fn default_output() -> f32 {
-    0.1
 }
 
 /// `vehicle.footprint`: how track bottoms press the soil (SPEC §7).
@@ -453,8 +402,8 @@ pub struct VehicleSpec {
     #[serde(default)]
     pub inertia_box_m: Option<[f32; 3]>,
     /// Gravity [m/s²] (default 9.81).
-    #[serde(default = "default_gravity")]
-    pub gravity_mps2: f32,
+    #[serde(default)]
+    pub gravity_mps2: Option<f32>,
     /// Effective (underwater) weight [N]; overrides mass·g − buoyancy when given.
     #[serde(default)]
     pub weight_n: Option<f32>,
@@ -546,17 +495,17 @@ pub struct TrackSpec {
     #[serde(default)]
     pub hinge: HingeKind,
     /// Pitch limit of a rotatable track, ± [deg] (default 15).
-    #[serde(default = "default_limit")]
-    pub limit_deg: f32,
+    #[serde(default)]
+    pub limit_deg: Option<f32>,
     /// Stiffness of the soft stops beyond the limit [N·m/rad] (default 1e6).
-    #[serde(default = "default_stop_k")]
-    pub stop_stiffness_nm_rad: f32,
+    #[serde(default)]
+    pub stop_stiffness_nm_rad: Option<f32>,
     /// Damping of the soft stops [N·m·s/rad] (default 2e4).
-    #[serde(default = "default_stop_c")]
-    pub stop_damping_nms_rad: f32,
+    #[serde(default)]
+    pub stop_damping_nms_rad: Option<f32>,
     /// Hinge damping everywhere [N·m·s/rad] (default 5e3).
-    #[serde(default = "default_hinge_c")]
-    pub hinge_damping_nms_rad: f32,
+    #[serde(default)]
+    pub hinge_damping_nms_rad: Option<f32>,
     /// Pitch inertia of the track frame about its hinge [kg·m²] (default: 1/12 of the
     /// track's share of the mass times (L + r_s + r_i)²).
     #[serde(default)]
@@ -585,7 +534,7 @@ pub struct DriveSpec {
 }
 
 /// `[vehicle.loads]`: external loads on the chassis.
-#[derive(Clone, Debug, Default, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LoadsSpec {
     /// Constant force at the CG, world frame [N] (cable, umbilical) (default 0).
@@ -606,18 +555,10 @@ pub struct LoadsSpec {
 }
 
 /// `[output]`: what `rutgrid run` writes.
-#[derive(Clone, Debug, Deserialize)]
+#[derive(Clone, Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct OutputSpec {
     /// Interval between time-series rows [s] (default 0.1).
-    #[serde(default = "default_output")]
-    pub every_s: f32,
-}
-
-impl Default for OutputSpec {
-    fn default() -> Self {
-        OutputSpec {
-            every_s: default_output(),
-        }
-    }
+    #[serde(default)]
+    pub every_s: Option<f32>,
 }

@@ -1,19 +1,22 @@
-//! Up-front validation: every numeric key against its allowed range, every model's
-//! required keys present. Errors name the file, the key path and the range.
+//! Range checks of every resolved value, run once by [`crate::params::Params::from_scene`]
+//! before anything uses them. Errors name the file, the key path and the allowed range.
 
 use std::path::Path;
 
 use super::schema::*;
 use super::SceneError;
-use crate::soil::{self, SoilGpu};
+use crate::params::Params;
+use crate::soil::{PRESSURE_BEKKER, PRESSURE_PEAT, RELOAD_RUTTED, SHEAR_SSP, SHEAR_WONG};
 
-struct Check<'a> {
-    path: &'a Path,
+/// The checker: every failure names `path`.
+pub struct Check<'a> {
+    /// The scene file.
+    pub path: &'a Path,
 }
 
 impl Check<'_> {
-    /// lo < v ≤ hi (`open_lo`) or lo ≤ v ≤ hi.
-    fn range(&self, key: &str, v: f32, lo: f32, hi: f32, open_lo: bool) -> Result<(), SceneError> {
+    /// lo < v ≤ hi (`open_lo`) or lo ≤ v ≤ hi, and finite.
+    pub fn range(&self, key: &str, v: f32, lo: f32, hi: f32, open_lo: bool) -> Result<(), SceneError> {
         let ok = v.is_finite() && (if open_lo { v > lo } else { v >= lo }) && v <= hi;
         if ok {
             return Ok(());
@@ -37,13 +40,16 @@ impl Check<'_> {
             ),
         })
     }
-    fn pos(&self, key: &str, v: f32) -> Result<(), SceneError> {
+    /// v > 0, finite.
+    pub fn pos(&self, key: &str, v: f32) -> Result<(), SceneError> {
         self.range(key, v, 0.0, f32::MAX, true)
     }
-    fn nonneg(&self, key: &str, v: f32) -> Result<(), SceneError> {
+    /// v ≥ 0, finite.
+    pub fn nonneg(&self, key: &str, v: f32) -> Result<(), SceneError> {
         self.range(key, v, 0.0, f32::MAX, false)
     }
-    fn required(&self, key: &str, v: Option<f32>, why: &str) -> Result<f32, SceneError> {
+    /// A key a model requires.
+    pub fn required(&self, key: &str, v: Option<f32>, why: &str) -> Result<f32, SceneError> {
         v.ok_or_else(|| SceneError::Schema {
             path: self.path.to_path_buf(),
             key: key.into(),
@@ -52,14 +58,11 @@ impl Check<'_> {
     }
 }
 
-pub(super) fn validate(s: &Scene, path: &Path) -> Result<(), SceneError> {
-    let c = Check { path };
+/// Check every value of `p` (resolved from `s`) against its allowed range.
+pub fn check(p: &Params, s: &Scene) -> Result<(), SceneError> {
+    let c = Check { path: &s.source };
     let t = &s.terrain;
-    c.range("terrain.cell_m", t.cell_m, 0.0005, 1.0, false)?;
-    c.pos("terrain.size_m[0]", t.size_m[0])?;
-    c.pos("terrain.size_m[1]", t.size_m[1])?;
-    let nx = (t.size_m[0] / t.cell_m).round();
-    let ny = (t.size_m[1] / t.cell_m).round();
+    let (nx, ny) = (p.grid.nx as f32, p.grid.ny as f32);
     c.range(
         "terrain.size_m / terrain.cell_m (cells)",
         nx * ny,
@@ -79,71 +82,100 @@ pub(super) fn validate(s: &Scene, path: &Path) -> Result<(), SceneError> {
     if let Some(scale) = t.heightmap_scale_m {
         c.pos("terrain.heightmap_scale_m", scale)?;
     }
-    soil_gpu(&s.soil, path)?;
-    c.range("sim.dt_s", s.sim.dt_s, 1e-6, 0.1, false)?;
-    c.pos("sim.duration_s", s.sim.duration_s)?;
-    c.nonneg("sim.settle_s", s.sim.settle_s)?;
-    let [w0, w1] = s.report.window_s;
+    check_soil(&c, p, &s.soil)?;
+    let k = &p.clock;
+    c.range("sim.dt_s", k.dt_s, 1e-6, 0.1, false)?;
+    c.pos("sim.duration_s", k.duration_s)?;
+    c.nonneg("sim.settle_s", k.settle_s)?;
+    let [w0, w1] = p.report_window_s;
     c.nonneg("report.window_s[0]", w0)?;
     c.range("report.window_s[1]", w1, w0, f32::MAX, false)?;
-    if let Some(p) = &s.plate {
-        c.range("plate.length_m", p.length_m, 0.0, 100.0, true)?;
-        c.range("plate.width_m", p.width_m, 0.0, 100.0, true)?;
-        c.range(
-            "plate.rate_mps",
-            p.rate_mps.unwrap_or(0.02),
-            0.0,
-            10.0,
-            true,
-        )?;
-        if p.targets_pa.is_empty() {
+    if let Some(pl) = &p.plate {
+        c.range("plate.length_m", pl.length_m, 0.0, 100.0, true)?;
+        c.range("plate.width_m", pl.width_m, 0.0, 100.0, true)?;
+        c.range("plate.rate_mps", pl.rate_mps, 0.0, 10.0, true)?;
+        if pl.targets_pa.is_empty() {
             return Err(SceneError::Schema {
-                path: path.to_path_buf(),
+                path: c.path.to_path_buf(),
                 key: "plate.targets_pa".into(),
                 reason: "needs at least one target pressure".into(),
             });
         }
-        for (i, v) in p.targets_pa.iter().enumerate() {
+        for (i, v) in pl.targets_pa.iter().enumerate() {
             c.range(&format!("plate.targets_pa[{i}]"), *v, 0.0, 1.0e8, false)?;
         }
-        c.range("plate.yaw_deg", p.yaw_deg, -360.0, 360.0, false)?;
+        c.range("plate.yaw_deg", pl.yaw_deg, -360.0, 360.0, false)?;
     }
-    c.range("output.every_s", s.output.every_s, 0.0, 1.0e4, true)?;
-    if let Some(v) = &s.vehicle {
-        validate_vehicle(&c, v, s.sim.dt_s)?;
+    c.range("output.every_s", k.output_every_s, 0.0, 1.0e4, true)?;
+    if let (Some(v), Some(vp)) = (&s.vehicle, &p.vehicle) {
+        validate_vehicle(&c, v, vp)?;
     }
-    if let Some(r) = &s.rig {
+    if let Some(r) = &p.rig {
         c.range("rig.length_m", r.length_m, 0.0, 100.0, true)?;
         c.range("rig.width_m", r.width_m, 0.0, 100.0, true)?;
         c.pos("rig.load_n", r.load_n)?;
-        c.range(
-            "rig.belt_speed_mps",
-            r.belt_speed_mps.unwrap_or(0.5),
-            0.0,
-            50.0,
-            true,
-        )?;
+        c.range("rig.belt_speed_mps", r.belt_speed_mps, 0.0, 50.0, true)?;
         c.range("rig.grouser_h_m", r.grouser_h_m, 0.0, 1.0, false)?;
         c.range("rig.wheel_radius_m", r.wheel_radius_m, 0.0, 5.0, false)?;
-        c.range(
-            "rig.settle_lengths",
-            r.settle_lengths.unwrap_or(1.5),
-            1.05,
-            100.0,
-            false,
-        )?;
-        c.range(
-            "rig.measure_lengths",
-            r.measure_lengths.unwrap_or(1.0),
-            0.0,
-            100.0,
-            true,
-        )?;
+        c.range("rig.settle_lengths", r.settle_lengths, 1.05, 100.0, false)?;
+        c.range("rig.measure_lengths", r.measure_lengths, 0.0, 100.0, true)?;
     }
     Ok(())
 }
 
-fn validate_vehicle(c: &Check, v: &VehicleSpec, _dt: f32) -> Result<(), SceneError> {
+fn check_soil(c: &Check, p: &Params, s: &SoilSpec) -> Result<(), SceneError> {
+    let g = &p.soil;
+    c.range("soil.rs", g.rs, 0.0, 1.0, true)?;
+    c.nonneg("soil.c_pa", s.c_pa)?;
+    c.range("soil.phi_deg", s.phi_deg, 0.0, 60.0, false)?;
+    c.nonneg("soil.gamma_n_m3", s.gamma_n_m3)?;
+    for (key, v) in [
+        ("soil.nc", s.nc),
+        ("soil.ngamma", s.ngamma),
+        ("soil.ncr", s.ncr),
+        ("soil.ngammar", s.ngammar),
+    ] {
+        if let Some(v) = v {
+            c.range(key, v, 0.0, 1.0e4, false)?;
+        }
+    }
+    if let Some(v) = s.phi_r_deg {
+        c.range("soil.phi_r_deg", v, 0.0, 60.0, false)?;
+    }
+    if g.pressure_model == PRESSURE_BEKKER {
+        c.range("soil.kc", g.kc, -1.0e9, 1.0e9, false)?;
+        c.range("soil.kphi", g.kphi, -1.0e10, 1.0e10, false)?;
+        c.range("soil.n", g.n, 0.0, 2.0, true)?;
+    }
+    if g.pressure_model == PRESSURE_PEAT {
+        c.pos("soil.kp", g.kp)?;
+        c.nonneg("soil.mm", g.mm)?;
+        if let Some(t) = s.mat_thickness_m {
+            c.pos("soil.mat_thickness_m", t)?;
+        }
+    }
+    if g.reload_law == RELOAD_RUTTED {
+        c.range("soil.kcr", g.kcr, -1.0e9, 1.0e9, false)?;
+        c.range("soil.kphir", g.kphir, 0.0, 1.0e10, true)?;
+    }
+    c.pos("soil.shear.k_m", g.k_jh)?;
+    c.nonneg("soil.shear.sheared_after_m", g.sheared_after_m)?;
+    if g.shear_model == SHEAR_WONG {
+        c.range("soil.shear.kr", g.kr, 0.0, 1.0, true)?;
+        c.pos("soil.shear.kw_m", g.kw)?;
+    }
+    if g.shear_model == SHEAR_SSP {
+        c.pos("soil.shear.k_omega_m", g.k_omega)?;
+        c.range("soil.shear.tau_res_ratio", g.ssp_res_ratio, 0.0, 2.0, false)?;
+    }
+    Ok(())
+}
+
+fn validate_vehicle(
+    c: &Check,
+    v: &VehicleSpec,
+    vp: &crate::params::VehicleParams,
+) -> Result<(), SceneError> {
     c.range("vehicle.mass_kg", v.mass_kg, 0.0, 1.0e8, true)?;
     if let Some(i) = v.inertia_kgm2 {
         for (k, x) in i.iter().enumerate() {
@@ -156,7 +188,7 @@ fn validate_vehicle(c: &Check, v: &VehicleSpec, _dt: f32) -> Result<(), SceneErr
     } else {
         c.required("vehicle.inertia_kgm2", None, "(or vehicle.inertia_box_m)")?;
     }
-    c.range("vehicle.gravity_mps2", v.gravity_mps2, 0.0, 100.0, true)?;
+    c.range("vehicle.gravity_mps2", vp.gravity_mps2, 0.0, 100.0, true)?;
     if let Some(w) = v.weight_n {
         c.pos("vehicle.weight_n", w)?;
     }
@@ -170,15 +202,12 @@ fn validate_vehicle(c: &Check, v: &VehicleSpec, _dt: f32) -> Result<(), SceneErr
     )?;
     c.nonneg("vehicle.frontal_area_m2", v.frontal_area_m2)?;
     c.range("vehicle.drag_cd", v.drag_cd, 0.0, 10.0, false)?;
-    c.range("vehicle.ci", v.ci.unwrap_or(0.05), 0.0, 0.5, false)?;
-    c.range("vehicle.v0_mps", v.v0_mps.unwrap_or(0.5), 0.0, 100.0, true)?;
+    c.range("vehicle.ci", vp.ci, 0.0, 0.5, false)?;
+    c.range("vehicle.v0_mps", vp.v0_mps, 0.0, 100.0, true)?;
     c.range("vehicle.cg_height_m", v.cg_height_m, -10.0, 50.0, false)?;
-    let weight = v.weight_n.unwrap_or(
-        v.mass_kg * v.gravity_mps2 - v.buoyancy_volume_m3 * v.water_density_kg_m3 * v.gravity_mps2,
-    );
     c.range(
         "vehicle (effective weight = mass·g − buoyancy, N)",
-        weight,
+        vp.weight_n,
         0.0,
         f32::MAX,
         true,
@@ -192,7 +221,7 @@ fn validate_vehicle(c: &Check, v: &VehicleSpec, _dt: f32) -> Result<(), SceneErr
         false,
     )?;
     let mut names = std::collections::HashSet::new();
-    for (k, t) in v.tracks.iter().enumerate() {
+    for (k, (t, tp)) in v.tracks.iter().zip(&vp.tracks).enumerate() {
         let key = |f: &str| format!("vehicle.tracks[{k}].{f}");
         let valid = !t.name.is_empty()
             && t.name
@@ -219,7 +248,7 @@ fn validate_vehicle(c: &Check, v: &VehicleSpec, _dt: f32) -> Result<(), SceneErr
             true,
         )?;
         c.range(&key("idler_radius_m"), t.idler_radius_m, 0.0, 5.0, true)?;
-        c.range(&key("limit_deg"), t.limit_deg, 0.0, 89.0, false)?;
+        c.range(&key("limit_deg"), tp.limit_deg, 0.0, 89.0, false)?;
         c.range(
             &key("trapezoid_end_m"),
             t.trapezoid_end_m,
@@ -234,9 +263,9 @@ fn validate_vehicle(c: &Check, v: &VehicleSpec, _dt: f32) -> Result<(), SceneErr
             0.5,
             false,
         )?;
-        c.nonneg(&key("stop_stiffness_nm_rad"), t.stop_stiffness_nm_rad)?;
-        c.nonneg(&key("stop_damping_nms_rad"), t.stop_damping_nms_rad)?;
-        c.nonneg(&key("hinge_damping_nms_rad"), t.hinge_damping_nms_rad)?;
+        c.nonneg(&key("stop_stiffness_nm_rad"), tp.stop_stiffness_nm_rad)?;
+        c.nonneg(&key("stop_damping_nms_rad"), tp.stop_damping_nms_rad)?;
+        c.nonneg(&key("hinge_damping_nms_rad"), tp.hinge_damping_nms_rad)?;
         if v.grousers {
             let why = "when vehicle.grousers = true";
             c.range(
@@ -294,109 +323,4 @@ fn validate_vehicle(c: &Check, v: &VehicleSpec, _dt: f32) -> Result<(), SceneErr
     }
     c.nonneg("vehicle.loads.tow_spring_n_m", v.loads.tow_spring_n_m)?;
     Ok(())
-}
-
-/// The kernels' soil record for a scene's `[soil]` (validating ranges and required keys).
-pub fn soil_gpu(s: &SoilSpec, path: &Path) -> Result<SoilGpu, SceneError> {
-    let c = Check { path };
-    let mut g = SoilGpu {
-        rs: s.rs,
-        c: s.c_pa,
-        mat_thickness_m: f32::MAX,
-        residual_on_sheared: s.shear.residual_on_sheared as u32,
-        sheared_after_m: s.shear.sheared_after_m,
-        k_jh: s.shear.k_m,
-        ..Default::default()
-    };
-    c.range("soil.rs", s.rs, 0.0, 1.0, true)?;
-    c.nonneg("soil.c_pa", s.c_pa)?;
-    c.range("soil.phi_deg", s.phi_deg, 0.0, 60.0, false)?;
-    c.nonneg("soil.gamma_n_m3", s.gamma_n_m3)?;
-    for (key, v) in [
-        ("soil.nc", s.nc),
-        ("soil.ngamma", s.ngamma),
-        ("soil.ncr", s.ncr),
-        ("soil.ngammar", s.ngammar),
-    ] {
-        if let Some(v) = v {
-            c.range(key, v, 0.0, 1.0e4, false)?;
-        }
-    }
-    g.tan_phi = s.phi_deg.to_radians().tan();
-    let phir = match (s.phi_r_deg, s.ip_percent) {
-        (Some(v), _) => {
-            c.range("soil.phi_r_deg", v, 0.0, 60.0, false)?;
-            v
-        }
-        (None, Some(ip)) => {
-            c.range("soil.ip_percent", ip, 1.0, 500.0, false)?;
-            soil::closed_form::phi_r_from_ip_deg(ip as f64) as f32
-        }
-        (None, None) => s.phi_deg,
-    };
-    g.tan_phir = phir.to_radians().tan();
-    match s.pressure_model {
-        PressureModel::Bekker => {
-            let why = "when soil.pressure_model = \"bekker\"";
-            g.pressure_model = soil::PRESSURE_BEKKER;
-            g.kc = c.required("soil.kc", s.kc, why)?;
-            g.kphi = c.required("soil.kphi", s.kphi, why)?;
-            g.n = c.required("soil.n", s.n, why)?;
-            c.range("soil.kc", g.kc, -1.0e9, 1.0e9, false)?;
-            c.range("soil.kphi", g.kphi, -1.0e10, 1.0e10, false)?;
-            c.range("soil.n", g.n, 0.0, 2.0, true)?;
-        }
-        PressureModel::Peat => {
-            let why = "when soil.pressure_model = \"peat\"";
-            g.pressure_model = soil::PRESSURE_PEAT;
-            g.kp = c.required("soil.kp", s.kp, why)?;
-            g.mm = c.required("soil.mm", s.mm, why)?;
-            c.pos("soil.kp", g.kp)?;
-            c.nonneg("soil.mm", g.mm)?;
-            g.n = 1.0;
-            if let Some(t) = s.mat_thickness_m {
-                c.pos("soil.mat_thickness_m", t)?;
-                g.mat_thickness_m = t;
-            }
-        }
-    }
-    if s.reload_law == ReloadLaw::Rutted {
-        let why = "when soil.reload_law = \"rutted\"";
-        g.reload_law = soil::RELOAD_RUTTED;
-        g.kcr = c.required("soil.kcr", s.kcr, why)?;
-        g.kphir = c.required("soil.kphir", s.kphir, why)?;
-        c.range("soil.kcr", g.kcr, -1.0e9, 1.0e9, false)?;
-        c.range("soil.kphir", g.kphir, 0.0, 1.0e10, true)?;
-    }
-    let sh = &s.shear;
-    c.pos("soil.shear.k_m", sh.k_m)?;
-    c.nonneg("soil.shear.sheared_after_m", sh.sheared_after_m)?;
-    match sh.model {
-        ShearModel::Jh => g.shear_model = soil::SHEAR_JH,
-        ShearModel::Wong => {
-            g.shear_model = soil::SHEAR_WONG;
-            g.kr = sh.kr.unwrap_or(0.42);
-            g.kw = sh.kw_m.unwrap_or(0.037);
-            c.range("soil.shear.kr", g.kr, 0.0, 1.0, true)?;
-            c.pos("soil.shear.kw_m", g.kw)?;
-        }
-        ShearModel::Ssp => {
-            let why = "when soil.shear.model = \"ssp\"";
-            g.shear_model = soil::SHEAR_SSP;
-            g.k_omega = c.required("soil.shear.k_omega_m", sh.k_omega_m, why)?;
-            g.cpm = c.required("soil.shear.cpm", sh.cpm, why)?;
-            g.cpr = c.required("soil.shear.cpr", sh.cpr, why)?;
-            g.kpm = c.required("soil.shear.kpm", sh.kpm, why)?;
-            g.kpr = c.required("soil.shear.kpr", sh.kpr, why)?;
-            g.ssp_res_ratio = c.required("soil.shear.tau_res_ratio", sh.tau_res_ratio, why)?;
-            c.pos("soil.shear.k_omega_m", g.k_omega)?;
-            c.range("soil.shear.tau_res_ratio", g.ssp_res_ratio, 0.0, 2.0, false)?;
-        }
-    }
-    g.slip_sinkage = match s.slip_sinkage {
-        SlipSinkage::None => soil::SLIP_NONE,
-        SlipSinkage::Reece => soil::SLIP_REECE,
-        SlipSinkage::Baek => soil::SLIP_BAEK,
-    };
-    Ok(g)
 }

@@ -16,7 +16,8 @@ use glam::{Quat, Vec3};
 
 use crate::footprint::{Footprint, FootprintPose, FootprintShape};
 use crate::grid::{GridSpec, InitialSurface};
-use crate::scene::{FootprintMode, HingeKind, InternalResistance, Side, SprocketEnd, VehicleSpec};
+use crate::params::VehicleParams;
+use crate::scene::{FootprintMode, HingeKind, InternalResistance, Side, SprocketEnd};
 use crate::wrench::Wrench;
 
 /// One track's joint state.
@@ -57,8 +58,8 @@ pub struct Loads {
 /// The vehicle's state and fixed data.
 #[derive(Clone, Debug)]
 pub struct Vehicle {
-    /// Scene data.
-    pub spec: VehicleSpec,
+    /// Resolved scene data.
+    pub spec: VehicleParams,
     /// CG position (world) [m].
     pub pos: Vec3,
     /// Orientation body → world.
@@ -79,19 +80,9 @@ pub struct Vehicle {
     pub weight_n: f32,
 }
 
-fn box_inertia(m: f32, b: [f32; 3]) -> Vec3 {
-    let [x, y, z] = b;
-    Vec3::new(
-        m * (y * y + z * z) / 12.0,
-        m * (x * x + z * z) / 12.0,
-        m * (x * x + y * y) / 12.0,
-    )
-}
-
 impl Vehicle {
     /// Place the vehicle with its lower runs level on the original surface at its start point.
-    pub fn new(spec: &VehicleSpec, surface: &InitialSurface, grid: &GridSpec) -> Self {
-        let n = spec.tracks.len() as f32;
+    pub fn new(spec: &VehicleParams, surface: &InitialSurface, grid: &GridSpec) -> Self {
         let shapes = spec
             .tracks
             .iter()
@@ -114,31 +105,10 @@ impl Vehicle {
                 }
             })
             .collect();
-        let pitch_inertia = spec
-            .tracks
-            .iter()
-            .map(|t| {
-                t.pitch_inertia_kgm2.unwrap_or_else(|| {
-                    let span = t.length_m + t.sprocket_radius_m + t.idler_radius_m;
-                    spec.mass_kg / n * span * span / 12.0
-                })
-            })
-            .collect();
-        let inertia = spec
-            .inertia_kgm2
-            .map(Vec3::from)
-            .unwrap_or_else(|| box_inertia(spec.mass_kg, spec.inertia_box_m.unwrap_or([1.0; 3])));
-        let g = spec.gravity_mps2;
-        let weight_n = spec
-            .weight_n
-            .unwrap_or(spec.mass_kg * g - spec.buoyancy_volume_m3 * spec.water_density_kg_m3 * g);
+        let pitch_inertia = spec.tracks.iter().map(|t| t.pitch_inertia_kgm2).collect();
+        let inertia = Vec3::from(spec.inertia_kgm2);
         let [x, y] = spec.start_m;
         let z = surface.height(x, y, grid) + spec.cg_height_m;
-        let right = spec
-            .drive
-            .right
-            .clone()
-            .unwrap_or_else(|| spec.drive.left.clone());
         Vehicle {
             spec: spec.clone(),
             pos: Vec3::new(x, y, z),
@@ -150,19 +120,25 @@ impl Vehicle {
             shapes,
             pitch_inertia,
             inertia,
-            schedules: [Schedule::new(&spec.drive.left), Schedule::new(&right)],
-            weight_n,
+            schedules: [
+                Schedule::new(&spec.drive_left),
+                Schedule::new(&spec.drive_right),
+            ],
+            weight_n: spec.weight_n,
         }
     }
 
     fn side(&self, k: usize) -> usize {
-        let t = &self.spec.tracks[k];
-        match t.side {
-            Some(Side::Left) => 0,
-            Some(Side::Right) => 1,
-            None if t.mount_m[1] >= 0.0 => 0,
-            None => 1,
+        match self.spec.tracks[k].side {
+            Side::Left => 0,
+            Side::Right => 1,
         }
+    }
+
+    /// Replace the sprocket schedule of one side (0 left, 1 right), e.g. by a controller
+    /// between steps.
+    pub fn set_schedule(&mut self, side: usize, schedule: Schedule) {
+        self.schedules[side.min(1)] = schedule;
     }
 
     /// Sprocket angular velocity of track `k` at `t` [rad/s] (0 during settle, t < 0).
@@ -267,7 +243,7 @@ impl Vehicle {
         let mut force = Vec3::ZERO;
         let mut torque = Vec3::ZERO; // world, about the CG
         let g = spec.gravity_mps2;
-        if spec.weight_n.is_none() && spec.buoyancy_volume_m3 > 0.0 {
+        if !spec.weight_given && spec.buoyancy_volume_m3 > 0.0 {
             force.z -= spec.mass_kg * g * gravity;
             let fb = Vec3::Z * (spec.buoyancy_volume_m3 * spec.water_density_kg_m3 * g * gravity);
             force += fb;
@@ -310,9 +286,9 @@ impl Vehicle {
         // External loads.
         let vh = Vec3::new(self.vel.x, self.vel.y, 0.0);
         let speed = vh.length();
-        let v0 = spec.v0_mps.unwrap_or(0.5);
+        let v0 = spec.v0_mps;
         let rin = match spec.internal_resistance {
-            InternalResistance::Constant => spec.ci.unwrap_or(0.05) * self.weight_n,
+            InternalResistance::Constant => spec.ci * self.weight_n,
             InternalResistance::Velocity => {
                 let c = (8.0 - 2.94 * (-(speed / v0 - 1.0)).exp()) / 100.0;
                 c.clamp(0.0, 0.08) * self.weight_n

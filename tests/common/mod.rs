@@ -6,7 +6,7 @@ use rutgrid::adapter::{self, AdapterChoice};
 use rutgrid::cpu::CpuKernels;
 use rutgrid::grid::{GridSpec, InitialSurface};
 use rutgrid::soil::SoilGpu;
-use rutgrid::{Kernels, SoilGrid};
+use rutgrid::{Kernels, Params, SoilGrid};
 
 /// The adapter the GPU-path tests use.
 pub fn choice() -> AdapterChoice {
@@ -37,27 +37,23 @@ pub fn flat_grid(spec: GridSpec, soil: SoilGpu, kernels: Box<dyn Kernels>) -> So
     SoilGrid::new(spec, soil, &InitialSurface::Flat { height: 0.0 }, kernels).expect("grid")
 }
 
-/// A scene from scenes/ with `--set`-style overrides.
-pub fn scene_with(name: &str, sets: &[&str]) -> rutgrid::scene::Scene {
+/// A scene from scenes/ with `--set`-style overrides, resolved.
+pub fn scene_with(name: &str, sets: &[&str]) -> Params {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("scenes")
         .join(name);
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    rutgrid::scene::load(&path, &sets).expect("scene")
+    Params::load(&path, &sets).expect("scene")
 }
 
 /// The scene's grid on the GPU kernels of the test adapter.
-pub fn gpu_grid(scene: &rutgrid::scene::Scene) -> SoilGrid {
-    SoilGrid::for_scene(scene, gpu_kernels()).expect("grid")
+pub fn gpu_grid(p: &Params) -> SoilGrid {
+    SoilGrid::new(p.grid, p.soil, &p.surface, gpu_kernels()).expect("grid")
 }
 
 /// The Xia et al. 2023 seafloor soil (SPEC §8), linear reload, Wong hump shear.
 pub fn xia_soil() -> SoilGpu {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/xia2023_plate.toml");
-    rutgrid::scene::load(&path, &[])
-        .expect("xia scene")
-        .soil_gpu()
-        .expect("soil")
+    scene_with("xia2023_plate.toml", &[]).soil
 }
 
 /// Tiny deterministic PRNG (xorshift), so failures reproduce.

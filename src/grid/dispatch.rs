@@ -1,28 +1,28 @@
-//! Per-step uniform parameters shared by all kernels.
+//! Per-dispatch uniform parameters shared by the per-step kernels.
 
 use bytemuck::{Pod, Zeroable};
 
-/// Grid and step parameters (uniform buffer, 48 bytes).
+/// Grid and step parameters of one dispatch (uniform buffer, 48 bytes).
 ///
-/// Kept in sync with `struct Params` in `shaders/soil.wgsl`.
+/// Kept in sync with `struct DispatchParams` in `shaders/soil.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
-pub struct Params {
+pub struct DispatchParams {
     /// Cells along x.
     pub nx: u32,
     /// Cells along y.
     pub ny: u32,
     /// Tiles along x.
     pub ntx: u32,
-    /// Number of tiles in the active-tile list of this dispatch.
+    /// Number of tiles in the tile list of this dispatch.
     pub n_tiles: u32,
     /// Cell spacing h [m].
     pub cell_m: f32,
-    /// Time step [s].
+    /// Time step over which shear displacement grows [s] (0: a static press).
     pub dt_s: f32,
     /// Step counter (informational).
     pub step: u32,
-    /// Number of footprints in use (≤ [`crate::MAX_FP`]).
+    /// Number of footprints in use (≤ [`crate::wrench::MAX_FP`]).
     pub n_fp: u32,
     /// World x of the grid's lower-left corner [m].
     pub x0: f32,

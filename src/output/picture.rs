@@ -7,15 +7,15 @@ use plotters::prelude::*;
 use plotters::style::FontStyle;
 
 use crate::error::Error;
-use crate::output::write_atomic;
+use super::write_atomic;
 use crate::render::{rgb, viridis_lut, Field, RenderedMap};
 
 const FONT: &str = "sans-serif";
 
 fn draw_err(path: &Path) -> impl Fn(String) -> Error + '_ {
-    move |e| Error::Io {
+    move |reason| Error::Draw {
         path: path.to_path_buf(),
-        source: std::io::Error::other(e),
+        reason,
     }
 }
 

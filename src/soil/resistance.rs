@@ -3,8 +3,7 @@
 //! bulldozing with rutted-soil values, and Xia's velocity coefficient. Shared by the
 //! vehicle run and the drawbar rig; they report, they never act on the vehicle.
 
-use crate::error::Error;
-use crate::scene::{PressureModel, Scene, VehicleSpec};
+use crate::params::{Params, VehicleParams};
 use crate::soil::{estimators, SLIP_BAEK, SLIP_REECE};
 
 /// Soil inputs of the estimators for one scene.
@@ -53,7 +52,7 @@ pub struct TrackLoad {
 }
 
 /// Tracks mounted behind another track in the same lateral band run in its rut.
-pub fn rutted_tracks(v: &VehicleSpec) -> Vec<bool> {
+pub fn rutted_tracks(v: &VehicleParams) -> Vec<bool> {
     v.tracks
         .iter()
         .map(|t| {
@@ -66,33 +65,28 @@ pub fn rutted_tracks(v: &VehicleSpec) -> Vec<bool> {
 }
 
 impl Resistances {
-    /// Estimator inputs from a scene's soil; `v0` and `velocity` for Xia's CsV.
-    pub fn new(scene: &Scene, v0: f64, velocity: bool) -> Result<Self, Error> {
-        let s = scene.soil_gpu()?;
-        let sp = &scene.soil;
-        let phi = (sp.phi_deg as f64).to_radians();
-        let phi_r = (s.tan_phir as f64).atan();
-        let (nc0, ng0) = estimators::bearing_factors(phi);
-        let (ncr0, ngr0) = estimators::bearing_factors(phi_r);
-        Ok(Resistances {
+    /// Estimator inputs from a scene's resolved soil; `v0` [m/s] and `velocity` for Xia's CsV.
+    pub fn new(p: &Params, v0: f64, velocity: bool) -> Self {
+        let (s, e) = (&p.soil, &p.estimators);
+        Resistances {
             kc: s.kc as f64,
             kphi: s.kphi as f64,
             n: s.n as f64,
             c: s.c as f64,
-            phi,
-            phi_r,
-            gamma: sp.gamma_n_m3 as f64,
-            nc: sp.nc.map_or(nc0, f64::from),
-            ngamma: sp.ngamma.map_or(ng0, f64::from),
-            ncr: sp.ncr.map_or(ncr0, f64::from),
-            ngammar: sp.ngammar.map_or(ngr0, f64::from),
-            bekker: sp.pressure_model == PressureModel::Bekker,
+            phi: e.phi,
+            phi_r: e.phi_r,
+            gamma: e.gamma_n_m3,
+            nc: e.nc,
+            ngamma: e.ngamma,
+            ncr: e.ncr,
+            ngammar: e.ngammar,
+            bekker: e.bekker,
             kp: s.kp as f64,
             mm: s.mm as f64,
             slip_sinkage: s.slip_sinkage,
             v0,
             velocity,
-        })
+        }
     }
 
     fn compaction_at(&self, b: f64, l: f64, z: f64) -> f64 {
@@ -149,7 +143,7 @@ mod tests {
         let path =
             std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/xia2023_plate.toml");
         let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-        Resistances::new(&crate::scene::load(&path, &sets).unwrap(), 0.5, false).unwrap()
+        Resistances::new(&Params::load(&path, &sets).unwrap(), 0.5, false)
     }
 
     fn load(slip: f64) -> TrackLoad {

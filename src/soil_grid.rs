@@ -1,78 +1,20 @@
-//! The soil grid front end: owns the footprints, the active-tile lists and the step
-//! counter, and drives one set of kernels (GPU or CPU twin) through contact → reduce → commit.
+//! The soil grid: the stored tiles (a slot table over the terrain's tiles), the footprints
+//! of the current pose with the tile lists they reach, and the one set of kernels (GPU or
+//! CPU twin) that runs contact → reduce → commit. It is the only caller of [`Kernels`];
+//! [`crate::sim::Simulation`] is the only owner of a `SoilGrid` in a run.
+//!
+//! It keeps no clock: every evaluation names the time step over which shear
+//! displacement grows (0 for a static press), and a commit commits exactly the footprints
+//! and time step last evaluated.
 
 use crate::error::Error;
 use crate::footprint::Footprint;
-use crate::grid::{Cell, GridSpec, InitialSurface, Params, TILE_CELLS};
+use crate::grid::tiles::{entry_mask, entry_tile, merge_entries, NO_SLOT, TILE_ID_MASK};
+use crate::grid::{Cell, DispatchParams, GridSpec, InitialSurface, TILE_CELLS};
+use crate::kernels::{BackendInfo, Kernels, StepInputs};
+use crate::render::{MapRequest, RenderedMap, MAX_MAP_SIDE};
 use crate::soil::SoilGpu;
 use crate::wrench::{decode, Wrench, MAX_FP};
-
-/// Low 24 bits of a tile entry: the tile id; the high 8 bits are the footprint mask.
-pub const TILE_ID_MASK: u32 = 0xFF_FFFF;
-/// Slot table value of a tile that has never been touched (its cells are virgin).
-pub const NO_SLOT: u32 = u32::MAX;
-
-/// What a kernel set needs for one evaluation / commit.
-pub struct StepInputs<'a> {
-    /// Params for contact/reduce (n_tiles = active tiles).
-    pub contact_params: &'a Params,
-    /// Params for commit (n_tiles = active ∪ previously active tiles).
-    pub commit_params: &'a Params,
-    /// Soil.
-    pub soil: &'a SoilGpu,
-    /// Footprints.
-    pub fps: &'a [Footprint],
-    /// Tiles under the footprints now: [tile_id | footprint_mask << 24, storage slot].
-    pub tiles: &'a [[u32; 2]],
-    /// Tiles to commit, same form.
-    pub commit_tiles: &'a [[u32; 2]],
-}
-
-/// Which device ran the kernels (for summary.json).
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
-pub struct BackendInfo {
-    /// Adapter name.
-    pub name: String,
-    /// Device type (DiscreteGpu, Cpu, ...).
-    pub device_type: String,
-    /// Graphics backend (Vulkan, ...).
-    pub backend: String,
-}
-
-/// A set of kernels over a resident store of tiles (256 cells each, addressed by slot).
-pub trait Kernels {
-    /// Make room for at least `slots` tiles, keeping what is stored.
-    fn reserve_slots(&mut self, slots: usize) -> Result<(), Error>;
-    /// Store `cells` (256 per slot, in the order of `slots`) at the given slots.
-    fn write_tiles(&mut self, slots: &[u32], cells: &[Cell]) -> Result<(), Error>;
-    /// Read slots `0..n` back (tests and final outputs only: it costs the rut's size).
-    fn read_slots(&mut self, n: usize) -> Result<Vec<Cell>, Error>;
-    /// Bytes copied back from the device so far (0 for the CPU twin).
-    fn bytes_read_back(&self) -> u64 {
-        0
-    }
-    /// contact + reduce; returns `MAX_FP × NCOMP` reduced components. Changes no history.
-    fn evaluate(&mut self, i: &StepInputs) -> Result<Vec<f32>, Error>;
-    /// commit the step for the given footprints.
-    fn commit(&mut self, i: &StepInputs) -> Result<(), Error>;
-    /// A fused step (one submission on the GPU): contact with `contact_params.fused = 1`
-    /// commits the cells it evaluates; commit then releases `commit_tiles` (the tiles left
-    /// behind).
-    fn step(&mut self, i: &StepInputs) -> Result<Vec<f32>, Error> {
-        let w = self.evaluate(i)?;
-        self.commit(i)?;
-        Ok(w)
-    }
-    /// Render a rut map from the stored tiles (`table`: tile id → slot) with colormap `lut`.
-    fn render(
-        &mut self,
-        p: &crate::render::RenderParams,
-        table: &[u32],
-        lut: &[u32],
-    ) -> Result<crate::render::RenderedMap, Error>;
-    /// The device behind these kernels.
-    fn describe(&self) -> BackendInfo;
-}
 
 /// A soil grid with its kernels.
 pub struct SoilGrid {
@@ -84,13 +26,14 @@ pub struct SoilGrid {
     slot_of: Vec<u32>,
     n_slots: usize,
     fps: Vec<Footprint>,
+    /// Time step of the footprints set last [s].
+    dt_s: f32,
     tiles: Vec<[u32; 2]>,
     commit_tiles: Vec<[u32; 2]>,
     /// Tiles committed last step but out of reach now (the fused step's commit list).
     leaving_tiles: Vec<[u32; 2]>,
     last_committed: Vec<u32>,
     step: u32,
-    dt_s: f32,
 }
 
 impl SoilGrid {
@@ -103,11 +46,10 @@ impl SoilGrid {
         kernels: Box<dyn Kernels>,
     ) -> Result<Self, Error> {
         if spec.n_tiles() as u64 > TILE_ID_MASK as u64 {
-            return Err(Error::Physics(format!(
-                "grid of {} tiles exceeds the {} tiles a tile entry can address; use a coarser terrain.cell_m",
-                spec.n_tiles(),
-                TILE_ID_MASK
-            )));
+            return Err(Error::TooManyTiles {
+                tiles: spec.n_tiles() as u64,
+                max: TILE_ID_MASK as u64,
+            });
         }
         Ok(SoilGrid {
             spec,
@@ -117,26 +59,13 @@ impl SoilGrid {
             slot_of: vec![NO_SLOT; spec.n_tiles() as usize],
             n_slots: 0,
             fps: Vec::new(),
+            dt_s: 0.0,
             tiles: Vec::new(),
             commit_tiles: Vec::new(),
             leaving_tiles: Vec::new(),
             last_committed: Vec::new(),
             step: 0,
-            dt_s: 1e-3,
         })
-    }
-
-    /// The grid, soil and original surface a scene describes, on `kernels`.
-    pub fn for_scene(
-        scene: &crate::scene::Scene,
-        kernels: Box<dyn Kernels>,
-    ) -> Result<Self, Error> {
-        SoilGrid::new(
-            scene.grid_spec(),
-            scene.soil_gpu()?,
-            &scene.initial_surface()?,
-            kernels,
-        )
     }
 
     /// Give every tile in `ids` a storage slot, uploading virgin cells for new ones.
@@ -184,9 +113,9 @@ impl SoilGrid {
         &self.slot_of
     }
 
-    /// The kernels (for rendering and transfer accounting).
-    pub fn kernels_mut(&mut self) -> &mut dyn Kernels {
-        self.kernels.as_mut()
+    /// Bytes the kernels have copied back from their device so far.
+    pub fn bytes_read_back(&self) -> u64 {
+        self.kernels.bytes_read_back()
     }
 
     /// The original surface.
@@ -210,13 +139,10 @@ impl SoilGrid {
     pub fn steps(&self) -> u32 {
         self.step
     }
-    /// Set the time step used for shear-displacement growth [s].
-    pub fn set_dt(&mut self, dt_s: f32) {
-        self.dt_s = dt_s;
-    }
 
-    /// Set the footprints of this step (at most [`MAX_FP`]) and the tiles they can touch.
-    pub fn set_footprints(&mut self, fps: &[Footprint]) -> Result<(), Error> {
+    /// Set the footprints (at most [`MAX_FP`]) and the time step `dt_s` [s] of the next
+    /// evaluation or step, and the tiles they can touch.
+    fn set_footprints(&mut self, fps: &[Footprint], dt_s: f32) -> Result<(), Error> {
         if fps.len() > MAX_FP {
             return Err(Error::TooManyFootprints {
                 n: fps.len(),
@@ -224,7 +150,7 @@ impl SoilGrid {
             });
         }
         self.fps = fps.to_vec();
-        // Tile entries are `tile_id | footprint_mask << 24` (see contact.wgsl).
+        self.dt_s = dt_s;
         let margin = 2.0 * self.spec.cell_m;
         let mut pairs: Vec<(u32, u32)> = Vec::new();
         let mut ids = Vec::new();
@@ -234,32 +160,17 @@ impl SoilGrid {
             self.spec.tiles_in_rect(x0, x1, y0, y1, &mut ids);
             pairs.extend(ids.iter().map(|&t| (t, 1u32 << k)));
         }
+        // Tiles pressed last step and out of reach now still get committed (released).
         for &t in &self.last_committed {
-            pairs.push((t & TILE_ID_MASK, 0));
+            pairs.push((t, 0));
         }
         pairs.sort_unstable();
-        let merge = |pairs: &[(u32, u32)], keep_empty: bool| -> Vec<u32> {
-            let mut out: Vec<u32> = Vec::new();
-            let mut last = u32::MAX;
-            for &(t, m) in pairs {
-                if m == 0 && !keep_empty {
-                    continue;
-                }
-                if t == last {
-                    *out.last_mut().expect("pushed before") |= m << 24;
-                } else {
-                    out.push(t | m << 24);
-                    last = t;
-                }
-            }
-            out
-        };
-        let tiles = merge(&pairs, false);
-        let commit_tiles = merge(&pairs, true);
-        self.allocate(commit_tiles.iter().map(|e| e & TILE_ID_MASK))?;
+        let tiles = merge_entries(&pairs, false);
+        let commit_tiles = merge_entries(&pairs, true);
+        self.allocate(commit_tiles.iter().map(|&e| entry_tile(e)))?;
         let with_slot = |v: Vec<u32>, slot_of: &[u32]| -> Vec<[u32; 2]> {
             v.into_iter()
-                .map(|e| [e, slot_of[(e & TILE_ID_MASK) as usize]])
+                .map(|e| [e, slot_of[entry_tile(e) as usize]])
                 .collect()
         };
         self.tiles = with_slot(tiles, &self.slot_of);
@@ -269,18 +180,18 @@ impl SoilGrid {
             .commit_tiles
             .iter()
             .copied()
-            .filter(|e| e[0] >> 24 == 0)
+            .filter(|e| entry_mask(e[0]) == 0)
             .collect();
         Ok(())
     }
 
-    /// Tiles under the current footprints, as [`tile_id | footprint_mask << 24`, slot].
+    /// Tiles under the current footprints, as [tile entry, slot].
     pub fn active_tiles(&self) -> &[[u32; 2]] {
         &self.tiles
     }
 
-    fn params(&self, n_tiles: usize) -> Params {
-        Params {
+    fn params(&self, n_tiles: usize) -> DispatchParams {
+        DispatchParams {
             nx: self.spec.nx,
             ny: self.spec.ny,
             ntx: self.spec.ntx(),
@@ -321,36 +232,48 @@ impl SoilGrid {
     }
 
     fn after_commit(&mut self) {
-        self.last_committed = self.tiles.iter().map(|e| e[0] & TILE_ID_MASK).collect();
+        self.last_committed = self.tiles.iter().map(|e| entry_tile(e[0])).collect();
         self.step += 1;
     }
 
-    /// Soil wrench on each footprint at the current poses, without changing the soil.
-    pub fn evaluate(&mut self) -> Result<Vec<Wrench>, Error> {
-        let n = self.fps.len();
+    /// Soil wrench on each of `fps` with shear growing over `dt_s` [s] (0: a static
+    /// press), without changing the soil. [`SoilGrid::commit`] then commits exactly this.
+    pub fn evaluate(&mut self, fps: &[Footprint], dt_s: f32) -> Result<Vec<Wrench>, Error> {
+        self.set_footprints(fps, dt_s)?;
         let raw = self.run(false, |k, i| k.evaluate(i))?;
-        Ok(decode(&raw, n))
+        Ok(decode(&raw, fps.len()))
     }
 
-    /// Commit the current poses into the soil history.
+    /// Commit the footprints and time step last evaluated into the soil history.
     pub fn commit(&mut self) -> Result<(), Error> {
         self.run(false, |k, i| k.commit(i))?;
         self.after_commit();
         Ok(())
     }
 
-    /// Evaluate and commit in one go; returns the wrenches at the current poses.
-    pub fn step(&mut self) -> Result<Vec<Wrench>, Error> {
-        let n = self.fps.len();
+    /// Evaluate `fps` over `dt_s` [s] and commit in one go (one submission on the GPU);
+    /// returns the wrenches.
+    pub fn step(&mut self, fps: &[Footprint], dt_s: f32) -> Result<Vec<Wrench>, Error> {
+        self.set_footprints(fps, dt_s)?;
         let raw = self.run(true, |k, i| k.step(i))?;
         self.after_commit();
-        Ok(decode(&raw, n))
+        Ok(decode(&raw, fps.len()))
     }
 
     /// Restore stored tiles (a saved state's slot table and cells).
     pub fn load_tiles(&mut self, table: &[u32], cells: &[Cell]) -> Result<(), Error> {
-        if table.len() != self.slot_of.len() || !cells.len().is_multiple_of(TILE_CELLS as usize) {
-            return Err(Error::Physics("saved state does not match the grid".into()));
+        if table.len() != self.slot_of.len() {
+            return Err(Error::StateMismatch(format!(
+                "slot table of {} tiles, the grid has {}",
+                table.len(),
+                self.slot_of.len()
+            )));
+        }
+        if !cells.len().is_multiple_of(TILE_CELLS as usize) {
+            return Err(Error::StateMismatch(format!(
+                "{} cells is not a whole number of {TILE_CELLS}-cell tiles",
+                cells.len()
+            )));
         }
         let n = cells.len() / TILE_CELLS as usize;
         self.kernels.reserve_slots(n)?;
@@ -362,23 +285,21 @@ impl SoilGrid {
     }
 
     /// Render a rut map on the kernels' device; only the image comes back.
-    pub fn render(
-        &mut self,
-        req: &crate::render::MapRequest,
-    ) -> Result<crate::render::RenderedMap, Error> {
+    pub fn render(&mut self, req: &MapRequest) -> Result<RenderedMap, Error> {
         let p = req.params(&self.spec);
-        if p.out_w == 0 || p.out_h == 0 || p.out_w > 16384 || p.out_h > 16384 {
-            return Err(Error::Physics(format!(
-                "map size {}×{} px; allowed 1…16384 per side",
-                p.out_w, p.out_h
-            )));
+        if p.out_w == 0 || p.out_h == 0 || p.out_w > MAX_MAP_SIDE || p.out_h > MAX_MAP_SIDE {
+            return Err(Error::MapSize {
+                width: p.out_w,
+                height: p.out_h,
+                max: MAX_MAP_SIDE,
+            });
         }
         let lut = crate::render::viridis_lut();
         self.kernels.render(&p, &self.slot_of, &lut)
     }
 
     /// Start over on virgin soil on `surface`.
-    pub fn reset(&mut self, surface: &InitialSurface) -> Result<(), Error> {
+    pub fn reset(&mut self, surface: &InitialSurface) {
         self.surface = surface.clone();
         self.slot_of.iter_mut().for_each(|s| *s = NO_SLOT);
         self.n_slots = 0;
@@ -388,24 +309,27 @@ impl SoilGrid {
         self.commit_tiles.clear();
         self.leaving_tiles.clear();
         self.step = 0;
-        Ok(())
     }
 
     /// Replace every cell (tile-major order, see [`GridSpec::index`]); for saved states and
     /// tests. Every tile is stored afterwards.
     pub fn upload_cells(&mut self, cells: &[Cell]) -> Result<(), Error> {
         if cells.len() != self.spec.storage_len() {
-            return Err(Error::Physics(format!(
-                "cell state has {} cells, the grid needs {}",
-                cells.len(),
-                self.spec.storage_len()
-            )));
+            return Err(Error::CellCount {
+                got: cells.len(),
+                need: self.spec.storage_len(),
+            });
         }
         self.allocate(0..self.spec.n_tiles())?;
         let slots: Vec<u32> = (0..self.spec.n_tiles())
             .map(|t| self.slot_of[t as usize])
             .collect();
         self.kernels.write_tiles(&slots, cells)
+    }
+
+    /// The stored tiles as they are on the device (slots `0..stored_tiles()`).
+    pub fn stored_cells(&mut self) -> Result<Vec<Cell>, Error> {
+        self.kernels.read_slots(self.n_slots)
     }
 
     /// Every cell in tile-major order (see [`GridSpec::index`]): stored tiles read back,

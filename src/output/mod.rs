@@ -1,5 +1,15 @@
-//! Output files, written to a temporary file beside the target and renamed into place,
-//! so a crash never leaves half a file.
+//! Everything a run writes, in the library so every face (CLI, tests, Python) gets the same
+//! files: time series and tables ([`Table`]), `summary.json` ([`summary`]), rut maps
+//! ([`maps`]), plots ([`plots`], drawn by [`picture`]) and exports ([`export`]). Every file
+//! is written to a temporary file beside the target and renamed into place, so a crash
+//! never leaves half a file.
+
+pub mod export;
+pub mod maps;
+pub mod picture;
+pub mod plots;
+pub mod runs;
+pub mod summary;
 
 use std::io::Write;
 use std::path::Path;

@@ -4,10 +4,15 @@
 
 use std::path::Path;
 
-use crate::backend::{SoilGrid, NO_SLOT};
+use super::{decimal, write_atomic};
 use crate::error::Error;
+use crate::grid::tiles::NO_SLOT;
 use crate::grid::{Cell, GridSpec, InitialSurface};
-use crate::output::{decimal, write_atomic};
+use crate::kernels::Kernels;
+use crate::render::{MapRequest, RenderedMap};
+use crate::sim::Simulation;
+use crate::soil::SoilGpu;
+use crate::soil_grid::SoilGrid;
 
 /// Encode a row-major float32 array of shape (rows, cols) as NumPy `.npy` (format 1.0).
 pub fn npy_bytes(rows: usize, cols: usize, data: &[f32]) -> Vec<u8> {
@@ -88,9 +93,9 @@ pub fn write_field(dir: &Path, name: &str, spec: &GridSpec, values: &[f32]) -> R
             &mut std::io::Cursor::new(&mut bytes),
             image::ImageFormat::Png,
         )
-        .map_err(|e| Error::Io {
+        .map_err(|e| Error::Draw {
             path: dir.join(format!("{name}.png")),
-            source: std::io::Error::other(e.to_string()),
+            reason: e.to_string(),
         })?;
     write_atomic(&dir.join(format!("{name}.png")), &bytes)?;
     let sidecar = serde_json::json!({
@@ -112,21 +117,28 @@ pub fn write_field(dir: &Path, name: &str, spec: &GridSpec, values: &[f32]) -> R
     )
 }
 
-/// Export the final surface and rut depth of `grid` into `dir`.
-pub fn export_surfaces(grid: &mut SoilGrid, dir: &Path) -> Result<(), Error> {
-    let spec = *grid.spec();
-    let cells = grid.cells()?;
+/// Export the final surface and rut depth of the simulation's grid into `dir`.
+pub fn export_surfaces(sim: &mut Simulation, dir: &Path) -> Result<(), Error> {
+    let spec = *sim.grid().spec();
+    let cells = sim.cells()?;
+    export_fields(&spec, &cells, dir)
+}
+
+/// Write `surface` and `depth` (.npy, 16-bit PNG, sidecar) of `cells` (tile-major, as
+/// [`crate::soil_grid::SoilGrid::cells`] returns them) into `dir`.
+pub fn export_fields(spec: &GridSpec, cells: &[Cell], dir: &Path) -> Result<(), Error> {
+    let spec = *spec;
     write_field(
         dir,
         "surface",
         &spec,
-        &field_rows(&spec, &cells, |c| c.surf),
+        &field_rows(&spec, cells, |c| c.surf),
     )?;
     write_field(
         dir,
         "depth",
         &spec,
-        &field_rows(&spec, &cells, |c| c.depth()),
+        &field_rows(&spec, cells, |c| c.depth()),
     )
 }
 
@@ -157,10 +169,12 @@ enum SurfaceRecord {
     },
 }
 
-/// Save the grid (stored tiles, slot table, geometry, original surface) to `path`.
-pub fn save_state(grid: &mut SoilGrid, scene: &str, path: &Path) -> Result<(), Error> {
-    let spec = *grid.spec();
-    let surface = match grid.surface().clone() {
+/// Save the simulation's grid (stored tiles, slot table, geometry, original surface) to
+/// `path`.
+pub fn save_state(sim: &mut Simulation, path: &Path) -> Result<(), Error> {
+    let spec = *sim.grid().spec();
+    let scene = sim.params().name.clone();
+    let surface = match sim.grid().surface().clone() {
         InitialSurface::Flat { height } => SurfaceRecord::Flat(height),
         InitialSurface::Plane {
             height,
@@ -182,26 +196,25 @@ pub fn save_state(grid: &mut SoilGrid, scene: &str, path: &Path) -> Result<(), E
         },
     };
     let header = StateHeader {
-        scene: scene.to_string(),
+        scene,
         nx: spec.nx,
         ny: spec.ny,
         cell_m: spec.cell_m,
         x0: spec.x0,
         y0: spec.y0,
-        stored_tiles: grid.stored_tiles(),
+        stored_tiles: sim.grid().stored_tiles(),
         surface,
     };
     let json = serde_json::to_vec(&header).map_err(|e| Error::Io {
         path: path.to_path_buf(),
         source: e.into(),
     })?;
-    let n = grid.stored_tiles();
-    let stored = grid.kernels_mut().read_slots(n)?;
+    let stored = sim.stored_cells()?;
     let mut out = Vec::with_capacity(16 + json.len() + stored.len() * 44);
     out.extend_from_slice(MAGIC);
     out.extend_from_slice(&(json.len() as u64).to_le_bytes());
     out.extend_from_slice(&json);
-    out.extend_from_slice(bytemuck::cast_slice(grid.slot_table()));
+    out.extend_from_slice(bytemuck::cast_slice(sim.grid().slot_table()));
     out.extend_from_slice(bytemuck::cast_slice(&stored));
     write_atomic(path, &out)
 }
@@ -222,9 +235,9 @@ pub struct SavedState {
 
 /// Read a state written by [`save_state`].
 pub fn load_state(path: &Path) -> Result<SavedState, Error> {
-    let bad = |why: &str| Error::Io {
+    let bad = |why: &str| Error::BadState {
         path: path.to_path_buf(),
-        source: std::io::Error::other(format!("not a rutgrid state: {why}")),
+        reason: why.to_string(),
     };
     let bytes = std::fs::read(path).map_err(|e| Error::Io {
         path: path.to_path_buf(),
@@ -290,4 +303,16 @@ pub fn load_state(path: &Path) -> Result<SavedState, Error> {
         table,
         cells,
     })
+}
+
+/// Render a saved state on `kernels` (the state's grid, stored tiles loaded).
+pub fn render_state(
+    st: &SavedState,
+    kernels: Box<dyn Kernels>,
+    req: &MapRequest,
+) -> Result<RenderedMap, Error> {
+    // Rendering reads only the stored cells; the soil record is not needed.
+    let mut grid = SoilGrid::new(st.spec, SoilGpu::default(), &st.surface, kernels)?;
+    grid.load_tiles(&st.table, &st.cells)?;
+    grid.render(req)
 }

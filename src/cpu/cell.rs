@@ -1,0 +1,370 @@
+//! CPU twins of the per-cell functions of `shaders/soil.wgsl`, one Rust function per WGSL
+//! function with the same name, arguments and branches (tests/layout.rs checks that every
+//! WGSL function has its twin here). The kernels' twins (`contact`, `commit`, `reduce`,
+//! `render`) call these exactly where the WGSL kernels call theirs.
+
+use glam::{Vec2, Vec3};
+
+use crate::footprint::Footprint;
+use crate::grid::{Cell, F_BOGGED, F_IN_CONTACT, F_SHEARED_PREV, PASS_MASK};
+use crate::soil::{
+    SoilGpu, PRESSURE_PEAT, RELOAD_RUTTED, SHEAR_SSP, SHEAR_WONG, SLIP_BAEK, SLIP_REECE,
+};
+
+/// Cap on 1/n_z on steep arc ends (kept in sync with `MIN_NZ` in soil.wgsl): the Bekker
+/// law is a vertical-pressure law, so the reaction on an inclined element is p·A_h·n/n_z;
+/// capping keeps a near-vertical arc end from producing unbounded horizontal force.
+pub const MIN_NZ: f32 = 0.3;
+/// "No bottom here" height (kept in sync with `BIG` in soil.wgsl).
+pub const BIG: f32 = 1.0e30;
+
+/// Virgin loading pressure [Pa] at sinkage `z` [m] (Bekker, or peat with hydraulic diameter `dh`).
+/// Twin of `virgin_pressure` in soil.wgsl.
+pub fn virgin_pressure(s: &SoilGpu, b: f32, dh: f32, z: f32) -> f32 {
+    if z <= 0.0 {
+        return 0.0;
+    }
+    if s.pressure_model == PRESSURE_PEAT {
+        return s.kp * z + (4.0 * s.mm / dh) * z * z;
+    }
+    (s.kc / b + s.kphi) * z.powf(s.n)
+}
+
+/// Sinkage of the rebounded surface after unloading from `z1`. Twin of `rebound_sinkage`.
+pub fn rebound_sinkage(s: &SoilGpu, z1: f32) -> f32 {
+    z1 * (1.0 - s.rs)
+}
+
+/// Pressure at compression sinkage `zc` of a cell with history (z1, p1). Twin of `cell_pressure`.
+#[allow(clippy::too_many_arguments)]
+pub fn cell_pressure(
+    s: &SoilGpu,
+    b: f32,
+    dh: f32,
+    z1: f32,
+    p1: f32,
+    zc: f32,
+    earlier: bool,
+) -> f32 {
+    if zc >= z1 || z1 <= 0.0 {
+        return virgin_pressure(s, b, dh, zc);
+    }
+    let zu = rebound_sinkage(s, z1);
+    if zc <= zu {
+        return 0.0;
+    }
+    if s.reload_law == RELOAD_RUTTED && earlier {
+        let pr = (s.kcr / b + s.kphir) * (zc - zu).powf(s.n);
+        return pr.min(p1);
+    }
+    p1 * (1.0 - (z1 - zc) / (z1 * s.rs))
+}
+
+/// Shear stress [Pa] at shear displacement `j` [m] under pressure `p`. Twin of `shear_stress`.
+pub fn shear_stress(s: &SoilGpu, j: f32, p: f32, residual: bool) -> f32 {
+    if residual {
+        return p.max(0.0) * s.tan_phir * (1.0 - (-j / s.k_jh).exp());
+    }
+    let tmax = s.c + p.max(0.0) * s.tan_phi;
+    if s.shear_model == SHEAR_WONG {
+        let a = 1.0 / (s.kr * (1.0 - (-1.0f32).exp())) - 1.0;
+        return tmax * s.kr * (1.0 + a * (1.0 - j / s.kw).exp()) * (1.0 - (-j / s.kw).exp());
+    }
+    if s.shear_model == SHEAR_SSP {
+        let e = (-j / s.k_omega).exp();
+        let m = (1.0 - s.cpm) * (1.0 - s.cpm) - (e - s.cpm) * (e - s.cpm);
+        let r = (e - s.cpr) * (e - s.cpr) - (1.0 - s.cpr) * (1.0 - s.cpr);
+        return s.kpm * m * tmax + s.kpr * r * (s.ssp_res_ratio * tmax);
+    }
+    tmax * (1.0 - (-j / s.k_jh).exp())
+}
+
+/// Slip sinkage [m] a cell should have reached at |j| and compression `zc` under
+/// footprint `fp` (its slip, grouser height and length). Twin of `slip_sinkage_target`.
+pub fn slip_sinkage_target(s: &SoilGpu, fp: &Footprint, j: f32, zc: f32) -> f32 {
+    if s.slip_sinkage == SLIP_REECE {
+        // Reece's h_g·i/(1 − i), reached where j = i·L (the rear of the contact).
+        let i = fp.slip.clamp(0.0, 0.95);
+        if i <= 0.0 {
+            return 0.0;
+        }
+        return fp.grouser_h * i / (1.0 - i) * (j / (i * 2.0 * fp.half_len)).min(1.0);
+    }
+    if s.slip_sinkage == SLIP_BAEK {
+        let jm = 0.009 * (j * 1000.0);
+        return zc * 2.78 * (1.0 - (-jm.powf(1.77)).exp());
+    }
+    0.0
+}
+
+/// Result of evaluating one cell against one footprint (twin of `struct Eval`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Eval {
+    /// The cell is pressed (p > 0).
+    pub hit: bool,
+    /// Pressed, or a pass under way with the grousers still in the soil (gap < h_g).
+    pub engaged: bool,
+    /// Compression sinkage below the slip-lowered original surface [m].
+    pub zc: f32,
+    /// Track bottom height at the cell [m].
+    pub bottom: f32,
+    /// Normal pressure [Pa].
+    pub p: f32,
+    /// Shear stress [Pa].
+    pub tau: f32,
+    /// Loaded horizontal area [m²].
+    pub area: f32,
+    /// Unit bottom normal (up).
+    pub n: Vec3,
+    /// Tangential slip velocity of the track relative to the soil [m/s].
+    pub vs: Vec3,
+    /// Shear displacement after this step [m].
+    pub j: Vec2,
+    /// Along-track horizontal coordinate [m], ≥ 0 in the front half.
+    pub d: f32,
+    /// Cell point relative to the footprint centre [m].
+    pub rel: Vec3,
+}
+
+/// Twin of `profile_bottom` in soil.wgsl: (height above cz, normal along, normal up, along coverage).
+pub fn profile_bottom(fp: &Footprint, d: f32, h: f32) -> [f32; 4] {
+    let ct = fp.cos_pitch;
+    let st = fp.sin_pitch;
+    let seg = fp.half_len * ct;
+    let r_end = if d >= 0.0 { fp.r_front } else { fp.r_rear };
+    let mut cov = 1.0f32;
+    if r_end <= 0.0 {
+        cov = ((seg - d.abs()) / h + 0.5).clamp(0.0, 1.0);
+    }
+    let mut best = BIG;
+    let mut na = 0.0f32;
+    let mut nu = 1.0f32;
+    if d.abs() <= seg || (r_end <= 0.0 && cov > 0.0) {
+        best = d * st / ct;
+        na = -st;
+        nu = ct;
+        let xr = (d / ct).abs() - (fp.half_len - fp.trap_len);
+        if fp.trap_len > 0.0 && xr > 0.0 {
+            let slope = fp.trap_rise / fp.trap_len
+                * if d > 0.0 {
+                    1.0
+                } else if d < 0.0 {
+                    -1.0
+                } else {
+                    0.0
+                };
+            best += xr.min(fp.trap_len) * slope.abs() * ct;
+            let nl = 1.0 / (1.0 + slope * slope).sqrt();
+            na = (-slope * ct - st) * nl;
+            nu = (-slope * st + ct) * nl;
+        }
+        if fp.grouser_pitch > 0.0 {
+            let q = (d / ct + fp.belt_phase) / fp.grouser_pitch;
+            let g = (q - q.floor()) * fp.grouser_pitch;
+            if g < fp.grouser_t {
+                best -= fp.grouser_h;
+            }
+        }
+    }
+    for (r, sign) in [(fp.r_front, 1.0f32), (fp.r_rear, -1.0f32)] {
+        if r > 0.0 {
+            let rz = r + fp.trap_rise;
+            let dc = sign * fp.half_len * ct - rz * st;
+            let hc = sign * fp.half_len * st + rz * ct;
+            let q = d - dc;
+            if q.abs() < r {
+                let hh = hc - (r * r - q * q).sqrt();
+                if hh < best {
+                    best = hh;
+                    na = -q / r;
+                    nu = (hc - hh) / r;
+                }
+            }
+        }
+    }
+    [best, na, nu, cov]
+}
+
+/// Twin of `eval_cell` in soil.wgsl: evaluate cell `c` at world (x, y), changing nothing.
+pub fn eval_cell(s: &SoilGpu, fp: &Footprint, c: &Cell, x: f32, y: f32, h: f32, dt: f32) -> Eval {
+    let mut e = Eval {
+        bottom: BIG,
+        n: Vec3::Z,
+        ..Default::default()
+    };
+    let dx = x - fp.cx;
+    let dy = y - fp.cy;
+    let d = dx * fp.cos_yaw + dy * fp.sin_yaw;
+    let sl = -dx * fp.sin_yaw + dy * fp.cos_yaw;
+    e.d = d;
+    let cov_s = ((fp.half_width - sl.abs()) / h + 0.5).clamp(0.0, 1.0);
+    if cov_s <= 0.0 {
+        return e;
+    }
+    let pb = profile_bottom(fp, d, h);
+    if pb[0] >= BIG || pb[3] <= 0.0 {
+        return e;
+    }
+    let bottom = fp.cz + pb[0] + sl * fp.tan_roll;
+    let base = c.z0 - c.ss;
+    let zc = base - bottom;
+    let passes = c.flags & PASS_MASK;
+    let new_pass = c.flags & F_IN_CONTACT == 0;
+    let earlier_passes = if new_pass {
+        passes
+    } else {
+        passes.wrapping_sub(1)
+    };
+    let p = cell_pressure(
+        s,
+        fp.bekker_b,
+        fp.hyd_diam,
+        c.z1,
+        c.p1,
+        zc,
+        earlier_passes > 0,
+    );
+    if p <= 0.0 {
+        let gap = rebound_sinkage(s, c.z1) - zc;
+        if new_pass || gap >= fp.grouser_h {
+            return e;
+        }
+    } else {
+        e.hit = true;
+        e.area = h * h * cov_s * pb[3];
+    }
+    e.engaged = true;
+    e.zc = zc;
+    e.bottom = bottom;
+    e.p = p.max(0.0);
+    let uh = Vec3::new(fp.cos_yaw, fp.sin_yaw, 0.0);
+    let vh = Vec3::new(-fp.sin_yaw, fp.cos_yaw, 0.0);
+    e.n = (pb[1] * uh + pb[2] * Vec3::Z - pb[2] * fp.tan_roll * vh).normalize();
+    let t = pb[2] * uh - pb[1] * Vec3::Z;
+    e.rel = Vec3::new(dx, dy, bottom - fp.cz);
+    let vframe = Vec3::new(fp.vx, fp.vy, fp.vz) + Vec3::new(fp.wx, fp.wy, fp.wz).cross(e.rel);
+    let vbp = vframe - fp.v_belt * t;
+    e.vs = vbp - vbp.dot(e.n) * e.n;
+    let j0 = if new_pass {
+        Vec2::ZERO
+    } else {
+        Vec2::new(c.jx, c.jy)
+    };
+    let src = Vec2::new(e.vs.x, e.vs.y) * dt;
+    if fp.v_belt.abs() > 1.0e-6 {
+        let sgn = fp.v_belt.signum();
+        let a = fp.v_belt.abs() - sgn * vframe.dot(t);
+        let xr = fp.half_len * fp.cos_pitch - sgn * d;
+        let mut xb = xr;
+        if xr < 0.5 * h {
+            xb = (0.5 * (xr + 0.5 * h)).max(0.05 * h);
+        }
+        if a >= 0.0 {
+            e.j = (j0 + src) / (1.0 + a * dt / xb);
+        } else {
+            e.j = j0 + src - j0 * (a * dt / xb);
+        }
+    } else {
+        e.j = j0 + src;
+    }
+    let mut residual = c.flags & F_SHEARED_PREV != 0;
+    if new_pass {
+        residual = c.jmax >= s.sheared_after_m && passes > 0;
+    }
+    residual = residual && s.residual_on_sheared == 1;
+    if e.hit {
+        e.tau = shear_stress(s, e.j.length(), p, residual);
+    }
+    e
+}
+
+/// Twin of `released` in soil.wgsl: the pass ends, the surface rebounds elastically.
+pub fn released(s: &SoilGpu, c: &Cell) -> Cell {
+    let mut o = *c;
+    o.flags = c.flags & !F_IN_CONTACT;
+    o.surf = c.z0 - c.ss - rebound_sinkage(s, c.z1);
+    o.p = 0.0;
+    o.tau = 0.0;
+    o
+}
+
+/// Twin of `committed` in soil.wgsl: the cell after this step under footprint `fp`.
+pub fn committed(s: &SoilGpu, fp: &Footprint, c: &Cell, e: &Eval) -> Cell {
+    let mut o = *c;
+    let mut passes = c.flags & PASS_MASK;
+    let mut flags = c.flags;
+    if c.flags & F_IN_CONTACT == 0 {
+        flags &= !F_SHEARED_PREV;
+        if passes > 0 && c.jmax >= s.sheared_after_m {
+            flags |= F_SHEARED_PREV;
+        }
+        passes = (passes + 1).min(PASS_MASK);
+    }
+    flags = (flags & !PASS_MASK) | passes | F_IN_CONTACT;
+    if s.pressure_model == PRESSURE_PEAT && e.zc > s.mat_thickness_m {
+        flags |= F_BOGGED;
+    }
+    o.flags = flags;
+    if e.hit && e.zc > c.z1 {
+        o.z1 = e.zc;
+        o.p1 = e.p;
+    }
+    let jl = e.j.length();
+    o.jx = e.j.x;
+    o.jy = e.j.y;
+    o.jmax = c.jmax.max(jl);
+    o.ss = c.ss.max(slip_sinkage_target(s, fp, jl, e.zc));
+    o.surf = if e.hit {
+        e.bottom
+    } else {
+        c.z0 - o.ss - rebound_sinkage(s, c.z1)
+    };
+    o.p = e.p;
+    o.tau = e.tau;
+    o
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::footprint::{FootprintPose, FootprintShape};
+
+    fn fp(trapezoid: Option<(f32, f32)>, r: f32) -> Footprint {
+        let shape = FootprintShape {
+            length: 1.4,
+            width: 0.5,
+            r_front: r,
+            r_rear: r,
+            grouser_h: 0.0,
+            side_shear: false,
+            grousers: None,
+            trapezoid,
+        };
+        Footprint::new(&shape, &FootprintPose::default())
+    }
+
+    #[test]
+    fn trapezoid_ends_rise_linearly_and_tilt_the_normal() {
+        let f = fp(Some((0.2, 0.03)), 0.2);
+        let h = 0.01;
+        assert_eq!(profile_bottom(&f, 0.0, h)[0], 0.0);
+        assert_eq!(profile_bottom(&f, 0.45, h)[0], 0.0);
+        let mid = profile_bottom(&f, 0.6, h);
+        assert!(
+            (mid[0] - 0.015).abs() < 1e-6,
+            "half way up the raised end: {mid:?}"
+        );
+        let nl = 1.0 / 1.0225f32.sqrt();
+        assert!(
+            (mid[1] + 0.15 * nl).abs() < 1e-5 && (mid[2] - nl).abs() < 1e-5,
+            "front end leans back: {mid:?}"
+        );
+        let rear = profile_bottom(&f, -0.6, h);
+        assert!((rear[0] - 0.015).abs() < 1e-6 && rear[1] > 0.0);
+        // The wheel sits on the raised end: its lowest point is at the rise.
+        assert!((profile_bottom(&f, 0.7, h)[0] - 0.03).abs() < 1e-5);
+        assert!(profile_bottom(&f, 0.8, h)[0] > 0.03);
+        // Without the trapezoid the run is straight to its ends.
+        assert_eq!(profile_bottom(&fp(None, 0.2), 0.6, h)[0], 0.0);
+    }
+}

@@ -1,0 +1,129 @@
+//! Explicit bind-group layouts, one list per entry point, and bind groups built by binding
+//! *name*, so a buffer can only land at the binding its shader declares. Kept in sync with
+//! the `@binding` declarations of `shaders/*.wgsl`; tests/layout.rs checks every entry
+//! point's used bindings, address spaces and access modes against these lists with naga.
+
+/// How a binding is declared in WGSL.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Slot {
+    /// `var<uniform>`.
+    Uniform,
+    /// `var<storage, read>`.
+    StorageRead,
+    /// `var<storage, read_write>`.
+    StorageReadWrite,
+}
+
+/// One binding of group 0.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Binding {
+    /// `@binding(n)`.
+    pub binding: u32,
+    /// The WGSL variable's name.
+    pub name: &'static str,
+    /// Its declaration.
+    pub slot: Slot,
+}
+
+const fn b(binding: u32, name: &'static str, slot: Slot) -> Binding {
+    Binding {
+        binding,
+        name,
+        slot,
+    }
+}
+
+use Slot::{StorageRead as RO, StorageReadWrite as RW, Uniform as U};
+
+/// `contact` (step.wgsl's bindings 0–4 plus the row partials).
+pub const CONTACT: &[Binding] = &[
+    b(0, "P", U),
+    b(1, "S", U),
+    b(2, "fps", RO),
+    b(3, "tiles", RO),
+    b(4, "cells", RW),
+    b(5, "partials", RW),
+];
+/// `reduce`.
+pub const REDUCE: &[Binding] = &[b(0, "P", U), b(1, "partials", RO), b(2, "wrenches", RW)];
+/// `commit` (step.wgsl's bindings 0–4).
+pub const COMMIT: &[Binding] = &[
+    b(0, "P", U),
+    b(1, "S", U),
+    b(2, "fps", RO),
+    b(3, "tiles", RO),
+    b(4, "cells", RW),
+];
+/// `pool` in render.wgsl.
+pub const POOL: &[Binding] = &[
+    b(0, "R", U),
+    b(1, "table", RO),
+    b(2, "cells", RO),
+    b(3, "pooled", RW),
+    b(4, "range", RW),
+];
+/// `render` in render.wgsl.
+pub const RENDER: &[Binding] = &[
+    b(0, "R", U),
+    b(3, "pooled", RW),
+    b(4, "range", RW),
+    b(5, "lut", RO),
+    b(6, "image", RW),
+];
+
+/// The wgpu layout for `bindings` (compute stage only).
+pub fn layout(device: &wgpu::Device, label: &str, bindings: &[Binding]) -> wgpu::BindGroupLayout {
+    let entries: Vec<wgpu::BindGroupLayoutEntry> = bindings
+        .iter()
+        .map(|x| wgpu::BindGroupLayoutEntry {
+            binding: x.binding,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Buffer {
+                ty: match x.slot {
+                    Slot::Uniform => wgpu::BufferBindingType::Uniform,
+                    Slot::StorageRead => wgpu::BufferBindingType::Storage { read_only: true },
+                    Slot::StorageReadWrite => {
+                        wgpu::BufferBindingType::Storage { read_only: false }
+                    }
+                },
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        })
+        .collect();
+    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some(label),
+        entries: &entries,
+    })
+}
+
+/// A bind group for `bindings` from buffers given by WGSL variable name. A name the
+/// layout needs but `buffers` lacks is a programming error caught on first use by every
+/// GPU test, so it panics with the names.
+pub fn group(
+    device: &wgpu::Device,
+    layout: &wgpu::BindGroupLayout,
+    bindings: &[Binding],
+    buffers: &[(&str, &wgpu::Buffer)],
+) -> wgpu::BindGroup {
+    let entries: Vec<wgpu::BindGroupEntry<'_>> = bindings
+        .iter()
+        .map(|x| {
+            let buf = buffers
+                .iter()
+                .find(|(n, _)| *n == x.name)
+                .unwrap_or_else(|| panic!("no buffer for binding {} `{}`", x.binding, x.name))
+                .1;
+            wgpu::BindGroupEntry {
+                binding: x.binding,
+                resource: buf.as_entire_binding(),
+            }
+        })
+        .collect();
+    device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: None,
+        layout,
+        entries: &entries,
+    })
+}

@@ -1,0 +1,247 @@
+//! Each command's whole output: run the simulation, then write its files (all atomic) in
+//! a fixed order, and say in one line what was done.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use super::summary::{self, write_json};
+use super::{export, maps, plots, Table};
+use crate::error::Error;
+use crate::render::MapRequest;
+use crate::sim::{Body, Observer, Simulation};
+
+/// What a command did, in one line for the terminal.
+#[derive(Clone, Debug)]
+pub struct Done {
+    /// The line.
+    pub message: String,
+    /// summary.json as written.
+    pub summary: serde_json::Value,
+}
+
+/// Numbered map frames written into `DIR/frames/` every `every_s` of simulated time.
+#[derive(Clone, Debug)]
+pub struct Frames {
+    every_s: Option<f32>,
+    dir: PathBuf,
+    req: MapRequest,
+}
+
+impl Frames {
+    /// Frames every `every_s` seconds (`None`: no frames) into `out/frames`.
+    pub fn new(every_s: Option<f32>, out: &Path, req: MapRequest) -> Result<Self, Error> {
+        if let Some(f) = every_s {
+            if !(f.is_finite() && f > 0.0) {
+                return Err(Error::Argument(format!(
+                    "--png-every {f}: allowed > 0 seconds"
+                )));
+            }
+        }
+        Ok(Frames {
+            every_s,
+            dir: out.join("frames"),
+            req,
+        })
+    }
+}
+
+/// Options of `rutgrid run`'s outputs.
+#[derive(Clone, Debug)]
+pub struct RunOutputs {
+    /// The rut map's request (`rut.png` and the frames).
+    pub map: MapRequest,
+    /// Frames while running.
+    pub frames: Frames,
+    /// Save the final grid state here.
+    pub save_state: Option<PathBuf>,
+    /// Export the final surface and depth (.npy, 16-bit PNG + sidecar).
+    pub export: bool,
+    /// Show a progress bar on stderr.
+    pub progress: bool,
+}
+
+struct RunObserver {
+    rows: Vec<Vec<f64>>,
+    bar: indicatif::ProgressBar,
+    frames: Frames,
+    frame_no: usize,
+}
+
+impl Observer for RunObserver {
+    fn row(&mut self, row: &[f64]) -> Result<(), Error> {
+        self.rows.push(row.to_vec());
+        Ok(())
+    }
+    fn after_step(&mut self, sim: &mut Simulation) -> Result<(), Error> {
+        if sim.clock().steps % 500 == 0 {
+            self.bar.set_position((sim.progress() * 1000.0) as u64);
+        }
+        let (Some(f), Some(v)) = (self.frames.every_s, sim.vehicle_run()) else {
+            return Ok(());
+        };
+        let every = ((f / sim.clock().dt_s).round() as i64).max(1);
+        let k = v.step_index();
+        if k >= 0 && k % every == 0 {
+            let path = self.frames.dir.join(format!("frame_{:05}.png", self.frame_no));
+            self.frame_no += 1;
+            maps::write_sim_map(sim, &self.frames.req, &path)?;
+        }
+        Ok(())
+    }
+}
+
+fn progress_bar(show: bool, name: &str) -> indicatif::ProgressBar {
+    if !show {
+        return indicatif::ProgressBar::hidden();
+    }
+    let b = indicatif::ProgressBar::new(1000);
+    b.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{msg} [{bar:40}] {percent}% ({elapsed} / ~{duration})",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    b.set_message(name.to_string());
+    b
+}
+
+/// `rutgrid run`: drive the vehicle to the end, then write `timeseries.csv`, `rut.png`,
+/// `timeseries.png`, the optional exports and state, and `summary.json` into `out`. A run
+/// that stops physically still writes everything and then returns [`Error::Stopped`].
+pub fn vehicle(sim: &mut Simulation, out: &Path, o: RunOutputs) -> Result<Done, Error> {
+    let mut obs = RunObserver {
+        rows: Vec::new(),
+        bar: progress_bar(o.progress, &sim.params().name),
+        frames: o.frames,
+        frame_no: 0,
+    };
+    let wall = Instant::now();
+    sim.run(&mut obs)?;
+    obs.bar.finish_and_clear();
+    let wall = wall.elapsed().as_secs_f64();
+    let (header, rows) = (sim.header(), obs.rows);
+    let mut table = Table::new(&header);
+    for r in &rows {
+        table.row(r);
+    }
+    table.save(&out.join("timeseries.csv"))?;
+    maps::write_sim_map(sim, &o.map, &out.join("rut.png"))?;
+    let tracks: Vec<String> = match sim.body() {
+        Body::Vehicle(v) => v.vehicle.spec.tracks.iter().map(|t| t.name.clone()).collect(),
+        _ => Vec::new(),
+    };
+    plots::write_timeseries_png(&out.join("timeseries.png"), &header, &rows, &tracks)?;
+    if o.export {
+        export::export_surfaces(sim, out)?;
+    }
+    if let Some(p) = &o.save_state {
+        export::save_state(sim, p)?;
+    }
+    let s = summary::vehicle(sim, &rows, wall);
+    write_json(&out.join("summary.json"), &s)?;
+    if sim.status() != "ok" {
+        return Err(Error::Stopped {
+            path: sim.params().source.clone(),
+            status: sim.status().to_string(),
+            out: out.to_path_buf(),
+        });
+    }
+    let m = &s["mean"];
+    let message = format!(
+        "run: {} steps, {:.1} s simulated in {:.1} s on {}; over {:?} s: vx {:.3} m/s, body sinkage {:.3} m; wrote {}",
+        sim.clock().steps,
+        sim.time_s(),
+        wall,
+        sim.backend_info().name,
+        sim.params().report_window_s,
+        m["vx_mps"].as_f64().unwrap_or(f64::NAN),
+        m["body.sinkage_m"].as_f64().unwrap_or(f64::NAN),
+        out.display()
+    );
+    Ok(Done {
+        message,
+        summary: s,
+    })
+}
+
+/// `rutgrid plate`: press the plate through its targets, then write `plate.csv`, `rut.png`,
+/// `plate.png` and `summary.json` into `out`.
+pub fn plate(sim: &mut Simulation, out: &Path) -> Result<Done, Error> {
+    let wall = Instant::now();
+    let rows = sim.record()?;
+    let wall = wall.elapsed().as_secs_f64();
+    let mut table = Table::new(&sim.header());
+    for r in &rows {
+        table.row(r);
+    }
+    table.save(&out.join("plate.csv"))?;
+    maps::write_sim_map(sim, &MapRequest::default(), &out.join("rut.png"))?;
+    plots::write_plate_png(&out.join("plate.png"), &rows)?;
+    let s = summary::plate(sim, wall);
+    write_json(&out.join("summary.json"), &s)?;
+    let ends: Vec<String> = sim
+        .plate_run()
+        .map(|r| {
+            r.phases
+                .iter()
+                .map(|p| format!("{:.0} Pa @ {:.4} m", p.target_pa, p.sinkage_m))
+                .collect()
+        })
+        .unwrap_or_default();
+    let info = sim.backend_info();
+    let message = format!(
+        "plate: {} rows on {} ({}); {}; wrote {}",
+        rows.len(),
+        info.name,
+        info.backend,
+        ends.join(", "),
+        out.join("plate.csv").display()
+    );
+    Ok(Done {
+        message,
+        summary: s,
+    })
+}
+
+struct DrawbarObserver<F: FnMut(&str)> {
+    rows: Vec<Vec<f64>>,
+    line: F,
+}
+
+impl<F: FnMut(&str)> Observer for DrawbarObserver<F> {
+    fn row(&mut self, r: &[f64]) -> Result<(), Error> {
+        (self.line)(&format!(
+            "slip {:>6.3}: thrust {:>10.1} N (closed form {:>10.1} N, {:+.2} %), sinkage {:.4} m",
+            r[0],
+            r[1],
+            r[11],
+            r[12] * 100.0,
+            r[7]
+        ));
+        self.rows.push(r.to_vec());
+        Ok(())
+    }
+}
+
+/// `rutgrid drawbar`: the rig at every slip, one `line` per slip as it finishes, then
+/// `drawbar.csv`, `drawbar.png` and `summary.json` into `out`.
+pub fn drawbar(sim: &mut Simulation, out: &Path, line: impl FnMut(&str)) -> Result<Done, Error> {
+    let mut obs = DrawbarObserver {
+        rows: Vec::new(),
+        line,
+    };
+    let wall = Instant::now();
+    sim.run(&mut obs)?;
+    let mut table = Table::new(&sim.header());
+    for r in &obs.rows {
+        table.row(r);
+    }
+    table.save(&out.join("drawbar.csv"))?;
+    plots::write_drawbar_png(&out.join("drawbar.png"), &sim.params().name, &obs.rows)?;
+    let s = summary::drawbar(sim, wall.elapsed().as_secs_f64());
+    write_json(&out.join("summary.json"), &s)?;
+    Ok(Done {
+        message: format!("wrote {}", out.join("drawbar.csv").display()),
+        summary: s,
+    })
+}

@@ -1,0 +1,102 @@
+//! `summary.json`: what ran where, how long it took, and per command its results (SPEC §9).
+
+use std::path::Path;
+
+use serde_json::{json, Value};
+
+use super::{decimal, write_atomic};
+use crate::error::Error;
+use crate::sim::{Body, Simulation};
+
+/// The fields every command's summary has: scene, status, adapter, grid, steps, times.
+pub fn base(sim: &Simulation, wall_s: f64) -> Value {
+    let g = sim.grid().spec();
+    json!({
+        "scene": sim.params().name,
+        "status": sim.status(),
+        "adapter": sim.backend_info(),
+        "grid": { "nx": g.nx, "ny": g.ny, "cell_m": decimal(g.cell_m) },
+        "steps": sim.clock().steps,
+        "sim_time_s": sim.time_s(),
+        "wall_time_s": wall_s,
+    })
+}
+
+/// The summary of a vehicle run with its time-series `rows`: storage, real-time factor and
+/// mean, min and max of every column over `report.window_s`.
+pub fn vehicle(sim: &Simulation, rows: &[Vec<f64>], wall_s: f64) -> Value {
+    let p = sim.params();
+    let mut s = base(sim, wall_s);
+    s["stored_tiles"] = json!(sim.grid().stored_tiles());
+    s["cell_bytes"] = json!(sim.grid().cell_bytes());
+    s["real_time_factor"] = json!((sim.time_s() + p.clock.settle_s as f64) / wall_s.max(1e-9));
+    s["report_window_s"] = json!(p.report_window_s.map(decimal));
+    let stats = window_stats(&sim.header(), rows, p.report_window_s);
+    for key in ["mean", "min", "max"] {
+        s[key] = stats[key].clone();
+    }
+    s
+}
+
+/// The summary of a bevameter run: the state at the end of each target.
+pub fn plate(sim: &Simulation, wall_s: f64) -> Value {
+    let mut s = base(sim, wall_s);
+    if let Body::Plate(run) = sim.body() {
+        s["phases"] = json!(run
+            .phases
+            .iter()
+            .map(|p| json!({"target_pa": p.target_pa, "sinkage_m": p.sinkage_m, "pressure_pa": p.pressure_pa}))
+            .collect::<Vec<_>>());
+    }
+    s
+}
+
+/// The summary of a drawbar sweep: how many slips and passes.
+pub fn drawbar(sim: &Simulation, wall_s: f64) -> Value {
+    let mut s = base(sim, wall_s);
+    if let Body::Drawbar(run) = sim.body() {
+        s["slips"] = json!(run.slips().len());
+        s["passes"] = json!(run.passes());
+    }
+    s
+}
+
+/// Write a JSON value, pretty-printed with a final newline, atomically.
+pub fn write_json(path: &Path, v: &Value) -> Result<(), Error> {
+    let text = serde_json::to_string_pretty(v).map_err(|e| Error::Io {
+        path: path.to_path_buf(),
+        source: e.into(),
+    })? + "\n";
+    write_atomic(path, text.as_bytes())
+}
+
+/// mean, min and max of every column over rows with t in [t0, t1].
+pub fn window_stats(header: &[String], rows: &[Vec<f64>], window: [f32; 2]) -> serde_json::Value {
+    let sel: Vec<&Vec<f64>> = rows
+        .iter()
+        .filter(|r| r[0] >= window[0] as f64 - 1e-9 && r[0] <= window[1] as f64 + 1e-9)
+        .collect();
+    let mut mean = serde_json::Map::new();
+    let mut min = serde_json::Map::new();
+    let mut max = serde_json::Map::new();
+    for (c, name) in header.iter().enumerate() {
+        if sel.is_empty() {
+            continue;
+        }
+        let vals = sel.iter().map(|r| r[c]);
+        let n = sel.len() as f64;
+        mean.insert(
+            name.clone(),
+            serde_json::json!(vals.clone().sum::<f64>() / n),
+        );
+        min.insert(
+            name.clone(),
+            serde_json::json!(vals.clone().fold(f64::INFINITY, f64::min)),
+        );
+        max.insert(
+            name.clone(),
+            serde_json::json!(vals.fold(f64::NEG_INFINITY, f64::max)),
+        );
+    }
+    serde_json::json!({ "rows": sel.len(), "mean": mean, "min": min, "max": max })
+}

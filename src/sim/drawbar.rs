@@ -1,0 +1,625 @@
+//! Thrust–slip rig as a driven body: one rigid track carried over fresh soil at a fixed
+//! slip — belt speed v, ground speed v·(1 − i) — under a vertical load, until steady state;
+//! one `drawbar.csv` row per slip.
+//!
+//! Each step the track advances h/2 over the ground (so the step count does not depend on
+//! the slip; the shear displacement grows by i·h/2 per step either way), its height — and,
+//! with `rig.pitch_free`, its pitch — are iterated until the soil carries the load at the
+//! track centre (|Fz − W| and |My|/(L/2) ≤ 1e-4·W), and the soil is committed. The track starts pressed statically at the grid's −x end, so
+//! the first track length of travel is a start-up transient; thrust and sinkage are
+//! averaged over `measure_lengths` after `settle_lengths`.
+
+use glam::Vec3;
+
+use super::{Clock, Driven};
+use crate::error::Error;
+use crate::footprint::{Footprint, FootprintPose, FootprintShape};
+use crate::grid::{GridSpec, InitialSurface};
+use crate::output::decimal;
+use crate::params::{defaults, Params, RigParams};
+use crate::scene::SceneError;
+use crate::soil::resistance::{Resistances, TrackLoad};
+use crate::soil_grid::SoilGrid;
+use crate::wrench::Wrench;
+
+/// Steady-state result at one slip.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct DrawbarPoint {
+    /// Slip i [-].
+    pub slip: f64,
+    /// Mean thrust (shear force along the track) [N].
+    pub thrust_n: f64,
+    /// Mean vertical normal force [N] (= the load, by construction).
+    pub normal_n: f64,
+    /// Mean longitudinal soil force from pressure on inclined faces [N] (< 0: resistance).
+    pub pressure_along_n: f64,
+    /// Mean sinkage of the track's front end below the original surface [m].
+    pub sinkage_front_m: f64,
+    /// Mean sinkage of the rear end [m].
+    pub sinkage_rear_m: f64,
+    /// Mean thrust of the front half [N].
+    pub thrust_front_n: f64,
+    /// Mean thrust of the rear half [N].
+    pub thrust_rear_n: f64,
+    /// Loaded area [m²].
+    pub area_m2: f64,
+    /// Mean track pitch [deg] (nose up > 0; tail-down trim < 0).
+    pub pitch_deg: f64,
+}
+
+/// How to run the rig.
+#[derive(Clone, Copy, Debug)]
+pub struct DrawbarRig {
+    /// Original surface height (flat terrain) [m].
+    pub surface_z: f32,
+    /// Lateral position of the track centre line [m].
+    pub y: f32,
+    /// x of the track's rear end at the start [m].
+    pub x_start: f32,
+}
+
+/// The rig's track shape.
+pub fn rig_shape(spec: &RigParams) -> FootprintShape {
+    FootprintShape {
+        length: spec.length_m,
+        width: spec.width_m,
+        r_front: spec.wheel_radius_m,
+        r_rear: spec.wheel_radius_m,
+        grouser_h: spec.grouser_h_m,
+        side_shear: spec.side_shear,
+        grousers: None,
+        trapezoid: None,
+    }
+}
+
+/// Ground travel needed by the rig [m] (start to end of the measuring stretch).
+pub fn travel_m(spec: &RigParams) -> f32 {
+    spec.length_m * (spec.settle_lengths + spec.measure_lengths)
+}
+
+struct Track<'a> {
+    spec: &'a RigParams,
+    shape: FootprintShape,
+    v: f32,
+    slip: f32,
+    y: f32,
+    surface_z: f32,
+    /// Time step of the evaluations [s] (0: the static press at the start).
+    dt: f32,
+}
+
+/// Rig state: height of the track centre and pitch (nose up > 0).
+#[derive(Clone, Copy, Debug)]
+struct State {
+    cz: f32,
+    pitch: f32,
+}
+
+impl Track<'_> {
+    fn footprint(&self, x_center: f32, st: State) -> Footprint {
+        let pose = FootprintPose {
+            center: Vec3::new(x_center, self.y, st.cz),
+            pitch: st.pitch,
+            velocity: Vec3::new(self.v * (1.0 - self.slip), 0.0, 0.0),
+            v_belt: self.v,
+            slip: self.slip,
+            ..Default::default()
+        };
+        Footprint::new(&self.shape, &pose)
+    }
+
+    fn eval(&self, grid: &mut SoilGrid, x: f32, st: State) -> Result<(Wrench, [f32; 2]), Error> {
+        let w = grid.evaluate(&[self.footprint(x, st)], self.dt)?[0];
+        // Residuals: vertical force minus the load, and the pitch moment about the centre
+        // (where the load acts), scaled to a force by the half length.
+        let r = [
+            w.force.z - self.spec.load_n,
+            w.moment.y / (0.5 * self.spec.length_m),
+        ];
+        Ok((w, r))
+    }
+
+    fn jacobian(
+        &self,
+        grid: &mut SoilGrid,
+        x: f32,
+        st: State,
+        r: [f32; 2],
+    ) -> Result<[[f32; 2]; 2], Error> {
+        let dz = 1e-4f32.max(1e-3 * (self.surface_z - st.cz).abs());
+        let (_, rz) = self.eval(
+            grid,
+            x,
+            State {
+                cz: st.cz + dz,
+                ..st
+            },
+        )?;
+        let mut j = [[(rz[0] - r[0]) / dz, 0.0], [(rz[1] - r[1]) / dz, 0.0]];
+        if self.spec.pitch_free {
+            let dp = dz / (0.5 * self.spec.length_m);
+            let (_, rp) = self.eval(
+                grid,
+                x,
+                State {
+                    pitch: st.pitch + dp,
+                    ..st
+                },
+            )?;
+            j[0][1] = (rp[0] - r[0]) / dp;
+            j[1][1] = (rp[1] - r[1]) / dp;
+        }
+        Ok(j)
+    }
+
+    /// Find the state at which the soil carries the load (and, with a free pitch, at which
+    /// the pitch moment about the centre vanishes): Newton with Broyden updates, the
+    /// Jacobian re-measured by finite differences when progress stalls.
+    fn balance(
+        &self,
+        grid: &mut SoilGrid,
+        x: f32,
+        mut st: State,
+        jac: &mut Option<[[f32; 2]; 2]>,
+    ) -> Result<(State, Wrench), Error> {
+        let w = self.spec.load_n;
+        let tol = 1e-4 * w;
+        let (mut wr, mut r) = self.eval(grid, x, st)?;
+        let free = self.spec.pitch_free;
+        let done = |r: &[f32; 2]| r[0].abs() <= tol && (!free || r[1].abs() <= tol);
+        let cap_z = 0.02 * self.spec.length_m.max(0.1);
+        for it in 0..60 {
+            if done(&r) {
+                return Ok((st, wr));
+            }
+            if jac.is_none()
+                || it % 12 == 11
+                || r[0] > 0.5 * w && jac.is_some_and(|j| j[0][0] >= 0.0)
+            {
+                // Off the surface the soil gives no stiffness: step down until it does.
+                if wr.cells == 0.0 {
+                    st.cz -= 0.25 * cap_z;
+                    (wr, r) = self.eval(grid, x, st)?;
+                    continue;
+                }
+                *jac = Some(self.jacobian(grid, x, st, r)?);
+            }
+            let j = jac.expect("set above");
+            let (dz, dp) = if free {
+                let det = j[0][0] * j[1][1] - j[0][1] * j[1][0];
+                if det.abs() < 1e-12 {
+                    *jac = None;
+                    continue;
+                }
+                (
+                    (-r[0] * j[1][1] + r[1] * j[0][1]) / det,
+                    (-r[1] * j[0][0] + r[0] * j[1][0]) / det,
+                )
+            } else {
+                if j[0][0].abs() < 1e-12 {
+                    *jac = None;
+                    continue;
+                }
+                (-r[0] / j[0][0], 0.0)
+            };
+            let dz = dz.clamp(-cap_z, cap_z);
+            let dp = dp.clamp(-0.05, 0.05);
+            let next = State {
+                cz: st.cz + dz,
+                pitch: st.pitch + dp,
+            };
+            let (wn, rn) = self.eval(grid, x, next)?;
+            // Broyden update of the Jacobian with the step just taken.
+            let dx = [dz, dp];
+            let dr = [rn[0] - r[0], rn[1] - r[1]];
+            let n2 = dz * dz + dp * dp;
+            if n2 > 0.0 {
+                let mut jn = j;
+                for (row, &dri) in dr.iter().enumerate() {
+                    let pred = j[row][0] * dx[0] + j[row][1] * dx[1];
+                    for col in 0..2 {
+                        jn[row][col] += (dri - pred) * dx[col] / n2;
+                    }
+                }
+                *jac = Some(jn);
+            }
+            st = next;
+            wr = wn;
+            r = rn;
+        }
+        Err(Error::NoEquilibrium {
+            load_n: w,
+            x_m: x,
+            force_n: wr.force.z,
+            moment_nm: wr.moment.y,
+        })
+    }
+}
+
+/// Where the rig runs on grid `g`: the track's rear starts at the −x end (behind a margin
+/// for the wheels) on the grid's centre line. Errors name the terrain key that is too small.
+pub fn placement(
+    g: &GridSpec,
+    spec: &RigParams,
+    surface: &InitialSurface,
+) -> Result<DrawbarRig, (&'static str, String)> {
+    let margin = spec.wheel_radius_m + 3.0 * g.cell_m;
+    let x_start = g.x0 + margin;
+    let need = spec.length_m + travel_m(spec) + 2.0 * margin;
+    let have = g.nx as f32 * g.cell_m;
+    if need > have {
+        return Err((
+            "terrain.size_m[0]",
+            format!("{have} m is too short for the rig; allowed >= {need:.3} m (length·(1 + settle_lengths + measure_lengths) + margins)"),
+        ));
+    }
+    let width = g.ny as f32 * g.cell_m;
+    if spec.width_m + 4.0 * g.cell_m > width {
+        return Err((
+            "terrain.size_m[1]",
+            format!(
+                "{width} m is narrower than the track; allowed >= {:.3} m",
+                spec.width_m + 4.0 * g.cell_m
+            ),
+        ));
+    }
+    let y = g.y0 + 0.5 * width;
+    Ok(DrawbarRig {
+        surface_z: surface.height(x_start, y, g),
+        y,
+        x_start,
+    })
+}
+
+/// Closed-form steady thrust [N] of the rig's track on fresh soil (or, with `residual`,
+/// on soil sheared in an earlier pass) for the scene's shear model (SPEC §4).
+pub fn closed_form_thrust(
+    spec: &RigParams,
+    soil: &crate::soil::SoilGpu,
+    slip: f64,
+    residual: bool,
+) -> f64 {
+    use crate::soil::closed_form::*;
+    let (l, b) = (spec.length_m as f64, spec.width_m as f64);
+    let area = l * b;
+    let w = spec.load_n as f64;
+    let factor = if spec.side_shear {
+        (b + 2.0 * spec.grouser_h_m as f64) / b
+    } else {
+        1.0
+    };
+    let (c, tphi) = (soil.c as f64, soil.tan_phi as f64);
+    let f = if residual {
+        thrust_residual(w, soil.tan_phir as f64, slip, l, soil.k_jh as f64)
+    } else {
+        match soil.shear_model {
+            crate::soil::SHEAR_WONG => {
+                thrust_wong(area, w, c, tphi, slip, l, soil.kr as f64, soil.kw as f64)
+            }
+            crate::soil::SHEAR_SSP => thrust_ssp(
+                area,
+                w,
+                c,
+                tphi,
+                slip,
+                l,
+                Ssp {
+                    k_omega: soil.k_omega as f64,
+                    cpm: soil.cpm as f64,
+                    cpr: soil.cpr as f64,
+                    kpm: soil.kpm as f64,
+                    kpr: soil.kpr as f64,
+                    res_ratio: soil.ssp_res_ratio as f64,
+                },
+            ),
+            _ => thrust_jh(area, w, c, tphi, slip, l, soil.k_jh as f64),
+        }
+    };
+    f * factor
+}
+
+/// Parse `--slip FROM:TO:STEP` (or one value) into the list of slips, TO included within
+/// round-off; each in [-0.95, 0.99], at most 10 001 of them.
+pub fn parse_slips(arg: &str) -> Result<Vec<f32>, String> {
+    let parts: Vec<&str> = arg.split(':').collect();
+    let bad = || {
+        format!("--slip {arg}: expected FROM:TO:STEP with -0.95 <= FROM <= TO <= 0.99 and STEP > 0 (e.g. 0.02:0.5:0.02)")
+    };
+    let nums: Vec<f64> = match parts.len() {
+        1 => vec![parts[0].trim().parse().map_err(|_| bad())?; 2]
+            .into_iter()
+            .chain([1.0])
+            .collect(),
+        3 => parts
+            .iter()
+            .map(|p| p.trim().parse::<f64>())
+            .collect::<Result<_, _>>()
+            .map_err(|_| bad())?,
+        _ => return Err(bad()),
+    };
+    let (from, to, step) = (nums[0], nums[1], nums[2]);
+    if !(from.is_finite() && to.is_finite() && step.is_finite())
+        || step <= 0.0
+        || from > to
+        || from < -0.95
+        || to > 0.99
+    {
+        return Err(bad());
+    }
+    let n = ((to - from) / step + 1e-9).floor() as usize;
+    if n > 10_000 {
+        return Err(bad());
+    }
+    Ok((0..=n)
+        .map(|k| ((from + k as f64 * step) * 1e9).round() as f32 / 1e9)
+        .collect())
+}
+
+/// Columns of `drawbar.csv`, one row per slip.
+pub const DRAWBAR_HEADER: [&str; 13] = [
+    "slip",
+    "thrust_N",
+    "normal_N",
+    "R_compaction_N",
+    "R_bulldozing_N",
+    "drawbar_N",
+    "sinkage_front_m",
+    "sinkage_rear_m",
+    "thrust_front_N",
+    "thrust_rear_N",
+    "R_grid_N",
+    "thrust_closed_form_N",
+    "thrust_rel_error",
+];
+
+/// One pass under way: the rig's pose, its Jacobian and the running sums.
+struct Pass {
+    /// Next step: 0 is the static press at the start.
+    k: u32,
+    st: State,
+    jac: Option<[[f32; 2]; 2]>,
+    acc: DrawbarPoint,
+    n: u32,
+}
+
+/// The rig driven over a list of slips, `passes` passes over the same rut at each.
+pub struct DrawbarRun {
+    spec: RigParams,
+    rig: DrawbarRig,
+    est: Resistances,
+    slips: Vec<f32>,
+    passes: u32,
+    slip_i: usize,
+    pass_i: u32,
+    pass: Option<Pass>,
+    /// Steady state of the last pass at each slip done so far.
+    pub points: Vec<DrawbarPoint>,
+}
+
+impl DrawbarRun {
+    /// The scene's rig placed at the terrain's −x end (errors if the scene has no `[rig]`,
+    /// the terrain is too small for it, or `passes` is 0).
+    pub fn new(p: &Params, slips: Vec<f32>, passes: u32) -> Result<Self, Error> {
+        let spec = p.rig.clone().ok_or_else(|| Error::MissingBody {
+            path: p.source.clone(),
+            table: "rig",
+            command: "drawbar",
+        })?;
+        if passes == 0 {
+            return Err(Error::Argument("--passes 0: allowed 1 or more".into()));
+        }
+        let rig = placement(&p.grid, &spec, &p.surface).map_err(|(key, reason)| {
+            SceneError::Schema {
+                path: p.source.clone(),
+                key: key.into(),
+                reason,
+            }
+        })?;
+        // The rig has no velocity coefficient (no V0 in a rig scene).
+        let est = Resistances::new(p, defaults::V0_MPS as f64, false);
+        Ok(DrawbarRun {
+            spec,
+            rig,
+            est,
+            slips,
+            passes,
+            slip_i: 0,
+            pass_i: 0,
+            pass: None,
+            points: Vec::new(),
+        })
+    }
+
+    /// Where the rig runs.
+    pub fn placement(&self) -> DrawbarRig {
+        self.rig
+    }
+
+    /// The slips, in order.
+    pub fn slips(&self) -> &[f32] {
+        &self.slips
+    }
+
+    /// Passes per slip.
+    pub fn passes(&self) -> u32 {
+        self.passes
+    }
+
+    fn track(&self, slip: f32, dt: f32) -> Track<'_> {
+        Track {
+            spec: &self.spec,
+            shape: rig_shape(&self.spec),
+            v: self.spec.belt_speed_mps,
+            slip,
+            y: self.rig.y,
+            surface_z: self.rig.surface_z,
+            dt,
+        }
+    }
+
+    /// The `drawbar.csv` row of one slip's steady state: the SPEC §6 estimators at its
+    /// sinkages, the drawbar pull, the grid's own resistance and SPEC §4's closed form.
+    fn row(&self, p: &Params, pt: &DrawbarPoint) -> Vec<f64> {
+        let rig = &self.spec;
+        let i = pt.slip as f32;
+        let residual = self.passes > 1 && p.soil.residual_on_sheared == 1;
+        // Rutted values on later passes over the same rut.
+        let (rc, rb) = self.est.track(&TrackLoad {
+            rutted: self.passes > 1,
+            width_m: rig.width_m as f64,
+            length_m: rig.length_m as f64,
+            grouser_h_m: rig.grouser_h_m as f64,
+            sinkage_front_m: pt.sinkage_front_m,
+            sinkage_rear_m: pt.sinkage_rear_m,
+            slip: i as f64,
+            vx_mps: 0.0,
+            load_n: rig.load_n as f64,
+        });
+        let cf = closed_form_thrust(rig, &p.soil, i as f64, residual);
+        let err = if cf.abs() > 0.0 {
+            (pt.thrust_n - cf) / cf.abs()
+        } else {
+            0.0
+        };
+        vec![
+            decimal(i),
+            pt.thrust_n,
+            pt.normal_n,
+            rc,
+            rb,
+            pt.thrust_n - rc - rb,
+            pt.sinkage_front_m,
+            pt.sinkage_rear_m,
+            pt.thrust_front_n,
+            pt.thrust_rear_n,
+            -pt.pressure_along_n,
+            cf,
+            err,
+        ]
+    }
+}
+
+impl Driven for DrawbarRun {
+    fn header(&self) -> Vec<String> {
+        DRAWBAR_HEADER.map(String::from).to_vec()
+    }
+
+    fn step(
+        &mut self,
+        p: &Params,
+        grid: &mut SoilGrid,
+        clock: &mut Clock,
+    ) -> Result<Option<Vec<f64>>, Error> {
+        let Some(&slip) = self.slips.get(self.slip_i) else {
+            return Ok(None);
+        };
+        let h = p.grid.cell_m;
+        let ds = 0.5 * h;
+        let l = self.spec.length_m;
+        let x0 = self.rig.x_start + 0.5 * l;
+        let Some(mut pass) = self.pass.take() else {
+            // A new pass: fresh soil at the first one, the static press at the start with
+            // no shear displacement yet.
+            if self.pass_i == 0 {
+                grid.reset(&p.surface);
+            }
+            let ground_v = (self.spec.belt_speed_mps * (1.0 - slip)).abs().max(1e-6);
+            clock.dt_s = ds / ground_v;
+            let mut jac = None;
+            let (st, _) = self.track(slip, 0.0).balance(
+                grid,
+                x0,
+                State {
+                    cz: self.rig.surface_z,
+                    pitch: 0.0,
+                },
+                &mut jac,
+            )?;
+            grid.commit()?;
+            clock.steps += 1;
+            self.pass = Some(Pass {
+                k: 1,
+                st,
+                jac,
+                acc: DrawbarPoint {
+                    slip: slip as f64,
+                    ..Default::default()
+                },
+                n: 0,
+            });
+            return Ok(None);
+        };
+        let steps = (travel_m(&self.spec) / ds).ceil() as u32;
+        let settle_steps = (l * self.spec.settle_lengths / ds).ceil() as u32;
+        let k = pass.k;
+        let x = x0 + k as f32 * ds;
+        let (next, wr) = self
+            .track(slip, clock.dt_s)
+            .balance(grid, x, pass.st, &mut pass.jac)?;
+        pass.st = next;
+        grid.commit()?;
+        clock.steps += 1;
+        let st = pass.st;
+        if k > settle_steps {
+            let acc = &mut pass.acc;
+            let dz_end = 0.5 * l * st.pitch.sin();
+            acc.thrust_n += wr.thrust() as f64;
+            acc.normal_n += wr.normal() as f64;
+            acc.pressure_along_n += wr.pressure_along as f64;
+            acc.sinkage_front_m += (self.rig.surface_z - (st.cz + dz_end)) as f64;
+            acc.sinkage_rear_m += (self.rig.surface_z - (st.cz - dz_end)) as f64;
+            acc.thrust_front_n += wr.thrust_front as f64;
+            acc.thrust_rear_n += wr.thrust_rear as f64;
+            acc.area_m2 += wr.area as f64;
+            acc.pitch_deg += st.pitch.to_degrees() as f64;
+            pass.n += 1;
+        }
+        if k < steps {
+            pass.k += 1;
+            self.pass = Some(pass);
+            return Ok(None);
+        }
+        let mut acc = pass.acc;
+        let n = pass.n.max(1) as f64;
+        for v in [
+            &mut acc.thrust_n,
+            &mut acc.normal_n,
+            &mut acc.pressure_along_n,
+            &mut acc.sinkage_front_m,
+            &mut acc.sinkage_rear_m,
+            &mut acc.thrust_front_n,
+            &mut acc.thrust_rear_n,
+            &mut acc.area_m2,
+            &mut acc.pitch_deg,
+        ] {
+            *v /= n;
+        }
+        self.pass_i += 1;
+        if self.pass_i < self.passes {
+            return Ok(None);
+        }
+        self.pass_i = 0;
+        self.slip_i += 1;
+        self.points.push(acc);
+        Ok(Some(self.row(p, &acc)))
+    }
+
+    fn finished(&self) -> bool {
+        self.slip_i >= self.slips.len()
+    }
+    fn status(&self) -> &str {
+        "ok"
+    }
+    fn time_s(&self) -> f64 {
+        0.0
+    }
+    fn progress(&self) -> f64 {
+        self.slip_i as f64 / self.slips.len().max(1) as f64
+    }
+}
+
+/// Number of steps the rig takes for one pass (the track's final centre is at
+/// `x_start + L/2 + steps·h/2`).
+pub fn steps(spec: &RigParams, cell_m: f32) -> u32 {
+    (travel_m(spec) / (0.5 * cell_m)).ceil() as u32
+}

@@ -1,0 +1,258 @@
+//! `Simulation`: the one owner of a run. It holds the resolved [`Params`], the
+//! [`SoilGrid`] (and through it the kernels), the clock, and the driven body — the vehicle
+//! (`rutgrid run`), the bevameter plate (`rutgrid plate`) or the drawbar rig
+//! (`rutgrid drawbar`). [`Simulation::step`] advances one step; [`Simulation::run`] runs to
+//! the end, handing every output row to an [`Observer`].
+//!
+//! A step: the body turns its state into footprints → the grid evaluates contact,
+//! reduces the wrenches and commits the cells (one submission on the GPU) → the body
+//! integrates under the wrenches → the body may emit a row. The plate and the rig
+//! evaluate several trial poses before they commit one (bisection, Newton); that too
+//! happens inside their step. Nothing outside `sim/` reaches into the grid.
+
+pub mod drawbar;
+pub mod plate;
+pub mod vehicle;
+
+use crate::error::Error;
+use crate::kernels::{BackendInfo, Kernels};
+use crate::params::Params;
+use crate::render::{MapRequest, RenderedMap};
+use crate::soil_grid::SoilGrid;
+
+pub use drawbar::{parse_slips, DrawbarRun};
+pub use plate::PlateRun;
+pub use vehicle::VehicleRun;
+
+/// The clock: the one place the time step lives.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Clock {
+    /// Time step [s]: `sim.dt_s` for the vehicle and the plate; the rig's step is half a
+    /// cell of ground travel, so the rig sets it for each slip.
+    pub dt_s: f32,
+    /// Steps taken so far (grid commits of the driven body).
+    pub steps: u64,
+}
+
+/// The body a simulation drives.
+pub enum Body {
+    /// A vehicle on its drive schedule.
+    Vehicle(Box<VehicleRun>),
+    /// A bevameter plate pressed through target pressures.
+    Plate(PlateRun),
+    /// The thrust–slip rig over a list of slips.
+    Drawbar(Box<DrawbarRun>),
+}
+
+/// What a driven body does each step.
+pub(crate) trait Driven {
+    /// Column names of the rows this body emits.
+    fn header(&self) -> Vec<String>;
+    /// Advance one step on `grid`; `Some(row)` when the step produced an output row.
+    fn step(
+        &mut self,
+        p: &Params,
+        grid: &mut SoilGrid,
+        clock: &mut Clock,
+    ) -> Result<Option<Vec<f64>>, Error>;
+    /// Whether the body has nothing left to do.
+    fn finished(&self) -> bool;
+    /// "ok", or why the body stopped early.
+    fn status(&self) -> &str;
+    /// Simulated time reached [s] (from t = 0).
+    fn time_s(&self) -> f64;
+    /// Fraction of the run done, 0…1.
+    fn progress(&self) -> f64;
+}
+
+/// Receives what a run produces.
+pub trait Observer {
+    /// One output row (columns as [`Simulation::header`]).
+    fn row(&mut self, _row: &[f64]) -> Result<(), Error> {
+        Ok(())
+    }
+    /// Called after every step that left the run going (frames, progress bars,
+    /// controllers that change the drive between steps).
+    fn after_step(&mut self, _sim: &mut Simulation) -> Result<(), Error> {
+        Ok(())
+    }
+}
+
+/// An observer that keeps every row.
+#[derive(Clone, Debug, Default)]
+pub struct Recorder {
+    /// The rows in order.
+    pub rows: Vec<Vec<f64>>,
+}
+
+impl Observer for Recorder {
+    fn row(&mut self, row: &[f64]) -> Result<(), Error> {
+        self.rows.push(row.to_vec());
+        Ok(())
+    }
+}
+
+/// A simulation: resolved parameters, the soil grid, the clock and the driven body.
+pub struct Simulation {
+    params: Params,
+    grid: SoilGrid,
+    clock: Clock,
+    body: Body,
+}
+
+impl Simulation {
+    fn with_body(params: Params, kernels: Box<dyn Kernels>, body: Body) -> Result<Self, Error> {
+        let grid = SoilGrid::new(params.grid, params.soil, &params.surface, kernels)?;
+        Ok(Simulation {
+            clock: Clock {
+                dt_s: params.clock.dt_s,
+                steps: 0,
+            },
+            params,
+            grid,
+            body,
+        })
+    }
+
+    /// The scene's vehicle on `kernels` (errors if the scene has no `[vehicle]`).
+    pub fn vehicle(params: Params, kernels: Box<dyn Kernels>) -> Result<Self, Error> {
+        let run = VehicleRun::new(&params)?;
+        Self::with_body(params, kernels, Body::Vehicle(Box::new(run)))
+    }
+
+    /// The scene's bevameter plate on `kernels` (errors if the scene has no `[plate]`).
+    pub fn plate(params: Params, kernels: Box<dyn Kernels>) -> Result<Self, Error> {
+        let run = PlateRun::new(&params)?;
+        Self::with_body(params, kernels, Body::Plate(run))
+    }
+
+    /// The scene's rig at each of `slips`, `passes` passes over the same rut per slip
+    /// (the last one reported), on `kernels` (errors if the scene has no `[rig]` or the
+    /// terrain is too small for it).
+    pub fn drawbar(
+        params: Params,
+        kernels: Box<dyn Kernels>,
+        slips: Vec<f32>,
+        passes: u32,
+    ) -> Result<Self, Error> {
+        let run = DrawbarRun::new(&params, slips, passes)?;
+        Self::with_body(params, kernels, Body::Drawbar(Box::new(run)))
+    }
+
+    fn driven(&self) -> &dyn Driven {
+        match &self.body {
+            Body::Vehicle(v) => v.as_ref(),
+            Body::Plate(p) => p,
+            Body::Drawbar(d) => d.as_ref(),
+        }
+    }
+
+    /// Advance one step; returns the output row when this step produced one.
+    pub fn step(&mut self) -> Result<Option<Vec<f64>>, Error> {
+        let Simulation {
+            params,
+            grid,
+            clock,
+            body,
+        } = self;
+        let driven: &mut dyn Driven = match body {
+            Body::Vehicle(v) => v.as_mut(),
+            Body::Plate(p) => p,
+            Body::Drawbar(d) => d.as_mut(),
+        };
+        driven.step(params, grid, clock)
+    }
+
+    /// Run to the end, handing each row to `obs`. A physical stop (divergence, a track
+    /// leaving the terrain) ends the run with [`Simulation::status`] saying why; only
+    /// device and input failures are errors.
+    pub fn run(&mut self, obs: &mut dyn Observer) -> Result<(), Error> {
+        while !self.finished() {
+            if let Some(row) = self.step()? {
+                obs.row(&row)?;
+            }
+            if self.status() == "ok" {
+                obs.after_step(self)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Run to the end and keep every row.
+    pub fn record(&mut self) -> Result<Vec<Vec<f64>>, Error> {
+        let mut rec = Recorder::default();
+        self.run(&mut rec)?;
+        Ok(rec.rows)
+    }
+
+    /// Column names of the rows.
+    pub fn header(&self) -> Vec<String> {
+        self.driven().header()
+    }
+    /// Whether the run is over.
+    pub fn finished(&self) -> bool {
+        self.driven().finished()
+    }
+    /// "ok", or why the run stopped early.
+    pub fn status(&self) -> &str {
+        self.driven().status()
+    }
+    /// Simulated time reached [s] (from t = 0; settle not included).
+    pub fn time_s(&self) -> f64 {
+        self.driven().time_s()
+    }
+    /// Fraction done, 0…1.
+    pub fn progress(&self) -> f64 {
+        self.driven().progress()
+    }
+    /// The clock.
+    pub fn clock(&self) -> &Clock {
+        &self.clock
+    }
+    /// The resolved parameters.
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+    /// The driven body.
+    pub fn body(&self) -> &Body {
+        &self.body
+    }
+    /// The driven body, to change its inputs between steps (e.g. a drive schedule).
+    pub fn body_mut(&mut self) -> &mut Body {
+        &mut self.body
+    }
+    /// The grid (geometry, stored tiles, device; read-only).
+    pub fn grid(&self) -> &SoilGrid {
+        &self.grid
+    }
+    /// The device running the kernels.
+    pub fn backend_info(&self) -> BackendInfo {
+        self.grid.backend_info()
+    }
+    /// Render a rut map of the grid on its device.
+    pub fn render(&mut self, req: &MapRequest) -> Result<RenderedMap, Error> {
+        self.grid.render(req)
+    }
+    /// Every cell, read back (see [`SoilGrid::cells`]; tests, exports, small grids).
+    pub fn cells(&mut self) -> Result<Vec<crate::grid::Cell>, Error> {
+        self.grid.cells()
+    }
+    /// The stored tiles as on the device (see [`SoilGrid::stored_cells`]).
+    pub fn stored_cells(&mut self) -> Result<Vec<crate::grid::Cell>, Error> {
+        self.grid.stored_cells()
+    }
+    /// The vehicle run, when the body is a vehicle.
+    pub fn vehicle_run(&self) -> Option<&VehicleRun> {
+        match &self.body {
+            Body::Vehicle(v) => Some(v),
+            _ => None,
+        }
+    }
+    /// The plate run, when the body is a plate.
+    pub fn plate_run(&self) -> Option<&PlateRun> {
+        match &self.body {
+            Body::Plate(p) => Some(p),
+            _ => None,
+        }
+    }
+}

@@ -1,0 +1,267 @@
+//! The vehicle as a driven body: settle, drive, couple the CPU vehicle and the soil grid,
+//! guards, and one time-series row per output interval.
+//!
+//! Each step: footprints from the vehicle state go up → contact + reduce + commit in one
+//! submission → the wrenches come back → the vehicle integrates. Before t = 0 the weight
+//! is ramped in over the first half of `sim.settle_s` and held over the second, drive off,
+//! with viscous damping of time constant settle_s/10 on every degree of freedom.
+
+use glam::Vec3;
+
+use super::{Clock, Driven};
+use crate::error::Error;
+use crate::grid::{GridSpec, InitialSurface};
+use crate::params::{Params, VehicleParams};
+use crate::soil::resistance::{rutted_tracks, Resistances, TrackLoad};
+use crate::soil_grid::SoilGrid;
+use crate::vehicle::Vehicle;
+use crate::wrench::Wrench;
+
+/// The time-series header for a vehicle (SPEC §9 plus per-half forces and hinge angles).
+pub fn header(v: &VehicleParams) -> Vec<String> {
+    let mut h: Vec<String> = [
+        "t_s",
+        "x_m",
+        "y_m",
+        "z_m",
+        "vx_mps",
+        "yaw_deg",
+        "body.pitch_deg",
+        "body.roll_deg",
+        "body.sinkage_m",
+        "R_internal_N",
+        "R_water_N",
+        "drawbar_N",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    for t in &v.tracks {
+        for col in [
+            "pitch_deg",
+            "slip",
+            "sinkage_front_m",
+            "sinkage_rear_m",
+            "normal_N",
+            "thrust_N",
+            "torque_Nm",
+            "R_compaction_N",
+            "R_bulldozing_N",
+            "normal_front_N",
+            "normal_rear_N",
+            "thrust_front_N",
+            "thrust_rear_N",
+            "hinge_deg",
+            "R_grid_N",
+        ] {
+            h.push(format!("{}.{col}", t.name));
+        }
+    }
+    h
+}
+
+#[allow(clippy::too_many_arguments)]
+fn row(
+    veh: &Vehicle,
+    est: &Resistances,
+    rutted: &[bool],
+    surface: &InitialSurface,
+    g: &GridSpec,
+    w: &[Wrench],
+    t: f32,
+    loads: crate::vehicle::Loads,
+) -> Vec<f64> {
+    let spec = &veh.spec;
+    let vx = veh.vel.x as f64;
+    let body_sink = surface.height(veh.pos.x, veh.pos.y, g) + spec.cg_height_m - veh.pos.z;
+    let mut per_track = Vec::new();
+    let mut thrust_sum = 0.0;
+    let mut res_sum = 0.0;
+    for (k, tr) in spec.tracks.iter().enumerate() {
+        let kin = veh.kin(k, t);
+        let half = 0.5 * tr.length_m * kin.forward;
+        let sink_at = |p: Vec3| (surface.height(p.x, p.y, g) - p.z) as f64;
+        let (zf, zr) = (sink_at(kin.center + half), sink_at(kin.center - half));
+        let wr = w.get(k).copied().unwrap_or_default();
+        let (rc, rb) = est.track(&TrackLoad {
+            rutted: rutted[k],
+            width_m: tr.width_m as f64,
+            length_m: tr.length_m as f64,
+            grouser_h_m: tr.grouser_h_m as f64,
+            sinkage_front_m: zf,
+            sinkage_rear_m: zr,
+            slip: kin.slip as f64,
+            vx_mps: vx,
+            load_n: wr.normal() as f64,
+        });
+        thrust_sum += wr.thrust() as f64;
+        res_sum += rc + rb;
+        per_track.extend([
+            (kin.pitch as f64).to_degrees(),
+            kin.slip as f64,
+            zf,
+            zr,
+            wr.normal() as f64,
+            wr.thrust() as f64,
+            (wr.thrust() * tr.sprocket_radius_m) as f64,
+            rc,
+            rb,
+            wr.normal_front as f64,
+            wr.normal_rear as f64,
+            wr.thrust_front as f64,
+            wr.thrust_rear as f64,
+            (veh.hinges[k].angle as f64).to_degrees(),
+            -wr.pressure_along as f64,
+        ]);
+    }
+    let drawbar = thrust_sum - res_sum - loads.internal_n as f64 - loads.water_n as f64;
+    let mut r = vec![
+        t as f64,
+        veh.pos.x as f64,
+        veh.pos.y as f64,
+        veh.pos.z as f64,
+        vx,
+        (veh.yaw() as f64).to_degrees(),
+        (veh.pitch() as f64).to_degrees(),
+        (veh.roll() as f64).to_degrees(),
+        body_sink as f64,
+        loads.internal_n as f64,
+        loads.water_n as f64,
+        drawbar,
+    ];
+    r.extend(per_track);
+    r
+}
+
+/// The vehicle driven over its schedule: the CPU vehicle, its estimators, and the step
+/// counter from −settle to the end of `sim.duration_s`.
+pub struct VehicleRun {
+    /// The vehicle (state and resolved data).
+    pub vehicle: Vehicle,
+    est: Resistances,
+    rutted: Vec<bool>,
+    /// Step index: negative while settling, 0 at t = 0.
+    k: i64,
+    settle_steps: i64,
+    run_steps: i64,
+    every: i64,
+    t: f32,
+    status: String,
+    done: bool,
+}
+
+impl VehicleRun {
+    /// Place the scene's vehicle at its start (errors if the scene has no `[vehicle]`).
+    pub fn new(p: &Params) -> Result<Self, Error> {
+        let spec = p.vehicle.as_ref().ok_or_else(|| Error::MissingBody {
+            path: p.source.clone(),
+            table: "vehicle",
+            command: "run",
+        })?;
+        let est = Resistances::new(p, spec.v0_mps as f64, spec.velocity_coefficient);
+        let dt = p.clock.dt_s;
+        let settle_steps = (p.clock.settle_s / dt).round() as i64;
+        Ok(VehicleRun {
+            vehicle: Vehicle::new(spec, &p.surface, &p.grid),
+            est,
+            rutted: rutted_tracks(spec),
+            k: -settle_steps,
+            settle_steps,
+            run_steps: (p.clock.duration_s / dt).round() as i64,
+            every: ((p.clock.output_every_s / dt).round() as i64).max(1),
+            t: 0.0,
+            status: "ok".to_string(),
+            done: false,
+        })
+    }
+
+    /// Step index of the last step: negative while settling, 0 at t = 0.
+    pub fn step_index(&self) -> i64 {
+        self.k - 1
+    }
+}
+
+impl Driven for VehicleRun {
+    fn header(&self) -> Vec<String> {
+        header(&self.vehicle.spec)
+    }
+
+    fn step(
+        &mut self,
+        p: &Params,
+        grid: &mut SoilGrid,
+        clock: &mut Clock,
+    ) -> Result<Option<Vec<f64>>, Error> {
+        if self.done {
+            return Ok(None);
+        }
+        let k = self.k;
+        let dt = clock.dt_s;
+        let g = p.grid;
+        let (x_end, y_end) = (g.x0 + g.nx as f32 * g.cell_m, g.y0 + g.ny as f32 * g.cell_m);
+        let settle_steps = self.settle_steps;
+        let t = k as f32 * dt;
+        self.t = t;
+        self.k += 1;
+        if self.k > self.run_steps {
+            self.done = true;
+        }
+        let gravity = if k >= 0 || settle_steps == 0 {
+            1.0
+        } else {
+            let s = (k + settle_steps) as f32 / (0.5 * settle_steps as f32);
+            s.min(1.0)
+        };
+        let veh = &mut self.vehicle;
+        let fps = veh.footprints(t);
+        if let Some(fp) = fps.iter().find(|f| {
+            let (x0, x1, y0, y1) = f.bounds(0.0);
+            x0 < g.x0 || y0 < g.y0 || x1 > x_end || y1 > y_end
+        }) {
+            self.status = format!(
+                "stopped at t = {t:.3} s: a track left the terrain (at x = {:.2} m, y = {:.2} m)",
+                fp.cx, fp.cy
+            );
+            self.done = true;
+            return Ok(None);
+        }
+        let w = grid.step(&fps, dt)?;
+        let tau = if k < 0 { 0.1 * p.clock.settle_s } else { 0.0 };
+        let loads = veh.step(&w, t, dt, gravity, tau);
+        clock.steps += 1;
+        if !veh.is_sane() {
+            self.status = format!(
+                "diverged at t = {t:.3} s (non-finite or runaway state); try a smaller sim.dt_s"
+            );
+            self.done = true;
+            return Ok(None);
+        }
+        if (k + settle_steps) % self.every == 0 {
+            return Ok(Some(row(
+                veh,
+                &self.est,
+                &self.rutted,
+                &p.surface,
+                &g,
+                &w,
+                t,
+                loads,
+            )));
+        }
+        Ok(None)
+    }
+
+    fn finished(&self) -> bool {
+        self.done
+    }
+    fn status(&self) -> &str {
+        &self.status
+    }
+    fn time_s(&self) -> f64 {
+        self.t.max(0.0) as f64
+    }
+    fn progress(&self) -> f64 {
+        let total = (self.settle_steps + self.run_steps).max(1);
+        ((self.k + self.settle_steps) as f64 / total as f64).min(1.0)
+    }
+}
