@@ -72,18 +72,20 @@ const F_IN_CONTACT: u32 = 0x10000u;
 const F_SHEARED_PREV: u32 = 0x20000u;
 const F_BOGGED: u32 = 0x40000u;
 
-// 44 bytes per cell.
+// 48 bytes per cell. The soil column's top (its "base") is z0 − ss + zf; z1 and the
+// elastic rebound are measured below it.
 struct Cell {
     z0: f32,    // original surface height [m]
     surf: f32,  // current surface height [m]
-    z1: f32,    // deepest compression sinkage reached [m], below the slip-lowered original surface
+    z1: f32,    // deepest compression sinkage reached [m], below the base
     p1: f32,    // pressure at z1 [Pa]
     jx: f32,    // shear displacement of this pass, world x [m]
     jy: f32,    // shear displacement of this pass, world y [m]
     jmax: f32,  // largest |j| ever reached [m]
     ss: f32,    // slip sinkage applied (permanent lowering) [m]
-    p: f32,     // this step's normal pressure [Pa] (scratch)
-    tau: f32,   // this step's shear stress magnitude [Pa] (scratch)
+    p: f32,     // this step's normal pressure [Pa] (scratch; τ is recomputed from it)
+    z1s: f32,   // z1 when the current (or last) pass began: the earlier passes' front [m]
+    zf: f32,    // soil flow: loose soil deposited minus eroded here [m] (raises the base)
     flags: u32, // pass count | F_* bits
 }
 
@@ -354,7 +356,7 @@ fn eval_cell(s: Soil, fp: Footprint, c: Cell, x: f32, y: f32, h: f32, dt: f32) -
         return e;
     }
     let bottom = fp.cz + pb.x + sl * fp.tan_roll;
-    let base = c.z0 - c.ss;
+    let base = c.z0 - c.ss + c.zf;
     let zc = base - bottom;
     let passes = c.flags & PASS_MASK;
     let new_pass = (c.flags & F_IN_CONTACT) == 0u;
@@ -427,14 +429,23 @@ fn eval_cell(s: Soil, fp: Footprint, c: Cell, x: f32, y: f32, h: f32, dt: f32) -
     return e;
 }
 
+// The shear stress of a cell's last committed step [Pa], from its stored state (the same
+// inputs eval_cell used: |j|, p and the residual flag of the pass).
+fn cell_shear_stress(s: Soil, c: Cell) -> f32 {
+    if (c.p <= 0.0) {
+        return 0.0;
+    }
+    let residual = (c.flags & F_SHEARED_PREV) != 0u && s.residual_on_sheared == 1u;
+    return shear_stress(s, length(vec2<f32>(c.jx, c.jy)), c.p, residual);
+}
+
 // The cell after this step when no footprint engages it: the pass ends, the surface
 // rebounds elastically. Shared by commit.wgsl and the fused step in contact.wgsl.
 fn released(s: Soil, c: Cell) -> Cell {
     var o = c;
     o.flags = c.flags & ~F_IN_CONTACT;
-    o.surf = c.z0 - c.ss - rebound_sinkage(s, c.z1);
+    o.surf = c.z0 - c.ss + c.zf - rebound_sinkage(s, c.z1);
     o.p = 0.0;
-    o.tau = 0.0;
     return o;
 }
 
@@ -445,6 +456,7 @@ fn committed(s: Soil, fp: Footprint, c: Cell, e: Eval) -> Cell {
     var passes = c.flags & PASS_MASK;
     var flags = c.flags;
     if ((c.flags & F_IN_CONTACT) == 0u) {
+        o.z1s = c.z1;
         flags = flags & ~F_SHEARED_PREV;
         if (passes > 0u && c.jmax >= s.sheared_after_m) {
             flags = flags | F_SHEARED_PREV;
@@ -468,9 +480,8 @@ fn committed(s: Soil, fp: Footprint, c: Cell, e: Eval) -> Cell {
     if (e.hit) {
         o.surf = e.bottom;
     } else {
-        o.surf = c.z0 - o.ss - rebound_sinkage(s, c.z1);
+        o.surf = c.z0 - o.ss + c.zf - rebound_sinkage(s, c.z1);
     }
     o.p = e.p;
-    o.tau = e.tau;
     return o;
 }

@@ -60,12 +60,14 @@ pub trait Kernels {
         self.commit(i)?;
         Ok(w)
     }
-    /// Render a rut map from the stored tiles (`table`: tile id → slot) with colormap `lut`.
+    /// Render a rut map from the stored tiles (`table`: tile id → slot) with colormap `lut`
+    /// (`soil`: for fields recomputed from the cell state, the shear stress).
     fn render(
         &mut self,
         p: &RenderParams,
         table: &[u32],
         lut: &[u32],
+        soil: &SoilGpu,
     ) -> Result<RenderedMap, Error>;
     /// The device behind these kernels.
     fn describe(&self) -> BackendInfo;

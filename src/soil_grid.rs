@@ -295,7 +295,7 @@ impl SoilGrid {
             });
         }
         let lut = crate::render::viridis_lut();
-        self.kernels.render(&p, &self.slot_of, &lut)
+        self.kernels.render(&p, &self.slot_of, &lut, &self.soil)
     }
 
     /// Start over on virgin soil on `surface`.

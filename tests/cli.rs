@@ -213,6 +213,51 @@ fn plate_writes_csv_with_contract_columns_and_clean_stderr() {
     assert_eq!(summary["grid"]["cell_m"], 0.02);
 }
 
+/// `--adapter cpu` runs the CPU twins (no Vulkan needed) and writes the same contract,
+/// with plate.csv equal to the software adapter's within the twin tolerance.
+#[test]
+fn cpu_adapter_runs_the_twins_and_matches_the_gpu_path() {
+    let mut csvs = Vec::new();
+    for adapter in ["cpu", "software"] {
+        let out = std::env::temp_dir().join(format!(
+            "rutgrid-cli-plate-{adapter}-{}",
+            std::process::id()
+        ));
+        let (ok, stdout, err) = run(&[
+            "plate",
+            &plate_scene(),
+            "--out",
+            out.to_str().unwrap(),
+            "--set",
+            "terrain.cell_m=0.02",
+            "--set",
+            "plate.rate_mps=0.2",
+            "--adapter",
+            adapter,
+        ]);
+        assert!(ok, "plate --adapter {adapter} failed: {err}");
+        assert!(stdout.contains("22150 Pa @ 0.2878 m"), "{stdout}");
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
+                .unwrap();
+        if adapter == "cpu" {
+            assert_eq!(summary["adapter"]["name"], "CPU twin");
+        }
+        let csv = std::fs::read_to_string(out.join("plate.csv")).unwrap();
+        let rows: Vec<Vec<f64>> = csv
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+            .collect();
+        csvs.push(rows);
+    }
+    assert_eq!(csvs[0].len(), csvs[1].len(), "same steps on both");
+    for (c, g) in csvs[0].iter().zip(&csvs[1]) {
+        assert!((c[1] - g[1]).abs() <= 1e-5 * c[1].abs().max(1e-3), "{c:?} vs {g:?}");
+        assert!((c[2] - g[2]).abs() <= 1e-4 * c[2].abs().max(1.0), "{c:?} vs {g:?}");
+    }
+}
+
 #[test]
 fn adapters_lists_and_chooses() {
     let (ok, stdout, err) = run(&["adapters"]);

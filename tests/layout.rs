@@ -107,7 +107,7 @@ fn pod_structs_match_their_wgsl_twins() {
         (
             &soil,
             "Cell",
-            layout!(Cell: z0, surf, z1, p1, jx, jy, jmax, ss, p, tau, flags),
+            layout!(Cell: z0, surf, z1, p1, jx, jy, jmax, ss, p, z1s, zf, flags),
         ),
         (
             &soil,
@@ -146,7 +146,7 @@ fn pod_structs_match_their_wgsl_twins() {
             "{name}: field names/offsets differ"
         );
     }
-    assert_eq!(size_of::<Cell>(), 44, "documented bytes per cell");
+    assert_eq!(size_of::<Cell>(), 48, "documented bytes per cell");
 }
 
 /// Every named constant of a module with its literal value (as f64; u32 values are exact).

@@ -202,7 +202,7 @@ fn huge_grid_pools_on_the_device_and_keeps_the_deepest_rut() {
         moved <= 2000 * 400 * 4 + 64,
         "render read back {moved} bytes"
     );
-    let dense = spec.storage_len() as u64 * 44;
+    let dense = spec.storage_len() as u64 * std::mem::size_of::<rutgrid::grid::Cell>() as u64;
     assert!(
         g.cell_bytes() * 1000 < dense,
         "stored {} bytes of {dense}",

@@ -9,7 +9,7 @@ mod common;
 
 use common::*;
 use glam::Vec3;
-use rutgrid::cpu::cell::shear_stress;
+use rutgrid::cpu::cell::{cell_shear_stress, shear_stress};
 use rutgrid::footprint::{Footprint, FootprintPose, FootprintShape};
 use rutgrid::grid::{Cell, GridSpec, F_IN_CONTACT};
 use rutgrid::sim::drawbar::{closed_form_thrust, DrawbarPoint};
@@ -218,18 +218,19 @@ fn wong_hump_cell_values_on_cpu_twin_and_gpu() {
     let out = grid.cells().unwrap();
     let c = out[spec.index(spec.cell_at(0.0, 0.0).unwrap().0, iy)];
     let tmax_gpu = s.c + c.p * s.tan_phi;
+    let tau = |c: &Cell| cell_shear_stress(&s, c);
     assert!(((c.p - p) / p).abs() < 1e-4, "pressure {}", c.p);
     assert!(
-        ((c.tau - tmax_gpu) / tmax_gpu).abs() < 1e-5,
+        ((tau(&c) - tmax_gpu) / tmax_gpu).abs() < 1e-5,
         "GPU τ(Kw) {} vs τmax {tmax_gpu}",
-        c.tau
+        tau(&c)
     );
     let f = out[spec.index(ix_far, iy)];
     let r = s.kr * (s.c + f.p * s.tan_phi);
     assert!(
-        ((f.tau - r) / r).abs() < 1e-5,
+        ((tau(&f) - r) / r).abs() < 1e-5,
         "GPU τ(30 Kw) {} vs Kr·τmax {r}",
-        f.tau
+        tau(&f)
     );
 }
 

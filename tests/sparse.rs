@@ -31,7 +31,7 @@ fn a_kilometre_of_terrain_stores_only_the_pressed_tiles() {
         let w = grid.step(&[fp], 1e-3).unwrap();
         assert!(w[0].force.z > 0.0);
     }
-    let dense = spec.storage_len() as u64 * 44;
+    let dense = spec.storage_len() as u64 * std::mem::size_of::<rutgrid::grid::Cell>() as u64;
     eprintln!(
         "stored {} tiles, {} bytes (dense: {dense} bytes)",
         grid.stored_tiles(),

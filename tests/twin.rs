@@ -48,6 +48,8 @@ fn random_cells(spec: &GridSpec, soil: &SoilGpu, r: &mut Rng) -> Vec<Cell> {
             c.z1 = z1;
             c.p1 = rutgrid::cpu::cell::virgin_pressure(soil, 0.55, 0.8, z1);
             c.ss = if r.pick(4) == 0 { r.f(0.0, 0.03) } else { 0.0 };
+            c.zf = if r.pick(4) == 0 { r.f(-0.01, 0.03) } else { 0.0 };
+            c.z1s = if r.pick(2) == 0 { r.f(0.0, z1.max(1e-3)) } else { 0.0 };
             c.jx = r.f(-0.05, 0.05);
             c.jy = r.f(-0.05, 0.05);
             c.jmax = r.f(0.0, 0.08);
@@ -59,7 +61,7 @@ fn random_cells(spec: &GridSpec, soil: &SoilGpu, r: &mut Rng) -> Vec<Cell> {
                     0
                 }
                 | if r.pick(2) == 0 { F_SHEARED_PREV } else { 0 };
-            c.surf = z0 - c.ss - z1 * 0.9;
+            c.surf = z0 - c.ss + c.zf - z1 * 0.9;
             cells[spec.index(ix, iy)] = c;
         }
     }
@@ -155,7 +157,7 @@ fn compare_wrenches(case: &str, g: &[Wrench], c: &[Wrench]) {
 fn compare_cells(case: &str, spec: &GridSpec, g: &[Cell], c: &[Cell], input: &[Cell]) {
     let scale = |f: fn(&Cell) -> f32| c.iter().map(|x| f(x).abs()).fold(0.0f32, f32::max);
     type Field = (&'static str, fn(&Cell) -> f32);
-    let fields: [Field; 10] = [
+    let fields: [Field; 11] = [
         ("z0", |x| x.z0),
         ("surf", |x| x.surf),
         ("z1", |x| x.z1),
@@ -165,17 +167,18 @@ fn compare_cells(case: &str, spec: &GridSpec, g: &[Cell], c: &[Cell], input: &[C
         ("jmax", |x| x.jmax),
         ("ss", |x| x.ss),
         ("p", |x| x.p),
-        ("tau", |x| x.tau),
+        ("z1s", |x| x.z1s),
+        ("zf", |x| x.zf),
     ];
     let p_scale = scale(|x| x.p);
-    // p and τ pass through the rutted reload law, whose slope (kcr/b + kφr)·n·(z − z_u)^(n−1)
+    // p passes through the rutted reload law, whose slope (kcr/b + kφr)·n·(z − z_u)^(n−1)
     // is unbounded at the rebound surface for n < 1: a cell just above it turns one ulp of
     // z into a large relative change of p. Their floor is 1e-4 of the field's scale.
     let scales: Vec<f32> = fields
         .iter()
         .map(|(name, f)| {
             scale(*f)
-                * if *name == "p" || *name == "tau" {
+                * if *name == "p" {
                     10.0
                 } else {
                     1.0

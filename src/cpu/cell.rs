@@ -206,7 +206,7 @@ pub fn eval_cell(s: &SoilGpu, fp: &Footprint, c: &Cell, x: f32, y: f32, h: f32, 
         return e;
     }
     let bottom = fp.cz + pb[0] + sl * fp.tan_roll;
-    let base = c.z0 - c.ss;
+    let base = c.z0 - c.ss + c.zf;
     let zc = base - bottom;
     let passes = c.flags & PASS_MASK;
     let new_pass = c.flags & F_IN_CONTACT == 0;
@@ -278,13 +278,21 @@ pub fn eval_cell(s: &SoilGpu, fp: &Footprint, c: &Cell, x: f32, y: f32, h: f32, 
     e
 }
 
+/// Twin of `cell_shear_stress` in soil.wgsl: the last committed step's shear stress [Pa].
+pub fn cell_shear_stress(s: &SoilGpu, c: &Cell) -> f32 {
+    if c.p <= 0.0 {
+        return 0.0;
+    }
+    let residual = c.flags & F_SHEARED_PREV != 0 && s.residual_on_sheared == 1;
+    shear_stress(s, Vec2::new(c.jx, c.jy).length(), c.p, residual)
+}
+
 /// Twin of `released` in soil.wgsl: the pass ends, the surface rebounds elastically.
 pub fn released(s: &SoilGpu, c: &Cell) -> Cell {
     let mut o = *c;
     o.flags = c.flags & !F_IN_CONTACT;
-    o.surf = c.z0 - c.ss - rebound_sinkage(s, c.z1);
+    o.surf = c.z0 - c.ss + c.zf - rebound_sinkage(s, c.z1);
     o.p = 0.0;
-    o.tau = 0.0;
     o
 }
 
@@ -294,6 +302,7 @@ pub fn committed(s: &SoilGpu, fp: &Footprint, c: &Cell, e: &Eval) -> Cell {
     let mut passes = c.flags & PASS_MASK;
     let mut flags = c.flags;
     if c.flags & F_IN_CONTACT == 0 {
+        o.z1s = c.z1;
         flags &= !F_SHEARED_PREV;
         if passes > 0 && c.jmax >= s.sheared_after_m {
             flags |= F_SHEARED_PREV;
@@ -317,10 +326,9 @@ pub fn committed(s: &SoilGpu, fp: &Footprint, c: &Cell, e: &Eval) -> Cell {
     o.surf = if e.hit {
         e.bottom
     } else {
-        c.z0 - o.ss - rebound_sinkage(s, c.z1)
+        c.z0 - o.ss + c.zf - rebound_sinkage(s, c.z1)
     };
     o.p = e.p;
-    o.tau = e.tau;
     o
 }
 

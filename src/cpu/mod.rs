@@ -19,6 +19,7 @@ use crate::error::Error;
 use crate::grid::{Cell, TILE_CELLS};
 use crate::kernels::{BackendInfo, Kernels, StepInputs};
 use crate::render::{RenderParams, RenderedMap};
+use crate::soil::SoilGpu;
 
 /// The kernels run on the CPU (one core), over a cell vector in the device's slot layout.
 #[derive(Default)]
@@ -72,8 +73,9 @@ impl Kernels for CpuKernels {
         p: &RenderParams,
         table: &[u32],
         lut: &[u32],
+        soil: &SoilGpu,
     ) -> Result<RenderedMap, Error> {
-        let (pooled, top) = render::pool(p, table, &self.cells);
+        let (pooled, top) = render::pool(p, table, &self.cells, soil);
         Ok(render::render(p, &pooled, top, lut))
     }
     fn describe(&self) -> BackendInfo {

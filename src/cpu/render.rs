@@ -2,17 +2,19 @@
 
 use glam::Vec3;
 
+use super::cell::cell_shear_stress;
 use crate::grid::tiles::NO_SLOT;
+use crate::soil::SoilGpu;
 use crate::grid::{Cell, PASS_MASK, TILE, TILE_CELLS};
 use crate::render::{
     RenderParams, RenderedMap, FIELD_PASSES, FIELD_PRESSURE, FIELD_SHEAR, FIELD_SLIP_SINKAGE,
 };
 
 /// Twin of `field_value` in render.wgsl.
-pub fn field_value(r: &RenderParams, c: &Cell) -> f32 {
+pub fn field_value(r: &RenderParams, s: &SoilGpu, c: &Cell) -> f32 {
     match r.field {
         FIELD_PRESSURE => c.p,
-        FIELD_SHEAR => c.tau,
+        FIELD_SHEAR => cell_shear_stress(s, c),
         FIELD_PASSES => (c.flags & PASS_MASK) as f32,
         FIELD_SLIP_SINKAGE => c.ss,
         _ => c.z0 - c.surf,
@@ -27,7 +29,12 @@ pub fn span(i: u32, per: f32, n: u32) -> (u32, u32) {
 }
 
 /// Twin of `pool`: per pixel (max of the field, −mean depth), and the field's maximum.
-pub fn pool(r: &RenderParams, table: &[u32], cells: &[Cell]) -> (Vec<[f32; 2]>, f32) {
+pub fn pool(
+    r: &RenderParams,
+    table: &[u32],
+    cells: &[Cell],
+    s: &SoilGpu,
+) -> (Vec<[f32; 2]>, f32) {
     let mut out = vec![[0.0f32; 2]; (r.out_w * r.out_h) as usize];
     let mut top = 0.0f32;
     for py in 0..r.out_h {
@@ -39,10 +46,11 @@ pub fn pool(r: &RenderParams, table: &[u32], cells: &[Cell]) -> (Vec<[f32; 2]>, 
             for ry in sy.0..sy.1 {
                 for rx in sx.0..sx.1 {
                     let (ix, iy) = (r.ix0 + rx, r.iy0 + ry);
-                    let s = table[((iy / TILE) * r.ntx + ix / TILE) as usize];
-                    if s != NO_SLOT {
-                        let c = &cells[(s * TILE_CELLS + (iy % TILE) * TILE + ix % TILE) as usize];
-                        vmax = vmax.max(field_value(r, c));
+                    let slot = table[((iy / TILE) * r.ntx + ix / TILE) as usize];
+                    if slot != NO_SLOT {
+                        let c =
+                            &cells[(slot * TILE_CELLS + (iy % TILE) * TILE + ix % TILE) as usize];
+                        vmax = vmax.max(field_value(r, s, c));
                         dsum += c.z0 - c.surf;
                     }
                 }

@@ -61,6 +61,7 @@ pub const POOL: &[Binding] = &[
     b(2, "cells", RO),
     b(3, "pooled", RW),
     b(4, "range", RW),
+    b(7, "S", U),
 ];
 /// `render` in render.wgsl.
 pub const RENDER: &[Binding] = &[

@@ -514,8 +514,9 @@ impl Kernels for GpuKernels {
         p: &RenderParams,
         table: &[u32],
         lut: &[u32],
+        soil: &SoilGpu,
     ) -> Result<RenderedMap, Error> {
-        self.render_map(p, table, lut)
+        self.render_map(p, table, lut, soil)
     }
 
     fn describe(&self) -> BackendInfo {

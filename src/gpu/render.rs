@@ -5,10 +5,12 @@
 use super::{bind, map_read, storage, GpuKernels};
 use crate::error::Error;
 use crate::render::{RenderParams, RenderedMap};
+use crate::soil::SoilGpu;
 
 /// Buffers of the last map, reused while they are large enough.
 pub(super) struct RenderBuffers {
     params: wgpu::Buffer,
+    soil: wgpu::Buffer,
     table: wgpu::Buffer,
     lut: wgpu::Buffer,
     range: wgpu::Buffer,
@@ -47,6 +49,11 @@ impl GpuKernels {
                     std::mem::size_of::<RenderParams>() as u64,
                     wgpu::BufferUsages::UNIFORM,
                 ),
+                soil: sized(
+                    "render soil",
+                    std::mem::size_of::<SoilGpu>() as u64,
+                    wgpu::BufferUsages::UNIFORM,
+                ),
                 table: sized(
                     "slot table",
                     table_cap as u64 * 4,
@@ -80,6 +87,7 @@ impl GpuKernels {
         p: &RenderParams,
         table: &[u32],
         lut: &[u32],
+        soil: &SoilGpu,
     ) -> Result<RenderedMap, Error> {
         let px = (p.out_w * p.out_h) as u64;
         self.render_buffers(table.len(), px);
@@ -88,6 +96,7 @@ impl GpuKernels {
         let (pool_pipe, render_pipe) = (&self.pipes.pool, &self.pipes.render);
         let b = self.render_bufs.as_mut().expect("allocated above");
         queue.write_buffer(&b.params, 0, bytemuck::bytes_of(p));
+        queue.write_buffer(&b.soil, 0, bytemuck::bytes_of(soil));
         queue.write_buffer(&b.table, 0, bytemuck::cast_slice(table));
         queue.write_buffer(&b.lut, 0, bytemuck::cast_slice(lut));
         queue.write_buffer(&b.range, 0, &[0u8; 16]);
@@ -103,6 +112,7 @@ impl GpuKernels {
                     ("cells", &cells),
                     ("pooled", &b.pooled),
                     ("range", &b.range),
+                    ("S", &b.soil),
                 ],
             );
             let g_render = bind::group(

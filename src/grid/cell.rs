@@ -11,11 +11,14 @@ pub const F_SHEARED_PREV: u32 = 0x2_0000;
 /// Flag: peat cell pressed deeper than the surface-mat thickness ("bogged").
 pub const F_BOGGED: u32 = 0x4_0000;
 
-/// One soil cell: 44 bytes (11 × 4-byte words), no padding.
+/// One soil cell: 48 bytes (12 × 4-byte words), no padding.
 ///
 /// Kept in sync with `struct Cell` in `shaders/soil.wgsl` (checked by `tests/layout.rs`).
 /// Sinkages are positive downward. `z1` and the elastic rebound are measured from the
-/// slip-lowered original surface `z0 - ss`; the unloaded surface lies `z1·(1 − rs)` below it.
+/// column's top, its base `z0 − ss + zf` (slip sinkage lowers it, deposited loose soil
+/// raises it); the unloaded surface lies `z1·(1 − rs)` below it. The shear stress of the
+/// last step is not stored: it follows from `jx, jy, p` and the flags
+/// ([`crate::cpu::cell::cell_shear_stress`]).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct Cell {
@@ -37,8 +40,11 @@ pub struct Cell {
     pub ss: f32,
     /// Normal pressure of the last committed step [Pa] (scratch, for output).
     pub p: f32,
-    /// Shear stress magnitude of the last committed step [Pa] (scratch, for output).
-    pub tau: f32,
+    /// `z1` when the current (or last) pass began: the compression front the earlier
+    /// passes left [m] (0 on virgin soil); the rut floor is `(1 − rs)·z1s` below the base.
+    pub z1s: f32,
+    /// Soil flow: loose soil deposited here minus soil eroded from here [m].
+    pub zf: f32,
     /// Pass count in the low 16 bits, `F_*` flags above.
     pub flags: u32,
 }
@@ -58,7 +64,7 @@ impl Cell {
         self.flags & PASS_MASK
     }
 
-    /// Rut depth below the original surface [m] (positive down).
+    /// Rut depth below the original surface [m] (positive down; negative on a berm).
     pub fn depth(&self) -> f32 {
         self.z0 - self.surf
     }

@@ -142,7 +142,7 @@ pub fn export_fields(spec: &GridSpec, cells: &[Cell], dir: &Path) -> Result<(), 
     )
 }
 
-const MAGIC: &[u8; 8] = b"RUTGRID1";
+const MAGIC: &[u8; 8] = b"RUTGRID2";
 
 #[derive(serde::Serialize, serde::Deserialize)]
 struct StateHeader {
@@ -154,6 +154,8 @@ struct StateHeader {
     y0: f32,
     stored_tiles: usize,
     surface: SurfaceRecord,
+    /// The kernels' soil record as words (fields recomputed from the cells need it).
+    soil: Vec<u32>,
 }
 
 #[derive(serde::Serialize, serde::Deserialize)]
@@ -204,13 +206,14 @@ pub fn save_state(sim: &mut Simulation, path: &Path) -> Result<(), Error> {
         y0: spec.y0,
         stored_tiles: sim.grid().stored_tiles(),
         surface,
+        soil: bytemuck::cast_slice(bytemuck::bytes_of(sim.grid().soil())).to_vec(),
     };
     let json = serde_json::to_vec(&header).map_err(|e| Error::Io {
         path: path.to_path_buf(),
         source: e.into(),
     })?;
     let stored = sim.stored_cells()?;
-    let mut out = Vec::with_capacity(16 + json.len() + stored.len() * 44);
+    let mut out = Vec::with_capacity(16 + json.len() + stored.len() * std::mem::size_of::<Cell>());
     out.extend_from_slice(MAGIC);
     out.extend_from_slice(&(json.len() as u64).to_le_bytes());
     out.extend_from_slice(&json);
@@ -231,6 +234,8 @@ pub struct SavedState {
     pub table: Vec<u32>,
     /// Stored cells, 256 per slot.
     pub cells: Vec<Cell>,
+    /// The soil the state was made with.
+    pub soil: SoilGpu,
 }
 
 /// Read a state written by [`save_state`].
@@ -275,6 +280,11 @@ pub fn load_state(path: &Path) -> Result<SavedState, Error> {
         return Err(bad("slot table points past the stored tiles"));
     }
     let cells: Vec<Cell> = bytemuck::pod_collect_to_vec(&bytes[c0..]);
+    let soil_words = std::mem::size_of::<SoilGpu>() / 4;
+    if h.soil.len() != soil_words {
+        return Err(bad("soil record of the wrong size"));
+    }
+    let soil: SoilGpu = bytemuck::pod_read_unaligned(bytemuck::cast_slice(&h.soil));
     let surface = match h.surface {
         SurfaceRecord::Flat(height) => InitialSurface::Flat { height },
         SurfaceRecord::Plane(height, tan_x, tan_y) => InitialSurface::Plane {
@@ -302,6 +312,7 @@ pub fn load_state(path: &Path) -> Result<SavedState, Error> {
         surface,
         table,
         cells,
+        soil,
     })
 }
 
@@ -311,8 +322,7 @@ pub fn render_state(
     kernels: Box<dyn Kernels>,
     req: &MapRequest,
 ) -> Result<RenderedMap, Error> {
-    // Rendering reads only the stored cells; the soil record is not needed.
-    let mut grid = SoilGrid::new(st.spec, SoilGpu::default(), &st.surface, kernels)?;
+    let mut grid = SoilGrid::new(st.spec, st.soil, &st.surface, kernels)?;
     grid.load_tiles(&st.table, &st.cells)?;
     grid.render(req)
 }

@@ -4,6 +4,7 @@
 //! `scenes/README.md`.
 
 mod overrides;
+mod resolve;
 mod schema;
 pub mod validate;
 

@@ -460,8 +460,14 @@ pub struct VehicleSpec {
 pub struct TrackSpec {
     /// Name used in the time-series columns (e.g. "front_left").
     pub name: String,
-    /// Hinge point (track centre, halfway between the wheel centres) relative to the CG, body frame [m].
+    /// Hinge point relative to the CG, body frame [m]: halfway along the track,
+    /// `hinge_height_m` above the lower run (so mount_m[2] = hinge_height_m − cg_height_m).
     pub mount_m: [f32; 3],
+    /// Height of the pitch hinge above the lower run [m] (default: the wheel centres' mean
+    /// height, (sprocket_radius_m + idler_radius_m)/2). The moment of thrust and resistance at
+    /// the ground about it pitches a rotatable track.
+    #[serde(default)]
+    pub hinge_height_m: Option<f32>,
     /// Contact length of the lower run L [m].
     pub length_m: f32,
     /// Width b [m].

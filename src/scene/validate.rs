@@ -248,6 +248,20 @@ fn validate_vehicle(
             true,
         )?;
         c.range(&key("idler_radius_m"), t.idler_radius_m, 0.0, 5.0, true)?;
+        c.range(&key("hinge_height_m"), tp.hinge_height_m, 0.0, 10.0, false)?;
+        // The vehicle is placed with its CG cg_height_m above the surface: the lower runs
+        // start on it only when the hinge sits hinge_height_m above each of them.
+        let z = tp.hinge_height_m - v.cg_height_m;
+        c.range(
+            &format!(
+                "{} (must equal hinge_height_m − cg_height_m = {z}, ± 0.001)",
+                key("mount_m[2]")
+            ),
+            t.mount_m[2],
+            z - 1e-3,
+            z + 1e-3,
+            false,
+        )?;
         c.range(&key("limit_deg"), tp.limit_deg, 0.0, 89.0, false)?;
         c.range(
             &key("trapezoid_end_m"),

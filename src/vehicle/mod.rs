@@ -166,7 +166,7 @@ impl Vehicle {
         let q = self.track_rot(k);
         let up = q * Vec3::Z;
         let forward = q * Vec3::X;
-        let center = hinge - up * (0.5 * (tr.sprocket_radius_m + tr.idler_radius_m));
+        let center = hinge - up * tr.hinge_height_m;
         let v_belt = tr.sprocket_radius_m * self.sprocket_omega(k, t);
         let vc = self.point_velocity(k, center);
         let fh = Vec3::new(forward.x, forward.y, 0.0).normalize_or_zero();

@@ -1,0 +1,295 @@
+//! Scene → [`Params`]: every default filled from [`defaults`], every model's required keys
+//! checked, the soil turned into the kernels' record, every value range-checked
+//! ([`super::validate`]), and the heightmap read once.
+
+use std::path::Path;
+
+use super::validate::Check;
+use super::{
+    PressureModel, ReloadLaw, Scene, SceneError, ShearModel, Side, SlipSinkage, SoilSpec,
+    SurfaceKind, VehicleSpec,
+};
+use crate::error::Error;
+use crate::grid::{GridSpec, InitialSurface};
+use crate::params::{
+    defaults, ClockParams, EstimatorSoil, Params, PlateParams, RigParams, TrackParams,
+    VehicleParams,
+};
+use crate::soil::{self, estimators, SoilGpu};
+
+fn box_inertia(m: f32, b: [f32; 3]) -> [f32; 3] {
+    let [x, y, z] = b;
+    [
+        m * (y * y + z * z) / 12.0,
+        m * (x * x + z * z) / 12.0,
+        m * (x * x + y * y) / 12.0,
+    ]
+}
+
+impl Params {
+    /// Read a scene file with `--set` overrides and resolve it.
+    pub fn load(path: &Path, sets: &[String]) -> Result<Self, Error> {
+        Self::from_scene(&super::load(path, sets)?)
+    }
+
+    /// Resolve a parsed scene: defaults, required keys, the heightmap, ranges.
+    pub fn from_scene(s: &Scene) -> Result<Self, Error> {
+        let path = &s.source;
+        let c = Check { path };
+        let t = &s.terrain;
+        // Sizes first: the grid's cell count depends on them.
+        c.range("terrain.cell_m", t.cell_m, 0.0005, 1.0, false)?;
+        c.pos("terrain.size_m[0]", t.size_m[0])?;
+        c.pos("terrain.size_m[1]", t.size_m[1])?;
+        let nx = (t.size_m[0] / t.cell_m).round().max(1.0) as u32;
+        let ny = (t.size_m[1] / t.cell_m).round().max(1.0) as u32;
+        let [x0, y0] = t
+            .origin_m
+            .unwrap_or([-0.5 * nx as f32 * t.cell_m, -0.5 * ny as f32 * t.cell_m]);
+        let grid = GridSpec {
+            nx,
+            ny,
+            cell_m: t.cell_m,
+            x0,
+            y0,
+        };
+        let (soil, estimators) = resolve_soil(&s.soil, &c)?;
+        let vehicle = s.vehicle.as_ref().map(resolve_vehicle).transpose()?;
+        let p = Params {
+            name: s.scene.clone().unwrap_or_default(),
+            source: s.source.clone(),
+            grid,
+            surface: InitialSurface::Flat { height: 0.0 },
+            soil,
+            estimators,
+            clock: ClockParams {
+                dt_s: s.sim.dt_s.unwrap_or(defaults::DT_S),
+                duration_s: s.sim.duration_s,
+                settle_s: s.sim.settle_s,
+                output_every_s: s.output.every_s.unwrap_or(defaults::OUTPUT_EVERY_S),
+            },
+            report_window_s: s.report.window_s,
+            vehicle,
+            plate: s.plate.as_ref().map(|p| PlateParams {
+                length_m: p.length_m,
+                width_m: p.width_m,
+                rate_mps: p.rate_mps.unwrap_or(defaults::PLATE_RATE_MPS),
+                targets_pa: p.targets_pa.clone(),
+                yaw_deg: p.yaw_deg,
+                center_m: p.center_m,
+            }),
+            rig: s.rig.as_ref().map(|r| RigParams {
+                length_m: r.length_m,
+                width_m: r.width_m,
+                load_n: r.load_n,
+                belt_speed_mps: r.belt_speed_mps.unwrap_or(defaults::RIG_BELT_SPEED_MPS),
+                grouser_h_m: r.grouser_h_m,
+                side_shear: r.side_shear,
+                wheel_radius_m: r.wheel_radius_m,
+                pitch_free: r.pitch_free.unwrap_or(defaults::RIG_PITCH_FREE),
+                settle_lengths: r.settle_lengths.unwrap_or(defaults::RIG_SETTLE_LENGTHS),
+                measure_lengths: r.measure_lengths.unwrap_or(defaults::RIG_MEASURE_LENGTHS),
+            }),
+        };
+        super::validate::check(&p, s)?;
+        // The heightmap is read last, once, after every value is known to be sane.
+        let surface = match t.surface {
+            SurfaceKind::Flat => InitialSurface::Flat { height: t.height_m },
+            SurfaceKind::Plane => InitialSurface::Plane {
+                height: t.height_m,
+                tan_x: t.slope_x_deg.to_radians().tan(),
+                tan_y: t.slope_y_deg.to_radians().tan(),
+            },
+            SurfaceKind::Heightmap => {
+                let rel = t.heightmap.clone().unwrap_or_default();
+                let file = s.source.parent().map(|d| d.join(&rel)).unwrap_or(rel);
+                InitialSurface::heightmap(
+                    &file,
+                    t.heightmap_scale_m.unwrap_or(defaults::HEIGHTMAP_SCALE_M),
+                    t.height_m,
+                )?
+            }
+        };
+        Ok(Params { surface, ..p })
+    }
+
+    /// The scene file's name for messages.
+    pub fn file(&self) -> &Path {
+        &self.source
+    }
+}
+
+fn resolve_vehicle(v: &VehicleSpec) -> Result<VehicleParams, SceneError> {
+    let n = v.tracks.len() as f32;
+    let g = v.gravity_mps2.unwrap_or(defaults::GRAVITY_MPS2);
+    let tracks = v
+        .tracks
+        .iter()
+        .map(|t| TrackParams {
+            name: t.name.clone(),
+            mount_m: t.mount_m,
+            hinge_height_m: t
+                .hinge_height_m
+                .unwrap_or(0.5 * (t.sprocket_radius_m + t.idler_radius_m)),
+            length_m: t.length_m,
+            width_m: t.width_m,
+            grouser_h_m: t.grouser_h_m,
+            grouser_t_m: t.grouser_t_m,
+            sprocket_radius_m: t.sprocket_radius_m,
+            idler_radius_m: t.idler_radius_m,
+            trapezoid_end_m: t.trapezoid_end_m,
+            trapezoid_rise_m: t.trapezoid_rise_m,
+            sprocket: t.sprocket,
+            plate_pitch_m: t.plate_pitch_m,
+            plate_count: t.plate_count,
+            hinge: t.hinge,
+            limit_deg: t.limit_deg.unwrap_or(defaults::LIMIT_DEG),
+            stop_stiffness_nm_rad: t
+                .stop_stiffness_nm_rad
+                .unwrap_or(defaults::STOP_STIFFNESS_NM_RAD),
+            stop_damping_nms_rad: t
+                .stop_damping_nms_rad
+                .unwrap_or(defaults::STOP_DAMPING_NMS_RAD),
+            hinge_damping_nms_rad: t
+                .hinge_damping_nms_rad
+                .unwrap_or(defaults::HINGE_DAMPING_NMS_RAD),
+            pitch_inertia_kgm2: t.pitch_inertia_kgm2.unwrap_or_else(|| {
+                let span = t.length_m + t.sprocket_radius_m + t.idler_radius_m;
+                v.mass_kg / n * span * span / 12.0
+            }),
+            side_shear: t.side_shear,
+            side: t.side.unwrap_or(if t.mount_m[1] >= 0.0 {
+                Side::Left
+            } else {
+                Side::Right
+            }),
+        })
+        .collect();
+    let inertia_kgm2 = match (v.inertia_kgm2, v.inertia_box_m) {
+        (Some(i), _) => i,
+        (None, Some(b)) => box_inertia(v.mass_kg, b),
+        // Checked by validate::check (names the key); a unit box keeps this total.
+        (None, None) => box_inertia(v.mass_kg, [1.0; 3]),
+    };
+    Ok(VehicleParams {
+        footprint: v.footprint,
+        grousers: v.grousers,
+        mass_kg: v.mass_kg,
+        inertia_kgm2,
+        gravity_mps2: g,
+        weight_n: v
+            .weight_n
+            .unwrap_or(v.mass_kg * g - v.buoyancy_volume_m3 * v.water_density_kg_m3 * g),
+        weight_given: v.weight_n.is_some(),
+        buoyancy_volume_m3: v.buoyancy_volume_m3,
+        buoyancy_center_m: v.buoyancy_center_m,
+        water_density_kg_m3: v.water_density_kg_m3,
+        frontal_area_m2: v.frontal_area_m2,
+        drag_cd: v.drag_cd,
+        current_mps: v.current_mps,
+        internal_resistance: v.internal_resistance,
+        ci: v.ci.unwrap_or(defaults::CI),
+        v0_mps: v.v0_mps.unwrap_or(defaults::V0_MPS),
+        velocity_coefficient: v.velocity_coefficient,
+        cg_height_m: v.cg_height_m,
+        start_m: v.start_m,
+        start_yaw_deg: v.start_yaw_deg,
+        tracks,
+        drive_left: v.drive.left.clone(),
+        drive_right: v
+            .drive
+            .right
+            .clone()
+            .unwrap_or_else(|| v.drive.left.clone()),
+        loads: v.loads.clone(),
+    })
+}
+
+/// The kernels' soil record and the estimators' inputs from `[soil]`, with the keys each
+/// model requires.
+fn resolve_soil(s: &SoilSpec, c: &Check) -> Result<(SoilGpu, EstimatorSoil), SceneError> {
+    let sh = &s.shear;
+    let mut g = SoilGpu {
+        rs: s.rs.unwrap_or(defaults::RS),
+        c: s.c_pa,
+        mat_thickness_m: s.mat_thickness_m.unwrap_or(defaults::MAT_THICKNESS_M),
+        residual_on_sheared: sh
+            .residual_on_sheared
+            .unwrap_or(defaults::RESIDUAL_ON_SHEARED) as u32,
+        sheared_after_m: sh.sheared_after_m.unwrap_or(defaults::SHEARED_AFTER_M),
+        k_jh: sh.k_m.unwrap_or(defaults::K_JH_M),
+        ..Default::default()
+    };
+    g.tan_phi = s.phi_deg.to_radians().tan();
+    let phir = match (s.phi_r_deg, s.ip_percent) {
+        (Some(v), _) => v,
+        (None, Some(ip)) => {
+            c.range("soil.ip_percent", ip, 1.0, 500.0, false)?;
+            soil::closed_form::phi_r_from_ip_deg(ip as f64) as f32
+        }
+        (None, None) => s.phi_deg,
+    };
+    g.tan_phir = phir.to_radians().tan();
+    match s.pressure_model {
+        PressureModel::Bekker => {
+            let why = "when soil.pressure_model = \"bekker\"";
+            g.pressure_model = soil::PRESSURE_BEKKER;
+            g.kc = c.required("soil.kc", s.kc, why)?;
+            g.kphi = c.required("soil.kphi", s.kphi, why)?;
+            g.n = c.required("soil.n", s.n, why)?;
+        }
+        PressureModel::Peat => {
+            let why = "when soil.pressure_model = \"peat\"";
+            g.pressure_model = soil::PRESSURE_PEAT;
+            g.kp = c.required("soil.kp", s.kp, why)?;
+            g.mm = c.required("soil.mm", s.mm, why)?;
+            // The mat law is linear plus quadratic in z; n only enters the rutted reload.
+            g.n = 1.0;
+        }
+    }
+    if s.reload_law == ReloadLaw::Rutted {
+        let why = "when soil.reload_law = \"rutted\"";
+        g.reload_law = soil::RELOAD_RUTTED;
+        g.kcr = c.required("soil.kcr", s.kcr, why)?;
+        g.kphir = c.required("soil.kphir", s.kphir, why)?;
+    }
+    match sh.model {
+        ShearModel::Jh => g.shear_model = soil::SHEAR_JH,
+        ShearModel::Wong => {
+            g.shear_model = soil::SHEAR_WONG;
+            g.kr = sh.kr.unwrap_or(defaults::WONG_KR);
+            g.kw = sh.kw_m.unwrap_or(defaults::WONG_KW_M);
+        }
+        ShearModel::Ssp => {
+            let why = "when soil.shear.model = \"ssp\"";
+            g.shear_model = soil::SHEAR_SSP;
+            g.k_omega = c.required("soil.shear.k_omega_m", sh.k_omega_m, why)?;
+            g.cpm = c.required("soil.shear.cpm", sh.cpm, why)?;
+            g.cpr = c.required("soil.shear.cpr", sh.cpr, why)?;
+            g.kpm = c.required("soil.shear.kpm", sh.kpm, why)?;
+            g.kpr = c.required("soil.shear.kpr", sh.kpr, why)?;
+            g.ssp_res_ratio = c.required("soil.shear.tau_res_ratio", sh.tau_res_ratio, why)?;
+        }
+    }
+    g.slip_sinkage = match s.slip_sinkage {
+        SlipSinkage::None => soil::SLIP_NONE,
+        SlipSinkage::Reece => soil::SLIP_REECE,
+        SlipSinkage::Baek => soil::SLIP_BAEK,
+    };
+    let phi = (s.phi_deg as f64).to_radians();
+    let phi_r = (g.tan_phir as f64).atan();
+    let (nc0, ng0) = estimators::bearing_factors(phi);
+    let (ncr0, ngr0) = estimators::bearing_factors(phi_r);
+    let est = EstimatorSoil {
+        bekker: s.pressure_model == PressureModel::Bekker,
+        gamma_n_m3: s.gamma_n_m3 as f64,
+        phi,
+        phi_r,
+        nc: s.nc.map_or(nc0, f64::from),
+        ngamma: s.ngamma.map_or(ng0, f64::from),
+        ncr: s.ncr.map_or(ncr0, f64::from),
+        ngammar: s.ngammar.map_or(ngr0, f64::from),
+    };
+    Ok((g, est))
+}
+

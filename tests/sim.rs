@@ -1,0 +1,164 @@
+//! `Simulation` driven from the library, without the CLI: stepping on the CPU twin, the
+//! same run on the GPU path, and the outputs (summary, files) built in-process.
+
+mod common;
+
+use common::*;
+use rutgrid::output::{runs, summary};
+use rutgrid::sim::Body;
+use rutgrid::soil::closed_form::static_sinkage;
+use rutgrid::Simulation;
+
+fn coarse_plate() -> rutgrid::Params {
+    scene_with(
+        "xia2023_plate.toml",
+        &[
+            "terrain.cell_m=0.02",
+            "plate.rate_mps=0.2",
+            "plate.targets_pa=[22150.0, 0.0]",
+        ],
+    )
+}
+
+/// Stepping by hand: the first step emits the unloaded row, every later step one row, the
+/// clock counts the commits, and the first target is reached at Bekker's static sinkage.
+#[test]
+fn plate_steps_on_the_cpu_twin() {
+    let mut sim = Simulation::plate(coarse_plate(), cpu_kernels()).unwrap();
+    assert_eq!(sim.header(), ["t_s", "sinkage_m", "pressure_pa"]);
+    assert_eq!(sim.step().unwrap(), Some(vec![0.0, 0.0, 0.0]));
+    assert_eq!(sim.clock().steps, 0);
+    let mut rows = 1;
+    while !sim.finished() {
+        let row = sim.step().unwrap().expect("each plate step emits a row");
+        assert_eq!(row.len(), 3);
+        rows += 1;
+    }
+    assert_eq!(sim.clock().steps, rows - 1);
+    assert_eq!(sim.backend_info().name, "CPU twin");
+    let phases = &sim.plate_run().unwrap().phases;
+    assert_eq!(phases.len(), 2);
+    let exact = static_sinkage(0.81e3, 3.88e4, 0.48, 0.55, 22150.0);
+    let z = phases[0].sinkage_m;
+    assert!((z - exact).abs() < 1e-3 * exact, "{z} vs {exact}");
+    // Unloaded, the surface rebounds by rs·z1.
+    assert!((phases[1].sinkage_m - 0.9 * z).abs() < 1e-3 * z);
+}
+
+/// The same plate run through `Simulation` on the GPU path and on the CPU twin agrees
+/// (the twins are the oracle: 1e-5 relative on the reached sinkages).
+#[test]
+fn plate_on_gpu_and_cpu_twin_agree() {
+    let mut out = Vec::new();
+    for kernels in [gpu_kernels(), cpu_kernels()] {
+        let mut sim = Simulation::plate(coarse_plate(), kernels).unwrap();
+        let rows = sim.record().unwrap();
+        out.push((rows.len(), sim.plate_run().unwrap().phases.clone()));
+    }
+    assert_eq!(out[0].0, out[1].0, "same number of steps");
+    for (g, c) in out[0].1.iter().zip(&out[1].1) {
+        assert!(
+            (g.sinkage_m - c.sinkage_m).abs() <= 1e-5 * c.sinkage_m.abs().max(1e-3),
+            "GPU {g:?} vs CPU {c:?}"
+        );
+    }
+}
+
+/// The vehicle on the CPU twin: rows every `output.every_s`, header and rows of one
+/// width, settle rows with negative t, the clock counting every step.
+#[test]
+fn vehicle_steps_on_the_cpu_twin_and_rows_follow_the_output_interval() {
+    let p = scene_with(
+        "xia2023_four_track.toml",
+        &[
+            "terrain.cell_m=0.08",
+            "terrain.size_m=[12.0, 3.2]",
+            "sim.dt_s=0.004",
+            "sim.settle_s=0.4",
+            "sim.duration_s=0.4",
+            "output.every_s=0.04",
+        ],
+    );
+    let mut sim = Simulation::vehicle(p, cpu_kernels()).unwrap();
+    let width = sim.header().len();
+    let rows = sim.record().unwrap();
+    assert_eq!(sim.status(), "ok");
+    // 0.8 s in 4 ms steps, both ends included, a row every 10 steps.
+    assert_eq!(sim.clock().steps, 201);
+    assert_eq!(rows.len(), 21);
+    assert!(rows.iter().all(|r| r.len() == width));
+    assert!((rows[0][0] + 0.4).abs() < 1e-6, "first row at -settle_s");
+    assert!((rows.last().unwrap()[0] - 0.4).abs() < 1e-6);
+    let Body::Vehicle(v) = sim.body() else {
+        unreachable!()
+    };
+    assert_eq!(v.vehicle.spec.tracks.len(), 4);
+    assert!(sim.grid().stored_tiles() > 0);
+}
+
+/// The summary and files of a command, built in-process: the CSV has the contract's
+/// columns, summary.json names the device and the phases, nothing is left half-written.
+#[test]
+fn plate_outputs_are_written_by_the_library() {
+    let dir = std::env::temp_dir().join(format!("rutgrid-sim-plate-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut sim = Simulation::plate(coarse_plate(), cpu_kernels()).unwrap();
+    let done = runs::plate(&mut sim, &dir).unwrap();
+    assert!(done.message.starts_with("plate: "), "{}", done.message);
+    let csv = std::fs::read_to_string(dir.join("plate.csv")).unwrap();
+    assert_eq!(csv.lines().next(), Some("t_s,sinkage_m,pressure_pa"));
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s, done.summary);
+    assert_eq!(s["adapter"]["name"], "CPU twin");
+    assert_eq!(s["status"], "ok");
+    assert_eq!(s["phases"].as_array().unwrap().len(), 2);
+    assert_eq!(s["steps"], sim.clock().steps);
+    for f in ["plate.png", "rut.png"] {
+        assert!(std::fs::metadata(dir.join(f)).unwrap().len() > 1000, "{f}");
+    }
+    let leftovers: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty());
+    // The summary is a pure function of the simulation (no files needed).
+    let again = summary::plate(&sim, 0.0);
+    assert_eq!(again["phases"], s["phases"]);
+}
+
+/// The drawbar rig through `Simulation` on the CPU twin: one 13-column row per slip, with
+/// the drawbar pull = thrust − estimators and the closed-form comparison in it.
+#[test]
+fn drawbar_rows_carry_estimators_and_closed_form() {
+    let p = scene_with(
+        "lete_sand_track.toml",
+        &["terrain.cell_m=0.04", "terrain.size_m=[7.4, 0.8]"],
+    );
+    let mut sim = Simulation::drawbar(p, cpu_kernels(), vec![0.1, 0.3], 1).unwrap();
+    let rows = sim.record().unwrap();
+    assert_eq!(rows.len(), 2);
+    for r in &rows {
+        assert_eq!(r.len(), sim.header().len());
+        assert!((r[5] - (r[1] - r[3] - r[4])).abs() < 1e-9 * r[1].abs());
+        // h = L/50: the grid's first-order error is ~+1 %.
+        assert!(r[12].abs() < 0.03, "thrust vs closed form {:+.4}", r[12]);
+    }
+    assert!(rows[1][1] > rows[0][1], "thrust grows with slip");
+}
+
+/// A scene without the body a command drives is one clear error naming the table.
+#[test]
+fn missing_body_names_the_table() {
+    let err = Simulation::vehicle(coarse_plate(), cpu_kernels())
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(err.contains("vehicle: missing"), "{err}");
+    let err = Simulation::drawbar(coarse_plate(), cpu_kernels(), vec![0.1], 1)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(err.contains("rig: missing"), "{err}");
+}
