@@ -33,9 +33,14 @@ fn contribution(fp: Footprint, e: Eval) -> array<f32, NCOMP> {
         dir = -vec3<f32>(e.j.x, e.j.y, 0.0) / jl;
     }
     let fs = dir * (e.tau * e.area * inv_nz * fp.shear_width_factor);
-    let f = fn_ + fs;
-    let m = cross(e.rel, f);
     let uh = vec3<f32>(fp.cos_yaw, fp.sin_yaw, 0.0);
+    var f = fn_ + fs;
+    var m = cross(e.rel, f);
+    if (S.bulldozing == BULLDOZING_PASSIVE) {
+        f = f + e.fpass;
+        m = m + cross(vec3<f32>(e.rel.x, e.rel.y, e.zpass), e.fpass);
+        o[W_PASSIVE] = dot(e.fpass, uh);
+    }
     let thrust = dot(fs, uh);
     o[W_FX] = f.x;
     o[W_FY] = f.y;
@@ -56,12 +61,19 @@ fn contribution(fp: Footprint, e: Eval) -> array<f32, NCOMP> {
     o[W_MAX_ZC] = e.zc;
     o[W_BOGGED] = select(0.0, 1.0, S.pressure_model == PRESSURE_PEAT && e.zc > S.mat_thickness_m);
     o[W_PRESSURE_FORCE] = e.p * e.area;
+    if (e.rut) {
+        o[W_RUT_AREA] = e.area;
+        o[W_RUT_DROP] = e.area * e.drop;
+        o[W_RUT_Z1] = e.area * e.z1s;
+    }
+    o[W_DISPLACED] = e.area * e.dz1;
     return o;
 }
 
-// Contributions of the tile's cells as four vec4s (slots 0–3, 4–7, 8–11, 12–15), and the
-// footprint each belongs to (k + 1; 0: no contact).
-var<workgroup> sh: array<array<vec4<f32>, 4>, TILE_CELLS>;
+// Contributions of the tile's cells as NCOMP/4 vec4s (slots 0–3, 4–7, …), and the
+// footprint each belongs to (k + 1; 0: none).
+const NVEC: u32 = 6u;
+var<workgroup> sh: array<array<vec4<f32>, NVEC>, TILE_CELLS>;
 var<workgroup> owner: array<u32, TILE_CELLS>;
 
 @compute @workgroup_size(16, 16)
@@ -91,6 +103,13 @@ fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
         if (best.e.hit) {
             o = contribution(fps[best.k], best.e);
             own = best.k + 1u;
+        } else if (S.flow_fraction > 0.0 && !best.e.engaged) {
+            // A cell of a footprint's deposit band: it counts toward the band's area.
+            let k = ring_footprint(x, y, mask);
+            if (k < MAX_FP) {
+                o[W_RING_AREA] = P.cell_m * P.cell_m;
+                own = k + 1u;
+            }
         }
         // Fused step: this cell is evaluated once and committed here (its own invocation
         // only, so reading and writing in place is race-free).
@@ -106,6 +125,8 @@ fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
     sh[li][1] = vec4<f32>(o[4], o[5], o[6], o[7]);
     sh[li][2] = vec4<f32>(o[8], o[9], o[10], o[11]);
     sh[li][3] = vec4<f32>(o[12], o[13], o[14], o[15]);
+    sh[li][4] = vec4<f32>(o[16], o[17], o[18], o[19]);
+    sh[li][5] = vec4<f32>(o[20], o[21], o[22], o[23]);
     owner[li] = own;
     workgroupBarrier();
     if (col != 0u) {
@@ -117,6 +138,8 @@ fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
         var a1 = vec4<f32>(0.0);
         var a2 = vec4<f32>(0.0);
         var a3 = vec4<f32>(0.0);
+        var a4 = vec4<f32>(0.0);
+        var a5 = vec4<f32>(0.0);
         if ((mask & (1u << k)) != 0u) {
             for (var cc = 0u; cc < TILE; cc++) {
                 let q = sh[row * TILE + cc];
@@ -126,6 +149,8 @@ fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
                     a2 += q[2];
                     // a3.y is slot W_MAX_ZC = 13, the one max-reduced slot.
                     a3 = vec4<f32>(a3.x + q[3].x, max(a3.y, q[3].y), a3.z + q[3].z, a3.w + q[3].w);
+                    a4 += q[4];
+                    a5 += q[5];
                 }
             }
         }
@@ -146,5 +171,13 @@ fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
         partials[b + 13u] = a3.y;
         partials[b + 14u] = a3.z;
         partials[b + 15u] = a3.w;
+        partials[b + 16u] = a4.x;
+        partials[b + 17u] = a4.y;
+        partials[b + 18u] = a4.z;
+        partials[b + 19u] = a4.w;
+        partials[b + 20u] = a5.x;
+        partials[b + 21u] = a5.y;
+        partials[b + 22u] = a5.z;
+        partials[b + 23u] = a5.w;
     }
 }

@@ -76,6 +76,22 @@ fn pool(@builtin(global_invocation_id) gid: vec3<u32>) {
     let n = f32((sx.y - sx.x) * (sy.y - sy.x));
     pooled[py * R.out_w + px] = vec2<f32>(vmax, -dsum / n);
     atomicMax(&range[0], bitcast<u32>(max(vmax, 0.0)));
+    if (R.field == FIELD_DEPTH && vmax <= 0.0) {
+        atomicMax(&range[1], bitcast<u32>(max(-dsum / n, 0.0)));
+    }
+}
+
+// Berms (soil above the original surface, SPEC §3.4) in their own hue, so they never read
+// as undisturbed ground or as a rut: from a third of the way from the colormap's low end
+// to full berm colour at the tallest berm.
+const BERM_RGB: vec3<f32> = vec3<f32>(214.0, 122.0, 38.0);
+
+fn berm_rgb(low: vec3<f32>, height: f32, top: f32) -> vec3<f32> {
+    var t = 1.0;
+    if (top > 0.0) {
+        t = clamp(height / top, 0.0, 1.0);
+    }
+    return mix(low, BERM_RGB, 0.35 + 0.65 * t);
 }
 
 fn unpack_rgb(v: u32) -> vec3<f32> {
@@ -99,7 +115,11 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (vmax > R.vmin) {
         t = clamp((v - R.vmin) / (vmax - R.vmin), 0.0, 1.0);
     }
-    let rgb = unpack_rgb(lut[u32(round(t * 255.0))]);
+    var rgb = unpack_rgb(lut[u32(round(t * 255.0))]);
+    let raised = pooled[py * w + px].y;
+    if (R.field == FIELD_DEPTH && v <= 0.0 && raised > 0.0) {
+        rgb = berm_rgb(unpack_rgb(lut[0]), raised, bitcast<f32>(atomicLoad(&range[1])));
+    }
     // Relief gradient by central differences over at least one cell (an upsampled map
     // would otherwise see each cell as a flat plateau with a cliff); one-sided at the
     // edges; +y is up the image.

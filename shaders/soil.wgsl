@@ -23,7 +23,7 @@ const MAX_GROUPS_X: u32 = 65535u;
 
 // Wrench reduction (kept in sync with src/wrench.rs): MAX_FP footprints × NCOMP slots.
 const MAX_FP: u32 = 8u;
-const NCOMP: u32 = 16u;
+const NCOMP: u32 = 24u;
 const W_FX: u32 = 0u;              // force, world [N]
 const W_FY: u32 = 1u;
 const W_FZ: u32 = 2u;
@@ -40,6 +40,18 @@ const W_PRESSURE_ALONG: u32 = 12u; // pressure force along the track axis [N]
 const W_MAX_ZC: u32 = 13u;         // deepest compression sinkage [m] (max-reduced)
 const W_BOGGED: u32 = 14u;         // cells pressed through the peat mat
 const W_PRESSURE_FORCE: u32 = 15u; // Σ p·area [N]
+const W_RUT_AREA: u32 = 16u;       // loaded area on cells loaded in an earlier pass [m²]
+const W_RUT_DROP: u32 = 17u;       // Σ area·(ss − zf) over those [m³]
+const W_RUT_Z1: u32 = 18u;         // Σ area·z1s over those: the earlier passes' front [m³]
+const W_PASSIVE: u32 = 19u;        // passive earth pressure force along the track axis [N]
+const W_DISPLACED: u32 = 20u;      // volume pushed below the compression front this step [m³]
+const W_RING_AREA: u32 = 21u;      // area of the cells that receive this footprint's flow [m²]
+const W_SPARE0: u32 = 22u;         // unused (the sums travel as vec4s)
+const W_SPARE1: u32 = 23u;
+
+// Bulldozing models (kept in sync with src/soil/params.rs).
+const BULLDOZING_NONE: u32 = 0u;
+const BULLDOZING_PASSIVE: u32 = 1u;
 
 // Model ids (kept in sync with src/soil/params.rs).
 const PRESSURE_BEKKER: u32 = 0u;
@@ -132,7 +144,15 @@ struct Soil {
     sheared_after_m: f32,
     mat_thickness_m: f32,
     residual_on_sheared: u32,
-    pad0: u32,
+    bulldozing: u32,        // BULLDOZING_*
+    passive_c: f32,         // 0.67·c·Kc of virgin soil [Pa] (local failure: c', φ')
+    passive_g: f32,         // γs·Kγ of virgin soil [N/m³]
+    passive_cr: f32,        // the same for soil loaded in an earlier pass (φr, Ncr, Nγr)
+    passive_gr: f32,
+    flow_fraction: f32,     // share of the displaced volume moved to berms [-]
+    tan_repose: f32,        // tan of the loose soil's repose angle
+    flow_band_m: f32,       // width of the band around a footprint that receives its flow [m]
+    flow_iterations: u32,   // repose relaxation sweeps per step
 }
 
 struct Footprint {
@@ -182,6 +202,12 @@ struct Eval {
     j: vec2<f32>,  // shear displacement after this step [m]
     d: f32,        // along-track coordinate (horizontal) of the cell, + = front half
     rel: vec3<f32>, // cell point relative to the track centre [m]
+    rut: bool,     // the cell was loaded in an earlier pass
+    z1s: f32,      // the earlier passes' compression front [m]
+    drop: f32,     // ss − zf: how far the base lies below the original surface [m]
+    dz1: f32,      // advance of the compression front this step [m]
+    fpass: vec3<f32>, // passive earth pressure force on the track at this cell [N]
+    zpass: f32,    // height of its point of action relative to the track centre [m]
 }
 
 fn virgin_pressure(s: Soil, b: f32, dh: f32, z: f32) -> f32 {
@@ -342,6 +368,12 @@ fn eval_cell(s: Soil, fp: Footprint, c: Cell, x: f32, y: f32, h: f32, dt: f32) -
     e.vs = vec3<f32>(0.0, 0.0, 0.0);
     e.j = vec2<f32>(0.0, 0.0);
     e.rel = vec3<f32>(0.0, 0.0, 0.0);
+    e.rut = false;
+    e.z1s = 0.0;
+    e.drop = 0.0;
+    e.dz1 = 0.0;
+    e.fpass = vec3<f32>(0.0, 0.0, 0.0);
+    e.zpass = 0.0;
     let dx = x - fp.cx;
     let dy = y - fp.cy;
     let d = dx * fp.cos_yaw + dy * fp.sin_yaw;
@@ -426,7 +458,71 @@ fn eval_cell(s: Soil, fp: Footprint, c: Cell, x: f32, y: f32, h: f32, dt: f32) -
     if (e.hit) {
         e.tau = shear_stress(s, length(e.j), p, residual);
     }
+    e.rut = earlier_passes > 0u;
+    e.z1s = c.z1s;
+    if (new_pass) {
+        e.z1s = c.z1;
+    }
+    e.drop = c.ss - c.zf;
+    if (e.hit) {
+        e.dz1 = max(zc - c.z1, 0.0);
+    }
+    if (s.bulldozing == BULLDOZING_PASSIVE && e.hit) {
+        passive_on_face(s, fp, pb, base, h, cov_s, &e);
+    }
     return e;
+}
+
+// Rankine passive earth pressure on the leading face (SPEC §3.4): where the bottom rises
+// toward the direction of travel (or at a vertical end leading the way) and lies below the
+// surface the pass found here, σp(z) = γs·Kγ·z + 0.67·c·Kc acts on the face, z measured
+// down from that surface. Each cell carries the slice of the face above it (its height
+// |dH/dd|·h, or at a vertical end the whole buried face), integrated exactly over depth;
+// summed over a strip this is ∫0..zB σp dz, the closed form for a wall of depth zB.
+fn passive_on_face(s: Soil, fp: Footprint, pb: vec4<f32>, base: f32, h: f32, cov_s: f32, e: ptr<function, Eval>) {
+    let uh = vec3<f32>(fp.cos_yaw, fp.sin_yaw, 0.0);
+    let v_along = fp.vx * fp.cos_yaw + fp.vy * fp.sin_yaw;
+    if (abs(v_along) <= 1.0e-6) {
+        return;
+    }
+    let dir = sign(v_along);
+    let surface = base - rebound_sinkage(s, (*e).z1s);
+    let depth = surface - (*e).bottom;
+    let seg = fp.half_len * fp.cos_pitch;
+    var r_end = fp.r_rear;
+    if ((*e).d >= 0.0) {
+        r_end = fp.r_front;
+    }
+    var za = 0.0;
+    var zb = 0.0;
+    if (r_end <= 0.0 && (*e).d * dir > 0.0 && abs(abs((*e).d) - seg) < 0.5 * h) {
+        zb = depth;
+    } else {
+        let slope = -pb.y / max(pb.z, MIN_NZ);
+        if (slope * dir > 0.0) {
+            let half = 0.5 * abs(slope) * h;
+            za = depth - half;
+            zb = depth + half;
+        }
+    }
+    za = max(za, 0.0);
+    zb = max(zb, 0.0);
+    if (zb <= za) {
+        return;
+    }
+    var g = s.passive_g;
+    var cp = s.passive_c;
+    if ((*e).rut) {
+        g = s.passive_gr;
+        cp = s.passive_cr;
+    }
+    let per_width = 0.5 * g * (zb * zb - za * za) + cp * (zb - za);
+    if (per_width <= 0.0) {
+        return;
+    }
+    let moment = g * (zb * zb * zb - za * za * za) / 3.0 + 0.5 * cp * (zb * zb - za * za);
+    (*e).fpass = -dir * (h * cov_s * per_width) * uh;
+    (*e).zpass = surface - moment / per_width - fp.cz;
 }
 
 // The shear stress of a cell's last committed step [Pa], from its stored state (the same

@@ -35,3 +35,43 @@ fn best_footprint(c: Cell, x: f32, y: f32, mask: u32) -> Best {
     }
     return best;
 }
+
+// Soil flow: the first footprint in `mask` whose deposit band holds the cell at (x, y),
+// or MAX_FP for none. The band is S.flow_band_m wide, ahead of the footprint's horizontal
+// extent and beside it (not behind it, where its rut is; all round while it stands still).
+fn ring_footprint(x: f32, y: f32, mask: u32) -> u32 {
+    for (var k = 0u; k < P.n_fp; k++) {
+        if ((mask & (1u << k)) == 0u) {
+            continue;
+        }
+        let fp = fps[k];
+        let dx = x - fp.cx;
+        let dy = y - fp.cy;
+        let d = dx * fp.cos_yaw + dy * fp.sin_yaw;
+        let sl = abs(-dx * fp.sin_yaw + dy * fp.cos_yaw);
+        let v_along = fp.vx * fp.cos_yaw + fp.vy * fp.sin_yaw;
+        var dir = 1.0;
+        if (v_along < 0.0) {
+            dir = -1.0;
+        }
+        let seg = fp.half_len * fp.cos_pitch;
+        var ahead = fp.r_front;
+        var behind = fp.r_rear;
+        if (dir < 0.0) {
+            ahead = fp.r_rear;
+            behind = fp.r_front;
+        }
+        let da = d * dir;
+        let front = seg + ahead;
+        var back = -(seg + behind);
+        if (abs(v_along) <= 1.0e-6) {
+            back = back - S.flow_band_m;
+        }
+        let inside = sl <= fp.half_width && da <= front && da >= -(seg + behind);
+        let near = sl <= fp.half_width + S.flow_band_m && da <= front + S.flow_band_m && da >= back;
+        if (near && !inside) {
+            return k;
+        }
+    }
+    return MAX_FP;
+}

@@ -60,6 +60,17 @@ pub trait Kernels {
         self.commit(i)?;
         Ok(w)
     }
+    /// Soil flow over `i.tiles` (SPEC §3.4), after a commit: with `deposit`, the last
+    /// reduction's flow goes onto each footprint's band cells; then `iterations`
+    /// repose-relaxation sweeps. `table` (tile id → slot) is uploaded when `table_changed`.
+    fn flow(
+        &mut self,
+        i: &StepInputs,
+        table: &[u32],
+        table_changed: bool,
+        deposit: bool,
+        iterations: u32,
+    ) -> Result<(), Error>;
     /// Render a rut map from the stored tiles (`table`: tile id → slot) with colormap `lut`
     /// (`soil`: for fields recomputed from the cell state, the shear stress).
     fn render(

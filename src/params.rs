@@ -26,6 +26,14 @@ pub mod defaults {
     pub const SHEARED_AFTER_M: f32 = 0.001;
     /// `soil.mat_thickness_m`: peat mat thickness [m]; the default never bogs.
     pub const MAT_THICKNESS_M: f32 = f32::MAX;
+    /// `soil.repose_deg`: repose angle of loose, deposited soil [deg] (dry sand 30–35°).
+    pub const REPOSE_DEG: f32 = 35.0;
+    /// `soil.flow_band_m`: width of a footprint's deposit band [cells of terrain.cell_m].
+    pub const FLOW_BAND_CELLS: f32 = 3.0;
+    /// `soil.flow_iterations`: repose relaxation sweeps per step.
+    pub const FLOW_ITERATIONS: u32 = 4;
+    /// Relaxation sweeps over every stored tile when a run with soil flow ends.
+    pub const FINAL_RELAX_ITERATIONS: u32 = 400;
     /// `terrain.heightmap_scale_m`: height of pixel value 65535 [m].
     pub const HEIGHTMAP_SCALE_M: f32 = 1.0;
     /// `sim.dt_s`: time step [s].
@@ -90,6 +98,10 @@ pub struct EstimatorSoil {
     pub ncr: f64,
     /// Nγ of rutted soil (`soil.ngammar`, default from φr).
     pub ngammar: f64,
+    /// kcr for the rutted estimators (`soil.kcr`, default kc/rs^n, Xia).
+    pub kcr: f64,
+    /// kφr for the rutted estimators (`soil.kphir`, default kφ/rs^n).
+    pub kphir: f64,
 }
 
 /// One track, resolved (`[[vehicle.tracks]]`; see [`crate::scene::TrackSpec`] for the keys).

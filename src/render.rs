@@ -332,4 +332,6 @@ pub struct RenderedMap {
     pub vmin: f32,
     /// Field value at the high end.
     pub vmax: f32,
+    /// Tallest berm, soil above the original surface, drawn in the berm hue [m] (0: none).
+    pub berm_max: f32,
 }

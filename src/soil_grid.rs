@@ -16,6 +16,10 @@ use crate::render::{MapRequest, RenderedMap, MAX_MAP_SIDE};
 use crate::soil::SoilGpu;
 use crate::wrench::{decode, Wrench, MAX_FP};
 
+/// How far beyond a footprint's deposit band its berm may spread while the footprint is
+/// near [m]: the tiles within it are dispatched (and relaxed) with the footprint.
+pub const FLOW_REACH_M: f32 = 0.25;
+
 /// A soil grid with its kernels.
 pub struct SoilGrid {
     spec: GridSpec,
@@ -34,6 +38,23 @@ pub struct SoilGrid {
     leaving_tiles: Vec<[u32; 2]>,
     last_committed: Vec<u32>,
     step: u32,
+    /// The slot table changed since the kernels last received it.
+    table_changed: bool,
+    /// Wrenches of the last evaluation (what a commit commits).
+    last_wrenches: Vec<Wrench>,
+    flow: FlowTotals,
+}
+
+/// Soil volume bookkeeping of the flow model (SPEC §3.4), accumulated in f64 from the
+/// per-step reductions of committed steps.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct FlowTotals {
+    /// Volume pushed below the compression fronts [m³].
+    pub displaced_m3: f64,
+    /// Of it, deposited as loose soil on the footprints' bands [m³].
+    pub deposited_m3: f64,
+    /// The rest, compacted in place [m³].
+    pub compacted_m3: f64,
 }
 
 impl SoilGrid {
@@ -65,7 +86,73 @@ impl SoilGrid {
             leaving_tiles: Vec::new(),
             last_committed: Vec::new(),
             step: 0,
+            table_changed: true,
+            last_wrenches: Vec::new(),
+            flow: FlowTotals::default(),
         })
+    }
+
+    fn flow_on(&self) -> bool {
+        self.soil.flow_fraction > 0.0
+    }
+
+    /// The soil-flow bookkeeping so far.
+    pub fn flow_totals(&self) -> FlowTotals {
+        self.flow
+    }
+
+    /// After a committed step with wrenches `w`: add to the volume bookkeeping and run the
+    /// flow kernels (deposit, then this step's relaxation sweeps).
+    fn after_flow(&mut self, w: &[Wrench]) -> Result<(), Error> {
+        if !self.flow_on() {
+            return Ok(());
+        }
+        let f = self.soil.flow_fraction as f64;
+        for x in w {
+            let v = x.displaced as f64;
+            self.flow.displaced_m3 += v;
+            let dep = if x.ring_area > 0.0 && x.displaced > 0.0 {
+                f * v
+            } else {
+                0.0
+            };
+            self.flow.deposited_m3 += dep;
+            self.flow.compacted_m3 += v - dep;
+        }
+        let iterations = self.soil.flow_iterations;
+        let changed = std::mem::replace(&mut self.table_changed, false);
+        let table = std::mem::take(&mut self.slot_of);
+        let res = self.run(false, |k, i| k.flow(i, &table, changed, true, iterations));
+        self.slot_of = table;
+        res
+    }
+
+    /// Relax loose soil to the repose angle over every stored tile (`iterations` sweeps),
+    /// e.g. once at the end of a run: the tiles the footprints left behind were only relaxed
+    /// while they were under way.
+    pub fn relax_all(&mut self, iterations: u32) -> Result<(), Error> {
+        if !self.flow_on() || self.n_slots == 0 || iterations == 0 {
+            return Ok(());
+        }
+        let mut all: Vec<[u32; 2]> = (0..self.spec.n_tiles())
+            .filter_map(|t| self.slot(t).map(|s| [t, s]))
+            .collect();
+        all.sort_unstable();
+        let params = DispatchParams {
+            n_tiles: all.len() as u32,
+            ..self.params(0)
+        };
+        let inputs = StepInputs {
+            contact_params: &params,
+            commit_params: &params,
+            soil: &self.soil,
+            fps: &[],
+            tiles: &all,
+            commit_tiles: &[],
+        };
+        let changed = std::mem::replace(&mut self.table_changed, false);
+        self.kernels
+            .flow(&inputs, &self.slot_of, changed, false, iterations)
     }
 
     /// Give every tile in `ids` a storage slot, uploading virgin cells for new ones.
@@ -87,6 +174,7 @@ impl SoilGrid {
             cells.extend(self.spec.virgin_tile(t, &self.surface));
         }
         let slots: Vec<u32> = new_ids.iter().map(|&t| self.slot_of[t as usize]).collect();
+        self.table_changed = true;
         self.kernels.write_tiles(&slots, &cells)
     }
 
@@ -151,7 +239,13 @@ impl SoilGrid {
         }
         self.fps = fps.to_vec();
         self.dt_s = dt_s;
-        let margin = 2.0 * self.spec.cell_m;
+        // With soil flow the tiles must also hold each footprint's deposit band and the
+        // reach of the berm's relaxation.
+        let margin = if self.flow_on() {
+            2.0 * self.spec.cell_m + self.soil.flow_band_m + FLOW_REACH_M
+        } else {
+            2.0 * self.spec.cell_m
+        };
         let mut pairs: Vec<(u32, u32)> = Vec::new();
         let mut ids = Vec::new();
         for (k, fp) in fps.iter().enumerate() {
@@ -241,12 +335,18 @@ impl SoilGrid {
     pub fn evaluate(&mut self, fps: &[Footprint], dt_s: f32) -> Result<Vec<Wrench>, Error> {
         self.set_footprints(fps, dt_s)?;
         let raw = self.run(false, |k, i| k.evaluate(i))?;
-        Ok(decode(&raw, fps.len()))
+        let w = decode(&raw, fps.len());
+        self.last_wrenches.clone_from(&w);
+        Ok(w)
     }
 
-    /// Commit the footprints and time step last evaluated into the soil history.
+    /// Commit the footprints and time step last evaluated into the soil history (and,
+    /// with soil flow, move the flow of that evaluation).
     pub fn commit(&mut self) -> Result<(), Error> {
         self.run(false, |k, i| k.commit(i))?;
+        let w = std::mem::take(&mut self.last_wrenches);
+        self.after_flow(&w)?;
+        self.last_wrenches = w;
         self.after_commit();
         Ok(())
     }
@@ -256,8 +356,10 @@ impl SoilGrid {
     pub fn step(&mut self, fps: &[Footprint], dt_s: f32) -> Result<Vec<Wrench>, Error> {
         self.set_footprints(fps, dt_s)?;
         let raw = self.run(true, |k, i| k.step(i))?;
+        let w = decode(&raw, fps.len());
+        self.after_flow(&w)?;
         self.after_commit();
-        Ok(decode(&raw, fps.len()))
+        Ok(w)
     }
 
     /// Restore stored tiles (a saved state's slot table and cells).
@@ -281,6 +383,7 @@ impl SoilGrid {
         self.kernels.write_tiles(&slots, cells)?;
         self.slot_of.copy_from_slice(table);
         self.n_slots = n;
+        self.table_changed = true;
         Ok(())
     }
 
@@ -309,6 +412,8 @@ impl SoilGrid {
         self.commit_tiles.clear();
         self.leaving_tiles.clear();
         self.step = 0;
+        self.table_changed = true;
+        self.flow = FlowTotals::default();
     }
 
     /// Replace every cell (tile-major order, see [`GridSpec::index`]); for saved states and

@@ -6,7 +6,7 @@
 use glam::Vec3;
 
 /// Components per footprint in the reduction output.
-pub const NCOMP: usize = 16;
+pub const NCOMP: usize = 24;
 /// Most footprints one grid evaluates at once.
 pub const MAX_FP: usize = 8;
 /// Force x, world [N].
@@ -41,6 +41,22 @@ pub const W_MAX_ZC: usize = 13;
 pub const W_BOGGED: usize = 14;
 /// Σ p·area [N].
 pub const W_PRESSURE_FORCE: usize = 15;
+/// Loaded area on cells loaded in an earlier pass [m²].
+pub const W_RUT_AREA: usize = 16;
+/// Σ area·(ss − zf) over those [m³].
+pub const W_RUT_DROP: usize = 17;
+/// Σ area·z1s over those: the earlier passes' compression front [m³].
+pub const W_RUT_Z1: usize = 18;
+/// Passive earth pressure force along the track axis [N] (< 0: resists forward motion).
+pub const W_PASSIVE: usize = 19;
+/// Volume pushed below the compression front this step [m³].
+pub const W_DISPLACED: usize = 20;
+/// Area of the cells that receive this footprint's soil flow [m²].
+pub const W_RING_AREA: usize = 21;
+/// Unused (the sums travel as vec4s).
+pub const W_SPARE0: usize = 22;
+/// Unused.
+pub const W_SPARE1: usize = 23;
 
 /// Soil forces on one footprint, summed over its cells (world frame).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -69,6 +85,18 @@ pub struct Wrench {
     pub bogged_cells: f32,
     /// Σ p·A [N] (= vertical normal force on flat bottoms).
     pub pressure_force: f32,
+    /// Loaded area on cells loaded in an earlier pass [m²].
+    pub rut_area: f32,
+    /// Σ area·(ss − zf) over those [m³].
+    pub rut_drop: f32,
+    /// Σ area·z1s over those [m³].
+    pub rut_z1: f32,
+    /// Passive earth pressure force along the track axis [N] (< 0: resists forward motion).
+    pub passive_along: f32,
+    /// Volume pushed below the compression front this step [m³].
+    pub displaced: f32,
+    /// Area of the cells receiving this footprint's soil flow [m²].
+    pub ring_area: f32,
 }
 
 impl Wrench {
@@ -87,6 +115,12 @@ impl Wrench {
             max_sinkage: s[W_MAX_ZC],
             bogged_cells: s[W_BOGGED],
             pressure_force: s[W_PRESSURE_FORCE],
+            rut_area: s[W_RUT_AREA],
+            rut_drop: s[W_RUT_DROP],
+            rut_z1: s[W_RUT_Z1],
+            passive_along: s[W_PASSIVE],
+            displaced: s[W_DISPLACED],
+            ring_area: s[W_RING_AREA],
         }
     }
     /// Total vertical normal force [N].
@@ -96,6 +130,11 @@ impl Wrench {
     /// Total thrust [N].
     pub fn thrust(&self) -> f32 {
         self.thrust_front + self.thrust_rear
+    }
+    /// Longitudinal motion resistance the grid exerts on the track [N] (> 0 resists forward
+    /// motion): pressure on inclined faces plus passive earth pressure.
+    pub fn r_grid(&self) -> f32 {
+        -self.pressure_along - self.passive_along
     }
     /// Mean pressure over the loaded area [Pa].
     pub fn mean_pressure(&self) -> f32 {

@@ -144,6 +144,12 @@ fn compare_wrenches(case: &str, g: &[Wrench], c: &[Wrench]) {
                 c.cells.max(1.0) * 1e2,
             ),
             ("pressure_force", g.pressure_force, c.pressure_force, fscale),
+            ("passive_along", g.passive_along, c.passive_along, fscale),
+            ("rut_area", g.rut_area, c.rut_area, c.area),
+            ("rut_drop", g.rut_drop, c.rut_drop, c.area * 0.1),
+            ("rut_z1", g.rut_z1, c.rut_z1, c.area * 0.3),
+            ("displaced", g.displaced, c.displaced, c.area * 0.3),
+            ("ring_area", g.ring_area, c.ring_area, c.ring_area.max(c.area)),
         ];
         for (name, a, b, scale) in pairs {
             assert!(
@@ -219,7 +225,16 @@ fn compare_cells(case: &str, spec: &GridSpec, g: &[Cell], c: &[Cell], input: &[C
     assert!(hits > 0, "{case}: the case must press some cells");
 }
 
-fn run_both(case: &str, spec: GridSpec, soil: SoilGpu, cells: &[Cell], fps: &[Footprint], dt: f32) {
+/// Both kernel sets over two steps (evaluate + commit, then a fused step); returns the
+/// CPU twin's wrenches of both steps and its cells.
+fn run_both(
+    case: &str,
+    spec: GridSpec,
+    soil: SoilGpu,
+    cells: &[Cell],
+    fps: &[Footprint],
+    dt: f32,
+) -> (Vec<Wrench>, Vec<Cell>) {
     let mut grids: Vec<SoilGrid> = vec![
         flat_grid(spec, soil, gpu_kernels()),
         flat_grid(spec, soil, cpu_kernels()),
@@ -245,6 +260,9 @@ fn run_both(case: &str, spec: GridSpec, soil: SoilGpu, cells: &[Cell], fps: &[Fo
     compare_wrenches(&format!("{case} step 1"), &w[0], &w[2]);
     compare_wrenches(&format!("{case} step 2"), &w[1], &w[3]);
     compare_cells(case, &spec, &out[0], &out[1], cells);
+    let mut both = w[2].clone();
+    both.extend_from_slice(&w[3]);
+    (both, out.pop().unwrap())
 }
 
 #[test]
@@ -270,6 +288,54 @@ fn gpu_matches_cpu_twin_on_random_grids_and_poses() {
             r.f(1e-4, 5e-2),
         );
     }
+}
+
+/// Bulldozing (passive pressure on leading faces) and soil flow (deposit on the bands,
+/// repose relaxation) on random grids, poses and soils: the new kernels and reduction slots
+/// agree with their twins like the others.
+#[test]
+fn gpu_matches_cpu_twin_with_bulldozing_and_soil_flow() {
+    let mut r = Rng(0x2545_F491_4F6C_DD1D);
+    let (mut passive, mut moved) = (0, 0);
+    for case in 0..8 {
+        let spec = GridSpec {
+            nx: 150 + r.pick(60),
+            ny: 90 + r.pick(40),
+            cell_m: 0.02,
+            x0: -1.7,
+            y0: -1.1,
+        };
+        let mut soil = random_soil(&mut r);
+        soil.bulldozing = rutgrid::soil::BULLDOZING_PASSIVE;
+        soil.passive_c = r.f(0.0, 3.0e4);
+        soil.passive_g = r.f(1.0e4, 6.0e4);
+        soil.passive_cr = r.f(0.0, 3.0e4);
+        soil.passive_gr = r.f(1.0e4, 6.0e4);
+        soil.flow_fraction = if case % 4 == 3 { 0.0 } else { r.f(0.1, 0.6) };
+        soil.tan_repose = r.f(0.3, 1.0);
+        soil.flow_band_m = r.f(0.02, 0.1);
+        soil.flow_iterations = 1 + r.pick(4);
+        let cells = random_cells(&spec, &soil, &mut r);
+        let fps = random_footprints(&spec, &mut r);
+        let (w, out) = run_both(
+            &format!("bulldozing/flow case {case}"),
+            spec,
+            soil,
+            &cells,
+            &fps,
+            r.f(1e-4, 5e-2),
+        );
+        passive += w.iter().filter(|w| w.passive_along != 0.0).count();
+        if soil.flow_fraction > 0.0 {
+            moved += out
+                .iter()
+                .zip(&cells)
+                .filter(|(o, i)| o.zf != i.zf)
+                .count();
+        }
+    }
+    assert!(passive > 0, "no case pressed a leading face");
+    assert!(moved > 100, "soil flow moved only {moved} cells");
 }
 
 #[test]

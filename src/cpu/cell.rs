@@ -8,7 +8,8 @@ use glam::{Vec2, Vec3};
 use crate::footprint::Footprint;
 use crate::grid::{Cell, F_BOGGED, F_IN_CONTACT, F_SHEARED_PREV, PASS_MASK};
 use crate::soil::{
-    SoilGpu, PRESSURE_PEAT, RELOAD_RUTTED, SHEAR_SSP, SHEAR_WONG, SLIP_BAEK, SLIP_REECE,
+    SoilGpu, BULLDOZING_PASSIVE, PRESSURE_PEAT, RELOAD_RUTTED, SHEAR_SSP, SHEAR_WONG, SLIP_BAEK,
+    SLIP_REECE,
 };
 
 /// Cap on 1/n_z on steep arc ends (kept in sync with `MIN_NZ` in soil.wgsl): the Bekker
@@ -124,6 +125,18 @@ pub struct Eval {
     pub d: f32,
     /// Cell point relative to the footprint centre [m].
     pub rel: Vec3,
+    /// The cell was loaded in an earlier pass.
+    pub rut: bool,
+    /// The earlier passes' compression front [m].
+    pub z1s: f32,
+    /// ss − zf: how far the base lies below the original surface [m].
+    pub drop: f32,
+    /// Advance of the compression front this step [m].
+    pub dz1: f32,
+    /// Passive earth pressure force on the track at this cell [N].
+    pub fpass: Vec3,
+    /// Height of its point of action relative to the track centre [m].
+    pub zpass: f32,
 }
 
 /// Twin of `profile_bottom` in soil.wgsl: (height above cz, normal along, normal up, along coverage).
@@ -275,7 +288,69 @@ pub fn eval_cell(s: &SoilGpu, fp: &Footprint, c: &Cell, x: f32, y: f32, h: f32, 
     if e.hit {
         e.tau = shear_stress(s, e.j.length(), p, residual);
     }
+    e.rut = earlier_passes > 0;
+    e.z1s = if new_pass { c.z1 } else { c.z1s };
+    e.drop = c.ss - c.zf;
+    if e.hit {
+        e.dz1 = (zc - c.z1).max(0.0);
+    }
+    if s.bulldozing == BULLDOZING_PASSIVE && e.hit {
+        passive_on_face(s, fp, &pb, base, h, cov_s, &mut e);
+    }
     e
+}
+
+/// Twin of `passive_on_face` in soil.wgsl: Rankine passive earth pressure on the slice of
+/// the leading face above the cell (SPEC §3.4).
+#[allow(clippy::too_many_arguments)]
+pub fn passive_on_face(
+    s: &SoilGpu,
+    fp: &Footprint,
+    pb: &[f32; 4],
+    base: f32,
+    h: f32,
+    cov_s: f32,
+    e: &mut Eval,
+) {
+    let uh = Vec3::new(fp.cos_yaw, fp.sin_yaw, 0.0);
+    let v_along = fp.vx * fp.cos_yaw + fp.vy * fp.sin_yaw;
+    if v_along.abs() <= 1.0e-6 {
+        return;
+    }
+    let dir = v_along.signum();
+    let surface = base - rebound_sinkage(s, e.z1s);
+    let depth = surface - e.bottom;
+    let seg = fp.half_len * fp.cos_pitch;
+    let r_end = if e.d >= 0.0 { fp.r_front } else { fp.r_rear };
+    let mut za = 0.0f32;
+    let mut zb = 0.0f32;
+    if r_end <= 0.0 && e.d * dir > 0.0 && (e.d.abs() - seg).abs() < 0.5 * h {
+        zb = depth;
+    } else {
+        let slope = -pb[1] / pb[2].max(MIN_NZ);
+        if slope * dir > 0.0 {
+            let half = 0.5 * slope.abs() * h;
+            za = depth - half;
+            zb = depth + half;
+        }
+    }
+    za = za.max(0.0);
+    zb = zb.max(0.0);
+    if zb <= za {
+        return;
+    }
+    let (g, cp) = if e.rut {
+        (s.passive_gr, s.passive_cr)
+    } else {
+        (s.passive_g, s.passive_c)
+    };
+    let per_width = 0.5 * g * (zb * zb - za * za) + cp * (zb - za);
+    if per_width <= 0.0 {
+        return;
+    }
+    let moment = g * (zb * zb * zb - za * za * za) / 3.0 + 0.5 * cp * (zb * zb - za * za);
+    e.fpass = -dir * (h * cov_s * per_width) * uh;
+    e.zpass = surface - moment / per_width - fp.cz;
 }
 
 /// Twin of `cell_shear_stress` in soil.wgsl: the last committed step's shear stress [Pa].

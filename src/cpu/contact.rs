@@ -3,11 +3,11 @@
 use glam::Vec3;
 
 use super::cell::{committed, released, Eval, MIN_NZ};
-use super::step::best_footprint;
+use super::step::{best_footprint, ring_footprint};
 use crate::footprint::Footprint;
 use crate::grid::tiles::{entry_mask, entry_tile};
 use crate::grid::{Cell, DispatchParams, TILE, TILE_CELLS};
-use crate::soil::{SoilGpu, PRESSURE_PEAT};
+use crate::soil::{SoilGpu, BULLDOZING_PASSIVE, PRESSURE_PEAT};
 use crate::wrench::*;
 
 /// Twin of `contribution` in contact.wgsl.
@@ -25,9 +25,14 @@ pub fn contribution(s: &SoilGpu, fp: &Footprint, e: &Eval) -> [f32; NCOMP] {
         Vec3::ZERO
     };
     let fs = dir * (e.tau * e.area * inv_nz * fp.shear_width_factor);
-    let f = fn_ + fs;
-    let m = e.rel.cross(f);
     let uh = Vec3::new(fp.cos_yaw, fp.sin_yaw, 0.0);
+    let mut f = fn_ + fs;
+    let mut m = e.rel.cross(f);
+    if s.bulldozing == BULLDOZING_PASSIVE {
+        f += e.fpass;
+        m += Vec3::new(e.rel.x, e.rel.y, e.zpass).cross(e.fpass);
+        o[W_PASSIVE] = e.fpass.dot(uh);
+    }
     let thrust = fs.dot(uh);
     o[W_FX] = f.x;
     o[W_FY] = f.y;
@@ -52,6 +57,12 @@ pub fn contribution(s: &SoilGpu, fp: &Footprint, e: &Eval) -> [f32; NCOMP] {
         0.0
     };
     o[W_PRESSURE_FORCE] = e.p * e.area;
+    if e.rut {
+        o[W_RUT_AREA] = e.area;
+        o[W_RUT_DROP] = e.area * e.drop;
+        o[W_RUT_Z1] = e.area * e.z1s;
+    }
+    o[W_DISPLACED] = e.area * e.dz1;
     o
 }
 
@@ -93,6 +104,12 @@ pub fn contact(
                     if best.e.hit {
                         o = contribution(s, &fps[best.k], &best.e);
                         own = best.k as u32 + 1;
+                    } else if s.flow_fraction > 0.0 && !best.e.engaged {
+                        let k = ring_footprint(p, s, fps, x, y, mask);
+                        if k < MAX_FP {
+                            o[W_RING_AREA] = p.cell_m * p.cell_m;
+                            own = k as u32 + 1;
+                        }
                     }
                     if p.fused == 1 {
                         cells[at] = if best.e.engaged {

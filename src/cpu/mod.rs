@@ -7,6 +7,7 @@
 pub mod cell;
 mod commit;
 mod contact;
+pub mod flow;
 mod reduce;
 pub mod render;
 pub mod step;
@@ -26,6 +27,9 @@ use crate::soil::SoilGpu;
 pub struct CpuKernels {
     cells: Vec<Cell>,
     partials: Vec<f32>,
+    /// The last reduction (the flow deposit reads it, as the GPU reads its wrench buffer).
+    wrenches: Vec<f32>,
+    dz: Vec<f32>,
 }
 
 impl Kernels for CpuKernels {
@@ -56,7 +60,8 @@ impl Kernels for CpuKernels {
             &mut self.cells,
             &mut self.partials,
         );
-        Ok(reduce(i.contact_params, &self.partials))
+        self.wrenches = reduce(i.contact_params, &self.partials);
+        Ok(self.wrenches.clone())
     }
     fn commit(&mut self, i: &StepInputs) -> Result<(), Error> {
         commit(
@@ -68,6 +73,24 @@ impl Kernels for CpuKernels {
         );
         Ok(())
     }
+    fn flow(
+        &mut self,
+        i: &StepInputs,
+        table: &[u32],
+        _table_changed: bool,
+        deposit: bool,
+        iterations: u32,
+    ) -> Result<(), Error> {
+        let p = i.contact_params;
+        if deposit {
+            flow::deposit(p, i.soil, i.fps, i.tiles, &mut self.cells, &self.wrenches);
+        }
+        for _ in 0..iterations {
+            flow::relax(p, i.soil, i.tiles, table, &self.cells, &mut self.dz);
+            flow::relax_apply(p, i.tiles, &mut self.cells, &self.dz);
+        }
+        Ok(())
+    }
     fn render(
         &mut self,
         p: &RenderParams,
@@ -75,8 +98,8 @@ impl Kernels for CpuKernels {
         lut: &[u32],
         soil: &SoilGpu,
     ) -> Result<RenderedMap, Error> {
-        let (pooled, top) = render::pool(p, table, &self.cells, soil);
-        Ok(render::render(p, &pooled, top, lut))
+        let (pooled, top, berm) = render::pool(p, table, &self.cells, soil);
+        Ok(render::render(p, &pooled, top, berm, lut))
     }
     fn describe(&self) -> BackendInfo {
         BackendInfo {

@@ -7,7 +7,8 @@ use crate::grid::tiles::NO_SLOT;
 use crate::soil::SoilGpu;
 use crate::grid::{Cell, PASS_MASK, TILE, TILE_CELLS};
 use crate::render::{
-    RenderParams, RenderedMap, FIELD_PASSES, FIELD_PRESSURE, FIELD_SHEAR, FIELD_SLIP_SINKAGE,
+    RenderParams, RenderedMap, FIELD_DEPTH, FIELD_PASSES, FIELD_PRESSURE, FIELD_SHEAR,
+    FIELD_SLIP_SINKAGE,
 };
 
 /// Twin of `field_value` in render.wgsl.
@@ -29,14 +30,16 @@ pub fn span(i: u32, per: f32, n: u32) -> (u32, u32) {
 }
 
 /// Twin of `pool`: per pixel (max of the field, −mean depth), and the field's maximum.
+/// (Returns the per-pixel pair, the field's maximum and the tallest berm.)
 pub fn pool(
     r: &RenderParams,
     table: &[u32],
     cells: &[Cell],
     s: &SoilGpu,
-) -> (Vec<[f32; 2]>, f32) {
+) -> (Vec<[f32; 2]>, f32, f32) {
     let mut out = vec![[0.0f32; 2]; (r.out_w * r.out_h) as usize];
     let mut top = 0.0f32;
+    let mut berm = 0.0f32;
     for py in 0..r.out_h {
         for px in 0..r.out_w {
             let sx = span(px, r.px_x, r.nx);
@@ -58,9 +61,25 @@ pub fn pool(
             let n = ((sx.1 - sx.0) * (sy.1 - sy.0)) as f32;
             out[(py * r.out_w + px) as usize] = [vmax, -dsum / n];
             top = top.max(vmax.max(0.0));
+            if r.field == FIELD_DEPTH && vmax <= 0.0 {
+                berm = berm.max((-dsum / n).max(0.0));
+            }
         }
     }
-    (out, top)
+    (out, top, berm)
+}
+
+/// Berm colour (kept in sync with `BERM_RGB` in render.wgsl).
+pub const BERM_RGB: [f32; 3] = [214.0, 122.0, 38.0];
+
+/// Twin of `berm_rgb` in render.wgsl.
+pub fn berm_rgb(low: Vec3, height: f32, top: f32) -> Vec3 {
+    let t = if top > 0.0 {
+        (height / top).clamp(0.0, 1.0)
+    } else {
+        1.0
+    };
+    low.lerp(Vec3::from(BERM_RGB), 0.35 + 0.65 * t)
 }
 
 /// Twin of `unpack_rgb` in render.wgsl.
@@ -73,7 +92,13 @@ pub fn unpack_rgb(v: u32) -> Vec3 {
 }
 
 /// Twin of `render`: colour-map and hill-shade the pooled field.
-pub fn render(r: &RenderParams, pooled: &[[f32; 2]], top: f32, lut: &[u32]) -> RenderedMap {
+pub fn render(
+    r: &RenderParams,
+    pooled: &[[f32; 2]],
+    top: f32,
+    berm: f32,
+    lut: &[u32],
+) -> RenderedMap {
     let (w, h) = (r.out_w, r.out_h);
     let vmax = if r.vmax <= r.vmin { top } else { r.vmax };
     let mut pixels = vec![0u32; (w * h) as usize];
@@ -86,7 +111,11 @@ pub fn render(r: &RenderParams, pooled: &[[f32; 2]], top: f32, lut: &[u32]) -> R
             } else {
                 0.0
             };
-            let rgb = unpack_rgb(lut[(t * 255.0).round() as usize]);
+            let mut rgb = unpack_rgb(lut[(t * 255.0).round() as usize]);
+            let raised = pooled[(py * w + px) as usize][1];
+            if r.field == FIELD_DEPTH && v <= 0.0 && raised > 0.0 {
+                rgb = berm_rgb(unpack_rgb(lut[0]), raised, berm);
+            }
             let stx = ((1.0 / r.px_x).ceil() as u32).max(1);
             let sty = ((1.0 / r.px_y).ceil() as u32).max(1);
             let xl = px - px.min(stx);
@@ -111,5 +140,6 @@ pub fn render(r: &RenderParams, pooled: &[[f32; 2]], top: f32, lut: &[u32]) -> R
         pixels,
         vmin: r.vmin,
         vmax,
+        berm_max: berm,
     }
 }

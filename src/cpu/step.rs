@@ -4,6 +4,7 @@ use super::cell::{eval_cell, Eval};
 use crate::footprint::Footprint;
 use crate::grid::{Cell, DispatchParams};
 use crate::soil::SoilGpu;
+use crate::wrench::MAX_FP;
 
 /// The footprint that acts on a cell, and its evaluation (twin of `struct Best`).
 #[derive(Clone, Copy, Debug, Default)]
@@ -39,4 +40,46 @@ pub fn best_footprint(
         }
     }
     best
+}
+
+/// Twin of `ring_footprint` in step.wgsl: the first footprint in `mask` whose deposit band
+/// holds the cell at (x, y), or `MAX_FP` for none.
+pub fn ring_footprint(
+    p: &DispatchParams,
+    s: &SoilGpu,
+    fps: &[Footprint],
+    x: f32,
+    y: f32,
+    mask: u32,
+) -> usize {
+    for (k, fp) in fps.iter().enumerate().take(p.n_fp as usize) {
+        if mask & (1 << k) == 0 {
+            continue;
+        }
+        let dx = x - fp.cx;
+        let dy = y - fp.cy;
+        let d = dx * fp.cos_yaw + dy * fp.sin_yaw;
+        let sl = (-dx * fp.sin_yaw + dy * fp.cos_yaw).abs();
+        let v_along = fp.vx * fp.cos_yaw + fp.vy * fp.sin_yaw;
+        let dir = if v_along < 0.0 { -1.0f32 } else { 1.0 };
+        let seg = fp.half_len * fp.cos_pitch;
+        let (ahead, behind) = if dir < 0.0 {
+            (fp.r_rear, fp.r_front)
+        } else {
+            (fp.r_front, fp.r_rear)
+        };
+        let da = d * dir;
+        let front = seg + ahead;
+        let mut back = -(seg + behind);
+        if v_along.abs() <= 1.0e-6 {
+            back -= s.flow_band_m;
+        }
+        let inside = sl <= fp.half_width && da <= front && da >= -(seg + behind);
+        let near =
+            sl <= fp.half_width + s.flow_band_m && da <= front + s.flow_band_m && da >= back;
+        if near && !inside {
+            return k;
+        }
+    }
+    MAX_FP
 }

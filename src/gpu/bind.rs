@@ -54,6 +54,31 @@ pub const COMMIT: &[Binding] = &[
     b(3, "tiles", RO),
     b(4, "cells", RW),
 ];
+/// `deposit` in flow.wgsl.
+pub const DEPOSIT: &[Binding] = &[
+    b(0, "P", U),
+    b(1, "S", U),
+    b(2, "fps", RO),
+    b(3, "tiles", RO),
+    b(4, "cells", RW),
+    b(5, "wrenches", RO),
+];
+/// `relax` in flow.wgsl.
+pub const RELAX: &[Binding] = &[
+    b(0, "P", U),
+    b(1, "S", U),
+    b(3, "tiles", RO),
+    b(4, "cells", RW),
+    b(6, "table", RO),
+    b(7, "dz", RW),
+];
+/// `relax_apply` in flow.wgsl.
+pub const RELAX_APPLY: &[Binding] = &[
+    b(0, "P", U),
+    b(3, "tiles", RO),
+    b(4, "cells", RW),
+    b(7, "dz", RW),
+];
 /// `pool` in render.wgsl.
 pub const POOL: &[Binding] = &[
     b(0, "R", U),

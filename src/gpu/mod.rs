@@ -33,6 +33,9 @@ struct Pipelines {
     contact: Pipe,
     reduce: Pipe,
     commit: Pipe,
+    deposit: Pipe,
+    relax: Pipe,
+    relax_apply: Pipe,
     pool: Pipe,
     render: Pipe,
 }
@@ -79,6 +82,11 @@ pub struct GpuKernels {
     tile_cap: usize,
     commit_tile_cap: usize,
     bind: Option<[wgpu::BindGroup; 3]>,
+    /// Soil flow: the slot table, the per-cell exchange scratch, and their bind groups.
+    table: wgpu::Buffer,
+    table_cap: usize,
+    dz: wgpu::Buffer,
+    flow_bind: Option<[wgpu::BindGroup; 3]>,
     render_bufs: Option<render::RenderBuffers>,
 }
 
@@ -163,6 +171,9 @@ impl GpuKernels {
             contact: pipe("contact", "contact"),
             reduce: pipe("reduce", "reduce"),
             commit: pipe("commit", "commit"),
+            deposit: pipe("flow", "deposit"),
+            relax: pipe("flow", "relax"),
+            relax_apply: pipe("flow", "relax_apply"),
             pool: pipe("render", "pool"),
             render: pipe("render", "render"),
         };
@@ -221,6 +232,15 @@ impl GpuKernels {
             tile_cap,
             commit_tile_cap: tile_cap,
             bind: None,
+            table: storage(&device, "slot table", 16, wgpu::BufferUsages::empty()),
+            table_cap: 0,
+            dz: storage(
+                &device,
+                "flow exchange",
+                (tile_cap * TILE_CELLS as usize * 4) as u64,
+                wgpu::BufferUsages::empty(),
+            ),
+            flow_bind: None,
             render_bufs: None,
             device,
             queue,
@@ -255,6 +275,12 @@ impl GpuKernels {
                 partial_bytes(self.tile_cap),
                 wgpu::BufferUsages::empty(),
             );
+            self.dz = storage(
+                &self.device,
+                "flow exchange",
+                (self.tile_cap * TILE_CELLS as usize * 4) as u64,
+                wgpu::BufferUsages::empty(),
+            );
             self.bind = None;
         }
         if commit_tiles > self.commit_tile_cap {
@@ -268,6 +294,7 @@ impl GpuKernels {
             self.bind = None;
         }
         if self.bind.is_none() {
+            self.flow_bind = None;
             let d = &self.device;
             let group = |p: &Pipe, bufs: &[(&str, &wgpu::Buffer)]| {
                 bind::group(d, &p.layout, p.bindings, bufs)
@@ -507,6 +534,82 @@ impl Kernels for GpuKernels {
 
     fn step(&mut self, i: &StepInputs) -> Result<Vec<f32>, Error> {
         Ok(self.run(i, true, true)?.unwrap_or_default())
+    }
+
+    fn flow(
+        &mut self,
+        i: &StepInputs,
+        table: &[u32],
+        table_changed: bool,
+        deposit: bool,
+        iterations: u32,
+    ) -> Result<(), Error> {
+        if i.tiles.is_empty() {
+            return Ok(());
+        }
+        self.upload(i);
+        if table.len() > self.table_cap {
+            self.table_cap = table.len().next_power_of_two();
+            self.table = storage(
+                &self.device,
+                "slot table",
+                (self.table_cap * 4) as u64,
+                wgpu::BufferUsages::empty(),
+            );
+            self.flow_bind = None;
+            self.queue
+                .write_buffer(&self.table, 0, bytemuck::cast_slice(table));
+        } else if table_changed {
+            self.queue
+                .write_buffer(&self.table, 0, bytemuck::cast_slice(table));
+        }
+        if self.flow_bind.is_none() {
+            let d = &self.device;
+            let bufs: [(&str, &wgpu::Buffer); 8] = [
+                ("P", &self.contact_params),
+                ("S", &self.soil),
+                ("fps", &self.fps),
+                ("tiles", &self.tiles),
+                ("cells", &self.cells),
+                ("wrenches", &self.wrenches),
+                ("table", &self.table),
+                ("dz", &self.dz),
+            ];
+            let group = |p: &Pipe| bind::group(d, &p.layout, p.bindings, &bufs);
+            self.flow_bind = Some([
+                group(&self.pipes.deposit),
+                group(&self.pipes.relax),
+                group(&self.pipes.relax_apply),
+            ]);
+        }
+        let g = self.flow_bind.as_ref().expect("built above");
+        let mut enc = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("soil flow"),
+            });
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("soil flow"),
+                timestamp_writes: None,
+            });
+            let (gx, gy) = Self::groups(i.tiles.len());
+            if deposit {
+                pass.set_pipeline(&self.pipes.deposit.pipeline);
+                pass.set_bind_group(0, &g[0], &[]);
+                pass.dispatch_workgroups(gx, gy, 1);
+            }
+            for _ in 0..iterations {
+                pass.set_pipeline(&self.pipes.relax.pipeline);
+                pass.set_bind_group(0, &g[1], &[]);
+                pass.dispatch_workgroups(gx, gy, 1);
+                pass.set_pipeline(&self.pipes.relax_apply.pipeline);
+                pass.set_bind_group(0, &g[2], &[]);
+                pass.dispatch_workgroups(gx, gy, 1);
+            }
+        }
+        self.queue.submit([enc.finish()]);
+        self.check()
     }
 
     fn render(

@@ -151,7 +151,7 @@ impl GpuKernels {
         queue.submit([enc.finish()]);
         let slice = b.staging.slice(..px * 4 + 16);
         map_read(&device, slice)?;
-        let (pixels, top) = {
+        let (pixels, top, berm) = {
             let view = slice
                 .get_mapped_range()
                 .map_err(|e| Error::Gpu(e.to_string()))?;
@@ -159,6 +159,7 @@ impl GpuKernels {
             (
                 words[..px as usize].to_vec(),
                 f32::from_bits(words[px as usize]),
+                f32::from_bits(words[px as usize + 1]),
             )
         };
         b.staging.unmap();
@@ -171,6 +172,7 @@ impl GpuKernels {
             pixels,
             vmin: p.vmin,
             vmax,
+            berm_max: berm,
         })
     }
 }

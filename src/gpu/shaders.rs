@@ -14,6 +14,8 @@ pub const CONTACT: &str = include_str!("../../shaders/contact.wgsl");
 pub const REDUCE: &str = include_str!("../../shaders/reduce.wgsl");
 /// The commit kernel.
 pub const COMMIT: &str = include_str!("../../shaders/commit.wgsl");
+/// The soil-flow kernels (`deposit`, `relax`, `relax_apply`).
+pub const FLOW: &str = include_str!("../../shaders/flow.wgsl");
 /// The rut-map kernels (`pool`, `render`).
 pub const RENDER: &str = include_str!("../../shaders/render.wgsl");
 
@@ -53,6 +55,17 @@ pub const KERNELS: &[KernelSource] = &[
         with_step: true,
         entries: &[("commit", bind::COMMIT)],
         twin: "src/cpu/commit.rs",
+    },
+    KernelSource {
+        name: "flow",
+        body: FLOW,
+        with_step: true,
+        entries: &[
+            ("deposit", bind::DEPOSIT),
+            ("relax", bind::RELAX),
+            ("relax_apply", bind::RELAX_APPLY),
+        ],
+        twin: "src/cpu/flow.rs",
     },
     KernelSource {
         name: "render",

@@ -154,6 +154,25 @@ pub fn write_map_png(
             font(13),
         ))
         .map_err(|e| err(e.to_string()))?;
+        if map.berm_max > 0.0 {
+            // Berms are drawn in their own hue (render.wgsl `berm_rgb`): say so and how tall.
+            let [r, g, b] = crate::cpu::render::BERM_RGB.map(|v| v as u8);
+            let x = (x0 + len_px + 90).max(w as i32 / 3);
+            root.draw(&Rectangle::new(
+                [(x, y0 - 7), (x + 22, y0 + 7)],
+                RGBColor(r, g, b).filled(),
+            ))
+            .map_err(|e| err(e.to_string()))?;
+            root.draw(&Text::new(
+                format!(
+                    "berm: soil above the original surface, up to {} m",
+                    fmt_value(map.berm_max as f64)
+                ),
+                (x + 28, y0 - 8),
+                font(13),
+            ))
+            .map_err(|e| err(e.to_string()))?;
+        }
         root.present().map_err(|e| err(e.to_string()))?;
     }
     save_rgb(path, w, h, buf)

@@ -19,6 +19,7 @@ pub fn base(sim: &Simulation, wall_s: f64) -> Value {
         "steps": sim.clock().steps,
         "sim_time_s": sim.time_s(),
         "wall_time_s": wall_s,
+        "soil_volume": sim.grid().flow_totals(),
     })
 }
 

@@ -6,7 +6,7 @@ use std::path::Path;
 
 use super::validate::Check;
 use super::{
-    PressureModel, ReloadLaw, Scene, SceneError, ShearModel, Side, SlipSinkage, SoilSpec,
+    Bulldozing, BulldozingFailure, PressureModel, ReloadLaw, Scene, SceneError, ShearModel, Side, SlipSinkage, SoilSpec,
     SurfaceKind, VehicleSpec,
 };
 use crate::error::Error;
@@ -53,7 +53,7 @@ impl Params {
             x0,
             y0,
         };
-        let (soil, estimators) = resolve_soil(&s.soil, &c)?;
+        let (soil, estimators) = resolve_soil(&s.soil, &c, t.cell_m)?;
         let vehicle = s.vehicle.as_ref().map(resolve_vehicle).transpose()?;
         let p = Params {
             name: s.scene.clone().unwrap_or_default(),
@@ -207,7 +207,11 @@ fn resolve_vehicle(v: &VehicleSpec) -> Result<VehicleParams, SceneError> {
 
 /// The kernels' soil record and the estimators' inputs from `[soil]`, with the keys each
 /// model requires.
-fn resolve_soil(s: &SoilSpec, c: &Check) -> Result<(SoilGpu, EstimatorSoil), SceneError> {
+fn resolve_soil(
+    s: &SoilSpec,
+    c: &Check,
+    cell_m: f32,
+) -> Result<(SoilGpu, EstimatorSoil), SceneError> {
     let sh = &s.shear;
     let mut g = SoilGpu {
         rs: s.rs.unwrap_or(defaults::RS),
@@ -280,6 +284,7 @@ fn resolve_soil(s: &SoilSpec, c: &Check) -> Result<(SoilGpu, EstimatorSoil), Sce
     let phi_r = (g.tan_phir as f64).atan();
     let (nc0, ng0) = estimators::bearing_factors(phi);
     let (ncr0, ngr0) = estimators::bearing_factors(phi_r);
+    let rs_n = (g.rs as f64).powf(g.n as f64);
     let est = EstimatorSoil {
         bekker: s.pressure_model == PressureModel::Bekker,
         gamma_n_m3: s.gamma_n_m3 as f64,
@@ -289,7 +294,46 @@ fn resolve_soil(s: &SoilSpec, c: &Check) -> Result<(SoilGpu, EstimatorSoil), Sce
         ngamma: s.ngamma.map_or(ng0, f64::from),
         ncr: s.ncr.map_or(ncr0, f64::from),
         ngammar: s.ngammar.map_or(ngr0, f64::from),
+        kcr: s.kcr.map_or(g.kc as f64 / rs_n, f64::from),
+        kphir: s.kphir.map_or(g.kphi as f64 / rs_n, f64::from),
     };
+    // The grid's passive earth pressure (SPEC §3.4): 0.67·c·Kc and γs·Kγ for virgin soil
+    // and for soil loaded in an earlier pass (φr, Ncr, Nγr, cohesion kept, as Xia's Rb,r).
+    g.bulldozing = match s.bulldozing {
+        Bulldozing::None => soil::BULLDOZING_NONE,
+        Bulldozing::Passive => soil::BULLDOZING_PASSIVE,
+    };
+    let gamma = s.gamma_n_m3 as f64;
+    let coefficients = |phi: f64, nc: f64, ng: f64| -> (f64, f64, f64) {
+        match s.bulldozing_failure {
+            BulldozingFailure::General => {
+                let (kc, kg) = estimators::passive_coefficients(phi, nc, ng);
+                (s.c_pa as f64, kc, kg)
+            }
+            BulldozingFailure::Local => {
+                let phi_l = (2.0 / 3.0 * phi.tan()).atan();
+                let (ncl, ngl) = estimators::bearing_factors(phi_l);
+                let (kc, kg) = estimators::passive_coefficients(phi_l, ncl, ngl);
+                (2.0 / 3.0 * s.c_pa as f64, kc, kg)
+            }
+        }
+    };
+    let (cv, kc, kg) = coefficients(phi, est.nc, est.ngamma);
+    g.passive_c = (0.67 * cv * kc) as f32;
+    g.passive_g = (gamma * kg) as f32;
+    let (cr, kcr, kgr) = coefficients(phi_r, est.ncr, est.ngammar);
+    g.passive_cr = (0.67 * cr * kcr) as f32;
+    g.passive_gr = (gamma * kgr) as f32;
+    g.flow_fraction = s.flow_fraction;
+    g.tan_repose = s
+        .repose_deg
+        .unwrap_or(defaults::REPOSE_DEG)
+        .to_radians()
+        .tan();
+    g.flow_band_m = s
+        .flow_band_m
+        .unwrap_or(defaults::FLOW_BAND_CELLS * cell_m);
+    g.flow_iterations = s.flow_iterations.unwrap_or(defaults::FLOW_ITERATIONS);
     Ok((g, est))
 }
 

@@ -135,6 +135,28 @@ pub enum SlipSinkage {
     Baek,
 }
 
+/// `soil.bulldozing`: what the soil ahead of a sunken track does (SPEC §3.4).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Bulldozing {
+    /// Compression only.
+    #[default]
+    None,
+    /// Rankine passive earth pressure on every buried leading face.
+    Passive,
+}
+
+/// `soil.bulldozing_failure`: general or local shear failure (Terzaghi).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum BulldozingFailure {
+    /// c and φ as given.
+    #[default]
+    General,
+    /// Soft, compressible soil: c' = 2c/3, tan φ' = ⅔·tan φ (Nc, Nγ from φ').
+    Local,
+}
+
 /// `[soil]`.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -205,6 +227,24 @@ pub struct SoilSpec {
     /// Slip sinkage (default "none").
     #[serde(default)]
     pub slip_sinkage: SlipSinkage,
+    /// Bulldozing on the grid (default "none").
+    #[serde(default)]
+    pub bulldozing: Bulldozing,
+    /// Shear failure for the grid's passive pressure (default "general").
+    #[serde(default)]
+    pub bulldozing_failure: BulldozingFailure,
+    /// Share of the displaced volume moved to berms [-] (default 0: no soil flow).
+    #[serde(default)]
+    pub flow_fraction: f32,
+    /// Repose angle of loose (deposited) soil [deg] (default 35).
+    #[serde(default)]
+    pub repose_deg: Option<f32>,
+    /// Width of the band around a footprint that receives its flow [m] (default 3 cells).
+    #[serde(default)]
+    pub flow_band_m: Option<f32>,
+    /// Repose relaxation sweeps per step (default 4).
+    #[serde(default)]
+    pub flow_iterations: Option<u32>,
 }
 
 /// `[soil.shear]`.

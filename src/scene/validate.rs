@@ -164,6 +164,20 @@ fn check_soil(c: &Check, p: &Params, s: &SoilSpec) -> Result<(), SceneError> {
         c.range("soil.shear.kr", g.kr, 0.0, 1.0, true)?;
         c.pos("soil.shear.kw_m", g.kw)?;
     }
+    c.range("soil.flow_fraction", s.flow_fraction, 0.0, 1.0, false)?;
+    if let Some(a) = s.repose_deg {
+        c.range("soil.repose_deg", a, 0.0, 89.0, true)?;
+    }
+    if let Some(w) = s.flow_band_m {
+        c.range("soil.flow_band_m", w, 0.0, 10.0, true)?;
+    }
+    c.range(
+        "soil.flow_iterations",
+        g.flow_iterations as f32,
+        0.0,
+        1000.0,
+        false,
+    )?;
     if g.shear_model == SHEAR_SSP {
         c.pos("soil.shear.k_omega_m", g.k_omega)?;
         c.range("soil.shear.tau_res_ratio", g.ssp_res_ratio, 0.0, 2.0, false)?;

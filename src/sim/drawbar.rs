@@ -18,7 +18,7 @@ use crate::grid::{GridSpec, InitialSurface};
 use crate::output::decimal;
 use crate::params::{defaults, Params, RigParams};
 use crate::scene::SceneError;
-use crate::soil::resistance::{Resistances, TrackLoad};
+use crate::soil::resistance::{Resistances, Rut, TrackLoad};
 use crate::soil_grid::SoilGrid;
 use crate::wrench::Wrench;
 
@@ -45,6 +45,14 @@ pub struct DrawbarPoint {
     pub area_m2: f64,
     /// Mean track pitch [deg] (nose up > 0; tail-down trim < 0).
     pub pitch_deg: f64,
+    /// Mean passive face force along the track [N] (< 0: resistance).
+    pub passive_along_n: f64,
+    /// Mean loaded area on soil loaded in an earlier pass [m²].
+    pub rut_area_m2: f64,
+    /// Mean Σ area·(ss − zf) over it [m³].
+    pub rut_drop_m3: f64,
+    /// Mean Σ area·z1s over it [m³].
+    pub rut_z1_m3: f64,
 }
 
 /// How to run the rig.
@@ -356,7 +364,7 @@ pub fn parse_slips(arg: &str) -> Result<Vec<f32>, String> {
 }
 
 /// Columns of `drawbar.csv`, one row per slip.
-pub const DRAWBAR_HEADER: [&str; 13] = [
+pub const DRAWBAR_HEADER: [&str; 16] = [
     "slip",
     "thrust_N",
     "normal_N",
@@ -370,6 +378,9 @@ pub const DRAWBAR_HEADER: [&str; 13] = [
     "R_grid_N",
     "thrust_closed_form_N",
     "thrust_rel_error",
+    "R_passive_N",
+    "rut_floor_m",
+    "z_r_m",
 ];
 
 /// One pass under way: the rig's pose, its Jacobian and the running sums.
@@ -463,9 +474,16 @@ impl DrawbarRun {
         let rig = &self.spec;
         let i = pt.slip as f32;
         let residual = self.passes > 1 && p.soil.residual_on_sheared == 1;
-        // Rutted values on later passes over the same rut.
-        let (rc, rb) = self.est.track(&TrackLoad {
-            rutted: self.passes > 1,
+        // On later passes the grid reports the rut under the track.
+        let rut = Rut::from_sums(
+            pt.area_m2,
+            pt.rut_area_m2,
+            pt.rut_drop_m3,
+            pt.rut_z1_m3,
+            p.soil.rs as f64,
+        );
+        let e = self.est.track(&TrackLoad {
+            rut,
             width_m: rig.width_m as f64,
             length_m: rig.length_m as f64,
             grouser_h_m: rig.grouser_h_m as f64,
@@ -475,6 +493,7 @@ impl DrawbarRun {
             vx_mps: 0.0,
             load_n: rig.load_n as f64,
         });
+        let (rc, rb) = (e.compaction_n, e.bulldozing_n);
         let cf = closed_form_thrust(rig, &p.soil, i as f64, residual);
         let err = if cf.abs() > 0.0 {
             (pt.thrust_n - cf) / cf.abs()
@@ -492,9 +511,12 @@ impl DrawbarRun {
             pt.sinkage_rear_m,
             pt.thrust_front_n,
             pt.thrust_rear_n,
-            -pt.pressure_along_n,
+            -pt.pressure_along_n - pt.passive_along_n,
             cf,
             err,
+            -pt.passive_along_n,
+            e.rut_floor_m,
+            e.z_r_m,
         ]
     }
 }
@@ -572,6 +594,10 @@ impl Driven for DrawbarRun {
             acc.thrust_rear_n += wr.thrust_rear as f64;
             acc.area_m2 += wr.area as f64;
             acc.pitch_deg += st.pitch.to_degrees() as f64;
+            acc.passive_along_n += wr.passive_along as f64;
+            acc.rut_area_m2 += wr.rut_area as f64;
+            acc.rut_drop_m3 += wr.rut_drop as f64;
+            acc.rut_z1_m3 += wr.rut_z1 as f64;
             pass.n += 1;
         }
         if k < steps {
@@ -591,6 +617,10 @@ impl Driven for DrawbarRun {
             &mut acc.thrust_rear_n,
             &mut acc.area_m2,
             &mut acc.pitch_deg,
+            &mut acc.passive_along_n,
+            &mut acc.rut_area_m2,
+            &mut acc.rut_drop_m3,
+            &mut acc.rut_z1_m3,
         ] {
             *v /= n;
         }

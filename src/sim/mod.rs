@@ -175,7 +175,15 @@ impl Simulation {
                 obs.after_step(self)?;
             }
         }
-        Ok(())
+        self.settle_flow()
+    }
+
+    /// With soil flow: relax the loose soil of every stored tile to the repose angle
+    /// ([`crate::params::defaults::FINAL_RELAX_ITERATIONS`] sweeps), as at the end of
+    /// [`Simulation::run`]; the tiles the footprints left were relaxed only while near them.
+    pub fn settle_flow(&mut self) -> Result<(), Error> {
+        self.grid
+            .relax_all(crate::params::defaults::FINAL_RELAX_ITERATIONS)
     }
 
     /// Run to the end and keep every row.

@@ -12,12 +12,15 @@ use super::{Clock, Driven};
 use crate::error::Error;
 use crate::grid::{GridSpec, InitialSurface};
 use crate::params::{Params, VehicleParams};
-use crate::soil::resistance::{rutted_tracks, Resistances, TrackLoad};
+use crate::soil::resistance::{Resistances, Rut, TrackLoad};
 use crate::soil_grid::SoilGrid;
 use crate::vehicle::Vehicle;
 use crate::wrench::Wrench;
 
 /// The time-series header for a vehicle (SPEC §9 plus per-half forces and hinge angles).
+/// `drawbar_N` is the estimator form Σ thrust − Σ (compaction + bulldozing) − loads,
+/// `drawbar_grid_N` the grid form Σ thrust − Σ R_grid − loads (the tow a steady vehicle
+/// holds); `R_grid_N` includes the passive face force `R_passive_N`.
 pub fn header(v: &VehicleParams) -> Vec<String> {
     let mut h: Vec<String> = [
         "t_s",
@@ -32,6 +35,7 @@ pub fn header(v: &VehicleParams) -> Vec<String> {
         "R_internal_N",
         "R_water_N",
         "drawbar_N",
+        "drawbar_grid_N",
     ]
     .iter()
     .map(|s| s.to_string())
@@ -53,6 +57,9 @@ pub fn header(v: &VehicleParams) -> Vec<String> {
             "thrust_rear_N",
             "hinge_deg",
             "R_grid_N",
+            "R_passive_N",
+            "rut_floor_m",
+            "z_r_m",
         ] {
             h.push(format!("{}.{col}", t.name));
         }
@@ -64,7 +71,7 @@ pub fn header(v: &VehicleParams) -> Vec<String> {
 fn row(
     veh: &Vehicle,
     est: &Resistances,
-    rutted: &[bool],
+    rs: f32,
     surface: &InitialSurface,
     g: &GridSpec,
     w: &[Wrench],
@@ -77,14 +84,15 @@ fn row(
     let mut per_track = Vec::new();
     let mut thrust_sum = 0.0;
     let mut res_sum = 0.0;
+    let mut grid_sum = 0.0;
     for (k, tr) in spec.tracks.iter().enumerate() {
         let kin = veh.kin(k, t);
         let half = 0.5 * tr.length_m * kin.forward;
         let sink_at = |p: Vec3| (surface.height(p.x, p.y, g) - p.z) as f64;
         let (zf, zr) = (sink_at(kin.center + half), sink_at(kin.center - half));
         let wr = w.get(k).copied().unwrap_or_default();
-        let (rc, rb) = est.track(&TrackLoad {
-            rutted: rutted[k],
+        let e = est.track(&TrackLoad {
+            rut: Rut::from_wrench(&wr, rs),
             width_m: tr.width_m as f64,
             length_m: tr.length_m as f64,
             grouser_h_m: tr.grouser_h_m as f64,
@@ -94,8 +102,10 @@ fn row(
             vx_mps: vx,
             load_n: wr.normal() as f64,
         });
+        let (rc, rb) = (e.compaction_n, e.bulldozing_n);
         thrust_sum += wr.thrust() as f64;
         res_sum += rc + rb;
+        grid_sum += wr.r_grid() as f64;
         per_track.extend([
             (kin.pitch as f64).to_degrees(),
             kin.slip as f64,
@@ -111,10 +121,14 @@ fn row(
             wr.thrust_front as f64,
             wr.thrust_rear as f64,
             (veh.hinges[k].angle as f64).to_degrees(),
-            -wr.pressure_along as f64,
+            wr.r_grid() as f64,
+            -wr.passive_along as f64,
+            e.rut_floor_m,
+            e.z_r_m,
         ]);
     }
     let drawbar = thrust_sum - res_sum - loads.internal_n as f64 - loads.water_n as f64;
+    let drawbar_grid = thrust_sum - grid_sum - loads.internal_n as f64 - loads.water_n as f64;
     let mut r = vec![
         t as f64,
         veh.pos.x as f64,
@@ -128,6 +142,7 @@ fn row(
         loads.internal_n as f64,
         loads.water_n as f64,
         drawbar,
+        drawbar_grid,
     ];
     r.extend(per_track);
     r
@@ -139,7 +154,6 @@ pub struct VehicleRun {
     /// The vehicle (state and resolved data).
     pub vehicle: Vehicle,
     est: Resistances,
-    rutted: Vec<bool>,
     /// Step index: negative while settling, 0 at t = 0.
     k: i64,
     settle_steps: i64,
@@ -164,7 +178,6 @@ impl VehicleRun {
         Ok(VehicleRun {
             vehicle: Vehicle::new(spec, &p.surface, &p.grid),
             est,
-            rutted: rutted_tracks(spec),
             k: -settle_steps,
             settle_steps,
             run_steps: (p.clock.duration_s / dt).round() as i64,
@@ -240,7 +253,7 @@ impl Driven for VehicleRun {
             return Ok(Some(row(
                 veh,
                 &self.est,
-                &self.rutted,
+                p.soil.rs,
                 &p.surface,
                 &g,
                 &w,

@@ -47,12 +47,9 @@ pub fn compaction_baek(rc0: f64, n: f64, i: f64, l: f64) -> f64 {
     rc0 * s * dx / l
 }
 
-/// Rankine passive bulldozing resistance Rb = b·[0.67·c·z·Kc + 0.5·z²·γs·Kγ] [N],
-/// Kc = (Nc − tanφ)·cos²φ, Kγ = (2·Nγ/tanφ + 1)·cos²φ.
-pub fn bulldozing(b: f64, c: f64, phi_rad: f64, gamma: f64, nc: f64, ngamma: f64, z: f64) -> f64 {
-    if z <= 0.0 {
-        return 0.0;
-    }
+/// The passive coefficients (Kc, Kγ) = ((Nc − tanφ)·cos²φ, (2·Nγ/tanφ + 1)·cos²φ); at φ = 0
+/// Kγ takes its limit of Rankine's Kp = 1 (Nγ/tanφ stays finite, the formula's is taken as 0).
+pub fn passive_coefficients(phi_rad: f64, nc: f64, ngamma: f64) -> (f64, f64) {
     let (t, c2) = (phi_rad.tan(), phi_rad.cos().powi(2));
     let kc = (nc - t) * c2;
     let kg = if t > 1e-9 {
@@ -60,6 +57,16 @@ pub fn bulldozing(b: f64, c: f64, phi_rad: f64, gamma: f64, nc: f64, ngamma: f64
     } else {
         c2
     };
+    (kc, kg)
+}
+
+/// Rankine passive bulldozing resistance Rb = b·[0.67·c·z·Kc + 0.5·z²·γs·Kγ] [N],
+/// Kc = (Nc − tanφ)·cos²φ, Kγ = (2·Nγ/tanφ + 1)·cos²φ.
+pub fn bulldozing(b: f64, c: f64, phi_rad: f64, gamma: f64, nc: f64, ngamma: f64, z: f64) -> f64 {
+    if z <= 0.0 {
+        return 0.0;
+    }
+    let (kc, kg) = passive_coefficients(phi_rad, nc, ngamma);
     b * (0.67 * c * z * kc + 0.5 * z * z * gamma * kg)
 }
 

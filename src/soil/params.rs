@@ -22,8 +22,12 @@ pub const SLIP_NONE: u32 = 0;
 pub const SLIP_REECE: u32 = 1;
 /// Baek's Weibull slip sinkage on j.
 pub const SLIP_BAEK: u32 = 2;
+/// No bulldozing on the grid: compression only.
+pub const BULLDOZING_NONE: u32 = 0;
+/// Rankine passive earth pressure on buried leading faces (SPEC §3.4).
+pub const BULLDOZING_PASSIVE: u32 = 1;
 
-/// Soil parameters in SI units (uniform buffer, 112 bytes).
+/// Soil parameters in SI units (uniform buffer, 144 bytes).
 ///
 /// Kept in sync with `struct Soil` in `shaders/soil.wgsl`.
 #[repr(C)]
@@ -83,6 +87,22 @@ pub struct SoilGpu {
     pub mat_thickness_m: f32,
     /// 1: cells sheared in an earlier pass use the residual J-H law.
     pub residual_on_sheared: u32,
-    /// Padding.
-    pub pad0: u32,
+    /// `BULLDOZING_*`.
+    pub bulldozing: u32,
+    /// 0.67·c·Kc of virgin soil [Pa] (with local failure: of c', φ').
+    pub passive_c: f32,
+    /// γs·Kγ of virgin soil [N/m³].
+    pub passive_g: f32,
+    /// 0.67·c·Kcr of soil loaded in an earlier pass [Pa] (φr, Ncr; cohesion kept).
+    pub passive_cr: f32,
+    /// γs·Kγr of soil loaded in an earlier pass [N/m³].
+    pub passive_gr: f32,
+    /// Share of the displaced volume moved to berms [-] (0: no soil flow).
+    pub flow_fraction: f32,
+    /// tan of the loose soil's repose angle.
+    pub tan_repose: f32,
+    /// Width of the band around a footprint that receives its flow [m].
+    pub flow_band_m: f32,
+    /// Repose relaxation sweeps per step.
+    pub flow_iterations: u32,
 }

@@ -1,16 +1,26 @@
 //! The classical resistance estimators of SPEC §6 applied to one track: compaction
 //! (Bekker, peat mat, Baek slip sinkage, Wang's slip-sinkage resistance for Reece),
-//! bulldozing with rutted-soil values, and Xia's velocity coefficient. Shared by the
-//! vehicle run and the drawbar rig; they report, they never act on the vehicle.
+//! bulldozing (Rankine passive), Xia's velocity form (eq. 28–30), and — for a track running
+//! in a rut — Xia's second-compression form (eqs. 18, 24–27): depth z_r below the rut floor,
+//! rutted moduli and bearing factors, cohesion kept, each part of a track partly in the rut
+//! weighted by its share of the contact. The rut is read from the grid (the reduction's
+//! rut sums under the track). Shared by the vehicle run and the drawbar rig; they report,
+//! they never act on the vehicle.
 
-use crate::params::{Params, VehicleParams};
+use crate::params::Params;
 use crate::soil::{estimators, SLIP_BAEK, SLIP_REECE};
+use crate::wrench::Wrench;
+
+/// Depth below which Xia's velocity coefficient acts on compaction, zd [m] (Xia eq. 28).
+pub const XIA_ZD_M: f64 = 0.05;
 
 /// Soil inputs of the estimators for one scene.
 #[derive(Clone, Debug)]
 pub struct Resistances {
     kc: f64,
     kphi: f64,
+    kcr: f64,
+    kphir: f64,
     n: f64,
     c: f64,
     phi: f64,
@@ -28,11 +38,48 @@ pub struct Resistances {
     velocity: bool,
 }
 
+/// The rut a track runs on, as the grid reports it under the track.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Rut {
+    /// Share of the track's loaded area on soil loaded in an earlier pass [-] (Xia's s/L).
+    pub share: f64,
+    /// Depth of the earlier passes' compression front below the original surface [m].
+    pub front_m: f64,
+    /// Depth of the rut floor they left (after rebound) below the original surface [m].
+    pub floor_m: f64,
+}
+
+impl Rut {
+    /// The rut under a footprint from its wrench's rut sums; `rs` the soil's sinkage ratio.
+    pub fn from_sums(area: f64, rut_area: f64, rut_drop: f64, rut_z1: f64, rs: f64) -> Self {
+        if rut_area <= 0.0 || area <= 0.0 {
+            return Rut::default();
+        }
+        let (drop, z1s) = (rut_drop / rut_area, rut_z1 / rut_area);
+        Rut {
+            share: (rut_area / area).min(1.0),
+            front_m: drop + z1s,
+            floor_m: drop + (1.0 - rs) * z1s,
+        }
+    }
+
+    /// The rut under a footprint from its wrench.
+    pub fn from_wrench(w: &Wrench, rs: f32) -> Self {
+        Rut::from_sums(
+            w.area as f64,
+            w.rut_area as f64,
+            w.rut_drop as f64,
+            w.rut_z1 as f64,
+            rs as f64,
+        )
+    }
+}
+
 /// One track's state for the estimators.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct TrackLoad {
-    /// Runs in another track's rut (rutted φr, Ncr, Nγr, no cohesion).
-    pub rutted: bool,
+    /// The rut under the track (share 0: virgin soil).
+    pub rut: Rut,
     /// Width b [m].
     pub width_m: f64,
     /// Contact length L [m].
@@ -51,17 +98,17 @@ pub struct TrackLoad {
     pub load_n: f64,
 }
 
-/// Tracks mounted behind another track in the same lateral band run in its rut.
-pub fn rutted_tracks(v: &VehicleParams) -> Vec<bool> {
-    v.tracks
-        .iter()
-        .map(|t| {
-            v.tracks.iter().any(|o| {
-                o.mount_m[0] > t.mount_m[0]
-                    && (o.mount_m[1] - t.mount_m[1]).abs() < 0.5 * t.width_m.max(o.width_m)
-            })
-        })
-        .collect()
+/// The estimators of one track.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Estimate {
+    /// Compaction resistance [N].
+    pub compaction_n: f64,
+    /// Bulldozing resistance [N].
+    pub bulldozing_n: f64,
+    /// The second compression depth z_r [m] (the rear sinkage on virgin soil).
+    pub z_r_m: f64,
+    /// Depth of the rut floor below the original surface [m] (0 on virgin soil).
+    pub rut_floor_m: f64,
 }
 
 impl Resistances {
@@ -71,6 +118,8 @@ impl Resistances {
         Resistances {
             kc: s.kc as f64,
             kphi: s.kphi as f64,
+            kcr: e.kcr,
+            kphir: e.kphir,
             n: s.n as f64,
             c: s.c as f64,
             phi: e.phi,
@@ -97,41 +146,95 @@ impl Resistances {
         }
     }
 
-    /// (compaction, bulldozing) [N] of one track. Compaction uses the rear sinkage; with
-    /// Baek slip sinkage it is Baek's integral over the front (static) sinkage's Rc0; with
-    /// Reece it adds Wang's R_I = p·A·h_g·i/(L·(1 − i)). Bulldozing uses zB = rear sinkage.
-    pub fn track(&self, t: &TrackLoad) -> (f64, f64) {
+    fn compaction_rutted(&self, b: f64, l: f64, z: f64) -> f64 {
+        if self.bekker {
+            estimators::compaction(b, self.kcr, self.kphir, self.n, z)
+        } else {
+            estimators::compaction_peat(b, l, self.kp, self.mm, z)
+        }
+    }
+
+    /// Xia eq. 28: compaction below zd grows with CsV:
+    /// b·k·[zd^(n+1)/(n+1) + (z − zd)^(n+1)/(n+1)·CsV] (Bekker), `at(z)` = b·k·z^(n+1)/(n+1).
+    fn with_velocity(&self, at: impl Fn(f64) -> f64, z: f64, csv: f64) -> f64 {
+        if z <= XIA_ZD_M {
+            at(z)
+        } else {
+            at(XIA_ZD_M) + csv * at(z - XIA_ZD_M)
+        }
+    }
+
+    /// The estimators of one track (SPEC §6). On virgin soil compaction uses the rear
+    /// sinkage (Baek: his integral over the front end's static Rc0; Reece: plus Wang's R_I)
+    /// and bulldozing zB = the rear sinkage. In a rut, z_r = max(z, z1) − floor (rs·z1 when
+    /// the track sinks no deeper than the earlier pass), Rc,r = b/(n+1)·(kcr/b + kφr)·z_r^(n+1)
+    /// plus the virgin part past z1, Rb,r with φr, Ncr, Nγr and cohesion kept. A track
+    /// partly in the rut takes each by its share of the contact.
+    pub fn track(&self, t: &TrackLoad) -> Estimate {
         let (b, l) = (t.width_m, t.length_m);
         let z = t.sinkage_rear_m.max(0.0);
+        let csv = if self.velocity {
+            estimators::velocity_coefficient(t.vx_mps, self.v0)
+        } else {
+            1.0
+        };
+        let extra = if self.slip_sinkage == SLIP_REECE {
+            let area = b * l;
+            let p = if area > 0.0 { t.load_n / area } else { 0.0 };
+            estimators::slip_sinkage_resistance(p, area, t.grouser_h_m, t.slip, l)
+        } else {
+            0.0
+        };
+        // Virgin soil.
         let mut rc = match self.slip_sinkage {
             SLIP_BAEK if self.bekker => {
                 let rc0 = self.compaction_at(b, l, t.sinkage_front_m.max(0.0));
                 estimators::compaction_baek(rc0, self.n, t.slip, l)
             }
-            SLIP_REECE => {
-                let area = b * l;
-                let p = if area > 0.0 { t.load_n / area } else { 0.0 };
-                self.compaction_at(b, l, z)
-                    + estimators::slip_sinkage_resistance(p, area, t.grouser_h_m, t.slip, l)
+            _ => {
+                if self.velocity {
+                    self.with_velocity(|z| self.compaction_at(b, l, z), z, csv)
+                } else {
+                    self.compaction_at(b, l, z)
+                }
             }
-            _ => self.compaction_at(b, l, z),
+        } + extra;
+        let mut rb =
+            estimators::bulldozing(b, self.c, self.phi, self.gamma, self.nc, self.ngamma, z) * csv;
+        let rut = t.rut;
+        let mut out = Estimate {
+            z_r_m: z,
+            ..Default::default()
         };
-        let (phi, nc, ng, c) = if t.rutted {
-            (self.phi_r, self.ncr, self.ngammar, 0.0)
-        } else {
-            (self.phi, self.nc, self.ngamma, self.c)
-        };
-        let mut rb = estimators::bulldozing(b, c, phi, self.gamma, nc, ng, z);
-        if self.velocity {
-            let csv = estimators::velocity_coefficient(t.vx_mps, self.v0);
-            rb *= csv;
-            let zd = 0.05;
-            if z > zd {
-                let at_zd = self.compaction_at(b, l, zd);
-                rc = at_zd + csv * (rc - at_zd);
+        if rut.share > 0.0 {
+            let zr = (z.max(rut.front_m) - rut.floor_m).max(0.0);
+            let mut rc_r = if self.velocity {
+                self.with_velocity(|z| self.compaction_rutted(b, l, z), zr, csv)
+            } else {
+                self.compaction_rutted(b, l, zr)
+            };
+            if z > rut.front_m {
+                rc_r += self.compaction_at(b, l, z) - self.compaction_at(b, l, rut.front_m);
             }
+            rc_r += extra;
+            let rb_r = estimators::bulldozing(
+                b,
+                self.c,
+                self.phi_r,
+                self.gamma,
+                self.ncr,
+                self.ngammar,
+                zr,
+            ) * csv;
+            let s = rut.share;
+            rc = (1.0 - s) * rc + s * rc_r;
+            rb = (1.0 - s) * rb + s * rb_r;
+            out.z_r_m = zr;
+            out.rut_floor_m = rut.floor_m;
         }
-        (rc, rb)
+        out.compaction_n = rc;
+        out.bulldozing_n = rb;
+        out
     }
 }
 
@@ -159,39 +262,109 @@ mod tests {
         }
     }
 
-    #[test]
-    fn plain_compaction_and_bulldozing_use_the_rear_sinkage() {
-        let (rc, rb) = xia(&["soil.nc=7.77", "soil.ngamma=0.65"]).track(&load(0.2));
-        assert!((rc - estimators::compaction(0.55, 810.0, 38800.0, 0.48, 0.28)).abs() < 1e-6 * rc);
-        let (t, c2) = (6f64.to_radians().tan(), 6f64.to_radians().cos().powi(2));
-        let (kc, kg) = ((7.77 - t) * c2, (2.0 * 0.65 / t + 1.0) * c2);
-        let want = 0.55 * (0.67 * 5000.0 * 0.28 * kc + 0.5 * 0.28 * 0.28 * 14157.0 * kg);
-        assert!((rb - want).abs() < 1e-3 * want, "{rb} vs {want}");
+    /// Xia's passive coefficients at φ: Kc = (Nc − tanφ)cos²φ, Kγ = (2Nγ/tanφ + 1)cos²φ.
+    fn k(phi_deg: f64, nc: f64, ng: f64) -> (f64, f64) {
+        let (t, c2) = (phi_deg.to_radians().tan(), phi_deg.to_radians().cos().powi(2));
+        ((nc - t) * c2, (2.0 * ng / t + 1.0) * c2)
     }
 
     #[test]
-    fn rutted_track_bulldozes_less() {
-        let r = xia(&[]);
-        let (_, virgin) = r.track(&load(0.1));
-        let (_, rutted) = r.track(&TrackLoad {
-            rutted: true,
+    fn plain_compaction_and_bulldozing_use_the_rear_sinkage() {
+        let e = xia(&["soil.nc=7.77", "soil.ngamma=0.65"]).track(&load(0.2));
+        let rc = estimators::compaction(0.55, 810.0, 38800.0, 0.48, 0.28);
+        assert!((e.compaction_n - rc).abs() < 1e-6 * rc);
+        let (kc, kg) = k(6.0, 7.77, 0.65);
+        let want = 0.55 * (0.67 * 5000.0 * 0.28 * kc + 0.5 * 0.28 * 0.28 * 14157.0 * kg);
+        assert!((e.bulldozing_n - want).abs() < 1e-3 * want, "{} vs {want}", e.bulldozing_n);
+        assert_eq!((e.z_r_m, e.rut_floor_m), (0.28, 0.0));
+    }
+
+    /// Xia eq. 27: a track no deeper than the earlier pass (z1 = 0.28 m, rs = 0.1) runs at
+    /// z_r = rs·z1 below the rut floor 0.252 m; rutted moduli, φr, Ncr, Nγr, cohesion kept.
+    #[test]
+    fn track_in_a_rut_uses_the_second_compression_depth() {
+        let r = xia(&[
+            "soil.kcr=2450.0",
+            "soil.kphir=117000.0",
+            "soil.phi_r_deg=4.46",
+            "soil.ncr=7.15",
+            "soil.ngammar=0.45",
+            "soil.gamma_n_m3=14157.0",
+        ]);
+        let rut = Rut::from_sums(0.7755, 0.7755, 0.0, 0.7755 * 0.28, 0.1);
+        assert!((rut.floor_m - 0.252).abs() < 1e-12 && (rut.front_m - 0.28).abs() < 1e-12);
+        let e = r.track(&TrackLoad {
+            rut,
+            sinkage_rear_m: 0.27,
+            ..load(0.05)
+        });
+        let zr = 0.028;
+        assert!((e.z_r_m - zr).abs() < 1e-12, "{}", e.z_r_m);
+        let rc = 0.55 / 1.48 * (2450.0 / 0.55 + 117000.0) * zr.powf(1.48);
+        assert!((e.compaction_n - rc).abs() < 1e-9 * rc, "{} vs {rc}", e.compaction_n);
+        let (kc, kg) = k(4.46, 7.15, 0.45);
+        let rb = 0.55 * (0.67 * 5000.0 * zr * kc + 0.5 * zr * zr * 14157.0 * kg);
+        assert!((e.bulldozing_n - rb).abs() < 1e-9 * rb, "{} vs {rb}", e.bulldozing_n);
+        // Deeper than the earlier pass: z_r grows past rs·z1 and the virgin part is added.
+        let deeper = r.track(&TrackLoad {
+            rut,
+            sinkage_rear_m: 0.30,
+            ..load(0.05)
+        });
+        assert!((deeper.z_r_m - 0.048).abs() < 1e-12);
+        let virgin = estimators::compaction(0.55, 810.0, 38800.0, 0.48, 0.30)
+            - estimators::compaction(0.55, 810.0, 38800.0, 0.48, 0.28);
+        let rc2 = 0.55 / 1.48 * (2450.0 / 0.55 + 117000.0) * 0.048f64.powf(1.48) + virgin;
+        assert!((deeper.compaction_n - rc2).abs() < 1e-9 * rc2);
+        // Half in the rut: each part by its share.
+        let half = Rut {
+            share: 0.5,
+            ..rut
+        };
+        let h = r.track(&TrackLoad {
+            rut: half,
+            sinkage_rear_m: 0.27,
+            ..load(0.05)
+        });
+        let v = r.track(&TrackLoad {
+            sinkage_rear_m: 0.27,
+            ..load(0.05)
+        });
+        assert!((h.compaction_n - 0.5 * (v.compaction_n + rc)).abs() < 1e-9 * rc);
+        assert!((h.bulldozing_n - 0.5 * (v.bulldozing_n + rb)).abs() < 1e-9 * rb);
+    }
+
+    /// Xia eq. 28: Rc,V = b·k·[zd^(n+1)/(n+1) + (z − zd)^(n+1)/(n+1)·CsV], Rb,V = Rb·CsV.
+    #[test]
+    fn velocity_form_follows_xia_eq_28() {
+        let path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/xia2023_plate.toml");
+        let p = Params::load(&path, &[]).unwrap();
+        let r = Resistances::new(&p, 0.5, true);
+        let e = r.track(&TrackLoad {
+            vx_mps: 0.25,
             ..load(0.1)
         });
-        assert!(rutted < 0.5 * virgin, "{rutted} vs {virgin}");
+        let csv = 2.0 * (1.0 - 1.0 / (1.0 + 0.5f64.powf(0.75)));
+        let k = 810.0 / 0.55 + 38800.0;
+        let want = 0.55 * k * (0.05f64.powf(1.48) / 1.48 + 0.23f64.powf(1.48) / 1.48 * csv);
+        assert!((e.compaction_n - want).abs() < 1e-9 * want, "{} vs {want}", e.compaction_n);
+        let plain = Resistances::new(&p, 0.5, false).track(&load(0.1));
+        assert!((e.bulldozing_n - plain.bulldozing_n * csv).abs() < 1e-9 * e.bulldozing_n);
     }
 
     #[test]
     fn reece_adds_wangs_slip_sinkage_resistance_and_baek_integrates() {
-        let (plain, _) = xia(&[]).track(&load(0.2));
-        let (reece, _) = xia(&["soil.slip_sinkage=reece"]).track(&load(0.2));
+        let plain = xia(&[]).track(&load(0.2)).compaction_n;
+        let reece = xia(&["soil.slip_sinkage=reece"]).track(&load(0.2)).compaction_n;
         let p = 17177.0 / (0.55 * 1.41);
         let ri = p * 0.55 * 1.41 * 0.045 * 0.2 / (1.41 * 0.8);
         assert!((reece - plain - ri).abs() < 1e-6 * reece);
         let baek = xia(&["soil.slip_sinkage=baek"]);
-        let (at0, _) = baek.track(&load(0.0));
+        let at0 = baek.track(&load(0.0)).compaction_n;
         assert!(
             (at0 - estimators::compaction(0.55, 810.0, 38800.0, 0.48, 0.25)).abs() < 1e-6 * at0
         );
-        assert!(baek.track(&load(0.3)).0 > at0);
+        assert!(baek.track(&load(0.3)).compaction_n > at0);
     }
 }
