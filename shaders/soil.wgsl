@@ -477,7 +477,7 @@ fn eval_cell(s: Soil, fp: Footprint, c: Cell, x: f32, y: f32, h: f32, dt: f32) -
 // toward the direction of travel (or at a vertical end leading the way) and lies below the
 // surface the pass found here, σp(z) = γs·Kγ·z + 0.67·c·Kc acts on the face, z measured
 // down from that surface. Each cell carries the slice of the face above it (its height
-// |dH/dd|·h, or at a vertical end the whole buried face), integrated exactly over depth;
+// |dH/dd|·h, or a share of a vertical end's whole buried face), integrated exactly over depth;
 // summed over a strip this is ∫0..zB σp dz, the closed form for a wall of depth zB.
 fn passive_on_face(s: Soil, fp: Footprint, pb: vec4<f32>, base: f32, h: f32, cov_s: f32, e: ptr<function, Eval>) {
     let uh = vec3<f32>(fp.cos_yaw, fp.sin_yaw, 0.0);
@@ -495,7 +495,12 @@ fn passive_on_face(s: Soil, fp: Footprint, pb: vec4<f32>, base: f32, h: f32, cov
     }
     var za = 0.0;
     var zb = 0.0;
-    if (r_end <= 0.0 && (*e).d * dir > 0.0 && abs(abs((*e).d) - seg) < 0.5 * h) {
+    // A vertical end's whole face is shared by the cells around it with hat weights of
+    // their distance behind it (v cells): they sum to 1 for any position of the end.
+    let v = (seg - abs((*e).d)) / h;
+    var wgt = 1.0;
+    if (r_end <= 0.0 && (*e).d * dir > 0.0 && abs(v - 0.5) < 1.0) {
+        wgt = 1.0 - abs(v - 0.5);
         zb = depth;
     } else {
         let slope = -pb.y / max(pb.z, MIN_NZ);
@@ -521,7 +526,7 @@ fn passive_on_face(s: Soil, fp: Footprint, pb: vec4<f32>, base: f32, h: f32, cov
         return;
     }
     let moment = g * (zb * zb * zb - za * za * za) / 3.0 + 0.5 * cp * (zb * zb - za * za);
-    (*e).fpass = -dir * (h * cov_s * per_width) * uh;
+    (*e).fpass = -dir * (wgt * h * cov_s * per_width) * uh;
     (*e).zpass = surface - moment / per_width - fp.cz;
 }
 

@@ -89,6 +89,9 @@ enum Cmd {
         /// Also export the final surface and rut depth (.npy float32, 16-bit PNG + JSON sidecar).
         #[arg(long)]
         export: bool,
+        /// Also write section.csv and section.png: the surface across the ruts at world x [m].
+        #[arg(long, value_name = "X")]
+        section: Option<f32>,
         #[command(flatten)]
         common: Common,
     },
@@ -146,6 +149,7 @@ fn run(cmd: &Cmd) -> Result<()> {
             png_every,
             save_state,
             export,
+            section,
             common: c,
         } => {
             let req = map.request()?;
@@ -158,6 +162,7 @@ fn run(cmd: &Cmd) -> Result<()> {
                 save_state: save_state.clone(),
                 export: *export,
                 progress: !c.quiet,
+                section: *section,
             };
             let done = output::runs::vehicle(&mut sim, out, opts)?;
             if !c.quiet {

@@ -295,3 +295,32 @@ fn buoyancy_reduces_the_effective_weight() {
     );
     assert!(((z - exact) / exact).abs() < 0.03, "settle {z} vs {exact}");
 }
+
+/// SPEC §7: `hinge_height_m` is the lever of the ground forces about a rotatable track's
+/// hinge. The front tracks push forward (thrust > grid resistance); the higher the hinge
+/// above the ground, the more that net forward force turns them nose up, so their hinge
+/// angle grows. The default is the wheel centres' mean height (0.2005 m on Xia).
+#[test]
+fn hinge_height_sets_the_lever_of_the_ground_forces() {
+    let mean_hinge = |sets: &[&str]| {
+        let mut all = vec!["sim.duration_s=5.0"];
+        all.extend_from_slice(sets);
+        let s = scene_file("xia2023_four_track.toml", &all);
+        let (res, _) = run(&s);
+        let rows: Vec<&Vec<f64>> = res.rows.iter().filter(|r| r[0] >= 3.0).collect();
+        let c = col(&res, "front_left.hinge_deg");
+        rows.iter().map(|r| r[c]).sum::<f64>() / rows.len() as f64
+    };
+    let default = mean_hinge(&[]);
+    let mut sets = Vec::new();
+    for k in 0..4 {
+        sets.push(format!("vehicle.tracks[{k}].hinge_height_m=0.6"));
+        let mount = if k < 2 { 1.1055 } else { -1.1055 };
+        let side = if k % 2 == 0 { 0.8 } else { -0.8 };
+        sets.push(format!("vehicle.tracks[{k}].mount_m=[{mount}, {side}, -0.4]"));
+    }
+    let sets: Vec<&str> = sets.iter().map(|s| s.as_str()).collect();
+    let high = mean_hinge(&sets);
+    eprintln!("front hinge angle: {default:.3}° at the default 0.2005 m, {high:.3}° at 0.6 m");
+    assert!(high > default + 0.1, "{high} vs {default}");
+}

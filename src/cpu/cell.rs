@@ -324,7 +324,10 @@ pub fn passive_on_face(
     let r_end = if e.d >= 0.0 { fp.r_front } else { fp.r_rear };
     let mut za = 0.0f32;
     let mut zb = 0.0f32;
-    if r_end <= 0.0 && e.d * dir > 0.0 && (e.d.abs() - seg).abs() < 0.5 * h {
+    let v = (seg - e.d.abs()) / h;
+    let mut wgt = 1.0f32;
+    if r_end <= 0.0 && e.d * dir > 0.0 && (v - 0.5).abs() < 1.0 {
+        wgt = 1.0 - (v - 0.5).abs();
         zb = depth;
     } else {
         let slope = -pb[1] / pb[2].max(MIN_NZ);
@@ -349,7 +352,7 @@ pub fn passive_on_face(
         return;
     }
     let moment = g * (zb * zb * zb - za * za * za) / 3.0 + 0.5 * cp * (zb * zb - za * za);
-    e.fpass = -dir * (h * cov_s * per_width) * uh;
+    e.fpass = -dir * (wgt * h * cov_s * per_width) * uh;
     e.zpass = surface - moment / per_width - fp.cz;
 }
 

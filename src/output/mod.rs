@@ -9,6 +9,7 @@ pub mod maps;
 pub mod picture;
 pub mod plots;
 pub mod runs;
+pub mod section;
 pub mod summary;
 
 use std::io::Write;

@@ -58,6 +58,8 @@ pub struct RunOutputs {
     pub export: bool,
     /// Show a progress bar on stderr.
     pub progress: bool,
+    /// Also write `section.csv`/`section.png`: the surface across the ruts at this x [m].
+    pub section: Option<f32>,
 }
 
 struct RunObserver {
@@ -109,6 +111,16 @@ fn progress_bar(show: bool, name: &str) -> indicatif::ProgressBar {
 /// `timeseries.png`, the optional exports and state, and `summary.json` into `out`. A run
 /// that stops physically still writes everything and then returns [`Error::Stopped`].
 pub fn vehicle(sim: &mut Simulation, out: &Path, o: RunOutputs) -> Result<Done, Error> {
+    if let Some(x) = o.section {
+        let g = sim.grid().spec();
+        let x1 = g.x0 + g.nx as f32 * g.cell_m;
+        if !(x.is_finite() && x >= g.x0 && x < x1) {
+            return Err(Error::Argument(format!(
+                "--section {x}: allowed {} … {x1} m (the terrain's x extent)",
+                g.x0
+            )));
+        }
+    }
     let mut obs = RunObserver {
         rows: Vec::new(),
         bar: progress_bar(o.progress, &sim.params().name),
@@ -133,6 +145,9 @@ pub fn vehicle(sim: &mut Simulation, out: &Path, o: RunOutputs) -> Result<Done, 
     plots::write_timeseries_png(&out.join("timeseries.png"), &header, &rows, &tracks)?;
     if o.export {
         export::export_surfaces(sim, out)?;
+    }
+    if let Some(x) = o.section {
+        super::section::write(sim, x, out)?;
     }
     if let Some(p) = &o.save_state {
         export::save_state(sim, p)?;

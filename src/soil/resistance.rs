@@ -301,10 +301,10 @@ mod tests {
         let zr = 0.028;
         assert!((e.z_r_m - zr).abs() < 1e-12, "{}", e.z_r_m);
         let rc = 0.55 / 1.48 * (2450.0 / 0.55 + 117000.0) * zr.powf(1.48);
-        assert!((e.compaction_n - rc).abs() < 1e-9 * rc, "{} vs {rc}", e.compaction_n);
+        assert!((e.compaction_n - rc).abs() < 1e-6 * rc, "{} vs {rc}", e.compaction_n);
         let (kc, kg) = k(4.46, 7.15, 0.45);
         let rb = 0.55 * (0.67 * 5000.0 * zr * kc + 0.5 * zr * zr * 14157.0 * kg);
-        assert!((e.bulldozing_n - rb).abs() < 1e-9 * rb, "{} vs {rb}", e.bulldozing_n);
+        assert!((e.bulldozing_n - rb).abs() < 1e-6 * rb, "{} vs {rb}", e.bulldozing_n);
         // Deeper than the earlier pass: z_r grows past rs·z1 and the virgin part is added.
         let deeper = r.track(&TrackLoad {
             rut,
@@ -315,7 +315,7 @@ mod tests {
         let virgin = estimators::compaction(0.55, 810.0, 38800.0, 0.48, 0.30)
             - estimators::compaction(0.55, 810.0, 38800.0, 0.48, 0.28);
         let rc2 = 0.55 / 1.48 * (2450.0 / 0.55 + 117000.0) * 0.048f64.powf(1.48) + virgin;
-        assert!((deeper.compaction_n - rc2).abs() < 1e-9 * rc2);
+        assert!((deeper.compaction_n - rc2).abs() < 1e-6 * rc2);
         // Half in the rut: each part by its share.
         let half = Rut {
             share: 0.5,
@@ -330,11 +330,12 @@ mod tests {
             sinkage_rear_m: 0.27,
             ..load(0.05)
         });
-        assert!((h.compaction_n - 0.5 * (v.compaction_n + rc)).abs() < 1e-9 * rc);
-        assert!((h.bulldozing_n - 0.5 * (v.bulldozing_n + rb)).abs() < 1e-9 * rb);
+        assert!((h.compaction_n - 0.5 * (v.compaction_n + rc)).abs() < 1e-6 * rc);
+        assert!((h.bulldozing_n - 0.5 * (v.bulldozing_n + rb)).abs() < 1e-6 * rb);
     }
 
     /// Xia eq. 28: Rc,V = b·k·[zd^(n+1)/(n+1) + (z − zd)^(n+1)/(n+1)·CsV], Rb,V = Rb·CsV.
+    /// (Tolerances 1e-6 in these tests: the soil record holds kc, kφ, n as f32.)
     #[test]
     fn velocity_form_follows_xia_eq_28() {
         let path =
@@ -348,9 +349,9 @@ mod tests {
         let csv = 2.0 * (1.0 - 1.0 / (1.0 + 0.5f64.powf(0.75)));
         let k = 810.0 / 0.55 + 38800.0;
         let want = 0.55 * k * (0.05f64.powf(1.48) / 1.48 + 0.23f64.powf(1.48) / 1.48 * csv);
-        assert!((e.compaction_n - want).abs() < 1e-9 * want, "{} vs {want}", e.compaction_n);
+        assert!((e.compaction_n - want).abs() < 1e-6 * want, "{} vs {want}", e.compaction_n);
         let plain = Resistances::new(&p, 0.5, false).track(&load(0.1));
-        assert!((e.bulldozing_n - plain.bulldozing_n * csv).abs() < 1e-9 * e.bulldozing_n);
+        assert!((e.bulldozing_n - plain.bulldozing_n * csv).abs() < 1e-6 * e.bulldozing_n);
     }
 
     #[test]
