@@ -4,20 +4,17 @@
 // soil.wgsl and step.wgsl are prepended. CPU twin: src/cpu/contact.rs `contact` (same
 // loop structure).
 //
-// One workgroup per active tile, one invocation per cell. Each cell's contribution goes to
-// workgroup memory; after one barrier, 16 invocations each sum one tile row per footprint
-// (columns in order) into `partials` ([row][footprint][component]); reduce.wgsl then sums
-// rows in a fixed order. Deterministic without float atomics, and no barrier tree (a
-// 256-wide tree cost more than the whole contact pass on the software adapter).
-// Private arrays indexed by a run-time footprint index were slow there too, so the row
-// sums loop over footprints with plain vec4 accumulators.
+// One workgroup per active tile, one invocation per tile row, which sums its cells'
+// contributions per footprint (columns in order) into `partials`
+// ([row][footprint][component]); reduce.wgsl then sums rows in a fixed order.
+// Deterministic without float atomics.
 //
 // A tile entry is (`tile_id | mask << 24`, storage slot): the mask says which footprints'
 // bounds overlap the tile, so cells skip the others (uniform across the workgroup); the
 // slot says where the tile's cells are stored (only touched tiles are stored).
 // Bindings 0–4 are declared in step.wgsl.
 
-@group(0) @binding(5) var<storage, read_write> partials: array<f32>;
+@group(0) @binding(5) var<storage, read_write> partials: array<vec4<f32>>;
 
 // One cell's share of its footprint's wrench, by the W_* slots of soil.wgsl.
 fn contribution(fp: Footprint, e: Eval) -> array<f32, NCOMP> {
@@ -36,7 +33,7 @@ fn contribution(fp: Footprint, e: Eval) -> array<f32, NCOMP> {
     let uh = vec3<f32>(fp.cos_yaw, fp.sin_yaw, 0.0);
     var f = fn_ + fs;
     var m = cross(e.rel, f);
-    if (S.bulldozing == BULLDOZING_PASSIVE) {
+    if (BULLDOZING && S.bulldozing == BULLDOZING_PASSIVE) {
         f = f + e.fpass;
         m = m + cross(vec3<f32>(e.rel.x, e.rel.y, e.zpass), e.fpass);
         o[W_PASSIVE] = dot(e.fpass, uh);
@@ -70,13 +67,27 @@ fn contribution(fp: Footprint, e: Eval) -> array<f32, NCOMP> {
     return o;
 }
 
-// Contributions of the tile's cells as NCOMP/4 vec4s (slots 0–3, 4–7, …), and the
-// footprint each belongs to (k + 1; 0: none).
+// Each footprint's row partial is NCOMP/4 vec4s ([row][footprint][component] as f32s,
+// which reduce.wgsl reads).
 const NVEC: u32 = 6u;
-var<workgroup> sh: array<array<vec4<f32>, NVEC>, TILE_CELLS>;
-var<workgroup> owner: array<u32, TILE_CELLS>;
 
-@compute @workgroup_size(16, 16)
+// Add one cell's contribution `o` to the row partial starting at vec4 `b`: sums, except
+// the one max-reduced slot W_MAX_ZC = 13 (the second component of the fourth vec4).
+fn accumulate(b: u32, o: array<f32, NCOMP>) {
+    partials[b] = partials[b] + vec4<f32>(o[0], o[1], o[2], o[3]);
+    partials[b + 1u] = partials[b + 1u] + vec4<f32>(o[4], o[5], o[6], o[7]);
+    partials[b + 2u] = partials[b + 2u] + vec4<f32>(o[8], o[9], o[10], o[11]);
+    let q = partials[b + 3u];
+    partials[b + 3u] = vec4<f32>(q.x + o[12], max(q.y, o[13]), q.z + o[14], q.w + o[15]);
+    partials[b + 4u] = partials[b + 4u] + vec4<f32>(o[16], o[17], o[18], o[19]);
+    partials[b + 5u] = partials[b + 5u] + vec4<f32>(o[20], o[21], o[22], o[23]);
+}
+
+// One workgroup per active tile, one invocation per tile row: it evaluates (and in a fused
+// step commits) its 16 cells in column order and adds each to its footprint's row partial.
+// No workgroup memory and no barrier: the software adapter runs every lane through every
+// branch, and a barrier splits a kernel into costly pieces there.
+@compute @workgroup_size(16)
 fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>) {
     let ti = wid.y * MAX_GROUPS_X + wid.x;
     if (ti >= P.n_tiles) {
@@ -88,31 +99,40 @@ fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
     let mask = entry >> TILE_MASK_SHIFT;
     let tx = tile % P.ntx;
     let ty = tile / P.ntx;
-    let row = lid.y;
-    let col = lid.x;
-    let li = row * TILE + col;
-    let ix = tx * TILE + col;
+    let row = lid.x;
     let iy = ty * TILE + row;
-    var o: array<f32, NCOMP>;
-    var own = 0u;
-    if (ix < P.nx && iy < P.ny) {
+    let base = (ti * TILE + row) * MAX_FP * NVEC;
+    for (var i = 0u; i < P.n_fp * NVEC; i++) {
+        partials[base + i] = vec4<f32>(0.0);
+    }
+    if (iy >= P.ny) {
+        return;
+    }
+    let y = P.y0 + (f32(iy) + 0.5) * P.cell_m;
+    for (var col = 0u; col < TILE; col++) {
+        let ix = tx * TILE + col;
+        if (ix >= P.nx) {
+            break;
+        }
+        let li = row * TILE + col;
         let c = cells[slot * TILE_CELLS + li];
         let x = P.x0 + (f32(ix) + 0.5) * P.cell_m;
-        let y = P.y0 + (f32(iy) + 0.5) * P.cell_m;
         let best = best_footprint(c, x, y, mask);
+        var o: array<f32, NCOMP>;
+        var own = MAX_FP;
         if (best.e.hit) {
             o = contribution(fps[best.k], best.e);
-            own = best.k + 1u;
-        } else if (S.flow_fraction > 0.0 && !best.e.engaged) {
+            own = best.k;
+        } else if (FLOW && S.flow_fraction > 0.0 && !best.e.engaged) {
             // A cell of a footprint's deposit band: it counts toward the band's area.
             let k = ring_footprint(x, y, mask);
             if (k < MAX_FP) {
                 o[W_RING_AREA] = P.cell_m * P.cell_m;
-                own = k + 1u;
+                own = k;
             }
         }
-        // Fused step: this cell is evaluated once and committed here (its own invocation
-        // only, so reading and writing in place is race-free).
+        // Fused step: this cell is evaluated once and committed here (by its row's
+        // invocation only, so reading and writing in place is race-free).
         if (P.fused == 1u) {
             if (best.e.engaged) {
                 cells[slot * TILE_CELLS + li] = committed(S, fps[best.k], c, best.e);
@@ -120,64 +140,8 @@ fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
                 cells[slot * TILE_CELLS + li] = released(S, c);
             }
         }
-    }
-    sh[li][0] = vec4<f32>(o[0], o[1], o[2], o[3]);
-    sh[li][1] = vec4<f32>(o[4], o[5], o[6], o[7]);
-    sh[li][2] = vec4<f32>(o[8], o[9], o[10], o[11]);
-    sh[li][3] = vec4<f32>(o[12], o[13], o[14], o[15]);
-    sh[li][4] = vec4<f32>(o[16], o[17], o[18], o[19]);
-    sh[li][5] = vec4<f32>(o[20], o[21], o[22], o[23]);
-    owner[li] = own;
-    workgroupBarrier();
-    if (col != 0u) {
-        return;
-    }
-    let base = (ti * TILE + row) * MAX_FP * NCOMP;
-    for (var k = 0u; k < P.n_fp; k++) {
-        var a0 = vec4<f32>(0.0);
-        var a1 = vec4<f32>(0.0);
-        var a2 = vec4<f32>(0.0);
-        var a3 = vec4<f32>(0.0);
-        var a4 = vec4<f32>(0.0);
-        var a5 = vec4<f32>(0.0);
-        if ((mask & (1u << k)) != 0u) {
-            for (var cc = 0u; cc < TILE; cc++) {
-                let q = sh[row * TILE + cc];
-                if (owner[row * TILE + cc] == k + 1u) {
-                    a0 += q[0];
-                    a1 += q[1];
-                    a2 += q[2];
-                    // a3.y is slot W_MAX_ZC = 13, the one max-reduced slot.
-                    a3 = vec4<f32>(a3.x + q[3].x, max(a3.y, q[3].y), a3.z + q[3].z, a3.w + q[3].w);
-                    a4 += q[4];
-                    a5 += q[5];
-                }
-            }
+        if (own < MAX_FP) {
+            accumulate(base + own * NVEC, o);
         }
-        let b = base + k * NCOMP;
-        partials[b + 0u] = a0.x;
-        partials[b + 1u] = a0.y;
-        partials[b + 2u] = a0.z;
-        partials[b + 3u] = a0.w;
-        partials[b + 4u] = a1.x;
-        partials[b + 5u] = a1.y;
-        partials[b + 6u] = a1.z;
-        partials[b + 7u] = a1.w;
-        partials[b + 8u] = a2.x;
-        partials[b + 9u] = a2.y;
-        partials[b + 10u] = a2.z;
-        partials[b + 11u] = a2.w;
-        partials[b + 12u] = a3.x;
-        partials[b + 13u] = a3.y;
-        partials[b + 14u] = a3.z;
-        partials[b + 15u] = a3.w;
-        partials[b + 16u] = a4.x;
-        partials[b + 17u] = a4.y;
-        partials[b + 18u] = a4.z;
-        partials[b + 19u] = a4.w;
-        partials[b + 20u] = a5.x;
-        partials[b + 21u] = a5.y;
-        partials[b + 22u] = a5.z;
-        partials[b + 23u] = a5.w;
     }
 }

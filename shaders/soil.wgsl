@@ -49,6 +49,12 @@ const W_RING_AREA: u32 = 21u;      // area of the cells that receive this footpr
 const W_SPARE0: u32 = 22u;         // unused (the sums travel as vec4s)
 const W_SPARE1: u32 = 23u;
 
+// Pipeline-overridable feature switches: the GPU path sets them from the soil record's
+// flags when it creates the contact/commit pipelines, so a feature that is off compiles
+// out (the software adapter runs every branch). Their CPU twins test the flags at run time.
+override BULLDOZING: bool = true;
+override FLOW: bool = true;
+
 // Bulldozing models (kept in sync with src/soil/params.rs).
 const BULLDOZING_NONE: u32 = 0u;
 const BULLDOZING_PASSIVE: u32 = 1u;
@@ -467,7 +473,7 @@ fn eval_cell(s: Soil, fp: Footprint, c: Cell, x: f32, y: f32, h: f32, dt: f32) -
     if (e.hit) {
         e.dz1 = max(zc - c.z1, 0.0);
     }
-    if (s.bulldozing == BULLDOZING_PASSIVE && e.hit) {
+    if (BULLDOZING && s.bulldozing == BULLDOZING_PASSIVE && e.hit) {
         passive_on_face(s, fp, pb, base, h, cov_s, &e);
     }
     return e;

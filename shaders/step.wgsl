@@ -23,10 +23,12 @@ fn best_footprint(c: Cell, x: f32, y: f32, mask: u32) -> Best {
     best.e.hit = false;
     best.e.engaged = false;
     best.k = 0u;
-    for (var k = 0u; k < P.n_fp; k++) {
-        if ((mask & (1u << k)) == 0u) {
-            continue;
-        }
+    // Only the footprints whose bit is set, lowest first (a skipped iteration would still
+    // be executed on the software adapter).
+    var m = mask & ((1u << P.n_fp) - 1u);
+    while (m != 0u) {
+        let k = firstTrailingBit(m);
+        m = m & (m - 1u);
         let e = eval_cell(S, fps[k], c, x, y, P.cell_m, P.dt_s);
         if ((e.hit && (!best.e.hit || e.bottom < best.e.bottom)) || (e.engaged && !best.e.engaged)) {
             best.e = e;
@@ -40,10 +42,10 @@ fn best_footprint(c: Cell, x: f32, y: f32, mask: u32) -> Best {
 // or MAX_FP for none. The band is S.flow_band_m wide, ahead of the footprint's horizontal
 // extent and beside it (not behind it, where its rut is; all round while it stands still).
 fn ring_footprint(x: f32, y: f32, mask: u32) -> u32 {
-    for (var k = 0u; k < P.n_fp; k++) {
-        if ((mask & (1u << k)) == 0u) {
-            continue;
-        }
+    var m = mask & ((1u << P.n_fp) - 1u);
+    while (m != 0u) {
+        let k = firstTrailingBit(m);
+        m = m & (m - 1u);
         let fp = fps[k];
         let dx = x - fp.cx;
         let dy = y - fp.cy;

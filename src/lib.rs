@@ -1,6 +1,6 @@
 //! rutgrid — terramechanics of tracked vehicles on soft ground.
 //!
-//! The ground is a dense heightfield grid of soil cells ([`grid::Cell`], 44 bytes each)
+//! The ground is a dense heightfield grid of soil cells ([`grid::Cell`], 48 bytes each)
 //! resident on a wgpu device; Bekker/Wong contact is evaluated per cell in WGSL kernels,
 //! whose CPU twins ([`cpu`]) are the tests' oracle and the `--adapter cpu` backend.
 //!

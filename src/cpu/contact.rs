@@ -66,10 +66,17 @@ pub fn contribution(s: &SoilGpu, fp: &Footprint, e: &Eval) -> [f32; NCOMP] {
     o
 }
 
+/// Twin of `accumulate` in contact.wgsl: add a cell's contribution to the row partial
+/// `part` (sums, the max-reduced slot W_MAX_ZC by max).
+pub fn accumulate(part: &mut [f32], o: &[f32; NCOMP]) {
+    for (i, (a, v)) in part.iter_mut().zip(o).enumerate() {
+        *a = if i == W_MAX_ZC { a.max(*v) } else { *a + v };
+    }
+}
+
 /// Twin of the `contact` kernel (with `p.fused == 1` it also commits each cell, as the
-/// fused step does): per-cell contributions of a tile (the workgroup memory),
-/// then one sum per tile row and footprint, columns in order, into row partials
-/// `[row][footprint][component]`.
+/// fused step does): per tile row (one invocation each), its cells in column order, each
+/// added to its footprint's row partial `[row][footprint][component]`.
 pub fn contact(
     p: &DispatchParams,
     s: &SoilGpu,
@@ -81,67 +88,52 @@ pub fn contact(
     let rows = tiles.len() * TILE as usize;
     partials.clear();
     partials.resize(rows * MAX_FP * NCOMP, 0.0);
-    let mut sh = [[0.0f32; NCOMP]; TILE_CELLS as usize];
-    let mut owner = [0u32; TILE_CELLS as usize];
     for (ti, &[entry, slot]) in tiles.iter().enumerate().take(p.n_tiles as usize) {
         let tile = entry_tile(entry);
         let mask = entry_mask(entry);
         let tx = tile % p.ntx;
         let ty = tile / p.ntx;
         for row in 0..TILE {
-            for col in 0..TILE {
-                let li = (row * TILE + col) as usize;
-                let ix = tx * TILE + col;
-                let iy = ty * TILE + row;
-                let mut o = [0.0f32; NCOMP];
-                let mut own = 0u32;
-                if ix < p.nx && iy < p.ny {
-                    let at = (slot * TILE_CELLS) as usize + li;
-                    let c = cells[at];
-                    let x = p.x0 + (ix as f32 + 0.5) * p.cell_m;
-                    let y = p.y0 + (iy as f32 + 0.5) * p.cell_m;
-                    let best = best_footprint(p, s, fps, &c, x, y, mask);
-                    if best.e.hit {
-                        o = contribution(s, &fps[best.k], &best.e);
-                        own = best.k as u32 + 1;
-                    } else if s.flow_fraction > 0.0 && !best.e.engaged {
-                        let k = ring_footprint(p, s, fps, x, y, mask);
-                        if k < MAX_FP {
-                            o[W_RING_AREA] = p.cell_m * p.cell_m;
-                            own = k as u32 + 1;
-                        }
-                    }
-                    if p.fused == 1 {
-                        cells[at] = if best.e.engaged {
-                            committed(s, &fps[best.k], &c, &best.e)
-                        } else {
-                            released(s, &c)
-                        };
-                    }
-                }
-                sh[li] = o;
-                owner[li] = own;
+            let iy = ty * TILE + row;
+            let base = (ti * TILE as usize + row as usize) * MAX_FP * NCOMP;
+            partials[base..base + p.n_fp as usize * NCOMP].fill(0.0);
+            if iy >= p.ny {
+                continue;
             }
-        }
-        for row in 0..TILE as usize {
-            let base = (ti * TILE as usize + row) * MAX_FP * NCOMP;
-            for k in 0..p.n_fp as usize {
-                let mut a = [0.0f32; NCOMP];
-                if mask & (1 << k) != 0 {
-                    for cc in 0..TILE as usize {
-                        let q = &sh[row * TILE as usize + cc];
-                        if owner[row * TILE as usize + cc] == k as u32 + 1 {
-                            for i in 0..NCOMP {
-                                a[i] = if i == W_MAX_ZC {
-                                    a[i].max(q[i])
-                                } else {
-                                    a[i] + q[i]
-                                };
-                            }
-                        }
+            let y = p.y0 + (iy as f32 + 0.5) * p.cell_m;
+            for col in 0..TILE {
+                let ix = tx * TILE + col;
+                if ix >= p.nx {
+                    break;
+                }
+                let li = (row * TILE + col) as usize;
+                let at = (slot * TILE_CELLS) as usize + li;
+                let c = cells[at];
+                let x = p.x0 + (ix as f32 + 0.5) * p.cell_m;
+                let best = best_footprint(p, s, fps, &c, x, y, mask);
+                let mut o = [0.0f32; NCOMP];
+                let mut own = MAX_FP;
+                if best.e.hit {
+                    o = contribution(s, &fps[best.k], &best.e);
+                    own = best.k;
+                } else if s.flow_fraction > 0.0 && !best.e.engaged {
+                    let k = ring_footprint(p, s, fps, x, y, mask);
+                    if k < MAX_FP {
+                        o[W_RING_AREA] = p.cell_m * p.cell_m;
+                        own = k;
                     }
                 }
-                partials[base + k * NCOMP..base + (k + 1) * NCOMP].copy_from_slice(&a);
+                if p.fused == 1 {
+                    cells[at] = if best.e.engaged {
+                        committed(s, &fps[best.k], &c, &best.e)
+                    } else {
+                        released(s, &c)
+                    };
+                }
+                if own < MAX_FP {
+                    let b = base + own * NCOMP;
+                    accumulate(&mut partials[b..b + NCOMP], &o);
+                }
             }
         }
     }

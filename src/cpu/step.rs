@@ -28,10 +28,11 @@ pub fn best_footprint(
     mask: u32,
 ) -> Best {
     let mut best = Best::default();
-    for (k, fp) in fps.iter().enumerate().take(p.n_fp as usize) {
-        if mask & (1 << k) == 0 {
-            continue;
-        }
+    let mut m = mask & ((1u32 << p.n_fp) - 1);
+    while m != 0 {
+        let k = m.trailing_zeros() as usize;
+        m &= m - 1;
+        let fp = &fps[k];
         let e = eval_cell(s, fp, c, x, y, p.cell_m, p.dt_s);
         if (e.hit && (!best.e.hit || e.bottom < best.e.bottom)) || (e.engaged && !best.e.engaged)
         {
@@ -52,10 +53,11 @@ pub fn ring_footprint(
     y: f32,
     mask: u32,
 ) -> usize {
-    for (k, fp) in fps.iter().enumerate().take(p.n_fp as usize) {
-        if mask & (1 << k) == 0 {
-            continue;
-        }
+    let mut m = mask & ((1u32 << p.n_fp) - 1);
+    while m != 0 {
+        let k = m.trailing_zeros() as usize;
+        m &= m - 1;
+        let fp = &fps[k];
         let dx = x - fp.cx;
         let dy = y - fp.cy;
         let d = dx * fp.cos_yaw + dy * fp.sin_yaw;

@@ -40,6 +40,64 @@ struct Pipelines {
     render: Pipe,
 }
 
+/// The soil features a contact/commit pipeline is specialised for: the WGSL `override`s
+/// `BULLDOZING` and `FLOW` (soil.wgsl) fold the soil record's flags at pipeline creation,
+/// so an unused feature costs nothing (the software adapter executes every branch).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Features {
+    bulldozing: bool,
+    flow: bool,
+}
+
+impl Features {
+    fn of(s: &SoilGpu) -> Self {
+        Features {
+            bulldozing: s.bulldozing == crate::soil::BULLDOZING_PASSIVE,
+            flow: s.flow_fraction > 0.0,
+        }
+    }
+}
+
+fn build_pipe(device: &wgpu::Device, name: &str, entry: &str, f: Features) -> Pipe {
+    let k = shaders::kernel(name);
+    let bindings = k
+        .entries
+        .iter()
+        .find(|(e, _)| *e == entry)
+        .map(|(_, b)| *b)
+        .expect("entry points are registered with their kernel");
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some(name),
+        source: wgpu::ShaderSource::Wgsl(shaders::compose(k).into()),
+    });
+    let layout = bind::layout(device, entry, bindings);
+    let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some(entry),
+        bind_group_layouts: &[Some(&layout)],
+        immediate_size: 0,
+    });
+    let constants = [
+        ("BULLDOZING", f.bulldozing as u32 as f64),
+        ("FLOW", f.flow as u32 as f64),
+    ];
+    let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        label: Some(entry),
+        layout: Some(&pl),
+        module: &module,
+        entry_point: Some(entry),
+        compilation_options: wgpu::PipelineCompilationOptions {
+            constants: &constants,
+            ..Default::default()
+        },
+        cache: None,
+    });
+    Pipe {
+        pipeline,
+        layout,
+        bindings,
+    }
+}
+
 /// Map `buffer` for reading, wait, and check that the map succeeded.
 fn map_read(device: &wgpu::Device, slice: wgpu::BufferSlice<'_>) -> Result<(), Error> {
     let result: Arc<Mutex<Option<Result<(), wgpu::BufferAsyncError>>>> = Arc::new(Mutex::new(None));
@@ -88,6 +146,8 @@ pub struct GpuKernels {
     dz: wgpu::Buffer,
     flow_bind: Option<[wgpu::BindGroup; 3]>,
     render_bufs: Option<render::RenderBuffers>,
+    /// What the contact and commit pipelines are specialised for.
+    features: Features,
 }
 
 fn storage(
@@ -135,38 +195,8 @@ impl GpuKernels {
                 *g = Some(text.split_whitespace().collect::<Vec<_>>().join(" "));
             }
         }));
-        let pipe = |name: &str, entry: &str| -> Pipe {
-            let k = shaders::kernel(name);
-            let bindings = k
-                .entries
-                .iter()
-                .find(|(e, _)| *e == entry)
-                .map(|(_, b)| *b)
-                .expect("entry points are registered with their kernel");
-            let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some(name),
-                source: wgpu::ShaderSource::Wgsl(shaders::compose(k).into()),
-            });
-            let layout = bind::layout(&device, entry, bindings);
-            let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                label: Some(entry),
-                bind_group_layouts: &[Some(&layout)],
-                immediate_size: 0,
-            });
-            let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some(entry),
-                layout: Some(&pl),
-                module: &module,
-                entry_point: Some(entry),
-                compilation_options: Default::default(),
-                cache: None,
-            });
-            Pipe {
-                pipeline,
-                layout,
-                bindings,
-            }
-        };
+        let features = Features::of(&SoilGpu::default());
+        let pipe = |name: &str, entry: &str| build_pipe(&device, name, entry, features);
         let pipes = Pipelines {
             contact: pipe("contact", "contact"),
             reduce: pipe("reduce", "reduce"),
@@ -242,6 +272,7 @@ impl GpuKernels {
             ),
             flow_bind: None,
             render_bufs: None,
+            features,
             device,
             queue,
             info,
@@ -334,6 +365,13 @@ impl GpuKernels {
     }
 
     fn upload(&mut self, i: &StepInputs) {
+        let f = Features::of(i.soil);
+        if f != self.features {
+            self.pipes.contact = build_pipe(&self.device, "contact", "contact", f);
+            self.pipes.commit = build_pipe(&self.device, "commit", "commit", f);
+            self.features = f;
+            self.bind = None;
+        }
         self.ensure_capacity(i.tiles.len(), i.commit_tiles.len());
         let q = &self.queue;
         q.write_buffer(
