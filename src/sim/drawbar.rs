@@ -514,7 +514,7 @@ impl DrawbarRun {
             -pt.pressure_along_n - pt.passive_along_n,
             cf,
             err,
-            -pt.passive_along_n,
+            0.0 - pt.passive_along_n,
             e.rut_floor_m,
             e.z_r_m,
         ]

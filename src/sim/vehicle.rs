@@ -122,7 +122,7 @@ fn row(
             wr.thrust_rear as f64,
             (veh.hinges[k].angle as f64).to_degrees(),
             wr.r_grid() as f64,
-            -wr.passive_along as f64,
+            0.0 - wr.passive_along as f64,
             e.rut_floor_m,
             e.z_r_m,
         ]);
