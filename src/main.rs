@@ -225,7 +225,11 @@ fn run(cmd: &Cmd) -> Result<()> {
             for a in &all {
                 let kind = if a.software { "software" } else { "gpu" };
                 let (name, t, b) = (&a.info.name, a.info.device_type, a.info.backend);
-                say!("{name:<40} {:<14} {:<8} {kind}", format!("{t:?}"), format!("{b:?}"));
+                say!(
+                    "{name:<40} {:<14} {:<8} {kind}",
+                    format!("{t:?}"),
+                    format!("{b:?}")
+                );
             }
             say!("{:<40} {:<14} {:<8} cpu", "CPU twin", "Cpu", "rust");
             if c.adapter == AdapterChoice::Cpu {

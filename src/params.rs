@@ -7,7 +7,9 @@
 use std::path::PathBuf;
 
 use crate::grid::{GridSpec, InitialSurface};
-use crate::scene::{FootprintMode, HingeKind, InternalResistance, LoadsSpec, Side, SprocketEnd, StepSegment};
+use crate::scene::{
+    FootprintMode, HingeKind, InternalResistance, LoadsSpec, Side, SprocketEnd, StepSegment,
+};
 use crate::soil::SoilGpu;
 
 /// Every default of a scene key that is not zero, false or empty, with its unit.
@@ -283,8 +285,7 @@ mod tests {
     use std::path::Path;
 
     fn xia(sets: &[&str]) -> Result<Params, Error> {
-        let path =
-            Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/xia2023_four_track.toml");
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/xia2023_four_track.toml");
         let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
         Params::load(&path, &sets)
     }
@@ -309,6 +310,9 @@ mod tests {
         let p = xia(&["sim.dt_s=0.004", "soil.rs=0.2"]).unwrap();
         assert_eq!((p.clock.dt_s, p.soil.rs), (0.004, 0.2));
         let e = xia(&["soil.rs=0"]).unwrap_err().to_string();
-        assert!(e.contains("soil.rs = 0 is out of range; allowed (0, 1]"), "{e}");
+        assert!(
+            e.contains("soil.rs = 0 is out of range; allowed (0, 1]"),
+            "{e}"
+        );
     }
 }

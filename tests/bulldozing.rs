@@ -110,7 +110,10 @@ fn vertical_wall_feels_the_rankine_passive_closed_form() {
             assert!((col("R_grid_N") - got).abs() < 1e-3 * got);
             errs.push(err.abs());
         }
-        assert!(errs[1] <= errs[0] + 1e-4, "{label}: no worse at the finer spacing");
+        assert!(
+            errs[1] <= errs[0] + 1e-4,
+            "{label}: no worse at the finer spacing"
+        );
     }
 }
 
@@ -147,13 +150,19 @@ fn soil_flow_conserves_volume_and_relaxes_to_repose() {
     let g = *sim.grid().spec();
     let cells = sim.cells().unwrap();
     let loose: f64 = cells.iter().map(|c| c.zf as f64).sum::<f64>() * h * h;
-    eprintln!("loose soil on the grid {loose:.6} m³ vs deposited {:.6} m³", v.deposited_m3);
+    eprintln!(
+        "loose soil on the grid {loose:.6} m³ vs deposited {:.6} m³",
+        v.deposited_m3
+    );
     assert!(
         (loose - v.deposited_m3).abs() < 1e-4 * v.deposited_m3,
         "grid {loose} vs deposited {}",
         v.deposited_m3
     );
-    assert!(cells.iter().all(|c| c.zf >= 0.0), "loose soil never negative");
+    assert!(
+        cells.iter().all(|c| c.zf >= 0.0),
+        "loose soil never negative"
+    );
     let rise = g.cell_m * tan_a;
     let mut worst = 0.0f32;
     let mut berm = 0.0f32;
@@ -164,7 +173,12 @@ fn soil_flow_conserves_volume_and_relaxes_to_repose() {
             if c.zf <= 1e-7 || c.flags & F_IN_CONTACT != 0 {
                 continue;
             }
-            for (jx, jy) in [(ix + 1, iy), (ix.wrapping_sub(1), iy), (ix, iy + 1), (ix, iy.wrapping_sub(1))] {
+            for (jx, jy) in [
+                (ix + 1, iy),
+                (ix.wrapping_sub(1), iy),
+                (ix, iy + 1),
+                (ix, iy.wrapping_sub(1)),
+            ] {
                 if jx >= g.nx || jy >= g.ny {
                     continue;
                 }
@@ -176,9 +190,15 @@ fn soil_flow_conserves_volume_and_relaxes_to_repose() {
             }
         }
     }
-    eprintln!("steepest loose slope beyond repose: {:+.3} of the repose rise; tallest berm {berm:.3} m", worst);
+    eprintln!(
+        "steepest loose slope beyond repose: {:+.3} of the repose rise; tallest berm {berm:.3} m",
+        worst
+    );
     assert!(berm > 0.01, "berms rise above the original surface: {berm}");
-    assert!(worst < 0.02, "loose soil steeper than repose by {worst} of the rise");
+    assert!(
+        worst < 0.02,
+        "loose soil steeper than repose by {worst} of the rise"
+    );
 }
 
 /// SPEC §6 (Xia eqs. 24–27): a track entering a rut a plate pressed to z1 = 0.25 m reads
@@ -221,8 +241,16 @@ fn track_entering_a_plate_rut_reads_the_rut_from_the_grid() {
     let w = grid.evaluate(&[track], 1e-3).unwrap()[0];
     let rut = Rut::from_wrench(&w, soil.rs);
     eprintln!("rut under the track: {rut:?}");
-    assert!((rut.share - 0.5).abs() < 0.02, "half the track is in the rut: {}", rut.share);
-    assert!((rut.floor_m - 0.9 * 0.25).abs() < 1e-5, "floor {}", rut.floor_m);
+    assert!(
+        (rut.share - 0.5).abs() < 0.02,
+        "half the track is in the rut: {}",
+        rut.share
+    );
+    assert!(
+        (rut.floor_m - 0.9 * 0.25).abs() < 1e-5,
+        "floor {}",
+        rut.floor_m
+    );
     assert!((rut.front_m - 0.25).abs() < 1e-5, "front {}", rut.front_m);
     let est = Resistances::new(&p, 0.5, false);
     let load = TrackLoad {
@@ -239,11 +267,17 @@ fn track_entering_a_plate_rut_reads_the_rut_from_the_grid() {
     let zr = 0.26 - rut.floor_m;
     assert!((e.z_r_m - zr).abs() < 1e-12);
     let rc_r = b / (n + 1.0) * (2.45e3 / b + 1.17e5) * zr.powf(n + 1.0)
-        + b / (n + 1.0) * (0.81e3 / b + 3.88e4) * (0.26f64.powf(n + 1.0) - rut.front_m.powf(n + 1.0));
+        + b / (n + 1.0)
+            * (0.81e3 / b + 3.88e4)
+            * (0.26f64.powf(n + 1.0) - rut.front_m.powf(n + 1.0));
     let rc_v = b / (n + 1.0) * (0.81e3 / b + 3.88e4) * 0.26f64.powf(n + 1.0);
     let want_rc = (1.0 - s) * rc_v + s * rc_r;
     // 1e-6: the soil record holds kc, kφ, n as f32.
-    assert!((e.compaction_n - want_rc).abs() < 1e-6 * want_rc, "{} vs {want_rc}", e.compaction_n);
+    assert!(
+        (e.compaction_n - want_rc).abs() < 1e-6 * want_rc,
+        "{} vs {want_rc}",
+        e.compaction_n
+    );
     let kx = |phi: f64, nc: f64, ng: f64| {
         let (t, c2) = (phi.to_radians().tan(), phi.to_radians().cos().powi(2));
         ((nc - t) * c2, (2.0 * ng / t + 1.0) * c2)
@@ -253,11 +287,19 @@ fn track_entering_a_plate_rut_reads_the_rut_from_the_grid() {
     let rb_v = b * (0.67 * 5000.0 * 0.26 * kc + 0.5 * 0.26 * 0.26 * 14157.0 * kg);
     let rb_r = b * (0.67 * 5000.0 * zr * kcr + 0.5 * zr * zr * 14157.0 * kgr);
     let want_rb = (1.0 - s) * rb_v + s * rb_r;
-    assert!((e.bulldozing_n - want_rb).abs() < 1e-6 * want_rb, "{} vs {want_rb}", e.bulldozing_n);
+    assert!(
+        (e.bulldozing_n - want_rb).abs() < 1e-6 * want_rb,
+        "{} vs {want_rb}",
+        e.bulldozing_n
+    );
     // Fully in the rut, the rutted bulldozing is a small fraction of the virgin one.
     let full = est.track(&TrackLoad {
         rut: Rut { share: 1.0, ..rut },
         ..load
     });
-    assert!(full.bulldozing_n < 0.2 * rb_v, "{} vs virgin {rb_v}", full.bulldozing_n);
+    assert!(
+        full.bulldozing_n < 0.2 * rb_v,
+        "{} vs virgin {rb_v}",
+        full.bulldozing_n
+    );
 }

@@ -253,8 +253,14 @@ fn cpu_adapter_runs_the_twins_and_matches_the_gpu_path() {
     }
     assert_eq!(csvs[0].len(), csvs[1].len(), "same steps on both");
     for (c, g) in csvs[0].iter().zip(&csvs[1]) {
-        assert!((c[1] - g[1]).abs() <= 1e-5 * c[1].abs().max(1e-3), "{c:?} vs {g:?}");
-        assert!((c[2] - g[2]).abs() <= 1e-4 * c[2].abs().max(1.0), "{c:?} vs {g:?}");
+        assert!(
+            (c[1] - g[1]).abs() <= 1e-5 * c[1].abs().max(1e-3),
+            "{c:?} vs {g:?}"
+        );
+        assert!(
+            (c[2] - g[2]).abs() <= 1e-4 * c[2].abs().max(1.0),
+            "{c:?} vs {g:?}"
+        );
     }
 }
 

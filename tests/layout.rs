@@ -55,10 +55,9 @@ fn every_wgsl_file_parses_validates_and_is_registered() {
             validate(&stem, &src);
             continue;
         }
-        let k = KERNELS
-            .iter()
-            .find(|k| k.name == stem)
-            .unwrap_or_else(|| panic!("{stem}.wgsl is registered in neither KERNELS nor FRAGMENTS"));
+        let k = KERNELS.iter().find(|k| k.name == stem).unwrap_or_else(|| {
+            panic!("{stem}.wgsl is registered in neither KERNELS nor FRAGMENTS")
+        });
         assert_eq!(k.body, text, "{stem}.wgsl differs from its embedded copy");
         let (module, _) = validate(&stem, &compose(k));
         for (entry, _) in k.entries {
@@ -68,7 +67,11 @@ fn every_wgsl_file_parses_validates_and_is_registered() {
             );
         }
     }
-    assert_eq!(seen, FRAGMENTS.len() + KERNELS.len(), "every file is registered");
+    assert_eq!(
+        seen,
+        FRAGMENTS.len() + KERNELS.len(),
+        "every file is registered"
+    );
 }
 
 /// (name, offset) of a WGSL struct's members, and its size.
@@ -240,7 +243,10 @@ fn wgsl_constants_match_their_rust_twins() {
         assert_eq!(v, r, "{name}: WGSL {v} vs Rust {r}");
     }
     for name in rust.keys() {
-        assert!(wgsl.contains_key(*name), "Rust constant {name} is not in soil.wgsl");
+        assert!(
+            wgsl.contains_key(*name),
+            "Rust constant {name} is not in soil.wgsl"
+        );
     }
     // The wrench slots are a permutation of 0..NCOMP.
     let mut slots: Vec<f64> = wgsl
@@ -276,7 +282,8 @@ fn every_wgsl_function_has_a_cpu_twin_of_the_same_name() {
                 "{name}.wgsl: fn {f} has no `pub fn {f}` twin in {twin}"
             );
             assert!(
-                rust.contains(&format!("Twin of `{f}`")) || rust.contains(&format!("Twin of the `{f}`")),
+                rust.contains(&format!("Twin of `{f}`"))
+                    || rust.contains(&format!("Twin of the `{f}`")),
                 "{twin}: the twin of {f} does not say so in its doc (\"Twin of `{f}`\")"
             );
             checked += 1;

@@ -75,7 +75,9 @@ fn groove_and_background_have_the_colormap_colours() {
     let img = image::open(&path).unwrap().to_rgb8();
     let bx = map.width + rutgrid::output::picture::BAR_X + rutgrid::output::picture::BAR_W / 2;
     let top = img.get_pixel(bx, rutgrid::output::picture::TOP).0;
-    let bottom = img.get_pixel(bx, rutgrid::output::picture::TOP + map.height - 1).0;
+    let bottom = img
+        .get_pixel(bx, rutgrid::output::picture::TOP + map.height - 1)
+        .0;
     assert_eq!(top, rgb(lut[255]));
     assert_eq!(bottom, rgb(lut[0]));
     assert_eq!(

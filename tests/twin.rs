@@ -48,8 +48,16 @@ fn random_cells(spec: &GridSpec, soil: &SoilGpu, r: &mut Rng) -> Vec<Cell> {
             c.z1 = z1;
             c.p1 = rutgrid::cpu::cell::virgin_pressure(soil, 0.55, 0.8, z1);
             c.ss = if r.pick(4) == 0 { r.f(0.0, 0.03) } else { 0.0 };
-            c.zf = if r.pick(4) == 0 { r.f(-0.01, 0.03) } else { 0.0 };
-            c.z1s = if r.pick(2) == 0 { r.f(0.0, z1.max(1e-3)) } else { 0.0 };
+            c.zf = if r.pick(4) == 0 {
+                r.f(-0.01, 0.03)
+            } else {
+                0.0
+            };
+            c.z1s = if r.pick(2) == 0 {
+                r.f(0.0, z1.max(1e-3))
+            } else {
+                0.0
+            };
             c.jx = r.f(-0.05, 0.05);
             c.jy = r.f(-0.05, 0.05);
             c.jmax = r.f(0.0, 0.08);
@@ -149,7 +157,12 @@ fn compare_wrenches(case: &str, g: &[Wrench], c: &[Wrench]) {
             ("rut_drop", g.rut_drop, c.rut_drop, c.area * 0.1),
             ("rut_z1", g.rut_z1, c.rut_z1, c.area * 0.3),
             ("displaced", g.displaced, c.displaced, c.area * 0.3),
-            ("ring_area", g.ring_area, c.ring_area, c.ring_area.max(c.area)),
+            (
+                "ring_area",
+                g.ring_area,
+                c.ring_area,
+                c.ring_area.max(c.area),
+            ),
         ];
         for (name, a, b, scale) in pairs {
             assert!(
@@ -182,14 +195,7 @@ fn compare_cells(case: &str, spec: &GridSpec, g: &[Cell], c: &[Cell], input: &[C
     // z into a large relative change of p. Their floor is 1e-4 of the field's scale.
     let scales: Vec<f32> = fields
         .iter()
-        .map(|(name, f)| {
-            scale(*f)
-                * if *name == "p" {
-                    10.0
-                } else {
-                    1.0
-                }
-        })
+        .map(|(name, f)| scale(*f) * if *name == "p" { 10.0 } else { 1.0 })
         .collect();
     let mut hits = 0;
     for iy in 0..spec.ny {
@@ -327,11 +333,7 @@ fn gpu_matches_cpu_twin_with_bulldozing_and_soil_flow() {
         );
         passive += w.iter().filter(|w| w.passive_along != 0.0).count();
         if soil.flow_fraction > 0.0 {
-            moved += out
-                .iter()
-                .zip(&cells)
-                .filter(|(o, i)| o.zf != i.zf)
-                .count();
+            moved += out.iter().zip(&cells).filter(|(o, i)| o.zf != i.zf).count();
         }
     }
     assert!(passive > 0, "no case pressed a leading face");

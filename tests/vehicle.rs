@@ -317,7 +317,9 @@ fn hinge_height_sets_the_lever_of_the_ground_forces() {
         sets.push(format!("vehicle.tracks[{k}].hinge_height_m=0.6"));
         let mount = if k < 2 { 1.1055 } else { -1.1055 };
         let side = if k % 2 == 0 { 0.8 } else { -0.8 };
-        sets.push(format!("vehicle.tracks[{k}].mount_m=[{mount}, {side}, -0.4]"));
+        sets.push(format!(
+            "vehicle.tracks[{k}].mount_m=[{mount}, {side}, -0.4]"
+        ));
     }
     let sets: Vec<&str> = sets.iter().map(|s| s.as_str()).collect();
     let high = mean_hinge(&sets);

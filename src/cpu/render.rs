@@ -4,12 +4,12 @@ use glam::Vec3;
 
 use super::cell::cell_shear_stress;
 use crate::grid::tiles::NO_SLOT;
-use crate::soil::SoilGpu;
 use crate::grid::{Cell, PASS_MASK, TILE, TILE_CELLS};
 use crate::render::{
     RenderParams, RenderedMap, FIELD_DEPTH, FIELD_PASSES, FIELD_PRESSURE, FIELD_SHEAR,
     FIELD_SLIP_SINKAGE,
 };
+use crate::soil::SoilGpu;
 
 /// Twin of `field_value` in render.wgsl.
 pub fn field_value(r: &RenderParams, s: &SoilGpu, c: &Cell) -> f32 {

@@ -34,8 +34,7 @@ pub fn best_footprint(
         m &= m - 1;
         let fp = &fps[k];
         let e = eval_cell(s, fp, c, x, y, p.cell_m, p.dt_s);
-        if (e.hit && (!best.e.hit || e.bottom < best.e.bottom)) || (e.engaged && !best.e.engaged)
-        {
+        if (e.hit && (!best.e.hit || e.bottom < best.e.bottom)) || (e.engaged && !best.e.engaged) {
             best.e = e;
             best.k = k;
         }
@@ -77,8 +76,7 @@ pub fn ring_footprint(
             back -= s.flow_band_m;
         }
         let inside = sl <= fp.half_width && da <= front && da >= -(seg + behind);
-        let near =
-            sl <= fp.half_width + s.flow_band_m && da <= front + s.flow_band_m && da >= back;
+        let near = sl <= fp.half_width + s.flow_band_m && da <= front + s.flow_band_m && da >= back;
         if near && !inside {
             return k;
         }

@@ -108,9 +108,7 @@ pub fn layout(device: &wgpu::Device, label: &str, bindings: &[Binding]) -> wgpu:
                 ty: match x.slot {
                     Slot::Uniform => wgpu::BufferBindingType::Uniform,
                     Slot::StorageRead => wgpu::BufferBindingType::Storage { read_only: true },
-                    Slot::StorageReadWrite => {
-                        wgpu::BufferBindingType::Storage { read_only: false }
-                    }
+                    Slot::StorageReadWrite => wgpu::BufferBindingType::Storage { read_only: false },
                 },
                 has_dynamic_offset: false,
                 min_binding_size: None,

@@ -128,12 +128,7 @@ pub fn export_surfaces(sim: &mut Simulation, dir: &Path) -> Result<(), Error> {
 /// [`crate::soil_grid::SoilGrid::cells`] returns them) into `dir`.
 pub fn export_fields(spec: &GridSpec, cells: &[Cell], dir: &Path) -> Result<(), Error> {
     let spec = *spec;
-    write_field(
-        dir,
-        "surface",
-        &spec,
-        &field_rows(&spec, cells, |c| c.surf),
-    )?;
+    write_field(dir, "surface", &spec, &field_rows(&spec, cells, |c| c.surf))?;
     write_field(
         dir,
         "depth",

@@ -8,7 +8,12 @@ use crate::grid::GridSpec;
 use crate::render::{MapRequest, RenderedMap};
 
 /// Write `map` (rendered from grid `g` for `req`) as a PNG with its colour and scale bars.
-pub fn write_map(g: &GridSpec, req: &MapRequest, map: &RenderedMap, path: &Path) -> Result<(), Error> {
+pub fn write_map(
+    g: &GridSpec,
+    req: &MapRequest,
+    map: &RenderedMap,
+    path: &Path,
+) -> Result<(), Error> {
     let (_, _, nx, _) = req.cell_region(g);
     let mpp = nx as f64 * g.cell_m as f64 / map.width as f64;
     write_map_png(path, map, req.field, mpp)

@@ -6,8 +6,8 @@ use std::path::Path;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 
-use crate::error::Error;
 use super::write_atomic;
+use crate::error::Error;
 use crate::render::{rgb, viridis_lut, Field, RenderedMap};
 
 const FONT: &str = "sans-serif";

@@ -84,7 +84,10 @@ impl Observer for RunObserver {
         let every = ((f / sim.clock().dt_s).round() as i64).max(1);
         let k = v.step_index();
         if k >= 0 && k % every == 0 {
-            let path = self.frames.dir.join(format!("frame_{:05}.png", self.frame_no));
+            let path = self
+                .frames
+                .dir
+                .join(format!("frame_{:05}.png", self.frame_no));
             self.frame_no += 1;
             maps::write_sim_map(sim, &self.frames.req, &path)?;
         }
@@ -139,7 +142,13 @@ pub fn vehicle(sim: &mut Simulation, out: &Path, o: RunOutputs) -> Result<Done, 
     table.save(&out.join("timeseries.csv"))?;
     maps::write_sim_map(sim, &o.map, &out.join("rut.png"))?;
     let tracks: Vec<String> = match sim.body() {
-        Body::Vehicle(v) => v.vehicle.spec.tracks.iter().map(|t| t.name.clone()).collect(),
+        Body::Vehicle(v) => v
+            .vehicle
+            .spec
+            .tracks
+            .iter()
+            .map(|t| t.name.clone())
+            .collect(),
         _ => Vec::new(),
     };
     plots::write_timeseries_png(&out.join("timeseries.png"), &header, &rows, &tracks)?;

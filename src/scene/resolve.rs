@@ -6,8 +6,8 @@ use std::path::Path;
 
 use super::validate::Check;
 use super::{
-    Bulldozing, BulldozingFailure, PressureModel, ReloadLaw, Scene, SceneError, ShearModel, Side, SlipSinkage, SoilSpec,
-    SurfaceKind, VehicleSpec,
+    Bulldozing, BulldozingFailure, PressureModel, ReloadLaw, Scene, SceneError, ShearModel, Side,
+    SlipSinkage, SoilSpec, SurfaceKind, VehicleSpec,
 };
 use crate::error::Error;
 use crate::grid::{GridSpec, InitialSurface};
@@ -330,10 +330,7 @@ fn resolve_soil(
         .unwrap_or(defaults::REPOSE_DEG)
         .to_radians()
         .tan();
-    g.flow_band_m = s
-        .flow_band_m
-        .unwrap_or(defaults::FLOW_BAND_CELLS * cell_m);
+    g.flow_band_m = s.flow_band_m.unwrap_or(defaults::FLOW_BAND_CELLS * cell_m);
     g.flow_iterations = s.flow_iterations.unwrap_or(defaults::FLOW_ITERATIONS);
     Ok((g, est))
 }
-

@@ -16,7 +16,14 @@ pub struct Check<'a> {
 
 impl Check<'_> {
     /// lo < v ≤ hi (`open_lo`) or lo ≤ v ≤ hi, and finite.
-    pub fn range(&self, key: &str, v: f32, lo: f32, hi: f32, open_lo: bool) -> Result<(), SceneError> {
+    pub fn range(
+        &self,
+        key: &str,
+        v: f32,
+        lo: f32,
+        hi: f32,
+        open_lo: bool,
+    ) -> Result<(), SceneError> {
         let ok = v.is_finite() && (if open_lo { v > lo } else { v >= lo }) && v <= hi;
         if ok {
             return Ok(());

@@ -419,13 +419,12 @@ impl DrawbarRun {
         if passes == 0 {
             return Err(Error::Argument("--passes 0: allowed 1 or more".into()));
         }
-        let rig = placement(&p.grid, &spec, &p.surface).map_err(|(key, reason)| {
-            SceneError::Schema {
+        let rig =
+            placement(&p.grid, &spec, &p.surface).map_err(|(key, reason)| SceneError::Schema {
                 path: p.source.clone(),
                 key: key.into(),
                 reason,
-            }
-        })?;
+            })?;
         // The rig has no velocity coefficient (no V0 in a rig scene).
         let est = Resistances::new(p, defaults::V0_MPS as f64, false);
         Ok(DrawbarRun {

@@ -61,7 +61,9 @@ impl PlateRun {
             table: "plate",
             command: "plate",
         })?;
-        let surface_z = p.surface.height(spec.center_m[0], spec.center_m[1], &p.grid);
+        let surface_z = p
+            .surface
+            .height(spec.center_m[0], spec.center_m[1], &p.grid);
         Ok(PlateRun {
             area: (spec.length_m * spec.width_m) as f64,
             spec,
@@ -82,7 +84,9 @@ impl PlateRun {
 
 impl Driven for PlateRun {
     fn header(&self) -> Vec<String> {
-        ["t_s", "sinkage_m", "pressure_pa"].map(String::from).to_vec()
+        ["t_s", "sinkage_m", "pressure_pa"]
+            .map(String::from)
+            .to_vec()
     }
 
     fn step(

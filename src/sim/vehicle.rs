@@ -251,14 +251,7 @@ impl Driven for VehicleRun {
         }
         if (k + settle_steps) % self.every == 0 {
             return Ok(Some(row(
-                veh,
-                &self.est,
-                p.soil.rs,
-                &p.surface,
-                &g,
-                &w,
-                t,
-                loads,
+                veh, &self.est, p.soil.rs, &p.surface, &g, &w, t, loads,
             )));
         }
         Ok(None)

@@ -264,7 +264,10 @@ mod tests {
 
     /// Xia's passive coefficients at φ: Kc = (Nc − tanφ)cos²φ, Kγ = (2Nγ/tanφ + 1)cos²φ.
     fn k(phi_deg: f64, nc: f64, ng: f64) -> (f64, f64) {
-        let (t, c2) = (phi_deg.to_radians().tan(), phi_deg.to_radians().cos().powi(2));
+        let (t, c2) = (
+            phi_deg.to_radians().tan(),
+            phi_deg.to_radians().cos().powi(2),
+        );
         ((nc - t) * c2, (2.0 * ng / t + 1.0) * c2)
     }
 
@@ -275,7 +278,11 @@ mod tests {
         assert!((e.compaction_n - rc).abs() < 1e-6 * rc);
         let (kc, kg) = k(6.0, 7.77, 0.65);
         let want = 0.55 * (0.67 * 5000.0 * 0.28 * kc + 0.5 * 0.28 * 0.28 * 14157.0 * kg);
-        assert!((e.bulldozing_n - want).abs() < 1e-3 * want, "{} vs {want}", e.bulldozing_n);
+        assert!(
+            (e.bulldozing_n - want).abs() < 1e-3 * want,
+            "{} vs {want}",
+            e.bulldozing_n
+        );
         assert_eq!((e.z_r_m, e.rut_floor_m), (0.28, 0.0));
     }
 
@@ -301,10 +308,18 @@ mod tests {
         let zr = 0.028;
         assert!((e.z_r_m - zr).abs() < 1e-12, "{}", e.z_r_m);
         let rc = 0.55 / 1.48 * (2450.0 / 0.55 + 117000.0) * zr.powf(1.48);
-        assert!((e.compaction_n - rc).abs() < 1e-6 * rc, "{} vs {rc}", e.compaction_n);
+        assert!(
+            (e.compaction_n - rc).abs() < 1e-6 * rc,
+            "{} vs {rc}",
+            e.compaction_n
+        );
         let (kc, kg) = k(4.46, 7.15, 0.45);
         let rb = 0.55 * (0.67 * 5000.0 * zr * kc + 0.5 * zr * zr * 14157.0 * kg);
-        assert!((e.bulldozing_n - rb).abs() < 1e-6 * rb, "{} vs {rb}", e.bulldozing_n);
+        assert!(
+            (e.bulldozing_n - rb).abs() < 1e-6 * rb,
+            "{} vs {rb}",
+            e.bulldozing_n
+        );
         // Deeper than the earlier pass: z_r grows past rs·z1 and the virgin part is added.
         let deeper = r.track(&TrackLoad {
             rut,
@@ -317,10 +332,7 @@ mod tests {
         let rc2 = 0.55 / 1.48 * (2450.0 / 0.55 + 117000.0) * 0.048f64.powf(1.48) + virgin;
         assert!((deeper.compaction_n - rc2).abs() < 1e-6 * rc2);
         // Half in the rut: each part by its share.
-        let half = Rut {
-            share: 0.5,
-            ..rut
-        };
+        let half = Rut { share: 0.5, ..rut };
         let h = r.track(&TrackLoad {
             rut: half,
             sinkage_rear_m: 0.27,
@@ -349,7 +361,11 @@ mod tests {
         let csv = 2.0 * (1.0 - 1.0 / (1.0 + 0.5f64.powf(0.75)));
         let k = 810.0 / 0.55 + 38800.0;
         let want = 0.55 * k * (0.05f64.powf(1.48) / 1.48 + 0.23f64.powf(1.48) / 1.48 * csv);
-        assert!((e.compaction_n - want).abs() < 1e-6 * want, "{} vs {want}", e.compaction_n);
+        assert!(
+            (e.compaction_n - want).abs() < 1e-6 * want,
+            "{} vs {want}",
+            e.compaction_n
+        );
         let plain = Resistances::new(&p, 0.5, false).track(&load(0.1));
         assert!((e.bulldozing_n - plain.bulldozing_n * csv).abs() < 1e-6 * e.bulldozing_n);
     }
@@ -357,7 +373,9 @@ mod tests {
     #[test]
     fn reece_adds_wangs_slip_sinkage_resistance_and_baek_integrates() {
         let plain = xia(&[]).track(&load(0.2)).compaction_n;
-        let reece = xia(&["soil.slip_sinkage=reece"]).track(&load(0.2)).compaction_n;
+        let reece = xia(&["soil.slip_sinkage=reece"])
+            .track(&load(0.2))
+            .compaction_n;
         let p = 17177.0 / (0.55 * 1.41);
         let ri = p * 0.55 * 1.41 * 0.045 * 0.2 / (1.41 * 0.8);
         assert!((reece - plain - ri).abs() < 1e-6 * reece);
