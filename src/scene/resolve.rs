@@ -112,11 +112,6 @@ impl Params {
         };
         Ok(Params { surface, ..p })
     }
-
-    /// The scene file's name for messages.
-    pub fn file(&self) -> &Path {
-        &self.source
-    }
 }
 
 fn resolve_vehicle(v: &VehicleSpec) -> Result<VehicleParams, SceneError> {

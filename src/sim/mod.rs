@@ -225,10 +225,6 @@ impl Simulation {
     pub fn body(&self) -> &Body {
         &self.body
     }
-    /// The driven body, to change its inputs between steps (e.g. a drive schedule).
-    pub fn body_mut(&mut self) -> &mut Body {
-        &mut self.body
-    }
     /// The grid (geometry, stored tiles, device; read-only).
     pub fn grid(&self) -> &SoilGrid {
         &self.grid

@@ -135,12 +135,6 @@ impl Vehicle {
         }
     }
 
-    /// Replace the sprocket schedule of one side (0 left, 1 right), e.g. by a controller
-    /// between steps.
-    pub fn set_schedule(&mut self, side: usize, schedule: Schedule) {
-        self.schedules[side.min(1)] = schedule;
-    }
-
     /// Sprocket angular velocity of track `k` at `t` [rad/s] (0 during settle, t < 0).
     pub fn sprocket_omega(&self, k: usize, t: f32) -> f32 {
         if t < 0.0 {
