@@ -177,10 +177,9 @@ fn missing_required_model_key_names_it() {
     );
 }
 
-#[test]
-fn plate_writes_csv_with_contract_columns_and_clean_stderr() {
-    let out = std::env::temp_dir().join(format!("rutgrid-cli-plate-{}", std::process::id()));
-    let (ok, stdout, err) = run(&[
+/// The Xia plate at 2 cm, pressed at 0.2 m/s, on `adapter`, into `out`.
+fn coarse_plate(out: &std::path::Path, adapter: &str) -> (bool, String, String) {
+    run(&[
         "plate",
         &plate_scene(),
         "--out",
@@ -190,8 +189,14 @@ fn plate_writes_csv_with_contract_columns_and_clean_stderr() {
         "--set",
         "plate.rate_mps=0.2",
         "--adapter",
-        "software",
-    ]);
+        adapter,
+    ])
+}
+
+#[test]
+fn plate_writes_csv_with_contract_columns_and_clean_stderr() {
+    let out = std::env::temp_dir().join(format!("rutgrid-cli-plate-{}", std::process::id()));
+    let (ok, stdout, err) = coarse_plate(&out, "software");
     assert!(ok, "plate failed: {err}");
     assert!(
         err.trim().is_empty(),
@@ -223,18 +228,7 @@ fn cpu_adapter_runs_the_twins_and_matches_the_gpu_path() {
             "rutgrid-cli-plate-{adapter}-{}",
             std::process::id()
         ));
-        let (ok, stdout, err) = run(&[
-            "plate",
-            &plate_scene(),
-            "--out",
-            out.to_str().unwrap(),
-            "--set",
-            "terrain.cell_m=0.02",
-            "--set",
-            "plate.rate_mps=0.2",
-            "--adapter",
-            adapter,
-        ]);
+        let (ok, stdout, err) = coarse_plate(&out, adapter);
         assert!(ok, "plate --adapter {adapter} failed: {err}");
         assert!(stdout.contains("22150 Pa @ 0.2878 m"), "{stdout}");
         let summary: serde_json::Value =
