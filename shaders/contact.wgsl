@@ -16,6 +16,10 @@
 
 @group(0) @binding(5) var<storage, read_write> partials: array<vec4<f32>>;
 
+// The fused step's pipeline (Params.fused = 1) is built with FUSED = true, the evaluation's
+// without, so an evaluation does not run the commit's code masked off (src/gpu/mod.rs).
+override FUSED: bool = false;
+
 // One cell's share of its footprint's wrench, by the W_* slots of soil.wgsl.
 fn contribution(fp: Footprint, e: Eval) -> array<f32, NCOMP> {
     var o: array<f32, NCOMP>;
@@ -56,7 +60,7 @@ fn contribution(fp: Footprint, e: Eval) -> array<f32, NCOMP> {
     o[W_CELLS] = 1.0;
     o[W_PRESSURE_ALONG] = dot(fn_, uh);
     o[W_MAX_ZC] = e.zc;
-    o[W_BOGGED] = select(0.0, 1.0, S.pressure_model == PRESSURE_PEAT && e.zc > S.mat_thickness_m);
+    o[W_BOGGED] = select(0.0, 1.0, PEAT && S.pressure_model == PRESSURE_PEAT && e.zc > S.mat_thickness_m);
     o[W_PRESSURE_FORCE] = e.p * e.area;
     if (e.rut) {
         o[W_RUT_AREA] = e.area;
@@ -109,11 +113,24 @@ fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
         return;
     }
     let y = P.y0 + (f32(iy) + 0.5) * P.cell_m;
-    for (var col = 0u; col < TILE; col++) {
-        let ix = tx * TILE + col;
-        if (ix >= P.nx) {
-            break;
+    // Only the columns a footprint can reach are evaluated; in a fused step the others are
+    // released (their passes end), as commit.wgsl would.
+    let ncol = min(TILE, P.nx - tx * TILE);
+    let span = row_span(y, tx, mask);
+    let c0 = min(span.x, ncol);
+    let c1 = min(span.y, ncol);
+    if (FUSED) {
+        for (var col = 0u; col < c0; col++) {
+            let at = slot * TILE_CELLS + row * TILE + col;
+            cells[at] = released(S, cells[at]);
         }
+        for (var col = c1; col < ncol; col++) {
+            let at = slot * TILE_CELLS + row * TILE + col;
+            cells[at] = released(S, cells[at]);
+        }
+    }
+    for (var col = c0; col < c1; col++) {
+        let ix = tx * TILE + col;
         let li = row * TILE + col;
         let c = cells[slot * TILE_CELLS + li];
         let x = P.x0 + (f32(ix) + 0.5) * P.cell_m;
@@ -133,7 +150,7 @@ fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
         }
         // Fused step: this cell is evaluated once and committed here (by its row's
         // invocation only, so reading and writing in place is race-free).
-        if (P.fused == 1u) {
+        if (FUSED) {
             if (best.e.engaged) {
                 cells[slot * TILE_CELLS + li] = committed(S, fps[best.k], c, best.e);
             } else {

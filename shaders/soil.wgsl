@@ -49,11 +49,24 @@ const W_RING_AREA: u32 = 21u;      // area of the cells that receive this footpr
 const W_SPARE0: u32 = 22u;         // unused (the sums travel as vec4s)
 const W_SPARE1: u32 = 23u;
 
-// Pipeline-overridable feature switches: the GPU path sets them from the soil record's
-// flags when it creates the contact/commit pipelines, so a feature that is off compiles
-// out (the software adapter runs every branch). Their CPU twins test the flags at run time.
-override BULLDOZING: bool = true;
-override FLOW: bool = true;
+// Pipeline-overridable feature switches (kept in sync with `Features` in src/gpu/mod.rs):
+// the GPU path sets them from the soil record and the footprints when it creates the
+// contact/commit pipelines, so a model or shape feature nobody uses compiles out (the
+// software adapter runs the body of every branch). Each guards a run-time test of the same
+// flag, so a pipeline with every switch on (the default) is right for any input; the CPU
+// twins test the flags at run time only.
+override BULLDOZING: bool = true;     // soil.bulldozing == BULLDOZING_PASSIVE
+override FLOW: bool = true;           // soil.flow_fraction > 0
+override PEAT: bool = true;           // soil.pressure_model == PRESSURE_PEAT
+override RUTTED_RELOAD: bool = true;  // soil.reload_law == RELOAD_RUTTED
+override WONG: bool = true;           // soil.shear_model == SHEAR_WONG
+override SSP: bool = true;            // soil.shear_model == SHEAR_SSP
+override REECE: bool = true;          // soil.slip_sinkage == SLIP_REECE
+override BAEK: bool = true;           // soil.slip_sinkage == SLIP_BAEK
+override RESIDUAL: bool = true;       // soil.residual_on_sheared == 1
+override GROUSER_PLATES: bool = true; // some footprint has grouser_pitch > 0
+override TRAPEZOID: bool = true;      // some footprint has trap_len > 0
+override ROUND_ENDS: bool = true;     // some footprint has r_front > 0 or r_rear > 0
 
 // Bulldozing models (kept in sync with src/soil/params.rs).
 const BULLDOZING_NONE: u32 = 0u;
@@ -220,7 +233,7 @@ fn virgin_pressure(s: Soil, b: f32, dh: f32, z: f32) -> f32 {
     if (z <= 0.0) {
         return 0.0;
     }
-    if (s.pressure_model == PRESSURE_PEAT) {
+    if (PEAT && s.pressure_model == PRESSURE_PEAT) {
         return s.kp * z + (4.0 * s.mm / dh) * z * z;
     }
     return (s.kc / b + s.kphi) * pow(z, s.n);
@@ -241,7 +254,7 @@ fn cell_pressure(s: Soil, b: f32, dh: f32, z1: f32, p1: f32, zc: f32, earlier: b
     if (zc <= zu) {
         return 0.0;
     }
-    if (s.reload_law == RELOAD_RUTTED && earlier) {
+    if (RUTTED_RELOAD && s.reload_law == RELOAD_RUTTED && earlier) {
         let pr = (s.kcr / b + s.kphir) * pow(zc - zu, s.n);
         return min(pr, p1);
     }
@@ -254,11 +267,11 @@ fn shear_stress(s: Soil, j: f32, p: f32, residual: bool) -> f32 {
         return max(p, 0.0) * s.tan_phir * (1.0 - exp(-j / s.k_jh));
     }
     let tmax = s.c + max(p, 0.0) * s.tan_phi;
-    if (s.shear_model == SHEAR_WONG) {
+    if (WONG && s.shear_model == SHEAR_WONG) {
         let a = 1.0 / (s.kr * (1.0 - exp(-1.0))) - 1.0;
         return tmax * s.kr * (1.0 + a * exp(1.0 - j / s.kw)) * (1.0 - exp(-j / s.kw));
     }
-    if (s.shear_model == SHEAR_SSP) {
+    if (SSP && s.shear_model == SHEAR_SSP) {
         let e = exp(-j / s.k_omega);
         let m = (1.0 - s.cpm) * (1.0 - s.cpm) - (e - s.cpm) * (e - s.cpm);
         let r = (e - s.cpr) * (e - s.cpr) - (1.0 - s.cpr) * (1.0 - s.cpr);
@@ -269,7 +282,7 @@ fn shear_stress(s: Soil, j: f32, p: f32, residual: bool) -> f32 {
 
 // Slip sinkage the cell should have reached for shear displacement |j| at compression zc.
 fn slip_sinkage_target(s: Soil, fp: Footprint, j: f32, zc: f32) -> f32 {
-    if (s.slip_sinkage == SLIP_REECE) {
+    if (REECE && s.slip_sinkage == SLIP_REECE) {
         // Reece's h_g·i/(1 − i), reached where j = i·L (the rear of the contact); the cell
         // is lowered in proportion to its shear displacement on the way there.
         let i = clamp(fp.slip, 0.0, 0.95);
@@ -278,7 +291,7 @@ fn slip_sinkage_target(s: Soil, fp: Footprint, j: f32, zc: f32) -> f32 {
         }
         return fp.grouser_h * i / (1.0 - i) * min(1.0, j / (i * 2.0 * fp.half_len));
     }
-    if (s.slip_sinkage == SLIP_BAEK) {
+    if (BAEK && s.slip_sinkage == SLIP_BAEK) {
         let jm = 0.009 * (j * 1000.0);
         return zc * 2.78 * (1.0 - exp(-pow(jm, 1.77)));
     }
@@ -312,7 +325,7 @@ fn profile_bottom(fp: Footprint, d: f32, h: f32) -> vec4<f32> {
         // Trapezoid: the ends of the run rise linearly over trap_len (x' ≈ d/cosθ; the
         // rise is a few cm, so its horizontal shift under pitch is negligible).
         let xr = abs(d / ct) - (fp.half_len - fp.trap_len);
-        if (fp.trap_len > 0.0 && xr > 0.0) {
+        if (TRAPEZOID && fp.trap_len > 0.0 && xr > 0.0) {
             let slope = fp.trap_rise / fp.trap_len * sign(d);
             best = best + min(xr, fp.trap_len) * abs(slope) * ct;
             let nl = inverseSqrt(1.0 + slope * slope);
@@ -320,14 +333,14 @@ fn profile_bottom(fp: Footprint, d: f32, h: f32) -> vec4<f32> {
             nu = (-slope * st + ct) * nl;
         }
         // Discrete plates: grouser tips stand h_g proud of the belt and move with it.
-        if (fp.grouser_pitch > 0.0) {
+        if (GROUSER_PLATES && fp.grouser_pitch > 0.0) {
             let g = fract((d / ct + fp.belt_phase) / fp.grouser_pitch) * fp.grouser_pitch;
             if (g < fp.grouser_t) {
                 best = best - fp.grouser_h;
             }
         }
     }
-    if (fp.r_front > 0.0) {
+    if (ROUND_ENDS && fp.r_front > 0.0) {
         let r = fp.r_front;
         let rz = r + fp.trap_rise;
         let dc = fp.half_len * ct - rz * st;
@@ -342,7 +355,7 @@ fn profile_bottom(fp: Footprint, d: f32, h: f32) -> vec4<f32> {
             }
         }
     }
-    if (fp.r_rear > 0.0) {
+    if (ROUND_ENDS && fp.r_rear > 0.0) {
         let r = fp.r_rear;
         let rz = r + fp.trap_rise;
         let dc = -fp.half_len * ct - rz * st;
@@ -460,7 +473,7 @@ fn eval_cell(s: Soil, fp: Footprint, c: Cell, x: f32, y: f32, h: f32, dt: f32) -
     if (new_pass) {
         residual = c.jmax >= s.sheared_after_m && passes > 0u;
     }
-    residual = residual && s.residual_on_sheared == 1u;
+    residual = residual && RESIDUAL && s.residual_on_sheared == 1u;
     if (e.hit) {
         e.tau = shear_stress(s, length(e.j), p, residual);
     }
@@ -542,7 +555,7 @@ fn cell_shear_stress(s: Soil, c: Cell) -> f32 {
     if (c.p <= 0.0) {
         return 0.0;
     }
-    let residual = (c.flags & F_SHEARED_PREV) != 0u && s.residual_on_sheared == 1u;
+    let residual = (c.flags & F_SHEARED_PREV) != 0u && RESIDUAL && s.residual_on_sheared == 1u;
     return shear_stress(s, length(vec2<f32>(c.jx, c.jy)), c.p, residual);
 }
 
@@ -571,7 +584,7 @@ fn committed(s: Soil, fp: Footprint, c: Cell, e: Eval) -> Cell {
         passes = min(passes + 1u, PASS_MASK);
     }
     flags = (flags & ~PASS_MASK) | passes | F_IN_CONTACT;
-    if (s.pressure_model == PRESSURE_PEAT && e.zc > s.mat_thickness_m) {
+    if (PEAT && s.pressure_model == PRESSURE_PEAT && e.zc > s.mat_thickness_m) {
         flags = flags | F_BOGGED;
     }
     o.flags = flags;

@@ -15,6 +15,38 @@ struct Best {
     k: u32,
 }
 
+// Columns [x, y) of the tile row at height y (tile column tx) that a footprint in `mask`
+// can reach: the union of their bounding boxes' x extents over the rows they cross (with
+// their deposit bands under soil flow), conservative by a cell. Cells outside it cannot be
+// engaged, so the kernels skip their evaluation (the software adapter would run it all).
+fn row_span(y: f32, tx: u32, mask: u32) -> vec2<u32> {
+    var band = 0.0;
+    if (FLOW && S.flow_fraction > 0.0) {
+        band = S.flow_band_m;
+    }
+    var lo = BIG;
+    var hi = -BIG;
+    var m = mask & ((1u << P.n_fp) - 1u);
+    while (m != 0u) {
+        let k = firstTrailingBit(m);
+        m = m & (m - 1u);
+        let fp = fps[k];
+        // The end circles' centres sit at most half_len + r + trap_rise along the track.
+        let along = fp.half_len + 2.0 * max(max(fp.r_front, fp.r_rear), 0.0) + fp.trap_rise + P.cell_m + band;
+        let across = fp.half_width + P.cell_m + band;
+        let ex = abs(fp.cos_yaw) * along + abs(fp.sin_yaw) * across;
+        let ey = abs(fp.sin_yaw) * along + abs(fp.cos_yaw) * across;
+        if (abs(y - fp.cy) <= ey) {
+            lo = min(lo, fp.cx - ex);
+            hi = max(hi, fp.cx + ex);
+        }
+    }
+    let x_tile = P.x0 + f32(tx * TILE) * P.cell_m;
+    let c0 = clamp(floor((lo - x_tile) / P.cell_m), 0.0, f32(TILE));
+    let c1 = clamp(ceil((hi - x_tile) / P.cell_m), 0.0, f32(TILE));
+    return vec2<u32>(u32(c0), u32(max(c1, c0)));
+}
+
 // Among the footprints in `mask`: the deepest one that presses the cell, else the first
 // whose pass is still engaged (tracks never share a cell in practice). `best.e.engaged`
 // is false when none acts on the cell.

@@ -44,6 +44,11 @@ pub trait Kernels {
     fn write_tiles(&mut self, slots: &[u32], cells: &[Cell]) -> Result<(), Error>;
     /// Read slots `0..n` back (tests and final outputs only: it costs the rut's size).
     fn read_slots(&mut self, n: usize) -> Result<Vec<Cell>, Error>;
+    /// Read the given slots back, 256 cells each in the order of `slots` (tiles leaving
+    /// the device for host memory).
+    fn read_tiles(&mut self, slots: &[u32]) -> Result<Vec<Cell>, Error>;
+    /// The most slots one cell store can hold (the device's storage-binding limit).
+    fn max_slots(&self) -> usize;
     /// Bytes copied back from the device so far (0 for the CPU twin).
     fn bytes_read_back(&self) -> u64 {
         0

@@ -7,6 +7,8 @@
 //! displacement grows (0 for a static press), and a commit commits exactly the footprints
 //! and time step last evaluated.
 
+use std::collections::BTreeMap;
+
 use crate::error::Error;
 use crate::footprint::Footprint;
 use crate::grid::tiles::{entry_mask, entry_tile, merge_entries, NO_SLOT, TILE_ID_MASK};
@@ -26,9 +28,21 @@ pub struct SoilGrid {
     soil: SoilGpu,
     surface: InitialSurface,
     kernels: Box<dyn Kernels>,
-    /// Storage slot of every tile, [`NO_SLOT`] while it is untouched (virgin).
+    /// Storage slot of every tile on the device, [`NO_SLOT`] while it is untouched (virgin)
+    /// or held in host memory.
     slot_of: Vec<u32>,
+    /// Device slots ever used (the high-water mark; some may be free).
     n_slots: usize,
+    /// Most tiles held on the device at once: the adapter's storage-binding limit, or lower.
+    resident_cap: usize,
+    /// Tile held by each slot ([`NO_SLOT`] for a free slot).
+    tile_of_slot: Vec<u32>,
+    /// Step at which each slot was last dispatched: eviction takes the oldest first.
+    used_at: Vec<u32>,
+    /// Slots freed by eviction, reused before new ones.
+    free: Vec<u32>,
+    /// Tiles moved to host memory to make room, by tile id (256 cells each).
+    host: BTreeMap<u32, Vec<Cell>>,
     fps: Vec<Footprint>,
     /// Time step of the footprints set last [s].
     dt_s: f32,
@@ -72,6 +86,7 @@ impl SoilGrid {
                 max: TILE_ID_MASK as u64,
             });
         }
+        let resident_cap = kernels.max_slots();
         Ok(SoilGrid {
             spec,
             soil,
@@ -79,6 +94,11 @@ impl SoilGrid {
             kernels,
             slot_of: vec![NO_SLOT; spec.n_tiles() as usize],
             n_slots: 0,
+            resident_cap,
+            tile_of_slot: Vec::new(),
+            used_at: Vec::new(),
+            free: Vec::new(),
+            host: BTreeMap::new(),
             fps: Vec::new(),
             dt_s: 0.0,
             tiles: Vec::new(),
@@ -127,9 +147,9 @@ impl SoilGrid {
         res
     }
 
-    /// Relax loose soil to the repose angle over every stored tile (`iterations` sweeps),
-    /// e.g. once at the end of a run: the tiles the footprints left behind were only relaxed
-    /// while they were under way.
+    /// Relax loose soil to the repose angle over every tile on the device (`iterations`
+    /// sweeps), e.g. once at the end of a run: the tiles the footprints left behind were only
+    /// relaxed while they were under way. Tiles moved to host memory keep their state.
     pub fn relax_all(&mut self, iterations: u32) -> Result<(), Error> {
         if !self.flow_on() || self.n_slots == 0 || iterations == 0 {
             return Ok(());
@@ -155,50 +175,122 @@ impl SoilGrid {
             .flow(&inputs, &self.slot_of, changed, false, iterations)
     }
 
-    /// Give every tile in `ids` a storage slot, uploading virgin cells for new ones.
-    fn allocate(&mut self, ids: impl Iterator<Item = u32>) -> Result<(), Error> {
+    /// Hold at most `tiles` tiles on the device (at least the footprints' reach must fit):
+    /// beyond it the tiles dispatched longest ago move to host memory and come back when a
+    /// footprint reaches them again. The default is the adapter's storage-binding limit.
+    pub fn set_resident_limit(&mut self, tiles: usize) {
+        self.resident_cap = tiles.clamp(1, self.kernels.max_slots());
+    }
+
+    /// Most tiles held on the device at once.
+    pub fn resident_limit(&self) -> usize {
+        self.resident_cap
+    }
+
+    /// Give every tile in `ids` (this step's dispatch) a storage slot: virgin cells for new
+    /// tiles, the saved cells for tiles coming back from host memory; mark them used now.
+    fn allocate(&mut self, ids: &[u32]) -> Result<(), Error> {
         let mut new_ids = Vec::new();
-        for t in ids {
-            if self.slot_of[t as usize] == NO_SLOT {
-                self.slot_of[t as usize] = self.n_slots as u32;
-                self.n_slots += 1;
-                new_ids.push(t);
+        for &t in ids {
+            match self.slot(t) {
+                Some(s) => self.used_at[s as usize] = self.step,
+                None => new_ids.push(t),
             }
         }
         if new_ids.is_empty() {
             return Ok(());
         }
-        self.kernels.reserve_slots(self.n_slots)?;
+        let room = self.free.len() + self.resident_cap.saturating_sub(self.n_slots);
+        if new_ids.len() > room {
+            self.evict(new_ids.len() - room)?;
+        }
+        let mut slots = Vec::with_capacity(new_ids.len());
         let mut cells = Vec::with_capacity(new_ids.len() * TILE_CELLS as usize);
         for &t in &new_ids {
-            cells.extend(self.spec.virgin_tile(t, &self.surface));
+            let s = match self.free.pop() {
+                Some(s) => s,
+                None => {
+                    self.tile_of_slot.push(NO_SLOT);
+                    self.used_at.push(0);
+                    self.n_slots += 1;
+                    (self.n_slots - 1) as u32
+                }
+            };
+            self.slot_of[t as usize] = s;
+            self.tile_of_slot[s as usize] = t;
+            self.used_at[s as usize] = self.step;
+            match self.host.remove(&t) {
+                Some(c) => cells.extend(c),
+                None => cells.extend(self.spec.virgin_tile(t, &self.surface)),
+            }
+            slots.push(s);
         }
-        let slots: Vec<u32> = new_ids.iter().map(|&t| self.slot_of[t as usize]).collect();
+        self.kernels.reserve_slots(self.n_slots)?;
         self.table_changed = true;
         self.kernels.write_tiles(&slots, &cells)
     }
 
-    /// Tiles stored on the device so far.
-    pub fn stored_tiles(&self) -> usize {
-        self.n_slots
+    /// Move at least `k` tiles not dispatched this step to host memory, the longest unused
+    /// first (an eighth of the device's tiles at once, so the copies are few and large).
+    fn evict(&mut self, k: usize) -> Result<(), Error> {
+        let mut cand: Vec<(u32, u32)> = (0..self.n_slots)
+            .filter(|&s| self.tile_of_slot[s] != NO_SLOT && self.used_at[s] < self.step)
+            .map(|s| (self.used_at[s], s as u32))
+            .collect();
+        let tile_bytes = (TILE_CELLS as usize * std::mem::size_of::<Cell>()) as u64;
+        if cand.len() < k {
+            let reach = self.n_slots - self.free.len() - cand.len() + k;
+            return Err(Error::GridTooLarge {
+                cells: reach * TILE_CELLS as usize,
+                bytes: reach as u64 * tile_bytes,
+                limit: self.resident_cap as u64 * tile_bytes,
+            });
+        }
+        cand.sort_unstable();
+        let n = k.max(self.resident_cap / 8).min(cand.len());
+        let mut slots: Vec<u32> = cand[..n].iter().map(|c| c.1).collect();
+        slots.sort_unstable();
+        let cells = self.kernels.read_tiles(&slots)?;
+        let tc = TILE_CELLS as usize;
+        for (i, &s) in slots.iter().enumerate() {
+            let t = self.tile_of_slot[s as usize];
+            self.host.insert(t, cells[i * tc..(i + 1) * tc].to_vec());
+            self.slot_of[t as usize] = NO_SLOT;
+            self.tile_of_slot[s as usize] = NO_SLOT;
+        }
+        // Highest first, so that `pop` hands out the lowest slot.
+        self.free.extend(slots.iter().rev());
+        self.free.sort_unstable_by(|a, b| b.cmp(a));
+        self.table_changed = true;
+        Ok(())
     }
 
-    /// Device memory of the stored cells [bytes].
+    /// Tiles stored so far: on the device and in host memory.
+    pub fn stored_tiles(&self) -> usize {
+        self.resident_tiles() + self.host.len()
+    }
+
+    /// Tiles on the device now.
+    pub fn resident_tiles(&self) -> usize {
+        self.n_slots - self.free.len()
+    }
+
+    /// Device memory of the cell store [bytes] (every slot ever used).
     pub fn cell_bytes(&self) -> u64 {
         (self.n_slots * TILE_CELLS as usize * std::mem::size_of::<Cell>()) as u64
     }
 
-    /// Storage slot of tile `tile`, if it has been touched.
+    /// Host memory of the tiles moved off the device [bytes].
+    pub fn host_cell_bytes(&self) -> u64 {
+        (self.host.len() * TILE_CELLS as usize * std::mem::size_of::<Cell>()) as u64
+    }
+
+    /// Device slot of tile `tile`, if it is on the device.
     pub fn slot(&self, tile: u32) -> Option<u32> {
         self.slot_of
             .get(tile as usize)
             .copied()
             .filter(|&s| s != NO_SLOT)
-    }
-
-    /// The slot table (tile id → slot or [`NO_SLOT`]).
-    pub fn slot_table(&self) -> &[u32] {
-        &self.slot_of
     }
 
     /// Bytes the kernels have copied back from their device so far.
@@ -261,7 +353,8 @@ impl SoilGrid {
         pairs.sort_unstable();
         let tiles = merge_entries(&pairs, false);
         let commit_tiles = merge_entries(&pairs, true);
-        self.allocate(commit_tiles.iter().map(|&e| entry_tile(e)))?;
+        let ids: Vec<u32> = commit_tiles.iter().map(|&e| entry_tile(e)).collect();
+        self.allocate(&ids)?;
         let with_slot = |v: Vec<u32>, slot_of: &[u32]| -> Vec<[u32; 2]> {
             v.into_iter()
                 .map(|e| [e, slot_of[entry_tile(e) as usize]])
@@ -378,13 +471,65 @@ impl SoilGrid {
             )));
         }
         let n = cells.len() / TILE_CELLS as usize;
-        self.kernels.reserve_slots(n)?;
-        let slots: Vec<u32> = (0..n as u32).collect();
-        self.kernels.write_tiles(&slots, cells)?;
-        self.slot_of.copy_from_slice(table);
-        self.n_slots = n;
+        if let Some(&bad) = table.iter().find(|&&s| s != NO_SLOT && s as usize >= n) {
+            return Err(Error::StateMismatch(format!(
+                "slot table names slot {bad}, the state holds {n} tiles"
+            )));
+        }
+        self.slot_of.iter_mut().for_each(|s| *s = NO_SLOT);
+        self.tile_of_slot.clear();
+        self.used_at.clear();
+        self.free.clear();
+        self.host.clear();
+        // The first tiles the device can hold go onto it, the rest into host memory.
+        let tc = TILE_CELLS as usize;
+        let mut slots = Vec::new();
+        let mut up = Vec::new();
+        for (t, &i) in table.iter().enumerate() {
+            if i == NO_SLOT {
+                continue;
+            }
+            let c = &cells[i as usize * tc..(i as usize + 1) * tc];
+            if slots.len() < self.resident_cap {
+                let s = slots.len() as u32;
+                self.slot_of[t] = s;
+                self.tile_of_slot.push(t as u32);
+                self.used_at.push(0);
+                slots.push(s);
+                up.extend_from_slice(c);
+            } else {
+                self.host.insert(t as u32, c.to_vec());
+            }
+        }
+        self.n_slots = slots.len();
+        self.kernels.reserve_slots(self.n_slots)?;
+        self.kernels.write_tiles(&slots, &up)?;
         self.table_changed = true;
         Ok(())
+    }
+
+    /// Every stored tile (on the device or in host memory) in tile order: a table from tile
+    /// id to an index into the cells (or [`NO_SLOT`]), and 256 cells per index. Costs the
+    /// rut's size in transfer: for saved states, final renders and tests.
+    pub fn stored(&mut self) -> Result<(Vec<u32>, Vec<Cell>), Error> {
+        let resident = self.kernels.read_slots(self.n_slots)?;
+        let tc = TILE_CELLS as usize;
+        let mut table = vec![NO_SLOT; self.slot_of.len()];
+        let mut cells = Vec::with_capacity(self.stored_tiles() * tc);
+        let mut n = 0u32;
+        for (t, entry) in table.iter_mut().enumerate() {
+            let src = match self.slot_of[t] {
+                NO_SLOT => match self.host.get(&(t as u32)) {
+                    Some(c) => c.as_slice(),
+                    None => continue,
+                },
+                s => &resident[s as usize * tc..(s as usize + 1) * tc],
+            };
+            cells.extend_from_slice(src);
+            *entry = n;
+            n += 1;
+        }
+        Ok((table, cells))
     }
 
     /// Render a rut map on the kernels' device; only the image comes back.
@@ -398,7 +543,13 @@ impl SoilGrid {
             });
         }
         let lut = crate::render::viridis_lut();
-        self.kernels.render(&p, &self.slot_of, &lut, &self.soil)
+        if self.host.is_empty() {
+            return self.kernels.render(&p, &self.slot_of, &lut, &self.soil);
+        }
+        // Part of the rut is in host memory: render it all with the CPU twin of the kernels.
+        let (table, cells) = self.stored()?;
+        let (pooled, top, berm) = crate::cpu::render::pool(&p, &table, &cells, &self.soil);
+        Ok(crate::cpu::render::render(&p, &pooled, top, berm, &lut))
     }
 
     /// Start over on virgin soil on `surface`.
@@ -406,6 +557,10 @@ impl SoilGrid {
         self.surface = surface.clone();
         self.slot_of.iter_mut().for_each(|s| *s = NO_SLOT);
         self.n_slots = 0;
+        self.tile_of_slot.clear();
+        self.used_at.clear();
+        self.free.clear();
+        self.host.clear();
         self.last_committed.clear();
         self.fps.clear();
         self.tiles.clear();
@@ -425,29 +580,25 @@ impl SoilGrid {
                 need: self.spec.storage_len(),
             });
         }
-        self.allocate(0..self.spec.n_tiles())?;
+        let all: Vec<u32> = (0..self.spec.n_tiles()).collect();
+        self.allocate(&all)?;
         let slots: Vec<u32> = (0..self.spec.n_tiles())
             .map(|t| self.slot_of[t as usize])
             .collect();
         self.kernels.write_tiles(&slots, cells)
     }
 
-    /// The stored tiles as they are on the device (slots `0..stored_tiles()`).
-    pub fn stored_cells(&mut self) -> Result<Vec<Cell>, Error> {
-        self.kernels.read_slots(self.n_slots)
-    }
-
     /// Every cell in tile-major order (see [`GridSpec::index`]): stored tiles read back,
     /// untouched tiles virgin. Costs the stored tiles' size in transfer and the whole grid
     /// in host memory: for tests and small grids; renders pool on the device instead.
     pub fn cells(&mut self) -> Result<Vec<Cell>, Error> {
-        let stored = self.kernels.read_slots(self.n_slots)?;
+        let (table, stored) = self.stored()?;
         let tc = TILE_CELLS as usize;
         let mut out = Vec::with_capacity(self.spec.storage_len());
         for t in 0..self.spec.n_tiles() {
-            match self.slot(t) {
-                Some(s) => out.extend_from_slice(&stored[s as usize * tc..(s as usize + 1) * tc]),
-                None => out.extend(self.spec.virgin_tile(t, &self.surface)),
+            match table[t as usize] {
+                NO_SLOT => out.extend(self.spec.virgin_tile(t, &self.surface)),
+                i => out.extend_from_slice(&stored[i as usize * tc..(i as usize + 1) * tc]),
             }
         }
         Ok(out)

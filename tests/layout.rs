@@ -335,3 +335,32 @@ fn entry_point_bindings_match_the_explicit_layouts() {
         }
     }
 }
+
+/// Every pipeline `override` in the kernels is a switch the GPU path sets (and only those):
+/// a switch the Rust side forgot would stay at its all-on default, one it sets that the
+/// WGSL lacks would fail pipeline creation.
+#[test]
+fn override_switches_match_the_gpu_features() {
+    use rutgrid::gpu::shaders::{compose, KERNELS};
+    let mut in_wgsl = std::collections::BTreeSet::new();
+    for k in KERNELS {
+        let (module, _) = validate(k.name, &compose(k));
+        for (_, o) in module.overrides.iter() {
+            let name = o.name.clone().expect("overrides are named");
+            assert!(
+                matches!(
+                    o.init.map(|e| &module.global_expressions[e]),
+                    Some(naga::Expression::Literal(naga::Literal::Bool(_)))
+                ),
+                "override {name} in {}.wgsl is not a bool switch with a default",
+                k.name
+            );
+            in_wgsl.insert(name);
+        }
+    }
+    let set: std::collections::BTreeSet<String> = rutgrid::gpu::feature_switches()
+        .into_iter()
+        .map(String::from)
+        .collect();
+    assert_eq!(in_wgsl, set);
+}

@@ -162,3 +162,38 @@ fn missing_body_names_the_table() {
         .to_string();
     assert!(err.contains("rig: missing"), "{err}");
 }
+
+/// A vehicle run that holds only a few tiles on the device (the rest moved to host memory
+/// as the vehicle leaves them) gives byte-identical rows to one that keeps them all.
+#[test]
+fn vehicle_run_with_tiles_in_host_memory_is_unchanged() {
+    let p = scene_with(
+        "xia2023_four_track.toml",
+        &[
+            "terrain.cell_m=0.04",
+            "sim.dt_s=0.004",
+            "sim.settle_s=1.0",
+            "sim.duration_s=6.0",
+        ],
+    );
+    let mut out: Vec<(Vec<Vec<f64>>, _)> = Vec::new();
+    let mut stored = 0;
+    for pass in 0..2 {
+        // The second run holds two thirds of what the first one stored.
+        let limit = (pass == 1).then_some(stored * 2 / 3);
+        let mut sim = Simulation::vehicle(p.clone(), cpu_kernels()).unwrap();
+        if let Some(n) = limit {
+            sim.set_resident_limit(n);
+        }
+        let rows = sim.record().unwrap();
+        if let Some(n) = limit {
+            assert!(sim.grid().resident_tiles() <= n);
+            assert!(sim.grid().host_cell_bytes() > 0, "nothing left the device");
+        }
+        stored = sim.grid().stored_tiles();
+        out.push((rows, sim.stored().unwrap()));
+    }
+    eprintln!("{stored} tiles stored");
+    assert_eq!(out[0].0, out[1].0);
+    assert!(out[0].1 == out[1].1, "the stored tiles differ");
+}

@@ -60,3 +60,82 @@ fn a_kilometre_of_terrain_stores_only_the_pressed_tiles() {
     assert_eq!(at(250.0).depth(), 0.0);
     assert_eq!(at(250.0).passes(), 0);
 }
+
+/// A grid that holds fewer tiles on the device than the run touches moves the oldest to host
+/// memory and back: a plate pressed along a strip, then back at the start, leaves the same
+/// cells as on a grid that keeps everything, on the GPU path and on the CPU twin.
+#[test]
+fn tiles_moved_off_the_device_come_back_unchanged() {
+    let spec = GridSpec {
+        nx: 2_000,
+        ny: 100,
+        cell_m: 0.02,
+        x0: 0.0,
+        y0: -1.0,
+    };
+    let shape = FootprintShape::plate(1.0, 0.5);
+    let fp = |x: f32, z: f32| {
+        Footprint::new(
+            &shape,
+            &FootprintPose {
+                center: Vec3::new(x, 0.0, z),
+                velocity: Vec3::new(0.2, 0.0, 0.0),
+                ..Default::default()
+            },
+        )
+    };
+    let mut out = Vec::new();
+    let mut maps = Vec::new();
+    for (limit, kernels) in [
+        (None, cpu_kernels()),
+        (Some(40), cpu_kernels()),
+        (Some(40), gpu_kernels()),
+    ] {
+        let mut grid = flat_grid(spec, xia_soil(), kernels);
+        if let Some(n) = limit {
+            grid.set_resident_limit(n);
+        }
+        let mut forces = Vec::new();
+        for k in 0..30 {
+            let x = 1.0 + 1.2 * k as f32;
+            forces.push(grid.step(&[fp(x, -0.1)], 1e-3).unwrap()[0].force.z);
+        }
+        // Back over the first prints, deeper: the reload sees the stored history.
+        for x in [1.0f32, 2.2, 3.4] {
+            forces.push(grid.step(&[fp(x, -0.12)], 1e-3).unwrap()[0].force.z);
+        }
+        if let Some(n) = limit {
+            assert!(
+                grid.resident_tiles() <= n,
+                "{} resident",
+                grid.resident_tiles()
+            );
+            assert!(grid.host_cell_bytes() > 0, "nothing moved to host memory");
+        }
+        let stored = grid.stored_tiles();
+        // A map of everything, including the tiles in host memory.
+        let map = grid
+            .render(&rutgrid::render::MapRequest {
+                size: Some((400, 20)),
+                range: Some((0.0, 0.15)),
+                ..Default::default()
+            })
+            .unwrap();
+        maps.push(map.pixels);
+        out.push((forces, grid.cells().unwrap(), stored));
+    }
+    assert_eq!(out[0].2, out[1].2, "the same tiles are stored");
+    assert_eq!(
+        out[0].0, out[1].0,
+        "CPU twin: forces unchanged by the limit"
+    );
+    assert!(
+        out[0].1 == out[1].1,
+        "CPU twin: cells unchanged by the limit"
+    );
+    assert_eq!(maps[0], maps[1], "the map shows the tiles in host memory");
+    assert_eq!(maps[0], maps[2], "GPU path: the same map");
+    for (g, c) in out[2].0.iter().zip(&out[0].0) {
+        assert!((g - c).abs() <= 1e-5 * c.abs().max(1.0), "{g} vs {c}");
+    }
+}

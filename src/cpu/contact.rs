@@ -3,7 +3,7 @@
 use glam::Vec3;
 
 use super::cell::{committed, released, Eval, MIN_NZ};
-use super::step::{best_footprint, ring_footprint};
+use super::step::{best_footprint, ring_footprint, row_span};
 use crate::footprint::Footprint;
 use crate::grid::tiles::{entry_mask, entry_tile};
 use crate::grid::{Cell, DispatchParams, TILE, TILE_CELLS};
@@ -101,11 +101,17 @@ pub fn contact(
                 continue;
             }
             let y = p.y0 + (iy as f32 + 0.5) * p.cell_m;
-            for col in 0..TILE {
-                let ix = tx * TILE + col;
-                if ix >= p.nx {
-                    break;
+            let ncol = TILE.min(p.nx - tx * TILE);
+            let (lo, hi) = row_span(p, s, fps, y, tx, mask);
+            let (c0, c1) = (lo.min(ncol), hi.min(ncol));
+            if p.fused == 1 {
+                for col in (0..c0).chain(c1..ncol) {
+                    let at = (slot * TILE_CELLS + row * TILE + col) as usize;
+                    cells[at] = released(s, &cells[at]);
                 }
+            }
+            for col in c0..c1 {
+                let ix = tx * TILE + col;
                 let li = (row * TILE + col) as usize;
                 let at = (slot * TILE_CELLS) as usize + li;
                 let c = cells[at];

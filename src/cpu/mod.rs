@@ -51,6 +51,18 @@ impl Kernels for CpuKernels {
     fn read_slots(&mut self, n: usize) -> Result<Vec<Cell>, Error> {
         Ok(self.cells[..n * TILE_CELLS as usize].to_vec())
     }
+    fn read_tiles(&mut self, slots: &[u32]) -> Result<Vec<Cell>, Error> {
+        let tc = TILE_CELLS as usize;
+        let mut out = Vec::with_capacity(slots.len() * tc);
+        for &s in slots {
+            out.extend_from_slice(&self.cells[s as usize * tc..(s as usize + 1) * tc]);
+        }
+        Ok(out)
+    }
+    fn max_slots(&self) -> usize {
+        // Host memory is the limit; a tile entry addresses at most this many tiles anyway.
+        crate::grid::tiles::TILE_ID_MASK as usize
+    }
     fn evaluate(&mut self, i: &StepInputs) -> Result<Vec<f32>, Error> {
         contact(
             i.contact_params,

@@ -1,8 +1,8 @@
 //! CPU twin of `shaders/step.wgsl`: the footprint choice shared by `contact` and `commit`.
 
-use super::cell::{eval_cell, Eval};
+use super::cell::{eval_cell, Eval, BIG};
 use crate::footprint::Footprint;
-use crate::grid::{Cell, DispatchParams};
+use crate::grid::{Cell, DispatchParams, TILE};
 use crate::soil::SoilGpu;
 use crate::wrench::MAX_FP;
 
@@ -13,6 +13,44 @@ pub struct Best {
     pub e: Eval,
     /// Index of the footprint.
     pub k: usize,
+}
+
+/// Twin of `row_span` in step.wgsl: columns `[lo, hi)` of the tile row at height `y` (tile
+/// column `tx`) that a footprint in `mask` can reach.
+pub fn row_span(
+    p: &DispatchParams,
+    s: &SoilGpu,
+    fps: &[Footprint],
+    y: f32,
+    tx: u32,
+    mask: u32,
+) -> (u32, u32) {
+    let band = if s.flow_fraction > 0.0 {
+        s.flow_band_m
+    } else {
+        0.0
+    };
+    let mut lo = BIG;
+    let mut hi = -BIG;
+    let mut m = mask & ((1u32 << p.n_fp) - 1);
+    while m != 0 {
+        let k = m.trailing_zeros() as usize;
+        m &= m - 1;
+        let fp = &fps[k];
+        let along =
+            fp.half_len + 2.0 * fp.r_front.max(fp.r_rear).max(0.0) + fp.trap_rise + p.cell_m + band;
+        let across = fp.half_width + p.cell_m + band;
+        let ex = fp.cos_yaw.abs() * along + fp.sin_yaw.abs() * across;
+        let ey = fp.sin_yaw.abs() * along + fp.cos_yaw.abs() * across;
+        if (y - fp.cy).abs() <= ey {
+            lo = lo.min(fp.cx - ex);
+            hi = hi.max(fp.cx + ex);
+        }
+    }
+    let x_tile = p.x0 + (tx * TILE) as f32 * p.cell_m;
+    let c0 = ((lo - x_tile) / p.cell_m).floor().clamp(0.0, TILE as f32);
+    let c1 = ((hi - x_tile) / p.cell_m).ceil().clamp(0.0, TILE as f32);
+    (c0 as u32, c1.max(c0) as u32)
 }
 
 /// Twin of `best_footprint`: among the footprints in `mask`, the deepest one that presses

@@ -31,6 +31,8 @@ struct Pipe {
 
 struct Pipelines {
     contact: Pipe,
+    /// The contact kernel of the fused step (FUSED = true), on `contact`'s layout.
+    contact_fused: Pipe,
     reduce: Pipe,
     commit: Pipe,
     deposit: Pipe,
@@ -40,46 +42,142 @@ struct Pipelines {
     render: Pipe,
 }
 
-/// The soil features a contact/commit pipeline is specialised for: the WGSL `override`s
-/// `BULLDOZING` and `FLOW` (soil.wgsl) fold the soil record's flags at pipeline creation,
-/// so an unused feature costs nothing (the software adapter executes every branch).
+/// What the contact and commit pipelines are specialised for: one flag per WGSL
+/// `override` switch in soil.wgsl (kept in sync with it; `tests/layout.rs` checks the
+/// names). Each switch guards a run-time test of the same flag, so the all-on set
+/// ([`Features::ALL`], the other pipelines' set) is right for any input, and a
+/// specialised set compiles out what the soil and footprints do not use: the software
+/// adapter executes the body of every branch whether or not a lane takes it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 struct Features {
     bulldozing: bool,
     flow: bool,
+    peat: bool,
+    rutted_reload: bool,
+    wong: bool,
+    ssp: bool,
+    reece: bool,
+    baek: bool,
+    residual: bool,
+    grouser_plates: bool,
+    trapezoid: bool,
+    round_ends: bool,
 }
 
 impl Features {
-    fn of(s: &SoilGpu) -> Self {
+    const ALL: Features = Features {
+        bulldozing: true,
+        flow: true,
+        peat: true,
+        rutted_reload: true,
+        wong: true,
+        ssp: true,
+        reece: true,
+        baek: true,
+        residual: true,
+        grouser_plates: true,
+        trapezoid: true,
+        round_ends: true,
+    };
+
+    /// The features soil `s` and footprints `fps` use; with no footprints (soil flow
+    /// alone) the shape flags of `prev` are kept, since no footprint is evaluated.
+    fn of(s: &SoilGpu, fps: &[Footprint], prev: Features) -> Self {
+        use crate::soil::*;
+        let (grouser_plates, trapezoid, round_ends) = if fps.is_empty() {
+            (prev.grouser_plates, prev.trapezoid, prev.round_ends)
+        } else {
+            (
+                fps.iter().any(|f| f.grouser_pitch > 0.0),
+                fps.iter().any(|f| f.trap_len > 0.0),
+                fps.iter().any(|f| f.r_front > 0.0 || f.r_rear > 0.0),
+            )
+        };
         Features {
-            bulldozing: s.bulldozing == crate::soil::BULLDOZING_PASSIVE,
+            bulldozing: s.bulldozing == BULLDOZING_PASSIVE,
             flow: s.flow_fraction > 0.0,
+            peat: s.pressure_model == PRESSURE_PEAT,
+            rutted_reload: s.reload_law == RELOAD_RUTTED,
+            wong: s.shear_model == SHEAR_WONG,
+            ssp: s.shear_model == SHEAR_SSP,
+            reece: s.slip_sinkage == SLIP_REECE,
+            baek: s.slip_sinkage == SLIP_BAEK,
+            residual: s.residual_on_sheared == 1,
+            grouser_plates,
+            trapezoid,
+            round_ends,
         }
+    }
+
+    /// The pipeline constants, by their WGSL names.
+    fn constants(&self) -> Vec<(&'static str, f64)> {
+        let b = |v: bool| v as u32 as f64;
+        vec![
+            ("BULLDOZING", b(self.bulldozing)),
+            ("FLOW", b(self.flow)),
+            ("PEAT", b(self.peat)),
+            ("RUTTED_RELOAD", b(self.rutted_reload)),
+            ("WONG", b(self.wong)),
+            ("SSP", b(self.ssp)),
+            ("REECE", b(self.reece)),
+            ("BAEK", b(self.baek)),
+            ("RESIDUAL", b(self.residual)),
+            ("GROUSER_PLATES", b(self.grouser_plates)),
+            ("TRAPEZOID", b(self.trapezoid)),
+            ("ROUND_ENDS", b(self.round_ends)),
+        ]
     }
 }
 
+/// The WGSL names of the feature switches (for the layout test).
+pub fn feature_switches() -> Vec<&'static str> {
+    let mut v: Vec<&'static str> = Features::ALL.constants().iter().map(|c| c.0).collect();
+    v.push("FUSED");
+    v
+}
+
+/// Build entry point `entry` of kernel `name` specialised for `f`, with its own layout.
 fn build_pipe(device: &wgpu::Device, name: &str, entry: &str, f: Features) -> Pipe {
-    let k = shaders::kernel(name);
-    let bindings = k
+    let bindings = entry_bindings(name, entry);
+    let layout = bind::layout(device, entry, bindings);
+    build_pipe_with(device, name, entry, f, false, layout)
+}
+
+fn entry_bindings(name: &str, entry: &str) -> &'static [bind::Binding] {
+    shaders::kernel(name)
         .entries
         .iter()
         .find(|(e, _)| *e == entry)
         .map(|(_, b)| *b)
-        .expect("entry points are registered with their kernel");
+        .expect("entry points are registered with their kernel")
+}
+
+/// Build entry point `entry` of kernel `name` specialised for `f` (and, for `contact`, for
+/// the fused step when `fused`) on an existing bind-group `layout`, so that the bind groups
+/// made for one variant serve the other.
+fn build_pipe_with(
+    device: &wgpu::Device,
+    name: &str,
+    entry: &str,
+    f: Features,
+    fused: bool,
+    layout: wgpu::BindGroupLayout,
+) -> Pipe {
+    let bindings = entry_bindings(name, entry);
+    let k = shaders::kernel(name);
     let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some(name),
         source: wgpu::ShaderSource::Wgsl(shaders::compose(k).into()),
     });
-    let layout = bind::layout(device, entry, bindings);
     let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
         label: Some(entry),
         bind_group_layouts: &[Some(&layout)],
         immediate_size: 0,
     });
-    let constants = [
-        ("BULLDOZING", f.bulldozing as u32 as f64),
-        ("FLOW", f.flow as u32 as f64),
-    ];
+    let mut constants = f.constants();
+    if name == "contact" {
+        constants.push(("FUSED", fused as u32 as f64));
+    }
     let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
         label: Some(entry),
         layout: Some(&pl),
@@ -195,10 +293,20 @@ impl GpuKernels {
                 *g = Some(text.split_whitespace().collect::<Vec<_>>().join(" "));
             }
         }));
-        let features = Features::of(&SoilGpu::default());
+        let features = Features::ALL;
         let pipe = |name: &str, entry: &str| build_pipe(&device, name, entry, features);
+        let contact = pipe("contact", "contact");
+        let contact_fused = build_pipe_with(
+            &device,
+            "contact",
+            "contact",
+            features,
+            true,
+            contact.layout.clone(),
+        );
         let pipes = Pipelines {
-            contact: pipe("contact", "contact"),
+            contact,
+            contact_fused,
             reduce: pipe("reduce", "reduce"),
             commit: pipe("commit", "commit"),
             deposit: pipe("flow", "deposit"),
@@ -365,10 +473,19 @@ impl GpuKernels {
     }
 
     fn upload(&mut self, i: &StepInputs) {
-        let f = Features::of(i.soil);
+        let f = Features::of(i.soil, i.fps, self.features);
         if f != self.features {
-            self.pipes.contact = build_pipe(&self.device, "contact", "contact", f);
-            self.pipes.commit = build_pipe(&self.device, "commit", "commit", f);
+            let d = &self.device;
+            self.pipes.contact = build_pipe(d, "contact", "contact", f);
+            self.pipes.contact_fused = build_pipe_with(
+                d,
+                "contact",
+                "contact",
+                f,
+                true,
+                self.pipes.contact.layout.clone(),
+            );
+            self.pipes.commit = build_pipe(d, "commit", "commit", f);
             self.features = f;
             self.bind = None;
         }
@@ -412,7 +529,12 @@ impl GpuKernels {
                 });
                 if !i.tiles.is_empty() {
                     let (gx, gy) = Self::groups(i.tiles.len());
-                    pass.set_pipeline(&self.pipes.contact.pipeline);
+                    let contact = if i.contact_params.fused == 1 {
+                        &self.pipes.contact_fused
+                    } else {
+                        &self.pipes.contact
+                    };
+                    pass.set_pipeline(&contact.pipeline);
                     pass.set_bind_group(0, &bind[0], &[]);
                     pass.dispatch_workgroups(gx, gy, 1);
                 }
@@ -479,16 +601,12 @@ impl Kernels for GpuKernels {
             return Ok(());
         }
         let tile_bytes = (TILE_CELLS as usize * std::mem::size_of::<Cell>()) as u64;
-        let limits = self.device.limits();
-        let limit = limits
-            .max_storage_buffer_binding_size
-            .min(limits.max_buffer_size);
-        let max_slots = (limit / tile_bytes) as usize;
+        let max_slots = self.max_slots();
         if slots > max_slots {
             return Err(Error::GridTooLarge {
                 cells: slots * TILE_CELLS as usize,
                 bytes: slots as u64 * tile_bytes,
-                limit,
+                limit: max_slots as u64 * tile_bytes,
             });
         }
         // Grow geometrically; the old contents move on the device.
@@ -528,6 +646,59 @@ impl Kernels for GpuKernels {
             k = e;
         }
         self.check()
+    }
+
+    fn max_slots(&self) -> usize {
+        let tile_bytes = (TILE_CELLS as usize * std::mem::size_of::<Cell>()) as u64;
+        let limits = self.device.limits();
+        let limit = limits
+            .max_storage_buffer_binding_size
+            .min(limits.max_buffer_size);
+        (limit / tile_bytes) as usize
+    }
+
+    fn read_tiles(&mut self, slots: &[u32]) -> Result<Vec<Cell>, Error> {
+        let tile_bytes = (TILE_CELLS as usize * std::mem::size_of::<Cell>()) as u64;
+        let size = slots.len() as u64 * tile_bytes;
+        if size == 0 {
+            return Ok(Vec::new());
+        }
+        let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("tile readback"),
+            size,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let mut enc = self.device.create_command_encoder(&Default::default());
+        // Runs of consecutive slots come down in one copy.
+        let mut k = 0;
+        while k < slots.len() {
+            let mut e = k + 1;
+            while e < slots.len() && slots[e] == slots[e - 1] + 1 {
+                e += 1;
+            }
+            enc.copy_buffer_to_buffer(
+                &self.cells,
+                slots[k] as u64 * tile_bytes,
+                &staging,
+                k as u64 * tile_bytes,
+                (e - k) as u64 * tile_bytes,
+            );
+            k = e;
+        }
+        self.queue.submit([enc.finish()]);
+        let slice = staging.slice(..);
+        map_read(&self.device, slice)?;
+        self.check()?;
+        let out = {
+            let view = slice
+                .get_mapped_range()
+                .map_err(|e| Error::Gpu(e.to_string()))?;
+            bytemuck::cast_slice::<u8, Cell>(&view).to_vec()
+        };
+        staging.unmap();
+        self.read_back += size;
+        Ok(out)
     }
 
     fn read_slots(&mut self, n: usize) -> Result<Vec<Cell>, Error> {

@@ -7,7 +7,7 @@ use std::path::Path;
 use super::{decimal, write_atomic};
 use crate::error::Error;
 use crate::grid::tiles::NO_SLOT;
-use crate::grid::{Cell, GridSpec, InitialSurface};
+use crate::grid::{Cell, GridSpec, InitialSurface, TILE_CELLS};
 use crate::kernels::Kernels;
 use crate::render::{MapRequest, RenderedMap};
 use crate::sim::Simulation;
@@ -192,6 +192,7 @@ pub fn save_state(sim: &mut Simulation, path: &Path) -> Result<(), Error> {
             values,
         },
     };
+    let (table, stored) = sim.stored()?;
     let header = StateHeader {
         scene,
         nx: spec.nx,
@@ -199,7 +200,7 @@ pub fn save_state(sim: &mut Simulation, path: &Path) -> Result<(), Error> {
         cell_m: spec.cell_m,
         x0: spec.x0,
         y0: spec.y0,
-        stored_tiles: sim.grid().stored_tiles(),
+        stored_tiles: stored.len() / TILE_CELLS as usize,
         surface,
         soil: bytemuck::cast_slice(bytemuck::bytes_of(sim.grid().soil())).to_vec(),
     };
@@ -207,12 +208,11 @@ pub fn save_state(sim: &mut Simulation, path: &Path) -> Result<(), Error> {
         path: path.to_path_buf(),
         source: e.into(),
     })?;
-    let stored = sim.stored_cells()?;
     let mut out = Vec::with_capacity(16 + json.len() + stored.len() * std::mem::size_of::<Cell>());
     out.extend_from_slice(MAGIC);
     out.extend_from_slice(&(json.len() as u64).to_le_bytes());
     out.extend_from_slice(&json);
-    out.extend_from_slice(bytemuck::cast_slice(sim.grid().slot_table()));
+    out.extend_from_slice(bytemuck::cast_slice(&table));
     out.extend_from_slice(bytemuck::cast_slice(&stored));
     write_atomic(path, &out)
 }

@@ -241,9 +241,14 @@ impl Simulation {
     pub fn cells(&mut self) -> Result<Vec<crate::grid::Cell>, Error> {
         self.grid.cells()
     }
-    /// The stored tiles as on the device (see [`SoilGrid::stored_cells`]).
-    pub fn stored_cells(&mut self) -> Result<Vec<crate::grid::Cell>, Error> {
-        self.grid.stored_cells()
+    /// Hold at most `tiles` tiles of the grid on the device; older ones move to host memory
+    /// and back (see [`SoilGrid::set_resident_limit`]). Results do not change.
+    pub fn set_resident_limit(&mut self, tiles: usize) {
+        self.grid.set_resident_limit(tiles);
+    }
+    /// Every stored tile, compacted in tile order (see [`SoilGrid::stored`]).
+    pub fn stored(&mut self) -> Result<(Vec<u32>, Vec<crate::grid::Cell>), Error> {
+        self.grid.stored()
     }
     /// The vehicle run, when the body is a vehicle.
     pub fn vehicle_run(&self) -> Option<&VehicleRun> {
