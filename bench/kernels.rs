@@ -1,9 +1,19 @@
-//! Kernel throughput: the contact kernel (evaluate = contact + reduce + 512-byte readback)
-//! and commit, on the selected adapter and on the CPU twin, measured in one run.
+//! The benchmark: kernel throughput, step cost against terrain length, whole-scene wall time,
+//! memory — on the selected adapter and on the CPU twin, measured in one run.
 //!
 //! `cargo bench --bench kernels` (or `cargo run --release --bench kernels`). Prints one JSON
-//! object per case on stdout and writes them all to bench/results.json.
-//! Options via env: RUTGRID_BENCH_CELL_M (default 0.01), RUTGRID_BENCH_ITERS (default 200).
+//! object per case on stdout, a table on stderr, and writes everything to
+//! bench/results.json. Options via env:
+//! - `RUTGRID_BENCH_CELLS` — kernel cases' cell sizes [m], comma-separated
+//!   (default `0.02,0.01,0.005,0.002`);
+//! - `RUTGRID_BENCH_SECONDS` — time spent per kernel case and backend [s] (default 2);
+//! - `RUTGRID_BENCH_SCENE_S` — simulated seconds of the whole-scene runs of
+//!   `scenes/xia2023_four_track.toml` at 2 cm and 1 cm (default 45, the scene's own;
+//!   0 skips them);
+//! - `RUTGRID_BENCH_SCENE_CELLS` — their cell sizes (default `0.02,0.01`).
+//!
+//! The adapter is chosen as by `--adapter auto` (`WGPU_BACKEND`, `WGPU_ADAPTER_NAME`
+//! honoured), so the same command runs unchanged on a hardware GPU.
 
 use std::time::Instant;
 
@@ -11,9 +21,12 @@ use glam::Vec3;
 use rutgrid::adapter::{self, AdapterChoice};
 use rutgrid::cpu::CpuKernels;
 use rutgrid::footprint::{Footprint, FootprintPose, FootprintShape};
-use rutgrid::grid::{GridSpec, InitialSurface};
+use rutgrid::grid::{Cell, GridSpec, InitialSurface};
+use rutgrid::output::runs::{self, Frames, RunOutputs};
+use rutgrid::render::MapRequest;
 use rutgrid::soil::{SoilGpu, SHEAR_WONG};
-use rutgrid::{Kernels, SoilGrid};
+use rutgrid::{Kernels, Params, Simulation, SoilGrid};
+use serde_json::{json, Value};
 
 fn xia_soil() -> SoilGpu {
     SoilGpu {
@@ -35,8 +48,9 @@ fn xia_soil() -> SoilGpu {
     }
 }
 
-/// Four Xia tracks (1.41 × 0.55 m, 1.6 m apart, 0.4 m front/rear gap), driven at 20 % slip.
-fn tracks(z: f32) -> Vec<Footprint> {
+/// Four Xia tracks (1.41 × 0.55 m, 1.6 m apart, 0.4 m front/rear gap) centred at x = `x`,
+/// driven at 20 % slip.
+fn tracks(x: f32, z: f32) -> Vec<Footprint> {
     let shape = FootprintShape {
         length: 1.41,
         width: 0.55,
@@ -48,9 +62,9 @@ fn tracks(z: f32) -> Vec<Footprint> {
         trapezoid: None,
     };
     let mut v = Vec::new();
-    for (x, y) in [(0.905, 0.8), (0.905, -0.8), (-0.905, 0.8), (-0.905, -0.8)] {
+    for (dx, y) in [(0.905, 0.8), (0.905, -0.8), (-0.905, 0.8), (-0.905, -0.8)] {
         let pose = FootprintPose {
-            center: Vec3::new(x, y, z),
+            center: Vec3::new(x + dx, y, z),
             velocity: Vec3::new(0.4, 0.0, 0.0),
             v_belt: 0.5,
             slip: 0.2,
@@ -61,7 +75,39 @@ fn tracks(z: f32) -> Vec<Footprint> {
     v
 }
 
-fn measure(name: &str, kernels: Box<dyn Kernels>, cell_m: f32, iters: u32) -> serde_json::Value {
+fn env_list(name: &str, default: &str) -> Vec<f32> {
+    std::env::var(name)
+        .unwrap_or_else(|_| default.to_string())
+        .split(',')
+        .filter_map(|s| s.trim().parse().ok())
+        .collect()
+}
+
+fn env_f64(name: &str, default: f64) -> f64 {
+    std::env::var(name)
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(default)
+}
+
+/// Mean time of `f` over enough repetitions to fill `budget_s` (at least 3, after 2
+/// warm-up calls).
+fn time_it(budget_s: f64, mut f: impl FnMut()) -> (f64, u32) {
+    f();
+    let t = Instant::now();
+    f();
+    let once = t.elapsed().as_secs_f64().max(1e-6);
+    let n = ((budget_s / once) as u32).clamp(3, 10_000);
+    let t = Instant::now();
+    for _ in 0..n {
+        f();
+    }
+    (t.elapsed().as_secs_f64() / n as f64, n)
+}
+
+/// The kernels at `cell_m`: evaluate (contact + reduce + readback) and the fused step, for
+/// the Xia footprints on a 4.5 × 2.4 m grid.
+fn kernel_case(backend: &str, kernels: Box<dyn Kernels>, cell_m: f32, budget_s: f64) -> Value {
     let spec = GridSpec {
         nx: (4.5 / cell_m) as u32,
         ny: (2.4 / cell_m) as u32,
@@ -78,76 +124,260 @@ fn measure(name: &str, kernels: Box<dyn Kernels>, cell_m: f32, iters: u32) -> se
     .expect("grid");
     let info = grid.backend_info();
     let dt = 1e-3;
-    let fps = tracks(-0.25);
-    let cells_in_contact = grid
+    let fps = tracks(0.0, -0.25);
+    let in_contact = grid
         .evaluate(&fps, dt)
         .unwrap()
         .iter()
         .map(|w| w.cells)
         .sum::<f32>() as f64;
-    let tiles = grid.active_tiles().len();
-    // warm-up
-    for _ in 0..5 {
+    let visited = (grid.active_tiles().len() * 256) as f64;
+    let (eval_s, n_eval) = time_it(budget_s / 2.0, || {
         grid.evaluate(&fps, dt).unwrap();
-    }
-    let t = Instant::now();
-    for _ in 0..iters {
-        grid.evaluate(&fps, dt).unwrap();
-    }
-    let eval_s = t.elapsed().as_secs_f64() / iters as f64;
-    let t = Instant::now();
-    for _ in 0..iters {
+    });
+    let (step_s, n_step) = time_it(budget_s / 2.0, || {
         grid.step(&fps, dt).unwrap();
-    }
-    let step_s = t.elapsed().as_secs_f64() / iters as f64;
-    let visited = (tiles * 256) as f64;
-    serde_json::json!({
-        "case": name,
+    });
+    json!({
+        "case": "kernels",
+        "backend": backend,
         "adapter": info.name,
-        "backend": info.backend,
+        "api": info.backend,
         "cell_m": cell_m,
-        "tiles": tiles,
+        "tiles": grid.active_tiles().len(),
         "cells_visited": visited,
-        "cells_in_contact": cells_in_contact,
+        "cells_in_contact": in_contact,
         "evaluate_s": eval_s,
         "step_s": step_s,
-        "contact_cells_per_s": visited / eval_s,
-        "step_cells_per_s": visited / step_s,
+        "iterations": [n_eval, n_step],
+        "ns_per_visited_cell_step": step_s * 1e9 / visited,
+        "ns_per_contact_cell_step": step_s * 1e9 / in_contact,
+        "ns_per_contact_cell_evaluate": eval_s * 1e9 / in_contact,
     })
 }
 
+/// Step cost of the four tracks driving at the far end of a `length_m` × 4 m terrain at
+/// 1 cm: 300 steps at 0.4 m/s and dt 2 ms (new tiles are stored as they go).
+fn terrain_case(backend: &str, kernels: Box<dyn Kernels>, length_m: f32) -> Value {
+    let cell_m = 0.01;
+    let spec = GridSpec {
+        nx: (length_m / cell_m) as u32,
+        ny: (4.0 / cell_m) as u32,
+        cell_m,
+        x0: 0.0,
+        y0: -2.0,
+    };
+    let mut grid = SoilGrid::new(
+        spec,
+        xia_soil(),
+        &InitialSurface::Flat { height: 0.0 },
+        kernels,
+    )
+    .expect("grid");
+    let (dt, v) = (0.002f32, 0.4f32);
+    let x_start = length_m - 4.0;
+    for k in 0..20 {
+        grid.step(&tracks(x_start + v * dt * k as f32, -0.25), dt)
+            .unwrap();
+    }
+    let n = 300;
+    let t = Instant::now();
+    for k in 20..20 + n {
+        grid.step(&tracks(x_start + v * dt * k as f32, -0.25), dt)
+            .unwrap();
+    }
+    let step_s = t.elapsed().as_secs_f64() / n as f64;
+    json!({
+        "case": "terrain",
+        "backend": backend,
+        "adapter": grid.backend_info().name,
+        "terrain_length_m": length_m,
+        "cell_m": cell_m,
+        "terrain_cells": spec.nx as u64 * spec.ny as u64,
+        "stored_tiles": grid.stored_tiles(),
+        "device_cell_bytes": grid.cell_bytes(),
+        "step_s": step_s,
+    })
+}
+
+/// The Xia scene through `Simulation` and the `run` outputs (CSV, JSON, PNG), wall time
+/// including the outputs.
+fn scene_case(backend: &str, kernels: Box<dyn Kernels>, cell_m: f32, duration_s: f64) -> Value {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/xia2023_four_track.toml");
+    let sets = vec![
+        format!("terrain.cell_m={cell_m}"),
+        format!("sim.duration_s={duration_s:?}"),
+        format!(
+            "report.window_s=[{:?}, {duration_s:?}]",
+            (duration_s - 40.0).clamp(0.0, 5.0)
+        ),
+    ];
+    let p = Params::load(&path, &sets).expect("scene");
+    let out = std::env::temp_dir().join(format!("rutgrid-bench-{}-{cell_m}", std::process::id()));
+    std::fs::create_dir_all(&out).expect("bench output folder");
+    let t = Instant::now();
+    let mut sim = Simulation::vehicle(p.clone(), kernels).expect("simulation");
+    let opts = RunOutputs {
+        map: MapRequest::default(),
+        frames: Frames::new(None, &out, MapRequest::default()).unwrap(),
+        save_state: None,
+        export: false,
+        progress: false,
+        section: None,
+    };
+    let done = runs::vehicle(&mut sim, &out, opts).expect("run");
+    let wall = t.elapsed().as_secs_f64();
+    let _ = std::fs::remove_dir_all(&out);
+    let simulated = duration_s + p.clock.settle_s as f64;
+    json!({
+        "case": "scene",
+        "backend": backend,
+        "adapter": sim.backend_info().name,
+        "scene": "xia2023_four_track",
+        "cell_m": cell_m,
+        "dt_s": p.clock.dt_s,
+        "simulated_s": simulated,
+        "steps": sim.clock().steps,
+        "wall_s": wall,
+        "real_time_factor": simulated / wall,
+        "status": done.summary["status"],
+        "stored_tiles": sim.grid().stored_tiles(),
+    })
+}
+
+/// Peak resident memory of this process [bytes] (Linux; 0 elsewhere).
+fn peak_rss() -> u64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("VmHWM:"))
+                .and_then(|l| l.split_whitespace().nth(1)?.parse::<u64>().ok())
+        })
+        .map_or(0, |kb| kb * 1024)
+}
+
+fn gpu(ctx: &adapter::GpuContext) -> Box<dyn Kernels> {
+    Box::new(ctx.kernels().expect("kernels"))
+}
+
+fn cpu() -> Box<dyn Kernels> {
+    Box::new(CpuKernels::default())
+}
+
 fn main() {
-    let cell_m: f32 = std::env::var("RUTGRID_BENCH_CELL_M")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(0.01);
-    let iters: u32 = std::env::var("RUTGRID_BENCH_ITERS")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(200);
+    let cells = env_list("RUTGRID_BENCH_CELLS", "0.02,0.01,0.005,0.002");
+    let budget = env_f64("RUTGRID_BENCH_SECONDS", 2.0);
+    let scene_s = env_f64("RUTGRID_BENCH_SCENE_S", 45.0);
+    let scene_cells = env_list("RUTGRID_BENCH_SCENE_CELLS", "0.02,0.01");
     let ctx = adapter::open(AdapterChoice::Auto).expect("adapter");
-    let gpu = measure(
-        "gpu",
-        Box::new(ctx.kernels().expect("kernels")),
-        cell_m,
-        iters,
-    );
-    println!("{gpu}");
-    let cpu = measure(
-        "cpu_twin",
-        Box::new(CpuKernels::default()),
-        cell_m,
-        (iters / 10).max(3),
-    );
-    println!("{cpu}");
-    let ratio = cpu["evaluate_s"].as_f64().unwrap() / gpu["evaluate_s"].as_f64().unwrap();
-    let summary = serde_json::json!({"results": [gpu, cpu], "gpu_over_cpu_twin_speedup_evaluate": ratio,
-        "gpu_over_cpu_twin_speedup_step": cpu["step_s"].as_f64().unwrap() / gpu["step_s"].as_f64().unwrap()});
-    println!("{}", serde_json::json!({"speedup_evaluate": ratio}));
+    let mut results = Vec::new();
+    let mut speedups = Vec::new();
+    let emit = |v: Value, results: &mut Vec<Value>| {
+        println!("{v}");
+        results.push(v);
+    };
+    for &c in &cells {
+        let g = kernel_case("gpu", gpu(&ctx), c, budget);
+        let t = kernel_case("cpu_twin", cpu(), c, budget);
+        speedups.push(json!({
+            "cell_m": c,
+            "gpu_over_cpu_twin_speedup_evaluate": t["evaluate_s"].as_f64().unwrap() / g["evaluate_s"].as_f64().unwrap(),
+            "gpu_over_cpu_twin_speedup_step": t["step_s"].as_f64().unwrap() / g["step_s"].as_f64().unwrap(),
+        }));
+        emit(g, &mut results);
+        emit(t, &mut results);
+    }
+    for len in [10.0f32, 100.0, 1000.0] {
+        emit(terrain_case("gpu", gpu(&ctx), len), &mut results);
+        emit(terrain_case("cpu_twin", cpu(), len), &mut results);
+    }
+    if scene_s > 0.0 {
+        for &c in &scene_cells {
+            emit(scene_case("gpu", gpu(&ctx), c, scene_s), &mut results);
+        }
+    }
+    let step_at = |len: f32, backend: &str| {
+        results
+            .iter()
+            .find(|r| {
+                r["case"] == "terrain" && r["backend"] == backend && r["terrain_length_m"] == len
+            })
+            .and_then(|r| r["step_s"].as_f64())
+            .unwrap_or(f64::NAN)
+    };
+    let info = ctx.backend_info();
+    let summary = json!({
+        "adapter": info.name,
+        "device_type": info.device_type,
+        "api": info.backend,
+        "cpu_cores": std::thread::available_parallelism().map_or(0, |n| n.get()),
+        "results": results,
+        "speedups": speedups,
+        "gpu_over_cpu_twin_speedup_step": speedups.iter().find(|s| s["cell_m"] == 0.01).map(|s| s["gpu_over_cpu_twin_speedup_step"].clone()),
+        "step_cost_1000m_over_10m": {
+            "gpu": step_at(1000.0, "gpu") / step_at(10.0, "gpu"),
+            "cpu_twin": step_at(1000.0, "cpu_twin") / step_at(10.0, "cpu_twin"),
+        },
+        "bytes_per_stored_cell": std::mem::size_of::<Cell>(),
+        "peak_resident_bytes": peak_rss(),
+    });
+    eprintln!("{}", table(&summary));
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("bench/results.json");
     rutgrid::output::write_atomic(
         &path,
         (serde_json::to_string_pretty(&summary).unwrap() + "\n").as_bytes(),
     )
     .expect("write results");
+}
+
+/// The results as a Markdown table, for the terminal and the README.
+fn table(s: &Value) -> String {
+    let mut t = format!("adapter: {} ({})\n\n", s["adapter"], s["api"]);
+    t += "| case | backend | cell [m] | visited | in contact | evaluate [ms] | step [ms] | ns/contact cell (step) |\n|---|---|---|---|---|---|---|---|\n";
+    let rs = s["results"].as_array().unwrap();
+    for r in rs.iter().filter(|r| r["case"] == "kernels") {
+        t += &format!(
+            "| kernels | {} | {} | {} | {} | {:.3} | {:.3} | {:.1} |\n",
+            r["backend"].as_str().unwrap(),
+            r["cell_m"].as_f64().unwrap() as f32,
+            r["cells_visited"],
+            r["cells_in_contact"],
+            r["evaluate_s"].as_f64().unwrap() * 1e3,
+            r["step_s"].as_f64().unwrap() * 1e3,
+            r["ns_per_contact_cell_step"].as_f64().unwrap(),
+        );
+    }
+    t += "\n| terrain length [m] | backend | step [ms] | stored tiles |\n|---|---|---|---|\n";
+    for r in rs.iter().filter(|r| r["case"] == "terrain") {
+        t += &format!(
+            "| {} | {} | {:.3} | {} |\n",
+            r["terrain_length_m"],
+            r["backend"].as_str().unwrap(),
+            r["step_s"].as_f64().unwrap() * 1e3,
+            r["stored_tiles"]
+        );
+    }
+    let scenes: Vec<&Value> = rs.iter().filter(|r| r["case"] == "scene").collect();
+    if !scenes.is_empty() {
+        t += "\n| scene | backend | cell [m] | simulated [s] | wall [s] | real-time factor |\n|---|---|---|---|---|---|\n";
+        for r in scenes {
+            t += &format!(
+                "| {} | {} | {} | {} | {:.1} | {:.2} |\n",
+                r["scene"].as_str().unwrap(),
+                r["backend"].as_str().unwrap(),
+                r["cell_m"].as_f64().unwrap() as f32,
+                r["simulated_s"],
+                r["wall_s"].as_f64().unwrap(),
+                r["real_time_factor"].as_f64().unwrap()
+            );
+        }
+    }
+    t += &format!(
+        "\nbytes per stored cell: {}; peak resident memory: {:.1} MiB\n",
+        s["bytes_per_stored_cell"],
+        s["peak_resident_bytes"].as_f64().unwrap_or(0.0) / 1048576.0
+    );
+    t
 }

@@ -445,7 +445,7 @@ fn eval_cell(s: Soil, fp: Footprint, c: Cell, x: f32, y: f32, h: f32, dt: f32) -
     // with ∂j/∂x ≈ j/x and x the belt distance from the front end of the lower run
     // (the cell-mean distance for cells straddling it):
     // steady slip gives j = v_s·x/v_belt = i·x exactly, and a track spinning on the spot
-    // builds j → x from rest. Implicit in the relaxation term when it damps (a ≥ 0).
+    // builds j → x from rest. Integrated exactly over the step when it damps (a ≥ 0).
     // Without a belt (plates) j is the plain time integral of the slip velocity.
     var j0 = vec2<f32>(c.jx, c.jy);
     if (new_pass) {
@@ -462,7 +462,18 @@ fn eval_cell(s: Soil, fp: Footprint, c: Cell, x: f32, y: f32, h: f32, dt: f32) -
             xb = max(0.5 * (xr + 0.5 * h), 0.05 * h);
         }
         if (a >= 0.0) {
-            e.j = (j0 + src) / (1.0 + a * dt / xb);
+            // Exact over the step for constant v_s and a (q = a·dt/x):
+            // j = j0·e^(−q) + v_s·dt·(1 − e^(−q))/q, so the build-up of j along the contact
+            // does not depend on dt (a first-order update made j, and the thrust, dt-bound).
+            // (1 − e^(−q))/q by its series below q = 0.1 (error < 2e-8): 1 − e^(−q) would
+            // lose digits there, and the two adapters' exp differ in the last one.
+            let q = a * dt / xb;
+            let f = exp(-q);
+            var g = 1.0 - 0.5 * q * (1.0 - q / 3.0 * (1.0 - 0.25 * q * (1.0 - 0.2 * q)));
+            if (q > 0.1) {
+                g = (1.0 - f) / q;
+            }
+            e.j = j0 * f + src * g;
         } else {
             e.j = j0 + src - j0 * (a * dt / xb);
         }

@@ -155,6 +155,8 @@ fn run(cmd: &Cmd) -> Result<()> {
             let req = map.request()?;
             let frames = Frames::new(*png_every, out, req)?;
             let p = Params::load(scene, &c.sets)?;
+            // Before the run, not after it: a map that cannot be drawn is refused at once.
+            req.check_on(&p.grid)?;
             let mut sim = Simulation::vehicle(p, adapter::open_kernels(c.adapter)?)?;
             let opts = output::runs::RunOutputs {
                 map: req,
@@ -176,8 +178,8 @@ fn run(cmd: &Cmd) -> Result<()> {
             common: c,
         } => {
             let req = map.request()?;
-            let st = output::export::load_state(state)?;
-            let img = output::export::render_state(&st, adapter::open_kernels(c.adapter)?, &req)?;
+            let st = output::state::load_state(state)?;
+            let img = output::state::render_state(&st, adapter::open_kernels(c.adapter)?, &req)?;
             output::maps::write_map(&st.spec, &req, &img, out)?;
             if !c.quiet {
                 let (nx, ny) = (st.spec.nx, st.spec.ny);
@@ -248,7 +250,16 @@ fn main() {
     adapter::quiet_mesa();
     let cli = Cli::parse();
     if let Err(e) = run(&cli.cmd) {
-        eprintln!("error: {}", format!("{e:#}").replace('\n', " "));
+        // The chain, without causes the message above them already quotes (the library's
+        // errors carry their source's text).
+        let mut msg = e.to_string();
+        for cause in e.chain().skip(1) {
+            let c = cause.to_string();
+            if !msg.contains(&c) {
+                msg = format!("{msg}: {c}");
+            }
+        }
+        eprintln!("error: {}", msg.replace('\n', " "));
         std::process::exit(1);
     }
 }

@@ -276,6 +276,20 @@ impl MapRequest {
         })
     }
 
+    /// Whether the request can be drawn from grid `g`: its region must overlap the terrain.
+    pub fn check_on(&self, g: &GridSpec) -> Result<(), crate::Error> {
+        if let Some([x0, x1, y0, y1]) = self.region {
+            let (gx1, gy1) = (g.x0 + g.nx as f32 * g.cell_m, g.y0 + g.ny as f32 * g.cell_m);
+            if x1 <= g.x0 || x0 >= gx1 || y1 <= g.y0 || y0 >= gy1 {
+                return Err(crate::Error::Argument(format!(
+                    "--region {x0}:{x1}:{y0}:{y1} lies outside the terrain; allowed a region overlapping x ∈ [{}, {gx1}], y ∈ [{}, {gy1}] m",
+                    g.x0, g.y0
+                )));
+            }
+        }
+        Ok(())
+    }
+
     /// The region in cells: (ix0, iy0, nx, ny), clipped to the grid.
     pub fn cell_region(&self, g: &GridSpec) -> (u32, u32, u32, u32) {
         let Some([x0, x1, y0, y1]) = self.region else {

@@ -534,6 +534,7 @@ impl SoilGrid {
 
     /// Render a rut map on the kernels' device; only the image comes back.
     pub fn render(&mut self, req: &MapRequest) -> Result<RenderedMap, Error> {
+        req.check_on(&self.spec)?;
         let p = req.params(&self.spec);
         if p.out_w == 0 || p.out_h == 0 || p.out_w > MAX_MAP_SIDE || p.out_h > MAX_MAP_SIDE {
             return Err(Error::MapSize {

@@ -100,6 +100,32 @@ pub struct Wrench {
 }
 
 impl Wrench {
+    /// Whether every component is finite.
+    pub fn is_finite(&self) -> bool {
+        self.force.is_finite()
+            && self.moment.is_finite()
+            && [
+                self.normal_front,
+                self.normal_rear,
+                self.thrust_front,
+                self.thrust_rear,
+                self.area,
+                self.cells,
+                self.pressure_along,
+                self.max_sinkage,
+                self.bogged_cells,
+                self.pressure_force,
+                self.rut_area,
+                self.rut_drop,
+                self.rut_z1,
+                self.passive_along,
+                self.displaced,
+                self.ring_area,
+            ]
+            .iter()
+            .all(|v| v.is_finite())
+    }
+
     /// Decode one footprint's 16 reduced components.
     pub fn from_slots(s: &[f32]) -> Self {
         Wrench {

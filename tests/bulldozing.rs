@@ -131,6 +131,7 @@ fn soil_flow_conserves_volume_and_relaxes_to_repose() {
             "sim.dt_s=0.004",
             "sim.settle_s=2.0",
             "sim.duration_s=3.0",
+            "report.window_s=[0.0, 3.0]",
             "soil.bulldozing=passive",
             "soil.flow_fraction=0.3",
             "soil.repose_deg=35.0",

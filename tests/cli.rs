@@ -292,6 +292,8 @@ fn same_scene_twice_gives_byte_identical_timeseries() {
             "--quiet",
             "--set",
             "sim.duration_s=1.5",
+            "--set",
+            "report.window_s=[0.0, 1.5]",
         ];
         args.extend(COARSE);
         let (ok, _, err) = run(&args);
@@ -354,6 +356,8 @@ fn every_scene_smoke_runs() {
                 "--quiet",
                 "--set",
                 "sim.duration_s=2.0",
+                "--set",
+                "report.window_s=[0.0, 2.0]",
             ];
             args.extend(COARSE);
             let r = run(&args);
@@ -460,6 +464,8 @@ fn run_saves_state_frames_and_exports_and_render_rerenders() {
         "--quiet",
         "--set",
         "sim.duration_s=1.0",
+        "--set",
+        "report.window_s=[0.0, 1.0]",
         "--png-every",
         "0.5",
         "--save-state",

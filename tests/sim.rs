@@ -76,6 +76,7 @@ fn vehicle_steps_on_the_cpu_twin_and_rows_follow_the_output_interval() {
             "sim.dt_s=0.004",
             "sim.settle_s=0.4",
             "sim.duration_s=0.4",
+            "report.window_s=[0.0, 0.4]",
             "output.every_s=0.04",
         ],
     );
@@ -174,6 +175,7 @@ fn vehicle_run_with_tiles_in_host_memory_is_unchanged() {
             "sim.dt_s=0.004",
             "sim.settle_s=1.0",
             "sim.duration_s=6.0",
+            "report.window_s=[0.0, 6.0]",
         ],
     );
     let mut out: Vec<(Vec<Vec<f64>>, _)> = Vec::new();

@@ -15,7 +15,13 @@ struct RunResult {
 }
 
 fn scene_file(name: &str, sets: &[&str]) -> Scene {
-    let mut all = vec!["terrain.cell_m=0.04", "sim.dt_s=0.004", "sim.settle_s=3.0"];
+    // The scenes' report windows lie beyond these short runs: report from t = 0.
+    let mut all = vec![
+        "terrain.cell_m=0.04",
+        "sim.dt_s=0.004",
+        "sim.settle_s=3.0",
+        "report.window_s=[0.0, 0.02]",
+    ];
     all.extend_from_slice(sets);
     scene_with(name, &all)
 }

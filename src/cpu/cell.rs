@@ -273,7 +273,13 @@ pub fn eval_cell(s: &SoilGpu, fp: &Footprint, c: &Cell, x: f32, y: f32, h: f32, 
             xb = (0.5 * (xr + 0.5 * h)).max(0.05 * h);
         }
         if a >= 0.0 {
-            e.j = (j0 + src) / (1.0 + a * dt / xb);
+            let q = a * dt / xb;
+            let f = (-q).exp();
+            let mut g = 1.0 - 0.5 * q * (1.0 - q / 3.0 * (1.0 - 0.25 * q * (1.0 - 0.2 * q)));
+            if q > 0.1 {
+                g = (1.0 - f) / q;
+            }
+            e.j = j0 * f + src * g;
         } else {
             e.j = j0 + src - j0 * (a * dt / xb);
         }

@@ -196,6 +196,22 @@ fn build_pipe_with(
     }
 }
 
+/// The innermost cause of a device message (its last line), at most 200 characters:
+/// wgpu's reports carry a multi-line chain of labels and spans a user cannot act on.
+fn innermost_cause(msg: &str) -> String {
+    let line = msg
+        .lines()
+        .rev()
+        .find(|l| !l.trim().is_empty())
+        .unwrap_or("")
+        .trim();
+    let mut out: String = line.chars().take(200).collect();
+    if line.chars().count() > 200 {
+        out.push('…');
+    }
+    out
+}
+
 /// Map `buffer` for reading, wait, and check that the map succeeded.
 fn map_read(device: &wgpu::Device, slice: wgpu::BufferSlice<'_>) -> Result<(), Error> {
     let result: Arc<Mutex<Option<Result<(), wgpu::BufferAsyncError>>>> = Arc::new(Mutex::new(None));
@@ -290,7 +306,7 @@ impl GpuKernels {
                     wgpu::Error::OutOfMemory { .. } => "out of device memory".to_string(),
                     wgpu::Error::Internal { description, .. } => format!("internal: {description}"),
                 };
-                *g = Some(text.split_whitespace().collect::<Vec<_>>().join(" "));
+                *g = Some(text);
             }
         }));
         let features = Features::ALL;
@@ -317,8 +333,15 @@ impl GpuKernels {
         };
         let tile_cap = 64;
         let k = GpuKernels {
-            cells: storage(&device, "cells", 16, wgpu::BufferUsages::COPY_SRC),
-            slot_cap: 0,
+            // One tile from the start: an untouched grid still binds a whole cell (a
+            // smaller buffer fails the binding's minimum size).
+            cells: storage(
+                &device,
+                "cells",
+                (TILE_CELLS as usize * std::mem::size_of::<Cell>()) as u64,
+                wgpu::BufferUsages::COPY_SRC,
+            ),
+            slot_cap: 1,
             read_back: 0,
             contact_params: uniform(
                 &device,
@@ -387,14 +410,16 @@ impl GpuKernels {
             pipes,
             errors,
         };
-        k.check()?;
+        k.check("compiling the soil kernels")?;
         Ok(k)
     }
 
-    fn check(&self) -> Result<(), Error> {
+    /// The first device error since the last check, as one line naming what the program
+    /// was `doing`.
+    fn check(&self, doing: &str) -> Result<(), Error> {
         let mut g = self.errors.lock().unwrap_or_else(|p| p.into_inner());
         match g.take() {
-            Some(msg) => Err(Error::Gpu(msg)),
+            Some(msg) => Err(Error::Gpu(format!("{doing}: {}", innermost_cause(&msg)))),
             None => Ok(()),
         }
     }
@@ -560,7 +585,7 @@ impl GpuKernels {
     fn read_staging(&mut self) -> Result<Vec<f32>, Error> {
         let slice = self.staging.slice(..);
         map_read(&self.device, slice)?;
-        self.check()?;
+        self.check("reading the soil forces back")?;
         let out = {
             let view = slice
                 .get_mapped_range()
@@ -584,7 +609,7 @@ impl GpuKernels {
         if evaluate {
             Ok(Some(self.read_staging()?))
         } else {
-            self.check()?;
+            self.check("stepping the soil (contact, reduce, commit)")?;
             Ok(None)
         }
     }
@@ -625,7 +650,7 @@ impl Kernels for GpuKernels {
         self.cells = new;
         self.slot_cap = cap;
         self.bind = None;
-        self.check()
+        self.check("growing the cell store")
     }
 
     fn write_tiles(&mut self, slots: &[u32], cells: &[Cell]) -> Result<(), Error> {
@@ -645,7 +670,7 @@ impl Kernels for GpuKernels {
             );
             k = e;
         }
-        self.check()
+        self.check("uploading tiles")
     }
 
     fn max_slots(&self) -> usize {
@@ -689,7 +714,7 @@ impl Kernels for GpuKernels {
         self.queue.submit([enc.finish()]);
         let slice = staging.slice(..);
         map_read(&self.device, slice)?;
-        self.check()?;
+        self.check("moving tiles to host memory")?;
         let out = {
             let view = slice
                 .get_mapped_range()
@@ -717,7 +742,7 @@ impl Kernels for GpuKernels {
         self.queue.submit([enc.finish()]);
         let slice = staging.slice(..);
         map_read(&self.device, slice)?;
-        self.check()?;
+        self.check("reading the stored tiles back")?;
         let out = {
             let view = slice
                 .get_mapped_range()
@@ -818,7 +843,7 @@ impl Kernels for GpuKernels {
             }
         }
         self.queue.submit([enc.finish()]);
-        self.check()
+        self.check("moving soil (flow kernels)")
     }
 
     fn render(

@@ -164,7 +164,7 @@ impl GpuKernels {
         };
         b.staging.unmap();
         self.read_back += px * 4 + 16;
-        self.check()?;
+        self.check("rendering the map")?;
         let vmax = if p.vmax <= p.vmin { top } else { p.vmax };
         Ok(RenderedMap {
             width: p.out_w,

@@ -50,6 +50,16 @@ pub struct Cell {
 }
 
 impl Cell {
+    /// Whether every float field is finite.
+    pub fn is_finite(&self) -> bool {
+        [
+            self.z0, self.surf, self.z1, self.p1, self.jx, self.jy, self.jmax, self.ss, self.p,
+            self.z1s, self.zf,
+        ]
+        .iter()
+        .all(|v| v.is_finite())
+    }
+
     /// A virgin cell with its surface at height `z0` [m].
     pub fn virgin(z0: f32) -> Self {
         Cell {

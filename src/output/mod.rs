@@ -1,6 +1,7 @@
 //! Everything a run writes, in the library so every face (CLI, tests, Python) gets the same
 //! files: time series and tables ([`Table`]), `summary.json` ([`summary`]), rut maps
-//! ([`maps`]), plots ([`plots`], drawn by [`picture`]) and exports ([`export`]). Every file
+//! ([`maps`]), plots ([`plots`], drawn by [`picture`]), exports ([`export`]) and saved
+//! states ([`state`]). Every file
 //! is written to a temporary file beside the target and renamed into place, so a crash
 //! never leaves half a file.
 
@@ -10,6 +11,7 @@ pub mod picture;
 pub mod plots;
 pub mod runs;
 pub mod section;
+pub mod state;
 pub mod summary;
 
 use std::io::Write;

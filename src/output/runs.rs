@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use super::summary::{self, write_json};
-use super::{export, maps, plots, Table};
+use super::{export, maps, plots, state, Table};
 use crate::error::Error;
 use crate::render::MapRequest;
 use crate::sim::{Body, Observer, Simulation};
@@ -75,7 +75,7 @@ impl Observer for RunObserver {
         Ok(())
     }
     fn after_step(&mut self, sim: &mut Simulation) -> Result<(), Error> {
-        if sim.clock().steps % 500 == 0 {
+        if sim.clock().steps.is_multiple_of(500) {
             self.bar.set_position((sim.progress() * 1000.0) as u64);
         }
         let (Some(f), Some(v)) = (self.frames.every_s, sim.vehicle_run()) else {
@@ -159,7 +159,7 @@ pub fn vehicle(sim: &mut Simulation, out: &Path, o: RunOutputs) -> Result<Done, 
         super::section::write(sim, x, out)?;
     }
     if let Some(p) = &o.save_state {
-        export::save_state(sim, p)?;
+        state::save_state(sim, p)?;
     }
     let s = summary::vehicle(sim, &rows, wall);
     write_json(&out.join("summary.json"), &s)?;

@@ -65,11 +65,116 @@ impl Check<'_> {
     }
 }
 
+/// How far from the world origin the terrain may reach [m]: positions are f32 on the
+/// device, whose spacing at 1e4 m is 1 mm (a tenth of a 1 cm cell).
+pub const WORLD_M: f32 = 1.0e4;
+
+/// The terrain's extent [x0, x1, y0, y1] [m].
+fn terrain_rect(p: &Params) -> [f32; 4] {
+    let g = &p.grid;
+    [
+        g.x0,
+        g.x0 + g.nx as f32 * g.cell_m,
+        g.y0,
+        g.y0 + g.ny as f32 * g.cell_m,
+    ]
+}
+
+/// Every point of `pts` must lie on the terrain: else `key = value` is out of range, the
+/// allowed range naming the terrain's extent and what had to fit.
+fn on_terrain(
+    c: &Check,
+    p: &Params,
+    key: &str,
+    value: String,
+    what: &str,
+    pts: &[[f32; 2]],
+) -> Result<(), SceneError> {
+    let [x0, x1, y0, y1] = terrain_rect(p);
+    let inside = |q: &[f32; 2]| {
+        q[0].is_finite() && q[1].is_finite() && q[0] >= x0 && q[0] <= x1 && q[1] >= y0 && q[1] <= y1
+    };
+    if let Some(q) = pts.iter().find(|q| !inside(q)) {
+        return Err(SceneError::Range {
+            path: c.path.to_path_buf(),
+            key: key.into(),
+            value,
+            range: format!(
+                "{what} inside the terrain x ∈ [{x0}, {x1}], y ∈ [{y0}, {y1}] m (one is at ({}, {}))",
+                q[0], q[1]
+            ),
+        });
+    }
+    Ok(())
+}
+
+/// Corners of a `len` × `wid` rectangle centred at `c`, turned by `yaw` [rad].
+fn corners(c: [f32; 2], yaw: f32, len: f32, wid: f32) -> [[f32; 2]; 4] {
+    let (s, co) = yaw.sin_cos();
+    let mut out = [[0.0; 2]; 4];
+    for (k, (a, b)) in [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)]
+        .iter()
+        .enumerate()
+    {
+        let (dx, dy) = (a * 0.5 * len, b * 0.5 * wid);
+        out[k] = [c[0] + dx * co - dy * s, c[1] + dx * s + dy * co];
+    }
+    out
+}
+
+/// Each component of `v` in [lo, hi], named `key[i]`.
+fn each(c: &Check, key: &str, v: &[f32], lo: f32, hi: f32) -> Result<(), SceneError> {
+    for (i, x) in v.iter().enumerate() {
+        c.range(&format!("{key}[{i}]"), *x, lo, hi, false)?;
+    }
+    Ok(())
+}
+
+/// The report window must hold at least one output row of the run (vehicle runs, whose rows
+/// are written every `output.every_s` from t = 0 to `sim.duration_s`).
+fn check_window(c: &Check, p: &Params) -> Result<(), SceneError> {
+    let k = &p.clock;
+    let [w0, w1] = p.report_window_s;
+    let every = k.output_every_s as f64;
+    let first = ((w0 as f64 - 1e-6) / every).ceil().max(0.0) * every;
+    if first > (w1.min(k.duration_s) as f64) + 1e-6 {
+        return Err(SceneError::Range {
+            path: c.path.to_path_buf(),
+            key: "report.window_s".into(),
+            value: format!("[{w0}, {w1}]"),
+            range: format!(
+                "a window holding at least one output row: rows every {} s from 0 to sim.duration_s = {} s",
+                k.output_every_s, k.duration_s
+            ),
+        });
+    }
+    Ok(())
+}
+
 /// Check every value of `p` (resolved from `s`) against its allowed range.
 pub fn check(p: &Params, s: &Scene) -> Result<(), SceneError> {
     let c = Check { path: &s.source };
     let t = &s.terrain;
     let (nx, ny) = (p.grid.nx as f32, p.grid.ny as f32);
+    c.range("terrain.size_m[0]", t.size_m[0], 0.0, 2.0 * WORLD_M, true)?;
+    c.range("terrain.size_m[1]", t.size_m[1], 0.0, 2.0 * WORLD_M, true)?;
+    if let Some(o) = t.origin_m {
+        c.range(
+            "terrain.origin_m[0]",
+            o[0],
+            -WORLD_M,
+            WORLD_M - t.size_m[0],
+            false,
+        )?;
+        c.range(
+            "terrain.origin_m[1]",
+            o[1],
+            -WORLD_M,
+            WORLD_M - t.size_m[1],
+            false,
+        )?;
+    }
+    c.range("terrain.height_m", t.height_m, -WORLD_M, WORLD_M, false)?;
     c.range(
         "terrain.size_m / terrain.cell_m (cells)",
         nx * ny,
@@ -112,10 +217,26 @@ pub fn check(p: &Params, s: &Scene) -> Result<(), SceneError> {
             c.range(&format!("plate.targets_pa[{i}]"), *v, 0.0, 1.0e8, false)?;
         }
         c.range("plate.yaw_deg", pl.yaw_deg, -360.0, 360.0, false)?;
+        each(&c, "plate.center_m", &pl.center_m, -WORLD_M, WORLD_M)?;
+        on_terrain(
+            &c,
+            p,
+            "plate.center_m",
+            format!("[{}, {}]", pl.center_m[0], pl.center_m[1]),
+            "the plate's corners",
+            &corners(
+                pl.center_m,
+                pl.yaw_deg.to_radians(),
+                pl.length_m,
+                pl.width_m,
+            ),
+        )?;
     }
     c.range("output.every_s", k.output_every_s, 0.0, 1.0e4, true)?;
     if let (Some(v), Some(vp)) = (&s.vehicle, &p.vehicle) {
         validate_vehicle(&c, v, vp)?;
+        place_vehicle(&c, p, v)?;
+        check_window(&c, p)?;
     }
     if let Some(r) = &p.rig {
         c.range("rig.length_m", r.length_m, 0.0, 100.0, true)?;
@@ -188,6 +309,10 @@ fn check_soil(c: &Check, p: &Params, s: &SoilSpec) -> Result<(), SceneError> {
     if g.shear_model == SHEAR_SSP {
         c.pos("soil.shear.k_omega_m", g.k_omega)?;
         c.range("soil.shear.tau_res_ratio", g.ssp_res_ratio, 0.0, 2.0, false)?;
+        c.range("soil.shear.cpm", g.cpm, -10.0, 10.0, false)?;
+        c.range("soil.shear.cpr", g.cpr, -10.0, 10.0, false)?;
+        c.range("soil.shear.kpm", g.kpm, -100.0, 100.0, false)?;
+        c.range("soil.shear.kpr", g.kpr, -100.0, 100.0, false)?;
     }
     Ok(())
 }
@@ -357,5 +482,64 @@ fn validate_vehicle(
         }
     }
     c.nonneg("vehicle.loads.tow_spring_n_m", v.loads.tow_spring_n_m)?;
+    let l = &v.loads;
+    each(c, "vehicle.loads.constant_n", &l.constant_n, -1.0e8, 1.0e8)?;
+    each(c, "vehicle.loads.tow_n", &l.tow_n, -1.0e8, 1.0e8)?;
+    each(c, "vehicle.loads.hitch_m", &l.hitch_m, -50.0, 50.0)?;
+    c.range(
+        "vehicle.loads.tow_anchor_x_m",
+        l.tow_anchor_x_m,
+        -WORLD_M,
+        WORLD_M,
+        false,
+    )?;
+    each(
+        c,
+        "vehicle.buoyancy_center_m",
+        &v.buoyancy_center_m,
+        -50.0,
+        50.0,
+    )?;
+    each(c, "vehicle.current_mps", &v.current_mps, -20.0, 20.0)?;
+    c.range(
+        "vehicle.start_yaw_deg",
+        v.start_yaw_deg,
+        -360.0,
+        360.0,
+        false,
+    )?;
+    each(c, "vehicle.start_m", &v.start_m, -WORLD_M, WORLD_M)?;
+    for (k, t) in v.tracks.iter().enumerate() {
+        each(
+            c,
+            &format!("vehicle.tracks[{k}].mount_m"),
+            &t.mount_m[..2],
+            -50.0,
+            50.0,
+        )?;
+    }
     Ok(())
+}
+
+/// The vehicle starts with every track's lower run on the terrain.
+fn place_vehicle(c: &Check, p: &Params, v: &VehicleSpec) -> Result<(), SceneError> {
+    let yaw = v.start_yaw_deg.to_radians();
+    let (s, co) = yaw.sin_cos();
+    let mut pts = Vec::new();
+    for t in &v.tracks {
+        let [mx, my, _] = t.mount_m;
+        let centre = [
+            v.start_m[0] + mx * co - my * s,
+            v.start_m[1] + mx * s + my * co,
+        ];
+        pts.extend(corners(centre, yaw, t.length_m, t.width_m));
+    }
+    on_terrain(
+        c,
+        p,
+        "vehicle.start_m",
+        format!("[{}, {}]", v.start_m[0], v.start_m[1]),
+        "every track's lower-run corners (with vehicle.start_yaw_deg and the tracks' mount_m)",
+        &pts,
+    )
 }

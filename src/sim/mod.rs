@@ -98,6 +98,8 @@ pub struct Simulation {
     grid: SoilGrid,
     clock: Clock,
     body: Body,
+    /// Why the run stopped early on a non-finite output (see [`Simulation::step`]).
+    stopped: Option<String>,
 }
 
 impl Simulation {
@@ -111,6 +113,7 @@ impl Simulation {
             params,
             grid,
             body,
+            stopped: None,
         })
     }
 
@@ -147,20 +150,39 @@ impl Simulation {
         }
     }
 
-    /// Advance one step; returns the output row when this step produced one.
+    /// Advance one step; returns the output row when this step produced one. A row with a
+    /// non-finite value is not returned: the run stops, its status naming the first such
+    /// column and the time, so an "ok" run has only finite rows.
     pub fn step(&mut self) -> Result<Option<Vec<f64>>, Error> {
+        if self.stopped.is_some() {
+            return Ok(None);
+        }
         let Simulation {
             params,
             grid,
             clock,
             body,
+            ..
         } = self;
         let driven: &mut dyn Driven = match body {
             Body::Vehicle(v) => v.as_mut(),
             Body::Plate(p) => p,
             Body::Drawbar(d) => d.as_mut(),
         };
-        driven.step(params, grid, clock)
+        let row = driven.step(params, grid, clock)?;
+        if let Some(r) = &row {
+            if let Some(i) = r.iter().position(|v| !v.is_finite()) {
+                let header = self.header();
+                let name = header.get(i).map_or("?", |s| s.as_str());
+                self.stopped = Some(format!(
+                    "stopped at t = {:.3} s: {name} is not finite ({})",
+                    self.time_s(),
+                    r[i]
+                ));
+                return Ok(None);
+            }
+        }
+        Ok(row)
     }
 
     /// Run to the end, handing each row to `obs`. A physical stop (divergence, a track
@@ -199,11 +221,14 @@ impl Simulation {
     }
     /// Whether the run is over.
     pub fn finished(&self) -> bool {
-        self.driven().finished()
+        self.stopped.is_some() || self.driven().finished()
     }
     /// "ok", or why the run stopped early.
     pub fn status(&self) -> &str {
-        self.driven().status()
+        match &self.stopped {
+            Some(s) => s,
+            None => self.driven().status(),
+        }
     }
     /// Simulated time reached [s] (from t = 0; settle not included).
     pub fn time_s(&self) -> f64 {

@@ -239,6 +239,23 @@ impl Driven for VehicleRun {
             return Ok(None);
         }
         let w = grid.step(&fps, dt)?;
+        if let Some(i) = w.iter().position(|x| !x.is_finite()) {
+            self.status = format!(
+                "stopped at t = {t:.3} s: the soil force on track {} is not finite",
+                veh.spec.tracks[i].name
+            );
+            self.done = true;
+            return Ok(None);
+        }
+        // Settled onto nothing: every later row would be a free fall, not a run on soil.
+        if k == 0 && settle_steps > 0 && w.iter().all(|x| x.cells == 0.0) {
+            self.status = format!(
+                "stopped at t = 0.000 s: no track touches the soil after settling ({} s)",
+                p.clock.settle_s
+            );
+            self.done = true;
+            return Ok(None);
+        }
         let tau = if k < 0 { 0.1 * p.clock.settle_s } else { 0.0 };
         let loads = veh.step(&w, t, dt, gravity, tau);
         clock.steps += 1;

@@ -106,3 +106,68 @@ pub struct SoilGpu {
     /// Repose relaxation sweeps per step.
     pub flow_iterations: u32,
 }
+
+impl SoilGpu {
+    /// Whether this is a soil record the kernels can run: known model ids, finite values,
+    /// rs in (0, 1], flow fraction in [0, 1]. For records read from files (saved states).
+    pub fn check_record(&self) -> Result<(), String> {
+        let ids = [
+            ("pressure_model", self.pressure_model, PRESSURE_PEAT),
+            ("reload_law", self.reload_law, RELOAD_RUTTED),
+            ("shear_model", self.shear_model, SHEAR_SSP),
+            ("slip_sinkage", self.slip_sinkage, SLIP_BAEK),
+            ("residual_on_sheared", self.residual_on_sheared, 1),
+            ("bulldozing", self.bulldozing, BULLDOZING_PASSIVE),
+            ("flow_iterations", self.flow_iterations, 1000),
+        ];
+        for (name, v, max) in ids {
+            if v > max {
+                return Err(format!("{name} = {v}; allowed 0…{max}"));
+            }
+        }
+        let floats = [
+            ("kc", self.kc),
+            ("kphi", self.kphi),
+            ("n", self.n),
+            ("rs", self.rs),
+            ("kcr", self.kcr),
+            ("kphir", self.kphir),
+            ("kp", self.kp),
+            ("mm", self.mm),
+            ("c", self.c),
+            ("tan_phi", self.tan_phi),
+            ("tan_phir", self.tan_phir),
+            ("k_jh", self.k_jh),
+            ("kr", self.kr),
+            ("kw", self.kw),
+            ("k_omega", self.k_omega),
+            ("ssp_res_ratio", self.ssp_res_ratio),
+            ("cpm", self.cpm),
+            ("cpr", self.cpr),
+            ("kpm", self.kpm),
+            ("kpr", self.kpr),
+            ("sheared_after_m", self.sheared_after_m),
+            ("mat_thickness_m", self.mat_thickness_m),
+            ("passive_c", self.passive_c),
+            ("passive_g", self.passive_g),
+            ("passive_cr", self.passive_cr),
+            ("passive_gr", self.passive_gr),
+            ("flow_fraction", self.flow_fraction),
+            ("tan_repose", self.tan_repose),
+            ("flow_band_m", self.flow_band_m),
+        ];
+        if let Some((name, v)) = floats.iter().find(|(_, v)| !v.is_finite()) {
+            return Err(format!("{name} = {v}; must be finite"));
+        }
+        if !(self.rs > 0.0 && self.rs <= 1.0) {
+            return Err(format!("rs = {}; allowed (0, 1]", self.rs));
+        }
+        if !(0.0..=1.0).contains(&self.flow_fraction) {
+            return Err(format!(
+                "flow_fraction = {}; allowed [0, 1]",
+                self.flow_fraction
+            ));
+        }
+        Ok(())
+    }
+}

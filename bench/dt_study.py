@@ -1,0 +1,119 @@
+#!/usr/bin/env python3
+"""How large may sim.dt_s be? Runs a scene at several time steps and compares every summary
+mean with the smallest step's run.
+
+    python3 bench/dt_study.py [--scene scenes/xia2023_four_track.toml] [--adapter cpu]
+                              [--dt 0.001,0.002,0.004] [--set KEY=VALUE ...] [--out DIR]
+                              [--compare-only]
+
+A mean agrees when |m(dt) - m(ref)| <= 0.5 % of max(|m(ref)|, floor): the floor keeps
+quantities whose mean is near zero in a symmetric run (lateral offset, roll, yaw, the
+grid's net drawbar) from being judged by their relative round-off. Floors, by unit:
+forces 1 % of the vehicle's total mean normal load, torques that force times 0.1 m,
+angles 1 degree, lengths and sinkages 1 cm, slips 0.001, times 1 s.
+Writes DIR/dt_study.json and prints a table (Markdown). Needs the release binary
+(cargo build --release).
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def flat(d, pre=""):
+    out = {}
+    for k, v in d.items():
+        if isinstance(v, dict):
+            out.update(flat(v, pre + k + "."))
+        elif isinstance(v, (int, float)) and not isinstance(v, bool):
+            out[pre + k] = float(v)
+    return out
+
+
+def floor_of(key, load_n):
+    leaf = key.rsplit(".", 1)[-1]
+    if leaf.endswith("_N"):
+        return 0.01 * load_n
+    if leaf.endswith("_Nm"):
+        return 0.001 * load_n
+    if leaf.endswith("_deg"):
+        return 1.0
+    if leaf.endswith("_m"):
+        return 1e-2
+    if leaf == "slip":
+        return 1e-3
+    if leaf.endswith("_s"):
+        return 1.0
+    return 0.0
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--scene", default=os.path.join(ROOT, "scenes/xia2023_four_track.toml"))
+    ap.add_argument("--adapter", default="cpu")
+    ap.add_argument("--dt", default="0.001,0.002,0.004")
+    ap.add_argument("--set", action="append", default=[])
+    ap.add_argument("--out", default=os.path.join(ROOT, "target/dt_study"))
+    ap.add_argument("--tolerance", type=float, default=0.005)
+    ap.add_argument("--compare-only", action="store_true",
+                    help="compare runs already in --out (DIR/<dt>/summary.json)")
+    a = ap.parse_args()
+    dts = [s.strip() for s in a.dt.split(",") if s.strip()]
+    exe = os.path.join(ROOT, "target/release/rutgrid")
+    walls = {}
+    for dt in dts:
+        out = os.path.join(a.out, dt)
+        if a.compare_only:
+            continue
+        cmd = [exe, "run", a.scene, "--adapter", a.adapter, "--quiet", "--out", out,
+               "--set", f"sim.dt_s={dt}"]
+        for s in a.set:
+            cmd += ["--set", s]
+        t = time.time()
+        r = subprocess.run(cmd, capture_output=True, text=True)
+        walls[dt] = time.time() - t
+        if r.returncode != 0:
+            sys.exit(f"dt {dt}: {r.stderr.strip()}")
+    runs = {dt: json.load(open(os.path.join(a.out, dt, "summary.json"))) for dt in dts}
+    ref_dt = min(dts, key=float)
+    ref = flat(runs[ref_dt]["mean"])
+    load = sum(v for k, v in ref.items() if k.endswith(".normal_N"))
+    rows = []
+    for dt in dts:
+        m = flat(runs[dt]["mean"])
+        worst = (0.0, "")
+        for k, v in ref.items():
+            if k not in m:
+                continue
+            err = abs(m[k] - v) / max(abs(v), floor_of(k, load), 1e-300)
+            if err > worst[0]:
+                worst = (err, k)
+        rows.append({
+            "dt_s": float(dt),
+            "status": runs[dt].get("status"),
+            "steps": runs[dt].get("steps"),
+            "wall_s": walls.get(dt, runs[dt].get("wall_time_s")),
+            "worst_error": worst[0],
+            "worst_quantity": worst[1],
+            "agrees": worst[0] <= a.tolerance,
+        })
+    safe = max((r["dt_s"] for r in rows if r["agrees"]), default=None)
+    result = {"scene": os.path.basename(a.scene), "adapter": a.adapter, "reference_dt_s": float(ref_dt),
+              "tolerance": a.tolerance, "sets": a.set, "runs": rows, "largest_agreeing_dt_s": safe}
+    os.makedirs(a.out, exist_ok=True)
+    with open(os.path.join(a.out, "dt_study.json"), "w") as f:
+        json.dump(result, f, indent=2)
+    print("| dt [s] | steps | wall [s] | worst error | quantity | within tolerance |")
+    print("|---|---|---|---|---|---|")
+    for r in rows:
+        print(f"| {r['dt_s']} | {r['steps']} | {r['wall_s']:.1f} | {100 * r['worst_error']:.3f} % "
+              f"| {r['worst_quantity']} | {'yes' if r['agrees'] else 'no'} |")
+    print(f"largest dt within {100 * a.tolerance:.1f} %: {safe}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,368 @@
+//! Saved grid states (`run --save-state`, read by `rutgrid render`): format version 3.
+//!
+//! Layout, all little-endian:
+//!
+//! | bytes | content |
+//! |---|---|
+//! | 8 | magic `RUTGRIDS` |
+//! | 4 | format version (u32, [`STATE_VERSION`]) |
+//! | 4 | reserved, 0 |
+//! | 8 | header length H (u64) |
+//! | 8 | payload length (u64): H + tile table + cells, = file length − 40 |
+//! | 8 | CRC-32 of the payload (u64, high half 0) |
+//! | H | JSON header: scene, grid (nx, ny, cell_m, x0, y0), stored tile count, surface, soil |
+//! | 4·T | tile table: for each of the grid's T tiles, its index among the stored tiles or 0xFFFFFFFF |
+//! | 12 288·S | the S stored tiles, 256 cells of 48 bytes each ([`Cell`]) |
+//!
+//! Reading computes every size in u64 with overflow checks and against the file's length
+//! before allocating, verifies the checksum, and range-checks every field, so truncated,
+//! padded, forged or foreign files are refused in one line. A grid with no stored tile (an
+//! untouched terrain) is a valid state.
+
+use std::path::Path;
+
+use super::write_atomic;
+use crate::error::Error;
+use crate::grid::tiles::{NO_SLOT, TILE_ID_MASK};
+use crate::grid::{Cell, GridSpec, InitialSurface, TILE, TILE_CELLS};
+use crate::kernels::Kernels;
+use crate::render::{MapRequest, RenderedMap};
+use crate::scene::validate::WORLD_M;
+use crate::sim::Simulation;
+use crate::soil::SoilGpu;
+use crate::soil_grid::SoilGrid;
+
+const MAGIC: &[u8; 8] = b"RUTGRIDS";
+/// The state format this build writes and reads.
+pub const STATE_VERSION: u32 = 3;
+const PREFIX: usize = 40;
+/// Largest grid a state may describe (cells), as a scene may (`terrain.size_m / cell_m`).
+const MAX_CELLS: u64 = 400_000_000;
+
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct StateHeader {
+    scene: String,
+    nx: u32,
+    ny: u32,
+    cell_m: f32,
+    x0: f32,
+    y0: f32,
+    stored_tiles: u64,
+    surface: SurfaceRecord,
+    /// The kernels' soil record as words (fields recomputed from the cells need it).
+    soil: Vec<u32>,
+}
+
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+enum SurfaceRecord {
+    Flat(f32),
+    Plane(f32, f32, f32),
+    Heightmap {
+        width: u32,
+        height: u32,
+        scale: f32,
+        offset: f32,
+        values: Vec<u16>,
+    },
+}
+
+/// Save the simulation's grid (stored tiles, tile table, geometry, original surface, soil)
+/// to `path`, atomically.
+pub fn save_state(sim: &mut Simulation, path: &Path) -> Result<(), Error> {
+    let spec = *sim.grid().spec();
+    let surface = match sim.grid().surface().clone() {
+        InitialSurface::Flat { height } => SurfaceRecord::Flat(height),
+        InitialSurface::Plane {
+            height,
+            tan_x,
+            tan_y,
+        } => SurfaceRecord::Plane(height, tan_x, tan_y),
+        InitialSurface::Heightmap {
+            values,
+            width,
+            height,
+            scale,
+            offset,
+        } => SurfaceRecord::Heightmap {
+            width,
+            height,
+            scale,
+            offset,
+            values,
+        },
+    };
+    let (table, stored) = sim.stored()?;
+    let header = StateHeader {
+        scene: sim.params().name.clone(),
+        nx: spec.nx,
+        ny: spec.ny,
+        cell_m: spec.cell_m,
+        x0: spec.x0,
+        y0: spec.y0,
+        stored_tiles: (stored.len() / TILE_CELLS as usize) as u64,
+        surface,
+        soil: bytemuck::cast_slice(bytemuck::bytes_of(sim.grid().soil())).to_vec(),
+    };
+    let json = serde_json::to_vec(&header).map_err(|e| Error::Io {
+        path: path.to_path_buf(),
+        source: e.into(),
+    })?;
+    let mut payload =
+        Vec::with_capacity(json.len() + table.len() * 4 + std::mem::size_of_val(&stored[..]));
+    payload.extend_from_slice(&json);
+    payload.extend_from_slice(bytemuck::cast_slice(&table));
+    payload.extend_from_slice(bytemuck::cast_slice(&stored));
+    let mut out = Vec::with_capacity(PREFIX + payload.len());
+    out.extend_from_slice(MAGIC);
+    out.extend_from_slice(&STATE_VERSION.to_le_bytes());
+    out.extend_from_slice(&0u32.to_le_bytes());
+    out.extend_from_slice(&(json.len() as u64).to_le_bytes());
+    out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+    out.extend_from_slice(&(crc32fast::hash(&payload) as u64).to_le_bytes());
+    out.extend_from_slice(&payload);
+    write_atomic(path, &out)
+}
+
+/// A saved state: the grid geometry, its original surface, scene name, tile table and cells.
+#[derive(Debug)]
+pub struct SavedState {
+    /// Scene name.
+    pub scene: String,
+    /// Geometry.
+    pub spec: GridSpec,
+    /// Original surface.
+    pub surface: InitialSurface,
+    /// Tile id → index into `cells` (256 cells per index), or `NO_SLOT`.
+    pub table: Vec<u32>,
+    /// Stored cells, 256 per stored tile.
+    pub cells: Vec<Cell>,
+    /// The soil the state was made with.
+    pub soil: SoilGpu,
+}
+
+fn u64_at(b: &[u8], at: usize) -> u64 {
+    u64::from_le_bytes(b[at..at + 8].try_into().expect("8 bytes"))
+}
+
+/// Read and verify a state written by [`save_state`].
+pub fn load_state(path: &Path) -> Result<SavedState, Error> {
+    let bytes = std::fs::read(path).map_err(|e| Error::Io {
+        path: path.to_path_buf(),
+        source: e,
+    })?;
+    parse_state(&bytes).map_err(|reason| Error::BadState {
+        path: path.to_path_buf(),
+        reason,
+    })
+}
+
+/// [`load_state`] on bytes in memory; the error says in one line what is wrong.
+pub fn parse_state(bytes: &[u8]) -> Result<SavedState, String> {
+    if bytes.len() < 8 || &bytes[..8] != MAGIC {
+        return Err("not a rutgrid state file (bad magic)".into());
+    }
+    if bytes.len() < PREFIX {
+        return Err(format!(
+            "truncated: {} bytes, shorter than the {PREFIX}-byte prefix",
+            bytes.len()
+        ));
+    }
+    let version = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"));
+    if version != STATE_VERSION {
+        return Err(format!(
+            "format version {version}; this build reads version {STATE_VERSION} (save the state again)"
+        ));
+    }
+    let header_len = u64_at(bytes, 16);
+    let payload_len = u64_at(bytes, 24);
+    let crc = u64_at(bytes, 32);
+    let actual = (bytes.len() - PREFIX) as u64;
+    if payload_len != actual {
+        return Err(format!(
+            "{} after the prefix: the prefix says {payload_len} (truncated or padded)",
+            plural(actual, "byte")
+        ));
+    }
+    if header_len > payload_len {
+        return Err(format!(
+            "header length {header_len} exceeds the payload of {payload_len} bytes"
+        ));
+    }
+    let payload = &bytes[PREFIX..];
+    if crc > u32::MAX as u64 || crc32fast::hash(payload) as u64 != crc {
+        return Err("checksum mismatch: the file is corrupt".into());
+    }
+    let hl = header_len as usize;
+    let h: StateHeader = serde_json::from_slice(&payload[..hl])
+        .map_err(|e| format!("header: {}", first_line(&e.to_string())))?;
+    // Every size in u64, checked before anything is allocated from it.
+    if h.nx == 0 || h.ny == 0 {
+        return Err(format!("grid of {} × {} cells", h.nx, h.ny));
+    }
+    let cells_total = h.nx as u64 * h.ny as u64;
+    if cells_total > MAX_CELLS {
+        return Err(format!(
+            "grid of {} × {} cells exceeds {MAX_CELLS} cells",
+            h.nx, h.ny
+        ));
+    }
+    let n_tiles = (h.nx as u64).div_ceil(TILE as u64) * (h.ny as u64).div_ceil(TILE as u64);
+    if n_tiles > TILE_ID_MASK as u64 {
+        return Err(format!("{n_tiles} tiles exceed {TILE_ID_MASK}"));
+    }
+    if h.stored_tiles > n_tiles {
+        return Err(format!(
+            "{} stored tiles in a grid of {n_tiles} tiles",
+            h.stored_tiles
+        ));
+    }
+    let tile_bytes = (TILE_CELLS as usize * std::mem::size_of::<Cell>()) as u64;
+    let expect = (hl as u64)
+        .checked_add(n_tiles * 4)
+        .and_then(|v| v.checked_add(h.stored_tiles.checked_mul(tile_bytes)?))
+        .ok_or("sizes overflow")?;
+    if expect != payload_len {
+        return Err(format!(
+            "payload of {payload_len} bytes, the header describes {expect} ({n_tiles} tiles, {} stored)",
+            h.stored_tiles
+        ));
+    }
+    if !(h.cell_m.is_finite() && (0.0005..=1.0).contains(&h.cell_m)) {
+        return Err(format!("cell_m = {}; allowed [0.0005, 1] m", h.cell_m));
+    }
+    let (x1, y1) = (h.x0 + h.nx as f32 * h.cell_m, h.y0 + h.ny as f32 * h.cell_m);
+    for (name, v) in [
+        ("x0", h.x0),
+        ("y0", h.y0),
+        ("x0 + nx·cell_m", x1),
+        ("y0 + ny·cell_m", y1),
+    ] {
+        if !(v.is_finite() && v.abs() <= WORLD_M) {
+            return Err(format!("{name} = {v}; allowed [-{WORLD_M}, {WORLD_M}] m"));
+        }
+    }
+    let surface = match h.surface {
+        SurfaceRecord::Flat(height) => {
+            finite_in("surface height", height, WORLD_M)?;
+            InitialSurface::Flat { height }
+        }
+        SurfaceRecord::Plane(height, tan_x, tan_y) => {
+            finite_in("surface height", height, WORLD_M)?;
+            finite_in("surface tan_x", tan_x, 2.0)?;
+            finite_in("surface tan_y", tan_y, 2.0)?;
+            InitialSurface::Plane {
+                height,
+                tan_x,
+                tan_y,
+            }
+        }
+        SurfaceRecord::Heightmap {
+            width,
+            height,
+            scale,
+            offset,
+            values,
+        } => {
+            if width == 0 || height == 0 || values.len() as u64 != width as u64 * height as u64 {
+                return Err(format!(
+                    "heightmap of {width} × {height} px with {} values",
+                    values.len()
+                ));
+            }
+            finite_in("heightmap scale", scale, WORLD_M)?;
+            finite_in("heightmap offset", offset, WORLD_M)?;
+            InitialSurface::Heightmap {
+                values,
+                width,
+                height,
+                scale,
+                offset,
+            }
+        }
+    };
+    if h.soil.len() * 4 != std::mem::size_of::<SoilGpu>() {
+        return Err(format!(
+            "soil record of {} words, this build's has {}",
+            h.soil.len(),
+            std::mem::size_of::<SoilGpu>() / 4
+        ));
+    }
+    let soil: SoilGpu = bytemuck::pod_read_unaligned(bytemuck::cast_slice(&h.soil));
+    soil.check_record()
+        .map_err(|e| format!("soil record: {e}"))?;
+    let t0 = hl;
+    let c0 = t0 + n_tiles as usize * 4;
+    let table: Vec<u32> = payload[t0..c0]
+        .chunks_exact(4)
+        .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+        .collect();
+    let mut seen = vec![false; h.stored_tiles as usize];
+    for (t, &s) in table.iter().enumerate() {
+        if s == NO_SLOT {
+            continue;
+        }
+        match seen.get_mut(s as usize) {
+            Some(v) if !*v => *v = true,
+            Some(_) => return Err(format!("tile table: stored tile {s} named twice")),
+            None => {
+                return Err(format!(
+                    "tile table: tile {t} points at stored tile {s} of {}",
+                    h.stored_tiles
+                ))
+            }
+        }
+    }
+    if let Some(s) = seen.iter().position(|v| !v) {
+        return Err(format!("tile table: stored tile {s} belongs to no tile"));
+    }
+    let cells: Vec<Cell> = bytemuck::pod_collect_to_vec(&payload[c0..]);
+    if let Some(i) = cells.iter().position(|c| !c.is_finite()) {
+        return Err(format!(
+            "stored tile {} holds a non-finite cell value",
+            i / TILE_CELLS as usize
+        ));
+    }
+    Ok(SavedState {
+        scene: h.scene,
+        spec: GridSpec {
+            nx: h.nx,
+            ny: h.ny,
+            cell_m: h.cell_m,
+            x0: h.x0,
+            y0: h.y0,
+        },
+        surface,
+        table,
+        cells,
+        soil,
+    })
+}
+
+fn finite_in(name: &str, v: f32, max: f32) -> Result<(), String> {
+    if v.is_finite() && v.abs() <= max {
+        Ok(())
+    } else {
+        Err(format!("{name} = {v}; allowed [-{max}, {max}]"))
+    }
+}
+
+fn plural(n: u64, what: &str) -> String {
+    format!("{n} {what}{}", if n == 1 { "" } else { "s" })
+}
+
+fn first_line(s: &str) -> String {
+    s.lines().next().unwrap_or("").chars().take(200).collect()
+}
+
+/// Render a saved state on `kernels` (the state's grid, stored tiles loaded).
+pub fn render_state(
+    st: &SavedState,
+    kernels: Box<dyn Kernels>,
+    req: &MapRequest,
+) -> Result<RenderedMap, Error> {
+    let mut grid = SoilGrid::new(st.spec, st.soil, &st.surface, kernels)?;
+    grid.load_tiles(&st.table, &st.cells)?;
+    grid.render(req)
+}

@@ -1,0 +1,794 @@
+//! Nothing bad gets in: one test per class of bad input (values the validator did not look
+//! at, inputs that mean nothing, forged or damaged state files, runs that would report
+//! non-finite numbers), plus fuzz properties over the scene and state parsers and the CLI.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+use common::*;
+use proptest::prelude::*;
+use rutgrid::error::Error;
+use rutgrid::kernels::{BackendInfo, StepInputs};
+use rutgrid::output::state::{parse_state, render_state, save_state};
+use rutgrid::render::{MapRequest, RenderParams, RenderedMap};
+use rutgrid::soil::SoilGpu;
+use rutgrid::{Kernels, Params, Simulation};
+
+fn scene(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenes")
+        .join(name)
+}
+
+fn load(name: &str, sets: &[&str]) -> Result<Params, Error> {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    Params::load(&scene(name), &sets)
+}
+
+/// `sets` on scene `name` are refused in one line naming the file, `key` and the range.
+fn refused(name: &str, sets: &[&str], key: &str, also: &str) {
+    let e = load(name, sets)
+        .err()
+        .unwrap_or_else(|| panic!("{sets:?} accepted"));
+    let msg = e.to_string();
+    assert_eq!(msg.lines().count(), 1, "{msg}");
+    for m in [name, key, also] {
+        assert!(msg.contains(m), "{sets:?}: {msg:?} lacks {m:?}");
+    }
+}
+
+/// Every float key the validator used to skip is checked: non-finite and absurd values,
+/// each naming its key path and the allowed range.
+#[test]
+fn every_float_key_is_range_checked() {
+    let xia = "xia2023_four_track.toml";
+    let cases: &[(&str, &[&str], &str)] = &[
+        (xia, &["terrain.origin_m=[nan, 0.0]"], "terrain.origin_m[0]"),
+        (xia, &["terrain.origin_m=[0.0, 1e9]"], "terrain.origin_m[1]"),
+        (xia, &["terrain.height_m=inf"], "terrain.height_m"),
+        (xia, &["vehicle.start_m=[nan, 0.0]"], "vehicle.start_m[0]"),
+        (xia, &["vehicle.start_yaw_deg=nan"], "vehicle.start_yaw_deg"),
+        (
+            xia,
+            &["vehicle.tracks[1].mount_m=[nan, 0.8, -0.7995]"],
+            "vehicle.tracks[1].mount_m[0]",
+        ),
+        (
+            xia,
+            &["vehicle.current_mps=[inf, 0.0]"],
+            "vehicle.current_mps[0]",
+        ),
+        (
+            xia,
+            &["vehicle.buoyancy_center_m=[0.0, 0.0, nan]"],
+            "vehicle.buoyancy_center_m[2]",
+        ),
+        (
+            xia,
+            &["vehicle.loads.hitch_m=[nan, 0.0, 0.0]"],
+            "vehicle.loads.hitch_m[0]",
+        ),
+        (
+            xia,
+            &["vehicle.loads.tow_n=[1e12, 0.0, 0.0]"],
+            "vehicle.loads.tow_n[0]",
+        ),
+        (
+            xia,
+            &["vehicle.loads.constant_n=[0.0, nan, 0.0]"],
+            "vehicle.loads.constant_n[1]",
+        ),
+        (
+            xia,
+            &["vehicle.loads.tow_anchor_x_m=-inf"],
+            "vehicle.loads.tow_anchor_x_m",
+        ),
+        (
+            "xia2023_plate.toml",
+            &["plate.center_m=[nan, 0.0]"],
+            "plate.center_m[0]",
+        ),
+    ];
+    for (name, sets, key) in cases {
+        refused(name, sets, key, "allowed");
+    }
+    let ssp = [
+        "soil.shear.model=ssp",
+        "soil.shear.k_omega_m=0.02",
+        "soil.shear.tau_res_ratio=0.5",
+        "soil.shear.cpm=0.2",
+        "soil.shear.cpr=0.3",
+        "soil.shear.kpm=1.0",
+        "soil.shear.kpr=1.0",
+    ];
+    assert!(load("xia2023_plate.toml", &ssp).is_ok(), "a valid SSP soil");
+    for (k, bad) in [
+        ("cpm", "nan"),
+        ("cpr", "inf"),
+        ("kpm", "1e6"),
+        ("kpr", "-inf"),
+    ] {
+        let mut sets = ssp.to_vec();
+        let s = format!("soil.shear.{k}={bad}");
+        sets.push(&s);
+        refused(
+            "xia2023_plate.toml",
+            &sets,
+            &format!("soil.shear.{k}"),
+            "allowed",
+        );
+    }
+}
+
+/// Inputs that mean nothing: a vehicle or plate off the terrain, a report window outside
+/// the run, a map region off the terrain.
+#[test]
+fn inputs_that_select_nothing_are_refused() {
+    let xia = "xia2023_four_track.toml";
+    refused(
+        xia,
+        &["vehicle.start_m=[24.0, 0.0]"],
+        "vehicle.start_m",
+        "inside the terrain",
+    );
+    refused(
+        xia,
+        &["vehicle.start_yaw_deg=90.0"],
+        "vehicle.start_m",
+        "inside the terrain",
+    );
+    refused(
+        "xia2023_plate.toml",
+        &["plate.center_m=[5.0, 0.0]"],
+        "plate.center_m",
+        "inside the terrain",
+    );
+    refused(
+        xia,
+        &["report.window_s=[50.0, 60.0]"],
+        "report.window_s",
+        "at least one output row",
+    );
+    refused(
+        xia,
+        &["report.window_s=[10.01, 10.02]", "output.every_s=0.1"],
+        "report.window_s",
+        "at least one output row",
+    );
+    assert!(
+        load(xia, &["report.window_s=[40.0, 100.0]"]).is_ok(),
+        "overlapping windows are fine"
+    );
+    // A region entirely off the terrain, refused before the run starts.
+    let t = Instant::now();
+    let out = std::env::temp_dir().join(format!("rutgrid-rob-region-{}", std::process::id()));
+    let o = Command::new(env!("CARGO_BIN_EXE_rutgrid"))
+        .args([
+            "run",
+            scene(xia).to_str().unwrap(),
+            "--adapter",
+            "cpu",
+            "--quiet",
+        ])
+        .args(["--region", "100:101:0:1", "--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains("--region") && err.contains("outside the terrain"),
+        "{err}"
+    );
+    assert!(
+        t.elapsed() < Duration::from_secs(10),
+        "refused only after running"
+    );
+    assert!(!out.join("timeseries.csv").exists());
+}
+
+/// Kernels that corrupt the soil force on the first footprint from step `after` on (to
+/// exercise the run's own checks; the CPU twin does the work).
+struct Corrupt {
+    inner: Box<dyn Kernels>,
+    after: u32,
+    steps: u32,
+    slot: usize,
+}
+
+impl Corrupt {
+    fn spoil(&mut self, mut w: Vec<f32>) -> Vec<f32> {
+        self.steps += 1;
+        if self.steps > self.after {
+            w[self.slot] = f32::NAN;
+        }
+        w
+    }
+}
+
+impl Kernels for Corrupt {
+    fn reserve_slots(&mut self, slots: usize) -> Result<(), Error> {
+        self.inner.reserve_slots(slots)
+    }
+    fn write_tiles(&mut self, slots: &[u32], cells: &[rutgrid::grid::Cell]) -> Result<(), Error> {
+        self.inner.write_tiles(slots, cells)
+    }
+    fn read_slots(&mut self, n: usize) -> Result<Vec<rutgrid::grid::Cell>, Error> {
+        self.inner.read_slots(n)
+    }
+    fn read_tiles(&mut self, slots: &[u32]) -> Result<Vec<rutgrid::grid::Cell>, Error> {
+        self.inner.read_tiles(slots)
+    }
+    fn max_slots(&self) -> usize {
+        self.inner.max_slots()
+    }
+    fn evaluate(&mut self, i: &StepInputs) -> Result<Vec<f32>, Error> {
+        let w = self.inner.evaluate(i)?;
+        Ok(self.spoil(w))
+    }
+    fn commit(&mut self, i: &StepInputs) -> Result<(), Error> {
+        self.inner.commit(i)
+    }
+    fn step(&mut self, i: &StepInputs) -> Result<Vec<f32>, Error> {
+        let w = self.inner.step(i)?;
+        Ok(self.spoil(w))
+    }
+    fn flow(
+        &mut self,
+        i: &StepInputs,
+        table: &[u32],
+        changed: bool,
+        deposit: bool,
+        iterations: u32,
+    ) -> Result<(), Error> {
+        self.inner.flow(i, table, changed, deposit, iterations)
+    }
+    fn render(
+        &mut self,
+        p: &RenderParams,
+        table: &[u32],
+        lut: &[u32],
+        soil: &SoilGpu,
+    ) -> Result<RenderedMap, Error> {
+        self.inner.render(p, table, lut, soil)
+    }
+    fn describe(&self) -> BackendInfo {
+        self.inner.describe()
+    }
+}
+
+fn coarse_xia(sets: &[&str]) -> Params {
+    let mut all = vec![
+        "terrain.cell_m=0.05",
+        "sim.dt_s=0.004",
+        "sim.settle_s=1.0",
+        "sim.duration_s=2.0",
+        "report.window_s=[0.0, 2.0]",
+    ];
+    all.extend_from_slice(sets);
+    scene_with("xia2023_four_track.toml", &all)
+}
+
+/// A non-finite soil force stops the run, naming the track and the time; the rows before
+/// it are all finite, and the status is not "ok".
+#[test]
+fn a_non_finite_soil_force_stops_the_run_and_names_it() {
+    let k = Corrupt {
+        inner: cpu_kernels(),
+        after: 400,
+        steps: 0,
+        slot: rutgrid::wrench::W_FZ,
+    };
+    let mut sim = Simulation::vehicle(coarse_xia(&[]), Box::new(k)).unwrap();
+    let rows = sim.record().unwrap();
+    let status = sim.status().to_string();
+    assert!(
+        status.starts_with("stopped at t = ")
+            && status.contains("soil force on track front_left is not finite"),
+        "{status}"
+    );
+    assert!(!rows.is_empty());
+    assert!(rows.iter().flatten().all(|v| v.is_finite()));
+}
+
+/// A plate whose force turns non-finite: the row check stops the run, naming the column.
+#[test]
+fn a_non_finite_row_stops_the_run_and_names_the_column() {
+    let k = Corrupt {
+        inner: cpu_kernels(),
+        after: 20,
+        steps: 0,
+        slot: rutgrid::wrench::W_FZ,
+    };
+    let p = scene_with(
+        "xia2023_plate.toml",
+        &["terrain.cell_m=0.02", "plate.rate_mps=0.2"],
+    );
+    let mut sim = Simulation::plate(p, Box::new(k)).unwrap();
+    let rows = sim.record().unwrap();
+    let status = sim.status();
+    assert!(
+        status.contains("is not finite") && status.contains("stopped at t = "),
+        "{status}"
+    );
+    assert!(rows.iter().flatten().all(|v| v.is_finite()));
+}
+
+/// A vehicle lifted off the ground by its loads is reported as not touching the soil,
+/// not as an "ok" run.
+#[test]
+fn a_vehicle_that_never_touches_the_soil_is_reported() {
+    let p = coarse_xia(&["vehicle.loads.constant_n=[0.0, 0.0, 1.0e7]"]);
+    let mut sim = Simulation::vehicle(p, cpu_kernels()).unwrap();
+    sim.record().unwrap();
+    assert!(
+        sim.status()
+            .contains("no track touches the soil after settling"),
+        "{}",
+        sim.status()
+    );
+}
+
+/// A valid state: a short coarse run's saved grid, and an untouched one.
+fn saved_state(steps: bool) -> Vec<u8> {
+    let p = coarse_xia(&["sim.duration_s=0.2"]);
+    let mut sim = Simulation::vehicle(p, cpu_kernels()).unwrap();
+    if steps {
+        sim.record().unwrap();
+    }
+    let path =
+        std::env::temp_dir().join(format!("rutgrid-rob-{}-{steps}.state", std::process::id()));
+    save_state(&mut sim, &path).unwrap();
+    let b = std::fs::read(&path).unwrap();
+    let _ = std::fs::remove_file(&path);
+    b
+}
+
+/// Re-seal a payload edit: recompute the prefix's lengths and checksum, as a forger would.
+fn reseal(mut b: Vec<u8>) -> Vec<u8> {
+    let payload_len = (b.len() - 40) as u64;
+    b[24..32].copy_from_slice(&payload_len.to_le_bytes());
+    let crc = crc32fast::hash(&b[40..]) as u64;
+    b[32..40].copy_from_slice(&crc.to_le_bytes());
+    b
+}
+
+/// The JSON header of a state and the rest of its payload.
+fn split_header(b: &[u8]) -> (serde_json::Value, Vec<u8>) {
+    let hl = u64::from_le_bytes(b[16..24].try_into().unwrap()) as usize;
+    (
+        serde_json::from_slice(&b[40..40 + hl]).unwrap(),
+        b[40 + hl..].to_vec(),
+    )
+}
+
+fn with_header(b: &[u8], h: &serde_json::Value, rest: &[u8]) -> Vec<u8> {
+    let json = serde_json::to_vec(h).unwrap();
+    let mut out = b[..40].to_vec();
+    out[16..24].copy_from_slice(&(json.len() as u64).to_le_bytes());
+    out.extend_from_slice(&json);
+    out.extend_from_slice(rest);
+    reseal(out)
+}
+
+fn refuse_state(b: &[u8], must: &str) {
+    let t = Instant::now();
+    let e = parse_state(b)
+        .err()
+        .unwrap_or_else(|| panic!("accepted ({must})"));
+    assert!(t.elapsed() < Duration::from_secs(2), "slow refusal: {e}");
+    assert_eq!(e.lines().count(), 1, "{e}");
+    assert!(e.contains(must), "{e:?} lacks {must:?}");
+}
+
+/// Truncated, padded, bit-flipped, forged and foreign state files are refused in one line;
+/// the crafted 2^20 × 2^20 grid with one tile no longer passes as a tiny one.
+#[test]
+fn damaged_and_forged_states_are_refused() {
+    let good = saved_state(true);
+    assert!(parse_state(&good).is_ok());
+    refuse_state(&good[..good.len() - 1], "truncated or padded");
+    refuse_state(&good[..30], "truncated");
+    let mut padded = good.clone();
+    padded.push(0);
+    refuse_state(&padded, "truncated or padded");
+    let mut flipped = good.clone();
+    let at = flipped.len() - 100;
+    flipped[at] ^= 0x10;
+    refuse_state(&flipped, "checksum");
+    refuse_state(b"PK\x03\x04 not a state at all, a zip file", "bad magic");
+    let mut v2 = good.clone();
+    v2[8..12].copy_from_slice(&2u32.to_le_bytes());
+    refuse_state(&v2, "format version 2");
+    let (h, rest) = split_header(&good);
+    // The crafted grid: 2^20 × 2^20 cells, one stored tile.
+    let mut huge = h.clone();
+    huge["nx"] = (1u32 << 20).into();
+    huge["ny"] = (1u32 << 20).into();
+    refuse_state(&with_header(&good, &huge, &rest), "exceeds");
+    let mut zero = h.clone();
+    zero["nx"] = 0.into();
+    refuse_state(&with_header(&good, &zero, &rest), "grid of 0");
+    let mut cell = h.clone();
+    cell["cell_m"] = 0.0.into();
+    refuse_state(&with_header(&good, &cell, &rest), "cell_m = 0");
+    let mut more = h.clone();
+    more["stored_tiles"] = (h["stored_tiles"].as_u64().unwrap() + 1).into();
+    refuse_state(&with_header(&good, &more, &rest), "the header describes");
+    let mut hm = h.clone();
+    hm["surface"] = serde_json::json!({"Heightmap": {"width": 4, "height": 4, "scale": 1.0, "offset": 0.0, "values": []}});
+    refuse_state(
+        &with_header(&good, &hm, &rest),
+        "heightmap of 4 × 4 px with 0 values",
+    );
+    let mut soil = h.clone();
+    soil["soil"][0] = 99.into();
+    refuse_state(
+        &with_header(&good, &soil, &rest),
+        "soil record: pressure_model = 99",
+    );
+    // A table entry pointing past the stored tiles.
+    let hl = serde_json::to_vec(&h).unwrap().len();
+    let mut table = good.clone();
+    table[40 + hl..40 + hl + 4].copy_from_slice(&1_000_000u32.to_le_bytes());
+    refuse_state(&reseal(table), "tile table");
+}
+
+/// An untouched grid (no stored tile) is a valid state and renders, on the GPU path (no
+/// undersized buffer) and on the CPU twin.
+#[test]
+fn an_untouched_grid_is_a_valid_state_and_renders() {
+    let b = saved_state(false);
+    let st = parse_state(&b).unwrap();
+    assert!(st.cells.is_empty());
+    for kernels in [gpu_kernels(), cpu_kernels()] {
+        let map = render_state(&st, kernels, &MapRequest::default()).unwrap();
+        assert!(map.width > 0 && map.pixels.len() == (map.width * map.height) as usize);
+    }
+}
+
+// ---- fuzzing -------------------------------------------------------------------------
+
+const SHIPPED: &[&str] = &[
+    "xia2023_four_track.toml",
+    "xia2023_plate.toml",
+    "lete_sand_track.toml",
+    "janarthanan2024_two_track.toml",
+    "xia2023_four_track_bulldozing.toml",
+];
+
+/// Replacement values of every TOML type, including the ones that broke things before.
+const VALUES: &[&str] = &[
+    "nan",
+    "inf",
+    "-inf",
+    "0",
+    "-1",
+    "1e30",
+    "-1e30",
+    "0.0",
+    "1e-30",
+    "\"text\"",
+    "true",
+    "[]",
+    "[1.0]",
+    "[nan, nan, nan]",
+    "{}",
+    "{ a = 1 }",
+    "2147483648",
+    "-0.0",
+    "[1.0, 2.0, 3.0, 4.0, 5.0]",
+];
+
+/// One mutation of a scene's text.
+#[derive(Clone, Debug)]
+enum Mutation {
+    /// Cut the text at this fraction of its length.
+    Truncate(f64),
+    /// Replace the value of the k-th `key = value` line.
+    Value(usize, usize),
+    /// Delete the k-th line.
+    Delete(usize),
+    /// Add an unknown key after the k-th line.
+    Unknown(usize),
+    /// Rename the key of the k-th assignment.
+    Rename(usize),
+    /// Multiply every number of the k-th assignment by `FACTORS[f]` (near-valid scenes
+    /// that reach validation and the run).
+    Scale(usize, usize),
+}
+
+const FACTORS: &[f64] = &[0.0, -1.0, 0.5, 2.0, 10.0, 1e3, 1e-3, 1e9];
+
+fn mutation() -> impl Strategy<Value = Mutation> {
+    prop_oneof![
+        (0.0f64..1.0).prop_map(Mutation::Truncate),
+        (0usize..400, 0..VALUES.len()).prop_map(|(k, v)| Mutation::Value(k, v)),
+        (0usize..400).prop_map(Mutation::Delete),
+        (0usize..400).prop_map(Mutation::Unknown),
+        (0usize..400).prop_map(Mutation::Rename),
+        (0usize..400, 0..FACTORS.len()).prop_map(|(k, f)| Mutation::Scale(k, f)),
+    ]
+}
+
+fn mutate(text: &str, ms: &[Mutation]) -> String {
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    for m in ms {
+        let assigns: Vec<usize> = (0..lines.len())
+            .filter(|&i| lines[i].contains(" = ") && !lines[i].trim_start().starts_with('#'))
+            .collect();
+        match *m {
+            Mutation::Truncate(f) => {
+                let t = lines.join("\n");
+                let mut cut = (t.len() as f64 * f) as usize;
+                while !t.is_char_boundary(cut) {
+                    cut -= 1;
+                }
+                lines = t[..cut].lines().map(String::from).collect();
+            }
+            Mutation::Value(k, v) if !assigns.is_empty() => {
+                let i = assigns[k % assigns.len()];
+                let key = lines[i].split(" = ").next().unwrap().to_string();
+                lines[i] = format!("{key} = {}", VALUES[v]);
+            }
+            Mutation::Delete(k) if !lines.is_empty() => {
+                lines.remove(k % lines.len());
+            }
+            Mutation::Unknown(k) if !lines.is_empty() => {
+                lines.insert(k % lines.len() + 1, "no_such_key = 1.0".into());
+            }
+            Mutation::Scale(k, f) if !assigns.is_empty() => {
+                let i = assigns[k % assigns.len()];
+                let (key, value) = lines[i].split_once(" = ").unwrap();
+                let scaled: Vec<String> = value
+                    .split([',', '[', ']', ' '])
+                    .map(|tok| match tok.parse::<f64>() {
+                        Ok(v) => format!("{:?}", v * FACTORS[f]),
+                        Err(_) => tok.to_string(),
+                    })
+                    .collect();
+                // Rebuild arrays with the same punctuation.
+                let mut out = String::new();
+                let mut it = scaled.into_iter();
+                for ch in value.chars() {
+                    if matches!(ch, ',' | '[' | ']' | ' ') {
+                        out.push_str(&it.next().unwrap_or_default());
+                        out.push(ch);
+                    }
+                }
+                out.push_str(&it.next().unwrap_or_default());
+                lines[i] = format!("{key} = {out}");
+            }
+            Mutation::Rename(k) if !assigns.is_empty() => {
+                let i = assigns[k % assigns.len()];
+                lines[i] = format!("x{}", lines[i].trim_start());
+            }
+            _ => {}
+        }
+    }
+    lines.join("\n") + "\n"
+}
+
+fn fuzz_dir() -> PathBuf {
+    let d = std::env::temp_dir().join(format!("rutgrid-fuzz-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 400, failure_persistence: None, ..ProptestConfig::default() })]
+
+    /// Mutated shipped scenes (values of every type, deleted, renamed and unknown keys,
+    /// truncation) resolve or are refused: never a panic, one line naming the file, and
+    /// quickly (the heightmap read and validation only).
+    #[test]
+    fn mutated_scenes_resolve_or_are_refused_in_one_line(
+        which in 0..SHIPPED.len(),
+        ms in prop::collection::vec(mutation(), 1..4),
+    ) {
+        let text = std::fs::read_to_string(scene(SHIPPED[which])).unwrap();
+        let path = fuzz_dir().join(SHIPPED[which]);
+        let t = Instant::now();
+        let res = std::panic::catch_unwind(|| {
+            rutgrid::scene::parse(&mutate(&text, &ms), &path, &[])
+                .map_err(Error::from)
+                .and_then(|s| Params::from_scene(&s))
+                .map(|_| ())
+        });
+        prop_assert!(t.elapsed() < Duration::from_secs(5));
+        let res = res.map_err(|_| TestCaseError::fail(format!("panicked on {ms:?}")))?;
+        if let Err(e) = res {
+            let msg = e.to_string();
+            prop_assert_eq!(msg.lines().count(), 1, "{}", msg);
+            prop_assert!(msg.contains(SHIPPED[which]), "{}", msg);
+        }
+    }
+
+    /// A valid state with bit flips, truncation, padding or forged length fields (checksum
+    /// recomputed) is refused in one line or, if still consistent, renders on the CPU
+    /// twin: never a panic, never a hang.
+    #[test]
+    fn damaged_states_are_refused_or_render(
+        flips in prop::collection::vec((0usize..1 << 20, 0u8..8), 0..4),
+        cut in prop::option::of(0usize..1 << 20),
+        pad in 0usize..3,
+        forge in prop::option::of((0usize..40, any::<u8>())),
+        seal in any::<bool>(),
+    ) {
+        let good = state_fixture();
+        let mut b = good.to_vec();
+        for (at, bit) in &flips {
+            let i = at % b.len();
+            b[i] ^= 1 << bit;
+        }
+        if let Some((at, v)) = forge {
+            b[at] = v;
+        }
+        if let Some(c) = cut {
+            b.truncate(c % b.len());
+        }
+        b.extend(std::iter::repeat_n(0u8, pad));
+        if seal && b.len() >= 40 {
+            b = reseal(b);
+        }
+        let t = Instant::now();
+        let res = std::panic::catch_unwind(|| match parse_state(&b) {
+            Ok(st) => render_state(&st, cpu_kernels(), &MapRequest {
+                size: Some((64, 16)),
+                ..Default::default()
+            })
+            .map(|_| ())
+            .map_err(|e| e.to_string()),
+            Err(e) => Err(e),
+        });
+        prop_assert!(t.elapsed() < Duration::from_secs(5), "took {:?}", t.elapsed());
+        let res = res.map_err(|_| TestCaseError::fail("panicked"))?;
+        if let Err(e) = res {
+            prop_assert_eq!(e.lines().count(), 1, "{}", e);
+        }
+    }
+}
+
+fn state_fixture() -> &'static [u8] {
+    static S: std::sync::OnceLock<Vec<u8>> = std::sync::OnceLock::new();
+    S.get_or_init(|| saved_state(true))
+}
+
+/// The binary on mutated scenes (CPU twin, a coarse grid and a short run so that valid
+/// ones finish quickly): exit 0, or non-zero with at most 4 lines on stderr and no panic;
+/// within a time bound; and nothing incomplete in `--out` (no temp files, every CSV and
+/// JSON parses, every PNG decodes).
+#[test]
+fn the_binary_on_mutated_scenes_fails_cleanly() {
+    let mut rng = Rng(0x5eed_cafe);
+    let cases = 120;
+    let mut succeeded = 0;
+    let t_all = Instant::now();
+    for case in 0..cases {
+        let which = rng.pick(SHIPPED.len() as u32) as usize;
+        let ms: Vec<Mutation> = (0..1 + rng.pick(3))
+            .map(|_| match rng.pick(8) {
+                0 => Mutation::Truncate(rng.f(0.0, 1.0) as f64),
+                1 => Mutation::Value(
+                    rng.pick(400) as usize,
+                    rng.pick(VALUES.len() as u32) as usize,
+                ),
+                2 => Mutation::Delete(rng.pick(400) as usize),
+                3 => Mutation::Unknown(rng.pick(400) as usize),
+                4 => Mutation::Rename(rng.pick(400) as usize),
+                _ => Mutation::Scale(
+                    rng.pick(400) as usize,
+                    rng.pick(FACTORS.len() as u32) as usize,
+                ),
+            })
+            .collect();
+        let text = std::fs::read_to_string(scene(SHIPPED[which])).unwrap();
+        let dir = fuzz_dir().join(format!("cli{case}"));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join(SHIPPED[which]);
+        std::fs::write(&path, mutate(&text, &ms)).unwrap();
+        let out = dir.join("out");
+        let cmd = if SHIPPED[which].contains("plate") {
+            "plate"
+        } else if SHIPPED[which].contains("lete") {
+            "drawbar"
+        } else {
+            "run"
+        };
+        let mut c = Command::new(env!("CARGO_BIN_EXE_rutgrid"));
+        c.env_remove("XDG_RUNTIME_DIR")
+            .args([
+                cmd,
+                path.to_str().unwrap(),
+                "--adapter",
+                "cpu",
+                "--quiet",
+                "--out",
+            ])
+            .arg(&out)
+            .args(["--set", "terrain.cell_m=0.05"]);
+        match cmd {
+            "run" => {
+                c.args(["--set", "sim.duration_s=0.3", "--set", "sim.settle_s=0.2"])
+                    .args(["--set", "report.window_s=[0.0, 0.3]"]);
+            }
+            "drawbar" => {
+                c.args(["--slip", "0.1:0.1:0.1"]);
+            }
+            _ => {}
+        }
+        let t = Instant::now();
+        let o = output_within(c, Duration::from_secs(60))
+            .unwrap_or_else(|| panic!("case {case} {ms:?}: no exit within 60 s"));
+        let took = t.elapsed();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            took < Duration::from_secs(60),
+            "case {case} {ms:?}: {took:?}"
+        );
+        assert!(!err.contains("panicked"), "case {case} {ms:?}: {err}");
+        if o.status.success() {
+            succeeded += 1;
+        } else {
+            assert!(err.lines().count() <= 4, "case {case} {ms:?}: {err}");
+        }
+        if out.exists() {
+            for f in std::fs::read_dir(&out).unwrap() {
+                let f = f.unwrap().path();
+                let name = f.file_name().unwrap().to_string_lossy().into_owned();
+                assert!(
+                    !name.ends_with(".tmp"),
+                    "case {case}: temp file {name} left"
+                );
+                let bytes = std::fs::read(&f).unwrap_or_default();
+                match f.extension().and_then(|e| e.to_str()) {
+                    Some("json") => {
+                        serde_json::from_slice::<serde_json::Value>(&bytes)
+                            .unwrap_or_else(|e| panic!("case {case}: {name}: {e}"));
+                    }
+                    Some("csv") => {
+                        let mut r = csv::Reader::from_reader(&bytes[..]);
+                        let n = r.headers().unwrap().len();
+                        for rec in r.records() {
+                            assert_eq!(rec.unwrap().len(), n, "case {case}: {name}");
+                        }
+                    }
+                    Some("png") => {
+                        image::load_from_memory(&bytes)
+                            .unwrap_or_else(|e| panic!("case {case}: {name}: {e}"));
+                    }
+                    _ => {}
+                }
+            }
+        }
+    }
+    eprintln!(
+        "{cases} CLI fuzz cases ({succeeded} ran to the end) in {:?}",
+        t_all.elapsed()
+    );
+}
+
+/// Run `c` to its end, or kill it after `limit` (then `None`).
+fn output_within(mut c: Command, limit: Duration) -> Option<std::process::Output> {
+    use std::process::Stdio;
+    let mut child = c
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn rutgrid");
+    let t = Instant::now();
+    loop {
+        if child.try_wait().expect("wait").is_some() {
+            return Some(child.wait_with_output().expect("output"));
+        }
+        if t.elapsed() > limit {
+            let _ = child.kill();
+            let _ = child.wait();
+            return None;
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
