@@ -1,13 +1,47 @@
 // reduce.wgsl — per-footprint wrench reduction of the row partials written by contact.wgsl.
-// soil.wgsl is prepended. CPU twin: src/cpu/reduce.rs `reduce`.
+// soil.wgsl is prepended. CPU twin: src/cpu/reduce.rs (`reduce_blocks`, `reduce`).
 //
-// One invocation per (footprint, component) sums all rows in row order:
-// a fixed order, so the same inputs give the same bits, and no barrier tree (which on the
-// software adapter cost more than the whole contact pass).
+// Two passes, each a sum in a fixed order (the same inputs give the same bits, no atomics,
+// no barrier tree, which on the software adapter cost more than the whole contact pass):
+// `reduce_blocks` — one invocation per (block of REDUCE_BLOCK rows, footprint, component)
+// sums its block's rows in order; `reduce` — one invocation per (footprint, component) sums
+// the blocks in order. The f32 round-off grows with REDUCE_BLOCK + rows/REDUCE_BLOCK, and
+// no loop runs more than 65 535 times (the software adapter caps every loop there, which
+// silently dropped rows when one invocation summed them all).
 
 @group(0) @binding(0) var<uniform> P: DispatchParams;
 @group(0) @binding(1) var<storage, read> partials: array<f32>;
 @group(0) @binding(2) var<storage, read_write> wrenches: array<f32>;
+@group(0) @binding(3) var<storage, read_write> blocks: array<f32>;
+
+fn fold(q: u32, a: f32, v: f32) -> f32 {
+    if (q == W_MAX_ZC) {
+        return max(a, v);
+    }
+    return a + v;
+}
+
+@compute @workgroup_size(64)
+fn reduce_blocks(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>) {
+    let g = (wid.y * MAX_GROUPS_X + wid.x) * 64u + lid.x;
+    let rows = P.n_tiles * TILE;
+    let n_blocks = (rows + REDUCE_BLOCK - 1u) / REDUCE_BLOCK;
+    if (g >= n_blocks * MAX_FP * NCOMP) {
+        return;
+    }
+    let blk = g / (MAX_FP * NCOMP);
+    let idx = g % (MAX_FP * NCOMP);
+    let k = idx / NCOMP;
+    let q = idx % NCOMP;
+    var s = 0.0;
+    if (k < P.n_fp) {
+        let end = min((blk + 1u) * REDUCE_BLOCK, rows);
+        for (var r = blk * REDUCE_BLOCK; r < end; r++) {
+            s = fold(q, s, partials[r * MAX_FP * NCOMP + idx]);
+        }
+    }
+    blocks[g] = s;
+}
 
 @compute @workgroup_size(64)
 fn reduce(@builtin(global_invocation_id) gid: vec3<u32>) {
@@ -17,28 +51,11 @@ fn reduce(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let k = idx / NCOMP;
     let q = idx % NCOMP;
-    // Two-level sum (blocks of 64 rows, then the blocks): same fixed order every time, and
-    // the f32 round-off grows with 64 + rows/64 instead of rows.
     var s = 0.0;
     if (k < P.n_fp) {
-        let rows = P.n_tiles * TILE;
-        var r = 0u;
-        while (r < rows) {
-            let end = min(r + 64u, rows);
-            var blk = 0.0;
-            for (; r < end; r++) {
-                let v = partials[r * MAX_FP * NCOMP + idx];
-                if (q == W_MAX_ZC) {
-                    blk = max(blk, v);
-                } else {
-                    blk += v;
-                }
-            }
-            if (q == W_MAX_ZC) {
-                s = max(s, blk);
-            } else {
-                s += blk;
-            }
+        let n_blocks = (P.n_tiles * TILE + REDUCE_BLOCK - 1u) / REDUCE_BLOCK;
+        for (var b = 0u; b < n_blocks; b++) {
+            s = fold(q, s, blocks[b * MAX_FP * NCOMP + idx]);
         }
     }
     wrenches[idx] = s;

@@ -20,6 +20,8 @@ const TILE_MASK_SHIFT: u32 = 24u;
 const NO_SLOT: u32 = 0xFFFFFFFFu;
 // Workgroups per dispatch dimension; longer tile lists wrap into y.
 const MAX_GROUPS_X: u32 = 65535u;
+// Rows per block of the wrench reduction (reduce.wgsl).
+const REDUCE_BLOCK: u32 = 64u;
 
 // Wrench reduction (kept in sync with src/wrench.rs): MAX_FP footprints × NCOMP slots.
 const MAX_FP: u32 = 8u;

@@ -27,6 +27,14 @@ pub enum Error {
         /// Limit.
         max: u64,
     },
+    /// The footprints reach more tiles in one step than a dispatch reduces.
+    #[error("the footprints reach {tiles} tiles in one step, at most {max} are reduced per step; use a coarser terrain.cell_m")]
+    TooManyActiveTiles {
+        /// Tiles reached.
+        tiles: usize,
+        /// Limit.
+        max: usize,
+    },
     /// The stored cells do not fit the device's buffer limits.
     #[error("grid of {cells} stored cells needs {bytes} bytes, more than this adapter's storage-buffer limit of {limit} bytes; use a coarser terrain.cell_m or a smaller terrain")]
     GridTooLarge {

@@ -18,6 +18,9 @@ use crate::render::{MapRequest, RenderedMap, MAX_MAP_SIDE};
 use crate::soil::SoilGpu;
 use crate::wrench::{decode, Wrench, MAX_FP};
 
+/// Most cells one map pixel may pool (see [`SoilGrid::render`]).
+pub const MAX_CELLS_PER_PIXEL: u64 = 65_535;
+
 /// How far beyond a footprint's deposit band its berm may spread while the footprint is
 /// near [m]: the tiles within it are dispatched (and relaxed) with the footprint.
 pub const FLOW_REACH_M: f32 = 0.25;
@@ -360,6 +363,12 @@ impl SoilGrid {
                 .map(|e| [e, slot_of[entry_tile(e) as usize]])
                 .collect()
         };
+        if tiles.len() > crate::cpu::reduce::MAX_REDUCED_TILES {
+            return Err(Error::TooManyActiveTiles {
+                tiles: tiles.len(),
+                max: crate::cpu::reduce::MAX_REDUCED_TILES,
+            });
+        }
         self.tiles = with_slot(tiles, &self.slot_of);
         self.commit_tiles = with_slot(commit_tiles, &self.slot_of);
         // Both lists are sorted by tile id: the leaving tiles are those with mask 0.
@@ -536,6 +545,21 @@ impl SoilGrid {
     pub fn render(&mut self, req: &MapRequest) -> Result<RenderedMap, Error> {
         req.check_on(&self.spec)?;
         let p = req.params(&self.spec);
+        // A pixel pools its cells in one loop, and the software adapter stops every loop
+        // after 65 535 trips: a pixel may cover at most that many cells.
+        let per_px = (p.px_x.ceil() as u64 + 1) * (p.px_y.ceil() as u64 + 1);
+        if per_px > MAX_CELLS_PER_PIXEL {
+            let side = |n: u32| n.div_ceil(250).max(1);
+            return Err(Error::Argument(format!(
+                "--size {}x{}: a pixel would pool up to {per_px} cells of the {}×{} region, at most {MAX_CELLS_PER_PIXEL}; use at least {}x{} px",
+                p.out_w,
+                p.out_h,
+                p.nx,
+                p.ny,
+                side(p.nx),
+                side(p.ny)
+            )));
+        }
         if p.out_w == 0 || p.out_h == 0 || p.out_w > MAX_MAP_SIDE || p.out_h > MAX_MAP_SIDE {
             return Err(Error::MapSize {
                 width: p.out_w,

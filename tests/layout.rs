@@ -184,6 +184,7 @@ fn wgsl_constants_match_their_rust_twins() {
         ("TILE_MASK_SHIFT", u(TILE_MASK_SHIFT)),
         ("NO_SLOT", u(NO_SLOT)),
         ("MAX_GROUPS_X", u(MAX_GROUPS_X)),
+        ("REDUCE_BLOCK", u(rutgrid::cpu::reduce::REDUCE_BLOCK)),
         ("MAX_FP", z(MAX_FP)),
         ("NCOMP", z(NCOMP)),
         ("W_FX", z(W_FX)),

@@ -431,3 +431,49 @@ fn fused_step_equals_evaluate_then_commit() {
         }
     }
 }
+
+/// A dispatch of more than 4096 tiles (65 536 row partials): the reduction's loops stay
+/// under the software adapter's 65 535-trip cap, so every row counts (one invocation summing
+/// all rows once lost the last ones there). A 3 × 1.6 m plate at 2 mm, 4 700 tiles.
+#[test]
+fn gpu_matches_cpu_twin_over_many_tiles() {
+    use glam::Vec3;
+    use rutgrid::footprint::{Footprint, FootprintPose, FootprintShape};
+    let spec = rutgrid::grid::GridSpec {
+        nx: 1600,
+        ny: 900,
+        cell_m: 0.002,
+        x0: -1.6,
+        y0: -0.9,
+    };
+    let fp = Footprint::new(
+        &FootprintShape::plate(3.0, 1.6),
+        &FootprintPose {
+            center: Vec3::new(0.0, 0.0, -0.05),
+            ..Default::default()
+        },
+    );
+    let mut out = Vec::new();
+    for k in [gpu_kernels(), cpu_kernels()] {
+        let mut g = flat_grid(spec, xia_soil(), k);
+        let w = g.evaluate(&[fp], 0.0).unwrap();
+        assert!(
+            g.active_tiles().len() > 4096,
+            "{} tiles",
+            g.active_tiles().len()
+        );
+        out.push(w[0]);
+    }
+    let (gw, cw) = (out[0], out[1]);
+    assert_eq!(gw.cells, cw.cells);
+    assert!(
+        (gw.force.z - cw.force.z).abs() <= 1e-5 * cw.force.z,
+        "{gw:?} vs {cw:?}"
+    );
+    // Every cell under the plate is in contact: 1500 × 800, plus the partly covered edge.
+    assert!(
+        (1500.0 * 800.0..=1502.0 * 802.0).contains(&cw.cells),
+        "{}",
+        cw.cells
+    );
+}

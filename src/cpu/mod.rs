@@ -8,13 +8,13 @@ pub mod cell;
 mod commit;
 mod contact;
 pub mod flow;
-mod reduce;
+pub mod reduce;
 pub mod render;
 pub mod step;
 
 pub use commit::{commit, commit_cell};
 pub use contact::{contact, contribution};
-pub use reduce::reduce;
+pub use reduce::{reduce, reduce_blocks};
 
 use crate::error::Error;
 use crate::grid::{Cell, TILE_CELLS};
@@ -72,7 +72,8 @@ impl Kernels for CpuKernels {
             &mut self.cells,
             &mut self.partials,
         );
-        self.wrenches = reduce(i.contact_params, &self.partials);
+        let blocks = reduce_blocks(i.contact_params, &self.partials);
+        self.wrenches = reduce(i.contact_params, &blocks);
         Ok(self.wrenches.clone())
     }
     fn commit(&mut self, i: &StepInputs) -> Result<(), Error> {

@@ -3,33 +3,56 @@
 use crate::grid::{DispatchParams, TILE};
 use crate::wrench::{MAX_FP, NCOMP, W_MAX_ZC};
 
-/// Twin of the `reduce` kernel: two-level sum per (footprint, component), rows in order.
-pub fn reduce(p: &DispatchParams, partials: &[f32]) -> Vec<f32> {
-    let mut out = vec![0.0f32; MAX_FP * NCOMP];
-    for (idx, o) in out.iter_mut().enumerate() {
-        let k = idx / NCOMP;
-        let q = idx % NCOMP;
+/// Rows summed per block by `reduce_blocks` (kept in sync with `REDUCE_BLOCK` in
+/// shaders/soil.wgsl).
+pub const REDUCE_BLOCK: u32 = 64;
+
+/// The most tiles one dispatch may reduce: `reduce` sums at most 65 535 blocks (the
+/// software adapter's cap on loop trips).
+pub const MAX_REDUCED_TILES: usize = 65_535 * REDUCE_BLOCK as usize / TILE as usize;
+
+/// Twin of `fold` in reduce.wgsl: the sum, or the max for the max-reduced slot.
+pub fn fold(q: usize, a: f32, v: f32) -> f32 {
+    if q == W_MAX_ZC {
+        a.max(v)
+    } else {
+        a + v
+    }
+}
+
+/// Twin of the `reduce_blocks` kernel: per (block of `REDUCE_BLOCK` rows, footprint,
+/// component), the rows of the block in order.
+pub fn reduce_blocks(p: &DispatchParams, partials: &[f32]) -> Vec<f32> {
+    let rows = (p.n_tiles * TILE) as usize;
+    let n_blocks = rows.div_ceil(REDUCE_BLOCK as usize);
+    let w = MAX_FP * NCOMP;
+    let mut blocks = vec![0.0f32; n_blocks * w];
+    for (g, out) in blocks.iter_mut().enumerate() {
+        let (blk, idx) = (g / w, g % w);
+        let (k, q) = (idx / NCOMP, idx % NCOMP);
         let mut s = 0.0f32;
         if k < p.n_fp as usize {
-            let rows = p.n_tiles as usize * TILE as usize;
-            let mut r = 0usize;
-            while r < rows {
-                let end = (r + 64).min(rows);
-                let mut blk = 0.0f32;
-                while r < end {
-                    let v = partials[r * MAX_FP * NCOMP + idx];
-                    if q == W_MAX_ZC {
-                        blk = blk.max(v);
-                    } else {
-                        blk += v;
-                    }
-                    r += 1;
-                }
-                if q == W_MAX_ZC {
-                    s = s.max(blk);
-                } else {
-                    s += blk;
-                }
+            let end = ((blk + 1) * REDUCE_BLOCK as usize).min(rows);
+            for r in blk * REDUCE_BLOCK as usize..end {
+                s = fold(q, s, partials[r * w + idx]);
+            }
+        }
+        *out = s;
+    }
+    blocks
+}
+
+/// Twin of the `reduce` kernel: per (footprint, component), the blocks in order.
+pub fn reduce(p: &DispatchParams, blocks: &[f32]) -> Vec<f32> {
+    let w = MAX_FP * NCOMP;
+    let n_blocks = ((p.n_tiles * TILE) as usize).div_ceil(REDUCE_BLOCK as usize);
+    let mut out = vec![0.0f32; w];
+    for (idx, o) in out.iter_mut().enumerate() {
+        let (k, q) = (idx / NCOMP, idx % NCOMP);
+        let mut s = 0.0f32;
+        if k < p.n_fp as usize {
+            for b in 0..n_blocks {
+                s = fold(q, s, blocks[b * w + idx]);
             }
         }
         *o = s;

@@ -44,8 +44,10 @@ pub const CONTACT: &[Binding] = &[
     b(4, "cells", RW),
     b(5, "partials", RW),
 ];
+/// `reduce_blocks`.
+pub const REDUCE_BLOCKS: &[Binding] = &[b(0, "P", U), b(1, "partials", RO), b(3, "blocks", RW)];
 /// `reduce`.
-pub const REDUCE: &[Binding] = &[b(0, "P", U), b(1, "partials", RO), b(2, "wrenches", RW)];
+pub const REDUCE: &[Binding] = &[b(0, "P", U), b(2, "wrenches", RW), b(3, "blocks", RW)];
 /// `commit` (step.wgsl's bindings 0–4).
 pub const COMMIT: &[Binding] = &[
     b(0, "P", U),

@@ -33,6 +33,7 @@ struct Pipelines {
     contact: Pipe,
     /// The contact kernel of the fused step (FUSED = true), on `contact`'s layout.
     contact_fused: Pipe,
+    reduce_blocks: Pipe,
     reduce: Pipe,
     commit: Pipe,
     deposit: Pipe,
@@ -249,11 +250,13 @@ pub struct GpuKernels {
     tiles: wgpu::Buffer,
     commit_tiles: wgpu::Buffer,
     partials: wgpu::Buffer,
+    /// Block sums of the two-pass reduction.
+    blocks: wgpu::Buffer,
     wrenches: wgpu::Buffer,
     staging: wgpu::Buffer,
     tile_cap: usize,
     commit_tile_cap: usize,
-    bind: Option<[wgpu::BindGroup; 3]>,
+    bind: Option<[wgpu::BindGroup; 4]>,
     /// Soil flow: the slot table, the per-cell exchange scratch, and their bind groups.
     table: wgpu::Buffer,
     table_cap: usize,
@@ -291,6 +294,11 @@ fn partial_bytes(tiles: usize) -> u64 {
     (tiles * TILE as usize * MAX_FP * NCOMP * 4) as u64
 }
 
+fn block_bytes(tiles: usize) -> u64 {
+    let blocks = (tiles * TILE as usize).div_ceil(crate::cpu::reduce::REDUCE_BLOCK as usize);
+    (blocks * MAX_FP * NCOMP * 4) as u64
+}
+
 impl GpuKernels {
     /// Compile the kernels on `device`. `info` names the adapter for reports.
     pub fn new(device: wgpu::Device, queue: wgpu::Queue, info: BackendInfo) -> Result<Self, Error> {
@@ -323,6 +331,7 @@ impl GpuKernels {
         let pipes = Pipelines {
             contact,
             contact_fused,
+            reduce_blocks: pipe("reduce", "reduce_blocks"),
             reduce: pipe("reduce", "reduce"),
             commit: pipe("commit", "commit"),
             deposit: pipe("flow", "deposit"),
@@ -376,6 +385,12 @@ impl GpuKernels {
                 &device,
                 "partials",
                 partial_bytes(tile_cap),
+                wgpu::BufferUsages::empty(),
+            ),
+            blocks: storage(
+                &device,
+                "reduction blocks",
+                block_bytes(tile_cap),
                 wgpu::BufferUsages::empty(),
             ),
             wrenches: storage(
@@ -439,6 +454,12 @@ impl GpuKernels {
                 partial_bytes(self.tile_cap),
                 wgpu::BufferUsages::empty(),
             );
+            self.blocks = storage(
+                &self.device,
+                "reduction blocks",
+                block_bytes(self.tile_cap),
+                wgpu::BufferUsages::empty(),
+            );
             self.dz = storage(
                 &self.device,
                 "flow exchange",
@@ -479,7 +500,7 @@ impl GpuKernels {
                     &self.pipes.reduce,
                     &[
                         ("P", &self.contact_params),
-                        ("partials", &self.partials),
+                        ("blocks", &self.blocks),
                         ("wrenches", &self.wrenches),
                     ],
                 ),
@@ -491,6 +512,14 @@ impl GpuKernels {
                         ("fps", &self.fps),
                         ("tiles", &self.commit_tiles),
                         ("cells", &self.cells),
+                    ],
+                ),
+                group(
+                    &self.pipes.reduce_blocks,
+                    &[
+                        ("P", &self.contact_params),
+                        ("partials", &self.partials),
+                        ("blocks", &self.blocks),
                     ],
                 ),
             ]);
@@ -561,6 +590,14 @@ impl GpuKernels {
                     };
                     pass.set_pipeline(&contact.pipeline);
                     pass.set_bind_group(0, &bind[0], &[]);
+                    pass.dispatch_workgroups(gx, gy, 1);
+                }
+                let rows = i.tiles.len() * TILE as usize;
+                let n_blocks = rows.div_ceil(crate::cpu::reduce::REDUCE_BLOCK as usize);
+                if n_blocks > 0 {
+                    let (gx, gy) = Self::groups((n_blocks * MAX_FP * NCOMP).div_ceil(64));
+                    pass.set_pipeline(&self.pipes.reduce_blocks.pipeline);
+                    pass.set_bind_group(0, &bind[3], &[]);
                     pass.dispatch_workgroups(gx, gy, 1);
                 }
                 pass.set_pipeline(&self.pipes.reduce.pipeline);

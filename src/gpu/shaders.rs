@@ -46,7 +46,10 @@ pub const KERNELS: &[KernelSource] = &[
         name: "reduce",
         body: REDUCE,
         with_step: false,
-        entries: &[("reduce", bind::REDUCE)],
+        entries: &[
+            ("reduce_blocks", bind::REDUCE_BLOCKS),
+            ("reduce", bind::REDUCE),
+        ],
         twin: "src/cpu/reduce.rs",
     },
     KernelSource {
