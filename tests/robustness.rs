@@ -792,3 +792,31 @@ fn output_within(mut c: Command, limit: Duration) -> Option<std::process::Output
         std::thread::sleep(Duration::from_millis(20));
     }
 }
+
+/// A map so small that a pixel would pool more cells than one kernel loop may visit is
+/// refused with the smallest size that works, instead of silently dropping cells.
+#[test]
+fn a_map_too_small_for_its_grid_is_refused() {
+    let spec = rutgrid::grid::GridSpec {
+        nx: 20_000,
+        ny: 4_000,
+        cell_m: 0.01,
+        x0: 0.0,
+        y0: 0.0,
+    };
+    let mut g = flat_grid(spec, xia_soil(), cpu_kernels());
+    let e = g
+        .render(&MapRequest {
+            size: Some((2, 2)),
+            ..Default::default()
+        })
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("at most 65535") && e.contains("use at least 80x16 px"), "{e}");
+    assert!(g
+        .render(&MapRequest {
+            size: Some((80, 16)),
+            ..Default::default()
+        })
+        .is_ok());
+}
