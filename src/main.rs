@@ -133,6 +133,18 @@ enum Cmd {
         #[command(flatten)]
         common: Common,
     },
+    /// Check the physics against closed forms and the sources; writes DIR/validation.md and
+    /// exits non-zero if a row fails.
+    Validate {
+        /// Coarse grids and one slip per shear law (about a minute on 2 cores).
+        #[arg(long)]
+        quick: bool,
+        /// Output directory (validation.md).
+        #[arg(long)]
+        out: PathBuf,
+        #[command(flatten)]
+        common: Common,
+    },
     /// List the adapters and say which one would be used.
     Adapters {
         #[command(flatten)]
@@ -217,6 +229,38 @@ fn run(cmd: &Cmd) -> Result<()> {
             })?;
             if !c.quiet {
                 say!("{}", done.message);
+            }
+        }
+        Cmd::Validate {
+            quick,
+            out,
+            common: c,
+        } => {
+            if !c.sets.is_empty() {
+                anyhow::bail!(
+                    "validate: --set is not accepted; every check sets its own scene keys"
+                );
+            }
+            let choice = c.adapter;
+            let mut kernels = || adapter::open_kernels(choice);
+            let rep = rutgrid::validation::run(*quick, &mut kernels)?;
+            let path = out.join("validation.md");
+            output::write_atomic(&path, rep.markdown().as_bytes())?;
+            let failed = rep.rows.iter().filter(|r| !r.pass()).count();
+            if failed > 0 {
+                anyhow::bail!(
+                    "validate: {failed} of {} rows failed; see {}",
+                    rep.rows.len(),
+                    path.display()
+                );
+            }
+            if !c.quiet {
+                say!(
+                    "validate: {} rows pass on {} → {}",
+                    rep.rows.len(),
+                    rep.adapter,
+                    path.display()
+                );
             }
         }
         Cmd::Adapters { common: c } => {

@@ -524,3 +524,34 @@ fn run_saves_state_frames_and_exports_and_render_rerenders() {
         &["not a rutgrid state"],
     );
 }
+
+/// `rutgrid validate --quick` runs every check on the test adapter, writes the report and
+/// passes; `--set` is refused (each check sets its own keys).
+#[test]
+fn validate_quick_writes_a_passing_report() {
+    let out = run_dir("validate");
+    let (ok, _, err) = run(&["validate", "--quick", "--out", out.to_str().unwrap()]);
+    let md = std::fs::read_to_string(out.join("validation.md")).expect("validation.md");
+    assert!(ok, "{err}\n{md}");
+    assert!(err.trim().is_empty(), "stderr not clean: {err}");
+    let rows: Vec<&str> = md
+        .lines()
+        .filter(|l| l.starts_with("| ") && !l.starts_with("| quantity"))
+        .collect();
+    assert!(rows.len() >= 12, "{md}");
+    assert!(rows.iter().all(|r| r.ends_with("| pass |")), "{md}");
+    for must in ["SPEC §3.1", "SPEC §3.2", "SPEC §3.3", "SPEC §4", "SPEC §6"] {
+        assert!(md.contains(must), "no {must} row:\n{md}");
+    }
+    expect_error(
+        &[
+            "validate",
+            "--quick",
+            "--out",
+            out.to_str().unwrap(),
+            "--set",
+            "soil.n=0.5",
+        ],
+        &["--set is not accepted"],
+    );
+}

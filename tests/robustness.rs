@@ -812,7 +812,10 @@ fn a_map_too_small_for_its_grid_is_refused() {
         })
         .unwrap_err()
         .to_string();
-    assert!(e.contains("at most 65535") && e.contains("use at least 80x16 px"), "{e}");
+    assert!(
+        e.contains("at most 65535") && e.contains("use at least 80x16 px"),
+        "{e}"
+    );
     assert!(g
         .render(&MapRequest {
             size: Some((80, 16)),

@@ -199,3 +199,56 @@ fn vehicle_run_with_tiles_in_host_memory_is_unchanged() {
     assert_eq!(out[0].0, out[1].0);
     assert!(out[0].1 == out[1].1, "the stored tiles differ");
 }
+
+/// Powers and tractive efficiency (SPEC §8, Rahman): input power is the sum of the tracks'
+/// sprocket torque × ω, drawbar power the grid drawbar × vx, their ratio the efficiency —
+/// in (0, 1) for a vehicle towing a load at speed, and 0 while standing.
+#[test]
+fn vehicle_rows_carry_powers_and_tractive_efficiency() {
+    let p = scene_with(
+        "xia2023_four_track.toml",
+        &[
+            "terrain.cell_m=0.08",
+            "terrain.size_m=[12.0, 3.2]",
+            "sim.dt_s=0.004",
+            "sim.settle_s=0.4",
+            "sim.duration_s=3.0",
+            "report.window_s=[0.0, 3.0]",
+            "vehicle.loads.tow_n=[-3000.0, 0.0, 0.0]",
+        ],
+    );
+    let tracks: Vec<String> = p
+        .vehicle
+        .as_ref()
+        .unwrap()
+        .tracks
+        .iter()
+        .map(|t| t.name.clone())
+        .collect();
+    let mut sim = Simulation::vehicle(p, cpu_kernels()).unwrap();
+    let rows = sim.record().unwrap();
+    let h = sim.header();
+    let c = |n: &str| {
+        h.iter()
+            .position(|x| x == n)
+            .unwrap_or_else(|| panic!("no {n}"))
+    };
+    let (cd, ci, ce, cv, cg) = (
+        c("drawbar_power_W"),
+        c("input_power_W"),
+        c("tractive_efficiency"),
+        c("vx_mps"),
+        c("drawbar_grid_N"),
+    );
+    for r in &rows {
+        let sum: f64 = tracks.iter().map(|t| r[c(&format!("{t}.power_W"))]).sum();
+        assert!((r[ci] - sum).abs() <= 1e-9 * sum.abs().max(1.0));
+        assert!((r[cd] - r[cg] * r[cv]).abs() <= 1e-9 * r[cd].abs().max(1.0));
+        if r[0] <= 0.0 {
+            assert_eq!(r[ce], 0.0, "standing: no input power");
+        }
+    }
+    let last = rows.last().unwrap();
+    assert!(last[cv] > 0.2, "moving: {}", last[cv]);
+    assert!(last[ce] > 0.05 && last[ce] < 1.0, "efficiency {}", last[ce]);
+}

@@ -364,7 +364,7 @@ pub fn parse_slips(arg: &str) -> Result<Vec<f32>, String> {
 }
 
 /// Columns of `drawbar.csv`, one row per slip.
-pub const DRAWBAR_HEADER: [&str; 16] = [
+pub const DRAWBAR_HEADER: [&str; 19] = [
     "slip",
     "thrust_N",
     "normal_N",
@@ -381,6 +381,9 @@ pub const DRAWBAR_HEADER: [&str; 16] = [
     "R_passive_N",
     "rut_floor_m",
     "z_r_m",
+    "drawbar_power_W",
+    "input_power_W",
+    "tractive_efficiency",
 ];
 
 /// One pass under way: the rig's pose, its Jacobian and the running sums.
@@ -499,13 +502,18 @@ impl DrawbarRun {
         } else {
             0.0
         };
+        // Belt speed v, ground speed v·(1 − i): drawbar power over sprocket power.
+        let v = rig.belt_speed_mps as f64;
+        let drawbar = pt.thrust_n - rc - rb;
+        let p_drawbar = drawbar * v * (1.0 - i as f64);
+        let p_input = pt.thrust_n * v;
         vec![
             decimal(i),
             pt.thrust_n,
             pt.normal_n,
             rc,
             rb,
-            pt.thrust_n - rc - rb,
+            drawbar,
             pt.sinkage_front_m,
             pt.sinkage_rear_m,
             pt.thrust_front_n,
@@ -516,6 +524,9 @@ impl DrawbarRun {
             0.0 - pt.passive_along_n,
             e.rut_floor_m,
             e.z_r_m,
+            p_drawbar,
+            p_input,
+            crate::sim::vehicle::tractive_efficiency(p_drawbar, p_input),
         ]
     }
 }

@@ -20,7 +20,9 @@ use crate::wrench::Wrench;
 /// The time-series header for a vehicle (SPEC §9 plus per-half forces and hinge angles).
 /// `drawbar_N` is the estimator form Σ thrust − Σ (compaction + bulldozing) − loads,
 /// `drawbar_grid_N` the grid form Σ thrust − Σ R_grid − loads (the tow a steady vehicle
-/// holds); `R_grid_N` includes the passive face force `R_passive_N`.
+/// holds); `R_grid_N` includes the passive face force `R_passive_N`. `drawbar_power_W` =
+/// drawbar_grid_N × vx, `input_power_W` = Σ sprocket torque × ω (`<track>.power_W`),
+/// `tractive_efficiency` = their ratio (0 with no input power).
 pub fn header(v: &VehicleParams) -> Vec<String> {
     let mut h: Vec<String> = [
         "t_s",
@@ -36,6 +38,9 @@ pub fn header(v: &VehicleParams) -> Vec<String> {
         "R_water_N",
         "drawbar_N",
         "drawbar_grid_N",
+        "drawbar_power_W",
+        "input_power_W",
+        "tractive_efficiency",
     ]
     .iter()
     .map(|s| s.to_string())
@@ -60,11 +65,21 @@ pub fn header(v: &VehicleParams) -> Vec<String> {
             "R_passive_N",
             "rut_floor_m",
             "z_r_m",
+            "power_W",
         ] {
             h.push(format!("{}.{col}", t.name));
         }
     }
     h
+}
+
+/// Drawbar power / input power (0 while no power goes in: standing, coasting).
+pub fn tractive_efficiency(drawbar_power_w: f64, input_power_w: f64) -> f64 {
+    if input_power_w > 1e-9 {
+        drawbar_power_w / input_power_w
+    } else {
+        0.0
+    }
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -85,6 +100,7 @@ fn row(
     let mut thrust_sum = 0.0;
     let mut res_sum = 0.0;
     let mut grid_sum = 0.0;
+    let mut input_power = 0.0;
     for (k, tr) in spec.tracks.iter().enumerate() {
         let kin = veh.kin(k, t);
         let half = 0.5 * tr.length_m * kin.forward;
@@ -106,6 +122,9 @@ fn row(
         thrust_sum += wr.thrust() as f64;
         res_sum += rc + rb;
         grid_sum += wr.r_grid() as f64;
+        // Sprocket torque × ω = thrust × belt speed.
+        let power = wr.thrust() as f64 * (tr.sprocket_radius_m * veh.sprocket_omega(k, t)) as f64;
+        input_power += power;
         per_track.extend([
             (kin.pitch as f64).to_degrees(),
             kin.slip as f64,
@@ -125,6 +144,7 @@ fn row(
             0.0 - wr.passive_along as f64,
             e.rut_floor_m,
             e.z_r_m,
+            power,
         ]);
     }
     let drawbar = thrust_sum - res_sum - loads.internal_n as f64 - loads.water_n as f64;
@@ -143,6 +163,9 @@ fn row(
         loads.water_n as f64,
         drawbar,
         drawbar_grid,
+        drawbar_grid * vx,
+        input_power,
+        tractive_efficiency(drawbar_grid * vx, input_power),
     ];
     r.extend(per_track);
     r

@@ -1,0 +1,438 @@
+//! `rutgrid validate`: the grid's physics against closed forms and the sources' numbers, one
+//! row per check (quantity, reference with its SPEC section, rutgrid's value, error,
+//! tolerance, pass/fail), written as `validation.md`.
+//!
+//! Every check runs the library as a user would: a shipped scene (embedded, so the binary
+//! validates anywhere) with `--set`-style overrides, through [`Simulation`] on the kernels
+//! the caller supplies. `quick` uses coarser grids and fewer slips (for CI); the full run is
+//! what `docs/validation.md` records.
+
+use std::path::Path;
+
+use crate::error::Error;
+use crate::kernels::Kernels;
+use crate::params::Params;
+use crate::sim::{Body, Simulation};
+use crate::soil::closed_form::{phi_r_from_ip_deg, static_sinkage};
+
+const PLATE: (&str, &str) = (
+    "scenes/xia2023_plate.toml",
+    include_str!("../scenes/xia2023_plate.toml"),
+);
+const XIA: (&str, &str) = (
+    "scenes/xia2023_four_track.toml",
+    include_str!("../scenes/xia2023_four_track.toml"),
+);
+const LETE: (&str, &str) = (
+    "scenes/lete_sand_track.toml",
+    include_str!("../scenes/lete_sand_track.toml"),
+);
+
+/// One row of the report.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Row {
+    /// What is compared.
+    pub quantity: String,
+    /// The reference: closed form or source, with its SPEC section.
+    pub reference: String,
+    /// The reference value.
+    pub expected: f64,
+    /// rutgrid's value.
+    pub value: f64,
+    /// Unit of both.
+    pub unit: &'static str,
+    /// Allowed relative error, and why.
+    pub tolerance: f64,
+    /// Why that tolerance.
+    pub why: &'static str,
+}
+
+impl Row {
+    /// |value − expected| / |expected|.
+    pub fn error(&self) -> f64 {
+        (self.value - self.expected).abs() / self.expected.abs().max(1e-300)
+    }
+    /// Whether the row is within its tolerance.
+    pub fn pass(&self) -> bool {
+        self.value.is_finite() && self.error() <= self.tolerance
+    }
+}
+
+/// The whole report.
+#[derive(Clone, Debug, Default)]
+pub struct Report {
+    /// The rows, in the order they ran.
+    pub rows: Vec<Row>,
+    /// The device that ran the kernels.
+    pub adapter: String,
+    /// Whether the quick (coarse) variant ran.
+    pub quick: bool,
+}
+
+impl Report {
+    /// Whether every row passed.
+    pub fn pass(&self) -> bool {
+        self.rows.iter().all(Row::pass)
+    }
+
+    /// The report as Markdown.
+    pub fn markdown(&self) -> String {
+        let mut s = String::from("# rutgrid validation\n\n");
+        s += &format!(
+            "`rutgrid validate{}` on {}. Each row: the quantity, its reference (closed form or \
+             source, with the SPEC section), rutgrid's value, the relative error and the \
+             allowed one (with the reason). {} of {} rows pass.\n\n",
+            if self.quick { " --quick" } else { "" },
+            self.adapter,
+            self.rows.iter().filter(|r| r.pass()).count(),
+            self.rows.len()
+        );
+        s += "| quantity | reference | expected | rutgrid | error | tolerance | result |\n";
+        s += "|---|---|---|---|---|---|---|\n";
+        for r in &self.rows {
+            s += &format!(
+                "| {} | {} | {} {} | {} {} | {:.2e} | {:.1e} ({}) | {} |\n",
+                r.quantity,
+                r.reference,
+                sig(r.expected),
+                r.unit,
+                sig(r.value),
+                r.unit,
+                r.error(),
+                r.tolerance,
+                r.why,
+                if r.pass() { "pass" } else { "**FAIL**" }
+            );
+        }
+        s
+    }
+}
+
+fn sig(v: f64) -> String {
+    if v != 0.0 && (v.abs() >= 1e5 || v.abs() < 1e-3) {
+        format!("{v:.5e}")
+    } else {
+        format!("{v:.6}")
+    }
+}
+
+fn scene(src: (&str, &str), sets: &[String]) -> Result<Params, Error> {
+    let s = crate::scene::parse(src.1, Path::new(src.0), sets)?;
+    Params::from_scene(&s)
+}
+
+fn sets(v: &[&str]) -> Vec<String> {
+    v.iter().map(|s| s.to_string()).collect()
+}
+
+/// The kernels each check runs on (a fresh set per simulation).
+pub type KernelSource<'a> = &'a mut dyn FnMut() -> Result<Box<dyn Kernels>, Error>;
+
+/// Run every check; `quick` on coarse grids.
+pub fn run(quick: bool, kernels: KernelSource) -> Result<Report, Error> {
+    let mut rep = Report {
+        quick,
+        ..Default::default()
+    };
+    let k = kernels()?;
+    rep.adapter = k.describe().name;
+    drop(k);
+    plate(quick, kernels, &mut rep.rows)?;
+    peat_plate(quick, kernels, &mut rep.rows)?;
+    vehicle(quick, kernels, &mut rep.rows)?;
+    thrust(quick, kernels, &mut rep.rows)?;
+    rep.rows.push(Row {
+        quantity: "residual friction angle φr from Ip = 88.2 % (Xia soil)".into(),
+        reference: "Xia et al. 2023: φr = 4.46° (SPEC §4, φr = 1988·Ip^−1.36)".into(),
+        expected: 4.46,
+        value: phi_r_from_ip_deg(88.2),
+        unit: "°",
+        tolerance: 0.01,
+        why: "Xia's fit φr = 1988·Ip^−1.36, its coefficients rounded, gives 4.49° for the 4.46° it lists",
+    });
+    Ok(rep)
+}
+
+fn plate(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Result<(), Error> {
+    let cell = if quick { "0.02" } else { "0.01" };
+    let p = scene(
+        PLATE,
+        &sets(&[
+            &format!("terrain.cell_m={cell}"),
+            if quick {
+                "plate.rate_mps=0.2"
+            } else {
+                "plate.rate_mps=0.02"
+            },
+        ]),
+    )?;
+    let (kc, kphi, n, rs) = (
+        p.soil.kc as f64,
+        p.soil.kphi as f64,
+        p.soil.n as f64,
+        p.soil.rs as f64,
+    );
+    let pl = p.plate.clone().expect("the plate scene has a plate");
+    let b = pl.length_m.min(pl.width_m) as f64;
+    let mut sim = Simulation::plate(p, kernels()?)?;
+    sim.record()?;
+    let Body::Plate(run) = sim.body() else {
+        unreachable!("a plate simulation drives a plate")
+    };
+    let ph = &run.phases;
+    let z1 = ph[0].sinkage_m;
+    let grid = "the grid's edge cells are weighted by coverage; measured ≤ 0.1 % at 2 cm";
+    rows.push(Row {
+        quantity: format!(
+            "plate sinkage at {:.2} kPa ({cell} m grid)",
+            ph[0].target_pa / 1e3
+        ),
+        reference: "Bekker z = (p/(kc/b + kφ))^(1/n) (SPEC §3.1)".into(),
+        expected: static_sinkage(kc, kphi, n, b, ph[0].target_pa),
+        value: z1,
+        unit: "m",
+        tolerance: 0.01,
+        why: grid,
+    });
+    rows.push(Row {
+        quantity: "plate unloaded: rebounded surface".into(),
+        reference: "(1 − rs)·z1, linear unload/reload law (SPEC §3.3)".into(),
+        expected: (1.0 - rs) * z1,
+        value: ph[1].sinkage_m,
+        unit: "m",
+        tolerance: 1e-3,
+        why: "bisection to the target within 1e-4 of the load",
+    });
+    rows.push(Row {
+        quantity: format!("plate reloaded to {:.2} kPa", ph[2].target_pa / 1e3),
+        reference: "back to z1 at p1 (SPEC §3.3)".into(),
+        expected: z1,
+        value: ph[2].sinkage_m,
+        unit: "m",
+        tolerance: 1e-3,
+        why: "bisection to the target within 1e-4 of the load",
+    });
+    rows.push(Row {
+        quantity: format!("plate loaded on to {:.1} kPa", ph[3].target_pa / 1e3),
+        reference: "Bekker beyond z1: the virgin curve (SPEC §3.1, §3.3)".into(),
+        expected: static_sinkage(kc, kphi, n, b, ph[3].target_pa),
+        value: ph[3].sinkage_m,
+        unit: "m",
+        tolerance: 0.01,
+        why: grid,
+    });
+    Ok(())
+}
+
+fn peat_plate(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Result<(), Error> {
+    // Inputs chosen for a closed-form check (the stored Rahman source lost its peat table):
+    // kp = 1.5e5 N/m³, mm = 3e4 N/m³ on the 1.41 × 0.55 m plate at 10 kPa.
+    let (kp, mm, target) = (1.5e5, 3.0e4, 10_000.0);
+    let p = scene(
+        PLATE,
+        &sets(&[
+            if quick {
+                "terrain.cell_m=0.02"
+            } else {
+                "terrain.cell_m=0.01"
+            },
+            "plate.rate_mps=0.2",
+            "soil.pressure_model=peat",
+            &format!("soil.kp={kp}"),
+            &format!("soil.mm={mm}"),
+            &format!("plate.targets_pa=[{target:.1}]"),
+        ]),
+    )?;
+    let pl = p.plate.clone().expect("plate");
+    let (l, b) = (pl.length_m as f64, pl.width_m as f64);
+    let dh = 2.0 * l * b / (l + b);
+    // p = kp·z + 4·mm·z²/D_h, solved for z.
+    let a = 4.0 * mm / dh;
+    let exact = (-kp + (kp * kp + 4.0 * a * target).sqrt()) / (2.0 * a);
+    let mut sim = Simulation::plate(p, kernels()?)?;
+    sim.record()?;
+    let Body::Plate(run) = sim.body() else {
+        unreachable!("a plate simulation drives a plate")
+    };
+    rows.push(Row {
+        quantity: "peat plate sinkage at 10 kPa (kp 1.5e5, mm 3e4 N/m³)".into(),
+        reference: "surface mat p = kp·z + 4·mm·z²/D_h, D_h = 2Lb/(L + b) (SPEC §3.2)".into(),
+        expected: exact,
+        value: run.phases[0].sinkage_m,
+        unit: "m",
+        tolerance: 0.01,
+        why: "coverage-weighted edge cells",
+    });
+    Ok(())
+}
+
+fn vehicle(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Result<(), Error> {
+    let p = scene(
+        XIA,
+        &sets(&[
+            if quick {
+                "terrain.cell_m=0.04"
+            } else {
+                "terrain.cell_m=0.02"
+            },
+            "vehicle.footprint=flat",
+            "vehicle.velocity_coefficient=false",
+            "sim.dt_s=0.004",
+            "sim.settle_s=3.0",
+            "sim.duration_s=0.02",
+            "report.window_s=[0.0, 0.02]",
+        ]),
+    )?;
+    let v = p.vehicle.clone().expect("the Xia scene has a vehicle");
+    let area: f64 = v
+        .tracks
+        .iter()
+        .map(|t| t.length_m as f64 * t.width_m as f64)
+        .sum();
+    let (kc, kphi, n) = (p.soil.kc as f64, p.soil.kphi as f64, p.soil.n as f64);
+    let b = v.tracks[0].width_m as f64;
+    let pressure = v.weight_n as f64 / area;
+    let mut sim = Simulation::vehicle(p.clone(), kernels()?)?;
+    let rows_out = sim.record()?;
+    let header = sim.header();
+    let col = |name: &str| header.iter().position(|h| h == name);
+    let row0 = rows_out
+        .iter()
+        .find(|r| r[0].abs() < 1e-9)
+        .ok_or_else(|| Error::Argument("validate: the vehicle run has no row at t = 0".into()))?;
+    let mut z = 0.0;
+    let mut nz = 0.0;
+    for t in &v.tracks {
+        for end in ["sinkage_front_m", "sinkage_rear_m"] {
+            if let Some(c) = col(&format!("{}.{end}", t.name)) {
+                z += row0[c];
+                nz += 1.0;
+            }
+        }
+    }
+    rows.push(Row {
+        quantity: "Xia vehicle settled on flat footprints: mean sinkage".into(),
+        reference: "Bekker at p = W/A (SPEC §3.1, §8: 28.7 cm)".into(),
+        expected: static_sinkage(kc, kphi, n, b, pressure),
+        value: z / nz,
+        unit: "m",
+        tolerance: 0.03,
+        why: "settled by damped dynamics over 3 s; the hinges trim the tracks slightly",
+    });
+    // The compaction estimator on the grid's own sinkage, against §6 evaluated here.
+    let t = &v.tracks[0];
+    if let (Some(cz), Some(cr)) = (
+        col(&format!("{}.sinkage_rear_m", t.name)),
+        col(&format!("{}.R_compaction_N", t.name)),
+    ) {
+        let zr = row0[cz];
+        let b = t.width_m as f64;
+        let hand = b / (n + 1.0) * (kc / b + kphi) * zr.max(0.0).powf(n + 1.0);
+        rows.push(Row {
+            quantity: format!(
+                "{}: compaction estimator on the grid's rear sinkage",
+                t.name
+            ),
+            reference: "Rc = b/(n+1)·(kc/b + kφ)·z^(n+1) evaluated independently (SPEC §6)".into(),
+            expected: hand,
+            value: row0[cr],
+            unit: "N",
+            tolerance: 1e-3,
+            why: "same inputs (Xia's velocity coefficient switched off for this check)",
+        });
+    }
+    Ok(())
+}
+
+fn thrust(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Result<(), Error> {
+    let slips: Vec<f32> = if quick {
+        vec![0.2]
+    } else {
+        vec![0.05, 0.2, 0.5]
+    };
+    let xia_soil = [
+        "soil.kc=810.0",
+        "soil.kphi=38800.0",
+        "soil.n=0.48",
+        "soil.c_pa=5000.0",
+        "soil.phi_deg=6.0",
+        "soil.phi_r_deg=4.46",
+        "terrain.size_m=[5.4, 0.75]",
+        "rig.length_m=1.41",
+        "rig.width_m=0.55",
+        "rig.load_n=17177.3",
+        "soil.shear.k_m=0.025",
+    ];
+    let cell_lete = if quick {
+        "terrain.cell_m=0.04"
+    } else {
+        "terrain.cell_m=0.02"
+    };
+    let cell_xia = if quick {
+        "terrain.cell_m=0.0282"
+    } else {
+        "terrain.cell_m=0.0141"
+    };
+    let ssp = [
+        "soil.shear.model=ssp",
+        "soil.shear.k_omega_m=0.02",
+        "soil.shear.cpm=0.3",
+        "soil.shear.cpr=0.1",
+        "soil.shear.kpm=2.5",
+        "soil.shear.kpr=0.5",
+        "soil.shear.tau_res_ratio=0.5",
+    ];
+    let with = |base: &[&str], extra: &[&str], cell: &str| {
+        let mut v = sets(base);
+        v.extend(sets(extra));
+        v.push(cell.to_string());
+        v
+    };
+    let cases: Vec<(&str, Vec<String>, u32)> = vec![
+        ("J-H, LETE sand", with(&[], &[], cell_lete), 1),
+        (
+            "J-H, Xia clay",
+            with(&xia_soil, &["soil.shear.model=jh"], cell_xia),
+            1,
+        ),
+        (
+            "Wong hump, Xia clay",
+            with(
+                &xia_soil,
+                &[
+                    "soil.shear.model=wong",
+                    "soil.shear.kr=0.42",
+                    "soil.shear.kw_m=0.037",
+                ],
+                cell_xia,
+            ),
+            1,
+        ),
+        ("SSP, LETE sand", with(&ssp, &[], cell_lete), 1),
+        (
+            "residual J-H, second pass, Xia clay",
+            with(&xia_soil, &["soil.shear.model=wong"], cell_xia),
+            2,
+        ),
+    ];
+    for (label, s, passes) in cases {
+        let p = scene(LETE, &s)?;
+        let mut sim = Simulation::drawbar(p, kernels()?, slips.clone(), passes)?;
+        let out = sim.record()?;
+        let header = sim.header();
+        let col = |n: &str| header.iter().position(|h| h == n).expect("drawbar column");
+        let (ci, ct, cf) = (col("slip"), col("thrust_N"), col("thrust_closed_form_N"));
+        for r in &out {
+            rows.push(Row {
+                quantity: format!("steady thrust, {label}, slip {:.2}", r[ci]),
+                reference: "SPEC §4 closed form, j = i·x integrated over the contact".into(),
+                expected: r[cf],
+                value: r[ct],
+                unit: "N",
+                tolerance: 0.02,
+                why: "first order in h: +0.1 … +0.3 % at L/100",
+            });
+        }
+    }
+    Ok(())
+}
