@@ -182,6 +182,35 @@ fn skid_steer_turns_toward_the_slower_side() {
     let yaw = last[col(&res, "yaw_deg")];
     assert!(yaw > 0.2, "yaw {yaw}° should turn left");
     assert!(last[col(&res, "y_m")] > 0.0);
+    // Turning outputs: a left turn (yaw rate > 0), the radius of the CG's path = speed /
+    // yaw rate, the left side inner with its sums of the left tracks.
+    let rate = last[col(&res, "yaw_rate_dps")];
+    assert!(rate > 0.0, "yaw rate {rate}");
+    let (vx, vy) = (last[col(&res, "vx_mps")], 0.0);
+    let radius = last[col(&res, "turn_radius_m")];
+    let speed_over_rate = (vx * vx + vy * vy).sqrt() / rate.to_radians();
+    assert!(
+        radius > 0.8,
+        "radius {radius} m is inside the track spacing"
+    );
+    assert!(
+        (radius - speed_over_rate).abs() < 0.05 * radius,
+        "radius {radius} vs |v|/ω {speed_over_rate} (vx only: sideslip is small)"
+    );
+    let side_sum = |side: &str, q: &str| -> f64 {
+        res.header
+            .iter()
+            .enumerate()
+            .filter(|(_, h)| h.ends_with(&format!(".{q}")) && h.contains(side))
+            .map(|(i, _)| last[i])
+            .sum()
+    };
+    let inner = last[col(&res, "inner.thrust_N")];
+    assert!((inner - side_sum("_left", "thrust_N")).abs() < 1e-6 * inner.abs().max(1.0));
+    let outer = last[col(&res, "outer.normal_N")];
+    assert!((outer - side_sum("_right", "normal_N")).abs() < 1e-6 * outer.abs().max(1.0));
+    assert!(last[col(&res, "outer.power_W")] > last[col(&res, "inner.power_W")]);
+    assert!(last[col(&res, "sideslip_deg")].abs() < 10.0);
 }
 
 /// Discrete plates: grousers standing h_g proud of the belt press marks into the rut at the

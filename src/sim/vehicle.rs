@@ -22,7 +22,10 @@ use crate::wrench::Wrench;
 /// `drawbar_grid_N` the grid form Σ thrust − Σ R_grid − loads (the tow a steady vehicle
 /// holds); `R_grid_N` includes the passive face force `R_passive_N`. `drawbar_power_W` =
 /// drawbar_grid_N × vx, `input_power_W` = Σ sprocket torque × ω (`<track>.power_W`),
-/// `tractive_efficiency` = their ratio (0 with no input power).
+/// `tractive_efficiency` = their ratio (0 with no input power). Turning: `yaw_rate_dps`,
+/// `turn_radius_m` (the CG path's radius, 0 while not turning), `sideslip_deg` (velocity
+/// angle from the heading, > 0 to the left) and per side the sums `inner.*`/`outer.*` of
+/// normal load, thrust, sprocket torque and power (inner: toward the turn's centre).
 pub fn header(v: &VehicleParams) -> Vec<String> {
     let mut h: Vec<String> = [
         "t_s",
@@ -41,6 +44,17 @@ pub fn header(v: &VehicleParams) -> Vec<String> {
         "drawbar_power_W",
         "input_power_W",
         "tractive_efficiency",
+        "yaw_rate_dps",
+        "turn_radius_m",
+        "sideslip_deg",
+        "inner.normal_N",
+        "outer.normal_N",
+        "inner.thrust_N",
+        "outer.thrust_N",
+        "inner.torque_Nm",
+        "outer.torque_Nm",
+        "inner.power_W",
+        "outer.power_W",
     ]
     .iter()
     .map(|s| s.to_string())
@@ -101,6 +115,8 @@ fn row(
     let mut res_sum = 0.0;
     let mut grid_sum = 0.0;
     let mut input_power = 0.0;
+    // Per side [left, right]: normal load, thrust, sprocket torque, power.
+    let mut sides = [[0.0f64; 4]; 2];
     for (k, tr) in spec.tracks.iter().enumerate() {
         let kin = veh.kin(k, t);
         let half = 0.5 * tr.length_m * kin.forward;
@@ -125,6 +141,11 @@ fn row(
         // Sprocket torque × ω = thrust × belt speed.
         let power = wr.thrust() as f64 * (tr.sprocket_radius_m * veh.sprocket_omega(k, t)) as f64;
         input_power += power;
+        let side = &mut sides[matches!(tr.side, crate::scene::Side::Right) as usize];
+        side[0] += wr.normal() as f64;
+        side[1] += wr.thrust() as f64;
+        side[2] += (wr.thrust() * tr.sprocket_radius_m) as f64;
+        side[3] += power;
         per_track.extend([
             (kin.pitch as f64).to_degrees(),
             kin.slip as f64,
@@ -167,6 +188,33 @@ fn row(
         input_power,
         tractive_efficiency(drawbar_grid * vx, input_power),
     ];
+    // Turning: yaw rate, radius of the CG's path (0 while not turning), sideslip (the
+    // angle of the CG's velocity from the heading); the inner side is the one toward the
+    // turn's centre (left for a left turn, yaw rate > 0).
+    let yaw_rate = veh.omega_world().z as f64;
+    let heading = veh.yaw();
+    let (vf, vl) = (
+        (veh.vel.x * heading.cos() + veh.vel.y * heading.sin()) as f64,
+        (-veh.vel.x * heading.sin() + veh.vel.y * heading.cos()) as f64,
+    );
+    let speed = (vf * vf + vl * vl).sqrt();
+    let radius = if yaw_rate.abs() > 1e-4 && speed > 1e-4 {
+        speed / yaw_rate.abs()
+    } else {
+        0.0
+    };
+    let sideslip = if speed > 1e-4 {
+        vl.atan2(vf).to_degrees()
+    } else {
+        0.0
+    };
+    let (inner, outer) = if yaw_rate >= 0.0 {
+        (sides[0], sides[1])
+    } else {
+        (sides[1], sides[0])
+    };
+    r.extend([yaw_rate.to_degrees(), radius, sideslip]);
+    r.extend((0..4).flat_map(|q| [inner[q], outer[q]]));
     r.extend(per_track);
     r
 }
