@@ -23,6 +23,10 @@ const XIA: (&str, &str) = (
     "scenes/xia2023_four_track.toml",
     include_str!("../scenes/xia2023_four_track.toml"),
 );
+const LETE_PLATE: (&str, &str) = (
+    "scenes/lete_sand_plate.toml",
+    include_str!("../scenes/lete_sand_plate.toml"),
+);
 const LETE: (&str, &str) = (
     "scenes/lete_sand_track.toml",
     include_str!("../scenes/lete_sand_track.toml"),
@@ -137,7 +141,22 @@ pub fn run(quick: bool, kernels: KernelSource) -> Result<Report, Error> {
     let k = kernels()?;
     rep.adapter = k.describe().name;
     drop(k);
-    plate(quick, kernels, &mut rep.rows)?;
+    plate(
+        PLATE,
+        "Xia clay",
+        ["0.02", "0.01"],
+        quick,
+        kernels,
+        &mut rep.rows,
+    )?;
+    plate(
+        LETE_PLATE,
+        "LETE sand",
+        ["0.01", "0.005"],
+        quick,
+        kernels,
+        &mut rep.rows,
+    )?;
     peat_plate(quick, kernels, &mut rep.rows)?;
     vehicle(quick, kernels, &mut rep.rows)?;
     thrust(quick, kernels, &mut rep.rows)?;
@@ -153,19 +172,23 @@ pub fn run(quick: bool, kernels: KernelSource) -> Result<Report, Error> {
     Ok(rep)
 }
 
-fn plate(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Result<(), Error> {
-    let cell = if quick { "0.02" } else { "0.01" };
-    let p = scene(
-        PLATE,
-        &sets(&[
-            &format!("terrain.cell_m={cell}"),
-            if quick {
-                "plate.rate_mps=0.2"
-            } else {
-                "plate.rate_mps=0.02"
-            },
-        ]),
-    )?;
+/// A plate scene loaded, unloaded, reloaded and loaded on (targets p, 0, p, p2), on the
+/// quick or full grid of `cells`.
+fn plate(
+    src: (&str, &str),
+    soil: &str,
+    cells: [&str; 2],
+    quick: bool,
+    kernels: KernelSource,
+    rows: &mut Vec<Row>,
+) -> Result<(), Error> {
+    let cell = cells[!quick as usize];
+    let mut s = sets(&[&format!("terrain.cell_m={cell}")]);
+    if quick {
+        // Coarse and fast; the bisection still hits each target exactly.
+        s.push("plate.rate_mps=0.2".into());
+    }
+    let p = scene(src, &s)?;
     let (kc, kphi, n, rs) = (
         p.soil.kc as f64,
         p.soil.kphi as f64,
@@ -184,7 +207,7 @@ fn plate(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Result<(), 
     let grid = "the grid's edge cells are weighted by coverage; measured ≤ 0.1 % at 2 cm";
     rows.push(Row {
         quantity: format!(
-            "plate sinkage at {:.2} kPa ({cell} m grid)",
+            "{soil}: plate sinkage at {:.2} kPa ({cell} m grid)",
             ph[0].target_pa / 1e3
         ),
         reference: "Bekker z = (p/(kc/b + kφ))^(1/n) (SPEC §3.1)".into(),
@@ -195,7 +218,7 @@ fn plate(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Result<(), 
         why: grid,
     });
     rows.push(Row {
-        quantity: "plate unloaded: rebounded surface".into(),
+        quantity: format!("{soil}: plate unloaded, rebounded surface"),
         reference: "(1 − rs)·z1, linear unload/reload law (SPEC §3.3)".into(),
         expected: (1.0 - rs) * z1,
         value: ph[1].sinkage_m,
@@ -204,7 +227,7 @@ fn plate(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Result<(), 
         why: "bisection to the target within 1e-4 of the load",
     });
     rows.push(Row {
-        quantity: format!("plate reloaded to {:.2} kPa", ph[2].target_pa / 1e3),
+        quantity: format!("{soil}: plate reloaded to {:.2} kPa", ph[2].target_pa / 1e3),
         reference: "back to z1 at p1 (SPEC §3.3)".into(),
         expected: z1,
         value: ph[2].sinkage_m,
@@ -213,7 +236,10 @@ fn plate(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Result<(), 
         why: "bisection to the target within 1e-4 of the load",
     });
     rows.push(Row {
-        quantity: format!("plate loaded on to {:.1} kPa", ph[3].target_pa / 1e3),
+        quantity: format!(
+            "{soil}: plate loaded on to {:.1} kPa",
+            ph[3].target_pa / 1e3
+        ),
         reference: "Bekker beyond z1: the virgin curve (SPEC §3.1, §3.3)".into(),
         expected: static_sinkage(kc, kphi, n, b, ph[3].target_pa),
         value: ph[3].sinkage_m,
