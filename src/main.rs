@@ -145,6 +145,20 @@ enum Cmd {
         #[command(flatten)]
         common: Common,
     },
+    /// Two drawbar results as whole vehicles: drawbar pull vs slip on one chart
+    /// (compare.png, compare.csv) and which pulls more, by how much.
+    Compare {
+        /// A `drawbar` output folder and its vehicle's number of identical tracks, DIR:N.
+        a: String,
+        /// The other, DIR:N.
+        b: String,
+        /// Output directory (compare.csv, compare.png).
+        #[arg(long)]
+        out: PathBuf,
+        /// No progress lines.
+        #[arg(long)]
+        quiet: bool,
+    },
     /// List the adapters and say which one would be used.
     Adapters {
         #[command(flatten)]
@@ -261,6 +275,16 @@ fn run(cmd: &Cmd) -> Result<()> {
                     rep.adapter,
                     path.display()
                 );
+            }
+        }
+        Cmd::Compare { a, b, out, quiet } => {
+            let (sa, sb) = (
+                output::compare::read_side(a)?,
+                output::compare::read_side(b)?,
+            );
+            let verdict = output::compare::compare(&sa, &sb, out)?;
+            if !quiet {
+                say!("{verdict}; wrote {}", out.join("compare.png").display());
             }
         }
         Cmd::Adapters { common: c } => {

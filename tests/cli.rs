@@ -555,3 +555,52 @@ fn validate_quick_writes_a_passing_report() {
         &["--set is not accepted"],
     );
 }
+
+/// `rutgrid compare A:N B:M`: drawbar pulls scaled to whole vehicles, the verdict line,
+/// compare.csv with the difference per slip, and the chart; a bad DIR:N is one line.
+#[test]
+fn compare_scales_two_drawbar_results_and_says_which_pulls_more() {
+    let base = run_dir("compare");
+    let write = |name: &str, pulls: &[(f64, f64)]| {
+        let d = base.join(name);
+        std::fs::create_dir_all(&d).unwrap();
+        let mut s = String::from("slip,thrust_N,drawbar_N\n");
+        for (i, p) in pulls {
+            s += &format!("{i},{},{p}\n", p + 100.0);
+        }
+        std::fs::write(d.join("drawbar.csv"), s).unwrap();
+        d
+    };
+    let a = write("long", &[(0.1, 1000.0), (0.2, 1100.0)]);
+    let b = write("short", &[(0.1, 480.0), (0.2, 500.0)]);
+    let out = base.join("out");
+    let (ok, stdout, err) = run(&[
+        "compare",
+        &format!("{}:2", a.display()),
+        &format!("{}:4", b.display()),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    // 2 × 1000 vs 4 × 480 = +4.2 %, 2 × 1100 vs 4 × 500 = +10 %: mean 7.1 %.
+    assert!(
+        stdout.contains("long (×2) pulls more than short (×4) at every slip compared: by 7.1 %"),
+        "{stdout}"
+    );
+    let csv = std::fs::read_to_string(out.join("compare.csv")).unwrap();
+    assert!(
+        csv.lines().nth(1).unwrap().starts_with("0.1,2000,1920,80,"),
+        "{csv}"
+    );
+    image::open(out.join("compare.png")).expect("chart decodes");
+    expect_error(
+        &[
+            "compare",
+            &format!("{}:0", a.display()),
+            "x:1",
+            "--out",
+            "/tmp/x",
+        ],
+        &["expected DIR:N"],
+    );
+}
