@@ -14,6 +14,7 @@ use crate::kernels::Kernels;
 use crate::params::Params;
 use crate::sim::{Body, Simulation};
 use crate::soil::closed_form::{phi_r_from_ip_deg, static_sinkage};
+use crate::soil::estimators;
 
 const PLATE: (&str, &str) = (
     "scenes/xia2023_plate.toml",
@@ -160,6 +161,7 @@ pub fn run(quick: bool, kernels: KernelSource) -> Result<Report, Error> {
     peat_plate(quick, kernels, &mut rep.rows)?;
     vehicle(quick, kernels, &mut rep.rows)?;
     thrust(quick, kernels, &mut rep.rows)?;
+    passive_wall(quick, kernels, &mut rep.rows)?;
     rep.rows.push(Row {
         quantity: "residual friction angle φr from Ip = 88.2 % (Xia soil)".into(),
         reference: "Xia et al. 2023: φr = 4.46° (SPEC §4, φr = 1988·Ip^−1.36)".into(),
@@ -460,5 +462,55 @@ fn thrust(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Result<(),
             });
         }
     }
+    Ok(())
+}
+
+/// SPEC §3.4: a flat, level rig with vertical ends, buried zB = 6 cm in Xia's clay, feels
+/// the Rankine passive force on its leading face.
+fn passive_wall(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Result<(), Error> {
+    let (kc, kphi, n, z_b, b) = (810.0f64, 38800.0f64, 0.48f64, 0.06f64, 0.4f64);
+    let load = (kc / b + kphi) * z_b.powf(n) * b;
+    let cell = if quick { "0.02" } else { "0.01" };
+    let s = vec![
+        "rig.length_m=1.0".to_string(),
+        format!("rig.width_m={b}"),
+        "rig.wheel_radius_m=0.0".into(),
+        "rig.pitch_free=false".into(),
+        "rig.settle_lengths=1.05".into(),
+        "rig.measure_lengths=0.1".into(),
+        "terrain.size_m=[2.5, 0.6]".into(),
+        "soil.bulldozing=passive".into(),
+        format!("terrain.cell_m={cell}"),
+        format!("rig.load_n={load}"),
+        format!("soil.kc={kc}"),
+        format!("soil.kphi={kphi}"),
+        format!("soil.n={n}"),
+        "soil.c_pa=5000.0".into(),
+        "soil.phi_deg=6.0".into(),
+        "soil.gamma_n_m3=14157.0".into(),
+        "soil.nc=7.77".into(),
+        "soil.ngamma=0.65".into(),
+    ];
+    let p = scene(LETE, &s)?;
+    let (e, c) = (p.estimators, p.soil.c as f64);
+    let mut sim = Simulation::drawbar(p, kernels()?, vec![0.1], 1)?;
+    let out = sim.record()?;
+    let h = sim.header();
+    let col = |name: &str| h.iter().position(|x| x == name).map(|i| out[0][i]);
+    let (Some(zb), Some(got)) = (col("sinkage_rear_m"), col("R_passive_N")) else {
+        return Err(Error::Argument("validate: drawbar columns missing".into()));
+    };
+    rows.push(Row {
+        quantity: format!(
+            "passive force on a vertical wall buried {:.3} m, Xia clay ({cell} m grid)",
+            zb
+        ),
+        reference: "Rankine Rb = b·[0.67·c·zB·Kc + 0.5·zB²·γs·Kγ] (SPEC §3.4)".into(),
+        expected: estimators::bulldozing(b, c, e.phi, e.gamma_n_m3, e.nc, e.ngamma, zb),
+        value: got,
+        unit: "N",
+        tolerance: 0.02,
+        why: "the face is shared by hat weights that sum to one; exact to f32 on an aligned grid",
+    });
     Ok(())
 }
