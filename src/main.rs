@@ -259,7 +259,7 @@ fn run(cmd: &Cmd) -> Result<()> {
             let mut kernels = || adapter::open_kernels(choice);
             let rep = rutgrid::validation::run(*quick, &mut kernels)?;
             let path = out.join("validation.md");
-            output::write_atomic(&path, rep.markdown().as_bytes())?;
+            rep.write(out)?;
             let failed = rep.rows.iter().filter(|r| !r.pass()).count();
             if failed > 0 {
                 anyhow::bail!(

@@ -11,6 +11,7 @@ use std::path::Path;
 
 use crate::error::Error;
 use crate::kernels::Kernels;
+use crate::output::picture::Panel;
 use crate::params::Params;
 use crate::sim::{Body, Simulation};
 use crate::soil::closed_form::{phi_r_from_ip_deg, static_sinkage};
@@ -72,6 +73,8 @@ pub struct Report {
     pub adapter: String,
     /// Whether the quick (coarse) variant ran.
     pub quick: bool,
+    /// The plots the checks used: (file name, panel).
+    pub plots: Vec<(String, Panel)>,
 }
 
 impl Report {
@@ -109,7 +112,26 @@ impl Report {
                 if r.pass() { "pass" } else { "**FAIL**" }
             );
         }
+        if !self.plots.is_empty() {
+            s += "\nPlots:\n\n";
+            for (name, p) in &self.plots {
+                s += &format!("- [{}]({name})\n", p.title);
+            }
+        }
         s
+    }
+
+    /// Write `validation.md` and the plots into `dir`.
+    pub fn write(&self, dir: &Path) -> Result<(), Error> {
+        for (name, p) in &self.plots {
+            crate::output::picture::write_plot_png(
+                &dir.join(name),
+                1200,
+                800,
+                std::slice::from_ref(p),
+            )?;
+        }
+        crate::output::write_atomic(&dir.join("validation.md"), self.markdown().as_bytes())
     }
 }
 
@@ -142,7 +164,7 @@ pub fn run(quick: bool, kernels: KernelSource) -> Result<Report, Error> {
     let k = kernels()?;
     rep.adapter = k.describe().name;
     drop(k);
-    plate(
+    let p = plate(
         PLATE,
         "Xia clay",
         ["0.02", "0.01"],
@@ -150,7 +172,8 @@ pub fn run(quick: bool, kernels: KernelSource) -> Result<Report, Error> {
         kernels,
         &mut rep.rows,
     )?;
-    plate(
+    rep.plots.push(("plate_xia_clay.png".into(), p));
+    let p = plate(
         LETE_PLATE,
         "LETE sand",
         ["0.01", "0.005"],
@@ -158,9 +181,11 @@ pub fn run(quick: bool, kernels: KernelSource) -> Result<Report, Error> {
         kernels,
         &mut rep.rows,
     )?;
+    rep.plots.push(("plate_lete_sand.png".into(), p));
     peat_plate(quick, kernels, &mut rep.rows)?;
     vehicle(quick, kernels, &mut rep.rows)?;
-    thrust(quick, kernels, &mut rep.rows)?;
+    let p = thrust(quick, kernels, &mut rep.rows)?;
+    rep.plots.push(("thrust_vs_slip.png".into(), p));
     passive_wall(quick, kernels, &mut rep.rows)?;
     rep.rows.push(Row {
         quantity: "residual friction angle φr from Ip = 88.2 % (Xia soil)".into(),
@@ -183,7 +208,7 @@ fn plate(
     quick: bool,
     kernels: KernelSource,
     rows: &mut Vec<Row>,
-) -> Result<(), Error> {
+) -> Result<Panel, Error> {
     let cell = cells[!quick as usize];
     let mut s = sets(&[&format!("terrain.cell_m={cell}")]);
     if quick {
@@ -200,11 +225,32 @@ fn plate(
     let pl = p.plate.clone().expect("the plate scene has a plate");
     let b = pl.length_m.min(pl.width_m) as f64;
     let mut sim = Simulation::plate(p, kernels()?)?;
-    sim.record()?;
+    let curve = sim.record()?;
     let Body::Plate(run) = sim.body() else {
         unreachable!("a plate simulation drives a plate")
     };
     let ph = &run.phases;
+    let z_max = curve.iter().map(|r| r[1]).fold(0.0, f64::max);
+    let panel = Panel {
+        title: format!("{soil}: plate pressure vs sinkage ({cell} m grid) and Bekker's curve"),
+        x_label: "sinkage [m]".into(),
+        y_label: "pressure [Pa]".into(),
+        series: vec![
+            (
+                "rutgrid: load, unload, reload".into(),
+                curve.iter().map(|r| (r[1], r[2])).collect(),
+            ),
+            (
+                "Bekker (kc/b + kphi) z^n".into(),
+                (0..=100)
+                    .map(|k| {
+                        let z = z_max * k as f64 / 100.0;
+                        (z, (kc / b + kphi) * z.powf(n))
+                    })
+                    .collect(),
+            ),
+        ],
+    };
     let z1 = ph[0].sinkage_m;
     let grid = "the grid's edge cells are weighted by coverage; measured ≤ 0.1 % at 2 cm";
     rows.push(Row {
@@ -249,7 +295,7 @@ fn plate(
         tolerance: 0.01,
         why: grid,
     });
-    Ok(())
+    Ok(panel)
 }
 
 fn peat_plate(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Result<(), Error> {
@@ -372,7 +418,7 @@ fn vehicle(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Result<()
     Ok(())
 }
 
-fn thrust(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Result<(), Error> {
+fn thrust(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Result<Panel, Error> {
     let slips: Vec<f32> = if quick {
         vec![0.2]
     } else {
@@ -443,6 +489,12 @@ fn thrust(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Result<(),
             2,
         ),
     ];
+    let mut panel = Panel {
+        title: "steady thrust vs slip: grid and the SPEC §4 closed forms".into(),
+        x_label: "slip [-]".into(),
+        y_label: "thrust [N]".into(),
+        series: Vec::new(),
+    };
     for (label, s, passes) in cases {
         let p = scene(LETE, &s)?;
         let mut sim = Simulation::drawbar(p, kernels()?, slips.clone(), passes)?;
@@ -450,6 +502,14 @@ fn thrust(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Result<(),
         let header = sim.header();
         let col = |n: &str| header.iter().position(|h| h == n).expect("drawbar column");
         let (ci, ct, cf) = (col("slip"), col("thrust_N"), col("thrust_closed_form_N"));
+        panel.series.push((
+            format!("{label}: grid"),
+            out.iter().map(|r| (r[ci], r[ct])).collect(),
+        ));
+        panel.series.push((
+            format!("{label}: closed form"),
+            out.iter().map(|r| (r[ci], r[cf])).collect(),
+        ));
         for r in &out {
             rows.push(Row {
                 quantity: format!("steady thrust, {label}, slip {:.2}", r[ci]),
@@ -462,7 +522,7 @@ fn thrust(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Result<(),
             });
         }
     }
-    Ok(())
+    Ok(panel)
 }
 
 /// SPEC §3.4: a flat, level rig with vertical ends, buried zB = 6 cm in Xia's clay, feels

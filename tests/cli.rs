@@ -540,8 +540,24 @@ fn validate_quick_writes_a_passing_report() {
         .collect();
     assert!(rows.len() >= 12, "{md}");
     assert!(rows.iter().all(|r| r.ends_with("| pass |")), "{md}");
-    for must in ["SPEC §3.1", "SPEC §3.2", "SPEC §3.3", "SPEC §4", "SPEC §6"] {
+    for must in [
+        "SPEC §3.1",
+        "SPEC §3.2",
+        "SPEC §3.3",
+        "SPEC §3.4",
+        "SPEC §4",
+        "SPEC §6",
+    ] {
         assert!(md.contains(must), "no {must} row:\n{md}");
+    }
+    // The plots it used, linked from the report, each a decodable image.
+    for png in [
+        "plate_xia_clay.png",
+        "plate_lete_sand.png",
+        "thrust_vs_slip.png",
+    ] {
+        assert!(md.contains(&format!("({png})")), "{png} not linked");
+        image::open(out.join(png)).unwrap_or_else(|e| panic!("{png}: {e}"));
     }
     expect_error(
         &[

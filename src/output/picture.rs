@@ -179,6 +179,7 @@ pub fn write_map_png(
 }
 
 /// One panel of a line plot: a title, axis labels and named series of (x, y) points.
+#[derive(Clone, Debug)]
 pub struct Panel {
     /// Title.
     pub title: String,
