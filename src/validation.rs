@@ -187,6 +187,7 @@ pub fn run(quick: bool, kernels: KernelSource) -> Result<Report, Error> {
     let p = thrust(quick, kernels, &mut rep.rows)?;
     rep.plots.push(("thrust_vs_slip.png".into(), p));
     passive_wall(quick, kernels, &mut rep.rows)?;
+    flow_volume(quick, kernels, &mut rep.rows)?;
     rep.rows.push(Row {
         quantity: "residual friction angle φr from Ip = 88.2 % (Xia soil)".into(),
         reference: "Xia et al. 2023: φr = 4.46° (SPEC §4, φr = 1988·Ip^−1.36)".into(),
@@ -571,6 +572,53 @@ fn passive_wall(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Resu
         unit: "N",
         tolerance: 0.02,
         why: "the face is shared by hat weights that sum to one; exact to f32 on an aligned grid",
+    });
+    Ok(())
+}
+
+/// SPEC §3.4 soil flow over a short Xia run with bulldozing: the loose soil the grid holds
+/// equals the volume the flow deposited, which is `flow_fraction` of what the tracks pushed
+/// below their compression fronts.
+fn flow_volume(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Result<(), Error> {
+    let p = scene(
+        XIA,
+        &sets(&[
+            if quick {
+                "terrain.cell_m=0.04"
+            } else {
+                "terrain.cell_m=0.02"
+            },
+            "sim.dt_s=0.004",
+            "sim.settle_s=2.0",
+            "sim.duration_s=3.0",
+            "report.window_s=[0.0, 3.0]",
+            "soil.bulldozing=passive",
+            "soil.flow_fraction=0.3",
+            "soil.repose_deg=35.0",
+        ]),
+    )?;
+    let h = p.grid.cell_m as f64;
+    let mut sim = Simulation::vehicle(p, kernels()?)?;
+    sim.record()?;
+    let v = sim.grid().flow_totals();
+    let loose: f64 = sim.cells()?.iter().map(|c| c.zf as f64).sum::<f64>() * h * h;
+    rows.push(Row {
+        quantity: "loose soil on the grid after a Xia run with bulldozing and flow".into(),
+        reference: "the volume deposited by the flow (SPEC §3.4, volume balance)".into(),
+        expected: v.deposited_m3,
+        value: loose,
+        unit: "m³",
+        tolerance: 1e-4,
+        why: "the exchange is antisymmetric; f32 round-off over the run",
+    });
+    rows.push(Row {
+        quantity: "deposited volume".into(),
+        reference: "flow_fraction 0.3 × the volume pushed below the compression fronts".into(),
+        expected: 0.3 * v.displaced_m3,
+        value: v.deposited_m3,
+        unit: "m³",
+        tolerance: 1e-6,
+        why: "both sums in f64 from the same per-step reductions",
     });
     Ok(())
 }
