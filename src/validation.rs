@@ -47,7 +47,7 @@ pub struct Row {
     pub value: f64,
     /// Unit of both.
     pub unit: &'static str,
-    /// Allowed relative error, and why.
+    /// Allowed relative error.
     pub tolerance: f64,
     /// Why that tolerance.
     pub why: &'static str,

@@ -657,6 +657,63 @@ impl GpuKernels {
     }
 }
 
+/// The runs of consecutive slots in `slots`, as index ranges `(start, end)`: each run goes
+/// up or comes down in one copy.
+fn slot_runs(slots: &[u32]) -> Vec<(usize, usize)> {
+    let mut runs = Vec::new();
+    let mut k = 0;
+    while k < slots.len() {
+        let mut e = k + 1;
+        while e < slots.len() && slots[e] == slots[e - 1] + 1 {
+            e += 1;
+        }
+        runs.push((k, e));
+        k = e;
+    }
+    runs
+}
+
+impl GpuKernels {
+    /// Copy the given slots' tiles back (in the order of `slots`); `doing` names the
+    /// operation in a device error.
+    fn read_back_tiles(&mut self, slots: &[u32], doing: &str) -> Result<Vec<Cell>, Error> {
+        let tile_bytes = (TILE_CELLS as usize * std::mem::size_of::<Cell>()) as u64;
+        let size = slots.len() as u64 * tile_bytes;
+        if size == 0 {
+            return Ok(Vec::new());
+        }
+        let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("tile readback"),
+            size,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let mut enc = self.device.create_command_encoder(&Default::default());
+        for (k, e) in slot_runs(slots) {
+            enc.copy_buffer_to_buffer(
+                &self.cells,
+                slots[k] as u64 * tile_bytes,
+                &staging,
+                k as u64 * tile_bytes,
+                (e - k) as u64 * tile_bytes,
+            );
+        }
+        self.queue.submit([enc.finish()]);
+        let slice = staging.slice(..);
+        map_read(&self.device, slice)?;
+        self.check(doing)?;
+        let out = {
+            let view = slice
+                .get_mapped_range()
+                .map_err(|e| Error::Gpu(e.to_string()))?;
+            bytemuck::cast_slice::<u8, Cell>(&view).to_vec()
+        };
+        staging.unmap();
+        self.read_back += size;
+        Ok(out)
+    }
+}
+
 impl Kernels for GpuKernels {
     fn reserve_slots(&mut self, slots: usize) -> Result<(), Error> {
         if slots <= self.slot_cap {
@@ -693,19 +750,12 @@ impl Kernels for GpuKernels {
     fn write_tiles(&mut self, slots: &[u32], cells: &[Cell]) -> Result<(), Error> {
         let tc = TILE_CELLS as usize;
         let tile_bytes = (tc * std::mem::size_of::<Cell>()) as u64;
-        // Runs of consecutive slots go up in one write.
-        let mut k = 0;
-        while k < slots.len() {
-            let mut e = k + 1;
-            while e < slots.len() && slots[e] == slots[e - 1] + 1 {
-                e += 1;
-            }
+        for (k, e) in slot_runs(slots) {
             self.queue.write_buffer(
                 &self.cells,
                 slots[k] as u64 * tile_bytes,
                 bytemuck::cast_slice(&cells[k * tc..e * tc]),
             );
-            k = e;
         }
         self.check("uploading tiles")
     }
@@ -720,75 +770,12 @@ impl Kernels for GpuKernels {
     }
 
     fn read_tiles(&mut self, slots: &[u32]) -> Result<Vec<Cell>, Error> {
-        let tile_bytes = (TILE_CELLS as usize * std::mem::size_of::<Cell>()) as u64;
-        let size = slots.len() as u64 * tile_bytes;
-        if size == 0 {
-            return Ok(Vec::new());
-        }
-        let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("tile readback"),
-            size,
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let mut enc = self.device.create_command_encoder(&Default::default());
-        // Runs of consecutive slots come down in one copy.
-        let mut k = 0;
-        while k < slots.len() {
-            let mut e = k + 1;
-            while e < slots.len() && slots[e] == slots[e - 1] + 1 {
-                e += 1;
-            }
-            enc.copy_buffer_to_buffer(
-                &self.cells,
-                slots[k] as u64 * tile_bytes,
-                &staging,
-                k as u64 * tile_bytes,
-                (e - k) as u64 * tile_bytes,
-            );
-            k = e;
-        }
-        self.queue.submit([enc.finish()]);
-        let slice = staging.slice(..);
-        map_read(&self.device, slice)?;
-        self.check("moving tiles to host memory")?;
-        let out = {
-            let view = slice
-                .get_mapped_range()
-                .map_err(|e| Error::Gpu(e.to_string()))?;
-            bytemuck::cast_slice::<u8, Cell>(&view).to_vec()
-        };
-        staging.unmap();
-        self.read_back += size;
-        Ok(out)
+        self.read_back_tiles(slots, "moving tiles to host memory")
     }
 
     fn read_slots(&mut self, n: usize) -> Result<Vec<Cell>, Error> {
-        let size = (n * TILE_CELLS as usize * std::mem::size_of::<Cell>()) as u64;
-        if size == 0 {
-            return Ok(Vec::new());
-        }
-        let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("cell readback"),
-            size,
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let mut enc = self.device.create_command_encoder(&Default::default());
-        enc.copy_buffer_to_buffer(&self.cells, 0, &staging, 0, size);
-        self.queue.submit([enc.finish()]);
-        let slice = staging.slice(..);
-        map_read(&self.device, slice)?;
-        self.check("reading the stored tiles back")?;
-        let out = {
-            let view = slice
-                .get_mapped_range()
-                .map_err(|e| Error::Gpu(e.to_string()))?;
-            bytemuck::cast_slice::<u8, Cell>(&view).to_vec()
-        };
-        staging.unmap();
-        self.read_back += size;
-        Ok(out)
+        let slots: Vec<u32> = (0..n as u32).collect();
+        self.read_back_tiles(&slots, "reading the stored tiles back")
     }
 
     fn bytes_read_back(&self) -> u64 {
