@@ -33,6 +33,22 @@ const LETE: (&str, &str) = (
     "scenes/lete_sand_track.toml",
     include_str!("../scenes/lete_sand_track.toml"),
 );
+const BAEK60: (&str, &str) = (
+    "scenes/baek2020_model_track_dr60.toml",
+    include_str!("../scenes/baek2020_model_track_dr60.toml"),
+);
+const TWO_TRACK: (&str, &str) = (
+    "scenes/janarthanan2024_two_track.toml",
+    include_str!("../scenes/janarthanan2024_two_track.toml"),
+);
+const FOUR_TRACK: (&str, &str) = (
+    "scenes/janarthanan2024_four_track.toml",
+    include_str!("../scenes/janarthanan2024_four_track.toml"),
+);
+const TURNING: (&str, &str) = (
+    "scenes/rahman_peat_carrier_turning.toml",
+    include_str!("../scenes/rahman_peat_carrier_turning.toml"),
+);
 
 /// One row of the report.
 #[derive(Clone, Debug, serde::Serialize)]
@@ -188,6 +204,11 @@ pub fn run(quick: bool, kernels: KernelSource) -> Result<Report, Error> {
     rep.plots.push(("thrust_vs_slip.png".into(), p));
     passive_wall(quick, kernels, &mut rep.rows)?;
     flow_volume(quick, kernels, &mut rep.rows)?;
+    rut_estimators(quick, kernels, &mut rep.rows)?;
+    let p = baek(quick, kernels, &mut rep.rows)?;
+    rep.plots.push(("baek_slip_sinkage.png".into(), p));
+    two_vs_four(quick, kernels, &mut rep.rows)?;
+    turn(quick, kernels, &mut rep.rows)?;
     rep.rows.push(Row {
         quantity: "residual friction angle φr from Ip = 88.2 % (Xia soil)".into(),
         reference: "Xia et al. 2023: φr = 4.46° (SPEC §4, φr = 1988·Ip^−1.36)".into(),
@@ -416,6 +437,30 @@ fn vehicle(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Result<()
             why: "same inputs (Xia's velocity coefficient switched off for this check)",
         });
     }
+    if let (Some(cz), Some(cb)) = (
+        col(&format!("{}.sinkage_rear_m", t.name)),
+        col(&format!("{}.R_bulldozing_N", t.name)),
+    ) {
+        let e = p.estimators;
+        rows.push(Row {
+            quantity: format!("{}: bulldozing estimator on the grid's rear sinkage", t.name),
+            reference: "Rb = b·[0.67·c·zB·Kc + 0.5·zB²·γs·Kγ] evaluated independently (SPEC §6)"
+                .into(),
+            expected: estimators::bulldozing(
+                b,
+                p.soil.c as f64,
+                e.phi,
+                e.gamma_n_m3,
+                e.nc,
+                e.ngamma,
+                row0[cz].max(0.0),
+            ),
+            value: row0[cb],
+            unit: "N",
+            tolerance: 1e-3,
+            why: "same inputs (Xia's velocity coefficient switched off for this check)",
+        });
+    }
     Ok(())
 }
 
@@ -619,6 +664,314 @@ fn flow_volume(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Resul
         unit: "m³",
         tolerance: 1e-6,
         why: "both sums in f64 from the same per-step reductions",
+    });
+    Ok(())
+}
+
+/// The value of column `name` in `row` of a run whose header is `header`.
+fn column(header: &[String], row: &[f64], name: &str) -> Result<f64, Error> {
+    header
+        .iter()
+        .position(|h| h == name)
+        .map(|i| row[i])
+        .ok_or_else(|| Error::Argument(format!("validate: the run has no column {name}")))
+}
+
+/// SPEC §6, a track in a rut (Xia eqs. 18, 24–27): the Xia vehicle on flat footprints runs
+/// until its rear tracks lie wholly in the front tracks' ruts; the rear track's second
+/// compression depth, compaction and bulldozing estimators against the formulas evaluated
+/// here from the grid's rut floor and the track's rear sinkage.
+fn rut_estimators(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Result<(), Error> {
+    let p = scene(
+        XIA,
+        &sets(&[
+            if quick {
+                "terrain.cell_m=0.04"
+            } else {
+                "terrain.cell_m=0.02"
+            },
+            "vehicle.footprint=flat",
+            "vehicle.velocity_coefficient=false",
+            "sim.duration_s=9.0",
+            "report.window_s=[8.0, 9.0]",
+        ]),
+    )?;
+    if p.soil.slip_sinkage != crate::soil::SLIP_NONE || p.soil.bulldozing != 0 {
+        return Err(Error::Argument(
+            "validate: the rut check needs a scene without slip sinkage and bulldozing".into(),
+        ));
+    }
+    let v = p.vehicle.clone().expect("the Xia scene has a vehicle");
+    let front = &v.tracks[0];
+    let rear = v
+        .tracks
+        .iter()
+        .min_by(|a, b| a.mount_m[0].total_cmp(&b.mount_m[0]))
+        .expect("tracks");
+    let (kc, kphi, n) = (p.soil.kc as f64, p.soil.kphi as f64, p.soil.n as f64);
+    let rs = p.soil.rs as f64;
+    let e = p.estimators;
+    let (b, c) = (rear.width_m as f64, p.soil.c as f64);
+    // The rear track lies wholly on soil the front one loaded once the vehicle has moved
+    // the gap between their centres plus one contact length.
+    let needed = (front.mount_m[0] - rear.mount_m[0]) as f64 + rear.length_m as f64;
+    let mut sim = Simulation::vehicle(p, kernels()?)?;
+    let out = sim.record()?;
+    let h = sim.header();
+    let last = out
+        .last()
+        .ok_or_else(|| Error::Argument("validate: the rut run wrote no rows".into()))?;
+    let first = out
+        .iter()
+        .find(|r| r[0].abs() < 1e-9)
+        .ok_or_else(|| Error::Argument("validate: the rut run has no row at t = 0".into()))?;
+    let moved = column(&h, last, "x_m")? - column(&h, first, "x_m")?;
+    if moved < needed + 0.1 {
+        return Err(Error::Argument(format!(
+            "validate: the vehicle moved {moved:.2} m, its rear tracks need {needed:.2} m to lie in the ruts"
+        )));
+    }
+    let name = &rear.name;
+    let z = column(&h, last, &format!("{name}.sinkage_rear_m"))?.max(0.0);
+    let floor = column(&h, last, &format!("{name}.rut_floor_m"))?;
+    // No slip sinkage, no bulldozing: the rut floor is the earlier pass's rebound surface
+    // (1 − rs)·z1 (SPEC §3.3), so its compression front lay at z1 = floor/(1 − rs).
+    let z1 = floor / (1.0 - rs);
+    let zr = z.max(z1) - floor;
+    rows.push(Row {
+        quantity: format!("{name} in the front track's rut: second compression depth z_r"),
+        reference: "Xia eq. 27: z_r = max(z, z1) − rut floor, z1 = floor/(1 − rs) (SPEC §6)"
+            .into(),
+        expected: zr,
+        value: column(&h, last, &format!("{name}.z_r_m"))?,
+        unit: "m",
+        tolerance: 1e-4,
+        why: "the floor is read from the grid's f32 rut sums under the track",
+    });
+    let mut rc = estimators::compaction(b, e.kcr, e.kphir, n, zr);
+    if z > z1 {
+        rc += estimators::compaction(b, kc, kphi, n, z) - estimators::compaction(b, kc, kphi, n, z1);
+    }
+    rows.push(Row {
+        quantity: format!("{name} in the rut: compaction estimator"),
+        reference: "Rc,r = b/(n+1)·(kcr/b + kφr)·z_r^(n+1) + virgin part past z1 (SPEC §6, Xia eq. 18)"
+            .into(),
+        expected: rc,
+        value: column(&h, last, &format!("{name}.R_compaction_N"))?,
+        unit: "N",
+        tolerance: 1e-3,
+        why: "same inputs (Xia's velocity coefficient switched off for this check)",
+    });
+    rows.push(Row {
+        quantity: format!("{name} in the rut: bulldozing estimator"),
+        reference: "Rb,r = b·[0.67·c·z_r·Kcr + 0.5·z_r²·γs·Kγr], φr, Ncr, Nγr (SPEC §6, Xia eqs. 24–26)"
+            .into(),
+        expected: estimators::bulldozing(b, c, e.phi_r, e.gamma_n_m3, e.ncr, e.ngammar, zr),
+        value: column(&h, last, &format!("{name}.R_bulldozing_N"))?,
+        unit: "N",
+        tolerance: 1e-3,
+        why: "same inputs (Xia's velocity coefficient switched off for this check)",
+    });
+    Ok(())
+}
+
+/// Baek's slip sinkage (SPEC §5) on the Dr 60 % model track over slip, and its compaction
+/// estimator's Rc/Rc0 (SPEC §6); returns the plot of rear sinkage vs slip.
+fn baek(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Result<Panel, Error> {
+    let (s, slips): (Vec<String>, Vec<f32>) = if quick {
+        (sets(&["terrain.cell_m=0.003"]), vec![0.0, 0.5])
+    } else {
+        (Vec::new(), vec![0.0, 0.1, 0.2, 0.3, 0.4, 0.5])
+    };
+    let p = scene(BAEK60, &s)?;
+    let rig = p.rig.clone().expect("the Baek scene has a rig");
+    let (kc, kphi, n) = (p.soil.kc as f64, p.soil.kphi as f64, p.soil.n as f64);
+    let (b, l) = (rig.width_m as f64, rig.length_m as f64);
+    let cell = p.grid.cell_m;
+    let mut sim = Simulation::drawbar(p, kernels()?, slips, 1)?;
+    let out = sim.record()?;
+    let h = sim.header();
+    let z0 = column(&h, &out[0], "sinkage_rear_m")?;
+    // SPEC §5: the rear end has slipped j = i·L; z_t = z0·(3.78 − 2.78·e^(−(0.009·j)^1.77)).
+    let total = |i: f64| z0 * (3.78 - 2.78 * (-(0.009 * i * l * 1000.0).powf(1.77)).exp());
+    // SPEC §6's Rc/Rc0 by Simpson's rule (the library integrates by the midpoint rule).
+    let ratio = |i: f64| {
+        let m = 600;
+        let f = |x: f64| (3.78 - 2.78 * (-(0.009 * i * x * 1000.0).powf(1.77)).exp()).powf(n + 1.0);
+        let dx = l / m as f64;
+        let s: f64 = (0..=m)
+            .map(|k| {
+                let w = if k == 0 || k == m {
+                    1.0
+                } else if k % 2 == 1 {
+                    4.0
+                } else {
+                    2.0
+                };
+                w * f(k as f64 * dx)
+            })
+            .sum();
+        s * dx / 3.0 / l
+    };
+    let mut grid = Vec::new();
+    for r in &out {
+        let i = column(&h, r, "slip")?;
+        let zr = column(&h, r, "sinkage_rear_m")?;
+        grid.push((i, zr * 1000.0));
+        if i <= 0.0 {
+            continue;
+        }
+        rows.push(Row {
+            quantity: format!("Baek Dr 60 %: rear sinkage at slip {i:.2} ({cell} m grid)"),
+            reference: "z0·(3.78 − 2.78·e^(−(0.009·i·L)^1.77)), z0 the slip-0 sinkage (SPEC §5)"
+                .into(),
+            expected: total(i),
+            value: zr,
+            unit: "m",
+            tolerance: 0.06,
+            why: "under thrust the rig's track trims tail-down and carries less (254 → 228 N at i = 0.5): measured −4 % at 0.5",
+        });
+        let zf = column(&h, r, "sinkage_front_m")?.max(0.0);
+        let rc0 = estimators::compaction(b, kc, kphi, n, zf);
+        rows.push(Row {
+            quantity: format!("Baek Dr 60 %: Rc/Rc0 at slip {i:.2}"),
+            reference: "1/L·∫0..L (3.78 − 2.78·e^(−(0.009·i·x)^1.77))^(n+1) dx (SPEC §6)".into(),
+            expected: ratio(i),
+            value: column(&h, r, "R_compaction_N")? / rc0,
+            unit: "",
+            tolerance: 1e-4,
+            why: "Rc0 from the front end's sinkage (before slip sinkage); two quadrature rules",
+        });
+    }
+    let curve = (0..=50)
+        .map(|k| {
+            let i = k as f64 * 0.01;
+            (i, total(i) * 1000.0)
+        })
+        .collect();
+    Ok(Panel {
+        title: "Baek Dr 60 %: rear sinkage vs slip, grid and SPEC §5".into(),
+        x_label: "slip [-]".into(),
+        y_label: "rear sinkage [mm]".into(),
+        series: vec![
+            ("grid (drawbar rig)".into(), grid),
+            ("z0·(3.78 − 2.78·e^(−(0.009·i·L)^1.77))".into(), curve),
+        ],
+    })
+}
+
+/// Janarthanan's two configurations (same contact area and pressure): the whole vehicle's
+/// drawbar pull (tracks × one track on the rig) of two long tracks over four short ones,
+/// against the same ratio from the closed forms (SPEC §4 thrust; §6 compaction and
+/// bulldozing at Bekker's static sinkage).
+fn two_vs_four(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Result<(), Error> {
+    let (cell, slips) = if quick {
+        ("terrain.cell_m=0.04", vec![0.2f32])
+    } else {
+        ("terrain.cell_m=0.02", vec![0.1, 0.3, 0.5])
+    };
+    let mut pulls = Vec::new();
+    for (src, count) in [(TWO_TRACK, 2.0f64), (FOUR_TRACK, 4.0f64)] {
+        let p = scene(src, &sets(&[cell]))?;
+        let rig = p.rig.clone().expect("the Janarthanan scenes have rigs");
+        let (b, l) = (rig.width_m as f64, rig.length_m as f64);
+        let s = &p.soil;
+        let e = p.estimators;
+        let z = static_sinkage(
+            s.kc as f64,
+            s.kphi as f64,
+            s.n as f64,
+            b,
+            rig.load_n as f64 / (b * l),
+        );
+        let resist = estimators::compaction(b, s.kc as f64, s.kphi as f64, s.n as f64, z)
+            + estimators::bulldozing(b, s.c as f64, e.phi, e.gamma_n_m3, e.nc, e.ngamma, z);
+        let mut sim = Simulation::drawbar(p, kernels()?, slips.clone(), 1)?;
+        let out = sim.record()?;
+        let h = sim.header();
+        let mut side = Vec::new();
+        for r in &out {
+            let cf = column(&h, r, "thrust_closed_form_N")? - resist;
+            side.push((count * column(&h, r, "drawbar_N")?, count * cf));
+        }
+        pulls.push(side);
+    }
+    for (k, i) in slips.iter().enumerate() {
+        let ((a, a_cf), (b, b_cf)) = (pulls[0][k], pulls[1][k]);
+        rows.push(Row {
+            quantity: format!("two tracks over four, drawbar pull ratio at slip {i:.2} (Janarthanan, {})", &cell[15..]),
+            reference: "2·(T − Rc − Rb)(L = 5.2 m) / 4·(T − Rc − Rb)(L = 2.6 m): §4 thrust, §6 at Bekker's sinkage".into(),
+            expected: a_cf / b_cf,
+            value: a / b,
+            unit: "",
+            tolerance: 0.02,
+            why: "the grid's thrust runs above the closed form by first-order-in-h terms, more on the shorter track",
+        });
+    }
+    Ok(())
+}
+
+/// Rahman's carrier in its steady skid-steer turn: the yaw rate against the tracks' ground
+/// speeds (v·(1 − i) from the measured slips) over the track spacing, and the normal load
+/// moved to the outer track by the centripetal force against m·ω²R·h/(B/2).
+fn turn(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Result<(), Error> {
+    let p = scene(
+        TURNING,
+        &sets(&[
+            if quick {
+                "terrain.cell_m=0.04"
+            } else {
+                "terrain.cell_m=0.02"
+            },
+            "sim.duration_s=6.0",
+            "report.window_s=[3.0, 6.0]",
+        ]),
+    )?;
+    let v = p.vehicle.clone().expect("the turning scene has a vehicle");
+    let (left, right) = (&v.tracks[0], &v.tracks[1]);
+    let spacing = (left.mount_m[1] - right.mount_m[1]).abs() as f64;
+    let mut sim = Simulation::vehicle(p, kernels()?)?;
+    let out = sim.record()?;
+    let h = sim.header();
+    let (mut yaw, mut kin, mut dn, mut cent, mut m) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for r in out.iter().filter(|r| r[0] >= 3.0 - 1e-9) {
+        let t = r[0] as f32;
+        let belt = |tr: &crate::params::TrackParams, drive: &[crate::scene::StepSegment]| {
+            (crate::vehicle::Schedule::new(drive).omega(t) * tr.sprocket_radius_m) as f64
+        };
+        let (vl, vr) = (belt(left, &v.drive_left), belt(right, &v.drive_right));
+        let il = column(&h, r, &format!("{}.slip", left.name))?;
+        let ir = column(&h, r, &format!("{}.slip", right.name))?;
+        let w = column(&h, r, "yaw_rate_dps")?;
+        yaw += w;
+        kin += ((vr * (1.0 - ir) - vl * (1.0 - il)) / spacing).to_degrees();
+        dn += column(&h, r, "outer.normal_N")? - column(&h, r, "inner.normal_N")?;
+        let radius = column(&h, r, "turn_radius_m")?;
+        let wr = w.to_radians();
+        // Moments about the CG: the ground's centripetal force m·ω²R acts h below it.
+        cent += 2.0 * v.mass_kg as f64 * wr * wr * radius * v.cg_height_m as f64 / spacing;
+        m += 1.0;
+    }
+    if m == 0.0 {
+        return Err(Error::Argument("validate: the turn wrote no rows after 3 s".into()));
+    }
+    rows.push(Row {
+        quantity: "steady turn (Rahman carrier on peat): yaw rate".into(),
+        reference: "(v_outer·(1 − i_outer) − v_inner·(1 − i_inner))/B, the measured slips".into(),
+        expected: kin / m,
+        value: yaw / m,
+        unit: "°/s",
+        tolerance: 1e-3,
+        why: "rigid-body kinematics with the slips taken at the track centres; f32 round-off",
+    });
+    rows.push(Row {
+        quantity: "steady turn: normal load moved to the outer track".into(),
+        reference: "2·m·ω²R·h/B, centripetal force at the ground, CG height h".into(),
+        expected: cent / m,
+        value: dn / m,
+        unit: "N",
+        tolerance: 0.05,
+        why: "the lateral soil forces act over the grousers' sunk depth, not at one height",
     });
     Ok(())
 }

@@ -546,7 +546,11 @@ fn validate_quick_writes_a_passing_report() {
         "SPEC §3.3",
         "SPEC §3.4",
         "SPEC §4",
+        "SPEC §5",
         "SPEC §6",
+        "Xia eq. 27",
+        "two tracks over four",
+        "steady turn",
     ] {
         assert!(md.contains(must), "no {must} row:\n{md}");
     }
@@ -555,6 +559,7 @@ fn validate_quick_writes_a_passing_report() {
         "plate_xia_clay.png",
         "plate_lete_sand.png",
         "thrust_vs_slip.png",
+        "baek_slip_sinkage.png",
     ] {
         assert!(md.contains(&format!("({png})")), "{png} not linked");
         image::open(out.join(png)).unwrap_or_else(|e| panic!("{png}: {e}"));
