@@ -144,3 +144,19 @@ pub enum Error {
         reason: String,
     },
 }
+
+/// `e` and its causes on one line, each cause added only where the text before it does not
+/// already quote it (the library's errors carry their source's text): the message the CLI
+/// prints after `error: ` and the one Python's exceptions carry.
+pub fn one_line(e: &(dyn std::error::Error + 'static)) -> String {
+    let mut msg = e.to_string();
+    let mut cause = e.source();
+    while let Some(c) = cause {
+        let text = c.to_string();
+        if !msg.contains(&text) {
+            msg = format!("{msg}: {text}");
+        }
+        cause = c.source();
+    }
+    msg.replace('\n', " ")
+}

@@ -37,7 +37,7 @@ pub struct BackendInfo {
 }
 
 /// A set of kernels over a resident store of tiles (256 cells each, addressed by slot).
-pub trait Kernels {
+pub trait Kernels: Send {
     /// Make room for at least `slots` tiles, keeping what is stored.
     fn reserve_slots(&mut self, slots: usize) -> Result<(), Error>;
     /// Store `cells` (256 per slot, in the order of `slots`) at the given slots.

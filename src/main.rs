@@ -318,16 +318,8 @@ fn main() {
     adapter::quiet_mesa();
     let cli = Cli::parse();
     if let Err(e) = run(&cli.cmd) {
-        // The chain, without causes the message above them already quotes (the library's
-        // errors carry their source's text).
-        let mut msg = e.to_string();
-        for cause in e.chain().skip(1) {
-            let c = cause.to_string();
-            if !msg.contains(&c) {
-                msg = format!("{msg}: {c}");
-            }
-        }
-        eprintln!("error: {}", msg.replace('\n', " "));
+        let e: &(dyn std::error::Error + 'static) = e.as_ref();
+        eprintln!("error: {}", rutgrid::error::one_line(e));
         std::process::exit(1);
     }
 }

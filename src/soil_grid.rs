@@ -7,12 +7,12 @@
 //! displacement grows (0 for a static press), and a commit commits exactly the footprints
 //! and time step last evaluated.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashMap};
 
 use crate::error::Error;
 use crate::footprint::Footprint;
 use crate::grid::tiles::{entry_mask, entry_tile, merge_entries, NO_SLOT, TILE_ID_MASK};
-use crate::grid::{Cell, DispatchParams, GridSpec, InitialSurface, TILE_CELLS};
+use crate::grid::{Cell, DispatchParams, GridSpec, InitialSurface, TILE, TILE_CELLS};
 use crate::kernels::{BackendInfo, Kernels, StepInputs};
 use crate::render::{MapRequest, RenderedMap, MAX_MAP_SIDE};
 use crate::soil::SoilGpu;
@@ -611,6 +611,64 @@ impl SoilGrid {
             .map(|t| self.slot_of[t as usize])
             .collect();
         self.kernels.write_tiles(&slots, cells)
+    }
+
+    /// The cells of the window of `nx` × `ny` cells from cell (`ix0`, `iy0`), row by row
+    /// from the window's −y edge (row-major, x fastest). Only the tiles the window touches
+    /// are read back; untouched tiles are virgin.
+    pub fn window_cells(
+        &mut self,
+        ix0: u32,
+        iy0: u32,
+        nx: u32,
+        ny: u32,
+    ) -> Result<Vec<Cell>, Error> {
+        let g = self.spec;
+        if nx == 0 || ny == 0 || ix0 + nx > g.nx || iy0 + ny > g.ny {
+            return Err(Error::Argument(format!(
+                "window of {nx}×{ny} cells from ({ix0}, {iy0}) is not inside the {}×{} grid",
+                g.nx, g.ny
+            )));
+        }
+        let (tx0, tx1) = (ix0 / TILE, (ix0 + nx - 1) / TILE);
+        let (ty0, ty1) = (iy0 / TILE, (iy0 + ny - 1) / TILE);
+        let tiles: Vec<u32> = (ty0..=ty1)
+            .flat_map(|ty| (tx0..=tx1).map(move |tx| ty * g.ntx() + tx))
+            .collect();
+        let slots: Vec<u32> = tiles
+            .iter()
+            .map(|&t| self.slot_of[t as usize])
+            .filter(|&s| s != NO_SLOT)
+            .collect();
+        let resident = if slots.is_empty() {
+            Vec::new()
+        } else {
+            self.kernels.read_tiles(&slots)?
+        };
+        let tc = TILE_CELLS as usize;
+        let mut by_tile: HashMap<u32, Vec<Cell>> = HashMap::with_capacity(tiles.len());
+        let mut next = 0;
+        for &t in &tiles {
+            let cells = match self.slot_of[t as usize] {
+                NO_SLOT => match self.host.get(&t) {
+                    Some(c) => c.clone(),
+                    None => g.virgin_tile(t, &self.surface),
+                },
+                _ => {
+                    next += 1;
+                    resident[(next - 1) * tc..next * tc].to_vec()
+                }
+            };
+            by_tile.insert(t, cells);
+        }
+        let mut out = Vec::with_capacity(nx as usize * ny as usize);
+        for iy in iy0..iy0 + ny {
+            for ix in ix0..ix0 + nx {
+                let t = (iy / TILE) * g.ntx() + ix / TILE;
+                out.push(by_tile[&t][((iy % TILE) * TILE + ix % TILE) as usize]);
+            }
+        }
+        Ok(out)
     }
 
     /// Every cell in tile-major order (see [`GridSpec::index`]): stored tiles read back,

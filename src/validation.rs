@@ -443,7 +443,10 @@ fn vehicle(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Result<()
     ) {
         let e = p.estimators;
         rows.push(Row {
-            quantity: format!("{}: bulldozing estimator on the grid's rear sinkage", t.name),
+            quantity: format!(
+                "{}: bulldozing estimator on the grid's rear sinkage",
+                t.name
+            ),
             reference: "Rb = b·[0.67·c·zB·Kc + 0.5·zB²·γs·Kγ] evaluated independently (SPEC §6)"
                 .into(),
             expected: estimators::bulldozing(
@@ -740,8 +743,7 @@ fn rut_estimators(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Re
     let zr = z.max(z1) - floor;
     rows.push(Row {
         quantity: format!("{name} in the front track's rut: second compression depth z_r"),
-        reference: "Xia eq. 27: z_r = max(z, z1) − rut floor, z1 = floor/(1 − rs) (SPEC §6)"
-            .into(),
+        reference: "Xia eq. 27: z_r = max(z, z1) − rut floor, z1 = floor/(1 − rs) (SPEC §6)".into(),
         expected: zr,
         value: column(&h, last, &format!("{name}.z_r_m"))?,
         unit: "m",
@@ -750,12 +752,14 @@ fn rut_estimators(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Re
     });
     let mut rc = estimators::compaction(b, e.kcr, e.kphir, n, zr);
     if z > z1 {
-        rc += estimators::compaction(b, kc, kphi, n, z) - estimators::compaction(b, kc, kphi, n, z1);
+        rc +=
+            estimators::compaction(b, kc, kphi, n, z) - estimators::compaction(b, kc, kphi, n, z1);
     }
     rows.push(Row {
         quantity: format!("{name} in the rut: compaction estimator"),
-        reference: "Rc,r = b/(n+1)·(kcr/b + kφr)·z_r^(n+1) + virgin part past z1 (SPEC §6, Xia eq. 18)"
-            .into(),
+        reference:
+            "Rc,r = b/(n+1)·(kcr/b + kφr)·z_r^(n+1) + virgin part past z1 (SPEC §6, Xia eq. 18)"
+                .into(),
         expected: rc,
         value: column(&h, last, &format!("{name}.R_compaction_N"))?,
         unit: "N",
@@ -764,8 +768,9 @@ fn rut_estimators(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Re
     });
     rows.push(Row {
         quantity: format!("{name} in the rut: bulldozing estimator"),
-        reference: "Rb,r = b·[0.67·c·z_r·Kcr + 0.5·z_r²·γs·Kγr], φr, Ncr, Nγr (SPEC §6, Xia eqs. 24–26)"
-            .into(),
+        reference:
+            "Rb,r = b·[0.67·c·z_r·Kcr + 0.5·z_r²·γs·Kγr], φr, Ncr, Nγr (SPEC §6, Xia eqs. 24–26)"
+                .into(),
         expected: estimators::bulldozing(b, c, e.phi_r, e.gamma_n_m3, e.ncr, e.ngammar, zr),
         value: column(&h, last, &format!("{name}.R_bulldozing_N"))?,
         unit: "N",
@@ -953,7 +958,9 @@ fn turn(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Result<(), E
         m += 1.0;
     }
     if m == 0.0 {
-        return Err(Error::Argument("validate: the turn wrote no rows after 3 s".into()));
+        return Err(Error::Argument(
+            "validate: the turn wrote no rows after 3 s".into(),
+        ));
     }
     rows.push(Row {
         quantity: "steady turn (Rahman carrier on peat): yaw rate".into(),

@@ -7,6 +7,7 @@
 
 pub mod compare;
 pub mod export;
+pub mod fields;
 pub mod maps;
 pub mod picture;
 pub mod plots;

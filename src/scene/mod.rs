@@ -98,6 +98,22 @@ pub fn parse(text: &str, path: &Path, sets: &[String]) -> Result<Scene, SceneErr
     Ok(scene)
 }
 
+/// Scene text (as if read from `path`) with overrides applied, written back as TOML: what
+/// the overrides make of the file (Python's `Scene.to_toml`). Comments are not kept.
+pub fn merged_toml(text: &str, path: &Path, sets: &[String]) -> Result<String, SceneError> {
+    let mut table: toml::Table = text
+        .parse()
+        .map_err(|e: toml::de::Error| SceneError::Syntax {
+            path: path.to_path_buf(),
+            reason: one_line(e.message()),
+        })?;
+    apply_overrides(&mut table, sets)?;
+    toml::to_string(&table).map_err(|e| SceneError::Syntax {
+        path: path.to_path_buf(),
+        reason: one_line(&e.to_string()),
+    })
+}
+
 /// Read a scene file and apply overrides (schema-checked, not yet resolved).
 pub fn load(path: &Path, sets: &[String]) -> Result<Scene, SceneError> {
     let text = std::fs::read_to_string(path).map_err(|e| SceneError::Read {

@@ -422,6 +422,18 @@ impl DrawbarRun {
         if passes == 0 {
             return Err(Error::Argument("--passes 0: allowed 1 or more".into()));
         }
+        if slips.is_empty() || slips.len() > 10_001 {
+            return Err(Error::Argument(format!(
+                "{} slips: allowed 1 to 10001",
+                slips.len()
+            )));
+        }
+        if let Some(i) = slips
+            .iter()
+            .find(|i| !(i.is_finite() && (-0.95..=0.99).contains(*i)))
+        {
+            return Err(Error::Argument(format!("slip {i}: allowed [-0.95, 0.99]")));
+        }
         let rig =
             placement(&p.grid, &spec, &p.surface).map_err(|(key, reason)| SceneError::Schema {
                 path: p.source.clone(),

@@ -266,6 +266,49 @@ impl Simulation {
     pub fn cells(&mut self) -> Result<Vec<crate::grid::Cell>, Error> {
         self.grid.cells()
     }
+    /// The cells of a window of the grid, row-major (see [`SoilGrid::window_cells`]).
+    pub fn window_cells(
+        &mut self,
+        ix0: u32,
+        iy0: u32,
+        nx: u32,
+        ny: u32,
+    ) -> Result<Vec<crate::grid::Cell>, Error> {
+        self.grid.window_cells(ix0, iy0, nx, ny)
+    }
+    /// Drive one side's sprockets at `omega_dps` [deg/s] from the next step on, instead of
+    /// the scene's schedule (`None`: back to the schedule). Side 0 is left, 1 right. For
+    /// controllers in the loop; only a vehicle has sprockets.
+    pub fn set_drive(&mut self, side: usize, omega_dps: Option<f32>) -> Result<(), Error> {
+        let Body::Vehicle(v) = &mut self.body else {
+            return Err(Error::Argument(
+                "only a vehicle run has sprockets to drive".into(),
+            ));
+        };
+        if side > 1 {
+            return Err(Error::Argument(format!(
+                "side {side}: 0 (left) or 1 (right)"
+            )));
+        }
+        if let Some(w) = omega_dps {
+            if !w.is_finite() || w.abs() > 36_000.0 {
+                return Err(Error::Argument(format!(
+                    "sprocket speed {w} deg/s: allowed [-36000, 36000]"
+                )));
+            }
+        }
+        v.vehicle.drive_override[side] = omega_dps.map(f32::to_radians);
+        Ok(())
+    }
+    /// The row (columns as [`Simulation::header`]) of the state after the last step,
+    /// whether or not it was due an output row; `None` before the first step or for
+    /// bodies other than a vehicle.
+    pub fn current_row(&self) -> Option<Vec<f64>> {
+        match &self.body {
+            Body::Vehicle(v) => v.current_row(&self.params),
+            _ => None,
+        }
+    }
     /// Hold at most `tiles` tiles of the grid on the device; older ones move to host memory
     /// and back (see [`SoilGrid::set_resident_limit`]). Results do not change.
     pub fn set_resident_limit(&mut self, tiles: usize) {

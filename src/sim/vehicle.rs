@@ -233,6 +233,8 @@ pub struct VehicleRun {
     t: f32,
     status: String,
     done: bool,
+    /// The last committed step's wrenches, loads and time (for [`VehicleRun::current_row`]).
+    last: Option<(Vec<Wrench>, crate::vehicle::Loads, f32)>,
 }
 
 impl VehicleRun {
@@ -256,12 +258,29 @@ impl VehicleRun {
             t: 0.0,
             status: "ok".to_string(),
             done: false,
+            last: None,
         })
     }
 
     /// Step index of the last step: negative while settling, 0 at t = 0.
     pub fn step_index(&self) -> i64 {
         self.k - 1
+    }
+
+    /// The output row (columns as [`header`]) of the state after the last committed step,
+    /// whether or not that step was due an output row; `None` before the first step.
+    pub fn current_row(&self, p: &Params) -> Option<Vec<f64>> {
+        let (w, loads, t) = self.last.as_ref()?;
+        Some(row(
+            &self.vehicle,
+            &self.est,
+            p.soil.rs,
+            &p.surface,
+            &p.grid,
+            w,
+            *t,
+            *loads,
+        ))
     }
 }
 
@@ -330,6 +349,7 @@ impl Driven for VehicleRun {
         let tau = if k < 0 { 0.1 * p.clock.settle_s } else { 0.0 };
         let loads = veh.step(&w, t, dt, gravity, tau);
         clock.steps += 1;
+        self.last = Some((w.clone(), loads, t));
         if !veh.is_sane() {
             self.status = format!(
                 "diverged at t = {t:.3} s (non-finite or runaway state); try a smaller sim.dt_s"

@@ -76,6 +76,9 @@ pub struct Vehicle {
     pitch_inertia: Vec<f32>,
     inertia: Vec3,
     schedules: [Schedule; 2],
+    /// Sprocket speeds [rad/s] set from outside (a controller in the loop), per side
+    /// [left, right]; `None`: the scene's schedule.
+    pub drive_override: [Option<f32>; 2],
     /// Effective weight (gravity − buoyancy) [N].
     pub weight_n: f32,
 }
@@ -124,6 +127,7 @@ impl Vehicle {
                 Schedule::new(&spec.drive_left),
                 Schedule::new(&spec.drive_right),
             ],
+            drive_override: [None; 2],
             weight_n: spec.weight_n,
         }
     }
@@ -135,12 +139,16 @@ impl Vehicle {
         }
     }
 
-    /// Sprocket angular velocity of track `k` at `t` [rad/s] (0 during settle, t < 0).
+    /// Sprocket angular velocity of track `k` at `t` [rad/s] (0 during settle, t < 0): the
+    /// side's override when one is set, else the scene's schedule.
     pub fn sprocket_omega(&self, k: usize, t: f32) -> f32 {
         if t < 0.0 {
-            0.0
-        } else {
-            self.schedules[self.side(k)].omega(t)
+            return 0.0;
+        }
+        let side = self.side(k);
+        match self.drive_override[side] {
+            Some(w) => w,
+            None => self.schedules[side].omega(t),
         }
     }
 

@@ -1,0 +1,232 @@
+"""rutgrid: terramechanics of tracked vehicles on soft ground, from Python.
+
+The Rust core (the soil grid's WGSL kernels on a wgpu device, or their CPU twins) does the
+work; this package hands scenes in and numpy arrays out.
+
+    >>> import rutgrid
+    >>> scene = rutgrid.Scene.load("scenes/xia2023_four_track.toml")
+    >>> scene.set("terrain.cell_m", 0.04)
+    >>> sim = rutgrid.Simulation(scene, adapter="auto")
+    >>> ts = sim.run()                      # dict of numpy arrays, one per column
+    >>> depth = sim.field("depth")          # 2-D float32 [m], row 0 at the -y edge
+
+Units are SI and stated in every column name (``_m``, ``_mps``, ``_deg``, ``_N``, ``_W``).
+Errors raise :class:`RutgridError` with the CLI's one-line message.
+"""
+
+from __future__ import annotations
+
+import sys
+from typing import Dict, Iterable, Optional, Sequence
+
+import numpy as np
+
+from ._rutgrid import (
+    RutgridError,
+    Scene,
+    State,
+    __version__,
+    adapters,
+    field_names,
+    load_state,
+)
+from ._rutgrid import Simulation as _NativeSimulation
+from ._rutgrid import drawbar as _drawbar
+from ._rutgrid import plate as _plate
+
+__all__ = [
+    "RutgridError",
+    "Scene",
+    "Simulation",
+    "State",
+    "Table",
+    "adapters",
+    "drawbar",
+    "field_names",
+    "load_state",
+    "plate",
+    "__version__",
+]
+
+
+class Table(dict):
+    """Columns of a run (name -> float64 numpy array), in the order of the CSV header."""
+
+    def to_pandas(self):
+        """The table as a pandas DataFrame (needs pandas)."""
+        try:
+            import pandas as pd
+        except ImportError as e:  # pragma: no cover - depends on the environment
+            raise ImportError("to_pandas() needs pandas: pip install pandas") from e
+        return pd.DataFrame({k: np.asarray(v) for k, v in self.items()})
+
+    @property
+    def rows(self) -> int:
+        """Number of rows."""
+        return len(next(iter(self.values()))) if self else 0
+
+
+def _scene(scene) -> Scene:
+    if isinstance(scene, Scene):
+        return scene
+    return Scene.load(str(scene))
+
+
+class Simulation:
+    """A vehicle run of ``scene`` (a :class:`Scene` or a path) on ``adapter``.
+
+    ``adapter``: ``"auto"`` (a hardware GPU, else the software Vulkan adapter), ``"gpu"``,
+    ``"software"`` (Mesa lavapipe) or ``"cpu"`` (the CPU twins of the kernels; no Vulkan
+    needed). The kernels run with the GIL released; Ctrl-C raises ``KeyboardInterrupt``
+    between steps and leaves the simulation usable.
+    """
+
+    def __init__(self, scene, adapter: str = "auto"):
+        self.scene = _scene(scene)
+        self._sim = _NativeSimulation(self.scene, adapter)
+
+    # -- stepping ---------------------------------------------------------------------
+    def step(self, n: int = 1) -> int:
+        """Advance up to ``n`` steps (of ``dt_s``); returns the steps taken."""
+        if n < 0:
+            raise ValueError("n must be >= 0")
+        return self._sim.step(int(n))
+
+    def run(self, progress: bool = True, chunk: int = 200) -> Table:
+        """Run to the end; returns every output row so far as a :class:`Table`.
+
+        ``progress`` draws a bar on stderr. A run that stops early (a track left the
+        terrain, divergence) ends with :attr:`status` saying why.
+        """
+        last = -1
+        while not self._sim.finished:
+            if self._sim.step(chunk) == 0:
+                break
+            if progress:
+                pct = int(100 * self._sim.progress)
+                if pct != last:
+                    bar = "#" * (pct // 4)
+                    sys.stderr.write(f"\r{self.scene.name} [{bar:<25}] {pct:3d}%")
+                    sys.stderr.flush()
+                    last = pct
+        if progress and last >= 0:
+            sys.stderr.write("\n")
+        return self.timeseries()
+
+    def timeseries(self) -> Table:
+        """The output rows so far (every ``output.every_s``) as a :class:`Table`."""
+        return Table(self._sim.timeseries())
+
+    def write_csv(self, path) -> None:
+        """Write the rows so far exactly as ``rutgrid run`` writes timeseries.csv."""
+        self._sim.write_csv(str(path))
+
+    # -- control in the loop ----------------------------------------------------------
+    def set_drive(self, left_dps: Optional[float] = None, right_dps: Optional[float] = None) -> None:
+        """Sprocket speed of the left and/or right side [deg/s] from the next step on,
+        replacing the scene's schedule for that side (``None``: leave it)."""
+        self._sim.set_drive(left_dps, right_dps)
+
+    def clear_drive(self) -> None:
+        """Both sides back on the scene's drive schedule."""
+        self._sim.clear_drive()
+
+    # -- state ------------------------------------------------------------------------
+    @property
+    def t(self) -> float:
+        """Time of the last step [s]; negative while settling."""
+        return self._sim.t
+
+    @property
+    def dt_s(self) -> float:
+        """Time step [s]."""
+        return self._sim.dt_s
+
+    @property
+    def finished(self) -> bool:
+        """Whether the run is over."""
+        return self._sim.finished
+
+    @property
+    def status(self) -> str:
+        """``"ok"``, or why the run stopped early."""
+        return self._sim.status
+
+    @property
+    def progress(self) -> float:
+        """Fraction of the run done, 0..1."""
+        return self._sim.progress
+
+    @property
+    def header(self) -> list:
+        """Column names of the time series."""
+        return self._sim.header
+
+    @property
+    def tracks(self) -> list:
+        """Track names in scene order."""
+        return self._sim.tracks
+
+    @property
+    def track_specs(self) -> list:
+        """Each track's fixed data: name, side, length_m, width_m, grouser_h_m,
+        sprocket_radius_m, mount_m (body frame) [m]."""
+        return self._sim.track_specs
+
+    @property
+    def state(self) -> Optional[dict]:
+        """The state after the last step: every column by name (pose ``x_m``, ``yaw_deg``,
+        velocities ``vx_mps``, forces ``*_N``, slips, sinkages ``*_m``) and ``tracks``, per
+        track its columns without the prefix. ``None`` before the first step."""
+        return self._sim.state
+
+    @property
+    def adapter(self) -> str:
+        """The adapter running the kernels."""
+        return self._sim.adapter
+
+    @property
+    def backend(self) -> str:
+        """The backend (``"Vulkan"``, ... or ``"rust"`` for the CPU twins)."""
+        return self._sim.backend
+
+    @property
+    def extent(self) -> tuple:
+        """Terrain extent (x0, x1, y0, y1) [m], for ``imshow(extent=...)``."""
+        return self._sim.extent
+
+    # -- the grid ---------------------------------------------------------------------
+    def field(self, name: str, region: Optional[Sequence[float]] = None) -> np.ndarray:
+        """Grid field ``name`` (see :func:`field_names`) over ``region`` (x0, x1, y0, y1)
+        [m] as a 2-D float32 array, row 0 at the -y edge; only that region is read back."""
+        return self._sim.field(name, None if region is None else tuple(region))
+
+    def render_png(self, path, map: str = "depth", size=None, range=None, region=None) -> None:
+        """Write a rut map PNG (as ``rut.png``): ``map`` depth|pressure|shear|passes|
+        slip_sinkage, ``size`` (w, h) px, ``range`` (lo, hi), ``region`` (x0, x1, y0, y1) m."""
+        self._sim.render_png(
+            str(path),
+            map,
+            None if size is None else tuple(size),
+            None if range is None else tuple(range),
+            None if region is None else tuple(region),
+        )
+
+    def save_state(self, path) -> None:
+        """Save the grid state (read it back with :func:`load_state`)."""
+        self._sim.save_state(str(path))
+
+    def __repr__(self) -> str:
+        return f"Simulation({self.scene.name!r}, t={self.t:.3f} s, adapter={self.adapter!r})"
+
+
+def plate(scene, adapter: str = "auto") -> Table:
+    """The bevameter plate of the scene's ``[plate]`` (as ``rutgrid plate``): plate.csv's
+    columns as a :class:`Table`."""
+    return Table(_plate(_scene(scene), adapter))
+
+
+def drawbar(scene, slips: Iterable[float], passes: int = 1, adapter: str = "auto") -> Table:
+    """The thrust-slip rig of the scene's ``[rig]`` at each slip (as ``rutgrid drawbar``):
+    drawbar.csv's columns as a :class:`Table`."""
+    return Table(_drawbar(_scene(scene), [float(s) for s in slips], int(passes), adapter))

@@ -1,0 +1,109 @@
+"""Type stubs of the native module (kept in sync with python/src/lib.rs)."""
+
+from os import PathLike
+from typing import Dict, List, Optional, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+_Path = Union[str, PathLike]
+_Region = Tuple[float, float, float, float]
+
+__version__: str
+
+class RutgridError(Exception):
+    """A scene, input or run error; the message is the CLI's one-line error."""
+
+class Scene:
+    @staticmethod
+    def load(path: _Path) -> "Scene":
+        """Read a scene file (TOML)."""
+    @staticmethod
+    def from_toml(text: str, path: Optional[_Path] = None) -> "Scene":
+        """A scene from TOML text; ``path`` names it in errors."""
+    def set(self, key: str, value: Union[bool, int, float, str, list, tuple]) -> None:
+        """Override one key path (as ``--set KEY=VALUE``); key and type checked at once,
+        ranges when the scene is used or checked."""
+    def update(self, values: Dict[str, Union[bool, int, float, str, list, tuple]]) -> None:
+        """Several overrides at once."""
+    def check(self) -> None:
+        """Resolve the scene as a run would; raises RutgridError."""
+    @property
+    def overrides(self) -> List[str]: ...
+    @property
+    def path(self) -> str: ...
+    @property
+    def name(self) -> str: ...
+    def to_toml(self) -> str:
+        """The scene with its overrides as TOML text."""
+
+class Simulation:
+    def __init__(self, scene: Scene, adapter: str = "auto") -> None: ...
+    def step(self, n: int = 1) -> int:
+        """Advance up to ``n`` steps; returns the steps taken (GIL released)."""
+    @property
+    def finished(self) -> bool: ...
+    @property
+    def status(self) -> str: ...
+    @property
+    def t(self) -> float:
+        """Time of the last step [s] (negative while settling)."""
+    @property
+    def settle_s(self) -> float: ...
+    @property
+    def dt_s(self) -> float: ...
+    @property
+    def progress(self) -> float: ...
+    @property
+    def header(self) -> List[str]: ...
+    @property
+    def tracks(self) -> List[str]: ...
+    @property
+    def track_specs(self) -> List[Dict[str, object]]:
+        """name, side, length_m, width_m, grouser_h_m, sprocket_radius_m, mount_m."""
+    @property
+    def state(self) -> Optional[Dict[str, object]]: ...
+    def timeseries(self) -> Dict[str, npt.NDArray[np.float64]]: ...
+    def write_csv(self, path: _Path) -> None: ...
+    def set_drive(self, left_dps: Optional[float] = None, right_dps: Optional[float] = None) -> None:
+        """Sprocket speeds [deg/s] per side from the next step on."""
+    def clear_drive(self) -> None: ...
+    def field(self, name: str, region: Optional[_Region] = None) -> npt.NDArray[np.float32]:
+        """Grid field over (x0, x1, y0, y1) [m], row 0 at the -y edge."""
+    @property
+    def extent(self) -> Tuple[float, float, float, float]: ...
+    def render_png(
+        self,
+        path: _Path,
+        map: str = "depth",
+        size: Optional[Tuple[int, int]] = None,
+        range: Optional[Tuple[float, float]] = None,
+        region: Optional[_Region] = None,
+    ) -> None: ...
+    def save_state(self, path: _Path) -> None: ...
+    @property
+    def adapter(self) -> str: ...
+    @property
+    def backend(self) -> str: ...
+
+class State:
+    def field(self, name: str, region: Optional[_Region] = None) -> npt.NDArray[np.float32]: ...
+    @property
+    def extent(self) -> Tuple[float, float, float, float]: ...
+    def render_png(
+        self,
+        path: _Path,
+        map: str = "depth",
+        size: Optional[Tuple[int, int]] = None,
+        range: Optional[Tuple[float, float]] = None,
+        region: Optional[_Region] = None,
+        adapter: str = "auto",
+    ) -> None: ...
+
+def load_state(path: _Path) -> State: ...
+def plate(scene: Scene, adapter: str = "auto") -> Dict[str, npt.NDArray[np.float64]]: ...
+def drawbar(
+    scene: Scene, slips: List[float], passes: int = 1, adapter: str = "auto"
+) -> Dict[str, npt.NDArray[np.float64]]: ...
+def adapters() -> List[Tuple[str, str, bool]]: ...
+def field_names() -> List[str]: ...

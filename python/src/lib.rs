@@ -1,0 +1,754 @@
+//! `rutgrid._rutgrid`: the Rust core behind `import rutgrid` (the pure-Python layer in
+//! `python/rutgrid/` adds progress, pandas and the dataclass-free conveniences).
+//!
+//! Every error the library reports becomes `rutgrid.RutgridError` carrying the CLI's
+//! one-line message. The kernels run with the GIL released; long calls check for signals
+//! between steps, so Ctrl-C raises `KeyboardInterrupt` with the simulation still usable.
+
+use std::path::PathBuf;
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+
+use numpy::{PyArray1, PyArrayMethods};
+use pyo3::create_exception;
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+
+use rutgrid::adapter::{self, AdapterChoice};
+use rutgrid::output::fields::{self, FieldArray, GridField};
+use rutgrid::params::Params;
+use rutgrid::render::{Field, MapRequest};
+
+create_exception!(
+    _rutgrid,
+    RutgridError,
+    pyo3::exceptions::PyException,
+    "A scene, input or run error; the message is the CLI's one-line error."
+);
+
+/// How long the kernels run between two looks at Python's signals (Ctrl-C).
+const SIGNAL_EVERY: Duration = Duration::from_millis(100);
+
+fn err(e: rutgrid::Error) -> PyErr {
+    RutgridError::new_err(rutgrid::error::one_line(&e))
+}
+
+fn scene_err(e: rutgrid::scene::SceneError) -> PyErr {
+    err(rutgrid::Error::from(e))
+}
+
+fn msg(m: impl Into<String>) -> PyErr {
+    RutgridError::new_err(m.into())
+}
+
+fn choice(adapter: &str) -> PyResult<AdapterChoice> {
+    Ok(match adapter {
+        "auto" => AdapterChoice::Auto,
+        "gpu" => AdapterChoice::Gpu,
+        "software" => AdapterChoice::Software,
+        "cpu" => AdapterChoice::Cpu,
+        _ => {
+            return Err(msg(format!(
+                "adapter {adapter:?}: allowed auto, gpu, software, cpu"
+            )))
+        }
+    })
+}
+
+fn kernels(py: Python<'_>, adapter: &str) -> PyResult<Box<dyn rutgrid::Kernels>> {
+    let c = choice(adapter)?;
+    adapter::quiet_mesa();
+    py.detach(|| adapter::open_kernels(c)).map_err(err)
+}
+
+/// A Python value as the VALUE of `--set KEY=VALUE`.
+fn toml_value(v: &Bound<'_, PyAny>) -> PyResult<String> {
+    if v.is_instance_of::<PyBool>() {
+        return Ok(if v.extract::<bool>()? {
+            "true"
+        } else {
+            "false"
+        }
+        .into());
+    }
+    if v.is_instance_of::<PyInt>() {
+        return Ok(v.str()?.to_string());
+    }
+    if v.is_instance_of::<PyFloat>() {
+        let f: f64 = v.extract()?;
+        if !f.is_finite() {
+            return Err(msg(format!("value {f}: must be finite")));
+        }
+        // Python's repr is the shortest round trip and always a TOML float (0.02, 1e-05).
+        let r = v.repr()?.to_string();
+        return Ok(if r.contains(['.', 'e', 'E']) {
+            r
+        } else {
+            format!("{r}.0")
+        });
+    }
+    if v.is_instance_of::<PyString>() {
+        return v.extract::<String>();
+    }
+    if v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>() {
+        let mut parts = Vec::new();
+        for item in v.try_iter()? {
+            let item = item?;
+            let s = toml_value(&item)?;
+            parts.push(if item.is_instance_of::<PyString>() {
+                format!("{s:?}")
+            } else {
+                s
+            });
+        }
+        return Ok(format!("[{}]", parts.join(", ")));
+    }
+    // numpy scalars and other numbers.
+    if let Ok(f) = v.extract::<f64>() {
+        if f.is_finite() {
+            return Ok(format!("{f:?}"));
+        }
+    }
+    Err(msg(format!(
+        "value {}: expected a bool, number, string or list",
+        v.repr()?
+    )))
+}
+
+/// A scene file with `--set` overrides, validated as the CLI validates it.
+#[pyclass(module = "rutgrid._rutgrid", frozen)]
+struct Scene {
+    text: String,
+    path: PathBuf,
+    sets: Mutex<Vec<String>>,
+}
+
+impl Scene {
+    fn sets(&self) -> Vec<String> {
+        self.sets.lock().expect("scene lock").clone()
+    }
+    fn params_with(&self, sets: &[String]) -> PyResult<Params> {
+        let s = rutgrid::scene::parse(&self.text, &self.path, sets).map_err(scene_err)?;
+        Params::from_scene(&s).map_err(err)
+    }
+    fn params(&self) -> PyResult<Params> {
+        self.params_with(&self.sets())
+    }
+}
+
+#[pymethods]
+impl Scene {
+    /// Read a scene file (TOML); errors as `rutgrid run FILE` reports them.
+    #[staticmethod]
+    fn load(path: PathBuf) -> PyResult<Scene> {
+        let text = std::fs::read_to_string(&path).map_err(|e| {
+            scene_err(rutgrid::scene::SceneError::Read {
+                path: path.clone(),
+                reason: e.to_string(),
+            })
+        })?;
+        Scene::from_toml(text, Some(path))
+    }
+
+    /// A scene from TOML text; `path` names it in errors and anchors relative heightmaps.
+    #[staticmethod]
+    #[pyo3(signature = (text, path=None))]
+    fn from_toml(text: String, path: Option<PathBuf>) -> PyResult<Scene> {
+        let scene = Scene {
+            text,
+            path: path.unwrap_or_else(|| PathBuf::from("<string>.toml")),
+            sets: Mutex::new(Vec::new()),
+        };
+        scene.params()?;
+        Ok(scene)
+    }
+
+    /// Override one key (`--set KEY=VALUE`). The key path and the value's type are checked
+    /// at once (the scene is unchanged on error); ranges and the checks across keys (a
+    /// report window inside the duration, a vehicle on the terrain) when the scene is used
+    /// or `check()`ed, so several related keys can be changed one after the other.
+    fn set(&self, key: &str, value: &Bound<'_, PyAny>) -> PyResult<()> {
+        let arg = format!("{key}={}", toml_value(value)?);
+        let mut sets = self.sets();
+        sets.push(arg);
+        rutgrid::scene::parse(&self.text, &self.path, &sets).map_err(scene_err)?;
+        *self.sets.lock().expect("scene lock") = sets;
+        Ok(())
+    }
+
+    /// Several overrides at once, from a mapping of key path → value (checked as `set`).
+    fn update(&self, values: &Bound<'_, PyDict>) -> PyResult<()> {
+        let mut sets = self.sets();
+        for (k, v) in values.iter() {
+            sets.push(format!("{}={}", k.extract::<String>()?, toml_value(&v)?));
+        }
+        rutgrid::scene::parse(&self.text, &self.path, &sets).map_err(scene_err)?;
+        *self.sets.lock().expect("scene lock") = sets;
+        Ok(())
+    }
+
+    /// Resolve the scene as a run would (every range and cross-key check); raises
+    /// `RutgridError` with the CLI's message.
+    fn check(&self) -> PyResult<()> {
+        self.params().map(|_| ())
+    }
+
+    /// The overrides so far, as `KEY=VALUE` strings.
+    #[getter]
+    fn overrides(&self) -> Vec<String> {
+        self.sets()
+    }
+
+    /// The scene file's path.
+    #[getter]
+    fn path(&self) -> PathBuf {
+        self.path.clone()
+    }
+
+    /// The scene's name (`scene` key, else the file stem).
+    #[getter]
+    fn name(&self) -> PyResult<String> {
+        Ok(self.params()?.name)
+    }
+
+    /// The scene with its overrides as TOML text (comments are not kept).
+    fn to_toml(&self) -> PyResult<String> {
+        rutgrid::scene::merged_toml(&self.text, &self.path, &self.sets()).map_err(scene_err)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Scene({:?}, overrides={:?})",
+            self.path.display().to_string(),
+            self.sets()
+        )
+    }
+}
+
+fn columns<'py>(
+    py: Python<'py>,
+    header: &[String],
+    rows: &[Vec<f64>],
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    for (i, h) in header.iter().enumerate() {
+        let col: Vec<f64> = rows.iter().map(|r| r[i]).collect();
+        d.set_item(h, PyArray1::from_vec(py, col))?;
+    }
+    Ok(d)
+}
+
+fn array2<'py>(py: Python<'py>, f: FieldArray) -> PyResult<Bound<'py, PyAny>> {
+    let a = PyArray1::from_vec(py, f.values).reshape([f.rows, f.cols])?;
+    Ok(a.into_any())
+}
+
+fn to_region(r: Option<(f32, f32, f32, f32)>) -> PyResult<Option<[f32; 4]>> {
+    match r {
+        Some((a, b, c, d)) if [a, b, c, d].iter().all(|v| v.is_finite()) => Ok(Some([a, b, c, d])),
+        Some(r) => Err(msg(format!(
+            "region {r:?}: (x0, x1, y0, y1) in metres, all finite"
+        ))),
+        None => Ok(None),
+    }
+}
+
+fn map_request(
+    map: &str,
+    size: Option<(u32, u32)>,
+    range: Option<(f32, f32)>,
+    region: Option<(f32, f32, f32, f32)>,
+) -> PyResult<MapRequest> {
+    let field = match map {
+        "depth" => Field::Depth,
+        "pressure" => Field::Pressure,
+        "shear" => Field::Shear,
+        "passes" => Field::Passes,
+        "slip-sinkage" | "slip_sinkage" => Field::SlipSinkage,
+        _ => {
+            return Err(msg(format!(
+                "map {map:?}: allowed depth, pressure, shear, passes, slip_sinkage"
+            )))
+        }
+    };
+    let size = size.map(|(w, h)| format!("{w}x{h}"));
+    let range = range.map(|(a, b)| format!("{a}:{b}"));
+    let region = region.map(|(a, b, c, d)| format!("{a}:{b}:{c}:{d}"));
+    MapRequest::from_args(field, size.as_deref(), range.as_deref(), region.as_deref())
+        .map_err(|e| msg(e.to_string()))
+}
+
+struct Inner {
+    sim: rutgrid::Simulation,
+    rows: Vec<Vec<f64>>,
+}
+
+/// A vehicle run of a scene on the chosen adapter, stepped from Python.
+#[pyclass(module = "rutgrid._rutgrid", frozen)]
+struct Simulation {
+    inner: Mutex<Inner>,
+    header: Vec<String>,
+    tracks: Vec<(String, usize)>,
+}
+
+impl Simulation {
+    fn lock(&self) -> std::sync::MutexGuard<'_, Inner> {
+        // A panic inside a step poisons the lock; the state is still what the last
+        // completed step left, so go on with it.
+        self.inner.lock().unwrap_or_else(|p| p.into_inner())
+    }
+}
+
+#[pymethods]
+impl Simulation {
+    /// `scene` on `adapter` ("auto", "gpu", "software" or "cpu": the CPU twins).
+    #[new]
+    #[pyo3(signature = (scene, adapter="auto"))]
+    fn new(py: Python<'_>, scene: &Scene, adapter: &str) -> PyResult<Self> {
+        let p = scene.params()?;
+        let k = kernels(py, adapter)?;
+        let sim = py
+            .detach(|| rutgrid::Simulation::vehicle(p, k))
+            .map_err(err)?;
+        let header = sim.header();
+        let tracks = sim
+            .params()
+            .vehicle
+            .as_ref()
+            .map(|v| {
+                v.tracks
+                    .iter()
+                    .enumerate()
+                    .map(|(k, t)| (t.name.clone(), k))
+                    .collect()
+            })
+            .unwrap_or_default();
+        Ok(Simulation {
+            inner: Mutex::new(Inner {
+                sim,
+                rows: Vec::new(),
+            }),
+            header,
+            tracks,
+        })
+    }
+
+    /// Advance up to `n` steps (fewer when the run ends); returns the steps taken. The
+    /// GIL is released while the kernels run; Ctrl-C raises KeyboardInterrupt between steps.
+    #[pyo3(signature = (n=1))]
+    fn step(&self, py: Python<'_>, n: u64) -> PyResult<u64> {
+        let mut done = 0u64;
+        while done < n {
+            let (taken, result) = py.detach(|| {
+                let mut g = self.lock();
+                let start = Instant::now();
+                let mut taken = 0u64;
+                while done + taken < n && !g.sim.finished() {
+                    match g.sim.step() {
+                        Ok(Some(row)) => g.rows.push(row),
+                        Ok(None) => {}
+                        Err(e) => return (taken, Err(e)),
+                    }
+                    taken += 1;
+                    if start.elapsed() > SIGNAL_EVERY {
+                        break;
+                    }
+                }
+                if g.sim.finished() && g.sim.status() == "ok" {
+                    if let Err(e) = g.sim.settle_flow() {
+                        return (taken, Err(e));
+                    }
+                }
+                (taken, Ok(()))
+            });
+            result.map_err(err)?;
+            done += taken;
+            py.check_signals()?;
+            if taken == 0 {
+                break;
+            }
+        }
+        Ok(done)
+    }
+
+    /// Whether the run is over (its duration reached, or stopped: see `status`).
+    #[getter]
+    fn finished(&self) -> bool {
+        self.lock().sim.finished()
+    }
+
+    /// "ok", or why the run stopped early.
+    #[getter]
+    fn status(&self) -> String {
+        self.lock().sim.status().to_string()
+    }
+
+    /// Time of the last step [s] (negative while settling, before the drive starts).
+    #[getter]
+    fn t(&self) -> f64 {
+        let g = self.lock();
+        let settle = g.sim.params().clock.settle_s as f64;
+        g.sim.current_row().map_or(-settle, |r| r[0])
+    }
+
+    /// Settling time before t = 0 [s].
+    #[getter]
+    fn settle_s(&self) -> f64 {
+        self.lock().sim.params().clock.settle_s as f64
+    }
+
+    /// Time step [s].
+    #[getter]
+    fn dt_s(&self) -> f64 {
+        self.lock().sim.clock().dt_s as f64
+    }
+
+    /// Fraction of the run done, 0…1.
+    #[getter]
+    fn progress(&self) -> f64 {
+        self.lock().sim.progress()
+    }
+
+    /// Column names of the time series (as timeseries.csv).
+    #[getter]
+    fn header(&self) -> Vec<String> {
+        self.header.clone()
+    }
+
+    /// Track names in scene order.
+    #[getter]
+    fn tracks(&self) -> Vec<String> {
+        self.tracks.iter().map(|(n, _)| n.clone()).collect()
+    }
+
+    /// Each track's fixed data, in scene order: name, side ("left"/"right"), length_m,
+    /// width_m, grouser_h_m, sprocket_radius_m, mount_m [x, y, z] (body frame) [m].
+    #[getter]
+    fn track_specs<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        let g = self.lock();
+        let Some(v) = g.sim.params().vehicle.as_ref() else {
+            return Ok(Vec::new());
+        };
+        let mut out = Vec::new();
+        for t in &v.tracks {
+            let d = PyDict::new(py);
+            d.set_item("name", &t.name)?;
+            let side = match t.side {
+                rutgrid::scene::Side::Left => "left",
+                rutgrid::scene::Side::Right => "right",
+            };
+            d.set_item("side", side)?;
+            let f = rutgrid::output::decimal;
+            d.set_item("length_m", f(t.length_m))?;
+            d.set_item("width_m", f(t.width_m))?;
+            d.set_item("grouser_h_m", f(t.grouser_h_m))?;
+            d.set_item("sprocket_radius_m", f(t.sprocket_radius_m))?;
+            d.set_item("mount_m", t.mount_m.map(f).to_vec())?;
+            out.push(d);
+        }
+        Ok(out)
+    }
+
+    /// The state after the last step: every time-series column by name (units in the
+    /// name: `_m`, `_mps`, `_deg`, `_N`, …), and `tracks`: per track its columns without
+    /// the track prefix. None before the first step.
+    #[getter]
+    fn state<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let Some(row) = self.lock().sim.current_row() else {
+            return Ok(None);
+        };
+        let d = PyDict::new(py);
+        let tracks = PyDict::new(py);
+        for (name, _) in &self.tracks {
+            tracks.set_item(name, PyDict::new(py))?;
+        }
+        for (h, v) in self.header.iter().zip(&row) {
+            d.set_item(h, v)?;
+            if let Some((track, col)) = h.split_once('.') {
+                if let Some(t) = tracks.get_item(track)? {
+                    t.cast::<PyDict>()?.set_item(col, v)?;
+                }
+            }
+        }
+        d.set_item("tracks", tracks)?;
+        Ok(Some(d))
+    }
+
+    /// The output rows so far (every `output.every_s`) as a dict of float64 arrays.
+    fn timeseries<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let g = self.lock();
+        columns(py, &self.header, &g.rows)
+    }
+
+    /// Write the rows so far as CSV, exactly as `rutgrid run` writes timeseries.csv.
+    fn write_csv(&self, path: PathBuf) -> PyResult<()> {
+        let g = self.lock();
+        let mut t = rutgrid::output::Table::new(&self.header);
+        for r in &g.rows {
+            t.row(r);
+        }
+        t.save(&path).map_err(err)
+    }
+
+    /// Drive the sprockets of one side or both at a speed [deg/s] from the next step on,
+    /// instead of the scene's schedule; `None` leaves that side as it is.
+    #[pyo3(signature = (left_dps=None, right_dps=None))]
+    fn set_drive(&self, left_dps: Option<f64>, right_dps: Option<f64>) -> PyResult<()> {
+        let mut g = self.lock();
+        for (side, w) in [(0usize, left_dps), (1, right_dps)] {
+            if let Some(w) = w {
+                g.sim.set_drive(side, Some(w as f32)).map_err(err)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Both sides back on the scene's schedule.
+    fn clear_drive(&self) -> PyResult<()> {
+        let mut g = self.lock();
+        for side in 0..2 {
+            g.sim.set_drive(side, None).map_err(err)?;
+        }
+        Ok(())
+    }
+
+    /// A grid field over `region` (x0, x1, y0, y1) [m] (None: the whole terrain) as a 2-D
+    /// float32 array, row 0 at the region's −y edge (`imshow(..., origin="lower")`); only
+    /// the tiles the region touches are read back. Fields: depth [m, down], surface [m],
+    /// pressure [Pa], shear [Pa], passes, slip_sinkage [m].
+    #[pyo3(signature = (name, region=None))]
+    fn field<'py>(
+        &self,
+        py: Python<'py>,
+        name: &str,
+        region: Option<(f32, f32, f32, f32)>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let f = GridField::parse(name).map_err(err)?;
+        let r = to_region(region)?;
+        let a = py
+            .detach(|| fields::field(&mut self.lock().sim, f, r))
+            .map_err(err)?;
+        array2(py, a)
+    }
+
+    /// The extent of the terrain (x0, x1, y0, y1) [m], for `imshow(extent=...)`.
+    #[getter]
+    fn extent(&self) -> (f64, f64, f64, f64) {
+        let g = *self.lock().sim.grid().spec();
+        extent(&g)
+    }
+
+    /// Render a map PNG as `rutgrid run` writes rut.png (map: depth, pressure, shear,
+    /// passes, slip_sinkage; size (w, h) px; range (lo, hi) in the field's unit; region
+    /// (x0, x1, y0, y1) m).
+    #[pyo3(signature = (path, map="depth", size=None, range=None, region=None))]
+    fn render_png(
+        &self,
+        py: Python<'_>,
+        path: PathBuf,
+        map: &str,
+        size: Option<(u32, u32)>,
+        range: Option<(f32, f32)>,
+        region: Option<(f32, f32, f32, f32)>,
+    ) -> PyResult<()> {
+        let req = map_request(map, size, range, region)?;
+        py.detach(|| rutgrid::output::maps::write_sim_map(&mut self.lock().sim, &req, &path))
+            .map_err(err)
+    }
+
+    /// Save the grid state (as `run --save-state`); `rutgrid.load_state` reads it.
+    fn save_state(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
+        py.detach(|| rutgrid::output::state::save_state(&mut self.lock().sim, &path))
+            .map_err(err)
+    }
+
+    /// The adapter running the kernels.
+    #[getter]
+    fn adapter(&self) -> String {
+        self.lock().sim.backend_info().name
+    }
+
+    /// The backend ("Vulkan", …, or "rust" for the CPU twins).
+    #[getter]
+    fn backend(&self) -> String {
+        self.lock().sim.backend_info().backend
+    }
+}
+
+fn extent(g: &rutgrid::grid::GridSpec) -> (f64, f64, f64, f64) {
+    let d = rutgrid::output::decimal;
+    let (x0, y0) = (d(g.x0), d(g.y0));
+    let h = d(g.cell_m);
+    (x0, x0 + g.nx as f64 * h, y0, y0 + g.ny as f64 * h)
+}
+
+/// A saved grid state (`run --save-state`, `Simulation.save_state`).
+#[pyclass(module = "rutgrid._rutgrid", frozen)]
+struct State {
+    grid: Mutex<rutgrid::SoilGrid>,
+    saved: rutgrid::output::state::SavedState,
+}
+
+#[pymethods]
+impl State {
+    /// A grid field of the state (see `Simulation.field`).
+    #[pyo3(signature = (name, region=None))]
+    fn field<'py>(
+        &self,
+        py: Python<'py>,
+        name: &str,
+        region: Option<(f32, f32, f32, f32)>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let f = GridField::parse(name).map_err(err)?;
+        let r = to_region(region)?;
+        let mut g = self.grid.lock().unwrap_or_else(|p| p.into_inner());
+        let a = fields::grid_field(&mut g, f, r).map_err(err)?;
+        array2(py, a)
+    }
+
+    /// The extent of the terrain (x0, x1, y0, y1) [m].
+    #[getter]
+    fn extent(&self) -> (f64, f64, f64, f64) {
+        extent(&self.saved.spec)
+    }
+
+    /// Render a map PNG of the state on `adapter` (as `rutgrid render`).
+    #[pyo3(signature = (path, map="depth", size=None, range=None, region=None, adapter="auto"))]
+    #[allow(clippy::too_many_arguments)]
+    fn render_png(
+        &self,
+        py: Python<'_>,
+        path: PathBuf,
+        map: &str,
+        size: Option<(u32, u32)>,
+        range: Option<(f32, f32)>,
+        region: Option<(f32, f32, f32, f32)>,
+        adapter: &str,
+    ) -> PyResult<()> {
+        let req = map_request(map, size, range, region)?;
+        let k = kernels(py, adapter)?;
+        py.detach(|| {
+            let m = rutgrid::output::state::render_state(&self.saved, k, &req)?;
+            rutgrid::output::maps::write_map(&self.saved.spec, &req, &m, &path)
+        })
+        .map_err(err)
+    }
+}
+
+/// Read a saved state.
+#[pyfunction]
+fn load_state(py: Python<'_>, path: PathBuf) -> PyResult<State> {
+    py.detach(|| {
+        let saved = rutgrid::output::state::load_state(&path)?;
+        let mut grid = rutgrid::SoilGrid::new(
+            saved.spec,
+            saved.soil,
+            &saved.surface,
+            Box::new(rutgrid::cpu::CpuKernels::default()),
+        )?;
+        grid.load_tiles(&saved.table, &saved.cells)?;
+        Ok(State {
+            grid: Mutex::new(grid),
+            saved,
+        })
+    })
+    .map_err(err)
+}
+
+/// Run a whole body (plate or rig) with the GIL released, checking signals between steps.
+fn record(py: Python<'_>, mut sim: rutgrid::Simulation) -> PyResult<(Vec<String>, Vec<Vec<f64>>)> {
+    let mut rows = Vec::new();
+    loop {
+        let r = py.detach(|| {
+            let start = Instant::now();
+            while !sim.finished() {
+                if let Some(row) = sim.step()? {
+                    rows.push(row);
+                }
+                if start.elapsed() > SIGNAL_EVERY {
+                    return Ok(false);
+                }
+            }
+            sim.settle_flow()?;
+            Ok::<bool, rutgrid::Error>(true)
+        });
+        if r.map_err(err)? {
+            break;
+        }
+        py.check_signals()?;
+    }
+    if sim.status() != "ok" {
+        return Err(msg(format!(
+            "{}: {}",
+            sim.params().source.display(),
+            sim.status()
+        )));
+    }
+    Ok((sim.header(), rows))
+}
+
+/// The bevameter plate of the scene's `[plate]` through its target pressures; the table
+/// `rutgrid plate` writes as plate.csv, as a dict of float64 arrays.
+#[pyfunction]
+#[pyo3(signature = (scene, adapter="auto"))]
+fn plate<'py>(py: Python<'py>, scene: &Scene, adapter: &str) -> PyResult<Bound<'py, PyDict>> {
+    let p = scene.params()?;
+    let k = kernels(py, adapter)?;
+    let sim = rutgrid::Simulation::plate(p, k).map_err(err)?;
+    let (h, rows) = record(py, sim)?;
+    columns(py, &h, &rows)
+}
+
+/// The thrust–slip rig of the scene's `[rig]` at each slip (−0.95 … 0.99), `passes` over
+/// the same rut; the table `rutgrid drawbar` writes as drawbar.csv.
+#[pyfunction]
+#[pyo3(signature = (scene, slips, passes=1, adapter="auto"))]
+fn drawbar<'py>(
+    py: Python<'py>,
+    scene: &Scene,
+    slips: Vec<f32>,
+    passes: u32,
+    adapter: &str,
+) -> PyResult<Bound<'py, PyDict>> {
+    if slips.is_empty() {
+        return Err(msg("drawbar: give at least one slip"));
+    }
+    let p = scene.params()?;
+    let k = kernels(py, adapter)?;
+    let sim = rutgrid::Simulation::drawbar(p, k, slips, passes).map_err(err)?;
+    let (h, rows) = record(py, sim)?;
+    columns(py, &h, &rows)
+}
+
+/// The adapters present, as `rutgrid adapters` lists them: (name, backend, software).
+#[pyfunction]
+fn adapters() -> Vec<(String, String, bool)> {
+    adapter::quiet_mesa();
+    let mut v: Vec<(String, String, bool)> = adapter::list()
+        .into_iter()
+        .map(|a| (a.info.name, format!("{:?}", a.info.backend), a.software))
+        .collect();
+    v.push(("CPU twin".into(), "cpu".into(), false));
+    v
+}
+
+/// The grid fields `Simulation.field` takes.
+#[pyfunction]
+fn field_names() -> Vec<&'static str> {
+    fields::FIELD_NAMES.to_vec()
+}
+
+#[pymodule]
+fn _rutgrid(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("RutgridError", m.py().get_type::<RutgridError>())?;
+    m.add_class::<Scene>()?;
+    m.add_class::<Simulation>()?;
+    m.add_class::<State>()?;
+    m.add_function(wrap_pyfunction!(load_state, m)?)?;
+    m.add_function(wrap_pyfunction!(plate, m)?)?;
+    m.add_function(wrap_pyfunction!(drawbar, m)?)?;
+    m.add_function(wrap_pyfunction!(adapters, m)?)?;
+    m.add_function(wrap_pyfunction!(field_names, m)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

@@ -1,0 +1,110 @@
+"""Bad input raises RutgridError with the CLI's one-line message; nothing crashes the
+interpreter (a crash would take pytest down with it and fail the run)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import rutgrid
+from conftest import ADAPTER, XIA, run_cli
+
+
+def cli_error(cli, *args) -> str:
+    p = run_cli(cli, *args, check=False)
+    assert p.returncode != 0
+    line = p.stderr.strip()
+    assert line.startswith("error: ") and "\n" not in line, p.stderr
+    return line[len("error: "):]
+
+
+@pytest.mark.parametrize(
+    "key,value,cli_value",
+    [
+        ("soil.nope", 1, "1"),
+        ("terrain.cell_m", "abc", "abc"),
+        ("vehicle.tracks[9].length_m", 1.0, "1.0"),
+        ("soil.shear.model", "mohr", "mohr"),
+    ],
+)
+def test_a_bad_key_or_type_raises_the_cli_message_at_set(cli, key, value, cli_value):
+    s = rutgrid.Scene.load(XIA)
+    with pytest.raises(rutgrid.RutgridError) as e:
+        s.set(key, value)
+    assert str(e.value) == cli_error(cli, "run", str(XIA), "--out", "/tmp/never",
+                                     "--set", f"{key}={cli_value}")
+    assert s.overrides == []  # unchanged
+    s.check()
+
+
+@pytest.mark.parametrize(
+    "key,value,cli_value",
+    [
+        ("terrain.cell_m", -1.0, "-1.0"),
+        ("soil.n", 7.0, "7.0"),
+        ("sim.duration_s", 2.0, "2.0"),  # the report window [5, 44] no longer fits
+        ("vehicle.start_m", [500.0, 0.0], "[500.0, 0.0]"),
+    ],
+)
+def test_a_bad_range_raises_the_cli_message_when_used(cli, key, value, cli_value):
+    s = rutgrid.Scene.load(XIA)
+    s.set(key, value)
+    want = cli_error(cli, "run", str(XIA), "--out", "/tmp/never", "--set", f"{key}={cli_value}")
+    with pytest.raises(rutgrid.RutgridError) as e:
+        s.check()
+    assert str(e.value) == want
+    with pytest.raises(rutgrid.RutgridError) as e:
+        rutgrid.Simulation(s, adapter="cpu")
+    assert str(e.value) == want
+
+
+def test_files_that_are_not_scenes(cli, tmp_path):
+    missing = tmp_path / "missing.toml"
+    with pytest.raises(rutgrid.RutgridError) as e:
+        rutgrid.Scene.load(missing)
+    assert str(e.value) == cli_error(cli, "run", str(missing), "--out", str(tmp_path / "o"))
+    bad = tmp_path / "bad.toml"
+    bad.write_bytes(b"[terrain\x00\xff")
+    with pytest.raises(rutgrid.RutgridError) as e:
+        rutgrid.Scene.load(bad)
+    assert str(e.value) == cli_error(cli, "run", str(bad), "--out", str(tmp_path / "o"))
+    with pytest.raises(rutgrid.RutgridError, match="not a rutgrid state"):
+        rutgrid.load_state(bad)
+    with pytest.raises(rutgrid.RutgridError):
+        rutgrid.Scene.from_toml("scene = 'x'\n[vehicle]\nmass_kg = 'heavy'\n")
+
+
+def test_bad_arguments_raise_and_leave_the_simulation_usable(small_scene):
+    with pytest.raises(rutgrid.RutgridError, match="allowed auto, gpu, software, cpu"):
+        rutgrid.Simulation(small_scene, adapter="quantum")
+    for v in [float("nan"), float("inf"), {"a": 1}, object(), None]:
+        with pytest.raises(rutgrid.RutgridError):
+            small_scene.set("terrain.cell_m", v)
+    sim = rutgrid.Simulation(small_scene, adapter=ADAPTER)
+    sim.step(3)
+    with pytest.raises(rutgrid.RutgridError, match="unknown field"):
+        sim.field("temperature")
+    with pytest.raises(rutgrid.RutgridError, match="outside the terrain"):
+        sim.field("depth", region=(500.0, 501.0, 0.0, 1.0))
+    for region in [(float("nan"), 1.0, 0.0, 1.0), (1.0, 1.0, 1.0)]:
+        with pytest.raises((rutgrid.RutgridError, TypeError, ValueError)):
+            sim.field("depth", region=region)
+    with pytest.raises(rutgrid.RutgridError, match="allowed"):
+        sim.set_drive(left_dps=1e9)
+    with pytest.raises(rutgrid.RutgridError, match="allowed"):
+        sim.set_drive(right_dps=float("nan"))
+    with pytest.raises(rutgrid.RutgridError, match="map"):
+        sim.render_png("/tmp/x.png", map="colourful")
+    with pytest.raises(rutgrid.RutgridError):
+        sim.render_png("/tmp/x.png", size=(0, 10))
+    with pytest.raises(rutgrid.RutgridError):
+        sim.save_state(XIA / "s.state")  # under a file, not a folder
+    with pytest.raises(rutgrid.RutgridError, match="at least one slip"):
+        rutgrid.drawbar(XIA.parent / "lete_sand_track.toml", [])
+    with pytest.raises(rutgrid.RutgridError):
+        rutgrid.drawbar(XIA.parent / "lete_sand_track.toml", [3.0])
+    with pytest.raises(rutgrid.RutgridError):
+        rutgrid.plate(XIA)  # no [plate] table
+    # Still the same run after every refusal.
+    assert sim.step(2) == 2 and sim.status == "ok"
+    assert np.isfinite(sim.field("depth")).all()

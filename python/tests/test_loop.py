@@ -1,0 +1,104 @@
+"""The kernels run without the GIL, Ctrl-C stops a run cleanly, and a controller written
+in Python holds its target."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import textwrap
+import threading
+import time
+
+import rutgrid
+from conftest import ADAPTER, ROOT, SMALL, XIA
+
+
+def test_the_gil_is_released_while_the_kernels_run(small_scene):
+    small_scene.set("terrain.cell_m", 0.02)  # slower steps, so the step call lasts
+    sim = rutgrid.Simulation(small_scene, adapter=ADAPTER)
+    count = 0
+    stop = threading.Event()
+
+    def spin():
+        nonlocal count
+        while not stop.is_set():
+            count += 1
+
+    worker = threading.Thread(target=spin)
+    worker.start()
+    try:
+        time.sleep(0.05)
+        before = count
+        t0 = time.perf_counter()
+        sim.step(150)
+        busy = time.perf_counter() - t0
+        during = count - before
+    finally:
+        stop.set()
+        worker.join()
+    # Without the release the Python thread would get the GIL only at the switch
+    # interval's few handoffs inside `step`'s Python-side checks; with it, it spins freely.
+    rate_free = during / busy
+    assert busy > 0.3, busy
+    assert rate_free > 100_000, f"{during} loops in {busy:.2f} s"
+
+
+def test_keyboard_interrupt_stops_a_run_cleanly(tmp_path):
+    script = tmp_path / "interrupt.py"
+    script.write_text(textwrap.dedent(f"""
+        import os, signal, threading, time
+        import rutgrid
+        s = rutgrid.Scene.load({str(XIA)!r})
+        s.update({{"terrain.cell_m": 0.04}})   # the 45 s run: far longer than the test
+        sim = rutgrid.Simulation(s, adapter={ADAPTER!r})
+        threading.Timer(1.5, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
+        t0 = time.perf_counter()
+        try:
+            sim.run(progress=False)
+            print("NOT INTERRUPTED")
+        except KeyboardInterrupt:
+            late = time.perf_counter() - t0 - 1.5
+            t = sim.t
+            assert sim.step(5) == 5 and sim.status == "ok"
+            assert abs(sim.t - (t + 5 * sim.dt_s)) < 1e-6
+            print(f"INTERRUPTED after {{late:.3f}} s at t = {{t:.3f}} s; stepped on")
+    """))
+    p = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    assert "INTERRUPTED after" in p.stdout, p.stdout
+    late = float(p.stdout.split("after ")[1].split(" s")[0])
+    # Signals are looked at every 100 ms of kernel time.
+    assert late < 0.5, p.stdout
+
+
+def test_the_slip_controller_holds_its_target():
+    p = subprocess.run(
+        [sys.executable, str(ROOT / "examples/python/slip_controller.py"), "--target", "0.05",
+         "--band", "0.005", "--cell", "0.04", "--duration", "8", "--adapter", ADAPTER],
+        capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stdout + p.stderr
+    held = float(p.stdout.split("slip held at ")[1].split()[0])
+    assert abs(held - 0.05) <= 0.005, p.stdout
+    # Without the controller the scene's schedule runs at 1–6 % slip: the band is the
+    # controller's doing, not the scene's.
+    assert "vx" in p.stdout
+
+
+def test_drive_override_takes_effect_and_clears(small_scene):
+    a = rutgrid.Simulation(small_scene, adapter=ADAPTER)
+    b = rutgrid.Simulation(small_scene, adapter=ADAPTER)
+    # Settle (1 s) and 0.5 s of the schedule's ramp, then about double the right side.
+    a.step(375)
+    b.step(375)
+    b.set_drive(right_dps=250.0)
+    a.step(50)
+    b.step(50)
+    sa, sb = a.state["tracks"], b.state["tracks"]
+    # The heavy four-track chassis hardly yaws in 0.2 s: the right tracks spin (slip).
+    for t in ["front_right", "rear_right"]:
+        assert sb[t]["slip"] > 0.3 > sa[t]["slip"], (t, sb[t]["slip"], sa[t]["slip"])
+    for t in ["front_left", "rear_left"]:
+        assert sb[t]["slip"] < 0.2, (t, sb[t]["slip"])
+    b.clear_drive()
+    b.step(100)
+    assert b.state["tracks"]["front_right"]["slip"] < 0.2
