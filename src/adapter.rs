@@ -27,7 +27,7 @@ pub enum AdapterChoice {
 #[derive(Debug, thiserror::Error)]
 pub enum AdapterError {
     /// Nothing matched.
-    #[error("no {wanted} adapter found{filter}; for the software adapter install a Vulkan driver: apt-get install mesa-vulkan-drivers")]
+    #[error("no {wanted} adapter found{filter}; install a Vulkan driver for the software adapter (apt-get install mesa-vulkan-drivers), or pass --adapter cpu to run the CPU twins")]
     NotFound {
         /// What was asked for.
         wanted: &'static str,

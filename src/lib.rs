@@ -29,6 +29,7 @@ pub mod scene;
 pub mod sim;
 pub mod soil;
 pub mod soil_grid;
+pub mod sweep;
 pub mod validation;
 pub mod vehicle;
 pub mod wrench;

@@ -159,11 +159,202 @@ enum Cmd {
         #[arg(long)]
         quiet: bool,
     },
+    /// Parameter sweeps as shards for GNU parallel, Slurm, Kubernetes or Dask: plan, run
+    /// one point, status, collect.
+    Sweep {
+        #[command(subcommand)]
+        cmd: SweepCmd,
+    },
     /// List the adapters and say which one would be used.
     Adapters {
         #[command(flatten)]
         common: Common,
     },
+}
+
+#[derive(Subcommand)]
+enum SweepCmd {
+    /// Expand SWEEP.toml into DIR: manifest.jsonl (one point per line, every point's scene
+    /// validated), slurm.sbatch, k8s-job.yaml, parallel.sh.
+    Plan {
+        /// Sweep file (TOML; see sweeps/README.md).
+        file: PathBuf,
+        /// Sweep folder.
+        #[arg(long)]
+        out: PathBuf,
+        /// At most this many points at once in the launchers.
+        #[arg(long, default_value_t = 8)]
+        max_parallel: usize,
+        /// The rutgrid the launchers call (default: this executable).
+        #[arg(long)]
+        exe: Option<String>,
+        /// Kubernetes container image holding rutgrid.
+        #[arg(long, default_value = "rutgrid:latest")]
+        image: String,
+        /// Kubernetes PersistentVolumeClaim holding the sweep folder.
+        #[arg(long, default_value = "rutgrid-sweeps")]
+        pvc: String,
+        /// Slurm time limit per point.
+        #[arg(long, default_value = "01:00:00")]
+        time: String,
+        /// CPUs per point (Slurm, Kubernetes).
+        #[arg(long, default_value_t = 2)]
+        cpus: u32,
+        #[command(flatten)]
+        common: Common,
+    },
+    /// Run one point (index from --index, SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX), or
+    /// with --all every point not done; finished points are skipped.
+    Run {
+        /// Sweep folder.
+        dir: PathBuf,
+        /// The point.
+        #[arg(long)]
+        index: Option<usize>,
+        /// Every point not done yet, one after the other.
+        #[arg(long, conflicts_with = "index")]
+        all: bool,
+        #[command(flatten)]
+        common: Common,
+    },
+    /// Done / failed / missing points, with the failures' reasons.
+    Status {
+        /// Sweep folder.
+        dir: PathBuf,
+    },
+    /// results.csv and results.parquet: the overrides and every summary mean (run) or
+    /// table row (drawbar, plate) per point; with --metric, results.png.
+    Collect {
+        /// Sweep folder.
+        dir: PathBuf,
+        /// Plot this result column.
+        #[arg(long)]
+        metric: Option<String>,
+        /// Over this column (default: the first axis, or slip for drawbar sweeps).
+        #[arg(long)]
+        x: Option<String>,
+        /// One line per value of this column.
+        #[arg(long)]
+        by: Option<String>,
+    },
+}
+
+fn sweep_index(index: Option<usize>) -> Result<usize> {
+    if let Some(i) = index {
+        return Ok(i);
+    }
+    for var in ["SLURM_ARRAY_TASK_ID", "JOB_COMPLETION_INDEX"] {
+        if let Ok(v) = std::env::var(var) {
+            return v
+                .trim()
+                .parse()
+                .with_context(|| format!("{var}={v:?} is not a point index"));
+        }
+    }
+    anyhow::bail!(
+        "sweep run: no point index; pass --index I or --all, or run under a Slurm array (SLURM_ARRAY_TASK_ID) or a Kubernetes Indexed Job (JOB_COMPLETION_INDEX)"
+    )
+}
+
+fn sweep(cmd: &SweepCmd) -> Result<()> {
+    use rutgrid::sweep;
+    match cmd {
+        SweepCmd::Plan {
+            file,
+            out,
+            max_parallel,
+            exe,
+            image,
+            pvc,
+            time,
+            cpus,
+            common: c,
+        } => {
+            let mut o = sweep::LauncherOptions {
+                adapter: format!("{:?}", c.adapter).to_lowercase(),
+                max_parallel: *max_parallel,
+                image: image.clone(),
+                pvc: pvc.clone(),
+                time: time.clone(),
+                cpus: *cpus,
+                ..Default::default()
+            };
+            if let Some(e) = exe {
+                o.exe = e.clone();
+            }
+            let planned = sweep::plan(file, &c.sets, out, &o)?;
+            if !c.quiet {
+                say!(
+                    "sweep plan: {} points in {}; run them with\n  {}\n  sbatch {}/slurm.sbatch\n  kubectl apply -f {}/k8s-job.yaml",
+                    planned.points.len(),
+                    planned.dir.display(),
+                    planned.parallel,
+                    planned.dir.display(),
+                    planned.dir.display()
+                );
+            }
+        }
+        SweepCmd::Run {
+            dir,
+            index,
+            all,
+            common: c,
+        } => {
+            let indices: Vec<usize> = if *all {
+                (0..sweep::read_manifest(dir)?.len()).collect()
+            } else {
+                vec![sweep_index(*index)?]
+            };
+            let mut failed = Vec::new();
+            for i in indices {
+                match sweep::run_point(dir, i, c.adapter) {
+                    Ok(ran) => {
+                        if !c.quiet {
+                            say!(
+                                "point {i}: {}",
+                                if ran { "done" } else { "already done, skipped" }
+                            );
+                        }
+                    }
+                    Err(e) if *all => {
+                        failed.push(format!("{i}: {}", rutgrid::error::one_line(&e)));
+                    }
+                    Err(e) => return Err(anyhow::Error::new(e).context(format!("sweep point {i}"))),
+                }
+            }
+            if !failed.is_empty() {
+                anyhow::bail!(
+                    "sweep run --all: {} points failed ({})",
+                    failed.len(),
+                    failed.join("; ")
+                );
+            }
+        }
+        SweepCmd::Status { dir } => {
+            for l in sweep::status(dir)?.lines() {
+                say!("{l}");
+            }
+        }
+        SweepCmd::Collect { dir, metric, x, by } => {
+            let r = sweep::collect(
+                dir,
+                &sweep::CollectOptions {
+                    metric: metric.clone(),
+                    x: x.clone(),
+                    by: by.clone(),
+                },
+            )?;
+            say!(
+                "sweep collect: {} rows from {} points ({} not done) → {}/results.csv, results.parquet{}",
+                r.rows.len(),
+                sweep::read_manifest(dir)?.len() - r.skipped.len(),
+                r.skipped.len(),
+                dir.display(),
+                if metric.is_some() { ", results.png" } else { "" }
+            );
+        }
+    }
+    Ok(())
 }
 
 fn run(cmd: &Cmd) -> Result<()> {
@@ -287,6 +478,7 @@ fn run(cmd: &Cmd) -> Result<()> {
                 say!("{verdict}; wrote {}", out.join("compare.png").display());
             }
         }
+        Cmd::Sweep { cmd } => sweep(cmd)?,
         Cmd::Adapters { common: c } => {
             let all = adapter::list();
             if all.is_empty() {

@@ -252,3 +252,160 @@ fn vehicle_rows_carry_powers_and_tractive_efficiency() {
     assert!(last[cv] > 0.2, "moving: {}", last[cv]);
     assert!(last[ce] > 0.05 && last[ce] < 1.0, "efficiency {}", last[ce]);
 }
+
+fn small_xia(extra: &[&str]) -> rutgrid::Params {
+    let mut sets = vec![
+        "terrain.cell_m=0.08",
+        "terrain.size_m=[12.0, 3.2]",
+        "sim.dt_s=0.004",
+        "sim.settle_s=0.4",
+        "sim.duration_s=0.6",
+        "report.window_s=[0.0, 0.6]",
+        "output.every_s=0.04",
+    ];
+    sets.extend_from_slice(extra);
+    scene_with("xia2023_four_track.toml", &sets)
+}
+
+/// `current_row` is the row of the state after every step: where a step emits a row the
+/// two are equal, and it exists between output rows too (for Python's `state`).
+#[test]
+fn current_row_is_the_state_after_every_step() {
+    let mut sim = Simulation::vehicle(small_xia(&[]), cpu_kernels()).unwrap();
+    assert!(sim.current_row().is_none());
+    let (mut emitted, mut between) = (0, 0);
+    while !sim.finished() {
+        let row = sim.step().unwrap();
+        let now = sim.current_row().expect("a row after a step");
+        match row {
+            Some(r) => {
+                assert_eq!(r, now);
+                emitted += 1;
+            }
+            None => {
+                assert_eq!(now.len(), sim.header().len());
+                between += 1;
+            }
+        }
+    }
+    assert_eq!(emitted, 26);
+    assert!(between > 200, "{between}");
+}
+
+/// `set_drive` replaces one side's schedule from the next step on (that side's tracks
+/// spin, the other side's do not), `None` restores it; bad sides and speeds are refused,
+/// and bodies without sprockets say so.
+#[test]
+fn set_drive_overrides_one_side_and_refuses_bad_input() {
+    let col = |sim: &Simulation, name: &str| {
+        let i = sim.header().iter().position(|h| h == name).unwrap();
+        sim.current_row().unwrap()[i]
+    };
+    let mut a = Simulation::vehicle(small_xia(&[]), cpu_kernels()).unwrap();
+    let mut b = Simulation::vehicle(small_xia(&[]), cpu_kernels()).unwrap();
+    for _ in 0..150 {
+        a.step().unwrap();
+        b.step().unwrap();
+    }
+    b.set_drive(1, Some(300.0)).unwrap();
+    for _ in 0..40 {
+        a.step().unwrap();
+        b.step().unwrap();
+    }
+    let (ia, ib) = (col(&a, "front_right.slip"), col(&b, "front_right.slip"));
+    assert!(ib > ia + 0.3, "right slip {ib} vs {ia}");
+    assert!(col(&b, "front_left.slip") < 0.2);
+    b.set_drive(1, None).unwrap();
+    for _ in 0..40 {
+        b.step().unwrap();
+    }
+    assert!(col(&b, "front_right.slip") < 0.2);
+    for (side, w) in [(2, Some(10.0)), (0, Some(f32::NAN)), (1, Some(1e6))] {
+        let e = b.set_drive(side, w).unwrap_err().to_string();
+        assert!(e.contains("allowed") || e.contains("side"), "{e}");
+    }
+    let plate = scene_with("xia2023_plate.toml", &["terrain.cell_m=0.08"]);
+    let mut p = Simulation::plate(plate, cpu_kernels()).unwrap();
+    assert!(p
+        .set_drive(0, Some(10.0))
+        .unwrap_err()
+        .to_string()
+        .contains("sprockets"));
+}
+
+/// A window of the grid reads the same cells as the whole grid, and the fields of
+/// `output::fields` are the cells' quantities.
+#[test]
+fn window_cells_and_fields_read_the_grid_in_part() {
+    use rutgrid::output::fields::{field, GridField, FIELD_NAMES};
+    let mut sim = Simulation::vehicle(small_xia(&[]), cpu_kernels()).unwrap();
+    sim.record().unwrap();
+    let g = *sim.grid().spec();
+    let all = sim.cells().unwrap();
+    let (ix0, iy0, nx, ny) = (5, 7, 40, 21);
+    let w = sim.window_cells(ix0, iy0, nx, ny).unwrap();
+    for j in 0..ny {
+        for i in 0..nx {
+            assert_eq!(
+                w[(j * nx + i) as usize],
+                all[g.index(ix0 + i, iy0 + j)],
+                "cell {i},{j}"
+            );
+        }
+    }
+    assert!(sim.window_cells(0, 0, g.nx + 1, 1).is_err());
+    assert!(sim.window_cells(0, 0, 0, 1).is_err());
+    let d = field(&mut sim, GridField::Depth, None).unwrap();
+    assert_eq!((d.rows, d.cols), (g.ny as usize, g.nx as usize));
+    let deepest = d.values.iter().cloned().fold(0.0f32, f32::max);
+    assert!(deepest > 0.1, "{deepest}");
+    let part = field(&mut sim, GridField::Passes, Some([-1.0, 1.0, 0.3, 1.3])).unwrap();
+    assert!(part.rows < d.rows && part.cols < d.cols);
+    assert!(
+        part.values.iter().any(|&v| v >= 1.0),
+        "the left tracks pressed the region"
+    );
+    for name in FIELD_NAMES {
+        GridField::parse(name).unwrap();
+    }
+    let e = GridField::parse("heat").unwrap_err().to_string();
+    assert!(e.contains("depth, surface"), "{e}");
+    assert!(field(&mut sim, GridField::Depth, Some([900.0, 901.0, 0.0, 1.0])).is_err());
+}
+
+/// The rig refuses slips outside [-0.95, 0.99] and an empty list, whoever calls it.
+#[test]
+fn drawbar_refuses_bad_slips() {
+    let p = scene_with("lete_sand_track.toml", &["terrain.cell_m=0.08"]);
+    for slips in [vec![], vec![0.1, 1.5], vec![f32::NAN], vec![-0.99]] {
+        let e = Simulation::drawbar(p.clone(), cpu_kernels(), slips.clone(), 1)
+            .err()
+            .unwrap_or_else(|| panic!("{slips:?} accepted"))
+            .to_string();
+        assert!(e.contains("allowed"), "{e}");
+    }
+}
+
+/// One line: causes the message already quotes are not repeated, newlines are folded.
+#[test]
+fn one_line_error_chain() {
+    #[derive(Debug)]
+    struct Outer(std::io::Error);
+    impl std::fmt::Display for Outer {
+        fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+            write!(f, "reading x\nfailed")
+        }
+    }
+    impl std::error::Error for Outer {
+        fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+            Some(&self.0)
+        }
+    }
+    let e = Outer(std::io::Error::other("disk on fire"));
+    assert_eq!(
+        rutgrid::error::one_line(&e),
+        "reading x failed: disk on fire"
+    );
+    let quoted = rutgrid::Error::Argument("bad thing".into());
+    assert_eq!(rutgrid::error::one_line(&quoted), "bad thing");
+}

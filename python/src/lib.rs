@@ -738,6 +738,68 @@ fn field_names() -> Vec<&'static str> {
     fields::FIELD_NAMES.to_vec()
 }
 
+/// Plan a sweep file into `out` (as `rutgrid sweep plan`); returns the number of points.
+#[pyfunction]
+#[pyo3(signature = (file, out, sets=Vec::new(), adapter="auto", max_parallel=8))]
+fn sweep_plan(
+    py: Python<'_>,
+    file: PathBuf,
+    out: PathBuf,
+    sets: Vec<String>,
+    adapter: &str,
+    max_parallel: usize,
+) -> PyResult<usize> {
+    choice(adapter)?;
+    let o = rutgrid::sweep::LauncherOptions {
+        adapter: adapter.to_string(),
+        max_parallel,
+        exe: "rutgrid".into(),
+        ..Default::default()
+    };
+    py.detach(|| rutgrid::sweep::plan(&file, &sets, &out, &o))
+        .map(|p| p.points.len())
+        .map_err(err)
+}
+
+/// Run point `index` of the sweep in `dir` (as `rutgrid sweep run --index`): "done", or
+/// "skipped" when it was done already; a failure raises (and is recorded in the point).
+#[pyfunction]
+#[pyo3(signature = (dir, index, adapter="auto"))]
+fn sweep_run(py: Python<'_>, dir: PathBuf, index: usize, adapter: &str) -> PyResult<&'static str> {
+    let c = choice(adapter)?;
+    adapter::quiet_mesa();
+    py.detach(|| rutgrid::sweep::run_point(&dir, index, c))
+        .map(|ran| if ran { "done" } else { "skipped" })
+        .map_err(err)
+}
+
+/// The points of a sweep folder: their count, and per point (index, "done" | "failed: …" |
+/// "missing").
+#[pyfunction]
+fn sweep_status(dir: PathBuf) -> PyResult<Vec<(usize, String)>> {
+    let r = rutgrid::sweep::status(&dir).map_err(err)?;
+    Ok(r.points
+        .into_iter()
+        .map(|(i, s)| {
+            let s = match s {
+                rutgrid::sweep::PointState::Done => "done".to_string(),
+                rutgrid::sweep::PointState::Failed(why) => format!("failed: {why}"),
+                rutgrid::sweep::PointState::Missing => "missing".to_string(),
+            };
+            (i, s)
+        })
+        .collect())
+}
+
+/// Collect the sweep in `dir` (as `rutgrid sweep collect`): writes results.csv and
+/// results.parquet; returns the number of rows.
+#[pyfunction]
+fn sweep_collect(py: Python<'_>, dir: PathBuf) -> PyResult<usize> {
+    py.detach(|| rutgrid::sweep::collect(&dir, &Default::default()))
+        .map(|r| r.rows.len())
+        .map_err(err)
+}
+
 #[pymodule]
 fn _rutgrid(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("RutgridError", m.py().get_type::<RutgridError>())?;
@@ -749,6 +811,10 @@ fn _rutgrid(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(drawbar, m)?)?;
     m.add_function(wrap_pyfunction!(adapters, m)?)?;
     m.add_function(wrap_pyfunction!(field_names, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_plan, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_run, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_status, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_collect, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -33,6 +33,7 @@ from ._rutgrid import (
 from ._rutgrid import Simulation as _NativeSimulation
 from ._rutgrid import drawbar as _drawbar
 from ._rutgrid import plate as _plate
+from ._rutgrid import sweep_collect, sweep_plan, sweep_run, sweep_status
 
 __all__ = [
     "RutgridError",
@@ -45,6 +46,11 @@ __all__ = [
     "field_names",
     "load_state",
     "plate",
+    "sweep",
+    "sweep_collect",
+    "sweep_plan",
+    "sweep_run",
+    "sweep_status",
     "__version__",
 ]
 
@@ -230,3 +236,48 @@ def drawbar(scene, slips: Iterable[float], passes: int = 1, adapter: str = "auto
     """The thrust-slip rig of the scene's ``[rig]`` at each slip (as ``rutgrid drawbar``):
     drawbar.csv's columns as a :class:`Table`."""
     return Table(_drawbar(_scene(scene), [float(s) for s in slips], int(passes), adapter))
+
+
+def _sweep_point(dir: str, index: int, adapter: str) -> tuple:
+    """Run one sweep point (what a Dask worker executes); never raises: a failure is
+    recorded in the point and returned as ``(index, "failed: ...")``."""
+    try:
+        return index, sweep_run(dir, index, adapter)
+    except RutgridError as e:
+        return index, f"failed: {e}"
+
+
+def sweep(plan, client=None, out=None, sets: Sequence[str] = (), adapter: str = "auto"):
+    """Run a sweep and return its results as a pandas DataFrame (``results.csv``).
+
+    ``plan`` is a sweep folder (planned by ``rutgrid sweep plan``) or a sweep file, which is
+    planned into ``out`` first (``sets`` applied to every point). With a
+    ``dask.distributed.Client`` each point is one task on the cluster (the workers need
+    ``rutgrid`` and the sweep folder on a shared path); without one the points run here,
+    one after the other. Points already done are skipped, so a rerun finishes a sweep.
+    The shards and outputs are the same as ``rutgrid sweep run`` writes.
+    """
+    import os
+
+    import pandas as pd
+
+    plan = os.fspath(plan)
+    if os.path.isfile(plan):
+        if out is None:
+            raise ValueError("sweep(file, out=DIR): a sweep file needs a folder to plan into")
+        sweep_plan(plan, os.fspath(out), list(sets), adapter)
+        folder = os.path.abspath(os.fspath(out))
+    else:
+        folder = os.path.abspath(plan)
+    n = len(sweep_status(folder))
+    if client is not None:
+        futures = client.map(_sweep_point, [folder] * n, list(range(n)), [adapter] * n, pure=False)
+        outcome = client.gather(futures)
+    else:
+        outcome = [_sweep_point(folder, i, adapter) for i in range(n)]
+    failed = [f"{i}: {s}" for i, s in outcome if s.startswith("failed")]
+    sweep_collect(folder)
+    df = pd.read_csv(os.path.join(folder, "results.csv"))
+    df.attrs["failed"] = failed
+    df.attrs["folder"] = folder
+    return df

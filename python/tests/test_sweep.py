@@ -1,0 +1,57 @@
+"""rutgrid.sweep on a Dask LocalCluster with 2 workers: the same shards and outputs as
+`rutgrid sweep run`, one row per point, equal to the sweep run in this process."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import rutgrid
+from conftest import ADAPTER, ROOT
+
+SWEEP = ROOT / "sweeps" / "small_xia_speed.toml"
+
+
+def test_dask_local_cluster_runs_the_sweep(tmp_path):
+    import distributed
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        df = rutgrid.sweep(SWEEP, client=client, out=tmp_path / "dask", adapter=ADAPTER)
+    assert len(df) == 6 and df.attrs["failed"] == []
+    assert list(df.columns[:4]) == ["index", "scene", "vehicle.drive.left", "soil.c_pa"]
+    # Every point ran on a worker into its own shard, complete.
+    status = rutgrid.sweep_status(tmp_path / "dask")
+    assert status == [(i, "done") for i in range(6)]
+    for i in range(6):
+        s = json.loads((tmp_path / "dask" / "points" / f"{i:06}" / "status.json").read_text())
+        assert s["status"] == "done" and s["exit"] == 0
+    # The same sweep here, one point after the other: the same table.
+    local = rutgrid.sweep(SWEEP, out=tmp_path / "local", adapter=ADAPTER)
+    pd.testing.assert_frame_equal(df, local)
+    for i in range(6):
+        a = (tmp_path / "dask" / "points" / f"{i:06}" / "timeseries.csv").read_bytes()
+        b = (tmp_path / "local" / "points" / f"{i:06}" / "timeseries.csv").read_bytes()
+        assert a == b, i
+    # A rerun skips every point and collects the same results.
+    again = rutgrid.sweep(tmp_path / "dask", adapter=ADAPTER)
+    pd.testing.assert_frame_equal(again, df)
+    # results.parquet holds the table results.csv holds.
+    pq = pd.read_parquet(tmp_path / "dask" / "results.parquet")
+    assert list(pq.columns) == list(df.columns)
+    np.testing.assert_array_equal(pq["mean.vx_mps"].to_numpy(), df["mean.vx_mps"].to_numpy())
+
+
+def test_sweep_errors_are_rutgrid_errors(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text(f'scene = "{ROOT / "scenes/xia2023_four_track.toml"}"\ncommand = "run"\n'
+                   '[[axis]]\nkey = "soil.n"\nvalues = [0.5, 9.0]\n')
+    with pytest.raises(rutgrid.RutgridError, match="sweep point 1"):
+        rutgrid.sweep(bad, out=tmp_path / "o")
+    with pytest.raises(ValueError):
+        rutgrid.sweep(bad)
+    with pytest.raises(rutgrid.RutgridError):
+        rutgrid.sweep_status(tmp_path / "nothing-here")

@@ -1,0 +1,351 @@
+//! `sweep collect`: one table of every finished point — the overrides as columns, then
+//! the summary means (`run`) or every row of the command's table (`drawbar`, `plate`) —
+//! as `results.csv` and `results.parquet`, and a plot of one metric over one or two axes.
+
+use std::path::Path;
+use std::sync::Arc;
+
+use parquet::data_type::{ByteArray, ByteArrayType, DoubleType};
+use parquet::file::properties::WriterProperties;
+use parquet::file::writer::SerializedFileWriter;
+use parquet::schema::parser::parse_message_type;
+
+use super::run::{point_dir, read_manifest, PointState};
+use super::{Command, Point};
+use crate::error::Error;
+use crate::output::picture::{write_plot_png, Panel};
+
+/// What to plot.
+#[derive(Clone, Debug, Default)]
+pub struct CollectOptions {
+    /// The metric (a result column) on the y axis; `None`: no plot.
+    pub metric: Option<String>,
+    /// The column on the x axis (default: the first axis, or `slip` for drawbar sweeps).
+    pub x: Option<String>,
+    /// A second axis: one line per value.
+    pub by: Option<String>,
+}
+
+/// A results table: text columns first (index, scene), then numbers.
+#[derive(Clone, Debug, Default)]
+pub struct Results {
+    /// Column names.
+    pub columns: Vec<String>,
+    /// Per column whether it holds text (else f64).
+    pub text: Vec<bool>,
+    /// Rows of cells, as JSON values (numbers or strings).
+    pub rows: Vec<Vec<serde_json::Value>>,
+    /// Points not done (index, why).
+    pub skipped: Vec<(usize, String)>,
+}
+
+fn csv_rows(path: &Path) -> Result<(Vec<String>, Vec<Vec<f64>>), Error> {
+    let io = |e: csv::Error| Error::Argument(format!("{}: {e}", path.display()));
+    let mut r = csv::Reader::from_path(path).map_err(io)?;
+    let header: Vec<String> = r.headers().map_err(io)?.iter().map(String::from).collect();
+    let mut rows = Vec::new();
+    for rec in r.records() {
+        let rec = rec.map_err(io)?;
+        rows.push(rec.iter().map(|v| v.parse().unwrap_or(f64::NAN)).collect());
+    }
+    Ok((header, rows))
+}
+
+fn flatten(prefix: &str, v: &serde_json::Value, out: &mut Vec<(String, f64)>) {
+    match v {
+        serde_json::Value::Number(n) => {
+            out.push((prefix.to_string(), n.as_f64().unwrap_or(f64::NAN)))
+        }
+        serde_json::Value::Object(m) => {
+            for (k, x) in m {
+                flatten(&format!("{prefix}.{k}"), x, out);
+            }
+        }
+        _ => {}
+    }
+}
+
+/// The metrics of a done point: (name, value) rows.
+fn point_rows(dir: &Path, p: &Point) -> Result<Vec<Vec<(String, f64)>>, Error> {
+    let d = point_dir(dir, p.index);
+    match p.command {
+        Command::Run => {
+            let path = d.join("summary.json");
+            let text = std::fs::read_to_string(&path).map_err(|e| Error::Io {
+                path: path.clone(),
+                source: e,
+            })?;
+            let v: serde_json::Value = serde_json::from_str(&text)
+                .map_err(|e| Error::Argument(format!("{}: {e}", path.display())))?;
+            let mut out = Vec::new();
+            if let Some(m) = v["mean"].as_object() {
+                for (k, x) in m {
+                    flatten(&format!("mean.{k}"), x, &mut out);
+                }
+            }
+            Ok(vec![out])
+        }
+        Command::Drawbar | Command::Plate => {
+            let file = if p.command == Command::Drawbar {
+                "drawbar.csv"
+            } else {
+                "plate.csv"
+            };
+            let (h, rows) = csv_rows(&d.join(file))?;
+            Ok(rows
+                .into_iter()
+                .map(|r| h.iter().cloned().zip(r).collect())
+                .collect())
+        }
+    }
+}
+
+/// Gather every done point of the sweep in `dir` into `results.csv`, `results.parquet`
+/// and, with a metric, `results.png`.
+pub fn collect(dir: &Path, opts: &CollectOptions) -> Result<Results, Error> {
+    let points = read_manifest(dir)?;
+    let status = super::status(dir)?;
+    // The axes in the sweep file's order (the manifest's maps are sorted by key).
+    let mut axis_keys: Vec<String> = Vec::new();
+    if let Ok(text) = std::fs::read_to_string(dir.join("sweep.toml")) {
+        if let Ok(f) = super::SweepFile::parse(&text, &dir.join("sweep.toml")) {
+            if f.scenes.as_ref().is_some_and(|s| s.len() > 1) {
+                axis_keys.push("scene".into());
+            }
+            axis_keys.extend(f.axis.iter().map(|a| a.key.clone()));
+        }
+    }
+    for p in &points {
+        for k in p.overrides.keys() {
+            if !axis_keys.contains(k) {
+                axis_keys.push(k.clone());
+            }
+        }
+    }
+    let mut metric_keys: Vec<String> = Vec::new();
+    let mut per_point = Vec::new();
+    let mut res = Results::default();
+    for (p, (_, st)) in points.iter().zip(&status.points) {
+        match st {
+            PointState::Done => {
+                let rows = point_rows(dir, p)?;
+                for r in &rows {
+                    for (k, _) in r {
+                        if !metric_keys.contains(k) {
+                            metric_keys.push(k.clone());
+                        }
+                    }
+                }
+                per_point.push((p, rows));
+            }
+            PointState::Failed(why) => res.skipped.push((p.index, format!("failed: {why}"))),
+            PointState::Missing => res.skipped.push((p.index, "missing".into())),
+        }
+    }
+    let text_axis: Vec<bool> = axis_keys
+        .iter()
+        .map(|k| {
+            points
+                .iter()
+                .any(|p| p.overrides.get(k).is_some_and(|v| !v.is_number()))
+        })
+        .collect();
+    res.columns = ["index".to_string(), "scene".into()]
+        .into_iter()
+        .chain(axis_keys.iter().map(|k| {
+            if k == "scene" {
+                "scene_name".into()
+            } else {
+                k.clone()
+            }
+        }))
+        .chain(metric_keys.iter().cloned())
+        .collect();
+    res.text = [false, true]
+        .into_iter()
+        .chain(text_axis.iter().copied())
+        .chain(metric_keys.iter().map(|_| false))
+        .collect();
+    for (p, rows) in per_point {
+        for r in rows {
+            let mut row = vec![
+                serde_json::Value::from(p.index as f64),
+                serde_json::Value::from(p.scene.clone()),
+            ];
+            for (k, t) in axis_keys.iter().zip(&text_axis) {
+                let v = p
+                    .overrides
+                    .get(k)
+                    .cloned()
+                    .unwrap_or(serde_json::Value::Null);
+                row.push(match (t, &v) {
+                    (true, serde_json::Value::String(_)) => v,
+                    (true, _) => serde_json::Value::String(v.to_string()),
+                    (false, _) => v,
+                });
+            }
+            for k in &metric_keys {
+                let x = r.iter().find(|(n, _)| n == k).map_or(f64::NAN, |(_, x)| *x);
+                row.push(serde_json::json!(x));
+            }
+            res.rows.push(row);
+        }
+    }
+    write_csv(&dir.join("results.csv"), &res)?;
+    write_parquet(&dir.join("results.parquet"), &res)?;
+    if let Some(metric) = &opts.metric {
+        plot(dir, &res, metric, opts, &axis_keys)?;
+    }
+    Ok(res)
+}
+
+fn cell_text(v: &serde_json::Value) -> String {
+    match v {
+        serde_json::Value::String(s) => s.clone(),
+        serde_json::Value::Number(n) => format!("{}", n.as_f64().unwrap_or(f64::NAN)),
+        serde_json::Value::Null => String::new(),
+        other => other.to_string(),
+    }
+}
+
+fn write_csv(path: &Path, r: &Results) -> Result<(), Error> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let err = |e: csv::Error| Error::Argument(format!("{}: {e}", path.display()));
+    w.write_record(&r.columns).map_err(err)?;
+    for row in &r.rows {
+        w.write_record(row.iter().map(cell_text)).map_err(err)?;
+    }
+    let bytes = w
+        .into_inner()
+        .map_err(|e| Error::Argument(format!("{}: {e}", path.display())))?;
+    crate::output::write_atomic(path, &bytes)
+}
+
+fn write_parquet(path: &Path, r: &Results) -> Result<(), Error> {
+    let pq = |e: parquet::errors::ParquetError| {
+        Error::Argument(format!("{}: parquet: {e}", path.display()))
+    };
+    let fields: Vec<String> = r
+        .columns
+        .iter()
+        .zip(&r.text)
+        .map(|(c, t)| {
+            // Parquet names may not hold the schema language's punctuation: quote-free,
+            // the dots of key paths kept as they are part of the name.
+            let name = c.replace(['(', ')', ';', ' ', ','], "_");
+            if *t {
+                format!("REQUIRED BYTE_ARRAY {name} (UTF8);")
+            } else {
+                format!("REQUIRED DOUBLE {name};")
+            }
+        })
+        .collect();
+    let schema = format!("message results {{ {} }}", fields.join(" "));
+    let schema = Arc::new(parse_message_type(&schema).map_err(pq)?);
+    let tmp = path.with_extension("parquet.tmp");
+    let file = std::fs::File::create(&tmp).map_err(|e| Error::Io {
+        path: tmp.clone(),
+        source: e,
+    })?;
+    let mut w =
+        SerializedFileWriter::new(file, schema, Arc::new(WriterProperties::builder().build()))
+            .map_err(pq)?;
+    let mut rg = w.next_row_group().map_err(pq)?;
+    let mut col = 0;
+    while let Some(mut c) = rg.next_column().map_err(pq)? {
+        if r.text[col] {
+            let v: Vec<ByteArray> = r
+                .rows
+                .iter()
+                .map(|row| ByteArray::from(cell_text(&row[col]).as_str()))
+                .collect();
+            c.typed::<ByteArrayType>()
+                .write_batch(&v, None, None)
+                .map_err(pq)?;
+        } else {
+            let v: Vec<f64> = r
+                .rows
+                .iter()
+                .map(|row| row[col].as_f64().unwrap_or(f64::NAN))
+                .collect();
+            c.typed::<DoubleType>()
+                .write_batch(&v, None, None)
+                .map_err(pq)?;
+        }
+        c.close().map_err(pq)?;
+        col += 1;
+    }
+    rg.close().map_err(pq)?;
+    w.close().map_err(pq)?;
+    std::fs::rename(&tmp, path).map_err(|e| Error::Io {
+        path: path.to_path_buf(),
+        source: e,
+    })
+}
+
+fn plot(
+    dir: &Path,
+    r: &Results,
+    metric: &str,
+    opts: &CollectOptions,
+    axes: &[String],
+) -> Result<(), Error> {
+    let col = |name: &str| {
+        r.columns.iter().position(|c| c == name).ok_or_else(|| {
+            Error::Argument(format!(
+                "sweep collect: no column {name:?}; the columns are {}",
+                r.columns.join(", ")
+            ))
+        })
+    };
+    let y = col(metric)?;
+    let x_name = match &opts.x {
+        Some(x) => x.clone(),
+        None if r.columns.iter().any(|c| c == "slip") && !axes.iter().any(|a| a == "slip") => {
+            "slip".into()
+        }
+        None => axes
+            .iter()
+            .find(|a| *a != "scene")
+            .cloned()
+            .ok_or_else(|| {
+                Error::Argument("sweep collect: no axis to plot over; give --x".into())
+            })?,
+    };
+    let x = col(&x_name)?;
+    if r.text[x] {
+        return Err(Error::Argument(format!(
+            "sweep collect: --x {x_name} is not numeric"
+        )));
+    }
+    let by = match &opts.by {
+        Some(b) => Some(col(b)?),
+        // Sweeps over several scenes draw one line per scene.
+        None => r.columns.iter().position(|c| c == "scene_name"),
+    };
+    let mut series: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
+    for row in &r.rows {
+        let label = match by {
+            Some(b) => format!("{} = {}", r.columns[b], cell_text(&row[b])),
+            None => metric.to_string(),
+        };
+        let pt = (
+            row[x].as_f64().unwrap_or(f64::NAN),
+            row[y].as_f64().unwrap_or(f64::NAN),
+        );
+        match series.iter_mut().find(|(l, _)| *l == label) {
+            Some((_, v)) => v.push(pt),
+            None => series.push((label, vec![pt])),
+        }
+    }
+    for (_, v) in &mut series {
+        v.sort_by(|a, b| a.0.total_cmp(&b.0));
+    }
+    let panel = Panel {
+        title: format!("{metric} over {x_name}"),
+        x_label: x_name,
+        y_label: metric.to_string(),
+        series,
+    };
+    write_plot_png(&dir.join("results.png"), 1200, 800, &[panel])
+}

@@ -1,0 +1,159 @@
+//! The launchers `sweep plan` writes: a Slurm job array, a Kubernetes Indexed Job and the
+//! GNU parallel line. Each runs `rutgrid sweep run DIR`; the engine supplies the index
+//! (`SLURM_ARRAY_TASK_ID`, `JOB_COMPLETION_INDEX`, `--index {}`).
+
+use std::path::Path;
+
+use super::SweepFile;
+use crate::error::Error;
+
+/// Choices for the launchers.
+#[derive(Clone, Debug)]
+pub struct LauncherOptions {
+    /// The rutgrid executable the launchers call (default: the one planning).
+    pub exe: String,
+    /// `--adapter` for every point (cluster nodes often have no Vulkan: `cpu`).
+    pub adapter: String,
+    /// At most this many points at once (Slurm `%K`, Kubernetes parallelism, parallel -j).
+    pub max_parallel: usize,
+    /// Container image for Kubernetes (holding rutgrid at `exe`).
+    pub image: String,
+    /// PersistentVolumeClaim that holds the sweep folder, mounted at its path.
+    pub pvc: String,
+    /// Slurm `--time` per point.
+    pub time: String,
+    /// Slurm `--cpus-per-task`.
+    pub cpus: u32,
+}
+
+impl Default for LauncherOptions {
+    fn default() -> Self {
+        LauncherOptions {
+            exe: std::env::current_exe()
+                .map(|p| p.display().to_string())
+                .unwrap_or_else(|_| "rutgrid".into()),
+            adapter: "auto".into(),
+            max_parallel: 8,
+            image: "rutgrid:latest".into(),
+            pvc: "rutgrid-sweeps".into(),
+            time: "01:00:00".into(),
+            cpus: 2,
+        }
+    }
+}
+
+fn q(s: &str) -> String {
+    if s.chars()
+        .all(|c| c.is_ascii_alphanumeric() || "/._-:=+,".contains(c))
+    {
+        s.to_string()
+    } else {
+        format!("'{}'", s.replace('\'', r"'\''"))
+    }
+}
+
+/// Write `slurm.sbatch`, `k8s-job.yaml` and `parallel.sh` for `n` points in `dir`
+/// (absolute); returns the GNU parallel line.
+pub fn write(
+    dir: &Path,
+    sweep: &SweepFile,
+    n: usize,
+    o: &LauncherOptions,
+) -> Result<String, Error> {
+    let d = dir.display().to_string();
+    let name = sweep.name.clone().unwrap_or_else(|| {
+        dir.file_name()
+            .map_or("sweep".into(), |s| s.to_string_lossy().into_owned())
+    });
+    let job: String = name
+        .to_lowercase()
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() { c } else { '-' })
+        .collect::<String>()
+        .trim_matches('-')
+        .chars()
+        .take(40)
+        .collect();
+    let job = if job.is_empty() { "sweep".into() } else { job };
+    let k = o.max_parallel.max(1);
+    let last = n.saturating_sub(1);
+    let exe = q(&o.exe);
+    let slurm = format!(
+        r#"#!/bin/bash
+# rutgrid sweep "{name}": {n} points, one array task each (the task id is the point index).
+# Submit: sbatch {d}/slurm.sbatch   Progress: rutgrid sweep status {d}
+# Finished points are skipped, so resubmitting the same array reruns only the others.
+#SBATCH --job-name=rutgrid-{job}
+#SBATCH --array=0-{last}%{k}
+#SBATCH --cpus-per-task={cpus}
+#SBATCH --time={time}
+#SBATCH --output={d}/logs/slurm-%A_%a.out
+set -euo pipefail
+RUTGRID=${{RUTGRID:-{exe}}}
+exec "$RUTGRID" sweep run {dq} --adapter {adapter}
+"#,
+        cpus = o.cpus,
+        time = o.time,
+        dq = q(&d),
+        adapter = q(&o.adapter),
+    );
+    crate::output::write_atomic(&dir.join("slurm.sbatch"), slurm.as_bytes())?;
+    let k8s = format!(
+        r#"# rutgrid sweep "{name}": {n} points as a Kubernetes Indexed Job (JOB_COMPLETION_INDEX is
+# the point index). The sweep folder lives on the PersistentVolumeClaim {pvc:?}, mounted at
+# the same path it had when planned; the image holds rutgrid at {exe_json}.
+#   kubectl apply -f {d}/k8s-job.yaml
+apiVersion: batch/v1
+kind: Job
+metadata:
+  name: rutgrid-{job}
+spec:
+  completionMode: Indexed
+  completions: {n}
+  parallelism: {k}
+  backoffLimitPerIndex: 1
+  template:
+    spec:
+      restartPolicy: Never
+      containers:
+        - name: point
+          image: {image_json}
+          command: [{exe_json}, "sweep", "run", {d_json}, "--adapter", {adapter_json}]
+          resources:
+            requests:
+              cpu: "{cpus}"
+          volumeMounts:
+            - name: sweep
+              mountPath: {d_json}
+      volumes:
+        - name: sweep
+          persistentVolumeClaim:
+            claimName: {pvc_json}
+"#,
+        pvc = o.pvc,
+        cpus = o.cpus,
+        exe_json = serde_json::to_string(&o.exe).unwrap_or_default(),
+        image_json = serde_json::to_string(&o.image).unwrap_or_default(),
+        d_json = serde_json::to_string(&d).unwrap_or_default(),
+        adapter_json = serde_json::to_string(&o.adapter).unwrap_or_default(),
+        pvc_json = serde_json::to_string(&o.pvc).unwrap_or_default(),
+    );
+    crate::output::write_atomic(&dir.join("k8s-job.yaml"), k8s.as_bytes())?;
+    let line = format!(
+        "parallel -j {k} --joblog {} {exe} sweep run {} --adapter {} --index {{}} ::: $(seq 0 {last})",
+        q(&format!("{d}/logs/parallel.log")),
+        q(&d),
+        q(&o.adapter)
+    );
+    let sh = format!(
+        "#!/bin/sh\n# rutgrid sweep \"{name}\": {n} points with GNU parallel, {k} at a time.\nRUTGRID=${{RUTGRID:-{exe}}}\n{}\n",
+        line.replacen(&exe, "\"$RUTGRID\"", 1)
+    );
+    crate::output::write_atomic(&dir.join("parallel.sh"), sh.as_bytes())?;
+    #[cfg(unix)]
+    for f in ["slurm.sbatch", "parallel.sh"] {
+        use std::os::unix::fs::PermissionsExt;
+        let _ = std::fs::set_permissions(dir.join(f), std::fs::Permissions::from_mode(0o755));
+    }
+    Ok(line)
+}

@@ -1,0 +1,189 @@
+//! Parameter sweeps as self-contained shards that existing engines run (GNU parallel, Slurm
+//! job arrays, Kubernetes Indexed Jobs, Dask): [`plan`] expands a sweep file into a
+//! manifest of points (each a base scene plus `--set` overrides) and writes the launchers;
+//! [`run_point`] runs one point idempotently; [`status`] and [`collect`] gather them.
+//!
+//! A sweep folder:
+//! - `manifest.jsonl` — one [`Point`] per line, in index order;
+//! - `sweep.toml` — the sweep file as planned; `scenes/` — copies of the base scenes;
+//! - `points/NNNNNN/` — a finished point's outputs (as the command writes them) and its
+//!   `status.json`; a point runs in `points/.NNNNNN.tmp-PID` and is renamed into place, so a
+//!   killed run leaves no half point;
+//! - `slurm.sbatch`, `k8s-job.yaml`, `parallel.sh` — launchers; `logs/`;
+//! - after `collect`: `results.csv`, `results.parquet`, `results.png`.
+
+mod collect;
+mod file;
+mod launchers;
+mod run;
+
+pub use collect::{collect, CollectOptions, Results};
+pub use file::{Axis, Command, Mode, Sample, SweepFile};
+pub use launchers::LauncherOptions;
+pub use run::{point_dir, read_manifest, run_point, status, PointState, StatusReport};
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::Error;
+
+/// One point of a sweep: what `sweep run --index I` runs.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Point {
+    /// Index (0-based, the line of the manifest).
+    pub index: usize,
+    /// Base scene, relative to the sweep folder (a copy in `scenes/`).
+    pub scene: String,
+    /// The command: run, drawbar or plate.
+    pub command: Command,
+    /// Drawbar slips, `FROM:TO:STEP`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub slip: Option<String>,
+    /// Drawbar passes.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub passes: Option<u32>,
+    /// The axes' values at this point, by key path (the scene axis as `scene`).
+    pub overrides: serde_json::Map<String, serde_json::Value>,
+    /// Every override applied, in order, as `KEY=VALUE` (the sweep's `set`, the plan's
+    /// `--set`, then the axes').
+    pub sets: Vec<String>,
+    /// Output folder, relative to the sweep folder.
+    pub out: String,
+}
+
+/// What `sweep plan` did.
+#[derive(Clone, Debug)]
+pub struct Planned {
+    /// The points.
+    pub points: Vec<Point>,
+    /// The sweep folder.
+    pub dir: PathBuf,
+    /// The GNU parallel line.
+    pub parallel: String,
+}
+
+/// Expand `sweep_file` (with `sets` applied to every point) into `out`: validate every
+/// point's scene (a bad point fails the plan, naming its index and key), copy the base
+/// scenes, write `manifest.jsonl` and the launchers.
+pub fn plan(
+    sweep_file: &Path,
+    sets: &[String],
+    out: &Path,
+    launch: &LauncherOptions,
+) -> Result<Planned, Error> {
+    let text = std::fs::read_to_string(sweep_file).map_err(|e| Error::Io {
+        path: sweep_file.to_path_buf(),
+        source: e,
+    })?;
+    let sweep = SweepFile::parse(&text, sweep_file)?;
+    let base = sweep_file.parent().unwrap_or(Path::new("."));
+    let scenes = sweep.scene_paths(base)?;
+    std::fs::create_dir_all(out.join("scenes")).map_err(|e| Error::Io {
+        path: out.join("scenes"),
+        source: e,
+    })?;
+    // Copies of the base scenes under unique names; a heightmap keeps pointing at the
+    // original file (by absolute path), so the copy resolves where the original did.
+    let mut copies = Vec::new();
+    for (k, s) in scenes.iter().enumerate() {
+        let scene_text = std::fs::read_to_string(s).map_err(|e| Error::Io {
+            path: s.clone(),
+            source: e,
+        })?;
+        let stem = s
+            .file_stem()
+            .map_or("scene".into(), |x| x.to_string_lossy().into_owned());
+        let name = format!("{k:02}_{stem}.toml");
+        crate::output::write_atomic(&out.join("scenes").join(&name), scene_text.as_bytes())?;
+        let parsed = crate::scene::parse(&scene_text, s, &[])?;
+        let mut extra = Vec::new();
+        if let Some(h) = &parsed.terrain.heightmap {
+            let abs = s.parent().unwrap_or(Path::new(".")).join(h);
+            let abs = abs.canonicalize().unwrap_or(abs);
+            extra.push(format!("terrain.heightmap={:?}", abs.display().to_string()));
+        }
+        copies.push((format!("scenes/{name}"), s.clone(), extra));
+    }
+    let combos = sweep.combinations(scenes.len())?;
+    let mut points = Vec::with_capacity(combos.len());
+    for (index, (scene_k, values)) in combos.into_iter().enumerate() {
+        let (rel, original, extra) = &copies[scene_k];
+        let mut all = extra.clone();
+        all.extend(sweep.set.iter().cloned());
+        all.extend(sets.iter().cloned());
+        let mut overrides = serde_json::Map::new();
+        if scenes.len() > 1 {
+            overrides.insert(
+                "scene".into(),
+                serde_json::Value::String(
+                    original
+                        .file_stem()
+                        .unwrap_or_default()
+                        .to_string_lossy()
+                        .into_owned(),
+                ),
+            );
+        }
+        for (axis, v) in sweep.axis.iter().zip(&values) {
+            all.push(format!("{}={}", axis.key, file::toml_literal(v)));
+            overrides.insert(axis.key.clone(), file::to_json(v));
+        }
+        // Checked now, not on the cluster: the scene as the point will load it.
+        let scene_text = std::fs::read_to_string(out.join(rel)).map_err(|e| Error::Io {
+            path: out.join(rel),
+            source: e,
+        })?;
+        let parsed = crate::scene::parse(&scene_text, original, &all)
+            .map_err(Error::from)
+            .and_then(|s| crate::params::Params::from_scene(&s))
+            .map_err(|e| {
+                Error::Argument(format!(
+                    "sweep point {index} ({}): {}",
+                    describe(&overrides),
+                    crate::error::one_line(&e)
+                ))
+            })?;
+        sweep.check_body(&parsed, index)?;
+        points.push(Point {
+            index,
+            scene: rel.clone(),
+            command: sweep.command,
+            slip: sweep.slip.clone(),
+            passes: sweep.passes,
+            overrides,
+            sets: all,
+            out: format!("points/{index:06}"),
+        });
+    }
+    let mut manifest = String::new();
+    for p in &points {
+        manifest.push_str(&serde_json::to_string(p).expect("a point serialises"));
+        manifest.push('\n');
+    }
+    crate::output::write_atomic(&out.join("manifest.jsonl"), manifest.as_bytes())?;
+    crate::output::write_atomic(&out.join("sweep.toml"), text.as_bytes())?;
+    std::fs::create_dir_all(out.join("points")).map_err(|e| Error::Io {
+        path: out.join("points"),
+        source: e,
+    })?;
+    std::fs::create_dir_all(out.join("logs")).map_err(|e| Error::Io {
+        path: out.join("logs"),
+        source: e,
+    })?;
+    let dir = out.canonicalize().unwrap_or_else(|_| out.to_path_buf());
+    let parallel = launchers::write(&dir, &sweep, points.len(), launch)?;
+    Ok(Planned {
+        points,
+        dir,
+        parallel,
+    })
+}
+
+fn describe(o: &serde_json::Map<String, serde_json::Value>) -> String {
+    o.iter()
+        .map(|(k, v)| format!("{k}={v}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}

@@ -1,0 +1,463 @@
+//! `rutgrid sweep`: plans that validate every point, idempotent points that survive a
+//! kill, status and collect (CSV and Parquet) — and the real engines: GNU parallel and a
+//! single-node Slurm (`scripts/slurm-single-node`, started by `.ci/run`). These tests fail,
+//! not skip, when the engines are missing.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn bin() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_rutgrid"));
+    c.env_remove("XDG_RUNTIME_DIR");
+    c
+}
+
+fn run(args: &[&str]) -> (bool, String, String) {
+    let out = bin().args(args).output().expect("run rutgrid");
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn dir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("rutgrid-sweep-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// The small Xia run (8 cm grid, 0.4 s settle) with `axes` appended.
+fn sweep_file(d: &Path, duration: &str, axes: &str) -> PathBuf {
+    let text = format!(
+        r#"name = "test"
+scene = "{}"
+command = "run"
+set = ["terrain.cell_m=0.08", "terrain.size_m=[12.0, 3.2]", "sim.settle_s=0.4",
+       "sim.duration_s={duration}", "report.window_s=[0.2, 0.6]"]
+{axes}
+"#,
+        root().join("scenes/xia2023_four_track.toml").display()
+    );
+    let p = d.join("sweep.toml");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+const SPEED_C: &str = r#"
+[[axis]]
+key = "vehicle.drive.left"
+values = [[[0.0, 0.4, 0.0, 60.0]], [[0.0, 0.4, 0.0, 80.0]], [[0.0, 0.4, 0.0, 100.0]], [[0.0, 0.4, 0.0, 126.7606]]]
+[[axis]]
+key = "soil.c_pa"
+range = [4000.0, 6000.0, 2]
+"#;
+
+fn plan(file: &Path, out: &Path, extra: &[&str]) -> (bool, String, String) {
+    let mut a = vec![
+        "sweep",
+        "plan",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--max-parallel",
+        "2",
+    ];
+    a.extend_from_slice(extra);
+    run(&a)
+}
+
+fn manifest(out: &Path) -> Vec<serde_json::Value> {
+    std::fs::read_to_string(out.join("manifest.jsonl"))
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect()
+}
+
+fn csv_table(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let mut r = csv::Reader::from_path(path).unwrap();
+    let h = r.headers().unwrap().iter().map(String::from).collect();
+    let rows = r
+        .records()
+        .map(|x| x.unwrap().iter().map(String::from).collect())
+        .collect();
+    (h, rows)
+}
+
+/// A grid of 4 × 2 points in order (first axis slowest), the launchers for exactly those
+/// points, --set on every point; zip, log ranges and seeded samples.
+#[test]
+fn plan_expands_axes_and_writes_the_launchers() {
+    let d = dir("plan");
+    let f = sweep_file(&d, "0.6", SPEED_C);
+    let out = d.join("s");
+    let (ok, so, se) = plan(&f, &out, &["--set", "soil.n=0.5", "--adapter", "cpu"]);
+    assert!(ok, "{se}");
+    assert!(so.contains("8 points"), "{so}");
+    let m = manifest(&out);
+    assert_eq!(m.len(), 8);
+    for (i, p) in m.iter().enumerate() {
+        assert_eq!(p["index"], i);
+        assert_eq!(p["out"], format!("points/{i:06}"));
+        let sets: Vec<&str> = p["sets"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|s| s.as_str().unwrap())
+            .collect();
+        assert!(sets.contains(&"soil.n=0.5"), "{sets:?}");
+    }
+    assert_eq!(m[0]["overrides"]["soil.c_pa"], 4000.0);
+    assert_eq!(m[1]["overrides"]["soil.c_pa"], 6000.0);
+    assert_eq!(m[2]["overrides"]["vehicle.drive.left"][0][3], 80.0);
+    let sb = std::fs::read_to_string(out.join("slurm.sbatch")).unwrap();
+    assert!(sb.contains("#SBATCH --array=0-7%2"), "{sb}");
+    assert!(
+        sb.contains("sweep run") && sb.contains("--adapter cpu"),
+        "{sb}"
+    );
+    let k8s = std::fs::read_to_string(out.join("k8s-job.yaml")).unwrap();
+    for must in [
+        "completionMode: Indexed",
+        "completions: 8",
+        "parallelism: 2",
+        "kind: Job",
+    ] {
+        assert!(k8s.contains(must), "{must}: {k8s}");
+    }
+    let par = std::fs::read_to_string(out.join("parallel.sh")).unwrap();
+    assert!(
+        par.contains("parallel -j 2") && par.contains("$(seq 0 7)"),
+        "{par}"
+    );
+    assert!(out.join("scenes/00_xia2023_four_track.toml").is_file());
+
+    // zip, log_range and a seeded sample.
+    let zip = r#"mode = "zip"
+[[axis]]
+key = "soil.kphi"
+log_range = [1.0e4, 1.0e6, 3]
+[[axis]]
+key = "soil.c_pa"
+values = [4000.0, 5000.0, 6000.0]
+"#;
+    let f = sweep_file(&d, "0.6", zip);
+    let (ok, _, se) = plan(&f, &d.join("z"), &[]);
+    assert!(ok, "{se}");
+    let m = manifest(&d.join("z"));
+    let k: Vec<f64> = m
+        .iter()
+        .map(|p| p["overrides"]["soil.kphi"].as_f64().unwrap())
+        .collect();
+    assert_eq!(k, vec![1.0e4, 1.0e5, 1.0e6]);
+    assert_eq!(m[2]["overrides"]["soil.c_pa"], 6000.0);
+    let sample = format!("{SPEED_C}\n[sample]\ncount = 3\nseed = 7\n");
+    let f = sweep_file(&d, "0.6", &sample);
+    let picks: Vec<Vec<serde_json::Value>> = ["a", "b"]
+        .iter()
+        .map(|t| {
+            assert!(plan(&f, &d.join(t), &[]).0);
+            manifest(&d.join(t))
+                .iter()
+                .map(|p| p["overrides"].clone())
+                .collect()
+        })
+        .collect();
+    assert_eq!(picks[0].len(), 3);
+    assert_eq!(picks[0], picks[1], "the same seed keeps the same points");
+}
+
+/// A bad point fails the plan, naming its index, its overrides and the key; bad sweep
+/// files name the sweep key.
+#[test]
+fn plan_refuses_a_bad_point_or_file() {
+    let d = dir("bad");
+    let axes = "[[axis]]\nkey = \"soil.n\"\nvalues = [0.5, 0.7, 9.0]\n";
+    let f = sweep_file(&d, "0.6", axes);
+    let (ok, _, err) = plan(&f, &d.join("s"), &[]);
+    assert!(!ok);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    for must in ["sweep point 2", "soil.n=9", "soil.n", "allowed"] {
+        assert!(err.contains(must), "{must}: {err}");
+    }
+    assert!(
+        !d.join("s/manifest.jsonl").exists(),
+        "no manifest for a failed plan"
+    );
+    for (axes, must) in [
+        ("[[axis]]\nkey = \"soil.n\"\n", "exactly one of values"),
+        ("[[axis]]\nkey = \"soil.kphi\"\nlog_range = [0.0, 1.0, 3]\n", "> 0"),
+        ("[[axis]]\nkey = \"soil.n\"\nrange = [0.5, 0.6, 2.5]\n", "count"),
+        ("colour = 1\n", "unknown field `colour`"),
+        ("mode = \"zip\"\n[[axis]]\nkey = \"soil.n\"\nvalues = [0.5]\n[[axis]]\nkey = \"soil.c_pa\"\nvalues = [1.0, 2.0]\n", "one length"),
+        ("[[axis]]\nkey = \"soil.nope\"\nvalues = [1.0]\n", "unknown field `nope`"),
+    ] {
+        let f = sweep_file(&d, "0.6", axes);
+        let (ok, _, err) = plan(&f, &d.join("t"), &[]);
+        assert!(!ok && err.contains(must), "{axes}: {err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+    }
+}
+
+/// A point killed mid-run leaves no point folder; rerunning the sweep runs only the
+/// unfinished points (the finished ones keep their files untouched) and gives the same
+/// results as runs that were never interrupted. A point whose run fails records why.
+#[test]
+fn a_killed_point_reruns_alone_and_failures_are_recorded() {
+    let d = dir("kill");
+    let axes = "[[axis]]\nkey = \"sim.duration_s\"\nvalues = [0.6, 0.6, 6.0, 0.6]\n";
+    let f = sweep_file(&d, "0.6", axes);
+    let out = d.join("s");
+    assert!(plan(&f, &out, &[]).0);
+    let o = out.to_str().unwrap();
+    for i in ["0", "1"] {
+        let (ok, so, se) = run(&["sweep", "run", o, "--index", i]);
+        assert!(ok && so.contains("done"), "{se}");
+    }
+    let stamp = |i: usize| {
+        std::fs::metadata(out.join(format!("points/{i:06}/status.json")))
+            .unwrap()
+            .modified()
+            .unwrap()
+    };
+    let before = (stamp(0), stamp(1));
+    let mut child = bin()
+        .args(["sweep", "run", o, "--index", "2"])
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "point 2 finished before the kill"
+    );
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(
+        !out.join("points/000002").exists(),
+        "a killed point left a folder"
+    );
+    let (_, so, _) = run(&["sweep", "status", o]);
+    assert!(so.contains("4 points: 2 done, 0 failed, 2 missing"), "{so}");
+    assert!(so.contains("missing: 2,3"), "{so}");
+    let (ok, so, se) = run(&["sweep", "run", o, "--all"]);
+    assert!(ok, "{se}");
+    assert!(
+        so.contains("point 0: already done, skipped") && so.contains("point 1: already done"),
+        "{so}"
+    );
+    assert!(
+        so.contains("point 2: done") && so.contains("point 3: done"),
+        "{so}"
+    );
+    assert_eq!((stamp(0), stamp(1)), before, "finished points were rerun");
+    let leftovers: Vec<_> = std::fs::read_dir(out.join("points"))
+        .unwrap()
+        .flatten()
+        .filter(|e| e.file_name().to_string_lossy().starts_with('.'))
+        .collect();
+    assert!(
+        leftovers.is_empty(),
+        "temporary folders left: {leftovers:?}"
+    );
+    // Point 2 as a plain run: the same bytes.
+    let m = manifest(&out);
+    let mut args: Vec<String> = vec![
+        "run".into(),
+        out.join(m[2]["scene"].as_str().unwrap())
+            .display()
+            .to_string(),
+        "--out".into(),
+        d.join("plain").display().to_string(),
+        "--quiet".into(),
+    ];
+    for s in m[2]["sets"].as_array().unwrap() {
+        args.push("--set".into());
+        args.push(s.as_str().unwrap().into());
+    }
+    let (ok, _, se) = run(&args.iter().map(|s| s.as_str()).collect::<Vec<_>>());
+    assert!(ok, "{se}");
+    assert_eq!(
+        std::fs::read(out.join("points/000002/timeseries.csv")).unwrap(),
+        std::fs::read(d.join("plain/timeseries.csv")).unwrap()
+    );
+    // A point that fails when it runs (its scene copy broken after the plan).
+    let axes = "[[axis]]\nkey = \"soil.c_pa\"\nvalues = [5000.0]\n";
+    let f = sweep_file(&d, "0.6", axes);
+    let out = d.join("f");
+    assert!(plan(&f, &out, &[]).0);
+    std::fs::write(out.join("scenes/00_xia2023_four_track.toml"), "[terrain\n").unwrap();
+    let (ok, _, err) = run(&["sweep", "run", out.to_str().unwrap(), "--index", "0"]);
+    assert!(!ok && err.contains("sweep point 0"), "{err}");
+    let (_, so, _) = run(&["sweep", "status", out.to_str().unwrap()]);
+    assert!(so.contains("1 failed") && so.contains("failed 0:"), "{so}");
+    let (ok, _, err) = run(&["sweep", "run", out.to_str().unwrap(), "--index", "5"]);
+    assert!(!ok && err.contains("points 0 … 0"), "{err}");
+    let (ok, _, err) = run(&["sweep", "run", out.to_str().unwrap()]);
+    assert!(!ok && err.contains("no point index"), "{err}");
+}
+
+/// GNU parallel (Debian `parallel`) runs an 8-point sweep with 2 jobs; collect gives 8
+/// rows whose values equal separate `rutgrid run`s, in CSV and in Parquet.
+#[test]
+fn gnu_parallel_runs_a_sweep_and_collect_equals_separate_runs() {
+    let d = dir("parallel");
+    let f = sweep_file(&d, "0.6", SPEED_C);
+    let out = d.join("s");
+    assert!(plan(&f, &out, &[]).0);
+    let o = out.to_str().unwrap();
+    let st = Command::new("parallel")
+        .args([
+            "-j",
+            "2",
+            "--halt",
+            "now,fail=1",
+            env!("CARGO_BIN_EXE_rutgrid"),
+            "sweep",
+            "run",
+            o,
+            "--quiet",
+            "--index",
+            "{}",
+            ":::",
+        ])
+        .args((0..8).map(|i| i.to_string()))
+        .env_remove("XDG_RUNTIME_DIR")
+        .status()
+        .expect("GNU parallel is not installed: apt-get install parallel (or run .ci/run)");
+    assert!(st.success());
+    let (_, so, _) = run(&["sweep", "status", o]);
+    assert!(so.contains("8 points: 8 done, 0 failed, 0 missing"), "{so}");
+    let (ok, so, se) = run(&[
+        "sweep",
+        "collect",
+        o,
+        "--metric",
+        "mean.vx_mps",
+        "--x",
+        "soil.c_pa",
+        "--by",
+        "vehicle.drive.left",
+    ]);
+    assert!(ok, "{se}");
+    assert!(so.contains("8 rows from 8 points"), "{so}");
+    image::open(out.join("results.png")).expect("results.png");
+    let (h, rows) = csv_table(&out.join("results.csv"));
+    assert_eq!(rows.len(), 8);
+    assert_eq!(
+        &h[..4],
+        ["index", "scene", "vehicle.drive.left", "soil.c_pa"]
+    );
+    let m = manifest(&out);
+    for (i, p) in m.iter().enumerate() {
+        let plain = d.join(format!("plain{i}"));
+        let mut args: Vec<String> = vec![
+            "run".into(),
+            out.join(p["scene"].as_str().unwrap()).display().to_string(),
+            "--out".into(),
+            plain.display().to_string(),
+            "--quiet".into(),
+        ];
+        for s in p["sets"].as_array().unwrap() {
+            args.push("--set".into());
+            args.push(s.as_str().unwrap().into());
+        }
+        let (ok, _, se) = run(&args.iter().map(|s| s.as_str()).collect::<Vec<_>>());
+        assert!(ok, "{se}");
+        let s: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(plain.join("summary.json")).unwrap())
+                .unwrap();
+        let row = &rows[i];
+        assert_eq!(row[0], i.to_string());
+        for (k, v) in s["mean"].as_object().unwrap() {
+            let c = h
+                .iter()
+                .position(|x| *x == format!("mean.{k}"))
+                .unwrap_or_else(|| panic!("{k}"));
+            let got: f64 = row[c].parse().unwrap();
+            assert_eq!(got, v.as_f64().unwrap(), "point {i} {k}");
+        }
+    }
+    // The Parquet file holds the same table.
+    use parquet::file::reader::{FileReader, SerializedFileReader};
+    use parquet::record::RowAccessor;
+    let r = SerializedFileReader::new(std::fs::File::open(out.join("results.parquet")).unwrap())
+        .unwrap();
+    let meta = r.metadata();
+    assert_eq!(meta.file_metadata().num_rows(), 8);
+    let names: Vec<String> = meta
+        .file_metadata()
+        .schema_descr()
+        .columns()
+        .iter()
+        .map(|c| c.name().to_string())
+        .collect();
+    assert_eq!(names, h);
+    let c = h.iter().position(|x| x == "mean.vx_mps").unwrap();
+    for (i, rec) in r.get_row_iter(None).unwrap().enumerate() {
+        let rec = rec.unwrap();
+        let v = rec.get_double(c).unwrap();
+        assert_eq!(v, rows[i][c].parse::<f64>().unwrap());
+        assert_eq!(rec.get_string(1).unwrap(), &rows[i][1]);
+    }
+}
+
+/// A real single-node Slurm runs the generated `slurm.sbatch` as a job array; `status`
+/// then reports every point done, and a resubmission skips them all.
+#[test]
+fn slurm_runs_the_generated_job_array() {
+    let up = Command::new("sinfo")
+        .args(["-h", "-o", "%T"])
+        .output()
+        .map(|o| String::from_utf8_lossy(&o.stdout).to_string())
+        .unwrap_or_default();
+    assert!(
+        up.contains("idle") || up.contains("mixed") || up.contains("alloc"),
+        "no Slurm node is up ({up:?}): run scripts/slurm-single-node as root (.ci/run does)"
+    );
+    let d = dir("slurm");
+    let axes = "[[axis]]\nkey = \"soil.c_pa\"\nvalues = [4000.0, 5000.0, 6000.0]\n";
+    let f = sweep_file(&d, "0.6", axes);
+    let out = d.join("s");
+    assert!(plan(&f, &out, &["--adapter", "auto"]).0);
+    let sb = out.join("slurm.sbatch");
+    let st = Command::new("sbatch")
+        .arg("--wait")
+        .arg(&sb)
+        .env_remove("XDG_RUNTIME_DIR")
+        .output()
+        .expect("sbatch");
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+    let (_, so, _) = run(&["sweep", "status", out.to_str().unwrap()]);
+    assert!(so.contains("3 points: 3 done, 0 failed, 0 missing"), "{so}");
+    let logs: Vec<_> = std::fs::read_dir(out.join("logs"))
+        .unwrap()
+        .flatten()
+        .collect();
+    assert_eq!(logs.len(), 3, "one log per array task");
+    let st = Command::new("sbatch")
+        .arg("--wait")
+        .arg(&sb)
+        .output()
+        .expect("sbatch");
+    assert!(st.status.success());
+    let skipped = std::fs::read_dir(out.join("logs"))
+        .unwrap()
+        .flatten()
+        .filter(|e| {
+            std::fs::read_to_string(e.path())
+                .unwrap_or_default()
+                .contains("already done")
+        })
+        .count();
+    assert_eq!(skipped, 3, "the resubmitted array reran finished points");
+}
