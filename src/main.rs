@@ -482,7 +482,7 @@ fn run(cmd: &Cmd) -> Result<()> {
         Cmd::Adapters { common: c } => {
             let all = adapter::list();
             if all.is_empty() {
-                say!("no adapters found (install a Vulkan driver: apt-get install mesa-vulkan-drivers)");
+                say!("no adapters found (install a Vulkan driver: apt-get install mesa-vulkan-drivers; or run the CPU twins with --adapter cpu)");
             }
             for a in &all {
                 let kind = if a.software { "software" } else { "gpu" };
