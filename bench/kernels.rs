@@ -225,6 +225,7 @@ fn scene_case(backend: &str, kernels: Box<dyn Kernels>, cell_m: f32, duration_s:
         export: false,
         progress: false,
         section: None,
+        animation: None,
     };
     let done = runs::vehicle(&mut sim, &out, opts).expect("run");
     let wall = t.elapsed().as_secs_f64();

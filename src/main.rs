@@ -92,6 +92,14 @@ enum Cmd {
         /// Also write section.csv and section.png: the surface across the ruts at world x [m].
         #[arg(long, value_name = "X")]
         section: Option<f32>,
+        /// Also write an animation of the run (GIF; the map options apply; at most 300
+        /// frames of at most 960 px a side).
+        #[arg(long, value_name = "FILE.gif")]
+        animate: Option<PathBuf>,
+        /// Seconds of simulated time between animation frames (default: the run in at most
+        /// 300 frames, at least 0.1 s apart).
+        #[arg(long, value_name = "SECONDS", requires = "animate")]
+        animate_every: Option<f32>,
         #[command(flatten)]
         common: Common,
     },
@@ -367,6 +375,8 @@ fn run(cmd: &Cmd) -> Result<()> {
             save_state,
             export,
             section,
+            animate,
+            animate_every,
             common: c,
         } => {
             let req = map.request()?;
@@ -374,8 +384,20 @@ fn run(cmd: &Cmd) -> Result<()> {
             let p = Params::load(scene, &c.sets)?;
             // Before the run, not after it: a map that cannot be drawn is refused at once.
             req.check_on(&p.grid)?;
+            let animation = match animate {
+                Some(path) => Some(output::animation::Animation::new(
+                    path,
+                    *animate_every,
+                    p.clock.duration_s,
+                    p.clock.dt_s,
+                    req,
+                    &p.grid,
+                )?),
+                None => None,
+            };
             let mut sim = Simulation::vehicle(p, adapter::open_kernels(c.adapter)?)?;
             let opts = output::runs::RunOutputs {
+                animation,
                 map: req,
                 frames,
                 save_state: save_state.clone(),

@@ -272,6 +272,7 @@ fn plate(
                     .collect(),
             ),
         ],
+        ..Default::default()
     };
     let z1 = ph[0].sinkage_m;
     let grid = "the grid's edge cells are weighted by coverage; measured ≤ 0.1 % at 2 cm";
@@ -543,6 +544,7 @@ fn thrust(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Result<Pan
         x_label: "slip [-]".into(),
         y_label: "thrust [N]".into(),
         series: Vec::new(),
+        ..Default::default()
     };
     for (label, s, passes) in cases {
         let p = scene(LETE, &s)?;
@@ -862,6 +864,7 @@ fn baek(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Result<Panel
             ("grid (drawbar rig)".into(), grid),
             ("z0·(3.78 − 2.78·e^(−(0.009·i·L)^1.77))".into(), curve),
         ],
+        ..Default::default()
     })
 }
 

@@ -625,3 +625,83 @@ fn compare_scales_two_drawbar_results_and_says_which_pulls_more() {
         &["expected DIR:N"],
     );
 }
+
+/// `run --animate FILE.gif`: the stated number of frames (the run's duration over
+/// `--animate-every`, both ends), each of the frame size and decodable; bad requests are
+/// one line.
+#[test]
+fn run_animate_writes_a_gif_of_the_stated_frames() {
+    use image::AnimationDecoder;
+    let out = run_dir("animate");
+    let gif = out.join("run.gif");
+    let scene = scene_dir().join("xia2023_four_track.toml");
+    let sets = [
+        "--set",
+        "terrain.cell_m=0.08",
+        "--set",
+        "terrain.size_m=[12.0, 3.2]",
+        "--set",
+        "sim.settle_s=0.4",
+        "--set",
+        "sim.duration_s=1.2",
+        "--set",
+        "report.window_s=[0.0, 1.2]",
+    ];
+    let mut args = vec![
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+        "--animate",
+        gif.to_str().unwrap(),
+        "--animate-every",
+        "0.2",
+    ];
+    args.extend_from_slice(&sets);
+    let (ok, _, err) = run(&args);
+    assert!(ok, "{err}");
+    assert!(err.trim().is_empty(), "{err}");
+    let dec = image::codecs::gif::GifDecoder::new(std::io::BufReader::new(
+        std::fs::File::open(&gif).unwrap(),
+    ))
+    .unwrap();
+    let frames = dec
+        .into_frames()
+        .collect_frames()
+        .expect("every frame decodes");
+    // t = 0, 0.2, …, 1.2 s.
+    assert_eq!(frames.len(), 7);
+    for f in &frames {
+        assert_eq!(f.buffer().dimensions(), (960, 256));
+        let (n, d) = f.delay().numer_denom_ms();
+        assert_eq!(n / d, 100);
+    }
+    // The time stamp (white text on a dark box) differs from frame to frame; the map too.
+    assert_ne!(frames[1].buffer().as_raw(), frames[6].buffer().as_raw());
+    assert!(!out.join("run.gif.tmp").exists());
+    let bad = |extra: &[&str], must: &str| {
+        let mut a = vec![
+            "run",
+            scene.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        a.extend_from_slice(extra);
+        a.extend_from_slice(&sets);
+        expect_error(&a, &[must]);
+    };
+    bad(&["--animate", "/tmp/x.mp4"], "allowed a .gif file");
+    bad(
+        &["--animate", "/tmp/x.gif", "--animate-every", "0"],
+        "allowed > 0 seconds",
+    );
+    bad(
+        &["--animate", "/tmp/x.gif", "--animate-every", "0.001"],
+        "at most 300",
+    );
+    bad(
+        &["--animate", "/tmp/x.gif", "--size", "2000x100"],
+        "at most 960 px",
+    );
+}

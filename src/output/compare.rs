@@ -112,6 +112,7 @@ pub fn compare(a: &Side, b: &Side, out: &Path) -> Result<String, Error> {
             (a.label.clone(), a.points.clone()),
             (b.label.clone(), b.points.clone()),
         ],
+        ..Default::default()
     };
     write_plot_png(&out.join("compare.png"), 1200, 800, &[panel])?;
     let lo = rel.iter().map(|r| r.1).fold(f64::INFINITY, f64::min);

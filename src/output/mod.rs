@@ -5,6 +5,7 @@
 //! is written to a temporary file beside the target and renamed into place, so a crash
 //! never leaves half a file.
 
+pub mod animation;
 pub mod compare;
 pub mod export;
 pub mod fields;

@@ -179,7 +179,8 @@ pub fn write_map_png(
 }
 
 /// One panel of a line plot: a title, axis labels and named series of (x, y) points.
-#[derive(Clone, Debug)]
+/// One panel of a line plot.
+#[derive(Clone, Debug, Default)]
 pub struct Panel {
     /// Title.
     pub title: String,
@@ -189,6 +190,8 @@ pub struct Panel {
     pub y_label: String,
     /// (name, points).
     pub series: Vec<(String, Vec<(f64, f64)>)>,
+    /// An x interval shaded grey with its label (the settle phase before t = 0).
+    pub shade: Option<(f64, f64, String)>,
 }
 
 fn bounds(points: impl Iterator<Item = f64>) -> (f64, f64) {
@@ -210,23 +213,44 @@ fn bounds(points: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
-/// Stack `panels` vertically into a `w × h` PNG.
-pub fn write_plot_png(path: &Path, w: u32, h: u32, panels: &[Panel]) -> Result<(), Error> {
+/// Width of the legend column at the right of every panel [px].
+pub const LEGEND_W: u32 = 300;
+const LEGEND_ROW: i32 = 20;
+
+/// Where one panel was drawn: its plotting rectangle (inside the axes) and its legend
+/// box, as [x0, y0, x1, y1] pixels (x1, y1 exclusive).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PanelRects {
+    /// The plotting area (where the curves are).
+    pub plot: [i32; 4],
+    /// The legend box (empty width when the panel has no series).
+    pub legend: [i32; 4],
+}
+
+/// Draw `panels` stacked vertically into a `w × h` RGB buffer: each panel's legend in a
+/// column to the right of its axes, never over the curves; a panel's `shade` as a grey
+/// band. Returns the pixels and where each panel's plot and legend went.
+pub fn draw_plot(w: u32, h: u32, panels: &[Panel]) -> Result<(Vec<u8>, Vec<PanelRects>), Error> {
     register_font();
     let mut buf = vec![255u8; (w * h * 3) as usize];
+    let mut rects = Vec::new();
     {
-        let err = draw_err(path);
+        let err = |reason: String| Error::Draw {
+            path: "(plot)".into(),
+            reason,
+        };
         let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
         let areas = root.split_evenly((panels.len().max(1), 1));
         for (area, p) in areas.iter().zip(panels) {
+            let (chart_area, legend_area) = area.split_horizontally(w.saturating_sub(LEGEND_W));
             let (x0, x1) = bounds(p.series.iter().flat_map(|(_, s)| s.iter().map(|q| q.0)));
             let (y0, y1) = bounds(p.series.iter().flat_map(|(_, s)| s.iter().map(|q| q.1)));
-            let mut chart = ChartBuilder::on(area)
+            let mut chart = ChartBuilder::on(&chart_area)
                 .caption(&p.title, (FONT, 18))
                 .margin(8)
                 .x_label_area_size(36)
-                .y_label_area_size(70)
+                .y_label_area_size(78)
                 .build_cartesian_2d(x0..x1, y0..y1)
                 .map_err(|e| err(e.to_string()))?;
             chart
@@ -237,28 +261,88 @@ pub fn write_plot_png(path: &Path, w: u32, h: u32, panels: &[Panel]) -> Result<(
                 .axis_desc_style((FONT, 14))
                 .draw()
                 .map_err(|e| err(e.to_string()))?;
-            for (k, (name, pts)) in p.series.iter().enumerate() {
+            if let Some((a, b, label)) = &p.shade {
+                let (a, b) = (a.max(x0), b.min(x1));
+                if b > a {
+                    chart
+                        .draw_series(std::iter::once(Rectangle::new(
+                            [(a, y0), (b, y1)],
+                            RGBColor(120, 120, 120).mix(0.18).filled(),
+                        )))
+                        .map_err(|e| err(e.to_string()))?;
+                    let top = y1 - 0.04 * (y1 - y0);
+                    chart
+                        .draw_series(std::iter::once(Text::new(
+                            label.clone(),
+                            (a + 0.01 * (x1 - x0), top),
+                            (FONT, 13).into_font().color(&RGBColor(80, 80, 80)),
+                        )))
+                        .map_err(|e| err(e.to_string()))?;
+                }
+            }
+            for (k, (_, pts)) in p.series.iter().enumerate() {
                 let color = Palette99::pick(k).to_rgba();
                 chart
                     .draw_series(LineSeries::new(
                         pts.iter().copied().filter(|q| q.1.is_finite()),
                         color.stroke_width(2),
                     ))
-                    .map_err(|e| err(e.to_string()))?
-                    .label(name.as_str())
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
-                    });
+                    .map_err(|e| err(e.to_string()))?;
             }
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .label_font((FONT, 13))
-                .draw()
+            let (px, py) = chart.plotting_area().get_pixel_range();
+            // The legend: one row per series, in the column right of the axes.
+            let (lx, ly) = legend_area.get_pixel_range();
+            let n = p.series.len() as i32;
+            let legend = if n == 0 {
+                [lx.start, ly.start, lx.start, ly.start]
+            } else {
+                let top = py.start;
+                let bottom = (top + 8 + n * LEGEND_ROW).min(ly.end - 1);
+                [lx.start + 4, top, lx.end - 6, bottom]
+            };
+            if n > 0 {
+                root.draw(&Rectangle::new(
+                    [(legend[0], legend[1]), (legend[2] - 1, legend[3] - 1)],
+                    BLACK.stroke_width(1),
+                ))
                 .map_err(|e| err(e.to_string()))?;
+                for (k, (name, _)) in p.series.iter().enumerate() {
+                    let y = legend[1] + 4 + k as i32 * LEGEND_ROW + LEGEND_ROW / 2;
+                    if y + LEGEND_ROW / 2 > legend[3] {
+                        break;
+                    }
+                    let color = Palette99::pick(k).to_rgba();
+                    root.draw(&PathElement::new(
+                        vec![(legend[0] + 8, y), (legend[0] + 30, y)],
+                        color.stroke_width(2),
+                    ))
+                    .map_err(|e| err(e.to_string()))?;
+                    root.draw(&Text::new(
+                        name.clone(),
+                        (legend[0] + 36, y - 7),
+                        (FONT, 13).into_font(),
+                    ))
+                    .map_err(|e| err(e.to_string()))?;
+                }
+            }
+            rects.push(PanelRects {
+                plot: [px.start, py.start, px.end, py.end],
+                legend,
+            });
         }
         root.present().map_err(|e| err(e.to_string()))?;
     }
+    Ok((buf, rects))
+}
+
+/// Stack `panels` vertically into a `w × h` PNG (see [`draw_plot`]).
+pub fn write_plot_png(path: &Path, w: u32, h: u32, panels: &[Panel]) -> Result<(), Error> {
+    let (buf, _) = draw_plot(w, h, panels).map_err(|e| match e {
+        Error::Draw { reason, .. } => Error::Draw {
+            path: path.to_path_buf(),
+            reason,
+        },
+        other => other,
+    })?;
     save_rgb(path, w, h, buf)
 }

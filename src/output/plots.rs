@@ -13,8 +13,90 @@ pub fn series(header: &[String], rows: &[Vec<f64>], col: &str) -> Vec<(f64, f64)
     }
 }
 
-/// The panels of `timeseries.png` for a vehicle with `tracks`.
+/// Agreement (of the column's largest magnitude) below which two tracks' columns count as
+/// mirror images: 1 %, about the width of a drawn line in a panel, so merging hides
+/// nothing the picture could show.
+pub const MIRROR_TOL: f64 = 1e-2;
+
+/// The track on the other side (`front_left` ↔ `front_right`, `left` ↔ `right`).
+fn mirror_name(t: &str) -> Option<String> {
+    if t.contains("left") {
+        Some(t.replace("left", "right"))
+    } else if t.contains("right") {
+        Some(t.replace("right", "left"))
+    } else {
+        None
+    }
+}
+
+/// Whether every per-track column of `a` equals `b`'s within [`MIRROR_TOL`] of the
+/// column's scale (the lateral ones — yaw, roll — are not per-track columns).
+pub fn mirror_images(header: &[String], rows: &[Vec<f64>], a: &str, b: &str) -> bool {
+    let mut any = false;
+    for (i, h) in header.iter().enumerate() {
+        let Some(col) = h.strip_prefix(&format!("{a}.")) else {
+            continue;
+        };
+        let Some(j) = header.iter().position(|x| *x == format!("{b}.{col}")) else {
+            return false;
+        };
+        let scale = rows
+            .iter()
+            .map(|r| r[i].abs().max(r[j].abs()))
+            .fold(0.0f64, f64::max)
+            .max(1e-9);
+        if rows
+            .iter()
+            .any(|r| (r[i] - r[j]).abs() > MIRROR_TOL * scale)
+        {
+            return false;
+        }
+        any = true;
+    }
+    any
+}
+
+/// The tracks to draw, each with its label: a track whose mirror image agrees is drawn
+/// once, as "front (left = right)".
+pub fn drawn_tracks(
+    header: &[String],
+    rows: &[Vec<f64>],
+    tracks: &[String],
+) -> Vec<(String, String)> {
+    let mut out = Vec::new();
+    let mut skip: Vec<String> = Vec::new();
+    for t in tracks {
+        if skip.contains(t) {
+            continue;
+        }
+        match mirror_name(t) {
+            Some(m) if tracks.contains(&m) && mirror_images(header, rows, t, &m) => {
+                let base = t
+                    .replace("_left", "")
+                    .replace("left_", "")
+                    .replace("left", "")
+                    .trim_matches('_')
+                    .to_string();
+                let label = if base.is_empty() {
+                    "left = right".to_string()
+                } else {
+                    format!("{base} (left = right)")
+                };
+                out.push((t.clone(), label));
+                skip.push(m);
+            }
+            _ => out.push((t.clone(), t.clone())),
+        }
+    }
+    out
+}
+
+/// The panels of `timeseries.png` for a vehicle with `tracks`: mirror-image tracks drawn
+/// once; the grid's own forces and the classical estimators in panels of their own (the
+/// estimators' drawbar pull can be far off the grid's); the settle phase (t < 0) shaded.
 pub fn timeseries_panels(header: &[String], rows: &[Vec<f64>], tracks: &[String]) -> Vec<Panel> {
+    let t0 = rows.first().map_or(0.0, |r| r[0]);
+    let shade = (t0 < 0.0).then(|| (t0, 0.0, "settle".to_string()));
     let panel = |title: &str, y: &str, cols: Vec<(String, String)>| Panel {
         title: title.into(),
         x_label: "t [s]".into(),
@@ -22,47 +104,66 @@ pub fn timeseries_panels(header: &[String], rows: &[Vec<f64>], tracks: &[String]
         series: cols
             .into_iter()
             .map(|(name, col)| (name, series(header, rows, &col)))
+            .filter(|(_, s)| !s.is_empty())
             .collect(),
+        shade: shade.clone(),
     };
+    let drawn = drawn_tracks(header, rows, tracks);
     let per = |suffix: &str| {
-        tracks
+        drawn
             .iter()
-            .map(|t| (t.to_string(), format!("{t}.{suffix}")))
+            .map(|(t, label)| (label.clone(), format!("{t}.{suffix}")))
             .collect::<Vec<_>>()
     };
     let mut sink = Vec::new();
-    for t in tracks {
-        sink.push((format!("{t} front"), format!("{t}.sinkage_front_m")));
-        sink.push((format!("{t} rear"), format!("{t}.sinkage_rear_m")));
+    for (t, label) in &drawn {
+        sink.push((format!("{label} front"), format!("{t}.sinkage_front_m")));
+        sink.push((format!("{label} rear"), format!("{t}.sinkage_rear_m")));
     }
     let mut pitch = vec![("body".to_string(), "body.pitch_deg".to_string())];
     pitch.extend(per("pitch_deg"));
-    let mut res_cols = vec![
+    let mut grid = vec![
+        (
+            "drawbar pull (grid)".to_string(),
+            "drawbar_grid_N".to_string(),
+        ),
         ("internal".to_string(), "R_internal_N".to_string()),
-        ("water".to_string(), "R_water_N".to_string()),
-        ("drawbar".to_string(), "drawbar_N".to_string()),
+        ("water drag".to_string(), "R_water_N".to_string()),
     ];
-    for t in tracks {
-        res_cols.push((format!("{t} compaction"), format!("{t}.R_compaction_N")));
-        res_cols.push((format!("{t} bulldozing"), format!("{t}.R_bulldozing_N")));
+    for (t, label) in &drawn {
+        grid.push((format!("{label} thrust"), format!("{t}.thrust_N")));
+        grid.push((format!("{label} resistance"), format!("{t}.R_grid_N")));
+    }
+    let mut est = vec![(
+        "drawbar pull (estimators)".to_string(),
+        "drawbar_N".to_string(),
+    )];
+    for (t, label) in &drawn {
+        est.push((format!("{label} compaction"), format!("{t}.R_compaction_N")));
+        est.push((format!("{label} bulldozing"), format!("{t}.R_bulldozing_N")));
     }
     vec![
         panel("velocity", "vx [m/s]", vec![("vx".into(), "vx_mps".into())]),
         panel("slip", "slip [-]", per("slip")),
         panel("sinkage (front / rear ends)", "sinkage [m]", sink),
         panel("pitch", "pitch [deg]", pitch),
-        panel("resistances and drawbar pull", "force [N]", res_cols),
+        panel("soil forces on the tracks (the grid's)", "force [N]", grid),
+        panel(
+            "classical estimators (SPEC §6; diagnostics only)",
+            "force [N]",
+            est,
+        ),
     ]
 }
 
-/// `timeseries.png` (1400 × 1600).
+/// `timeseries.png` (1500 × 1900).
 pub fn write_timeseries_png(
     path: &Path,
     header: &[String],
     rows: &[Vec<f64>],
     tracks: &[String],
 ) -> Result<(), Error> {
-    write_plot_png(path, 1400, 1600, &timeseries_panels(header, rows, tracks))
+    write_plot_png(path, 1500, 1900, &timeseries_panels(header, rows, tracks))
 }
 
 /// `plate.png` (1000 × 700): pressure against sinkage, from `plate.csv` rows.
@@ -77,6 +178,7 @@ pub fn write_plate_png(path: &Path, rows: &[Vec<f64>]) -> Result<(), Error> {
             x_label: "sinkage [m]".into(),
             y_label: "pressure [kPa]".into(),
             series: vec![("plate".into(), pts)],
+            ..Default::default()
         }],
     )
 }
@@ -102,6 +204,7 @@ pub fn write_drawbar_png(path: &Path, scene: &str, rows: &[Vec<f64>]) -> Result<
             .zip(cols)
             .map(|(n, c)| (n.to_string(), rows.iter().map(|r| (r[0], r[c])).collect()))
             .collect(),
+        ..Default::default()
     };
     write_plot_png(path, 1200, 800, &[panel])
 }

@@ -46,7 +46,6 @@ impl Frames {
 }
 
 /// Options of `rutgrid run`'s outputs.
-#[derive(Clone, Debug)]
 pub struct RunOutputs {
     /// The rut map's request (`rut.png` and the frames).
     pub map: MapRequest,
@@ -60,6 +59,8 @@ pub struct RunOutputs {
     pub progress: bool,
     /// Also write `section.csv`/`section.png`: the surface across the ruts at this x [m].
     pub section: Option<f32>,
+    /// Also write an animation of the run (`--animate`).
+    pub animation: Option<super::animation::Animation>,
 }
 
 struct RunObserver {
@@ -67,6 +68,7 @@ struct RunObserver {
     bar: indicatif::ProgressBar,
     frames: Frames,
     frame_no: usize,
+    animation: Option<super::animation::Animation>,
 }
 
 impl Observer for RunObserver {
@@ -77,6 +79,14 @@ impl Observer for RunObserver {
     fn after_step(&mut self, sim: &mut Simulation) -> Result<(), Error> {
         if sim.clock().steps.is_multiple_of(500) {
             self.bar.set_position((sim.progress() * 1000.0) as u64);
+        }
+        if let (Some(a), Some(v)) = (self.animation.as_mut(), sim.vehicle_run()) {
+            let k = v.step_index();
+            if a.due(k) {
+                let t = k as f64 * sim.clock().dt_s as f64;
+                let fps = v.vehicle.footprints(t as f32);
+                a.frame(sim, t, &fps)?;
+            }
         }
         let (Some(f), Some(v)) = (self.frames.every_s, sim.vehicle_run()) else {
             return Ok(());
@@ -129,11 +139,15 @@ pub fn vehicle(sim: &mut Simulation, out: &Path, o: RunOutputs) -> Result<Done, 
         bar: progress_bar(o.progress, &sim.params().name),
         frames: o.frames,
         frame_no: 0,
+        animation: o.animation,
     };
     let wall = Instant::now();
     sim.run(&mut obs)?;
     obs.bar.finish_and_clear();
     let wall = wall.elapsed().as_secs_f64();
+    if let Some(a) = obs.animation.take() {
+        a.finish()?;
+    }
     let (header, rows) = (sim.header(), obs.rows);
     let mut table = Table::new(&header);
     for r in &rows {

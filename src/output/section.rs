@@ -54,6 +54,7 @@ pub fn write(sim: &mut Simulation, x: f32, dir: &Path) -> Result<(), Error> {
                     rows.iter().map(|r| (r[0], r[2])).collect(),
                 ),
             ],
+            ..Default::default()
         }],
     )
 }

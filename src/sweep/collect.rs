@@ -346,6 +346,7 @@ fn plot(
         x_label: x_name,
         y_label: metric.to_string(),
         series,
+        ..Default::default()
     };
     write_plot_png(&dir.join("results.png"), 1200, 800, &[panel])
 }

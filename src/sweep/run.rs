@@ -157,6 +157,7 @@ fn run_into(
                 export: false,
                 progress: false,
                 section: None,
+                animation: None,
             };
             crate::output::runs::vehicle(&mut sim, out, o)?;
         }

@@ -1,0 +1,220 @@
+//! `run --animate FILE.gif`: frames of the rut map rendered on the device as the run goes
+//! (only each frame's image comes back), the tracks' footprints drawn at their pose and
+//! the time stamped on every frame, streamed into an animated GIF (the `image` crate) that
+//! appears complete, by a rename, when the run ends.
+
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+
+use image::codecs::gif::{GifEncoder, Repeat};
+use image::{Delay, Frame, RgbaImage};
+use plotters::prelude::*;
+
+use super::picture::register_font;
+use crate::error::Error;
+use crate::footprint::Footprint;
+use crate::grid::GridSpec;
+use crate::render::{rgb, MapRequest, RenderParams};
+use crate::sim::Simulation;
+
+/// At most this many frames in an animation.
+pub const MAX_FRAMES: usize = 300;
+/// A frame is at most this many pixels along its longer side.
+pub const MAX_FRAME_SIDE: u32 = 960;
+/// Frames are shown for this long each [ms] (10 frames per second).
+pub const FRAME_MS: u32 = 100;
+
+/// An animation being written.
+pub struct Animation {
+    path: PathBuf,
+    tmp: PathBuf,
+    every_steps: i64,
+    req: MapRequest,
+    encoder: Option<GifEncoder<BufWriter<std::fs::File>>>,
+    frames: usize,
+    size: (u32, u32),
+}
+
+/// The frame size for `req` on `g`: the map's own size (`--size`), else the region's
+/// aspect with its longer side [`MAX_FRAME_SIDE`] pixels.
+pub fn frame_size(req: &MapRequest, g: &GridSpec) -> (u32, u32) {
+    if let Some(s) = req.size {
+        return s;
+    }
+    // The longer side at MAX_FRAME_SIDE: small regions are scaled up (a pixel per cell
+    // would leave a 4 cm grid's run a thumbnail), large ones pooled down.
+    let (_, _, nx, ny) = req.cell_region(g);
+    let k = nx.max(ny) as f64 / MAX_FRAME_SIDE as f64;
+    (
+        ((nx as f64 / k).round() as u32).clamp(1, MAX_FRAME_SIDE),
+        ((ny as f64 / k).round() as u32).clamp(1, MAX_FRAME_SIDE),
+    )
+}
+
+impl Animation {
+    /// Frames every `every_s` of simulated time (default: the run in at most
+    /// [`MAX_FRAMES`] frames, at least 0.1 s apart) of a run of `run_s` in steps of `dt_s`.
+    pub fn new(
+        path: &Path,
+        every_s: Option<f32>,
+        run_s: f32,
+        dt_s: f32,
+        req: MapRequest,
+        g: &GridSpec,
+    ) -> Result<Self, Error> {
+        let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+        if !ext.eq_ignore_ascii_case("gif") {
+            return Err(Error::Argument(format!(
+                "--animate {}: allowed a .gif file",
+                path.display()
+            )));
+        }
+        let every = match every_s {
+            Some(e) if !(e.is_finite() && e > 0.0) => {
+                return Err(Error::Argument(format!(
+                    "--animate-every {e}: allowed > 0 seconds"
+                )))
+            }
+            Some(e) => e,
+            None => (run_s / (MAX_FRAMES - 1) as f32).max(0.1),
+        };
+        let every_steps = ((every / dt_s).round() as i64).max(1);
+        let n = (run_s / dt_s).round() as i64 / every_steps + 1;
+        if n as usize > MAX_FRAMES {
+            return Err(Error::Argument(format!(
+                "--animate-every {every}: {n} frames, at most {MAX_FRAMES}; use at least {:.3} s",
+                run_s / (MAX_FRAMES - 1) as f32
+            )));
+        }
+        let size = frame_size(&req, g);
+        if size.0.max(size.1) > MAX_FRAME_SIDE {
+            return Err(Error::Argument(format!(
+                "--size {}x{} for --animate: at most {MAX_FRAME_SIDE} px a side",
+                size.0, size.1
+            )));
+        }
+        req.check_on(g)?;
+        let tmp = path.with_extension("gif.tmp");
+        if let Some(d) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(d).map_err(|e| Error::Io {
+                path: d.to_path_buf(),
+                source: e,
+            })?;
+        }
+        let file = std::fs::File::create(&tmp).map_err(|e| Error::Io {
+            path: tmp.clone(),
+            source: e,
+        })?;
+        let mut encoder = GifEncoder::new_with_speed(BufWriter::new(file), 10);
+        encoder
+            .set_repeat(Repeat::Infinite)
+            .map_err(|e| Error::Argument(format!("{}: {e}", path.display())))?;
+        Ok(Animation {
+            path: path.to_path_buf(),
+            tmp,
+            every_steps,
+            req: MapRequest {
+                size: Some(size),
+                ..req
+            },
+            encoder: Some(encoder),
+            frames: 0,
+            size,
+        })
+    }
+
+    /// Whether step `k` (0 at t = 0) is due a frame.
+    pub fn due(&self, k: i64) -> bool {
+        k >= 0 && k % self.every_steps == 0
+    }
+
+    /// Render, draw and encode one frame of `sim` at time `t` with the footprints `fps`.
+    pub fn frame(&mut self, sim: &mut Simulation, t: f64, fps: &[Footprint]) -> Result<(), Error> {
+        let g = *sim.grid().spec();
+        let map = sim.render(&self.req)?;
+        let p = self.req.params(&g);
+        let rgba = decorate(&map.pixels, &p, &g, t, fps)?;
+        let img = RgbaImage::from_raw(map.width, map.height, rgba)
+            .ok_or_else(|| Error::Argument("animation: frame size mismatch".into()))?;
+        let enc = self.encoder.as_mut().expect("encoder open until finish");
+        enc.encode_frame(Frame::from_parts(
+            img,
+            0,
+            0,
+            Delay::from_numer_denom_ms(FRAME_MS, 1),
+        ))
+        .map_err(|e| Error::Argument(format!("{}: {e}", self.path.display())))?;
+        self.frames += 1;
+        Ok(())
+    }
+
+    /// Close the file and move it into place; returns the frame count and size.
+    pub fn finish(mut self) -> Result<(usize, (u32, u32)), Error> {
+        drop(self.encoder.take());
+        std::fs::rename(&self.tmp, &self.path).map_err(|e| Error::Io {
+            path: self.path.clone(),
+            source: e,
+        })?;
+        Ok((self.frames, self.size))
+    }
+}
+
+/// World (x, y) to frame pixel (x right, y down from the +y edge).
+pub fn world_to_pixel(p: &RenderParams, g: &GridSpec, x: f32, y: f32) -> (f32, f32) {
+    let h = g.cell_m;
+    let fx = (x - (g.x0 + p.ix0 as f32 * h)) / (p.px_x * h);
+    let fy = p.out_h as f32 - (y - (g.y0 + p.iy0 as f32 * h)) / (p.px_y * h);
+    (fx, fy)
+}
+
+/// The map's pixels with the footprints outlined (white) and the time stamp, as RGBA.
+fn decorate(
+    pixels: &[u32],
+    p: &RenderParams,
+    g: &GridSpec,
+    t: f64,
+    fps: &[Footprint],
+) -> Result<Vec<u8>, Error> {
+    register_font();
+    let (w, h) = (p.out_w, p.out_h);
+    let mut buf: Vec<u8> = pixels.iter().flat_map(|&c| rgb(c)).collect();
+    {
+        let err = |e: String| Error::Draw {
+            path: "(animation frame)".into(),
+            reason: e,
+        };
+        let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+        for f in fps {
+            let (c, s) = (f.cos_yaw, f.sin_yaw);
+            let (a, b) = (f.half_len * f.cos_pitch.abs(), f.half_width);
+            let corners: Vec<(i32, i32)> = [(a, b), (-a, b), (-a, -b), (a, -b), (a, b)]
+                .iter()
+                .map(|&(u, v)| {
+                    let (x, y) = (f.cx + u * c - v * s, f.cy + u * s + v * c);
+                    let (px, py) = world_to_pixel(p, g, x, y);
+                    (px.round() as i32, py.round() as i32)
+                })
+                .collect();
+            root.draw(&PathElement::new(corners, WHITE.stroke_width(2)))
+                .map_err(|e| err(e.to_string()))?;
+        }
+        let label = format!("t = {t:.1} s");
+        let box_w = (12 + 9 * label.len() as i32).min(w as i32);
+        root.draw(&Rectangle::new(
+            [(0, 0), (box_w, 24.min(h as i32))],
+            BLACK.mix(0.6).filled(),
+        ))
+        .map_err(|e| err(e.to_string()))?;
+        root.draw(&Text::new(
+            label,
+            (6, 4),
+            ("sans-serif", 16).into_font().color(&WHITE),
+        ))
+        .map_err(|e| err(e.to_string()))?;
+        root.present().map_err(|e| err(e.to_string()))?;
+    }
+    Ok(buf
+        .chunks_exact(3)
+        .flat_map(|c| [c[0], c[1], c[2], 255])
+        .collect())
+}

@@ -1,0 +1,168 @@
+//! Plots a reader takes in at a glance: legends beside the axes (inside the picture,
+//! outside every plotting rectangle), mirror-image tracks drawn once as "left = right",
+//! the grid's forces and the estimators in panels of their own, the settle phase shaded.
+
+use rutgrid::output::picture::{draw_plot, LEGEND_W};
+use rutgrid::output::plots::{drawn_tracks, timeseries_panels};
+
+const TRACKS: [&str; 4] = ["front_left", "front_right", "rear_left", "rear_right"];
+
+/// A vehicle time series from t = −1 s: every per-track column a smooth function of t;
+/// the right tracks equal the left ones times (1 + `asym`).
+fn series(asym: f64) -> (Vec<String>, Vec<Vec<f64>>) {
+    let mut h: Vec<String> = [
+        "t_s",
+        "vx_mps",
+        "body.pitch_deg",
+        "R_internal_N",
+        "R_water_N",
+        "drawbar_N",
+        "drawbar_grid_N",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    let cols = [
+        "slip",
+        "sinkage_front_m",
+        "sinkage_rear_m",
+        "pitch_deg",
+        "thrust_N",
+        "R_grid_N",
+        "R_compaction_N",
+        "R_bulldozing_N",
+    ];
+    for t in TRACKS {
+        for c in cols {
+            h.push(format!("{t}.{c}"));
+        }
+    }
+    let rows = (0..60)
+        .map(|k| {
+            let t = -1.0 + k as f64 * 0.1;
+            let mut r = vec![
+                t,
+                0.4 * t.max(0.0),
+                1.0,
+                300.0,
+                50.0,
+                -20000.0 * t.max(0.0),
+                100.0,
+            ];
+            for tr in TRACKS {
+                let f = if tr.ends_with("right") {
+                    1.0 + asym
+                } else {
+                    1.0
+                };
+                let rear = if tr.starts_with("rear") { 1.2 } else { 1.0 };
+                for (j, _) in cols.iter().enumerate() {
+                    r.push(f * rear * (1.0 + j as f64) * (0.5 + 0.5 * (t + j as f64).sin()));
+                }
+            }
+            r
+        })
+        .collect();
+    (h, rows)
+}
+
+fn tracks() -> Vec<String> {
+    TRACKS.iter().map(|s| s.to_string()).collect()
+}
+
+#[test]
+fn legends_are_inside_the_picture_and_outside_every_plot() {
+    let (h, rows) = series(0.05);
+    let panels = timeseries_panels(&h, &rows, &tracks());
+    let (w, ht) = (1500u32, 1900u32);
+    let (buf, rects) = draw_plot(w, ht, &panels).unwrap();
+    assert_eq!(rects.len(), panels.len());
+    for (k, r) in rects.iter().enumerate() {
+        let l = r.legend;
+        assert!(
+            l[0] >= 0 && l[1] >= 0 && l[2] <= w as i32 && l[3] <= ht as i32,
+            "legend {k} {l:?}"
+        );
+        assert!(l[2] > l[0] && l[3] > l[1], "legend {k} is empty");
+        assert!(
+            l[0] >= (w - LEGEND_W) as i32,
+            "legend {k} not in the right column"
+        );
+        for (j, o) in rects.iter().enumerate() {
+            let p = o.plot;
+            let overlap = l[0] < p[2] && p[0] < l[2] && l[1] < p[3] && p[1] < l[3];
+            assert!(!overlap, "legend {k} {l:?} over plot {j} {p:?}");
+        }
+        // The legend was drawn: its box holds dark text pixels.
+        let dark = (l[1]..l[3])
+            .flat_map(|y| (l[0]..l[2]).map(move |x| (x, y)))
+            .filter(|&(x, y)| {
+                let i = ((y as u32 * w + x as u32) * 3) as usize;
+                buf[i] < 80 && buf[i + 1] < 80 && buf[i + 2] < 80
+            })
+            .count();
+        assert!(dark > 50, "legend {k}: {dark} dark pixels");
+    }
+    // The settle phase (t < 0) is shaded: a pixel inside the first panel's plot near its
+    // left edge is grey, one near its right edge white (no curve at the very top).
+    let p = rects[0].plot;
+    let px = |x: i32, y: i32| {
+        let i = ((y as u32 * w + x as u32) * 3) as usize;
+        [buf[i], buf[i + 1], buf[i + 2]]
+    };
+    let y = p[1] + (p[3] - p[1]) / 6;
+    let left = px(p[0] + 40, y);
+    assert!(
+        left[0] < 245 && left[0] > 150 && left[0] == left[1],
+        "{left:?}"
+    );
+}
+
+#[test]
+fn mirror_image_tracks_are_drawn_once() {
+    let (h, rows) = series(0.0);
+    let d = drawn_tracks(&h, &rows, &tracks());
+    assert_eq!(
+        d,
+        vec![
+            ("front_left".to_string(), "front (left = right)".to_string()),
+            ("rear_left".to_string(), "rear (left = right)".to_string())
+        ]
+    );
+    let panels = timeseries_panels(&h, &rows, &tracks());
+    let slip = panels.iter().find(|p| p.title == "slip").unwrap();
+    let names: Vec<&str> = slip.series.iter().map(|(n, _)| n.as_str()).collect();
+    assert_eq!(names, ["front (left = right)", "rear (left = right)"]);
+    // 0.5 % apart: within a line's width, merged; 5 % apart: both drawn.
+    assert_eq!(drawn_tracks(&h, &series(0.005).1, &tracks()).len(), 2);
+    let (h, rows) = series(0.05);
+    assert_eq!(drawn_tracks(&h, &rows, &tracks()).len(), 4);
+}
+
+#[test]
+fn grid_forces_and_estimators_have_their_own_panels() {
+    let (h, rows) = series(0.05);
+    let panels = timeseries_panels(&h, &rows, &tracks());
+    let grid = panels
+        .iter()
+        .find(|p| p.title.contains("the grid's"))
+        .unwrap();
+    let est = panels
+        .iter()
+        .find(|p| p.title.contains("estimators"))
+        .unwrap();
+    let gn: Vec<&str> = grid.series.iter().map(|(n, _)| n.as_str()).collect();
+    let en: Vec<&str> = est.series.iter().map(|(n, _)| n.as_str()).collect();
+    assert!(
+        gn.contains(&"drawbar pull (grid)") && !gn.iter().any(|n| n.contains("compaction")),
+        "{gn:?}"
+    );
+    assert!(
+        en.contains(&"drawbar pull (estimators)") && !en.iter().any(|n| n.contains("thrust")),
+        "{en:?}"
+    );
+    assert!(
+        panels.iter().all(|p| p.shade.is_some()),
+        "the settle phase is shaded in every panel"
+    );
+}
