@@ -226,6 +226,7 @@ fn scene_case(backend: &str, kernels: Box<dyn Kernels>, cell_m: f32, duration_s:
         progress: false,
         section: None,
         animation: None,
+        view: None,
     };
     let done = runs::vehicle(&mut sim, &out, opts).expect("run");
     let wall = t.elapsed().as_secs_f64();

@@ -86,5 +86,24 @@ pub trait Kernels: Send {
         soil: &SoilGpu,
     ) -> Result<RenderedMap, Error>;
     /// The device behind these kernels.
+    /// Render the oblique 3-D view: pool the region into the mesh `pool` describes, draw it
+    /// with `v`'s camera and light and the footprint `lines` (pairs of points) into a
+    /// `size` image. Only the GPU path has a raster pipeline.
+    #[allow(clippy::too_many_arguments)]
+    fn view(
+        &mut self,
+        _pool: &RenderParams,
+        _v: &crate::view::ViewParams,
+        _table: &[u32],
+        _lut: &[u32],
+        _soil: &SoilGpu,
+        _lines: &[[f32; 3]],
+        _size: (u32, u32),
+    ) -> Result<crate::view::ViewImage, Error> {
+        Err(Error::Argument(
+            "--view oblique needs a Vulkan adapter (a GPU or the software one); --adapter cpu has no raster pipeline".into(),
+        ))
+    }
+    /// The device's name, type and backend.
     fn describe(&self) -> BackendInfo;
 }

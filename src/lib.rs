@@ -32,6 +32,7 @@ pub mod soil_grid;
 pub mod sweep;
 pub mod validation;
 pub mod vehicle;
+pub mod view;
 pub mod wrench;
 
 pub use error::Error;

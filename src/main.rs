@@ -56,17 +56,77 @@ struct MapArgs {
     /// Render only the world rectangle X0:X1:Y0:Y1 [m] (a close-up).
     #[arg(long, value_name = "X0:X1:Y0:Y1")]
     region: Option<String>,
+    /// top: the map seen from above; oblique: a lit 3-D view of the surface (render: the
+    /// output is the view; run: view.png beside rut.png). Needs a Vulkan adapter.
+    #[arg(long, value_enum, default_value = "top")]
+    view: ViewKind,
+    /// Oblique camera AZ:EL:DIST: azimuth from +x toward +y and elevation [deg], distance
+    /// from the region's centre [m] (empty: the whole region in view).
+    #[arg(long, value_name = "AZ:EL:DIST", allow_hyphen_values = true)]
+    camera: Option<String>,
+    /// Vertical exaggeration (oblique view; hill-shading of the top view), (0, 100].
+    #[arg(long, value_name = "E")]
+    exaggeration: Option<f32>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum ViewKind {
+    Top,
+    Oblique,
 }
 
 impl MapArgs {
     fn request(&self) -> Result<MapRequest> {
-        Ok(MapRequest::from_args(
+        let mut r = MapRequest::from_args(
             self.map,
-            self.size.as_deref(),
+            if self.view == ViewKind::Oblique {
+                None
+            } else {
+                self.size.as_deref()
+            },
             self.range.as_deref(),
             self.region.as_deref(),
-        )?)
+        )?;
+        if let Some(e) = self.exaggeration {
+            if !(e.is_finite() && e > 0.0 && e <= 100.0) {
+                anyhow::bail!("--exaggeration {e}: allowed (0, 100]");
+            }
+            r.exaggeration = e;
+        }
+        Ok(r)
     }
+
+    /// The oblique view asked for, if any (`--size` is then the view's image size).
+    fn view_request(&self) -> Result<Option<rutgrid::view::ViewRequest>> {
+        if self.view != ViewKind::Oblique {
+            if self.camera.is_some() {
+                anyhow::bail!("--camera needs --view oblique");
+            }
+            return Ok(None);
+        }
+        let mut v = rutgrid::view::ViewRequest::default();
+        if let Some(c) = &self.camera {
+            v.camera = rutgrid::view::Camera::parse(c).map_err(anyhow::Error::msg)?;
+        }
+        if let Some(s) = &self.size {
+            let r = MapRequest::from_args(self.map, Some(s), None, None)?;
+            v.size = r.size.unwrap_or(v.size);
+        }
+        Ok(Some(v))
+    }
+}
+
+fn view_caption(scene: &str, req: &MapRequest, v: &rutgrid::view::ViewRequest) -> String {
+    let (title, _) = req.field.label();
+    let c = v.camera;
+    let dist = c
+        .dist_m
+        .map(|d| format!(", {d} m away"))
+        .unwrap_or_default();
+    format!(
+        "{scene}: {title}, vertical exaggeration ×{}, camera azimuth {}° elevation {}°{dist}",
+        req.exaggeration, c.az_deg, c.el_deg
+    )
 }
 
 #[derive(Subcommand)]
@@ -396,7 +456,9 @@ fn run(cmd: &Cmd) -> Result<()> {
                 None => None,
             };
             let mut sim = Simulation::vehicle(p, adapter::open_kernels(c.adapter)?)?;
+            let view = map.view_request()?;
             let opts = output::runs::RunOutputs {
+                view,
                 animation,
                 map: req,
                 frames,
@@ -417,9 +479,31 @@ fn run(cmd: &Cmd) -> Result<()> {
             common: c,
         } => {
             let req = map.request()?;
+            let view = map.view_request()?;
             let st = output::state::load_state(state)?;
-            let img = output::state::render_state(&st, adapter::open_kernels(c.adapter)?, &req)?;
-            output::maps::write_map(&st.spec, &req, &img, out)?;
+            match &view {
+                Some(v) => {
+                    let mut grid = rutgrid::SoilGrid::new(
+                        st.spec,
+                        st.soil,
+                        &st.surface,
+                        adapter::open_kernels(c.adapter)?,
+                    )?;
+                    grid.load_tiles(&st.table, &st.cells)?;
+                    let img = grid.view(&req, v, &st.footprints)?;
+                    output::picture::write_view_png(
+                        out,
+                        &img,
+                        req.field,
+                        &view_caption(&st.scene, &req, v),
+                    )?;
+                }
+                None => {
+                    let img =
+                        output::state::render_state(&st, adapter::open_kernels(c.adapter)?, &req)?;
+                    output::maps::write_map(&st.spec, &req, &img, out)?;
+                }
+            }
             if !c.quiet {
                 let (nx, ny) = (st.spec.nx, st.spec.ny);
                 say!("render: {} ({nx}×{ny} cells) → {}", st.scene, out.display());

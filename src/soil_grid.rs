@@ -577,6 +577,80 @@ impl SoilGrid {
         Ok(crate::cpu::render::render(&p, &pooled, top, berm, &lut))
     }
 
+    /// Render the oblique 3-D view of `req`'s region (field, range, exaggeration) for
+    /// `view`, with boxes around `fps`; on the kernels' device, only the image comes back.
+    pub fn view(
+        &mut self,
+        req: &MapRequest,
+        view: &crate::view::ViewRequest,
+        fps: &[Footprint],
+    ) -> Result<crate::view::ViewImage, Error> {
+        req.check_on(&self.spec)?;
+        let (w, h) = view.size;
+        if w == 0 || h == 0 || w > MAX_MAP_SIDE || h > MAX_MAP_SIDE {
+            return Err(Error::MapSize {
+                width: w,
+                height: h,
+                max: MAX_MAP_SIDE,
+            });
+        }
+        if !self.host.is_empty() {
+            return Err(Error::Argument(
+                "--view oblique: part of the grid is in host memory; save the state and render it"
+                    .into(),
+            ));
+        }
+        // Without a region: the stored tiles (where the tracks went) and a metre around.
+        let mut req = *req;
+        if req.region.is_none() {
+            let g = self.spec;
+            let (mut lo, mut hi) = ((u32::MAX, u32::MAX), (0u32, 0u32));
+            for (t, &slot) in self.slot_of.iter().enumerate() {
+                if slot == NO_SLOT && !self.host.contains_key(&(t as u32)) {
+                    continue;
+                }
+                let (tx, ty) = (t as u32 % g.ntx(), t as u32 / g.ntx());
+                lo = (lo.0.min(tx), lo.1.min(ty));
+                hi = (hi.0.max(tx), hi.1.max(ty));
+            }
+            if lo.0 != u32::MAX {
+                let t = TILE as f32 * g.cell_m;
+                let (gx1, gy1) = (g.x0 + g.nx as f32 * g.cell_m, g.y0 + g.ny as f32 * g.cell_m);
+                req.region = Some([
+                    (g.x0 + lo.0 as f32 * t - 1.0).max(g.x0),
+                    (g.x0 + (hi.0 + 1) as f32 * t + 1.0).min(gx1),
+                    (g.y0 + lo.1 as f32 * t - 1.0).max(g.y0),
+                    (g.y0 + (hi.1 + 1) as f32 * t + 1.0).min(gy1),
+                ]);
+            }
+        }
+        let req = &req;
+        let (pool, mut v) = crate::view::mesh(req, &self.spec);
+        let (target, radius) = crate::view::target(&v);
+        v.view_proj = view
+            .camera
+            .view_proj(target, radius, w as f32 / h as f32)
+            .to_cols_array_2d();
+        v.light = match view.light {
+            Some([x, y, z]) => {
+                let n = (x * x + y * y + z * z).sqrt().max(1e-12);
+                [x / n, y / n, z / n, 0.0]
+            }
+            None => crate::view::light_from(&view.camera),
+        };
+        let lines = crate::view::footprint_boxes(fps, view.box_height_m);
+        let lut = crate::render::viridis_lut();
+        self.kernels.view(
+            &pool,
+            &v,
+            &self.slot_of,
+            &lut,
+            &self.soil,
+            &lines,
+            view.size,
+        )
+    }
+
     /// Start over on virgin soil on `surface`.
     pub fn reset(&mut self, surface: &InitialSurface) {
         self.surface = surface.clone();

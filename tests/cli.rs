@@ -705,3 +705,129 @@ fn run_animate_writes_a_gif_of_the_stated_frames() {
         "at most 960 px",
     );
 }
+
+/// `run --view oblique` writes view.png beside rut.png; `render STATE --view oblique` draws
+/// the saved state with the camera and size asked for; the CPU twins (no raster pipeline)
+/// and a camera without the view are one-line errors.
+#[test]
+fn oblique_view_from_run_and_render() {
+    let out = run_dir("view");
+    let scene = scene_dir().join("xia2023_four_track.toml");
+    let state = out.join("s.state");
+    let base = [
+        "--set",
+        "terrain.cell_m=0.08",
+        "--set",
+        "terrain.size_m=[12.0, 3.2]",
+        "--set",
+        "sim.settle_s=0.4",
+        "--set",
+        "sim.duration_s=0.6",
+        "--set",
+        "report.window_s=[0.0, 0.6]",
+    ];
+    let mut args = vec![
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+        "--view",
+        "oblique",
+        "--exaggeration",
+        "2",
+        "--save-state",
+        state.to_str().unwrap(),
+    ];
+    args.extend_from_slice(&base);
+    let (ok, _, err) = run(&args);
+    assert!(ok, "{err}");
+    let v = image::open(out.join("view.png"))
+        .expect("view.png")
+        .to_rgb8();
+    // 2000 × 1200 view, the colour bar beside it and the caption above.
+    assert!(
+        v.width() > 2000 && v.height() > 1200,
+        "{:?}",
+        v.dimensions()
+    );
+    image::open(out.join("rut.png")).expect("rut.png");
+    let png = out.join("v.png");
+    let (ok, _, err) = run(&[
+        "render",
+        state.to_str().unwrap(),
+        "--view",
+        "oblique",
+        "--camera",
+        "-90:45:12",
+        "--size",
+        "800x500",
+        "--out",
+        png.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(ok, "{err}");
+    let r = image::open(&png).unwrap().to_rgb8();
+    assert_eq!(
+        r.dimensions(),
+        (800 + 150, 500 + 28 + 44),
+        "the view, the colour bar, the caption"
+    );
+    // The mesh is drawn: some pixels are neither sky nor the white margin.
+    let sky = rutgrid::view::BACKGROUND.map(|c| (c * 255.0).round() as u8);
+    let drawn = r
+        .pixels()
+        .filter(|p| p.0 != [255, 255, 255] && p.0 != [sky[0], sky[1], sky[2]])
+        .count();
+    assert!(drawn > 10_000, "{drawn}");
+    expect_error(
+        &[
+            "render",
+            state.to_str().unwrap(),
+            "--view",
+            "oblique",
+            "--adapter",
+            "cpu",
+            "--out",
+            png.to_str().unwrap(),
+        ],
+        &["needs a Vulkan adapter"],
+    );
+    expect_error(
+        &[
+            "render",
+            state.to_str().unwrap(),
+            "--camera",
+            "0:30:5",
+            "--out",
+            png.to_str().unwrap(),
+        ],
+        &["--camera needs --view oblique"],
+    );
+    expect_error(
+        &[
+            "render",
+            state.to_str().unwrap(),
+            "--view",
+            "oblique",
+            "--camera",
+            "0:95:5",
+            "--out",
+            png.to_str().unwrap(),
+        ],
+        &["EL in (0, 90]"],
+    );
+    expect_error(
+        &[
+            "render",
+            state.to_str().unwrap(),
+            "--view",
+            "oblique",
+            "--exaggeration",
+            "0",
+            "--out",
+            png.to_str().unwrap(),
+        ],
+        &["--exaggeration 0: allowed (0, 100]"],
+    );
+}

@@ -6,6 +6,9 @@
 //! - every WGSL function has a CPU twin of the same name in the registered twin file;
 //! - every entry point's bindings (number, name, uniform/read/read-write) are exactly the
 //!   explicit layout the GPU path creates for it.
+//! - raster shaders (RASTERS: the oblique view) are validated and laid out the same way but
+//!   have no CPU twin: a rasteriser's oracle is geometry (tests/view.rs), as the issue
+//!   that asked for the view says.
 
 use std::collections::BTreeMap;
 use std::mem::{offset_of, size_of};
@@ -13,7 +16,7 @@ use std::path::Path;
 
 use rutgrid::footprint::Footprint;
 use rutgrid::gpu::bind::{Binding, Slot};
-use rutgrid::gpu::shaders::{self, compose, FRAGMENTS, KERNELS};
+use rutgrid::gpu::shaders::{self, compose, FRAGMENTS, KERNELS, RASTERS};
 use rutgrid::grid::{Cell, DispatchParams};
 use rutgrid::render::RenderParams;
 use rutgrid::soil::SoilGpu;
@@ -55,8 +58,19 @@ fn every_wgsl_file_parses_validates_and_is_registered() {
             validate(&stem, &src);
             continue;
         }
+        if let Some(r) = RASTERS.iter().find(|r| r.name == stem) {
+            assert_eq!(r.body, text, "{stem}.wgsl differs from its embedded copy");
+            let (module, _) = validate(&stem, &shaders::compose_raster(&stem));
+            for entry in r.entries {
+                assert!(
+                    module.entry_points.iter().any(|e| e.name == *entry),
+                    "{stem}.wgsl lacks its registered entry point {entry}"
+                );
+            }
+            continue;
+        }
         let k = KERNELS.iter().find(|k| k.name == stem).unwrap_or_else(|| {
-            panic!("{stem}.wgsl is registered in neither KERNELS nor FRAGMENTS")
+            panic!("{stem}.wgsl is registered in none of KERNELS, RASTERS, FRAGMENTS")
         });
         assert_eq!(k.body, text, "{stem}.wgsl differs from its embedded copy");
         let (module, _) = validate(&stem, &compose(k));
@@ -69,7 +83,7 @@ fn every_wgsl_file_parses_validates_and_is_registered() {
     }
     assert_eq!(
         seen,
-        FRAGMENTS.len() + KERNELS.len(),
+        FRAGMENTS.len() + KERNELS.len() + RASTERS.len(),
         "every file is registered"
     );
 }
@@ -102,6 +116,7 @@ macro_rules! layout {
 fn pod_structs_match_their_wgsl_twins() {
     let (soil, _) = validate("soil", shaders::SOIL);
     let (render, _) = validate("render", &compose(shaders::kernel("render")));
+    let (view, _) = validate("view", &shaders::compose_raster("view"));
     let cases = [
         (
             &soil,
@@ -133,6 +148,12 @@ fn pod_structs_match_their_wgsl_twins() {
             "RenderParams",
             layout!(RenderParams: nx, ny, ntx, field, out_w, out_h, ix0, iy0, cell_m, px_x, px_y, vmin, vmax,
                 exag, shade, pad2),
+        ),
+        (
+            &view,
+            "ViewParams",
+            layout!(rutgrid::view::ViewParams: view_proj, light, mw, mh, x0, y_top, dx, dy, exag, vmin, vmax,
+                field, ambient, pad0),
         ),
     ];
     for (module, name, (rust_fields, rust_size)) in cases {
@@ -334,6 +355,45 @@ fn entry_point_bindings_match_the_explicit_layouts() {
             want.sort_by_key(|b| b.binding);
             assert_eq!(used, want, "{entry}: WGSL bindings vs gpu::bind layout");
         }
+    }
+    // A raster shader's entry points share one layout: together they use exactly it.
+    for r in RASTERS {
+        let (module, info) = validate(r.name, &shaders::compose_raster(r.name));
+        let mut used: Vec<Binding> = Vec::new();
+        for (idx, e) in module.entry_points.iter().enumerate() {
+            assert!(
+                r.entries.contains(&e.name.as_str()),
+                "{}: unregistered entry {}",
+                r.name,
+                e.name
+            );
+            let ep = info.get_entry_point(idx);
+            for (h, g) in module.global_variables.iter() {
+                let Some(rb) = &g.binding else { continue };
+                if ep[h].is_empty() || used.iter().any(|b| b.binding == rb.binding) {
+                    continue;
+                }
+                let slot = match g.space {
+                    naga::AddressSpace::Uniform => Slot::Uniform,
+                    naga::AddressSpace::Storage { access }
+                        if access.contains(naga::StorageAccess::STORE) =>
+                    {
+                        Slot::StorageReadWrite
+                    }
+                    naga::AddressSpace::Storage { .. } => Slot::StorageRead,
+                    ref s => panic!("{}: binding {} in {s:?}", r.name, rb.binding),
+                };
+                used.push(Binding {
+                    binding: rb.binding,
+                    name: Box::leak(g.name.clone().unwrap().into_boxed_str()),
+                    slot,
+                });
+            }
+        }
+        used.sort_by_key(|b| b.binding);
+        let mut want = r.bindings.to_vec();
+        want.sort_by_key(|b| b.binding);
+        assert_eq!(used, want, "{}: WGSL bindings vs gpu::bind layout", r.name);
     }
 }
 

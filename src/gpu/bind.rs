@@ -99,6 +99,44 @@ pub const RENDER: &[Binding] = &[
     b(6, "image", RW),
 ];
 
+/// `view.wgsl` (every entry point; vertex and fragment stages).
+pub const VIEW: &[Binding] = &[
+    b(0, "V", U),
+    b(1, "pooled", RO),
+    b(2, "lut", RO),
+    b(3, "range", RO),
+];
+
+/// The wgpu layout for `bindings` visible to `stages`.
+pub fn layout_for(
+    device: &wgpu::Device,
+    label: &str,
+    bindings: &[Binding],
+    stages: wgpu::ShaderStages,
+) -> wgpu::BindGroupLayout {
+    let entries: Vec<wgpu::BindGroupLayoutEntry> = bindings
+        .iter()
+        .map(|x| wgpu::BindGroupLayoutEntry {
+            binding: x.binding,
+            visibility: stages,
+            ty: wgpu::BindingType::Buffer {
+                ty: match x.slot {
+                    Slot::Uniform => wgpu::BufferBindingType::Uniform,
+                    Slot::StorageRead => wgpu::BufferBindingType::Storage { read_only: true },
+                    Slot::StorageReadWrite => wgpu::BufferBindingType::Storage { read_only: false },
+                },
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        })
+        .collect();
+    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some(label),
+        entries: &entries,
+    })
+}
+
 /// The wgpu layout for `bindings` (compute stage only).
 pub fn layout(device: &wgpu::Device, label: &str, bindings: &[Binding]) -> wgpu::BindGroupLayout {
     let entries: Vec<wgpu::BindGroupLayoutEntry> = bindings

@@ -263,6 +263,8 @@ pub struct GpuKernels {
     dz: wgpu::Buffer,
     flow_bind: Option<[wgpu::BindGroup; 3]>,
     render_bufs: Option<render::RenderBuffers>,
+    /// The oblique view's pipelines, built on first use.
+    view: Option<render::ViewState>,
     /// What the contact and commit pipelines are specialised for.
     features: Features,
 }
@@ -418,6 +420,7 @@ impl GpuKernels {
             ),
             flow_bind: None,
             render_bufs: None,
+            view: None,
             features,
             device,
             queue,
@@ -878,6 +881,19 @@ impl Kernels for GpuKernels {
         soil: &SoilGpu,
     ) -> Result<RenderedMap, Error> {
         self.render_map(p, table, lut, soil)
+    }
+
+    fn view(
+        &mut self,
+        pool: &RenderParams,
+        v: &crate::view::ViewParams,
+        table: &[u32],
+        lut: &[u32],
+        soil: &SoilGpu,
+        lines: &[[f32; 3]],
+        size: (u32, u32),
+    ) -> Result<crate::view::ViewImage, Error> {
+        self.render_view(pool, v, table, lut, soil, lines, size)
     }
 
     fn describe(&self) -> BackendInfo {

@@ -176,3 +176,314 @@ impl GpuKernels {
         })
     }
 }
+
+/// The oblique view's pipelines (built on first use) and its render targets.
+pub(super) struct ViewState {
+    layout: wgpu::BindGroupLayout,
+    mesh: wgpu::RenderPipeline,
+    lines: wgpu::RenderPipeline,
+    params: wgpu::Buffer,
+}
+
+const VIEW_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+
+fn view_state(device: &wgpu::Device) -> ViewState {
+    let bindings = super::shaders::raster("view").bindings;
+    let layout = super::bind::layout_for(
+        device,
+        "view",
+        bindings,
+        wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT,
+    );
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("view"),
+        source: wgpu::ShaderSource::Wgsl(super::shaders::compose_raster("view").into()),
+    });
+    let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some("view"),
+        bind_group_layouts: &[Some(&layout)],
+        immediate_size: 0,
+    });
+    let depth = Some(wgpu::DepthStencilState {
+        format: DEPTH_FORMAT,
+        depth_write_enabled: Some(true),
+        depth_compare: Some(wgpu::CompareFunction::Less),
+        stencil: Default::default(),
+        bias: Default::default(),
+    });
+    let pipe = |vs: &str,
+                fs: &str,
+                topo: wgpu::PrimitiveTopology,
+                buffers: &[Option<wgpu::VertexBufferLayout<'_>>]| {
+        device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some(vs),
+            layout: Some(&pl),
+            vertex: wgpu::VertexState {
+                module: &module,
+                entry_point: Some(vs),
+                compilation_options: Default::default(),
+                buffers,
+            },
+            primitive: wgpu::PrimitiveState {
+                topology: topo,
+                ..Default::default()
+            },
+            depth_stencil: depth.clone(),
+            multisample: Default::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &module,
+                entry_point: Some(fs),
+                compilation_options: Default::default(),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format: VIEW_FORMAT,
+                    blend: None,
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+            }),
+            multiview_mask: None,
+            cache: None,
+        })
+    };
+    let mesh = pipe(
+        "vs_mesh",
+        "fs_mesh",
+        wgpu::PrimitiveTopology::TriangleList,
+        &[],
+    );
+    let attrs = [wgpu::VertexAttribute {
+        format: wgpu::VertexFormat::Float32x3,
+        offset: 0,
+        shader_location: 0,
+    }];
+    let lines = pipe(
+        "vs_lines",
+        "fs_lines",
+        wgpu::PrimitiveTopology::LineList,
+        &[Some(wgpu::VertexBufferLayout {
+            array_stride: 12,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &attrs,
+        })],
+    );
+    let params = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("view params"),
+        size: std::mem::size_of::<crate::view::ViewParams>() as u64,
+        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    ViewState {
+        layout,
+        mesh,
+        lines,
+        params,
+    }
+}
+
+impl GpuKernels {
+    /// The oblique view: `pool` the region into the mesh on the device, then draw it (and
+    /// the footprint `lines`) into a `size` image with a depth buffer; only the image and
+    /// the field's maximum come back.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn render_view(
+        &mut self,
+        pool: &RenderParams,
+        v: &crate::view::ViewParams,
+        table: &[u32],
+        lut: &[u32],
+        soil: &SoilGpu,
+        lines: &[[f32; 3]],
+        size: (u32, u32),
+    ) -> Result<crate::view::ViewImage, Error> {
+        let px = (pool.out_w * pool.out_h) as u64;
+        self.render_buffers(table.len(), px);
+        if self.view.is_none() {
+            self.view = Some(view_state(&self.device));
+        }
+        let cells = self.cells.clone();
+        let (device, queue) = (self.device.clone(), self.queue.clone());
+        let pool_pipe = &self.pipes.pool;
+        let vs = self.view.as_ref().expect("built above");
+        let b = self.render_bufs.as_mut().expect("allocated above");
+        queue.write_buffer(&b.params, 0, bytemuck::bytes_of(pool));
+        queue.write_buffer(&b.soil, 0, bytemuck::bytes_of(soil));
+        queue.write_buffer(&b.table, 0, bytemuck::cast_slice(table));
+        queue.write_buffer(&b.lut, 0, bytemuck::cast_slice(lut));
+        queue.write_buffer(&b.range, 0, &[0u8; 16]);
+        queue.write_buffer(&vs.params, 0, bytemuck::bytes_of(v));
+        let g_pool = bind::group(
+            &device,
+            &pool_pipe.layout,
+            pool_pipe.bindings,
+            &[
+                ("R", &b.params),
+                ("table", &b.table),
+                ("cells", &cells),
+                ("pooled", &b.pooled),
+                ("range", &b.range),
+                ("S", &b.soil),
+            ],
+        );
+        let g_view = bind::group(
+            &device,
+            &vs.layout,
+            super::shaders::raster("view").bindings,
+            &[
+                ("V", &vs.params),
+                ("pooled", &b.pooled),
+                ("lut", &b.lut),
+                ("range", &b.range),
+            ],
+        );
+        let (w, h) = size;
+        let target = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("view"),
+            size: wgpu::Extent3d {
+                width: w,
+                height: h,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: VIEW_FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let depth = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("view depth"),
+            size: wgpu::Extent3d {
+                width: w,
+                height: h,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: DEPTH_FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+            view_formats: &[],
+        });
+        let line_buf = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("footprint lines"),
+            size: (lines.len() as u64 * 12).max(16),
+            usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        if !lines.is_empty() {
+            queue.write_buffer(&line_buf, 0, bytemuck::cast_slice(lines));
+        }
+        let row = (w * 4).div_ceil(256) * 256;
+        let readback = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("view readback"),
+            size: row as u64 * h as u64 + 16,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("view"),
+        });
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("view mesh"),
+                timestamp_writes: None,
+            });
+            pass.set_pipeline(&pool_pipe.pipeline);
+            pass.set_bind_group(0, &g_pool, &[]);
+            pass.dispatch_workgroups(pool.out_w.div_ceil(8), pool.out_h.div_ceil(8), 1);
+        }
+        {
+            let tv = target.create_view(&Default::default());
+            let dv = depth.create_view(&Default::default());
+            let [r, g, bl, a] = crate::view::BACKGROUND;
+            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("view"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &tv,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color { r, g, b: bl, a }),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &dv,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Store,
+                    }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_bind_group(0, &g_view, &[]);
+            pass.set_pipeline(&vs.mesh);
+            pass.draw(0..(v.mw - 1) * (v.mh - 1) * 6, 0..1);
+            if !lines.is_empty() {
+                pass.set_pipeline(&vs.lines);
+                pass.set_vertex_buffer(0, line_buf.slice(..));
+                pass.draw(0..lines.len() as u32, 0..1);
+            }
+        }
+        enc.copy_texture_to_buffer(
+            wgpu::TexelCopyTextureInfo {
+                texture: &target,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::TexelCopyBufferInfo {
+                buffer: &readback,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(row),
+                    rows_per_image: Some(h),
+                },
+            },
+            wgpu::Extent3d {
+                width: w,
+                height: h,
+                depth_or_array_layers: 1,
+            },
+        );
+        enc.copy_buffer_to_buffer(&b.range, 0, &readback, row as u64 * h as u64, 16);
+        queue.submit([enc.finish()]);
+        let slice = readback.slice(..);
+        map_read(&device, slice)?;
+        let (rgba, top) = {
+            let view = slice
+                .get_mapped_range()
+                .map_err(|e| Error::Gpu(e.to_string()))?;
+            let mut rgba = Vec::with_capacity((w * h * 4) as usize);
+            for y in 0..h as usize {
+                let s = y * row as usize;
+                rgba.extend_from_slice(&view[s..s + (w * 4) as usize]);
+            }
+            let end = row as usize * h as usize;
+            let word = |k: usize| {
+                f32::from_le_bytes([
+                    view[end + k],
+                    view[end + k + 1],
+                    view[end + k + 2],
+                    view[end + k + 3],
+                ])
+            };
+            (rgba, (word(0), word(4)))
+        };
+        let (top, berm) = top;
+        readback.unmap();
+        self.read_back += row as u64 * h as u64 + 16;
+        self.check("rendering the oblique view")?;
+        Ok(crate::view::ViewImage {
+            width: w,
+            height: h,
+            rgba,
+            vmin: v.vmin,
+            vmax: if v.vmax <= v.vmin { top } else { v.vmax },
+            berm_max: berm,
+        })
+    }
+}

@@ -18,6 +18,42 @@ pub const COMMIT: &str = include_str!("../../shaders/commit.wgsl");
 pub const FLOW: &str = include_str!("../../shaders/flow.wgsl");
 /// The rut-map kernels (`pool`, `render`).
 pub const RENDER: &str = include_str!("../../shaders/render.wgsl");
+/// The oblique view's raster pipeline (`vs_mesh`/`fs_mesh`, `vs_lines`/`fs_lines`).
+pub const VIEW: &str = include_str!("../../shaders/view.wgsl");
+
+/// A raster (vertex + fragment) shader: one bind-group layout for all its entry points,
+/// no CPU twin — a rasteriser's oracle is geometry (tests/view.rs), not a Rust copy.
+pub struct RasterSource {
+    /// File stem under `shaders/`.
+    pub name: &'static str,
+    /// The file's text (composed after `soil.wgsl`).
+    pub body: &'static str,
+    /// Entry points.
+    pub entries: &'static [&'static str],
+    /// The bind-group layout every entry point shares.
+    pub bindings: &'static [Binding],
+}
+
+/// Every raster shader.
+pub const RASTERS: &[RasterSource] = &[RasterSource {
+    name: "view",
+    body: VIEW,
+    entries: &["vs_mesh", "fs_mesh", "vs_lines", "fs_lines"],
+    bindings: bind::VIEW,
+}];
+
+/// The registered raster shader named `name`.
+pub fn raster(name: &str) -> &'static RasterSource {
+    RASTERS
+        .iter()
+        .find(|r| r.name == name)
+        .expect("every raster shader the GPU path uses is registered in RASTERS")
+}
+
+/// Full source of a raster shader: soil.wgsl (its constants), then its body.
+pub fn compose_raster(name: &str) -> String {
+    format!("{SOIL}\n{}", raster(name).body)
+}
 
 /// One kernel file and everything that belongs to it.
 pub struct KernelSource {

@@ -88,6 +88,39 @@ pub fn write_map_png(
     field: Field,
     metres_per_px: f64,
 ) -> Result<(), Error> {
+    write_picture_png(path, map, field, Some(metres_per_px), None)
+}
+
+/// [`write_map_png`] for the oblique view: no scale bar (a perspective has none), the
+/// `caption` (camera, exaggeration) above the picture.
+pub fn write_view_png(
+    path: &Path,
+    view: &crate::view::ViewImage,
+    field: Field,
+    caption: &str,
+) -> Result<(), Error> {
+    let map = RenderedMap {
+        width: view.width,
+        height: view.height,
+        pixels: view
+            .rgba
+            .chunks_exact(4)
+            .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+            .collect(),
+        vmin: view.vmin,
+        vmax: view.vmax,
+        berm_max: view.berm_max,
+    };
+    write_picture_png(path, &map, field, None, Some(caption))
+}
+
+fn write_picture_png(
+    path: &Path,
+    map: &RenderedMap,
+    field: Field,
+    scale_bar: Option<f64>,
+    caption: Option<&str>,
+) -> Result<(), Error> {
     register_font();
     let (mw, mh) = (map.width, map.height);
     let (w, h) = (mw + BAR_MARGIN, mh + TOP + SCALE_MARGIN);
@@ -133,27 +166,38 @@ pub fn write_map_png(
             root.draw(&Text::new(fmt_value(v), (x + 8, y - 7), font(13)))
                 .map_err(|e| err(e.to_string()))?;
         }
+        if let Some(c) = caption {
+            root.draw(&Text::new(c.to_string(), (10, 6), font(14)))
+                .map_err(|e| err(e.to_string()))?;
+        }
+        let metres_per_px = scale_bar.unwrap_or(1.0);
         // Scale bar: a round length near a fifth of the map width.
         let len_m = nice(mw as f64 * metres_per_px / 5.0);
-        let len_px = (len_m / metres_per_px).round() as i32;
+        let len_px = if scale_bar.is_some() {
+            (len_m / metres_per_px).round() as i32
+        } else {
+            -90
+        };
         let (x0, y0) = (10, (TOP + mh + 16) as i32);
         let bar = |pts: Vec<(i32, i32)>| PathElement::new(pts, BLACK.stroke_width(2));
-        root.draw(&bar(vec![(x0, y0), (x0 + len_px, y0)]))
+        if scale_bar.is_some() {
+            root.draw(&bar(vec![(x0, y0), (x0 + len_px, y0)]))
+                .map_err(|e| err(e.to_string()))?;
+            root.draw(&bar(vec![(x0, y0 - 5), (x0, y0 + 5)]))
+                .map_err(|e| err(e.to_string()))?;
+            root.draw(&bar(vec![(x0 + len_px, y0 - 5), (x0 + len_px, y0 + 5)]))
+                .map_err(|e| err(e.to_string()))?;
+            root.draw(&Text::new(
+                if len_m >= 1.0 {
+                    format!("{len_m:.0} m")
+                } else {
+                    format!("{} m", format!("{len_m:.3}").trim_end_matches('0'))
+                },
+                (x0 + len_px + 8, y0 - 8),
+                font(13),
+            ))
             .map_err(|e| err(e.to_string()))?;
-        root.draw(&bar(vec![(x0, y0 - 5), (x0, y0 + 5)]))
-            .map_err(|e| err(e.to_string()))?;
-        root.draw(&bar(vec![(x0 + len_px, y0 - 5), (x0 + len_px, y0 + 5)]))
-            .map_err(|e| err(e.to_string()))?;
-        root.draw(&Text::new(
-            if len_m >= 1.0 {
-                format!("{len_m:.0} m")
-            } else {
-                format!("{} m", format!("{len_m:.3}").trim_end_matches('0'))
-            },
-            (x0 + len_px + 8, y0 - 8),
-            font(13),
-        ))
-        .map_err(|e| err(e.to_string()))?;
+        }
         if map.berm_max > 0.0 {
             // Berms are drawn in their own hue (render.wgsl `berm_rgb`): say so and how tall.
             let [r, g, b] = crate::cpu::render::BERM_RGB.map(|v| v as u8);
@@ -179,7 +223,6 @@ pub fn write_map_png(
 }
 
 /// One panel of a line plot: a title, axis labels and named series of (x, y) points.
-/// One panel of a line plot.
 #[derive(Clone, Debug, Default)]
 pub struct Panel {
     /// Title.

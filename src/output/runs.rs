@@ -61,6 +61,8 @@ pub struct RunOutputs {
     pub section: Option<f32>,
     /// Also write an animation of the run (`--animate`).
     pub animation: Option<super::animation::Animation>,
+    /// Also write `view.png`, the oblique 3-D view (`--view oblique`).
+    pub view: Option<crate::view::ViewRequest>,
 }
 
 struct RunObserver {
@@ -155,6 +157,23 @@ pub fn vehicle(sim: &mut Simulation, out: &Path, o: RunOutputs) -> Result<Done, 
     }
     table.save(&out.join("timeseries.csv"))?;
     maps::write_sim_map(sim, &o.map, &out.join("rut.png"))?;
+    if let Some(v) = &o.view {
+        let fps = match sim.vehicle_run() {
+            Some(r) => r.vehicle.footprints(sim.time_s() as f32),
+            None => Vec::new(),
+        };
+        let img = sim.view(&o.map, v, &fps)?;
+        let (title, _) = o.map.field.label();
+        let c = v.camera;
+        let caption = format!(
+            "{}: {title}, vertical exaggeration ×{}, camera azimuth {}° elevation {}°",
+            sim.params().name,
+            o.map.exaggeration,
+            c.az_deg,
+            c.el_deg
+        );
+        super::picture::write_view_png(&out.join("view.png"), &img, o.map.field, &caption)?;
+    }
     let tracks: Vec<String> = match sim.body() {
         Body::Vehicle(v) => v
             .vehicle

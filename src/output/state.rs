@@ -52,6 +52,10 @@ struct StateHeader {
     surface: SurfaceRecord,
     /// The kernels' soil record as words (fields recomputed from the cells need it).
     soil: Vec<u32>,
+    /// The vehicle's footprints when the state was saved (for the oblique view's boxes):
+    /// centre x, y, z, cos/sin yaw, cos/sin pitch, half length, half width.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    footprints: Vec<[f32; 9]>,
 }
 
 #[derive(serde::Serialize, serde::Deserialize)]
@@ -104,6 +108,28 @@ pub fn save_state(sim: &mut Simulation, path: &Path) -> Result<(), Error> {
         stored_tiles: (stored.len() / TILE_CELLS as usize) as u64,
         surface,
         soil: bytemuck::cast_slice(bytemuck::bytes_of(sim.grid().soil())).to_vec(),
+        footprints: sim
+            .vehicle_run()
+            .map(|v| {
+                v.vehicle
+                    .footprints(sim.time_s() as f32)
+                    .iter()
+                    .map(|f| {
+                        [
+                            f.cx,
+                            f.cy,
+                            f.cz,
+                            f.cos_yaw,
+                            f.sin_yaw,
+                            f.cos_pitch,
+                            f.sin_pitch,
+                            f.half_len,
+                            f.half_width,
+                        ]
+                    })
+                    .collect()
+            })
+            .unwrap_or_default(),
     };
     let json = serde_json::to_vec(&header).map_err(|e| Error::Io {
         path: path.to_path_buf(),
@@ -140,6 +166,8 @@ pub struct SavedState {
     pub cells: Vec<Cell>,
     /// The soil the state was made with.
     pub soil: SoilGpu,
+    /// The vehicle's footprints when it was saved (empty for plates and rigs).
+    pub footprints: Vec<crate::footprint::Footprint>,
 }
 
 fn u64_at(b: &[u8], at: usize) -> u64 {
@@ -324,7 +352,27 @@ pub fn parse_state(bytes: &[u8]) -> Result<SavedState, String> {
             i / TILE_CELLS as usize
         ));
     }
+    if h.footprints.len() > 64 || h.footprints.iter().flatten().any(|v| !v.is_finite()) {
+        return Err("footprints: at most 64, every value finite".into());
+    }
+    let footprints = h
+        .footprints
+        .iter()
+        .map(|f| crate::footprint::Footprint {
+            cx: f[0],
+            cy: f[1],
+            cz: f[2],
+            cos_yaw: f[3],
+            sin_yaw: f[4],
+            cos_pitch: f[5],
+            sin_pitch: f[6],
+            half_len: f[7],
+            half_width: f[8],
+            ..Default::default()
+        })
+        .collect();
     Ok(SavedState {
+        footprints,
         scene: h.scene,
         spec: GridSpec {
             nx: h.nx,

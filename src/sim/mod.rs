@@ -262,6 +262,15 @@ impl Simulation {
     pub fn render(&mut self, req: &MapRequest) -> Result<RenderedMap, Error> {
         self.grid.render(req)
     }
+    /// The oblique 3-D view of the grid (see [`SoilGrid::view`]).
+    pub fn view(
+        &mut self,
+        req: &MapRequest,
+        view: &crate::view::ViewRequest,
+        fps: &[crate::footprint::Footprint],
+    ) -> Result<crate::view::ViewImage, Error> {
+        self.grid.view(req, view, fps)
+    }
     /// Every cell, read back (see [`SoilGrid::cells`]; tests, exports, small grids).
     pub fn cells(&mut self) -> Result<Vec<crate::grid::Cell>, Error> {
         self.grid.cells()

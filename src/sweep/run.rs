@@ -158,6 +158,7 @@ fn run_into(
                 progress: false,
                 section: None,
                 animation: None,
+                view: None,
             };
             crate::output::runs::vehicle(&mut sim, out, o)?;
         }

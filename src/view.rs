@@ -1,0 +1,251 @@
+//! The oblique 3-D view: a camera (azimuth, elevation, distance) looking at the centre of
+//! a region of the grid, the mesh the device pools from the cells (max-pooling of the
+//! field as `rut.png`, so no rut disappears), lit and coloured by the map's field, with
+//! the tracks' footprints as boxes; only the image comes back. The raster pipeline is
+//! `shaders/view.wgsl` on the GPU path.
+
+use bytemuck::{Pod, Zeroable};
+use glam::{Mat4, Vec3};
+
+use crate::footprint::Footprint;
+use crate::grid::GridSpec;
+use crate::render::{MapRequest, RenderParams};
+
+/// Largest mesh side (vertices); larger regions are pooled down to it.
+pub const MAX_MESH_SIDE: u32 = 1024;
+/// Default image size [px].
+pub const DEFAULT_VIEW_SIZE: (u32, u32) = (2000, 1200);
+/// Vertical field of view [deg].
+pub const FOV_Y_DEG: f32 = 30.0;
+
+/// Uniforms of `view.wgsl` (kept in sync with `struct ViewParams` there).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct ViewParams {
+    /// Clip from world (column-major).
+    pub view_proj: [[f32; 4]; 4],
+    /// Unit vector toward the light; w unused.
+    pub light: [f32; 4],
+    /// Mesh vertices along x.
+    pub mw: u32,
+    /// Mesh vertices along y.
+    pub mh: u32,
+    /// World x of vertex column 0 [m].
+    pub x0: f32,
+    /// World y of vertex row 0 (the +y edge) [m].
+    pub y_top: f32,
+    /// Vertex spacing along x [m].
+    pub dx: f32,
+    /// Vertex spacing along y [m].
+    pub dy: f32,
+    /// Vertical exaggeration.
+    pub exag: f32,
+    /// Field at the colormap's low end.
+    pub vmin: f32,
+    /// Field at its high end (≤ vmin: the field's maximum).
+    pub vmax: f32,
+    /// Field code.
+    pub field: u32,
+    /// Light without direction, 0…1.
+    pub ambient: f32,
+    /// Padding.
+    pub pad0: f32,
+}
+
+/// Where the camera is: `az` from +x toward +y, `el` above the horizon, `dist` from the
+/// region's centre.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Camera {
+    /// Azimuth of the camera seen from the target [deg].
+    pub az_deg: f32,
+    /// Elevation [deg], (0, 90].
+    pub el_deg: f32,
+    /// Distance [m]; `None`: far enough to see the whole region.
+    pub dist_m: Option<f32>,
+}
+
+impl Default for Camera {
+    fn default() -> Self {
+        Camera {
+            az_deg: -115.0,
+            el_deg: 30.0,
+            dist_m: None,
+        }
+    }
+}
+
+impl Camera {
+    /// Parse `AZ:EL:DIST` (DIST may be empty: automatic).
+    pub fn parse(s: &str) -> Result<Self, String> {
+        let bad = || {
+            format!("--camera {s}: expected AZ:EL:DIST in degrees and metres, EL in (0, 90], DIST > 0 or empty (e.g. -115:30:20)")
+        };
+        let p: Vec<&str> = s.split(':').collect();
+        if p.len() != 3 {
+            return Err(bad());
+        }
+        let az: f32 = p[0].trim().parse().map_err(|_| bad())?;
+        let el: f32 = p[1].trim().parse().map_err(|_| bad())?;
+        let dist = if p[2].trim().is_empty() {
+            None
+        } else {
+            Some(p[2].trim().parse::<f32>().map_err(|_| bad())?)
+        };
+        let dist_ok = dist.is_none_or(|d| d.is_finite() && d > 0.0 && d < 1e5);
+        if !(az.is_finite() && el > 0.0 && el <= 90.0 && dist_ok) {
+            return Err(bad());
+        }
+        Ok(Camera {
+            az_deg: az,
+            el_deg: el,
+            dist_m: dist,
+        })
+    }
+
+    /// The camera's position for `target` and the distance it uses for a region of
+    /// half-diagonal `radius` [m].
+    pub fn eye(&self, target: Vec3, radius: f32) -> Vec3 {
+        let d = self
+            .dist_m
+            .unwrap_or(radius / (0.5 * FOV_Y_DEG.to_radians()).tan() * 1.1);
+        let (az, el) = (self.az_deg.to_radians(), self.el_deg.to_radians());
+        target + d * Vec3::new(el.cos() * az.cos(), el.cos() * az.sin(), el.sin())
+    }
+
+    /// Clip from world: perspective (depth 0…1) times look-at; straight down the up
+    /// vector is the azimuth's direction turned a quarter back.
+    pub fn view_proj(&self, target: Vec3, radius: f32, aspect: f32) -> Mat4 {
+        let eye = self.eye(target, radius);
+        let d = (eye - target).length();
+        let up = if self.el_deg > 89.0 {
+            let az = self.az_deg.to_radians();
+            Vec3::new(-az.cos(), -az.sin(), 0.0)
+        } else {
+            Vec3::Z
+        };
+        let proj = Mat4::perspective_rh(
+            FOV_Y_DEG.to_radians(),
+            aspect,
+            d * 0.01,
+            d * 10.0 + radius * 4.0,
+        );
+        proj * Mat4::look_at_rh(eye, target, up)
+    }
+}
+
+/// The mesh for `req` on `g`: pooled pixels (one vertex each) and the view's uniforms
+/// without the camera (the caller sets `view_proj`).
+pub fn mesh(req: &MapRequest, g: &GridSpec) -> (RenderParams, ViewParams) {
+    let (_, _, nx, ny) = req.cell_region(g);
+    let k = (nx.max(ny) as f32 / MAX_MESH_SIDE as f32).max(1.0);
+    let mw = ((nx as f32 / k).round() as u32).clamp(2, MAX_MESH_SIDE);
+    let mh = ((ny as f32 / k).round() as u32).clamp(2, MAX_MESH_SIDE);
+    let pool = MapRequest {
+        size: Some((mw, mh)),
+        ..*req
+    }
+    .params(g);
+    let h = g.cell_m;
+    let (dx, dy) = (pool.px_x * h, pool.px_y * h);
+    let x0 = g.x0 + pool.ix0 as f32 * h + 0.5 * dx;
+    let y_top = g.y0 + (pool.iy0 + pool.ny) as f32 * h - 0.5 * dy;
+    let v = ViewParams {
+        mw,
+        mh,
+        x0,
+        y_top,
+        dx,
+        dy,
+        exag: req.exaggeration,
+        vmin: pool.vmin,
+        vmax: pool.vmax,
+        field: pool.field,
+        light: [0.0, 0.0, 1.0, 0.0],
+        ambient: 0.35,
+        ..Default::default()
+    };
+    (pool, v)
+}
+
+/// The region's centre (at the original surface, z = 0) and half-diagonal.
+pub fn target(v: &ViewParams) -> (Vec3, f32) {
+    let (w, h) = ((v.mw - 1) as f32 * v.dx, (v.mh - 1) as f32 * v.dy);
+    (
+        Vec3::new(v.x0 + 0.5 * w, v.y_top - 0.5 * h, 0.0),
+        0.5 * (w * w + h * h).sqrt(),
+    )
+}
+
+/// The light: from the camera's side, high (so ruts and berms cast their relief).
+pub fn light_from(cam: &Camera) -> [f32; 4] {
+    let az = (cam.az_deg + 40.0).to_radians();
+    let el = 55f32.to_radians();
+    let l = Vec3::new(el.cos() * az.cos(), el.cos() * az.sin(), el.sin()).normalize();
+    [l.x, l.y, l.z, 0.0]
+}
+
+/// Box edges (pairs of points, z before exaggeration) around each footprint: its contact
+/// rectangle at the track bottom and a box `height` above it.
+pub fn footprint_boxes(fps: &[Footprint], height: f32) -> Vec<[f32; 3]> {
+    let mut out = Vec::new();
+    for f in fps {
+        let (c, s) = (f.cos_yaw, f.sin_yaw);
+        let a = f.half_len * f.cos_pitch.abs();
+        let b = f.half_width;
+        let dz = f.half_len * f.sin_pitch;
+        let pts: Vec<[f32; 3]> = [(a, b, -dz), (-a, b, dz), (-a, -b, dz), (a, -b, -dz)]
+            .iter()
+            .map(|&(u, v, z)| [f.cx + u * c - v * s, f.cy + u * s + v * c, f.cz + z])
+            .collect();
+        for k in 0..4 {
+            let (p, q) = (pts[k], pts[(k + 1) % 4]);
+            let up = |x: [f32; 3]| [x[0], x[1], x[2] + height];
+            out.extend([p, q, up(p), up(q), p, up(p)]);
+        }
+    }
+    out
+}
+
+/// A rendered view: RGBA8 pixels row by row from the top.
+#[derive(Clone, Debug)]
+pub struct ViewImage {
+    /// Width [px].
+    pub width: u32,
+    /// Height [px].
+    pub height: u32,
+    /// RGBA8, 4 bytes a pixel.
+    pub rgba: Vec<u8>,
+    /// Field value at the colormap's low end.
+    pub vmin: f32,
+    /// At its high end.
+    pub vmax: f32,
+    /// Tallest berm in the region [m] (0: none).
+    pub berm_max: f32,
+}
+
+/// What to draw: camera, image size, light (default: high, from the camera's side).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ViewRequest {
+    /// The camera.
+    pub camera: Camera,
+    /// Image size [px].
+    pub size: (u32, u32),
+    /// Unit vector toward the light; `None`: [`light_from`] the camera.
+    pub light: Option<[f32; 3]>,
+    /// Height of the footprint boxes [m].
+    pub box_height_m: f32,
+}
+
+impl Default for ViewRequest {
+    fn default() -> Self {
+        ViewRequest {
+            camera: Camera::default(),
+            size: DEFAULT_VIEW_SIZE,
+            light: None,
+            box_height_m: 0.3,
+        }
+    }
+}
+
+/// Background of the view (sky), RGBA 0…1.
+pub const BACKGROUND: [f64; 4] = [0.93, 0.94, 0.96, 1.0];
