@@ -166,3 +166,39 @@ fn grid_forces_and_estimators_have_their_own_panels() {
         "the settle phase is shaded in every panel"
     );
 }
+
+/// Mirror images are judged per panel: tracks whose slips agree are merged in the slip
+/// panel even when their thrusts ripple apart (and are drawn apart in the force panel).
+#[test]
+fn mirror_images_are_judged_per_panel() {
+    let (h, mut rows) = series(0.0);
+    let c = h.iter().position(|x| x == "front_right.thrust_N").unwrap();
+    for (k, r) in rows.iter_mut().enumerate() {
+        r[c] *= 1.0 + 0.1 * (k % 2) as f64;
+    }
+    let panels = timeseries_panels(&h, &rows, &tracks());
+    let names = |title: &str| -> Vec<String> {
+        panels
+            .iter()
+            .find(|p| p.title.contains(title))
+            .unwrap()
+            .series
+            .iter()
+            .map(|(n, _)| n.clone())
+            .collect()
+    };
+    assert_eq!(
+        names("slip"),
+        ["front (left = right)", "rear (left = right)"]
+    );
+    let grid = names("the grid's");
+    assert!(
+        grid.contains(&"front_left thrust".to_string())
+            && grid.contains(&"front_right thrust".to_string()),
+        "{grid:?}"
+    );
+    assert!(
+        grid.contains(&"rear (left = right) thrust".to_string()),
+        "{grid:?}"
+    );
+}

@@ -29,14 +29,23 @@ fn mirror_name(t: &str) -> Option<String> {
     }
 }
 
-/// Whether every per-track column of `a` equals `b`'s within [`MIRROR_TOL`] of the
-/// column's scale (the lateral ones — yaw, roll — are not per-track columns).
-pub fn mirror_images(header: &[String], rows: &[Vec<f64>], a: &str, b: &str) -> bool {
+/// Whether the per-track columns `cols` (all of them when empty) of `a` equal `b`'s within
+/// [`MIRROR_TOL`] of the column's scale.
+pub fn mirror_images(
+    header: &[String],
+    rows: &[Vec<f64>],
+    a: &str,
+    b: &str,
+    cols: &[&str],
+) -> bool {
     let mut any = false;
     for (i, h) in header.iter().enumerate() {
         let Some(col) = h.strip_prefix(&format!("{a}.")) else {
             continue;
         };
+        if !cols.is_empty() && !cols.contains(&col) {
+            continue;
+        }
         let Some(j) = header.iter().position(|x| *x == format!("{b}.{col}")) else {
             return false;
         };
@@ -56,12 +65,23 @@ pub fn mirror_images(header: &[String], rows: &[Vec<f64>], a: &str, b: &str) -> 
     any
 }
 
-/// The tracks to draw, each with its label: a track whose mirror image agrees is drawn
-/// once, as "front (left = right)".
+/// The tracks to draw, each with its label: a track whose mirror image agrees (in every
+/// column; see [`drawn_tracks_for`]) is drawn once, as "front (left = right)".
 pub fn drawn_tracks(
     header: &[String],
     rows: &[Vec<f64>],
     tracks: &[String],
+) -> Vec<(String, String)> {
+    drawn_tracks_for(header, rows, tracks, &[])
+}
+
+/// [`drawn_tracks`] judged on the columns `cols` only (a panel's own): a symmetric run's
+/// sinkage and slip agree while its thrust ripples apart.
+pub fn drawn_tracks_for(
+    header: &[String],
+    rows: &[Vec<f64>],
+    tracks: &[String],
+    cols: &[&str],
 ) -> Vec<(String, String)> {
     let mut out = Vec::new();
     let mut skip: Vec<String> = Vec::new();
@@ -70,7 +90,7 @@ pub fn drawn_tracks(
             continue;
         }
         match mirror_name(t) {
-            Some(m) if tracks.contains(&m) && mirror_images(header, rows, t, &m) => {
+            Some(m) if tracks.contains(&m) && mirror_images(header, rows, t, &m, cols) => {
                 let base = t
                     .replace("_left", "")
                     .replace("left_", "")
@@ -108,15 +128,15 @@ pub fn timeseries_panels(header: &[String], rows: &[Vec<f64>], tracks: &[String]
             .collect(),
         shade: shade.clone(),
     };
-    let drawn = drawn_tracks(header, rows, tracks);
+    let drawn = |cols: &[&str]| drawn_tracks_for(header, rows, tracks, cols);
     let per = |suffix: &str| {
-        drawn
+        drawn(&[suffix])
             .iter()
             .map(|(t, label)| (label.clone(), format!("{t}.{suffix}")))
             .collect::<Vec<_>>()
     };
     let mut sink = Vec::new();
-    for (t, label) in &drawn {
+    for (t, label) in &drawn(&["sinkage_front_m", "sinkage_rear_m"]) {
         sink.push((format!("{label} front"), format!("{t}.sinkage_front_m")));
         sink.push((format!("{label} rear"), format!("{t}.sinkage_rear_m")));
     }
@@ -130,7 +150,7 @@ pub fn timeseries_panels(header: &[String], rows: &[Vec<f64>], tracks: &[String]
         ("internal".to_string(), "R_internal_N".to_string()),
         ("water drag".to_string(), "R_water_N".to_string()),
     ];
-    for (t, label) in &drawn {
+    for (t, label) in &drawn(&["thrust_N", "R_grid_N"]) {
         grid.push((format!("{label} thrust"), format!("{t}.thrust_N")));
         grid.push((format!("{label} resistance"), format!("{t}.R_grid_N")));
     }
@@ -138,7 +158,7 @@ pub fn timeseries_panels(header: &[String], rows: &[Vec<f64>], tracks: &[String]
         "drawbar pull (estimators)".to_string(),
         "drawbar_N".to_string(),
     )];
-    for (t, label) in &drawn {
+    for (t, label) in &drawn(&["R_compaction_N", "R_bulldozing_N"]) {
         est.push((format!("{label} compaction"), format!("{t}.R_compaction_N")));
         est.push((format!("{label} bulldozing"), format!("{t}.R_bulldozing_N")));
     }
