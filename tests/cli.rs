@@ -364,7 +364,7 @@ fn every_scene_smoke_runs() {
             for f in ["timeseries.csv", "summary.json", "rut.png"] {
                 assert!(out.join(f).exists(), "{name}: {f} missing");
             }
-            assert_plot(&out.join("timeseries.png"), 1400, 1600, 5);
+            assert_plot(&out.join("timeseries.png"), 1500, 1900, 6);
             let s: serde_json::Value =
                 serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
                     .unwrap();
