@@ -139,27 +139,7 @@ pub fn layout_for(
 
 /// The wgpu layout for `bindings` (compute stage only).
 pub fn layout(device: &wgpu::Device, label: &str, bindings: &[Binding]) -> wgpu::BindGroupLayout {
-    let entries: Vec<wgpu::BindGroupLayoutEntry> = bindings
-        .iter()
-        .map(|x| wgpu::BindGroupLayoutEntry {
-            binding: x.binding,
-            visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Buffer {
-                ty: match x.slot {
-                    Slot::Uniform => wgpu::BufferBindingType::Uniform,
-                    Slot::StorageRead => wgpu::BufferBindingType::Storage { read_only: true },
-                    Slot::StorageReadWrite => wgpu::BufferBindingType::Storage { read_only: false },
-                },
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
-            count: None,
-        })
-        .collect();
-    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-        label: Some(label),
-        entries: &entries,
-    })
+    layout_for(device, label, bindings, wgpu::ShaderStages::COMPUTE)
 }
 
 /// A bind group for `bindings` from buffers given by WGSL variable name. A name the
