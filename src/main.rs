@@ -116,19 +116,6 @@ impl MapArgs {
     }
 }
 
-fn view_caption(scene: &str, req: &MapRequest, v: &rutgrid::view::ViewRequest) -> String {
-    let (title, _) = req.field.label();
-    let c = v.camera;
-    let dist = c
-        .dist_m
-        .map(|d| format!(", {d} m away"))
-        .unwrap_or_default();
-    format!(
-        "{scene}: {title}, vertical exaggeration ×{}, camera azimuth {}° elevation {}°{dist}",
-        req.exaggeration, c.az_deg, c.el_deg
-    )
-}
-
 #[derive(Subcommand)]
 enum Cmd {
     /// Run a vehicle scene: timeseries.csv, summary.json, rut.png, timeseries.png.
@@ -482,22 +469,13 @@ fn run(cmd: &Cmd) -> Result<()> {
             let view = map.view_request()?;
             let st = output::state::load_state(state)?;
             match &view {
-                Some(v) => {
-                    let mut grid = rutgrid::SoilGrid::new(
-                        st.spec,
-                        st.soil,
-                        &st.surface,
-                        adapter::open_kernels(c.adapter)?,
-                    )?;
-                    grid.load_tiles(&st.table, &st.cells)?;
-                    let img = grid.view(&req, v, &st.footprints)?;
-                    output::picture::write_view_png(
-                        out,
-                        &img,
-                        req.field,
-                        &view_caption(&st.scene, &req, v),
-                    )?;
-                }
+                Some(v) => output::state::write_state_view(
+                    &st,
+                    adapter::open_kernels(c.adapter)?,
+                    &req,
+                    v,
+                    out,
+                )?,
                 None => {
                     let img =
                         output::state::render_state(&st, adapter::open_kernels(c.adapter)?, &req)?;

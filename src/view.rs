@@ -249,3 +249,17 @@ impl Default for ViewRequest {
 
 /// Background of the view (sky), RGBA 0…1.
 pub const BACKGROUND: [f64; 4] = [0.93, 0.94, 0.96, 1.0];
+
+/// The line above a view: scene, field, exaggeration and camera.
+pub fn caption(scene: &str, req: &MapRequest, v: &ViewRequest) -> String {
+    let (title, _) = req.field.label();
+    let c = v.camera;
+    let dist = c
+        .dist_m
+        .map(|d| format!(", {d} m away"))
+        .unwrap_or_default();
+    format!(
+        "{scene}: {title}, vertical exaggeration ×{}, camera azimuth {}° elevation {}°{dist}",
+        req.exaggeration, c.az_deg, c.el_deg
+    )
+}

@@ -640,13 +640,9 @@ impl State {
 fn load_state(py: Python<'_>, path: PathBuf) -> PyResult<State> {
     py.detach(|| {
         let saved = rutgrid::output::state::load_state(&path)?;
-        let mut grid = rutgrid::SoilGrid::new(
-            saved.spec,
-            saved.soil,
-            &saved.surface,
-            Box::new(rutgrid::cpu::CpuKernels::default()),
-        )?;
-        grid.load_tiles(&saved.table, &saved.cells)?;
+        // The fields are read on the host: the CPU twins hold the state's tiles.
+        let grid =
+            rutgrid::output::state::grid_of(&saved, Box::new(rutgrid::cpu::CpuKernels::default()))?;
         Ok(State {
             grid: Mutex::new(grid),
             saved,

@@ -163,15 +163,7 @@ pub fn vehicle(sim: &mut Simulation, out: &Path, o: RunOutputs) -> Result<Done, 
             None => Vec::new(),
         };
         let img = sim.view(&o.map, v, &fps)?;
-        let (title, _) = o.map.field.label();
-        let c = v.camera;
-        let caption = format!(
-            "{}: {title}, vertical exaggeration ×{}, camera azimuth {}° elevation {}°",
-            sim.params().name,
-            o.map.exaggeration,
-            c.az_deg,
-            c.el_deg
-        );
+        let caption = crate::view::caption(&sim.params().name, &o.map, v);
         super::picture::write_view_png(&out.join("view.png"), &img, o.map.field, &caption)?;
     }
     let tracks: Vec<String> = match sim.body() {

@@ -404,13 +404,32 @@ fn first_line(s: &str) -> String {
     s.lines().next().unwrap_or("").chars().take(200).collect()
 }
 
+/// The saved state's grid on `kernels`, its stored tiles loaded.
+pub fn grid_of(st: &SavedState, kernels: Box<dyn Kernels>) -> Result<SoilGrid, Error> {
+    let mut grid = SoilGrid::new(st.spec, st.soil, &st.surface, kernels)?;
+    grid.load_tiles(&st.table, &st.cells)?;
+    Ok(grid)
+}
+
 /// Render a saved state on `kernels` (the state's grid, stored tiles loaded).
 pub fn render_state(
     st: &SavedState,
     kernels: Box<dyn Kernels>,
     req: &MapRequest,
 ) -> Result<RenderedMap, Error> {
-    let mut grid = SoilGrid::new(st.spec, st.soil, &st.surface, kernels)?;
-    grid.load_tiles(&st.table, &st.cells)?;
-    grid.render(req)
+    grid_of(st, kernels)?.render(req)
+}
+
+/// Draw a saved state's oblique view (with the footprints it saved) on `kernels` and
+/// write it to `path`.
+pub fn write_state_view(
+    st: &SavedState,
+    kernels: Box<dyn Kernels>,
+    req: &MapRequest,
+    view: &crate::view::ViewRequest,
+    path: &Path,
+) -> Result<(), Error> {
+    let img = grid_of(st, kernels)?.view(req, view, &st.footprints)?;
+    let caption = crate::view::caption(&st.scene, req, view);
+    super::picture::write_view_png(path, &img, req.field, &caption)
 }
