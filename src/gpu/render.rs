@@ -81,14 +81,10 @@ impl GpuKernels {
         self.render_bufs.as_mut().expect("set above")
     }
 
-    /// Render a map of the stored tiles (`table`: tile id → slot) with colormap `lut`.
-    pub(super) fn render_map(
-        &mut self,
-        p: &RenderParams,
-        table: &[u32],
-        lut: &[u32],
-        soil: &SoilGpu,
-    ) -> Result<RenderedMap, Error> {
+    /// Upload `pool`'s inputs (params, soil, slot table, colormap, a cleared range) and
+    /// make sure the cached bind groups see the current cell buffer: what the map and the
+    /// oblique view both start from.
+    fn prepare_pool(&mut self, p: &RenderParams, table: &[u32], lut: &[u32], soil: &SoilGpu) {
         let px = (p.out_w * p.out_h) as u64;
         self.render_buffers(table.len(), px);
         let cells = self.cells.clone();
@@ -129,7 +125,25 @@ impl GpuKernels {
             );
             b.groups = Some((cells.clone(), g_pool, g_render));
         }
-        let (_, g_pool, g_render) = b.groups.as_ref().expect("built above");
+    }
+
+    /// Render a map of the stored tiles (`table`: tile id → slot) with colormap `lut`.
+    pub(super) fn render_map(
+        &mut self,
+        p: &RenderParams,
+        table: &[u32],
+        lut: &[u32],
+        soil: &SoilGpu,
+    ) -> Result<RenderedMap, Error> {
+        let px = (p.out_w * p.out_h) as u64;
+        self.prepare_pool(p, table, lut, soil);
+        let (device, queue) = (self.device.clone(), self.queue.clone());
+        let (pool_pipe, render_pipe) = (&self.pipes.pool, &self.pipes.render);
+        let b = self
+            .render_bufs
+            .as_ref()
+            .expect("allocated by prepare_pool");
+        let (_, g_pool, g_render) = b.groups.as_ref().expect("built by prepare_pool");
         let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("render"),
         });
@@ -295,35 +309,19 @@ impl GpuKernels {
         lines: &[[f32; 3]],
         size: (u32, u32),
     ) -> Result<crate::view::ViewImage, Error> {
-        let px = (pool.out_w * pool.out_h) as u64;
-        self.render_buffers(table.len(), px);
+        self.prepare_pool(pool, table, lut, soil);
         if self.view.is_none() {
             self.view = Some(view_state(&self.device));
         }
-        let cells = self.cells.clone();
         let (device, queue) = (self.device.clone(), self.queue.clone());
         let pool_pipe = &self.pipes.pool;
         let vs = self.view.as_ref().expect("built above");
-        let b = self.render_bufs.as_mut().expect("allocated above");
-        queue.write_buffer(&b.params, 0, bytemuck::bytes_of(pool));
-        queue.write_buffer(&b.soil, 0, bytemuck::bytes_of(soil));
-        queue.write_buffer(&b.table, 0, bytemuck::cast_slice(table));
-        queue.write_buffer(&b.lut, 0, bytemuck::cast_slice(lut));
-        queue.write_buffer(&b.range, 0, &[0u8; 16]);
+        let b = self
+            .render_bufs
+            .as_ref()
+            .expect("allocated by prepare_pool");
+        let (_, g_pool, _) = b.groups.as_ref().expect("built by prepare_pool");
         queue.write_buffer(&vs.params, 0, bytemuck::bytes_of(v));
-        let g_pool = bind::group(
-            &device,
-            &pool_pipe.layout,
-            pool_pipe.bindings,
-            &[
-                ("R", &b.params),
-                ("table", &b.table),
-                ("cells", &cells),
-                ("pooled", &b.pooled),
-                ("range", &b.range),
-                ("S", &b.soil),
-            ],
-        );
         let g_view = bind::group(
             &device,
             &vs.layout,
@@ -389,7 +387,7 @@ impl GpuKernels {
                 timestamp_writes: None,
             });
             pass.set_pipeline(&pool_pipe.pipeline);
-            pass.set_bind_group(0, &g_pool, &[]);
+            pass.set_bind_group(0, g_pool, &[]);
             pass.dispatch_workgroups(pool.out_w.div_ceil(8), pool.out_h.div_ceil(8), 1);
         }
         {
