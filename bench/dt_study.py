@@ -10,7 +10,8 @@ A mean agrees when |m(dt) - m(ref)| <= 0.5 % of max(|m(ref)|, floor): the floor 
 quantities whose mean is near zero in a symmetric run (lateral offset, roll, yaw, the
 grid's net drawbar) from being judged by their relative round-off. Floors, by unit:
 forces 1 % of the vehicle's total mean normal load, torques that force times 0.1 m,
-angles 1 degree, lengths and sinkages 1 cm, slips 0.001, times 1 s.
+powers that force times 0.1 m/s, angles 1 degree, yaw rates 0.1 degree/s, lengths and
+sinkages 1 cm, slips 0.001, the tractive efficiency 0.05, times 1 s.
 Writes DIR/dt_study.json and prints a table (Markdown). Needs the release binary
 (cargo build --release).
 """
@@ -42,6 +43,14 @@ def floor_of(key, load_n):
         return 0.001 * load_n
     if leaf.endswith("_deg"):
         return 1.0
+    if leaf.endswith("_dps"):
+        return 0.1
+    if leaf.endswith("_W"):
+        return 0.01 * load_n * 0.1
+    if leaf == "tractive_efficiency":
+        # The drawbar force's floor times the speed over the input power (about 0.08 for
+        # the Xia vehicle): a near-zero drawbar makes a near-zero efficiency.
+        return 0.05
     if leaf.endswith("_m"):
         return 1e-2
     if leaf == "slip":

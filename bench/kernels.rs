@@ -10,7 +10,12 @@
 //! - `RUTGRID_BENCH_SCENE_S` — simulated seconds of the whole-scene runs of
 //!   `scenes/xia2023_four_track.toml` at 2 cm and 1 cm (default 45, the scene's own;
 //!   0 skips them);
-//! - `RUTGRID_BENCH_SCENE_CELLS` — their cell sizes (default `0.02,0.01`).
+//! - `RUTGRID_BENCH_SCENE_CELLS` — their cell sizes (default `0.02,0.01`);
+//! - `RUTGRID_BENCH_TERRAIN` — `0` skips the terrain-length cases.
+//!
+//! Backends: `gpu` (the adapter), `cpu_twin` (the CPU twin on one core, the yardstick the
+//! speedups divide by) and `cpu_twin_all_cores` (the twin's tiles over every core, as
+//! `--adapter cpu` runs).
 //!
 //! The adapter is chosen as by `--adapter auto` (`WGPU_BACKEND`, `WGPU_ADAPTER_NAME`
 //! honoured), so the same command runs unchanged on a hardware GPU.
@@ -264,7 +269,13 @@ fn gpu(ctx: &adapter::GpuContext) -> Box<dyn Kernels> {
     Box::new(ctx.kernels().expect("kernels"))
 }
 
+/// The CPU twin on one core: the yardstick for the GPU path.
 fn cpu() -> Box<dyn Kernels> {
+    Box::new(CpuKernels::with_threads(1))
+}
+
+/// The CPU twin on every core (`--adapter cpu`).
+fn cpu_all() -> Box<dyn Kernels> {
     Box::new(CpuKernels::default())
 }
 
@@ -274,6 +285,7 @@ fn main() {
     let budget = env_f64("RUTGRID_BENCH_SECONDS", 2.0);
     let scene_s = env_f64("RUTGRID_BENCH_SCENE_S", 45.0);
     let scene_cells = env_list("RUTGRID_BENCH_SCENE_CELLS", "0.02,0.01");
+    let terrain = env_f64("RUTGRID_BENCH_TERRAIN", 1.0) != 0.0;
     let ctx = adapter::open(AdapterChoice::Auto).expect("adapter");
     let mut results = Vec::new();
     let mut speedups = Vec::new();
@@ -284,6 +296,7 @@ fn main() {
     for &c in &cells {
         let g = kernel_case("gpu", gpu(&ctx), c, budget);
         let t = kernel_case("cpu_twin", cpu(), c, budget);
+        let a = kernel_case("cpu_twin_all_cores", cpu_all(), c, budget);
         speedups.push(json!({
             "cell_m": c,
             "gpu_over_cpu_twin_speedup_evaluate": t["evaluate_s"].as_f64().unwrap() / g["evaluate_s"].as_f64().unwrap(),
@@ -291,14 +304,19 @@ fn main() {
         }));
         emit(g, &mut results);
         emit(t, &mut results);
+        emit(a, &mut results);
     }
-    for len in [10.0f32, 100.0, 1000.0] {
+    for len in [10.0f32, 100.0, 1000.0].into_iter().filter(|_| terrain) {
         emit(terrain_case("gpu", gpu(&ctx), len), &mut results);
         emit(terrain_case("cpu_twin", cpu(), len), &mut results);
     }
     if scene_s > 0.0 {
         for &c in &scene_cells {
             emit(scene_case("gpu", gpu(&ctx), c, scene_s), &mut results);
+            emit(
+                scene_case("cpu_twin_all_cores", cpu_all(), c, scene_s),
+                &mut results,
+            );
         }
     }
     let step_at = |len: f32, backend: &str| {

@@ -35,6 +35,11 @@ fn contribution(fp: Footprint, e: Eval) -> array<f32, NCOMP> {
     }
     let fs = dir * (e.tau * e.area * inv_nz * fp.shear_width_factor);
     let uh = vec3<f32>(fp.cos_yaw, fp.sin_yaw, 0.0);
+    // The shear force's magnitude and where along the track it acts, for the vehicle's
+    // implicit step (src/vehicle/implicit.rs).
+    let smag = e.tau * e.area * inv_nz * fp.shear_width_factor;
+    o[W_SHEAR_FORCE] = smag;
+    o[W_SHEAR_MOMENT] = smag * e.d;
     var f = fn_ + fs;
     var m = cross(e.rel, f);
     if (BULLDOZING && S.bulldozing == BULLDOZING_PASSIVE) {
@@ -129,6 +134,28 @@ fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
             cells[at] = released(S, cells[at]);
         }
     }
+    // The tile's first two footprints (its lowest mask bits) sum in registers and are
+    // written once per row; any further ones (footprints whose boxes share a tile) add to
+    // their row partial in storage. On the software adapter every storage access is a
+    // per-lane loop, and a loop with no trip, unlike an `if`, is skipped: the common tile
+    // pays for neither. Each sum adds the same values in the same (column) order as the
+    // twin's `accumulate`; the other footprints' cells add exact zeros.
+    let live = mask & ((1u << P.n_fp) - 1u);
+    let ka = firstTrailingBit(live);
+    let kb = firstTrailingBit(live & (live - 1u));
+    let rest = select(0u, 1u, countOneBits(live) > 2u);
+    var a0 = vec4<f32>(0.0);
+    var a1 = vec4<f32>(0.0);
+    var a2 = vec4<f32>(0.0);
+    var a3 = vec4<f32>(0.0);
+    var a4 = vec4<f32>(0.0);
+    var a5 = vec4<f32>(0.0);
+    var b0 = vec4<f32>(0.0);
+    var b1 = vec4<f32>(0.0);
+    var b2 = vec4<f32>(0.0);
+    var b3 = vec4<f32>(0.0);
+    var b4 = vec4<f32>(0.0);
+    var b5 = vec4<f32>(0.0);
     for (var col = c0; col < c1; col++) {
         let ix = tx * TILE + col;
         let li = row * TILE + col;
@@ -138,7 +165,7 @@ fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
         var o: array<f32, NCOMP>;
         var own = MAX_FP;
         if (best.e.hit) {
-            o = contribution(fps[best.k], best.e);
+            o = contribution(best.fp, best.e);
             own = best.k;
         } else if (FLOW && S.flow_fraction > 0.0 && !best.e.engaged) {
             // A cell of a footprint's deposit band: it counts toward the band's area.
@@ -149,16 +176,56 @@ fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
             }
         }
         // Fused step: this cell is evaluated once and committed here (by its row's
-        // invocation only, so reading and writing in place is race-free).
+        // invocation only, so reading and writing in place is race-free); one store.
         if (FUSED) {
+            var nc = released(S, c);
             if (best.e.engaged) {
-                cells[slot * TILE_CELLS + li] = committed(S, fps[best.k], c, best.e);
-            } else {
-                cells[slot * TILE_CELLS + li] = released(S, c);
+                nc = committed(S, best.fp, c, best.e);
+            }
+            cells[slot * TILE_CELLS + li] = nc;
+        }
+        let v0 = vec4<f32>(o[0], o[1], o[2], o[3]);
+        let v1 = vec4<f32>(o[4], o[5], o[6], o[7]);
+        let v2 = vec4<f32>(o[8], o[9], o[10], o[11]);
+        let v3 = vec4<f32>(o[12], o[13], o[14], o[15]);
+        let v4 = vec4<f32>(o[16], o[17], o[18], o[19]);
+        let v5 = vec4<f32>(o[20], o[21], o[22], o[23]);
+        let wa = select(0.0, 1.0, own == ka);
+        let wb = select(0.0, 1.0, own == kb);
+        a0 = a0 + v0 * wa;
+        a1 = a1 + v1 * wa;
+        a2 = a2 + v2 * wa;
+        a3 = vec4<f32>(a3.x + v3.x * wa, max(a3.y, v3.y * wa), a3.z + v3.z * wa, a3.w + v3.w * wa);
+        a4 = a4 + v4 * wa;
+        a5 = a5 + v5 * wa;
+        b0 = b0 + v0 * wb;
+        b1 = b1 + v1 * wb;
+        b2 = b2 + v2 * wb;
+        b3 = vec4<f32>(b3.x + v3.x * wb, max(b3.y, v3.y * wb), b3.z + v3.z * wb, b3.w + v3.w * wb);
+        b4 = b4 + v4 * wb;
+        b5 = b5 + v5 * wb;
+        for (var r = 0u; r < rest; r++) {
+            if (own < MAX_FP && own != ka && own != kb) {
+                accumulate(base + own * NVEC, o);
             }
         }
-        if (own < MAX_FP) {
-            accumulate(base + own * NVEC, o);
-        }
+    }
+    if (ka < MAX_FP) {
+        let at = base + ka * NVEC;
+        partials[at] = a0;
+        partials[at + 1u] = a1;
+        partials[at + 2u] = a2;
+        partials[at + 3u] = a3;
+        partials[at + 4u] = a4;
+        partials[at + 5u] = a5;
+    }
+    if (kb < MAX_FP) {
+        let at = base + kb * NVEC;
+        partials[at] = b0;
+        partials[at + 1u] = b1;
+        partials[at + 2u] = b2;
+        partials[at + 3u] = b3;
+        partials[at + 4u] = b4;
+        partials[at + 5u] = b5;
     }
 }

@@ -48,8 +48,8 @@ const W_RUT_Z1: u32 = 18u;         // Σ area·z1s over those: the earlier passe
 const W_PASSIVE: u32 = 19u;        // passive earth pressure force along the track axis [N]
 const W_DISPLACED: u32 = 20u;      // volume pushed below the compression front this step [m³]
 const W_RING_AREA: u32 = 21u;      // area of the cells that receive this footprint's flow [m²]
-const W_SPARE0: u32 = 22u;         // unused (the sums travel as vec4s)
-const W_SPARE1: u32 = 23u;
+const W_SHEAR_FORCE: u32 = 22u;    // Σ |shear force| [N] (the vehicle's implicit step)
+const W_SHEAR_MOMENT: u32 = 23u;   // Σ |shear force|·d [N·m] (d along the track from its centre)
 
 // Pipeline-overridable feature switches (kept in sync with `Features` in src/gpu/mod.rs):
 // the GPU path sets them from the soil record and the footprints when it creates the
@@ -206,7 +206,9 @@ struct Footprint {
     belt_phase: f32,    // belt travel [m]: grousers sit where (x' + phase) mod pitch < t
     trap_len: f32,      // length of each raised end of a trapezoid lower run [m]; 0 = straight
     trap_rise: f32,     // rise of the lower run at its ends [m]
-    pad0: f32,
+    pad0: f32,          // 128 bytes: a uniform array's stride is a multiple of 16
+    pad1: f32,
+    pad2: f32,
 }
 
 // Result of evaluating one cell against one footprint.

@@ -5,7 +5,9 @@
 
 @group(0) @binding(0) var<uniform> P: DispatchParams;
 @group(0) @binding(1) var<uniform> S: Soil;
-@group(0) @binding(2) var<storage, read> fps: array<Footprint>;
+// A uniform, not a storage buffer: the software adapter reads a storage buffer lane by
+// lane (with a bounds check each) even at a uniform index, a uniform at one once.
+@group(0) @binding(2) var<uniform> fps: array<Footprint, MAX_FP>;
 @group(0) @binding(3) var<storage, read> tiles: array<vec2<u32>>;
 @group(0) @binding(4) var<storage, read_write> cells: array<Cell>;
 
@@ -13,6 +15,7 @@
 struct Best {
     e: Eval,
     k: u32,
+    fp: Footprint, // fps[k], kept so no caller reads fps at a per-cell index
 }
 
 // Columns [x, y) of the tile row at height y (tile column tx) that a footprint in `mask`
@@ -61,10 +64,12 @@ fn best_footprint(c: Cell, x: f32, y: f32, mask: u32) -> Best {
     while (m != 0u) {
         let k = firstTrailingBit(m);
         m = m & (m - 1u);
-        let e = eval_cell(S, fps[k], c, x, y, P.cell_m, P.dt_s);
+        let fp = fps[k];
+        let e = eval_cell(S, fp, c, x, y, P.cell_m, P.dt_s);
         if ((e.hit && (!best.e.hit || e.bottom < best.e.bottom)) || (e.engaged && !best.e.engaged)) {
             best.e = e;
             best.k = k;
+            best.fp = fp;
         }
     }
     return best;

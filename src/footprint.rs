@@ -69,8 +69,12 @@ pub struct Footprint {
     pub trap_len: f32,
     /// Rise of the lower run at its ends [m].
     pub trap_rise: f32,
-    /// Padding.
+    /// Padding (the struct is 128 bytes: a uniform array's stride is a multiple of 16).
     pub pad0: f32,
+    /// Padding.
+    pub pad1: f32,
+    /// Padding.
+    pub pad2: f32,
 }
 
 /// Geometry of a footprint in its own frame.
@@ -172,6 +176,8 @@ impl Footprint {
             trap_len: shape.trapezoid.map_or(0.0, |t| t.0.min(0.5 * l)),
             trap_rise: shape.trapezoid.map_or(0.0, |t| t.1),
             pad0: 0.0,
+            pad1: 0.0,
+            pad2: 0.0,
         }
     }
 

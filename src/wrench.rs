@@ -53,10 +53,10 @@ pub const W_PASSIVE: usize = 19;
 pub const W_DISPLACED: usize = 20;
 /// Area of the cells that receive this footprint's soil flow [m²].
 pub const W_RING_AREA: usize = 21;
-/// Unused (the sums travel as vec4s).
-pub const W_SPARE0: usize = 22;
-/// Unused.
-pub const W_SPARE1: usize = 23;
+/// Σ |shear force| over the cells [N] (for the vehicle's implicit step).
+pub const W_SHEAR_FORCE: usize = 22;
+/// Σ |shear force|·d over the cells [N·m], d the along-track distance from the centre.
+pub const W_SHEAR_MOMENT: usize = 23;
 
 /// Soil forces on one footprint, summed over its cells (world frame).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -97,6 +97,11 @@ pub struct Wrench {
     pub displaced: f32,
     /// Area of the cells receiving this footprint's soil flow [m²].
     pub ring_area: f32,
+    /// Σ |shear force| over the cells [N] (≥ |thrust|: the shear force in every direction).
+    pub shear_force: f32,
+    /// Σ |shear force|·d [N·m], d the cell's along-track distance from the footprint
+    /// centre (> 0 toward the front): shear_moment/shear_force is where the shear acts.
+    pub shear_moment: f32,
 }
 
 impl Wrench {
@@ -121,12 +126,14 @@ impl Wrench {
                 self.passive_along,
                 self.displaced,
                 self.ring_area,
+                self.shear_force,
+                self.shear_moment,
             ]
             .iter()
             .all(|v| v.is_finite())
     }
 
-    /// Decode one footprint's 16 reduced components.
+    /// Decode one footprint's reduced components.
     pub fn from_slots(s: &[f32]) -> Self {
         Wrench {
             force: Vec3::new(s[W_FX], s[W_FY], s[W_FZ]),
@@ -147,6 +154,8 @@ impl Wrench {
             passive_along: s[W_PASSIVE],
             displaced: s[W_DISPLACED],
             ring_area: s[W_RING_AREA],
+            shear_force: s[W_SHEAR_FORCE],
+            shear_moment: s[W_SHEAR_MOMENT],
         }
     }
     /// Total vertical normal force [N].

@@ -696,8 +696,16 @@ fn run_animate_writes_a_gif_of_the_stated_frames() {
         &["--animate", "/tmp/x.gif", "--animate-every", "0"],
         "allowed > 0 seconds",
     );
+    // A frame is at most one per step: 1 ms frames of 2 ms steps over 1.6 s are 800.
     bad(
-        &["--animate", "/tmp/x.gif", "--animate-every", "0.001"],
+        &[
+            "--animate",
+            "/tmp/x.gif",
+            "--animate-every",
+            "0.001",
+            "--set",
+            "sim.dt_s=0.002",
+        ],
         "at most 300",
     );
     bad(

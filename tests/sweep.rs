@@ -38,7 +38,7 @@ fn sweep_file(d: &Path, duration: &str, axes: &str) -> PathBuf {
         r#"name = "test"
 scene = "{}"
 command = "run"
-set = ["terrain.cell_m=0.08", "terrain.size_m=[12.0, 3.2]", "sim.settle_s=0.4",
+set = ["terrain.cell_m=0.08", "terrain.size_m=[12.0, 3.2]", "sim.settle_s=0.4", "sim.dt_s=0.004",
        "sim.duration_s={duration}", "report.window_s=[0.2, 0.6]"]
 {axes}
 "#,
@@ -210,6 +210,7 @@ fn plan_refuses_a_bad_point_or_file() {
 /// results as runs that were never interrupted. A point whose run fails records why.
 #[test]
 fn a_killed_point_reruns_alone_and_failures_are_recorded() {
+    // Point 2 (6 s at dt 4 ms, 1600 steps) must still be running 1.5 s after it starts.
     let d = dir("kill");
     let axes = "[[axis]]\nkey = \"sim.duration_s\"\nvalues = [0.6, 0.6, 6.0, 0.6]\n";
     let f = sweep_file(&d, "0.6", axes);

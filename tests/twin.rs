@@ -163,6 +163,8 @@ fn compare_wrenches(case: &str, g: &[Wrench], c: &[Wrench]) {
                 c.ring_area,
                 c.ring_area.max(c.area),
             ),
+            ("shear_force", g.shear_force, c.shear_force, fscale),
+            ("shear_moment", g.shear_moment, c.shear_moment, mscale),
         ];
         for (name, a, b, scale) in pairs {
             assert!(
@@ -244,6 +246,7 @@ fn run_both(
     let mut grids: Vec<SoilGrid> = vec![
         flat_grid(spec, soil, gpu_kernels()),
         flat_grid(spec, soil, cpu_kernels()),
+        flat_grid(spec, soil, gpu_kernels_device_reduce()),
     ];
     let mut w = Vec::new();
     let mut out = Vec::new();
@@ -266,9 +269,12 @@ fn run_both(
     compare_wrenches(&format!("{case} step 1"), &w[0], &w[2]);
     compare_wrenches(&format!("{case} step 2"), &w[1], &w[3]);
     compare_cells(case, &spec, &out[0], &out[1], cells);
+    // The reduction on the device (reduce.wgsl) sums in the same order as on the host.
+    compare_wrenches(&format!("{case} step 1, device reduce"), &w[4], &w[2]);
+    compare_wrenches(&format!("{case} step 2, device reduce"), &w[5], &w[3]);
     let mut both = w[2].clone();
     both.extend_from_slice(&w[3]);
-    (both, out.pop().unwrap())
+    (both, out.swap_remove(1))
 }
 
 #[test]
@@ -454,7 +460,7 @@ fn gpu_matches_cpu_twin_over_many_tiles() {
         },
     );
     let mut out = Vec::new();
-    for k in [gpu_kernels(), cpu_kernels()] {
+    for k in [gpu_kernels(), cpu_kernels(), gpu_kernels_device_reduce()] {
         let mut g = flat_grid(spec, xia_soil(), k);
         let w = g.evaluate(&[fp], 0.0).unwrap();
         assert!(
@@ -466,6 +472,9 @@ fn gpu_matches_cpu_twin_over_many_tiles() {
     }
     let (gw, cw) = (out[0], out[1]);
     assert_eq!(gw.cells, cw.cells);
+    // The device reduction (two passes, no loop over 65 535 trips) sums every row too.
+    assert_eq!(out[2].cells, cw.cells);
+    assert!((out[2].force.z - cw.force.z).abs() <= 1e-5 * cw.force.z);
     assert!(
         (gw.force.z - cw.force.z).abs() <= 1e-5 * cw.force.z,
         "{gw:?} vs {cw:?}"

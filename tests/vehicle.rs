@@ -361,3 +361,80 @@ fn hinge_height_sets_the_lever_of_the_ground_forces() {
     eprintln!("front hinge angle: {default:.3}° at the default 0.2005 m, {high:.3}° at 0.6 m");
     assert!(high > default + 0.1, "{high} vs {default}");
 }
+
+/// The time step (README "The time step"): with the tracks' sideways shear taken
+/// implicitly (src/vehicle/implicit.rs), the Xia scene's dt = 0.1 s / 13 ≈ 7.7 ms gives the
+/// dt = 2 ms answer: the mean slips, speed and pitch over a window past the rear tracks'
+/// transient. Tolerances: 2 % on slips (the dt study's 45 s runs at 2 cm and 1 cm agree to
+/// 0.7 %; these 20 s runs at 4 cm carry more of the transient), 0.2 % on speed. Explicitly
+/// (as before) an 8 ms run at 2 cm chattered in yaw every other step and its front slip
+/// came out 75 % high. In a skid-steer turn (the Rahman carrier, 4 cm) 5 ms keeps the 2 ms
+/// yaw rate within 0.5 % (14.510 vs 14.508 °/s over 3–15 s) and the sideslip (≈ 0.4°) within
+/// 0.25°.
+#[test]
+fn larger_step_keeps_the_answer() {
+    let run_at = |dt: &str, sets: &[&str]| {
+        let mut all = vec![dt];
+        all.extend_from_slice(sets);
+        let s = scene_file("xia2023_four_track.toml", &all);
+        let mut sim = Simulation::vehicle(s, cpu_kernels()).expect("simulation");
+        let rows = sim.record().expect("run");
+        assert_eq!(sim.status(), "ok");
+        (sim.header(), rows)
+    };
+    let mean = |(h, rows): &(Vec<String>, Vec<Vec<f64>>), name: &str, t0: f64, t1: f64| {
+        let i = h.iter().position(|x| x == name).expect(name);
+        let sel: Vec<f64> = rows
+            .iter()
+            .filter(|r| r[0] >= t0 && r[0] <= t1)
+            .map(|r| r[i])
+            .collect();
+        sel.iter().sum::<f64>() / sel.len() as f64
+    };
+    let straight = ["sim.duration_s=20.0"];
+    let (a, b) = (
+        run_at("sim.dt_s=0.002", &straight),
+        run_at("sim.dt_s=0.0076923", &straight),
+    );
+    for (name, rel, abs) in [
+        ("front_left.slip", 0.02, 1e-4),
+        ("rear_left.slip", 0.02, 1e-4),
+        ("vx_mps", 0.002, 0.0),
+        ("body.pitch_deg", 0.01, 0.01),
+    ] {
+        let (x, y) = (mean(&a, name, 12.0, 19.0), mean(&b, name, 12.0, 19.0));
+        assert!(
+            (x - y).abs() <= rel * x.abs() + abs,
+            "{name}: dt 2 ms {x} vs 7.7 ms {y}"
+        );
+    }
+    let turn = |dt: &str| {
+        let s = scene_with(
+            "rahman_peat_carrier_turning.toml",
+            &[
+                "terrain.cell_m=0.04",
+                "sim.duration_s=8.0",
+                "report.window_s=[3.0, 8.0]",
+                dt,
+            ],
+        );
+        let mut sim = Simulation::vehicle(s, cpu_kernels()).expect("simulation");
+        let rows = sim.record().expect("run");
+        assert_eq!(sim.status(), "ok");
+        (sim.header(), rows)
+    };
+    let (a, b) = (turn("sim.dt_s=0.002"), turn("sim.dt_s=0.005"));
+    let (x, y) = (
+        mean(&a, "yaw_rate_dps", 3.0, 8.0),
+        mean(&b, "yaw_rate_dps", 3.0, 8.0),
+    );
+    assert!(
+        x > 10.0 && (x - y).abs() <= 0.005 * x,
+        "yaw rate: 2 ms {x} vs 5 ms {y} °/s"
+    );
+    let (x, y) = (
+        mean(&a, "sideslip_deg", 3.0, 8.0),
+        mean(&b, "sideslip_deg", 3.0, 8.0),
+    );
+    assert!((x - y).abs() <= 0.25, "sideslip: 2 ms {x} vs 5 ms {y}°");
+}

@@ -26,6 +26,9 @@ pub fn contribution(s: &SoilGpu, fp: &Footprint, e: &Eval) -> [f32; NCOMP] {
     };
     let fs = dir * (e.tau * e.area * inv_nz * fp.shear_width_factor);
     let uh = Vec3::new(fp.cos_yaw, fp.sin_yaw, 0.0);
+    let smag = e.tau * e.area * inv_nz * fp.shear_width_factor;
+    o[W_SHEAR_FORCE] = smag;
+    o[W_SHEAR_MOMENT] = smag * e.d;
     let mut f = fn_ + fs;
     let mut m = e.rel.cross(f);
     if s.bulldozing == BULLDOZING_PASSIVE {
@@ -76,7 +79,9 @@ pub fn accumulate(part: &mut [f32], o: &[f32; NCOMP]) {
 
 /// Twin of the `contact` kernel (with `p.fused == 1` it also commits each cell, as the
 /// fused step does): per tile row (one invocation each), its cells in column order, each
-/// added to its footprint's row partial `[row][footprint][component]`.
+/// added to its footprint's row partial `[row][footprint][component]`. Tiles are spread
+/// over up to `threads` threads, as workgroups over a device's cores: every row's sum is
+/// the same whichever thread runs it, so the result does not depend on `threads`.
 pub fn contact(
     p: &DispatchParams,
     s: &SoilGpu,
@@ -84,62 +89,109 @@ pub fn contact(
     tiles: &[[u32; 2]],
     cells: &mut [Cell],
     partials: &mut Vec<f32>,
+    threads: usize,
 ) {
-    let rows = tiles.len() * TILE as usize;
+    let per_tile = TILE as usize * MAX_FP * NCOMP;
     partials.clear();
-    partials.resize(rows * MAX_FP * NCOMP, 0.0);
-    for (ti, &[entry, slot]) in tiles.iter().enumerate().take(p.n_tiles as usize) {
-        let tile = entry_tile(entry);
-        let mask = entry_mask(entry);
-        let tx = tile % p.ntx;
-        let ty = tile / p.ntx;
-        for row in 0..TILE {
-            let iy = ty * TILE + row;
-            let base = (ti * TILE as usize + row as usize) * MAX_FP * NCOMP;
-            partials[base..base + p.n_fp as usize * NCOMP].fill(0.0);
-            if iy >= p.ny {
-                continue;
+    partials.resize(tiles.len() * per_tile, 0.0);
+    let n = (p.n_tiles as usize).min(tiles.len());
+    // Each active tile owns its storage slot (a tile is stored once) and its partial rows.
+    let mut slots: Vec<Option<&mut [Cell]>> =
+        cells.chunks_mut(TILE_CELLS as usize).map(Some).collect();
+    let mut work: Vec<(u32, &mut [Cell], &mut [f32])> = tiles[..n]
+        .iter()
+        .zip(partials.chunks_mut(per_tile))
+        .map(|(&[entry, slot], part)| {
+            let cells = slots[slot as usize]
+                .take()
+                .expect("a storage slot is listed by one active tile");
+            (entry, cells, part)
+        })
+        .collect();
+    // A thread costs tens of µs to start: small dispatches stay on this one.
+    let threads = threads.clamp(1, 1 + work.len() / MIN_TILES_PER_THREAD);
+    if threads == 1 {
+        for (entry, cells, part) in work.iter_mut() {
+            contact_tile(p, s, fps, *entry, cells, part);
+        }
+        return;
+    }
+    let chunk = work.len().div_ceil(threads);
+    std::thread::scope(|sc| {
+        for batch in work.chunks_mut(chunk) {
+            sc.spawn(move || {
+                for (entry, cells, part) in batch.iter_mut() {
+                    contact_tile(p, s, fps, *entry, cells, part);
+                }
+            });
+        }
+    });
+}
+
+/// Active tiles per extra thread before `contact` starts one.
+const MIN_TILES_PER_THREAD: usize = 16;
+
+/// One workgroup of the `contact` kernel: the tile `entry` (id and footprint mask) with its
+/// stored cells `cells` and its rows' partials `part`.
+fn contact_tile(
+    p: &DispatchParams,
+    s: &SoilGpu,
+    fps: &[Footprint],
+    entry: u32,
+    cells: &mut [Cell],
+    part: &mut [f32],
+) {
+    let tile = entry_tile(entry);
+    let mask = entry_mask(entry);
+    let tx = tile % p.ntx;
+    let ty = tile / p.ntx;
+    for row in 0..TILE {
+        let iy = ty * TILE + row;
+        let base = row as usize * MAX_FP * NCOMP;
+        part[base..base + p.n_fp as usize * NCOMP].fill(0.0);
+        if iy >= p.ny {
+            continue;
+        }
+        let y = p.y0 + (iy as f32 + 0.5) * p.cell_m;
+        let ncol = TILE.min(p.nx - tx * TILE);
+        let (lo, hi) = row_span(p, s, fps, y, tx, mask);
+        let (c0, c1) = (lo.min(ncol), hi.min(ncol));
+        if p.fused == 1 {
+            for col in (0..c0).chain(c1..ncol) {
+                let at = (row * TILE + col) as usize;
+                cells[at] = released(s, &cells[at]);
             }
-            let y = p.y0 + (iy as f32 + 0.5) * p.cell_m;
-            let ncol = TILE.min(p.nx - tx * TILE);
-            let (lo, hi) = row_span(p, s, fps, y, tx, mask);
-            let (c0, c1) = (lo.min(ncol), hi.min(ncol));
+        }
+        for col in c0..c1 {
+            let ix = tx * TILE + col;
+            let at = (row * TILE + col) as usize;
+            let c = cells[at];
+            let x = p.x0 + (ix as f32 + 0.5) * p.cell_m;
+            let best = best_footprint(p, s, fps, &c, x, y, mask);
+            let mut o = [0.0f32; NCOMP];
+            let mut own = MAX_FP;
+            if best.e.hit {
+                o = contribution(s, &best.fp, &best.e);
+                own = best.k;
+            } else if s.flow_fraction > 0.0 && !best.e.engaged {
+                let k = ring_footprint(p, s, fps, x, y, mask);
+                if k < MAX_FP {
+                    o[W_RING_AREA] = p.cell_m * p.cell_m;
+                    own = k;
+                }
+            }
+            // (The kernel sums the tile's first two footprints in registers: the same
+            // additions in the same order as here.)
             if p.fused == 1 {
-                for col in (0..c0).chain(c1..ncol) {
-                    let at = (slot * TILE_CELLS + row * TILE + col) as usize;
-                    cells[at] = released(s, &cells[at]);
-                }
+                cells[at] = if best.e.engaged {
+                    committed(s, &best.fp, &c, &best.e)
+                } else {
+                    released(s, &c)
+                };
             }
-            for col in c0..c1 {
-                let ix = tx * TILE + col;
-                let li = (row * TILE + col) as usize;
-                let at = (slot * TILE_CELLS) as usize + li;
-                let c = cells[at];
-                let x = p.x0 + (ix as f32 + 0.5) * p.cell_m;
-                let best = best_footprint(p, s, fps, &c, x, y, mask);
-                let mut o = [0.0f32; NCOMP];
-                let mut own = MAX_FP;
-                if best.e.hit {
-                    o = contribution(s, &fps[best.k], &best.e);
-                    own = best.k;
-                } else if s.flow_fraction > 0.0 && !best.e.engaged {
-                    let k = ring_footprint(p, s, fps, x, y, mask);
-                    if k < MAX_FP {
-                        o[W_RING_AREA] = p.cell_m * p.cell_m;
-                        own = k;
-                    }
-                }
-                if p.fused == 1 {
-                    cells[at] = if best.e.engaged {
-                        committed(s, &fps[best.k], &c, &best.e)
-                    } else {
-                        released(s, &c)
-                    };
-                }
-                if own < MAX_FP {
-                    let b = base + own * NCOMP;
-                    accumulate(&mut partials[b..b + NCOMP], &o);
-                }
+            if own < MAX_FP {
+                let b = base + own * NCOMP;
+                accumulate(&mut part[b..b + NCOMP], &o);
             }
         }
     }

@@ -22,14 +22,36 @@ use crate::kernels::{BackendInfo, Kernels, StepInputs};
 use crate::render::{RenderParams, RenderedMap};
 use crate::soil::SoilGpu;
 
-/// The kernels run on the CPU (one core), over a cell vector in the device's slot layout.
-#[derive(Default)]
+/// The kernels run on the CPU, over a cell vector in the device's slot layout; the contact
+/// kernel's tiles spread over `threads` threads ([`CpuKernels::default`]: one per core).
 pub struct CpuKernels {
+    threads: usize,
     cells: Vec<Cell>,
     partials: Vec<f32>,
     /// The last reduction (the flow deposit reads it, as the GPU reads its wrench buffer).
     wrenches: Vec<f32>,
     dz: Vec<f32>,
+}
+
+impl Default for CpuKernels {
+    /// One thread per core the process may use.
+    fn default() -> Self {
+        Self::with_threads(std::thread::available_parallelism().map_or(1, |n| n.get()))
+    }
+}
+
+impl CpuKernels {
+    /// The kernels on at most `threads` threads (1: the one calling, as the benchmark's
+    /// one-core twin); results do not depend on it.
+    pub fn with_threads(threads: usize) -> Self {
+        CpuKernels {
+            threads: threads.max(1),
+            cells: Vec::new(),
+            partials: Vec::new(),
+            wrenches: Vec::new(),
+            dz: Vec::new(),
+        }
+    }
 }
 
 impl Kernels for CpuKernels {
@@ -71,6 +93,7 @@ impl Kernels for CpuKernels {
             i.tiles,
             &mut self.cells,
             &mut self.partials,
+            self.threads,
         );
         let blocks = reduce_blocks(i.contact_params, &self.partials);
         self.wrenches = reduce(i.contact_params, &blocks);

@@ -20,24 +20,43 @@ pub fn fold(q: usize, a: f32, v: f32) -> f32 {
     }
 }
 
-/// Twin of the `reduce_blocks` kernel: per (block of `REDUCE_BLOCK` rows, footprint,
-/// component), the rows of the block in order.
+/// Twin of `fold4` in reduce.wgsl: four components at once, vec4 `w` of a footprint's
+/// partial holding components 4w … 4w + 3 (the max-reduced W_MAX_ZC = 13 is the second of
+/// the fourth).
+pub fn fold4(w: usize, a: [f32; 4], v: [f32; 4]) -> [f32; 4] {
+    let s = [a[0] + v[0], a[1] + v[1], a[2] + v[2], a[3] + v[3]];
+    if w == W_MAX_ZC / 4 {
+        return [s[0], a[1].max(v[1]), s[2], s[3]];
+    }
+    s
+}
+
+/// Twin of the `reduce_blocks` kernel: per (block of `REDUCE_BLOCK` rows, footprint, vec4
+/// of components), the rows of the block in order.
 pub fn reduce_blocks(p: &DispatchParams, partials: &[f32]) -> Vec<f32> {
     let rows = (p.n_tiles * TILE) as usize;
     let n_blocks = rows.div_ceil(REDUCE_BLOCK as usize);
     let w = MAX_FP * NCOMP;
     let mut blocks = vec![0.0f32; n_blocks * w];
-    for (g, out) in blocks.iter_mut().enumerate() {
-        let (blk, idx) = (g / w, g % w);
-        let (k, q) = (idx / NCOMP, idx % NCOMP);
-        let mut s = 0.0f32;
+    let nvec = NCOMP / 4;
+    for (g, out) in blocks.chunks_mut(4).enumerate() {
+        let (blk, idx) = (g / (w / 4), g % (w / 4));
+        let (k, v) = (idx / nvec, idx % nvec);
+        let mut s = [0.0f32; 4];
         if k < p.n_fp as usize {
             let end = ((blk + 1) * REDUCE_BLOCK as usize).min(rows);
             for r in blk * REDUCE_BLOCK as usize..end {
-                s = fold(q, s, partials[r * w + idx]);
+                let at = r * w + idx * 4;
+                let x = [
+                    partials[at],
+                    partials[at + 1],
+                    partials[at + 2],
+                    partials[at + 3],
+                ];
+                s = fold4(v, s, x);
             }
         }
-        *out = s;
+        out.copy_from_slice(&s);
     }
     blocks
 }

@@ -13,6 +13,9 @@ pub struct Best {
     pub e: Eval,
     /// Index of the footprint.
     pub k: usize,
+    /// That footprint (`fps[k]`; the kernel keeps it so no caller reads `fps` at a
+    /// per-cell index).
+    pub fp: Footprint,
 }
 
 /// Twin of `row_span` in step.wgsl: columns `[lo, hi)` of the tile row at height `y` (tile
@@ -75,6 +78,7 @@ pub fn best_footprint(
         if (e.hit && (!best.e.hit || e.bottom < best.e.bottom)) || (e.engaged && !best.e.engaged) {
             best.e = e;
             best.k = k;
+            best.fp = *fp;
         }
     }
     best

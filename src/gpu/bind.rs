@@ -39,7 +39,7 @@ use Slot::{StorageRead as RO, StorageReadWrite as RW, Uniform as U};
 pub const CONTACT: &[Binding] = &[
     b(0, "P", U),
     b(1, "S", U),
-    b(2, "fps", RO),
+    b(2, "fps", U),
     b(3, "tiles", RO),
     b(4, "cells", RW),
     b(5, "partials", RW),
@@ -52,7 +52,7 @@ pub const REDUCE: &[Binding] = &[b(0, "P", U), b(2, "wrenches", RW), b(3, "block
 pub const COMMIT: &[Binding] = &[
     b(0, "P", U),
     b(1, "S", U),
-    b(2, "fps", RO),
+    b(2, "fps", U),
     b(3, "tiles", RO),
     b(4, "cells", RW),
 ];
@@ -60,7 +60,7 @@ pub const COMMIT: &[Binding] = &[
 pub const DEPOSIT: &[Binding] = &[
     b(0, "P", U),
     b(1, "S", U),
-    b(2, "fps", RO),
+    b(2, "fps", U),
     b(3, "tiles", RO),
     b(4, "cells", RW),
     b(5, "wrenches", RO),

@@ -254,6 +254,10 @@ pub struct GpuKernels {
     blocks: wgpu::Buffer,
     wrenches: wgpu::Buffer,
     staging: wgpu::Buffer,
+    /// Host reduction: the row partials are read back and summed by the twin's
+    /// `reduce_blocks`/`reduce` (see [`GpuKernels::set_host_reduce`]).
+    host_reduce: bool,
+    partials_staging: Option<wgpu::Buffer>,
     tile_cap: usize,
     commit_tile_cap: usize,
     bind: Option<[wgpu::BindGroup; 4]>,
@@ -365,11 +369,10 @@ impl GpuKernels {
                 std::mem::size_of::<DispatchParams>() as u64,
             ),
             soil: uniform(&device, "soil", std::mem::size_of::<SoilGpu>() as u64),
-            fps: storage(
+            fps: uniform(
                 &device,
                 "footprints",
                 (MAX_FP * std::mem::size_of::<Footprint>()) as u64,
-                wgpu::BufferUsages::empty(),
             ),
             tiles: storage(
                 &device,
@@ -387,7 +390,7 @@ impl GpuKernels {
                 &device,
                 "partials",
                 partial_bytes(tile_cap),
-                wgpu::BufferUsages::empty(),
+                wgpu::BufferUsages::COPY_SRC,
             ),
             blocks: storage(
                 &device,
@@ -407,6 +410,8 @@ impl GpuKernels {
                 usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
                 mapped_at_creation: false,
             }),
+            host_reduce: info.device_type == "Cpu",
+            partials_staging: None,
             tile_cap,
             commit_tile_cap: tile_cap,
             bind: None,
@@ -455,8 +460,9 @@ impl GpuKernels {
                 &self.device,
                 "partials",
                 partial_bytes(self.tile_cap),
-                wgpu::BufferUsages::empty(),
+                wgpu::BufferUsages::COPY_SRC,
             );
+            self.partials_staging = None;
             self.blocks = storage(
                 &self.device,
                 "reduction blocks",
@@ -547,6 +553,14 @@ impl GpuKernels {
             self.bind = None;
         }
         self.ensure_capacity(i.tiles.len(), i.commit_tiles.len());
+        if self.host_reduce && self.partials_staging.is_none() {
+            self.partials_staging = Some(self.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("partials readback"),
+                size: partial_bytes(self.tile_cap),
+                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            }));
+        }
         let q = &self.queue;
         q.write_buffer(
             &self.contact_params,
@@ -597,17 +611,27 @@ impl GpuKernels {
                 }
                 let rows = i.tiles.len() * TILE as usize;
                 let n_blocks = rows.div_ceil(crate::cpu::reduce::REDUCE_BLOCK as usize);
-                if n_blocks > 0 {
-                    let (gx, gy) = Self::groups((n_blocks * MAX_FP * NCOMP).div_ceil(64));
+                if n_blocks > 0 && !self.host_reduce {
+                    let (gx, gy) = Self::groups((n_blocks * MAX_FP * NCOMP / 4).div_ceil(64));
                     pass.set_pipeline(&self.pipes.reduce_blocks.pipeline);
                     pass.set_bind_group(0, &bind[3], &[]);
                     pass.dispatch_workgroups(gx, gy, 1);
                 }
-                pass.set_pipeline(&self.pipes.reduce.pipeline);
-                pass.set_bind_group(0, &bind[1], &[]);
-                pass.dispatch_workgroups(((MAX_FP * NCOMP) as u32).div_ceil(64), 1, 1);
+                if !self.host_reduce {
+                    pass.set_pipeline(&self.pipes.reduce.pipeline);
+                    pass.set_bind_group(0, &bind[1], &[]);
+                    pass.dispatch_workgroups(((MAX_FP * NCOMP) as u32).div_ceil(64), 1, 1);
+                }
             }
-            enc.copy_buffer_to_buffer(&self.wrenches, 0, &self.staging, 0, WRENCH_BYTES);
+            if self.host_reduce {
+                if !i.tiles.is_empty() {
+                    let staging = self.partials_staging.as_ref().expect("made in upload");
+                    let bytes = partial_bytes(i.tiles.len());
+                    enc.copy_buffer_to_buffer(&self.partials, 0, staging, 0, bytes);
+                }
+            } else {
+                enc.copy_buffer_to_buffer(&self.wrenches, 0, &self.staging, 0, WRENCH_BYTES);
+            }
         }
         if commit && !i.commit_tiles.is_empty() {
             let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
@@ -637,6 +661,52 @@ impl GpuKernels {
         Ok(out)
     }
 
+    /// Host reduction: map the row partials and sum them with the twin's two passes (the
+    /// same sums in the same order as reduce.wgsl); the result also goes to the device's
+    /// wrench buffer, which the flow deposit reads.
+    fn reduce_on_host(&mut self, i: &StepInputs) -> Result<Vec<f32>, Error> {
+        let mut p = *i.contact_params;
+        p.n_tiles = i.tiles.len() as u32;
+        if i.tiles.is_empty() {
+            let out = vec![0.0f32; MAX_FP * NCOMP];
+            self.queue
+                .write_buffer(&self.wrenches, 0, bytemuck::cast_slice(&out));
+            self.check("stepping the soil (contact)")?;
+            return Ok(out);
+        }
+        let bytes = partial_bytes(i.tiles.len());
+        let staging = self.partials_staging.as_ref().expect("made in upload");
+        let slice = staging.slice(..bytes);
+        map_read(&self.device, slice)?;
+        self.check("reading the soil forces back")?;
+        let out = {
+            let view = slice
+                .get_mapped_range()
+                .map_err(|e| Error::Gpu(e.to_string()))?;
+            let partials: &[f32] = bytemuck::cast_slice(&view);
+            let blocks = crate::cpu::reduce_blocks(&p, partials);
+            crate::cpu::reduce(&p, &blocks)
+        };
+        staging.unmap();
+        self.read_back += bytes;
+        self.queue
+            .write_buffer(&self.wrenches, 0, bytemuck::cast_slice(&out));
+        Ok(out)
+    }
+
+    /// Where the per-footprint sums are reduced: on the device (reduce.wgsl) or, with
+    /// `host`, on the host after reading the row partials back (the default on a CPU
+    /// adapter, where a storage read costs a loop over the lanes and the reduce passes
+    /// cost more than copying the partials; on a GPU the 512-byte readback wins).
+    pub fn set_host_reduce(&mut self, host: bool) {
+        self.host_reduce = host;
+    }
+
+    /// Whether the sums are reduced on the host ([`GpuKernels::set_host_reduce`]).
+    pub fn host_reduce(&self) -> bool {
+        self.host_reduce
+    }
+
     fn run(
         &mut self,
         i: &StepInputs,
@@ -646,7 +716,9 @@ impl GpuKernels {
         self.upload(i);
         let enc = self.encode(i, evaluate, commit);
         self.queue.submit([enc.finish()]);
-        if evaluate {
+        if evaluate && self.host_reduce {
+            Ok(Some(self.reduce_on_host(i)?))
+        } else if evaluate {
             Ok(Some(self.read_staging()?))
         } else {
             self.check("stepping the soil (contact, reduce, commit)")?;

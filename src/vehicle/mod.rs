@@ -8,11 +8,12 @@
 //! about the hinge (their mass is in the chassis mass): a hinge passes the soil force and
 //! the moment components off its axis to the chassis; the axial moment turns the track.
 
+pub mod implicit;
 mod schedule;
 
 pub use schedule::Schedule;
 
-use glam::{Quat, Vec3};
+use glam::{DVec3, Quat, Vec3};
 
 use crate::footprint::{Footprint, FootprintPose, FootprintShape};
 use crate::grid::{GridSpec, InitialSurface};
@@ -326,14 +327,17 @@ impl Vehicle {
             0.0
         };
         force -= self.vel * (damp * spec.mass_kg);
-        // Integrate (semi-implicit Euler).
-        self.vel += force / spec.mass_kg * dt;
-        self.pos += self.vel * dt;
+        // Integrate (semi-implicit Euler), the planar velocities linearly implicit in the
+        // shear damping (`implicit_planar`).
         let i = self.inertia;
         let wb = self.omega_b;
         let tb = self.rot.inverse() * torque - wb * i * damp;
         let wdot = (tb - wb.cross(i * wb)) / i;
-        self.omega_b += wdot * dt;
+        let (dv, dw) =
+            self.implicit_increments(w, t, force / spec.mass_kg * dt, self.rot * (wdot * dt), dt);
+        self.vel += dv;
+        self.pos += self.vel * dt;
+        self.omega_b += self.rot.inverse() * dw;
         let dq = Quat::from_scaled_axis(self.omega_b * dt);
         self.rot = (self.rot * dq).normalize();
         for k in 0..self.belt_travel.len() {
@@ -348,6 +352,52 @@ impl Vehicle {
             internal_n: rin_now,
             water_n: drag,
         }
+    }
+
+    /// The velocity increments (Δv, Δω, world) of one step, implicit in the sideways
+    /// part of the tracks' shear forces (see [`implicit`]); `dv`, `dw` are the explicit ones.
+    fn implicit_increments(
+        &self,
+        w: &[Wrench],
+        t: f32,
+        dv: Vec3,
+        dw: Vec3,
+        dt: f32,
+    ) -> (Vec3, Vec3) {
+        let tracks: Vec<implicit::TrackShear> = w
+            .iter()
+            .enumerate()
+            .filter(|(_, wr)| wr.shear_force > 0.0)
+            .map(|(k, wr)| {
+                let kin = self.kin(k, t);
+                let q = self.track_rot(k);
+                let at = kin.center + kin.forward * (wr.shear_moment / wr.shear_force);
+                // In the bottom's plane, as the grid takes it (its normal part is sinkage).
+                let up = q * Vec3::Z;
+                let vs = self.point_velocity(k, at) - kin.forward * kin.v_belt;
+                let vs = vs - up * vs.dot(up);
+                implicit::TrackShear {
+                    vs0: vs.as_dvec3(),
+                    rel: (at - self.pos).as_dvec3(),
+                    lateral: (q * Vec3::Y).as_dvec3(),
+                    force: wr.shear_force as f64,
+                }
+            })
+            .collect();
+        let r = glam::DMat3::from_quat(self.rot.as_dquat());
+        let inertia = r * glam::DMat3::from_diagonal(self.inertia.as_dvec3()) * r.transpose();
+        let (dv, dw) = (dv.as_dvec3(), dw.as_dvec3());
+        let u = implicit::increments(
+            self.spec.mass_kg as f64,
+            inertia,
+            [dv.x, dv.y, dv.z, dw.x, dw.y, dw.z],
+            dt as f64,
+            &tracks,
+        );
+        (
+            DVec3::new(u[0], u[1], u[2]).as_vec3(),
+            DVec3::new(u[3], u[4], u[5]).as_vec3(),
+        )
     }
 
     /// Whether every state value is finite and the speeds are physical.

@@ -27,6 +27,19 @@ pub fn gpu_kernels() -> Box<dyn Kernels> {
     Box::new(ctx.kernels().expect("kernels compile"))
 }
 
+/// GPU kernels on the test adapter with the reduction on the device (reduce.wgsl), which a
+/// CPU adapter would otherwise leave to the host (`GpuKernels::set_host_reduce`).
+pub fn gpu_kernels_device_reduce() -> Box<dyn Kernels> {
+    if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
+        std::env::set_var("XDG_RUNTIME_DIR", std::env::temp_dir());
+    }
+    let ctx =
+        adapter::open(choice()).unwrap_or_else(|e| panic!("GPU-path test needs an adapter: {e}"));
+    let mut k = ctx.kernels().expect("kernels compile");
+    k.set_host_reduce(false);
+    Box::new(k)
+}
+
 /// CPU twin kernels.
 pub fn cpu_kernels() -> Box<dyn Kernels> {
     Box::new(CpuKernels::default())
