@@ -336,7 +336,11 @@ fn main() {
         "cpu_cores": std::thread::available_parallelism().map_or(0, |n| n.get()),
         "results": results,
         "speedups": speedups,
-        "gpu_over_cpu_twin_speedup_step": speedups.iter().find(|s| s["cell_m"] == 0.01).map(|s| s["gpu_over_cpu_twin_speedup_step"].clone()),
+        // The headline figure, at 1 cm (cell sizes travel as f32: compare loosely).
+        "gpu_over_cpu_twin_speedup_step": speedups
+            .iter()
+            .find(|s| (s["cell_m"].as_f64().unwrap_or(0.0) - 0.01).abs() < 1e-6)
+            .map(|s| s["gpu_over_cpu_twin_speedup_step"].clone()),
         "step_cost_1000m_over_10m": {
             "gpu": step_at(1000.0, "gpu") / step_at(10.0, "gpu"),
             "cpu_twin": step_at(1000.0, "cpu_twin") / step_at(10.0, "cpu_twin"),
