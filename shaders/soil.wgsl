@@ -250,38 +250,62 @@ fn rebound_sinkage(s: Soil, z1: f32) -> f32 {
 
 // Pressure at compression sinkage zc for a cell whose history is (z1, p1).
 // `earlier` is true when the cell was loaded in an earlier pass (rutted-soil reload).
+// Bekker's virgin curve and the rutted reload are the same power law of different bases,
+// so one pow serves both: the software adapter evaluates every branch.
 fn cell_pressure(s: Soil, b: f32, dh: f32, z1: f32, p1: f32, zc: f32, earlier: bool) -> f32 {
-    if (zc >= z1 || z1 <= 0.0) {
-        return virgin_pressure(s, b, dh, zc);
-    }
+    let virgin = zc >= z1 || z1 <= 0.0;
     let zu = rebound_sinkage(s, z1);
+    let rutted = RUTTED_RELOAD && s.reload_law == RELOAD_RUTTED && earlier;
+    let k = select(s.kcr / b + s.kphir, s.kc / b + s.kphi, virgin);
+    let power = k * pow(max(select(zc - zu, zc, virgin), 0.0), s.n);
+    if (virgin) {
+        if (zc <= 0.0) {
+            return 0.0;
+        }
+        if (PEAT && s.pressure_model == PRESSURE_PEAT) {
+            return virgin_pressure(s, b, dh, zc);
+        }
+        return power;
+    }
     if (zc <= zu) {
         return 0.0;
     }
-    if (RUTTED_RELOAD && s.reload_law == RELOAD_RUTTED && earlier) {
-        let pr = (s.kcr / b + s.kphir) * pow(zc - zu, s.n);
-        return min(pr, p1);
+    if (rutted) {
+        return min(power, p1);
     }
     // Linear law: k = p1/(z1·rs) so that p(zu) = 0.
     return p1 * (1.0 - (z1 - zc) / (z1 * s.rs));
 }
 
+// τ(j) of the shear law in use (J-H, Wong, SSP; the residual J-H on soil sheared in an
+// earlier pass). Each law needs one e^(−j/K) with its own K: one exp serves whichever
+// applies (Wong's e^(1 − j/Kw) is e·e^(−j/Kw)).
 fn shear_stress(s: Soil, j: f32, p: f32, residual: bool) -> f32 {
+    var k = s.k_jh;
+    if (WONG && s.shear_model == SHEAR_WONG) {
+        k = s.kw;
+    }
+    if (SSP && s.shear_model == SHEAR_SSP) {
+        k = s.k_omega;
+    }
     if (residual) {
-        return max(p, 0.0) * s.tan_phir * (1.0 - exp(-j / s.k_jh));
+        k = s.k_jh;
+    }
+    let e = exp(-j / k);
+    if (residual) {
+        return max(p, 0.0) * s.tan_phir * (1.0 - e);
     }
     let tmax = s.c + max(p, 0.0) * s.tan_phi;
     if (WONG && s.shear_model == SHEAR_WONG) {
         let a = 1.0 / (s.kr * (1.0 - exp(-1.0))) - 1.0;
-        return tmax * s.kr * (1.0 + a * exp(1.0 - j / s.kw)) * (1.0 - exp(-j / s.kw));
+        return tmax * s.kr * (1.0 + a * exp(1.0) * e) * (1.0 - e);
     }
     if (SSP && s.shear_model == SHEAR_SSP) {
-        let e = exp(-j / s.k_omega);
         let m = (1.0 - s.cpm) * (1.0 - s.cpm) - (e - s.cpm) * (e - s.cpm);
         let r = (e - s.cpr) * (e - s.cpr) - (1.0 - s.cpr) * (1.0 - s.cpr);
         return s.kpm * m * tmax + s.kpr * r * (s.ssp_res_ratio * tmax);
     }
-    return tmax * (1.0 - exp(-j / s.k_jh));
+    return tmax * (1.0 - e);
 }
 
 // Slip sinkage the cell should have reached for shear displacement |j| at compression zc.

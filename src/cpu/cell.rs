@@ -36,7 +36,9 @@ pub fn rebound_sinkage(s: &SoilGpu, z1: f32) -> f32 {
     z1 * (1.0 - s.rs)
 }
 
-/// Pressure at compression sinkage `zc` of a cell with history (z1, p1). Twin of `cell_pressure`.
+/// Twin of `cell_pressure` in soil.wgsl: pressure at compression sinkage `zc` for a cell
+/// whose history is (z1, p1); `earlier`: loaded in an earlier pass (rutted reload). One
+/// power law serves the virgin curve and the rutted reload, as in the kernel.
 #[allow(clippy::too_many_arguments)]
 pub fn cell_pressure(
     s: &SoilGpu,
@@ -47,37 +49,61 @@ pub fn cell_pressure(
     zc: f32,
     earlier: bool,
 ) -> f32 {
-    if zc >= z1 || z1 <= 0.0 {
-        return virgin_pressure(s, b, dh, zc);
-    }
+    let virgin = zc >= z1 || z1 <= 0.0;
     let zu = rebound_sinkage(s, z1);
+    let rutted = s.reload_law == RELOAD_RUTTED && earlier;
+    let k = if virgin {
+        s.kc / b + s.kphi
+    } else {
+        s.kcr / b + s.kphir
+    };
+    let power = k * (if virgin { zc } else { zc - zu }).max(0.0).powf(s.n);
+    if virgin {
+        if zc <= 0.0 {
+            return 0.0;
+        }
+        if s.pressure_model == PRESSURE_PEAT {
+            return virgin_pressure(s, b, dh, zc);
+        }
+        return power;
+    }
     if zc <= zu {
         return 0.0;
     }
-    if s.reload_law == RELOAD_RUTTED && earlier {
-        let pr = (s.kcr / b + s.kphir) * (zc - zu).powf(s.n);
-        return pr.min(p1);
+    if rutted {
+        return power.min(p1);
     }
     p1 * (1.0 - (z1 - zc) / (z1 * s.rs))
 }
 
-/// Shear stress [Pa] at shear displacement `j` [m] under pressure `p`. Twin of `shear_stress`.
+/// Twin of `shear_stress` in soil.wgsl: τ(j) of the shear law in use, one e^(−j/K) for
+/// whichever law applies (Wong's e^(1 − j/Kw) as e·e^(−j/Kw)).
 pub fn shear_stress(s: &SoilGpu, j: f32, p: f32, residual: bool) -> f32 {
+    let mut k = s.k_jh;
+    if s.shear_model == SHEAR_WONG {
+        k = s.kw;
+    }
+    if s.shear_model == SHEAR_SSP {
+        k = s.k_omega;
+    }
     if residual {
-        return p.max(0.0) * s.tan_phir * (1.0 - (-j / s.k_jh).exp());
+        k = s.k_jh;
+    }
+    let e = (-j / k).exp();
+    if residual {
+        return p.max(0.0) * s.tan_phir * (1.0 - e);
     }
     let tmax = s.c + p.max(0.0) * s.tan_phi;
     if s.shear_model == SHEAR_WONG {
         let a = 1.0 / (s.kr * (1.0 - (-1.0f32).exp())) - 1.0;
-        return tmax * s.kr * (1.0 + a * (1.0 - j / s.kw).exp()) * (1.0 - (-j / s.kw).exp());
+        return tmax * s.kr * (1.0 + a * 1.0f32.exp() * e) * (1.0 - e);
     }
     if s.shear_model == SHEAR_SSP {
-        let e = (-j / s.k_omega).exp();
         let m = (1.0 - s.cpm) * (1.0 - s.cpm) - (e - s.cpm) * (e - s.cpm);
         let r = (e - s.cpr) * (e - s.cpr) - (1.0 - s.cpr) * (1.0 - s.cpr);
         return s.kpm * m * tmax + s.kpr * r * (s.ssp_res_ratio * tmax);
     }
-    tmax * (1.0 - (-j / s.k_jh).exp())
+    tmax * (1.0 - e)
 }
 
 /// Slip sinkage [m] a cell should have reached at |j| and compression `zc` under
