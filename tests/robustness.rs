@@ -162,6 +162,20 @@ fn inputs_that_select_nothing_are_refused() {
         load(xia, &["report.window_s=[40.0, 100.0]"]).is_ok(),
         "overlapping windows are fine"
     );
+    // Rows and the settle in whole steps: 0.1 s is 12.5 steps of 8 ms.
+    refused(
+        xia,
+        &["sim.dt_s=0.008"],
+        "output.every_s",
+        "a whole number of sim.dt_s = 0.008 s steps (this is 12.500)",
+    );
+    refused(
+        xia,
+        &["sim.settle_s=4.05"],
+        "sim.settle_s",
+        "a whole number of sim.dt_s",
+    );
+    assert!(load(xia, &["sim.dt_s=0.005"]).is_ok());
     // A region entirely off the terrain, refused before the run starts.
     let t = Instant::now();
     let out = std::env::temp_dir().join(format!("rutgrid-rob-region-{}", std::process::id()));

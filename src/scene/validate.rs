@@ -151,6 +151,33 @@ fn check_window(c: &Check, p: &Params) -> Result<(), SceneError> {
     Ok(())
 }
 
+/// A vehicle run writes a row every round(output.every_s / dt) steps and settles for
+/// round(settle_s / dt): both must be whole numbers of steps, or the rows would come at
+/// another interval than the one asked for (dt = 8 ms and rows every 0.1 s gave a row every
+/// 0.104 s and none at t = 0).
+fn check_whole_steps(c: &Check, p: &Params) -> Result<(), SceneError> {
+    let k = &p.clock;
+    let dt = k.dt_s as f64;
+    for (key, v) in [
+        ("output.every_s", k.output_every_s),
+        ("sim.settle_s", k.settle_s),
+    ] {
+        let steps = v as f64 / dt;
+        if (steps - steps.round()).abs() > 0.01 {
+            return Err(SceneError::Range {
+                path: c.path.to_path_buf(),
+                key: key.into(),
+                value: format!("{v}"),
+                range: format!(
+                    "a whole number of sim.dt_s = {} s steps (this is {steps:.3})",
+                    k.dt_s
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
 /// Check every value of `p` (resolved from `s`) against its allowed range.
 pub fn check(p: &Params, s: &Scene) -> Result<(), SceneError> {
     let c = Check { path: &s.source };
@@ -236,6 +263,7 @@ pub fn check(p: &Params, s: &Scene) -> Result<(), SceneError> {
     if let (Some(v), Some(vp)) = (&s.vehicle, &p.vehicle) {
         validate_vehicle(&c, v, vp)?;
         place_vehicle(&c, p, v)?;
+        check_whole_steps(&c, p)?;
         check_window(&c, p)?;
     }
     if let Some(r) = &p.rig {
