@@ -646,17 +646,28 @@ impl GpuKernels {
         enc
     }
 
-    fn read_staging(&mut self) -> Result<Vec<f32>, Error> {
-        let slice = self.staging.slice(..);
+    /// Map the first `bytes` of readback buffer `buf`, hand its floats to `f`, unmap.
+    fn with_mapped<T>(
+        &self,
+        buf: &wgpu::Buffer,
+        bytes: u64,
+        f: impl FnOnce(&[f32]) -> T,
+    ) -> Result<T, Error> {
+        let slice = buf.slice(..bytes);
         map_read(&self.device, slice)?;
         self.check("reading the soil forces back")?;
         let out = {
             let view = slice
                 .get_mapped_range()
                 .map_err(|e| Error::Gpu(e.to_string()))?;
-            bytemuck::cast_slice::<u8, f32>(&view).to_vec()
+            f(bytemuck::cast_slice(&view))
         };
-        self.staging.unmap();
+        buf.unmap();
+        Ok(out)
+    }
+
+    fn read_staging(&mut self) -> Result<Vec<f32>, Error> {
+        let out = self.with_mapped(&self.staging, WRENCH_BYTES, |w| w.to_vec())?;
         self.read_back += WRENCH_BYTES;
         Ok(out)
     }
@@ -667,28 +678,18 @@ impl GpuKernels {
     fn reduce_on_host(&mut self, i: &StepInputs) -> Result<Vec<f32>, Error> {
         let mut p = *i.contact_params;
         p.n_tiles = i.tiles.len() as u32;
-        if i.tiles.is_empty() {
-            let out = vec![0.0f32; MAX_FP * NCOMP];
-            self.queue
-                .write_buffer(&self.wrenches, 0, bytemuck::cast_slice(&out));
+        let out = if i.tiles.is_empty() {
             self.check("stepping the soil (contact)")?;
-            return Ok(out);
-        }
-        let bytes = partial_bytes(i.tiles.len());
-        let staging = self.partials_staging.as_ref().expect("made in upload");
-        let slice = staging.slice(..bytes);
-        map_read(&self.device, slice)?;
-        self.check("reading the soil forces back")?;
-        let out = {
-            let view = slice
-                .get_mapped_range()
-                .map_err(|e| Error::Gpu(e.to_string()))?;
-            let partials: &[f32] = bytemuck::cast_slice(&view);
-            let blocks = crate::cpu::reduce_blocks(&p, partials);
-            crate::cpu::reduce(&p, &blocks)
+            vec![0.0f32; MAX_FP * NCOMP]
+        } else {
+            let bytes = partial_bytes(i.tiles.len());
+            let staging = self.partials_staging.as_ref().expect("made in upload");
+            let out = self.with_mapped(staging, bytes, |partials| {
+                crate::cpu::reduce(&p, &crate::cpu::reduce_blocks(&p, partials))
+            })?;
+            self.read_back += bytes;
+            out
         };
-        staging.unmap();
-        self.read_back += bytes;
         self.queue
             .write_buffer(&self.wrenches, 0, bytemuck::cast_slice(&out));
         Ok(out)
@@ -697,7 +698,7 @@ impl GpuKernels {
     /// Where the per-footprint sums are reduced: on the device (reduce.wgsl) or, with
     /// `host`, on the host after reading the row partials back (the default on a CPU
     /// adapter, where a storage read costs a loop over the lanes and the reduce passes
-    /// cost more than copying the partials; on a GPU the 512-byte readback wins).
+    /// cost more than copying the partials; on a GPU the 768-byte readback wins).
     pub fn set_host_reduce(&mut self, host: bool) {
         self.host_reduce = host;
     }
