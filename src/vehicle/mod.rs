@@ -256,8 +256,10 @@ impl Vehicle {
         }
         let axis = self.rot * Vec3::Y;
         let mut hinge_acc = vec![0.0f32; self.hinges.len()];
+        // The tracks' kinematics at the step's start, for the loads and the implicit step.
+        let kins: Vec<TrackKin> = (0..w.len()).map(|k| self.kin(k, t)).collect();
         for (k, wr) in w.iter().enumerate() {
-            let kin = self.kin(k, t);
+            let kin = kins[k];
             let m_h = wr.moment + (kin.center - kin.hinge).cross(wr.force);
             force += wr.force;
             torque += (kin.hinge - self.pos).cross(wr.force);
@@ -327,14 +329,19 @@ impl Vehicle {
             0.0
         };
         force -= self.vel * (damp * spec.mass_kg);
-        // Integrate (semi-implicit Euler), the planar velocities linearly implicit in the
-        // shear damping (`implicit_planar`).
+        // Integrate (semi-implicit Euler), the chassis velocities implicit in the tracks'
+        // sideways shear (`implicit_increments`).
         let i = self.inertia;
         let wb = self.omega_b;
         let tb = self.rot.inverse() * torque - wb * i * damp;
         let wdot = (tb - wb.cross(i * wb)) / i;
-        let (dv, dw) =
-            self.implicit_increments(w, t, force / spec.mass_kg * dt, self.rot * (wdot * dt), dt);
+        let (dv, dw) = self.implicit_increments(
+            w,
+            &kins,
+            force / spec.mass_kg * dt,
+            self.rot * (wdot * dt),
+            dt,
+        );
         self.vel += dv;
         self.pos += self.vel * dt;
         self.omega_b += self.rot.inverse() * dw;
@@ -355,11 +362,12 @@ impl Vehicle {
     }
 
     /// The velocity increments (Δv, Δω, world) of one step, implicit in the sideways
-    /// part of the tracks' shear forces (see [`implicit`]); `dv`, `dw` are the explicit ones.
+    /// part of the tracks' shear forces (see [`implicit`]); `dv`, `dw` are the explicit ones,
+    /// `kins` the tracks' kinematics at the step's start.
     fn implicit_increments(
         &self,
         w: &[Wrench],
-        t: f32,
+        kins: &[TrackKin],
         dv: Vec3,
         dw: Vec3,
         dt: f32,
@@ -369,7 +377,7 @@ impl Vehicle {
             .enumerate()
             .filter(|(_, wr)| wr.shear_force > 0.0)
             .map(|(k, wr)| {
-                let kin = self.kin(k, t);
+                let kin = kins[k];
                 let q = self.track_rot(k);
                 let at = kin.center + kin.forward * (wr.shear_moment / wr.shear_force);
                 // In the bottom's plane, as the grid takes it (its normal part is sinkage).
