@@ -6,7 +6,8 @@
 //! bench/results.json. Options via env:
 //! - `RUTGRID_BENCH_CELLS` — kernel cases' cell sizes [m], comma-separated
 //!   (default `0.02,0.01,0.005,0.002`);
-//! - `RUTGRID_BENCH_SECONDS` — time spent per kernel case and backend [s] (default 2);
+//! - `RUTGRID_BENCH_SECONDS` — time spent per kernel case and backend [s] (default 2); the
+//!   backends take turns call by call and each reports its median call;
 //! - `RUTGRID_BENCH_SCENE_S` — simulated seconds of the whole-scene runs of
 //!   `scenes/xia2023_four_track.toml` at 2 cm and 1 cm (default 45, the scene's own;
 //!   0 skips them);
@@ -95,24 +96,16 @@ fn env_f64(name: &str, default: f64) -> f64 {
         .unwrap_or(default)
 }
 
-/// Mean time of `f` over enough repetitions to fill `budget_s` (at least 3, after 2
-/// warm-up calls).
-fn time_it(budget_s: f64, mut f: impl FnMut()) -> (f64, u32) {
-    f();
-    let t = Instant::now();
-    f();
-    let once = t.elapsed().as_secs_f64().max(1e-6);
-    let n = ((budget_s / once) as u32).clamp(3, 10_000);
-    let t = Instant::now();
-    for _ in 0..n {
-        f();
-    }
-    (t.elapsed().as_secs_f64() / n as f64, n)
+/// One backend's kernel case: its grid and what the timings are divided by.
+struct KernelCase {
+    backend: &'static str,
+    grid: SoilGrid,
+    visited: f64,
+    in_contact: f64,
 }
 
-/// The kernels at `cell_m`: evaluate (contact + reduce + readback) and the fused step, for
-/// the Xia footprints on a 4.5 × 2.4 m grid.
-fn kernel_case(backend: &str, kernels: Box<dyn Kernels>, cell_m: f32, budget_s: f64) -> Value {
+/// The Xia footprints on a 4.5 × 2.4 m grid at `cell_m`.
+fn kernel_case(backend: &'static str, kernels: Box<dyn Kernels>, cell_m: f32) -> KernelCase {
     let spec = GridSpec {
         nx: (4.5 / cell_m) as u32,
         ny: (2.4 / cell_m) as u32,
@@ -127,38 +120,94 @@ fn kernel_case(backend: &str, kernels: Box<dyn Kernels>, cell_m: f32, budget_s: 
         kernels,
     )
     .expect("grid");
-    let info = grid.backend_info();
-    let dt = 1e-3;
-    let fps = tracks(0.0, -0.25);
     let in_contact = grid
-        .evaluate(&fps, dt)
+        .evaluate(&tracks(0.0, -0.25), DT)
         .unwrap()
         .iter()
         .map(|w| w.cells)
         .sum::<f32>() as f64;
     let visited = (grid.active_tiles().len() * 256) as f64;
-    let (eval_s, n_eval) = time_it(budget_s / 2.0, || {
-        grid.evaluate(&fps, dt).unwrap();
+    KernelCase {
+        backend,
+        grid,
+        visited,
+        in_contact,
+    }
+}
+
+/// The kernel cases' time step [s].
+const DT: f32 = 1e-3;
+
+/// Median of `v` (sorted in place).
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+/// Per-call times of `f` on every case, the cases taking turns call by call until
+/// `budget_s` is spent (at least 5 rounds, after 2 warm-up calls each): a machine whose
+/// speed drifts (a shared VM) slows every backend alike, so their ratios hold.
+fn interleaved(
+    cases: &mut [KernelCase],
+    budget_s: f64,
+    mut f: impl FnMut(&mut SoilGrid),
+) -> Vec<Vec<f64>> {
+    for c in cases.iter_mut() {
+        f(&mut c.grid);
+        f(&mut c.grid);
+    }
+    let mut times = vec![Vec::new(); cases.len()];
+    let t0 = Instant::now();
+    while times[0].len() < 5 || (t0.elapsed().as_secs_f64() < budget_s && times[0].len() < 10_000) {
+        for (c, t) in cases.iter_mut().zip(times.iter_mut()) {
+            let t1 = Instant::now();
+            f(&mut c.grid);
+            t.push(t1.elapsed().as_secs_f64());
+        }
+    }
+    times
+}
+
+/// The kernels at `cell_m` on every backend, interleaved: evaluate (contact + reduce +
+/// readback) and the fused step, median time per call.
+fn kernel_cases(mut cases: Vec<KernelCase>, cell_m: f32, budget_s: f64) -> Vec<Value> {
+    let fps = tracks(0.0, -0.25);
+    let mut eval = interleaved(&mut cases, budget_s / 2.0, |g| {
+        g.evaluate(&fps, DT).unwrap();
     });
-    let (step_s, n_step) = time_it(budget_s / 2.0, || {
-        grid.step(&fps, dt).unwrap();
+    let mut step = interleaved(&mut cases, budget_s / 2.0, |g| {
+        g.step(&fps, DT).unwrap();
     });
-    json!({
-        "case": "kernels",
-        "backend": backend,
-        "adapter": info.name,
-        "api": info.backend,
-        "cell_m": cell_m,
-        "tiles": grid.active_tiles().len(),
-        "cells_visited": visited,
-        "cells_in_contact": in_contact,
-        "evaluate_s": eval_s,
-        "step_s": step_s,
-        "iterations": [n_eval, n_step],
-        "ns_per_visited_cell_step": step_s * 1e9 / visited,
-        "ns_per_contact_cell_step": step_s * 1e9 / in_contact,
-        "ns_per_contact_cell_evaluate": eval_s * 1e9 / in_contact,
-    })
+    cases
+        .iter()
+        .zip(eval.iter_mut().zip(step.iter_mut()))
+        .map(|(c, (e, s))| {
+            let info = c.grid.backend_info();
+            let (n_eval, n_step) = (e.len(), s.len());
+            let (eval_s, step_s) = (median(e), median(s));
+            json!({
+                "case": "kernels",
+                "backend": c.backend,
+                "adapter": info.name,
+                "api": info.backend,
+                "cell_m": cell_m,
+                "tiles": c.grid.active_tiles().len(),
+                "cells_visited": c.visited,
+                "cells_in_contact": c.in_contact,
+                "evaluate_s": eval_s,
+                "step_s": step_s,
+                "iterations": [n_eval, n_step],
+                "ns_per_visited_cell_step": step_s * 1e9 / c.visited,
+                "ns_per_contact_cell_step": step_s * 1e9 / c.in_contact,
+                "ns_per_contact_cell_evaluate": eval_s * 1e9 / c.in_contact,
+            })
+        })
+        .collect()
 }
 
 /// Step cost of the four tracks driving at the far end of a `length_m` × 4 m terrain at
@@ -294,9 +343,13 @@ fn main() {
         results.push(v);
     };
     for &c in &cells {
-        let g = kernel_case("gpu", gpu(&ctx), c, budget);
-        let t = kernel_case("cpu_twin", cpu(), c, budget);
-        let a = kernel_case("cpu_twin_all_cores", cpu_all(), c, budget);
+        let cases = vec![
+            kernel_case("gpu", gpu(&ctx), c),
+            kernel_case("cpu_twin", cpu(), c),
+            kernel_case("cpu_twin_all_cores", cpu_all(), c),
+        ];
+        let mut r = kernel_cases(cases, c, budget * 3.0).into_iter();
+        let (g, t, a) = (r.next().unwrap(), r.next().unwrap(), r.next().unwrap());
         speedups.push(json!({
             "cell_m": c,
             "gpu_over_cpu_twin_speedup_evaluate": t["evaluate_s"].as_f64().unwrap() / g["evaluate_s"].as_f64().unwrap(),

@@ -37,5 +37,5 @@ fn commit(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) l
     let idx = slot * TILE_CELLS + lid.y * TILE + lid.x;
     let x = P.x0 + (f32(ix) + 0.5) * P.cell_m;
     let y = P.y0 + (f32(iy) + 0.5) * P.cell_m;
-    cells[idx] = commit_cell(cells[idx], x, y, mask);
+    store_cell(idx, commit_cell(load_cell(idx), x, y, mask));
 }

@@ -15,6 +15,21 @@
 // Bindings 0–4 are declared in step.wgsl.
 
 @group(0) @binding(5) var<storage, read_write> partials: array<vec4<f32>>;
+// The listed tiles' cells, copied from `cells` before the dispatch (src/gpu/mod.rs), tile
+// ti at texel row ti / TEX_TILES_PER_ROW. The software adapter fetches texels for all
+// lanes at once but loads a storage buffer lane by lane, one loop per access; the kernel
+// reads its cells here and writes them to `cells`.
+@group(0) @binding(6) var cell_tex: texture_2d<f32>;
+
+// Cell `li` of the tile listed at `ti` (its copy in cell_tex).
+fn tile_cell(ti: u32, li: u32) -> Cell {
+    let x = i32((ti % TEX_TILES_PER_ROW) * 3u * TILE_CELLS + 3u * li);
+    let y = i32(ti / TEX_TILES_PER_ROW);
+    let a = textureLoad(cell_tex, vec2<i32>(x, y), 0);
+    let b = textureLoad(cell_tex, vec2<i32>(x + 1, y), 0);
+    let d = textureLoad(cell_tex, vec2<i32>(x + 2, y), 0);
+    return Cell(a.x, a.y, a.z, a.w, b.x, b.y, b.z, b.w, d.x, d.y, d.z, bitcast<u32>(d.w));
+}
 
 // The fused step's pipeline (Params.fused = 1) is built with FUSED = true, the evaluation's
 // without, so an evaluation does not run the commit's code masked off (src/gpu/mod.rs).
@@ -111,38 +126,44 @@ fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
     let row = lid.x;
     let iy = ty * TILE + row;
     let base = (ti * TILE + row) * MAX_FP * NVEC;
-    for (var i = 0u; i < P.n_fp * NVEC; i++) {
-        partials[base + i] = vec4<f32>(0.0);
-    }
-    if (iy >= P.ny) {
-        return;
+    // The tile's first two footprints (its lowest mask bits) sum in registers and are
+    // written once per row, below; the row partials of the others start at zero. A loop
+    // over set bits, not an `if` per footprint: the software adapter skips a loop no lane
+    // enters, but runs an `if` masked.
+    let all = (1u << P.n_fp) - 1u;
+    let live = mask & all;
+    let ka = firstTrailingBit(live);
+    let kb = firstTrailingBit(live & (live - 1u));
+    var others = all & ~((1u << ka) | (1u << kb));
+    while (others != 0u) {
+        let k = firstTrailingBit(others);
+        others = others & (others - 1u);
+        for (var i = 0u; i < NVEC; i++) {
+            partials[base + k * NVEC + i] = vec4<f32>(0.0);
+        }
     }
     let y = P.y0 + (f32(iy) + 0.5) * P.cell_m;
     // Only the columns a footprint can reach are evaluated; in a fused step the others are
-    // released (their passes end), as commit.wgsl would.
-    let ncol = min(TILE, P.nx - tx * TILE);
+    // released (their passes end), as commit.wgsl would. A row past the grid has none.
+    let ncol = select(0u, min(TILE, P.nx - tx * TILE), iy < P.ny);
     let span = row_span(y, tx, mask);
     let c0 = min(span.x, ncol);
     let c1 = min(span.y, ncol);
     if (FUSED) {
         for (var col = 0u; col < c0; col++) {
             let at = slot * TILE_CELLS + row * TILE + col;
-            cells[at] = released(S, cells[at]);
+            store_cell(at, released(S, tile_cell(ti, row * TILE + col)));
         }
         for (var col = c1; col < ncol; col++) {
             let at = slot * TILE_CELLS + row * TILE + col;
-            cells[at] = released(S, cells[at]);
+            store_cell(at, released(S, tile_cell(ti, row * TILE + col)));
         }
     }
-    // The tile's first two footprints (its lowest mask bits) sum in registers and are
-    // written once per row; any further ones (footprints whose boxes share a tile) add to
+    // Any footprints beyond the first two (footprints whose boxes share a tile) add to
     // their row partial in storage. On the software adapter every storage access is a
     // per-lane loop, and a loop with no trip, unlike an `if`, is skipped: the common tile
     // pays for neither. Each sum adds the same values in the same (column) order as the
     // twin's `accumulate`; the other footprints' cells add exact zeros.
-    let live = mask & ((1u << P.n_fp) - 1u);
-    let ka = firstTrailingBit(live);
-    let kb = firstTrailingBit(live & (live - 1u));
     let rest = select(0u, 1u, countOneBits(live) > 2u);
     var a0 = vec4<f32>(0.0);
     var a1 = vec4<f32>(0.0);
@@ -159,7 +180,7 @@ fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
     for (var col = c0; col < c1; col++) {
         let ix = tx * TILE + col;
         let li = row * TILE + col;
-        let c = cells[slot * TILE_CELLS + li];
+        let c = tile_cell(ti, li);
         let x = P.x0 + (f32(ix) + 0.5) * P.cell_m;
         let best = best_footprint(c, x, y, mask);
         var o: array<f32, NCOMP>;
@@ -182,7 +203,7 @@ fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
             if (best.e.engaged) {
                 nc = committed(S, best.fp, c, best.e);
             }
-            cells[slot * TILE_CELLS + li] = nc;
+            store_cell(slot * TILE_CELLS + li, nc);
         }
         let v0 = vec4<f32>(o[0], o[1], o[2], o[3]);
         let v1 = vec4<f32>(o[4], o[5], o[6], o[7]);

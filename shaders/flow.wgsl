@@ -33,7 +33,7 @@ fn deposit(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
         return;
     }
     let idx = slot * TILE_CELLS + lid.y * TILE + lid.x;
-    let c = cells[idx];
+    let c = load_cell(idx);
     if ((c.flags & F_IN_CONTACT) != 0u) {
         return;
     }
@@ -52,7 +52,7 @@ fn deposit(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
     var o = c;
     o.zf = c.zf + add;
     o.surf = c.surf + add;
-    cells[idx] = o;
+    store_cell(idx, o);
 }
 
 // Index of tile `t` in the (tile-sorted) dispatch list, or n_tiles when it is not listed.
@@ -93,7 +93,7 @@ fn neighbour(ix: i32, iy: i32) -> Neighbour {
         return n;
     }
     let slot = table[t];
-    n.c = cells[slot * TILE_CELLS + (uy % TILE) * TILE + ux % TILE];
+    n.c = load_cell(slot * TILE_CELLS + (uy % TILE) * TILE + ux % TILE);
     n.ok = (n.c.flags & F_IN_CONTACT) == 0u;
     return n;
 }
@@ -122,7 +122,7 @@ fn relax(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) li
     let iy = (tile / P.ntx) * TILE + lid.y;
     var net = 0.0;
     if (ix < P.nx && iy < P.ny) {
-        let c = cells[slot * TILE_CELLS + li];
+        let c = load_cell(slot * TILE_CELLS + li);
         if ((c.flags & F_IN_CONTACT) == 0u) {
             for (var q = 0u; q < 4u; q++) {
                 var ox = 0;
@@ -156,8 +156,8 @@ fn relax_apply(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_
         return;
     }
     let idx = tiles[ti].y * TILE_CELLS + li;
-    var o = cells[idx];
+    var o = load_cell(idx);
     o.zf = o.zf + d;
     o.surf = o.surf + d;
-    cells[idx] = o;
+    store_cell(idx, o);
 }

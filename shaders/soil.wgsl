@@ -20,6 +20,9 @@ const TILE_MASK_SHIFT: u32 = 24u;
 const NO_SLOT: u32 = 0xFFFFFFFFu;
 // Workgroups per dispatch dimension; longer tile lists wrap into y.
 const MAX_GROUPS_X: u32 = 65535u;
+// The contact kernel's copy of the listed tiles' cells (contact.wgsl `tile_cell`): a
+// tile is 3·TILE_CELLS texels of one texture row, TEX_TILES_PER_ROW tiles to a row.
+const TEX_TILES_PER_ROW: u32 = 10u;
 // Rows per block of the wrench reduction (reduce.wgsl).
 const REDUCE_BLOCK: u32 = 64u;
 

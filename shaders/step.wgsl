@@ -9,7 +9,25 @@
 // lane (with a bounds check each) even at a uniform index, a uniform at one once.
 @group(0) @binding(2) var<uniform> fps: array<Footprint, MAX_FP>;
 @group(0) @binding(3) var<storage, read> tiles: array<vec2<u32>>;
-@group(0) @binding(4) var<storage, read_write> cells: array<Cell>;
+// Three vec4s per cell (the 48-byte Cell): the software adapter loads and stores a
+// storage buffer one lane at a time in a loop per access, so a Cell read field by field
+// costs twelve such loops and as three vec4s three (load_cell, store_cell).
+@group(0) @binding(4) var<storage, read_write> cells: array<vec4<f32>>;
+
+// Cell `i` of the cell buffer.
+fn load_cell(i: u32) -> Cell {
+    let a = cells[3u * i];
+    let b = cells[3u * i + 1u];
+    let d = cells[3u * i + 2u];
+    return Cell(a.x, a.y, a.z, a.w, b.x, b.y, b.z, b.w, d.x, d.y, d.z, bitcast<u32>(d.w));
+}
+
+// Write cell `i` of the cell buffer.
+fn store_cell(i: u32, c: Cell) {
+    cells[3u * i] = vec4<f32>(c.z0, c.surf, c.z1, c.p1);
+    cells[3u * i + 1u] = vec4<f32>(c.jx, c.jy, c.jmax, c.ss);
+    cells[3u * i + 2u] = vec4<f32>(c.p, c.z1s, c.zf, bitcast<f32>(c.flags));
+}
 
 // The footprint that acts on a cell, and its evaluation.
 struct Best {

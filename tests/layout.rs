@@ -205,6 +205,7 @@ fn wgsl_constants_match_their_rust_twins() {
         ("TILE_MASK_SHIFT", u(TILE_MASK_SHIFT)),
         ("NO_SLOT", u(NO_SLOT)),
         ("MAX_GROUPS_X", u(MAX_GROUPS_X)),
+        ("TEX_TILES_PER_ROW", u(TEX_TILES_PER_ROW)),
         ("REDUCE_BLOCK", u(rutgrid::cpu::reduce::REDUCE_BLOCK)),
         ("MAX_FP", z(MAX_FP)),
         ("NCOMP", z(NCOMP)),
@@ -341,6 +342,26 @@ fn entry_point_bindings_match_the_explicit_layouts() {
                         } else {
                             Slot::StorageRead
                         }
+                    }
+                    // A sampled 2-D float texture is what Slot::Texture lays out.
+                    naga::AddressSpace::Handle => {
+                        let ty = &module.types[g.ty].inner;
+                        assert!(
+                            matches!(
+                                ty,
+                                naga::TypeInner::Image {
+                                    dim: naga::ImageDimension::D2,
+                                    arrayed: false,
+                                    class: naga::ImageClass::Sampled {
+                                        kind: naga::ScalarKind::Float,
+                                        multi: false
+                                    },
+                                }
+                            ),
+                            "{entry}: binding {} is {ty:?}, not texture_2d<f32>",
+                            rb.binding
+                        );
+                        Slot::Texture
                     }
                     ref s => panic!("{entry}: binding {} in {s:?}", rb.binding),
                 };

@@ -1,7 +1,7 @@
 //! CPU twin of `shaders/commit.wgsl`.
 
 use super::cell::{committed, released};
-use super::step::best_footprint;
+use super::step::{best_footprint, load_cell, store_cell};
 use crate::footprint::Footprint;
 use crate::grid::tiles::{entry_mask, entry_tile};
 use crate::grid::{Cell, DispatchParams, TILE, TILE_CELLS};
@@ -48,7 +48,8 @@ pub fn commit(
                 let idx = (slot * TILE_CELLS + row * TILE + col) as usize;
                 let x = p.x0 + (ix as f32 + 0.5) * p.cell_m;
                 let y = p.y0 + (iy as f32 + 0.5) * p.cell_m;
-                cells[idx] = commit_cell(p, s, fps, &cells[idx], x, y, mask);
+                let c = commit_cell(p, s, fps, &load_cell(cells, idx), x, y, mask);
+                store_cell(cells, idx, c);
             }
         }
     }

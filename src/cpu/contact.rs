@@ -3,7 +3,7 @@
 use glam::Vec3;
 
 use super::cell::{committed, released, Eval, MIN_NZ};
-use super::step::{best_footprint, ring_footprint, row_span};
+use super::step::{best_footprint, ring_footprint, row_span, store_cell};
 use crate::footprint::Footprint;
 use crate::grid::tiles::{entry_mask, entry_tile};
 use crate::grid::{Cell, DispatchParams, TILE, TILE_CELLS};
@@ -128,6 +128,13 @@ pub fn contact(
     });
 }
 
+/// Twin of `tile_cell` in contact.wgsl: cell `li` of a listed tile. The kernel reads the
+/// copy of the tile's cells made in a texture before the dispatch, which holds the same
+/// values; the twin reads the tile's cells `tile` themselves.
+pub fn tile_cell(tile: &[Cell], li: usize) -> Cell {
+    tile[li]
+}
+
 /// Active tiles per extra thread before `contact` starts one.
 const MIN_TILES_PER_THREAD: usize = 16;
 
@@ -159,13 +166,13 @@ fn contact_tile(
         if p.fused == 1 {
             for col in (0..c0).chain(c1..ncol) {
                 let at = (row * TILE + col) as usize;
-                cells[at] = released(s, &cells[at]);
+                store_cell(cells, at, released(s, &tile_cell(cells, at)));
             }
         }
         for col in c0..c1 {
             let ix = tx * TILE + col;
             let at = (row * TILE + col) as usize;
-            let c = cells[at];
+            let c = tile_cell(cells, at);
             let x = p.x0 + (ix as f32 + 0.5) * p.cell_m;
             let best = best_footprint(p, s, fps, &c, x, y, mask);
             let mut o = [0.0f32; NCOMP];
@@ -183,11 +190,12 @@ fn contact_tile(
             // (The kernel sums the tile's first two footprints in registers: the same
             // additions in the same order as here.)
             if p.fused == 1 {
-                cells[at] = if best.e.engaged {
+                let nc = if best.e.engaged {
                     committed(s, &best.fp, &c, &best.e)
                 } else {
                     released(s, &c)
                 };
+                store_cell(cells, at, nc);
             }
             if own < MAX_FP {
                 let b = base + own * NCOMP;

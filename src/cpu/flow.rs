@@ -1,7 +1,7 @@
 //! CPU twin of `shaders/flow.wgsl`: deposit the flow on the band cells, then relax loose
 //! soil to the repose angle (exchange computed from the old state, then applied).
 
-use super::step::ring_footprint;
+use super::step::{load_cell, ring_footprint, store_cell};
 use crate::footprint::Footprint;
 use crate::grid::tiles::{entry_mask, entry_tile, TILE_ID_MASK};
 use crate::grid::{Cell, DispatchParams, F_IN_CONTACT, TILE, TILE_CELLS};
@@ -28,7 +28,7 @@ pub fn deposit(
                     continue;
                 }
                 let idx = (slot * TILE_CELLS + ly * TILE + lx) as usize;
-                let c = cells[idx];
+                let c = load_cell(cells, idx);
                 if c.flags & F_IN_CONTACT != 0 {
                     continue;
                 }
@@ -47,7 +47,7 @@ pub fn deposit(
                 let mut o = c;
                 o.zf = c.zf + add;
                 o.surf = c.surf + add;
-                cells[idx] = o;
+                store_cell(cells, idx, o);
             }
         }
     }
@@ -89,7 +89,10 @@ pub fn neighbour(
         return None;
     }
     let slot = table[t as usize];
-    let c = cells[(slot * TILE_CELLS + (uy % TILE) * TILE + ux % TILE) as usize];
+    let c = load_cell(
+        cells,
+        (slot * TILE_CELLS + (uy % TILE) * TILE + ux % TILE) as usize,
+    );
     (c.flags & F_IN_CONTACT == 0).then_some(c)
 }
 
@@ -123,7 +126,7 @@ pub fn relax(
                 let iy = (tile / p.ntx) * TILE + ly;
                 let mut net = 0.0f32;
                 if ix < p.nx && iy < p.ny {
-                    let c = cells[slot as usize * TILE_CELLS as usize + li];
+                    let c = load_cell(cells, slot as usize * TILE_CELLS as usize + li);
                     if c.flags & F_IN_CONTACT == 0 {
                         for (ox, oy) in [(1, 0), (-1, 0), (0, 1), (0, -1)] {
                             let n =
@@ -150,10 +153,10 @@ pub fn relax_apply(p: &DispatchParams, tiles: &[[u32; 2]], cells: &mut [Cell], d
                 continue;
             }
             let idx = slot as usize * TILE_CELLS as usize + li;
-            let mut o = cells[idx];
+            let mut o = load_cell(cells, idx);
             o.zf += d;
             o.surf += d;
-            cells[idx] = o;
+            store_cell(cells, idx, o);
         }
     }
 }

@@ -18,6 +18,17 @@ pub struct Best {
     pub fp: Footprint,
 }
 
+/// Twin of `load_cell` in step.wgsl: cell `i` of the cell store (the kernel reads it
+/// as three vec4s, the software adapter's cheapest storage-buffer access).
+pub fn load_cell(cells: &[Cell], i: usize) -> Cell {
+    cells[i]
+}
+
+/// Twin of `store_cell` in step.wgsl: write cell `i` of the cell store.
+pub fn store_cell(cells: &mut [Cell], i: usize, c: Cell) {
+    cells[i] = c;
+}
+
 /// Twin of `row_span` in step.wgsl: columns `[lo, hi)` of the tile row at height `y` (tile
 /// column `tx`) that a footprint in `mask` can reach.
 pub fn row_span(

@@ -12,6 +12,8 @@ pub enum Slot {
     StorageRead,
     /// `var<storage, read_write>`.
     StorageReadWrite,
+    /// `texture_2d<f32>` of unfilterable floats, read with `textureLoad`.
+    Texture,
 }
 
 /// One binding of group 0.
@@ -33,7 +35,7 @@ const fn b(binding: u32, name: &'static str, slot: Slot) -> Binding {
     }
 }
 
-use Slot::{StorageRead as RO, StorageReadWrite as RW, Uniform as U};
+use Slot::{StorageRead as RO, StorageReadWrite as RW, Texture as T, Uniform as U};
 
 /// `contact` (step.wgsl's bindings 0–4 plus the row partials).
 pub const CONTACT: &[Binding] = &[
@@ -43,6 +45,7 @@ pub const CONTACT: &[Binding] = &[
     b(3, "tiles", RO),
     b(4, "cells", RW),
     b(5, "partials", RW),
+    b(6, "cell_tex", T),
 ];
 /// `reduce_blocks`.
 pub const REDUCE_BLOCKS: &[Binding] = &[b(0, "P", U), b(1, "partials", RO), b(3, "blocks", RW)];
@@ -119,14 +122,23 @@ pub fn layout_for(
         .map(|x| wgpu::BindGroupLayoutEntry {
             binding: x.binding,
             visibility: stages,
-            ty: wgpu::BindingType::Buffer {
-                ty: match x.slot {
-                    Slot::Uniform => wgpu::BufferBindingType::Uniform,
-                    Slot::StorageRead => wgpu::BufferBindingType::Storage { read_only: true },
-                    Slot::StorageReadWrite => wgpu::BufferBindingType::Storage { read_only: false },
+            ty: match x.slot {
+                Slot::Texture => wgpu::BindingType::Texture {
+                    sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                    view_dimension: wgpu::TextureViewDimension::D2,
+                    multisampled: false,
                 },
-                has_dynamic_offset: false,
-                min_binding_size: None,
+                buffer => wgpu::BindingType::Buffer {
+                    ty: match buffer {
+                        Slot::StorageRead => wgpu::BufferBindingType::Storage { read_only: true },
+                        Slot::StorageReadWrite => {
+                            wgpu::BufferBindingType::Storage { read_only: false }
+                        }
+                        _ => wgpu::BufferBindingType::Uniform,
+                    },
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
             },
             count: None,
         })
@@ -151,17 +163,31 @@ pub fn group(
     bindings: &[Binding],
     buffers: &[(&str, &wgpu::Buffer)],
 ) -> wgpu::BindGroup {
+    group_with(device, layout, bindings, buffers, &[])
+}
+
+/// [`group`] with texture views too (for the [`Slot::Texture`] bindings), also by name.
+pub fn group_with(
+    device: &wgpu::Device,
+    layout: &wgpu::BindGroupLayout,
+    bindings: &[Binding],
+    buffers: &[(&str, &wgpu::Buffer)],
+    views: &[(&str, &wgpu::TextureView)],
+) -> wgpu::BindGroup {
     let entries: Vec<wgpu::BindGroupEntry<'_>> = bindings
         .iter()
         .map(|x| {
-            let buf = buffers
-                .iter()
-                .find(|(n, _)| *n == x.name)
-                .unwrap_or_else(|| panic!("no buffer for binding {} `{}`", x.binding, x.name))
-                .1;
+            let missing = || -> ! { panic!("no resource for binding {} `{}`", x.binding, x.name) };
+            let resource = if x.slot == Slot::Texture {
+                let view = views.iter().find(|(n, _)| *n == x.name);
+                wgpu::BindingResource::TextureView(view.unwrap_or_else(|| missing()).1)
+            } else {
+                let buf = buffers.iter().find(|(n, _)| *n == x.name);
+                buf.unwrap_or_else(|| missing()).1.as_entire_binding()
+            };
             wgpu::BindGroupEntry {
                 binding: x.binding,
-                resource: buf.as_entire_binding(),
+                resource,
             }
         })
         .collect();

@@ -13,7 +13,7 @@ use std::sync::{Arc, Mutex};
 
 use crate::error::Error;
 use crate::footprint::Footprint;
-use crate::grid::tiles::MAX_GROUPS_X;
+use crate::grid::tiles::{MAX_GROUPS_X, TEX_TILES_PER_ROW};
 use crate::grid::{Cell, DispatchParams, TILE, TILE_CELLS};
 use crate::kernels::{BackendInfo, Kernels, StepInputs};
 use crate::render::{RenderParams, RenderedMap};
@@ -250,6 +250,9 @@ pub struct GpuKernels {
     tiles: wgpu::Buffer,
     commit_tiles: wgpu::Buffer,
     partials: wgpu::Buffer,
+    /// The listed tiles' cells, copied from `cells` before each contact dispatch
+    /// (contact.wgsl `tile_cell`), with its view.
+    cell_tex: (wgpu::Texture, wgpu::TextureView),
     /// Block sums of the two-pass reduction.
     blocks: wgpu::Buffer,
     wrenches: wgpu::Buffer,
@@ -295,6 +298,33 @@ fn uniform(device: &wgpu::Device, label: &str, size: u64) -> wgpu::Buffer {
         mapped_at_creation: false,
     })
 }
+
+/// The contact kernel's cell texture for `tiles` listed tiles (at least one row).
+fn cell_texture(device: &wgpu::Device, tiles: usize) -> (wgpu::Texture, wgpu::TextureView) {
+    let max_rows = device.limits().max_texture_dimension_2d as usize;
+    let rows = tiles
+        .div_ceil(TEX_TILES_PER_ROW as usize)
+        .clamp(1, max_rows);
+    let tex = device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("cell copy"),
+        size: wgpu::Extent3d {
+            width: TEX_TILES_PER_ROW * TEX_TILE_TEXELS,
+            height: rows as u32,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: wgpu::TextureFormat::Rgba32Float,
+        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+        view_formats: &[],
+    });
+    let view = tex.create_view(&Default::default());
+    (tex, view)
+}
+
+/// Texels of one tile in the cell texture (three rgba32float per 48-byte cell).
+const TEX_TILE_TEXELS: u32 = 3 * TILE_CELLS;
 
 fn partial_bytes(tiles: usize) -> u64 {
     (tiles * TILE as usize * MAX_FP * NCOMP * 4) as u64
@@ -392,6 +422,7 @@ impl GpuKernels {
                 partial_bytes(tile_cap),
                 wgpu::BufferUsages::COPY_SRC,
             ),
+            cell_tex: cell_texture(&device, tile_cap),
             blocks: storage(
                 &device,
                 "reduction blocks",
@@ -463,6 +494,7 @@ impl GpuKernels {
                 wgpu::BufferUsages::COPY_SRC,
             );
             self.partials_staging = None;
+            self.cell_tex = cell_texture(&self.device, self.tile_cap);
             self.blocks = storage(
                 &self.device,
                 "reduction blocks",
@@ -494,8 +526,10 @@ impl GpuKernels {
                 bind::group(d, &p.layout, p.bindings, bufs)
             };
             self.bind = Some([
-                group(
-                    &self.pipes.contact,
+                bind::group_with(
+                    d,
+                    &self.pipes.contact.layout,
+                    self.pipes.contact.bindings,
                     &[
                         ("P", &self.contact_params),
                         ("S", &self.soil),
@@ -504,6 +538,7 @@ impl GpuKernels {
                         ("cells", &self.cells),
                         ("partials", &self.partials),
                     ],
+                    &[("cell_tex", &self.cell_tex.1)],
                 ),
                 group(
                     &self.pipes.reduce,
@@ -593,6 +628,7 @@ impl GpuKernels {
                 label: Some("step"),
             });
         if evaluate {
+            self.copy_listed_cells(&mut enc, i.tiles);
             {
                 let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                     label: Some("contact+reduce"),
@@ -644,6 +680,62 @@ impl GpuKernels {
             pass.dispatch_workgroups(gx, gy, 1);
         }
         enc
+    }
+
+    /// Copy the listed tiles' cells into the contact kernel's texture: tile k of the list
+    /// to texels `(k % TEX_TILES_PER_ROW) · TEX_TILE_TEXELS` of row `k / TEX_TILES_PER_ROW`.
+    /// A run of consecutive slots is one copy per partial row at its ends and one for the
+    /// whole rows between (the buffer holds them at the same stride).
+    fn copy_listed_cells(&self, enc: &mut wgpu::CommandEncoder, tiles: &[[u32; 2]]) {
+        let tile_bytes = TILE_CELLS as u64 * std::mem::size_of::<Cell>() as u64;
+        let per_row = TEX_TILES_PER_ROW as usize;
+        let slots: Vec<u32> = tiles.iter().map(|t| t[1]).collect();
+        let mut copy = |k: usize, tiles_wide: usize, rows: usize, slot: u32| {
+            enc.copy_buffer_to_texture(
+                wgpu::TexelCopyBufferInfo {
+                    buffer: &self.cells,
+                    layout: wgpu::TexelCopyBufferLayout {
+                        offset: slot as u64 * tile_bytes,
+                        bytes_per_row: Some((per_row as u64 * tile_bytes) as u32),
+                        rows_per_image: None,
+                    },
+                },
+                wgpu::TexelCopyTextureInfo {
+                    texture: &self.cell_tex.0,
+                    mip_level: 0,
+                    origin: wgpu::Origin3d {
+                        x: ((k % per_row) as u32) * TEX_TILE_TEXELS,
+                        y: (k / per_row) as u32,
+                        z: 0,
+                    },
+                    aspect: wgpu::TextureAspect::All,
+                },
+                wgpu::Extent3d {
+                    width: tiles_wide as u32 * TEX_TILE_TEXELS,
+                    height: rows as u32,
+                    depth_or_array_layers: 1,
+                },
+            );
+        };
+        for (mut k, e) in slot_runs(&slots) {
+            let slot0 = slots[k] - k as u32;
+            // The partial row the run starts in.
+            if k % per_row != 0 {
+                let end = e.min(k.next_multiple_of(per_row));
+                copy(k, end - k, 1, slots[k]);
+                k = end;
+            }
+            // Whole rows.
+            let rows = (e - k) / per_row;
+            if rows > 0 {
+                copy(k, per_row, rows, slot0 + k as u32);
+                k += rows * per_row;
+            }
+            // The partial row it ends in.
+            if k < e {
+                copy(k, e - k, 1, slot0 + k as u32);
+            }
+        }
     }
 
     /// Map the first `bytes` of readback buffer `buf`, hand its floats to `f`, unmap.
@@ -714,6 +806,15 @@ impl GpuKernels {
         evaluate: bool,
         commit: bool,
     ) -> Result<Option<Vec<f32>>, Error> {
+        // The cell texture's rows bound the tiles one contact dispatch reads.
+        let max =
+            self.device.limits().max_texture_dimension_2d as usize * TEX_TILES_PER_ROW as usize;
+        if evaluate && i.tiles.len() > max {
+            return Err(Error::TooManyActiveTiles {
+                tiles: i.tiles.len(),
+                max,
+            });
+        }
         self.upload(i);
         let enc = self.encode(i, evaluate, commit);
         self.queue.submit([enc.finish()]);

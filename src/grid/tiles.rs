@@ -17,6 +17,9 @@ pub const TILE_MASK_SHIFT: u32 = 24;
 pub const NO_SLOT: u32 = u32::MAX;
 /// Workgroups per dispatch dimension (wgpu's limit); longer tile lists wrap into y.
 pub const MAX_GROUPS_X: u32 = 65535;
+/// Tiles per row of the contact kernel's cell texture (each tile is `3 × TILE_CELLS`
+/// rgba32float texels: 7 680 texels to a row, within every adapter's 8 192).
+pub const TEX_TILES_PER_ROW: u32 = 10;
 
 /// Pack a tile id and the mask of footprints that can reach it.
 pub fn tile_entry(tile: u32, mask: u32) -> u32 {
