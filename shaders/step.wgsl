@@ -52,8 +52,10 @@ fn row_span(y: f32, tx: u32, mask: u32) -> vec2<u32> {
         let k = firstTrailingBit(m);
         m = m & (m - 1u);
         let fp = fps[k];
-        // The end circles' centres sit at most half_len + r + trap_rise along the track.
-        let along = fp.half_len + 2.0 * max(max(fp.r_front, fp.r_rear), 0.0) + fp.trap_rise + P.cell_m + band;
+        // The bottom reaches no further along the track than its end circles: centres at
+        // ±half_len·cos(pitch) − (r + trap_rise)·sin(pitch), radius r (profile_bottom).
+        let r = max(max(fp.r_front, fp.r_rear), 0.0);
+        let along = fp.half_len * abs(fp.cos_pitch) + (r + fp.trap_rise) * abs(fp.sin_pitch) + r + P.cell_m + band;
         let across = fp.half_width + P.cell_m + band;
         let ex = abs(fp.cos_yaw) * along + abs(fp.sin_yaw) * across;
         let ey = abs(fp.sin_yaw) * along + abs(fp.cos_yaw) * across;

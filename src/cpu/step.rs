@@ -51,8 +51,12 @@ pub fn row_span(
         let k = m.trailing_zeros() as usize;
         m &= m - 1;
         let fp = &fps[k];
-        let along =
-            fp.half_len + 2.0 * fp.r_front.max(fp.r_rear).max(0.0) + fp.trap_rise + p.cell_m + band;
+        let r = fp.r_front.max(fp.r_rear).max(0.0);
+        let along = fp.half_len * fp.cos_pitch.abs()
+            + (r + fp.trap_rise) * fp.sin_pitch.abs()
+            + r
+            + p.cell_m
+            + band;
         let across = fp.half_width + p.cell_m + band;
         let ex = fp.cos_yaw.abs() * along + fp.sin_yaw.abs() * across;
         let ey = fp.sin_yaw.abs() * along + fp.cos_yaw.abs() * across;
