@@ -184,7 +184,11 @@ impl Footprint {
     /// World-space horizontal bounding box (xmin, xmax, ymin, ymax) of everything the
     /// footprint can touch, padded by `margin` [m].
     pub fn bounds(&self, margin: f32) -> (f32, f32, f32, f32) {
-        let along = self.half_len * self.cos_pitch.abs() + self.r_front.max(self.r_rear);
+        // As row_span in step.wgsl: the end circles' centres sit at
+        // ±half_len·cos(pitch) − (r + trap_rise)·sin(pitch), radius r.
+        let r = self.r_front.max(self.r_rear).max(0.0);
+        let along =
+            self.half_len * self.cos_pitch.abs() + (r + self.trap_rise) * self.sin_pitch.abs() + r;
         let lat = self.half_width;
         let ex = along * self.cos_yaw.abs() + lat * self.sin_yaw.abs() + margin;
         let ey = along * self.sin_yaw.abs() + lat * self.cos_yaw.abs() + margin;
