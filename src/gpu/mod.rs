@@ -682,21 +682,17 @@ impl GpuKernels {
         enc
     }
 
-    /// Copy the listed tiles' cells into the contact kernel's texture: tile k of the list
-    /// to texels `(k % TEX_TILES_PER_ROW) · TEX_TILE_TEXELS` of row `k / TEX_TILES_PER_ROW`.
-    /// A run of consecutive slots is one copy per partial row at its ends and one for the
-    /// whole rows between (the buffer holds them at the same stride).
+    /// Copy the listed tiles' cells into the contact kernel's texture ([`texture_pieces`]).
     fn copy_listed_cells(&self, enc: &mut wgpu::CommandEncoder, tiles: &[[u32; 2]]) {
         let tile_bytes = TILE_CELLS as u64 * std::mem::size_of::<Cell>() as u64;
-        let per_row = TEX_TILES_PER_ROW as usize;
         let slots: Vec<u32> = tiles.iter().map(|t| t[1]).collect();
-        let mut copy = |k: usize, tiles_wide: usize, rows: usize, slot: u32| {
+        for p in texture_pieces(&slots) {
             enc.copy_buffer_to_texture(
                 wgpu::TexelCopyBufferInfo {
                     buffer: &self.cells,
                     layout: wgpu::TexelCopyBufferLayout {
-                        offset: slot as u64 * tile_bytes,
-                        bytes_per_row: Some((per_row as u64 * tile_bytes) as u32),
+                        offset: p.slot as u64 * tile_bytes,
+                        bytes_per_row: Some((TEX_TILES_PER_ROW as u64 * tile_bytes) as u32),
                         rows_per_image: None,
                     },
                 },
@@ -704,37 +700,18 @@ impl GpuKernels {
                     texture: &self.cell_tex.0,
                     mip_level: 0,
                     origin: wgpu::Origin3d {
-                        x: ((k % per_row) as u32) * TEX_TILE_TEXELS,
-                        y: (k / per_row) as u32,
+                        x: (p.first % TEX_TILES_PER_ROW as usize) as u32 * TEX_TILE_TEXELS,
+                        y: (p.first / TEX_TILES_PER_ROW as usize) as u32,
                         z: 0,
                     },
                     aspect: wgpu::TextureAspect::All,
                 },
                 wgpu::Extent3d {
-                    width: tiles_wide as u32 * TEX_TILE_TEXELS,
-                    height: rows as u32,
+                    width: p.tiles_wide as u32 * TEX_TILE_TEXELS,
+                    height: p.rows as u32,
                     depth_or_array_layers: 1,
                 },
             );
-        };
-        for (mut k, e) in slot_runs(&slots) {
-            let slot0 = slots[k] - k as u32;
-            // The partial row the run starts in.
-            if k % per_row != 0 {
-                let end = e.min(k.next_multiple_of(per_row));
-                copy(k, end - k, 1, slots[k]);
-                k = end;
-            }
-            // Whole rows.
-            let rows = (e - k) / per_row;
-            if rows > 0 {
-                copy(k, per_row, rows, slot0 + k as u32);
-                k += rows * per_row;
-            }
-            // The partial row it ends in.
-            if k < e {
-                copy(k, e - k, 1, slot0 + k as u32);
-            }
         }
     }
 
@@ -848,6 +825,105 @@ fn slot_runs(slots: &[u32]) -> Vec<(usize, usize)> {
         k = e;
     }
     runs
+}
+
+/// One buffer-to-texture copy of the cell texture's fill: list positions `first..` (tile
+/// k of the list lands at texels `(k % TEX_TILES_PER_ROW) · TEX_TILE_TEXELS` of row
+/// `k / TEX_TILES_PER_ROW`), `tiles_wide` tiles of each of `rows` rows, read from
+/// consecutive slots from `slot` on (the buffer holds a row's tiles at the same stride).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TexturePiece {
+    /// List position of its first tile.
+    pub first: usize,
+    /// Tiles per row.
+    pub tiles_wide: usize,
+    /// Rows.
+    pub rows: usize,
+    /// Storage slot of its first tile.
+    pub slot: u32,
+}
+
+/// The copies that fill the cell texture for a list whose tiles are stored in `slots`: per
+/// run of consecutive slots, one per partial row at its ends and one for the whole rows
+/// between.
+pub fn texture_pieces(slots: &[u32]) -> Vec<TexturePiece> {
+    let per_row = TEX_TILES_PER_ROW as usize;
+    let mut out = Vec::new();
+    for (mut k, e) in slot_runs(slots) {
+        let slot_at = |k: usize| slots[k];
+        if k % per_row != 0 {
+            let end = e.min(k.next_multiple_of(per_row));
+            out.push(TexturePiece {
+                first: k,
+                tiles_wide: end - k,
+                rows: 1,
+                slot: slot_at(k),
+            });
+            k = end;
+        }
+        let rows = (e - k) / per_row;
+        if rows > 0 {
+            out.push(TexturePiece {
+                first: k,
+                tiles_wide: per_row,
+                rows,
+                slot: slot_at(k),
+            });
+            k += rows * per_row;
+        }
+        if k < e {
+            out.push(TexturePiece {
+                first: k,
+                tiles_wide: e - k,
+                rows: 1,
+                slot: slot_at(k),
+            });
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod texture_tests {
+    use super::*;
+
+    /// Every listed tile is copied once, from its own slot, to its own texels.
+    #[test]
+    fn pieces_copy_each_listed_tile_from_its_slot() {
+        let per_row = TEX_TILES_PER_ROW as usize;
+        let cases: Vec<Vec<u32>> = vec![
+            (0..95).collect(),
+            (7..40)
+                .chain(100..103)
+                .chain([5, 9, 10, 11])
+                .chain(200..231)
+                .collect(),
+            vec![3],
+            (0..60).map(|k| k * 2).collect(),
+        ];
+        for slots in cases {
+            let mut seen = vec![0; slots.len()];
+            let pieces = texture_pieces(&slots);
+            for p in &pieces {
+                assert!(
+                    p.first % per_row + p.tiles_wide <= per_row,
+                    "{p:?} overruns its row"
+                );
+                assert!(p.rows == 1 || (p.first % per_row == 0 && p.tiles_wide == per_row));
+                for r in 0..p.rows {
+                    for c in 0..p.tiles_wide {
+                        let k = p.first + r * per_row + c;
+                        let from = p.slot + (r * per_row + c) as u32;
+                        assert_eq!(from, slots[k], "list position {k}");
+                        seen[k] += 1;
+                    }
+                }
+            }
+            assert!(seen.iter().all(|&n| n == 1), "{seen:?}");
+            // A run of consecutive slots costs at most three copies.
+            assert!(pieces.len() <= 3 * slot_runs(&slots).len());
+        }
+    }
 }
 
 impl GpuKernels {
