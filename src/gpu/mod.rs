@@ -883,49 +883,6 @@ pub fn texture_pieces(slots: &[u32]) -> Vec<TexturePiece> {
     out
 }
 
-#[cfg(test)]
-mod texture_tests {
-    use super::*;
-
-    /// Every listed tile is copied once, from its own slot, to its own texels.
-    #[test]
-    fn pieces_copy_each_listed_tile_from_its_slot() {
-        let per_row = TEX_TILES_PER_ROW as usize;
-        let cases: Vec<Vec<u32>> = vec![
-            (0..95).collect(),
-            (7..40)
-                .chain(100..103)
-                .chain([5, 9, 10, 11])
-                .chain(200..231)
-                .collect(),
-            vec![3],
-            (0..60).map(|k| k * 2).collect(),
-        ];
-        for slots in cases {
-            let mut seen = vec![0; slots.len()];
-            let pieces = texture_pieces(&slots);
-            for p in &pieces {
-                assert!(
-                    p.first % per_row + p.tiles_wide <= per_row,
-                    "{p:?} overruns its row"
-                );
-                assert!(p.rows == 1 || (p.first % per_row == 0 && p.tiles_wide == per_row));
-                for r in 0..p.rows {
-                    for c in 0..p.tiles_wide {
-                        let k = p.first + r * per_row + c;
-                        let from = p.slot + (r * per_row + c) as u32;
-                        assert_eq!(from, slots[k], "list position {k}");
-                        seen[k] += 1;
-                    }
-                }
-            }
-            assert!(seen.iter().all(|&n| n == 1), "{seen:?}");
-            // A run of consecutive slots costs at most three copies.
-            assert!(pieces.len() <= 3 * slot_runs(&slots).len());
-        }
-    }
-}
-
 impl GpuKernels {
     /// Copy the given slots' tiles back (in the order of `slots`); `doing` names the
     /// operation in a device error.
@@ -1148,5 +1105,48 @@ impl Kernels for GpuKernels {
 
     fn describe(&self) -> BackendInfo {
         self.info.clone()
+    }
+}
+
+#[cfg(test)]
+mod texture_tests {
+    use super::*;
+
+    /// Every listed tile is copied once, from its own slot, to its own texels.
+    #[test]
+    fn pieces_copy_each_listed_tile_from_its_slot() {
+        let per_row = TEX_TILES_PER_ROW as usize;
+        let cases: Vec<Vec<u32>> = vec![
+            (0..95).collect(),
+            (7..40)
+                .chain(100..103)
+                .chain([5, 9, 10, 11])
+                .chain(200..231)
+                .collect(),
+            vec![3],
+            (0..60).map(|k| k * 2).collect(),
+        ];
+        for slots in cases {
+            let mut seen = vec![0; slots.len()];
+            let pieces = texture_pieces(&slots);
+            for p in &pieces {
+                assert!(
+                    p.first % per_row + p.tiles_wide <= per_row,
+                    "{p:?} overruns its row"
+                );
+                assert!(p.rows == 1 || (p.first % per_row == 0 && p.tiles_wide == per_row));
+                for r in 0..p.rows {
+                    for c in 0..p.tiles_wide {
+                        let k = p.first + r * per_row + c;
+                        let from = p.slot + (r * per_row + c) as u32;
+                        assert_eq!(from, slots[k], "list position {k}");
+                        seen[k] += 1;
+                    }
+                }
+            }
+            assert!(seen.iter().all(|&n| n == 1), "{seen:?}");
+            // A run of consecutive slots costs at most three copies.
+            assert!(pieces.len() <= 3 * slot_runs(&slots).len());
+        }
     }
 }
