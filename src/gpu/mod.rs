@@ -253,6 +253,9 @@ pub struct GpuKernels {
     /// The listed tiles' cells, copied from `cells` before each contact dispatch
     /// (contact.wgsl `tile_cell`), with its view.
     cell_tex: (wgpu::Texture, wgpu::TextureView),
+    /// Tiles the cell texture holds (its own capacity: 12 KiB a tile, so it grows by a
+    /// quarter, not to the next power of two as the small per-tile buffers do).
+    tex_tiles: usize,
     /// Block sums of the two-pass reduction.
     blocks: wgpu::Buffer,
     wrenches: wgpu::Buffer,
@@ -423,6 +426,7 @@ impl GpuKernels {
                 wgpu::BufferUsages::COPY_SRC,
             ),
             cell_tex: cell_texture(&device, tile_cap),
+            tex_tiles: tile_cap,
             blocks: storage(
                 &device,
                 "reduction blocks",
@@ -494,7 +498,6 @@ impl GpuKernels {
                 wgpu::BufferUsages::COPY_SRC,
             );
             self.partials_staging = None;
-            self.cell_tex = cell_texture(&self.device, self.tile_cap);
             self.blocks = storage(
                 &self.device,
                 "reduction blocks",
@@ -507,6 +510,11 @@ impl GpuKernels {
                 (self.tile_cap * TILE_CELLS as usize * 4) as u64,
                 wgpu::BufferUsages::empty(),
             );
+            self.bind = None;
+        }
+        if tiles > self.tex_tiles {
+            self.tex_tiles = tiles + tiles / 4;
+            self.cell_tex = cell_texture(&self.device, self.tex_tiles);
             self.bind = None;
         }
         if commit_tiles > self.commit_tile_cap {
