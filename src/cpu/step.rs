@@ -140,3 +140,77 @@ pub fn ring_footprint(
     }
     MAX_FP
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cpu::cell::profile_bottom;
+    use crate::footprint::{FootprintPose, FootprintShape};
+    use glam::Vec3;
+
+    /// `row_span` holds every cell a pitched, yawed footprint's bottom lies over: the
+    /// kernels skip the columns outside it.
+    #[test]
+    fn row_span_holds_every_cell_under_the_bottom() {
+        let h = 0.005f32;
+        let (nx, ny) = (800u32, 800u32);
+        let p = DispatchParams {
+            nx,
+            ny,
+            ntx: nx / TILE,
+            cell_m: h,
+            n_fp: 1,
+            x0: -2.0,
+            y0: -2.0,
+            ..Default::default()
+        };
+        let s = SoilGpu::default();
+        let shape = FootprintShape {
+            length: 1.41,
+            width: 0.55,
+            r_front: 0.175,
+            r_rear: 0.226,
+            grouser_h: 0.045,
+            side_shear: false,
+            grousers: None,
+            trapezoid: Some((0.2, 0.05)),
+        };
+        for pitch_deg in [-25.0f32, -5.0, 0.0, 3.0, 25.0] {
+            for yaw_deg in [0.0f32, 30.0, 90.0] {
+                let pose = FootprintPose {
+                    center: Vec3::new(0.1, -0.05, 0.3),
+                    yaw: yaw_deg.to_radians(),
+                    pitch: pitch_deg.to_radians(),
+                    ..Default::default()
+                };
+                let fps = [Footprint::new(&shape, &pose)];
+                let fp = &fps[0];
+                let mut under = 0;
+                for iy in 0..ny {
+                    let y = p.y0 + (iy as f32 + 0.5) * h;
+                    for tx in 0..p.ntx {
+                        let (c0, c1) = row_span(&p, &s, &fps, y, tx, 1);
+                        for col in 0..TILE {
+                            let x = p.x0 + ((tx * TILE + col) as f32 + 0.5) * h;
+                            let (dx, dy) = (x - fp.cx, y - fp.cy);
+                            let d = dx * fp.cos_yaw + dy * fp.sin_yaw;
+                            let sl = -dx * fp.sin_yaw + dy * fp.cos_yaw;
+                            let pb = profile_bottom(fp, d, h);
+                            let covered = (fp.half_width - sl.abs()) / h + 0.5 > 0.0;
+                            if pb[0] >= BIG || pb[3] <= 0.0 || !covered {
+                                continue;
+                            }
+                            under += 1;
+                            assert!(
+                                (c0..c1).contains(&col),
+                                "pitch {pitch_deg}°, yaw {yaw_deg}°: cell ({x}, {y}) under the \
+                                 bottom, column {col} outside {c0}..{c1}"
+                            );
+                        }
+                    }
+                }
+                assert!(under > 10_000, "{under} cells under the bottom");
+            }
+        }
+    }
+}
