@@ -196,6 +196,26 @@ impl Footprint {
     }
 }
 
+/// A Xia track's shape (1.41 × 0.55 m, grousers 45 mm) with the given end radii and
+/// trapezoid, for the unit tests of the bounds here and of `row_span`.
+#[cfg(test)]
+pub(crate) fn test_shape(
+    r_front: f32,
+    r_rear: f32,
+    trapezoid: Option<(f32, f32)>,
+) -> FootprintShape {
+    FootprintShape {
+        length: 1.41,
+        width: 0.55,
+        r_front,
+        r_rear,
+        grouser_h: 0.045,
+        side_shear: false,
+        grousers: None,
+        trapezoid,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -214,16 +234,7 @@ mod tests {
             (0.3, 0.1, Some((0.2, 0.05))),
         ];
         for (r_front, r_rear, trapezoid) in shapes {
-            let shape = FootprintShape {
-                length: 1.41,
-                width: 0.55,
-                r_front,
-                r_rear,
-                grouser_h: 0.045,
-                side_shear: false,
-                grousers: None,
-                trapezoid,
-            };
+            let shape = test_shape(r_front, r_rear, trapezoid);
             for pitch_deg in [-30.0f32, -8.0, -1.0, 0.0, 2.0, 10.0, 30.0] {
                 for yaw_deg in [0.0f32, 20.0, 90.0, 135.0] {
                     let pose = FootprintPose {

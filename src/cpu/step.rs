@@ -145,7 +145,7 @@ pub fn ring_footprint(
 mod tests {
     use super::*;
     use crate::cpu::cell::profile_bottom;
-    use crate::footprint::{FootprintPose, FootprintShape};
+    use crate::footprint::{test_shape, FootprintPose};
     use glam::Vec3;
 
     /// `row_span` holds every cell a pitched, yawed footprint's bottom lies over: the
@@ -165,16 +165,7 @@ mod tests {
             ..Default::default()
         };
         let s = SoilGpu::default();
-        let shape = FootprintShape {
-            length: 1.41,
-            width: 0.55,
-            r_front: 0.175,
-            r_rear: 0.226,
-            grouser_h: 0.045,
-            side_shear: false,
-            grousers: None,
-            trapezoid: Some((0.2, 0.05)),
-        };
+        let shape = test_shape(0.175, 0.226, Some((0.2, 0.05)));
         for pitch_deg in [-25.0f32, -5.0, 0.0, 3.0, 25.0] {
             for yaw_deg in [0.0f32, 30.0, 90.0] {
                 let pose = FootprintPose {
