@@ -304,10 +304,9 @@ fn uniform(device: &wgpu::Device, label: &str, size: u64) -> wgpu::Buffer {
 
 /// The contact kernel's cell texture for `tiles` listed tiles (at least one row).
 fn cell_texture(device: &wgpu::Device, tiles: usize) -> (wgpu::Texture, wgpu::TextureView) {
-    let max_rows = device.limits().max_texture_dimension_2d as usize;
     let rows = tiles
-        .div_ceil(TEX_TILES_PER_ROW as usize)
-        .clamp(1, max_rows);
+        .clamp(1, max_texture_tiles(device))
+        .div_ceil(TEX_TILES_PER_ROW as usize);
     let tex = device.create_texture(&wgpu::TextureDescriptor {
         label: Some("cell copy"),
         size: wgpu::Extent3d {
@@ -328,6 +327,14 @@ fn cell_texture(device: &wgpu::Device, tiles: usize) -> (wgpu::Texture, wgpu::Te
 
 /// Texels of one tile in the cell texture (three rgba32float per 48-byte cell).
 const TEX_TILE_TEXELS: u32 = 3 * TILE_CELLS;
+
+/// Bytes of one stored tile in the cell buffer.
+const TILE_BYTES: u64 = (TILE_CELLS as usize * std::mem::size_of::<Cell>()) as u64;
+
+/// The most tiles one contact dispatch reads: the cell texture's largest height in rows.
+fn max_texture_tiles(device: &wgpu::Device) -> usize {
+    device.limits().max_texture_dimension_2d as usize * TEX_TILES_PER_ROW as usize
+}
 
 fn partial_bytes(tiles: usize) -> u64 {
     (tiles * TILE as usize * MAX_FP * NCOMP * 4) as u64
@@ -383,12 +390,7 @@ impl GpuKernels {
         let k = GpuKernels {
             // One tile from the start: an untouched grid still binds a whole cell (a
             // smaller buffer fails the binding's minimum size).
-            cells: storage(
-                &device,
-                "cells",
-                (TILE_CELLS as usize * std::mem::size_of::<Cell>()) as u64,
-                wgpu::BufferUsages::COPY_SRC,
-            ),
+            cells: storage(&device, "cells", TILE_BYTES, wgpu::BufferUsages::COPY_SRC),
             slot_cap: 1,
             read_back: 0,
             contact_params: uniform(
@@ -692,15 +694,14 @@ impl GpuKernels {
 
     /// Copy the listed tiles' cells into the contact kernel's texture ([`texture_pieces`]).
     fn copy_listed_cells(&self, enc: &mut wgpu::CommandEncoder, tiles: &[[u32; 2]]) {
-        let tile_bytes = TILE_CELLS as u64 * std::mem::size_of::<Cell>() as u64;
         let slots: Vec<u32> = tiles.iter().map(|t| t[1]).collect();
         for p in texture_pieces(&slots) {
             enc.copy_buffer_to_texture(
                 wgpu::TexelCopyBufferInfo {
                     buffer: &self.cells,
                     layout: wgpu::TexelCopyBufferLayout {
-                        offset: p.slot as u64 * tile_bytes,
-                        bytes_per_row: Some((TEX_TILES_PER_ROW as u64 * tile_bytes) as u32),
+                        offset: p.slot as u64 * TILE_BYTES,
+                        bytes_per_row: Some((TEX_TILES_PER_ROW as u64 * TILE_BYTES) as u32),
                         rows_per_image: None,
                     },
                 },
@@ -792,8 +793,7 @@ impl GpuKernels {
         commit: bool,
     ) -> Result<Option<Vec<f32>>, Error> {
         // The cell texture's rows bound the tiles one contact dispatch reads.
-        let max =
-            self.device.limits().max_texture_dimension_2d as usize * TEX_TILES_PER_ROW as usize;
+        let max = max_texture_tiles(&self.device);
         if evaluate && i.tiles.len() > max {
             return Err(Error::TooManyActiveTiles {
                 tiles: i.tiles.len(),
@@ -858,14 +858,13 @@ pub fn texture_pieces(slots: &[u32]) -> Vec<TexturePiece> {
     let per_row = TEX_TILES_PER_ROW as usize;
     let mut out = Vec::new();
     for (mut k, e) in slot_runs(slots) {
-        let slot_at = |k: usize| slots[k];
         if k % per_row != 0 {
             let end = e.min(k.next_multiple_of(per_row));
             out.push(TexturePiece {
                 first: k,
                 tiles_wide: end - k,
                 rows: 1,
-                slot: slot_at(k),
+                slot: slots[k],
             });
             k = end;
         }
@@ -875,7 +874,7 @@ pub fn texture_pieces(slots: &[u32]) -> Vec<TexturePiece> {
                 first: k,
                 tiles_wide: per_row,
                 rows,
-                slot: slot_at(k),
+                slot: slots[k],
             });
             k += rows * per_row;
         }
@@ -884,7 +883,7 @@ pub fn texture_pieces(slots: &[u32]) -> Vec<TexturePiece> {
                 first: k,
                 tiles_wide: e - k,
                 rows: 1,
-                slot: slot_at(k),
+                slot: slots[k],
             });
         }
     }
@@ -895,8 +894,7 @@ impl GpuKernels {
     /// Copy the given slots' tiles back (in the order of `slots`); `doing` names the
     /// operation in a device error.
     fn read_back_tiles(&mut self, slots: &[u32], doing: &str) -> Result<Vec<Cell>, Error> {
-        let tile_bytes = (TILE_CELLS as usize * std::mem::size_of::<Cell>()) as u64;
-        let size = slots.len() as u64 * tile_bytes;
+        let size = slots.len() as u64 * TILE_BYTES;
         if size == 0 {
             return Ok(Vec::new());
         }
@@ -910,10 +908,10 @@ impl GpuKernels {
         for (k, e) in slot_runs(slots) {
             enc.copy_buffer_to_buffer(
                 &self.cells,
-                slots[k] as u64 * tile_bytes,
+                slots[k] as u64 * TILE_BYTES,
                 &staging,
-                k as u64 * tile_bytes,
-                (e - k) as u64 * tile_bytes,
+                k as u64 * TILE_BYTES,
+                (e - k) as u64 * TILE_BYTES,
             );
         }
         self.queue.submit([enc.finish()]);
@@ -937,13 +935,12 @@ impl Kernels for GpuKernels {
         if slots <= self.slot_cap {
             return Ok(());
         }
-        let tile_bytes = (TILE_CELLS as usize * std::mem::size_of::<Cell>()) as u64;
         let max_slots = self.max_slots();
         if slots > max_slots {
             return Err(Error::GridTooLarge {
                 cells: slots * TILE_CELLS as usize,
-                bytes: slots as u64 * tile_bytes,
-                limit: max_slots as u64 * tile_bytes,
+                bytes: slots as u64 * TILE_BYTES,
+                limit: max_slots as u64 * TILE_BYTES,
             });
         }
         // Grow geometrically; the old contents move on the device.
@@ -951,12 +948,12 @@ impl Kernels for GpuKernels {
         let new = storage(
             &self.device,
             "cells",
-            cap as u64 * tile_bytes,
+            cap as u64 * TILE_BYTES,
             wgpu::BufferUsages::COPY_SRC,
         );
         if self.slot_cap > 0 {
             let mut enc = self.device.create_command_encoder(&Default::default());
-            enc.copy_buffer_to_buffer(&self.cells, 0, &new, 0, self.slot_cap as u64 * tile_bytes);
+            enc.copy_buffer_to_buffer(&self.cells, 0, &new, 0, self.slot_cap as u64 * TILE_BYTES);
             self.queue.submit([enc.finish()]);
         }
         self.cells = new;
@@ -967,11 +964,10 @@ impl Kernels for GpuKernels {
 
     fn write_tiles(&mut self, slots: &[u32], cells: &[Cell]) -> Result<(), Error> {
         let tc = TILE_CELLS as usize;
-        let tile_bytes = (tc * std::mem::size_of::<Cell>()) as u64;
         for (k, e) in slot_runs(slots) {
             self.queue.write_buffer(
                 &self.cells,
-                slots[k] as u64 * tile_bytes,
+                slots[k] as u64 * TILE_BYTES,
                 bytemuck::cast_slice(&cells[k * tc..e * tc]),
             );
         }
@@ -979,12 +975,11 @@ impl Kernels for GpuKernels {
     }
 
     fn max_slots(&self) -> usize {
-        let tile_bytes = (TILE_CELLS as usize * std::mem::size_of::<Cell>()) as u64;
         let limits = self.device.limits();
         let limit = limits
             .max_storage_buffer_binding_size
             .min(limits.max_buffer_size);
-        (limit / tile_bytes) as usize
+        (limit / TILE_BYTES) as usize
     }
 
     fn read_tiles(&mut self, slots: &[u32]) -> Result<Vec<Cell>, Error> {
