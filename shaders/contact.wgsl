@@ -9,6 +9,20 @@
 // ([row][footprint][component]); reduce.wgsl then sums rows in a fixed order.
 // Deterministic without float atomics.
 //
+// A step is several dispatches, one per group of the tile list (src/grid/tiles.rs
+// `contact_groups`): for each footprint k the tiles only k reaches, through the pipeline
+// built with SINGLE = true, then the tiles several footprints reach, through the general
+// one. `order` lists each group's tiles by their index in the tile list, so the partials,
+// the texture copy and the reduction keep the list's order and the sums are the same. The
+// group's range `G` and, for a single group, its footprint `group_fp` are uniforms bound
+// at a dynamic offset per dispatch. Why: the software adapter cannot tell that a
+// footprint index read from a buffer is the same in every lane, so each field of `fps[k]`
+// is a gather per cell, while `group_fp` is read at fixed offsets (a broadcast); and the
+// single pipeline has no loop over the mask, no choice between footprints and no second
+// accumulator. Measured on llvmpipe (one thread): 1 cm step 0.58 → 0.81 × the one-core
+// twin. (The footprint is a binding of its own: a Footprint nested in G's struct crashed
+// Mesa 22.3's lavapipe in its queue thread.)
+//
 // A tile entry is (`tile_id | mask << 24`, storage slot): the mask says which footprints'
 // bounds overlap the tile, so cells skip the others (uniform across the workgroup); the
 // slot says where the tile's cells are stored (only touched tiles are stored).
@@ -20,6 +34,19 @@
 // lanes at once but loads a storage buffer lane by lane, one loop per access; the kernel
 // reads its cells here and writes them to `cells`.
 @group(0) @binding(6) var cell_tex: texture_2d<f32>;
+
+// One dispatch's group of the tile list (kept in sync with src/grid/dispatch.rs
+// `ContactGroup`).
+struct ContactGroup {
+    first: u32, // the group's first entry in `order`
+    count: u32, // its tiles (workgroups)
+    pad0: u32,
+    pad1: u32,
+}
+@group(0) @binding(7) var<uniform> G: ContactGroup;
+@group(0) @binding(8) var<storage, read> order: array<u32>;
+// A single group's footprint (a copy of fps[k]; unused by the general pipeline).
+@group(0) @binding(9) var<uniform> group_fp: Footprint;
 
 // Cell `li` of the tile listed at `ti` (its copy in cell_tex).
 fn tile_cell(ti: u32, li: u32) -> Cell {
@@ -34,6 +61,19 @@ fn tile_cell(ti: u32, li: u32) -> Cell {
 // The fused step's pipeline (Params.fused = 1) is built with FUSED = true, the evaluation's
 // without, so an evaluation does not run the commit's code masked off (src/gpu/mod.rs).
 override FUSED: bool = false;
+// The pipeline for the groups of tiles that one footprint reaches is built with
+// SINGLE = true: it evaluates that footprint only, `group_fp`.
+override SINGLE: bool = false;
+
+// Footprint `fp` (number k) and its evaluation of a cell of a SINGLE group: what
+// best_footprint gives for a one-bit mask (that evaluation, engaged or not).
+fn single_footprint(fp: Footprint, k: u32, c: Cell, x: f32, y: f32) -> Best {
+    var best: Best;
+    best.e = eval_cell(S, fp, c, x, y, P.cell_m, P.dt_s);
+    best.k = k;
+    best.fp = fp;
+    return best;
+}
 
 // One cell's share of its footprint's wrench, by the W_* slots of soil.wgsl.
 fn contribution(fp: Footprint, e: Eval) -> array<f32, NCOMP> {
@@ -113,10 +153,11 @@ fn accumulate(b: u32, o: array<f32, NCOMP>) {
 // branch, and a barrier splits a kernel into costly pieces there.
 @compute @workgroup_size(16)
 fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>) {
-    let ti = wid.y * MAX_GROUPS_X + wid.x;
-    if (ti >= P.n_tiles) {
+    let gi = wid.y * MAX_GROUPS_X + wid.x;
+    if (gi >= G.count) {
         return;
     }
+    let ti = order[G.first + gi];
     let entry = tiles[ti].x;
     let slot = tiles[ti].y;
     let tile = entry & TILE_ID_MASK;
@@ -132,8 +173,8 @@ fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
     // enters, but runs an `if` masked.
     let all = (1u << P.n_fp) - 1u;
     let live = mask & all;
-    let ka = firstTrailingBit(live);
-    let kb = firstTrailingBit(live & (live - 1u));
+    var ka = firstTrailingBit(live);
+    var kb = firstTrailingBit(live & (live - 1u));
     var others = all & ~((1u << ka) | (1u << kb));
     while (others != 0u) {
         let k = firstTrailingBit(others);
@@ -146,7 +187,13 @@ fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
     // Only the columns a footprint can reach are evaluated; in a fused step the others are
     // released (their passes end), as commit.wgsl would. A row past the grid has none.
     let ncol = select(0u, min(TILE, P.nx - tx * TILE), iy < P.ny);
-    let span = row_span(y, tx, mask);
+    var span: vec2<u32>;
+    if (SINGLE) {
+        let r = footprint_reach(group_fp, y);
+        span = span_columns(r.x, r.y, tx);
+    } else {
+        span = row_span(y, tx, mask);
+    }
     let c0 = min(span.x, ncol);
     let c1 = min(span.y, ncol);
     if (FUSED) {
@@ -182,7 +229,12 @@ fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
         let li = row * TILE + col;
         let c = tile_cell(ti, li);
         let x = P.x0 + (f32(ix) + 0.5) * P.cell_m;
-        let best = best_footprint(c, x, y, mask);
+        var best: Best;
+        if (SINGLE) {
+            best = single_footprint(group_fp, ka, c, x, y);
+        } else {
+            best = best_footprint(c, x, y, mask);
+        }
         var o: array<f32, NCOMP>;
         var own = MAX_FP;
         if (best.e.hit) {
@@ -219,15 +271,17 @@ fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
         a3 = vec4<f32>(a3.x + v3.x * wa, max(a3.y, v3.y * wa), a3.z + v3.z * wa, a3.w + v3.w * wa);
         a4 = a4 + v4 * wa;
         a5 = a5 + v5 * wa;
-        b0 = b0 + v0 * wb;
-        b1 = b1 + v1 * wb;
-        b2 = b2 + v2 * wb;
-        b3 = vec4<f32>(b3.x + v3.x * wb, max(b3.y, v3.y * wb), b3.z + v3.z * wb, b3.w + v3.w * wb);
-        b4 = b4 + v4 * wb;
-        b5 = b5 + v5 * wb;
-        for (var r = 0u; r < rest; r++) {
-            if (own < MAX_FP && own != ka && own != kb) {
-                accumulate(base + own * NVEC, o);
+        if (!SINGLE) {
+            b0 = b0 + v0 * wb;
+            b1 = b1 + v1 * wb;
+            b2 = b2 + v2 * wb;
+            b3 = vec4<f32>(b3.x + v3.x * wb, max(b3.y, v3.y * wb), b3.z + v3.z * wb, b3.w + v3.w * wb);
+            b4 = b4 + v4 * wb;
+            b5 = b5 + v5 * wb;
+            for (var r = 0u; r < rest; r++) {
+                if (own < MAX_FP && own != ka && own != kb) {
+                    accumulate(base + own * NVEC, o);
+                }
             }
         }
     }
@@ -240,7 +294,7 @@ fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
         partials[at + 4u] = a4;
         partials[at + 5u] = a5;
     }
-    if (kb < MAX_FP) {
+    if (!SINGLE && kb < MAX_FP) {
         let at = base + kb * NVEC;
         partials[at] = b0;
         partials[at + 1u] = b1;

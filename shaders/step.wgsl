@@ -41,29 +41,41 @@ struct Best {
 // their deposit bands under soil flow), conservative by a cell. Cells outside it cannot be
 // engaged, so the kernels skip their evaluation (the software adapter would run it all).
 fn row_span(y: f32, tx: u32, mask: u32) -> vec2<u32> {
-    var band = 0.0;
-    if (FLOW && S.flow_fraction > 0.0) {
-        band = S.flow_band_m;
-    }
     var lo = BIG;
     var hi = -BIG;
     var m = mask & ((1u << P.n_fp) - 1u);
     while (m != 0u) {
         let k = firstTrailingBit(m);
         m = m & (m - 1u);
-        let fp = fps[k];
-        // The bottom reaches no further along the track than its end circles: centres at
-        // ±half_len·cos(pitch) − (r + trap_rise)·sin(pitch), radius r (profile_bottom).
-        let r = max(max(fp.r_front, fp.r_rear), 0.0);
-        let along = fp.half_len * abs(fp.cos_pitch) + (r + fp.trap_rise) * abs(fp.sin_pitch) + r + P.cell_m + band;
-        let across = fp.half_width + P.cell_m + band;
-        let ex = abs(fp.cos_yaw) * along + abs(fp.sin_yaw) * across;
-        let ey = abs(fp.sin_yaw) * along + abs(fp.cos_yaw) * across;
-        if (abs(y - fp.cy) <= ey) {
-            lo = min(lo, fp.cx - ex);
-            hi = max(hi, fp.cx + ex);
-        }
+        let r = footprint_reach(fps[k], y);
+        lo = min(lo, r.x);
+        hi = max(hi, r.y);
     }
+    return span_columns(lo, hi, tx);
+}
+
+// The world x extent (lo, hi) footprint `fp` can reach on the row at height y, or
+// (BIG, −BIG) where its box does not cross the row.
+fn footprint_reach(fp: Footprint, y: f32) -> vec2<f32> {
+    var band = 0.0;
+    if (FLOW && S.flow_fraction > 0.0) {
+        band = S.flow_band_m;
+    }
+    // The bottom reaches no further along the track than its end circles: centres at
+    // ±half_len·cos(pitch) − (r + trap_rise)·sin(pitch), radius r (profile_bottom).
+    let r = max(max(fp.r_front, fp.r_rear), 0.0);
+    let along = fp.half_len * abs(fp.cos_pitch) + (r + fp.trap_rise) * abs(fp.sin_pitch) + r + P.cell_m + band;
+    let across = fp.half_width + P.cell_m + band;
+    let ex = abs(fp.cos_yaw) * along + abs(fp.sin_yaw) * across;
+    let ey = abs(fp.sin_yaw) * along + abs(fp.cos_yaw) * across;
+    if (abs(y - fp.cy) <= ey) {
+        return vec2<f32>(fp.cx - ex, fp.cx + ex);
+    }
+    return vec2<f32>(BIG, -BIG);
+}
+
+// The columns [x, y) of tile column tx that the world x extent [lo, hi] covers.
+fn span_columns(lo: f32, hi: f32, tx: u32) -> vec2<u32> {
     let x_tile = P.x0 + f32(tx * TILE) * P.cell_m;
     let c0 = clamp(floor((lo - x_tile) / P.cell_m), 0.0, f32(TILE));
     let c1 = clamp(ceil((hi - x_tile) / P.cell_m), 0.0, f32(TILE));

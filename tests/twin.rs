@@ -280,6 +280,7 @@ fn run_both(
 #[test]
 fn gpu_matches_cpu_twin_on_random_grids_and_poses() {
     let mut r = Rng(0x9E37_79B9_7F4A_7C15);
+    let (mut singles, mut multis) = (0, 0);
     for case in 0..12 {
         let spec = GridSpec {
             nx: 150 + r.pick(60),
@@ -291,6 +292,9 @@ fn gpu_matches_cpu_twin_on_random_grids_and_poses() {
         let soil = random_soil(&mut r);
         let cells = random_cells(&spec, &soil, &mut r);
         let fps = random_footprints(&spec, &mut r);
+        let (single, multi) = dispatch_groups(spec, soil, &fps);
+        singles += single;
+        multis += multi;
         run_both(
             &format!("random case {case}"),
             spec,
@@ -300,6 +304,23 @@ fn gpu_matches_cpu_twin_on_random_grids_and_poses() {
             r.f(1e-4, 5e-2),
         );
     }
+    // The contact kernel's two pipelines (tiles one footprint reaches, tiles several reach)
+    // both ran and agreed.
+    assert!(
+        singles > 0 && multis > 0,
+        "single {singles}, multi {multis}"
+    );
+}
+
+/// Tiles in the contact kernel's single-footprint groups and in its multi group when
+/// `fps` are evaluated on a grid of `spec` (`contact_groups` of the active tiles).
+fn dispatch_groups(spec: GridSpec, soil: SoilGpu, fps: &[Footprint]) -> (u32, u32) {
+    use rutgrid::grid::tiles::{contact_groups, MULTI_GROUP};
+    let mut g = flat_grid(spec, soil, cpu_kernels());
+    g.evaluate(fps, 1e-3).unwrap();
+    let (_, ranges) = contact_groups(g.active_tiles(), fps.len() as u32);
+    let single = ranges[..MULTI_GROUP].iter().map(|r| r.1).sum();
+    (single, ranges[MULTI_GROUP].1)
 }
 
 /// Bulldozing (passive pressure on leading faces) and soil flow (deposit on the bands,

@@ -2,8 +2,11 @@
 
 use glam::Vec3;
 
+use super::cell::eval_cell;
 use super::cell::{committed, released, Eval, MIN_NZ};
-use super::step::{best_footprint, ring_footprint, row_span, store_cell};
+use super::step::{
+    best_footprint, footprint_reach, ring_footprint, row_span, span_columns, store_cell, Best,
+};
 use crate::footprint::Footprint;
 use crate::grid::tiles::{entry_mask, entry_tile};
 use crate::grid::{Cell, DispatchParams, TILE, TILE_CELLS};
@@ -128,6 +131,26 @@ pub fn contact(
     });
 }
 
+/// Twin of `single_footprint` in contact.wgsl: footprint `k` (`fp`) and its evaluation of
+/// a cell that only it can reach (what `best_footprint` gives for a one-bit mask: that
+/// evaluation, engaged or not, whose fields are read only where it is).
+#[allow(clippy::too_many_arguments)]
+pub fn single_footprint(
+    p: &DispatchParams,
+    s: &SoilGpu,
+    fp: &Footprint,
+    k: usize,
+    c: &Cell,
+    x: f32,
+    y: f32,
+) -> Best {
+    Best {
+        e: eval_cell(s, fp, c, x, y, p.cell_m, p.dt_s),
+        k,
+        fp: *fp,
+    }
+}
+
 /// Twin of `tile_cell` in contact.wgsl: cell `li` of a listed tile. The kernel reads the
 /// copy of the tile's cells made in a texture before the dispatch, which holds the same
 /// values; the twin reads the tile's cells `tile` themselves.
@@ -150,6 +173,10 @@ fn contact_tile(
 ) {
     let tile = entry_tile(entry);
     let mask = entry_mask(entry);
+    // The kernel runs a tile that one footprint reaches in a SINGLE dispatch
+    // (`contact_groups`): the same evaluation, without the loop over the mask.
+    let live = mask & ((1u32 << p.n_fp) - 1);
+    let single = (live.count_ones() == 1).then(|| live.trailing_zeros() as usize);
     let tx = tile % p.ntx;
     let ty = tile / p.ntx;
     for row in 0..TILE {
@@ -161,7 +188,13 @@ fn contact_tile(
         }
         let y = p.y0 + (iy as f32 + 0.5) * p.cell_m;
         let ncol = TILE.min(p.nx - tx * TILE);
-        let (lo, hi) = row_span(p, s, fps, y, tx, mask);
+        let (lo, hi) = match single {
+            Some(k) => {
+                let (a, b) = footprint_reach(p, s, &fps[k], y);
+                span_columns(p, a, b, tx)
+            }
+            None => row_span(p, s, fps, y, tx, mask),
+        };
         let (c0, c1) = (lo.min(ncol), hi.min(ncol));
         if p.fused == 1 {
             for col in (0..c0).chain(c1..ncol) {
@@ -174,7 +207,10 @@ fn contact_tile(
             let at = (row * TILE + col) as usize;
             let c = tile_cell(cells, at);
             let x = p.x0 + (ix as f32 + 0.5) * p.cell_m;
-            let best = best_footprint(p, s, fps, &c, x, y, mask);
+            let best = match single {
+                Some(k) => single_footprint(p, s, &fps[k], k, &c, x, y),
+                None => best_footprint(p, s, fps, &c, x, y, mask),
+            };
             let mut o = [0.0f32; NCOMP];
             let mut own = MAX_FP;
             if best.e.hit {

@@ -39,35 +39,49 @@ pub fn row_span(
     tx: u32,
     mask: u32,
 ) -> (u32, u32) {
-    let band = if s.flow_fraction > 0.0 {
-        s.flow_band_m
-    } else {
-        0.0
-    };
     let mut lo = BIG;
     let mut hi = -BIG;
     let mut m = mask & ((1u32 << p.n_fp) - 1);
     while m != 0 {
         let k = m.trailing_zeros() as usize;
         m &= m - 1;
-        let fp = &fps[k];
-        let r = fp.r_front.max(fp.r_rear).max(0.0);
-        let along = fp.half_len * fp.cos_pitch.abs()
-            + (r + fp.trap_rise) * fp.sin_pitch.abs()
-            + r
-            + p.cell_m
-            + band;
-        let across = fp.half_width + p.cell_m + band;
-        let ex = fp.cos_yaw.abs() * along + fp.sin_yaw.abs() * across;
-        let ey = fp.sin_yaw.abs() * along + fp.cos_yaw.abs() * across;
-        if (y - fp.cy).abs() <= ey {
-            lo = lo.min(fp.cx - ex);
-            hi = hi.max(fp.cx + ex);
-        }
+        let (a, b) = footprint_reach(p, s, &fps[k], y);
+        lo = lo.min(a);
+        hi = hi.max(b);
     }
+    span_columns(p, lo, hi, tx)
+}
+
+/// Twin of `footprint_reach` in step.wgsl: the world x extent `(lo, hi)` footprint `fp`
+/// can reach on the row at height `y`, or `(BIG, −BIG)` where its box misses the row.
+pub fn footprint_reach(p: &DispatchParams, s: &SoilGpu, fp: &Footprint, y: f32) -> (f32, f32) {
+    let band = if s.flow_fraction > 0.0 {
+        s.flow_band_m
+    } else {
+        0.0
+    };
+    let r = fp.r_front.max(fp.r_rear).max(0.0);
+    let along = fp.half_len * fp.cos_pitch.abs()
+        + (r + fp.trap_rise) * fp.sin_pitch.abs()
+        + r
+        + p.cell_m
+        + band;
+    let across = fp.half_width + p.cell_m + band;
+    let ex = fp.cos_yaw.abs() * along + fp.sin_yaw.abs() * across;
+    let ey = fp.sin_yaw.abs() * along + fp.cos_yaw.abs() * across;
+    if (y - fp.cy).abs() <= ey {
+        (fp.cx - ex, fp.cx + ex)
+    } else {
+        (BIG, -BIG)
+    }
+}
+
+/// Twin of `span_columns` in step.wgsl: the columns `[lo, hi)` of tile column `tx` that
+/// the world x extent `[x_lo, x_hi]` covers.
+pub fn span_columns(p: &DispatchParams, x_lo: f32, x_hi: f32, tx: u32) -> (u32, u32) {
     let x_tile = p.x0 + (tx * TILE) as f32 * p.cell_m;
-    let c0 = ((lo - x_tile) / p.cell_m).floor().clamp(0.0, TILE as f32);
-    let c1 = ((hi - x_tile) / p.cell_m).ceil().clamp(0.0, TILE as f32);
+    let c0 = ((x_lo - x_tile) / p.cell_m).floor().clamp(0.0, TILE as f32);
+    let c1 = ((x_hi - x_tile) / p.cell_m).ceil().clamp(0.0, TILE as f32);
     (c0 as u32, c1.max(c0) as u32)
 }
 

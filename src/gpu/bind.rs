@@ -8,6 +8,9 @@
 pub enum Slot {
     /// `var<uniform>`.
     Uniform,
+    /// `var<uniform>` bound at a dynamic offset: one record of [`DYNAMIC_SPAN`] bytes of
+    /// a buffer of several, chosen per dispatch.
+    UniformDynamic,
     /// `var<storage, read>`.
     StorageRead,
     /// `var<storage, read_write>`.
@@ -27,6 +30,9 @@ pub struct Binding {
     pub slot: Slot,
 }
 
+/// Bytes a [`Slot::UniformDynamic`] binding spans (its records' stride).
+pub const DYNAMIC_SPAN: u64 = crate::grid::CONTACT_GROUP_STRIDE;
+
 const fn b(binding: u32, name: &'static str, slot: Slot) -> Binding {
     Binding {
         binding,
@@ -35,7 +41,9 @@ const fn b(binding: u32, name: &'static str, slot: Slot) -> Binding {
     }
 }
 
-use Slot::{StorageRead as RO, StorageReadWrite as RW, Texture as T, Uniform as U};
+use Slot::{
+    StorageRead as RO, StorageReadWrite as RW, Texture as T, Uniform as U, UniformDynamic as UD,
+};
 
 /// `contact` (step.wgsl's bindings 0–4 plus the row partials).
 pub const CONTACT: &[Binding] = &[
@@ -46,6 +54,9 @@ pub const CONTACT: &[Binding] = &[
     b(4, "cells", RW),
     b(5, "partials", RW),
     b(6, "cell_tex", T),
+    b(7, "G", UD),
+    b(8, "order", RO),
+    b(9, "group_fp", UD),
 ];
 /// `reduce_blocks`.
 pub const REDUCE_BLOCKS: &[Binding] = &[b(0, "P", U), b(1, "partials", RO), b(3, "blocks", RW)];
@@ -136,7 +147,7 @@ pub fn layout_for(
                         }
                         _ => wgpu::BufferBindingType::Uniform,
                     },
-                    has_dynamic_offset: false,
+                    has_dynamic_offset: buffer == Slot::UniformDynamic,
                     min_binding_size: None,
                 },
             },
@@ -183,7 +194,16 @@ pub fn group_with(
                 wgpu::BindingResource::TextureView(view.unwrap_or_else(|| missing()).1)
             } else {
                 let buf = buffers.iter().find(|(n, _)| *n == x.name);
-                buf.unwrap_or_else(|| missing()).1.as_entire_binding()
+                let buf = buf.unwrap_or_else(|| missing()).1;
+                if x.slot == Slot::UniformDynamic {
+                    wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                        buffer: buf,
+                        offset: 0,
+                        size: wgpu::BufferSize::new(DYNAMIC_SPAN),
+                    })
+                } else {
+                    buf.as_entire_binding()
+                }
             };
             wgpu::BindGroupEntry {
                 binding: x.binding,

@@ -1,9 +1,11 @@
 //! The kernels on a wgpu device: buffers, pipelines and the per-step submission.
 //!
-//! Per step the CPU uploads the footprints (≤ 8 × 120 B), the active-tile lists and two
-//! 48-byte uniforms, and reads back 512 bytes of wrenches. The cell buffer never moves.
-//! One step is one list of dispatches ([`GpuKernels::encode`]): contact → reduce → copy
-//! the wrenches out → commit.
+//! Per step the CPU uploads the footprints (≤ 8 × 128 B), the active-tile lists, the
+//! contact kernel's dispatch groups (the tile order and ≤ 9 records of 256 B with the
+//! single groups' footprints) and two 48-byte uniforms, and reads back the wrenches (on a
+//! CPU adapter, the row partials). The cell buffer never moves. One step is one list of
+//! dispatches ([`GpuKernels::encode`]): the listed tiles' cells copied to the contact
+//! texture → contact, one dispatch per group → reduce → copy the wrenches out → commit.
 
 pub mod bind;
 mod render;
@@ -13,8 +15,8 @@ use std::sync::{Arc, Mutex};
 
 use crate::error::Error;
 use crate::footprint::Footprint;
-use crate::grid::tiles::{MAX_GROUPS_X, TEX_TILES_PER_ROW};
-use crate::grid::{Cell, DispatchParams, TILE, TILE_CELLS};
+use crate::grid::tiles::{contact_groups, MAX_GROUPS_X, MULTI_GROUP, TEX_TILES_PER_ROW};
+use crate::grid::{Cell, ContactGroup, DispatchParams, CONTACT_GROUP_STRIDE, TILE, TILE_CELLS};
 use crate::kernels::{BackendInfo, Kernels, StepInputs};
 use crate::render::{RenderParams, RenderedMap};
 use crate::soil::SoilGpu;
@@ -30,9 +32,7 @@ struct Pipe {
 }
 
 struct Pipelines {
-    contact: Pipe,
-    /// The contact kernel of the fused step (FUSED = true), on `contact`'s layout.
-    contact_fused: Pipe,
+    contact: ContactPipes,
     reduce_blocks: Pipe,
     reduce: Pipe,
     commit: Pipe,
@@ -41,6 +41,45 @@ struct Pipelines {
     relax_apply: Pipe,
     pool: Pipe,
     render: Pipe,
+}
+
+/// The contact kernel's four variants, on one bind-group layout: evaluation or fused step
+/// (FUSED), general or for the tiles one footprint reaches (SINGLE, contact.wgsl).
+struct ContactPipes {
+    eval: Pipe,
+    fused: Pipe,
+    single: Pipe,
+    single_fused: Pipe,
+}
+
+impl ContactPipes {
+    fn new(device: &wgpu::Device, f: Features) -> Self {
+        let eval = build_pipe(device, "contact", "contact", f);
+        let variant = |fused: bool, single: bool| {
+            let l = eval.layout.clone();
+            build_contact_variant(device, f, fused, single, l)
+        };
+        let (fused, single, single_fused) = (
+            variant(true, false),
+            variant(false, true),
+            variant(true, true),
+        );
+        ContactPipes {
+            eval,
+            fused,
+            single,
+            single_fused,
+        }
+    }
+
+    fn pick(&self, fused: bool, single: bool) -> &Pipe {
+        match (fused, single) {
+            (false, false) => &self.eval,
+            (true, false) => &self.fused,
+            (false, true) => &self.single,
+            (true, true) => &self.single_fused,
+        }
+    }
 }
 
 /// What the contact and commit pipelines are specialised for: one flag per WGSL
@@ -134,6 +173,7 @@ impl Features {
 pub fn feature_switches() -> Vec<&'static str> {
     let mut v: Vec<&'static str> = Features::ALL.constants().iter().map(|c| c.0).collect();
     v.push("FUSED");
+    v.push("SINGLE");
     v
 }
 
@@ -141,7 +181,22 @@ pub fn feature_switches() -> Vec<&'static str> {
 fn build_pipe(device: &wgpu::Device, name: &str, entry: &str, f: Features) -> Pipe {
     let bindings = entry_bindings(name, entry);
     let layout = bind::layout(device, entry, bindings);
-    build_pipe_with(device, name, entry, f, false, layout)
+    build_pipe_with(device, name, entry, f, &[], layout)
+}
+
+/// A variant of the contact kernel (FUSED, SINGLE) specialised for `f` on `layout`.
+fn build_contact_variant(
+    device: &wgpu::Device,
+    f: Features,
+    fused: bool,
+    single: bool,
+    layout: wgpu::BindGroupLayout,
+) -> Pipe {
+    let switches = [
+        ("FUSED", fused as u32 as f64),
+        ("SINGLE", single as u32 as f64),
+    ];
+    build_pipe_with(device, "contact", "contact", f, &switches, layout)
 }
 
 fn entry_bindings(name: &str, entry: &str) -> &'static [bind::Binding] {
@@ -153,15 +208,16 @@ fn entry_bindings(name: &str, entry: &str) -> &'static [bind::Binding] {
         .expect("entry points are registered with their kernel")
 }
 
-/// Build entry point `entry` of kernel `name` specialised for `f` (and, for `contact`, for
-/// the fused step when `fused`) on an existing bind-group `layout`, so that the bind groups
-/// made for one variant serve the other.
+/// Build entry point `entry` of kernel `name` specialised for `f` and the kernel's own
+/// `switches` (the contact kernel's FUSED and SINGLE; absent ones keep their defaults) on
+/// an existing bind-group `layout`, so that the bind groups made for one variant serve the
+/// others.
 fn build_pipe_with(
     device: &wgpu::Device,
     name: &str,
     entry: &str,
     f: Features,
-    fused: bool,
+    switches: &[(&'static str, f64)],
     layout: wgpu::BindGroupLayout,
 ) -> Pipe {
     let bindings = entry_bindings(name, entry);
@@ -176,9 +232,7 @@ fn build_pipe_with(
         immediate_size: 0,
     });
     let mut constants = f.constants();
-    if name == "contact" {
-        constants.push(("FUSED", fused as u32 as f64));
-    }
+    constants.extend_from_slice(switches);
     let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
         label: Some(entry),
         layout: Some(&pl),
@@ -248,6 +302,13 @@ pub struct GpuKernels {
     soil: wgpu::Buffer,
     fps: wgpu::Buffer,
     tiles: wgpu::Buffer,
+    /// The contact dispatches' groups ([`contact_groups`]): one [`ContactGroup`] record
+    /// per group at [`CONTACT_GROUP_STRIDE`], the tile indices in group order, the single
+    /// groups' footprints at the same stride, and each group's `(first, count)` this step.
+    groups: wgpu::Buffer,
+    order: wgpu::Buffer,
+    group_fp: wgpu::Buffer,
+    group_ranges: [(u32, u32); MULTI_GROUP + 1],
     commit_tiles: wgpu::Buffer,
     partials: wgpu::Buffer,
     /// The listed tiles' cells, copied from `cells` before each contact dispatch
@@ -365,18 +426,8 @@ impl GpuKernels {
         }));
         let features = Features::ALL;
         let pipe = |name: &str, entry: &str| build_pipe(&device, name, entry, features);
-        let contact = pipe("contact", "contact");
-        let contact_fused = build_pipe_with(
-            &device,
-            "contact",
-            "contact",
-            features,
-            true,
-            contact.layout.clone(),
-        );
         let pipes = Pipelines {
-            contact,
-            contact_fused,
+            contact: ContactPipes::new(&device, features),
             reduce_blocks: pipe("reduce", "reduce_blocks"),
             reduce: pipe("reduce", "reduce"),
             commit: pipe("commit", "commit"),
@@ -414,6 +465,23 @@ impl GpuKernels {
                 "tiles",
                 (tile_cap * 8) as u64,
                 wgpu::BufferUsages::empty(),
+            ),
+            groups: uniform(
+                &device,
+                "contact groups",
+                (MULTI_GROUP as u64 + 1) * CONTACT_GROUP_STRIDE,
+            ),
+            order: storage(
+                &device,
+                "contact order",
+                (tile_cap * 4) as u64,
+                wgpu::BufferUsages::empty(),
+            ),
+            group_ranges: [(0, 0); MULTI_GROUP + 1],
+            group_fp: uniform(
+                &device,
+                "contact group footprints",
+                (MULTI_GROUP as u64 + 1) * CONTACT_GROUP_STRIDE,
             ),
             commit_tiles: storage(
                 &device,
@@ -493,6 +561,12 @@ impl GpuKernels {
                 (self.tile_cap * 8) as u64,
                 wgpu::BufferUsages::empty(),
             );
+            self.order = storage(
+                &self.device,
+                "contact order",
+                (self.tile_cap * 4) as u64,
+                wgpu::BufferUsages::empty(),
+            );
             self.partials = storage(
                 &self.device,
                 "partials",
@@ -538,8 +612,8 @@ impl GpuKernels {
             self.bind = Some([
                 bind::group_with(
                     d,
-                    &self.pipes.contact.layout,
-                    self.pipes.contact.bindings,
+                    &self.pipes.contact.eval.layout,
+                    self.pipes.contact.eval.bindings,
                     &[
                         ("P", &self.contact_params),
                         ("S", &self.soil),
@@ -547,6 +621,9 @@ impl GpuKernels {
                         ("tiles", &self.tiles),
                         ("cells", &self.cells),
                         ("partials", &self.partials),
+                        ("G", &self.groups),
+                        ("group_fp", &self.group_fp),
+                        ("order", &self.order),
                     ],
                     &[("cell_tex", &self.cell_tex.1)],
                 ),
@@ -584,15 +661,7 @@ impl GpuKernels {
         let f = Features::of(i.soil, i.fps, self.features);
         if f != self.features {
             let d = &self.device;
-            self.pipes.contact = build_pipe(d, "contact", "contact", f);
-            self.pipes.contact_fused = build_pipe_with(
-                d,
-                "contact",
-                "contact",
-                f,
-                true,
-                self.pipes.contact.layout.clone(),
-            );
+            self.pipes.contact = ContactPipes::new(d, f);
             self.pipes.commit = build_pipe(d, "commit", "commit", f);
             self.features = f;
             self.bind = None;
@@ -619,6 +688,28 @@ impl GpuKernels {
         }
         if !i.tiles.is_empty() {
             q.write_buffer(&self.tiles, 0, bytemuck::cast_slice(i.tiles));
+            let (order, ranges) = contact_groups(i.tiles, i.contact_params.n_fp);
+            q.write_buffer(&self.order, 0, bytemuck::cast_slice(&order));
+            // Group g's record and footprint at g · CONTACT_GROUP_STRIDE.
+            let stride = CONTACT_GROUP_STRIDE as usize;
+            let mut records = vec![0u8; (MULTI_GROUP + 1) * stride];
+            let mut fps = vec![0u8; (MULTI_GROUP + 1) * stride];
+            for (g, &(first, count)) in ranges.iter().enumerate() {
+                let rec = ContactGroup {
+                    first,
+                    count,
+                    ..Default::default()
+                };
+                let r = bytemuck::bytes_of(&rec);
+                records[g * stride..g * stride + r.len()].copy_from_slice(r);
+                if let Some(fp) = i.fps.get(g) {
+                    let f = bytemuck::bytes_of(fp);
+                    fps[g * stride..g * stride + f.len()].copy_from_slice(f);
+                }
+            }
+            q.write_buffer(&self.groups, 0, &records);
+            q.write_buffer(&self.group_fp, 0, &fps);
+            self.group_ranges = ranges;
         }
         if !i.commit_tiles.is_empty() {
             q.write_buffer(&self.commit_tiles, 0, bytemuck::cast_slice(i.commit_tiles));
@@ -645,15 +736,19 @@ impl GpuKernels {
                     timestamp_writes: None,
                 });
                 if !i.tiles.is_empty() {
-                    let (gx, gy) = Self::groups(i.tiles.len());
-                    let contact = if i.contact_params.fused == 1 {
-                        &self.pipes.contact_fused
-                    } else {
-                        &self.pipes.contact
-                    };
-                    pass.set_pipeline(&contact.pipeline);
-                    pass.set_bind_group(0, &bind[0], &[]);
-                    pass.dispatch_workgroups(gx, gy, 1);
+                    let fused = i.contact_params.fused == 1;
+                    for (g, &(_, count)) in self.group_ranges.iter().enumerate() {
+                        if count == 0 {
+                            continue;
+                        }
+                        let contact = self.pipes.contact.pick(fused, g != MULTI_GROUP);
+                        let (gx, gy) = Self::groups(count as usize);
+                        pass.set_pipeline(&contact.pipeline);
+                        // The group's record and footprint (bindings 7 and 9).
+                        let offset = (g as u64 * CONTACT_GROUP_STRIDE) as u32;
+                        pass.set_bind_group(0, &bind[0], &[offset, offset]);
+                        pass.dispatch_workgroups(gx, gy, 1);
+                    }
                 }
                 let rows = i.tiles.len() * TILE as usize;
                 let n_blocks = rows.div_ceil(crate::cpu::reduce::REDUCE_BLOCK as usize);

@@ -33,3 +33,25 @@ pub struct DispatchParams {
     /// Padding to a 16-byte multiple (uniform buffer rule).
     pub pad1: u32,
 }
+
+/// One dispatch's group of the contact kernel's tile list (uniform, 16 bytes, bound at a
+/// dynamic offset of [`CONTACT_GROUP_STRIDE`] per group; a single group's footprint is
+/// bound beside it at the same offset): see [`crate::grid::tiles::contact_groups`].
+///
+/// Kept in sync with `struct ContactGroup` in `shaders/contact.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct ContactGroup {
+    /// The group's first entry in the contact kernel's tile order.
+    pub first: u32,
+    /// Tiles in the group.
+    pub count: u32,
+    /// Padding to a 16-byte multiple (uniform buffer rule).
+    pub pad0: u32,
+    /// Padding.
+    pub pad1: u32,
+}
+
+/// Bytes between two groups' records (and two group footprints) in their uniform buffers:
+/// wgpu's default `min_uniform_buffer_offset_alignment`, which every adapter meets.
+pub const CONTACT_GROUP_STRIDE: u64 = 256;

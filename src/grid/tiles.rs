@@ -56,9 +56,74 @@ pub fn merge_entries(pairs: &[(u32, u32)], keep_empty: bool) -> Vec<u32> {
     out
 }
 
+/// Group index of the tiles several footprints reach in [`contact_groups`] (after the
+/// single-footprint groups 0 … MAX_FP − 1).
+pub const MULTI_GROUP: usize = crate::wrench::MAX_FP;
+
+/// The contact kernel's dispatch groups of the tile list `tiles` (entries
+/// `[tile entry, slot]`) with `n_fp` footprints in use: `order` lists tile indices, group
+/// by group — first the tiles that only footprint 0 reaches, then only footprint 1, …,
+/// then ([`MULTI_GROUP`]) those that several reach — each group in list order; `ranges[g]`
+/// is group g's `(first, count)` in `order`. Each tile appears once. A single-footprint
+/// group runs a pipeline that reads its footprint once per dispatch (contact.wgsl).
+pub fn contact_groups(tiles: &[[u32; 2]], n_fp: u32) -> (Vec<u32>, [(u32, u32); MULTI_GROUP + 1]) {
+    let live = |e: u32| entry_mask(e) & ((1u32 << n_fp) - 1);
+    let group = |e: u32| {
+        let m = live(e);
+        if m.count_ones() == 1 {
+            m.trailing_zeros() as usize
+        } else {
+            MULTI_GROUP
+        }
+    };
+    let mut counts = [0u32; MULTI_GROUP + 1];
+    for t in tiles {
+        counts[group(t[0])] += 1;
+    }
+    let mut ranges = [(0u32, 0u32); MULTI_GROUP + 1];
+    let mut first = 0;
+    for (r, &c) in ranges.iter_mut().zip(&counts) {
+        *r = (first, c);
+        first += c;
+    }
+    let mut next: Vec<u32> = ranges.iter().map(|r| r.0).collect();
+    let mut order = vec![0u32; tiles.len()];
+    for (i, t) in tiles.iter().enumerate() {
+        let g = group(t[0]);
+        order[next[g] as usize] = i as u32;
+        next[g] += 1;
+    }
+    (order, ranges)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Every tile lands once, in the group of its only footprint or in the multi group,
+    /// in list order within a group; mask bits beyond `n_fp` are ignored.
+    #[test]
+    fn contact_groups_partition_the_list() {
+        let tiles = [
+            [tile_entry(10, 0b0010), 7],
+            [tile_entry(11, 0b0011), 3],
+            [tile_entry(12, 0b0001), 9],
+            [tile_entry(13, 0b0010), 1],
+            [tile_entry(14, 0b1100), 2],
+            [tile_entry(15, 0b10100), 4],
+        ];
+        let (order, ranges) = contact_groups(&tiles, 4);
+        assert_eq!(ranges[0], (0, 1));
+        assert_eq!(ranges[1], (1, 2));
+        assert_eq!(ranges[2], (3, 1));
+        assert_eq!(ranges[3], (4, 0));
+        assert_eq!(ranges[MULTI_GROUP], (4, 2));
+        assert_eq!(order, vec![2, 0, 3, 5, 1, 4]);
+        let mut seen = order.clone();
+        seen.sort_unstable();
+        assert_eq!(seen, (0..tiles.len() as u32).collect::<Vec<_>>());
+        assert_eq!(contact_groups(&[], 4).0, Vec::<u32>::new());
+    }
 
     #[test]
     fn entries_pack_and_merge() {
