@@ -154,8 +154,16 @@ pub fn open(choice: AdapterChoice) -> Result<GpuContext, AdapterError> {
         });
     };
     let info = adapter.get_info();
+    // On a CPU adapter device memory is host memory: the kernels map the row partials in
+    // place instead of copying them to a staging buffer (`GpuKernels`).
+    let required_features = if info.device_type == wgpu::DeviceType::Cpu {
+        adapter.features() & wgpu::Features::MAPPABLE_PRIMARY_BUFFERS
+    } else {
+        wgpu::Features::empty()
+    };
     let desc = wgpu::DeviceDescriptor {
         label: Some("rutgrid"),
+        required_features,
         required_limits: adapter.limits(),
         ..Default::default()
     };

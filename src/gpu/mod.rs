@@ -325,6 +325,10 @@ pub struct GpuKernels {
     /// `reduce_blocks`/`reduce` (see [`GpuKernels::set_host_reduce`]).
     host_reduce: bool,
     partials_staging: Option<wgpu::Buffer>,
+    /// The partials buffer itself is mapped for the host reduction (no staging copy): on a
+    /// CPU adapter whose device has `MAPPABLE_PRIMARY_BUFFERS`, where device memory is host
+    /// memory and the copy was a memcpy of a few MB per step.
+    partials_mappable: bool,
     tile_cap: usize,
     commit_tile_cap: usize,
     bind: Option<[wgpu::BindGroup; 4]>,
@@ -397,6 +401,15 @@ fn max_texture_tiles(device: &wgpu::Device) -> usize {
     device.limits().max_texture_dimension_2d as usize * TEX_TILES_PER_ROW as usize
 }
 
+/// The partials buffer's usages: read back by a copy, or mapped in place (`mappable`).
+fn partials_usage(mappable: bool) -> wgpu::BufferUsages {
+    if mappable {
+        wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::MAP_READ
+    } else {
+        wgpu::BufferUsages::COPY_SRC
+    }
+}
+
 fn partial_bytes(tiles: usize) -> u64 {
     (tiles * TILE as usize * MAX_FP * NCOMP * 4) as u64
 }
@@ -425,6 +438,10 @@ impl GpuKernels {
             }
         }));
         let features = Features::ALL;
+        let mappable = info.device_type == "Cpu"
+            && device
+                .features()
+                .contains(wgpu::Features::MAPPABLE_PRIMARY_BUFFERS);
         let pipe = |name: &str, entry: &str| build_pipe(&device, name, entry, features);
         let pipes = Pipelines {
             contact: ContactPipes::new(&device, features),
@@ -493,7 +510,7 @@ impl GpuKernels {
                 &device,
                 "partials",
                 partial_bytes(tile_cap),
-                wgpu::BufferUsages::COPY_SRC,
+                partials_usage(mappable),
             ),
             cell_tex: cell_texture(&device, tile_cap),
             tex_tiles: tile_cap,
@@ -517,6 +534,7 @@ impl GpuKernels {
             }),
             host_reduce: info.device_type == "Cpu",
             partials_staging: None,
+            partials_mappable: mappable,
             tile_cap,
             commit_tile_cap: tile_cap,
             bind: None,
@@ -571,7 +589,7 @@ impl GpuKernels {
                 &self.device,
                 "partials",
                 partial_bytes(self.tile_cap),
-                wgpu::BufferUsages::COPY_SRC,
+                partials_usage(self.partials_mappable),
             );
             self.partials_staging = None;
             self.blocks = storage(
@@ -667,7 +685,7 @@ impl GpuKernels {
             self.bind = None;
         }
         self.ensure_capacity(i.tiles.len(), i.commit_tiles.len());
-        if self.host_reduce && self.partials_staging.is_none() {
+        if self.host_reduce && !self.partials_mappable && self.partials_staging.is_none() {
             self.partials_staging = Some(self.device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("partials readback"),
                 size: partial_bytes(self.tile_cap),
@@ -765,7 +783,8 @@ impl GpuKernels {
                 }
             }
             if self.host_reduce {
-                if !i.tiles.is_empty() {
+                // Mapped in place where the partials buffer is mappable.
+                if !i.tiles.is_empty() && !self.partials_mappable {
                     let staging = self.partials_staging.as_ref().expect("made in upload");
                     let bytes = partial_bytes(i.tiles.len());
                     enc.copy_buffer_to_buffer(&self.partials, 0, staging, 0, bytes);
@@ -856,8 +875,12 @@ impl GpuKernels {
             vec![0.0f32; MAX_FP * NCOMP]
         } else {
             let bytes = partial_bytes(i.tiles.len());
-            let staging = self.partials_staging.as_ref().expect("made in upload");
-            let out = self.with_mapped(staging, bytes, |partials| {
+            let source = if self.partials_mappable {
+                &self.partials
+            } else {
+                self.partials_staging.as_ref().expect("made in upload")
+            };
+            let out = self.with_mapped(source, bytes, |partials| {
                 crate::cpu::reduce(&p, &crate::cpu::reduce_blocks(&p, partials))
             })?;
             self.read_back += bytes;
