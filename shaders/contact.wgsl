@@ -168,14 +168,15 @@ fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
     let iy = ty * TILE + row;
     let base = (ti * TILE + row) * MAX_FP * NVEC;
     // The tile's first two footprints (its lowest mask bits) sum in registers and are
-    // written once per row, below; the row partials of the others start at zero. A loop
-    // over set bits, not an `if` per footprint: the software adapter skips a loop no lane
-    // enters, but runs an `if` masked.
+    // written once per row, below; the row partials of any further ones start at zero.
+    // The footprints not in the mask keep whatever their rows held: the reduction skips
+    // them (reduce.wgsl). A loop over set bits, not an `if` per footprint: the software
+    // adapter skips a loop no lane enters, but runs an `if` masked.
     let all = (1u << P.n_fp) - 1u;
     let live = mask & all;
     var ka = firstTrailingBit(live);
     var kb = firstTrailingBit(live & (live - 1u));
-    var others = all & ~((1u << ka) | (1u << kb));
+    var others = live & ~((1u << ka) | (1u << kb));
     while (others != 0u) {
         let k = firstTrailingBit(others);
         others = others & (others - 1u);

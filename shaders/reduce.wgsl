@@ -4,7 +4,7 @@
 // Two passes, each a sum in a fixed order (the same inputs give the same bits, no atomics,
 // no barrier tree, which on the software adapter cost more than the whole contact pass):
 // `reduce_blocks` — one invocation per (block of REDUCE_BLOCK rows, footprint, vec4 of
-// components) sums its block's rows in order; `reduce` — one invocation per (footprint, component) sums
+// components) sums its block's rows in order (the rows of tiles that footprint reaches); `reduce` — one invocation per (footprint, component) sums
 // the blocks in order. The f32 round-off grows with REDUCE_BLOCK + rows/REDUCE_BLOCK, and
 // no loop runs more than 65 535 times (the software adapter caps every loop there, which
 // silently dropped rows when one invocation summed them all).
@@ -13,6 +13,9 @@
 @group(0) @binding(1) var<storage, read> partials: array<vec4<f32>>;
 @group(0) @binding(2) var<storage, read_write> wrenches: array<f32>;
 @group(0) @binding(3) var<storage, read_write> blocks: array<vec4<f32>>;
+// The tile list the partials belong to: a row counts for footprint k only where k is in
+// its tile's mask (the contact kernel does not write the other footprints' rows).
+@group(0) @binding(4) var<storage, read> tiles: array<vec2<u32>>;
 
 // The row partials' vec4s per footprint (kept in sync with NVEC in contact.wgsl).
 const NVEC4: u32 = 6u;
@@ -52,7 +55,9 @@ fn reduce_blocks(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocatio
     if (k < P.n_fp) {
         let end = min((blk + 1u) * REDUCE_BLOCK, rows);
         for (var r = blk * REDUCE_BLOCK; r < end; r++) {
-            s = fold4(w, s, partials[r * MAX_FP * NVEC4 + idx]);
+            if (((tiles[r / TILE].x >> (TILE_MASK_SHIFT + k)) & 1u) != 0u) {
+                s = fold4(w, s, partials[r * MAX_FP * NVEC4 + idx]);
+            }
         }
     }
     blocks[g] = s;

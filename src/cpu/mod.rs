@@ -95,7 +95,7 @@ impl Kernels for CpuKernels {
             &mut self.partials,
             self.threads,
         );
-        let blocks = reduce_blocks(i.contact_params, &self.partials);
+        let blocks = reduce_blocks(i.contact_params, &self.partials, i.tiles);
         self.wrenches = reduce(i.contact_params, &blocks);
         Ok(self.wrenches.clone())
     }

@@ -1,5 +1,6 @@
 //! CPU twin of `shaders/reduce.wgsl`.
 
+use crate::grid::tiles::TILE_MASK_SHIFT;
 use crate::grid::{DispatchParams, TILE};
 use crate::wrench::{MAX_FP, NCOMP, W_MAX_ZC};
 
@@ -32,8 +33,11 @@ pub fn fold4(w: usize, a: [f32; 4], v: [f32; 4]) -> [f32; 4] {
 }
 
 /// Twin of the `reduce_blocks` kernel: per (block of `REDUCE_BLOCK` rows, footprint, vec4
-/// of components), the rows of the block in order.
-pub fn reduce_blocks(p: &DispatchParams, partials: &[f32]) -> Vec<f32> {
+/// of components), the rows of the block in order, of the tiles (in `tiles`, entries
+/// `[tile entry, slot]`) whose mask holds that footprint: the contact kernel leaves the
+/// other footprints' rows unwritten. (Skipping a row adds nothing it would not: those
+/// rows' contributions are exact zeros, and a sum from +0 is unchanged by adding ±0.)
+pub fn reduce_blocks(p: &DispatchParams, partials: &[f32], tiles: &[[u32; 2]]) -> Vec<f32> {
     let rows = (p.n_tiles * TILE) as usize;
     let n_blocks = rows.div_ceil(REDUCE_BLOCK as usize);
     let w = MAX_FP * NCOMP;
@@ -46,6 +50,9 @@ pub fn reduce_blocks(p: &DispatchParams, partials: &[f32]) -> Vec<f32> {
         if k < p.n_fp as usize {
             let end = ((blk + 1) * REDUCE_BLOCK as usize).min(rows);
             for r in blk * REDUCE_BLOCK as usize..end {
+                if (tiles[r / TILE as usize][0] >> (TILE_MASK_SHIFT + k as u32)) & 1 == 0 {
+                    continue;
+                }
                 let at = r * w + idx * 4;
                 let x = [
                     partials[at],

@@ -59,7 +59,12 @@ pub const CONTACT: &[Binding] = &[
     b(9, "group_fp", UD),
 ];
 /// `reduce_blocks`.
-pub const REDUCE_BLOCKS: &[Binding] = &[b(0, "P", U), b(1, "partials", RO), b(3, "blocks", RW)];
+pub const REDUCE_BLOCKS: &[Binding] = &[
+    b(0, "P", U),
+    b(1, "partials", RO),
+    b(3, "blocks", RW),
+    b(4, "tiles", RO),
+];
 /// `reduce`.
 pub const REDUCE: &[Binding] = &[b(0, "P", U), b(2, "wrenches", RW), b(3, "blocks", RW)];
 /// `commit` (step.wgsl's bindings 0–4).

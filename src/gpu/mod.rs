@@ -669,6 +669,7 @@ impl GpuKernels {
                         ("P", &self.contact_params),
                         ("partials", &self.partials),
                         ("blocks", &self.blocks),
+                        ("tiles", &self.tiles),
                     ],
                 ),
             ]);
@@ -881,7 +882,7 @@ impl GpuKernels {
                 self.partials_staging.as_ref().expect("made in upload")
             };
             let out = self.with_mapped(source, bytes, |partials| {
-                crate::cpu::reduce(&p, &crate::cpu::reduce_blocks(&p, partials))
+                crate::cpu::reduce(&p, &crate::cpu::reduce_blocks(&p, partials, i.tiles))
             })?;
             self.read_back += bytes;
             out
