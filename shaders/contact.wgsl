@@ -9,19 +9,19 @@
 // ([row][footprint][component]); reduce.wgsl then sums rows in a fixed order.
 // Deterministic without float atomics.
 //
-// A step is several dispatches, one per group of the tile list (src/grid/tiles.rs
-// `contact_groups`): for each footprint k the tiles only k reaches, through the pipeline
-// built with SINGLE = true, then the tiles several footprints reach, through the general
-// one. `order` lists each group's tiles by their index in the tile list, so the partials,
-// the texture copy and the reduction keep the list's order and the sums are the same. The
-// group's range `G` and, for a single group, its footprint `group_fp` are uniforms bound
-// at a dynamic offset per dispatch. Why: the software adapter cannot tell that a
-// footprint index read from a buffer is the same in every lane, so each field of `fps[k]`
-// is a gather per cell, while `group_fp` is read at fixed offsets (a broadcast); and the
-// single pipeline has no loop over the mask, no choice between footprints and no second
-// accumulator. Measured on llvmpipe (one thread): 1 cm step 0.58 → 0.81 × the one-core
-// twin. (The footprint is a binding of its own: a Footprint nested in G's struct crashed
-// Mesa 22.3's lavapipe in its queue thread.)
+// A step is two dispatches over the tile list split into groups (src/grid/tiles.rs
+// `contact_groups`): first, through the pipeline built with SINGLE = true, the tiles only
+// one footprint reaches, grouped by that footprint; then, through the general pipeline, the
+// tiles several reach. `order` lists the tiles group by group by their index in the tile
+// list, so the partials, the texture copy and the reduction keep the list's order and the
+// sums are the same; `G` says where each group starts. Why: the software adapter cannot
+// tell that a footprint index read from a buffer is the same in every lane, so each field
+// of `fps[k]` was a gather per cell; a single group's k comes from the workgroup index and
+// uniforms only (`group_of`), which its compiler folds to one read per invocation. The
+// single pipeline also has no loop over the mask, no choice between footprints and no
+// second accumulator. Measured on llvmpipe (one thread): 1 cm step 0.58 → 0.81 × the
+// one-core twin, with one dispatch per group; merging the groups into two dispatches
+// saves about 0.1 ms per dispatch there.
 //
 // A tile entry is (`tile_id | mask << 24`, storage slot): the mask says which footprints'
 // bounds overlap the tile, so cells skip the others (uniform across the workgroup); the
@@ -35,18 +35,30 @@
 // reads its cells here and writes them to `cells`.
 @group(0) @binding(6) var cell_tex: texture_2d<f32>;
 
-// One dispatch's group of the tile list (kept in sync with src/grid/dispatch.rs
-// `ContactGroup`).
-struct ContactGroup {
-    first: u32, // the group's first entry in `order`
-    count: u32, // its tiles (workgroups)
-    pad0: u32,
-    pad1: u32,
+// Where the dispatch groups lie in `order` (kept in sync with src/grid/dispatch.rs
+// `ContactGroups`): group g (single footprint g for g < MAX_FP, then the multi group) is
+// entries first(g) … first(g + 1) − 1.
+struct ContactGroups {
+    first: array<vec4<u32>, 3>,
 }
-@group(0) @binding(7) var<uniform> G: ContactGroup;
+@group(0) @binding(7) var<uniform> G: ContactGroups;
 @group(0) @binding(8) var<storage, read> order: array<u32>;
-// A single group's footprint (a copy of fps[k]; unused by the general pipeline).
-@group(0) @binding(9) var<uniform> group_fp: Footprint;
+
+// The first entry in `order` of dispatch group g.
+fn group_first(g: u32) -> u32 {
+    return G.first[g / 4u][g % 4u];
+}
+
+// The single-footprint group that holds entry o of `order` (o < group_first(MAX_FP)): the
+// number of groups after the first that start at or before it (an empty group starts
+// where the next one does).
+fn group_of(o: u32) -> u32 {
+    var k = 0u;
+    for (var g = 1u; g < MAX_FP; g++) {
+        k = k + select(0u, 1u, o >= group_first(g));
+    }
+    return k;
+}
 
 // Cell `li` of the tile listed at `ti` (its copy in cell_tex).
 fn tile_cell(ti: u32, li: u32) -> Cell {
@@ -62,7 +74,7 @@ fn tile_cell(ti: u32, li: u32) -> Cell {
 // without, so an evaluation does not run the commit's code masked off (src/gpu/mod.rs).
 override FUSED: bool = false;
 // The pipeline for the groups of tiles that one footprint reaches is built with
-// SINGLE = true: it evaluates that footprint only, `group_fp`.
+// SINGLE = true: it evaluates that footprint only (fps[group_of(o)]).
 override SINGLE: bool = false;
 
 // Footprint `fp` (number k) and its evaluation of a cell of a SINGLE group: what
@@ -154,10 +166,20 @@ fn accumulate(b: u32, o: array<f32, NCOMP>) {
 @compute @workgroup_size(16)
 fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>) {
     let gi = wid.y * MAX_GROUPS_X + wid.x;
-    if (gi >= G.count) {
+    // The SINGLE dispatch runs every single group, the other the multi group.
+    var o = gi;
+    var end = group_first(MAX_FP);
+    if (!SINGLE) {
+        o = group_first(MAX_FP) + gi;
+        end = group_first(MAX_FP + 1u);
+    }
+    if (o >= end) {
         return;
     }
-    let ti = order[G.first + gi];
+    // Computed from the workgroup index and uniforms only, so the software adapter's
+    // compiler sees the same footprint index in every lane and reads fps[k] once.
+    let group_fp = fps[group_of(o)];
+    let ti = order[o];
     let entry = tiles[ti].x;
     let slot = tiles[ti].y;
     let tile = entry & TILE_ID_MASK;

@@ -17,7 +17,7 @@ use std::path::Path;
 use rutgrid::footprint::Footprint;
 use rutgrid::gpu::bind::{Binding, Slot};
 use rutgrid::gpu::shaders::{self, compose, FRAGMENTS, KERNELS, RASTERS};
-use rutgrid::grid::{Cell, ContactGroup, DispatchParams};
+use rutgrid::grid::{Cell, ContactGroups, DispatchParams};
 use rutgrid::render::RenderParams;
 use rutgrid::soil::SoilGpu;
 
@@ -144,11 +144,7 @@ fn pod_structs_match_their_wgsl_twins() {
                 r_front, r_rear, bekker_b, hyd_diam, v_belt, slip, vx, vy, vz, wx, wy, wz, grouser_h,
                 shear_width_factor, grouser_pitch, grouser_t, belt_phase, trap_len, trap_rise, pad0, pad1, pad2),
         ),
-        (
-            &contact,
-            "ContactGroup",
-            layout!(ContactGroup: first, count, pad0, pad1),
-        ),
+        (&contact, "ContactGroups", layout!(ContactGroups: first)),
         (
             &render,
             "RenderParams",
@@ -378,17 +374,7 @@ fn entry_point_bindings_match_the_explicit_layouts() {
                 });
             }
             used.sort_by_key(|b| b.binding);
-            // A uniform bound at a dynamic offset is declared as any uniform.
-            let mut want: Vec<Binding> = layout
-                .iter()
-                .map(|b| match b.slot {
-                    Slot::UniformDynamic => Binding {
-                        slot: Slot::Uniform,
-                        ..*b
-                    },
-                    _ => *b,
-                })
-                .collect();
+            let mut want = layout.to_vec();
             want.sort_by_key(|b| b.binding);
             assert_eq!(used, want, "{entry}: WGSL bindings vs gpu::bind layout");
         }

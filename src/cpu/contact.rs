@@ -9,7 +9,7 @@ use super::step::{
 };
 use crate::footprint::Footprint;
 use crate::grid::tiles::{entry_mask, entry_tile};
-use crate::grid::{Cell, DispatchParams, TILE, TILE_CELLS};
+use crate::grid::{Cell, ContactGroups, DispatchParams, TILE, TILE_CELLS};
 use crate::soil::{SoilGpu, BULLDOZING_PASSIVE, PRESSURE_PEAT};
 use crate::wrench::*;
 
@@ -149,6 +149,19 @@ pub fn single_footprint(
         k,
         fp: *fp,
     }
+}
+
+/// Twin of `group_first` in contact.wgsl: the first entry of dispatch group `g` in the
+/// contact kernel's tile order.
+pub fn group_first(groups: &ContactGroups, g: usize) -> u32 {
+    groups.first[g / 4][g % 4]
+}
+
+/// Twin of `group_of` in contact.wgsl: the single-footprint group holding entry `o` of the
+/// tile order (`o < group_first(MAX_FP)`). The twin evaluates a tile by its own mask
+/// instead; `contact_groups`' test checks the two agree.
+pub fn group_of(groups: &ContactGroups, o: u32) -> usize {
+    (1..MAX_FP).filter(|&g| o >= group_first(groups, g)).count()
 }
 
 /// Twin of `tile_cell` in contact.wgsl: cell `li` of a listed tile. The kernel reads the

@@ -13,7 +13,7 @@ pub mod render;
 pub mod step;
 
 pub use commit::{commit, commit_cell};
-pub use contact::{contact, contribution};
+pub use contact::{contact, contribution, group_first, group_of};
 pub use reduce::{reduce, reduce_blocks};
 
 use crate::error::Error;

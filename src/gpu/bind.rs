@@ -8,9 +8,6 @@
 pub enum Slot {
     /// `var<uniform>`.
     Uniform,
-    /// `var<uniform>` bound at a dynamic offset: one record of [`DYNAMIC_SPAN`] bytes of
-    /// a buffer of several, chosen per dispatch.
-    UniformDynamic,
     /// `var<storage, read>`.
     StorageRead,
     /// `var<storage, read_write>`.
@@ -30,9 +27,6 @@ pub struct Binding {
     pub slot: Slot,
 }
 
-/// Bytes a [`Slot::UniformDynamic`] binding spans (its records' stride).
-pub const DYNAMIC_SPAN: u64 = crate::grid::CONTACT_GROUP_STRIDE;
-
 const fn b(binding: u32, name: &'static str, slot: Slot) -> Binding {
     Binding {
         binding,
@@ -41,9 +35,7 @@ const fn b(binding: u32, name: &'static str, slot: Slot) -> Binding {
     }
 }
 
-use Slot::{
-    StorageRead as RO, StorageReadWrite as RW, Texture as T, Uniform as U, UniformDynamic as UD,
-};
+use Slot::{StorageRead as RO, StorageReadWrite as RW, Texture as T, Uniform as U};
 
 /// `contact` (step.wgsl's bindings 0–4 plus the row partials).
 pub const CONTACT: &[Binding] = &[
@@ -54,9 +46,8 @@ pub const CONTACT: &[Binding] = &[
     b(4, "cells", RW),
     b(5, "partials", RW),
     b(6, "cell_tex", T),
-    b(7, "G", UD),
+    b(7, "G", U),
     b(8, "order", RO),
-    b(9, "group_fp", UD),
 ];
 /// `reduce_blocks`.
 pub const REDUCE_BLOCKS: &[Binding] = &[
@@ -152,7 +143,7 @@ pub fn layout_for(
                         }
                         _ => wgpu::BufferBindingType::Uniform,
                     },
-                    has_dynamic_offset: buffer == Slot::UniformDynamic,
+                    has_dynamic_offset: false,
                     min_binding_size: None,
                 },
             },
@@ -199,16 +190,7 @@ pub fn group_with(
                 wgpu::BindingResource::TextureView(view.unwrap_or_else(|| missing()).1)
             } else {
                 let buf = buffers.iter().find(|(n, _)| *n == x.name);
-                let buf = buf.unwrap_or_else(|| missing()).1;
-                if x.slot == Slot::UniformDynamic {
-                    wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                        buffer: buf,
-                        offset: 0,
-                        size: wgpu::BufferSize::new(DYNAMIC_SPAN),
-                    })
-                } else {
-                    buf.as_entire_binding()
-                }
+                buf.unwrap_or_else(|| missing()).1.as_entire_binding()
             };
             wgpu::BindGroupEntry {
                 binding: x.binding,

@@ -1,11 +1,12 @@
 //! The kernels on a wgpu device: buffers, pipelines and the per-step submission.
 //!
 //! Per step the CPU uploads the footprints (≤ 8 × 128 B), the active-tile lists, the
-//! contact kernel's dispatch groups (the tile order and ≤ 9 records of 256 B with the
-//! single groups' footprints) and two 48-byte uniforms, and reads back the wrenches (on a
-//! CPU adapter, the row partials). The cell buffer never moves. One step is one list of
+//! contact kernel's dispatch groups (the tile order and a 48-byte record of where each group
+//! starts) and two 48-byte uniforms, and reads back the wrenches (on a CPU adapter, the row
+//! partials, mapped in place). The cell buffer never moves. One step is one list of
 //! dispatches ([`GpuKernels::encode`]): the listed tiles' cells copied to the contact
-//! texture → contact, one dispatch per group → reduce → copy the wrenches out → commit.
+//! texture → contact (the single-footprint groups, then the multi group) → reduce → copy
+//! the wrenches out → commit.
 
 pub mod bind;
 mod render;
@@ -16,7 +17,7 @@ use std::sync::{Arc, Mutex};
 use crate::error::Error;
 use crate::footprint::Footprint;
 use crate::grid::tiles::{contact_groups, MAX_GROUPS_X, MULTI_GROUP, TEX_TILES_PER_ROW};
-use crate::grid::{Cell, ContactGroup, DispatchParams, CONTACT_GROUP_STRIDE, TILE, TILE_CELLS};
+use crate::grid::{Cell, ContactGroups, DispatchParams, TILE, TILE_CELLS};
 use crate::kernels::{BackendInfo, Kernels, StepInputs};
 use crate::render::{RenderParams, RenderedMap};
 use crate::soil::SoilGpu;
@@ -302,12 +303,11 @@ pub struct GpuKernels {
     soil: wgpu::Buffer,
     fps: wgpu::Buffer,
     tiles: wgpu::Buffer,
-    /// The contact dispatches' groups ([`contact_groups`]): one [`ContactGroup`] record
-    /// per group at [`CONTACT_GROUP_STRIDE`], the tile indices in group order, the single
-    /// groups' footprints at the same stride, and each group's `(first, count)` this step.
+    /// The contact dispatches' groups ([`contact_groups`]): where each lies in the tile
+    /// order ([`ContactGroups`]), the tile indices in group order, and each group's
+    /// `(first, count)` this step.
     groups: wgpu::Buffer,
     order: wgpu::Buffer,
-    group_fp: wgpu::Buffer,
     group_ranges: [(u32, u32); MULTI_GROUP + 1],
     commit_tiles: wgpu::Buffer,
     partials: wgpu::Buffer,
@@ -486,7 +486,7 @@ impl GpuKernels {
             groups: uniform(
                 &device,
                 "contact groups",
-                (MULTI_GROUP as u64 + 1) * CONTACT_GROUP_STRIDE,
+                std::mem::size_of::<ContactGroups>() as u64,
             ),
             order: storage(
                 &device,
@@ -495,11 +495,6 @@ impl GpuKernels {
                 wgpu::BufferUsages::empty(),
             ),
             group_ranges: [(0, 0); MULTI_GROUP + 1],
-            group_fp: uniform(
-                &device,
-                "contact group footprints",
-                (MULTI_GROUP as u64 + 1) * CONTACT_GROUP_STRIDE,
-            ),
             commit_tiles: storage(
                 &device,
                 "commit tiles",
@@ -640,7 +635,6 @@ impl GpuKernels {
                         ("cells", &self.cells),
                         ("partials", &self.partials),
                         ("G", &self.groups),
-                        ("group_fp", &self.group_fp),
                         ("order", &self.order),
                     ],
                     &[("cell_tex", &self.cell_tex.1)],
@@ -709,25 +703,8 @@ impl GpuKernels {
             q.write_buffer(&self.tiles, 0, bytemuck::cast_slice(i.tiles));
             let (order, ranges) = contact_groups(i.tiles, i.contact_params.n_fp);
             q.write_buffer(&self.order, 0, bytemuck::cast_slice(&order));
-            // Group g's record and footprint at g · CONTACT_GROUP_STRIDE.
-            let stride = CONTACT_GROUP_STRIDE as usize;
-            let mut records = vec![0u8; (MULTI_GROUP + 1) * stride];
-            let mut fps = vec![0u8; (MULTI_GROUP + 1) * stride];
-            for (g, &(first, count)) in ranges.iter().enumerate() {
-                let rec = ContactGroup {
-                    first,
-                    count,
-                    ..Default::default()
-                };
-                let r = bytemuck::bytes_of(&rec);
-                records[g * stride..g * stride + r.len()].copy_from_slice(r);
-                if let Some(fp) = i.fps.get(g) {
-                    let f = bytemuck::bytes_of(fp);
-                    fps[g * stride..g * stride + f.len()].copy_from_slice(f);
-                }
-            }
-            q.write_buffer(&self.groups, 0, &records);
-            q.write_buffer(&self.group_fp, 0, &fps);
+            let g = ContactGroups::from_ranges(&ranges);
+            q.write_buffer(&self.groups, 0, bytemuck::bytes_of(&g));
             self.group_ranges = ranges;
         }
         if !i.commit_tiles.is_empty() {
@@ -756,16 +733,17 @@ impl GpuKernels {
                 });
                 if !i.tiles.is_empty() {
                     let fused = i.contact_params.fused == 1;
-                    for (g, &(_, count)) in self.group_ranges.iter().enumerate() {
+                    // Two dispatches: every single-footprint group, then the multi group.
+                    let singles = self.group_ranges[MULTI_GROUP].0;
+                    let multi = self.group_ranges[MULTI_GROUP].1;
+                    for (single, count) in [(true, singles), (false, multi)] {
                         if count == 0 {
                             continue;
                         }
-                        let contact = self.pipes.contact.pick(fused, g != MULTI_GROUP);
+                        let contact = self.pipes.contact.pick(fused, single);
                         let (gx, gy) = Self::groups(count as usize);
                         pass.set_pipeline(&contact.pipeline);
-                        // The group's record and footprint (bindings 7 and 9).
-                        let offset = (g as u64 * CONTACT_GROUP_STRIDE) as u32;
-                        pass.set_bind_group(0, &bind[0], &[offset, offset]);
+                        pass.set_bind_group(0, &bind[0], &[]);
                         pass.dispatch_workgroups(gx, gy, 1);
                     }
                 }

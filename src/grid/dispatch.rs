@@ -34,24 +34,31 @@ pub struct DispatchParams {
     pub pad1: u32,
 }
 
-/// One dispatch's group of the contact kernel's tile list (uniform, 16 bytes, bound at a
-/// dynamic offset of [`CONTACT_GROUP_STRIDE`] per group; a single group's footprint is
-/// bound beside it at the same offset): see [`crate::grid::tiles::contact_groups`].
+/// Where the contact kernel's dispatch groups lie in its tile order (uniform, 48 bytes):
+/// group g — the tiles only footprint g reaches for g < `MAX_FP`, then the tiles several
+/// reach — is entries `first[g] .. first[g + 1]`; see
+/// [`crate::grid::tiles::contact_groups`].
 ///
-/// Kept in sync with `struct ContactGroup` in `shaders/contact.wgsl`.
+/// Kept in sync with `struct ContactGroups` in `shaders/contact.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
-pub struct ContactGroup {
-    /// The group's first entry in the contact kernel's tile order.
-    pub first: u32,
-    /// Tiles in the group.
-    pub count: u32,
-    /// Padding to a 16-byte multiple (uniform buffer rule).
-    pub pad0: u32,
-    /// Padding.
-    pub pad1: u32,
+pub struct ContactGroups {
+    /// The groups' first entries (`MAX_FP` + 2 used: the end of the last group too).
+    pub first: [[u32; 4]; 3],
 }
 
-/// Bytes between two groups' records (and two group footprints) in their uniform buffers:
-/// wgpu's default `min_uniform_buffer_offset_alignment`, which every adapter meets.
-pub const CONTACT_GROUP_STRIDE: u64 = 256;
+impl ContactGroups {
+    /// The record for groups `ranges` (`(first, count)` per group, as
+    /// [`crate::grid::tiles::contact_groups`] gives them).
+    pub fn from_ranges(ranges: &[(u32, u32)]) -> Self {
+        let mut g = ContactGroups::default();
+        for (k, &(first, _)) in ranges.iter().enumerate() {
+            g.first[k / 4][k % 4] = first;
+        }
+        if let Some(&(first, count)) = ranges.last() {
+            let k = ranges.len();
+            g.first[k / 4][k % 4] = first + count;
+        }
+        g
+    }
+}

@@ -11,7 +11,7 @@ mod surface;
 pub mod tiles;
 
 pub use cell::{Cell, F_BOGGED, F_IN_CONTACT, F_SHEARED_PREV, PASS_MASK};
-pub use dispatch::{ContactGroup, DispatchParams, CONTACT_GROUP_STRIDE};
+pub use dispatch::{ContactGroups, DispatchParams};
 pub use surface::{InitialSurface, SurfaceError};
 pub use tiles::{TILE, TILE_CELLS};
 

@@ -123,6 +123,20 @@ mod tests {
         seen.sort_unstable();
         assert_eq!(seen, (0..tiles.len() as u32).collect::<Vec<_>>());
         assert_eq!(contact_groups(&[], 4).0, Vec::<u32>::new());
+        // The kernel finds an entry's single group from the group starts alone (group_of),
+        // across the empty group 3 and the unused 4 … 7.
+        let g = crate::grid::ContactGroups::from_ranges(&ranges);
+        let singles = ranges[MULTI_GROUP].0;
+        for o in 0..singles {
+            let t = tiles[order[o as usize] as usize][0];
+            let live = entry_mask(t) & 0b1111;
+            assert_eq!(
+                crate::cpu::group_of(&g, o),
+                live.trailing_zeros() as usize,
+                "entry {o}"
+            );
+        }
+        assert_eq!(crate::cpu::group_first(&g, MULTI_GROUP + 1), 6);
     }
 
     #[test]
