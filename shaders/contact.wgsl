@@ -196,8 +196,8 @@ fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
     // adapter skips a loop no lane enters, but runs an `if` masked.
     let all = (1u << P.n_fp) - 1u;
     let live = mask & all;
-    var ka = firstTrailingBit(live);
-    var kb = firstTrailingBit(live & (live - 1u));
+    let ka = firstTrailingBit(live);
+    let kb = firstTrailingBit(live & (live - 1u));
     var others = live & ~((1u << ka) | (1u << kb));
     while (others != 0u) {
         let k = firstTrailingBit(others);

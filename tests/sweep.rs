@@ -210,9 +210,12 @@ fn plan_refuses_a_bad_point_or_file() {
 /// results as runs that were never interrupted. A point whose run fails records why.
 #[test]
 fn a_killed_point_reruns_alone_and_failures_are_recorded() {
-    // Point 2 (6 s at dt 4 ms, 1600 steps) must still be running 1.5 s after it starts.
+    // Point 2 (12 s at dt 2 ms, 6 200 steps: about 4 s here, where 6 s at 4 ms now ends
+    // in 2 s) must still be running 1.5 s after it starts.
     let d = dir("kill");
-    let axes = "[[axis]]\nkey = \"sim.duration_s\"\nvalues = [0.6, 0.6, 6.0, 0.6]\n";
+    let axes =
+        "mode = \"zip\"\n[[axis]]\nkey = \"sim.duration_s\"\nvalues = [0.6, 0.6, 12.0, 0.6]\n\
+                [[axis]]\nkey = \"sim.dt_s\"\nvalues = [0.004, 0.004, 0.002, 0.004]\n";
     let f = sweep_file(&d, "0.6", axes);
     let out = d.join("s");
     assert!(plan(&f, &out, &[]).0);
