@@ -49,9 +49,7 @@ def test_keyboard_interrupt_stops_a_run_cleanly(tmp_path):
         import os, signal, threading, time
         import rutgrid
         s = rutgrid.Scene.load({str(XIA)!r})
-        # The 45 s run at 2 cm: several seconds on any adapter here, far longer than the
-        # 1.5 s before the interrupt (at 4 cm it now ends in about a second).
-        s.update({{"terrain.cell_m": 0.02}})
+        s.update({{"terrain.cell_m": 0.04}})   # the 45 s run: far longer than the test
         sim = rutgrid.Simulation(s, adapter={ADAPTER!r})
         threading.Timer(1.5, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
         t0 = time.perf_counter()
