@@ -304,11 +304,12 @@ pub struct GpuKernels {
     fps: wgpu::Buffer,
     tiles: wgpu::Buffer,
     /// The contact dispatches' groups ([`contact_groups`]): where each lies in the tile
-    /// order ([`ContactGroups`]), the tile indices in group order, and each group's
-    /// `(first, count)` this step.
+    /// order ([`ContactGroups`]) and the tile indices in group order.
     groups: wgpu::Buffer,
     order: wgpu::Buffer,
-    group_ranges: [(u32, u32); MULTI_GROUP + 1],
+    /// This step's tiles in single-footprint groups and in the multi group: the two
+    /// contact dispatches' sizes.
+    contact_counts: (u32, u32),
     commit_tiles: wgpu::Buffer,
     partials: wgpu::Buffer,
     /// The listed tiles' cells, copied from `cells` before each contact dispatch
@@ -494,7 +495,7 @@ impl GpuKernels {
                 (tile_cap * 4) as u64,
                 wgpu::BufferUsages::empty(),
             ),
-            group_ranges: [(0, 0); MULTI_GROUP + 1],
+            contact_counts: (0, 0),
             commit_tiles: storage(
                 &device,
                 "commit tiles",
@@ -705,7 +706,7 @@ impl GpuKernels {
             q.write_buffer(&self.order, 0, bytemuck::cast_slice(&order));
             let g = ContactGroups::from_ranges(&ranges);
             q.write_buffer(&self.groups, 0, bytemuck::bytes_of(&g));
-            self.group_ranges = ranges;
+            self.contact_counts = ranges[MULTI_GROUP];
         }
         if !i.commit_tiles.is_empty() {
             q.write_buffer(&self.commit_tiles, 0, bytemuck::cast_slice(i.commit_tiles));
@@ -734,8 +735,8 @@ impl GpuKernels {
                 if !i.tiles.is_empty() {
                     let fused = i.contact_params.fused == 1;
                     // Two dispatches: every single-footprint group, then the multi group.
-                    let singles = self.group_ranges[MULTI_GROUP].0;
-                    let multi = self.group_ranges[MULTI_GROUP].1;
+                    // The multi group starts where the single groups end.
+                    let (singles, multi) = self.contact_counts;
                     for (single, count) in [(true, singles), (false, multi)] {
                         if count == 0 {
                             continue;
