@@ -29,20 +29,22 @@
 // Bindings 0–4 are declared in step.wgsl.
 
 @group(0) @binding(5) var<storage, read_write> partials: array<vec4<f32>>;
-// The listed tiles' cells, copied from `cells` before the dispatch (src/gpu/mod.rs), tile
-// ti at texel row ti / TEX_TILES_PER_ROW. The software adapter fetches texels for all
+// The listed tiles' cells, copied from `cells` before the dispatch (src/gpu/mod.rs), the
+// tile at place t (its slot's rank in the list, src/grid/tiles.rs `texture_places`) at
+// texel row t / TEX_TILES_PER_ROW. The software adapter fetches texels for all
 // lanes at once but loads a storage buffer lane by lane, one loop per access; the kernel
 // reads its cells here and writes them to `cells`.
 @group(0) @binding(6) var cell_tex: texture_2d<f32>;
 
 // Where the dispatch groups lie in `order` (kept in sync with src/grid/dispatch.rs
 // `ContactGroups`): group g (single footprint g for g < MAX_FP, then the multi group) is
-// entries first(g) … first(g + 1) − 1.
+// entries first(g) … first(g + 1) − 1. An entry of `order` is (index in the tile list,
+// place in cell_tex).
 struct ContactGroups {
     first: array<vec4<u32>, 3>,
 }
 @group(0) @binding(7) var<uniform> G: ContactGroups;
-@group(0) @binding(8) var<storage, read> order: array<u32>;
+@group(0) @binding(8) var<storage, read> order: array<vec2<u32>>;
 
 // The first entry in `order` of dispatch group g.
 fn group_first(g: u32) -> u32 {
@@ -60,10 +62,10 @@ fn group_of(o: u32) -> u32 {
     return k;
 }
 
-// Cell `li` of the tile listed at `ti` (its copy in cell_tex).
-fn tile_cell(ti: u32, li: u32) -> Cell {
-    let x = i32((ti % TEX_TILES_PER_ROW) * 3u * TILE_CELLS + 3u * li);
-    let y = i32(ti / TEX_TILES_PER_ROW);
+// Cell `li` of the tile at place `t` of cell_tex (its copy there).
+fn tile_cell(t: u32, li: u32) -> Cell {
+    let x = i32((t % TEX_TILES_PER_ROW) * 3u * TILE_CELLS + 3u * li);
+    let y = i32(t / TEX_TILES_PER_ROW);
     let a = textureLoad(cell_tex, vec2<i32>(x, y), 0);
     let b = textureLoad(cell_tex, vec2<i32>(x + 1, y), 0);
     let d = textureLoad(cell_tex, vec2<i32>(x + 2, y), 0);
@@ -179,7 +181,8 @@ fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
     // Computed from the workgroup index and uniforms only, so the software adapter's
     // compiler sees the same footprint index in every lane and reads fps[k] once.
     let group_fp = fps[group_of(o)];
-    let ti = order[o];
+    let ti = order[o].x;
+    let place = order[o].y;
     let entry = tiles[ti].x;
     let slot = tiles[ti].y;
     let tile = entry & TILE_ID_MASK;
@@ -222,11 +225,11 @@ fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
     if (FUSED) {
         for (var col = 0u; col < c0; col++) {
             let at = slot * TILE_CELLS + row * TILE + col;
-            store_cell(at, released(S, tile_cell(ti, row * TILE + col)));
+            store_cell(at, released(S, tile_cell(place, row * TILE + col)));
         }
         for (var col = c1; col < ncol; col++) {
             let at = slot * TILE_CELLS + row * TILE + col;
-            store_cell(at, released(S, tile_cell(ti, row * TILE + col)));
+            store_cell(at, released(S, tile_cell(place, row * TILE + col)));
         }
     }
     // Any footprints beyond the first two (footprints whose boxes share a tile) add to
@@ -250,7 +253,7 @@ fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
     for (var col = c0; col < c1; col++) {
         let ix = tx * TILE + col;
         let li = row * TILE + col;
-        let c = tile_cell(ti, li);
+        let c = tile_cell(place, li);
         let x = P.x0 + (f32(ix) + 0.5) * P.cell_m;
         var best: Best;
         if (SINGLE) {

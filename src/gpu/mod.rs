@@ -16,7 +16,9 @@ use std::sync::{Arc, Mutex};
 
 use crate::error::Error;
 use crate::footprint::Footprint;
-use crate::grid::tiles::{contact_groups, MAX_GROUPS_X, MULTI_GROUP, TEX_TILES_PER_ROW};
+use crate::grid::tiles::{
+    contact_groups, texture_places, MAX_GROUPS_X, MULTI_GROUP, TEX_TILES_PER_ROW,
+};
 use crate::grid::{Cell, ContactGroups, DispatchParams, TILE, TILE_CELLS};
 use crate::kernels::{BackendInfo, Kernels, StepInputs};
 use crate::render::{RenderParams, RenderedMap};
@@ -310,6 +312,8 @@ pub struct GpuKernels {
     /// This step's tiles in single-footprint groups and in the multi group: the two
     /// contact dispatches' sizes.
     contact_counts: (u32, u32),
+    /// This step's copies into the cell texture (its tiles by [`texture_places`]).
+    pieces: Vec<TexturePiece>,
     commit_tiles: wgpu::Buffer,
     partials: wgpu::Buffer,
     /// The listed tiles' cells, copied from `cells` before each contact dispatch
@@ -492,10 +496,11 @@ impl GpuKernels {
             order: storage(
                 &device,
                 "contact order",
-                (tile_cap * 4) as u64,
+                (tile_cap * 8) as u64,
                 wgpu::BufferUsages::empty(),
             ),
             contact_counts: (0, 0),
+            pieces: Vec::new(),
             commit_tiles: storage(
                 &device,
                 "commit tiles",
@@ -578,7 +583,7 @@ impl GpuKernels {
             self.order = storage(
                 &self.device,
                 "contact order",
-                (self.tile_cap * 4) as u64,
+                (self.tile_cap * 8) as u64,
                 wgpu::BufferUsages::empty(),
             );
             self.partials = storage(
@@ -700,10 +705,14 @@ impl GpuKernels {
         if !i.fps.is_empty() {
             q.write_buffer(&self.fps, 0, bytemuck::cast_slice(i.fps));
         }
+        self.pieces.clear();
         if !i.tiles.is_empty() {
             q.write_buffer(&self.tiles, 0, bytemuck::cast_slice(i.tiles));
             let (order, ranges) = contact_groups(i.tiles, i.contact_params.n_fp);
+            let (place, slots) = texture_places(i.tiles);
+            let order: Vec<[u32; 2]> = order.iter().map(|&t| [t, place[t as usize]]).collect();
             q.write_buffer(&self.order, 0, bytemuck::cast_slice(&order));
+            self.pieces = texture_pieces(&slots);
             let g = ContactGroups::from_ranges(&ranges);
             q.write_buffer(&self.groups, 0, bytemuck::bytes_of(&g));
             self.contact_counts = ranges[MULTI_GROUP];
@@ -726,7 +735,7 @@ impl GpuKernels {
                 label: Some("step"),
             });
         if evaluate {
-            self.copy_listed_cells(&mut enc, i.tiles);
+            self.copy_listed_cells(&mut enc);
             {
                 let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                     label: Some("contact+reduce"),
@@ -786,10 +795,10 @@ impl GpuKernels {
         enc
     }
 
-    /// Copy the listed tiles' cells into the contact kernel's texture ([`texture_pieces`]).
-    fn copy_listed_cells(&self, enc: &mut wgpu::CommandEncoder, tiles: &[[u32; 2]]) {
-        let slots: Vec<u32> = tiles.iter().map(|t| t[1]).collect();
-        for p in texture_pieces(&slots) {
+    /// Copy the listed tiles' cells into the contact kernel's texture, each to its place
+    /// ([`texture_places`], [`texture_pieces`]).
+    fn copy_listed_cells(&self, enc: &mut wgpu::CommandEncoder) {
+        for p in &self.pieces {
             enc.copy_buffer_to_texture(
                 wgpu::TexelCopyBufferInfo {
                     buffer: &self.cells,
@@ -933,13 +942,13 @@ fn slot_runs(slots: &[u32]) -> Vec<(usize, usize)> {
     runs
 }
 
-/// One buffer-to-texture copy of the cell texture's fill: list positions `first..` (tile
-/// k of the list lands at texels `(k % TEX_TILES_PER_ROW) · TEX_TILE_TEXELS` of row
+/// One buffer-to-texture copy of the cell texture's fill: texture places `first..` (the
+/// tile at place k lands at texels `(k % TEX_TILES_PER_ROW) · TEX_TILE_TEXELS` of row
 /// `k / TEX_TILES_PER_ROW`), `tiles_wide` tiles of each of `rows` rows, read from
 /// consecutive slots from `slot` on (the buffer holds a row's tiles at the same stride).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct TexturePiece {
-    /// List position of its first tile.
+    /// Texture place of its first tile.
     pub first: usize,
     /// Tiles per row.
     pub tiles_wide: usize,
@@ -949,7 +958,8 @@ pub struct TexturePiece {
     pub slot: u32,
 }
 
-/// The copies that fill the cell texture for a list whose tiles are stored in `slots`: per
+/// The copies that fill the cell texture when place k holds the tile stored in `slots[k]`
+/// (sorted by [`texture_places`], so runs are long): per
 /// run of consecutive slots, one per partial row at its ends and one for the whole rows
 /// between.
 pub fn texture_pieces(slots: &[u32]) -> Vec<TexturePiece> {

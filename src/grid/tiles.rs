@@ -96,9 +96,46 @@ pub fn contact_groups(tiles: &[[u32; 2]], n_fp: u32) -> (Vec<u32>, [(u32, u32); 
     (order, ranges)
 }
 
+/// Where each listed tile's cells go in the contact kernel's cell texture: the rank of its
+/// slot among the listed tiles' slots. Returns that place per list entry and the slots in
+/// place order. Why not the list position: the list is in tile order and slots are handed
+/// out in allocation order, so neighbours in the list are seldom neighbours in storage, and
+/// every such break costs one buffer-to-texture copy; in slot order the tiles one
+/// footprint has just reached are consecutive and go up in a few copies
+/// (`texture_pieces` in src/gpu/mod.rs). Slots of a list are distinct.
+pub fn texture_places(tiles: &[[u32; 2]]) -> (Vec<u32>, Vec<u32>) {
+    let mut by_slot: Vec<u32> = (0..tiles.len() as u32).collect();
+    by_slot.sort_unstable_by_key(|&i| tiles[i as usize][1]);
+    let mut place = vec![0u32; tiles.len()];
+    for (r, &i) in by_slot.iter().enumerate() {
+        place[i as usize] = r as u32;
+    }
+    let slots = by_slot.iter().map(|&i| tiles[i as usize][1]).collect();
+    (place, slots)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Places follow the slots' order: every list entry gets its own place, and the slot at
+    /// a place is that entry's slot.
+    #[test]
+    fn texture_places_rank_the_slots() {
+        let tiles = [
+            [tile_entry(4, 1), 9],
+            [tile_entry(5, 1), 2],
+            [tile_entry(9, 2), 5],
+            [tile_entry(12, 3), 3],
+        ];
+        let (place, slots) = texture_places(&tiles);
+        assert_eq!(place, vec![3, 0, 2, 1]);
+        assert_eq!(slots, vec![2, 3, 5, 9]);
+        for (i, t) in tiles.iter().enumerate() {
+            assert_eq!(slots[place[i] as usize], t[1]);
+        }
+        assert_eq!(texture_places(&[]), (vec![], vec![]));
+    }
 
     /// Every tile lands once, in the group of its only footprint or in the multi group,
     /// in list order within a group; mask bits beyond `n_fp` are ignored.
