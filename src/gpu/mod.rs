@@ -9,6 +9,7 @@
 //! the wrenches out → commit.
 
 pub mod bind;
+pub mod host_reduce;
 mod render;
 pub mod shaders;
 
@@ -326,8 +327,8 @@ pub struct GpuKernels {
     blocks: wgpu::Buffer,
     wrenches: wgpu::Buffer,
     staging: wgpu::Buffer,
-    /// Host reduction: the row partials are read back and summed by the twin's
-    /// `reduce_blocks`/`reduce` (see [`GpuKernels::set_host_reduce`]).
+    /// Host reduction: the row partials are read back and summed on the host, bit for bit
+    /// as the reduce kernels would (see [`GpuKernels::set_host_reduce`]).
     host_reduce: bool,
     partials_staging: Option<wgpu::Buffer>,
     /// The partials buffer itself is mapped for the host reduction (no staging copy): on a
@@ -853,8 +854,8 @@ impl GpuKernels {
         Ok(out)
     }
 
-    /// Host reduction: map the row partials and sum them with the twin's two passes (the
-    /// same sums in the same order as reduce.wgsl); the result also goes to the device's
+    /// Host reduction: map the row partials and sum them in two passes (the same sums in the
+    /// same order as reduce.wgsl and its twin, [`host_reduce::block_sums`]); the result also goes to the device's
     /// wrench buffer, which the flow deposit reads.
     fn reduce_on_host(&mut self, i: &StepInputs) -> Result<Vec<f32>, Error> {
         let mut p = *i.contact_params;
@@ -870,7 +871,7 @@ impl GpuKernels {
                 self.partials_staging.as_ref().expect("made in upload")
             };
             let out = self.with_mapped(source, bytes, |partials| {
-                crate::cpu::reduce(&p, &crate::cpu::reduce_blocks(&p, partials, i.tiles))
+                crate::cpu::reduce(&p, &host_reduce::block_sums(&p, partials, i.tiles))
             })?;
             self.read_back += bytes;
             out
