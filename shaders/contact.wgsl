@@ -225,11 +225,17 @@ fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
     if (FUSED) {
         for (var col = 0u; col < c0; col++) {
             let at = slot * TILE_CELLS + row * TILE + col;
-            store_cell(at, released(S, tile_cell(place, row * TILE + col)));
+            let c = tile_cell(place, row * TILE + col);
+            if (release_changes(S, c)) {
+                store_cell(at, released(S, c));
+            }
         }
         for (var col = c1; col < ncol; col++) {
             let at = slot * TILE_CELLS + row * TILE + col;
-            store_cell(at, released(S, tile_cell(place, row * TILE + col)));
+            let c = tile_cell(place, row * TILE + col);
+            if (release_changes(S, c)) {
+                store_cell(at, released(S, c));
+            }
         }
     }
     // Any footprints beyond the first two (footprints whose boxes share a tile) add to
@@ -275,13 +281,16 @@ fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
             }
         }
         // Fused step: this cell is evaluated once and committed here (by its row's
-        // invocation only, so reading and writing in place is race-free); one store.
+        // invocation only, so reading and writing in place is race-free); one store, none
+        // for a cell that releasing leaves as it is.
         if (FUSED) {
             var nc = released(S, c);
             if (best.e.engaged) {
                 nc = committed(S, best.fp, c, best.e);
             }
-            store_cell(slot * TILE_CELLS + li, nc);
+            if (best.e.engaged || release_changes(S, c)) {
+                store_cell(slot * TILE_CELLS + li, nc);
+            }
         }
         let v0 = vec4<f32>(o[0], o[1], o[2], o[3]);
         let v1 = vec4<f32>(o[4], o[5], o[6], o[7]);

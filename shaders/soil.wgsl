@@ -611,6 +611,17 @@ fn released(s: Soil, c: Cell) -> Cell {
     return o;
 }
 
+// Whether released(s, c) can differ from c, bit for bit. A cell out of contact was last
+// written by `released` (or is virgin, or was loaded so), and nothing but soil flow changes
+// it until a footprint engages it again: releasing it again gives back the same bits. Soil
+// flow moves zf and surf together, and `released` derives surf from zf, so under flow every
+// cell counts. The fused step stores only cells for which this holds or that a footprint
+// engages: on the software adapter every store is a loop over the lanes, and the cells of
+// a tile row outside the footprints' reach were a tenth of a 2 cm step.
+fn release_changes(s: Soil, c: Cell) -> bool {
+    return (FLOW && s.flow_fraction > 0.0) || (c.flags & F_IN_CONTACT) != 0u;
+}
+
 // The cell after this step under footprint `fp`, which engages it with evaluation `e`:
 // pass count, z1/p1, shear displacement, slip sinkage, surface, scratch fields.
 fn committed(s: Soil, fp: Footprint, c: Cell, e: Eval) -> Cell {

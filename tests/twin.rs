@@ -70,6 +70,11 @@ fn random_cells(spec: &GridSpec, soil: &SoilGpu, r: &mut Rng) -> Vec<Cell> {
                 }
                 | if r.pick(2) == 0 { F_SHEARED_PREV } else { 0 };
             c.surf = z0 - c.ss + c.zf - z1 * 0.9;
+            // A cell out of contact is as `released` left it (the state every step keeps,
+            // which lets the fused step skip storing it).
+            if c.flags & F_IN_CONTACT == 0 {
+                c = rutgrid::cpu::cell::released(soil, &c);
+            }
             cells[spec.index(ix, iy)] = c;
         }
     }
@@ -506,4 +511,74 @@ fn gpu_matches_cpu_twin_over_many_tiles() {
         "{}",
         cw.cells
     );
+}
+
+/// The invariant the fused step's skipped stores rest on (`release_changes`): after a run
+/// through the commit kernel, which stores every cell it visits, every cell out of contact
+/// is exactly what releasing it gives, so not storing it changes nothing. The four Xia
+/// tracks at 2 cm drive 0.3 m, so cells enter and leave contact; without soil flow.
+#[test]
+fn cells_out_of_contact_are_as_released_left_them() {
+    let spec = GridSpec {
+        nx: 225,
+        ny: 120,
+        cell_m: 0.02,
+        x0: -2.25,
+        y0: -1.2,
+    };
+    let soil = xia_soil();
+    assert_eq!(soil.flow_fraction, 0.0);
+    let shape = FootprintShape {
+        length: 1.41,
+        width: 0.55,
+        r_front: 0.175,
+        r_rear: 0.226,
+        grouser_h: 0.045,
+        side_shear: true,
+        grousers: None,
+        trapezoid: None,
+    };
+    for (name, make) in [
+        ("gpu", gpu_kernels as fn() -> Box<dyn rutgrid::Kernels>),
+        ("cpu", cpu_kernels),
+    ] {
+        let mut g = flat_grid(spec, soil, make());
+        for step in 0..30 {
+            let fps: Vec<Footprint> = [(0.905, 0.8), (0.905, -0.8), (-0.905, 0.8), (-0.905, -0.8)]
+                .iter()
+                .map(|&(x, y)| {
+                    Footprint::new(
+                        &shape,
+                        &FootprintPose {
+                            center: Vec3::new(x - 0.3 + 0.01 * step as f32, y, -0.05),
+                            velocity: Vec3::new(0.4, 0.0, 0.0),
+                            v_belt: 0.5,
+                            slip: 0.2,
+                            ..Default::default()
+                        },
+                    )
+                })
+                .collect();
+            g.evaluate(&fps, 0.01).unwrap();
+            g.commit().unwrap();
+        }
+        let cells = g.cells().unwrap();
+        let (mut out, mut pressed) = (0, 0);
+        for (i, c) in cells.iter().enumerate() {
+            if c.flags & F_IN_CONTACT != 0 {
+                continue;
+            }
+            out += 1;
+            pressed += (c.z1 > 0.0) as usize;
+            let r = rutgrid::cpu::cell::released(&soil, c);
+            assert!(
+                bytemuck::bytes_of(&r) == bytemuck::bytes_of(c),
+                "{name}: cell {i} out of contact changes when released again: {c:?} -> {r:?}"
+            );
+        }
+        assert!(
+            pressed > 500,
+            "{name}: only {pressed} of {out} cells out of contact were pressed"
+        );
+    }
 }

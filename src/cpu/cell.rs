@@ -406,6 +406,13 @@ pub fn released(s: &SoilGpu, c: &Cell) -> Cell {
     o
 }
 
+/// Twin of `release_changes` in soil.wgsl: whether `released(s, c)` can differ from `c` (a
+/// cell in contact, or any cell under soil flow); the fused step stores no other
+/// unengaged cell.
+pub fn release_changes(s: &SoilGpu, c: &Cell) -> bool {
+    s.flow_fraction > 0.0 || c.flags & F_IN_CONTACT != 0
+}
+
 /// Twin of `committed` in soil.wgsl: the cell after this step under footprint `fp`.
 pub fn committed(s: &SoilGpu, fp: &Footprint, c: &Cell, e: &Eval) -> Cell {
     let mut o = *c;

@@ -3,7 +3,7 @@
 use glam::Vec3;
 
 use super::cell::eval_cell;
-use super::cell::{committed, released, Eval, MIN_NZ};
+use super::cell::{committed, release_changes, released, Eval, MIN_NZ};
 use super::step::{
     best_footprint, footprint_reach, ring_footprint, row_span, span_columns, store_cell, Best,
 };
@@ -212,7 +212,10 @@ fn contact_tile(
         if p.fused == 1 {
             for col in (0..c0).chain(c1..ncol) {
                 let at = (row * TILE + col) as usize;
-                store_cell(cells, at, released(s, &tile_cell(cells, at)));
+                let c = tile_cell(cells, at);
+                if release_changes(s, &c) {
+                    store_cell(cells, at, released(s, &c));
+                }
             }
         }
         for col in c0..c1 {
@@ -238,7 +241,7 @@ fn contact_tile(
             }
             // (The kernel sums the tile's first two footprints in registers: the same
             // additions in the same order as here.)
-            if p.fused == 1 {
+            if p.fused == 1 && (best.e.engaged || release_changes(s, &c)) {
                 let nc = if best.e.engaged {
                     committed(s, &best.fp, &c, &best.e)
                 } else {
