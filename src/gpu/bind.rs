@@ -181,20 +181,35 @@ pub fn group_with(
     buffers: &[(&str, &wgpu::Buffer)],
     views: &[(&str, &wgpu::TextureView)],
 ) -> wgpu::BindGroup {
+    let mut parts: Vec<(&str, wgpu::BindingResource<'_>)> = buffers
+        .iter()
+        .map(|&(n, b)| (n, b.as_entire_binding()))
+        .collect();
+    parts.extend(
+        views
+            .iter()
+            .map(|&(n, v)| (n, wgpu::BindingResource::TextureView(v))),
+    );
+    group_of(device, layout, bindings, &parts)
+}
+
+/// A bind group for `bindings` from resources given by WGSL variable name: whole buffers,
+/// ranges of one (several small uniforms packed in one buffer) or texture views.
+pub fn group_of(
+    device: &wgpu::Device,
+    layout: &wgpu::BindGroupLayout,
+    bindings: &[Binding],
+    parts: &[(&str, wgpu::BindingResource<'_>)],
+) -> wgpu::BindGroup {
     let entries: Vec<wgpu::BindGroupEntry<'_>> = bindings
         .iter()
         .map(|x| {
-            let missing = || -> ! { panic!("no resource for binding {} `{}`", x.binding, x.name) };
-            let resource = if x.slot == Slot::Texture {
-                let view = views.iter().find(|(n, _)| *n == x.name);
-                wgpu::BindingResource::TextureView(view.unwrap_or_else(|| missing()).1)
-            } else {
-                let buf = buffers.iter().find(|(n, _)| *n == x.name);
-                buf.unwrap_or_else(|| missing()).1.as_entire_binding()
-            };
+            let part = parts.iter().find(|(n, _)| *n == x.name);
+            let part = part
+                .unwrap_or_else(|| panic!("no resource for binding {} `{}`", x.binding, x.name));
             wgpu::BindGroupEntry {
                 binding: x.binding,
-                resource,
+                resource: part.1.clone(),
             }
         })
         .collect();

@@ -1,8 +1,9 @@
 //! The kernels on a wgpu device: buffers, pipelines and the per-step submission.
 //!
-//! Per step the CPU uploads the footprints (≤ 8 × 128 B), the active-tile lists, the
-//! contact kernel's dispatch groups (the tile order and a 48-byte record of where each group
-//! starts) and two 48-byte uniforms, and reads back the wrenches (on a CPU adapter, the row
+//! Per step the CPU uploads, in two writes (one uniform buffer, one list buffer), the
+//! footprints (≤ 8 × 128 B), the soil, two 48-byte params, the contact kernel's dispatch
+//! groups (a 48-byte record of where each group starts), the active-tile lists and the
+//! contact order, and reads back the wrenches (on a CPU adapter, the row
 //! partials, mapped in place). The cell buffer never moves. One step is one list of
 //! dispatches ([`GpuKernels::encode`]): the listed tiles' cells copied to the contact
 //! texture → contact (the single-footprint groups, then the multi group) → reduce → copy
@@ -301,21 +302,18 @@ pub struct GpuKernels {
     cells: wgpu::Buffer,
     slot_cap: usize,
     read_back: u64,
-    contact_params: wgpu::Buffer,
-    commit_params: wgpu::Buffer,
-    soil: wgpu::Buffer,
-    fps: wgpu::Buffer,
-    tiles: wgpu::Buffer,
-    /// The contact dispatches' groups ([`contact_groups`]): where each lies in the tile
-    /// order ([`ContactGroups`]) and the tile indices in group order.
-    groups: wgpu::Buffer,
-    order: wgpu::Buffer,
+    /// A step's uniforms in one buffer ([`Uniforms`]): the contact and commit params, the
+    /// soil, the footprints and the contact dispatches' groups ([`ContactGroups`]).
+    uniforms: wgpu::Buffer,
+    /// A step's tile lists in one buffer ([`Lists`]): the tiles, the contact order (the tile
+    /// indices group by group, [`contact_groups`], with their texture places) and the
+    /// commit tiles.
+    lists: wgpu::Buffer,
     /// This step's tiles in single-footprint groups and in the multi group: the two
     /// contact dispatches' sizes.
     contact_counts: (u32, u32),
     /// This step's copies into the cell texture (its tiles by [`texture_places`]).
     pieces: Vec<TexturePiece>,
-    commit_tiles: wgpu::Buffer,
     partials: wgpu::Buffer,
     /// The listed tiles' cells, copied from `cells` before each contact dispatch
     /// (contact.wgsl `tile_cell`), with its view.
@@ -362,6 +360,65 @@ fn storage(
         usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST | extra,
         mapped_at_creation: false,
     })
+}
+
+/// `size` bytes of `buffer` from `offset` on, as a binding.
+fn part(buffer: &wgpu::Buffer, offset: u64, size: u64) -> wgpu::BindingResource<'_> {
+    wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+        buffer,
+        offset,
+        size: std::num::NonZeroU64::new(size),
+    })
+}
+
+/// The next multiple of 256 bytes: the largest offset alignment of a uniform or storage
+/// binding an adapter may ask for, so every offset below suits every adapter.
+const fn aligned(bytes: usize) -> u64 {
+    bytes.next_multiple_of(256) as u64
+}
+
+/// Where a step's uniforms lie in the one uniform buffer (byte offsets and sizes).
+struct Uniforms;
+
+impl Uniforms {
+    const PARAMS_BYTES: u64 = std::mem::size_of::<DispatchParams>() as u64;
+    const SOIL_BYTES: u64 = std::mem::size_of::<SoilGpu>() as u64;
+    const FPS_BYTES: u64 = (MAX_FP * std::mem::size_of::<Footprint>()) as u64;
+    const GROUPS_BYTES: u64 = std::mem::size_of::<ContactGroups>() as u64;
+    const CONTACT: u64 = 0;
+    const COMMIT: u64 = aligned(Self::PARAMS_BYTES as usize);
+    const SOIL: u64 = Self::COMMIT + aligned(Self::PARAMS_BYTES as usize);
+    const FPS: u64 = Self::SOIL + aligned(Self::SOIL_BYTES as usize);
+    const GROUPS: u64 = Self::FPS + aligned(Self::FPS_BYTES as usize);
+    const BYTES: usize = (Self::GROUPS + Self::GROUPS_BYTES) as usize;
+}
+
+/// Where a step's tile lists lie in the one list buffer, for capacities of `tiles` listed
+/// and `commit` commit tiles (8 bytes an entry): the tiles from 0, the contact order from
+/// `order`, the commit tiles from `commit`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Lists {
+    tiles_bytes: u64,
+    order: u64,
+    commit: u64,
+    commit_bytes: u64,
+}
+
+impl Lists {
+    fn new(tiles: usize, commit: usize) -> Self {
+        let tiles_bytes = (tiles.max(1) * 8) as u64;
+        let order = aligned(tiles_bytes as usize);
+        Lists {
+            tiles_bytes,
+            order,
+            commit: order + aligned(tiles_bytes as usize),
+            commit_bytes: (commit.max(1) * 8) as u64,
+        }
+    }
+
+    fn bytes(&self) -> u64 {
+        self.commit + self.commit_bytes
+    }
 }
 
 fn uniform(device: &wgpu::Device, label: &str, size: u64) -> wgpu::Buffer {
@@ -467,47 +524,15 @@ impl GpuKernels {
             cells: storage(&device, "cells", TILE_BYTES, wgpu::BufferUsages::COPY_SRC),
             slot_cap: 1,
             read_back: 0,
-            contact_params: uniform(
+            uniforms: uniform(&device, "step uniforms", Uniforms::BYTES as u64),
+            lists: storage(
                 &device,
-                "contact params",
-                std::mem::size_of::<DispatchParams>() as u64,
-            ),
-            commit_params: uniform(
-                &device,
-                "commit params",
-                std::mem::size_of::<DispatchParams>() as u64,
-            ),
-            soil: uniform(&device, "soil", std::mem::size_of::<SoilGpu>() as u64),
-            fps: uniform(
-                &device,
-                "footprints",
-                (MAX_FP * std::mem::size_of::<Footprint>()) as u64,
-            ),
-            tiles: storage(
-                &device,
-                "tiles",
-                (tile_cap * 8) as u64,
-                wgpu::BufferUsages::empty(),
-            ),
-            groups: uniform(
-                &device,
-                "contact groups",
-                std::mem::size_of::<ContactGroups>() as u64,
-            ),
-            order: storage(
-                &device,
-                "contact order",
-                (tile_cap * 8) as u64,
+                "tile lists",
+                Lists::new(tile_cap, tile_cap).bytes(),
                 wgpu::BufferUsages::empty(),
             ),
             contact_counts: (0, 0),
             pieces: Vec::new(),
-            commit_tiles: storage(
-                &device,
-                "commit tiles",
-                (tile_cap * 8) as u64,
-                wgpu::BufferUsages::empty(),
-            ),
             partials: storage(
                 &device,
                 "partials",
@@ -573,20 +598,9 @@ impl GpuKernels {
     }
 
     fn ensure_capacity(&mut self, tiles: usize, commit_tiles: usize) {
+        let lists_grow = tiles > self.tile_cap || commit_tiles > self.commit_tile_cap;
         if tiles > self.tile_cap {
             self.tile_cap = tiles.next_power_of_two();
-            self.tiles = storage(
-                &self.device,
-                "tiles",
-                (self.tile_cap * 8) as u64,
-                wgpu::BufferUsages::empty(),
-            );
-            self.order = storage(
-                &self.device,
-                "contact order",
-                (self.tile_cap * 8) as u64,
-                wgpu::BufferUsages::empty(),
-            );
             self.partials = storage(
                 &self.device,
                 "partials",
@@ -615,10 +629,12 @@ impl GpuKernels {
         }
         if commit_tiles > self.commit_tile_cap {
             self.commit_tile_cap = commit_tiles.next_power_of_two();
-            self.commit_tiles = storage(
+        }
+        if lists_grow {
+            self.lists = storage(
                 &self.device,
-                "commit tiles",
-                (self.commit_tile_cap * 8) as u64,
+                "tile lists",
+                self.lists_layout().bytes(),
                 wgpu::BufferUsages::empty(),
             );
             self.bind = None;
@@ -626,55 +642,68 @@ impl GpuKernels {
         if self.bind.is_none() {
             self.flow_bind = None;
             let d = &self.device;
-            let group = |p: &Pipe, bufs: &[(&str, &wgpu::Buffer)]| {
-                bind::group(d, &p.layout, p.bindings, bufs)
+            let l = self.lists_layout();
+            let u = |offset, size| part(&self.uniforms, offset, size);
+            let list = |offset, size| part(&self.lists, offset, size);
+            let p_contact = ("P", u(Uniforms::CONTACT, Uniforms::PARAMS_BYTES));
+            let soil = ("S", u(Uniforms::SOIL, Uniforms::SOIL_BYTES));
+            let fps = ("fps", u(Uniforms::FPS, Uniforms::FPS_BYTES));
+            let tiles = ("tiles", list(0, l.tiles_bytes));
+            let group = |p: &Pipe, parts: &[(&str, wgpu::BindingResource<'_>)]| {
+                bind::group_of(d, &p.layout, p.bindings, parts)
             };
             self.bind = Some([
-                bind::group_with(
-                    d,
-                    &self.pipes.contact.eval.layout,
-                    self.pipes.contact.eval.bindings,
+                group(
+                    &self.pipes.contact.eval,
                     &[
-                        ("P", &self.contact_params),
-                        ("S", &self.soil),
-                        ("fps", &self.fps),
-                        ("tiles", &self.tiles),
-                        ("cells", &self.cells),
-                        ("partials", &self.partials),
-                        ("G", &self.groups),
-                        ("order", &self.order),
+                        p_contact.clone(),
+                        soil.clone(),
+                        fps.clone(),
+                        tiles.clone(),
+                        ("cells", self.cells.as_entire_binding()),
+                        ("partials", self.partials.as_entire_binding()),
+                        ("G", u(Uniforms::GROUPS, Uniforms::GROUPS_BYTES)),
+                        ("order", list(l.order, l.tiles_bytes)),
+                        (
+                            "cell_tex",
+                            wgpu::BindingResource::TextureView(&self.cell_tex.1),
+                        ),
                     ],
-                    &[("cell_tex", &self.cell_tex.1)],
                 ),
                 group(
                     &self.pipes.reduce,
                     &[
-                        ("P", &self.contact_params),
-                        ("blocks", &self.blocks),
-                        ("wrenches", &self.wrenches),
+                        p_contact.clone(),
+                        ("blocks", self.blocks.as_entire_binding()),
+                        ("wrenches", self.wrenches.as_entire_binding()),
                     ],
                 ),
                 group(
                     &self.pipes.commit,
                     &[
-                        ("P", &self.commit_params),
-                        ("S", &self.soil),
-                        ("fps", &self.fps),
-                        ("tiles", &self.commit_tiles),
-                        ("cells", &self.cells),
+                        ("P", u(Uniforms::COMMIT, Uniforms::PARAMS_BYTES)),
+                        soil,
+                        fps,
+                        ("tiles", list(l.commit, l.commit_bytes)),
+                        ("cells", self.cells.as_entire_binding()),
                     ],
                 ),
                 group(
                     &self.pipes.reduce_blocks,
                     &[
-                        ("P", &self.contact_params),
-                        ("partials", &self.partials),
-                        ("blocks", &self.blocks),
-                        ("tiles", &self.tiles),
+                        p_contact,
+                        ("partials", self.partials.as_entire_binding()),
+                        ("blocks", self.blocks.as_entire_binding()),
+                        tiles,
                     ],
                 ),
             ]);
         }
+    }
+
+    /// Where the tile lists lie in `lists` at the current capacities.
+    fn lists_layout(&self) -> Lists {
+        Lists::new(self.tile_cap, self.commit_tile_cap)
     }
 
     fn upload(&mut self, i: &StepInputs) {
@@ -695,31 +724,39 @@ impl GpuKernels {
                 mapped_at_creation: false,
             }));
         }
-        let q = &self.queue;
-        q.write_buffer(
-            &self.contact_params,
-            0,
-            bytemuck::bytes_of(i.contact_params),
-        );
-        q.write_buffer(&self.commit_params, 0, bytemuck::bytes_of(i.commit_params));
-        q.write_buffer(&self.soil, 0, bytemuck::bytes_of(i.soil));
-        if !i.fps.is_empty() {
-            q.write_buffer(&self.fps, 0, bytemuck::cast_slice(i.fps));
-        }
+        // One write for the uniforms and one for the lists: each write_buffer costs wgpu a
+        // staging buffer of its own (eight of them were a quarter of the host's time per
+        // step at 2 cm on lavapipe).
+        let mut u = vec![0u8; Uniforms::BYTES];
+        let mut put = |at: u64, bytes: &[u8]| {
+            u[at as usize..at as usize + bytes.len()].copy_from_slice(bytes);
+        };
+        put(Uniforms::CONTACT, bytemuck::bytes_of(i.contact_params));
+        put(Uniforms::COMMIT, bytemuck::bytes_of(i.commit_params));
+        put(Uniforms::SOIL, bytemuck::bytes_of(i.soil));
+        put(Uniforms::FPS, bytemuck::cast_slice(i.fps));
         self.pieces.clear();
+        let l = self.lists_layout();
+        let mut lists: Vec<u8> = Vec::with_capacity(l.bytes() as usize);
         if !i.tiles.is_empty() {
-            q.write_buffer(&self.tiles, 0, bytemuck::cast_slice(i.tiles));
+            lists.extend_from_slice(bytemuck::cast_slice(i.tiles));
             let (order, ranges) = contact_groups(i.tiles, i.contact_params.n_fp);
             let (place, slots) = texture_places(i.tiles);
             let order: Vec<[u32; 2]> = order.iter().map(|&t| [t, place[t as usize]]).collect();
-            q.write_buffer(&self.order, 0, bytemuck::cast_slice(&order));
+            lists.resize(l.order as usize, 0);
+            lists.extend_from_slice(bytemuck::cast_slice(&order));
             self.pieces = texture_pieces(&slots);
             let g = ContactGroups::from_ranges(&ranges);
-            q.write_buffer(&self.groups, 0, bytemuck::bytes_of(&g));
+            put(Uniforms::GROUPS, bytemuck::bytes_of(&g));
             self.contact_counts = ranges[MULTI_GROUP];
         }
         if !i.commit_tiles.is_empty() {
-            q.write_buffer(&self.commit_tiles, 0, bytemuck::cast_slice(i.commit_tiles));
+            lists.resize(l.commit as usize, 0);
+            lists.extend_from_slice(bytemuck::cast_slice(i.commit_tiles));
+        }
+        self.queue.write_buffer(&self.uniforms, 0, &u);
+        if !lists.is_empty() {
+            self.queue.write_buffer(&self.lists, 0, &lists);
         }
     }
 
@@ -1145,17 +1182,21 @@ impl Kernels for GpuKernels {
         }
         if self.flow_bind.is_none() {
             let d = &self.device;
-            let bufs: [(&str, &wgpu::Buffer); 8] = [
-                ("P", &self.contact_params),
-                ("S", &self.soil),
-                ("fps", &self.fps),
-                ("tiles", &self.tiles),
-                ("cells", &self.cells),
-                ("wrenches", &self.wrenches),
-                ("table", &self.table),
-                ("dz", &self.dz),
+            let u = |offset, size| part(&self.uniforms, offset, size);
+            let parts = [
+                ("P", u(Uniforms::CONTACT, Uniforms::PARAMS_BYTES)),
+                ("S", u(Uniforms::SOIL, Uniforms::SOIL_BYTES)),
+                ("fps", u(Uniforms::FPS, Uniforms::FPS_BYTES)),
+                (
+                    "tiles",
+                    part(&self.lists, 0, self.lists_layout().tiles_bytes),
+                ),
+                ("cells", self.cells.as_entire_binding()),
+                ("wrenches", self.wrenches.as_entire_binding()),
+                ("table", self.table.as_entire_binding()),
+                ("dz", self.dz.as_entire_binding()),
             ];
-            let group = |p: &Pipe| bind::group(d, &p.layout, p.bindings, &bufs);
+            let group = |p: &Pipe| bind::group_of(d, &p.layout, p.bindings, &parts);
             self.flow_bind = Some([
                 group(&self.pipes.deposit),
                 group(&self.pipes.relax),
@@ -1223,6 +1264,36 @@ impl Kernels for GpuKernels {
 #[cfg(test)]
 mod texture_tests {
     use super::*;
+
+    /// The packed uniforms and lists lie at 256-byte offsets, in order, without overlap.
+    #[test]
+    fn packed_uploads_are_aligned_and_disjoint() {
+        let u = [
+            (Uniforms::CONTACT, Uniforms::PARAMS_BYTES),
+            (Uniforms::COMMIT, Uniforms::PARAMS_BYTES),
+            (Uniforms::SOIL, Uniforms::SOIL_BYTES),
+            (Uniforms::FPS, Uniforms::FPS_BYTES),
+            (Uniforms::GROUPS, Uniforms::GROUPS_BYTES),
+        ];
+        for w in u.windows(2) {
+            assert_eq!(w[1].0 % 256, 0);
+            assert!(w[0].0 + w[0].1 <= w[1].0, "{w:?}");
+        }
+        assert_eq!(
+            Uniforms::BYTES as u64,
+            Uniforms::GROUPS + Uniforms::GROUPS_BYTES
+        );
+        for (t, c) in [(1, 1), (64, 1), (65, 300), (1024, 7)] {
+            let l = Lists::new(t, c);
+            assert_eq!((l.order % 256, l.commit % 256), (0, 0));
+            assert!(l.tiles_bytes <= l.order && l.order + l.tiles_bytes <= l.commit);
+            assert_eq!(
+                (l.tiles_bytes, l.commit_bytes),
+                (t as u64 * 8, c as u64 * 8)
+            );
+            assert_eq!(l.bytes(), l.commit + l.commit_bytes);
+        }
+    }
 
     /// Every listed tile is copied once, from its own slot, to its own texels.
     #[test]
