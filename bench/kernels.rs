@@ -210,48 +210,64 @@ fn kernel_cases(mut cases: Vec<KernelCase>, cell_m: f32, budget_s: f64) -> Vec<V
         .collect()
 }
 
-/// Step cost of the four tracks driving at the far end of a `length_m` × 4 m terrain at
-/// 1 cm: 300 steps at 0.4 m/s and dt 2 ms (new tiles are stored as they go).
-fn terrain_case(backend: &str, kernels: Box<dyn Kernels>, length_m: f32) -> Value {
+/// Step cost of the four tracks driving at the far end of a `length` × 4 m terrain at 1 cm,
+/// for each of `lengths`: 300 steps at 0.4 m/s and dt 2 ms (new tiles are stored as they
+/// go), after 20 warm-up steps. The terrains take turns step by step, so a drift of the
+/// machine's speed (a shared VM) slows each alike and their ratio holds; one after the
+/// other, the 1000 m case once came out 13 % above the 10 m one and once 24 % below.
+fn terrain_cases(
+    backend: &str,
+    mut kernels: impl FnMut() -> Box<dyn Kernels>,
+    lengths: &[f32],
+) -> Vec<Value> {
     let cell_m = 0.01;
-    let spec = GridSpec {
-        nx: (length_m / cell_m) as u32,
-        ny: (4.0 / cell_m) as u32,
-        cell_m,
-        x0: 0.0,
-        y0: -2.0,
-    };
-    let mut grid = SoilGrid::new(
-        spec,
-        xia_soil(),
-        &InitialSurface::Flat { height: 0.0 },
-        kernels,
-    )
-    .expect("grid");
     let (dt, v) = (0.002f32, 0.4f32);
-    let x_start = length_m - 4.0;
-    for k in 0..20 {
-        grid.step(&tracks(x_start + v * dt * k as f32, -0.25), dt)
-            .unwrap();
-    }
+    let mut runs: Vec<(f32, GridSpec, SoilGrid, f64)> = lengths
+        .iter()
+        .map(|&length_m| {
+            let spec = GridSpec {
+                nx: (length_m / cell_m) as u32,
+                ny: (4.0 / cell_m) as u32,
+                cell_m,
+                x0: 0.0,
+                y0: -2.0,
+            };
+            let grid = SoilGrid::new(
+                spec,
+                xia_soil(),
+                &InitialSurface::Flat { height: 0.0 },
+                kernels(),
+            )
+            .expect("grid");
+            (length_m, spec, grid, 0.0)
+        })
+        .collect();
     let n = 300;
-    let t = Instant::now();
-    for k in 20..20 + n {
-        grid.step(&tracks(x_start + v * dt * k as f32, -0.25), dt)
-            .unwrap();
+    for k in 0..20 + n {
+        for (length_m, _, grid, spent) in runs.iter_mut() {
+            let fps = tracks(*length_m - 4.0 + v * dt * k as f32, -0.25);
+            let t = Instant::now();
+            grid.step(&fps, dt).unwrap();
+            if k >= 20 {
+                *spent += t.elapsed().as_secs_f64();
+            }
+        }
     }
-    let step_s = t.elapsed().as_secs_f64() / n as f64;
-    json!({
-        "case": "terrain",
-        "backend": backend,
-        "adapter": grid.backend_info().name,
-        "terrain_length_m": length_m,
-        "cell_m": cell_m,
-        "terrain_cells": spec.nx as u64 * spec.ny as u64,
-        "stored_tiles": grid.stored_tiles(),
-        "device_cell_bytes": grid.cell_bytes(),
-        "step_s": step_s,
-    })
+    runs.into_iter()
+        .map(|(length_m, spec, grid, spent)| {
+            json!({
+                "case": "terrain",
+                "backend": backend,
+                "adapter": grid.backend_info().name,
+                "terrain_length_m": length_m,
+                "cell_m": cell_m,
+                "terrain_cells": spec.nx as u64 * spec.ny as u64,
+                "stored_tiles": grid.stored_tiles(),
+                "device_cell_bytes": grid.cell_bytes(),
+                "step_s": spent / n as f64,
+            })
+        })
+        .collect()
 }
 
 /// The Xia scene through `Simulation` and the `run` outputs (CSV, JSON, PNG), wall time
@@ -359,9 +375,14 @@ fn main() {
         emit(t, &mut results);
         emit(a, &mut results);
     }
-    for len in [10.0f32, 100.0, 1000.0].into_iter().filter(|_| terrain) {
-        emit(terrain_case("gpu", gpu(&ctx), len), &mut results);
-        emit(terrain_case("cpu_twin", cpu(), len), &mut results);
+    if terrain {
+        let lengths = [10.0f32, 100.0, 1000.0];
+        for r in terrain_cases("gpu", || gpu(&ctx), &lengths) {
+            emit(r, &mut results);
+        }
+        for r in terrain_cases("cpu_twin", cpu, &lengths) {
+            emit(r, &mut results);
+        }
     }
     if scene_s > 0.0 {
         for &c in &scene_cells {
