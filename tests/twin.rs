@@ -372,16 +372,9 @@ fn gpu_matches_cpu_twin_with_bulldozing_and_soil_flow() {
     assert!(moved > 100, "soil flow moved only {moved} cells");
 }
 
-#[test]
-fn gpu_matches_cpu_twin_on_xia_tracks() {
-    let spec = GridSpec {
-        nx: 450,
-        ny: 240,
-        cell_m: 0.01,
-        x0: -2.25,
-        y0: -1.2,
-    };
-    let soil = xia_soil();
+/// The four Xia tracks (1.41 × 0.55 m, 1.6 m apart, 0.4 m front/rear gap) shifted by `dx`
+/// along x, their centres at height `z`, pitched by `pitch` [rad], at 20 % slip.
+fn xia_tracks(dx: f32, z: f32, pitch: f32) -> Vec<Footprint> {
     let shape = FootprintShape {
         length: 1.41,
         width: 0.55,
@@ -392,14 +385,14 @@ fn gpu_matches_cpu_twin_on_xia_tracks() {
         grousers: None,
         trapezoid: None,
     };
-    let fps: Vec<Footprint> = [(0.905, 0.8), (0.905, -0.8), (-0.905, 0.8), (-0.905, -0.8)]
+    [(0.905, 0.8), (0.905, -0.8), (-0.905, 0.8), (-0.905, -0.8)]
         .iter()
         .map(|&(x, y)| {
             Footprint::new(
                 &shape,
                 &FootprintPose {
-                    center: Vec3::new(x, y, -0.28),
-                    pitch: 0.02,
+                    center: Vec3::new(x + dx, y, z),
+                    pitch,
                     velocity: Vec3::new(0.4, 0.0, 0.0),
                     v_belt: 0.5,
                     slip: 0.2,
@@ -407,7 +400,20 @@ fn gpu_matches_cpu_twin_on_xia_tracks() {
                 },
             )
         })
-        .collect();
+        .collect()
+}
+
+#[test]
+fn gpu_matches_cpu_twin_on_xia_tracks() {
+    let spec = GridSpec {
+        nx: 450,
+        ny: 240,
+        cell_m: 0.01,
+        x0: -2.25,
+        y0: -1.2,
+    };
+    let soil = xia_soil();
+    let fps = xia_tracks(0.0, -0.28, 0.02);
     let cells = spec.build_cells(&rutgrid::grid::InitialSurface::Flat { height: 0.0 });
     run_both("xia four tracks", spec, soil, &cells, &fps, 1e-3);
 }
@@ -528,37 +534,13 @@ fn cells_out_of_contact_are_as_released_left_them() {
     };
     let soil = xia_soil();
     assert_eq!(soil.flow_fraction, 0.0);
-    let shape = FootprintShape {
-        length: 1.41,
-        width: 0.55,
-        r_front: 0.175,
-        r_rear: 0.226,
-        grouser_h: 0.045,
-        side_shear: true,
-        grousers: None,
-        trapezoid: None,
-    };
     for (name, make) in [
         ("gpu", gpu_kernels as fn() -> Box<dyn rutgrid::Kernels>),
         ("cpu", cpu_kernels),
     ] {
         let mut g = flat_grid(spec, soil, make());
         for step in 0..30 {
-            let fps: Vec<Footprint> = [(0.905, 0.8), (0.905, -0.8), (-0.905, 0.8), (-0.905, -0.8)]
-                .iter()
-                .map(|&(x, y)| {
-                    Footprint::new(
-                        &shape,
-                        &FootprintPose {
-                            center: Vec3::new(x - 0.3 + 0.01 * step as f32, y, -0.05),
-                            velocity: Vec3::new(0.4, 0.0, 0.0),
-                            v_belt: 0.5,
-                            slip: 0.2,
-                            ..Default::default()
-                        },
-                    )
-                })
-                .collect();
+            let fps = xia_tracks(-0.3 + 0.01 * step as f32, -0.05, 0.0);
             g.evaluate(&fps, 0.01).unwrap();
             g.commit().unwrap();
         }

@@ -645,10 +645,7 @@ impl GpuKernels {
             let l = self.lists_layout();
             let u = |offset, size| part(&self.uniforms, offset, size);
             let list = |offset, size| part(&self.lists, offset, size);
-            let p_contact = ("P", u(Uniforms::CONTACT, Uniforms::PARAMS_BYTES));
-            let soil = ("S", u(Uniforms::SOIL, Uniforms::SOIL_BYTES));
-            let fps = ("fps", u(Uniforms::FPS, Uniforms::FPS_BYTES));
-            let tiles = ("tiles", list(0, l.tiles_bytes));
+            let [p_contact, soil, fps, tiles] = self.step_parts();
             let group = |p: &Pipe, parts: &[(&str, wgpu::BindingResource<'_>)]| {
                 bind::group_of(d, &p.layout, p.bindings, parts)
             };
@@ -699,6 +696,22 @@ impl GpuKernels {
                 ),
             ]);
         }
+    }
+
+    /// The bindings the contact and flow kernels share (the reductions take P and the tiles,
+    /// the commit the soil and footprints): the contact params, the soil, the footprints (in
+    /// `uniforms`) and the listed tiles (in `lists`).
+    fn step_parts(&self) -> [(&'static str, wgpu::BindingResource<'_>); 4] {
+        let u = |offset, size| part(&self.uniforms, offset, size);
+        [
+            ("P", u(Uniforms::CONTACT, Uniforms::PARAMS_BYTES)),
+            ("S", u(Uniforms::SOIL, Uniforms::SOIL_BYTES)),
+            ("fps", u(Uniforms::FPS, Uniforms::FPS_BYTES)),
+            (
+                "tiles",
+                part(&self.lists, 0, self.lists_layout().tiles_bytes),
+            ),
+        ]
     }
 
     /// Where the tile lists lie in `lists` at the current capacities.
@@ -891,9 +904,10 @@ impl GpuKernels {
         Ok(out)
     }
 
-    /// Host reduction: map the row partials and sum them in two passes (the same sums in the
-    /// same order as reduce.wgsl and its twin, [`host_reduce::block_sums`]); the result also goes to the device's
-    /// wrench buffer, which the flow deposit reads.
+    /// Host reduction: map the row partials and sum them in two passes
+    /// ([`host_reduce::block_sums`], then the twin's `reduce`: the same sums in the same order
+    /// as reduce.wgsl); the result also goes to the device's wrench buffer, which the flow
+    /// deposit reads.
     fn reduce_on_host(&mut self, i: &StepInputs) -> Result<Vec<f32>, Error> {
         let mut p = *i.contact_params;
         p.n_tiles = i.tiles.len() as u32;
@@ -1182,15 +1196,12 @@ impl Kernels for GpuKernels {
         }
         if self.flow_bind.is_none() {
             let d = &self.device;
-            let u = |offset, size| part(&self.uniforms, offset, size);
+            let [p, soil, fps, tiles] = self.step_parts();
             let parts = [
-                ("P", u(Uniforms::CONTACT, Uniforms::PARAMS_BYTES)),
-                ("S", u(Uniforms::SOIL, Uniforms::SOIL_BYTES)),
-                ("fps", u(Uniforms::FPS, Uniforms::FPS_BYTES)),
-                (
-                    "tiles",
-                    part(&self.lists, 0, self.lists_layout().tiles_bytes),
-                ),
+                p,
+                soil,
+                fps,
+                tiles,
                 ("cells", self.cells.as_entire_binding()),
                 ("wrenches", self.wrenches.as_entire_binding()),
                 ("table", self.table.as_entire_binding()),
