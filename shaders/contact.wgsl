@@ -89,6 +89,29 @@ fn single_footprint(fp: Footprint, k: u32, c: Cell, x: f32, y: f32) -> Best {
     return best;
 }
 
+// The columns [x, y) of tile column tx that footprint k can reach on the row at height y;
+// none for k >= MAX_FP (a missing footprint: firstTrailingBit of an empty mask).
+fn footprint_columns(k: u32, y: f32, tx: u32) -> vec2<u32> {
+    if (k >= MAX_FP) {
+        return vec2<u32>(0u, 0u);
+    }
+    let r = footprint_reach(fps[k], y);
+    return span_columns(r.x, r.y, tx);
+}
+
+// The footprints of `live` that best_footprint evaluates at column `col` of a row: the
+// tile's first two (ka, kb) only inside their own columns (sa, sb), any further ones
+// everywhere. Outside its columns a footprint neither presses nor engages a cell (what the
+// release of the cells outside the row span relies on), so the choice is the same as over
+// all of `live`; why: where two footprints' boxes share a tile, mostly only one reaches a
+// given column, and the software adapter runs best_footprint's loop as many times as the
+// most footprints any lane has, each a whole eval_cell.
+fn column_mask(live: u32, col: u32, ka: u32, sa: vec2<u32>, kb: u32, sb: vec2<u32>) -> u32 {
+    let out_a = ka < MAX_FP && (col < sa.x || col >= sa.y);
+    let out_b = kb < MAX_FP && (col < sb.x || col >= sb.y);
+    return live & ~(select(0u, 1u << (ka & 31u), out_a) | select(0u, 1u << (kb & 31u), out_b));
+}
+
 // One cell's share of its footprint's wrench, by the W_* slots of soil.wgsl.
 fn contribution(fp: Footprint, e: Eval) -> array<f32, NCOMP> {
     var o: array<f32, NCOMP>;
@@ -214,11 +237,15 @@ fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
     // released (their passes end), as commit.wgsl would. A row past the grid has none.
     let ncol = select(0u, min(TILE, P.nx - tx * TILE), iy < P.ny);
     var span: vec2<u32>;
+    var sa = vec2<u32>(0u, 0u);
+    var sb = vec2<u32>(0u, 0u);
     if (SINGLE) {
         let r = footprint_reach(group_fp, y);
         span = span_columns(r.x, r.y, tx);
     } else {
         span = row_span(y, tx, mask);
+        sa = footprint_columns(ka, y, tx);
+        sb = footprint_columns(kb, y, tx);
     }
     let c0 = min(span.x, ncol);
     let c1 = min(span.y, ncol);
@@ -265,7 +292,7 @@ fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
         if (SINGLE) {
             best = single_footprint(group_fp, ka, c, x, y);
         } else {
-            best = best_footprint(c, x, y, mask);
+            best = best_footprint(c, x, y, column_mask(live, col, ka, sa, kb, sb));
         }
         var o: array<f32, NCOMP>;
         var own = MAX_FP;

@@ -171,6 +171,34 @@ pub fn tile_cell(tile: &[Cell], li: usize) -> Cell {
     tile[li]
 }
 
+/// Twin of `footprint_columns` in contact.wgsl: the columns `[lo, hi)` of tile column `tx`
+/// that footprint `k` can reach on the row at height `y`; none for `k >= MAX_FP`.
+pub fn footprint_columns(
+    p: &DispatchParams,
+    s: &SoilGpu,
+    fps: &[Footprint],
+    k: u32,
+    y: f32,
+    tx: u32,
+) -> (u32, u32) {
+    if k as usize >= MAX_FP {
+        return (0, 0);
+    }
+    let (a, b) = footprint_reach(p, s, &fps[k as usize], y);
+    span_columns(p, a, b, tx)
+}
+
+/// Twin of `column_mask` in contact.wgsl: the footprints of `live` that `best_footprint`
+/// evaluates at column `col` (the first two, `ka` and `kb`, only inside their columns `sa`,
+/// `sb`; outside them a footprint neither presses nor engages a cell, so the choice is the
+/// same as over all of `live`).
+pub fn column_mask(live: u32, col: u32, ka: u32, sa: (u32, u32), kb: u32, sb: (u32, u32)) -> u32 {
+    let out_a = (ka as usize) < MAX_FP && (col < sa.0 || col >= sa.1);
+    let out_b = (kb as usize) < MAX_FP && (col < sb.0 || col >= sb.1);
+    let bit = |k: u32, out: bool| if out { 1u32 << (k & 31) } else { 0 };
+    live & !(bit(ka, out_a) | bit(kb, out_b))
+}
+
 /// Active tiles per extra thread before `contact` starts one.
 const MIN_TILES_PER_THREAD: usize = 16;
 
@@ -190,6 +218,10 @@ fn contact_tile(
     // (`contact_groups`): the same evaluation, without the loop over the mask.
     let live = mask & ((1u32 << p.n_fp) - 1);
     let single = (live.count_ones() == 1).then(|| live.trailing_zeros() as usize);
+    // The tile's first two footprints (32 for none, as firstTrailingBit's "none" in the
+    // kernel: both are ≥ MAX_FP).
+    let ka = live.trailing_zeros();
+    let kb = (live & live.wrapping_sub(1)).trailing_zeros();
     let tx = tile % p.ntx;
     let ty = tile / p.ntx;
     for row in 0..TILE {
@@ -208,6 +240,13 @@ fn contact_tile(
             }
             None => row_span(p, s, fps, y, tx, mask),
         };
+        let (sa, sb) = match single {
+            Some(_) => ((0, 0), (0, 0)),
+            None => (
+                footprint_columns(p, s, fps, ka, y, tx),
+                footprint_columns(p, s, fps, kb, y, tx),
+            ),
+        };
         let (c0, c1) = (lo.min(ncol), hi.min(ncol));
         if p.fused == 1 {
             for col in (0..c0).chain(c1..ncol) {
@@ -225,7 +264,10 @@ fn contact_tile(
             let x = p.x0 + (ix as f32 + 0.5) * p.cell_m;
             let best = match single {
                 Some(k) => single_footprint(p, s, &fps[k], k, &c, x, y),
-                None => best_footprint(p, s, fps, &c, x, y, mask),
+                None => {
+                    let m = column_mask(live, col, ka, sa, kb, sb);
+                    best_footprint(p, s, fps, &c, x, y, m)
+                }
             };
             let mut o = [0.0f32; NCOMP];
             let mut own = MAX_FP;
@@ -254,5 +296,127 @@ fn contact_tile(
                 accumulate(&mut part[b..b + NCOMP], &o);
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cpu::cell::virgin_pressure;
+    use crate::footprint::{test_shape, FootprintPose};
+    use crate::grid::{F_IN_CONTACT, F_SHEARED_PREV};
+
+    /// A small deterministic generator (xorshift), so the cells are the same every run.
+    struct Rng(u64);
+    impl Rng {
+        fn f(&mut self, lo: f32, hi: f32) -> f32 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 7;
+            self.0 ^= self.0 << 17;
+            lo + (hi - lo) * ((self.0 >> 40) as f32 / (1u64 << 24) as f32)
+        }
+    }
+
+    /// `column_mask` leaves `best_footprint`'s choice as it is over the whole mask: on rows
+    /// of tiles that two pressing tracks share (nose to tail, pitched, yawed), with cells of
+    /// random depths and histories (passes under way among them), every cell gets the same
+    /// footprint and the same evaluation, bit for bit. Not vacuous: the masks drop a
+    /// footprint for many cells, keep both for some, and cells are pressed and engaged.
+    #[test]
+    fn column_mask_keeps_the_footprint_choice() {
+        let h = 0.02f32;
+        let p = DispatchParams {
+            nx: 320,
+            ny: 160,
+            ntx: 320 / TILE,
+            cell_m: h,
+            dt_s: 1e-3,
+            n_fp: 2,
+            x0: -3.2,
+            y0: -1.6,
+            ..Default::default()
+        };
+        let s = crate::soil::SoilGpu {
+            kc: 0.81e3,
+            kphi: 3.88e4,
+            n: 0.48,
+            c: 5000.0,
+            tan_phi: 0.105,
+            k_jh: 0.025,
+            kr: 0.42,
+            kw: 0.037,
+            mat_thickness_m: f32::MAX,
+            ..Default::default()
+        };
+        let mut r = Rng(0x9E37_79B9_7F4A_7C15);
+        let (mut dropped, mut both, mut pressed, mut engaged) = (0, 0, 0, 0);
+        for (yaw, pitch) in [(0.0f32, 0.0f32), (0.0, 0.08), (0.3, -0.05), (1.2, 0.1)] {
+            let (c, sn) = (yaw.cos(), yaw.sin());
+            let fps: Vec<Footprint> = [0.905f32, -0.905]
+                .iter()
+                .map(|&d| {
+                    let pose = FootprintPose {
+                        center: Vec3::new(d * c, d * sn, -0.22),
+                        yaw,
+                        pitch,
+                        velocity: Vec3::new(0.4 * c, 0.4 * sn, 0.0),
+                        v_belt: 0.5,
+                        slip: 0.2,
+                        ..Default::default()
+                    };
+                    Footprint::new(&test_shape(0.175, 0.226, None), &pose)
+                })
+                .collect();
+            let live = 0b11u32;
+            let (ka, kb) = (0u32, 1u32);
+            for iy in 0..p.ny {
+                let y = p.y0 + (iy as f32 + 0.5) * h;
+                for tx in 0..p.ntx {
+                    let (c0, c1) = row_span(&p, &s, &fps, y, tx, live);
+                    let sa = footprint_columns(&p, &s, &fps, ka, y, tx);
+                    let sb = footprint_columns(&p, &s, &fps, kb, y, tx);
+                    for col in c0..c1 {
+                        let x = p.x0 + ((tx * TILE + col) as f32 + 0.5) * h;
+                        let z0 = r.f(-0.02, 0.02);
+                        let mut cell = Cell::virgin(z0);
+                        cell.z1 = r.f(0.0, 0.25);
+                        cell.p1 = virgin_pressure(&s, 0.55, 0.8, cell.z1);
+                        cell.jx = r.f(-0.05, 0.05);
+                        cell.jmax = r.f(0.0, 0.08);
+                        let passes = (r.f(0.0, 3.99)) as u32;
+                        cell.flags = passes
+                            | if passes > 0 && r.f(0.0, 1.0) < 0.5 {
+                                F_IN_CONTACT | F_SHEARED_PREV
+                            } else {
+                                0
+                            };
+                        let full = best_footprint(&p, &s, &fps, &cell, x, y, live);
+                        let m = column_mask(live, col, ka, sa, kb, sb);
+                        let cut = best_footprint(&p, &s, &fps, &cell, x, y, m);
+                        assert_eq!(
+                            full.e.hit, cut.e.hit,
+                            "yaw {yaw}, pitch {pitch}: ({x}, {y})"
+                        );
+                        assert_eq!(full.e.engaged, cut.e.engaged, "({x}, {y})");
+                        if full.e.engaged {
+                            assert_eq!(full.k, cut.k, "({x}, {y})");
+                            assert_eq!(full.e, cut.e, "({x}, {y})");
+                        }
+                        dropped += (m != live) as u32;
+                        both += (m == live) as u32;
+                        pressed += full.e.hit as u32;
+                        engaged += (full.e.engaged && !full.e.hit) as u32;
+                    }
+                }
+            }
+        }
+        assert!(
+            dropped > 1000 && both > 100,
+            "dropped {dropped}, both {both}"
+        );
+        assert!(
+            pressed > 1000 && engaged > 10,
+            "pressed {pressed}, engaged {engaged}"
+        );
     }
 }
