@@ -7,7 +7,9 @@
 //! - `RUTGRID_BENCH_CELLS` — kernel cases' cell sizes [m], comma-separated
 //!   (default `0.02,0.01,0.005,0.002`);
 //! - `RUTGRID_BENCH_SECONDS` — time spent per kernel case and backend [s] (default 2); the
-//!   backends take turns call by call and each reports its median call;
+//!   backends take turns in blocks of consecutive calls and each reports its median call;
+//! - `RUTGRID_BENCH_BLOCK_S` — the least length of such a block [s] (default 0.04; 0 takes
+//!   turns call by call);
 //! - `RUTGRID_BENCH_SCENE_S` — simulated seconds of the whole-scene runs of
 //!   `scenes/xia2023_four_track.toml` at 2 cm and 1 cm (default 45, the scene's own;
 //!   0 skips them);
@@ -149,12 +151,16 @@ fn median(v: &mut [f64]) -> f64 {
     }
 }
 
-/// Per-call times of `f` on every case, the cases taking turns call by call until
-/// `budget_s` is spent (at least 5 rounds, after 2 warm-up calls each): a machine whose
-/// speed drifts (a shared VM) slows every backend alike, so their ratios hold.
+/// Per-call times of `f` on every case, the cases taking turns in blocks of consecutive
+/// calls (each at least `block_s` long, at least one call) until `budget_s` is spent (at
+/// least 5 calls each, after 2 warm-up calls each): a machine whose speed drifts (a shared
+/// VM) slows every backend alike, so their ratios hold. Blocks, not single calls, because a
+/// backend steps back to back in a run: a GPU call right after a twin's call finds
+/// lavapipe's threads and the idle core asleep and pays to wake them (README, "Speed").
 fn interleaved(
     cases: &mut [KernelCase],
     budget_s: f64,
+    block_s: f64,
     mut f: impl FnMut(&mut SoilGrid),
 ) -> Vec<Vec<f64>> {
     for c in cases.iter_mut() {
@@ -165,9 +171,15 @@ fn interleaved(
     let t0 = Instant::now();
     while times[0].len() < 5 || (t0.elapsed().as_secs_f64() < budget_s && times[0].len() < 10_000) {
         for (c, t) in cases.iter_mut().zip(times.iter_mut()) {
-            let t1 = Instant::now();
-            f(&mut c.grid);
-            t.push(t1.elapsed().as_secs_f64());
+            let b0 = Instant::now();
+            loop {
+                let t1 = Instant::now();
+                f(&mut c.grid);
+                t.push(t1.elapsed().as_secs_f64());
+                if b0.elapsed().as_secs_f64() >= block_s {
+                    break;
+                }
+            }
         }
     }
     times
@@ -175,12 +187,17 @@ fn interleaved(
 
 /// The kernels at `cell_m` on every backend, interleaved: evaluate (contact + reduce +
 /// readback) and the fused step, median time per call.
-fn kernel_cases(mut cases: Vec<KernelCase>, cell_m: f32, budget_s: f64) -> Vec<Value> {
+fn kernel_cases(
+    mut cases: Vec<KernelCase>,
+    cell_m: f32,
+    budget_s: f64,
+    block_s: f64,
+) -> Vec<Value> {
     let fps = tracks(0.0, -0.25);
-    let mut eval = interleaved(&mut cases, budget_s / 2.0, |g| {
+    let mut eval = interleaved(&mut cases, budget_s / 2.0, block_s, |g| {
         g.evaluate(&fps, DT).unwrap();
     });
-    let mut step = interleaved(&mut cases, budget_s / 2.0, |g| {
+    let mut step = interleaved(&mut cases, budget_s / 2.0, block_s, |g| {
         g.step(&fps, DT).unwrap();
     });
     cases
@@ -348,6 +365,7 @@ fn main() {
     adapter::quiet_mesa();
     let cells = env_list("RUTGRID_BENCH_CELLS", "0.02,0.01,0.005,0.002");
     let budget = env_f64("RUTGRID_BENCH_SECONDS", 2.0);
+    let block_s = env_f64("RUTGRID_BENCH_BLOCK_S", 0.04);
     let scene_s = env_f64("RUTGRID_BENCH_SCENE_S", 45.0);
     let scene_cells = env_list("RUTGRID_BENCH_SCENE_CELLS", "0.02,0.01");
     let terrain = env_f64("RUTGRID_BENCH_TERRAIN", 1.0) != 0.0;
@@ -364,7 +382,7 @@ fn main() {
             kernel_case("cpu_twin", cpu(), c),
             kernel_case("cpu_twin_all_cores", cpu_all(), c),
         ];
-        let mut r = kernel_cases(cases, c, budget * 3.0).into_iter();
+        let mut r = kernel_cases(cases, c, budget * 3.0, block_s).into_iter();
         let (g, t, a) = (r.next().unwrap(), r.next().unwrap(), r.next().unwrap());
         speedups.push(json!({
             "cell_m": c,
@@ -408,6 +426,7 @@ fn main() {
         "device_type": info.device_type,
         "api": info.backend,
         "cpu_cores": std::thread::available_parallelism().map_or(0, |n| n.get()),
+        "kernel_block_s": block_s,
         "results": results,
         "speedups": speedups,
         // The headline figure, at 1 cm (cell sizes travel as f32: compare loosely).
