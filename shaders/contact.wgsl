@@ -316,7 +316,9 @@ fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
                 nc = committed(S, best.fp, c, best.e);
             }
             if (best.e.engaged || release_changes(S, c)) {
-                store_cell(slot * TILE_CELLS + li, nc);
+                // c is what the buffer holds: the texture was copied from it before the
+                // dispatch, and only this invocation writes the cell.
+                store_committed(slot * TILE_CELLS + li, c, nc);
             }
         }
         let v0 = vec4<f32>(o[0], o[1], o[2], o[3]);

@@ -111,15 +111,15 @@ const F_BOGGED: u32 = 0x40000u;
 // 48 bytes per cell. The soil column's top (its "base") is z0 − ss + zf; z1 and the
 // elastic rebound are measured below it.
 struct Cell {
-    z0: f32,    // original surface height [m]
     surf: f32,  // current surface height [m]
-    z1: f32,    // deepest compression sinkage reached [m], below the base
-    p1: f32,    // pressure at z1 [Pa]
+    p: f32,     // this step's normal pressure [Pa] (scratch; τ is recomputed from it)
     jx: f32,    // shear displacement of this pass, world x [m]
     jy: f32,    // shear displacement of this pass, world y [m]
     jmax: f32,  // largest |j| ever reached [m]
     ss: f32,    // slip sinkage applied (permanent lowering) [m]
-    p: f32,     // this step's normal pressure [Pa] (scratch; τ is recomputed from it)
+    z1: f32,    // deepest compression sinkage reached [m], below the base
+    p1: f32,    // pressure at z1 [Pa]
+    z0: f32,    // original surface height [m]
     z1s: f32,   // z1 when the current (or last) pass began: the earlier passes' front [m]
     zf: f32,    // soil flow: loose soil deposited minus eroded here [m] (raises the base)
     flags: u32, // pass count | F_* bits

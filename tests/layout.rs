@@ -122,7 +122,7 @@ fn pod_structs_match_their_wgsl_twins() {
         (
             &soil,
             "Cell",
-            layout!(Cell: z0, surf, z1, p1, jx, jy, jmax, ss, p, z1s, zf, flags),
+            layout!(Cell: surf, p, jx, jy, jmax, ss, z1, p1, z0, z1s, zf, flags),
         ),
         (
             &soil,

@@ -5,7 +5,8 @@ use glam::Vec3;
 use super::cell::eval_cell;
 use super::cell::{committed, release_changes, released, Eval, MIN_NZ};
 use super::step::{
-    best_footprint, footprint_reach, ring_footprint, row_span, span_columns, store_cell, Best,
+    best_footprint, footprint_reach, ring_footprint, row_span, span_columns, store_cell,
+    store_committed, Best,
 };
 use crate::footprint::Footprint;
 use crate::grid::tiles::{entry_mask, entry_tile};
@@ -289,7 +290,7 @@ fn contact_tile(
                 } else {
                     released(s, &c)
                 };
-                store_cell(cells, at, nc);
+                store_committed(cells, at, &c, nc);
             }
             if own < MAX_FP {
                 let b = base + own * NCOMP;

@@ -29,6 +29,21 @@ pub fn store_cell(cells: &mut [Cell], i: usize, c: Cell) {
     cells[i] = c;
 }
 
+/// Twin of `store_committed` in step.wgsl: write cell `i` after a footprint engaged (or
+/// released) it — its first eight words, and its last four (z0, z1s, zf, flags) only where
+/// they differ bit for bit from `old`'s, what the store holds.
+pub fn store_committed(cells: &mut [Cell], i: usize, old: &Cell, c: Cell) {
+    let o: [[u32; 4]; 3] = bytemuck::cast(*old);
+    let n: [[u32; 4]; 3] = bytemuck::cast(c);
+    let mut out: [[u32; 4]; 3] = bytemuck::cast(cells[i]);
+    out[0] = n[0];
+    out[1] = n[1];
+    if n[2] != o[2] {
+        out[2] = n[2];
+    }
+    cells[i] = bytemuck::cast(out);
+}
+
 /// Twin of `row_span` in step.wgsl: columns `[lo, hi)` of the tile row at height `y` (tile
 /// column `tx`) that a footprint in `mask` can reach.
 pub fn row_span(

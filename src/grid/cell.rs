@@ -22,14 +22,10 @@ pub const F_BOGGED: u32 = 0x4_0000;
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct Cell {
-    /// Original surface height [m].
-    pub z0: f32,
     /// Current surface height [m]: the track bottom while in contact, the rebounded surface after.
     pub surf: f32,
-    /// Deepest compression sinkage ever reached [m] (virgin-compression front).
-    pub z1: f32,
-    /// Pressure at `z1` [Pa].
-    pub p1: f32,
+    /// Normal pressure of the last committed step [Pa] (scratch, for output).
+    pub p: f32,
     /// Shear displacement of the current/last pass, world x [m].
     pub jx: f32,
     /// Shear displacement of the current/last pass, world y [m].
@@ -38,8 +34,12 @@ pub struct Cell {
     pub jmax: f32,
     /// Slip sinkage applied so far [m] (permanent lowering of the surface).
     pub ss: f32,
-    /// Normal pressure of the last committed step [Pa] (scratch, for output).
-    pub p: f32,
+    /// Deepest compression sinkage ever reached [m] (virgin-compression front).
+    pub z1: f32,
+    /// Pressure at `z1` [Pa].
+    pub p1: f32,
+    /// Original surface height [m].
+    pub z0: f32,
     /// `z1` when the current (or last) pass began: the compression front the earlier
     /// passes left [m] (0 on virgin soil); the rut floor is `(1 − rs)·z1s` below the base.
     pub z1s: f32,

@@ -1,4 +1,5 @@
-//! Saved grid states (`run --save-state`, read by `rutgrid render`): format version 3.
+//! Saved grid states (`run --save-state`, read by `rutgrid render`): format version 4
+//! (version 4 reordered the cell's fields, [`Cell`]; a version 3 file is refused: save it again).
 //!
 //! Layout, all little-endian:
 //!
@@ -34,7 +35,7 @@ use crate::soil_grid::SoilGrid;
 
 const MAGIC: &[u8; 8] = b"RUTGRIDS";
 /// The state format this build writes and reads.
-pub const STATE_VERSION: u32 = 3;
+pub const STATE_VERSION: u32 = 4;
 const PREFIX: usize = 40;
 /// Largest grid a state may describe (cells), as a scene may (`terrain.size_m / cell_m`).
 const MAX_CELLS: u64 = 400_000_000;
