@@ -234,16 +234,15 @@ fn contact_tile(
         }
         let y = p.y0 + (iy as f32 + 0.5) * p.cell_m;
         let ncol = TILE.min(p.nx - tx * TILE);
-        let (lo, hi) = match single {
+        // As the kernel: the single footprint's span, or the row span and the first two
+        // footprints' own columns.
+        let ((lo, hi), sa, sb) = match single {
             Some(k) => {
                 let (a, b) = footprint_reach(p, s, &fps[k], y);
-                span_columns(p, a, b, tx)
+                (span_columns(p, a, b, tx), (0, 0), (0, 0))
             }
-            None => row_span(p, s, fps, y, tx, mask),
-        };
-        let (sa, sb) = match single {
-            Some(_) => ((0, 0), (0, 0)),
             None => (
+                row_span(p, s, fps, y, tx, mask),
                 footprint_columns(p, s, fps, ka, y, tx),
                 footprint_columns(p, s, fps, kb, y, tx),
             ),
