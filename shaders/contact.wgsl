@@ -132,13 +132,8 @@ fn contribution(fp: Footprint, e: Eval) -> array<f32, NCOMP> {
     let smag = e.tau * e.area * inv_nz * fp.shear_width_factor;
     o[W_SHEAR_FORCE] = smag;
     o[W_SHEAR_MOMENT] = smag * e.d;
-    var f = fn_ + fs;
-    var m = cross(e.rel, f);
-    if (BULLDOZING && S.bulldozing == BULLDOZING_PASSIVE) {
-        f = f + e.fpass;
-        m = m + cross(vec3<f32>(e.rel.x, e.rel.y, e.zpass), e.fpass);
-        o[W_PASSIVE] = dot(e.fpass, uh);
-    }
+    let f = fn_ + fs;
+    let m = cross(e.rel, f);
     let thrust = dot(fs, uh);
     o[W_FX] = f.x;
     o[W_FY] = f.y;
@@ -166,6 +161,19 @@ fn contribution(fp: Footprint, e: Eval) -> array<f32, NCOMP> {
     }
     o[W_DISPLACED] = e.area * e.dz1;
     return o;
+}
+
+// A cell's share of the passive force on a footprint's leading face (passive_face): the
+// force, its moment about the footprint centre and its along-track part.
+fn face_contribution(face: Face, o: ptr<function, array<f32, NCOMP>>) {
+    let m = cross(face.rel, face.f);
+    (*o)[W_FX] = face.f.x;
+    (*o)[W_FY] = face.f.y;
+    (*o)[W_FZ] = face.f.z;
+    (*o)[W_MX] = m.x;
+    (*o)[W_MY] = m.y;
+    (*o)[W_MZ] = m.z;
+    (*o)[W_PASSIVE] = face.along;
 }
 
 // Each footprint's row partial is NCOMP/4 vec4s ([row][footprint][component] as f32s,
@@ -299,12 +307,29 @@ fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
         if (best.e.hit) {
             o = contribution(best.fp, best.e);
             own = best.k;
-        } else if (FLOW && S.flow_fraction > 0.0 && !best.e.engaged) {
-            // A cell of a footprint's deposit band: it counts toward the band's area.
-            let k = ring_footprint(x, y, mask);
-            if (k < MAX_FP) {
-                o[W_RING_AREA] = P.cell_m * P.cell_m;
-                own = k;
+        } else if (!best.e.engaged) {
+            if (FLOW && S.flow_fraction > 0.0) {
+                // A cell of a footprint's deposit band: it counts toward the band's area.
+                let k = ring_footprint(x, y, mask);
+                if (k < MAX_FP) {
+                    o[W_RING_AREA] = P.cell_m * P.cell_m;
+                    own = k;
+                }
+            }
+            if (BULLDOZING && S.bulldozing == BULLDOZING_PASSIVE) {
+                // A cell just ahead of a leading face carries a share of its passive force
+                // (for the band's footprint only: a band cell counts for one footprint).
+                var fo: FaceOf;
+                if (SINGLE) {
+                    fo.face = passive_face(S, group_fp, c, x, y, P.cell_m);
+                    fo.k = select(MAX_FP, ka, fo.face.along != 0.0);
+                } else {
+                    fo = face_footprint(c, x, y, mask);
+                }
+                if (fo.k < MAX_FP && (own >= MAX_FP || own == fo.k)) {
+                    face_contribution(fo.face, &o);
+                    own = fo.k;
+                }
             }
         }
         // Fused step: this cell is evaluated once and committed here (by its row's

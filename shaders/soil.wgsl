@@ -97,6 +97,10 @@ const FIELD_PASSES: u32 = 3u;
 const FIELD_SLIP_SINKAGE: u32 = 4u;
 
 const BIG: f32 = 1.0e30;
+// Cells beyond a footprint's reach that its tile lists and row spans add under passive
+// bulldozing: the strip ahead of the face that carries its force (passive_face) lies
+// within 2.5 cells of it.
+const PASSIVE_STRIP_CELLS: f32 = 3.0;
 // Steep parts of the sprocket/idler arcs: the Bekker law is a vertical-pressure law, so
 // the reaction on an inclined element is p·A_h·n/n_z. Capping 1/n_z keeps a near-vertical
 // arc end from producing unbounded horizontal force (slope ≤ ~72.5°).
@@ -209,8 +213,8 @@ struct Footprint {
     belt_phase: f32,    // belt travel [m]: grousers sit where (x' + phase) mod pitch < t
     trap_len: f32,      // length of each raised end of a trapezoid lower run [m]; 0 = straight
     trap_rise: f32,     // rise of the lower run at its ends [m]
-    pad0: f32,          // 128 bytes: a uniform array's stride is a multiple of 16
-    pad1: f32,
+    passive_gain: f32,  // tanh(along-track speed / 0.01 m/s), 0 while settling (passive_face)
+    pad1: f32,          // 128 bytes: a uniform array's stride is a multiple of 16
     pad2: f32,
 }
 
@@ -232,8 +236,6 @@ struct Eval {
     z1s: f32,      // the earlier passes' compression front [m]
     drop: f32,     // ss − zf: how far the base lies below the original surface [m]
     dz1: f32,      // advance of the compression front this step [m]
-    fpass: vec3<f32>, // passive earth pressure force on the track at this cell [N]
-    zpass: f32,    // height of its point of action relative to the track centre [m]
 }
 
 fn virgin_pressure(s: Soil, b: f32, dh: f32, z: f32) -> f32 {
@@ -422,8 +424,6 @@ fn eval_cell(s: Soil, fp: Footprint, c: Cell, x: f32, y: f32, h: f32, dt: f32) -
     e.z1s = 0.0;
     e.drop = 0.0;
     e.dz1 = 0.0;
-    e.fpass = vec3<f32>(0.0, 0.0, 0.0);
-    e.zpass = 0.0;
     let dx = x - fp.cx;
     let dy = y - fp.cy;
     let d = dx * fp.cos_yaw + dy * fp.sin_yaw;
@@ -528,67 +528,86 @@ fn eval_cell(s: Soil, fp: Footprint, c: Cell, x: f32, y: f32, h: f32, dt: f32) -
     if (e.hit) {
         e.dz1 = max(zc - c.z1, 0.0);
     }
-    if (BULLDOZING && s.bulldozing == BULLDOZING_PASSIVE && e.hit) {
-        passive_on_face(s, fp, pb, base, h, cov_s, &e);
-    }
     return e;
 }
 
-// Rankine passive earth pressure on the leading face (SPEC §3.4): where the bottom rises
-// toward the direction of travel (or at a vertical end leading the way) and lies below the
-// surface the pass found here, σp(z) = γs·Kγ·z + 0.67·c·Kc acts on the face, z measured
-// down from that surface. Each cell carries the slice of the face above it (its height
-// |dH/dd|·h, or a share of a vertical end's whole buried face), integrated exactly over depth;
-// summed over a strip this is ∫0..zB σp dz, the closed form for a wall of depth zB.
-fn passive_on_face(s: Soil, fp: Footprint, pb: vec4<f32>, base: f32, h: f32, cov_s: f32, e: ptr<function, Eval>) {
-    let uh = vec3<f32>(fp.cos_yaw, fp.sin_yaw, 0.0);
-    let v_along = fp.vx * fp.cos_yaw + fp.vy * fp.sin_yaw;
-    if (abs(v_along) <= 1.0e-6) {
-        return;
+// Rankine passive earth pressure on a footprint's leading face (docs/physics.md,
+// "Bulldozing"), carried by the cells just ahead of it. Only face area that no
+// pressure–sinkage law loads gets it: the vertical end of a flat footprint, and on a
+// profiled one the part of the face above the profile's highest point (the wheel centre,
+// r + trap_rise above the lower run), taken as a vertical face there. The soil pressed by
+// an inclined bottom already pushes back through its Bekker pressure. The face stands
+// from that edge up to the wall top of the cell ahead: its surface less the elastic
+// rebound of earlier passes (a rut's floor is recompressed, not pushed), berms included.
+// σp(z) = γs·Kγ·z + 0.67·c·Kc, z down from the wall top, integrated exactly over the face;
+// soil heaped above the original surface is remoulded (c = 0, φr). The cells of a strip
+// of two cells ahead of the face share it with hat weights that sum to one for any position
+// of the face, so Σ weight·h·coverage over the strip is the face's width. The footprint's
+// passive_gain (tanh of its along-track speed over 0.01 m/s, 0 while settling) picks the
+// leading face by its sign and fades the force out at rest, so it never chatters.
+struct Face {
+    f: vec3<f32>,   // passive force on the track [N]
+    rel: vec3<f32>, // its point of action relative to the footprint centre [m]
+    along: f32,     // its part along the track axis [N] (< 0: resists forward motion)
+}
+
+fn passive_face(s: Soil, fp: Footprint, c: Cell, x: f32, y: f32, h: f32) -> Face {
+    var o: Face;
+    o.f = vec3<f32>(0.0, 0.0, 0.0);
+    o.rel = vec3<f32>(0.0, 0.0, 0.0);
+    o.along = 0.0;
+    let dir = select(-1.0, 1.0, fp.passive_gain >= 0.0);
+    let dx = x - fp.cx;
+    let dy = y - fp.cy;
+    let d = dx * fp.cos_yaw + dy * fp.sin_yaw;
+    let sl = -dx * fp.sin_yaw + dy * fp.cos_yaw;
+    let cov_s = clamp((fp.half_width - abs(sl)) / h + 0.5, 0.0, 1.0);
+    let ct = fp.cos_pitch;
+    let st = fp.sin_pitch;
+    let seg = fp.half_len * ct;
+    var r = fp.r_rear;
+    if (dir > 0.0) {
+        r = fp.r_front;
     }
-    let dir = sign(v_along);
-    let surface = base - rebound_sinkage(s, (*e).z1s);
-    let depth = surface - (*e).bottom;
-    let seg = fp.half_len * fp.cos_pitch;
-    var r_end = fp.r_rear;
-    if ((*e).d >= 0.0) {
-        r_end = fp.r_front;
+    // Flat end: the bottom at the end of the run (raised by a trapezoid's rise); its edge
+    // cell is partly under the footprint, so the strip starts half a cell on.
+    var tip = dir * seg;
+    var edge = dir * seg * st / ct;
+    if (fp.trap_len > 0.0) {
+        edge = edge + fp.trap_rise * ct;
     }
-    var za = 0.0;
-    var zb = 0.0;
-    // A vertical end's whole face is shared by the cells around it with hat weights of
-    // their distance behind it (v cells): they sum to 1 for any position of the end.
-    let v = (seg - abs((*e).d)) / h;
-    var wgt = 1.0;
-    if (r_end <= 0.0 && (*e).d * dir > 0.0 && abs(v - 0.5) < 1.0) {
-        wgt = 1.0 - abs(v - 0.5);
-        zb = depth;
-    } else {
-        let slope = -pb.y / max(pb.z, MIN_NZ);
-        if (slope * dir > 0.0) {
-            let half = 0.5 * abs(slope) * h;
-            za = depth - half;
-            zb = depth + half;
-        }
+    var start = 0.5 * h;
+    if (r > 0.0) {
+        let rz = r + fp.trap_rise;
+        tip = dir * fp.half_len * ct - rz * st + dir * r;
+        edge = dir * fp.half_len * st + rz * ct;
+        start = 0.0;
     }
-    za = max(za, 0.0);
-    zb = max(zb, 0.0);
-    if (zb <= za) {
-        return;
+    let ahead = dir * (d - tip) - start;
+    let w = max(1.0 - abs(ahead - h) / h, 0.0);
+    let top = c.surf - s.rs * c.z1;
+    let lo = fp.cz + edge + sl * fp.tan_roll;
+    let zt = top - lo;
+    if (w <= 0.0 || cov_s <= 0.0 || zt <= 0.0 || fp.passive_gain == 0.0) {
+        return o;
     }
+    // Above the original surface: remoulded heap (c = 0, φr); below it: the soil as it is.
+    let hb = clamp(top - c.z0, 0.0, zt);
     var g = s.passive_g;
     var cp = s.passive_c;
-    if ((*e).rut) {
+    if ((c.flags & PASS_MASK) > 0u) {
         g = s.passive_gr;
         cp = s.passive_cr;
     }
-    let per_width = 0.5 * g * (zb * zb - za * za) + cp * (zb - za);
-    if (per_width <= 0.0) {
-        return;
-    }
-    let moment = g * (zb * zb * zb - za * za * za) / 3.0 + 0.5 * cp * (zb * zb - za * za);
-    (*e).fpass = -dir * (wgt * h * cov_s * per_width) * uh;
-    (*e).zpass = surface - moment / per_width - fp.cz;
+    let gh = s.passive_gr;
+    let per_width = 0.5 * gh * hb * hb + 0.5 * g * (zt * zt - hb * hb) + cp * (zt - hb);
+    let moment = gh * hb * hb * hb / 3.0 + g * (zt * zt * zt - hb * hb * hb) / 3.0 + 0.5 * cp * (zt * zt - hb * hb);
+    let uh = vec3<f32>(fp.cos_yaw, fp.sin_yaw, 0.0);
+    let vh = vec3<f32>(-fp.sin_yaw, fp.cos_yaw, 0.0);
+    o.along = -fp.passive_gain * (w * h * cov_s * per_width);
+    o.f = o.along * uh;
+    o.rel = uh * tip + vh * sl + vec3<f32>(0.0, 0.0, top - moment / per_width - fp.cz);
+    return o;
 }
 
 // The shear stress of a cell's last committed step [Pa], from its stored state (the same

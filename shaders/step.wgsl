@@ -80,8 +80,13 @@ fn footprint_reach(fp: Footprint, y: f32) -> vec2<f32> {
     }
     // The bottom reaches no further along the track than its end circles: centres at
     // ±half_len·cos(pitch) − (r + trap_rise)·sin(pitch), radius r (profile_bottom).
+    // Passive bulldozing: the strip ahead of the face that carries its force (passive_face).
+    var strip = 0.0;
+    if (BULLDOZING && S.bulldozing == BULLDOZING_PASSIVE) {
+        strip = PASSIVE_STRIP_CELLS * P.cell_m;
+    }
     let r = max(max(fp.r_front, fp.r_rear), 0.0);
-    let along = fp.half_len * abs(fp.cos_pitch) + (r + fp.trap_rise) * abs(fp.sin_pitch) + r + P.cell_m + band;
+    let along = fp.half_len * abs(fp.cos_pitch) + (r + fp.trap_rise) * abs(fp.sin_pitch) + r + P.cell_m + max(band, strip);
     let across = fp.half_width + P.cell_m + band;
     let ex = abs(fp.cos_yaw) * along + abs(fp.sin_yaw) * across;
     let ey = abs(fp.sin_yaw) * along + abs(fp.cos_yaw) * across;
@@ -162,4 +167,30 @@ fn ring_footprint(x: f32, y: f32, mask: u32) -> u32 {
         }
     }
     return MAX_FP;
+}
+
+// Passive bulldozing: the first footprint in `mask` whose leading face the cell at (x, y)
+// carries a share of (passive_face), with that share; k = MAX_FP for none.
+struct FaceOf {
+    face: Face,
+    k: u32,
+}
+
+fn face_footprint(c: Cell, x: f32, y: f32, mask: u32) -> FaceOf {
+    var o: FaceOf;
+    o.k = MAX_FP;
+    o.face.f = vec3<f32>(0.0, 0.0, 0.0);
+    o.face.rel = vec3<f32>(0.0, 0.0, 0.0);
+    o.face.along = 0.0;
+    var m = mask & ((1u << P.n_fp) - 1u);
+    while (m != 0u) {
+        let k = firstTrailingBit(m);
+        m = m & (m - 1u);
+        let f = passive_face(S, fps[k], c, x, y, P.cell_m);
+        if (o.k >= MAX_FP && f.along != 0.0) {
+            o.face = f;
+            o.k = k;
+        }
+    }
+    return o;
 }

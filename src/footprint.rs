@@ -5,6 +5,11 @@
 use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
 
+/// Speed scale of the passive face force's regularisation [m/s]: the force is
+/// σp·tanh(v/0.01 m/s), full strength above a few cm/s and zero at rest, so a vehicle at
+/// rest never sees it flip sign between steps.
+pub const PASSIVE_V_REG_MPS: f32 = 0.01;
+
 /// One rigid footprint (a track's lower run with its end arcs, or a plate), 120 bytes.
 ///
 /// Kept in sync with `struct Footprint` in `shaders/soil.wgsl`.
@@ -69,9 +74,11 @@ pub struct Footprint {
     pub trap_len: f32,
     /// Rise of the lower run at its ends [m].
     pub trap_rise: f32,
+    /// Gain of the passive face force (`passive_face`): tanh(v_along / [`PASSIVE_V_REG_MPS`])
+    /// of the centre's along-track speed, set by [`Footprint::new`]; its sign picks the
+    /// leading face, and a settling vehicle sets it to 0 (no bulldozing while it settles).
+    pub passive_gain: f32,
     /// Padding (the struct is 128 bytes: a uniform array's stride is a multiple of 16).
-    pub pad0: f32,
-    /// Padding.
     pub pad1: f32,
     /// Padding.
     pub pad2: f32,
@@ -175,7 +182,9 @@ impl Footprint {
             belt_phase: pose.belt_phase,
             trap_len: shape.trapezoid.map_or(0.0, |t| t.0.min(0.5 * l)),
             trap_rise: shape.trapezoid.map_or(0.0, |t| t.1),
-            pad0: 0.0,
+            passive_gain: ((pose.velocity.x * pose.yaw.cos() + pose.velocity.y * pose.yaw.sin())
+                / PASSIVE_V_REG_MPS)
+                .tanh(),
             pad1: 0.0,
             pad2: 0.0,
         }

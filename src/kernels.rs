@@ -65,14 +65,14 @@ pub trait Kernels: Send {
         self.commit(i)?;
         Ok(w)
     }
-    /// Soil flow over `i.tiles` (SPEC §3.4), after a commit: with `deposit`, the last
-    /// reduction's flow goes onto each footprint's band cells; then `iterations`
-    /// repose-relaxation sweeps. `table` (tile id → slot) is uploaded when `table_changed`.
+    /// Soil flow over `i.tiles` (docs/physics.md, "Soil flow"), after a commit: with
+    /// `deposit`, the last reduction's flow goes onto each footprint's band cells; then
+    /// `iterations` repose-relaxation sweeps. `nbr[t]` holds the slots of the listed tiles
+    /// to the right, left, up and down of `i.tiles[t]` (`NO_SLOT` where none is listed).
     fn flow(
         &mut self,
         i: &StepInputs,
-        table: &[u32],
-        table_changed: bool,
+        nbr: &[[u32; 4]],
         deposit: bool,
         iterations: u32,
     ) -> Result<(), Error>;

@@ -25,6 +25,37 @@ pub const MAX_CELLS_PER_PIXEL: u64 = 65_535;
 /// near [m]: the tiles within it are dispatched (and relaxed) with the footprint.
 pub const FLOW_REACH_M: f32 = 0.25;
 
+/// For each tile of `tiles` (sorted by tile id, as [entry, slot]): the slots of the listed
+/// tiles to its right, left, up and down (+x, −x, +y, −y), [`NO_SLOT`] where that tile is
+/// not listed or off the grid. The relaxation exchanges soil only between listed tiles, so
+/// what one cell loses another gains.
+pub fn flow_neighbours(spec: &GridSpec, tiles: &[[u32; 2]]) -> Vec<[u32; 4]> {
+    let ntx = spec.ntx();
+    let nty = spec.n_tiles() / ntx;
+    let slot_of = |t: Option<u32>| -> u32 {
+        t.and_then(|t| {
+            tiles
+                .binary_search_by_key(&t, |e| entry_tile(e[0]))
+                .ok()
+                .map(|i| tiles[i][1])
+        })
+        .unwrap_or(NO_SLOT)
+    };
+    tiles
+        .iter()
+        .map(|e| {
+            let t = entry_tile(e[0]);
+            let (tx, ty) = (t % ntx, t / ntx);
+            [
+                slot_of((tx + 1 < ntx).then(|| t + 1)),
+                slot_of((tx > 0).then(|| t - 1)),
+                slot_of((ty + 1 < nty).then(|| t + ntx)),
+                slot_of((ty > 0).then(|| t - ntx)),
+            ]
+        })
+        .collect()
+}
+
 /// A soil grid with its kernels.
 pub struct SoilGrid {
     spec: GridSpec,
@@ -143,11 +174,8 @@ impl SoilGrid {
             self.flow.compacted_m3 += v - dep;
         }
         let iterations = self.soil.flow_iterations;
-        let changed = std::mem::replace(&mut self.table_changed, false);
-        let table = std::mem::take(&mut self.slot_of);
-        let res = self.run(false, |k, i| k.flow(i, &table, changed, true, iterations));
-        self.slot_of = table;
-        res
+        let nbr = flow_neighbours(&self.spec, &self.tiles);
+        self.run(false, |k, i| k.flow(i, &nbr, true, iterations))
     }
 
     /// Relax loose soil to the repose angle over every tile on the device (`iterations`
@@ -173,9 +201,8 @@ impl SoilGrid {
             tiles: &all,
             commit_tiles: &[],
         };
-        let changed = std::mem::replace(&mut self.table_changed, false);
-        self.kernels
-            .flow(&inputs, &self.slot_of, changed, false, iterations)
+        let nbr = flow_neighbours(&self.spec, &all);
+        self.kernels.flow(&inputs, &nbr, false, iterations)
     }
 
     /// Hold at most `tiles` tiles on the device (at least the footprints' reach must fit):
@@ -336,10 +363,16 @@ impl SoilGrid {
         self.dt_s = dt_s;
         // With soil flow the tiles must also hold each footprint's deposit band and the
         // reach of the berm's relaxation.
-        let margin = if self.flow_on() {
-            2.0 * self.spec.cell_m + self.soil.flow_band_m + FLOW_REACH_M
+        // Passive bulldozing: also the strip ahead of each face that carries its force.
+        let strip = if self.soil.bulldozing == crate::soil::BULLDOZING_PASSIVE {
+            crate::cpu::cell::PASSIVE_STRIP_CELLS * self.spec.cell_m
         } else {
-            2.0 * self.spec.cell_m
+            0.0
+        };
+        let margin = if self.flow_on() {
+            2.0 * self.spec.cell_m + (self.soil.flow_band_m + FLOW_REACH_M).max(strip)
+        } else {
+            2.0 * self.spec.cell_m + strip
         };
         let mut pairs: Vec<(u32, u32)> = Vec::new();
         let mut ids = Vec::new();

@@ -121,7 +121,8 @@ fn vertical_wall_feels_the_rankine_passive_closed_form() {
 /// loose soil equals what was deposited (1e-4 relative), deposited + compacted = displaced,
 /// and after the final relaxation no loose soil stands steeper than the repose angle
 /// anywhere on the grid (2 % of the repose rise per cell: the relaxation converges
-/// geometrically and stops after a fixed number of sweeps).
+/// geometrically and stops after a fixed number of sweeps). A step counts only as far as
+/// the upper cell's loose soil reaches: the cohesive rut walls below it stand.
 #[test]
 fn soil_flow_conserves_volume_and_relaxes_to_repose() {
     let p = scene_with(
@@ -187,7 +188,10 @@ fn soil_flow_conserves_volume_and_relaxes_to_repose() {
                 if n.flags & F_IN_CONTACT != 0 {
                     continue;
                 }
-                worst = worst.max((c.surf - n.surf - rise) / rise);
+                // Only the loose part of a step can slide: a cohesive rut wall with a
+                // dusting of loose soil on its lip stands (its critical height is metres).
+                let r = (c.surf - n.surf - rise).min(c.zf) / rise;
+                worst = worst.max(r);
             }
         }
     }
@@ -303,4 +307,257 @@ fn track_entering_a_plate_rut_reads_the_rut_from_the_grid() {
         "{} vs virgin {rb_v}",
         full.bulldozing_n
     );
+}
+
+/// The Xia track's profile (lower run 1.41 × 0.55 m, idler 0.175 m in front, sprocket
+/// 0.226 m behind), level, its lower run at depth `z` below a level surface, moving at
+/// `v` [m/s] along +x with its centre at `x`.
+fn xia_profiled(x: f32, z: f32, v: f32, trapezoid: Option<(f32, f32)>) -> Footprint {
+    Footprint::new(
+        &FootprintShape {
+            length: 1.41,
+            width: 0.55,
+            r_front: 0.175,
+            r_rear: 0.226,
+            grouser_h: 0.0,
+            side_shear: false,
+            grousers: None,
+            trapezoid,
+        },
+        &FootprintPose {
+            center: Vec3::new(x, 0.0, -z),
+            velocity: Vec3::new(v, 0.0, 0.0),
+            v_belt: v,
+            ..Default::default()
+        },
+    )
+}
+
+/// A 4 × 1.2 m Xia-clay grid at 1 cm, bulldozing on, no flow: the scene's soil record.
+fn xia_passive_grid() -> (rutgrid::Params, rutgrid::soil_grid::SoilGrid) {
+    let p = scene_with("xia2023_four_track.toml", &["soil.bulldozing=passive"]);
+    let spec = GridSpec {
+        nx: 400,
+        ny: 120,
+        cell_m: 0.01,
+        x0: -2.0,
+        y0: -0.6,
+    };
+    let grid = flat_grid(spec, p.soil, gpu_kernels());
+    (p, grid)
+}
+
+/// Passive force per metre of face width [N/m] with a remoulded heap of height `hb` on
+/// top of `z` of native soil, by hand from the soil's c, φ, φr, γs and bearing factors
+/// (docs/physics.md, "Bulldozing"): ½γs·Kγr·hb² over the heap, then γs·Kγ·z' + 0.67·c·Kc
+/// with z' measured from the heap's top.
+fn passive_per_width(p: &rutgrid::Params, z: f64, hb: f64) -> f64 {
+    let e = p.estimators;
+    let c = p.soil.c as f64;
+    let (kc, kg) = estimators::passive_coefficients(e.phi, e.nc, e.ngamma);
+    let (_, kgr) = estimators::passive_coefficients(e.phi_r, e.ncr, e.ngammar);
+    let g = e.gamma_n_m3;
+    0.5 * g * kgr * hb * hb + 0.5 * g * kg * ((z + hb).powi(2) - hb * hb) + 0.67 * c * kc * z
+}
+
+/// Issue 25 / docs/physics.md "Bulldozing": a profiled track whose wheel centres stand at
+/// or above the surface (r + trap_rise ≥ z) feels no passive force at all — its idler arc
+/// pressing the soil ahead already carries the Bekker pressure — at any speed sign.
+#[test]
+fn profiled_track_with_its_tip_above_the_surface_feels_no_passive_force() {
+    let (_, mut grid) = xia_passive_grid();
+    for (z, trap) in [
+        (0.05f32, None),
+        (0.17, None),
+        (0.175, None),
+        (0.20, Some((0.2f32, 0.03f32))),
+    ] {
+        for v in [0.5f32, -0.5] {
+            let w = grid
+                .evaluate(&[xia_profiled(0.0, z, v, trap)], 1e-3)
+                .unwrap()[0];
+            assert!(w.cells > 0.0, "z = {z}: the track presses the soil");
+            assert_eq!(w.passive_along, 0.0, "z = {z}, v = {v}, trapezoid {trap:?}");
+        }
+    }
+}
+
+/// A profiled track sunk past its idler centre by z_exp feels the vertical-face closed form
+/// b·[0.67·c·Kc·z_exp + 0.5·γs·Kγ·z_exp²] on the exposed part of its leading face (driving
+/// forward: the idler, 0.175 m; backing: the sprocket, 0.226 m). Tolerance 1e-4: the strip's
+/// hat weights sum to one and the lateral coverage to the width, so only f32 sums remain.
+#[test]
+fn profiled_track_sunk_past_its_tip_feels_the_exposed_face_closed_form() {
+    let (p, mut grid) = xia_passive_grid();
+    for (z, v, r) in [(0.30f32, 0.5f32, 0.175f64), (0.25, 0.5, 0.175), (0.30, -0.5, 0.226)] {
+        let w = grid.evaluate(&[xia_profiled(0.013, z, v, None)], 1e-3).unwrap()[0];
+        let z_exp = z as f64 - r;
+        let want = 0.55 * passive_per_width(&p, z_exp, 0.0);
+        let got = -(w.passive_along as f64) * v.signum() as f64;
+        eprintln!("z {z} v {v}: R_passive {got:.2} N, closed form {want:.2} N");
+        assert!(
+            (got - want).abs() < 1e-4 * want,
+            "z = {z}, v = {v}: {got} vs {want}"
+        );
+    }
+}
+
+/// Soil heaped above the original surface ahead of a face (a berm of loose deposited soil,
+/// zf = hb) adds its remoulded term ½γs·Kγr·hb² and the overburden it puts on the native
+/// soil below; the force scales with tanh(v / 0.01 m/s) and is off at rest.
+#[test]
+fn a_berm_ahead_adds_its_heap_term_and_the_force_fades_out_at_rest() {
+    let (p, mut grid) = xia_passive_grid();
+    let spec = *grid.spec();
+    let hb = 0.06f32;
+    let fp = xia_profiled(0.013, 0.30, 0.5, None);
+    let tip = fp.cx + fp.half_len + fp.r_front;
+    let mut cells = spec.build_cells(&rutgrid::grid::InitialSurface::Flat { height: 0.0 });
+    for iy in 0..spec.ny {
+        for ix in 0..spec.nx {
+            let x = spec.x0 + (ix as f32 + 0.5) * spec.cell_m;
+            if x > tip && x < tip + 0.3 {
+                let c = &mut cells[spec.index(ix, iy)];
+                c.zf = hb;
+                c.surf = c.z0 + hb;
+            }
+        }
+    }
+    grid.upload_cells(&cells).unwrap();
+    let w = grid.evaluate(&[fp], 1e-3).unwrap()[0];
+    let want = 0.55 * passive_per_width(&p, 0.30 - 0.175, hb as f64);
+    let plain = 0.55 * passive_per_width(&p, 0.30 - 0.175, 0.0);
+    let got = -(w.passive_along as f64);
+    eprintln!("with a {hb} m berm: {got:.2} N (closed form {want:.2} N, without it {plain:.2} N)");
+    assert!((got - want).abs() < 1e-4 * want, "{got} vs {want}");
+    assert!(got > plain * 1.3, "the berm adds its term");
+    // Slow, and at rest: σp·tanh(v / 0.01 m/s).
+    for v in [0.005f32, 0.0] {
+        let w = grid.evaluate(&[xia_profiled(0.013, 0.30, v, None)], 1e-3).unwrap()[0];
+        let scale = (v / 0.01).tanh() as f64;
+        let got = -(w.passive_along as f64);
+        assert!(
+            (got - want * scale).abs() <= 1e-4 * want,
+            "v = {v}: {got} vs {}",
+            want * scale
+        );
+    }
+}
+
+/// A track backing over the rut it has just made feels no wall from it: the rut floor is
+/// its own compressed soil (its elastic rebound, rs·z1 = 3 cm here, is recompressed, not
+/// pushed). A flat track (vertical ends, 1.41 × 0.55 m, lower run 0.30 m deep) driving
+/// 0.2 m forward into virgin soil has a front wall of the closed form (2 %); backing 0.1 m
+/// into its rut, its rear face sees at most f32 round-off (bound 1 N, against the 8.8 kN
+/// of the virgin wall; a wall from the rebounded floor would be about 0.4 kN).
+#[test]
+fn a_track_reversing_over_its_own_rut_feels_no_wall() {
+    let (p, mut grid) = xia_passive_grid();
+    let z = 0.30f32;
+    let dt = 0.01f32;
+    let track = |x: f32, v: f32| {
+        Footprint::new(
+            &FootprintShape::plate(1.41, 0.55),
+            &FootprintPose {
+                center: Vec3::new(x, 0.0, -z),
+                velocity: Vec3::new(v, 0.0, 0.0),
+                v_belt: v,
+                ..Default::default()
+            },
+        )
+    };
+    let mut x = 0.013f32;
+    let mut front = 0.0f64;
+    for _ in 0..40 {
+        x += 0.5 * dt;
+        front = -(grid.step(&[track(x, 0.5)], dt).unwrap()[0].passive_along as f64);
+    }
+    let want = 0.55 * passive_per_width(&p, z as f64, 0.0);
+    eprintln!("forward: front face {front:.1} N (closed form {want:.1} N)");
+    assert!((front - want).abs() < 0.02 * want, "{front} vs {want}");
+    for k in 0..20 {
+        x -= 0.5 * dt;
+        let w = grid.step(&[track(x, -0.5)], dt).unwrap()[0];
+        assert!(
+            w.passive_along.abs() < 1.0,
+            "backing step {k}: passive {} N from the track's own rut",
+            w.passive_along
+        );
+    }
+}
+
+/// A track meeting a berm compresses it by the virgin Bekker law from the berm's top (the
+/// deposit is loose virgin soil), and afterwards the cells remember that pass. A flat,
+/// level track at depth 0.05 m below the original surface crosses a 0.08 m berm: under it
+/// the berm cells reach z1 = 0.13 m from their raised top with p1 on the virgin curve
+/// (1e-5), and before it reaches the berm its front face carries the berm term.
+#[test]
+fn second_pass_across_a_berm_compresses_it_and_pushes_it() {
+    let (p, mut grid) = xia_passive_grid();
+    let spec = *grid.spec();
+    let (hb, z) = (0.08f32, 0.05f32);
+    let mut cells = spec.build_cells(&rutgrid::grid::InitialSurface::Flat { height: 0.0 });
+    let berm = |x: f32| (0.6..0.9).contains(&x);
+    for iy in 0..spec.ny {
+        for ix in 0..spec.nx {
+            if berm(spec.x0 + (ix as f32 + 0.5) * spec.cell_m) {
+                let c = &mut cells[spec.index(ix, iy)];
+                c.zf = hb;
+                c.surf = c.z0 + hb;
+            }
+        }
+    }
+    grid.upload_cells(&cells).unwrap();
+    let flat = |x: f32| {
+        Footprint::new(
+            &FootprintShape::plate(1.0, 0.55),
+            &FootprintPose {
+                center: Vec3::new(x, 0.0, -z),
+                velocity: Vec3::new(0.5, 0.0, 0.0),
+                v_belt: 0.5,
+                ..Default::default()
+            },
+        )
+    };
+    // Front face just short of the berm: the wall of 0.05 m through level soil; once the
+    // berm stands in its strip, the berm's term too.
+    let w0 = grid.evaluate(&[flat(0.0)], 1e-3).unwrap()[0];
+    let w1 = grid.evaluate(&[flat(0.1)], 1e-3).unwrap()[0];
+    let level = 0.55 * passive_per_width(&p, z as f64, 0.0);
+    let heaped = 0.55 * passive_per_width(&p, z as f64, hb as f64);
+    eprintln!(
+        "front face: level {:.1} N (closed form {level:.1}), at the berm {:.1} N (closed form {heaped:.1})",
+        -w0.passive_along, -w1.passive_along
+    );
+    assert!((-(w0.passive_along as f64) - level).abs() < 1e-3 * level);
+    assert!((-(w1.passive_along as f64) - heaped).abs() < 1e-3 * heaped);
+    // Cross it: the track's centre from x = 0 to 1.6 m in 1 cm steps.
+    let mut x = 0.0f32;
+    while x < 1.6 {
+        x += 0.01;
+        grid.step(&[flat(x)], 0.02).unwrap();
+    }
+    let after = grid.cells().unwrap();
+    let b = 0.55f64;
+    let k = p.soil.kc as f64 / b + p.soil.kphi as f64;
+    let mut seen = 0;
+    for iy in 40..80 {
+        for ix in 0..spec.nx {
+            let xc = spec.x0 + (ix as f32 + 0.5) * spec.cell_m;
+            if !(0.65..0.85).contains(&xc) {
+                continue;
+            }
+            let c = after[spec.index(ix, iy)];
+            let zc = (hb + z) as f64;
+            assert!((c.z1 as f64 - zc).abs() < 1e-5, "berm cell z1 {} vs {zc}", c.z1);
+            let want = k * zc.powf(p.soil.n as f64);
+            assert!(
+                (c.p1 as f64 - want).abs() < 1e-5 * want,
+                "berm cell p1 {} vs the virgin curve {want}",
+                c.p1
+            );
+            seen += 1;
+        }
+    }
+    assert!(seen > 500, "{seen} berm cells checked");
 }

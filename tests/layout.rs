@@ -142,7 +142,7 @@ fn pod_structs_match_their_wgsl_twins() {
             "Footprint",
             layout!(Footprint: cx, cy, cz, cos_yaw, sin_yaw, cos_pitch, sin_pitch, tan_roll, half_len, half_width,
                 r_front, r_rear, bekker_b, hyd_diam, v_belt, slip, vx, vy, vz, wx, wy, wz, grouser_h,
-                shear_width_factor, grouser_pitch, grouser_t, belt_phase, trap_len, trap_rise, pad0, pad1, pad2),
+                shear_width_factor, grouser_pitch, grouser_t, belt_phase, trap_len, trap_rise, passive_gain, pad1, pad2),
         ),
         (&contact, "ContactGroups", layout!(ContactGroups: first)),
         (
@@ -258,6 +258,7 @@ fn wgsl_constants_match_their_rust_twins() {
         ("F_BOGGED", u(F_BOGGED)),
         ("MIN_NZ", rutgrid::cpu::cell::MIN_NZ as f64),
         ("BIG", rutgrid::cpu::cell::BIG as f64),
+        ("PASSIVE_STRIP_CELLS", rutgrid::cpu::cell::PASSIVE_STRIP_CELLS as f64),
     ]
     .into_iter()
     .collect();

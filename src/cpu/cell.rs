@@ -8,7 +8,7 @@ use glam::{Vec2, Vec3};
 use crate::footprint::Footprint;
 use crate::grid::{Cell, F_BOGGED, F_IN_CONTACT, F_SHEARED_PREV, PASS_MASK};
 use crate::soil::{
-    SoilGpu, BULLDOZING_PASSIVE, PRESSURE_PEAT, RELOAD_RUTTED, SHEAR_SSP, SHEAR_WONG, SLIP_BAEK,
+    SoilGpu, PRESSURE_PEAT, RELOAD_RUTTED, SHEAR_SSP, SHEAR_WONG, SLIP_BAEK,
     SLIP_REECE,
 };
 
@@ -18,6 +18,10 @@ use crate::soil::{
 pub const MIN_NZ: f32 = 0.3;
 /// "No bottom here" height (kept in sync with `BIG` in soil.wgsl).
 pub const BIG: f32 = 1.0e30;
+/// Cells beyond a footprint's reach that its tile lists and row spans add under passive
+/// bulldozing: the strip ahead of the face that carries its force ([`passive_face`]) lies
+/// within 2.5 cells of it (kept in sync with `PASSIVE_STRIP_CELLS` in soil.wgsl).
+pub const PASSIVE_STRIP_CELLS: f32 = 3.0;
 
 /// Virgin loading pressure [Pa] at sinkage `z` [m] (Bekker, or peat with hydraulic diameter `dh`).
 /// Twin of `virgin_pressure` in soil.wgsl.
@@ -159,10 +163,6 @@ pub struct Eval {
     pub drop: f32,
     /// Advance of the compression front this step [m].
     pub dz1: f32,
-    /// Passive earth pressure force on the track at this cell [N].
-    pub fpass: Vec3,
-    /// Height of its point of action relative to the track centre [m].
-    pub zpass: f32,
 }
 
 /// Twin of `profile_bottom` in soil.wgsl: (height above cz, normal along, normal up, along coverage).
@@ -326,66 +326,80 @@ pub fn eval_cell(s: &SoilGpu, fp: &Footprint, c: &Cell, x: f32, y: f32, h: f32, 
     if e.hit {
         e.dz1 = (zc - c.z1).max(0.0);
     }
-    if s.bulldozing == BULLDOZING_PASSIVE && e.hit {
-        passive_on_face(s, fp, &pb, base, h, cov_s, &mut e);
-    }
     e
 }
 
-/// Twin of `passive_on_face` in soil.wgsl: Rankine passive earth pressure on the slice of
-/// the leading face above the cell (SPEC §3.4).
-#[allow(clippy::too_many_arguments)]
-pub fn passive_on_face(
-    s: &SoilGpu,
-    fp: &Footprint,
-    pb: &[f32; 4],
-    base: f32,
-    h: f32,
-    cov_s: f32,
-    e: &mut Eval,
-) {
+/// Twin of `struct Face` in soil.wgsl: a cell's share of the passive force on a leading face.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Face {
+    /// Passive force on the track [N].
+    pub f: Vec3,
+    /// Its point of action relative to the footprint centre [m].
+    pub rel: Vec3,
+    /// Its part along the track axis [N] (< 0: resists forward motion).
+    pub along: f32,
+}
+
+/// Twin of `passive_face` in soil.wgsl: Rankine passive earth pressure on footprint `fp`'s
+/// leading face, the share carried by cell `c` at (x, y) just ahead of it (docs/physics.md,
+/// "Bulldozing"). Only face area no pressure–sinkage law loads gets it: a flat footprint's
+/// vertical end, or the part of a profiled footprint's face above its wheel centre; the face
+/// stands from there to the cell's surface less the elastic rebound of earlier passes
+/// (berms included, remoulded above the original surface). A strip of two cells ahead of
+/// the face shares it with hat weights summing to one; `fp.passive_gain` picks the face and
+/// fades the force out at rest.
+pub fn passive_face(s: &SoilGpu, fp: &Footprint, c: &Cell, x: f32, y: f32, h: f32) -> Face {
+    let mut o = Face::default();
+    let dir = if fp.passive_gain >= 0.0 { 1.0f32 } else { -1.0 };
+    let dx = x - fp.cx;
+    let dy = y - fp.cy;
+    let d = dx * fp.cos_yaw + dy * fp.sin_yaw;
+    let sl = -dx * fp.sin_yaw + dy * fp.cos_yaw;
+    let cov_s = ((fp.half_width - sl.abs()) / h + 0.5).clamp(0.0, 1.0);
+    let ct = fp.cos_pitch;
+    let st = fp.sin_pitch;
+    let seg = fp.half_len * ct;
+    let mut r = fp.r_rear;
+    if dir > 0.0 {
+        r = fp.r_front;
+    }
+    let mut tip = dir * seg;
+    let mut edge = dir * seg * st / ct;
+    if fp.trap_len > 0.0 {
+        edge += fp.trap_rise * ct;
+    }
+    let mut start = 0.5 * h;
+    if r > 0.0 {
+        let rz = r + fp.trap_rise;
+        tip = dir * fp.half_len * ct - rz * st + dir * r;
+        edge = dir * fp.half_len * st + rz * ct;
+        start = 0.0;
+    }
+    let ahead = dir * (d - tip) - start;
+    let w = (1.0 - (ahead - h).abs() / h).max(0.0);
+    let top = c.surf - s.rs * c.z1;
+    let lo = fp.cz + edge + sl * fp.tan_roll;
+    let zt = top - lo;
+    if w <= 0.0 || cov_s <= 0.0 || zt <= 0.0 || fp.passive_gain == 0.0 {
+        return o;
+    }
+    let hb = (top - c.z0).clamp(0.0, zt);
+    let (mut g, mut cp) = (s.passive_g, s.passive_c);
+    if c.flags & PASS_MASK > 0 {
+        g = s.passive_gr;
+        cp = s.passive_cr;
+    }
+    let gh = s.passive_gr;
+    let per_width = 0.5 * gh * hb * hb + 0.5 * g * (zt * zt - hb * hb) + cp * (zt - hb);
+    let moment = gh * hb * hb * hb / 3.0
+        + g * (zt * zt * zt - hb * hb * hb) / 3.0
+        + 0.5 * cp * (zt * zt - hb * hb);
     let uh = Vec3::new(fp.cos_yaw, fp.sin_yaw, 0.0);
-    let v_along = fp.vx * fp.cos_yaw + fp.vy * fp.sin_yaw;
-    if v_along.abs() <= 1.0e-6 {
-        return;
-    }
-    let dir = v_along.signum();
-    let surface = base - rebound_sinkage(s, e.z1s);
-    let depth = surface - e.bottom;
-    let seg = fp.half_len * fp.cos_pitch;
-    let r_end = if e.d >= 0.0 { fp.r_front } else { fp.r_rear };
-    let mut za = 0.0f32;
-    let mut zb = 0.0f32;
-    let v = (seg - e.d.abs()) / h;
-    let mut wgt = 1.0f32;
-    if r_end <= 0.0 && e.d * dir > 0.0 && (v - 0.5).abs() < 1.0 {
-        wgt = 1.0 - (v - 0.5).abs();
-        zb = depth;
-    } else {
-        let slope = -pb[1] / pb[2].max(MIN_NZ);
-        if slope * dir > 0.0 {
-            let half = 0.5 * slope.abs() * h;
-            za = depth - half;
-            zb = depth + half;
-        }
-    }
-    za = za.max(0.0);
-    zb = zb.max(0.0);
-    if zb <= za {
-        return;
-    }
-    let (g, cp) = if e.rut {
-        (s.passive_gr, s.passive_cr)
-    } else {
-        (s.passive_g, s.passive_c)
-    };
-    let per_width = 0.5 * g * (zb * zb - za * za) + cp * (zb - za);
-    if per_width <= 0.0 {
-        return;
-    }
-    let moment = g * (zb * zb * zb - za * za * za) / 3.0 + 0.5 * cp * (zb * zb - za * za);
-    e.fpass = -dir * (wgt * h * cov_s * per_width) * uh;
-    e.zpass = surface - moment / per_width - fp.cz;
+    let vh = Vec3::new(-fp.sin_yaw, fp.cos_yaw, 0.0);
+    o.along = -fp.passive_gain * (w * h * cov_s * per_width);
+    o.f = o.along * uh;
+    o.rel = uh * tip + vh * sl + Vec3::new(0.0, 0.0, top - moment / per_width - fp.cz);
+    o
 }
 
 /// Twin of `cell_shear_stress` in soil.wgsl: the last committed step's shear stress [Pa].

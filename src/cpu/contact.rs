@@ -3,10 +3,10 @@
 use glam::Vec3;
 
 use super::cell::eval_cell;
-use super::cell::{committed, release_changes, released, Eval, MIN_NZ};
+use super::cell::{committed, passive_face, release_changes, released, Eval, Face, MIN_NZ};
 use super::step::{
-    best_footprint, footprint_reach, ring_footprint, row_span, span_columns, store_cell,
-    store_committed, Best,
+    best_footprint, face_footprint, footprint_reach, ring_footprint, row_span, span_columns,
+    store_cell, store_committed, Best, FaceOf,
 };
 use crate::footprint::Footprint;
 use crate::grid::tiles::{entry_mask, entry_tile};
@@ -33,13 +33,8 @@ pub fn contribution(s: &SoilGpu, fp: &Footprint, e: &Eval) -> [f32; NCOMP] {
     let smag = e.tau * e.area * inv_nz * fp.shear_width_factor;
     o[W_SHEAR_FORCE] = smag;
     o[W_SHEAR_MOMENT] = smag * e.d;
-    let mut f = fn_ + fs;
-    let mut m = e.rel.cross(f);
-    if s.bulldozing == BULLDOZING_PASSIVE {
-        f += e.fpass;
-        m += Vec3::new(e.rel.x, e.rel.y, e.zpass).cross(e.fpass);
-        o[W_PASSIVE] = e.fpass.dot(uh);
-    }
+    let f = fn_ + fs;
+    let m = e.rel.cross(f);
     let thrust = fs.dot(uh);
     o[W_FX] = f.x;
     o[W_FY] = f.y;
@@ -71,6 +66,19 @@ pub fn contribution(s: &SoilGpu, fp: &Footprint, e: &Eval) -> [f32; NCOMP] {
     }
     o[W_DISPLACED] = e.area * e.dz1;
     o
+}
+
+/// Twin of `face_contribution` in contact.wgsl: a cell's share of the passive force on a
+/// footprint's leading face, its moment about the footprint centre and its along-track part.
+pub fn face_contribution(face: &Face, o: &mut [f32; NCOMP]) {
+    let m = face.rel.cross(face.f);
+    o[W_FX] = face.f.x;
+    o[W_FY] = face.f.y;
+    o[W_FZ] = face.f.z;
+    o[W_MX] = m.x;
+    o[W_MY] = m.y;
+    o[W_MZ] = m.z;
+    o[W_PASSIVE] = face.along;
 }
 
 /// Twin of `accumulate` in contact.wgsl: add a cell's contribution to the row partial
@@ -274,11 +282,30 @@ fn contact_tile(
             if best.e.hit {
                 o = contribution(s, &best.fp, &best.e);
                 own = best.k;
-            } else if s.flow_fraction > 0.0 && !best.e.engaged {
-                let k = ring_footprint(p, s, fps, x, y, mask);
-                if k < MAX_FP {
-                    o[W_RING_AREA] = p.cell_m * p.cell_m;
-                    own = k;
+            } else if !best.e.engaged {
+                if s.flow_fraction > 0.0 {
+                    let k = ring_footprint(p, s, fps, x, y, mask);
+                    if k < MAX_FP {
+                        o[W_RING_AREA] = p.cell_m * p.cell_m;
+                        own = k;
+                    }
+                }
+                if s.bulldozing == BULLDOZING_PASSIVE {
+                    // As the kernel: the SINGLE pipeline evaluates its footprint directly.
+                    let fo = match single {
+                        Some(k) => {
+                            let face = passive_face(s, &fps[k], &c, x, y, p.cell_m);
+                            FaceOf {
+                                face,
+                                k: if face.along != 0.0 { k } else { MAX_FP },
+                            }
+                        }
+                        None => face_footprint(p, s, fps, &c, x, y, mask),
+                    };
+                    if fo.k < MAX_FP && (own >= MAX_FP || own == fo.k) {
+                        face_contribution(&fo.face, &mut o);
+                        own = fo.k;
+                    }
                 }
             }
             // (The kernel sums the tile's first two footprints in registers: the same

@@ -1,9 +1,9 @@
 //! CPU twin of `shaders/flow.wgsl`: deposit the flow on the band cells, then relax loose
 //! soil to the repose angle (exchange computed from the old state, then applied).
 
-use super::step::{load_cell, ring_footprint, store_cell};
+use super::step::ring_footprint;
 use crate::footprint::Footprint;
-use crate::grid::tiles::{entry_mask, entry_tile, TILE_ID_MASK};
+use crate::grid::tiles::{entry_mask, entry_tile, NO_SLOT, TILE_ID_MASK};
 use crate::grid::{Cell, DispatchParams, F_IN_CONTACT, TILE, TILE_CELLS};
 use crate::soil::SoilGpu;
 use crate::wrench::{MAX_FP, NCOMP, W_DISPLACED, W_RING_AREA};
@@ -28,8 +28,8 @@ pub fn deposit(
                     continue;
                 }
                 let idx = (slot * TILE_CELLS + ly * TILE + lx) as usize;
-                let c = load_cell(cells, idx);
-                if c.flags & F_IN_CONTACT != 0 {
+                let c = load_loose(cells, idx);
+                if !c.free {
                     continue;
                 }
                 let x = p.x0 + (ix as f32 + 0.5) * p.cell_m;
@@ -44,56 +44,56 @@ pub fn deposit(
                     continue;
                 }
                 let add = s.flow_fraction * vol / area;
-                let mut o = c;
-                o.zf = c.zf + add;
-                o.surf = c.surf + add;
-                store_cell(cells, idx, o);
+                add_loose(cells, idx, add);
             }
         }
     }
 }
 
-/// Twin of `listed`: index of tile `t` in the tile-sorted dispatch list, or n_tiles.
-pub fn listed(p: &DispatchParams, tiles: &[[u32; 2]], t: u32) -> u32 {
-    let (mut lo, mut hi) = (0u32, p.n_tiles);
-    while lo < hi {
-        let mid = (lo + hi) / 2;
-        let m = tiles[mid as usize][0] & TILE_ID_MASK;
-        if m == t {
-            return mid;
-        }
-        if m < t {
-            lo = mid + 1;
-        } else {
-            hi = mid;
-        }
-    }
-    p.n_tiles
+/// Twin of `struct Loose`: what the relaxation reads of a cell.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Loose {
+    /// Surface height [m].
+    pub surf: f32,
+    /// Loose soil [m].
+    pub zf: f32,
+    /// Out of contact.
+    pub free: bool,
 }
 
-/// Twin of `neighbour`: the cell (ix, iy) when its tile is listed and it is out of contact.
-pub fn neighbour(
-    p: &DispatchParams,
-    tiles: &[[u32; 2]],
-    table: &[u32],
-    cells: &[Cell],
-    ix: i32,
-    iy: i32,
-) -> Option<Cell> {
-    if ix < 0 || iy < 0 || ix as u32 >= p.nx || iy as u32 >= p.ny {
-        return None;
+/// Twin of `load_loose`: the surface, loose soil and contact flag of cell `i`.
+pub fn load_loose(cells: &[Cell], i: usize) -> Loose {
+    let c = &cells[i];
+    Loose {
+        surf: c.surf,
+        zf: c.zf,
+        free: c.flags & F_IN_CONTACT == 0,
     }
-    let (ux, uy) = (ix as u32, iy as u32);
-    let t = (uy / TILE) * p.ntx + ux / TILE;
-    if listed(p, tiles, t) >= p.n_tiles {
-        return None;
+}
+
+/// Twin of `add_loose`: `d` [m] of loose soil onto cell `i` (surface and loose soil rise).
+pub fn add_loose(cells: &mut [Cell], i: usize, d: f32) {
+    cells[i].surf += d;
+    cells[i].zf += d;
+}
+
+/// Twin of `neighbour_index`: storage index of a neighbour (in the cell's own tile `slot`
+/// at `li_in` when `inside`, else in tile slot `other` at `li_out`), or `NO_SLOT`.
+pub fn neighbour_index(
+    inside: bool,
+    slot: u32,
+    li_in: u32,
+    other: u32,
+    li_out: u32,
+    on_grid: bool,
+) -> u32 {
+    let s = if inside { slot } else { other };
+    let li = if inside { li_in } else { li_out };
+    if on_grid && s != NO_SLOT {
+        s * TILE_CELLS + li
+    } else {
+        NO_SLOT
     }
-    let slot = table[t as usize];
-    let c = load_cell(
-        cells,
-        (slot * TILE_CELLS + (uy % TILE) * TILE + ux % TILE) as usize,
-    );
-    (c.flags & F_IN_CONTACT == 0).then_some(c)
 }
 
 /// Twin of `repose_flux`: loose soil moving from a cell at `hi_s` holding `loose` to a
@@ -106,12 +106,43 @@ pub fn repose_flux(p: &DispatchParams, s: &SoilGpu, hi_s: f32, lo_s: f32, loose:
     (0.125 * excess).min(0.25 * loose)
 }
 
-/// Twin of the `relax` kernel: each listed cell's net exchange into `dz`.
+/// Twin of `exchange`: `net` plus what flows into cell `c` (storage index `own`, `live`: on
+/// the grid and free) from the neighbour at storage index `at` (`NO_SLOT`: none) less what
+/// flows out to it.
+#[allow(clippy::too_many_arguments)]
+pub fn exchange(
+    p: &DispatchParams,
+    s: &SoilGpu,
+    cells: &[Cell],
+    net: f32,
+    c: Loose,
+    live: bool,
+    own: u32,
+    at: u32,
+) -> f32 {
+    let ok = at != NO_SLOT;
+    let n = load_loose(cells, if ok { at } else { own } as usize);
+    let use_it = live && ok && n.free;
+    let out = net
+        - if use_it {
+            repose_flux(p, s, c.surf, n.surf, c.zf)
+        } else {
+            0.0
+        };
+    out + if use_it {
+        repose_flux(p, s, n.surf, c.surf, n.zf)
+    } else {
+        0.0
+    }
+}
+
+/// Twin of the `relax` kernel: each listed cell's net exchange into `dz`; `nbr` holds each
+/// listed tile's neighbouring slots (right, left, up, down; `NO_SLOT` where none is listed).
 pub fn relax(
     p: &DispatchParams,
     s: &SoilGpu,
     tiles: &[[u32; 2]],
-    table: &[u32],
+    nbr: &[[u32; 4]],
     cells: &[Cell],
     dz: &mut Vec<f32>,
 ) {
@@ -119,26 +150,40 @@ pub fn relax(
     dz.resize(p.n_tiles as usize * TILE_CELLS as usize, 0.0);
     for (ti, &[entry, slot]) in tiles.iter().enumerate().take(p.n_tiles as usize) {
         let tile = entry & TILE_ID_MASK;
+        let nb = nbr[ti];
         for ly in 0..TILE {
             for lx in 0..TILE {
-                let li = (ly * TILE + lx) as usize;
+                let li = ly * TILE + lx;
                 let ix = (tile % p.ntx) * TILE + lx;
                 let iy = (tile / p.ntx) * TILE + ly;
+                let own = slot * TILE_CELLS + li;
+                let c = load_loose(cells, own as usize);
+                let live = ix < p.nx && iy < p.ny && c.free;
+                let at = [
+                    neighbour_index(lx + 1 < TILE, slot, li + 1, nb[0], ly * TILE, ix + 1 < p.nx),
+                    neighbour_index(
+                        lx > 0,
+                        slot,
+                        li.wrapping_sub(1),
+                        nb[1],
+                        ly * TILE + TILE - 1,
+                        ix > 0,
+                    ),
+                    neighbour_index(ly + 1 < TILE, slot, li + TILE, nb[2], lx, iy + 1 < p.ny),
+                    neighbour_index(
+                        ly > 0,
+                        slot,
+                        li.wrapping_sub(TILE),
+                        nb[3],
+                        (TILE - 1) * TILE + lx,
+                        iy > 0,
+                    ),
+                ];
                 let mut net = 0.0f32;
-                if ix < p.nx && iy < p.ny {
-                    let c = load_cell(cells, slot as usize * TILE_CELLS as usize + li);
-                    if c.flags & F_IN_CONTACT == 0 {
-                        for (ox, oy) in [(1, 0), (-1, 0), (0, 1), (0, -1)] {
-                            let n =
-                                neighbour(p, tiles, table, cells, ix as i32 + ox, iy as i32 + oy);
-                            if let Some(n) = n {
-                                net -= repose_flux(p, s, c.surf, n.surf, c.zf);
-                                net += repose_flux(p, s, n.surf, c.surf, n.zf);
-                            }
-                        }
-                    }
+                for a in at {
+                    net = exchange(p, s, cells, net, c, live, own, a);
                 }
-                dz[ti * TILE_CELLS as usize + li] = net;
+                dz[ti * TILE_CELLS as usize + li as usize] = net;
             }
         }
     }
@@ -152,11 +197,7 @@ pub fn relax_apply(p: &DispatchParams, tiles: &[[u32; 2]], cells: &mut [Cell], d
             if d == 0.0 {
                 continue;
             }
-            let idx = slot as usize * TILE_CELLS as usize + li;
-            let mut o = load_cell(cells, idx);
-            o.zf += d;
-            o.surf += d;
-            store_cell(cells, idx, o);
+            add_loose(cells, slot as usize * TILE_CELLS as usize + li, d);
         }
     }
 }

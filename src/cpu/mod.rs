@@ -112,8 +112,7 @@ impl Kernels for CpuKernels {
     fn flow(
         &mut self,
         i: &StepInputs,
-        table: &[u32],
-        _table_changed: bool,
+        nbr: &[[u32; 4]],
         deposit: bool,
         iterations: u32,
     ) -> Result<(), Error> {
@@ -122,7 +121,7 @@ impl Kernels for CpuKernels {
             flow::deposit(p, i.soil, i.fps, i.tiles, &mut self.cells, &self.wrenches);
         }
         for _ in 0..iterations {
-            flow::relax(p, i.soil, i.tiles, table, &self.cells, &mut self.dz);
+            flow::relax(p, i.soil, i.tiles, nbr, &self.cells, &mut self.dz);
             flow::relax_apply(p, i.tiles, &mut self.cells, &self.dz);
         }
         Ok(())

@@ -1,9 +1,9 @@
 //! CPU twin of `shaders/step.wgsl`: the footprint choice shared by `contact` and `commit`.
 
-use super::cell::{eval_cell, Eval, BIG};
+use super::cell::{eval_cell, passive_face, Eval, Face, BIG, PASSIVE_STRIP_CELLS};
 use crate::footprint::Footprint;
 use crate::grid::{Cell, DispatchParams, TILE};
-use crate::soil::SoilGpu;
+use crate::soil::{SoilGpu, BULLDOZING_PASSIVE};
 use crate::wrench::MAX_FP;
 
 /// The footprint that acts on a cell, and its evaluation (twin of `struct Best`).
@@ -75,12 +75,17 @@ pub fn footprint_reach(p: &DispatchParams, s: &SoilGpu, fp: &Footprint, y: f32) 
     } else {
         0.0
     };
+    let strip = if s.bulldozing == BULLDOZING_PASSIVE {
+        PASSIVE_STRIP_CELLS * p.cell_m
+    } else {
+        0.0
+    };
     let r = fp.r_front.max(fp.r_rear).max(0.0);
     let along = fp.half_len * fp.cos_pitch.abs()
         + (r + fp.trap_rise) * fp.sin_pitch.abs()
         + r
         + p.cell_m
-        + band;
+        + band.max(strip);
     let across = fp.half_width + p.cell_m + band;
     let ex = fp.cos_yaw.abs() * along + fp.sin_yaw.abs() * across;
     let ey = fp.sin_yaw.abs() * along + fp.cos_yaw.abs() * across;
@@ -168,6 +173,44 @@ pub fn ring_footprint(
         }
     }
     MAX_FP
+}
+
+/// Twin of `struct FaceOf` in step.wgsl.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FaceOf {
+    /// The share of the face's passive force.
+    pub face: Face,
+    /// Its footprint ([`MAX_FP`] for none).
+    pub k: usize,
+}
+
+/// Twin of `face_footprint` in step.wgsl: the first footprint in `mask` whose leading face
+/// the cell at (x, y) carries a share of ([`passive_face`]), with that share.
+#[allow(clippy::too_many_arguments)]
+pub fn face_footprint(
+    p: &DispatchParams,
+    s: &SoilGpu,
+    fps: &[Footprint],
+    c: &Cell,
+    x: f32,
+    y: f32,
+    mask: u32,
+) -> FaceOf {
+    let mut o = FaceOf {
+        face: Face::default(),
+        k: MAX_FP,
+    };
+    let mut m = mask & ((1u32 << p.n_fp) - 1);
+    while m != 0 {
+        let k = m.trailing_zeros() as usize;
+        m &= m - 1;
+        let f = passive_face(s, &fps[k], c, x, y, p.cell_m);
+        if o.k >= MAX_FP && f.along != 0.0 {
+            o.face = f;
+            o.k = k;
+        }
+    }
+    o
 }
 
 #[cfg(test)]

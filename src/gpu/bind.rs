@@ -81,7 +81,7 @@ pub const RELAX: &[Binding] = &[
     b(1, "S", U),
     b(3, "tiles", RO),
     b(4, "cells", RW),
-    b(6, "table", RO),
+    b(6, "nbr", RO),
     b(7, "dz", RW),
 ];
 /// `relax_apply` in flow.wgsl.

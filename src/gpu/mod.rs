@@ -336,9 +336,10 @@ pub struct GpuKernels {
     tile_cap: usize,
     commit_tile_cap: usize,
     bind: Option<[wgpu::BindGroup; 4]>,
-    /// Soil flow: the slot table, the per-cell exchange scratch, and their bind groups.
-    table: wgpu::Buffer,
-    table_cap: usize,
+    /// Soil flow: each listed tile's neighbouring slots, the per-cell exchange scratch, and
+    /// their bind groups.
+    nbr: wgpu::Buffer,
+    nbr_cap: usize,
     dz: wgpu::Buffer,
     flow_bind: Option<[wgpu::BindGroup; 3]>,
     render_bufs: Option<render::RenderBuffers>,
@@ -565,8 +566,8 @@ impl GpuKernels {
             tile_cap,
             commit_tile_cap: tile_cap,
             bind: None,
-            table: storage(&device, "slot table", 16, wgpu::BufferUsages::empty()),
-            table_cap: 0,
+            nbr: storage(&device, "flow neighbours", 16, wgpu::BufferUsages::empty()),
+            nbr_cap: 0,
             dz: storage(
                 &device,
                 "flow exchange",
@@ -1170,8 +1171,7 @@ impl Kernels for GpuKernels {
     fn flow(
         &mut self,
         i: &StepInputs,
-        table: &[u32],
-        table_changed: bool,
+        nbr: &[[u32; 4]],
         deposit: bool,
         iterations: u32,
     ) -> Result<(), Error> {
@@ -1179,21 +1179,18 @@ impl Kernels for GpuKernels {
             return Ok(());
         }
         self.upload(i);
-        if table.len() > self.table_cap {
-            self.table_cap = table.len().next_power_of_two();
-            self.table = storage(
+        if nbr.len() > self.nbr_cap {
+            self.nbr_cap = nbr.len().next_power_of_two();
+            self.nbr = storage(
                 &self.device,
-                "slot table",
-                (self.table_cap * 4) as u64,
+                "flow neighbours",
+                (self.nbr_cap * 16) as u64,
                 wgpu::BufferUsages::empty(),
             );
             self.flow_bind = None;
-            self.queue
-                .write_buffer(&self.table, 0, bytemuck::cast_slice(table));
-        } else if table_changed {
-            self.queue
-                .write_buffer(&self.table, 0, bytemuck::cast_slice(table));
         }
+        self.queue
+            .write_buffer(&self.nbr, 0, bytemuck::cast_slice(nbr));
         if self.flow_bind.is_none() {
             let d = &self.device;
             let [p, soil, fps, tiles] = self.step_parts();
@@ -1204,7 +1201,7 @@ impl Kernels for GpuKernels {
                 tiles,
                 ("cells", self.cells.as_entire_binding()),
                 ("wrenches", self.wrenches.as_entire_binding()),
-                ("table", self.table.as_entire_binding()),
+                ("nbr", self.nbr.as_entire_binding()),
                 ("dz", self.dz.as_entire_binding()),
             ];
             let group = |p: &Pipe| bind::group_of(d, &p.layout, p.bindings, &parts);

@@ -316,7 +316,11 @@ impl Driven for VehicleRun {
             s.min(1.0)
         };
         let veh = &mut self.vehicle;
-        let fps = veh.footprints(t);
+        let mut fps = veh.footprints(t);
+        if k < 0 {
+            // No bulldozing while the vehicle settles (docs/physics.md, "Bulldozing").
+            fps.iter_mut().for_each(|f| f.passive_gain = 0.0);
+        }
         if let Some(fp) = fps.iter().find(|f| {
             let (x0, x1, y0, y1) = f.bounds(0.0);
             x0 < g.x0 || y0 < g.y0 || x1 > x_end || y1 > y_end
