@@ -1,8 +1,8 @@
 // flow.wgsl — soil flow (SPEC §3.4): the share `flow_fraction` of the volume each footprint
 // pushed below the compression front this step is deposited as loose soil on its deposit
 // band (`deposit`), then loose soil slides down every slope steeper than the repose angle
-// (`relax` computes each cell's exchange with its four neighbours, `relax_apply` applies
-// it). soil.wgsl and step.wgsl are prepended. CPU twin: src/cpu/flow.rs.
+// (`relax`: each cell's exchange with its four neighbours, computed from a copy of the old
+// state and applied in place). soil.wgsl and step.wgsl are prepended. CPU twin: src/cpu/flow.rs.
 // Every kernel is one invocation per cell of each listed tile, branch-light, no search and
 // no loop over the tile list (the software adapter runs every branch and loads storage
 // lane by lane).
@@ -16,10 +16,16 @@
 // Bindings 0–4 are declared in step.wgsl.
 
 @group(0) @binding(5) var<storage, read> wrenches: array<f32>;
-// Per listed tile: the slots of the listed tiles to its right, left, up and down (+x, −x,
-// +y, −y; NO_SLOT where none is listed).
+// Two vec4s per listed tile t (src/soil_grid.rs `flow_neighbours`): nbr[2t] the places in
+// cell_tex of the listed tiles to its right, left, up and down (+x, −x, +y, −y; NO_SLOT
+// where none is listed), nbr[2t + 1].x its own place.
 @group(0) @binding(6) var<storage, read> nbr: array<vec4<u32>>;
-@group(0) @binding(7) var<storage, read_write> dz: array<f32>;
+// The listed tiles' cells as they stood before this sweep, copied from `cells` (the
+// contact kernel's texture and layout, src/gpu/mod.rs `copy_listed_cells`): the sweep
+// reads the old state here and writes the new one to `cells` in place, so no scratch and no
+// second pass are needed. The software adapter fetches texels for all lanes at once but
+// loads a storage buffer lane by lane.
+@group(0) @binding(7) var cell_tex: texture_2d<f32>;
 
 // What the relaxation reads of a cell: its surface, its loose soil, and whether it is free
 // (out of contact). Two of the cell's three vec4s: the software adapter loads a storage
@@ -53,8 +59,7 @@ fn deposit(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
         return;
     }
     let idx = slot * TILE_CELLS + lid.y * TILE + lid.x;
-    let c = load_loose(idx);
-    if (!c.free) {
+    if (!load_loose(idx).free) {
         return;
     }
     let x = P.x0 + (f32(ix) + 0.5) * P.cell_m;
@@ -72,23 +77,63 @@ fn deposit(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
     add_loose(idx, add);
 }
 
-// Add `d` [m] of loose soil to cell `i`: its surface and its loose soil rise together (only
-// the two vec4s that hold surf and zf are written).
+// Add `d` [m] of loose soil to cell `i`: its loose soil, and its surface as `released`
+// would set it (loose_surface), so releasing it stays a no-op (release_changes).
 fn add_loose(i: u32, d: f32) {
     let a = cells[3u * i];
+    let b = cells[3u * i + 1u];
     let e = cells[3u * i + 2u];
-    cells[3u * i] = vec4<f32>(a.x + d, a.y, a.z, a.w);
-    cells[3u * i + 2u] = vec4<f32>(e.x, e.y, e.z + d, e.w);
+    let zf = e.z + d;
+    cells[3u * i] = vec4<f32>(loose_surface(S, e.x, b.y, zf, b.z), a.y, a.z, a.w);
+    cells[3u * i + 2u] = vec4<f32>(e.x, e.y, zf, e.w);
 }
 
-// Storage index of a neighbour of a cell, or NO_SLOT where there is none: `inside` when it
-// lies in the cell's own tile (slot `slot`, cell `li_in`), else in the neighbouring tile's
-// slot `other` (NO_SLOT when that tile is not listed, src/soil_grid.rs `flow_neighbours`)
-// at cell `li_out`; `on_grid`: the neighbour lies on the grid.
-fn neighbour_index(inside: bool, slot: u32, li_in: u32, other: u32, li_out: u32, on_grid: bool) -> u32 {
-    let s = select(other, slot, inside);
-    let li = select(li_out, li_in, inside);
-    return select(NO_SLOT, s * TILE_CELLS + li, on_grid && s != NO_SLOT);
+// Where a neighbour of a cell lies in cell_tex: its tile's place `t` and cell `li`, and
+// whether there is one.
+struct Near {
+    t: u32,
+    li: u32,
+    ok: bool,
+}
+
+// The neighbour in the cell's own tile (place `t_in`, cell `li_in`) when `inside`, else in
+// the neighbouring tile (place `t_out`, NO_SLOT for none, cell `li_out`); `on_grid`: the
+// neighbour lies on the grid.
+fn near(inside: bool, t_in: u32, li_in: u32, t_out: u32, li_out: u32, on_grid: bool) -> Near {
+    let t = select(t_out, t_in, inside);
+    return Near(t, select(li_out, li_in, inside), on_grid && t != NO_SLOT);
+}
+
+// The first and third vec4 of cell `li` of the tile at place `t` of cell_tex (surf, p, jx,
+// jy; z0, z1s, zf, flags).
+struct Copied {
+    a: vec4<f32>,
+    b: vec4<f32>,
+    d: vec4<f32>,
+}
+
+fn copied(t: u32, li: u32) -> Copied {
+    let x = i32((t % TEX_TILES_PER_ROW) * 3u * TILE_CELLS + 3u * li);
+    let y = i32(t / TEX_TILES_PER_ROW);
+    return Copied(
+        textureLoad(cell_tex, vec2<i32>(x, y), 0),
+        textureLoad(cell_tex, vec2<i32>(x + 1, y), 0),
+        textureLoad(cell_tex, vec2<i32>(x + 2, y), 0),
+    );
+}
+
+fn loose_of(c: Copied) -> Loose {
+    return Loose(c.a.x, c.d.z, (bitcast<u32>(c.d.w) & F_IN_CONTACT) == 0u);
+}
+
+// The neighbour `n` as it stood before the sweep, or cell `li` of place `t` where there is
+// none (two fetches that need no branch).
+fn near_loose(n: Near, t: u32, li: u32) -> Loose {
+    let x = i32((select(t, n.t, n.ok) % TEX_TILES_PER_ROW) * 3u * TILE_CELLS + 3u * select(li, n.li, n.ok));
+    let y = i32(select(t, n.t, n.ok) / TEX_TILES_PER_ROW);
+    let a = textureLoad(cell_tex, vec2<i32>(x, y), 0);
+    let d = textureLoad(cell_tex, vec2<i32>(x + 2, y), 0);
+    return Loose(a.x, d.z, (bitcast<u32>(d.w) & F_IN_CONTACT) == 0u);
 }
 
 // Loose soil moving from a cell at surface `hi_s` holding `loose` to a neighbour at `lo_s`
@@ -102,54 +147,60 @@ fn repose_flux(hi_s: f32, lo_s: f32, loose: f32) -> f32 {
     return min(0.125 * excess, 0.25 * loose);
 }
 
-// `net` plus the exchange of cell `c` (storage index `own`, `live`: on the grid and free)
-// with the neighbour at storage index `at` (NO_SLOT: none): what flows in less what flows
-// out. A missing neighbour reads the cell itself and counts nothing (no branch).
-fn exchange(net: f32, c: Loose, live: bool, own: u32, at: u32) -> f32 {
-    let ok = at != NO_SLOT;
-    let n = load_loose(select(own, at, ok));
+// `net` plus the exchange of cell `c` (`live`: on the grid and free) with neighbour `n`
+// (`ok`: there is one): what flows in less what flows out.
+fn exchange(net: f32, c: Loose, live: bool, n: Loose, ok: bool) -> f32 {
     let use_it = live && ok && n.free;
     let out = net - select(0.0, repose_flux(c.surf, n.surf, c.zf), use_it);
     return out + select(0.0, repose_flux(n.surf, c.surf, n.zf), use_it);
 }
 
-// One invocation per cell of each listed tile, its four neighbours found without a search:
-// in its own tile, or in the neighbouring tile whose slot `nbr` gives (right, left, up,
-// down), and loaded branch-free (a missing neighbour reads the cell itself and counts
-// nothing).
-@compute @workgroup_size(16, 16)
+// One workgroup per listed tile, one invocation per tile row, its 16 cells in column
+// order: each cell's left neighbour is the cell before it and its right neighbour the cell
+// after it (fetched once for both), so a cell costs three fetches (right, up, down). Rows
+// and columns at the tile's edges read the neighbouring tiles at the places `nbr` gives.
+// A cell's new state goes straight to `cells` (only where soil moved).
+@compute @workgroup_size(16)
 fn relax(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>) {
     let ti = wid.y * MAX_GROUPS_X + wid.x;
     if (ti >= P.n_tiles) {
         return;
     }
-    let li = lid.y * TILE + lid.x;
     let tile = tiles[ti].x & TILE_ID_MASK;
     let slot = tiles[ti].y;
-    let nb = nbr[ti];
-    let ix = (tile % P.ntx) * TILE + lid.x;
-    let iy = (tile / P.ntx) * TILE + lid.y;
-    let own = slot * TILE_CELLS + li;
-    let c = load_loose(own);
-    let live = ix < P.nx && iy < P.ny && c.free;
-    var net = 0.0;
-    net = exchange(net, c, live, own, neighbour_index(lid.x + 1u < TILE, slot, li + 1u, nb.x, lid.y * TILE, ix + 1u < P.nx));
-    net = exchange(net, c, live, own, neighbour_index(lid.x > 0u, slot, li - 1u, nb.y, lid.y * TILE + TILE - 1u, ix > 0u));
-    net = exchange(net, c, live, own, neighbour_index(lid.y + 1u < TILE, slot, li + TILE, nb.z, lid.x, iy + 1u < P.ny));
-    net = exchange(net, c, live, own, neighbour_index(lid.y > 0u, slot, li - TILE, nb.w, (TILE - 1u) * TILE + lid.x, iy > 0u));
-    dz[ti * TILE_CELLS + li] = net;
-}
-
-@compute @workgroup_size(16, 16)
-fn relax_apply(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>) {
-    let ti = wid.y * MAX_GROUPS_X + wid.x;
-    if (ti >= P.n_tiles) {
-        return;
+    let nb = nbr[2u * ti];
+    let t = nbr[2u * ti + 1u].x;
+    let row = lid.x;
+    let tx = tile % P.ntx;
+    let iy = (tile / P.ntx) * TILE + row;
+    let up = near(row + 1u < TILE, t, (row + 1u) * TILE, nb.z, 0u, iy + 1u < P.ny);
+    let down = near(row > 0u, t, (row - 1u) * TILE, nb.w, (TILE - 1u) * TILE, iy > 0u);
+    let left0 = near(false, t, 0u, nb.y, row * TILE + TILE - 1u, tx > 0u);
+    var left = near_loose(left0, t, row * TILE);
+    var left_ok = left0.ok;
+    var c = copied(t, row * TILE);
+    for (var col = 0u; col < TILE; col++) {
+        let ix = tx * TILE + col;
+        let li = row * TILE + col;
+        let r = near(col + 1u < TILE, t, li + 1u, nb.x, row * TILE, ix + 1u < P.nx);
+        let right = copied(select(t, r.t, r.ok), select(li, r.li, r.ok));
+        let u = Near(up.t, up.li + col, up.ok);
+        let d = Near(down.t, down.li + col, down.ok);
+        let own = loose_of(c);
+        let live = ix < P.nx && iy < P.ny && own.free;
+        var net = 0.0;
+        net = exchange(net, own, live, loose_of(right), r.ok);
+        net = exchange(net, own, live, left, left_ok);
+        net = exchange(net, own, live, near_loose(u, t, li), u.ok);
+        net = exchange(net, own, live, near_loose(d, t, li), d.ok);
+        if (net != 0.0) {
+            let i = slot * TILE_CELLS + li;
+            let zf = c.d.z + net;
+            cells[3u * i] = vec4<f32>(loose_surface(S, c.d.x, c.b.y, zf, c.b.z), c.a.y, c.a.z, c.a.w);
+            cells[3u * i + 2u] = vec4<f32>(c.d.x, c.d.y, zf, c.d.w);
+        }
+        left = own;
+        left_ok = true;
+        c = right;
     }
-    let li = lid.y * TILE + lid.x;
-    let d = dz[ti * TILE_CELLS + li];
-    if (d == 0.0) {
-        return;
-    }
-    add_loose(tiles[ti].y * TILE_CELLS + li, d);
 }

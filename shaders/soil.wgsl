@@ -625,20 +625,27 @@ fn cell_shear_stress(s: Soil, c: Cell) -> f32 {
 fn released(s: Soil, c: Cell) -> Cell {
     var o = c;
     o.flags = c.flags & ~F_IN_CONTACT;
-    o.surf = c.z0 - c.ss + c.zf - rebound_sinkage(s, c.z1);
+    o.surf = loose_surface(s, c.z0, c.ss, c.zf, c.z1);
     o.p = 0.0;
     return o;
 }
 
+// The surface of a cell out of contact [m]: its base z0 − ss + zf less the elastic rebound
+// of its history. `released` and soil flow (which changes zf) both derive it here, so a
+// cell flow touched releases to the same bits.
+fn loose_surface(s: Soil, z0: f32, ss: f32, zf: f32, z1: f32) -> f32 {
+    return z0 - ss + zf - rebound_sinkage(s, z1);
+}
+
 // Whether released(s, c) can differ from c, bit for bit. A cell out of contact was last
 // written by `released` (or is virgin, or was loaded so), and nothing but soil flow changes
-// it until a footprint engages it again: releasing it again gives back the same bits. Soil
-// flow moves zf and surf together, and `released` derives surf from zf, so under flow every
-// cell counts. The fused step stores only cells for which this holds or that a footprint
-// engages: on the software adapter every store is a loop over the lanes, and the cells of
-// a tile row outside the footprints' reach were a tenth of a 2 cm step.
+// it until a footprint engages it again, which sets zf and surf through loose_surface as
+// `released` would: releasing it again gives back the same bits. The fused step stores
+// only cells for which this holds or that a footprint engages: on the software adapter
+// every store is a loop over the lanes, and the cells of a tile row outside the footprints'
+// reach were a tenth of a 2 cm step.
 fn release_changes(s: Soil, c: Cell) -> bool {
-    return (FLOW && s.flow_fraction > 0.0) || (c.flags & F_IN_CONTACT) != 0u;
+    return (c.flags & F_IN_CONTACT) != 0u;
 }
 
 // The cell after this step under footprint `fp`, which engages it with evaluation `e`:

@@ -67,8 +67,8 @@ pub trait Kernels: Send {
     }
     /// Soil flow over `i.tiles` (docs/physics.md, "Soil flow"), after a commit: with
     /// `deposit`, the last reduction's flow goes onto each footprint's band cells; then
-    /// `iterations` repose-relaxation sweeps. `nbr[t]` holds the slots of the listed tiles
-    /// to the right, left, up and down of `i.tiles[t]` (`NO_SLOT` where none is listed).
+    /// `iterations` repose-relaxation sweeps. `nbr` is the sweep's neighbour table
+    /// ([`crate::soil_grid::flow_neighbours`] of `i.tiles`).
     fn flow(
         &mut self,
         i: &StepInputs,

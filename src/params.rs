@@ -35,7 +35,7 @@ pub mod defaults {
     /// `soil.flow_iterations`: repose relaxation sweeps per step.
     pub const FLOW_ITERATIONS: u32 = 4;
     /// Relaxation sweeps over every stored tile when a run with soil flow ends.
-    pub const FINAL_RELAX_ITERATIONS: u32 = 400;
+    pub const FINAL_RELAX_ITERATIONS: u32 = 1000;
     /// `terrain.heightmap_scale_m`: height of pixel value 65535 [m].
     pub const HEIGHTMAP_SCALE_M: f32 = 1.0;
     /// `sim.dt_s`: time step [s].

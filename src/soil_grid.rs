@@ -11,7 +11,9 @@ use std::collections::{BTreeMap, HashMap};
 
 use crate::error::Error;
 use crate::footprint::Footprint;
-use crate::grid::tiles::{entry_mask, entry_tile, merge_entries, NO_SLOT, TILE_ID_MASK};
+use crate::grid::tiles::{
+    entry_mask, entry_tile, merge_entries, texture_places, NO_SLOT, TILE_ID_MASK,
+};
 use crate::grid::{Cell, DispatchParams, GridSpec, InitialSurface, TILE, TILE_CELLS};
 use crate::kernels::{BackendInfo, Kernels, StepInputs};
 use crate::render::{MapRequest, RenderedMap, MAX_MAP_SIDE};
@@ -25,35 +27,37 @@ pub const MAX_CELLS_PER_PIXEL: u64 = 65_535;
 /// near [m]: the tiles within it are dispatched (and relaxed) with the footprint.
 pub const FLOW_REACH_M: f32 = 0.25;
 
-/// For each tile of `tiles` (sorted by tile id, as [entry, slot]): the slots of the listed
-/// tiles to its right, left, up and down (+x, −x, +y, −y), [`NO_SLOT`] where that tile is
-/// not listed or off the grid. The relaxation exchanges soil only between listed tiles, so
-/// what one cell loses another gains.
+/// The relaxation's neighbour table for `tiles` (sorted by tile id, as [entry, slot]): two
+/// entries per tile, first the places in the kernels' copy of the listed tiles
+/// ([`texture_places`]) of the listed tiles to its right, left, up and down (+x, −x, +y, −y;
+/// [`NO_SLOT`] where that tile is not listed or off the grid), then its own place (first
+/// element). Soil moves only between listed tiles, so what one cell loses another gains.
 pub fn flow_neighbours(spec: &GridSpec, tiles: &[[u32; 2]]) -> Vec<[u32; 4]> {
     let ntx = spec.ntx();
     let nty = spec.n_tiles() / ntx;
-    let slot_of = |t: Option<u32>| -> u32 {
+    let (place, _) = texture_places(tiles);
+    let place_of = |t: Option<u32>| -> u32 {
         t.and_then(|t| {
             tiles
                 .binary_search_by_key(&t, |e| entry_tile(e[0]))
                 .ok()
-                .map(|i| tiles[i][1])
+                .map(|i| place[i])
         })
         .unwrap_or(NO_SLOT)
     };
-    tiles
-        .iter()
-        .map(|e| {
-            let t = entry_tile(e[0]);
-            let (tx, ty) = (t % ntx, t / ntx);
-            [
-                slot_of((tx + 1 < ntx).then(|| t + 1)),
-                slot_of((tx > 0).then(|| t - 1)),
-                slot_of((ty + 1 < nty).then(|| t + ntx)),
-                slot_of((ty > 0).then(|| t - ntx)),
-            ]
-        })
-        .collect()
+    let mut out = Vec::with_capacity(2 * tiles.len());
+    for (i, e) in tiles.iter().enumerate() {
+        let t = entry_tile(e[0]);
+        let (tx, ty) = (t % ntx, t / ntx);
+        out.push([
+            place_of((tx + 1 < ntx).then(|| t + 1)),
+            place_of((tx > 0).then(|| t - 1)),
+            place_of((ty + 1 < nty).then(|| t + ntx)),
+            place_of((ty > 0).then(|| t - ntx)),
+        ]);
+        out.push([place[i], 0, 0, 0]);
+    }
+    out
 }
 
 /// A soil grid with its kernels.

@@ -9,6 +9,8 @@
 
 use std::path::Path;
 
+mod bulldozing;
+
 use crate::error::Error;
 use crate::kernels::Kernels;
 use crate::output::picture::Panel;
@@ -203,7 +205,9 @@ pub fn run(quick: bool, kernels: KernelSource) -> Result<Report, Error> {
     let p = thrust(quick, kernels, &mut rep.rows)?;
     rep.plots.push(("thrust_vs_slip.png".into(), p));
     passive_wall(quick, kernels, &mut rep.rows)?;
+    bulldozing::passive_profile(quick, kernels, &mut rep.rows)?;
     flow_volume(quick, kernels, &mut rep.rows)?;
+    bulldozing::bulldozing_drives(quick, kernels, &mut rep.rows)?;
     rut_estimators(quick, kernels, &mut rep.rows)?;
     let p = baek(quick, kernels, &mut rep.rows)?;
     rep.plots.push(("baek_slip_sinkage.png".into(), p));

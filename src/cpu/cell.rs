@@ -415,16 +415,22 @@ pub fn cell_shear_stress(s: &SoilGpu, c: &Cell) -> f32 {
 pub fn released(s: &SoilGpu, c: &Cell) -> Cell {
     let mut o = *c;
     o.flags = c.flags & !F_IN_CONTACT;
-    o.surf = c.z0 - c.ss + c.zf - rebound_sinkage(s, c.z1);
+    o.surf = loose_surface(s, c.z0, c.ss, c.zf, c.z1);
     o.p = 0.0;
     o
 }
 
+/// Twin of `loose_surface` in soil.wgsl: the surface of a cell out of contact [m], its base
+/// z0 − ss + zf less the elastic rebound of its history (what `released` and soil flow set).
+pub fn loose_surface(s: &SoilGpu, z0: f32, ss: f32, zf: f32, z1: f32) -> f32 {
+    z0 - ss + zf - rebound_sinkage(s, z1)
+}
+
 /// Twin of `release_changes` in soil.wgsl: whether `released(s, c)` can differ from `c` (a
-/// cell in contact, or any cell under soil flow); the fused step stores no other
-/// unengaged cell.
-pub fn release_changes(s: &SoilGpu, c: &Cell) -> bool {
-    s.flow_fraction > 0.0 || c.flags & F_IN_CONTACT != 0
+/// cell in contact: soil flow keeps the others' surface as `released` sets it); the fused
+/// step stores no other unengaged cell.
+pub fn release_changes(_s: &SoilGpu, c: &Cell) -> bool {
+    c.flags & F_IN_CONTACT != 0
 }
 
 /// Twin of `committed` in soil.wgsl: the cell after this step under footprint `fp`.

@@ -1,9 +1,11 @@
 //! CPU twin of `shaders/flow.wgsl`: deposit the flow on the band cells, then relax loose
-//! soil to the repose angle (exchange computed from the old state, then applied).
+//! soil to the repose angle (each sweep's exchange computed from a copy of the old state and
+//! applied in place).
 
+use super::cell::loose_surface;
 use super::step::ring_footprint;
 use crate::footprint::Footprint;
-use crate::grid::tiles::{entry_mask, entry_tile, NO_SLOT, TILE_ID_MASK};
+use crate::grid::tiles::{entry_mask, entry_tile, texture_places, NO_SLOT, TILE_ID_MASK};
 use crate::grid::{Cell, DispatchParams, F_IN_CONTACT, TILE, TILE_CELLS};
 use crate::soil::SoilGpu;
 use crate::wrench::{MAX_FP, NCOMP, W_DISPLACED, W_RING_AREA};
@@ -44,7 +46,7 @@ pub fn deposit(
                     continue;
                 }
                 let add = s.flow_fraction * vol / area;
-                add_loose(cells, idx, add);
+                add_loose(s, cells, idx, add);
             }
         }
     }
@@ -71,29 +73,80 @@ pub fn load_loose(cells: &[Cell], i: usize) -> Loose {
     }
 }
 
-/// Twin of `add_loose`: `d` [m] of loose soil onto cell `i` (surface and loose soil rise).
-pub fn add_loose(cells: &mut [Cell], i: usize, d: f32) {
-    cells[i].surf += d;
-    cells[i].zf += d;
+/// Twin of `add_loose`: `d` [m] of loose soil onto cell `i`, its surface as `released`
+/// would set it.
+pub fn add_loose(s: &SoilGpu, cells: &mut [Cell], i: usize, d: f32) {
+    let c = &mut cells[i];
+    c.zf += d;
+    c.surf = loose_surface(s, c.z0, c.ss, c.zf, c.z1);
 }
 
-/// Twin of `neighbour_index`: storage index of a neighbour (in the cell's own tile `slot`
-/// at `li_in` when `inside`, else in tile slot `other` at `li_out`), or `NO_SLOT`.
-pub fn neighbour_index(
-    inside: bool,
-    slot: u32,
-    li_in: u32,
-    other: u32,
-    li_out: u32,
-    on_grid: bool,
-) -> u32 {
-    let s = if inside { slot } else { other };
-    let li = if inside { li_in } else { li_out };
-    if on_grid && s != NO_SLOT {
-        s * TILE_CELLS + li
-    } else {
-        NO_SLOT
+/// Twin of `struct Near`: where a neighbour lies in the copy of the listed tiles.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Near {
+    /// Its tile's place in the copy.
+    pub t: u32,
+    /// Its cell in that tile.
+    pub li: u32,
+    /// There is one.
+    pub ok: bool,
+}
+
+/// Twin of `near`: the neighbour in the cell's own tile (place `t_in`, cell `li_in`) when
+/// `inside`, else in the neighbouring tile (place `t_out`, `NO_SLOT` for none, cell
+/// `li_out`); `on_grid`: it lies on the grid.
+pub fn near(inside: bool, t_in: u32, li_in: u32, t_out: u32, li_out: u32, on_grid: bool) -> Near {
+    let t = if inside { t_in } else { t_out };
+    Near {
+        t,
+        li: if inside { li_in } else { li_out },
+        ok: on_grid && t != NO_SLOT,
     }
+}
+
+/// Twin of `struct Copied`: a cell of the copy (the kernel reads its first and third vec4).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Copied {
+    /// The cell as it stood before the sweep.
+    pub c: Cell,
+}
+
+/// Twin of `copied`: cell `li` of the tile at place `t` of the copy `tex` (the listed
+/// tiles' cells by place, [`copy_listed_cells`]).
+pub fn copied(tex: &[Cell], t: u32, li: u32) -> Copied {
+    Copied {
+        c: tex[(t * TILE_CELLS + li) as usize],
+    }
+}
+
+/// Twin of `loose_of`.
+pub fn loose_of(c: Copied) -> Loose {
+    Loose {
+        surf: c.c.surf,
+        zf: c.c.zf,
+        free: c.c.flags & F_IN_CONTACT == 0,
+    }
+}
+
+/// Twin of `near_loose`: neighbour `n` of the copy, or cell `li` of place `t` for none.
+pub fn near_loose(tex: &[Cell], n: Near, t: u32, li: u32) -> Loose {
+    loose_of(copied(
+        tex,
+        if n.ok { n.t } else { t },
+        if n.ok { n.li } else { li },
+    ))
+}
+
+/// What the GPU copies into its cell texture before a sweep: the listed tiles' cells, the
+/// tile with rank `p` among the listed slots at place `p` ([`texture_places`]).
+pub fn copy_listed_cells(tiles: &[[u32; 2]], cells: &[Cell]) -> Vec<Cell> {
+    let (_, slots) = texture_places(tiles);
+    let tc = TILE_CELLS as usize;
+    let mut tex = Vec::with_capacity(slots.len() * tc);
+    for s in slots {
+        tex.extend_from_slice(&cells[s as usize * tc..(s as usize + 1) * tc]);
+    }
+    tex
 }
 
 /// Twin of `repose_flux`: loose soil moving from a cell at `hi_s` holding `loose` to a
@@ -106,22 +159,9 @@ pub fn repose_flux(p: &DispatchParams, s: &SoilGpu, hi_s: f32, lo_s: f32, loose:
     (0.125 * excess).min(0.25 * loose)
 }
 
-/// Twin of `exchange`: `net` plus what flows into cell `c` (storage index `own`, `live`: on
-/// the grid and free) from the neighbour at storage index `at` (`NO_SLOT`: none) less what
-/// flows out to it.
-#[allow(clippy::too_many_arguments)]
-pub fn exchange(
-    p: &DispatchParams,
-    s: &SoilGpu,
-    cells: &[Cell],
-    net: f32,
-    c: Loose,
-    live: bool,
-    own: u32,
-    at: u32,
-) -> f32 {
-    let ok = at != NO_SLOT;
-    let n = load_loose(cells, if ok { at } else { own } as usize);
+/// Twin of `exchange`: `net` plus what flows into cell `c` (`live`: on the grid and free)
+/// from neighbour `n` (`ok`: there is one) less what flows out to it.
+pub fn exchange(p: &DispatchParams, s: &SoilGpu, net: f32, c: Loose, live: bool, n: Loose, ok: bool) -> f32 {
     let use_it = live && ok && n.free;
     let out = net
         - if use_it {
@@ -136,68 +176,69 @@ pub fn exchange(
     }
 }
 
-/// Twin of the `relax` kernel: each listed cell's net exchange into `dz`; `nbr` holds each
-/// listed tile's neighbouring slots (right, left, up, down; `NO_SLOT` where none is listed).
+/// Twin of the `relax` kernel: one sweep over the listed tiles, read from the copy `tex`
+/// of their cells as they stood before it ([`copy_listed_cells`]), written to `cells` in
+/// place; tile row by tile row, its cells in column order (the left neighbour the cell
+/// before, the right one the cell after). `nbr` holds two entries per listed tile: the
+/// places of its listed neighbours (right, left, up, down; `NO_SLOT` for none), then its
+/// own place first.
 pub fn relax(
     p: &DispatchParams,
     s: &SoilGpu,
     tiles: &[[u32; 2]],
     nbr: &[[u32; 4]],
-    cells: &[Cell],
-    dz: &mut Vec<f32>,
+    tex: &[Cell],
+    cells: &mut [Cell],
 ) {
-    dz.clear();
-    dz.resize(p.n_tiles as usize * TILE_CELLS as usize, 0.0);
     for (ti, &[entry, slot]) in tiles.iter().enumerate().take(p.n_tiles as usize) {
         let tile = entry & TILE_ID_MASK;
-        let nb = nbr[ti];
-        for ly in 0..TILE {
-            for lx in 0..TILE {
-                let li = ly * TILE + lx;
-                let ix = (tile % p.ntx) * TILE + lx;
-                let iy = (tile / p.ntx) * TILE + ly;
-                let own = slot * TILE_CELLS + li;
-                let c = load_loose(cells, own as usize);
-                let live = ix < p.nx && iy < p.ny && c.free;
-                let at = [
-                    neighbour_index(lx + 1 < TILE, slot, li + 1, nb[0], ly * TILE, ix + 1 < p.nx),
-                    neighbour_index(
-                        lx > 0,
-                        slot,
-                        li.wrapping_sub(1),
-                        nb[1],
-                        ly * TILE + TILE - 1,
-                        ix > 0,
-                    ),
-                    neighbour_index(ly + 1 < TILE, slot, li + TILE, nb[2], lx, iy + 1 < p.ny),
-                    neighbour_index(
-                        ly > 0,
-                        slot,
-                        li.wrapping_sub(TILE),
-                        nb[3],
-                        (TILE - 1) * TILE + lx,
-                        iy > 0,
-                    ),
-                ];
+        let nb = nbr[2 * ti];
+        let t = nbr[2 * ti + 1][0];
+        let tx = tile % p.ntx;
+        for row in 0..TILE {
+            let iy = (tile / p.ntx) * TILE + row;
+            let up = near(row + 1 < TILE, t, (row + 1) * TILE, nb[2], 0, iy + 1 < p.ny);
+            let down = near(
+                row > 0,
+                t,
+                row.wrapping_sub(1).wrapping_mul(TILE),
+                nb[3],
+                (TILE - 1) * TILE,
+                iy > 0,
+            );
+            let left0 = near(false, t, 0, nb[1], row * TILE + TILE - 1, tx > 0);
+            let mut left = near_loose(tex, left0, t, row * TILE);
+            let mut left_ok = left0.ok;
+            let mut c = copied(tex, t, row * TILE);
+            for col in 0..TILE {
+                let ix = tx * TILE + col;
+                let li = row * TILE + col;
+                let r = near(col + 1 < TILE, t, li + 1, nb[0], row * TILE, ix + 1 < p.nx);
+                let right = copied(tex, if r.ok { r.t } else { t }, if r.ok { r.li } else { li });
+                let u = Near {
+                    li: up.li + col,
+                    ..up
+                };
+                let d = Near {
+                    li: down.li + col,
+                    ..down
+                };
+                let own = loose_of(c);
+                let live = ix < p.nx && iy < p.ny && own.free;
                 let mut net = 0.0f32;
-                for a in at {
-                    net = exchange(p, s, cells, net, c, live, own, a);
+                net = exchange(p, s, net, own, live, loose_of(right), r.ok);
+                net = exchange(p, s, net, own, live, left, left_ok);
+                net = exchange(p, s, net, own, live, near_loose(tex, u, t, li), u.ok);
+                net = exchange(p, s, net, own, live, near_loose(tex, d, t, li), d.ok);
+                if net != 0.0 {
+                    let o = &mut cells[(slot * TILE_CELLS + li) as usize];
+                    o.zf = c.c.zf + net;
+                    o.surf = loose_surface(s, c.c.z0, c.c.ss, o.zf, c.c.z1);
                 }
-                dz[ti * TILE_CELLS as usize + li as usize] = net;
+                left = own;
+                left_ok = true;
+                c = right;
             }
-        }
-    }
-}
-
-/// Twin of the `relax_apply` kernel.
-pub fn relax_apply(p: &DispatchParams, tiles: &[[u32; 2]], cells: &mut [Cell], dz: &[f32]) {
-    for (ti, &[_, slot]) in tiles.iter().enumerate().take(p.n_tiles as usize) {
-        for li in 0..TILE_CELLS as usize {
-            let d = dz[ti * TILE_CELLS as usize + li];
-            if d == 0.0 {
-                continue;
-            }
-            add_loose(cells, slot as usize * TILE_CELLS as usize + li, d);
         }
     }
 }

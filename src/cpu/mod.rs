@@ -30,7 +30,6 @@ pub struct CpuKernels {
     partials: Vec<f32>,
     /// The last reduction (the flow deposit reads it, as the GPU reads its wrench buffer).
     wrenches: Vec<f32>,
-    dz: Vec<f32>,
 }
 
 impl Default for CpuKernels {
@@ -49,7 +48,6 @@ impl CpuKernels {
             cells: Vec::new(),
             partials: Vec::new(),
             wrenches: Vec::new(),
-            dz: Vec::new(),
         }
     }
 }
@@ -121,8 +119,8 @@ impl Kernels for CpuKernels {
             flow::deposit(p, i.soil, i.fps, i.tiles, &mut self.cells, &self.wrenches);
         }
         for _ in 0..iterations {
-            flow::relax(p, i.soil, i.tiles, nbr, &self.cells, &mut self.dz);
-            flow::relax_apply(p, i.tiles, &mut self.cells, &self.dz);
+            let tex = flow::copy_listed_cells(i.tiles, &self.cells);
+            flow::relax(p, i.soil, i.tiles, nbr, &tex, &mut self.cells);
         }
         Ok(())
     }

@@ -82,14 +82,7 @@ pub const RELAX: &[Binding] = &[
     b(3, "tiles", RO),
     b(4, "cells", RW),
     b(6, "nbr", RO),
-    b(7, "dz", RW),
-];
-/// `relax_apply` in flow.wgsl.
-pub const RELAX_APPLY: &[Binding] = &[
-    b(0, "P", U),
-    b(3, "tiles", RO),
-    b(4, "cells", RW),
-    b(7, "dz", RW),
+    b(7, "cell_tex", T),
 ];
 /// `pool` in render.wgsl.
 pub const POOL: &[Binding] = &[

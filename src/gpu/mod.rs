@@ -43,7 +43,6 @@ struct Pipelines {
     commit: Pipe,
     deposit: Pipe,
     relax: Pipe,
-    relax_apply: Pipe,
     pool: Pipe,
     render: Pipe,
 }
@@ -336,12 +335,10 @@ pub struct GpuKernels {
     tile_cap: usize,
     commit_tile_cap: usize,
     bind: Option<[wgpu::BindGroup; 4]>,
-    /// Soil flow: each listed tile's neighbouring slots, the per-cell exchange scratch, and
-    /// their bind groups.
+    /// Soil flow: the relaxation's neighbour table and the flow kernels' bind groups.
     nbr: wgpu::Buffer,
     nbr_cap: usize,
-    dz: wgpu::Buffer,
-    flow_bind: Option<[wgpu::BindGroup; 3]>,
+    flow_bind: Option<[wgpu::BindGroup; 2]>,
     render_bufs: Option<render::RenderBuffers>,
     /// The oblique view's pipelines, built on first use.
     view: Option<render::ViewState>,
@@ -514,7 +511,6 @@ impl GpuKernels {
             commit: pipe("commit", "commit"),
             deposit: pipe("flow", "deposit"),
             relax: pipe("flow", "relax"),
-            relax_apply: pipe("flow", "relax_apply"),
             pool: pipe("render", "pool"),
             render: pipe("render", "render"),
         };
@@ -568,12 +564,6 @@ impl GpuKernels {
             bind: None,
             nbr: storage(&device, "flow neighbours", 16, wgpu::BufferUsages::empty()),
             nbr_cap: 0,
-            dz: storage(
-                &device,
-                "flow exchange",
-                (tile_cap * TILE_CELLS as usize * 4) as u64,
-                wgpu::BufferUsages::empty(),
-            ),
             flow_bind: None,
             render_bufs: None,
             view: None,
@@ -615,18 +605,13 @@ impl GpuKernels {
                 block_bytes(self.tile_cap),
                 wgpu::BufferUsages::empty(),
             );
-            self.dz = storage(
-                &self.device,
-                "flow exchange",
-                (self.tile_cap * TILE_CELLS as usize * 4) as u64,
-                wgpu::BufferUsages::empty(),
-            );
             self.bind = None;
         }
         if tiles > self.tex_tiles {
             self.tex_tiles = tiles + tiles / 4;
             self.cell_tex = cell_texture(&self.device, self.tex_tiles);
             self.bind = None;
+            self.flow_bind = None;
         }
         if commit_tiles > self.commit_tile_cap {
             self.commit_tile_cap = commit_tiles.next_power_of_two();
@@ -1202,14 +1187,13 @@ impl Kernels for GpuKernels {
                 ("cells", self.cells.as_entire_binding()),
                 ("wrenches", self.wrenches.as_entire_binding()),
                 ("nbr", self.nbr.as_entire_binding()),
-                ("dz", self.dz.as_entire_binding()),
+                (
+                    "cell_tex",
+                    wgpu::BindingResource::TextureView(&self.cell_tex.1),
+                ),
             ];
             let group = |p: &Pipe| bind::group_of(d, &p.layout, p.bindings, &parts);
-            self.flow_bind = Some([
-                group(&self.pipes.deposit),
-                group(&self.pipes.relax),
-                group(&self.pipes.relax_apply),
-            ]);
+            self.flow_bind = Some([group(&self.pipes.deposit), group(&self.pipes.relax)]);
         }
         let g = self.flow_bind.as_ref().expect("built above");
         let mut enc = self
@@ -1217,25 +1201,27 @@ impl Kernels for GpuKernels {
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("soil flow"),
             });
-        {
+        let (gx, gy) = Self::groups(i.tiles.len());
+        if deposit {
             let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("soil flow"),
+                label: Some("soil flow deposit"),
                 timestamp_writes: None,
             });
-            let (gx, gy) = Self::groups(i.tiles.len());
-            if deposit {
-                pass.set_pipeline(&self.pipes.deposit.pipeline);
-                pass.set_bind_group(0, &g[0], &[]);
-                pass.dispatch_workgroups(gx, gy, 1);
-            }
-            for _ in 0..iterations {
-                pass.set_pipeline(&self.pipes.relax.pipeline);
-                pass.set_bind_group(0, &g[1], &[]);
-                pass.dispatch_workgroups(gx, gy, 1);
-                pass.set_pipeline(&self.pipes.relax_apply.pipeline);
-                pass.set_bind_group(0, &g[2], &[]);
-                pass.dispatch_workgroups(gx, gy, 1);
-            }
+            pass.set_pipeline(&self.pipes.deposit.pipeline);
+            pass.set_bind_group(0, &g[0], &[]);
+            pass.dispatch_workgroups(gx, gy, 1);
+        }
+        // Each sweep reads the listed tiles as they stood before it (their copy in the
+        // cell texture) and writes the cells in place.
+        for _ in 0..iterations {
+            self.copy_listed_cells(&mut enc);
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("soil flow relax"),
+                timestamp_writes: None,
+            });
+            pass.set_pipeline(&self.pipes.relax.pipeline);
+            pass.set_bind_group(0, &g[1], &[]);
+            pass.dispatch_workgroups(gx, gy, 1);
         }
         self.queue.submit([enc.finish()]);
         self.check("moving soil (flow kernels)")

@@ -14,7 +14,7 @@ pub const CONTACT: &str = include_str!("../../shaders/contact.wgsl");
 pub const REDUCE: &str = include_str!("../../shaders/reduce.wgsl");
 /// The commit kernel.
 pub const COMMIT: &str = include_str!("../../shaders/commit.wgsl");
-/// The soil-flow kernels (`deposit`, `relax`, `relax_apply`).
+/// The soil-flow kernels (`deposit`, `relax`).
 pub const FLOW: &str = include_str!("../../shaders/flow.wgsl");
 /// The rut-map kernels (`pool`, `render`).
 pub const RENDER: &str = include_str!("../../shaders/render.wgsl");
@@ -102,7 +102,6 @@ pub const KERNELS: &[KernelSource] = &[
         entries: &[
             ("deposit", bind::DEPOSIT),
             ("relax", bind::RELAX),
-            ("relax_apply", bind::RELAX_APPLY),
         ],
         twin: "src/cpu/flow.rs",
     },

@@ -205,7 +205,7 @@ impl Simulation {
     /// [`Simulation::run`]; the tiles the footprints left were relaxed only while near them.
     pub fn settle_flow(&mut self) -> Result<(), Error> {
         self.grid
-            .relax_all(std::env::var("RGX").ok().and_then(|v| v.parse().ok()).unwrap_or(crate::params::defaults::FINAL_RELAX_ITERATIONS))
+            .relax_all(crate::params::defaults::FINAL_RELAX_ITERATIONS)
     }
 
     /// Run to the end and keep every row.
