@@ -64,17 +64,22 @@ fn deposit(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
     }
     let x = P.x0 + (f32(ix) + 0.5) * P.cell_m;
     let y = P.y0 + (f32(iy) + 0.5) * P.cell_m;
-    let k = ring_footprint(x, y, mask);
-    if (k >= MAX_FP) {
+    let add = deposit_share(x, y, mask);
+    if (add == 0.0) {
         return;
     }
-    let area = wrenches[k * NCOMP + W_RING_AREA];
-    let vol = wrenches[k * NCOMP + W_DISPLACED];
-    if (area <= 0.0 || vol <= 0.0) {
-        return;
-    }
-    let add = S.flow_fraction * vol / area;
     add_loose(idx, add);
+}
+
+// The loose soil [m] this step's flow deposits on the cell at (x, y) of a tile with
+// footprint mask `mask`: its deposit band's share flow_fraction · volume / band area, or 0
+// off every band (branch-free: the wrench slots are read at a valid index either way).
+fn deposit_share(x: f32, y: f32, mask: u32) -> f32 {
+    let k = ring_footprint(x, y, mask);
+    let kk = min(k, MAX_FP - 1u);
+    let area = wrenches[kk * NCOMP + W_RING_AREA];
+    let vol = wrenches[kk * NCOMP + W_DISPLACED];
+    return select(0.0, S.flow_fraction * vol / area, k < MAX_FP && area > 0.0 && vol > 0.0);
 }
 
 // Add `d` [m] of loose soil to cell `i`: its loose soil, and its surface as `released`
@@ -160,6 +165,12 @@ fn exchange(net: f32, c: Loose, live: bool, n: Loose, ok: bool) -> f32 {
 // after it (fetched once for both), so a cell costs three fetches (right, up, down). Rows
 // and columns at the tile's edges read the neighbouring tiles at the places `nbr` gives.
 // A cell's new state goes straight to `cells` (only where soil moved).
+// The relaxation's first sweep of a step is built with DEPOSIT = true: it also adds the
+// step's deposit to each band cell (deposit_share), so no separate pass visits every cell
+// for it. Both sum to the same volume: the exchange is antisymmetric, the deposits add up
+// to flow_fraction × the displaced volume.
+override DEPOSIT: bool = false;
+
 @compute @workgroup_size(16)
 fn relax(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>) {
     let ti = wid.y * MAX_GROUPS_X + wid.x;
@@ -167,6 +178,7 @@ fn relax(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) li
         return;
     }
     let tile = tiles[ti].x & TILE_ID_MASK;
+    let mask = tiles[ti].x >> TILE_MASK_SHIFT;
     let slot = tiles[ti].y;
     let nb = nbr[2u * ti];
     let t = nbr[2u * ti + 1u].x;
@@ -193,6 +205,11 @@ fn relax(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) li
         net = exchange(net, own, live, left, left_ok);
         net = exchange(net, own, live, near_loose(u, t, li), u.ok);
         net = exchange(net, own, live, near_loose(d, t, li), d.ok);
+        if (DEPOSIT) {
+            let x = P.x0 + (f32(ix) + 0.5) * P.cell_m;
+            let y = P.y0 + (f32(iy) + 0.5) * P.cell_m;
+            net = net + select(0.0, deposit_share(x, y, mask), live);
+        }
         if (net != 0.0) {
             let i = slot * TILE_CELLS + li;
             let zf = c.d.z + net;

@@ -561,3 +561,62 @@ fn second_pass_across_a_berm_compresses_it_and_pushes_it() {
     }
     assert!(seen > 500, "{seen} berm cells checked");
 }
+
+/// No passive force while the vehicle settles, and none that chatters at rest: the Xia
+/// bulldozing vehicle (4 cm grid) settles for 2 s and then stands 2 s with its sprockets
+/// held at zero, beside the same run with bulldozing "none". Every settle row has
+/// R_passive = 0 exactly. Standing, the held belts' shear alone rocks the vehicle by about
+/// ±1 cm/s (the "none" run: that is the shear model at rest, not bulldozing); the passive
+/// force adds nothing to it (max |vx| within 10 % + 1 mm/s of the "none" run's) and stays
+/// below 0.5 kN per track, σp·tanh(v / 0.01 m/s) at those speeds (the sign-of-v force it
+/// replaces flipped between −2.7 and +5.3 kN here).
+#[test]
+fn no_passive_force_while_settling_and_no_chatter_at_rest() {
+    let run = |bulldozing: &str| {
+        let p = scene_with(
+            "xia2023_four_track_bulldozing.toml",
+            &[
+                "terrain.cell_m=0.04",
+                "sim.settle_s=2.0",
+                "sim.duration_s=2.0",
+                "report.window_s=[0.0, 2.0]",
+                "vehicle.drive.left=[[0.0, 1.0, 0.0, 0.0]]",
+                &format!("soil.bulldozing={bulldozing}"),
+            ],
+        );
+        let names: Vec<String> = p
+            .vehicle
+            .as_ref()
+            .unwrap()
+            .tracks
+            .iter()
+            .map(|t| t.name.clone())
+            .collect();
+        let mut sim = Simulation::vehicle(p, gpu_kernels()).unwrap();
+        let rows = sim.record().unwrap();
+        assert_eq!(sim.status(), "ok");
+        let h = sim.header();
+        let col = |n: &str| h.iter().position(|x| x == n).unwrap();
+        let (t, vx) = (col("t_s"), col("vx_mps"));
+        let (mut worst_v, mut worst_r) = (0.0f64, 0.0f64);
+        for r in &rows {
+            for name in &names {
+                let rp = r[col(&format!("{name}.R_passive_N"))];
+                if r[t] < 0.0 {
+                    assert_eq!(rp, 0.0, "{name} at t = {}: passive force while settling", r[t]);
+                } else {
+                    worst_r = worst_r.max(rp.abs());
+                }
+            }
+            if r[t] >= 0.0 {
+                worst_v = worst_v.max(r[vx].abs());
+            }
+        }
+        (worst_v, worst_r)
+    };
+    let (v_none, _) = run("none");
+    let (v, r) = run("passive");
+    eprintln!("at rest: |vx| ≤ {v:.2e} m/s (none: {v_none:.2e}), |R_passive| ≤ {r:.1} N");
+    assert!(v <= 1.1 * v_none + 1e-3, "vx {v} m/s at rest, {v_none} without bulldozing");
+    assert!(r < 500.0, "R_passive {r} N at rest");
+}

@@ -36,19 +36,35 @@ pub fn deposit(
                 }
                 let x = p.x0 + (ix as f32 + 0.5) * p.cell_m;
                 let y = p.y0 + (iy as f32 + 0.5) * p.cell_m;
-                let k = ring_footprint(p, s, fps, x, y, mask);
-                if k >= MAX_FP {
+                let add = deposit_share(p, s, fps, wrenches, x, y, mask);
+                if add == 0.0 {
                     continue;
                 }
-                let area = wrenches[k * NCOMP + W_RING_AREA];
-                let vol = wrenches[k * NCOMP + W_DISPLACED];
-                if area <= 0.0 || vol <= 0.0 {
-                    continue;
-                }
-                let add = s.flow_fraction * vol / area;
                 add_loose(s, cells, idx, add);
             }
         }
+    }
+}
+
+/// Twin of `deposit_share`: the loose soil [m] this step's flow deposits on the cell at
+/// (x, y) of a tile with footprint mask `mask` (0 off every band).
+pub fn deposit_share(
+    p: &DispatchParams,
+    s: &SoilGpu,
+    fps: &[Footprint],
+    wrenches: &[f32],
+    x: f32,
+    y: f32,
+    mask: u32,
+) -> f32 {
+    let k = ring_footprint(p, s, fps, x, y, mask);
+    let kk = k.min(MAX_FP - 1);
+    let area = wrenches[kk * NCOMP + W_RING_AREA];
+    let vol = wrenches[kk * NCOMP + W_DISPLACED];
+    if k < MAX_FP && area > 0.0 && vol > 0.0 {
+        s.flow_fraction * vol / area
+    } else {
+        0.0
     }
 }
 
@@ -176,15 +192,20 @@ pub fn exchange(p: &DispatchParams, s: &SoilGpu, net: f32, c: Loose, live: bool,
     }
 }
 
-/// Twin of the `relax` kernel: one sweep over the listed tiles, read from the copy `tex`
+/// Twin of the `relax` kernel (`deposit`: the DEPOSIT variant, the step's first sweep,
+/// which also adds the step's deposit to each band cell): one sweep over the listed tiles, read from the copy `tex`
 /// of their cells as they stood before it ([`copy_listed_cells`]), written to `cells` in
 /// place; tile row by tile row, its cells in column order (the left neighbour the cell
 /// before, the right one the cell after). `nbr` holds two entries per listed tile: the
 /// places of its listed neighbours (right, left, up, down; `NO_SLOT` for none), then its
 /// own place first.
+#[allow(clippy::too_many_arguments)]
 pub fn relax(
     p: &DispatchParams,
     s: &SoilGpu,
+    fps: &[Footprint],
+    wrenches: &[f32],
+    deposit: bool,
     tiles: &[[u32; 2]],
     nbr: &[[u32; 4]],
     tex: &[Cell],
@@ -192,6 +213,7 @@ pub fn relax(
 ) {
     for (ti, &[entry, slot]) in tiles.iter().enumerate().take(p.n_tiles as usize) {
         let tile = entry & TILE_ID_MASK;
+        let mask = entry_mask(entry);
         let nb = nbr[2 * ti];
         let t = nbr[2 * ti + 1][0];
         let tx = tile % p.ntx;
@@ -230,6 +252,15 @@ pub fn relax(
                 net = exchange(p, s, net, own, live, left, left_ok);
                 net = exchange(p, s, net, own, live, near_loose(tex, u, t, li), u.ok);
                 net = exchange(p, s, net, own, live, near_loose(tex, d, t, li), d.ok);
+                if deposit {
+                    let x = p.x0 + (ix as f32 + 0.5) * p.cell_m;
+                    let y = p.y0 + (iy as f32 + 0.5) * p.cell_m;
+                    net += if live {
+                        deposit_share(p, s, fps, wrenches, x, y, mask)
+                    } else {
+                        0.0
+                    };
+                }
                 if net != 0.0 {
                     let o = &mut cells[(slot * TILE_CELLS + li) as usize];
                     o.zf = c.c.zf + net;

@@ -115,12 +115,25 @@ impl Kernels for CpuKernels {
         iterations: u32,
     ) -> Result<(), Error> {
         let p = i.contact_params;
-        if deposit {
+        // As the GPU: the deposit rides on the first sweep (relax's DEPOSIT variant), or
+        // runs alone when there is no sweep.
+        if deposit && iterations == 0 {
             flow::deposit(p, i.soil, i.fps, i.tiles, &mut self.cells, &self.wrenches);
         }
-        for _ in 0..iterations {
+        for k in 0..iterations {
             let tex = flow::copy_listed_cells(i.tiles, &self.cells);
-            flow::relax(p, i.soil, i.tiles, nbr, &tex, &mut self.cells);
+            let dep = deposit && k == 0;
+            flow::relax(
+                p,
+                i.soil,
+                i.fps,
+                &self.wrenches,
+                dep,
+                i.tiles,
+                nbr,
+                &tex,
+                &mut self.cells,
+            );
         }
         Ok(())
     }

@@ -79,8 +79,10 @@ pub const DEPOSIT: &[Binding] = &[
 pub const RELAX: &[Binding] = &[
     b(0, "P", U),
     b(1, "S", U),
+    b(2, "fps", U),
     b(3, "tiles", RO),
     b(4, "cells", RW),
+    b(5, "wrenches", RO),
     b(6, "nbr", RO),
     b(7, "cell_tex", T),
 ];

@@ -43,6 +43,8 @@ struct Pipelines {
     commit: Pipe,
     deposit: Pipe,
     relax: Pipe,
+    /// `relax` built with DEPOSIT = true (a step's first sweep), on `relax`'s layout.
+    relax_deposit: Pipe,
     pool: Pipe,
     render: Pipe,
 }
@@ -178,6 +180,7 @@ pub fn feature_switches() -> Vec<&'static str> {
     let mut v: Vec<&'static str> = Features::ALL.constants().iter().map(|c| c.0).collect();
     v.push("FUSED");
     v.push("SINGLE");
+    v.push("DEPOSIT");
     v
 }
 
@@ -338,7 +341,7 @@ pub struct GpuKernels {
     /// Soil flow: the relaxation's neighbour table and the flow kernels' bind groups.
     nbr: wgpu::Buffer,
     nbr_cap: usize,
-    flow_bind: Option<[wgpu::BindGroup; 2]>,
+    flow_bind: Option<[wgpu::BindGroup; 3]>,
     render_bufs: Option<render::RenderBuffers>,
     /// The oblique view's pipelines, built on first use.
     view: Option<render::ViewState>,
@@ -511,6 +514,14 @@ impl GpuKernels {
             commit: pipe("commit", "commit"),
             deposit: pipe("flow", "deposit"),
             relax: pipe("flow", "relax"),
+            relax_deposit: build_pipe_with(
+                &device,
+                "flow",
+                "relax",
+                features,
+                &[("DEPOSIT", 1.0)],
+                bind::layout(&device, "relax", bind::RELAX),
+            ),
             pool: pipe("render", "pool"),
             render: pipe("render", "render"),
         };
@@ -1193,7 +1204,11 @@ impl Kernels for GpuKernels {
                 ),
             ];
             let group = |p: &Pipe| bind::group_of(d, &p.layout, p.bindings, &parts);
-            self.flow_bind = Some([group(&self.pipes.deposit), group(&self.pipes.relax)]);
+            self.flow_bind = Some([
+                group(&self.pipes.deposit),
+                group(&self.pipes.relax),
+                group(&self.pipes.relax_deposit),
+            ]);
         }
         let g = self.flow_bind.as_ref().expect("built above");
         let mut enc = self
@@ -1202,7 +1217,9 @@ impl Kernels for GpuKernels {
                 label: Some("soil flow"),
             });
         let (gx, gy) = Self::groups(i.tiles.len());
-        if deposit {
+        // The deposit rides on the first sweep (relax's DEPOSIT variant), or runs alone
+        // when there is no sweep.
+        if deposit && iterations == 0 {
             let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                 label: Some("soil flow deposit"),
                 timestamp_writes: None,
@@ -1213,14 +1230,19 @@ impl Kernels for GpuKernels {
         }
         // Each sweep reads the listed tiles as they stood before it (their copy in the
         // cell texture) and writes the cells in place.
-        for _ in 0..iterations {
+        for k in 0..iterations {
             self.copy_listed_cells(&mut enc);
             let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                 label: Some("soil flow relax"),
                 timestamp_writes: None,
             });
-            pass.set_pipeline(&self.pipes.relax.pipeline);
-            pass.set_bind_group(0, &g[1], &[]);
+            let (pipe, group) = if deposit && k == 0 {
+                (&self.pipes.relax_deposit, &g[2])
+            } else {
+                (&self.pipes.relax, &g[1])
+            };
+            pass.set_pipeline(&pipe.pipeline);
+            pass.set_bind_group(0, group, &[]);
             pass.dispatch_workgroups(gx, gy, 1);
         }
         self.queue.submit([enc.finish()]);
