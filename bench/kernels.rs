@@ -14,7 +14,10 @@
 //!   `scenes/xia2023_four_track.toml` at 2 cm and 1 cm (default 45, the scene's own;
 //!   0 skips them);
 //! - `RUTGRID_BENCH_SCENE_CELLS` — their cell sizes (default `0.02,0.01`);
-//! - `RUTGRID_BENCH_TERRAIN` — `0` skips the terrain-length cases.
+//! - `RUTGRID_BENCH_TERRAIN` — `0` skips the terrain-length cases;
+//! - `RUTGRID_BENCH_BULLDOZING_S` — simulated seconds of the bulldozing case (default 45):
+//!   `scenes/xia2023_four_track_bulldozing.toml` and the plain scene at 2 cm on the adapter,
+//!   one after the other, and the ratio of their wall times (0 skips it).
 //!
 //! Backends: `gpu` (the adapter), `cpu_twin` (the CPU twin on one core, the yardstick the
 //! speedups divide by) and `cpu_twin_all_cores` (the twin's tiles over every core, as
@@ -290,8 +293,18 @@ fn terrain_cases(
 /// The Xia scene through `Simulation` and the `run` outputs (CSV, JSON, PNG), wall time
 /// including the outputs.
 fn scene_case(backend: &str, kernels: Box<dyn Kernels>, cell_m: f32, duration_s: f64) -> Value {
-    let path =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/xia2023_four_track.toml");
+    scene_case_of("xia2023_four_track", backend, kernels, cell_m, duration_s)
+}
+
+/// As [`scene_case`] for scene `scenes/{scene}.toml`.
+fn scene_case_of(
+    scene: &str,
+    backend: &str,
+    kernels: Box<dyn Kernels>,
+    cell_m: f32,
+    duration_s: f64,
+) -> Value {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("scenes/{scene}.toml"));
     let sets = vec![
         format!("terrain.cell_m={cell_m}"),
         format!("sim.duration_s={duration_s:?}"),
@@ -323,7 +336,7 @@ fn scene_case(backend: &str, kernels: Box<dyn Kernels>, cell_m: f32, duration_s:
         "case": "scene",
         "backend": backend,
         "adapter": sim.backend_info().name,
-        "scene": "xia2023_four_track",
+        "scene": scene,
         "cell_m": cell_m,
         "dt_s": p.clock.dt_s,
         "simulated_s": simulated,
@@ -369,6 +382,7 @@ fn main() {
     let scene_s = env_f64("RUTGRID_BENCH_SCENE_S", 45.0);
     let scene_cells = env_list("RUTGRID_BENCH_SCENE_CELLS", "0.02,0.01");
     let terrain = env_f64("RUTGRID_BENCH_TERRAIN", 1.0) != 0.0;
+    let bulldozing_s = env_f64("RUTGRID_BENCH_BULLDOZING_S", 45.0);
     let ctx = adapter::open(AdapterChoice::Auto).expect("adapter");
     let mut results = Vec::new();
     let mut speedups = Vec::new();
@@ -411,6 +425,26 @@ fn main() {
             );
         }
     }
+    // Bulldozing and soil flow against the plain scene: both whole, at 2 cm, on the adapter.
+    let mut bulldozing = Value::Null;
+    if bulldozing_s > 0.0 {
+        let plain = scene_case("gpu", gpu(&ctx), 0.02, bulldozing_s);
+        let b = scene_case_of(
+            "xia2023_four_track_bulldozing",
+            "gpu",
+            gpu(&ctx),
+            0.02,
+            bulldozing_s,
+        );
+        bulldozing = json!({
+            "simulated_s": bulldozing_s,
+            "plain_wall_s": plain["wall_s"],
+            "bulldozing_wall_s": b["wall_s"],
+            "bulldozing_over_plain_wall": b["wall_s"].as_f64().unwrap() / plain["wall_s"].as_f64().unwrap(),
+        });
+        emit(plain, &mut results);
+        emit(b, &mut results);
+    }
     let step_at = |len: f32, backend: &str| {
         results
             .iter()
@@ -438,6 +472,7 @@ fn main() {
             "gpu": step_at(1000.0, "gpu") / step_at(10.0, "gpu"),
             "cpu_twin": step_at(1000.0, "cpu_twin") / step_at(10.0, "cpu_twin"),
         },
+        "bulldozing_vs_plain_2cm": bulldozing,
         "bytes_per_stored_cell": std::mem::size_of::<Cell>(),
         "peak_resident_bytes": peak_rss(),
     });
@@ -491,6 +526,9 @@ fn table(s: &Value) -> String {
                 r["real_time_factor"].as_f64().unwrap()
             );
         }
+    }
+    if let Some(r) = s["bulldozing_vs_plain_2cm"]["bulldozing_over_plain_wall"].as_f64() {
+        t += &format!("\nbulldozing scene over the plain scene, wall time at 2 cm: {r:.2}×\n");
     }
     t += &format!(
         "\nbytes per stored cell: {}; peak resident memory: {:.1} MiB\n",

@@ -310,7 +310,12 @@ fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
         } else if (!best.e.engaged) {
             if (FLOW && S.flow_fraction > 0.0) {
                 // A cell of a footprint's deposit band: it counts toward the band's area.
-                let k = ring_footprint(x, y, mask);
+                var k: u32;
+                if (SINGLE) {
+                    k = select(MAX_FP, ka, in_band(group_fp, x, y));
+                } else {
+                    k = ring_footprint(x, y, mask);
+                }
                 if (k < MAX_FP) {
                     o[W_RING_AREA] = P.cell_m * P.cell_m;
                     own = k;

@@ -130,43 +130,47 @@ fn best_footprint(c: Cell, x: f32, y: f32, mask: u32) -> Best {
 }
 
 // Soil flow: the first footprint in `mask` whose deposit band holds the cell at (x, y),
-// or MAX_FP for none. The band is S.flow_band_m wide, ahead of the footprint's horizontal
-// extent and beside it (not behind it, where its rut is; all round while it stands still).
+// or MAX_FP for none (in_band). Every footprint is tested, in order, with the mask as a
+// condition: a footprint index read from the mask (a buffer) is a per-lane gather of each
+// of its fields on the software adapter, the loop counter a uniform read.
 fn ring_footprint(x: f32, y: f32, mask: u32) -> u32 {
-    var m = mask & ((1u << P.n_fp) - 1u);
-    while (m != 0u) {
-        let k = firstTrailingBit(m);
-        m = m & (m - 1u);
-        let fp = fps[k];
-        let dx = x - fp.cx;
-        let dy = y - fp.cy;
-        let d = dx * fp.cos_yaw + dy * fp.sin_yaw;
-        let sl = abs(-dx * fp.sin_yaw + dy * fp.cos_yaw);
-        let v_along = fp.vx * fp.cos_yaw + fp.vy * fp.sin_yaw;
-        var dir = 1.0;
-        if (v_along < 0.0) {
-            dir = -1.0;
-        }
-        let seg = fp.half_len * fp.cos_pitch;
-        var ahead = fp.r_front;
-        var behind = fp.r_rear;
-        if (dir < 0.0) {
-            ahead = fp.r_rear;
-            behind = fp.r_front;
-        }
-        let da = d * dir;
-        let front = seg + ahead;
-        var back = -(seg + behind);
-        if (abs(v_along) <= 1.0e-6) {
-            back = back - S.flow_band_m;
-        }
-        let inside = sl <= fp.half_width && da <= front && da >= -(seg + behind);
-        let near = sl <= fp.half_width + S.flow_band_m && da <= front + S.flow_band_m && da >= back;
-        if (near && !inside) {
-            return k;
-        }
+    var found = MAX_FP;
+    for (var k = 0u; k < P.n_fp; k++) {
+        let listed = ((mask >> k) & 1u) != 0u;
+        found = select(found, k, found >= MAX_FP && listed && in_band(fps[k], x, y));
     }
-    return MAX_FP;
+    return found;
+}
+
+// Whether the cell at (x, y) lies in footprint `fp`'s deposit band: S.flow_band_m wide,
+// ahead of the footprint's horizontal extent and beside it (not behind it, where its rut
+// is; all round while it stands still).
+fn in_band(fp: Footprint, x: f32, y: f32) -> bool {
+    let dx = x - fp.cx;
+    let dy = y - fp.cy;
+    let d = dx * fp.cos_yaw + dy * fp.sin_yaw;
+    let sl = abs(-dx * fp.sin_yaw + dy * fp.cos_yaw);
+    let v_along = fp.vx * fp.cos_yaw + fp.vy * fp.sin_yaw;
+    var dir = 1.0;
+    if (v_along < 0.0) {
+        dir = -1.0;
+    }
+    let seg = fp.half_len * fp.cos_pitch;
+    var ahead = fp.r_front;
+    var behind = fp.r_rear;
+    if (dir < 0.0) {
+        ahead = fp.r_rear;
+        behind = fp.r_front;
+    }
+    let da = d * dir;
+    let front = seg + ahead;
+    var back = -(seg + behind);
+    if (abs(v_along) <= 1.0e-6) {
+        back = back - S.flow_band_m;
+    }
+    let inside = sl <= fp.half_width && da <= front && da >= -(seg + behind);
+    let near = sl <= fp.half_width + S.flow_band_m && da <= front + S.flow_band_m && da >= back;
+    return near && !inside;
 }
 
 // Passive bulldozing: the first footprint in `mask` whose leading face the cell at (x, y)

@@ -23,9 +23,13 @@ use crate::wrench::{decode, Wrench, MAX_FP};
 /// Most cells one map pixel may pool (see [`SoilGrid::render`]).
 pub const MAX_CELLS_PER_PIXEL: u64 = 65_535;
 
-/// How far beyond a footprint's deposit band its berm may spread while the footprint is
-/// near [m]: the tiles within it are dispatched (and relaxed) with the footprint.
-pub const FLOW_REACH_M: f32 = 0.25;
+/// Sweeps of [`SoilGrid::relax_all`] between its checks for tiles that became stable.
+pub const RELAX_ROUND: u32 = 50;
+
+/// A tile whose loose soil moved less than this in every cell over a round of
+/// [`RELAX_ROUND`] sweeps has settled [m]: a micrometre, a ten-thousandth of the repose
+/// rise across a 1 cm cell.
+pub const RELAX_SETTLED_M: f32 = 1e-6;
 
 /// The relaxation's neighbour table for `tiles` (sorted by tile id, as [entry, slot]): two
 /// entries per tile, first the places in the kernels' copy of the listed tiles
@@ -182,31 +186,84 @@ impl SoilGrid {
         self.run(false, |k, i| k.flow(i, &nbr, true, iterations))
     }
 
-    /// Relax loose soil to the repose angle over every tile on the device (`iterations`
-    /// sweeps), e.g. once at the end of a run: the tiles the footprints left behind were only
-    /// relaxed while they were under way. Tiles moved to host memory keep their state.
+    /// Relax loose soil to the repose angle over the tiles on the device (at most
+    /// `iterations` sweeps), e.g. once at the end of a run: the tiles the footprints left
+    /// behind were only relaxed while they were under way. It sweeps the tiles that hold
+    /// loose soil and their neighbours (storing virgin ones the berm reaches), in rounds of
+    /// [`RELAX_ROUND`] sweeps; after each round a tile none of whose cells' loose soil moved
+    /// by more than [`RELAX_SETTLED_M`], with no neighbour that did, has settled and leaves
+    /// the list. Tiles moved to host memory keep their state.
     pub fn relax_all(&mut self, iterations: u32) -> Result<(), Error> {
         if !self.flow_on() || self.n_slots == 0 || iterations == 0 {
             return Ok(());
         }
-        let mut all: Vec<[u32; 2]> = (0..self.spec.n_tiles())
-            .filter_map(|t| self.slot(t).map(|s| [t, s]))
-            .collect();
-        all.sort_unstable();
-        let params = DispatchParams {
-            n_tiles: all.len() as u32,
-            ..self.params(0)
+        let g = self.spec;
+        let ntx = g.ntx();
+        let nty = g.n_tiles() / ntx;
+        let tc = TILE_CELLS as usize;
+        let neighbours = |t: u32| {
+            let (tx, ty) = (t % ntx, t / ntx);
+            [
+                (tx + 1 < ntx).then(|| t + 1),
+                (tx > 0).then(|| t.wrapping_sub(1)),
+                (ty + 1 < nty).then(|| t + ntx),
+                (ty > 0).then(|| t.wrapping_sub(ntx)),
+            ]
         };
-        let inputs = StepInputs {
-            contact_params: &params,
-            commit_params: &params,
-            soil: &self.soil,
-            fps: &[],
-            tiles: &all,
-            commit_tiles: &[],
-        };
-        let nbr = flow_neighbours(&self.spec, &all);
-        self.kernels.flow(&inputs, &nbr, false, iterations)
+        // Tiles holding loose soil, and their stored neighbours (which may receive some).
+        let resident = self.kernels.read_slots(self.n_slots)?;
+        let mut hot: std::collections::BTreeSet<u32> = std::collections::BTreeSet::new();
+        for t in 0..g.n_tiles() {
+            if let Some(s) = self.slot(t) {
+                let cells = &resident[s as usize * tc..(s as usize + 1) * tc];
+                if cells.iter().any(|c| c.zf != 0.0) {
+                    hot.insert(t);
+                }
+            }
+        }
+        let mut done = 0u32;
+        while !hot.is_empty() && done < iterations {
+            let mut list: std::collections::BTreeSet<u32> = hot.clone();
+            for &t in &hot {
+                list.extend(neighbours(t).into_iter().flatten());
+            }
+            // A berm may slump onto tiles no footprint reached: they are stored (virgin)
+            // as it reaches them.
+            let ids: Vec<u32> = list.into_iter().collect();
+            self.allocate(&ids)?;
+            let all: Vec<[u32; 2]> = ids
+                .into_iter()
+                .filter_map(|t| self.slot(t).map(|s| [t, s]))
+                .collect();
+            let before = self.kernels.read_tiles(&all.iter().map(|e| e[1]).collect::<Vec<_>>())?;
+            let n = RELAX_ROUND.min(iterations - done);
+            let params = DispatchParams {
+                n_tiles: all.len() as u32,
+                ..self.params(0)
+            };
+            let inputs = StepInputs {
+                contact_params: &params,
+                commit_params: &params,
+                soil: &self.soil,
+                fps: &[],
+                tiles: &all,
+                commit_tiles: &[],
+            };
+            let nbr = flow_neighbours(&self.spec, &all);
+            self.kernels.flow(&inputs, &nbr, false, n)?;
+            done += n;
+            let after = self.kernels.read_tiles(&all.iter().map(|e| e[1]).collect::<Vec<_>>())?;
+            hot = all
+                .iter()
+                .enumerate()
+                .filter(|(i, _)| {
+                    let (b, a) = (&before[i * tc..(i + 1) * tc], &after[i * tc..(i + 1) * tc]);
+                    b.iter().zip(a).any(|(b, a)| (a.zf - b.zf).abs() > RELAX_SETTLED_M)
+                })
+                .map(|(_, e)| e[0])
+                .collect();
+        }
+        Ok(())
     }
 
     /// Hold at most `tiles` tiles on the device (at least the footprints' reach must fit):
@@ -365,19 +422,21 @@ impl SoilGrid {
         }
         self.fps = fps.to_vec();
         self.dt_s = dt_s;
-        // With soil flow the tiles must also hold each footprint's deposit band and the
-        // reach of the berm's relaxation.
         // Passive bulldozing: also the strip ahead of each face that carries its force.
         let strip = if self.soil.bulldozing == crate::soil::BULLDOZING_PASSIVE {
             crate::cpu::cell::PASSIVE_STRIP_CELLS * self.spec.cell_m
         } else {
             0.0
         };
-        let margin = if self.flow_on() {
-            2.0 * self.spec.cell_m + (self.soil.flow_band_m + FLOW_REACH_M).max(strip)
+        // With soil flow, also the deposit band: the relaxation sweeps these tiles too, so
+        // a berm spreads within them while the footprint is near, and over every tile when
+        // the run ends (relax_all).
+        let band = if self.flow_on() {
+            self.soil.flow_band_m
         } else {
-            2.0 * self.spec.cell_m + strip
+            0.0
         };
+        let margin = 2.0 * self.spec.cell_m + band.max(strip);
         let mut pairs: Vec<(u32, u32)> = Vec::new();
         let mut ids = Vec::new();
         for (k, fp) in fps.iter().enumerate() {

@@ -5,7 +5,7 @@ use glam::Vec3;
 use super::cell::eval_cell;
 use super::cell::{committed, passive_face, release_changes, released, Eval, Face, MIN_NZ};
 use super::step::{
-    best_footprint, face_footprint, footprint_reach, ring_footprint, row_span, span_columns,
+    best_footprint, face_footprint, footprint_reach, in_band, ring_footprint, row_span, span_columns,
     store_cell, store_committed, Best, FaceOf,
 };
 use crate::footprint::Footprint;
@@ -284,7 +284,12 @@ fn contact_tile(
                 own = best.k;
             } else if !best.e.engaged {
                 if s.flow_fraction > 0.0 {
-                    let k = ring_footprint(p, s, fps, x, y, mask);
+                    // As the kernel: the SINGLE pipeline tests its footprint directly.
+                    let k = match single {
+                        Some(k) if in_band(s, &fps[k], x, y) => k,
+                        Some(_) => MAX_FP,
+                        None => ring_footprint(p, s, fps, x, y, mask),
+                    };
                     if k < MAX_FP {
                         o[W_RING_AREA] = p.cell_m * p.cell_m;
                         own = k;

@@ -134,7 +134,7 @@ pub fn best_footprint(
 }
 
 /// Twin of `ring_footprint` in step.wgsl: the first footprint in `mask` whose deposit band
-/// holds the cell at (x, y), or `MAX_FP` for none.
+/// holds the cell at (x, y) ([`in_band`]), or `MAX_FP` for none.
 pub fn ring_footprint(
     p: &DispatchParams,
     s: &SoilGpu,
@@ -143,36 +143,40 @@ pub fn ring_footprint(
     y: f32,
     mask: u32,
 ) -> usize {
-    let mut m = mask & ((1u32 << p.n_fp) - 1);
-    while m != 0 {
-        let k = m.trailing_zeros() as usize;
-        m &= m - 1;
-        let fp = &fps[k];
-        let dx = x - fp.cx;
-        let dy = y - fp.cy;
-        let d = dx * fp.cos_yaw + dy * fp.sin_yaw;
-        let sl = (-dx * fp.sin_yaw + dy * fp.cos_yaw).abs();
-        let v_along = fp.vx * fp.cos_yaw + fp.vy * fp.sin_yaw;
-        let dir = if v_along < 0.0 { -1.0f32 } else { 1.0 };
-        let seg = fp.half_len * fp.cos_pitch;
-        let (ahead, behind) = if dir < 0.0 {
-            (fp.r_rear, fp.r_front)
-        } else {
-            (fp.r_front, fp.r_rear)
-        };
-        let da = d * dir;
-        let front = seg + ahead;
-        let mut back = -(seg + behind);
-        if v_along.abs() <= 1.0e-6 {
-            back -= s.flow_band_m;
-        }
-        let inside = sl <= fp.half_width && da <= front && da >= -(seg + behind);
-        let near = sl <= fp.half_width + s.flow_band_m && da <= front + s.flow_band_m && da >= back;
-        if near && !inside {
-            return k;
+    let mut found = MAX_FP;
+    for (k, fp) in fps.iter().enumerate().take(p.n_fp as usize) {
+        let listed = (mask >> k) & 1 != 0;
+        if found >= MAX_FP && listed && in_band(s, fp, x, y) {
+            found = k;
         }
     }
-    MAX_FP
+    found
+}
+
+/// Twin of `in_band` in step.wgsl: whether the cell at (x, y) lies in footprint `fp`'s
+/// deposit band (ahead and beside, not behind; all round at rest).
+pub fn in_band(s: &SoilGpu, fp: &Footprint, x: f32, y: f32) -> bool {
+    let dx = x - fp.cx;
+    let dy = y - fp.cy;
+    let d = dx * fp.cos_yaw + dy * fp.sin_yaw;
+    let sl = (-dx * fp.sin_yaw + dy * fp.cos_yaw).abs();
+    let v_along = fp.vx * fp.cos_yaw + fp.vy * fp.sin_yaw;
+    let dir = if v_along < 0.0 { -1.0f32 } else { 1.0 };
+    let seg = fp.half_len * fp.cos_pitch;
+    let (ahead, behind) = if dir < 0.0 {
+        (fp.r_rear, fp.r_front)
+    } else {
+        (fp.r_front, fp.r_rear)
+    };
+    let da = d * dir;
+    let front = seg + ahead;
+    let mut back = -(seg + behind);
+    if v_along.abs() <= 1.0e-6 {
+        back -= s.flow_band_m;
+    }
+    let inside = sl <= fp.half_width && da <= front && da >= -(seg + behind);
+    let near = sl <= fp.half_width + s.flow_band_m && da <= front + s.flow_band_m && da >= back;
+    near && !inside
 }
 
 /// Twin of `struct FaceOf` in step.wgsl.
