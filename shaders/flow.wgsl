@@ -1,4 +1,4 @@
-// flow.wgsl — soil flow (SPEC §3.4): the share `flow_fraction` of the volume each footprint
+// flow.wgsl — soil flow (docs/physics.md, "Soil flow"): the share `flow_fraction` of the volume each footprint
 // pushed below the compression front this step is deposited as loose soil on its deposit
 // band (`deposit`), then loose soil slides down every slope steeper than the repose angle
 // (`relax`: each cell's exchange with its four neighbours, computed from a copy of the old

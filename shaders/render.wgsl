@@ -81,7 +81,7 @@ fn pool(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
 }
 
-// Berms (soil above the original surface, SPEC §3.4) in their own hue, so they never read
+// Berms (soil above the original surface, docs/physics.md) in their own hue, so they never read
 // as undisturbed ground or as a rut: from a third of the way from the colormap's low end
 // to full berm colour at the tallest berm.
 const BERM_RGB: vec3<f32> = vec3<f32>(214.0, 122.0, 38.0);

@@ -101,7 +101,7 @@ pub struct SoilGrid {
     flow: FlowTotals,
 }
 
-/// Soil volume bookkeeping of the flow model (SPEC §3.4), accumulated in f64 from the
+/// Soil volume bookkeeping of the flow model (docs/physics.md, Soil flow), accumulated in f64 from the
 /// per-step reductions of committed steps.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
 pub struct FlowTotals {

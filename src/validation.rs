@@ -580,7 +580,7 @@ fn thrust(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Result<Pan
     Ok(panel)
 }
 
-/// SPEC §3.4: a flat, level rig with vertical ends, buried zB = 6 cm in Xia's clay, feels
+/// docs/physics.md, Bulldozing: a flat, level rig with vertical ends, buried zB = 6 cm in Xia's clay, feels
 /// the Rankine passive force on its leading face.
 fn passive_wall(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Result<(), Error> {
     let (kc, kphi, n, z_b, b) = (810.0f64, 38800.0f64, 0.48f64, 0.06f64, 0.4f64);
@@ -620,7 +620,7 @@ fn passive_wall(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Resu
             "passive force on a vertical wall buried {:.3} m, Xia clay ({cell} m grid)",
             zb
         ),
-        reference: "Rankine Rb = b·[0.67·c·zB·Kc + 0.5·zB²·γs·Kγ] (SPEC §3.4)".into(),
+        reference: "Rankine Rb = b·[0.67·c·zB·Kc + 0.5·zB²·γs·Kγ] (docs/physics.md, Bulldozing)".into(),
         expected: estimators::bulldozing(b, c, e.phi, e.gamma_n_m3, e.nc, e.ngamma, zb),
         value: got,
         unit: "N",
@@ -630,7 +630,7 @@ fn passive_wall(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Resu
     Ok(())
 }
 
-/// SPEC §3.4 soil flow over a short Xia run with bulldozing: the loose soil the grid holds
+/// Soil flow (docs/physics.md) over a short Xia run with bulldozing: the loose soil the grid holds
 /// equals the volume the flow deposited, which is `flow_fraction` of what the tracks pushed
 /// below their compression fronts.
 fn flow_volume(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Result<(), Error> {
@@ -658,7 +658,7 @@ fn flow_volume(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Resul
     let loose: f64 = sim.cells()?.iter().map(|c| c.zf as f64).sum::<f64>() * h * h;
     rows.push(Row {
         quantity: "loose soil on the grid after a Xia run with bulldozing and flow".into(),
-        reference: "the volume deposited by the flow (SPEC §3.4, volume balance)".into(),
+        reference: "the volume deposited by the flow (docs/physics.md, Soil flow: volume balance)".into(),
         expected: v.deposited_m3,
         value: loose,
         unit: "m³",

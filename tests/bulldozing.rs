@@ -1,4 +1,4 @@
-//! Bulldozing and soil flow on the grid (SPEC §3.4) and the rut-aware estimators (SPEC §6)
+//! Bulldozing and soil flow on the grid (docs/physics.md, "Bulldozing and soil flow") and the rut-aware estimators (SPEC §6)
 //! on the GPU path (software adapter in CI).
 
 mod common;
@@ -38,7 +38,7 @@ fn wall_rig(cell: f32, soil: &[&str], kc: f64, kphi: f64, n: f64, z_b: f64) -> r
     scene_with("lete_sand_track.toml", &sets)
 }
 
-/// SPEC §3.4: a vertical wall of width b at buried depth zB moving through level soil feels
+/// docs/physics.md, Bulldozing: a vertical wall of width b at buried depth zB moving through level soil feels
 /// Rb = b·[0.67·c·zB·Kc + 0.5·zB²·γs·Kγ]. Tolerance 2 % (issue). The cells around the wall
 /// share its whole buried face with hat weights that sum to one wherever the wall stands,
 /// lateral edge cells carry their covered width: on an aligned grid the sum is exact to

@@ -253,12 +253,11 @@ impl Kernels for Corrupt {
     fn flow(
         &mut self,
         i: &StepInputs,
-        table: &[u32],
-        changed: bool,
+        nbr: &[[u32; 4]],
         deposit: bool,
         iterations: u32,
     ) -> Result<(), Error> {
-        self.inner.flow(i, table, changed, deposit, iterations)
+        self.inner.flow(i, nbr, deposit, iterations)
     }
     fn render(
         &mut self,

@@ -135,14 +135,16 @@ pub enum SlipSinkage {
     Baek,
 }
 
-/// `soil.bulldozing`: what the soil ahead of a sunken track does (SPEC §3.4).
+/// `soil.bulldozing`: what the soil ahead of a sunken track does (docs/physics.md,
+/// "Bulldozing and soil flow").
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Bulldozing {
     /// Compression only.
     #[default]
     None,
-    /// Rankine passive earth pressure on every buried leading face.
+    /// Rankine passive earth pressure on buried face area no pressure–sinkage law loads (a
+    /// flat end, a profiled face above its wheel centre, heaps ahead).
     Passive,
 }
 

@@ -24,7 +24,8 @@ pub const SLIP_REECE: u32 = 1;
 pub const SLIP_BAEK: u32 = 2;
 /// No bulldozing on the grid: compression only.
 pub const BULLDOZING_NONE: u32 = 0;
-/// Rankine passive earth pressure on buried leading faces (SPEC §3.4).
+/// Rankine passive earth pressure on buried face area no pressure–sinkage law loads
+/// (docs/physics.md, "Bulldozing and soil flow").
 pub const BULLDOZING_PASSIVE: u32 = 1;
 
 /// Soil parameters in SI units (uniform buffer, 144 bytes).
