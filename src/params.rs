@@ -34,7 +34,8 @@ pub mod defaults {
     pub const FLOW_BAND_CELLS: f32 = 3.0;
     /// `soil.flow_iterations`: repose relaxation sweeps per step.
     pub const FLOW_ITERATIONS: u32 = 4;
-    /// Relaxation sweeps over every stored tile when a run with soil flow ends.
+    /// Most relaxation sweeps over the tiles whose loose soil still moves when a run with
+    /// soil flow ends (`SoilGrid::relax_all`).
     pub const FINAL_RELAX_ITERATIONS: u32 = 1000;
     /// `terrain.heightmap_scale_m`: height of pixel value 65535 [m].
     pub const HEIGHTMAP_SCALE_M: f32 = 1.0;

@@ -80,7 +80,8 @@ fn passive_on_track(p: &Params, kernels: KernelSource, cell: f32, z: f32, hb: f3
         }
         grid.upload_cells(&cells)?;
     }
-    Ok(-(grid.evaluate(&[fp], 1e-3)?[0].passive_along as f64))
+    // + 0.0: a zero force reads 0, not −0.
+    Ok(-(grid.evaluate(&[fp], 1e-3)?[0].passive_along as f64) + 0.0)
 }
 
 /// The passive rows on the Xia track: none while the idler centre stands above the surface,
