@@ -94,8 +94,6 @@ pub struct SoilGrid {
     leaving_tiles: Vec<[u32; 2]>,
     last_committed: Vec<u32>,
     step: u32,
-    /// The slot table changed since the kernels last received it.
-    table_changed: bool,
     /// Wrenches of the last evaluation (what a commit commits).
     last_wrenches: Vec<Wrench>,
     flow: FlowTotals,
@@ -148,7 +146,6 @@ impl SoilGrid {
             leaving_tiles: Vec::new(),
             last_committed: Vec::new(),
             step: 0,
-            table_changed: true,
             last_wrenches: Vec::new(),
             flow: FlowTotals::default(),
         })
@@ -317,7 +314,6 @@ impl SoilGrid {
             slots.push(s);
         }
         self.kernels.reserve_slots(self.n_slots)?;
-        self.table_changed = true;
         self.kernels.write_tiles(&slots, &cells)
     }
 
@@ -352,7 +348,6 @@ impl SoilGrid {
         // Highest first, so that `pop` hands out the lowest slot.
         self.free.extend(slots.iter().rev());
         self.free.sort_unstable_by(|a, b| b.cmp(a));
-        self.table_changed = true;
         Ok(())
     }
 
@@ -609,7 +604,6 @@ impl SoilGrid {
         self.n_slots = slots.len();
         self.kernels.reserve_slots(self.n_slots)?;
         self.kernels.write_tiles(&slots, &up)?;
-        self.table_changed = true;
         Ok(())
     }
 
@@ -762,7 +756,6 @@ impl SoilGrid {
         self.commit_tiles.clear();
         self.leaving_tiles.clear();
         self.step = 0;
-        self.table_changed = true;
         self.flow = FlowTotals::default();
     }
 
