@@ -15,7 +15,6 @@
 // held by it; cells of tiles outside the dispatch take no part.
 // Bindings 0–4 are declared in step.wgsl.
 
-@group(0) @binding(5) var<storage, read> wrenches: array<f32>;
 // Two vec4s per listed tile t (src/soil_grid.rs `flow_neighbours`): nbr[2t] the places in
 // cell_tex of the listed tiles to its right, left, up and down (+x, −x, +y, −y; NO_SLOT
 // where none is listed), nbr[2t + 1].x its own place.
@@ -72,14 +71,21 @@ fn deposit(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
 }
 
 // The loose soil [m] this step's flow deposits on the cell at (x, y) of a tile with
-// footprint mask `mask`: its deposit band's share flow_fraction · volume / band area, or 0
-// off every band (branch-free: the wrench slots are read at a valid index either way).
+// footprint mask `mask`: the deposit of the first footprint whose band holds it (its
+// `deposit_m`, flow_fraction · volume / band area, set by the host from this step's
+// reduction), or 0 off every band. Every footprint is tested with the mask as a condition,
+// so its fields are uniform reads (a footprint index from the mask would be a per-lane
+// gather on the software adapter, a wrench slot a per-lane storage load).
 fn deposit_share(x: f32, y: f32, mask: u32) -> f32 {
-    let k = ring_footprint(x, y, mask);
-    let kk = min(k, MAX_FP - 1u);
-    let area = wrenches[kk * NCOMP + W_RING_AREA];
-    let vol = wrenches[kk * NCOMP + W_DISPLACED];
-    return select(0.0, S.flow_fraction * vol / area, k < MAX_FP && area > 0.0 && vol > 0.0);
+    var share = 0.0;
+    var found = false;
+    for (var k = 0u; k < P.n_fp; k++) {
+        let fp = fps[k];
+        let hit = !found && ((mask >> k) & 1u) != 0u && in_band(fp, x, y);
+        share = select(share, fp.deposit_m, hit);
+        found = found || hit;
+    }
+    return share;
 }
 
 // Add `d` [m] of loose soil to cell `i`: its loose soil, and its surface as `released`

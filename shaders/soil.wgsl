@@ -214,8 +214,8 @@ struct Footprint {
     trap_len: f32,      // length of each raised end of a trapezoid lower run [m]; 0 = straight
     trap_rise: f32,     // rise of the lower run at its ends [m]
     passive_gain: f32,  // tanh(along-track speed / 0.01 m/s), 0 while settling (passive_face)
-    pad1: f32,          // 128 bytes: a uniform array's stride is a multiple of 16
-    pad2: f32,
+    deposit_m: f32,     // soil flow: this step's deposit on its band cells [m] (flow.wgsl deposit_share)
+    pad2: f32,          // 128 bytes: a uniform array's stride is a multiple of 16
 }
 
 // Result of evaluating one cell against one footprint.

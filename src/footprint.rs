@@ -78,9 +78,11 @@ pub struct Footprint {
     /// of the centre's along-track speed, set by [`Footprint::new`]; its sign picks the
     /// leading face, and a settling vehicle sets it to 0 (no bulldozing while it settles).
     pub passive_gain: f32,
+    /// Soil flow: this step's deposit on the band cells [m], flow_fraction · displaced
+    /// volume / band area from the step's reduction (set by the grid before its flow
+    /// kernels; 0 otherwise).
+    pub deposit_m: f32,
     /// Padding (the struct is 128 bytes: a uniform array's stride is a multiple of 16).
-    pub pad1: f32,
-    /// Padding.
     pub pad2: f32,
 }
 
@@ -185,7 +187,7 @@ impl Footprint {
             passive_gain: ((pose.velocity.x * pose.yaw.cos() + pose.velocity.y * pose.yaw.sin())
                 / PASSIVE_V_REG_MPS)
                 .tanh(),
-            pad1: 0.0,
+            deposit_m: 0.0,
             pad2: 0.0,
         }
     }

@@ -178,6 +178,14 @@ impl SoilGrid {
             self.flow.deposited_m3 += dep;
             self.flow.compacted_m3 += v - dep;
         }
+        // Each footprint's deposit on its band cells, as the kernels lay it.
+        for (fp, x) in self.fps.iter_mut().zip(w) {
+            fp.deposit_m = if x.ring_area > 0.0 && x.displaced > 0.0 {
+                self.soil.flow_fraction * x.displaced / x.ring_area
+            } else {
+                0.0
+            };
+        }
         let iterations = self.soil.flow_iterations;
         let nbr = flow_neighbours(&self.spec, &self.tiles);
         self.run(false, |k, i| k.flow(i, &nbr, true, iterations))

@@ -142,7 +142,7 @@ fn pod_structs_match_their_wgsl_twins() {
             "Footprint",
             layout!(Footprint: cx, cy, cz, cos_yaw, sin_yaw, cos_pitch, sin_pitch, tan_roll, half_len, half_width,
                 r_front, r_rear, bekker_b, hyd_diam, v_belt, slip, vx, vy, vz, wx, wy, wz, grouser_h,
-                shear_width_factor, grouser_pitch, grouser_t, belt_phase, trap_len, trap_rise, passive_gain, pad1, pad2),
+                shear_width_factor, grouser_pitch, grouser_t, belt_phase, trap_len, trap_rise, passive_gain, deposit_m, pad2),
         ),
         (&contact, "ContactGroups", layout!(ContactGroups: first)),
         (

@@ -3,12 +3,11 @@
 //! applied in place).
 
 use super::cell::loose_surface;
-use super::step::ring_footprint;
+use super::step::in_band;
 use crate::footprint::Footprint;
 use crate::grid::tiles::{entry_mask, entry_tile, texture_places, NO_SLOT, TILE_ID_MASK};
 use crate::grid::{Cell, DispatchParams, F_IN_CONTACT, TILE, TILE_CELLS};
 use crate::soil::SoilGpu;
-use crate::wrench::{MAX_FP, NCOMP, W_DISPLACED, W_RING_AREA};
 
 /// Twin of the `deposit` kernel.
 pub fn deposit(
@@ -17,7 +16,6 @@ pub fn deposit(
     fps: &[Footprint],
     tiles: &[[u32; 2]],
     cells: &mut [Cell],
-    wrenches: &[f32],
 ) {
     for &[entry, slot] in tiles.iter().take(p.n_tiles as usize) {
         let tile = entry_tile(entry);
@@ -36,7 +34,7 @@ pub fn deposit(
                 }
                 let x = p.x0 + (ix as f32 + 0.5) * p.cell_m;
                 let y = p.y0 + (iy as f32 + 0.5) * p.cell_m;
-                let add = deposit_share(p, s, fps, wrenches, x, y, mask);
+                let add = deposit_share(p, s, fps, x, y, mask);
                 if add == 0.0 {
                     continue;
                 }
@@ -47,25 +45,19 @@ pub fn deposit(
 }
 
 /// Twin of `deposit_share`: the loose soil [m] this step's flow deposits on the cell at
-/// (x, y) of a tile with footprint mask `mask` (0 off every band).
-pub fn deposit_share(
-    p: &DispatchParams,
-    s: &SoilGpu,
-    fps: &[Footprint],
-    wrenches: &[f32],
-    x: f32,
-    y: f32,
-    mask: u32,
-) -> f32 {
-    let k = ring_footprint(p, s, fps, x, y, mask);
-    let kk = k.min(MAX_FP - 1);
-    let area = wrenches[kk * NCOMP + W_RING_AREA];
-    let vol = wrenches[kk * NCOMP + W_DISPLACED];
-    if k < MAX_FP && area > 0.0 && vol > 0.0 {
-        s.flow_fraction * vol / area
-    } else {
-        0.0
+/// (x, y) of a tile with footprint mask `mask` (the first band footprint's `deposit_m`, 0
+/// off every band).
+pub fn deposit_share(p: &DispatchParams, s: &SoilGpu, fps: &[Footprint], x: f32, y: f32, mask: u32) -> f32 {
+    let mut share = 0.0f32;
+    let mut found = false;
+    for (k, fp) in fps.iter().enumerate().take(p.n_fp as usize) {
+        let hit = !found && (mask >> k) & 1 != 0 && in_band(s, fp, x, y);
+        if hit {
+            share = fp.deposit_m;
+        }
+        found = found || hit;
     }
+    share
 }
 
 /// Twin of `struct Loose`: what the relaxation reads of a cell.
@@ -204,7 +196,6 @@ pub fn relax(
     p: &DispatchParams,
     s: &SoilGpu,
     fps: &[Footprint],
-    wrenches: &[f32],
     deposit: bool,
     tiles: &[[u32; 2]],
     nbr: &[[u32; 4]],
@@ -256,7 +247,7 @@ pub fn relax(
                     let x = p.x0 + (ix as f32 + 0.5) * p.cell_m;
                     let y = p.y0 + (iy as f32 + 0.5) * p.cell_m;
                     net += if live {
-                        deposit_share(p, s, fps, wrenches, x, y, mask)
+                        deposit_share(p, s, fps, x, y, mask)
                     } else {
                         0.0
                     };

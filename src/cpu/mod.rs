@@ -118,7 +118,7 @@ impl Kernels for CpuKernels {
         // As the GPU: the deposit rides on the first sweep (relax's DEPOSIT variant), or
         // runs alone when there is no sweep.
         if deposit && iterations == 0 {
-            flow::deposit(p, i.soil, i.fps, i.tiles, &mut self.cells, &self.wrenches);
+            flow::deposit(p, i.soil, i.fps, i.tiles, &mut self.cells);
         }
         for k in 0..iterations {
             let tex = flow::copy_listed_cells(i.tiles, &self.cells);
@@ -127,7 +127,6 @@ impl Kernels for CpuKernels {
                 p,
                 i.soil,
                 i.fps,
-                &self.wrenches,
                 dep,
                 i.tiles,
                 nbr,

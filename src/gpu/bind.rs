@@ -73,7 +73,6 @@ pub const DEPOSIT: &[Binding] = &[
     b(2, "fps", U),
     b(3, "tiles", RO),
     b(4, "cells", RW),
-    b(5, "wrenches", RO),
 ];
 /// `relax` in flow.wgsl.
 pub const RELAX: &[Binding] = &[
@@ -82,7 +81,6 @@ pub const RELAX: &[Binding] = &[
     b(2, "fps", U),
     b(3, "tiles", RO),
     b(4, "cells", RW),
-    b(5, "wrenches", RO),
     b(6, "nbr", RO),
     b(7, "cell_tex", T),
 ];

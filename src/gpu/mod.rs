@@ -1196,7 +1196,6 @@ impl Kernels for GpuKernels {
                 fps,
                 tiles,
                 ("cells", self.cells.as_entire_binding()),
-                ("wrenches", self.wrenches.as_entire_binding()),
                 ("nbr", self.nbr.as_entire_binding()),
                 (
                     "cell_tex",
