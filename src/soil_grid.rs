@@ -7,14 +7,16 @@
 //! displacement grows (0 for a static press), and a commit commits exactly the footprints
 //! and time step last evaluated.
 
-use std::collections::{BTreeMap, HashMap};
+use std::collections::{BTreeMap, BTreeSet, HashMap};
 
 use crate::error::Error;
 use crate::footprint::Footprint;
 use crate::grid::tiles::{
     entry_mask, entry_tile, merge_entries, texture_places, NO_SLOT, TILE_ID_MASK,
 };
-use crate::grid::{Cell, DispatchParams, GridSpec, InitialSurface, TILE, TILE_CELLS};
+use crate::grid::{
+    Cell, DispatchParams, GridSpec, InitialSurface, F_IN_CONTACT, TILE, TILE_CELLS,
+};
 use crate::kernels::{BackendInfo, Kernels, StepInputs};
 use crate::render::{MapRequest, RenderedMap, MAX_MAP_SIDE};
 use crate::soil::SoilGpu;
@@ -26,10 +28,88 @@ pub const MAX_CELLS_PER_PIXEL: u64 = 65_535;
 /// Sweeps of [`SoilGrid::relax_all`] between its checks for tiles that became stable.
 pub const RELAX_ROUND: u32 = 50;
 
-/// A tile whose loose soil moved less than this in every cell over a round of
-/// [`RELAX_ROUND`] sweeps has settled [m]: a micrometre, a ten-thousandth of the repose
-/// rise across a 1 cm cell.
-pub const RELAX_SETTLED_M: f32 = 1e-6;
+/// [`SoilGrid::relax_all`] keeps sweeping a tile while some loose soil in it stands steeper
+/// than the repose slope by more than this share of the repose rise across a cell (as far
+/// as the loose soil reaches: a cohesive rut wall below it stands).
+pub const RELAX_STEEP: f32 = 0.005;
+
+/// The tiles of `candidates` where loose soil stands steeper than the repose slope by more
+/// than [`RELAX_STEEP`] of the repose rise against an out-of-contact 4-neighbour; `cells`
+/// holds the cells of every tile that may be asked for (256 a tile).
+fn steep_tiles(
+    g: &GridSpec,
+    s: &SoilGpu,
+    candidates: &BTreeSet<u32>,
+    cells: &HashMap<u32, Vec<Cell>>,
+) -> BTreeSet<u32> {
+    let rise = g.cell_m * s.tan_repose;
+    let cell = |ix: i64, iy: i64| -> Option<&Cell> {
+        if ix < 0 || iy < 0 || ix >= g.nx as i64 || iy >= g.ny as i64 {
+            return None;
+        }
+        let (ix, iy) = (ix as u32, iy as u32);
+        let t = (iy / TILE) * g.ntx() + ix / TILE;
+        cells
+            .get(&t)
+            .map(|c| &c[((iy % TILE) * TILE + ix % TILE) as usize])
+    };
+    let mut out = BTreeSet::new();
+    for &t in candidates {
+        let (x0, y0) = ((t % g.ntx()) * TILE, (t / g.ntx()) * TILE);
+        'cells: for ly in 0..TILE {
+            for lx in 0..TILE {
+                let (ix, iy) = ((x0 + lx) as i64, (y0 + ly) as i64);
+                let Some(c) = cell(ix, iy) else { continue };
+                if c.zf <= 0.0 || c.flags & F_IN_CONTACT != 0 {
+                    continue;
+                }
+                for (dx, dy) in [(1, 0), (-1, 0), (0, 1), (0, -1)] {
+                    if let Some(n) = cell(ix + dx, iy + dy) {
+                        let excess = (c.surf - n.surf - rise).min(c.zf);
+                        if n.flags & F_IN_CONTACT == 0 && excess > RELAX_STEEP * rise {
+                            out.insert(t);
+                            break 'cells;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The tiles to the right, left, up and down of tile `t` (+x, −x, +y, −y), `None` off the
+/// grid.
+fn tile_neighbours(g: &GridSpec, t: u32) -> [Option<u32>; 4] {
+    let ntx = g.ntx();
+    let nty = g.n_tiles() / ntx;
+    let (tx, ty) = (t % ntx, t / ntx);
+    [
+        (tx + 1 < ntx).then(|| t + 1),
+        (tx > 0).then(|| t.wrapping_sub(1)),
+        (ty + 1 < nty).then(|| t + ntx),
+        (ty > 0).then(|| t.wrapping_sub(ntx)),
+    ]
+}
+
+/// Add to `known` the cells of every 4-neighbour tile of `ids` it lacks: from host memory
+/// (`host`) where the tile was moved there, else virgin on `surface`.
+fn beside(
+    g: &GridSpec,
+    surface: &InitialSurface,
+    host: &BTreeMap<u32, Vec<Cell>>,
+    known: &mut HashMap<u32, Vec<Cell>>,
+    ids: &BTreeSet<u32>,
+) {
+    for &t in ids {
+        for n in tile_neighbours(g, t).into_iter().flatten() {
+            known.entry(n).or_insert_with(|| match host.get(&n) {
+                Some(c) => c.clone(),
+                None => g.virgin_tile(n, surface),
+            });
+        }
+    }
+}
 
 /// The relaxation's neighbour table for `tiles` (sorted by tile id, as [entry, slot]): two
 /// entries per tile, first the places in the kernels' copy of the listed tiles
@@ -37,8 +117,6 @@ pub const RELAX_SETTLED_M: f32 = 1e-6;
 /// [`NO_SLOT`] where that tile is not listed or off the grid), then its own place (first
 /// element). Soil moves only between listed tiles, so what one cell loses another gains.
 pub fn flow_neighbours(spec: &GridSpec, tiles: &[[u32; 2]]) -> Vec<[u32; 4]> {
-    let ntx = spec.ntx();
-    let nty = spec.n_tiles() / ntx;
     let (place, _) = texture_places(tiles);
     let place_of = |t: Option<u32>| -> u32 {
         t.and_then(|t| {
@@ -51,14 +129,7 @@ pub fn flow_neighbours(spec: &GridSpec, tiles: &[[u32; 2]]) -> Vec<[u32; 4]> {
     };
     let mut out = Vec::with_capacity(2 * tiles.len());
     for (i, e) in tiles.iter().enumerate() {
-        let t = entry_tile(e[0]);
-        let (tx, ty) = (t % ntx, t / ntx);
-        out.push([
-            place_of((tx + 1 < ntx).then(|| t + 1)),
-            place_of((tx > 0).then(|| t - 1)),
-            place_of((ty + 1 < nty).then(|| t + ntx)),
-            place_of((ty > 0).then(|| t - ntx)),
-        ]);
+        out.push(tile_neighbours(spec, entry_tile(e[0])).map(place_of));
         out.push([place[i], 0, 0, 0]);
     }
     out
@@ -195,52 +266,44 @@ impl SoilGrid {
     /// `iterations` sweeps), e.g. once at the end of a run: the tiles the footprints left
     /// behind were only relaxed while they were under way. It sweeps the tiles that hold
     /// loose soil and their neighbours (storing virgin ones the berm reaches), in rounds of
-    /// [`RELAX_ROUND`] sweeps; after each round a tile none of whose cells' loose soil moved
-    /// by more than [`RELAX_SETTLED_M`], with no neighbour that did, has settled and leaves
-    /// the list. Tiles moved to host memory keep their state.
+    /// [`RELAX_ROUND`] sweeps; after each round only the tiles where loose soil still stands
+    /// steeper than repose by more than [`RELAX_STEEP`] of the repose rise, and their
+    /// neighbours, are swept on. Tiles moved to host memory keep their state.
     pub fn relax_all(&mut self, iterations: u32) -> Result<(), Error> {
         if !self.flow_on() || self.n_slots == 0 || iterations == 0 {
             return Ok(());
         }
         let g = self.spec;
-        let ntx = g.ntx();
-        let nty = g.n_tiles() / ntx;
         let tc = TILE_CELLS as usize;
-        let neighbours = |t: u32| {
-            let (tx, ty) = (t % ntx, t / ntx);
-            [
-                (tx + 1 < ntx).then(|| t + 1),
-                (tx > 0).then(|| t.wrapping_sub(1)),
-                (ty + 1 < nty).then(|| t + ntx),
-                (ty > 0).then(|| t.wrapping_sub(ntx)),
-            ]
-        };
-        // Tiles holding loose soil, and their stored neighbours (which may receive some).
-        let resident = self.kernels.read_slots(self.n_slots)?;
-        let mut hot: std::collections::BTreeSet<u32> = std::collections::BTreeSet::new();
-        for t in 0..g.n_tiles() {
-            if let Some(s) = self.slot(t) {
-                let cells = &resident[s as usize * tc..(s as usize + 1) * tc];
-                if cells.iter().any(|c| c.zf != 0.0) {
-                    hot.insert(t);
-                }
-            }
+        // The host's copy of every tile a round may look at: the stored ones (updated after
+        // each round from the tiles it swept) and virgin ones beside them.
+        let stored: Vec<[u32; 2]> = (0..g.n_tiles())
+            .filter_map(|t| self.slot(t).map(|s| [t, s]))
+            .collect();
+        let read = self
+            .kernels
+            .read_tiles(&stored.iter().map(|e| e[1]).collect::<Vec<_>>())?;
+        let mut known: HashMap<u32, Vec<Cell>> = HashMap::with_capacity(stored.len());
+        for (i, e) in stored.iter().enumerate() {
+            known.insert(e[0], read[i * tc..(i + 1) * tc].to_vec());
         }
+        let candidates: BTreeSet<u32> = stored.iter().map(|e| e[0]).collect();
+        beside(&g, &self.surface, &self.host, &mut known, &candidates);
+        let mut hot = steep_tiles(&g, &self.soil, &candidates, &known);
         let mut done = 0u32;
         while !hot.is_empty() && done < iterations {
-            let mut list: std::collections::BTreeSet<u32> = hot.clone();
+            let mut list: BTreeSet<u32> = hot.clone();
             for &t in &hot {
-                list.extend(neighbours(t).into_iter().flatten());
+                list.extend(tile_neighbours(&g, t).into_iter().flatten());
             }
             // A berm may slump onto tiles no footprint reached: they are stored (virgin)
             // as it reaches them.
-            let ids: Vec<u32> = list.into_iter().collect();
+            let ids: Vec<u32> = list.iter().copied().collect();
             self.allocate(&ids)?;
             let all: Vec<[u32; 2]> = ids
                 .into_iter()
                 .filter_map(|t| self.slot(t).map(|s| [t, s]))
                 .collect();
-            let before = self.kernels.read_tiles(&all.iter().map(|e| e[1]).collect::<Vec<_>>())?;
             let n = RELAX_ROUND.min(iterations - done);
             let params = DispatchParams {
                 n_tiles: all.len() as u32,
@@ -257,16 +320,14 @@ impl SoilGrid {
             let nbr = flow_neighbours(&self.spec, &all);
             self.kernels.flow(&inputs, &nbr, false, n)?;
             done += n;
-            let after = self.kernels.read_tiles(&all.iter().map(|e| e[1]).collect::<Vec<_>>())?;
-            hot = all
-                .iter()
-                .enumerate()
-                .filter(|(i, _)| {
-                    let (b, a) = (&before[i * tc..(i + 1) * tc], &after[i * tc..(i + 1) * tc]);
-                    b.iter().zip(a).any(|(b, a)| (a.zf - b.zf).abs() > RELAX_SETTLED_M)
-                })
-                .map(|(_, e)| e[0])
-                .collect();
+            let after = self
+                .kernels
+                .read_tiles(&all.iter().map(|e| e[1]).collect::<Vec<_>>())?;
+            for (i, e) in all.iter().enumerate() {
+                known.insert(e[0], after[i * tc..(i + 1) * tc].to_vec());
+            }
+            beside(&g, &self.surface, &self.host, &mut known, &list);
+            hot = steep_tiles(&g, &self.soil, &list, &known);
         }
         Ok(())
     }
