@@ -304,7 +304,8 @@ fn scene_case_of(
     cell_m: f32,
     duration_s: f64,
 ) -> Value {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("scenes/{scene}.toml"));
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("scenes/{scene}.toml"));
     let sets = vec![
         format!("terrain.cell_m={cell_m}"),
         format!("sim.duration_s={duration_s:?}"),

@@ -14,9 +14,7 @@ use crate::footprint::Footprint;
 use crate::grid::tiles::{
     entry_mask, entry_tile, merge_entries, texture_places, NO_SLOT, TILE_ID_MASK,
 };
-use crate::grid::{
-    Cell, DispatchParams, GridSpec, InitialSurface, F_IN_CONTACT, TILE, TILE_CELLS,
-};
+use crate::grid::{Cell, DispatchParams, GridSpec, InitialSurface, F_IN_CONTACT, TILE, TILE_CELLS};
 use crate::kernels::{BackendInfo, Kernels, StepInputs};
 use crate::render::{MapRequest, RenderedMap, MAX_MAP_SIDE};
 use crate::soil::SoilGpu;

@@ -620,7 +620,8 @@ fn passive_wall(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Resu
             "passive force on a vertical wall buried {:.3} m, Xia clay ({cell} m grid)",
             zb
         ),
-        reference: "Rankine Rb = b·[0.67·c·zB·Kc + 0.5·zB²·γs·Kγ] (docs/physics.md, Bulldozing)".into(),
+        reference: "Rankine Rb = b·[0.67·c·zB·Kc + 0.5·zB²·γs·Kγ] (docs/physics.md, Bulldozing)"
+            .into(),
         expected: estimators::bulldozing(b, c, e.phi, e.gamma_n_m3, e.nc, e.ngamma, zb),
         value: got,
         unit: "N",
@@ -658,7 +659,8 @@ fn flow_volume(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Resul
     let loose: f64 = sim.cells()?.iter().map(|c| c.zf as f64).sum::<f64>() * h * h;
     rows.push(Row {
         quantity: "loose soil on the grid after a Xia run with bulldozing and flow".into(),
-        reference: "the volume deposited by the flow (docs/physics.md, Soil flow: volume balance)".into(),
+        reference: "the volume deposited by the flow (docs/physics.md, Soil flow: volume balance)"
+            .into(),
         expected: v.deposited_m3,
         value: loose,
         unit: "m³",

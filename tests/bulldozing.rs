@@ -389,8 +389,14 @@ fn profiled_track_with_its_tip_above_the_surface_feels_no_passive_force() {
 #[test]
 fn profiled_track_sunk_past_its_tip_feels_the_exposed_face_closed_form() {
     let (p, mut grid) = xia_passive_grid();
-    for (z, v, r) in [(0.30f32, 0.5f32, 0.175f64), (0.25, 0.5, 0.175), (0.30, -0.5, 0.226)] {
-        let w = grid.evaluate(&[xia_profiled(0.013, z, v, None)], 1e-3).unwrap()[0];
+    for (z, v, r) in [
+        (0.30f32, 0.5f32, 0.175f64),
+        (0.25, 0.5, 0.175),
+        (0.30, -0.5, 0.226),
+    ] {
+        let w = grid
+            .evaluate(&[xia_profiled(0.013, z, v, None)], 1e-3)
+            .unwrap()[0];
         let z_exp = z as f64 - r;
         let want = 0.55 * passive_per_width(&p, z_exp, 0.0);
         let got = -(w.passive_along as f64) * v.signum() as f64;
@@ -433,7 +439,9 @@ fn a_berm_ahead_adds_its_heap_term_and_the_force_fades_out_at_rest() {
     assert!(got > plain * 1.3, "the berm adds its term");
     // Slow, and at rest: σp·tanh(v / 0.01 m/s).
     for v in [0.005f32, 0.0] {
-        let w = grid.evaluate(&[xia_profiled(0.013, 0.30, v, None)], 1e-3).unwrap()[0];
+        let w = grid
+            .evaluate(&[xia_profiled(0.013, 0.30, v, None)], 1e-3)
+            .unwrap()[0];
         let scale = (v / 0.01).tanh() as f64;
         let got = -(w.passive_along as f64);
         assert!(
@@ -549,7 +557,11 @@ fn second_pass_across_a_berm_compresses_it_and_pushes_it() {
             }
             let c = after[spec.index(ix, iy)];
             let zc = (hb + z) as f64;
-            assert!((c.z1 as f64 - zc).abs() < 1e-5, "berm cell z1 {} vs {zc}", c.z1);
+            assert!(
+                (c.z1 as f64 - zc).abs() < 1e-5,
+                "berm cell z1 {} vs {zc}",
+                c.z1
+            );
             let want = k * zc.powf(p.soil.n as f64);
             assert!(
                 (c.p1 as f64 - want).abs() < 1e-5 * want,
@@ -603,7 +615,11 @@ fn no_passive_force_while_settling_and_no_chatter_at_rest() {
             for name in &names {
                 let rp = r[col(&format!("{name}.R_passive_N"))];
                 if r[t] < 0.0 {
-                    assert_eq!(rp, 0.0, "{name} at t = {}: passive force while settling", r[t]);
+                    assert_eq!(
+                        rp, 0.0,
+                        "{name} at t = {}: passive force while settling",
+                        r[t]
+                    );
                 } else {
                     worst_r = worst_r.max(rp.abs());
                 }
@@ -617,6 +633,9 @@ fn no_passive_force_while_settling_and_no_chatter_at_rest() {
     let (v_none, _) = run("none");
     let (v, r) = run("passive");
     eprintln!("at rest: |vx| ≤ {v:.2e} m/s (none: {v_none:.2e}), |R_passive| ≤ {r:.1} N");
-    assert!(v <= 1.1 * v_none + 1e-3, "vx {v} m/s at rest, {v_none} without bulldozing");
+    assert!(
+        v <= 1.1 * v_none + 1e-3,
+        "vx {v} m/s at rest, {v_none} without bulldozing"
+    );
     assert!(r < 500.0, "R_passive {r} N at rest");
 }

@@ -258,7 +258,10 @@ fn wgsl_constants_match_their_rust_twins() {
         ("F_BOGGED", u(F_BOGGED)),
         ("MIN_NZ", rutgrid::cpu::cell::MIN_NZ as f64),
         ("BIG", rutgrid::cpu::cell::BIG as f64),
-        ("PASSIVE_STRIP_CELLS", rutgrid::cpu::cell::PASSIVE_STRIP_CELLS as f64),
+        (
+            "PASSIVE_STRIP_CELLS",
+            rutgrid::cpu::cell::PASSIVE_STRIP_CELLS as f64,
+        ),
     ]
     .into_iter()
     .collect();

@@ -5,8 +5,8 @@ use glam::Vec3;
 use super::cell::eval_cell;
 use super::cell::{committed, passive_face, release_changes, released, Eval, Face, MIN_NZ};
 use super::step::{
-    best_footprint, face_footprint, footprint_reach, in_band, ring_footprint, row_span, span_columns,
-    store_cell, store_committed, Best, FaceOf,
+    best_footprint, face_footprint, footprint_reach, in_band, ring_footprint, row_span,
+    span_columns, store_cell, store_committed, Best, FaceOf,
 };
 use crate::footprint::Footprint;
 use crate::grid::tiles::{entry_mask, entry_tile};

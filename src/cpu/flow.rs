@@ -47,7 +47,14 @@ pub fn deposit(
 /// Twin of `deposit_share`: the loose soil [m] this step's flow deposits on the cell at
 /// (x, y) of a tile with footprint mask `mask` (the first band footprint's `deposit_m`, 0
 /// off every band).
-pub fn deposit_share(p: &DispatchParams, s: &SoilGpu, fps: &[Footprint], x: f32, y: f32, mask: u32) -> f32 {
+pub fn deposit_share(
+    p: &DispatchParams,
+    s: &SoilGpu,
+    fps: &[Footprint],
+    x: f32,
+    y: f32,
+    mask: u32,
+) -> f32 {
     let mut share = 0.0f32;
     let mut found = false;
     for (k, fp) in fps.iter().enumerate().take(p.n_fp as usize) {
@@ -169,7 +176,15 @@ pub fn repose_flux(p: &DispatchParams, s: &SoilGpu, hi_s: f32, lo_s: f32, loose:
 
 /// Twin of `exchange`: `net` plus what flows into cell `c` (`live`: on the grid and free)
 /// from neighbour `n` (`ok`: there is one) less what flows out to it.
-pub fn exchange(p: &DispatchParams, s: &SoilGpu, net: f32, c: Loose, live: bool, n: Loose, ok: bool) -> f32 {
+pub fn exchange(
+    p: &DispatchParams,
+    s: &SoilGpu,
+    net: f32,
+    c: Loose,
+    live: bool,
+    n: Loose,
+    ok: bool,
+) -> f32 {
     let use_it = live && ok && n.free;
     let out = net
         - if use_it {
@@ -227,7 +242,11 @@ pub fn relax(
                 let ix = tx * TILE + col;
                 let li = row * TILE + col;
                 let r = near(col + 1 < TILE, t, li + 1, nb[0], row * TILE, ix + 1 < p.nx);
-                let right = copied(tex, if r.ok { r.t } else { t }, if r.ok { r.li } else { li });
+                let right = copied(
+                    tex,
+                    if r.ok { r.t } else { t },
+                    if r.ok { r.li } else { li },
+                );
                 let u = Near {
                     li: up.li + col,
                     ..up

@@ -123,16 +123,7 @@ impl Kernels for CpuKernels {
         for k in 0..iterations {
             let tex = flow::copy_listed_cells(i.tiles, &self.cells);
             let dep = deposit && k == 0;
-            flow::relax(
-                p,
-                i.soil,
-                i.fps,
-                dep,
-                i.tiles,
-                nbr,
-                &tex,
-                &mut self.cells,
-            );
+            flow::relax(p, i.soil, i.fps, dep, i.tiles, nbr, &tex, &mut self.cells);
         }
         Ok(())
     }

@@ -99,10 +99,7 @@ pub const KERNELS: &[KernelSource] = &[
         name: "flow",
         body: FLOW,
         with_step: true,
-        entries: &[
-            ("deposit", bind::DEPOSIT),
-            ("relax", bind::RELAX),
-        ],
+        entries: &[("deposit", bind::DEPOSIT), ("relax", bind::RELAX)],
         twin: "src/cpu/flow.rs",
     },
     KernelSource {

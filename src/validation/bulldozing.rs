@@ -56,7 +56,13 @@ fn per_width(p: &Params, z: f64, hb: f64) -> f64 {
 
 /// The Xia track on Xia's clay, evaluated on a level grid (`hb`: a berm of loose soil that
 /// high everywhere ahead of the idler): its passive force along the track [N] (> 0 resists).
-fn passive_on_track(p: &Params, kernels: KernelSource, cell: f32, z: f32, hb: f32) -> Result<f64, Error> {
+fn passive_on_track(
+    p: &Params,
+    kernels: KernelSource,
+    cell: f32,
+    z: f32,
+    hb: f32,
+) -> Result<f64, Error> {
     let spec = GridSpec {
         nx: (4.0 / cell) as u32,
         ny: (1.2 / cell) as u32,
@@ -64,7 +70,12 @@ fn passive_on_track(p: &Params, kernels: KernelSource, cell: f32, z: f32, hb: f3
         x0: -2.0,
         y0: -0.6,
     };
-    let mut grid = SoilGrid::new(spec, p.soil, &InitialSurface::Flat { height: 0.0 }, kernels()?)?;
+    let mut grid = SoilGrid::new(
+        spec,
+        p.soil,
+        &InitialSurface::Flat { height: 0.0 },
+        kernels()?,
+    )?;
     let fp = xia_track(z);
     if hb > 0.0 {
         let tip = fp.cx + fp.half_len + fp.r_front;
@@ -86,7 +97,11 @@ fn passive_on_track(p: &Params, kernels: KernelSource, cell: f32, z: f32, hb: f3
 
 /// The passive rows on the Xia track: none while the idler centre stands above the surface,
 /// the exposed face's closed form past it, and a berm's heap term.
-pub fn passive_profile(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Result<(), Error> {
+pub fn passive_profile(
+    quick: bool,
+    kernels: KernelSource,
+    rows: &mut Vec<Row>,
+) -> Result<(), Error> {
     let p = scene(XIA, &sets(&["soil.bulldozing=passive"]))?;
     let cell = if quick { 0.02 } else { 0.01 };
     rows.push(Row {
@@ -101,7 +116,9 @@ pub fn passive_profile(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) 
     let z_exp = 0.30 - 0.175;
     rows.push(Row {
         quantity: format!("passive force on the Xia track sunk 0.30 m, {cell} m grid"),
-        reference: "b·[0.67·c·Kc·z_exp + 0.5·γs·Kγ·z_exp²], z_exp = z − r (docs/physics.md, Bulldozing)".into(),
+        reference:
+            "b·[0.67·c·Kc·z_exp + 0.5·γs·Kγ·z_exp²], z_exp = z − r (docs/physics.md, Bulldozing)"
+                .into(),
         expected: 0.55 * per_width(&p, z_exp, 0.0),
         value: passive_on_track(&p, kernels, cell, 0.30, 0.0)?,
         unit: "N",
@@ -121,7 +138,13 @@ pub fn passive_profile(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) 
 }
 
 /// Mean of column `name` over rows with `t_s` in [t0, t1].
-fn window_mean(h: &[String], rows: &[Vec<f64>], name: &str, t0: f64, t1: f64) -> Result<f64, Error> {
+fn window_mean(
+    h: &[String],
+    rows: &[Vec<f64>],
+    name: &str,
+    t0: f64,
+    t1: f64,
+) -> Result<f64, Error> {
     let col = |n: &str| {
         h.iter()
             .position(|x| x == n)
@@ -138,7 +161,11 @@ fn window_mean(h: &[String], rows: &[Vec<f64>], name: &str, t0: f64, t1: f64) ->
 
 /// The Xia vehicle with bulldozing and soil flow drives like the plain one: its mean speed
 /// and its front tracks' mean slip over the run, beside the "none" scene's on the same grid.
-pub fn bulldozing_drives(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Result<(), Error> {
+pub fn bulldozing_drives(
+    quick: bool,
+    kernels: KernelSource,
+    rows: &mut Vec<Row>,
+) -> Result<(), Error> {
     let (cell, dur, w) = if quick {
         ("0.04", "5.0", (2.0, 5.0))
     } else {
@@ -161,7 +188,10 @@ pub fn bulldozing_drives(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>
         ));
     }
     rows.push(Row {
-        quantity: format!("Xia vehicle with bulldozing and flow: mean vx over {:.0}–{:.0} s, {cell} m grid", w.0, w.1),
+        quantity: format!(
+            "Xia vehicle with bulldozing and flow: mean vx over {:.0}–{:.0} s, {cell} m grid",
+            w.0, w.1
+        ),
         reference: "the same vehicle with bulldozing \"none\" (docs/physics.md, Bulldozing)".into(),
         expected: means[0].0,
         value: means[1].0,
