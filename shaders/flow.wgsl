@@ -15,7 +15,7 @@
 // held by it; cells of tiles outside the dispatch take no part.
 // Bindings 0–4 are declared in step.wgsl.
 
-// Two vec4s per listed tile t (src/soil_grid.rs `flow_neighbours`): nbr[2t] the places in
+// Two vec4s per listed tile t (src/grid/relax.rs `flow_neighbours`): nbr[2t] the places in
 // cell_tex of the listed tiles to its right, left, up and down (+x, −x, +y, −y; NO_SLOT
 // where none is listed), nbr[2t + 1].x its own place.
 @group(0) @binding(6) var<storage, read> nbr: array<vec4<u32>>;

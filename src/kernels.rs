@@ -68,7 +68,7 @@ pub trait Kernels: Send {
     /// Soil flow over `i.tiles` (docs/physics.md, "Soil flow"), after a commit: with
     /// `deposit`, the last reduction's flow goes onto each footprint's band cells; then
     /// `iterations` repose-relaxation sweeps. `nbr` is the sweep's neighbour table
-    /// ([`crate::soil_grid::flow_neighbours`] of `i.tiles`).
+    /// ([`crate::grid::relax::flow_neighbours`] of `i.tiles`).
     fn flow(
         &mut self,
         i: &StepInputs,

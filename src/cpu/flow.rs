@@ -80,12 +80,7 @@ pub struct Loose {
 
 /// Twin of `load_loose`: the surface, loose soil and contact flag of cell `i`.
 pub fn load_loose(cells: &[Cell], i: usize) -> Loose {
-    let c = &cells[i];
-    Loose {
-        surf: c.surf,
-        zf: c.zf,
-        free: c.flags & F_IN_CONTACT == 0,
-    }
+    loose_of(Copied { c: cells[i] })
 }
 
 /// Twin of `add_loose`: `d` [m] of loose soil onto cell `i`, its surface as `released`

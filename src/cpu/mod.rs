@@ -28,8 +28,6 @@ pub struct CpuKernels {
     threads: usize,
     cells: Vec<Cell>,
     partials: Vec<f32>,
-    /// The last reduction (the flow deposit reads it, as the GPU reads its wrench buffer).
-    wrenches: Vec<f32>,
 }
 
 impl Default for CpuKernels {
@@ -47,7 +45,6 @@ impl CpuKernels {
             threads: threads.max(1),
             cells: Vec::new(),
             partials: Vec::new(),
-            wrenches: Vec::new(),
         }
     }
 }
@@ -94,8 +91,7 @@ impl Kernels for CpuKernels {
             self.threads,
         );
         let blocks = reduce_blocks(i.contact_params, &self.partials, i.tiles);
-        self.wrenches = reduce(i.contact_params, &blocks);
-        Ok(self.wrenches.clone())
+        Ok(reduce(i.contact_params, &blocks))
     }
     fn commit(&mut self, i: &StepInputs) -> Result<(), Error> {
         commit(

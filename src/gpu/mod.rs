@@ -903,8 +903,7 @@ impl GpuKernels {
 
     /// Host reduction: map the row partials and sum them in two passes
     /// ([`host_reduce::block_sums`], then the twin's `reduce`: the same sums in the same order
-    /// as reduce.wgsl); the result also goes to the device's wrench buffer, which the flow
-    /// deposit reads.
+    /// as reduce.wgsl).
     fn reduce_on_host(&mut self, i: &StepInputs) -> Result<Vec<f32>, Error> {
         let mut p = *i.contact_params;
         p.n_tiles = i.tiles.len() as u32;
@@ -924,8 +923,6 @@ impl GpuKernels {
             self.read_back += bytes;
             out
         };
-        self.queue
-            .write_buffer(&self.wrenches, 0, bytemuck::cast_slice(&out));
         Ok(out)
     }
 

@@ -7,6 +7,7 @@
 
 mod cell;
 mod dispatch;
+pub mod relax;
 mod surface;
 pub mod tiles;
 
