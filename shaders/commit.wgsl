@@ -14,7 +14,7 @@ fn commit_cell(c: Cell, x: f32, y: f32, mask: u32) -> Cell {
     if (!best.e.engaged) {
         return released(S, c);
     }
-    return committed(S, best.fp, c, best.e);
+    return committed(S, c, best.e);
 }
 
 @compute @workgroup_size(16, 16)

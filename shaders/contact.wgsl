@@ -343,7 +343,7 @@ fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
         if (FUSED) {
             var nc = released(S, c);
             if (best.e.engaged) {
-                nc = committed(S, best.fp, c, best.e);
+                nc = committed(S, c, best.e);
             }
             if (best.e.engaged || release_changes(S, c)) {
                 // c is what the buffer holds: the texture was copied from it before the

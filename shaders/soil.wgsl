@@ -236,6 +236,9 @@ struct Eval {
     z1s: f32,      // the earlier passes' compression front [m]
     drop: f32,     // ss − zf: how far the base lies below the original surface [m]
     dz1: f32,      // advance of the compression front this step [m]
+    ss: f32,       // slip sinkage after this step [m]
+    z1: f32,       // compression front after this step's slip sinkage, before loading [m]
+    p1: f32,       // pressure at z1 [Pa]
 }
 
 fn virgin_pressure(s: Soil, b: f32, dh: f32, z: f32) -> f32 {
@@ -313,8 +316,9 @@ fn shear_stress(s: Soil, j: f32, p: f32, residual: bool) -> f32 {
     return tmax * (1.0 - e);
 }
 
-// Slip sinkage the cell should have reached for shear displacement |j| at compression zc.
-fn slip_sinkage_target(s: Soil, fp: Footprint, j: f32, zc: f32) -> f32 {
+// Slip sinkage the cell should have reached for shear displacement |j| with the track
+// bottom `depth` below the cell's base before any slip sinkage (z0 + zf − bottom).
+fn slip_sinkage_target(s: Soil, fp: Footprint, j: f32, depth: f32) -> f32 {
     if (REECE && s.slip_sinkage == SLIP_REECE) {
         // Reece's h_g·i/(1 − i), reached where j = i·L (the rear of the contact); the cell
         // is lowered in proportion to its shear displacement on the way there.
@@ -325,8 +329,12 @@ fn slip_sinkage_target(s: Soil, fp: Footprint, j: f32, zc: f32) -> f32 {
         return fp.grouser_h * i / (1.0 - i) * min(1.0, j / (i * 2.0 * fp.half_len));
     }
     if (BAEK && s.slip_sinkage == SLIP_BAEK) {
-        let jm = 0.009 * (j * 1000.0);
-        return zc * 2.78 * (1.0 - exp(-pow(jm, 1.77)));
+        // Baek's z_j = 2.78·(1 − e^(−0.009·j^1.77))·z (j in mm) on top of the compression
+        // z = depth − z_j: solved for z_j, so the target follows the track's depth alone
+        // and a cell is never lowered past the fixed point (a target taken from the
+        // compression left after the last lowering overshoots once 2.78·(1 − e) > 1).
+        let a = 2.78 * (1.0 - exp(-0.009 * pow(j * 1000.0, 1.77)));
+        return a / (1.0 + a) * depth;
     }
     return 0.0;
 }
@@ -424,6 +432,9 @@ fn eval_cell(s: Soil, fp: Footprint, c: Cell, x: f32, y: f32, h: f32, dt: f32) -
     e.z1s = 0.0;
     e.drop = 0.0;
     e.dz1 = 0.0;
+    e.ss = c.ss;
+    e.z1 = c.z1;
+    e.p1 = c.p1;
     let dx = x - fp.cx;
     let dy = y - fp.cy;
     let d = dx * fp.cos_yaw + dy * fp.sin_yaw;
@@ -438,38 +449,20 @@ fn eval_cell(s: Soil, fp: Footprint, c: Cell, x: f32, y: f32, h: f32, dt: f32) -
         return e;
     }
     let bottom = fp.cz + pb.x + sl * fp.tan_roll;
-    let base = c.z0 - c.ss + c.zf;
-    let zc = base - bottom;
     let passes = c.flags & PASS_MASK;
     let new_pass = (c.flags & F_IN_CONTACT) == 0u;
     var earlier_passes = passes;
     if (!new_pass) {
         earlier_passes = passes - 1u;
     }
-    let p = cell_pressure(s, fp.bekker_b, fp.hyd_diam, c.z1, c.p1, zc, earlier_passes > 0u);
-    if (p <= 0.0) {
-        // A pass survives a gap smaller than the grouser height: the grousers still shear
-        // the soil (no pressure, no force), so j keeps growing. Plates (h_g = 0) end it.
-        let gap = rebound_sinkage(s, c.z1) - zc;
-        if (new_pass || gap >= fp.grouser_h) {
-            return e;
-        }
-    } else {
-        e.hit = true;
-        e.area = h * h * cov_s * pb.w;
-    }
-    e.engaged = true;
-    e.zc = zc;
-    e.bottom = bottom;
-    e.p = max(p, 0.0);
     let uh = vec3<f32>(fp.cos_yaw, fp.sin_yaw, 0.0);
     let vh = vec3<f32>(-fp.sin_yaw, fp.cos_yaw, 0.0);
-    e.n = normalize(pb.y * uh + pb.z * vec3<f32>(0.0, 0.0, 1.0) - pb.z * fp.tan_roll * vh);
+    let nrm = normalize(pb.y * uh + pb.z * vec3<f32>(0.0, 0.0, 1.0) - pb.z * fp.tan_roll * vh);
     let t = pb.z * uh - pb.y * vec3<f32>(0.0, 0.0, 1.0);
-    e.rel = vec3<f32>(dx, dy, bottom - fp.cz);
-    let vframe = vec3<f32>(fp.vx, fp.vy, fp.vz) + cross(vec3<f32>(fp.wx, fp.wy, fp.wz), e.rel);
+    let rel = vec3<f32>(dx, dy, bottom - fp.cz);
+    let vframe = vec3<f32>(fp.vx, fp.vy, fp.vz) + cross(vec3<f32>(fp.wx, fp.wy, fp.wz), rel);
     let vbp = vframe - fp.v_belt * t;
-    e.vs = vbp - dot(vbp, e.n) * e.n;
+    let vs = vbp - dot(vbp, nrm) * nrm;
     // The shear displacement belongs to the belt element above the cell, which carries it
     // from the front of the contact (Wong: j = i·x at steady slip). Seen from a fixed cell
     // that is dj/dt = v_s − a·∂j/∂x, a = belt speed relative to the ground along the belt,
@@ -482,7 +475,8 @@ fn eval_cell(s: Soil, fp: Footprint, c: Cell, x: f32, y: f32, h: f32, dt: f32) -
     if (new_pass) {
         j0 = vec2<f32>(0.0, 0.0);
     }
-    let src = e.vs.xy * dt;
+    let src = vs.xy * dt;
+    var j = j0 + src;
     if (abs(fp.v_belt) > 1.0e-6) {
         let sgn = sign(fp.v_belt);
         let a = abs(fp.v_belt) - sgn * dot(vframe, t);
@@ -504,13 +498,48 @@ fn eval_cell(s: Soil, fp: Footprint, c: Cell, x: f32, y: f32, h: f32, dt: f32) -
             if (q > 0.1) {
                 g = (1.0 - f) / q;
             }
-            e.j = j0 * f + src * g;
+            j = j0 * f + src * g;
         } else {
-            e.j = j0 + src - j0 * (a * dt / xb);
+            j = j0 + src - j0 * (a * dt / xb);
+        }
+    }
+    // Slip sinkage takes soil off the top of the column this step, before the track
+    // presses it: the compression front keeps its height (z1 shrinks with the base), so a
+    // cell being lowered stays on the curve it was on (docs/physics.md, "Slip sinkage").
+    var ss = c.ss;
+    var z1 = c.z1;
+    var p1 = c.p1;
+    if (REECE || BAEK) {
+        ss = max(c.ss, slip_sinkage_target(s, fp, length(j), c.z0 + c.zf - bottom));
+        if (ss > c.ss) {
+            z1 = max(c.z1 - (ss - c.ss), 0.0);
+            p1 = virgin_pressure(s, fp.bekker_b, fp.hyd_diam, z1);
+        }
+    }
+    let zc = c.z0 - ss + c.zf - bottom;
+    let p = cell_pressure(s, fp.bekker_b, fp.hyd_diam, z1, p1, zc, earlier_passes > 0u);
+    if (p <= 0.0) {
+        // A pass survives a gap smaller than the grouser height: the grousers still shear
+        // the soil (no pressure, no force), so j keeps growing. Plates (h_g = 0) end it.
+        let gap = rebound_sinkage(s, z1) - zc;
+        if (new_pass || gap >= fp.grouser_h) {
+            return e;
         }
     } else {
-        e.j = j0 + src;
+        e.hit = true;
+        e.area = h * h * cov_s * pb.w;
     }
+    e.engaged = true;
+    e.zc = zc;
+    e.bottom = bottom;
+    e.p = max(p, 0.0);
+    e.n = nrm;
+    e.rel = rel;
+    e.vs = vs;
+    e.j = j;
+    e.ss = ss;
+    e.z1 = z1;
+    e.p1 = p1;
     var residual = (c.flags & F_SHEARED_PREV) != 0u;
     if (new_pass) {
         residual = c.jmax >= s.sheared_after_m && passes > 0u;
@@ -524,9 +553,9 @@ fn eval_cell(s: Soil, fp: Footprint, c: Cell, x: f32, y: f32, h: f32, dt: f32) -
     if (new_pass) {
         e.z1s = c.z1;
     }
-    e.drop = c.ss - c.zf;
+    e.drop = ss - c.zf;
     if (e.hit) {
-        e.dz1 = max(zc - c.z1, 0.0);
+        e.dz1 = max(zc - z1, 0.0);
     }
     return e;
 }
@@ -648,9 +677,9 @@ fn release_changes(s: Soil, c: Cell) -> bool {
     return (c.flags & F_IN_CONTACT) != 0u;
 }
 
-// The cell after this step under footprint `fp`, which engages it with evaluation `e`:
+// The cell after this step under the footprint that engages it with evaluation `e`:
 // pass count, z1/p1, shear displacement, slip sinkage, surface, scratch fields.
-fn committed(s: Soil, fp: Footprint, c: Cell, e: Eval) -> Cell {
+fn committed(s: Soil, c: Cell, e: Eval) -> Cell {
     var o = c;
     var passes = c.flags & PASS_MASK;
     var flags = c.flags;
@@ -667,7 +696,9 @@ fn committed(s: Soil, fp: Footprint, c: Cell, e: Eval) -> Cell {
         flags = flags | F_BOGGED;
     }
     o.flags = flags;
-    if (e.hit && e.zc > c.z1) {
+    o.z1 = e.z1;
+    o.p1 = e.p1;
+    if (e.hit && e.zc > e.z1) {
         o.z1 = e.zc;
         o.p1 = e.p;
     }
@@ -675,11 +706,11 @@ fn committed(s: Soil, fp: Footprint, c: Cell, e: Eval) -> Cell {
     o.jx = e.j.x;
     o.jy = e.j.y;
     o.jmax = max(c.jmax, jl);
-    o.ss = max(c.ss, slip_sinkage_target(s, fp, jl, e.zc));
+    o.ss = e.ss;
     if (e.hit) {
         o.surf = e.bottom;
     } else {
-        o.surf = c.z0 - o.ss + c.zf - rebound_sinkage(s, c.z1);
+        o.surf = c.z0 - o.ss + c.zf - rebound_sinkage(s, o.z1);
     }
     o.p = e.p;
     return o;

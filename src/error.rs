@@ -85,7 +85,7 @@ pub enum Error {
         command: &'static str,
     },
     /// The drawbar rig found no pose at which the soil carries its load.
-    #[error("rig: no equilibrium for load {load_n} N at x = {x_m:.3} m (soil force {force_n:.1} N, pitch moment {moment_nm:.1} N·m)")]
+    #[error("rig: no equilibrium for load {load_n} N at x = {x_m:.3} m (soil force {force_n:.1} N, pitch moment {moment_nm:.1} N·m, centre {sinkage_m:.4} m below the surface, pitch {pitch_deg:.1}°)")]
     NoEquilibrium {
         /// The load [N].
         load_n: f32,
@@ -95,6 +95,10 @@ pub enum Error {
         force_n: f32,
         /// Pitch moment left [N·m].
         moment_nm: f32,
+        /// Depth of the track centre below the original surface at the last try [m].
+        sinkage_m: f32,
+        /// Track pitch at the last try [deg] (nose up > 0).
+        pitch_deg: f32,
     },
     /// The bevameter ran out of simulated time before reaching a target pressure.
     #[error("plate did not reach {target_pa} Pa within sim.duration_s = {duration_s} s (at {sinkage_m:.4} m sinkage, {pressure_pa:.1} Pa); raise sim.duration_s or plate.rate_mps")]

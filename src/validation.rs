@@ -504,9 +504,9 @@ fn thrust(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Result<Pan
     let ssp = [
         "soil.shear.model=ssp",
         "soil.shear.k_omega_m=0.02",
-        "soil.shear.cpm=0.3",
-        "soil.shear.cpr=0.1",
-        "soil.shear.kpm=2.5",
+        "soil.shear.cpm=0.5",
+        "soil.shear.cpr=1.5",
+        "soil.shear.kpm=3.16",
         "soil.shear.kpr=0.5",
         "soil.shear.tau_res_ratio=0.5",
     ];

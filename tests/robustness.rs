@@ -99,12 +99,25 @@ fn every_float_key_is_range_checked() {
         "soil.shear.model=ssp",
         "soil.shear.k_omega_m=0.02",
         "soil.shear.tau_res_ratio=0.5",
-        "soil.shear.cpm=0.2",
-        "soil.shear.cpr=0.3",
-        "soil.shear.kpm=1.0",
+        "soil.shear.cpm=0.5",
+        "soil.shear.cpr=1.0",
+        "soil.shear.kpm=3.4",
         "soil.shear.kpr=1.0",
     ];
     assert!(load("xia2023_plate.toml", &ssp).is_ok(), "a valid SSP soil");
+    // SSP constants that miss docs/physics.md's conditions: the earlier Wang constants
+    // (τ(∞) = τmax − 0.4·τres), a residual term off τres, a peak far above τmax.
+    let ssp_base = &ssp[..3];
+    for (shape, key) in [
+        (["cpm=0.3", "cpr=0.1", "kpm=2.5", "kpr=0.5"], "soil.shear.cpm"),
+        (["cpm=0.5", "cpr=0.8", "kpm=3.4", "kpr=1.0"], "soil.shear.cpr"),
+        (["cpm=0.5", "cpr=1.0", "kpm=5.0", "kpr=1.0"], "soil.shear.kpm"),
+    ] {
+        let mut sets: Vec<String> = ssp_base.iter().map(|s| s.to_string()).collect();
+        sets.extend(shape.iter().map(|s| format!("soil.shear.{s}")));
+        let sets: Vec<&str> = sets.iter().map(|s| s.as_str()).collect();
+        refused("xia2023_plate.toml", &sets, key, "allowed");
+    }
     for (k, bad) in [
         ("cpm", "nan"),
         ("cpr", "inf"),

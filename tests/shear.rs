@@ -114,9 +114,9 @@ fn ssp_matches_closed_form_on_two_soils() {
     let ssp = [
         "soil.shear.model=ssp",
         "soil.shear.k_omega_m=0.02",
-        "soil.shear.cpm=0.3",
-        "soil.shear.cpr=0.1",
-        "soil.shear.kpm=2.5",
+        "soil.shear.cpm=0.5",
+        "soil.shear.cpr=1.5",
+        "soil.shear.kpm=3.16",
         "soil.shear.kpr=0.5",
         "soil.shear.tau_res_ratio=0.5",
     ];
@@ -254,8 +254,8 @@ fn centre_line(sim: &mut Simulation, scene: &Scene) -> Vec<(f32, Cell)> {
         .collect()
 }
 
-/// Baek: along the track the extra sinkage follows z_c·2.78·(1 − e^(−(0.009·j)^1.77)) with
-/// j = i·x (mm), z_c the cell's compression sinkage. Baek's model track (154.8 mm square)
+/// Baek (their eq. 6 as printed): along the track the extra sinkage follows
+/// z_c·2.78·(1 − e^(−0.009·j^1.77)) with j = i·x in mm, z_c the cell's compression sinkage. Baek's model track (154.8 mm square)
 /// at 10.6 kPa on silty sand of relative density 60 % (c = 8.8 kPa, φ = 36.4°).
 #[test]
 fn baek_slip_sinkage_profile_follows_the_law() {
@@ -283,7 +283,7 @@ fn baek_slip_sinkage_profile_follows_the_law() {
     for (x, c) in &line {
         let zc = c.z0 - c.ss - c.surf;
         let jmm = i * x * 1000.0;
-        let expect = zc * 2.78 * (1.0 - (-(0.009 * jmm).powf(1.77)).exp());
+        let expect = zc * 2.78 * (1.0 - (-0.009 * jmm.powf(1.77)).exp());
         assert!(
             (c.ss - expect).abs() < 0.02 * ss_max,
             "x = {x}: ss {} vs law {expect}",
@@ -328,4 +328,87 @@ fn reece_slip_sinkage_profile_and_tail_down_trim() {
         pt.sinkage_rear_m
     );
     assert!(pt.pitch_deg > 0.0 || pt.sinkage_rear_m > pt.sinkage_front_m);
+}
+
+/// SSP shape constants that meet docs/physics.md's conditions for τres/τmax = `r`: cpm = 0.5
+/// (the τmax term vanishes at large slip), kpr = 0.5 with cpr = 1.5 (kpr·(2·cpr − 1) = 1),
+/// and kpm found by bisection so that the peak is τmax.
+fn ssp_sets(r: f64) -> Vec<String> {
+    use rutgrid::soil::closed_form::Ssp;
+    let peak = |kpm: f64| {
+        Ssp {
+            k_omega: 0.02,
+            cpm: 0.5,
+            cpr: 1.5,
+            kpm,
+            kpr: 0.5,
+            res_ratio: r,
+        }
+        .peak_ratio()
+    };
+    let (mut lo, mut hi) = (0.0, 20.0);
+    for _ in 0..60 {
+        let m = 0.5 * (lo + hi);
+        if peak(m) > 1.0 {
+            hi = m;
+        } else {
+            lo = m;
+        }
+    }
+    [
+        "soil.shear.cpm=0.5".to_string(),
+        "soil.shear.cpr=1.5".to_string(),
+        "soil.shear.kpr=0.5".to_string(),
+        format!("soil.shear.kpm={lo}"),
+        format!("soil.shear.tau_res_ratio={r}"),
+    ]
+    .to_vec()
+}
+
+/// The Wang scene's SSP law ends at τres (τ(∞) = τres to f32 round-off), peaks at τmax
+/// (within the 0.1 % the shipped kpm = 3.16 leaves), and on the Xia-track rig at large slip
+/// (i = 0.5, where j reaches 35·Kω) a larger τres gives a larger pull, each run within 2 %
+/// of the SSP closed form.
+#[test]
+fn ssp_residual_is_tau_res_and_raises_the_pull() {
+    let w = scene_with("wang2017_trencher_ssp.toml", &[]);
+    let s = w.soil;
+    let p = 12_000.0f32;
+    let tmax = s.c + p * s.tan_phi;
+    let tau_inf = shear_stress(&s, 50.0 * s.k_omega, p, false);
+    let tres = s.ssp_res_ratio * tmax;
+    assert!(
+        ((tau_inf - tres) / tres).abs() < 1e-5,
+        "τ(∞) {tau_inf} vs τres {tres}"
+    );
+    let peak = (0..4000)
+        .map(|k| shear_stress(&s, k as f32 * 1e-3 * s.k_omega, p, false))
+        .fold(0.0f32, f32::max);
+    assert!(
+        ((peak - tmax) / tmax).abs() < 2e-3,
+        "peak {peak} vs τmax {tmax}"
+    );
+    let mut last = 0.0;
+    for r in [0.3, 0.5, 0.7] {
+        let mut sets = ssp_sets(r);
+        sets.push("soil.shear.model=ssp".into());
+        sets.push("soil.shear.k_omega_m=0.02".into());
+        let sets: Vec<&str> = sets.iter().map(|s| s.as_str()).collect();
+        let sc = xia_rig(&sets);
+        let rig = sc.rig.clone().unwrap();
+        let (pt, _) = run(&sc, 0.5, 1);
+        let cf = closed_form_thrust(&rig, &sc.soil, 0.5, false);
+        eprintln!("SSP τres/τmax = {r}: thrust {:.1} N, closed form {cf:.1} N", pt.thrust_n);
+        assert!(
+            ((pt.thrust_n - cf) / cf).abs() < 0.02,
+            "τres/τmax = {r}: grid {} vs closed form {cf}",
+            pt.thrust_n
+        );
+        assert!(
+            pt.thrust_n > last,
+            "τres/τmax = {r}: pull {} not above {last}",
+            pt.thrust_n
+        );
+        last = pt.thrust_n;
+    }
 }

@@ -8,7 +8,7 @@ use glam::{Vec2, Vec3};
 use crate::footprint::Footprint;
 use crate::grid::{Cell, F_BOGGED, F_IN_CONTACT, F_SHEARED_PREV, PASS_MASK};
 use crate::soil::{
-    SoilGpu, PRESSURE_PEAT, RELOAD_RUTTED, SHEAR_SSP, SHEAR_WONG, SLIP_BAEK, SLIP_REECE,
+    SoilGpu, PRESSURE_PEAT, RELOAD_RUTTED, SHEAR_SSP, SHEAR_WONG, SLIP_BAEK, SLIP_NONE, SLIP_REECE,
 };
 
 /// Cap on 1/n_z on steep arc ends (kept in sync with `MIN_NZ` in soil.wgsl): the Bekker
@@ -109,9 +109,10 @@ pub fn shear_stress(s: &SoilGpu, j: f32, p: f32, residual: bool) -> f32 {
     tmax * (1.0 - e)
 }
 
-/// Slip sinkage [m] a cell should have reached at |j| and compression `zc` under
-/// footprint `fp` (its slip, grouser height and length). Twin of `slip_sinkage_target`.
-pub fn slip_sinkage_target(s: &SoilGpu, fp: &Footprint, j: f32, zc: f32) -> f32 {
+/// Slip sinkage [m] a cell should have reached at |j| with the track bottom `depth` below
+/// the cell's base before any slip sinkage (z0 + zf − bottom), under footprint `fp` (its
+/// slip, grouser height and length). Twin of `slip_sinkage_target`.
+pub fn slip_sinkage_target(s: &SoilGpu, fp: &Footprint, j: f32, depth: f32) -> f32 {
     if s.slip_sinkage == SLIP_REECE {
         // Reece's h_g·i/(1 − i), reached where j = i·L (the rear of the contact).
         let i = fp.slip.clamp(0.0, 0.95);
@@ -121,8 +122,10 @@ pub fn slip_sinkage_target(s: &SoilGpu, fp: &Footprint, j: f32, zc: f32) -> f32 
         return fp.grouser_h * i / (1.0 - i) * (j / (i * 2.0 * fp.half_len)).min(1.0);
     }
     if s.slip_sinkage == SLIP_BAEK {
-        let jm = 0.009 * (j * 1000.0);
-        return zc * 2.78 * (1.0 - (-jm.powf(1.77)).exp());
+        // Baek's z_j = 2.78·(1 − e^(−0.009·j^1.77))·z (j in mm) on top of the compression
+        // z = depth − z_j, solved for z_j (see the kernel for why).
+        let a = 2.78 * (1.0 - (-0.009 * (j * 1000.0).powf(1.77)).exp());
+        return a / (1.0 + a) * depth;
     }
     0.0
 }
@@ -162,6 +165,12 @@ pub struct Eval {
     pub drop: f32,
     /// Advance of the compression front this step [m].
     pub dz1: f32,
+    /// Slip sinkage after this step [m].
+    pub ss: f32,
+    /// Compression front after this step's slip sinkage, before loading [m].
+    pub z1: f32,
+    /// Pressure at `z1` [Pa].
+    pub p1: f32,
 }
 
 /// Twin of `profile_bottom` in soil.wgsl: (height above cz, normal along, normal up, along coverage).
@@ -228,6 +237,9 @@ pub fn eval_cell(s: &SoilGpu, fp: &Footprint, c: &Cell, x: f32, y: f32, h: f32, 
     let mut e = Eval {
         bottom: BIG,
         n: Vec3::Z,
+        ss: c.ss,
+        z1: c.z1,
+        p1: c.p1,
         ..Default::default()
     };
     let dx = x - fp.cx;
@@ -244,8 +256,6 @@ pub fn eval_cell(s: &SoilGpu, fp: &Footprint, c: &Cell, x: f32, y: f32, h: f32, 
         return e;
     }
     let bottom = fp.cz + pb[0] + sl * fp.tan_roll;
-    let base = c.z0 - c.ss + c.zf;
-    let zc = base - bottom;
     let passes = c.flags & PASS_MASK;
     let new_pass = c.flags & F_IN_CONTACT == 0;
     let earlier_passes = if new_pass {
@@ -253,42 +263,21 @@ pub fn eval_cell(s: &SoilGpu, fp: &Footprint, c: &Cell, x: f32, y: f32, h: f32, 
     } else {
         passes.wrapping_sub(1)
     };
-    let p = cell_pressure(
-        s,
-        fp.bekker_b,
-        fp.hyd_diam,
-        c.z1,
-        c.p1,
-        zc,
-        earlier_passes > 0,
-    );
-    if p <= 0.0 {
-        let gap = rebound_sinkage(s, c.z1) - zc;
-        if new_pass || gap >= fp.grouser_h {
-            return e;
-        }
-    } else {
-        e.hit = true;
-        e.area = h * h * cov_s * pb[3];
-    }
-    e.engaged = true;
-    e.zc = zc;
-    e.bottom = bottom;
-    e.p = p.max(0.0);
     let uh = Vec3::new(fp.cos_yaw, fp.sin_yaw, 0.0);
     let vh = Vec3::new(-fp.sin_yaw, fp.cos_yaw, 0.0);
-    e.n = (pb[1] * uh + pb[2] * Vec3::Z - pb[2] * fp.tan_roll * vh).normalize();
+    let nrm = (pb[1] * uh + pb[2] * Vec3::Z - pb[2] * fp.tan_roll * vh).normalize();
     let t = pb[2] * uh - pb[1] * Vec3::Z;
-    e.rel = Vec3::new(dx, dy, bottom - fp.cz);
-    let vframe = Vec3::new(fp.vx, fp.vy, fp.vz) + Vec3::new(fp.wx, fp.wy, fp.wz).cross(e.rel);
+    let rel = Vec3::new(dx, dy, bottom - fp.cz);
+    let vframe = Vec3::new(fp.vx, fp.vy, fp.vz) + Vec3::new(fp.wx, fp.wy, fp.wz).cross(rel);
     let vbp = vframe - fp.v_belt * t;
-    e.vs = vbp - vbp.dot(e.n) * e.n;
+    let vs = vbp - vbp.dot(nrm) * nrm;
     let j0 = if new_pass {
         Vec2::ZERO
     } else {
         Vec2::new(c.jx, c.jy)
     };
-    let src = Vec2::new(e.vs.x, e.vs.y) * dt;
+    let src = Vec2::new(vs.x, vs.y) * dt;
+    let mut j = j0 + src;
     if fp.v_belt.abs() > 1.0e-6 {
         let sgn = fp.v_belt.signum();
         let a = fp.v_belt.abs() - sgn * vframe.dot(t);
@@ -304,13 +293,53 @@ pub fn eval_cell(s: &SoilGpu, fp: &Footprint, c: &Cell, x: f32, y: f32, h: f32, 
             if q > 0.1 {
                 g = (1.0 - f) / q;
             }
-            e.j = j0 * f + src * g;
+            j = j0 * f + src * g;
         } else {
-            e.j = j0 + src - j0 * (a * dt / xb);
+            j = j0 + src - j0 * (a * dt / xb);
+        }
+    }
+    // Slip sinkage takes soil off the top before the track presses it; the compression
+    // front keeps its height (see the kernel).
+    let mut ss = c.ss;
+    let mut z1 = c.z1;
+    let mut p1 = c.p1;
+    if s.slip_sinkage != SLIP_NONE {
+        ss = c.ss.max(slip_sinkage_target(s, fp, j.length(), c.z0 + c.zf - bottom));
+        if ss > c.ss {
+            z1 = (c.z1 - (ss - c.ss)).max(0.0);
+            p1 = virgin_pressure(s, fp.bekker_b, fp.hyd_diam, z1);
+        }
+    }
+    let zc = c.z0 - ss + c.zf - bottom;
+    let p = cell_pressure(
+        s,
+        fp.bekker_b,
+        fp.hyd_diam,
+        z1,
+        p1,
+        zc,
+        earlier_passes > 0,
+    );
+    if p <= 0.0 {
+        let gap = rebound_sinkage(s, z1) - zc;
+        if new_pass || gap >= fp.grouser_h {
+            return e;
         }
     } else {
-        e.j = j0 + src;
+        e.hit = true;
+        e.area = h * h * cov_s * pb[3];
     }
+    e.engaged = true;
+    e.zc = zc;
+    e.bottom = bottom;
+    e.p = p.max(0.0);
+    e.n = nrm;
+    e.rel = rel;
+    e.vs = vs;
+    e.j = j;
+    e.ss = ss;
+    e.z1 = z1;
+    e.p1 = p1;
     let mut residual = c.flags & F_SHEARED_PREV != 0;
     if new_pass {
         residual = c.jmax >= s.sheared_after_m && passes > 0;
@@ -321,9 +350,9 @@ pub fn eval_cell(s: &SoilGpu, fp: &Footprint, c: &Cell, x: f32, y: f32, h: f32, 
     }
     e.rut = earlier_passes > 0;
     e.z1s = if new_pass { c.z1 } else { c.z1s };
-    e.drop = c.ss - c.zf;
+    e.drop = ss - c.zf;
     if e.hit {
-        e.dz1 = (zc - c.z1).max(0.0);
+        e.dz1 = (zc - z1).max(0.0);
     }
     e
 }
@@ -432,8 +461,8 @@ pub fn release_changes(_s: &SoilGpu, c: &Cell) -> bool {
     c.flags & F_IN_CONTACT != 0
 }
 
-/// Twin of `committed` in soil.wgsl: the cell after this step under footprint `fp`.
-pub fn committed(s: &SoilGpu, fp: &Footprint, c: &Cell, e: &Eval) -> Cell {
+/// Twin of `committed` in soil.wgsl: the cell after this step under the footprint that engages it.
+pub fn committed(s: &SoilGpu, c: &Cell, e: &Eval) -> Cell {
     let mut o = *c;
     let mut passes = c.flags & PASS_MASK;
     let mut flags = c.flags;
@@ -450,7 +479,9 @@ pub fn committed(s: &SoilGpu, fp: &Footprint, c: &Cell, e: &Eval) -> Cell {
         flags |= F_BOGGED;
     }
     o.flags = flags;
-    if e.hit && e.zc > c.z1 {
+    o.z1 = e.z1;
+    o.p1 = e.p1;
+    if e.hit && e.zc > e.z1 {
         o.z1 = e.zc;
         o.p1 = e.p;
     }
@@ -458,11 +489,11 @@ pub fn committed(s: &SoilGpu, fp: &Footprint, c: &Cell, e: &Eval) -> Cell {
     o.jx = e.j.x;
     o.jy = e.j.y;
     o.jmax = c.jmax.max(jl);
-    o.ss = c.ss.max(slip_sinkage_target(s, fp, jl, e.zc));
+    o.ss = e.ss;
     o.surf = if e.hit {
         e.bottom
     } else {
-        c.z0 - o.ss + c.zf - rebound_sinkage(s, c.z1)
+        c.z0 - o.ss + c.zf - rebound_sinkage(s, o.z1)
     };
     o.p = e.p;
     o

@@ -22,7 +22,7 @@ pub fn commit_cell(
     if !best.e.engaged {
         return released(s, c);
     }
-    committed(s, &best.fp, c, &best.e)
+    committed(s, c, &best.e)
 }
 
 /// Twin of the `commit` kernel over the tiles in `tiles`.

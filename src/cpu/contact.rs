@@ -317,7 +317,7 @@ fn contact_tile(
             // additions in the same order as here.)
             if p.fused == 1 && (best.e.engaged || release_changes(s, &c)) {
                 let nc = if best.e.engaged {
-                    committed(s, &best.fp, &c, &best.e)
+                    committed(s, &c, &best.e)
                 } else {
                     released(s, &c)
                 };

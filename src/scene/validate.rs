@@ -341,6 +341,62 @@ fn check_soil(c: &Check, p: &Params, s: &SoilSpec) -> Result<(), SceneError> {
         c.range("soil.shear.cpr", g.cpr, -10.0, 10.0, false)?;
         c.range("soil.shear.kpm", g.kpm, -100.0, 100.0, false)?;
         c.range("soil.shear.kpr", g.kpr, -100.0, 100.0, false)?;
+        check_ssp(c, g)?;
+    }
+    Ok(())
+}
+
+/// How far the SSP constants may miss τ(∞) = τres (relative to τmax) and the peak τmax.
+pub const SSP_RESIDUAL_TOL: f32 = 1.0e-3;
+/// Allowed peak of the SSP τ over τmax: [1 − tol, 1 + tol].
+pub const SSP_PEAK_TOL: f32 = 0.05;
+
+/// docs/physics.md, "SSP": the constants must make τ(∞) = τres, kpm·(1 − 2·cpm) = 0 and
+/// kpr·(2·cpr − 1) = 1, so that τres raises the pull at large slip, and the peak ≈ τmax.
+fn check_ssp(c: &Check, g: &crate::soil::SoilGpu) -> Result<(), SceneError> {
+    let s = crate::soil::closed_form::Ssp {
+        k_omega: g.k_omega as f64,
+        cpm: g.cpm as f64,
+        cpr: g.cpr as f64,
+        kpm: g.kpm as f64,
+        kpr: g.kpr as f64,
+        res_ratio: g.ssp_res_ratio as f64,
+    };
+    let fail = |key: &str, reason: String| SceneError::Schema {
+        path: c.path.to_path_buf(),
+        key: key.into(),
+        reason,
+    };
+    let m = s.kpm * (1.0 - 2.0 * s.cpm);
+    if m.abs() > SSP_RESIDUAL_TOL as f64 {
+        return Err(fail(
+            "soil.shear.cpm",
+            format!(
+                "kpm·(1 − 2·cpm) = {m:.4}; allowed 0 ± {SSP_RESIDUAL_TOL} (cpm = 0.5), so that τ at large slip is τres (docs/physics.md, \"SSP\")"
+            ),
+        ));
+    }
+    let r = s.kpr * (2.0 * s.cpr - 1.0);
+    if (r - 1.0).abs() > SSP_RESIDUAL_TOL as f64 {
+        return Err(fail(
+            "soil.shear.cpr",
+            format!(
+                "kpr·(2·cpr − 1) = {r:.4}; allowed 1 ± {SSP_RESIDUAL_TOL} (cpr = {:.4} for kpr = {}), so that τ at large slip is τres (docs/physics.md, \"SSP\")",
+                0.5 * (1.0 + 1.0 / s.kpr),
+                s.kpr
+            ),
+        ));
+    }
+    let peak = s.peak_ratio();
+    if (peak - 1.0).abs() > SSP_PEAK_TOL as f64 {
+        return Err(fail(
+            "soil.shear.kpm",
+            format!(
+                "the SSP peak is {peak:.4}·τmax; allowed [{}, {}]·τmax (docs/physics.md, \"SSP\")",
+                1.0 - SSP_PEAK_TOL,
+                1.0 + SSP_PEAK_TOL
+            ),
+        ));
     }
     Ok(())
 }

@@ -161,8 +161,11 @@ impl Track<'_> {
     }
 
     /// Find the state at which the soil carries the load (and, with a free pitch, at which
-    /// the pitch moment about the centre vanishes): Newton with Broyden updates, the
-    /// Jacobian re-measured by finite differences when progress stalls.
+    /// the pitch moment about the centre vanishes): Newton with Broyden updates and a
+    /// backtracking line search on |r|², the Jacobian re-measured by finite differences
+    /// when a step fails to reduce |r|² or progress stalls. A step may at most double the
+    /// track's sinkage (or move it by 2 % of its length), so a soft law (n > 1, no
+    /// stiffness at the surface) still reaches a deep equilibrium within the iterations.
     fn balance(
         &self,
         grid: &mut SoilGrid,
@@ -175,7 +178,12 @@ impl Track<'_> {
         let (mut wr, mut r) = self.eval(grid, x, st)?;
         let free = self.spec.pitch_free;
         let done = |r: &[f32; 2]| r[0].abs() <= tol && (!free || r[1].abs() <= tol);
+        let merit = |r: &[f32; 2]| {
+            let (a, b) = (r[0] as f64, if free { r[1] as f64 } else { 0.0 });
+            a * a + b * b
+        };
         let cap_z = 0.02 * self.spec.length_m.max(0.1);
+        let mut fresh = false;
         for it in 0..60 {
             if done(&r) {
                 return Ok((st, wr));
@@ -191,6 +199,7 @@ impl Track<'_> {
                     continue;
                 }
                 *jac = Some(self.jacobian(grid, x, st, r)?);
+                fresh = true;
             }
             let j = jac.expect("set above");
             let (dz, dp) = if free {
@@ -210,13 +219,32 @@ impl Track<'_> {
                 }
                 (-r[0] / j[0][0], 0.0)
             };
-            let dz = dz.clamp(-cap_z, cap_z);
-            let dp = dp.clamp(-0.05, 0.05);
-            let next = State {
-                cz: st.cz + dz,
-                pitch: st.pitch + dp,
-            };
-            let (wn, rn) = self.eval(grid, x, next)?;
+            let cap = cap_z.max(self.surface_z - st.cz);
+            let (mut dz, mut dp) = (dz.clamp(-cap, cap), dp.clamp(-0.05, 0.05));
+            let m0 = merit(&r);
+            let mut trial = None;
+            for _ in 0..6 {
+                let next = State {
+                    cz: st.cz + dz,
+                    pitch: st.pitch + dp,
+                };
+                let (wn, rn) = self.eval(grid, x, next)?;
+                let better = merit(&rn) < m0;
+                trial = Some((next, wn, rn, dz, dp));
+                if better || !fresh {
+                    break;
+                }
+                dz *= 0.5;
+                dp *= 0.5;
+            }
+            let (next, wn, rn, dz, dp) = trial.expect("at least one trial");
+            if merit(&rn) >= m0 && !fresh {
+                // The updated Jacobian has gone stale: measure it again and retry.
+                *jac = Some(self.jacobian(grid, x, st, r)?);
+                fresh = true;
+                continue;
+            }
+            fresh = false;
             // Broyden update of the Jacobian with the step just taken.
             let dx = [dz, dp];
             let dr = [rn[0] - r[0], rn[1] - r[1]];
@@ -240,6 +268,8 @@ impl Track<'_> {
             x_m: x,
             force_n: wr.force.z,
             moment_nm: wr.moment.y,
+            sinkage_m: self.surface_z - st.cz,
+            pitch_deg: st.pitch.to_degrees(),
         })
     }
 }
