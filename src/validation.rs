@@ -9,6 +9,7 @@
 
 use std::path::Path;
 
+mod baek;
 mod bulldozing;
 
 use crate::error::Error;
@@ -34,10 +35,6 @@ const LETE_PLATE: (&str, &str) = (
 const LETE: (&str, &str) = (
     "scenes/lete_sand_track.toml",
     include_str!("../scenes/lete_sand_track.toml"),
-);
-const BAEK60: (&str, &str) = (
-    "scenes/baek2020_model_track_dr60.toml",
-    include_str!("../scenes/baek2020_model_track_dr60.toml"),
 );
 const TWO_TRACK: (&str, &str) = (
     "scenes/janarthanan2024_two_track.toml",
@@ -209,7 +206,7 @@ pub fn run(quick: bool, kernels: KernelSource) -> Result<Report, Error> {
     flow_volume(quick, kernels, &mut rep.rows)?;
     bulldozing::bulldozing_drives(quick, kernels, &mut rep.rows)?;
     rut_estimators(quick, kernels, &mut rep.rows)?;
-    let p = baek(quick, kernels, &mut rep.rows)?;
+    let p = baek::baek(quick, kernels, &mut rep.rows)?;
     rep.plots.push(("baek_slip_sinkage.png".into(), p));
     two_vs_four(quick, kernels, &mut rep.rows)?;
     turn(quick, kernels, &mut rep.rows)?;
@@ -788,92 +785,6 @@ fn rut_estimators(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Re
     Ok(())
 }
 
-/// Baek's slip sinkage (SPEC §5) on the Dr 60 % model track over slip, and its compaction
-/// estimator's Rc/Rc0 (SPEC §6); returns the plot of rear sinkage vs slip.
-fn baek(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Result<Panel, Error> {
-    let (s, slips): (Vec<String>, Vec<f32>) = if quick {
-        (sets(&["terrain.cell_m=0.003"]), vec![0.0, 0.5])
-    } else {
-        (Vec::new(), vec![0.0, 0.1, 0.2, 0.3, 0.4, 0.5])
-    };
-    let p = scene(BAEK60, &s)?;
-    let rig = p.rig.clone().expect("the Baek scene has a rig");
-    let (kc, kphi, n) = (p.soil.kc as f64, p.soil.kphi as f64, p.soil.n as f64);
-    let (b, l) = (rig.width_m as f64, rig.length_m as f64);
-    let cell = p.grid.cell_m;
-    let mut sim = Simulation::drawbar(p, kernels()?, slips, 1)?;
-    let out = sim.record()?;
-    let h = sim.header();
-    let z0 = column(&h, &out[0], "sinkage_rear_m")?;
-    // SPEC §5: the rear end has slipped j = i·L; z_t = z0·(3.78 − 2.78·e^(−(0.009·j)^1.77)).
-    let total = |i: f64| z0 * (3.78 - 2.78 * (-(0.009 * i * l * 1000.0).powf(1.77)).exp());
-    // SPEC §6's Rc/Rc0 by Simpson's rule (the library integrates by the midpoint rule).
-    let ratio = |i: f64| {
-        let m = 600;
-        let f = |x: f64| (3.78 - 2.78 * (-(0.009 * i * x * 1000.0).powf(1.77)).exp()).powf(n + 1.0);
-        let dx = l / m as f64;
-        let s: f64 = (0..=m)
-            .map(|k| {
-                let w = if k == 0 || k == m {
-                    1.0
-                } else if k % 2 == 1 {
-                    4.0
-                } else {
-                    2.0
-                };
-                w * f(k as f64 * dx)
-            })
-            .sum();
-        s * dx / 3.0 / l
-    };
-    let mut grid = Vec::new();
-    for r in &out {
-        let i = column(&h, r, "slip")?;
-        let zr = column(&h, r, "sinkage_rear_m")?;
-        grid.push((i, zr * 1000.0));
-        if i <= 0.0 {
-            continue;
-        }
-        rows.push(Row {
-            quantity: format!("Baek Dr 60 %: rear sinkage at slip {i:.2} ({cell} m grid)"),
-            reference: "z0·(3.78 − 2.78·e^(−(0.009·i·L)^1.77)), z0 the slip-0 sinkage (SPEC §5)"
-                .into(),
-            expected: total(i),
-            value: zr,
-            unit: "m",
-            tolerance: 0.06,
-            why: "under thrust the rig's track trims tail-down and carries less (254 → 228 N at i = 0.5): measured −4 % at 0.5",
-        });
-        let zf = column(&h, r, "sinkage_front_m")?.max(0.0);
-        let rc0 = estimators::compaction(b, kc, kphi, n, zf);
-        rows.push(Row {
-            quantity: format!("Baek Dr 60 %: Rc/Rc0 at slip {i:.2}"),
-            reference: "1/L·∫0..L (3.78 − 2.78·e^(−(0.009·i·x)^1.77))^(n+1) dx (SPEC §6)".into(),
-            expected: ratio(i),
-            value: column(&h, r, "R_compaction_N")? / rc0,
-            unit: "",
-            tolerance: 1e-4,
-            why: "Rc0 from the front end's sinkage (before slip sinkage); two quadrature rules",
-        });
-    }
-    let curve = (0..=50)
-        .map(|k| {
-            let i = k as f64 * 0.01;
-            (i, total(i) * 1000.0)
-        })
-        .collect();
-    Ok(Panel {
-        title: "Baek Dr 60 %: rear sinkage vs slip, grid and SPEC §5".into(),
-        x_label: "slip [-]".into(),
-        y_label: "rear sinkage [mm]".into(),
-        series: vec![
-            ("grid (drawbar rig)".into(), grid),
-            ("z0·(3.78 − 2.78·e^(−(0.009·i·L)^1.77))".into(), curve),
-        ],
-        ..Default::default()
-    })
-}
-
 /// Janarthanan's two configurations (same contact area and pressure): the whole vehicle's
 /// drawbar pull (tracks × one track on the rig) of two long tracks over four short ones,
 /// against the same ratio from the closed forms (SPEC §4 thrust; §6 compaction and
@@ -913,7 +824,7 @@ fn two_vs_four(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Resul
     for (k, i) in slips.iter().enumerate() {
         let ((a, a_cf), (b, b_cf)) = (pulls[0][k], pulls[1][k]);
         rows.push(Row {
-            quantity: format!("two tracks over four, drawbar pull ratio at slip {i:.2} (Janarthanan, {})", &cell[15..]),
+            quantity: format!("two tracks over four, drawbar pull ratio at slip {i:.2} (Janarthanan, {}; below 1: four tracks pull more, as the paper reports)", &cell[15..]),
             reference: "2·(T − Rc − Rb)(L = 5.2 m) / 4·(T − Rc − Rb)(L = 2.6 m): §4 thrust, §6 at Bekker's sinkage".into(),
             expected: a_cf / b_cf,
             value: a / b,

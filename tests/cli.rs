@@ -548,7 +548,10 @@ fn validate_quick_writes_a_passing_report() {
         "passive force on the Xia track sunk 0.30 m",
         "bulldozing and flow: mean vx",
         "SPEC §4",
-        "SPEC §5",
+        "Baek eq. 6",
+        "Baek eq. 13",
+        "(calibration)",
+        "level-held track",
         "SPEC §6",
         "Xia eq. 27",
         "two tracks over four",
@@ -577,6 +580,31 @@ fn validate_quick_writes_a_passing_report() {
         ],
         &["--set is not accepted"],
     );
+}
+
+/// `rutgrid validate --quick --adapter cpu` passes too: the CPU twin once stopped on the Baek
+/// rig ("rig: no equilibrium for load 254 N") where the software adapter passed, when an
+/// undamped Newton step on a stale Broyden Jacobian threw the track's pitch away.
+#[test]
+fn validate_quick_passes_on_the_cpu_twin() {
+    let out = run_dir("validate-cpu");
+    let (ok, _, err) = run(&[
+        "validate",
+        "--quick",
+        "--adapter",
+        "cpu",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let md = std::fs::read_to_string(out.join("validation.md")).unwrap_or_default();
+    assert!(ok, "{err}\n{md}");
+    assert!(md.contains("on CPU twin"), "{md}");
+    let rows: Vec<&str> = md
+        .lines()
+        .filter(|l| l.starts_with("| ") && !l.starts_with("| quantity"))
+        .collect();
+    assert!(rows.len() >= 12, "{md}");
+    assert!(rows.iter().all(|r| r.ends_with("| pass |")), "{md}");
 }
 
 /// `rutgrid compare A:N B:M`: drawbar pulls scaled to whole vehicles, the verdict line,

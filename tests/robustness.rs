@@ -109,9 +109,18 @@ fn every_float_key_is_range_checked() {
     // (τ(∞) = τmax − 0.4·τres), a residual term off τres, a peak far above τmax.
     let ssp_base = &ssp[..3];
     for (shape, key) in [
-        (["cpm=0.3", "cpr=0.1", "kpm=2.5", "kpr=0.5"], "soil.shear.cpm"),
-        (["cpm=0.5", "cpr=0.8", "kpm=3.4", "kpr=1.0"], "soil.shear.cpr"),
-        (["cpm=0.5", "cpr=1.0", "kpm=5.0", "kpr=1.0"], "soil.shear.kpm"),
+        (
+            ["cpm=0.3", "cpr=0.1", "kpm=2.5", "kpr=0.5"],
+            "soil.shear.cpm",
+        ),
+        (
+            ["cpm=0.5", "cpr=0.8", "kpm=3.4", "kpr=1.0"],
+            "soil.shear.cpr",
+        ),
+        (
+            ["cpm=0.5", "cpr=1.0", "kpm=5.0", "kpr=1.0"],
+            "soil.shear.kpm",
+        ),
     ] {
         let mut sets: Vec<String> = ssp_base.iter().map(|s| s.to_string()).collect();
         sets.extend(shape.iter().map(|s| format!("soil.shear.{s}")));

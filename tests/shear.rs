@@ -398,7 +398,10 @@ fn ssp_residual_is_tau_res_and_raises_the_pull() {
         let rig = sc.rig.clone().unwrap();
         let (pt, _) = run(&sc, 0.5, 1);
         let cf = closed_form_thrust(&rig, &sc.soil, 0.5, false);
-        eprintln!("SSP τres/τmax = {r}: thrust {:.1} N, closed form {cf:.1} N", pt.thrust_n);
+        eprintln!(
+            "SSP τres/τmax = {r}: thrust {:.1} N, closed form {cf:.1} N",
+            pt.thrust_n
+        );
         assert!(
             ((pt.thrust_n - cf) / cf).abs() < 0.02,
             "τres/τmax = {r}: grid {} vs closed form {cf}",

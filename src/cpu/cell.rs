@@ -304,22 +304,15 @@ pub fn eval_cell(s: &SoilGpu, fp: &Footprint, c: &Cell, x: f32, y: f32, h: f32, 
     let mut z1 = c.z1;
     let mut p1 = c.p1;
     if s.slip_sinkage != SLIP_NONE {
-        ss = c.ss.max(slip_sinkage_target(s, fp, j.length(), c.z0 + c.zf - bottom));
+        ss =
+            c.ss.max(slip_sinkage_target(s, fp, j.length(), c.z0 + c.zf - bottom));
         if ss > c.ss {
             z1 = (c.z1 - (ss - c.ss)).max(0.0);
             p1 = virgin_pressure(s, fp.bekker_b, fp.hyd_diam, z1);
         }
     }
     let zc = c.z0 - ss + c.zf - bottom;
-    let p = cell_pressure(
-        s,
-        fp.bekker_b,
-        fp.hyd_diam,
-        z1,
-        p1,
-        zc,
-        earlier_passes > 0,
-    );
+    let p = cell_pressure(s, fp.bekker_b, fp.hyd_diam, z1, p1, zc, earlier_passes > 0);
     if p <= 0.0 {
         let gap = rebound_sinkage(s, z1) - zc;
         if new_pass || gap >= fp.grouser_h {

@@ -95,7 +95,10 @@ impl Ssp {
                 + self.kpr * self.res_ratio * ((e - self.cpr).powi(2) - (1.0 - self.cpr).powi(2))
         };
         // d/de: −2·kpm·(e − cpm) + 2·kpr·r·(e − cpr) = 0.
-        let (a, b) = (self.kpr * self.res_ratio - self.kpm, self.kpm * self.cpm - self.kpr * self.res_ratio * self.cpr);
+        let (a, b) = (
+            self.kpr * self.res_ratio - self.kpm,
+            self.kpm * self.cpm - self.kpr * self.res_ratio * self.cpr,
+        );
         let mut best = at(0.0).max(at(1.0));
         if a.abs() > 1e-12 {
             let e = -b / a;
