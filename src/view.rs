@@ -263,3 +263,44 @@ pub fn caption(scene: &str, req: &MapRequest, v: &ViewRequest) -> String {
         req.exaggeration, c.az_deg, c.el_deg
     )
 }
+
+/// Frame the view of `req`'s region for `view`: without a region, the box of the stored
+/// tiles (`stored`, lowest and highest tile column and row: where the tracks went) and a
+/// metre around it; the mesh's pooling, the camera aimed at its centre with the light,
+/// and the boxes around `fps`.
+pub fn frame(
+    req: &MapRequest,
+    view: &ViewRequest,
+    g: &GridSpec,
+    stored: Option<((u32, u32), (u32, u32))>,
+    fps: &[Footprint],
+) -> (RenderParams, ViewParams, Vec<[f32; 3]>) {
+    let mut req = *req;
+    if req.region.is_none() {
+        if let Some((lo, hi)) = stored {
+            let t = crate::grid::TILE as f32 * g.cell_m;
+            let (gx1, gy1) = (g.x0 + g.nx as f32 * g.cell_m, g.y0 + g.ny as f32 * g.cell_m);
+            req.region = Some([
+                (g.x0 + lo.0 as f32 * t - 1.0).max(g.x0),
+                (g.x0 + (hi.0 + 1) as f32 * t + 1.0).min(gx1),
+                (g.y0 + lo.1 as f32 * t - 1.0).max(g.y0),
+                (g.y0 + (hi.1 + 1) as f32 * t + 1.0).min(gy1),
+            ]);
+        }
+    }
+    let (w, h) = view.size;
+    let (pool, mut v) = mesh(&req, g);
+    let (target, radius) = target(&v);
+    v.view_proj = view
+        .camera
+        .view_proj(target, radius, w as f32 / h as f32)
+        .to_cols_array_2d();
+    v.light = match view.light {
+        Some([x, y, z]) => {
+            let n = (x * x + y * y + z * z).sqrt().max(1e-12);
+            [x / n, y / n, z / n, 0.0]
+        }
+        None => light_from(&view.camera),
+    };
+    (pool, v, footprint_boxes(fps, view.box_height_m))
+}

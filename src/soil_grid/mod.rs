@@ -1,0 +1,292 @@
+//! The soil grid: the stored tiles (a slot table over the terrain's tiles), the footprints
+//! of the current pose with the tile lists they reach, and the one set of kernels (GPU or
+//! CPU twin) that runs contact → reduce → commit. It is the only caller of [`Kernels`];
+//! [`crate::sim::Simulation`] is the only owner of a `SoilGrid` in a run.
+//!
+//! It keeps no clock: every evaluation names the time step over which shear
+//! displacement grows (0 for a static press), and a commit commits exactly the footprints
+//! and time step last evaluated.
+
+mod flow;
+mod read;
+mod store;
+
+pub use store::TileStore;
+
+use crate::error::Error;
+use crate::footprint::Footprint;
+use crate::grid::tiles::{entry_mask, entry_tile, merge_entries, TILE_ID_MASK};
+use crate::grid::{DispatchParams, GridSpec, InitialSurface};
+use crate::kernels::{BackendInfo, Kernels, StepInputs};
+use crate::soil::SoilGpu;
+use crate::wrench::{decode, Wrench, MAX_FP};
+
+/// Most cells one map pixel may pool (see [`SoilGrid::render`]).
+pub const MAX_CELLS_PER_PIXEL: u64 = 65_535;
+
+/// A soil grid with its kernels.
+pub struct SoilGrid {
+    spec: GridSpec,
+    soil: SoilGpu,
+    surface: InitialSurface,
+    kernels: Box<dyn Kernels>,
+    /// The stored tiles and their slots.
+    store: TileStore,
+    fps: Vec<Footprint>,
+    /// Time step of the footprints set last [s].
+    dt_s: f32,
+    tiles: Vec<[u32; 2]>,
+    commit_tiles: Vec<[u32; 2]>,
+    /// Tiles committed last step but out of reach now (the fused step's commit list).
+    leaving_tiles: Vec<[u32; 2]>,
+    last_committed: Vec<u32>,
+    step: u32,
+    /// Wrenches of the last evaluation (what a commit commits).
+    last_wrenches: Vec<Wrench>,
+    flow: FlowTotals,
+}
+
+/// Soil volume bookkeeping of the flow model (docs/physics.md, Soil flow), accumulated in f64 from the
+/// per-step reductions of committed steps.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct FlowTotals {
+    /// Volume pushed below the compression fronts [m³].
+    pub displaced_m3: f64,
+    /// Of it, deposited as loose soil on the footprints' bands [m³].
+    pub deposited_m3: f64,
+    /// The rest, compacted in place [m³].
+    pub compacted_m3: f64,
+}
+
+impl SoilGrid {
+    /// A grid of virgin cells on `surface`. Tiles are stored on the device only once a
+    /// footprint can reach them, so memory grows with the rut, not with the terrain.
+    pub fn new(
+        spec: GridSpec,
+        soil: SoilGpu,
+        surface: &InitialSurface,
+        kernels: Box<dyn Kernels>,
+    ) -> Result<Self, Error> {
+        if spec.n_tiles() as u64 > TILE_ID_MASK as u64 {
+            return Err(Error::TooManyTiles {
+                tiles: spec.n_tiles() as u64,
+                max: TILE_ID_MASK as u64,
+            });
+        }
+        let resident_cap = kernels.max_slots();
+        Ok(SoilGrid {
+            spec,
+            soil,
+            surface: surface.clone(),
+            kernels,
+            store: TileStore::new(spec.n_tiles() as usize, resident_cap),
+            fps: Vec::new(),
+            dt_s: 0.0,
+            tiles: Vec::new(),
+            commit_tiles: Vec::new(),
+            leaving_tiles: Vec::new(),
+            last_committed: Vec::new(),
+            step: 0,
+            last_wrenches: Vec::new(),
+            flow: FlowTotals::default(),
+        })
+    }
+
+    fn flow_on(&self) -> bool {
+        self.soil.flow_fraction > 0.0
+    }
+
+    /// The soil-flow bookkeeping so far.
+    pub fn flow_totals(&self) -> FlowTotals {
+        self.flow
+    }
+
+    /// Bytes the kernels have copied back from their device so far.
+    pub fn bytes_read_back(&self) -> u64 {
+        self.kernels.bytes_read_back()
+    }
+
+    /// The original surface.
+    pub fn surface(&self) -> &InitialSurface {
+        &self.surface
+    }
+
+    /// The grid's geometry.
+    pub fn spec(&self) -> &GridSpec {
+        &self.spec
+    }
+    /// The soil.
+    pub fn soil(&self) -> &SoilGpu {
+        &self.soil
+    }
+    /// The device running the kernels.
+    pub fn backend_info(&self) -> BackendInfo {
+        self.kernels.describe()
+    }
+    /// Steps committed so far.
+    pub fn steps(&self) -> u32 {
+        self.step
+    }
+
+    /// Set the footprints (at most [`MAX_FP`]) and the time step `dt_s` [s] of the next
+    /// evaluation or step, and the tiles they can touch.
+    fn set_footprints(&mut self, fps: &[Footprint], dt_s: f32) -> Result<(), Error> {
+        if fps.len() > MAX_FP {
+            return Err(Error::TooManyFootprints {
+                n: fps.len(),
+                max: MAX_FP,
+            });
+        }
+        self.fps = fps.to_vec();
+        self.dt_s = dt_s;
+        // Passive bulldozing: also the strip ahead of each face that carries its force.
+        let strip = if self.soil.bulldozing == crate::soil::BULLDOZING_PASSIVE {
+            crate::cpu::cell::PASSIVE_STRIP_CELLS * self.spec.cell_m
+        } else {
+            0.0
+        };
+        // With soil flow, also the deposit band: the relaxation sweeps these tiles too, so
+        // a berm spreads within them while the footprint is near, and over every tile when
+        // the run ends (relax_all).
+        let band = if self.flow_on() {
+            self.soil.flow_band_m
+        } else {
+            0.0
+        };
+        let margin = 2.0 * self.spec.cell_m + band.max(strip);
+        let mut pairs: Vec<(u32, u32)> = Vec::new();
+        let mut ids = Vec::new();
+        for (k, fp) in fps.iter().enumerate() {
+            let (x0, x1, y0, y1) = fp.bounds(margin);
+            ids.clear();
+            self.spec.tiles_in_rect(x0, x1, y0, y1, &mut ids);
+            pairs.extend(ids.iter().map(|&t| (t, 1u32 << k)));
+        }
+        // Tiles pressed last step and out of reach now still get committed (released).
+        for &t in &self.last_committed {
+            pairs.push((t, 0));
+        }
+        pairs.sort_unstable();
+        let tiles = merge_entries(&pairs, false);
+        let commit_tiles = merge_entries(&pairs, true);
+        let ids: Vec<u32> = commit_tiles.iter().map(|&e| entry_tile(e)).collect();
+        self.allocate(&ids)?;
+        let with_slot = |v: Vec<u32>, slot_of: &[u32]| -> Vec<[u32; 2]> {
+            v.into_iter()
+                .map(|e| [e, slot_of[entry_tile(e) as usize]])
+                .collect()
+        };
+        if tiles.len() > crate::cpu::reduce::MAX_REDUCED_TILES {
+            return Err(Error::TooManyActiveTiles {
+                tiles: tiles.len(),
+                max: crate::cpu::reduce::MAX_REDUCED_TILES,
+            });
+        }
+        self.tiles = with_slot(tiles, &self.store.slot_of);
+        self.commit_tiles = with_slot(commit_tiles, &self.store.slot_of);
+        // Both lists are sorted by tile id: the leaving tiles are those with mask 0.
+        self.leaving_tiles = self
+            .commit_tiles
+            .iter()
+            .copied()
+            .filter(|e| entry_mask(e[0]) == 0)
+            .collect();
+        Ok(())
+    }
+
+    /// Tiles under the current footprints, as [tile entry, slot].
+    pub fn active_tiles(&self) -> &[[u32; 2]] {
+        &self.tiles
+    }
+
+    fn params(&self, n_tiles: usize) -> DispatchParams {
+        DispatchParams {
+            nx: self.spec.nx,
+            ny: self.spec.ny,
+            ntx: self.spec.ntx(),
+            n_tiles: n_tiles as u32,
+            cell_m: self.spec.cell_m,
+            dt_s: self.dt_s,
+            step: self.step,
+            n_fp: self.fps.len() as u32,
+            x0: self.spec.x0,
+            y0: self.spec.y0,
+            fused: 0,
+            pad1: 0,
+        }
+    }
+
+    fn run<T>(
+        &mut self,
+        fused: bool,
+        f: impl FnOnce(&mut dyn Kernels, &StepInputs) -> Result<T, Error>,
+    ) -> Result<T, Error> {
+        let mut cp = self.params(self.tiles.len());
+        cp.fused = fused as u32;
+        let commit_tiles = if fused {
+            &self.leaving_tiles
+        } else {
+            &self.commit_tiles
+        };
+        let mp = self.params(commit_tiles.len());
+        let inputs = StepInputs {
+            contact_params: &cp,
+            commit_params: &mp,
+            soil: &self.soil,
+            fps: &self.fps,
+            tiles: &self.tiles,
+            commit_tiles,
+        };
+        f(self.kernels.as_mut(), &inputs)
+    }
+
+    fn after_commit(&mut self) {
+        self.last_committed = self.tiles.iter().map(|e| entry_tile(e[0])).collect();
+        self.step += 1;
+    }
+
+    /// Soil wrench on each of `fps` with shear growing over `dt_s` [s] (0: a static
+    /// press), without changing the soil. [`SoilGrid::commit`] then commits exactly this.
+    pub fn evaluate(&mut self, fps: &[Footprint], dt_s: f32) -> Result<Vec<Wrench>, Error> {
+        self.set_footprints(fps, dt_s)?;
+        let raw = self.run(false, |k, i| k.evaluate(i))?;
+        let w = decode(&raw, fps.len());
+        self.last_wrenches.clone_from(&w);
+        Ok(w)
+    }
+
+    /// Commit the footprints and time step last evaluated into the soil history (and,
+    /// with soil flow, move the flow of that evaluation).
+    pub fn commit(&mut self) -> Result<(), Error> {
+        self.run(false, |k, i| k.commit(i))?;
+        let w = std::mem::take(&mut self.last_wrenches);
+        self.after_flow(&w)?;
+        self.last_wrenches = w;
+        self.after_commit();
+        Ok(())
+    }
+
+    /// Evaluate `fps` over `dt_s` [s] and commit in one go (one submission on the GPU);
+    /// returns the wrenches.
+    pub fn step(&mut self, fps: &[Footprint], dt_s: f32) -> Result<Vec<Wrench>, Error> {
+        self.set_footprints(fps, dt_s)?;
+        let raw = self.run(true, |k, i| k.step(i))?;
+        let w = decode(&raw, fps.len());
+        self.after_flow(&w)?;
+        self.after_commit();
+        Ok(w)
+    }
+
+    /// Start over on virgin soil on `surface`.
+    pub fn reset(&mut self, surface: &InitialSurface) {
+        self.surface = surface.clone();
+        self.store.clear();
+        self.last_committed.clear();
+        self.fps.clear();
+        self.tiles.clear();
+        self.commit_tiles.clear();
+        self.leaving_tiles.clear();
+        self.step = 0;
+        self.flow = FlowTotals::default();
+    }
+}
