@@ -9,18 +9,16 @@
 //! the first track length of travel is a start-up transient; thrust and sinkage are
 //! averaged over `measure_lengths` after `settle_lengths`.
 
-use glam::Vec3;
-
+use super::rig_balance::{State, Track};
 use super::{Clock, Driven};
 use crate::error::Error;
-use crate::footprint::{Footprint, FootprintPose, FootprintShape};
+use crate::footprint::FootprintShape;
 use crate::grid::{GridSpec, InitialSurface};
 use crate::output::decimal;
 use crate::params::{defaults, Params, RigParams};
 use crate::scene::SceneError;
 use crate::soil::resistance::{Resistances, Rut, TrackLoad};
 use crate::soil_grid::SoilGrid;
-use crate::wrench::Wrench;
 
 /// Steady-state result at one slip.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -83,195 +81,6 @@ pub fn rig_shape(spec: &RigParams) -> FootprintShape {
 /// Ground travel needed by the rig [m] (start to end of the measuring stretch).
 pub fn travel_m(spec: &RigParams) -> f32 {
     spec.length_m * (spec.settle_lengths + spec.measure_lengths)
-}
-
-struct Track<'a> {
-    spec: &'a RigParams,
-    shape: FootprintShape,
-    v: f32,
-    slip: f32,
-    y: f32,
-    surface_z: f32,
-    /// Time step of the evaluations [s] (0: the static press at the start).
-    dt: f32,
-}
-
-/// Rig state: height of the track centre and pitch (nose up > 0).
-#[derive(Clone, Copy, Debug)]
-struct State {
-    cz: f32,
-    pitch: f32,
-}
-
-impl Track<'_> {
-    fn footprint(&self, x_center: f32, st: State) -> Footprint {
-        let pose = FootprintPose {
-            center: Vec3::new(x_center, self.y, st.cz),
-            pitch: st.pitch,
-            velocity: Vec3::new(self.v * (1.0 - self.slip), 0.0, 0.0),
-            v_belt: self.v,
-            slip: self.slip,
-            ..Default::default()
-        };
-        Footprint::new(&self.shape, &pose)
-    }
-
-    fn eval(&self, grid: &mut SoilGrid, x: f32, st: State) -> Result<(Wrench, [f32; 2]), Error> {
-        let w = grid.evaluate(&[self.footprint(x, st)], self.dt)?[0];
-        // Residuals: vertical force minus the load, and the pitch moment about the centre
-        // (where the load acts), scaled to a force by the half length.
-        let r = [
-            w.force.z - self.spec.load_n,
-            w.moment.y / (0.5 * self.spec.length_m),
-        ];
-        Ok((w, r))
-    }
-
-    fn jacobian(
-        &self,
-        grid: &mut SoilGrid,
-        x: f32,
-        st: State,
-        r: [f32; 2],
-    ) -> Result<[[f32; 2]; 2], Error> {
-        let dz = 1e-4f32.max(1e-3 * (self.surface_z - st.cz).abs());
-        let (_, rz) = self.eval(
-            grid,
-            x,
-            State {
-                cz: st.cz + dz,
-                ..st
-            },
-        )?;
-        let mut j = [[(rz[0] - r[0]) / dz, 0.0], [(rz[1] - r[1]) / dz, 0.0]];
-        if self.spec.pitch_free {
-            let dp = dz / (0.5 * self.spec.length_m);
-            let (_, rp) = self.eval(
-                grid,
-                x,
-                State {
-                    pitch: st.pitch + dp,
-                    ..st
-                },
-            )?;
-            j[0][1] = (rp[0] - r[0]) / dp;
-            j[1][1] = (rp[1] - r[1]) / dp;
-        }
-        Ok(j)
-    }
-
-    /// Find the state at which the soil carries the load (and, with a free pitch, at which
-    /// the pitch moment about the centre vanishes): Newton with Broyden updates and a
-    /// backtracking line search on |r|², the Jacobian re-measured by finite differences
-    /// when a step fails to reduce |r|² or progress stalls. A step may at most double the
-    /// track's sinkage (or move it by 2 % of its length), so a soft law (n > 1, no
-    /// stiffness at the surface) still reaches a deep equilibrium within the iterations.
-    fn balance(
-        &self,
-        grid: &mut SoilGrid,
-        x: f32,
-        mut st: State,
-        jac: &mut Option<[[f32; 2]; 2]>,
-    ) -> Result<(State, Wrench), Error> {
-        let w = self.spec.load_n;
-        let tol = 1e-4 * w;
-        let (mut wr, mut r) = self.eval(grid, x, st)?;
-        let free = self.spec.pitch_free;
-        let done = |r: &[f32; 2]| r[0].abs() <= tol && (!free || r[1].abs() <= tol);
-        let merit = |r: &[f32; 2]| {
-            let (a, b) = (r[0] as f64, if free { r[1] as f64 } else { 0.0 });
-            a * a + b * b
-        };
-        let cap_z = 0.02 * self.spec.length_m.max(0.1);
-        let mut fresh = false;
-        for it in 0..60 {
-            if done(&r) {
-                return Ok((st, wr));
-            }
-            if jac.is_none()
-                || it % 12 == 11
-                || r[0] > 0.5 * w && jac.is_some_and(|j| j[0][0] >= 0.0)
-            {
-                // Off the surface the soil gives no stiffness: step down until it does.
-                if wr.cells == 0.0 {
-                    st.cz -= 0.25 * cap_z;
-                    (wr, r) = self.eval(grid, x, st)?;
-                    continue;
-                }
-                *jac = Some(self.jacobian(grid, x, st, r)?);
-                fresh = true;
-            }
-            let j = jac.expect("set above");
-            let (dz, dp) = if free {
-                let det = j[0][0] * j[1][1] - j[0][1] * j[1][0];
-                if det.abs() < 1e-12 {
-                    *jac = None;
-                    continue;
-                }
-                (
-                    (-r[0] * j[1][1] + r[1] * j[0][1]) / det,
-                    (-r[1] * j[0][0] + r[0] * j[1][0]) / det,
-                )
-            } else {
-                if j[0][0].abs() < 1e-12 {
-                    *jac = None;
-                    continue;
-                }
-                (-r[0] / j[0][0], 0.0)
-            };
-            let cap = cap_z.max(self.surface_z - st.cz);
-            let (mut dz, mut dp) = (dz.clamp(-cap, cap), dp.clamp(-0.05, 0.05));
-            let m0 = merit(&r);
-            let mut trial = None;
-            for _ in 0..6 {
-                let next = State {
-                    cz: st.cz + dz,
-                    pitch: st.pitch + dp,
-                };
-                let (wn, rn) = self.eval(grid, x, next)?;
-                let better = merit(&rn) < m0;
-                trial = Some((next, wn, rn, dz, dp));
-                if better || !fresh {
-                    break;
-                }
-                dz *= 0.5;
-                dp *= 0.5;
-            }
-            let (next, wn, rn, dz, dp) = trial.expect("at least one trial");
-            if merit(&rn) >= m0 && !fresh {
-                // The updated Jacobian has gone stale: measure it again and retry.
-                *jac = Some(self.jacobian(grid, x, st, r)?);
-                fresh = true;
-                continue;
-            }
-            fresh = false;
-            // Broyden update of the Jacobian with the step just taken.
-            let dx = [dz, dp];
-            let dr = [rn[0] - r[0], rn[1] - r[1]];
-            let n2 = dz * dz + dp * dp;
-            if n2 > 0.0 {
-                let mut jn = j;
-                for (row, &dri) in dr.iter().enumerate() {
-                    let pred = j[row][0] * dx[0] + j[row][1] * dx[1];
-                    for col in 0..2 {
-                        jn[row][col] += (dri - pred) * dx[col] / n2;
-                    }
-                }
-                *jac = Some(jn);
-            }
-            st = next;
-            wr = wn;
-            r = rn;
-        }
-        Err(Error::NoEquilibrium {
-            load_n: w,
-            x_m: x,
-            force_n: wr.force.z,
-            moment_nm: wr.moment.y,
-            sinkage_m: self.surface_z - st.cz,
-            pitch_deg: st.pitch.to_degrees(),
-        })
-    }
 }
 
 /// Where the rig runs on grid `g`: the track's rear starts at the −x end (behind a margin

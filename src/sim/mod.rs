@@ -12,6 +12,7 @@
 
 pub mod drawbar;
 pub mod plate;
+mod rig_balance;
 pub mod vehicle;
 
 use crate::error::Error;
