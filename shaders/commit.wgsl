@@ -1,7 +1,7 @@
 // commit.wgsl — end-of-step soil update: history (z1, p1), shear displacement, pass count,
 // slip sinkage, surface (follows the track down, rebounds elastically when it leaves),
 // and this step's scratch pressure / shear stress for output.
-// soil.wgsl and step.wgsl (bindings 0–4, `best_footprint`) are prepended.
+// soil.wgsl and footprints.wgsl (bindings 0–4, `best_footprint`) are prepended.
 // CPU twin: src/cpu/commit.rs `commit`.
 //
 // Runs over the tiles active this step and the previous one, so cells that just left
@@ -23,19 +23,14 @@ fn commit(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) l
     if (ti >= P.n_tiles) {
         return;
     }
-    let entry = tiles[ti].x;
-    let slot = tiles[ti].y;
-    let tile = entry & TILE_ID_MASK;
-    let mask = entry >> TILE_MASK_SHIFT;
-    let tx = tile % P.ntx;
-    let ty = tile / P.ntx;
-    let ix = tx * TILE + lid.x;
-    let iy = ty * TILE + lid.y;
+    let at = tile_at(ti);
+    let ix = at.ix0 + lid.x;
+    let iy = at.iy0 + lid.y;
     if (ix >= P.nx || iy >= P.ny) {
         return;
     }
-    let idx = slot * TILE_CELLS + lid.y * TILE + lid.x;
+    let idx = at.slot * TILE_CELLS + lid.y * TILE + lid.x;
     let x = P.x0 + (f32(ix) + 0.5) * P.cell_m;
     let y = P.y0 + (f32(iy) + 0.5) * P.cell_m;
-    store_cell(idx, commit_cell(load_cell(idx), x, y, mask));
+    store_cell(idx, commit_cell(load_cell(idx), x, y, at.mask));
 }

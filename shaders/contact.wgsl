@@ -1,7 +1,7 @@
 // contact.wgsl — per-cell track–soil contact. Evaluation only (history is changed by
 // commit.wgsl), unless Params.fused = 1: then each cell is also committed in place, so a
 // plain step evaluates every cell once.
-// soil.wgsl and step.wgsl are prepended. CPU twin: src/cpu/contact.rs `contact` (same
+// soil.wgsl and footprints.wgsl are prepended. CPU twin: src/cpu/contact.rs `contact` (same
 // loop structure).
 //
 // One workgroup per active tile, one invocation per tile row, which sums its cells'
@@ -26,7 +26,7 @@
 // A tile entry is (`tile_id | mask << 24`, storage slot): the mask says which footprints'
 // bounds overlap the tile, so cells skip the others (uniform across the workgroup); the
 // slot says where the tile's cells are stored (only touched tiles are stored).
-// Bindings 0–4 are declared in step.wgsl.
+// Bindings 0–4 are declared in footprints.wgsl.
 
 @group(0) @binding(5) var<storage, read_write> partials: array<vec4<f32>>;
 // The listed tiles' cells, copied from `cells` before the dispatch (src/gpu/mod.rs), the
@@ -214,14 +214,12 @@ fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
     let group_fp = fps[group_of(o)];
     let ti = order[o].x;
     let place = order[o].y;
-    let entry = tiles[ti].x;
-    let slot = tiles[ti].y;
-    let tile = entry & TILE_ID_MASK;
-    let mask = entry >> TILE_MASK_SHIFT;
-    let tx = tile % P.ntx;
-    let ty = tile / P.ntx;
+    let te = tile_at(ti);
+    let slot = te.slot;
+    let mask = te.mask;
+    let tx = te.tile % P.ntx;
     let row = lid.x;
-    let iy = ty * TILE + row;
+    let iy = te.iy0 + row;
     let base = (ti * TILE + row) * MAX_FP * NVEC;
     // The tile's first two footprints (its lowest mask bits) sum in registers and are
     // written once per row, below; the row partials of any further ones start at zero.

@@ -2,7 +2,7 @@
 // pushed below the compression front this step is deposited as loose soil on its deposit
 // band (`deposit`), then loose soil slides down every slope steeper than the repose angle
 // (`relax`: each cell's exchange with its four neighbours, computed from a copy of the old
-// state and applied in place). soil.wgsl and step.wgsl are prepended. CPU twin: src/cpu/flow.rs.
+// state and applied in place). soil.wgsl and footprints.wgsl are prepended. CPU twin: src/cpu/flow.rs.
 // Every kernel is one invocation per cell of each listed tile, branch-light, no search and
 // no loop over the tile list (the software adapter runs every branch and loads storage
 // lane by lane).
@@ -13,7 +13,7 @@
 // loses the other gains bit for bit. Only loose soil (zf > 0) moves: a cohesive rut wall
 // stands (its critical height 4c/γ is metres), a berm slumps. Cells under a footprint are
 // held by it; cells of tiles outside the dispatch take no part.
-// Bindings 0–4 are declared in step.wgsl.
+// Bindings 0–4 are declared in footprints.wgsl.
 
 // Two vec4s per listed tile t (src/grid/relax.rs `flow_neighbours`): nbr[2t] the places in
 // cell_tex of the listed tiles to its right, left, up and down (+x, −x, +y, −y; NO_SLOT
@@ -48,16 +48,14 @@ fn deposit(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
     if (ti >= P.n_tiles) {
         return;
     }
-    let entry = tiles[ti].x;
-    let slot = tiles[ti].y;
-    let tile = entry & TILE_ID_MASK;
-    let mask = entry >> TILE_MASK_SHIFT;
-    let ix = (tile % P.ntx) * TILE + lid.x;
-    let iy = (tile / P.ntx) * TILE + lid.y;
+    let at = tile_at(ti);
+    let mask = at.mask;
+    let ix = at.ix0 + lid.x;
+    let iy = at.iy0 + lid.y;
     if (ix >= P.nx || iy >= P.ny) {
         return;
     }
-    let idx = slot * TILE_CELLS + lid.y * TILE + lid.x;
+    let idx = at.slot * TILE_CELLS + lid.y * TILE + lid.x;
     if (!load_loose(idx).free) {
         return;
     }
@@ -183,22 +181,21 @@ fn relax(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) li
     if (ti >= P.n_tiles) {
         return;
     }
-    let tile = tiles[ti].x & TILE_ID_MASK;
-    let mask = tiles[ti].x >> TILE_MASK_SHIFT;
-    let slot = tiles[ti].y;
+    let at = tile_at(ti);
+    let mask = at.mask;
+    let slot = at.slot;
     let nb = nbr[2u * ti];
     let t = nbr[2u * ti + 1u].x;
     let row = lid.x;
-    let tx = tile % P.ntx;
-    let iy = (tile / P.ntx) * TILE + row;
+    let iy = at.iy0 + row;
     let up = near(row + 1u < TILE, t, (row + 1u) * TILE, nb.z, 0u, iy + 1u < P.ny);
     let down = near(row > 0u, t, (row - 1u) * TILE, nb.w, (TILE - 1u) * TILE, iy > 0u);
-    let left0 = near(false, t, 0u, nb.y, row * TILE + TILE - 1u, tx > 0u);
+    let left0 = near(false, t, 0u, nb.y, row * TILE + TILE - 1u, at.ix0 > 0u);
     var left = near_loose(left0, t, row * TILE);
     var left_ok = left0.ok;
     var c = copied(t, row * TILE);
     for (var col = 0u; col < TILE; col++) {
-        let ix = tx * TILE + col;
+        let ix = at.ix0 + col;
         let li = row * TILE + col;
         let r = near(col + 1u < TILE, t, li + 1u, nb.x, row * TILE, ix + 1u < P.nx);
         let right = copied(select(t, r.t, r.ok), select(li, r.li, r.ok));

@@ -7,7 +7,7 @@
 //   Soil           <-> src/soil/params.rs  `SoilGpu`
 //   Footprint      <-> src/footprint.rs    `Footprint`
 // every constant below has a Rust twin of the same name (kept in sync with the file named
-// beside it), and every function has a CPU twin of the same name in src/cpu/cell.rs.
+// beside it), and every function has a CPU twin of the same name in src/cpu/soil.rs.
 // tests/layout.rs checks sizes, field offsets, constants and twin names with naga.
 
 // Tiles (kept in sync with src/grid/tiles.rs).

@@ -1,6 +1,6 @@
 //! Rigid track footprints: the kernel record (Pod, mirrored in WGSL), the shape of a
 //! track's or plate's bottom in its own frame, and its pose. The per-cell evaluation
-//! against a footprint lives with the other soil.wgsl twins in [`crate::cpu::cell`].
+//! against a footprint lives with the other soil.wgsl twins in [`crate::cpu::soil`].
 
 use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
@@ -195,7 +195,7 @@ impl Footprint {
     /// World-space horizontal bounding box (xmin, xmax, ymin, ymax) of everything the
     /// footprint can touch, padded by `margin` [m].
     pub fn bounds(&self, margin: f32) -> (f32, f32, f32, f32) {
-        // As row_span in step.wgsl: the end circles' centres sit at
+        // As row_span in footprints.wgsl: the end circles' centres sit at
         // ±half_len·cos(pitch) − (r + trap_rise)·sin(pitch), radius r.
         let r = self.r_front.max(self.r_rear).max(0.0);
         let along =
@@ -230,7 +230,7 @@ pub(crate) fn test_shape(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::cpu::cell::{profile_bottom, BIG};
+    use crate::cpu::soil::{profile_bottom, BIG};
 
     /// Every point of the bottom lies inside `bounds`, at any pitch and yaw, so the tiles a
     /// footprint lists hold every cell it can press. (The end circles move along the track

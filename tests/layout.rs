@@ -256,11 +256,11 @@ fn wgsl_constants_match_their_rust_twins() {
         ("F_IN_CONTACT", u(F_IN_CONTACT)),
         ("F_SHEARED_PREV", u(F_SHEARED_PREV)),
         ("F_BOGGED", u(F_BOGGED)),
-        ("MIN_NZ", rutgrid::cpu::cell::MIN_NZ as f64),
-        ("BIG", rutgrid::cpu::cell::BIG as f64),
+        ("MIN_NZ", rutgrid::cpu::soil::MIN_NZ as f64),
+        ("BIG", rutgrid::cpu::soil::BIG as f64),
         (
             "PASSIVE_STRIP_CELLS",
-            rutgrid::cpu::cell::PASSIVE_STRIP_CELLS as f64,
+            rutgrid::cpu::soil::PASSIVE_STRIP_CELLS as f64,
         ),
     ]
     .into_iter()

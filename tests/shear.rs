@@ -9,7 +9,7 @@ mod common;
 
 use common::*;
 use glam::Vec3;
-use rutgrid::cpu::cell::{cell_shear_stress, shear_stress};
+use rutgrid::cpu::soil::{cell_shear_stress, shear_stress};
 use rutgrid::footprint::{Footprint, FootprintPose, FootprintShape};
 use rutgrid::grid::{Cell, GridSpec, F_IN_CONTACT};
 use rutgrid::sim::drawbar::{closed_form_thrust, DrawbarPoint};

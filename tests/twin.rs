@@ -46,7 +46,7 @@ fn random_cells(spec: &GridSpec, soil: &SoilGpu, r: &mut Rng) -> Vec<Cell> {
             let z1 = if r.pick(3) == 0 { 0.0 } else { r.f(0.0, 0.3) };
             let mut c = Cell::virgin(z0);
             c.z1 = z1;
-            c.p1 = rutgrid::cpu::cell::virgin_pressure(soil, 0.55, 0.8, z1);
+            c.p1 = rutgrid::cpu::soil::virgin_pressure(soil, 0.55, 0.8, z1);
             c.ss = if r.pick(4) == 0 { r.f(0.0, 0.03) } else { 0.0 };
             c.zf = if r.pick(4) == 0 {
                 r.f(-0.01, 0.03)
@@ -73,7 +73,7 @@ fn random_cells(spec: &GridSpec, soil: &SoilGpu, r: &mut Rng) -> Vec<Cell> {
             // A cell out of contact is as `released` left it (the state every step keeps,
             // which lets the fused step skip storing it).
             if c.flags & F_IN_CONTACT == 0 {
-                c = rutgrid::cpu::cell::released(soil, &c);
+                c = rutgrid::cpu::soil::released(soil, &c);
             }
             cells[spec.index(ix, iy)] = c;
         }
@@ -552,7 +552,7 @@ fn cells_out_of_contact_are_as_released_left_them() {
             }
             out += 1;
             pressed += (c.z1 > 0.0) as usize;
-            let r = rutgrid::cpu::cell::released(&soil, c);
+            let r = rutgrid::cpu::soil::released(&soil, c);
             assert!(
                 bytemuck::bytes_of(&r) == bytemuck::bytes_of(c),
                 "{name}: cell {i} out of contact changes when released again: {c:?} -> {r:?}"

@@ -1,9 +1,8 @@
 //! CPU twin of `shaders/commit.wgsl`.
 
-use super::cell::{committed, released};
-use super::step::{best_footprint, load_cell, store_cell};
+use super::footprints::{best_footprint, load_cell, store_cell, tile_at};
+use super::soil::{committed, released};
 use crate::footprint::Footprint;
-use crate::grid::tiles::{entry_mask, entry_tile};
 use crate::grid::{Cell, DispatchParams, TILE, TILE_CELLS};
 use crate::soil::SoilGpu;
 
@@ -33,22 +32,19 @@ pub fn commit(
     tiles: &[[u32; 2]],
     cells: &mut [Cell],
 ) {
-    for &[entry, slot] in tiles.iter().take(p.n_tiles as usize) {
-        let tile = entry_tile(entry);
-        let mask = entry_mask(entry);
-        let tx = tile % p.ntx;
-        let ty = tile / p.ntx;
+    for &e in tiles.iter().take(p.n_tiles as usize) {
+        let at = tile_at(p, e);
         for row in 0..TILE {
-            let iy = ty * TILE + row;
+            let iy = at.iy0 + row;
             for col in 0..TILE {
-                let ix = tx * TILE + col;
+                let ix = at.ix0 + col;
                 if ix >= p.nx || iy >= p.ny {
                     continue;
                 }
-                let idx = (slot * TILE_CELLS + row * TILE + col) as usize;
+                let idx = (at.slot * TILE_CELLS + row * TILE + col) as usize;
                 let x = p.x0 + (ix as f32 + 0.5) * p.cell_m;
                 let y = p.y0 + (iy as f32 + 0.5) * p.cell_m;
-                let c = commit_cell(p, s, fps, &load_cell(cells, idx), x, y, mask);
+                let c = commit_cell(p, s, fps, &load_cell(cells, idx), x, y, at.mask);
                 store_cell(cells, idx, c);
             }
         }

@@ -2,14 +2,14 @@
 
 use glam::Vec3;
 
-use super::cell::eval_cell;
-use super::cell::{committed, passive_face, release_changes, released, Eval, Face, MIN_NZ};
-use super::step::{
+use super::footprints::tile_at;
+use super::footprints::{
     best_footprint, face_footprint, footprint_reach, in_band, ring_footprint, row_span,
     span_columns, store_cell, store_committed, Best, FaceOf,
 };
+use super::soil::eval_cell;
+use super::soil::{committed, passive_face, release_changes, released, Eval, Face, MIN_NZ};
 use crate::footprint::Footprint;
-use crate::grid::tiles::{entry_mask, entry_tile};
 use crate::grid::{Cell, ContactGroups, DispatchParams, TILE, TILE_CELLS};
 use crate::soil::{SoilGpu, BULLDOZING_PASSIVE, PRESSURE_PEAT};
 use crate::wrench::*;
@@ -221,8 +221,8 @@ fn contact_tile(
     cells: &mut [Cell],
     part: &mut [f32],
 ) {
-    let tile = entry_tile(entry);
-    let mask = entry_mask(entry);
+    let te = tile_at(p, [entry, 0]);
+    let mask = te.mask;
     // The kernel runs a tile that one footprint reaches in a SINGLE dispatch
     // (`contact_groups`): the same evaluation, without the loop over the mask.
     let live = mask & ((1u32 << p.n_fp) - 1);
@@ -231,10 +231,9 @@ fn contact_tile(
     // kernel: both are ≥ MAX_FP).
     let ka = live.trailing_zeros();
     let kb = (live & live.wrapping_sub(1)).trailing_zeros();
-    let tx = tile % p.ntx;
-    let ty = tile / p.ntx;
+    let tx = te.tile % p.ntx;
     for row in 0..TILE {
-        let iy = ty * TILE + row;
+        let iy = te.iy0 + row;
         let base = row as usize * MAX_FP * NCOMP;
         part[base..base + p.n_fp as usize * NCOMP].fill(0.0);
         if iy >= p.ny {
@@ -334,7 +333,7 @@ fn contact_tile(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::cpu::cell::virgin_pressure;
+    use crate::cpu::soil::virgin_pressure;
     use crate::footprint::{test_shape, FootprintPose};
     use crate::grid::{F_IN_CONTACT, F_SHEARED_PREV};
 

@@ -2,10 +2,11 @@
 //! soil to the repose angle (each sweep's exchange computed from a copy of the old state and
 //! applied in place).
 
-use super::cell::loose_surface;
-use super::step::in_band;
+use super::footprints::in_band;
+use super::footprints::tile_at;
+use super::soil::loose_surface;
 use crate::footprint::Footprint;
-use crate::grid::tiles::{entry_mask, entry_tile, texture_places, NO_SLOT, TILE_ID_MASK};
+use crate::grid::tiles::{texture_places, NO_SLOT};
 use crate::grid::{Cell, DispatchParams, F_IN_CONTACT, TILE, TILE_CELLS};
 use crate::soil::SoilGpu;
 
@@ -17,17 +18,17 @@ pub fn deposit(
     tiles: &[[u32; 2]],
     cells: &mut [Cell],
 ) {
-    for &[entry, slot] in tiles.iter().take(p.n_tiles as usize) {
-        let tile = entry_tile(entry);
-        let mask = entry_mask(entry);
+    for &e in tiles.iter().take(p.n_tiles as usize) {
+        let at = tile_at(p, e);
+        let mask = at.mask;
         for ly in 0..TILE {
             for lx in 0..TILE {
-                let ix = (tile % p.ntx) * TILE + lx;
-                let iy = (tile / p.ntx) * TILE + ly;
+                let ix = at.ix0 + lx;
+                let iy = at.iy0 + ly;
                 if ix >= p.nx || iy >= p.ny {
                     continue;
                 }
-                let idx = (slot * TILE_CELLS + ly * TILE + lx) as usize;
+                let idx = (at.slot * TILE_CELLS + ly * TILE + lx) as usize;
                 let c = load_loose(cells, idx);
                 if !c.free {
                     continue;
@@ -212,14 +213,13 @@ pub fn relax(
     tex: &[Cell],
     cells: &mut [Cell],
 ) {
-    for (ti, &[entry, slot]) in tiles.iter().enumerate().take(p.n_tiles as usize) {
-        let tile = entry & TILE_ID_MASK;
-        let mask = entry_mask(entry);
+    for (ti, &e) in tiles.iter().enumerate().take(p.n_tiles as usize) {
+        let at = tile_at(p, e);
+        let (mask, slot) = (at.mask, at.slot);
         let nb = nbr[2 * ti];
         let t = nbr[2 * ti + 1][0];
-        let tx = tile % p.ntx;
         for row in 0..TILE {
-            let iy = (tile / p.ntx) * TILE + row;
+            let iy = at.iy0 + row;
             let up = near(row + 1 < TILE, t, (row + 1) * TILE, nb[2], 0, iy + 1 < p.ny);
             let down = near(
                 row > 0,
@@ -229,12 +229,12 @@ pub fn relax(
                 (TILE - 1) * TILE,
                 iy > 0,
             );
-            let left0 = near(false, t, 0, nb[1], row * TILE + TILE - 1, tx > 0);
+            let left0 = near(false, t, 0, nb[1], row * TILE + TILE - 1, at.ix0 > 0);
             let mut left = near_loose(tex, left0, t, row * TILE);
             let mut left_ok = left0.ok;
             let mut c = copied(tex, t, row * TILE);
             for col in 0..TILE {
-                let ix = tx * TILE + col;
+                let ix = at.ix0 + col;
                 let li = row * TILE + col;
                 let r = near(col + 1 < TILE, t, li + 1, nb[0], row * TILE, ix + 1 < p.nx);
                 let right = copied(

@@ -1,16 +1,16 @@
 //! CPU twins of the WGSL kernels: one file per shader, each function named and structured
-//! as its WGSL original (`cell.rs` twins `soil.wgsl`, `step.rs` twins `step.wgsl`). They are
+//! as its WGSL original (`soil.rs` twins `soil.wgsl`, `footprints.rs` twins `footprints.wgsl`). They are
 //! the oracle the tests compare the GPU path against, and the `--adapter cpu` backend for
 //! machines without any Vulkan driver. Their structure follows the kernels, never the
 //! other way round.
 
-pub mod cell;
 mod commit;
 mod contact;
 pub mod flow;
+pub mod footprints;
 pub mod reduce;
 pub mod render;
-pub mod step;
+pub mod soil;
 
 pub use commit::{commit, commit_cell};
 pub use contact::{contact, contribution, group_first, group_of};

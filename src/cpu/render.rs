@@ -2,7 +2,7 @@
 
 use glam::Vec3;
 
-use super::cell::cell_shear_stress;
+use super::soil::cell_shear_stress;
 use crate::grid::tiles::NO_SLOT;
 use crate::grid::{Cell, PASS_MASK, TILE, TILE_CELLS};
 use crate::render::{

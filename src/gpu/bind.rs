@@ -37,7 +37,7 @@ const fn b(binding: u32, name: &'static str, slot: Slot) -> Binding {
 
 use Slot::{StorageRead as RO, StorageReadWrite as RW, Texture as T, Uniform as U};
 
-/// `contact` (step.wgsl's bindings 0–4 plus the row partials).
+/// `contact` (footprints.wgsl's bindings 0–4 plus the row partials).
 pub const CONTACT: &[Binding] = &[
     b(0, "P", U),
     b(1, "S", U),
@@ -58,7 +58,7 @@ pub const REDUCE_BLOCKS: &[Binding] = &[
 ];
 /// `reduce`.
 pub const REDUCE: &[Binding] = &[b(0, "P", U), b(2, "wrenches", RW), b(3, "blocks", RW)];
-/// `commit` (step.wgsl's bindings 0–4).
+/// `commit` (footprints.wgsl's bindings 0–4).
 pub const COMMIT: &[Binding] = &[
     b(0, "P", U),
     b(1, "S", U),

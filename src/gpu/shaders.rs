@@ -7,7 +7,7 @@ use super::bind::{self, Binding};
 /// Shared structs, constants and per-cell soil functions, prepended to every kernel.
 pub const SOIL: &str = include_str!("../../shaders/soil.wgsl");
 /// Bindings and the footprint choice shared by the per-step kernels.
-pub const STEP: &str = include_str!("../../shaders/step.wgsl");
+pub const FOOTPRINTS: &str = include_str!("../../shaders/footprints.wgsl");
 /// The contact kernel.
 pub const CONTACT: &str = include_str!("../../shaders/contact.wgsl");
 /// The wrench reduction kernel.
@@ -61,8 +61,8 @@ pub struct KernelSource {
     pub name: &'static str,
     /// The file's text.
     pub body: &'static str,
-    /// Whether `step.wgsl` is composed in (after `soil.wgsl`).
-    pub with_step: bool,
+    /// Whether `footprints.wgsl` is composed in (after `soil.wgsl`).
+    pub with_footprints: bool,
     /// Entry points with their bind-group layouts.
     pub entries: &'static [(&'static str, &'static [Binding])],
     /// The Rust file holding its CPU twin (one function per WGSL function, same names).
@@ -74,14 +74,14 @@ pub const KERNELS: &[KernelSource] = &[
     KernelSource {
         name: "contact",
         body: CONTACT,
-        with_step: true,
+        with_footprints: true,
         entries: &[("contact", bind::CONTACT)],
         twin: "src/cpu/contact.rs",
     },
     KernelSource {
         name: "reduce",
         body: REDUCE,
-        with_step: false,
+        with_footprints: false,
         entries: &[
             ("reduce_blocks", bind::REDUCE_BLOCKS),
             ("reduce", bind::REDUCE),
@@ -91,21 +91,21 @@ pub const KERNELS: &[KernelSource] = &[
     KernelSource {
         name: "commit",
         body: COMMIT,
-        with_step: true,
+        with_footprints: true,
         entries: &[("commit", bind::COMMIT)],
         twin: "src/cpu/commit.rs",
     },
     KernelSource {
         name: "flow",
         body: FLOW,
-        with_step: true,
+        with_footprints: true,
         entries: &[("deposit", bind::DEPOSIT), ("relax", bind::RELAX)],
         twin: "src/cpu/flow.rs",
     },
     KernelSource {
         name: "render",
         body: RENDER,
-        with_step: false,
+        with_footprints: false,
         entries: &[("pool", bind::POOL), ("render", bind::RENDER)],
         twin: "src/cpu/render.rs",
     },
@@ -113,14 +113,14 @@ pub const KERNELS: &[KernelSource] = &[
 
 /// The shared fragments with their CPU twins (checked like the kernels).
 pub const FRAGMENTS: &[(&str, &str, &str)] = &[
-    ("soil", SOIL, "src/cpu/cell.rs"),
-    ("step", STEP, "src/cpu/step.rs"),
+    ("soil", SOIL, "src/cpu/soil.rs"),
+    ("footprints", FOOTPRINTS, "src/cpu/footprints.rs"),
 ];
 
-/// Full source of a kernel: soil.wgsl, step.wgsl when it needs it, then its own body.
+/// Full source of a kernel: soil.wgsl, footprints.wgsl when it needs it, then its own body.
 pub fn compose(k: &KernelSource) -> String {
-    if k.with_step {
-        format!("{SOIL}\n{STEP}\n{}", k.body)
+    if k.with_footprints {
+        format!("{SOIL}\n{FOOTPRINTS}\n{}", k.body)
     } else {
         format!("{SOIL}\n{}", k.body)
     }

@@ -18,7 +18,7 @@ pub const F_BOGGED: u32 = 0x4_0000;
 /// column's top, its base `z0 − ss + zf` (slip sinkage lowers it, deposited loose soil
 /// raises it); the unloaded surface lies `z1·(1 − rs)` below it. The shear stress of the
 /// last step is not stored: it follows from `jx, jy, p` and the flags
-/// ([`crate::cpu::cell::cell_shear_stress`]).
+/// ([`crate::cpu::soil::cell_shear_stress`]).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct Cell {

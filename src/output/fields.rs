@@ -71,7 +71,7 @@ impl GridField {
             GridField::Depth => c.depth(),
             GridField::Surface => c.surf,
             GridField::Pressure => c.p,
-            GridField::Shear => crate::cpu::cell::cell_shear_stress(soil, c),
+            GridField::Shear => crate::cpu::soil::cell_shear_stress(soil, c),
             GridField::Passes => (c.flags & PASS_MASK) as f32,
             GridField::SlipSinkage => c.ss,
         }

@@ -1,7 +1,7 @@
 //! The soil's equations in plain Rust (SPEC §3–§6) that are not per-cell kernel code:
 //! the kernels' soil record and model ids ([`SoilGpu`]), the closed forms used as test
 //! oracles, the classical resistance estimators and their per-track application. The
-//! per-cell laws the kernels evaluate are twinned in [`crate::cpu::cell`].
+//! per-cell laws the kernels evaluate are twinned in [`crate::cpu::soil`].
 
 pub mod closed_form;
 pub mod estimators;

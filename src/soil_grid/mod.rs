@@ -141,7 +141,7 @@ impl SoilGrid {
         self.dt_s = dt_s;
         // Passive bulldozing: also the strip ahead of each face that carries its force.
         let strip = if self.soil.bulldozing == crate::soil::BULLDOZING_PASSIVE {
-            crate::cpu::cell::PASSIVE_STRIP_CELLS * self.spec.cell_m
+            crate::cpu::soil::PASSIVE_STRIP_CELLS * self.spec.cell_m
         } else {
             0.0
         };

@@ -1,10 +1,39 @@
-//! CPU twin of `shaders/step.wgsl`: the footprint choice shared by `contact` and `commit`.
+//! CPU twin of `shaders/footprints.wgsl`: the footprint choice shared by `contact` and `commit`.
 
-use super::cell::{eval_cell, passive_face, Eval, Face, BIG, PASSIVE_STRIP_CELLS};
+use super::soil::{eval_cell, passive_face, Eval, Face, BIG, PASSIVE_STRIP_CELLS};
 use crate::footprint::Footprint;
+use crate::grid::tiles::{TILE_ID_MASK, TILE_MASK_SHIFT};
 use crate::grid::{Cell, DispatchParams, TILE};
 use crate::soil::{SoilGpu, BULLDOZING_PASSIVE};
 use crate::wrench::MAX_FP;
+
+/// Twin of `struct TileAt` in footprints.wgsl: a listed tile's id, footprint mask, storage
+/// slot and first cell's grid column and row.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TileAt {
+    /// Tile id.
+    pub tile: u32,
+    /// Mask of the footprints that reach it.
+    pub mask: u32,
+    /// Storage slot.
+    pub slot: u32,
+    /// Grid column of its first cell.
+    pub ix0: u32,
+    /// Grid row of its first cell.
+    pub iy0: u32,
+}
+
+/// Twin of `tile_at` in footprints.wgsl: the listed tile `e` (entry, slot).
+pub fn tile_at(p: &DispatchParams, e: [u32; 2]) -> TileAt {
+    let tile = e[0] & TILE_ID_MASK;
+    TileAt {
+        tile,
+        mask: e[0] >> TILE_MASK_SHIFT,
+        slot: e[1],
+        ix0: (tile % p.ntx) * TILE,
+        iy0: (tile / p.ntx) * TILE,
+    }
+}
 
 /// The footprint that acts on a cell, and its evaluation (twin of `struct Best`).
 #[derive(Clone, Copy, Debug, Default)]
@@ -18,18 +47,18 @@ pub struct Best {
     pub fp: Footprint,
 }
 
-/// Twin of `load_cell` in step.wgsl: cell `i` of the cell store (the kernel reads it
+/// Twin of `load_cell` in footprints.wgsl: cell `i` of the cell store (the kernel reads it
 /// as three vec4s, the software adapter's cheapest storage-buffer access).
 pub fn load_cell(cells: &[Cell], i: usize) -> Cell {
     cells[i]
 }
 
-/// Twin of `store_cell` in step.wgsl: write cell `i` of the cell store.
+/// Twin of `store_cell` in footprints.wgsl: write cell `i` of the cell store.
 pub fn store_cell(cells: &mut [Cell], i: usize, c: Cell) {
     cells[i] = c;
 }
 
-/// Twin of `store_committed` in step.wgsl: write cell `i` after a footprint engaged (or
+/// Twin of `store_committed` in footprints.wgsl: write cell `i` after a footprint engaged (or
 /// released) it — its first eight words, and its last four (z0, z1s, zf, flags) only where
 /// they differ bit for bit from `old`'s, what the store holds.
 pub fn store_committed(cells: &mut [Cell], i: usize, old: &Cell, c: Cell) {
@@ -44,7 +73,7 @@ pub fn store_committed(cells: &mut [Cell], i: usize, old: &Cell, c: Cell) {
     cells[i] = bytemuck::cast(out);
 }
 
-/// Twin of `row_span` in step.wgsl: columns `[lo, hi)` of the tile row at height `y` (tile
+/// Twin of `row_span` in footprints.wgsl: columns `[lo, hi)` of the tile row at height `y` (tile
 /// column `tx`) that a footprint in `mask` can reach.
 pub fn row_span(
     p: &DispatchParams,
@@ -67,7 +96,7 @@ pub fn row_span(
     span_columns(p, lo, hi, tx)
 }
 
-/// Twin of `footprint_reach` in step.wgsl: the world x extent `(lo, hi)` footprint `fp`
+/// Twin of `footprint_reach` in footprints.wgsl: the world x extent `(lo, hi)` footprint `fp`
 /// can reach on the row at height `y`, or `(BIG, −BIG)` where its box misses the row.
 pub fn footprint_reach(p: &DispatchParams, s: &SoilGpu, fp: &Footprint, y: f32) -> (f32, f32) {
     let band = if s.flow_fraction > 0.0 {
@@ -96,7 +125,7 @@ pub fn footprint_reach(p: &DispatchParams, s: &SoilGpu, fp: &Footprint, y: f32) 
     }
 }
 
-/// Twin of `span_columns` in step.wgsl: the columns `[lo, hi)` of tile column `tx` that
+/// Twin of `span_columns` in footprints.wgsl: the columns `[lo, hi)` of tile column `tx` that
 /// the world x extent `[x_lo, x_hi]` covers.
 pub fn span_columns(p: &DispatchParams, x_lo: f32, x_hi: f32, tx: u32) -> (u32, u32) {
     let x_tile = p.x0 + (tx * TILE) as f32 * p.cell_m;
@@ -133,7 +162,7 @@ pub fn best_footprint(
     best
 }
 
-/// Twin of `ring_footprint` in step.wgsl: the first footprint in `mask` whose deposit band
+/// Twin of `ring_footprint` in footprints.wgsl: the first footprint in `mask` whose deposit band
 /// holds the cell at (x, y) ([`in_band`]), or `MAX_FP` for none.
 pub fn ring_footprint(
     p: &DispatchParams,
@@ -153,7 +182,7 @@ pub fn ring_footprint(
     found
 }
 
-/// Twin of `in_band` in step.wgsl: whether the cell at (x, y) lies in footprint `fp`'s
+/// Twin of `in_band` in footprints.wgsl: whether the cell at (x, y) lies in footprint `fp`'s
 /// deposit band (ahead and beside, not behind; all round at rest).
 pub fn in_band(s: &SoilGpu, fp: &Footprint, x: f32, y: f32) -> bool {
     let dx = x - fp.cx;
@@ -179,7 +208,7 @@ pub fn in_band(s: &SoilGpu, fp: &Footprint, x: f32, y: f32) -> bool {
     near && !inside
 }
 
-/// Twin of `struct FaceOf` in step.wgsl.
+/// Twin of `struct FaceOf` in footprints.wgsl.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct FaceOf {
     /// The share of the face's passive force.
@@ -188,7 +217,7 @@ pub struct FaceOf {
     pub k: usize,
 }
 
-/// Twin of `face_footprint` in step.wgsl: the first footprint in `mask` whose leading face
+/// Twin of `face_footprint` in footprints.wgsl: the first footprint in `mask` whose leading face
 /// the cell at (x, y) carries a share of ([`passive_face`]), with that share.
 #[allow(clippy::too_many_arguments)]
 pub fn face_footprint(
@@ -220,7 +249,7 @@ pub fn face_footprint(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::cpu::cell::profile_bottom;
+    use crate::cpu::soil::profile_bottom;
     use crate::footprint::{test_shape, FootprintPose};
     use glam::Vec3;
 

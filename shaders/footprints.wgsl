@@ -1,6 +1,6 @@
-// step.wgsl — the bindings and the footprint choice shared by the two per-step kernels,
+// footprints.wgsl — the bindings and the footprint choice shared by the two per-step kernels,
 // contact.wgsl and commit.wgsl; composed after soil.wgsl and before either of them
-// (src/gpu/shaders.rs). CPU twin: src/cpu/step.rs (`best_footprint`).
+// (src/gpu/shaders.rs). CPU twin: src/cpu/footprints.rs (`best_footprint`).
 // The binding numbers are kept in sync with the explicit layouts in src/gpu/bind.rs.
 
 @group(0) @binding(0) var<uniform> P: DispatchParams;
@@ -44,6 +44,23 @@ fn store_committed(i: u32, old: Cell, c: Cell) {
     if (any(n != o)) {
         cells[3u * i + 2u] = bitcast<vec4<f32>>(n);
     }
+}
+
+// A listed tile (entry `ti` of `tiles`): its id, the mask of the footprints that reach it,
+// its storage slot, and the grid column and row of its first cell. Every kernel over the
+// listed tiles starts here.
+struct TileAt {
+    tile: u32,
+    mask: u32,
+    slot: u32,
+    ix0: u32,
+    iy0: u32,
+}
+
+fn tile_at(ti: u32) -> TileAt {
+    let entry = tiles[ti].x;
+    let tile = entry & TILE_ID_MASK;
+    return TileAt(tile, entry >> TILE_MASK_SHIFT, tiles[ti].y, (tile % P.ntx) * TILE, (tile / P.ntx) * TILE);
 }
 
 // The footprint that acts on a cell, and its evaluation.
