@@ -19,9 +19,8 @@
 // of `fps[k]` was a gather per cell; a single group's k comes from the workgroup index and
 // uniforms only (`group_of`), which its compiler folds to one read per invocation. The
 // single pipeline also has no loop over the mask, no choice between footprints and no
-// second accumulator. Measured on llvmpipe (one thread): 1 cm step 0.58 → 0.81 × the
-// one-core twin, with one dispatch per group; merging the groups into two dispatches
-// saves about 0.1 ms per dispatch there.
+// second accumulator. The groups run as two dispatches, not one per group: each dispatch
+// has a fixed cost on the software adapter (measurements: docs/performance.md).
 //
 // A tile entry is (`tile_id | mask << 24`, storage slot): the mask says which footprints'
 // bounds overlap the tile, so cells skip the others (uniform across the workgroup); the

@@ -205,3 +205,31 @@ pub fn quiet_mesa() {
         }
     }
 }
+
+/// `rutgrid adapters`: one line per adapter present (name, device type, backend, kind),
+/// the CPU twin, and which one `choice` would use.
+pub fn report(choice: AdapterChoice) -> Result<String, AdapterError> {
+    let mut out = String::new();
+    let all = list();
+    if all.is_empty() {
+        out += "no adapters found (install a Vulkan driver: apt-get install mesa-vulkan-drivers; or run the CPU twins with --adapter cpu)\n";
+    }
+    for a in &all {
+        let kind = if a.software { "software" } else { "gpu" };
+        let (name, t, b) = (&a.info.name, a.info.device_type, a.info.backend);
+        out += &format!(
+            "{name:<40} {:<14} {:<8} {kind}\n",
+            format!("{t:?}"),
+            format!("{b:?}")
+        );
+    }
+    out += &format!("{:<40} {:<14} {:<8} cpu\n", "CPU twin", "Cpu", "rust");
+    if choice == AdapterChoice::Cpu {
+        out += "would use (Cpu): CPU twin (rust)\n";
+    } else {
+        let chosen = open(choice)?;
+        let i = &chosen.info;
+        out += &format!("would use ({choice:?}): {} ({:?})\n", i.name, i.backend);
+    }
+    Ok(out)
+}

@@ -55,11 +55,11 @@ pub mod defaults {
     pub const RIG_MEASURE_LENGTHS: f32 = 1.0;
     /// `vehicle.gravity_mps2` [m/s²].
     pub const GRAVITY_MPS2: f32 = 9.81;
-    /// `vehicle.ci`: internal resistance coefficient of the constant model [-] (SPEC §6: 3–8 %).
+    /// `vehicle.ci`: internal resistance coefficient of the constant model [-] (docs/physics.md, "Resistance estimators": 3–8 %).
     pub const CI: f32 = 0.05;
     /// `vehicle.v0_mps`: Xia's reference speed V0 [m/s].
     pub const V0_MPS: f32 = 0.5;
-    /// `vehicle.tracks[].limit_deg`: ± pitch limit of a rotatable track [deg] (SPEC §8).
+    /// `vehicle.tracks[].limit_deg`: ± pitch limit of a rotatable track [deg] (docs/physics.md, "Reference cases and their inputs").
     pub const LIMIT_DEG: f32 = 15.0;
     /// `vehicle.tracks[].stop_stiffness_nm_rad` [N·m/rad].
     pub const STOP_STIFFNESS_NM_RAD: f32 = 1.0e6;
@@ -82,7 +82,7 @@ pub struct ClockParams {
     pub output_every_s: f32,
 }
 
-/// Inputs of the SPEC §6 estimators beyond the kernels' soil record.
+/// Inputs of the resistance estimators (docs/physics.md, "Resistance estimators") beyond the kernels' soil record.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EstimatorSoil {
     /// Bekker virgin law (else the peat mat).

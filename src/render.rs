@@ -212,6 +212,22 @@ pub struct MapArgError {
 }
 
 impl MapRequest {
+    /// This request with vertical exaggeration `e` (`--exaggeration`; `None` keeps it),
+    /// allowed (0, 100].
+    pub fn with_exaggeration(mut self, e: Option<f32>) -> Result<Self, MapArgError> {
+        if let Some(e) = e {
+            if !(e.is_finite() && e > 0.0 && e <= 100.0) {
+                return Err(MapArgError {
+                    option: "exaggeration",
+                    value: format!("{e}"),
+                    expected: "allowed (0, 100]",
+                });
+            }
+            self.exaggeration = e;
+        }
+        Ok(self)
+    }
+
     /// A request from the CLI's map options: `size` "WxH", `range` "LO:HI" (SI units),
     /// `region` "X0:X1:Y0:Y1" (world metres).
     pub fn from_args(

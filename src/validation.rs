@@ -1,5 +1,5 @@
 //! `rutgrid validate`: the grid's physics against closed forms and the sources' numbers, one
-//! row per check (quantity, reference with its SPEC section, rutgrid's value, error,
+//! row per check (quantity, reference with its docs/physics.md section, rutgrid's value, error,
 //! tolerance, pass/fail), written as `validation.md`.
 //!
 //! Every check runs the library as a user would: a shipped scene (embedded, so the binary
@@ -56,7 +56,7 @@ const TURNING: (&str, &str) = (
 pub struct Row {
     /// What is compared.
     pub quantity: String,
-    /// The reference: closed form or source, with its SPEC section.
+    /// The reference: closed form or source, with its docs/physics.md section.
     pub reference: String,
     /// The reference value.
     pub expected: f64,
@@ -95,6 +95,24 @@ pub struct Report {
 }
 
 impl Report {
+    /// The one-line verdict of a report written to `path`: an error when a row failed.
+    pub fn verdict(&self, path: &Path) -> Result<String, Error> {
+        let failed = self.rows.iter().filter(|r| !r.pass()).count();
+        if failed > 0 {
+            return Err(Error::Argument(format!(
+                "validate: {failed} of {} rows failed; see {}",
+                self.rows.len(),
+                path.display()
+            )));
+        }
+        Ok(format!(
+            "validate: {} rows pass on {} → {}",
+            self.rows.len(),
+            self.adapter,
+            path.display()
+        ))
+    }
+
     /// Whether every row passed.
     pub fn pass(&self) -> bool {
         self.rows.iter().all(Row::pass)
@@ -105,7 +123,7 @@ impl Report {
         let mut s = String::from("# rutgrid validation\n\n");
         s += &format!(
             "`rutgrid validate{}` on {}. Each row: the quantity, its reference (closed form or \
-             source, with the SPEC section), rutgrid's value, the relative error and the \
+             source, with the docs/physics.md section), rutgrid's value, the relative error and the \
              allowed one (with the reason). {} of {} rows pass.\n\n",
             if self.quick { " --quick" } else { "" },
             self.adapter,
@@ -214,7 +232,7 @@ pub fn run(quick: bool, kernels: KernelSource) -> Result<Report, Error> {
     vehicles::turn(quick, kernels, &mut rep.rows)?;
     rep.rows.push(Row {
         quantity: "residual friction angle φr from Ip = 88.2 % (Xia soil)".into(),
-        reference: "Xia et al. 2023: φr = 4.46° (SPEC §4, φr = 1988·Ip^−1.36)".into(),
+        reference: "Xia et al. 2023: φr = 4.46° (docs/physics.md, \"Shear laws\", φr = 1988·Ip^−1.36)".into(),
         expected: 4.46,
         value: phi_r_from_ip_deg(88.2),
         unit: "°",
@@ -296,7 +314,8 @@ fn thrust(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Result<Pan
         ),
     ];
     let mut panel = Panel {
-        title: "steady thrust vs slip: grid and the SPEC §4 closed forms".into(),
+        title: "steady thrust vs slip: grid and the closed forms (docs/physics.md, \"Shear laws\")"
+            .into(),
         x_label: "slip [-]".into(),
         y_label: "thrust [N]".into(),
         series: Vec::new(),
@@ -320,7 +339,7 @@ fn thrust(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Result<Pan
         for r in &out {
             rows.push(Row {
                 quantity: format!("steady thrust, {label}, slip {:.2}", r[ci]),
-                reference: "SPEC §4 closed form, j = i·x integrated over the contact".into(),
+                reference: "closed form (docs/physics.md, \"Shear laws\"), j = i·x integrated over the contact".into(),
                 expected: r[cf],
                 value: r[ct],
                 unit: "N",

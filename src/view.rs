@@ -236,6 +236,40 @@ pub struct ViewRequest {
     pub box_height_m: f32,
 }
 
+/// A view option given on the command line that cannot be used.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct ViewArgError(pub String);
+
+impl ViewRequest {
+    /// The view the CLI's options ask for: none unless `oblique`; `camera` "AZ:EL:DIST",
+    /// `size` "WxH" (the image; `field` only checks it). A camera without `oblique` is an
+    /// error.
+    pub fn from_args(
+        oblique: bool,
+        field: crate::render::Field,
+        camera: Option<&str>,
+        size: Option<&str>,
+    ) -> Result<Option<Self>, ViewArgError> {
+        if !oblique {
+            if camera.is_some() {
+                return Err(ViewArgError("--camera needs --view oblique".into()));
+            }
+            return Ok(None);
+        }
+        let mut v = ViewRequest::default();
+        if let Some(c) = camera {
+            v.camera = Camera::parse(c).map_err(ViewArgError)?;
+        }
+        if let Some(s) = size {
+            let r = MapRequest::from_args(field, Some(s), None, None)
+                .map_err(|e| ViewArgError(e.to_string()))?;
+            v.size = r.size.unwrap_or(v.size);
+        }
+        Ok(Some(v))
+    }
+}
+
 impl Default for ViewRequest {
     fn default() -> Self {
         ViewRequest {

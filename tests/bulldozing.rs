@@ -1,4 +1,4 @@
-//! Bulldozing and soil flow on the grid (docs/physics.md, "Bulldozing and soil flow") and the rut-aware estimators (SPEC §6)
+//! Bulldozing and soil flow on the grid (docs/physics.md, "Bulldozing and soil flow") and the rut-aware estimators (docs/physics.md, "Resistance estimators")
 //! on the GPU path (software adapter in CI).
 
 mod common;
@@ -206,7 +206,7 @@ fn soil_flow_conserves_volume_and_relaxes_to_repose() {
     );
 }
 
-/// SPEC §6 (Xia eqs. 24–27): a track entering a rut a plate pressed to z1 = 0.25 m reads
+/// docs/physics.md, "Resistance estimators" (Xia eqs. 24–27): a track entering a rut a plate pressed to z1 = 0.25 m reads
 /// the rut from the grid — its share of the contact, the floor (1 − rs)·z1 left after
 /// rebound, the front z1 — and its estimators follow the hand-evaluated formulas.
 #[test]

@@ -541,18 +541,18 @@ fn validate_quick_writes_a_passing_report() {
     assert!(rows.len() >= 12, "{md}");
     assert!(rows.iter().all(|r| r.ends_with("| pass |")), "{md}");
     for must in [
-        "SPEC §3.1",
-        "SPEC §3.2",
-        "SPEC §3.3",
+        "docs/physics.md, \"Pressure–sinkage\"",
+        "docs/physics.md, \"Pressure–sinkage\"",
+        "docs/physics.md, \"Pressure–sinkage\"",
         "docs/physics.md, Bulldozing",
         "passive force on the Xia track sunk 0.30 m",
         "bulldozing and flow: mean vx",
-        "SPEC §4",
+        "docs/physics.md, \"Shear laws\"",
         "Baek eq. 6",
         "Baek eq. 13",
         "(calibration)",
         "level-held track",
-        "SPEC §6",
+        "docs/physics.md, \"Resistance estimators\"",
         "Xia eq. 27",
         "two tracks over four",
         "steady turn",

@@ -1,5 +1,5 @@
-//! Virtual bevameter physics on the GPU path (software adapter in CI) against SPEC §3
-//! closed forms, with the Xia et al. 2023 seafloor soil (SPEC §8).
+//! Virtual bevameter physics on the GPU path (software adapter in CI) against docs/physics.md, "Pressure–sinkage"
+//! closed forms, with the Xia et al. 2023 seafloor soil (docs/physics.md, "Reference cases and their inputs").
 
 mod common;
 
@@ -63,7 +63,7 @@ fn static_error(cell_m: f32, yaw_deg: f32) -> (f64, f64) {
     (z, (z - exact).abs() / exact)
 }
 
-/// SPEC §3.1: z = (p/(kc/b + kφ))^(1/n) = 0.2878 m at 22.15 kPa. Tolerance 1 % (issue);
+/// docs/physics.md, "Pressure–sinkage": z = (p/(kc/b + kφ))^(1/n) = 0.2878 m at 22.15 kPa. Tolerance 1 % (issue);
 /// the plate's edge cells are weighted by their covered fraction, so an axis-aligned plate
 /// is exact up to f32 and the bisection; a yawed plate shows the O(h²) corner error.
 #[test]
@@ -102,7 +102,7 @@ fn static_sinkage_matches_bekker_and_converges() {
     }
 }
 
-/// SPEC §3.3, linear law: full unloading rebounds the surface by rs·z1; reloading to p1
+/// docs/physics.md, "Pressure–sinkage", linear law: full unloading rebounds the surface by rs·z1; reloading to p1
 /// compresses it by rs·z1 again (back to z1); loading beyond p1 follows the virgin curve.
 /// Tolerance 1 % of the rebound (issue).
 #[test]
@@ -166,7 +166,7 @@ fn unload_rebounds_by_rs_z1_and_reload_returns_to_virgin_curve() {
     );
 }
 
-/// SPEC §3.3, rutted-soil law: on reload the cell follows the stiffer rutted Bekker curve
+/// docs/physics.md, "Pressure–sinkage", rutted-soil law: on reload the cell follows the stiffer rutted Bekker curve
 /// from its rebounded surface, capped at p1, so at half of p1 it is compressed less than
 /// the linear law gives, and it still hands over to the virgin curve beyond z1.
 #[test]

@@ -1,4 +1,4 @@
-//! Shear (SPEC §4) and slip sinkage (SPEC §5) on the GPU path (software adapter in CI):
+//! Shear (docs/physics.md, "Shear laws") and slip sinkage (docs/physics.md, "Slip sinkage") on the GPU path (software adapter in CI):
 //! whole-track steady thrust vs the closed forms, the residual second pass, the Wong hump's
 //! per-cell values, slip-sinkage profiles and the thrust direction.
 //!

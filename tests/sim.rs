@@ -200,7 +200,7 @@ fn vehicle_run_with_tiles_in_host_memory_is_unchanged() {
     assert!(out[0].1 == out[1].1, "the stored tiles differ");
 }
 
-/// Powers and tractive efficiency (SPEC §8, Rahman): input power is the sum of the tracks'
+/// Powers and tractive efficiency (docs/physics.md, "Reference cases and their inputs", Rahman): input power is the sum of the tracks'
 /// sprocket torque × ω, drawbar power the grid drawbar × vx, their ratio the efficiency —
 /// in (0, 1) for a vehicle towing a load at speed, and 0 while standing.
 #[test]

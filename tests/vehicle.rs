@@ -64,7 +64,7 @@ fn mean_track_sinkage(res: &RunResult, row: &[f64]) -> f64 {
     s / 8.0
 }
 
-/// SPEC §7/§8: with flat footprints the settled vehicle sits at the Bekker static sinkage
+/// docs/physics.md, "The vehicle" to "Reference cases and their inputs": with flat footprints the settled vehicle sits at the Bekker static sinkage
 /// under p = W/A (28.7 cm) within 3 %; the profiled footprint (arcs add loaded area) sits
 /// no deeper.
 #[test]
@@ -331,7 +331,7 @@ fn buoyancy_reduces_the_effective_weight() {
     assert!(((z - exact) / exact).abs() < 0.03, "settle {z} vs {exact}");
 }
 
-/// SPEC §7: `hinge_height_m` is the lever of the ground forces about a rotatable track's
+/// docs/physics.md, "The vehicle": `hinge_height_m` is the lever of the ground forces about a rotatable track's
 /// hinge. The front tracks push forward (thrust > grid resistance); the higher the hinge
 /// above the ground, the more that net forward force turns them nose up, so their hinge
 /// angle grows. The default is the wheel centres' mean height (0.2005 m on Xia).

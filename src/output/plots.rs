@@ -169,7 +169,7 @@ pub fn timeseries_panels(header: &[String], rows: &[Vec<f64>], tracks: &[String]
         panel("pitch", "pitch [deg]", pitch),
         panel("soil forces on the tracks (the grid's)", "force [N]", grid),
         panel(
-            "classical estimators (SPEC §6; diagnostics only)",
+            "classical estimators (docs/physics.md, \"Resistance estimators\"; diagnostics only)",
             "force [N]",
             est,
         ),

@@ -1,4 +1,4 @@
-//! `summary.json`: what ran where, how long it took, and per command its results (SPEC §9).
+//! `summary.json`: what ran where, how long it took, and per command its results (docs/guide.md).
 
 use std::path::Path;
 

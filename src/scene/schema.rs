@@ -369,7 +369,7 @@ pub struct RigSpec {
     pub measure_lengths: Option<f32>,
 }
 
-/// `vehicle.footprint`: how track bottoms press the soil (SPEC §7).
+/// `vehicle.footprint`: how track bottoms press the soil (docs/physics.md, "The vehicle").
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum FootprintMode {
@@ -412,7 +412,7 @@ pub enum Side {
     Right,
 }
 
-/// Internal-resistance model (SPEC §6).
+/// Internal-resistance model (docs/physics.md, "Resistance estimators").
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum InternalResistance {

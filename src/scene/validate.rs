@@ -351,7 +351,7 @@ pub const SSP_RESIDUAL_TOL: f32 = 1.0e-3;
 /// Allowed peak of the SSP τ over τmax: [1 − tol, 1 + tol].
 pub const SSP_PEAK_TOL: f32 = 0.05;
 
-/// docs/physics.md, "SSP": the constants must make τ(∞) = τres, kpm·(1 − 2·cpm) = 0 and
+/// docs/physics.md, "Shear laws": the constants must make τ(∞) = τres, kpm·(1 − 2·cpm) = 0 and
 /// kpr·(2·cpr − 1) = 1, so that τres raises the pull at large slip, and the peak ≈ τmax.
 fn check_ssp(c: &Check, g: &crate::soil::SoilGpu) -> Result<(), SceneError> {
     let s = crate::soil::closed_form::Ssp {
@@ -372,7 +372,7 @@ fn check_ssp(c: &Check, g: &crate::soil::SoilGpu) -> Result<(), SceneError> {
         return Err(fail(
             "soil.shear.cpm",
             format!(
-                "kpm·(1 − 2·cpm) = {m:.4}; allowed 0 ± {SSP_RESIDUAL_TOL} (cpm = 0.5), so that τ at large slip is τres (docs/physics.md, \"SSP\")"
+                "kpm·(1 − 2·cpm) = {m:.4}; allowed 0 ± {SSP_RESIDUAL_TOL} (cpm = 0.5), so that τ at large slip is τres (docs/physics.md, \"Shear laws\")"
             ),
         ));
     }
@@ -381,7 +381,7 @@ fn check_ssp(c: &Check, g: &crate::soil::SoilGpu) -> Result<(), SceneError> {
         return Err(fail(
             "soil.shear.cpr",
             format!(
-                "kpr·(2·cpr − 1) = {r:.4}; allowed 1 ± {SSP_RESIDUAL_TOL} (cpr = {:.4} for kpr = {}), so that τ at large slip is τres (docs/physics.md, \"SSP\")",
+                "kpr·(2·cpr − 1) = {r:.4}; allowed 1 ± {SSP_RESIDUAL_TOL} (cpr = {:.4} for kpr = {}), so that τ at large slip is τres (docs/physics.md, \"Shear laws\")",
                 0.5 * (1.0 + 1.0 / s.kpr),
                 s.kpr
             ),
@@ -392,7 +392,7 @@ fn check_ssp(c: &Check, g: &crate::soil::SoilGpu) -> Result<(), SceneError> {
         return Err(fail(
             "soil.shear.kpm",
             format!(
-                "the SSP peak is {peak:.4}·τmax; allowed [{}, {}]·τmax (docs/physics.md, \"SSP\")",
+                "the SSP peak is {peak:.4}·τmax; allowed [{}, {}]·τmax (docs/physics.md, \"Shear laws\")",
                 1.0 - SSP_PEAK_TOL,
                 1.0 + SSP_PEAK_TOL
             ),

@@ -119,7 +119,7 @@ pub fn placement(
 }
 
 /// Closed-form steady thrust [N] of the rig's track on fresh soil (or, with `residual`,
-/// on soil sheared in an earlier pass) for the scene's shear model (SPEC §4).
+/// on soil sheared in an earlier pass) for the scene's shear model (docs/physics.md, "Shear laws").
 pub fn closed_form_thrust(
     spec: &RigParams,
     soil: &crate::soil::SoilGpu,
@@ -321,8 +321,8 @@ impl DrawbarRun {
         }
     }
 
-    /// The `drawbar.csv` row of one slip's steady state: the SPEC §6 estimators at its
-    /// sinkages, the drawbar pull, the grid's own resistance and SPEC §4's closed form.
+    /// The `drawbar.csv` row of one slip's steady state: the resistance estimators (docs/physics.md, "Resistance estimators") at its
+    /// sinkages, the drawbar pull, the grid's own resistance and the closed form (docs/physics.md, "Shear laws").
     fn row(&self, p: &Params, pt: &DrawbarPoint) -> Vec<f64> {
         let rig = &self.spec;
         let i = pt.slip as f32;

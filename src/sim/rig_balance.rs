@@ -1,6 +1,6 @@
 //! The rig's equilibrium: the track's height (and pitch) at which the soil carries the load
-//! and the pitching moment about the centre vanishes (docs/physics.md, "The thrust–slip
-//! rig"), by Newton with Broyden updates and a backtracking line search.
+//! and the pitching moment about the centre vanishes, by Newton with Broyden updates and a
+//! backtracking line search (docs/physics.md, "The thrust–slip rig").
 
 use glam::Vec3;
 

@@ -17,7 +17,7 @@ use crate::soil_grid::SoilGrid;
 use crate::vehicle::Vehicle;
 use crate::wrench::Wrench;
 
-/// The time-series header for a vehicle (SPEC §9 plus per-half forces and hinge angles).
+/// The time-series header for a vehicle (docs/guide.md plus per-half forces and hinge angles).
 /// `drawbar_N` is the estimator form Σ thrust − Σ (compaction + bulldozing) − loads,
 /// `drawbar_grid_N` the grid form Σ thrust − Σ R_grid − loads (the tow a steady vehicle
 /// holds); `R_grid_N` includes the passive face force `R_passive_N`. `drawbar_power_W` =

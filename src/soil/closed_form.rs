@@ -1,7 +1,7 @@
-//! Closed-form results of SPEC §3–§4 in f64: the oracles the grid is tested against and
+//! Closed-form results of docs/physics.md, "Pressure–sinkage" to "Shear laws" in f64: the oracles the grid is tested against and
 //! the numbers `rutgrid drawbar` prints beside the grid's own.
 
-/// Static Bekker sinkage [m] under uniform pressure `p` [Pa] on width `b` [m] (SPEC §3.1).
+/// Static Bekker sinkage [m] under uniform pressure `p` [Pa] on width `b` [m] (docs/physics.md, "Pressure–sinkage").
 pub fn static_sinkage(kc: f64, kphi: f64, n: f64, b: f64, p: f64) -> f64 {
     (p / (kc / b + kphi)).powf(1.0 / n)
 }
@@ -26,7 +26,7 @@ pub fn thrust_residual(w: f64, tan_phir: f64, i: f64, l: f64, k: f64) -> f64 {
     thrust_jh(0.0, w, 0.0, tan_phir, i, l, k)
 }
 
-/// Whole-track Wong-hump thrust [N] at slip `i` (SPEC §4), U = i·L/Kw.
+/// Whole-track Wong-hump thrust [N] at slip `i` (docs/physics.md, "Shear laws"), U = i·L/Kw.
 #[allow(clippy::too_many_arguments)]
 pub fn thrust_wong(
     area: f64,
@@ -45,7 +45,7 @@ pub fn thrust_wong(
     (area * c + w * tan_phi) * kr * (1.0 - e1 + a * std::f64::consts::E * (e1 - e2)) * i.signum()
 }
 
-/// SSP shear parameters (SPEC §4; τres given as a fraction of τmax).
+/// SSP shear parameters (docs/physics.md, "Shear laws"; τres given as a fraction of τmax).
 #[derive(Clone, Copy, Debug)]
 pub struct Ssp {
     /// Kω [m].
@@ -121,7 +121,7 @@ mod tests {
 
     #[test]
     fn xia_public_static_sinkage_is_28_7_cm() {
-        // SPEC §8: 7 t on 3.1 m², b = 0.55 m.
+        // docs/physics.md, "Reference cases and their inputs": 7 t on 3.1 m², b = 0.55 m.
         let p = 7000.0 * 9.81 / 3.1;
         let z = static_sinkage(0.81e3, 3.88e4, 0.48, 0.55, p);
         assert!((z - 0.287).abs() < 0.0015, "z = {z}");

@@ -1,4 +1,4 @@
-//! Classical resistance estimators (SPEC §6): textbook formulas reported beside the grid's
+//! Classical resistance estimators (docs/physics.md, "Resistance estimators"): textbook formulas reported beside the grid's
 //! own forces so users can compare with hand calculations. They never act on the vehicle.
 
 /// Bearing-capacity factors (Nc, Nγ) estimated from φ when a scene gives none:

@@ -1,4 +1,4 @@
-//! The soil's equations in plain Rust (SPEC §3–§6) that are not per-cell kernel code:
+//! The soil's equations in plain Rust (docs/physics.md, "Pressure–sinkage" to "Resistance estimators") that are not per-cell kernel code:
 //! the kernels' soil record and model ids ([`SoilGpu`]), the closed forms used as test
 //! oracles, the classical resistance estimators and their per-track application. The
 //! per-cell laws the kernels evaluate are twinned in [`crate::cpu::soil`].

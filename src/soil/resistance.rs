@@ -1,4 +1,4 @@
-//! The classical resistance estimators of SPEC §6 applied to one track: compaction
+//! The classical resistance estimators of docs/physics.md, "Resistance estimators" applied to one track: compaction
 //! (Bekker, peat mat, Baek slip sinkage, Wang's slip-sinkage resistance for Reece),
 //! bulldozing (Rankine passive), Xia's velocity form (eq. 28–30), and — for a track running
 //! in a rut — Xia's second-compression form (eqs. 18, 24–27): depth z_r below the rut floor,
@@ -164,7 +164,7 @@ impl Resistances {
         }
     }
 
-    /// The estimators of one track (SPEC §6). On virgin soil compaction uses the rear
+    /// The estimators of one track (docs/physics.md, "Resistance estimators"). On virgin soil compaction uses the rear
     /// sinkage (Baek: his integral over the front end's static Rc0; Reece: plus Wang's R_I)
     /// and bulldozing zB = the rear sinkage. In a rut, z_r = max(z, z1) − floor (rs·z1 when
     /// the track sinks no deeper than the earlier pass), Rc,r = b/(n+1)·(kcr/b + kφr)·z_r^(n+1)

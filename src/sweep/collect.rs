@@ -39,6 +39,20 @@ pub struct Results {
     pub skipped: Vec<(usize, String)>,
 }
 
+impl Results {
+    /// What `sweep collect` prints for the sweep in `dir` (`plot`: a results.png was drawn).
+    pub fn summary(&self, dir: &std::path::Path, plot: bool) -> Result<String, Error> {
+        Ok(format!(
+            "sweep collect: {} rows from {} points ({} not done) → {}/results.csv, results.parquet{}",
+            self.rows.len(),
+            super::read_manifest(dir)?.len() - self.skipped.len(),
+            self.skipped.len(),
+            dir.display(),
+            if plot { ", results.png" } else { "" }
+        ))
+    }
+}
+
 fn csv_rows(path: &Path) -> Result<(Vec<String>, Vec<Vec<f64>>), Error> {
     let io = |e: csv::Error| Error::Argument(format!("{}: {e}", path.display()));
     let mut r = csv::Reader::from_path(path).map_err(io)?;

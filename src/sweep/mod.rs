@@ -64,6 +64,71 @@ pub struct Planned {
     pub parallel: String,
 }
 
+impl Planned {
+    /// What `sweep plan` prints: the point count and how to run them.
+    pub fn instructions(&self) -> String {
+        let d = self.dir.display();
+        format!(
+            "sweep plan: {} points in {d}; run them with\n  {}\n  sbatch {d}/slurm.sbatch\n  kubectl apply -f {d}/k8s-job.yaml",
+            self.points.len(),
+            self.parallel
+        )
+    }
+}
+
+/// Run the points `indices` of the sweep in `dir` on `adapter`, calling `done(i, ran)` after
+/// each (ran: false for a point already done). With `keep_going`, a failed point is recorded
+/// and the rest run; the error then lists every failure.
+pub fn run_points(
+    dir: &Path,
+    indices: &[usize],
+    adapter: crate::adapter::AdapterChoice,
+    keep_going: bool,
+    mut done: impl FnMut(usize, bool),
+) -> Result<(), Error> {
+    let mut failed = Vec::new();
+    for &i in indices {
+        match run_point(dir, i, adapter) {
+            Ok(ran) => done(i, ran),
+            Err(e) if keep_going => failed.push(format!("{i}: {}", crate::error::one_line(&e))),
+            Err(e) => {
+                return Err(Error::Argument(format!(
+                    "sweep point {i}: {}",
+                    crate::error::one_line(&e)
+                )))
+            }
+        }
+    }
+    if !failed.is_empty() {
+        return Err(Error::Argument(format!(
+            "sweep run --all: {} points failed ({})",
+            failed.len(),
+            failed.join("; ")
+        )));
+    }
+    Ok(())
+}
+
+/// The point a `sweep run` without `--all` runs: `index`, else the array task id of a
+/// Slurm job array (`SLURM_ARRAY_TASK_ID`) or a Kubernetes Indexed Job
+/// (`JOB_COMPLETION_INDEX`).
+pub fn point_index(index: Option<usize>) -> Result<usize, Error> {
+    if let Some(i) = index {
+        return Ok(i);
+    }
+    for var in ["SLURM_ARRAY_TASK_ID", "JOB_COMPLETION_INDEX"] {
+        if let Ok(v) = std::env::var(var) {
+            return v
+                .trim()
+                .parse()
+                .map_err(|_| Error::Argument(format!("{var}={v:?} is not a point index")));
+        }
+    }
+    Err(Error::Argument(
+        "sweep run: no point index; pass --index I or --all, or run under a Slurm array (SLURM_ARRAY_TASK_ID) or a Kubernetes Indexed Job (JOB_COMPLETION_INDEX)".into(),
+    ))
+}
+
 /// Expand `sweep_file` (with `sets` applied to every point) into `out`: validate every
 /// point's scene (a bad point fails the plan, naming its index and key), copy the base
 /// scenes, write `manifest.jsonl` and the launchers.

@@ -63,7 +63,8 @@ pub(super) fn plate(
             "{soil}: plate sinkage at {:.2} kPa ({cell} m grid)",
             ph[0].target_pa / 1e3
         ),
-        reference: "Bekker z = (p/(kc/b + kφ))^(1/n) (SPEC §3.1)".into(),
+        reference: "Bekker z = (p/(kc/b + kφ))^(1/n) (docs/physics.md, \"Pressure–sinkage\")"
+            .into(),
         expected: static_sinkage(kc, kphi, n, b, ph[0].target_pa),
         value: z1,
         unit: "m",
@@ -72,7 +73,8 @@ pub(super) fn plate(
     });
     rows.push(Row {
         quantity: format!("{soil}: plate unloaded, rebounded surface"),
-        reference: "(1 − rs)·z1, linear unload/reload law (SPEC §3.3)".into(),
+        reference: "(1 − rs)·z1, linear unload/reload law (docs/physics.md, \"Pressure–sinkage\")"
+            .into(),
         expected: (1.0 - rs) * z1,
         value: ph[1].sinkage_m,
         unit: "m",
@@ -81,7 +83,7 @@ pub(super) fn plate(
     });
     rows.push(Row {
         quantity: format!("{soil}: plate reloaded to {:.2} kPa", ph[2].target_pa / 1e3),
-        reference: "back to z1 at p1 (SPEC §3.3)".into(),
+        reference: "back to z1 at p1 (docs/physics.md, \"Pressure–sinkage\")".into(),
         expected: z1,
         value: ph[2].sinkage_m,
         unit: "m",
@@ -93,7 +95,8 @@ pub(super) fn plate(
             "{soil}: plate loaded on to {:.1} kPa",
             ph[3].target_pa / 1e3
         ),
-        reference: "Bekker beyond z1: the virgin curve (SPEC §3.1, §3.3)".into(),
+        reference: "Bekker beyond z1: the virgin curve (docs/physics.md, \"Pressure–sinkage\")"
+            .into(),
         expected: static_sinkage(kc, kphi, n, b, ph[3].target_pa),
         value: ph[3].sinkage_m,
         unit: "m",
@@ -139,7 +142,7 @@ pub(super) fn peat_plate(
     };
     rows.push(Row {
         quantity: "peat plate sinkage at 10 kPa (kp 1.5e5, mm 3e4 N/m³)".into(),
-        reference: "surface mat p = kp·z + 4·mm·z²/D_h, D_h = 2Lb/(L + b) (SPEC §3.2)".into(),
+        reference: "surface mat p = kp·z + 4·mm·z²/D_h, D_h = 2Lb/(L + b) (docs/physics.md, \"Pressure–sinkage\")".into(),
         expected: exact,
         value: run.phases[0].sinkage_m,
         unit: "m",

@@ -53,14 +53,14 @@ pub(super) fn vehicle(
     }
     rows.push(Row {
         quantity: "Xia vehicle settled on flat footprints: mean sinkage".into(),
-        reference: "Bekker at p = W/A (SPEC §3.1, §8: 28.7 cm)".into(),
+        reference: "Bekker at p = W/A (docs/physics.md, \"Pressure–sinkage\": 28.7 cm)".into(),
         expected: static_sinkage(kc, kphi, n, b, pressure),
         value: z / nz,
         unit: "m",
         tolerance: 0.03,
         why: "settled by damped dynamics over 3 s; the hinges trim the tracks slightly",
     });
-    // The compaction estimator on the grid's own sinkage, against §6 evaluated here.
+    // The compaction estimator on the grid's own sinkage, against the estimator evaluated here.
     let t = &v.tracks[0];
     if let (Some(cz), Some(cr)) = (
         col(&format!("{}.sinkage_rear_m", t.name)),
@@ -74,7 +74,7 @@ pub(super) fn vehicle(
                 "{}: compaction estimator on the grid's rear sinkage",
                 t.name
             ),
-            reference: "Rc = b/(n+1)·(kc/b + kφ)·z^(n+1) evaluated independently (SPEC §6)".into(),
+            reference: "Rc = b/(n+1)·(kc/b + kφ)·z^(n+1) evaluated independently (docs/physics.md, \"Resistance estimators\")".into(),
             expected: hand,
             value: row0[cr],
             unit: "N",
@@ -92,7 +92,7 @@ pub(super) fn vehicle(
                 "{}: bulldozing estimator on the grid's rear sinkage",
                 t.name
             ),
-            reference: "Rb = b·[0.67·c·zB·Kc + 0.5·zB²·γs·Kγ] evaluated independently (SPEC §6)"
+            reference: "Rb = b·[0.67·c·zB·Kc + 0.5·zB²·γs·Kγ] evaluated independently (docs/physics.md, \"Resistance estimators\")"
                 .into(),
             expected: estimators::bulldozing(
                 b,
@@ -112,7 +112,7 @@ pub(super) fn vehicle(
     Ok(())
 }
 
-/// SPEC §6, a track in a rut (Xia eqs. 18, 24–27): the Xia vehicle on flat footprints runs
+/// docs/physics.md, "Resistance estimators", a track in a rut (Xia eqs. 18, 24–27): the Xia vehicle on flat footprints runs
 /// until its rear tracks lie wholly in the front tracks' ruts; the rear track's second
 /// compression depth, compaction and bulldozing estimators against the formulas evaluated
 /// here from the grid's rut floor and the track's rear sinkage.
@@ -174,12 +174,12 @@ pub(super) fn rut_estimators(
     let z = column(&h, last, &format!("{name}.sinkage_rear_m"))?.max(0.0);
     let floor = column(&h, last, &format!("{name}.rut_floor_m"))?;
     // No slip sinkage, no bulldozing: the rut floor is the earlier pass's rebound surface
-    // (1 − rs)·z1 (SPEC §3.3), so its compression front lay at z1 = floor/(1 − rs).
+    // (1 − rs)·z1 (docs/physics.md, "Pressure–sinkage"), so its compression front lay at z1 = floor/(1 − rs).
     let z1 = floor / (1.0 - rs);
     let zr = z.max(z1) - floor;
     rows.push(Row {
         quantity: format!("{name} in the front track's rut: second compression depth z_r"),
-        reference: "Xia eq. 27: z_r = max(z, z1) − rut floor, z1 = floor/(1 − rs) (SPEC §6)".into(),
+        reference: "Xia eq. 27: z_r = max(z, z1) − rut floor, z1 = floor/(1 − rs) (docs/physics.md, \"Resistance estimators\")".into(),
         expected: zr,
         value: column(&h, last, &format!("{name}.z_r_m"))?,
         unit: "m",
@@ -194,7 +194,7 @@ pub(super) fn rut_estimators(
     rows.push(Row {
         quantity: format!("{name} in the rut: compaction estimator"),
         reference:
-            "Rc,r = b/(n+1)·(kcr/b + kφr)·z_r^(n+1) + virgin part past z1 (SPEC §6, Xia eq. 18)"
+            "Rc,r = b/(n+1)·(kcr/b + kφr)·z_r^(n+1) + virgin part past z1 (docs/physics.md, \"Resistance estimators\", Xia eq. 18)"
                 .into(),
         expected: rc,
         value: column(&h, last, &format!("{name}.R_compaction_N"))?,
@@ -205,7 +205,7 @@ pub(super) fn rut_estimators(
     rows.push(Row {
         quantity: format!("{name} in the rut: bulldozing estimator"),
         reference:
-            "Rb,r = b·[0.67·c·z_r·Kcr + 0.5·z_r²·γs·Kγr], φr, Ncr, Nγr (SPEC §6, Xia eqs. 24–26)"
+            "Rb,r = b·[0.67·c·z_r·Kcr + 0.5·z_r²·γs·Kγr], φr, Ncr, Nγr (docs/physics.md, \"Resistance estimators\", Xia eqs. 24–26)"
                 .into(),
         expected: estimators::bulldozing(b, c, e.phi_r, e.gamma_n_m3, e.ncr, e.ngammar, zr),
         value: column(&h, last, &format!("{name}.R_bulldozing_N"))?,
@@ -218,7 +218,7 @@ pub(super) fn rut_estimators(
 
 /// Janarthanan's two configurations (same contact area and pressure): the whole vehicle's
 /// drawbar pull (tracks × one track on the rig) of two long tracks over four short ones,
-/// against the same ratio from the closed forms (SPEC §4 thrust; §6 compaction and
+/// against the same ratio from the closed forms (the thrust of docs/physics.md, "Shear laws"; the compaction and
 /// bulldozing at Bekker's static sinkage).
 pub(super) fn two_vs_four(
     quick: bool,
@@ -260,7 +260,7 @@ pub(super) fn two_vs_four(
         let ((a, a_cf), (b, b_cf)) = (pulls[0][k], pulls[1][k]);
         rows.push(Row {
             quantity: format!("two tracks over four, drawbar pull ratio at slip {i:.2} (Janarthanan, {}; below 1: four tracks pull more, as the paper reports)", &cell[15..]),
-            reference: "2·(T − Rc − Rb)(L = 5.2 m) / 4·(T − Rc − Rb)(L = 2.6 m): §4 thrust, §6 at Bekker's sinkage".into(),
+            reference: "2·(T − Rc − Rb)(L = 5.2 m) / 4·(T − Rc − Rb)(L = 2.6 m): thrust of docs/physics.md, \"Shear laws\", estimators of \"Resistance estimators\" at Bekker's sinkage".into(),
             expected: a_cf / b_cf,
             value: a / b,
             unit: "",

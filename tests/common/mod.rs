@@ -64,7 +64,7 @@ pub fn gpu_grid(p: &Params) -> SoilGrid {
     SoilGrid::new(p.grid, p.soil, &p.surface, gpu_kernels()).expect("grid")
 }
 
-/// The Xia et al. 2023 seafloor soil (SPEC §8), linear reload, Wong hump shear.
+/// The Xia et al. 2023 seafloor soil (docs/physics.md, "Reference cases and their inputs"), linear reload, Wong hump shear.
 pub fn xia_soil() -> SoilGpu {
     scene_with("xia2023_plate.toml", &[]).soil
 }

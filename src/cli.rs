@@ -1,0 +1,272 @@
+//! The command line's clap types, and their conversion into the library's requests (map,
+//! view, adapter choice); `main.rs` dispatches them.
+
+use std::path::PathBuf;
+
+use anyhow::Result;
+use clap::{Args, Parser, Subcommand};
+
+use rutgrid::adapter::AdapterChoice;
+use rutgrid::render::{Field, MapRequest};
+use rutgrid::view::ViewRequest;
+
+#[derive(Parser)]
+#[command(
+    name = "rutgrid",
+    version,
+    about = "Terramechanics of tracked vehicles on soft ground (GPU soil grid)"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub cmd: Cmd,
+}
+
+#[derive(Args, Clone)]
+pub struct Common {
+    /// Override a scene key: KEY.PATH=VALUE (VALUE is read as TOML). Repeatable.
+    #[arg(long = "set", value_name = "KEY.PATH=VALUE", global = true)]
+    pub sets: Vec<String>,
+    /// Which adapter runs the kernels (cpu: the CPU twins, no Vulkan needed).
+    #[arg(long, value_enum, default_value = "auto", global = true)]
+    pub adapter: AdapterChoice,
+    /// Print nothing but errors.
+    #[arg(long, global = true)]
+    pub quiet: bool,
+}
+
+#[derive(Args, Clone)]
+pub struct MapArgs {
+    /// Field shown in rut maps.
+    #[arg(long, value_enum, default_value = "depth")]
+    map: Field,
+    /// Map size WIDTHxHEIGHT in pixels (default: one pixel per cell, at most 4096 a side).
+    #[arg(long, value_name = "WxH")]
+    size: Option<String>,
+    /// Colour range LO:HI in the field's SI unit (default: 0 to the field's maximum).
+    #[arg(long, value_name = "LO:HI")]
+    range: Option<String>,
+    /// Render only the world rectangle X0:X1:Y0:Y1 [m] (a close-up).
+    #[arg(long, value_name = "X0:X1:Y0:Y1")]
+    region: Option<String>,
+    /// top: the map seen from above; oblique: a lit 3-D view of the surface (render: the
+    /// output is the view; run: view.png beside rut.png). Needs a Vulkan adapter.
+    #[arg(long, value_enum, default_value = "top")]
+    view: ViewKind,
+    /// Oblique camera AZ:EL:DIST: azimuth from +x toward +y and elevation [deg], distance
+    /// from the region's centre [m] (empty: the whole region in view).
+    #[arg(long, value_name = "AZ:EL:DIST", allow_hyphen_values = true)]
+    camera: Option<String>,
+    /// Vertical exaggeration (oblique view; hill-shading of the top view), (0, 100].
+    #[arg(long, value_name = "E")]
+    exaggeration: Option<f32>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum ViewKind {
+    Top,
+    Oblique,
+}
+
+impl MapArgs {
+    /// The map asked for (`--size` is the view's image size under `--view oblique`).
+    pub fn request(&self) -> Result<MapRequest> {
+        let size = (self.view == ViewKind::Top)
+            .then_some(self.size.as_deref())
+            .flatten();
+        let r = MapRequest::from_args(
+            self.map,
+            size,
+            self.range.as_deref(),
+            self.region.as_deref(),
+        )?;
+        Ok(r.with_exaggeration(self.exaggeration)?)
+    }
+
+    /// The oblique view asked for, if any.
+    pub fn view_request(&self) -> Result<Option<ViewRequest>> {
+        Ok(ViewRequest::from_args(
+            self.view == ViewKind::Oblique,
+            self.map,
+            self.camera.as_deref(),
+            self.size.as_deref(),
+        )?)
+    }
+}
+
+#[derive(Subcommand)]
+pub enum Cmd {
+    /// Run a vehicle scene: timeseries.csv, summary.json, rut.png, timeseries.png.
+    Run {
+        /// Scene file (TOML) with a [vehicle] table.
+        scene: PathBuf,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+        #[command(flatten)]
+        map: MapArgs,
+        /// Also write numbered map frames every SECONDS of simulated time into DIR/frames/.
+        #[arg(long, value_name = "SECONDS")]
+        png_every: Option<f32>,
+        /// Save the final grid state to FILE (re-render it with `rutgrid render`).
+        #[arg(long, value_name = "FILE")]
+        save_state: Option<PathBuf>,
+        /// Also export the final surface and rut depth (.npy float32, 16-bit PNG + JSON sidecar).
+        #[arg(long)]
+        export: bool,
+        /// Also write section.csv and section.png: the surface across the ruts at world x [m].
+        #[arg(long, value_name = "X")]
+        section: Option<f32>,
+        /// Also write an animation of the run (GIF; the map options apply; at most 300
+        /// frames of at most 960 px a side).
+        #[arg(long, value_name = "FILE.gif")]
+        animate: Option<PathBuf>,
+        /// Seconds of simulated time between animation frames (default: the run in at most
+        /// 300 frames, at least 0.1 s apart).
+        #[arg(long, value_name = "SECONDS", requires = "animate")]
+        animate_every: Option<f32>,
+        #[command(flatten)]
+        common: Common,
+    },
+    /// Re-render a saved grid state (from `run --save-state`).
+    Render {
+        /// State file.
+        state: PathBuf,
+        /// Output PNG.
+        #[arg(long)]
+        out: PathBuf,
+        #[command(flatten)]
+        map: MapArgs,
+        #[command(flatten)]
+        common: Common,
+    },
+    /// Virtual bevameter: press a rigid plate through the scene's target pressures.
+    Plate {
+        /// Scene file (TOML) with a [plate] table.
+        scene: PathBuf,
+        /// Output directory (plate.csv, plate.png, summary.json, rut.png).
+        #[arg(long)]
+        out: PathBuf,
+        #[command(flatten)]
+        common: Common,
+    },
+    /// Thrust–slip rig: one rigid track at fixed slips over fresh soil, to steady state.
+    Drawbar {
+        /// Scene file (TOML) with a [rig] table.
+        scene: PathBuf,
+        /// Slips FROM:TO:STEP (e.g. 0.02:0.5:0.02); each in [-0.95, 0.99].
+        #[arg(long, value_name = "FROM:TO:STEP")]
+        slip: String,
+        /// Passes over the same rut at each slip; the last pass is reported (2: residual shear).
+        #[arg(long, default_value_t = 1)]
+        passes: u32,
+        /// Output directory (drawbar.csv, drawbar.png, summary.json).
+        #[arg(long)]
+        out: PathBuf,
+        #[command(flatten)]
+        common: Common,
+    },
+    /// Check the physics against closed forms and the sources; writes DIR/validation.md and
+    /// exits non-zero if a row fails.
+    Validate {
+        /// Coarse grids and one slip per shear law (about a minute on 2 cores).
+        #[arg(long)]
+        quick: bool,
+        /// Output directory (validation.md).
+        #[arg(long)]
+        out: PathBuf,
+        #[command(flatten)]
+        common: Common,
+    },
+    /// Two drawbar results as whole vehicles: drawbar pull vs slip on one chart
+    /// (compare.png, compare.csv) and which pulls more, by how much.
+    Compare {
+        /// A `drawbar` output folder and its vehicle's number of identical tracks, DIR:N.
+        a: String,
+        /// The other, DIR:N.
+        b: String,
+        /// Output directory (compare.csv, compare.png).
+        #[arg(long)]
+        out: PathBuf,
+        /// No progress lines.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Parameter sweeps as shards for GNU parallel, Slurm, Kubernetes or Dask: plan, run
+    /// one point, status, collect.
+    Sweep {
+        #[command(subcommand)]
+        cmd: SweepCmd,
+    },
+    /// List the adapters and say which one would be used.
+    Adapters {
+        #[command(flatten)]
+        common: Common,
+    },
+}
+
+#[derive(Subcommand)]
+pub enum SweepCmd {
+    /// Expand SWEEP.toml into DIR: manifest.jsonl (one point per line, every point's scene
+    /// validated), slurm.sbatch, k8s-job.yaml, parallel.sh.
+    Plan {
+        /// Sweep file (TOML; see sweeps/README.md).
+        file: PathBuf,
+        /// Sweep folder.
+        #[arg(long)]
+        out: PathBuf,
+        /// At most this many points at once in the launchers.
+        #[arg(long, default_value_t = 8)]
+        max_parallel: usize,
+        /// The rutgrid the launchers call (default: this executable).
+        #[arg(long)]
+        exe: Option<String>,
+        /// Kubernetes container image holding rutgrid.
+        #[arg(long, default_value = "rutgrid:latest")]
+        image: String,
+        /// Kubernetes PersistentVolumeClaim holding the sweep folder.
+        #[arg(long, default_value = "rutgrid-sweeps")]
+        pvc: String,
+        /// Slurm time limit per point.
+        #[arg(long, default_value = "01:00:00")]
+        time: String,
+        /// CPUs per point (Slurm, Kubernetes).
+        #[arg(long, default_value_t = 2)]
+        cpus: u32,
+        #[command(flatten)]
+        common: Common,
+    },
+    /// Run one point (index from --index, SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX), or
+    /// with --all every point not done; finished points are skipped.
+    Run {
+        /// Sweep folder.
+        dir: PathBuf,
+        /// The point.
+        #[arg(long)]
+        index: Option<usize>,
+        /// Every point not done yet, one after the other.
+        #[arg(long, conflicts_with = "index")]
+        all: bool,
+        #[command(flatten)]
+        common: Common,
+    },
+    /// Done / failed / missing points, with the failures' reasons.
+    Status {
+        /// Sweep folder.
+        dir: PathBuf,
+    },
+    /// results.csv and results.parquet: the overrides and every summary mean (run) or
+    /// table row (drawbar, plate) per point; with --metric, results.png.
+    Collect {
+        /// Sweep folder.
+        dir: PathBuf,
+        /// Plot this result column.
+        #[arg(long)]
+        metric: Option<String>,
+        /// Over this column (default: the first axis, or slip for drawbar sweeps).
+        #[arg(long)]
+        x: Option<String>,
+        /// One line per value of this column.
+        #[arg(long)]
+        by: Option<String>,
+    },
+}
