@@ -126,7 +126,7 @@ impl GpuContext {
     }
 
     /// Compile the soil kernels on this device.
-    pub fn kernels(&self) -> Result<GpuKernels, crate::Error> {
+    pub fn kernels(&self) -> Result<GpuKernels, crate::error::Error> {
         GpuKernels::new(self.device.clone(), self.queue.clone(), self.backend_info())
     }
 }
@@ -181,11 +181,11 @@ pub fn open(choice: AdapterChoice) -> Result<GpuContext, AdapterError> {
 
 /// The kernels `choice` names: the CPU twins for [`AdapterChoice::Cpu`], else the WGSL
 /// kernels compiled on the adapter [`open`] picks.
-pub fn open_kernels(choice: AdapterChoice) -> Result<Box<dyn Kernels>, crate::Error> {
+pub fn open_kernels(choice: AdapterChoice) -> Result<Box<dyn Kernels>, crate::error::Error> {
     if choice == AdapterChoice::Cpu {
         return Ok(Box::new(crate::cpu::CpuKernels::default()));
     }
-    let ctx = open(choice).map_err(|e| crate::Error::NoAdapter(e.to_string()))?;
+    let ctx = open(choice).map_err(|e| crate::error::Error::NoAdapter(e.to_string()))?;
     Ok(Box::new(ctx.kernels()?))
 }
 

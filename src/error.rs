@@ -127,7 +127,7 @@ pub enum Error {
     Argument(String),
     /// A scene problem.
     #[error("{0}")]
-    Scene(#[from] crate::scene::SceneError),
+    Scene(#[from] SceneError),
     /// A heightmap problem.
     #[error("{0}")]
     Surface(#[from] crate::grid::SurfaceError),
@@ -163,4 +163,55 @@ pub fn one_line(e: &(dyn std::error::Error + 'static)) -> String {
         cause = c.source();
     }
     msg.replace('\n', " ")
+}
+
+/// A scene that cannot be used, always naming the file and the key.
+#[derive(Debug, thiserror::Error)]
+pub enum SceneError {
+    /// The file could not be read.
+    #[error("{path}: cannot read scene: {reason}")]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// OS message.
+        reason: String,
+    },
+    /// Not valid TOML.
+    #[error("{path}: malformed TOML: {reason}")]
+    Syntax {
+        /// The file.
+        path: PathBuf,
+        /// Parser message (one line).
+        reason: String,
+    },
+    /// Wrong type, unknown key or missing key.
+    #[error("{path}: {key}: {reason}")]
+    Schema {
+        /// The file.
+        path: PathBuf,
+        /// Dotted key path.
+        key: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A value outside its allowed range.
+    #[error("{path}: {key} = {value} is out of range; allowed {range}")]
+    Range {
+        /// The file.
+        path: PathBuf,
+        /// Dotted key path.
+        key: String,
+        /// The value given.
+        value: String,
+        /// The allowed range, e.g. "(0, 2]".
+        range: String,
+    },
+    /// A malformed `--set` override.
+    #[error("--set {arg}: {reason}")]
+    Override {
+        /// The argument as given.
+        arg: String,
+        /// What is wrong.
+        reason: String,
+    },
 }

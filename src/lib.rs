@@ -17,6 +17,7 @@
 
 pub mod adapter;
 pub mod cpu;
+pub mod decimal;
 pub mod error;
 pub mod footprint;
 pub mod gpu;

@@ -6,10 +6,10 @@
 
 use std::path::PathBuf;
 
+use serde::Deserialize;
+
 use crate::grid::{GridSpec, InitialSurface};
-use crate::scene::{
-    FootprintMode, HingeKind, InternalResistance, LoadsSpec, Side, SprocketEnd, StepSegment,
-};
+pub use crate::soil::resistance::EstimatorSoil;
 use crate::soil::SoilGpu;
 
 /// Every default of a scene key that is not zero, false or empty, with its unit.
@@ -80,31 +80,6 @@ pub struct ClockParams {
     pub settle_s: f32,
     /// Interval between time-series rows [s] (`output.every_s`).
     pub output_every_s: f32,
-}
-
-/// Inputs of the resistance estimators (docs/physics.md, "Resistance estimators") beyond the kernels' soil record.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct EstimatorSoil {
-    /// Bekker virgin law (else the peat mat).
-    pub bekker: bool,
-    /// γs [N/m³] (`soil.gamma_n_m3`, default 0).
-    pub gamma_n_m3: f64,
-    /// φ [rad].
-    pub phi: f64,
-    /// φr [rad] (as the kernels use it).
-    pub phi_r: f64,
-    /// Nc (`soil.nc`, default Prandtl's from φ).
-    pub nc: f64,
-    /// Nγ (`soil.ngamma`, default Vesić's from φ).
-    pub ngamma: f64,
-    /// Nc of rutted soil (`soil.ncr`, default from φr).
-    pub ncr: f64,
-    /// Nγ of rutted soil (`soil.ngammar`, default from φr).
-    pub ngammar: f64,
-    /// kcr for the rutted estimators (`soil.kcr`, default kc/rs^n, Xia).
-    pub kcr: f64,
-    /// kφr for the rutted estimators (`soil.kphir`, default kφ/rs^n).
-    pub kphir: f64,
 }
 
 /// One track, resolved (`[[vehicle.tracks]]`; see [`crate::scene::TrackSpec`] for the keys).
@@ -316,4 +291,86 @@ mod tests {
             "{e}"
         );
     }
+}
+
+// The scene's kinds that the resolved parameters carry as they are (the schema in
+// `scene/schema.rs` reads them from TOML).
+
+/// One RecurDyn-style STEP segment [t0_s, t1_s, from_deg_s, to_deg_s]: the sprocket speed
+/// goes from `from` to `to` by h0 + (h1 − h0)·Δ²·(3 − 2Δ), Δ = (t − t0)/(t1 − t0).
+pub type StepSegment = [f32; 4];
+
+/// `vehicle.footprint`: how track bottoms press the soil (docs/physics.md, "The vehicle").
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FootprintMode {
+    /// The real bottom profile: lower run plus sprocket and idler arcs.
+    #[default]
+    Profiled,
+    /// Flat rectangles of the nominal contact length with vertical ends (Bekker's assumption).
+    Flat,
+}
+
+/// Which end of a track carries the sprocket.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SprocketEnd {
+    /// Rear-sprocket drive.
+    #[default]
+    Rear,
+    /// Front-sprocket drive.
+    Front,
+}
+
+/// How a track frame is joined to the chassis.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum HingeKind {
+    /// Revolute pitch hinge through the track centre, with soft angle stops.
+    #[default]
+    Rotatable,
+    /// Rigidly attached.
+    Fixed,
+}
+
+/// Which drive schedule a track follows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Side {
+    /// `vehicle.drive.left`.
+    Left,
+    /// `vehicle.drive.right`.
+    Right,
+}
+
+/// Internal-resistance model (docs/physics.md, "Resistance estimators").
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum InternalResistance {
+    /// Rin = Ci·W.
+    #[default]
+    Constant,
+    /// Rin = (8 − 2.94·e^(−(Vx/V0 − 1)))/100·W, capped at 8 % of W.
+    Velocity,
+}
+
+/// `[vehicle.loads]`: external loads on the chassis.
+#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LoadsSpec {
+    /// Constant force at the CG, world frame [N] (cable, umbilical) (default 0).
+    #[serde(default)]
+    pub constant_n: [f32; 3],
+    /// Hitch point relative to the CG, body frame [m] (default [0, 0, 0]).
+    #[serde(default)]
+    pub hitch_m: [f32; 3],
+    /// Constant tow force at the hitch, world frame [N] (default 0).
+    #[serde(default)]
+    pub tow_n: [f32; 3],
+    /// Tow spring stiffness along x between the hitch and `tow_anchor_x_m` [N/m] (default 0: none).
+    #[serde(default)]
+    pub tow_spring_n_m: f32,
+    /// World x of the tow spring's anchor [m].
+    #[serde(default)]
+    pub tow_anchor_x_m: f32,
 }

@@ -293,11 +293,11 @@ impl MapRequest {
     }
 
     /// Whether the request can be drawn from grid `g`: its region must overlap the terrain.
-    pub fn check_on(&self, g: &GridSpec) -> Result<(), crate::Error> {
+    pub fn check_on(&self, g: &GridSpec) -> Result<(), crate::error::Error> {
         if let Some([x0, x1, y0, y1]) = self.region {
             let (gx1, gy1) = (g.x0 + g.nx as f32 * g.cell_m, g.y0 + g.ny as f32 * g.cell_m);
             if x1 <= g.x0 || x0 >= gx1 || y1 <= g.y0 || y0 >= gy1 {
-                return Err(crate::Error::Argument(format!(
+                return Err(crate::error::Error::Argument(format!(
                     "--region {x0}:{x1}:{y0}:{y1} lies outside the terrain; allowed a region overlapping x ∈ [{}, {gx1}], y ∈ [{}, {gy1}] m",
                     g.x0, g.y0
                 )));

@@ -335,6 +335,7 @@ mod tests {
     use super::*;
     use crate::cpu::soil::virgin_pressure;
     use crate::footprint::{test_shape, FootprintPose};
+    use crate::grid::tiles::{contact_groups, entry_mask, tile_entry, MULTI_GROUP};
     use crate::grid::{F_IN_CONTACT, F_SHEARED_PREV};
 
     /// A small deterministic generator (xorshift), so the cells are the same every run.
@@ -449,5 +450,40 @@ mod tests {
             pressed > 1000 && engaged > 10,
             "pressed {pressed}, engaged {engaged}"
         );
+    }
+
+    /// Every tile lands once, in the group of its only footprint or in the multi group,
+    /// in list order within a group; mask bits beyond `n_fp` are ignored.
+    #[test]
+    fn contact_groups_partition_the_list() {
+        let tiles = [
+            [tile_entry(10, 0b0010), 7],
+            [tile_entry(11, 0b0011), 3],
+            [tile_entry(12, 0b0001), 9],
+            [tile_entry(13, 0b0010), 1],
+            [tile_entry(14, 0b1100), 2],
+            [tile_entry(15, 0b10100), 4],
+        ];
+        let (order, ranges) = contact_groups(&tiles, 4);
+        assert_eq!(ranges[0], (0, 1));
+        assert_eq!(ranges[1], (1, 2));
+        assert_eq!(ranges[2], (3, 1));
+        assert_eq!(ranges[3], (4, 0));
+        assert_eq!(ranges[MULTI_GROUP], (4, 2));
+        assert_eq!(order, vec![2, 0, 3, 5, 1, 4]);
+        let mut seen = order.clone();
+        seen.sort_unstable();
+        assert_eq!(seen, (0..tiles.len() as u32).collect::<Vec<_>>());
+        assert_eq!(contact_groups(&[], 4).0, Vec::<u32>::new());
+        // The kernel finds an entry's single group from the group starts alone (group_of),
+        // across the empty group 3 and the unused 4 … 7.
+        let g = crate::grid::ContactGroups::from_ranges(&ranges);
+        let singles = ranges[MULTI_GROUP].0;
+        for o in 0..singles {
+            let t = tiles[order[o as usize] as usize][0];
+            let live = entry_mask(t) & 0b1111;
+            assert_eq!(group_of(&g, o), live.trailing_zeros() as usize, "entry {o}");
+        }
+        assert_eq!(group_first(&g, MULTI_GROUP + 1), 6);
     }
 }

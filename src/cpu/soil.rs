@@ -495,7 +495,7 @@ pub fn committed(s: &SoilGpu, c: &Cell, e: &Eval) -> Cell {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::footprint::{FootprintPose, FootprintShape};
+    use crate::footprint::{test_shape, FootprintPose, FootprintShape};
 
     fn fp(trapezoid: Option<(f32, f32)>, r: f32) -> Footprint {
         let shape = FootprintShape {
@@ -534,5 +534,55 @@ mod tests {
         assert!(profile_bottom(&f, 0.8, h)[0] > 0.03);
         // Without the trapezoid the run is straight to its ends.
         assert_eq!(profile_bottom(&fp(None, 0.2), 0.6, h)[0], 0.0);
+    }
+
+    /// Every point of the bottom lies inside `bounds`, at any pitch and yaw, so the tiles a
+    /// footprint lists hold every cell it can press. (The end circles move along the track
+    /// by (r + trap_rise)·sin θ under pitch; a bound without that term fails here from a
+    /// few degrees on.)
+    #[test]
+    fn bounds_hold_the_whole_bottom() {
+        let h = 0.001;
+        let shapes = [
+            (0.175, 0.226, None),
+            (0.0, 0.0, None),
+            (0.3, 0.1, Some((0.2, 0.05))),
+        ];
+        for (r_front, r_rear, trapezoid) in shapes {
+            let shape = test_shape(r_front, r_rear, trapezoid);
+            for pitch_deg in [-30.0f32, -8.0, -1.0, 0.0, 2.0, 10.0, 30.0] {
+                for yaw_deg in [0.0f32, 20.0, 90.0, 135.0] {
+                    let pose = FootprintPose {
+                        center: Vec3::new(1.0, -2.0, 0.3),
+                        yaw: yaw_deg.to_radians(),
+                        pitch: pitch_deg.to_radians(),
+                        ..Default::default()
+                    };
+                    let fp = Footprint::new(&shape, &pose);
+                    let (x0, x1, y0, y1) = fp.bounds(h);
+                    let mut points = 0;
+                    for i in -3000..=3000 {
+                        let d = i as f32 * h;
+                        let pb = profile_bottom(&fp, d, h);
+                        if pb[0] >= BIG || pb[3] <= 0.0 {
+                            continue;
+                        }
+                        points += 1;
+                        for side in [-1.0f32, 0.0, 1.0] {
+                            let sl = side * fp.half_width;
+                            let x = fp.cx + d * fp.cos_yaw - sl * fp.sin_yaw;
+                            let y = fp.cy + d * fp.sin_yaw + sl * fp.cos_yaw;
+                            assert!(
+                                x >= x0 && x <= x1 && y >= y0 && y <= y1,
+                                "r {r_front}/{r_rear}, pitch {pitch_deg}°, yaw {yaw_deg}°: \
+                                 bottom at d = {d} ({x}, {y}) outside {:?}",
+                                (x0, x1, y0, y1)
+                            );
+                        }
+                    }
+                    assert!(points > 1000, "the bottom was sampled ({points} points)");
+                }
+            }
+        }
     }
 }

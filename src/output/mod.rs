@@ -82,8 +82,4 @@ impl Table {
     }
 }
 
-/// An f32 as the f64 of its shortest decimal form (0.02f32 → 0.02, not 0.0199999995…),
-/// for human-facing JSON and CSV.
-pub fn decimal(x: f32) -> f64 {
-    format!("{x}").parse().unwrap_or(x as f64)
-}
+pub use crate::decimal::decimal;

@@ -8,61 +8,11 @@ mod resolve;
 mod schema;
 pub mod validate;
 
+pub use crate::error::SceneError;
 pub use overrides::apply_overrides;
 pub use schema::*;
 
-use std::path::{Path, PathBuf};
-
-/// A scene that cannot be used, always naming the file and the key.
-#[derive(Debug, thiserror::Error)]
-pub enum SceneError {
-    /// The file could not be read.
-    #[error("{path}: cannot read scene: {reason}")]
-    Read {
-        /// The file.
-        path: PathBuf,
-        /// OS message.
-        reason: String,
-    },
-    /// Not valid TOML.
-    #[error("{path}: malformed TOML: {reason}")]
-    Syntax {
-        /// The file.
-        path: PathBuf,
-        /// Parser message (one line).
-        reason: String,
-    },
-    /// Wrong type, unknown key or missing key.
-    #[error("{path}: {key}: {reason}")]
-    Schema {
-        /// The file.
-        path: PathBuf,
-        /// Dotted key path.
-        key: String,
-        /// What is wrong.
-        reason: String,
-    },
-    /// A value outside its allowed range.
-    #[error("{path}: {key} = {value} is out of range; allowed {range}")]
-    Range {
-        /// The file.
-        path: PathBuf,
-        /// Dotted key path.
-        key: String,
-        /// The value given.
-        value: String,
-        /// The allowed range, e.g. "(0, 2]".
-        range: String,
-    },
-    /// A malformed `--set` override.
-    #[error("--set {arg}: {reason}")]
-    Override {
-        /// The argument as given.
-        arg: String,
-        /// What is wrong.
-        reason: String,
-    },
-}
+use std::path::Path;
 
 fn one_line(s: &str) -> String {
     s.split_whitespace().collect::<Vec<_>>().join(" ")

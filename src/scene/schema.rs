@@ -8,6 +8,10 @@ use std::path::PathBuf;
 
 use serde::Deserialize;
 
+pub use crate::params::{
+    FootprintMode, HingeKind, InternalResistance, LoadsSpec, Side, SprocketEnd, StepSegment,
+};
+
 /// A whole scene file.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -369,60 +373,6 @@ pub struct RigSpec {
     pub measure_lengths: Option<f32>,
 }
 
-/// `vehicle.footprint`: how track bottoms press the soil (docs/physics.md, "The vehicle").
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum FootprintMode {
-    /// The real bottom profile: lower run plus sprocket and idler arcs.
-    #[default]
-    Profiled,
-    /// Flat rectangles of the nominal contact length with vertical ends (Bekker's assumption).
-    Flat,
-}
-
-/// Which end of a track carries the sprocket.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum SprocketEnd {
-    /// Rear-sprocket drive.
-    #[default]
-    Rear,
-    /// Front-sprocket drive.
-    Front,
-}
-
-/// How a track frame is joined to the chassis.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum HingeKind {
-    /// Revolute pitch hinge through the track centre, with soft angle stops.
-    #[default]
-    Rotatable,
-    /// Rigidly attached.
-    Fixed,
-}
-
-/// Which drive schedule a track follows.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Side {
-    /// `vehicle.drive.left`.
-    Left,
-    /// `vehicle.drive.right`.
-    Right,
-}
-
-/// Internal-resistance model (docs/physics.md, "Resistance estimators").
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum InternalResistance {
-    /// Rin = Ci·W.
-    #[default]
-    Constant,
-    /// Rin = (8 − 2.94·e^(−(Vx/V0 − 1)))/100·W, capped at 8 % of W.
-    Velocity,
-}
-
 /// `[vehicle]`.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -566,10 +516,6 @@ pub struct TrackSpec {
     pub side: Option<Side>,
 }
 
-/// One RecurDyn-style STEP segment [t0_s, t1_s, from_deg_s, to_deg_s]: the sprocket speed
-/// goes from `from` to `to` by h0 + (h1 − h0)·Δ²·(3 − 2Δ), Δ = (t − t0)/(t1 − t0).
-pub type StepSegment = [f32; 4];
-
 /// `[vehicle.drive]`: sprocket angular-velocity schedules per side.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -579,27 +525,6 @@ pub struct DriveSpec {
     /// Right-side schedule (default: same as left).
     #[serde(default)]
     pub right: Option<Vec<StepSegment>>,
-}
-
-/// `[vehicle.loads]`: external loads on the chassis.
-#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct LoadsSpec {
-    /// Constant force at the CG, world frame [N] (cable, umbilical) (default 0).
-    #[serde(default)]
-    pub constant_n: [f32; 3],
-    /// Hitch point relative to the CG, body frame [m] (default [0, 0, 0]).
-    #[serde(default)]
-    pub hitch_m: [f32; 3],
-    /// Constant tow force at the hitch, world frame [N] (default 0).
-    #[serde(default)]
-    pub tow_n: [f32; 3],
-    /// Tow spring stiffness along x between the hitch and `tow_anchor_x_m` [N/m] (default 0: none).
-    #[serde(default)]
-    pub tow_spring_n_m: f32,
-    /// World x of the tow spring's anchor [m].
-    #[serde(default)]
-    pub tow_anchor_x_m: f32,
 }
 
 /// `[output]`: what `rutgrid run` writes.

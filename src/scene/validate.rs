@@ -447,7 +447,7 @@ fn validate_vehicle(
         "vehicle.tracks (count)",
         n,
         2.0,
-        crate::MAX_FP as f32,
+        crate::wrench::MAX_FP as f32,
         false,
     )?;
     let mut names = std::collections::HashSet::new();

@@ -11,10 +11,10 @@
 
 use super::rig_balance::{State, Track};
 use super::{Clock, Driven};
+use crate::decimal::decimal;
 use crate::error::Error;
 use crate::footprint::FootprintShape;
 use crate::grid::{GridSpec, InitialSurface};
-use crate::output::decimal;
 use crate::params::{defaults, Params, RigParams};
 use crate::scene::SceneError;
 use crate::soil::resistance::{Resistances, Rut, TrackLoad};
@@ -280,7 +280,7 @@ impl DrawbarRun {
                 reason,
             })?;
         // The rig has no velocity coefficient (no V0 in a rig scene).
-        let est = Resistances::new(p, defaults::V0_MPS as f64, false);
+        let est = Resistances::new(&p.soil, &p.estimators, defaults::V0_MPS as f64, false);
         Ok(DrawbarRun {
             spec,
             rig,

@@ -245,7 +245,12 @@ impl VehicleRun {
             table: "vehicle",
             command: "run",
         })?;
-        let est = Resistances::new(p, spec.v0_mps as f64, spec.velocity_coefficient);
+        let est = Resistances::new(
+            &p.soil,
+            &p.estimators,
+            spec.v0_mps as f64,
+            spec.velocity_coefficient,
+        );
         let dt = p.clock.dt_s;
         let settle_steps = (p.clock.settle_s / dt).round() as i64;
         Ok(VehicleRun {
