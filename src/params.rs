@@ -82,6 +82,19 @@ pub struct ClockParams {
     pub output_every_s: f32,
 }
 
+/// Whole steps of `dt_s` [s] in `seconds` [s], to the nearest step: the one place seconds
+/// become steps (settle, run, output rows, frames, animation).
+pub fn steps_in(seconds: f32, dt_s: f32) -> i64 {
+    (seconds / dt_s).round() as i64
+}
+
+impl ClockParams {
+    /// Whole steps of the scene's dt in `seconds` ([`steps_in`]).
+    pub fn steps_in(&self, seconds: f32) -> i64 {
+        steps_in(seconds, self.dt_s)
+    }
+}
+
 /// One track, resolved (`[[vehicle.tracks]]`; see [`crate::scene::TrackSpec`] for the keys).
 #[derive(Clone, Debug, PartialEq)]
 pub struct TrackParams {

@@ -169,6 +169,10 @@ pub fn rgb(v: u32) -> [u8; 3] {
     [(v & 255) as u8, (v >> 8 & 255) as u8, (v >> 16 & 255) as u8]
 }
 
+/// Berm colour of the maps and the view's legend, RGB 0…255 (kept in sync with `BERM_RGB`
+/// in render.wgsl).
+pub const BERM_RGB: [f32; 3] = [214.0, 122.0, 38.0];
+
 /// How to render one map.
 #[derive(Clone, Copy, Debug)]
 pub struct MapRequest {

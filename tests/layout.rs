@@ -208,7 +208,7 @@ fn wgsl_constants_match_their_rust_twins() {
         ("NO_SLOT", u(NO_SLOT)),
         ("MAX_GROUPS_X", u(MAX_GROUPS_X)),
         ("TEX_TILES_PER_ROW", u(TEX_TILES_PER_ROW)),
-        ("REDUCE_BLOCK", u(rutgrid::cpu::reduce::REDUCE_BLOCK)),
+        ("REDUCE_BLOCK", u(rutgrid::grid::REDUCE_BLOCK)),
         ("MAX_FP", z(MAX_FP)),
         ("NCOMP", z(NCOMP)),
         ("W_FX", z(W_FX)),
@@ -260,7 +260,7 @@ fn wgsl_constants_match_their_rust_twins() {
         ("BIG", rutgrid::cpu::soil::BIG as f64),
         (
             "PASSIVE_STRIP_CELLS",
-            rutgrid::cpu::soil::PASSIVE_STRIP_CELLS as f64,
+            rutgrid::grid::PASSIVE_STRIP_CELLS as f64,
         ),
     ]
     .into_iter()

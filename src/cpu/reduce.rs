@@ -4,13 +4,7 @@ use crate::grid::tiles::TILE_MASK_SHIFT;
 use crate::grid::{DispatchParams, TILE};
 use crate::wrench::{MAX_FP, NCOMP, W_MAX_ZC};
 
-/// Rows summed per block by `reduce_blocks` (kept in sync with `REDUCE_BLOCK` in
-/// shaders/soil.wgsl).
-pub const REDUCE_BLOCK: u32 = 64;
-
-/// The most tiles one dispatch may reduce: `reduce` sums at most 65 535 blocks (the
-/// software adapter's cap on loop trips).
-pub const MAX_REDUCED_TILES: usize = 65_535 * REDUCE_BLOCK as usize / TILE as usize;
+pub use crate::grid::{MAX_REDUCED_TILES, REDUCE_BLOCK};
 
 /// Twin of `fold` in reduce.wgsl: the sum, or the max for the max-reduced slot.
 pub fn fold(q: usize, a: f32, v: f32) -> f32 {

@@ -69,8 +69,7 @@ pub fn pool(
     (out, top, berm)
 }
 
-/// Berm colour (kept in sync with `BERM_RGB` in render.wgsl).
-pub const BERM_RGB: [f32; 3] = [214.0, 122.0, 38.0];
+pub use crate::render::BERM_RGB;
 
 /// Twin of `berm_rgb` in render.wgsl.
 pub fn berm_rgb(low: Vec3, height: f32, top: f32) -> Vec3 {

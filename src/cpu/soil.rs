@@ -17,10 +17,7 @@ use crate::soil::{
 pub const MIN_NZ: f32 = 0.3;
 /// "No bottom here" height (kept in sync with `BIG` in soil.wgsl).
 pub const BIG: f32 = 1.0e30;
-/// Cells beyond a footprint's reach that its tile lists and row spans add under passive
-/// bulldozing: the strip ahead of the face that carries its force ([`passive_face`]) lies
-/// within 2.5 cells of it (kept in sync with `PASSIVE_STRIP_CELLS` in soil.wgsl).
-pub const PASSIVE_STRIP_CELLS: f32 = 3.0;
+pub use crate::grid::PASSIVE_STRIP_CELLS;
 
 /// Virgin loading pressure [Pa] at sinkage `z` [m] (Bekker, or peat with hydraulic diameter `dh`).
 /// Twin of `virgin_pressure` in soil.wgsl.

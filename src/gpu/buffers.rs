@@ -99,7 +99,7 @@ pub(super) fn partial_bytes(tiles: usize) -> u64 {
 }
 
 pub(super) fn block_bytes(tiles: usize) -> u64 {
-    let blocks = (tiles * TILE as usize).div_ceil(crate::cpu::reduce::REDUCE_BLOCK as usize);
+    let blocks = (tiles * TILE as usize).div_ceil(crate::grid::REDUCE_BLOCK as usize);
     (blocks * MAX_FP * NCOMP * 4) as u64
 }
 

@@ -1,8 +1,8 @@
 //! The host's reduction of the contact kernel's row partials (on a CPU adapter, where the
 //! partials are mapped in place and summing them here beats the reduce kernels).
 
-use crate::cpu::reduce::REDUCE_BLOCK;
 use crate::grid::tiles::entry_mask;
+use crate::grid::REDUCE_BLOCK;
 use crate::grid::{DispatchParams, TILE};
 use crate::wrench::{MAX_FP, NCOMP, W_MAX_ZC};
 

@@ -251,7 +251,7 @@ impl GpuKernels {
                     }
                 }
                 let rows = i.tiles.len() * TILE as usize;
-                let n_blocks = rows.div_ceil(crate::cpu::reduce::REDUCE_BLOCK as usize);
+                let n_blocks = rows.div_ceil(crate::grid::REDUCE_BLOCK as usize);
                 if n_blocks > 0 && !self.host_reduce {
                     let (gx, gy) = Self::groups((n_blocks * MAX_FP * NCOMP / 4).div_ceil(64));
                     pass.set_pipeline(&self.pipes.reduce_blocks.pipeline);

@@ -62,3 +62,16 @@ impl ContactGroups {
         g
     }
 }
+
+/// Rows summed per block by `reduce_blocks` (kept in sync with `REDUCE_BLOCK` in
+/// shaders/soil.wgsl).
+pub const REDUCE_BLOCK: u32 = 64;
+
+/// The most tiles one dispatch may reduce: `reduce` sums at most 65 535 blocks (the
+/// software adapter's cap on loop trips).
+pub const MAX_REDUCED_TILES: usize = 65_535 * REDUCE_BLOCK as usize / super::TILE as usize;
+
+/// Cells beyond a footprint's reach that its tile lists and row spans add under passive
+/// bulldozing: the strip ahead of the face that carries its force (`passive_face`) lies
+/// within 2.5 cells of it (kept in sync with `PASSIVE_STRIP_CELLS` in soil.wgsl).
+pub const PASSIVE_STRIP_CELLS: f32 = 3.0;

@@ -12,7 +12,9 @@ mod surface;
 pub mod tiles;
 
 pub use cell::{Cell, F_BOGGED, F_IN_CONTACT, F_SHEARED_PREV, PASS_MASK};
-pub use dispatch::{ContactGroups, DispatchParams};
+pub use dispatch::{
+    ContactGroups, DispatchParams, MAX_REDUCED_TILES, PASSIVE_STRIP_CELLS, REDUCE_BLOCK,
+};
 pub use surface::{InitialSurface, SurfaceError};
 pub use tiles::{TILE, TILE_CELLS};
 

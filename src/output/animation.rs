@@ -14,6 +14,7 @@ use super::picture::register_font;
 use crate::error::Error;
 use crate::footprint::Footprint;
 use crate::grid::GridSpec;
+use crate::params::steps_in;
 use crate::render::{rgb, MapRequest, RenderParams};
 use crate::sim::Simulation;
 
@@ -78,8 +79,8 @@ impl Animation {
             Some(e) => e,
             None => (run_s / (MAX_FRAMES - 1) as f32).max(0.1),
         };
-        let every_steps = ((every / dt_s).round() as i64).max(1);
-        let n = (run_s / dt_s).round() as i64 / every_steps + 1;
+        let every_steps = steps_in(every, dt_s).max(1);
+        let n = steps_in(run_s, dt_s) / every_steps + 1;
         if n as usize > MAX_FRAMES {
             return Err(Error::Argument(format!(
                 "--animate-every {every}: {n} frames, at most {MAX_FRAMES}; use at least {:.3} s",

@@ -200,7 +200,7 @@ fn write_picture_png(
         }
         if map.berm_max > 0.0 {
             // Berms are drawn in their own hue (render.wgsl `berm_rgb`): say so and how tall.
-            let [r, g, b] = crate::cpu::render::BERM_RGB.map(|v| v as u8);
+            let [r, g, b] = crate::render::BERM_RGB.map(|v| v as u8);
             let x = (x0 + len_px + 90).max(w as i32 / 3);
             root.draw(&Rectangle::new(
                 [(x, y0 - 7), (x + 22, y0 + 7)],

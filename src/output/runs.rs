@@ -93,7 +93,7 @@ impl Observer for RunObserver {
         let (Some(f), Some(v)) = (self.frames.every_s, sim.vehicle_run()) else {
             return Ok(());
         };
-        let every = ((f / sim.clock().dt_s).round() as i64).max(1);
+        let every = sim.clock().steps_in(f).max(1);
         let k = v.step_index();
         if k >= 0 && k % every == 0 {
             let path = self

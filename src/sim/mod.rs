@@ -35,6 +35,13 @@ pub struct Clock {
     pub steps: u64,
 }
 
+impl Clock {
+    /// Whole steps of the current dt in `seconds` ([`crate::params::steps_in`]).
+    pub fn steps_in(&self, seconds: f32) -> i64 {
+        crate::params::steps_in(seconds, self.dt_s)
+    }
+}
+
 /// The body a simulation drives.
 pub enum Body {
     /// A vehicle on its drive schedule.

@@ -251,15 +251,14 @@ impl VehicleRun {
             spec.v0_mps as f64,
             spec.velocity_coefficient,
         );
-        let dt = p.clock.dt_s;
-        let settle_steps = (p.clock.settle_s / dt).round() as i64;
+        let settle_steps = p.clock.steps_in(p.clock.settle_s);
         Ok(VehicleRun {
             vehicle: Vehicle::new(spec, &p.surface, &p.grid),
             est,
             k: -settle_steps,
             settle_steps,
-            run_steps: (p.clock.duration_s / dt).round() as i64,
-            every: ((p.clock.output_every_s / dt).round() as i64).max(1),
+            run_steps: p.clock.steps_in(p.clock.duration_s),
+            every: p.clock.steps_in(p.clock.output_every_s).max(1),
             t: 0.0,
             status: "ok".to_string(),
             done: false,

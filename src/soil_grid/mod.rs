@@ -141,7 +141,7 @@ impl SoilGrid {
         self.dt_s = dt_s;
         // Passive bulldozing: also the strip ahead of each face that carries its force.
         let strip = if self.soil.bulldozing == crate::soil::BULLDOZING_PASSIVE {
-            crate::cpu::soil::PASSIVE_STRIP_CELLS * self.spec.cell_m
+            crate::grid::PASSIVE_STRIP_CELLS * self.spec.cell_m
         } else {
             0.0
         };
@@ -176,10 +176,10 @@ impl SoilGrid {
                 .map(|e| [e, slot_of[entry_tile(e) as usize]])
                 .collect()
         };
-        if tiles.len() > crate::cpu::reduce::MAX_REDUCED_TILES {
+        if tiles.len() > crate::grid::MAX_REDUCED_TILES {
             return Err(Error::TooManyActiveTiles {
                 tiles: tiles.len(),
-                max: crate::cpu::reduce::MAX_REDUCED_TILES,
+                max: crate::grid::MAX_REDUCED_TILES,
             });
         }
         self.tiles = with_slot(tiles, &self.store.slot_of);
