@@ -23,6 +23,22 @@ pub enum AdapterChoice {
     Cpu,
 }
 
+impl std::str::FromStr for AdapterChoice {
+    type Err = String;
+    /// `auto`, `gpu`, `software` or `cpu` (as `--adapter` takes them).
+    fn from_str(s: &str) -> Result<Self, String> {
+        use clap::ValueEnum;
+        <Self as ValueEnum>::from_str(s, false).map_err(|_| {
+            let names: Vec<String> = Self::value_variants()
+                .iter()
+                .filter_map(|v| v.to_possible_value())
+                .map(|p| p.get_name().to_string())
+                .collect();
+            format!("adapter {s:?}: allowed {}", names.join(", "))
+        })
+    }
+}
+
 /// Why no adapter could be had.
 #[derive(Debug, thiserror::Error)]
 pub enum AdapterError {

@@ -78,6 +78,23 @@ pub enum Field {
     SlipSinkage,
 }
 
+impl std::str::FromStr for Field {
+    type Err = String;
+    /// `depth`, `pressure`, `shear`, `passes` or `slip-sinkage` (as `--map` takes them;
+    /// `slip_sinkage` too, as Python spells it).
+    fn from_str(s: &str) -> Result<Self, String> {
+        use clap::ValueEnum;
+        <Self as ValueEnum>::from_str(&s.replace('_', "-"), false).map_err(|_| {
+            let names: Vec<String> = Self::value_variants()
+                .iter()
+                .filter_map(|v| v.to_possible_value())
+                .map(|p| p.get_name().replace('-', "_"))
+                .collect();
+            format!("map {s:?}: allowed {}", names.join(", "))
+        })
+    }
+}
+
 impl Field {
     /// Kernel code.
     pub fn code(self) -> u32 {

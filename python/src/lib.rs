@@ -42,17 +42,7 @@ fn msg(m: impl Into<String>) -> PyErr {
 }
 
 fn choice(adapter: &str) -> PyResult<AdapterChoice> {
-    Ok(match adapter {
-        "auto" => AdapterChoice::Auto,
-        "gpu" => AdapterChoice::Gpu,
-        "software" => AdapterChoice::Software,
-        "cpu" => AdapterChoice::Cpu,
-        _ => {
-            return Err(msg(format!(
-                "adapter {adapter:?}: allowed auto, gpu, software, cpu"
-            )))
-        }
-    })
+    adapter.parse().map_err(msg)
 }
 
 fn kernels(py: Python<'_>, adapter: &str) -> PyResult<Box<dyn rutgrid::Kernels>> {
@@ -259,18 +249,7 @@ fn map_request(
     range: Option<(f32, f32)>,
     region: Option<(f32, f32, f32, f32)>,
 ) -> PyResult<MapRequest> {
-    let field = match map {
-        "depth" => Field::Depth,
-        "pressure" => Field::Pressure,
-        "shear" => Field::Shear,
-        "passes" => Field::Passes,
-        "slip-sinkage" | "slip_sinkage" => Field::SlipSinkage,
-        _ => {
-            return Err(msg(format!(
-                "map {map:?}: allowed depth, pressure, shear, passes, slip_sinkage"
-            )))
-        }
-    };
+    let field: Field = map.parse().map_err(msg)?;
     let size = size.map(|(w, h)| format!("{w}x{h}"));
     let range = range.map(|(a, b)| format!("{a}:{b}"));
     let region = region.map(|(a, b, c, d)| format!("{a}:{b}:{c}:{d}"));
