@@ -52,6 +52,17 @@ fn kernels(py: Python<'_>, adapter: &str) -> PyResult<Box<dyn rutgrid::Kernels>>
 }
 
 /// A Python value as the VALUE of `--set KEY=VALUE`.
+/// A finite f64 as a TOML float, in its shortest round-trip form (0.04, 1e-5, 2.0).
+fn toml_float(f: f64) -> PyResult<String> {
+    if !f.is_finite() {
+        return Err(msg(format!("value {f}: must be finite")));
+    }
+    Ok(format!("{f:?}"))
+}
+
+/// A Python value as the TOML text `--set` would take: bools, ints, floats, strings, lists
+/// and tuples, and numpy scalars and arrays of any width (a float32 keeps its shortest
+/// decimal: np.float32(0.04) is 0.04, not 0.03999999910593033).
 fn toml_value(v: &Bound<'_, PyAny>) -> PyResult<String> {
     if v.is_instance_of::<PyBool>() {
         return Ok(if v.extract::<bool>()? {
@@ -65,44 +76,63 @@ fn toml_value(v: &Bound<'_, PyAny>) -> PyResult<String> {
         return Ok(v.str()?.to_string());
     }
     if v.is_instance_of::<PyFloat>() {
-        let f: f64 = v.extract()?;
-        if !f.is_finite() {
-            return Err(msg(format!("value {f}: must be finite")));
-        }
-        // Python's repr is the shortest round trip and always a TOML float (0.02, 1e-05).
-        let r = v.repr()?.to_string();
-        return Ok(if r.contains(['.', 'e', 'E']) {
-            r
-        } else {
-            format!("{r}.0")
-        });
+        // Python floats and np.float64 (a float subclass whose repr is "np.float64(…)").
+        return toml_float(v.extract::<f64>()?);
     }
     if v.is_instance_of::<PyString>() {
         return v.extract::<String>();
     }
-    if v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>() {
-        let mut parts = Vec::new();
-        for item in v.try_iter()? {
-            let item = item?;
-            let s = toml_value(&item)?;
-            parts.push(if item.is_instance_of::<PyString>() {
-                format!("{s:?}")
-            } else {
-                s
-            });
+    // numpy: arrays as lists of their elements, scalars by their dtype.
+    if let Ok(dtype) = v.getattr("dtype") {
+        let ndim: usize = v.getattr("ndim")?.extract()?;
+        if ndim > 0 {
+            return list_value(v);
         }
-        return Ok(format!("[{}]", parts.join(", ")));
+        let kind: String = dtype.getattr("kind")?.extract()?;
+        let size: usize = dtype.getattr("itemsize")?.extract()?;
+        return match kind.as_str() {
+            "b" => Ok(if v.is_truthy()? { "true" } else { "false" }.into()),
+            "i" | "u" => Ok(v.call_method0("__index__")?.str()?.to_string()),
+            "f" if size <= 4 => {
+                let f: f32 = v.extract()?;
+                if !f.is_finite() {
+                    return Err(msg(format!("value {f}: must be finite")));
+                }
+                Ok(format!("{f:?}"))
+            }
+            "f" => toml_float(v.extract::<f64>()?),
+            _ => Err(msg(format!(
+                "value {}: expected a bool, number, string or list",
+                v.repr()?
+            ))),
+        };
     }
-    // numpy scalars and other numbers.
+    if v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>() {
+        return list_value(v);
+    }
+    // Other real numbers (e.g. fractions, decimals).
     if let Ok(f) = v.extract::<f64>() {
-        if f.is_finite() {
-            return Ok(format!("{f:?}"));
-        }
+        return toml_float(f);
     }
     Err(msg(format!(
         "value {}: expected a bool, number, string or list",
         v.repr()?
     )))
+}
+
+/// A list, tuple or numpy array as a TOML array of its elements' values.
+fn list_value(v: &Bound<'_, PyAny>) -> PyResult<String> {
+    let mut parts = Vec::new();
+    for item in v.try_iter()? {
+        let item = item?;
+        let s = toml_value(&item)?;
+        parts.push(if item.is_instance_of::<PyString>() {
+            format!("{s:?}")
+        } else {
+            s
+        });
+    }
+    Ok(format!("[{}]", parts.join(", ")))
 }
 
 /// A scene file with `--set` overrides, validated as the CLI validates it.
