@@ -205,6 +205,42 @@ fn plan_refuses_a_bad_point_or_file() {
     }
 }
 
+/// The plan builds each point's body as its run will: a rig that does not fit its terrain
+/// on the point's grid (the Janarthanan track at 5 cm, whose margins grow with the cell)
+/// fails the plan, naming the point and the terrain key, instead of failing on the cluster.
+#[test]
+fn plan_refuses_a_rig_that_does_not_fit() {
+    let d = dir("rigfit");
+    std::fs::create_dir_all(&d).unwrap();
+    let f = d.join("rig.toml");
+    let scene = root().join("scenes/janarthanan2024_two_track.toml");
+    std::fs::write(
+        &f,
+        format!(
+            "scene = {:?}\ncommand = \"drawbar\"\nslip = \"0.1:0.2:0.1\"\n[[axis]]\nkey = \"soil.c_pa\"\nvalues = [1500.0, 2000.0]\n",
+            scene.display().to_string()
+        ),
+    )
+    .unwrap();
+    let (ok, _, err) = plan(&f, &d.join("s"), &["--set", "terrain.cell_m=0.05"]);
+    assert!(!ok, "planned a rig that does not fit");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    for must in [
+        "sweep point 0",
+        "terrain.size_m[0]",
+        "too short for the rig",
+    ] {
+        assert!(err.contains(must), "{must}: {err}");
+    }
+    // The shipped example sets a longer terrain: it plans at 5 cm.
+    let (ok, _, err) = plan(
+        &root().join("sweeps/two_vs_four_strength.toml"),
+        &d.join("t"),
+        &["--set", "terrain.cell_m=0.05"],
+    );
+    assert!(ok, "{err}");
+}
+
 /// A point killed mid-run leaves no point folder; rerunning the sweep runs only the
 /// unfinished points (the finished ones keep their files untouched) and gives the same
 /// results as runs that were never interrupted. A point whose run fails records why.

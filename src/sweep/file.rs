@@ -261,15 +261,31 @@ impl SweepFile {
             Command::Drawbar => (p.rig.is_some(), "rig"),
             Command::Plate => (p.plate.is_some(), "plate"),
         };
-        if has {
-            Ok(())
-        } else {
-            Err(Error::Argument(format!(
+        if !has {
+            return Err(Error::Argument(format!(
                 "sweep point {index}: {} has no [{table}] table for command = {:?}",
                 p.source.display(),
                 self.command
-            )))
+            )));
         }
+        // The body the point's run will build, built now: what only the body checks (the
+        // rig's terrain length, the plate's targets, the vehicle on the terrain) fails the
+        // plan, not the point.
+        let built = match self.command {
+            Command::Run => crate::sim::vehicle::VehicleRun::new(p).map(|_| ()),
+            Command::Plate => crate::sim::plate::PlateRun::new(p).map(|_| ()),
+            Command::Drawbar => {
+                let slips = crate::sim::drawbar::parse_slips(self.slip.as_deref().unwrap_or(""))
+                    .map_err(Error::Argument)?;
+                crate::sim::drawbar::DrawbarRun::new(p, slips, self.passes.unwrap_or(1)).map(|_| ())
+            }
+        };
+        built.map_err(|e| {
+            Error::Argument(format!(
+                "sweep point {index}: {}",
+                crate::error::one_line(&e)
+            ))
+        })
     }
 }
 
