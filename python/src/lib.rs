@@ -213,6 +213,18 @@ impl Scene {
         self.params().map(|_| ())
     }
 
+    /// The value at dotted key `key` (e.g. `"soil.kphi"`, `"vehicle.tracks[0].length_m"`)
+    /// as the file and the overrides set it; `None` when neither sets it (its default
+    /// applies, see scenes/README.md).
+    fn get<'py>(&self, py: Python<'py>, key: &str) -> PyResult<Bound<'py, PyAny>> {
+        match rutgrid::scene::value_json(&self.text, &self.path, &self.sets(), key)
+            .map_err(scene_err)?
+        {
+            Some(j) => py.import("json")?.call_method1("loads", (j,)),
+            None => Ok(py.None().into_bound(py)),
+        }
+    }
+
     /// The overrides so far, as `KEY=VALUE` strings.
     #[getter]
     fn overrides(&self) -> Vec<String> {

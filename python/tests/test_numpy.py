@@ -64,3 +64,14 @@ def test_non_finite_numpy_values_are_refused():
         s.set("terrain.cell_m", np.float32("nan"))
     with pytest.raises(rutgrid.RutgridError, match="finite"):
         s.set("terrain.cell_m", np.float64("inf"))
+
+
+def test_get_reads_the_file_and_the_overrides():
+    s = rutgrid.Scene.load(str(XIA))
+    assert s.get("soil.n") == pytest.approx(0.48)
+    assert s.get("vehicle.tracks[0].name") == "front_left"
+    s.set("soil.n", np.float32(0.5))
+    assert s.get("soil.n") == 0.5
+    s.set("report.window_s", np.array([1.0, 6.0]))
+    assert s.get("report.window_s") == [1.0, 6.0]
+    assert s.get("soil.flow_band_m") is None  # unset: its default applies

@@ -64,6 +64,56 @@ pub fn merged_toml(text: &str, path: &Path, sets: &[String]) -> Result<String, S
     })
 }
 
+/// The value at dotted key `key` (`soil.shear.kw_m`, `vehicle.tracks[0].length_m`) of the
+/// scene text with its overrides, as JSON text (Python's `Scene.get`); `None` when the file
+/// and the overrides leave it unset (its default applies, see `scenes/README.md`).
+pub fn value_json(
+    text: &str,
+    path: &Path,
+    sets: &[String],
+    key: &str,
+) -> Result<Option<String>, SceneError> {
+    let merged = merged_toml(text, path, sets)?;
+    let table: toml::Table = merged
+        .parse()
+        .map_err(|e: toml::de::Error| SceneError::Syntax {
+            path: path.to_path_buf(),
+            reason: one_line(e.message()),
+        })?;
+    let mut at = toml::Value::Table(table);
+    for part in key.split('.') {
+        let (name, index) = match part.split_once('[') {
+            Some((n, rest)) => {
+                let i = rest.trim_end_matches(']').parse::<usize>().map_err(|_| {
+                    SceneError::Schema {
+                        path: path.to_path_buf(),
+                        key: key.into(),
+                        reason: format!("{part:?} is not NAME[INDEX]"),
+                    }
+                })?;
+                (n, Some(i))
+            }
+            None => (part, None),
+        };
+        let Some(next) = at.get(name).cloned() else {
+            return Ok(None);
+        };
+        at = match index {
+            Some(i) => match next.get(i) {
+                Some(v) => v.clone(),
+                None => return Ok(None),
+            },
+            None => next,
+        };
+    }
+    Ok(Some(serde_json::to_string(&at).map_err(|e| {
+        SceneError::Syntax {
+            path: path.to_path_buf(),
+            reason: e.to_string(),
+        }
+    })?))
+}
+
 /// Read a scene file and apply overrides (schema-checked, not yet resolved).
 pub fn load(path: &Path, sets: &[String]) -> Result<Scene, SceneError> {
     let text = std::fs::read_to_string(path).map_err(|e| SceneError::Read {

@@ -1,7 +1,7 @@
 """Type stubs of the native module (kept in sync with python/src/lib.rs)."""
 
 from os import PathLike
-from typing import Dict, List, Optional, Tuple, Union
+from typing import Any, Dict, List, Optional, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -21,9 +21,13 @@ class Scene:
     @staticmethod
     def from_toml(text: str, path: Optional[_Path] = None) -> "Scene":
         """A scene from TOML text; ``path`` names it in errors."""
-    def set(self, key: str, value: Union[bool, int, float, str, list, tuple]) -> None:
-        """Override one key path (as ``--set KEY=VALUE``); key and type checked at once,
-        ranges when the scene is used or checked."""
+    def set(self, key: str, value: Any) -> None:
+        """Override one key path (as ``--set KEY=VALUE``) with a bool, number, string, list
+        or tuple, or a numpy scalar or array; key and type checked at once, ranges when the
+        scene is used or checked."""
+    def get(self, key: str) -> Any:
+        """The value at a dotted key path (``"soil.kphi"``, ``"vehicle.tracks[0].length_m"``)
+        as the file and the overrides set it; None when neither sets it (its default applies)."""
     def update(self, values: Dict[str, Union[bool, int, float, str, list, tuple]]) -> None:
         """Several overrides at once."""
     def check(self) -> None:
