@@ -336,6 +336,17 @@ fn a_killed_point_reruns_alone_and_failures_are_recorded() {
     assert!(!ok && err.contains("sweep point 0"), "{err}");
     let (_, so, _) = run(&["sweep", "status", out.to_str().unwrap()]);
     assert!(so.contains("1 failed") && so.contains("failed 0:"), "{so}");
+    // collect lists it, with its reason, instead of dropping it silently.
+    let (ok, so, se) = run(&["sweep", "collect", out.to_str().unwrap()]);
+    assert!(ok && so.contains("1 not done"), "{so}{se}");
+    let failed = std::fs::read_to_string(out.join("failed.csv")).unwrap();
+    let lines: Vec<&str> = failed.lines().collect();
+    assert_eq!(lines[0], "index,state,reason");
+    assert_eq!(lines.len(), 2, "{failed}");
+    assert!(
+        lines[1].starts_with("0,failed,") && lines[1].contains("malformed TOML"),
+        "{failed}"
+    );
     let (ok, _, err) = run(&["sweep", "run", out.to_str().unwrap(), "--index", "5"]);
     assert!(!ok && err.contains("points 0 … 0"), "{err}");
     let (ok, _, err) = run(&["sweep", "run", out.to_str().unwrap()]);

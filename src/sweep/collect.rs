@@ -43,7 +43,7 @@ impl Results {
     /// What `sweep collect` prints for the sweep in `dir` (`plot`: a results.png was drawn).
     pub fn summary(&self, dir: &std::path::Path, plot: bool) -> Result<String, Error> {
         Ok(format!(
-            "sweep collect: {} rows from {} points ({} not done) → {}/results.csv, results.parquet{}",
+            "sweep collect: {} rows from {} points ({} not done, listed in failed.csv) → {}/results.csv, results.parquet{}",
             self.rows.len(),
             super::read_manifest(dir)?.len() - self.skipped.len(),
             self.skipped.len(),
@@ -207,6 +207,7 @@ pub fn collect(dir: &Path, opts: &CollectOptions) -> Result<Results, Error> {
     }
     write_csv(&dir.join("results.csv"), &res)?;
     write_parquet(&dir.join("results.parquet"), &res)?;
+    write_failed(&dir.join("failed.csv"), &res)?;
     if let Some(metric) = &opts.metric {
         plot(dir, &res, metric, opts, &axis_keys)?;
     }
@@ -228,6 +229,27 @@ fn write_csv(path: &Path, r: &Results) -> Result<(), Error> {
     w.write_record(&r.columns).map_err(err)?;
     for row in &r.rows {
         w.write_record(row.iter().map(cell_text)).map_err(err)?;
+    }
+    let bytes = w
+        .into_inner()
+        .map_err(|e| Error::Argument(format!("{}: {e}", path.display())))?;
+    crate::output::write_atomic(path, &bytes)
+}
+
+/// `failed.csv`: every point not in the results, with why (`failed: …` with the run's
+/// one-line error, or `missing`: not run yet). Written on every collect, so an empty table
+/// says every point is in.
+fn write_failed(path: &Path, r: &Results) -> Result<(), Error> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let err = |e: csv::Error| Error::Argument(format!("{}: {e}", path.display()));
+    w.write_record(["index", "state", "reason"]).map_err(err)?;
+    for (i, why) in &r.skipped {
+        let (state, reason) = match why.strip_prefix("failed: ") {
+            Some(rest) => ("failed", rest),
+            None => (why.as_str(), ""),
+        };
+        w.write_record([i.to_string().as_str(), state, reason])
+            .map_err(err)?;
     }
     let bytes = w
         .into_inner()
