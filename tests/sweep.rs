@@ -455,6 +455,8 @@ fn gnu_parallel_runs_a_sweep_and_collect_equals_separate_runs() {
         let v = rec.get_double(c).unwrap();
         assert_eq!(v, rows[i][c].parse::<f64>().unwrap());
         assert_eq!(rec.get_string(1).unwrap(), &rows[i][1]);
+        // The point index is an integer column.
+        assert_eq!(rec.get_long(0).unwrap().to_string(), rows[i][0]);
     }
 }
 

@@ -42,6 +42,7 @@ def test_dask_local_cluster_runs_the_sweep(tmp_path):
     # results.parquet holds the table results.csv holds.
     pq = pd.read_parquet(tmp_path / "dask" / "results.parquet")
     assert list(pq.columns) == list(df.columns)
+    assert pq["index"].dtype == np.int64
     np.testing.assert_array_equal(pq["mean.vx_mps"].to_numpy(), df["mean.vx_mps"].to_numpy())
 
 

@@ -5,7 +5,7 @@
 use std::path::Path;
 use std::sync::Arc;
 
-use parquet::data_type::{ByteArray, ByteArrayType, DoubleType};
+use parquet::data_type::{ByteArray, ByteArrayType, DoubleType, Int64Type};
 use parquet::file::properties::WriterProperties;
 use parquet::file::writer::SerializedFileWriter;
 use parquet::schema::parser::parse_message_type;
@@ -183,7 +183,7 @@ pub fn collect(dir: &Path, opts: &CollectOptions) -> Result<Results, Error> {
     for (p, rows) in per_point {
         for r in rows {
             let mut row = vec![
-                serde_json::Value::from(p.index as f64),
+                serde_json::Value::from(p.index as u64),
                 serde_json::Value::from(p.scene.clone()),
             ];
             for (k, t) in axis_keys.iter().zip(&text_axis) {
@@ -261,16 +261,24 @@ fn write_parquet(path: &Path, r: &Results) -> Result<(), Error> {
     let pq = |e: parquet::errors::ParquetError| {
         Error::Argument(format!("{}: parquet: {e}", path.display()))
     };
+    // A number column is an integer column when every value in it is a JSON integer
+    // (the point index, integer axis values).
+    let int: Vec<bool> = (0..r.columns.len())
+        .map(|k| !r.text[k] && !r.rows.is_empty() && r.rows.iter().all(|row| row[k].is_i64()))
+        .collect();
     let fields: Vec<String> = r
         .columns
         .iter()
         .zip(&r.text)
-        .map(|(c, t)| {
+        .zip(&int)
+        .map(|((c, t), i)| {
             // Parquet names may not hold the schema language's punctuation: quote-free,
             // the dots of key paths kept as they are part of the name.
             let name = c.replace(['(', ')', ';', ' ', ','], "_");
             if *t {
                 format!("REQUIRED BYTE_ARRAY {name} (UTF8);")
+            } else if *i {
+                format!("REQUIRED INT64 {name};")
             } else {
                 format!("REQUIRED DOUBLE {name};")
             }
@@ -296,6 +304,15 @@ fn write_parquet(path: &Path, r: &Results) -> Result<(), Error> {
                 .map(|row| ByteArray::from(cell_text(&row[col]).as_str()))
                 .collect();
             c.typed::<ByteArrayType>()
+                .write_batch(&v, None, None)
+                .map_err(pq)?;
+        } else if int[col] {
+            let v: Vec<i64> = r
+                .rows
+                .iter()
+                .map(|row| row[col].as_i64().unwrap_or_default())
+                .collect();
+            c.typed::<Int64Type>()
                 .write_batch(&v, None, None)
                 .map_err(pq)?;
         } else {
