@@ -246,8 +246,12 @@ pub enum SweepCmd {
         /// Every point not done yet, one after the other.
         #[arg(long, conflicts_with = "index")]
         all: bool,
-        #[command(flatten)]
-        common: Common,
+        /// Which adapter runs the points (default: the one `plan --adapter` named).
+        #[arg(long, value_enum)]
+        adapter: Option<AdapterChoice>,
+        /// Print nothing but errors.
+        #[arg(long)]
+        quiet: bool,
     },
     /// Done / failed / missing points, with the failures' reasons.
     Status {

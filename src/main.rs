@@ -56,15 +56,16 @@ fn sweep(cmd: &SweepCmd) -> Result<()> {
             dir,
             index,
             all,
-            common: c,
+            adapter,
+            quiet,
         } => {
             let indices: Vec<usize> = if *all {
                 (0..sweep::read_manifest(dir)?.len()).collect()
             } else {
                 vec![sweep::point_index(*index)?]
             };
-            sweep::run_points(dir, &indices, c.adapter, *all, |i, ran| {
-                if !c.quiet {
+            sweep::run_points(dir, &indices, *adapter, *all, |i, ran| {
+                if !quiet {
                     let what = if ran { "done" } else { "already done, skipped" };
                     say!("point {i}: {what}");
                 }

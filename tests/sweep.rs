@@ -241,6 +241,38 @@ fn plan_refuses_a_rig_that_does_not_fit() {
     assert!(ok, "{err}");
 }
 
+/// `plan --adapter cpu` is kept in the manifest: a `sweep run` without `--adapter` (as a
+/// hand-typed `parallel` line would be) runs the point on the CPU twins; `--adapter` still
+/// overrides it.
+#[test]
+fn the_plans_adapter_is_used_by_sweep_run() {
+    let d = dir("adapter");
+    let axes = "[[axis]]\nkey = \"soil.c_pa\"\nvalues = [5000.0, 6000.0]\n";
+    let f = sweep_file(&d, "0.6", axes);
+    let out = d.join("s");
+    let (ok, _, err) = plan(&f, &out, &["--adapter", "cpu"]);
+    assert!(ok, "{err}");
+    assert_eq!(manifest(&out)[0]["adapter"], "cpu");
+    let o = out.to_str().unwrap();
+    let (ok, _, err) = run(&["sweep", "run", o, "--index", "0", "--quiet"]);
+    assert!(ok, "{err}");
+    let summary = std::fs::read_to_string(out.join("points/000000/summary.json")).unwrap();
+    assert!(summary.contains("CPU twin"), "{summary}");
+    let (ok, _, err) = run(&[
+        "sweep",
+        "run",
+        o,
+        "--index",
+        "1",
+        "--adapter",
+        "software",
+        "--quiet",
+    ]);
+    assert!(ok, "{err}");
+    let summary = std::fs::read_to_string(out.join("points/000001/summary.json")).unwrap();
+    assert!(!summary.contains("CPU twin"), "{summary}");
+}
+
 /// A point killed mid-run leaves no point folder; rerunning the sweep runs only the
 /// unfinished points (the finished ones keep their files untouched) and gives the same
 /// results as runs that were never interrupted. A point whose run fails records why.

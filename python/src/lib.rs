@@ -785,7 +785,7 @@ fn sweep_plan(
 fn sweep_run(py: Python<'_>, dir: PathBuf, index: usize, adapter: &str) -> PyResult<&'static str> {
     let c = choice(adapter)?;
     adapter::quiet_mesa();
-    py.detach(|| rutgrid::sweep::run_point(&dir, index, c))
+    py.detach(|| rutgrid::sweep::run_point(&dir, index, Some(c)))
         .map(|ran| if ran { "done" } else { "skipped" })
         .map_err(err)
 }

@@ -51,6 +51,9 @@ pub struct Point {
     pub sets: Vec<String>,
     /// Output folder, relative to the sweep folder.
     pub out: String,
+    /// The adapter `plan --adapter` named: what `sweep run` uses without `--adapter`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub adapter: Option<String>,
 }
 
 /// What `sweep plan` did.
@@ -76,13 +79,13 @@ impl Planned {
     }
 }
 
-/// Run the points `indices` of the sweep in `dir` on `adapter`, calling `done(i, ran)` after
+/// Run the points `indices` of the sweep in `dir` on `adapter` (`None`: the plan's), calling `done(i, ran)` after
 /// each (ran: false for a point already done). With `keep_going`, a failed point is recorded
 /// and the rest run; the error then lists every failure.
 pub fn run_points(
     dir: &Path,
     indices: &[usize],
-    adapter: crate::adapter::AdapterChoice,
+    adapter: Option<crate::adapter::AdapterChoice>,
     keep_going: bool,
     mut done: impl FnMut(usize, bool),
 ) -> Result<(), Error> {
@@ -220,6 +223,7 @@ pub fn plan(
             overrides,
             sets: all,
             out: format!("points/{index:06}"),
+            adapter: Some(launch.adapter.clone()),
         });
     }
     let mut manifest = String::new();

@@ -75,10 +75,11 @@ fn state_of(dir: &Path, p: &Point) -> PointState {
     }
 }
 
-/// Run point `index` of the sweep in `dir` on `adapter`, unless it is done already.
+/// Run point `index` of the sweep in `dir` on `adapter` (`None`: the adapter the plan
+/// named, else `auto`), unless it is done already.
 /// Returns `Ok(false)` when it was skipped. The outputs appear at once, complete, by a
 /// rename; a failure records its reason in `points/NNNNNN/status.json` and is returned.
-pub fn run_point(dir: &Path, index: usize, adapter: AdapterChoice) -> Result<bool, Error> {
+pub fn run_point(dir: &Path, index: usize, adapter: Option<AdapterChoice>) -> Result<bool, Error> {
     let points = read_manifest(dir)?;
     let p = points.get(index).ok_or_else(|| {
         Error::Argument(format!(
@@ -87,6 +88,13 @@ pub fn run_point(dir: &Path, index: usize, adapter: AdapterChoice) -> Result<boo
             points.len().saturating_sub(1)
         ))
     })?;
+    let adapter = match (adapter, &p.adapter) {
+        (Some(a), _) => a,
+        (None, Some(planned)) => planned
+            .parse()
+            .map_err(|e: String| Error::Argument(format!("sweep point {index}: manifest {e}")))?,
+        (None, None) => AdapterChoice::Auto,
+    };
     if state_of(dir, p) == PointState::Done {
         return Ok(false);
     }
