@@ -273,6 +273,46 @@ fn the_plans_adapter_is_used_by_sweep_run() {
     assert!(!summary.contains("CPU twin"), "{summary}");
 }
 
+/// The README's sweep example, exactly as printed (its `sh` block under "## Sweeps"), run
+/// by bash with `rutgrid` on PATH in a folder where `sweeps/` and `scenes/` are the
+/// repository's: every point is done, none fails, and collect writes the whole table.
+#[test]
+fn the_readme_sweep_example_runs_as_printed() {
+    let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
+    let sec = &readme[readme.find("## Sweeps").expect("a Sweeps section")..];
+    let start = sec.find("```sh\n").expect("an sh block") + 6;
+    let block = &sec[start..start + sec[start..].find("```").unwrap()];
+    let d = dir("readme");
+    for sub in ["sweeps", "scenes"] {
+        std::os::unix::fs::symlink(root().join(sub), d.join(sub)).unwrap();
+    }
+    let bin_dir = Path::new(env!("CARGO_BIN_EXE_rutgrid")).parent().unwrap();
+    let path = format!(
+        "{}:{}",
+        bin_dir.display(),
+        std::env::var("PATH").unwrap_or_default()
+    );
+    let out = Command::new("bash")
+        .args(["-euo", "pipefail", "-c", block])
+        .current_dir(&d)
+        .env("PATH", path)
+        .env_remove("XDG_RUNTIME_DIR")
+        .output()
+        .expect("bash");
+    let (so, se) = (
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr),
+    );
+    assert!(out.status.success(), "{block}\n{so}\n{se}");
+    assert!(so.contains("6 points: 6 done, 0 failed, 0 missing"), "{so}");
+    let (h, rows) = csv_table(&d.join("out/s/results.csv"));
+    assert!(h.contains(&"soil.c_pa".to_string()), "{h:?}");
+    assert_eq!(rows.len(), 6 * 4, "6 points × 4 slips");
+    let failed = std::fs::read_to_string(d.join("out/s/failed.csv")).unwrap();
+    assert_eq!(failed.trim(), "index,state,reason");
+    assert!(d.join("out/s/results.png").exists());
+}
+
 /// A point killed mid-run leaves no point folder; rerunning the sweep runs only the
 /// unfinished points (the finished ones keep their files untouched) and gives the same
 /// results as runs that were never interrupted. A point whose run fails records why.
