@@ -74,19 +74,6 @@ pub fn thrust_ssp(area: f64, w: f64, c: f64, tan_phi: f64, i: f64, l: f64, s: Ss
 }
 
 impl Ssp {
-    /// τ/τmax at shear displacement `j` [m].
-    pub fn ratio_at(&self, j: f64) -> f64 {
-        let e = (-j / self.k_omega).exp();
-        let m = (1.0 - self.cpm).powi(2) - (e - self.cpm).powi(2);
-        let r = (e - self.cpr).powi(2) - (1.0 - self.cpr).powi(2);
-        self.kpm * m + self.kpr * r * self.res_ratio
-    }
-
-    /// τ(∞)/τmax = kpm·(1 − 2·cpm) + kpr·(2·cpr − 1)·τres/τmax (e^(−j/Kω) → 0).
-    pub fn large_slip_ratio(&self) -> f64 {
-        self.kpm * (1.0 - 2.0 * self.cpm) + self.kpr * (2.0 * self.cpr - 1.0) * self.res_ratio
-    }
-
     /// The peak of τ/τmax over j ≥ 0: τ is a quadratic in e = e^(−j/Kω) ∈ (0, 1], so its
     /// maximum lies at an end or at the vertex.
     pub fn peak_ratio(&self) -> f64 {

@@ -33,6 +33,12 @@ pub fn compaction_peat(b: f64, l: f64, kp: f64, mm: f64, z: f64) -> f64 {
     b * (kp * z * z / 2.0 + 4.0 * mm / dh * z * z * z / 3.0)
 }
 
+/// Baek's total sinkage over the static one at slip displacement `j_mm` [mm] (their eq. 6
+/// plus the static part): z_t/z0 = 3.78 − 2.78·e^(−0.009·j^1.77).
+pub fn baek_total_ratio(j_mm: f64) -> f64 {
+    3.78 - 2.78 * (-0.009 * j_mm.powf(1.77)).exp()
+}
+
 /// Compaction with Baek slip sinkage (their eq. 13): Rc0/L·∫0..L (3.78 − 2.78·e^(−0.009·(i·x)^1.77))^(n+1) dx,
 /// i·x in mm inside the exponent (midpoint rule, 2000 intervals); it tends to 3.78^(n+1)·Rc0
 /// on a long track.
@@ -42,7 +48,7 @@ pub fn compaction_baek(rc0: f64, n: f64, i: f64, l: f64) -> f64 {
     let s: f64 = (0..m)
         .map(|k| {
             let x_mm = (k as f64 + 0.5) * dx * 1000.0;
-            (3.78 - 2.78 * (-0.009 * (i.abs() * x_mm).powf(1.77)).exp()).powf(n + 1.0)
+            baek_total_ratio(i.abs() * x_mm).powf(n + 1.0)
         })
         .sum();
     rc0 * s * dx / l

@@ -32,8 +32,8 @@ const STRESS_KPA: [f64; 3] = [7.0, 10.6, 14.0];
 const TABLE3_MM: [[f64; 3]; 3] = [[1.96, 2.99, 3.75], [1.37, 2.00, 2.69], [1.04, 1.56, 2.09]];
 
 /// Baek's eq. 6 as printed: z_j/z0 = 2.78·(1 − e^(−0.009·j^1.77)), j in mm.
-pub fn eq6_ratio(j_mm: f64) -> f64 {
-    2.78 * (1.0 - (-0.009 * j_mm.max(0.0).powf(1.77)).exp())
+fn eq6_ratio(j_mm: f64) -> f64 {
+    estimators::baek_total_ratio(j_mm.max(0.0)) - 1.0
 }
 
 /// All of Baek's rows; the panel is the rear sinkage against slip.
@@ -133,11 +133,11 @@ fn slip_sinkage(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Resu
     let out = sim.record()?;
     let h = sim.header();
     let z0 = column(&h, &out[0], "sinkage_rear_m")?;
-    let total = |i: f64| z0 * (1.0 + eq6_ratio(i * l * 1000.0));
+    let total = |i: f64| z0 * estimators::baek_total_ratio(i * l * 1000.0);
     // Eq. 13 by Simpson's rule (the library integrates by the midpoint rule).
     let ratio = |i: f64| {
         let m = 600;
-        let f = |x: f64| (1.0 + eq6_ratio(i * x * 1000.0)).powf(n + 1.0);
+        let f = |x: f64| estimators::baek_total_ratio(i * x * 1000.0).powf(n + 1.0);
         let dx = l / m as f64;
         let s: f64 = (0..=m)
             .map(|k| {
@@ -277,7 +277,7 @@ fn level(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Result<(), 
     let m = 4000;
     let dx = l / m as f64;
     let mean: f64 = (0..m)
-        .map(|q| (1.0 + eq6_ratio(i * (q as f64 + 0.5) * dx * 1000.0)).powf(-n))
+        .map(|q| estimators::baek_total_ratio(i * (q as f64 + 0.5) * dx * 1000.0).powf(-n))
         .sum::<f64>()
         / m as f64;
     let depth = (w / (b * l * k * mean)).powf(1.0 / n);
