@@ -67,6 +67,26 @@ pub mod defaults {
     pub const STOP_DAMPING_NMS_RAD: f32 = 2.0e4;
     /// `vehicle.tracks[].hinge_damping_nms_rad` [N·m·s/rad].
     pub const HINGE_DAMPING_NMS_RAD: f32 = 5.0e3;
+    /// `vehicle.path.lookahead_m`: pure-pursuit lookahead [longest track lengths].
+    pub const LOOKAHEAD_TRACK_LENGTHS: f32 = 1.0;
+    /// `vehicle.path.accel_mps2`: rate limit of the commanded speed [m/s²].
+    pub const PATH_ACCEL_MPS2: f32 = 0.1;
+    /// `vehicle.path.steer_gain` [-].
+    pub const STEER_GAIN: f32 = 1.0;
+    /// `vehicle.path.yaw_rate_gain_per_s`: integral gain of the driver's yaw-rate loop [1/s].
+    pub const YAW_RATE_GAIN_PER_S: f32 = 2.0;
+    /// `vehicle.path.pivot_speed_mps`: belt speed of a turn in place [fraction of speed_mps].
+    pub const PIVOT_SPEED_FRACTION: f32 = 0.5;
+    /// `vehicle.path.pivot_above_deg`: corners sharper than this are turned in place [deg].
+    pub const PIVOT_ABOVE_DEG: f32 = 60.0;
+    /// `vehicle.path.end_tolerance_m`: the path is done this close to its end [m].
+    pub const END_TOLERANCE_M: f32 = 0.05;
+    /// `vehicle.motor.inertia_kgm2`: a side's drive train and belts at the sprocket, as
+    /// this fraction of the vehicle's mass at the sprocket radius [-] (m·r² × 0.05).
+    pub const MOTOR_INERTIA_MASS_FRACTION: f32 = 0.05;
+    /// `vehicle.motor.speed_gain_nms_rad`: full torque at this fraction of the base speed
+    /// as speed error [-].
+    pub const MOTOR_FULL_TORQUE_ERROR: f32 = 0.02;
 }
 
 /// The clock of a run.
@@ -196,6 +216,93 @@ pub struct VehicleParams {
     pub drive_right: Vec<StepSegment>,
     /// External loads.
     pub loads: LoadsSpec,
+    /// The path its driver follows (`[vehicle.path]`), instead of the schedules.
+    pub path: Option<PathParams>,
+    /// The motor on each side (`[vehicle.motor]`): the sprockets turn under torque, not at
+    /// the commanded speed.
+    pub motor: Option<MotorParams>,
+}
+
+/// `[vehicle.path]`, resolved: what the path-following driver needs (docs/guide.md,
+/// "Missions").
+#[derive(Clone, Debug, PartialEq)]
+pub struct PathParams {
+    /// The path's corner points [m], in order, or the lanes they were generated from.
+    pub route: Route,
+    /// Target ground speed [m/s].
+    pub speed_mps: f32,
+    /// Pure-pursuit lookahead distance [m].
+    pub lookahead_m: f32,
+    /// Limit of the commanded speed's rate of change [m/s²].
+    pub accel_mps2: f32,
+    /// Steering gain: the side-speed difference is gain × the pure-pursuit curvature ×
+    /// half the track gauge × speed [-].
+    pub steer_gain: f32,
+    /// Gain of the yaw-rate loop's integral [1/s].
+    pub yaw_rate_gain_per_s: f32,
+    /// Belt speed of a turn in place [m/s].
+    pub pivot_speed_mps: f32,
+    /// A corner of the waypoints sharper than this is turned in place [deg].
+    pub pivot_above_deg: f32,
+    /// Progress from the end at which the path is done [m].
+    pub end_tolerance_m: f32,
+}
+
+/// Where a path goes.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Route {
+    /// Straight segments between waypoints [m].
+    Waypoints(Vec<[f32; 2]>),
+    /// Parallel lanes joined by headland turns.
+    Lanes(LanesParams),
+}
+
+/// `[vehicle.path.lanes]`, resolved.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LanesParams {
+    /// Start of the first lane [m].
+    pub origin_m: [f32; 2],
+    /// Direction of the first lane [deg from +x].
+    pub heading_deg: f32,
+    /// Lane length [m].
+    pub length_m: f32,
+    /// Distance between neighbouring lanes' centre lines [m].
+    pub spacing_m: f32,
+    /// Number of lanes.
+    pub count: u32,
+    /// Headland turn.
+    pub turn: LaneTurn,
+    /// Radius of an arc turn [m] (≤ spacing/2; a straight joins the two arcs).
+    pub turn_radius_m: f32,
+    /// +1: each lane lies to the left of the one before, −1: to the right.
+    pub side: f32,
+}
+
+/// `vehicle.path.lanes.turn`: how a lane's end joins the next lane's start.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LaneTurn {
+    /// Two quarter circles of `turn_radius_m` and the straight between them.
+    #[default]
+    Arc,
+    /// Stop, turn on the spot by 90°, cross to the next lane, turn again.
+    InPlace,
+}
+
+/// `[vehicle.motor]`, resolved: one motor per side, at the sprocket (docs/physics.md,
+/// "Motors").
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MotorParams {
+    /// Torque available up to the base speed [N·m].
+    pub max_torque_nm: f32,
+    /// Sprocket speed from which the motor is power-limited [rad/s].
+    pub base_speed_rad_s: f32,
+    /// Power limit [W] (max_torque × base speed unless given lower or higher).
+    pub power_limit_w: f32,
+    /// Rotating inertia of a side's drive train and belts, at the sprocket [kg·m²].
+    pub inertia_kgm2: f32,
+    /// Speed-loop gain: torque per sprocket speed error [N·m·s/rad].
+    pub speed_gain_nms_rad: f32,
 }
 
 /// The bevameter plate, resolved (`[plate]`).

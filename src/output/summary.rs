@@ -41,6 +41,14 @@ pub fn vehicle(sim: &Simulation, rows: &[Vec<f64>], wall_s: f64) -> Value {
     if let Some(why) = sim.vehicle_run().and_then(|v| v.stall_reason()) {
         s["stall"] = json!(why);
     }
+    if let Some(m) = sim.vehicle_run().and_then(|v| v.mission_end()) {
+        s["mission"] = json!({
+            "status": m.status,
+            "at": {"x_m": decimal(m.at[0]), "y_m": decimal(m.at[1]), "t_s": decimal(m.at[2])},
+            "progress_m": m.progress_m,
+            "path_length_m": m.length_m,
+        });
+    }
     s
 }
 

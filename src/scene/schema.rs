@@ -443,8 +443,15 @@ pub struct VehicleSpec {
     pub start_yaw_deg: f32,
     /// The tracks (2 or more, at most 8).
     pub tracks: Vec<TrackSpec>,
-    /// Sprocket schedules.
-    pub drive: DriveSpec,
+    /// Sprocket schedules (required unless `path` is given; not with it).
+    #[serde(default)]
+    pub drive: Option<DriveSpec>,
+    /// A path to follow, steered by skid steering (docs/guide.md, "Missions").
+    #[serde(default)]
+    pub path: Option<PathSpec>,
+    /// A motor per side: the sprockets turn under torque (docs/physics.md, "Motors").
+    #[serde(default)]
+    pub motor: Option<MotorSpec>,
     /// External loads.
     #[serde(default)]
     pub loads: LoadsSpec,
@@ -529,6 +536,87 @@ pub struct DriveSpec {
     /// Right-side schedule (default: same as left).
     #[serde(default)]
     pub right: Option<Vec<StepSegment>>,
+}
+
+/// `[vehicle.path]`: the path a pure-pursuit driver follows by skid steering.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PathSpec {
+    /// Corner points [[x, y], …] [m] (2 to 10 000), or `lanes`.
+    #[serde(default)]
+    pub waypoints: Option<Vec<[f32; 2]>>,
+    /// Parallel lanes with headland turns, instead of waypoints.
+    #[serde(default)]
+    pub lanes: Option<LanesSpec>,
+    /// Target ground speed [m/s].
+    pub speed_mps: f32,
+    /// Pure-pursuit lookahead distance [m] (default: the longest track's length).
+    #[serde(default)]
+    pub lookahead_m: Option<f32>,
+    /// Rate limit of the commanded speed, speeding up and slowing down [m/s²] (default 0.1).
+    #[serde(default)]
+    pub accel_mps2: Option<f32>,
+    /// Steering gain on the pure-pursuit side-speed difference [-] (default 1).
+    #[serde(default)]
+    pub steer_gain: Option<f32>,
+    /// Integral gain of the yaw-rate loop [1/s] (default 2).
+    #[serde(default)]
+    pub yaw_rate_gain_per_s: Option<f32>,
+    /// Belt speed of a turn in place [m/s] (default half of speed_mps).
+    #[serde(default)]
+    pub pivot_speed_mps: Option<f32>,
+    /// Waypoint corners sharper than this are turned in place [deg] (default 60).
+    #[serde(default)]
+    pub pivot_above_deg: Option<f32>,
+    /// The path is done when the driver's progress is this close to its end [m] (default 0.05).
+    #[serde(default)]
+    pub end_tolerance_m: Option<f32>,
+}
+
+/// `[vehicle.path.lanes]`: `count` lanes of `length_m`, `spacing_m` apart.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LanesSpec {
+    /// Start of the first lane [x, y] [m].
+    pub origin_m: [f32; 2],
+    /// Direction of the first lane [deg from +x] (default 0).
+    #[serde(default)]
+    pub heading_deg: f32,
+    /// Lane length [m].
+    pub length_m: f32,
+    /// Distance between neighbouring lanes' centre lines [m].
+    pub spacing_m: f32,
+    /// Number of lanes (1 to 1000).
+    pub count: u32,
+    /// Headland turn: "arc" (default) or "in_place".
+    #[serde(default)]
+    pub turn: crate::params::LaneTurn,
+    /// Radius of an arc turn [m] (default spacing_m/2; at most spacing_m/2).
+    #[serde(default)]
+    pub turn_radius_m: Option<f32>,
+    /// Which side of the first lane the next one lies: "left" (default) or "right".
+    #[serde(default)]
+    pub side: Option<Side>,
+}
+
+/// `[vehicle.motor]`: the same motor on each side, at the sprocket.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MotorSpec {
+    /// Torque up to the base speed [N·m].
+    pub max_torque_nm: f32,
+    /// Sprocket speed from which the power limit holds [deg/s].
+    pub base_speed_dps: f32,
+    /// Power limit [W] (default max_torque_nm × base speed).
+    #[serde(default)]
+    pub power_limit_w: Option<f32>,
+    /// A side's drive train and belts at the sprocket [kg·m²] (default 0.05 × mass × the
+    /// first track's sprocket radius²).
+    #[serde(default)]
+    pub inertia_kgm2: Option<f32>,
+    /// Speed-loop gain [N·m·s/rad] (default: full torque at 2 % of the base speed as error).
+    #[serde(default)]
+    pub speed_gain_nms_rad: Option<f32>,
 }
 
 /// `[output]`: what `rutgrid run` writes.

@@ -563,9 +563,11 @@ fn validate_vehicle(
             c.pos(&key("pitch_inertia_kgm2"), i)?;
         }
     }
+    check_path_and_motor(c, v)?;
+    let drive = v.drive.as_ref();
     for (side, segs) in [
-        ("left", Some(&v.drive.left)),
-        ("right", v.drive.right.as_ref()),
+        ("left", drive.map(|d| &d.left)),
+        ("right", drive.and_then(|d| d.right.as_ref())),
     ] {
         let Some(segs) = segs else { continue };
         let mut t_prev = f32::MIN;
@@ -626,6 +628,77 @@ fn validate_vehicle(
             -50.0,
             50.0,
         )?;
+    }
+    Ok(())
+}
+
+/// `[vehicle.path]` and `[vehicle.motor]`: ranges.
+fn check_path_and_motor(c: &Check, v: &VehicleSpec) -> Result<(), SceneError> {
+    if let Some(p) = &v.path {
+        c.range("vehicle.path.speed_mps", p.speed_mps, 0.0, 20.0, true)?;
+        if let Some(x) = p.lookahead_m {
+            c.range("vehicle.path.lookahead_m", x, 0.0, 1000.0, true)?;
+        }
+        if let Some(x) = p.accel_mps2 {
+            c.range("vehicle.path.accel_mps2", x, 0.0, 100.0, true)?;
+        }
+        if let Some(x) = p.steer_gain {
+            c.range("vehicle.path.steer_gain", x, 0.0, 100.0, true)?;
+        }
+        if let Some(x) = p.yaw_rate_gain_per_s {
+            c.range("vehicle.path.yaw_rate_gain_per_s", x, 0.0, 1000.0, false)?;
+        }
+        if let Some(x) = p.pivot_speed_mps {
+            c.range("vehicle.path.pivot_speed_mps", x, 0.0, 20.0, true)?;
+        }
+        if let Some(x) = p.pivot_above_deg {
+            c.range("vehicle.path.pivot_above_deg", x, 0.0, 180.0, false)?;
+        }
+        if let Some(x) = p.end_tolerance_m {
+            c.range("vehicle.path.end_tolerance_m", x, 0.0, 100.0, true)?;
+        }
+        if let Some(w) = &p.waypoints {
+            if w.len() < 2 || w.len() > 10_000 {
+                return Err(SceneError::Schema {
+                    path: c.path.to_path_buf(),
+                    key: "vehicle.path.waypoints".into(),
+                    reason: format!("has {} points; allowed 2 to 10000", w.len()),
+                });
+            }
+            for (k, q) in w.iter().enumerate() {
+                each(c, &format!("vehicle.path.waypoints[{k}]"), q, -WORLD_M, WORLD_M)?;
+                if k > 0 && (q[0] - w[k - 1][0]).hypot(q[1] - w[k - 1][1]) < 1e-3 {
+                    return Err(SceneError::Schema {
+                        path: c.path.to_path_buf(),
+                        key: format!("vehicle.path.waypoints[{k}]"),
+                        reason: "repeats the point before it (closer than 1 mm)".into(),
+                    });
+                }
+            }
+        }
+        if let Some(l) = &p.lanes {
+            each(c, "vehicle.path.lanes.origin_m", &l.origin_m, -WORLD_M, WORLD_M)?;
+            c.range("vehicle.path.lanes.heading_deg", l.heading_deg, -360.0, 360.0, false)?;
+            c.range("vehicle.path.lanes.length_m", l.length_m, 0.0, WORLD_M, true)?;
+            c.range("vehicle.path.lanes.spacing_m", l.spacing_m, 0.0, 1000.0, true)?;
+            c.range("vehicle.path.lanes.count", l.count as f32, 1.0, 1000.0, false)?;
+            if let Some(r) = l.turn_radius_m {
+                c.range("vehicle.path.lanes.turn_radius_m", r, 0.0, 500.0, true)?;
+            }
+        }
+    }
+    if let Some(m) = &v.motor {
+        c.range("vehicle.motor.max_torque_nm", m.max_torque_nm, 0.0, 1.0e9, true)?;
+        c.range("vehicle.motor.base_speed_dps", m.base_speed_dps, 0.0, 1.0e5, true)?;
+        if let Some(x) = m.power_limit_w {
+            c.range("vehicle.motor.power_limit_w", x, 0.0, 1.0e12, true)?;
+        }
+        if let Some(x) = m.inertia_kgm2 {
+            c.range("vehicle.motor.inertia_kgm2", x, 0.0, 1.0e9, true)?;
+        }
+        if let Some(x) = m.speed_gain_nms_rad {
+            c.range("vehicle.motor.speed_gain_nms_rad", x, 0.0, 1.0e12, true)?;
+        }
     }
     Ok(())
 }

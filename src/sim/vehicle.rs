@@ -14,6 +14,7 @@ use crate::grid::{GridSpec, InitialSurface};
 use crate::params::{Params, VehicleParams};
 use crate::soil::resistance::{Resistances, Rut, TrackLoad};
 use crate::soil_grid::SoilGrid;
+use crate::vehicle::path::{Driver, Pose};
 use crate::vehicle::Vehicle;
 use crate::wrench::Wrench;
 
@@ -90,7 +91,82 @@ pub fn header(v: &VehicleParams) -> Vec<String> {
             h.push(format!("{}.{col}", t.name));
         }
     }
+    h.extend(mission_header(v));
     h
+}
+
+/// The columns a path or motors add (docs/guide.md, "Missions"): the driver's progress,
+/// cross-track and heading errors, lane and state; per side the commanded and achieved belt
+/// speeds; with motors their torque, sprocket speed and power.
+pub fn mission_header(v: &VehicleParams) -> Vec<String> {
+    let mut h = Vec::new();
+    if v.path.is_some() {
+        for c in [
+            "path.s_m",
+            "path.cross_track_m",
+            "path.heading_error_deg",
+            "path.lane",
+            "mission.state",
+        ] {
+            h.push(c.to_string());
+        }
+    }
+    if v.path.is_some() || v.motor.is_some() {
+        for side in ["left", "right"] {
+            h.push(format!("{side}.cmd_mps"));
+            h.push(format!("{side}.belt_mps"));
+        }
+    }
+    if v.motor.is_some() {
+        for side in ["left", "right"] {
+            h.push(format!("{side}.motor_torque_Nm"));
+            h.push(format!("{side}.sprocket_dps"));
+            h.push(format!("{side}.motor_power_W"));
+        }
+    }
+    h
+}
+
+/// `mission.state` in the time series: driving, turning in place, done (stopping at the
+/// end), stalled.
+pub const MISSION_STALLED: f64 = 3.0;
+
+fn mission_row(veh: &Vehicle, driver: Option<&Driver>, stalled: bool, t: f32) -> Vec<f64> {
+    let spec = &veh.spec;
+    let mut r = Vec::new();
+    if let Some(d) = driver {
+        let o = d.output();
+        r.extend([
+            o.s_m as f64,
+            o.cross_track_m as f64,
+            o.heading_error_deg as f64,
+            o.lane as f64,
+            if stalled {
+                MISSION_STALLED
+            } else {
+                o.mode as u8 as f64
+            },
+        ]);
+    }
+    if spec.path.is_some() || spec.motor.is_some() {
+        for side in 0..2 {
+            let rad = veh.side_radius_m[side];
+            let actual = match &veh.motors {
+                Some(m) => m[side].omega,
+                None => veh.command_omega(side, t),
+            };
+            r.push((veh.command_omega(side, t) * rad) as f64);
+            r.push((actual * rad) as f64);
+        }
+    }
+    if let Some(m) = &veh.motors {
+        for side in m {
+            r.push(side.torque as f64);
+            r.push((side.omega as f64).to_degrees());
+            r.push(side.power() as f64);
+        }
+    }
+    r
 }
 
 /// The status of a run whose vehicle got stuck (docs/guide.md, "Stalled runs").
@@ -300,6 +376,19 @@ fn row(
     r
 }
 
+/// How a mission ended (`mission` in summary.json).
+#[derive(Clone, Debug, PartialEq)]
+pub struct MissionEnd {
+    /// "completed", "stalled" or "incomplete" (sim.duration_s ran out first).
+    pub status: &'static str,
+    /// Where and when [x_m, y_m, t_s].
+    pub at: [f32; 3],
+    /// Progress along the path [m] and the path's length [m].
+    pub progress_m: f64,
+    /// The path's length [m].
+    pub length_m: f64,
+}
+
 /// The vehicle driven over its schedule: the CPU vehicle, its estimators, and the step
 /// counter from −settle to the end of `sim.duration_s`.
 pub struct VehicleRun {
@@ -319,6 +408,12 @@ pub struct VehicleRun {
     stall: StallWindow,
     /// Why the run was judged stalled (`status` is then [`STALLED`]).
     stall_reason: Option<String>,
+    /// The path's driver, when the scene has `[vehicle.path]`.
+    pub driver: Option<Driver>,
+    /// A mission's stall test: the current one-second block.
+    block: StallWindow,
+    /// How the mission ended, once it has.
+    mission_end: Option<MissionEnd>,
     /// The last committed step's wrenches, loads, step index and clock (for
     /// [`VehicleRun::current_row`]).
     last: Option<(Vec<Wrench>, crate::vehicle::Loads, i64, RowClock)>,
@@ -351,8 +446,36 @@ impl VehicleRun {
             done: false,
             stall: StallWindow::default(),
             stall_reason: None,
+            driver: None,
+            block: StallWindow::default(),
+            mission_end: None,
             last: None,
-        })
+        }
+        .with_driver())
+    }
+
+    fn with_driver(mut self) -> Self {
+        if let Some(pp) = &self.vehicle.spec.path {
+            self.driver = Some(Driver::new(pp, self.vehicle.gauge_m()));
+        }
+        self
+    }
+
+    /// How the mission ended (`None` without a path, or while it runs).
+    pub fn mission_end(&self) -> Option<&MissionEnd> {
+        self.mission_end.as_ref()
+    }
+
+    fn end_mission(&mut self, status: &'static str, t: f32) {
+        let v = &self.vehicle;
+        if let Some(d) = &self.driver {
+            self.mission_end = Some(MissionEnd {
+                status,
+                at: [v.pos.x, v.pos.y, t],
+                progress_m: d.output().s_m as f64,
+                length_m: d.path.length() as f64,
+            });
+        }
     }
 
     /// Why the run was judged stalled, when [`Driven::status`] is [`STALLED`].
@@ -369,7 +492,7 @@ impl VehicleRun {
     /// whether or not that step was due an output row; `None` before the first step.
     pub fn current_row(&self, p: &Params) -> Option<Vec<f64>> {
         let (w, loads, k, clock) = self.last.as_ref()?;
-        Some(row(
+        let mut r = row(
             &self.vehicle,
             &self.est,
             p.soil.rs,
@@ -379,7 +502,53 @@ impl VehicleRun {
             *k,
             *clock,
             *loads,
-        ))
+        );
+        r.extend(self.mission_columns(*k as f32 * clock.dt));
+        Some(r)
+    }
+
+    fn mission_columns(&self, t: f32) -> Vec<f64> {
+        let stalled = self.mission_end.as_ref().is_some_and(|m| m.status == STALLED);
+        mission_row(&self.vehicle, self.driver.as_ref(), stalled, t)
+    }
+}
+
+impl VehicleRun {
+    /// A mission's end tests after step `k` (time `t`): completed once the driver is done
+    /// and the vehicle has stopped; stalled when a one-second block of driven steps fails
+    /// the stall test (from t = 1 s on; the run ends there); incomplete when time runs out.
+    fn mission_step(&mut self, p: &Params, k: i64, t: f32) {
+        if k < 0 || self.mission_end.is_some() {
+            return;
+        }
+        let v = &self.vehicle;
+        let done = self.driver.as_ref().is_some_and(|d| d.done());
+        let speed = v.vel.x.hypot(v.vel.y);
+        if done && speed < 0.01 && v.omega_world().z.abs() < 0.5f32.to_radians() {
+            self.end_mission("completed", t);
+            self.done = true;
+            return;
+        }
+        let block = p.clock.steps_in(STALL_WINDOW_S).max(1);
+        if t >= STALL_WINDOW_S {
+            self.block.add(v, t);
+            if (k + 1) % block == 0 {
+                if let Some(why) = self.block.verdict() {
+                    let (x, y) = (v.pos.x, v.pos.y);
+                    self.status = STALLED.to_string();
+                    self.stall_reason = Some(format!(
+                        "stalled at x = {x:.2} m, y = {y:.2} m, t = {t:.2} s: {why}"
+                    ));
+                    self.end_mission(STALLED, t);
+                    self.done = true;
+                    return;
+                }
+                self.block = StallWindow::default();
+            }
+        }
+        if self.done {
+            self.end_mission("incomplete", t);
+        }
     }
 }
 
@@ -414,6 +583,21 @@ impl Driven for VehicleRun {
             let s = (k + settle_steps) as f32 / (0.5 * settle_steps as f32);
             s.min(1.0)
         };
+        if k >= 0 {
+            if let Some(d) = self.driver.as_mut() {
+                let v = &self.vehicle;
+                let o = d.step(
+                    Pose {
+                        pos: glam::Vec2::new(v.pos.x, v.pos.y),
+                        yaw: v.yaw(),
+                        yaw_rate: v.omega_world().z,
+                    },
+                    dt,
+                );
+                let r = v.side_radius_m;
+                self.vehicle.path_command = Some([o.belt_mps[0] / r[0], o.belt_mps[1] / r[1]]);
+            }
+        }
         let veh = &mut self.vehicle;
         let mut fps = veh.footprints(t);
         if k < 0 {
@@ -465,19 +649,34 @@ impl Driven for VehicleRun {
             self.done = true;
             return Ok(None);
         }
-        if k >= 0 && k >= self.run_steps - p.clock.steps_in(STALL_WINDOW_S) {
-            self.stall.add(veh, t);
-        }
-        if self.done && self.status == "ok" {
-            if let Some(why) = self.stall.verdict() {
-                self.status = STALLED.to_string();
-                self.stall_reason = Some(why);
+        if self.driver.is_some() {
+            self.mission_step(p, k, t);
+        } else {
+            let veh = &self.vehicle;
+            if k >= 0 && k >= self.run_steps - p.clock.steps_in(STALL_WINDOW_S) {
+                self.stall.add(veh, t);
+            }
+            if self.done && self.status == "ok" {
+                if let Some(why) = self.stall.verdict() {
+                    self.status = STALLED.to_string();
+                    self.stall_reason = Some(why);
+                }
             }
         }
-        if (k + settle_steps) % self.every == 0 {
-            return Ok(Some(row(
-                veh, &self.est, p.soil.rs, &p.surface, &g, &w, k, clock, loads,
-            )));
+        if (k + settle_steps) % self.every == 0 || (self.done && self.driver.is_some()) {
+            let mut r = row(
+                &self.vehicle,
+                &self.est,
+                p.soil.rs,
+                &p.surface,
+                &g,
+                &w,
+                k,
+                clock,
+                loads,
+            );
+            r.extend(self.mission_columns(t));
+            return Ok(Some(r));
         }
         Ok(None)
     }

@@ -9,8 +9,11 @@
 //! the moment components off its axis to the chassis; the axial moment turns the track.
 
 pub mod implicit;
+pub mod motor;
+pub mod path;
 mod schedule;
 
+pub use motor::Motor;
 pub use schedule::Schedule;
 
 use glam::{DVec3, Quat, Vec3};
@@ -78,8 +81,14 @@ pub struct Vehicle {
     inertia: Vec3,
     schedules: [Schedule; 2],
     /// Sprocket speeds [rad/s] set from outside (a controller in the loop), per side
-    /// [left, right]; `None`: the scene's schedule.
+    /// [left, right]; `None`: the path's driver, else the scene's schedule.
     pub drive_override: [Option<f32>; 2],
+    /// Sprocket speeds [rad/s] the path's driver commands, per side [left, right].
+    pub path_command: Option<[f32; 2]>,
+    /// The motors [left, right] when the scene has `[vehicle.motor]`.
+    pub motors: Option<[Motor; 2]>,
+    /// Sprocket radius of each side [left, right] (its first track's) [m].
+    pub side_radius_m: [f32; 2],
     /// Effective weight (gravity − buoyancy) [N].
     pub weight_n: f32,
 }
@@ -129,7 +138,45 @@ impl Vehicle {
                 Schedule::new(&spec.drive_right),
             ],
             drive_override: [None; 2],
+            path_command: None,
+            motors: spec.motor.map(|_| [Motor::default(); 2]),
+            side_radius_m: [Side::Left, Side::Right].map(|side| {
+                spec.tracks
+                    .iter()
+                    .find(|t| t.side == side)
+                    .map(|t| t.sprocket_radius_m)
+                    .unwrap_or(1.0)
+            }),
             weight_n: spec.weight_n,
+        }
+    }
+
+    /// Distance between the left and the right tracks' centre lines [m] (the mean mount y
+    /// of each side's tracks).
+    pub fn gauge_m(&self) -> f32 {
+        let mean = |side: Side| {
+            let ys: Vec<f32> = self
+                .spec
+                .tracks
+                .iter()
+                .filter(|t| t.side == side)
+                .map(|t| t.mount_m[1])
+                .collect();
+            ys.iter().sum::<f32>() / ys.len().max(1) as f32
+        };
+        (mean(Side::Left) - mean(Side::Right)).abs()
+    }
+
+    /// The sprocket speed side `side` is commanded at `t` [rad/s] (0 during settle): the
+    /// override when one is set, else the path's driver, else the scene's schedule.
+    pub fn command_omega(&self, side: usize, t: f32) -> f32 {
+        if t < 0.0 {
+            return 0.0;
+        }
+        match (self.drive_override[side], self.path_command) {
+            (Some(w), _) => w,
+            (None, Some(c)) => c[side],
+            (None, None) => self.schedules[side].omega(t),
         }
     }
 
@@ -140,16 +187,17 @@ impl Vehicle {
         }
     }
 
-    /// Sprocket angular velocity of track `k` at `t` [rad/s] (0 during settle, t < 0): the
-    /// side's override when one is set, else the scene's schedule.
+    /// Sprocket angular velocity of track `k` at `t` [rad/s] (0 during settle, t < 0): its
+    /// side's motor's speed with `[vehicle.motor]`, else the commanded speed
+    /// ([`Vehicle::command_omega`]).
     pub fn sprocket_omega(&self, k: usize, t: f32) -> f32 {
         if t < 0.0 {
             return 0.0;
         }
         let side = self.side(k);
-        match self.drive_override[side] {
-            Some(w) => w,
-            None => self.schedules[side].omega(t),
+        match &self.motors {
+            Some(m) => m[side].omega,
+            None => self.command_omega(side, t),
         }
     }
 
@@ -351,6 +399,19 @@ impl Vehicle {
             let vb = self.spec.tracks[k].sprocket_radius_m * self.sprocket_omega(k, t);
             self.belt_travel[k] += vb * dt;
         }
+        // The motors turn under their torque against the soil's thrust on their side's belts.
+        if let (Some(mp), true) = (self.spec.motor, t >= 0.0) {
+            let mut load = [0.0f32; 2];
+            for (k, wr) in w.iter().enumerate() {
+                load[self.side(k)] += wr.thrust() * self.spec.tracks[k].sprocket_radius_m;
+            }
+            let cmd = [self.command_omega(0, t), self.command_omega(1, t)];
+            if let Some(m) = self.motors.as_mut() {
+                for side in 0..2 {
+                    m[side].step(&mp, cmd[side], load[side], dt);
+                }
+            }
+        }
         for (h, a) in self.hinges.iter_mut().zip(hinge_acc) {
             h.rate += (a - damp * h.rate) * dt;
             h.angle += h.rate * dt;
@@ -419,5 +480,10 @@ impl Vehicle {
                 .hinges
                 .iter()
                 .all(|h| h.angle.is_finite() && h.rate.abs() < 1.0e3)
+            && self
+                .motors
+                .iter()
+                .flatten()
+                .all(|m| m.omega.is_finite() && m.omega.abs() < 1.0e4)
     }
 }
