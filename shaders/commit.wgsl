@@ -12,9 +12,9 @@
 fn commit_cell(c: Cell, x: f32, y: f32, mask: u32) -> Cell {
     let best = best_footprint(c, x, y, mask);
     if (!best.e.engaged) {
-        return released(S, c);
+        return released(cell_soil(c), c);
     }
-    return committed(S, c, best.e);
+    return committed(cell_soil(c), c, best.e);
 }
 
 @compute @workgroup_size(16, 16)

@@ -82,7 +82,7 @@ override SINGLE: bool = false;
 // best_footprint gives for a one-bit mask (that evaluation, engaged or not).
 fn single_footprint(fp: Footprint, k: u32, c: Cell, x: f32, y: f32) -> Best {
     var best: Best;
-    best.e = eval_cell(S, fp, c, x, y, P.cell_m, P.dt_s);
+    best.e = eval_cell(cell_soil(c), fp, c, x, y, P.cell_m, P.dt_s);
     best.k = k;
     best.fp = fp;
     return best;
@@ -151,7 +151,7 @@ fn contribution(fp: Footprint, e: Eval) -> array<f32, NCOMP> {
     o[W_CELLS] = 1.0;
     o[W_PRESSURE_ALONG] = dot(fn_, uh);
     o[W_MAX_ZC] = e.zc;
-    o[W_BOGGED] = select(0.0, 1.0, PEAT && S.pressure_model == PRESSURE_PEAT && e.zc > S.mat_thickness_m);
+    o[W_BOGGED] = select(0.0, 1.0, PEAT && SOILS[0].pressure_model == PRESSURE_PEAT && e.zc > SOILS[0].mat_thickness_m);
     o[W_PRESSURE_FORCE] = e.p * e.area;
     if (e.rut) {
         o[W_RUT_AREA] = e.area;
@@ -258,15 +258,15 @@ fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
         for (var col = 0u; col < c0; col++) {
             let at = slot * TILE_CELLS + row * TILE + col;
             let c = tile_cell(place, row * TILE + col);
-            if (release_changes(S, c)) {
-                store_cell(at, released(S, c));
+            if (release_changes(cell_soil(c), c)) {
+                store_cell(at, released(cell_soil(c), c));
             }
         }
         for (var col = c1; col < ncol; col++) {
             let at = slot * TILE_CELLS + row * TILE + col;
             let c = tile_cell(place, row * TILE + col);
-            if (release_changes(S, c)) {
-                store_cell(at, released(S, c));
+            if (release_changes(cell_soil(c), c)) {
+                store_cell(at, released(cell_soil(c), c));
             }
         }
     }
@@ -305,7 +305,7 @@ fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
             o = contribution(best.fp, best.e);
             own = best.k;
         } else if (!best.e.engaged) {
-            if (FLOW && S.flow_fraction > 0.0) {
+            if (FLOW && SOILS[0].flow_fraction > 0.0) {
                 // A cell of a footprint's deposit band: it counts toward the band's area.
                 var k: u32;
                 if (SINGLE) {
@@ -318,12 +318,12 @@ fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
                     own = k;
                 }
             }
-            if (BULLDOZING && S.bulldozing == BULLDOZING_PASSIVE) {
+            if (BULLDOZING && SOILS[0].bulldozing == BULLDOZING_PASSIVE) {
                 // A cell just ahead of a leading face carries a share of its passive force
                 // (for the band's footprint only: a band cell counts for one footprint).
                 var fo: FaceOf;
                 if (SINGLE) {
-                    fo.face = passive_face(S, group_fp, c, x, y, P.cell_m);
+                    fo.face = passive_face(cell_soil(c), group_fp, c, x, y, P.cell_m);
                     fo.k = select(MAX_FP, ka, fo.face.along != 0.0);
                 } else {
                     fo = face_footprint(c, x, y, mask);
@@ -338,11 +338,11 @@ fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
         // invocation only, so reading and writing in place is race-free); one store, none
         // for a cell that releasing leaves as it is.
         if (FUSED) {
-            var nc = released(S, c);
+            var nc = released(cell_soil(c), c);
             if (best.e.engaged) {
-                nc = committed(S, c, best.e);
+                nc = committed(cell_soil(c), c, best.e);
             }
-            if (best.e.engaged || release_changes(S, c)) {
+            if (best.e.engaged || release_changes(cell_soil(c), c)) {
                 // c is what the buffer holds: the texture was copied from it before the
                 // dispatch, and only this invocation writes the cell.
                 store_committed(slot * TILE_CELLS + li, c, nc);

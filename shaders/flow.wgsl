@@ -93,7 +93,7 @@ fn add_loose(i: u32, d: f32) {
     let b = cells[3u * i + 1u];
     let e = cells[3u * i + 2u];
     let zf = e.z + d;
-    cells[3u * i] = vec4<f32>(loose_surface(S, e.x, b.y, zf, b.z), a.y, a.z, a.w);
+    cells[3u * i] = vec4<f32>(loose_surface(flags_soil(bitcast<u32>(e.w)), e.x, b.y, zf, b.z), a.y, a.z, a.w);
     cells[3u * i + 2u] = vec4<f32>(e.x, e.y, zf, e.w);
 }
 
@@ -149,7 +149,7 @@ fn near_loose(n: Near, t: u32, li: u32) -> Loose {
 // [m]: an eighth of the excess over the repose slope (four neighbours, two sides: stable),
 // at most a quarter of what the cell holds.
 fn repose_flux(hi_s: f32, lo_s: f32, loose: f32) -> f32 {
-    let excess = hi_s - lo_s - P.cell_m * S.tan_repose;
+    let excess = hi_s - lo_s - P.cell_m * SOILS[0].tan_repose;
     if (excess <= 0.0 || loose <= 0.0) {
         return 0.0;
     }
@@ -216,7 +216,7 @@ fn relax(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) li
         if (net != 0.0) {
             let i = slot * TILE_CELLS + li;
             let zf = c.d.z + net;
-            cells[3u * i] = vec4<f32>(loose_surface(S, c.d.x, c.b.y, zf, c.b.z), c.a.y, c.a.z, c.a.w);
+            cells[3u * i] = vec4<f32>(loose_surface(flags_soil(bitcast<u32>(c.d.w)), c.d.x, c.b.y, zf, c.b.z), c.a.y, c.a.z, c.a.w);
             cells[3u * i + 2u] = vec4<f32>(c.d.x, c.d.y, zf, c.d.w);
         }
         left = own;

@@ -4,7 +4,8 @@
 // The binding numbers are kept in sync with the explicit layouts in src/gpu/bind.rs.
 
 @group(0) @binding(0) var<uniform> P: DispatchParams;
-@group(0) @binding(1) var<uniform> S: Soil;
+// The scene's soils: SOILS[0] is `[soil]`, whose flow and bulldozing settings hold for all.
+@group(0) @binding(1) var<uniform> SOILS: array<Soil, MAX_SOILS>;
 // A uniform, not a storage buffer: the software adapter reads a storage buffer lane by
 // lane (with a bounds check each) even at a uniform index, a uniform at one once.
 @group(0) @binding(2) var<uniform> fps: array<Footprint, MAX_FP>;
@@ -13,6 +14,19 @@
 // storage buffer one lane at a time in a loop per access, so a Cell read field by field
 // costs twelve such loops and as three vec4s three (load_cell, store_cell).
 @group(0) @binding(4) var<storage, read_write> cells: array<vec4<f32>>;
+
+// The soil of a cell with these flags (SOILS[0] unless the scene has several).
+fn flags_soil(flags: u32) -> Soil {
+    if (VARYING) {
+        return SOILS[(flags >> SOIL_SHIFT) & SOIL_ID_MASK];
+    }
+    return SOILS[0];
+}
+
+// The soil of cell `c`.
+fn cell_soil(c: Cell) -> Soil {
+    return flags_soil(c.flags);
+}
 
 // Cell `i` of the cell buffer.
 fn load_cell(i: u32) -> Cell {
@@ -92,14 +106,14 @@ fn row_span(y: f32, tx: u32, mask: u32) -> vec2<u32> {
 // (BIG, −BIG) where its box does not cross the row.
 fn footprint_reach(fp: Footprint, y: f32) -> vec2<f32> {
     var band = 0.0;
-    if (FLOW && S.flow_fraction > 0.0) {
-        band = S.flow_band_m;
+    if (FLOW && SOILS[0].flow_fraction > 0.0) {
+        band = SOILS[0].flow_band_m;
     }
     // The bottom reaches no further along the track than its end circles: centres at
     // ±half_len·cos(pitch) − (r + trap_rise)·sin(pitch), radius r (profile_bottom).
     // Passive bulldozing: the strip ahead of the face that carries its force (passive_face).
     var strip = 0.0;
-    if (BULLDOZING && S.bulldozing == BULLDOZING_PASSIVE) {
+    if (BULLDOZING && SOILS[0].bulldozing == BULLDOZING_PASSIVE) {
         strip = PASSIVE_STRIP_CELLS * P.cell_m;
     }
     let r = max(max(fp.r_front, fp.r_rear), 0.0);
@@ -136,7 +150,7 @@ fn best_footprint(c: Cell, x: f32, y: f32, mask: u32) -> Best {
         let k = firstTrailingBit(m);
         m = m & (m - 1u);
         let fp = fps[k];
-        let e = eval_cell(S, fp, c, x, y, P.cell_m, P.dt_s);
+        let e = eval_cell(cell_soil(c), fp, c, x, y, P.cell_m, P.dt_s);
         if ((e.hit && (!best.e.hit || e.bottom < best.e.bottom)) || (e.engaged && !best.e.engaged)) {
             best.e = e;
             best.k = k;
@@ -159,7 +173,7 @@ fn ring_footprint(x: f32, y: f32, mask: u32) -> u32 {
     return found;
 }
 
-// Whether the cell at (x, y) lies in footprint `fp`'s deposit band: S.flow_band_m wide,
+// Whether the cell at (x, y) lies in footprint `fp`'s deposit band: SOILS[0].flow_band_m wide,
 // ahead of the footprint's horizontal extent and beside it (not behind it, where its rut
 // is; all round while it stands still).
 fn in_band(fp: Footprint, x: f32, y: f32) -> bool {
@@ -183,10 +197,10 @@ fn in_band(fp: Footprint, x: f32, y: f32) -> bool {
     let front = seg + ahead;
     var back = -(seg + behind);
     if (abs(v_along) <= 1.0e-6) {
-        back = back - S.flow_band_m;
+        back = back - SOILS[0].flow_band_m;
     }
     let inside = sl <= fp.half_width && da <= front && da >= -(seg + behind);
-    let near = sl <= fp.half_width + S.flow_band_m && da <= front + S.flow_band_m && da >= back;
+    let near = sl <= fp.half_width + SOILS[0].flow_band_m && da <= front + SOILS[0].flow_band_m && da >= back;
     return near && !inside;
 }
 
@@ -207,7 +221,7 @@ fn face_footprint(c: Cell, x: f32, y: f32, mask: u32) -> FaceOf {
     while (m != 0u) {
         let k = firstTrailingBit(m);
         m = m & (m - 1u);
-        let f = passive_face(S, fps[k], c, x, y, P.cell_m);
+        let f = passive_face(cell_soil(c), fps[k], c, x, y, P.cell_m);
         if (o.k >= MAX_FP && f.along != 0.0) {
             o.face = f;
             o.k = k;

@@ -31,13 +31,14 @@ struct RenderParams {
 @group(0) @binding(4) var<storage, read_write> range: array<atomic<u32>>;
 @group(0) @binding(5) var<storage, read> lut: array<u32>;
 @group(0) @binding(6) var<storage, read_write> image: array<u32>;
-// The soil, for fields recomputed from the stored state (the shear stress).
-@group(0) @binding(7) var<uniform> S: Soil;
+// The scene's soils, for fields recomputed from the stored state (the shear stress).
+@group(0) @binding(7) var<uniform> SOILS: array<Soil, MAX_SOILS>;
 
 fn field_value(c: Cell) -> f32 {
     switch R.field {
         case FIELD_PRESSURE: { return c.p; }
-        case FIELD_SHEAR: { return cell_shear_stress(S, c); }
+        case FIELD_SHEAR: { return cell_shear_stress(SOILS[soil_id(c)], c); }
+        case FIELD_SOIL: { return f32(soil_id(c)); }
         case FIELD_PASSES: { return f32(c.flags & PASS_MASK); }
         case FIELD_SLIP_SINKAGE: { return c.ss; }
         default: { return c.z0 - c.surf; }

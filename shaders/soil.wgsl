@@ -72,6 +72,16 @@ override RESIDUAL: bool = true;       // soil.residual_on_sheared == 1
 override GROUSER_PLATES: bool = true; // some footprint has grouser_pitch > 0
 override TRAPEZOID: bool = true;      // some footprint has trap_len > 0
 override ROUND_ENDS: bool = true;     // some footprint has r_front > 0 or r_rear > 0
+override VARYING: bool = true;        // the scene has several soils (a soil map)
+override LAYERS: bool = true;         // some soil has layers below its top (n_layers > 0)
+
+// Soils (kept in sync with src/soil/params.rs): a scene's soils, chosen per cell by the
+// soil id in its flags (bits SOIL_SHIFT…, kept in sync with src/grid/cell.rs); each soil
+// with at most MAX_LAYERS layers below its top.
+const MAX_SOILS: u32 = 8u;
+const MAX_LAYERS: u32 = 4u;
+const SOIL_SHIFT: u32 = 24u;
+const SOIL_ID_MASK: u32 = 7u;
 
 // Bulldozing models (kept in sync with src/soil/params.rs).
 const BULLDOZING_NONE: u32 = 0u;
@@ -95,6 +105,7 @@ const FIELD_PRESSURE: u32 = 1u;
 const FIELD_SHEAR: u32 = 2u;
 const FIELD_PASSES: u32 = 3u;
 const FIELD_SLIP_SINKAGE: u32 = 4u;
+const FIELD_SOIL: u32 = 5u;
 
 const BIG: f32 = 1.0e30;
 // Cells beyond a footprint's reach that its tile lists and row spans add under passive
@@ -181,6 +192,24 @@ struct Soil {
     tan_repose: f32,        // tan of the loose soil's repose angle
     flow_band_m: f32,       // width of the band around a footprint that receives its flow [m]
     flow_iterations: u32,   // repose relaxation sweeps per step
+    c_per_m: f32,           // growth of c with depth below the original surface [Pa/m]
+    n_layers: u32,          // layers below the top one (docs/physics.md, "Soils that vary")
+    pad_l0: u32,
+    pad_l1: u32,
+    layers: array<Layer, MAX_LAYERS>,
+}
+
+// A layer of a soil from depth top_m down: its own Bekker and shear parameters (kept in
+// sync with src/soil/params.rs `LayerGpu`).
+struct Layer {
+    top_m: f32,   // depth of its top below the original surface, as compression sinkage [m]
+    kc: f32,
+    kphi: f32,
+    n: f32,
+    c: f32,       // cohesion at its top [Pa]
+    tan_phi: f32,
+    k_m: f32,     // shear deformation modulus of the soil's shear law [m]
+    c_per_m: f32, // growth of c with depth [Pa/m]
 }
 
 struct Footprint {
@@ -241,6 +270,11 @@ struct Eval {
     p1: f32,       // pressure at z1 [Pa]
 }
 
+// The soil id of a cell (its index in the scene's soils).
+fn soil_id(c: Cell) -> u32 {
+    return (c.flags >> SOIL_SHIFT) & SOIL_ID_MASK;
+}
+
 fn virgin_pressure(s: Soil, b: f32, dh: f32, z: f32) -> f32 {
     if (z <= 0.0) {
         return 0.0;
@@ -248,7 +282,54 @@ fn virgin_pressure(s: Soil, b: f32, dh: f32, z: f32) -> f32 {
     if (PEAT && s.pressure_model == PRESSURE_PEAT) {
         return s.kp * z + (4.0 * s.mm / dh) * z * z;
     }
+    if (LAYERS && s.n_layers > 0u) {
+        return layered_pressure(s, b, z);
+    }
     return (s.kc / b + s.kphi) * pow(z, s.n);
+}
+
+// Virgin pressure of a layered soil at sinkage z (docs/physics.md, "Soils that vary"): each
+// layer's own Bekker curve, entered at the pressure the layer above reached at its top, so
+// the curve is continuous and bends at each boundary: below the top d_i of layer i,
+// p = k_i·(z − d_i + z_i)^n_i with k_i·z_i^n_i = p(d_i).
+fn layered_pressure(s: Soil, b: f32, z: f32) -> f32 {
+    var k = s.kc / b + s.kphi;
+    var n = s.n;
+    var top = 0.0;
+    var off = 0.0;
+    for (var i = 0u; i < min(s.n_layers, MAX_LAYERS); i++) {
+        let l = s.layers[i];
+        if (z > l.top_m) {
+            let pb = k * pow(l.top_m - top + off, n);
+            k = l.kc / b + l.kphi;
+            n = l.n;
+            off = pow(pb / k, 1.0 / n);
+            top = l.top_m;
+        }
+    }
+    return k * pow(z - top + off, n);
+}
+
+// The soil's shear parameters at depth z (compression sinkage below the original surface):
+// the layer's c, tan φ and K where a layer lies there, and c grown by c_per_m·z.
+fn soil_at(s: Soil, z: f32) -> Soil {
+    var o = s;
+    var grow = s.c_per_m;
+    if (LAYERS) {
+        for (var i = 0u; i < min(s.n_layers, MAX_LAYERS); i++) {
+            let l = s.layers[i];
+            if (z > l.top_m) {
+                o.c = l.c - l.c_per_m * l.top_m;
+                grow = l.c_per_m;
+                o.tan_phi = l.tan_phi;
+                o.k_jh = select(o.k_jh, l.k_m, s.shear_model == SHEAR_JH);
+                o.kw = select(o.kw, l.k_m, s.shear_model == SHEAR_WONG);
+                o.k_omega = select(o.k_omega, l.k_m, s.shear_model == SHEAR_SSP);
+            }
+        }
+    }
+    o.c = o.c + grow * max(z, 0.0);
+    return o;
 }
 
 // Sinkage (below the slip-lowered original surface) of the unloaded, rebounded surface.
@@ -270,7 +351,7 @@ fn cell_pressure(s: Soil, b: f32, dh: f32, z1: f32, p1: f32, zc: f32, earlier: b
         if (zc <= 0.0) {
             return 0.0;
         }
-        if (PEAT && s.pressure_model == PRESSURE_PEAT) {
+        if ((PEAT && s.pressure_model == PRESSURE_PEAT) || (LAYERS && s.n_layers > 0u)) {
             return virgin_pressure(s, b, dh, zc);
         }
         return power;
@@ -546,7 +627,7 @@ fn eval_cell(s: Soil, fp: Footprint, c: Cell, x: f32, y: f32, h: f32, dt: f32) -
     }
     residual = residual && RESIDUAL && s.residual_on_sheared == 1u;
     if (e.hit) {
-        e.tau = shear_stress(s, length(e.j), p, residual);
+        e.tau = shear_stress(soil_at(s, zc), length(e.j), p, residual);
     }
     e.rut = earlier_passes > 0u;
     e.z1s = c.z1s;
@@ -646,7 +727,8 @@ fn cell_shear_stress(s: Soil, c: Cell) -> f32 {
         return 0.0;
     }
     let residual = (c.flags & F_SHEARED_PREV) != 0u && RESIDUAL && s.residual_on_sheared == 1u;
-    return shear_stress(s, length(vec2<f32>(c.jx, c.jy)), c.p, residual);
+    let zc = c.z0 - c.ss + c.zf - c.surf;
+    return shear_stress(soil_at(s, zc), length(vec2<f32>(c.jx, c.jy)), c.p, residual);
 }
 
 // The cell after this step when no footprint engages it: the pass ends, the surface

@@ -7,7 +7,7 @@ use crate::error::Error;
 use crate::footprint::Footprint;
 use crate::grid::{Cell, DispatchParams};
 use crate::render::{RenderParams, RenderedMap};
-use crate::soil::SoilGpu;
+use crate::soil::SoilTable;
 
 /// What a kernel set needs for one evaluation / commit.
 pub struct StepInputs<'a> {
@@ -15,8 +15,8 @@ pub struct StepInputs<'a> {
     pub contact_params: &'a DispatchParams,
     /// Uniforms for commit (n_tiles = the commit list's length).
     pub commit_params: &'a DispatchParams,
-    /// Soil.
-    pub soil: &'a SoilGpu,
+    /// The scene's soils (entry 0: `[soil]`).
+    pub soils: &'a SoilTable,
     /// Footprints.
     pub fps: &'a [Footprint],
     /// Tiles under the footprints now: `[tile entry, storage slot]` (see [`crate::grid::tiles`]).
@@ -77,13 +77,13 @@ pub trait Kernels: Send {
         iterations: u32,
     ) -> Result<(), Error>;
     /// Render a rut map from the stored tiles (`table`: tile id → slot) with colormap `lut`
-    /// (`soil`: for fields recomputed from the cell state, the shear stress).
+    /// (`soils`: for fields recomputed from the cell state, the shear stress).
     fn render(
         &mut self,
         p: &RenderParams,
         table: &[u32],
         lut: &[u32],
-        soil: &SoilGpu,
+        soils: &SoilTable,
     ) -> Result<RenderedMap, Error>;
     /// The device behind these kernels.
     /// Render the oblique 3-D view: pool the region into the mesh `pool` describes, draw it
@@ -96,7 +96,7 @@ pub trait Kernels: Send {
         _v: &crate::view::ViewParams,
         _table: &[u32],
         _lut: &[u32],
-        _soil: &SoilGpu,
+        _soils: &SoilTable,
         _lines: &[[f32; 3]],
         _base: &[f32],
         _size: (u32, u32),

@@ -82,8 +82,9 @@ pub mod defaults {
     /// `vehicle.path.end_tolerance_m`: the path is done this close to its end [m].
     pub const END_TOLERANCE_M: f32 = 0.05;
     /// `vehicle.motor.inertia_kgm2`: a side's drive train and belts at the sprocket, as
-    /// this fraction of the vehicle's mass at the sprocket radius [-] (m·r² × 0.05).
-    pub const MOTOR_INERTIA_MASS_FRACTION: f32 = 0.05;
+    /// this fraction of the vehicle's mass at the sprocket radius, the drive train reflected
+    /// through its gearbox (chosen) [-].
+    pub const MOTOR_INERTIA_MASS_FRACTION: f32 = 0.5;
     /// `vehicle.motor.speed_gain_nms_rad`: full torque at this fraction of the base speed
     /// as speed error [-].
     pub const MOTOR_FULL_TORQUE_ERROR: f32 = 0.02;

@@ -26,6 +26,8 @@ pub const FIELD_SHEAR: u32 = 2;
 pub const FIELD_PASSES: u32 = 3;
 /// Slip sinkage.
 pub const FIELD_SLIP_SINKAGE: u32 = 4;
+/// The cell's soil id.
+pub const FIELD_SOIL: u32 = 5;
 
 /// Uniforms of `shaders/render.wgsl` (64 bytes). Kept in sync with `struct RenderParams` there.
 #[repr(C)]

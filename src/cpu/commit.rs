@@ -1,23 +1,24 @@
 //! CPU twin of `shaders/commit.wgsl`.
 
-use super::footprints::{best_footprint, load_cell, store_cell, tile_at};
+use super::footprints::{best_footprint, cell_soil, load_cell, store_cell, tile_at};
 use super::soil::{committed, released};
 use crate::footprint::Footprint;
 use crate::grid::{Cell, DispatchParams, TILE, TILE_CELLS};
-use crate::soil::SoilGpu;
+use crate::soil::SoilTable;
 
 /// Twin of `commit_cell` in commit.wgsl.
 #[allow(clippy::too_many_arguments)]
 pub fn commit_cell(
     p: &DispatchParams,
-    s: &SoilGpu,
+    soils: &SoilTable,
     fps: &[Footprint],
     c: &Cell,
     x: f32,
     y: f32,
     mask: u32,
 ) -> Cell {
-    let best = best_footprint(p, s, fps, c, x, y, mask);
+    let best = best_footprint(p, soils, fps, c, x, y, mask);
+    let s = cell_soil(soils, c);
     if !best.e.engaged {
         return released(s, c);
     }
@@ -27,7 +28,7 @@ pub fn commit_cell(
 /// Twin of the `commit` kernel over the tiles in `tiles`.
 pub fn commit(
     p: &DispatchParams,
-    s: &SoilGpu,
+    soils: &SoilTable,
     fps: &[Footprint],
     tiles: &[[u32; 2]],
     cells: &mut [Cell],
@@ -44,7 +45,7 @@ pub fn commit(
                 let idx = (at.slot * TILE_CELLS + row * TILE + col) as usize;
                 let x = p.x0 + (ix as f32 + 0.5) * p.cell_m;
                 let y = p.y0 + (iy as f32 + 0.5) * p.cell_m;
-                let c = commit_cell(p, s, fps, &load_cell(cells, idx), x, y, at.mask);
+                let c = commit_cell(p, soils, fps, &load_cell(cells, idx), x, y, at.mask);
                 store_cell(cells, idx, c);
             }
         }

@@ -2,7 +2,7 @@
 
 use glam::Vec3;
 
-use super::footprints::tile_at;
+use super::footprints::{cell_soil, tile_at};
 use super::footprints::{
     best_footprint, face_footprint, footprint_reach, in_band, ring_footprint, row_span,
     span_columns, store_cell, store_committed, Best, FaceOf,
@@ -11,7 +11,7 @@ use super::soil::eval_cell;
 use super::soil::{committed, passive_face, release_changes, released, Eval, Face, MIN_NZ};
 use crate::footprint::Footprint;
 use crate::grid::{Cell, ContactGroups, DispatchParams, TILE, TILE_CELLS};
-use crate::soil::{SoilGpu, BULLDOZING_PASSIVE, PRESSURE_PEAT};
+use crate::soil::{SoilGpu, SoilTable, BULLDOZING_PASSIVE, PRESSURE_PEAT};
 use crate::wrench::*;
 
 /// Twin of `contribution` in contact.wgsl.
@@ -96,7 +96,7 @@ pub fn accumulate(part: &mut [f32], o: &[f32; NCOMP]) {
 /// the same whichever thread runs it, so the result does not depend on `threads`.
 pub fn contact(
     p: &DispatchParams,
-    s: &SoilGpu,
+    soils: &SoilTable,
     fps: &[Footprint],
     tiles: &[[u32; 2]],
     cells: &mut [Cell],
@@ -124,7 +124,7 @@ pub fn contact(
     let threads = threads.clamp(1, 1 + work.len() / MIN_TILES_PER_THREAD);
     if threads == 1 {
         for (entry, cells, part) in work.iter_mut() {
-            contact_tile(p, s, fps, *entry, cells, part);
+            contact_tile(p, soils, fps, *entry, cells, part);
         }
         return;
     }
@@ -133,7 +133,7 @@ pub fn contact(
         for batch in work.chunks_mut(chunk) {
             sc.spawn(move || {
                 for (entry, cells, part) in batch.iter_mut() {
-                    contact_tile(p, s, fps, *entry, cells, part);
+                    contact_tile(p, soils, fps, *entry, cells, part);
                 }
             });
         }
@@ -146,7 +146,7 @@ pub fn contact(
 #[allow(clippy::too_many_arguments)]
 pub fn single_footprint(
     p: &DispatchParams,
-    s: &SoilGpu,
+    soils: &SoilTable,
     fp: &Footprint,
     k: usize,
     c: &Cell,
@@ -154,7 +154,7 @@ pub fn single_footprint(
     y: f32,
 ) -> Best {
     Best {
-        e: eval_cell(s, fp, c, x, y, p.cell_m, p.dt_s),
+        e: eval_cell(cell_soil(soils, c), fp, c, x, y, p.cell_m, p.dt_s),
         k,
         fp: *fp,
     }
@@ -215,12 +215,14 @@ const MIN_TILES_PER_THREAD: usize = 16;
 /// stored cells `cells` and its rows' partials `part`.
 fn contact_tile(
     p: &DispatchParams,
-    s: &SoilGpu,
+    soils: &SoilTable,
     fps: &[Footprint],
     entry: u32,
     cells: &mut [Cell],
     part: &mut [f32],
 ) {
+    // The scene's soil: its flow and bulldozing settings hold for every soil.
+    let s = &soils[0];
     let te = tile_at(p, [entry, 0]);
     let mask = te.mask;
     // The kernel runs a tile that one footprint reaches in a SINGLE dispatch
@@ -259,8 +261,9 @@ fn contact_tile(
             for col in (0..c0).chain(c1..ncol) {
                 let at = (row * TILE + col) as usize;
                 let c = tile_cell(cells, at);
-                if release_changes(s, &c) {
-                    store_cell(cells, at, released(s, &c));
+                let cs = cell_soil(soils, &c);
+                if release_changes(cs, &c) {
+                    store_cell(cells, at, released(cs, &c));
                 }
             }
         }
@@ -270,10 +273,10 @@ fn contact_tile(
             let c = tile_cell(cells, at);
             let x = p.x0 + (ix as f32 + 0.5) * p.cell_m;
             let best = match single {
-                Some(k) => single_footprint(p, s, &fps[k], k, &c, x, y),
+                Some(k) => single_footprint(p, soils, &fps[k], k, &c, x, y),
                 None => {
                     let m = column_mask(live, col, ka, sa, kb, sb);
-                    best_footprint(p, s, fps, &c, x, y, m)
+                    best_footprint(p, soils, fps, &c, x, y, m)
                 }
             };
             let mut o = [0.0f32; NCOMP];
@@ -298,13 +301,13 @@ fn contact_tile(
                     // As the kernel: the SINGLE pipeline evaluates its footprint directly.
                     let fo = match single {
                         Some(k) => {
-                            let face = passive_face(s, &fps[k], &c, x, y, p.cell_m);
+                            let face = passive_face(cell_soil(soils, &c), &fps[k], &c, x, y, p.cell_m);
                             FaceOf {
                                 face,
                                 k: if face.along != 0.0 { k } else { MAX_FP },
                             }
                         }
-                        None => face_footprint(p, s, fps, &c, x, y, mask),
+                        None => face_footprint(p, soils, fps, &c, x, y, mask),
                     };
                     if fo.k < MAX_FP && (own >= MAX_FP || own == fo.k) {
                         face_contribution(&fo.face, &mut o);
@@ -314,11 +317,12 @@ fn contact_tile(
             }
             // (The kernel sums the tile's first two footprints in registers: the same
             // additions in the same order as here.)
-            if p.fused == 1 && (best.e.engaged || release_changes(s, &c)) {
+            let cs = cell_soil(soils, &c);
+            if p.fused == 1 && (best.e.engaged || release_changes(cs, &c)) {
                 let nc = if best.e.engaged {
-                    committed(s, &c, &best.e)
+                    committed(cs, &c, &best.e)
                 } else {
-                    released(s, &c)
+                    released(cs, &c)
                 };
                 store_committed(cells, at, &c, nc);
             }

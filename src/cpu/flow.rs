@@ -2,22 +2,23 @@
 //! soil to the repose angle (each sweep's exchange computed from a copy of the old state and
 //! applied in place).
 
-use super::footprints::in_band;
+use super::footprints::{flags_soil, in_band};
 use super::footprints::tile_at;
 use super::soil::loose_surface;
 use crate::footprint::Footprint;
 use crate::grid::tiles::{texture_places, NO_SLOT};
 use crate::grid::{Cell, DispatchParams, F_IN_CONTACT, TILE, TILE_CELLS};
-use crate::soil::SoilGpu;
+use crate::soil::{SoilGpu, SoilTable};
 
 /// Twin of the `deposit` kernel.
 pub fn deposit(
     p: &DispatchParams,
-    s: &SoilGpu,
+    soils: &SoilTable,
     fps: &[Footprint],
     tiles: &[[u32; 2]],
     cells: &mut [Cell],
 ) {
+    let s = &soils[0];
     for &e in tiles.iter().take(p.n_tiles as usize) {
         let at = tile_at(p, e);
         let mask = at.mask;
@@ -39,7 +40,7 @@ pub fn deposit(
                 if add == 0.0 {
                     continue;
                 }
-                add_loose(s, cells, idx, add);
+                add_loose(soils, cells, idx, add);
             }
         }
     }
@@ -86,10 +87,10 @@ pub fn load_loose(cells: &[Cell], i: usize) -> Loose {
 
 /// Twin of `add_loose`: `d` [m] of loose soil onto cell `i`, its surface as `released`
 /// would set it.
-pub fn add_loose(s: &SoilGpu, cells: &mut [Cell], i: usize, d: f32) {
+pub fn add_loose(soils: &SoilTable, cells: &mut [Cell], i: usize, d: f32) {
     let c = &mut cells[i];
     c.zf += d;
-    c.surf = loose_surface(s, c.z0, c.ss, c.zf, c.z1);
+    c.surf = loose_surface(flags_soil(soils, c.flags), c.z0, c.ss, c.zf, c.z1);
 }
 
 /// Twin of `struct Near`: where a neighbour lies in the copy of the listed tiles.
@@ -205,7 +206,7 @@ pub fn exchange(
 #[allow(clippy::too_many_arguments)]
 pub fn relax(
     p: &DispatchParams,
-    s: &SoilGpu,
+    soils: &SoilTable,
     fps: &[Footprint],
     deposit: bool,
     tiles: &[[u32; 2]],
@@ -213,6 +214,7 @@ pub fn relax(
     tex: &[Cell],
     cells: &mut [Cell],
 ) {
+    let s = &soils[0];
     for (ti, &e) in tiles.iter().enumerate().take(p.n_tiles as usize) {
         let at = tile_at(p, e);
         let (mask, slot) = (at.mask, at.slot);
@@ -269,7 +271,7 @@ pub fn relax(
                 if net != 0.0 {
                     let o = &mut cells[(slot * TILE_CELLS + li) as usize];
                     o.zf = c.c.zf + net;
-                    o.surf = loose_surface(s, c.c.z0, c.c.ss, o.zf, c.c.z1);
+                    o.surf = loose_surface(flags_soil(soils, c.c.flags), c.c.z0, c.c.ss, o.zf, c.c.z1);
                 }
                 left = own;
                 left_ok = true;

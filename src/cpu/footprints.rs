@@ -4,7 +4,8 @@ use super::soil::{eval_cell, passive_face, Eval, Face, BIG, PASSIVE_STRIP_CELLS}
 use crate::footprint::Footprint;
 use crate::grid::tiles::{TILE_ID_MASK, TILE_MASK_SHIFT};
 use crate::grid::{Cell, DispatchParams, TILE};
-use crate::soil::{SoilGpu, BULLDOZING_PASSIVE};
+use crate::grid::{SOIL_ID_MASK, SOIL_SHIFT};
+use crate::soil::{SoilGpu, SoilTable, BULLDOZING_PASSIVE};
 use crate::wrench::MAX_FP;
 
 /// Twin of `struct TileAt` in footprints.wgsl: a listed tile's id, footprint mask, storage
@@ -45,6 +46,16 @@ pub struct Best {
     /// That footprint (`fps[k]`; the kernel keeps it so no caller reads `fps` at a
     /// per-cell index).
     pub fp: Footprint,
+}
+
+/// Twin of `flags_soil` in footprints.wgsl: the soil of a cell with these flags.
+pub fn flags_soil(soils: &SoilTable, flags: u32) -> &SoilGpu {
+    &soils[((flags >> SOIL_SHIFT) & SOIL_ID_MASK) as usize]
+}
+
+/// Twin of `cell_soil` in footprints.wgsl: the soil of cell `c`.
+pub fn cell_soil<'a>(soils: &'a SoilTable, c: &Cell) -> &'a SoilGpu {
+    flags_soil(soils, c.flags)
 }
 
 /// Twin of `load_cell` in footprints.wgsl: cell `i` of the cell store (the kernel reads it
@@ -139,7 +150,7 @@ pub fn span_columns(p: &DispatchParams, x_lo: f32, x_hi: f32, tx: u32) -> (u32, 
 #[allow(clippy::too_many_arguments)]
 pub fn best_footprint(
     p: &DispatchParams,
-    s: &SoilGpu,
+    soils: &SoilTable,
     fps: &[Footprint],
     c: &Cell,
     x: f32,
@@ -152,7 +163,7 @@ pub fn best_footprint(
         let k = m.trailing_zeros() as usize;
         m &= m - 1;
         let fp = &fps[k];
-        let e = eval_cell(s, fp, c, x, y, p.cell_m, p.dt_s);
+        let e = eval_cell(cell_soil(soils, c), fp, c, x, y, p.cell_m, p.dt_s);
         if (e.hit && (!best.e.hit || e.bottom < best.e.bottom)) || (e.engaged && !best.e.engaged) {
             best.e = e;
             best.k = k;
@@ -222,7 +233,7 @@ pub struct FaceOf {
 #[allow(clippy::too_many_arguments)]
 pub fn face_footprint(
     p: &DispatchParams,
-    s: &SoilGpu,
+    soils: &SoilTable,
     fps: &[Footprint],
     c: &Cell,
     x: f32,
@@ -237,7 +248,7 @@ pub fn face_footprint(
     while m != 0 {
         let k = m.trailing_zeros() as usize;
         m &= m - 1;
-        let f = passive_face(s, &fps[k], c, x, y, p.cell_m);
+        let f = passive_face(cell_soil(soils, c), &fps[k], c, x, y, p.cell_m);
         if o.k >= MAX_FP && f.along != 0.0 {
             o.face = f;
             o.k = k;

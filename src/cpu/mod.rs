@@ -20,7 +20,7 @@ use crate::error::Error;
 use crate::grid::{Cell, TILE_CELLS};
 use crate::kernels::{BackendInfo, Kernels, StepInputs};
 use crate::render::{RenderParams, RenderedMap};
-use crate::soil::SoilGpu;
+use crate::soil::SoilTable;
 
 /// The kernels run on the CPU, over a cell vector in the device's slot layout; the contact
 /// kernel's tiles spread over `threads` threads ([`CpuKernels::default`]: one per core).
@@ -83,7 +83,7 @@ impl Kernels for CpuKernels {
     fn evaluate(&mut self, i: &StepInputs) -> Result<Vec<f32>, Error> {
         contact(
             i.contact_params,
-            i.soil,
+            i.soils,
             i.fps,
             i.tiles,
             &mut self.cells,
@@ -96,7 +96,7 @@ impl Kernels for CpuKernels {
     fn commit(&mut self, i: &StepInputs) -> Result<(), Error> {
         commit(
             i.commit_params,
-            i.soil,
+            i.soils,
             i.fps,
             i.commit_tiles,
             &mut self.cells,
@@ -114,12 +114,12 @@ impl Kernels for CpuKernels {
         // As the GPU: the deposit rides on the first sweep (relax's DEPOSIT variant), or
         // runs alone when there is no sweep.
         if deposit && iterations == 0 {
-            flow::deposit(p, i.soil, i.fps, i.tiles, &mut self.cells);
+            flow::deposit(p, i.soils, i.fps, i.tiles, &mut self.cells);
         }
         for k in 0..iterations {
             let tex = flow::copy_listed_cells(i.tiles, &self.cells);
             let dep = deposit && k == 0;
-            flow::relax(p, i.soil, i.fps, dep, i.tiles, nbr, &tex, &mut self.cells);
+            flow::relax(p, i.soils, i.fps, dep, i.tiles, nbr, &tex, &mut self.cells);
         }
         Ok(())
     }
@@ -128,7 +128,7 @@ impl Kernels for CpuKernels {
         p: &RenderParams,
         table: &[u32],
         lut: &[u32],
-        soil: &SoilGpu,
+        soil: &SoilTable,
     ) -> Result<RenderedMap, Error> {
         let (pooled, top, berm) = render::pool(p, table, &self.cells, soil);
         Ok(render::render(p, &pooled, top, berm, lut))

@@ -2,20 +2,21 @@
 
 use glam::Vec3;
 
-use super::soil::cell_shear_stress;
+use super::soil::{cell_shear_stress, soil_id};
 use crate::grid::tiles::NO_SLOT;
 use crate::grid::{Cell, PASS_MASK, TILE, TILE_CELLS};
 use crate::render::{
     RenderParams, RenderedMap, FIELD_DEPTH, FIELD_PASSES, FIELD_PRESSURE, FIELD_SHEAR,
-    FIELD_SLIP_SINKAGE,
+    FIELD_SLIP_SINKAGE, FIELD_SOIL,
 };
-use crate::soil::SoilGpu;
+use crate::soil::SoilTable;
 
 /// Twin of `field_value` in render.wgsl.
-pub fn field_value(r: &RenderParams, s: &SoilGpu, c: &Cell) -> f32 {
+pub fn field_value(r: &RenderParams, soils: &SoilTable, c: &Cell) -> f32 {
     match r.field {
         FIELD_PRESSURE => c.p,
-        FIELD_SHEAR => cell_shear_stress(s, c),
+        FIELD_SHEAR => cell_shear_stress(&soils[soil_id(c) as usize], c),
+        FIELD_SOIL => soil_id(c) as f32,
         FIELD_PASSES => (c.flags & PASS_MASK) as f32,
         FIELD_SLIP_SINKAGE => c.ss,
         _ => c.z0 - c.surf,
@@ -35,7 +36,7 @@ pub fn pool(
     r: &RenderParams,
     table: &[u32],
     cells: &[Cell],
-    s: &SoilGpu,
+    soils: &SoilTable,
 ) -> (Vec<[f32; 2]>, f32, f32) {
     let mut out = vec![[0.0f32; 2]; (r.out_w * r.out_h) as usize];
     let mut top = 0.0f32;
@@ -53,7 +54,7 @@ pub fn pool(
                     if slot != NO_SLOT {
                         let c =
                             &cells[(slot * TILE_CELLS + (iy % TILE) * TILE + ix % TILE) as usize];
-                        vmax = vmax.max(field_value(r, s, c));
+                        vmax = vmax.max(field_value(r, soils, c));
                         dsum += c.z0 - c.surf;
                     }
                 }

@@ -6,9 +6,10 @@
 use glam::{Vec2, Vec3};
 
 use crate::footprint::Footprint;
-use crate::grid::{Cell, F_BOGGED, F_IN_CONTACT, F_SHEARED_PREV, PASS_MASK};
+use crate::grid::{Cell, F_BOGGED, F_IN_CONTACT, F_SHEARED_PREV, PASS_MASK, SOIL_ID_MASK, SOIL_SHIFT};
 use crate::soil::{
-    SoilGpu, PRESSURE_PEAT, RELOAD_RUTTED, SHEAR_SSP, SHEAR_WONG, SLIP_BAEK, SLIP_NONE, SLIP_REECE,
+    SoilGpu, MAX_LAYERS, PRESSURE_PEAT, RELOAD_RUTTED, SHEAR_JH, SHEAR_SSP, SHEAR_WONG, SLIP_BAEK,
+    SLIP_NONE, SLIP_REECE,
 };
 
 /// Cap on 1/n_z on steep arc ends (kept in sync with `MIN_NZ` in soil.wgsl): the Bekker
@@ -28,7 +29,59 @@ pub fn virgin_pressure(s: &SoilGpu, b: f32, dh: f32, z: f32) -> f32 {
     if s.pressure_model == PRESSURE_PEAT {
         return s.kp * z + (4.0 * s.mm / dh) * z * z;
     }
+    if s.n_layers > 0 {
+        return layered_pressure(s, b, z);
+    }
     (s.kc / b + s.kphi) * z.powf(s.n)
+}
+
+/// Twin of `soil_id` in soil.wgsl: the cell's index in the scene's soils.
+pub fn soil_id(c: &Cell) -> u32 {
+    (c.flags >> SOIL_SHIFT) & SOIL_ID_MASK
+}
+
+/// Twin of `layered_pressure` in soil.wgsl: the virgin pressure of a layered soil, each
+/// layer's curve entered at the pressure the layer above reached at its top.
+pub fn layered_pressure(s: &SoilGpu, b: f32, z: f32) -> f32 {
+    let mut k = s.kc / b + s.kphi;
+    let mut n = s.n;
+    let mut top = 0.0;
+    let mut off = 0.0;
+    for l in &s.layers[..(s.n_layers as usize).min(MAX_LAYERS)] {
+        if z > l.top_m {
+            let pb = k * (l.top_m - top + off).powf(n);
+            k = l.kc / b + l.kphi;
+            n = l.n;
+            off = (pb / k).powf(1.0 / n);
+            top = l.top_m;
+        }
+    }
+    k * (z - top + off).powf(n)
+}
+
+/// Twin of `soil_at` in soil.wgsl: the shear parameters at depth `z` (the layer's c, tan φ
+/// and K, c grown by its c_per_m).
+pub fn soil_at(s: &SoilGpu, z: f32) -> SoilGpu {
+    let mut o = *s;
+    let mut grow = s.c_per_m;
+    for l in &s.layers[..(s.n_layers as usize).min(MAX_LAYERS)] {
+        if z > l.top_m {
+            o.c = l.c - l.c_per_m * l.top_m;
+            grow = l.c_per_m;
+            o.tan_phi = l.tan_phi;
+            if s.shear_model == SHEAR_JH {
+                o.k_jh = l.k_m;
+            }
+            if s.shear_model == SHEAR_WONG {
+                o.kw = l.k_m;
+            }
+            if s.shear_model == SHEAR_SSP {
+                o.k_omega = l.k_m;
+            }
+        }
+    }
+    o.c += grow * z.max(0.0);
+    o
 }
 
 /// Sinkage of the rebounded surface after unloading from `z1`. Twin of `rebound_sinkage`.
@@ -62,7 +115,7 @@ pub fn cell_pressure(
         if zc <= 0.0 {
             return 0.0;
         }
-        if s.pressure_model == PRESSURE_PEAT {
+        if s.pressure_model == PRESSURE_PEAT || s.n_layers > 0 {
             return virgin_pressure(s, b, dh, zc);
         }
         return power;
@@ -336,7 +389,7 @@ pub fn eval_cell(s: &SoilGpu, fp: &Footprint, c: &Cell, x: f32, y: f32, h: f32, 
     }
     residual = residual && s.residual_on_sheared == 1;
     if e.hit {
-        e.tau = shear_stress(s, e.j.length(), p, residual);
+        e.tau = shear_stress(&soil_at(s, zc), e.j.length(), p, residual);
     }
     e.rut = earlier_passes > 0;
     e.z1s = if new_pass { c.z1 } else { c.z1s };
@@ -426,7 +479,13 @@ pub fn cell_shear_stress(s: &SoilGpu, c: &Cell) -> f32 {
         return 0.0;
     }
     let residual = c.flags & F_SHEARED_PREV != 0 && s.residual_on_sheared == 1;
-    shear_stress(s, Vec2::new(c.jx, c.jy).length(), c.p, residual)
+    let zc = c.z0 - c.ss + c.zf - c.surf;
+    shear_stress(
+        &soil_at(s, zc),
+        Vec2::new(c.jx, c.jy).length(),
+        c.p,
+        residual,
+    )
 }
 
 /// Twin of `released` in soil.wgsl: the pass ends, the surface rebounds elastically.

@@ -40,7 +40,7 @@ use Slot::{StorageRead as RO, StorageReadWrite as RW, Texture as T, Uniform as U
 /// `contact` (footprints.wgsl's bindings 0–4 plus the row partials).
 pub const CONTACT: &[Binding] = &[
     b(0, "P", U),
-    b(1, "S", U),
+    b(1, "SOILS", U),
     b(2, "fps", U),
     b(3, "tiles", RO),
     b(4, "cells", RW),
@@ -61,7 +61,7 @@ pub const REDUCE: &[Binding] = &[b(0, "P", U), b(2, "wrenches", RW), b(3, "block
 /// `commit` (footprints.wgsl's bindings 0–4).
 pub const COMMIT: &[Binding] = &[
     b(0, "P", U),
-    b(1, "S", U),
+    b(1, "SOILS", U),
     b(2, "fps", U),
     b(3, "tiles", RO),
     b(4, "cells", RW),
@@ -69,7 +69,7 @@ pub const COMMIT: &[Binding] = &[
 /// `deposit` in flow.wgsl.
 pub const DEPOSIT: &[Binding] = &[
     b(0, "P", U),
-    b(1, "S", U),
+    b(1, "SOILS", U),
     b(2, "fps", U),
     b(3, "tiles", RO),
     b(4, "cells", RW),
@@ -77,7 +77,7 @@ pub const DEPOSIT: &[Binding] = &[
 /// `relax` in flow.wgsl.
 pub const RELAX: &[Binding] = &[
     b(0, "P", U),
-    b(1, "S", U),
+    b(1, "SOILS", U),
     b(2, "fps", U),
     b(3, "tiles", RO),
     b(4, "cells", RW),
@@ -91,7 +91,7 @@ pub const POOL: &[Binding] = &[
     b(2, "cells", RO),
     b(3, "pooled", RW),
     b(4, "range", RW),
-    b(7, "S", U),
+    b(7, "SOILS", U),
 ];
 /// `render` in render.wgsl.
 pub const RENDER: &[Binding] = &[

@@ -37,7 +37,7 @@ pub(super) struct Uniforms;
 
 impl Uniforms {
     pub(super) const PARAMS_BYTES: u64 = std::mem::size_of::<DispatchParams>() as u64;
-    pub(super) const SOIL_BYTES: u64 = std::mem::size_of::<SoilGpu>() as u64;
+    pub(super) const SOIL_BYTES: u64 = std::mem::size_of::<SoilTable>() as u64;
     pub(super) const FPS_BYTES: u64 = (MAX_FP * std::mem::size_of::<Footprint>()) as u64;
     pub(super) const GROUPS_BYTES: u64 = std::mem::size_of::<ContactGroups>() as u64;
     pub(super) const CONTACT: u64 = 0;
@@ -207,7 +207,7 @@ impl GpuKernels {
         let u = |offset, size| part(&self.uniforms, offset, size);
         [
             ("P", u(Uniforms::CONTACT, Uniforms::PARAMS_BYTES)),
-            ("S", u(Uniforms::SOIL, Uniforms::SOIL_BYTES)),
+            ("SOILS", u(Uniforms::SOIL, Uniforms::SOIL_BYTES)),
             ("fps", u(Uniforms::FPS, Uniforms::FPS_BYTES)),
             (
                 "tiles",
@@ -222,7 +222,7 @@ impl GpuKernels {
     }
 
     pub(super) fn upload(&mut self, i: &StepInputs) {
-        let f = Features::of(i.soil, i.fps, self.features);
+        let f = Features::of(i.soils, i.fps, self.features);
         if f != self.features {
             let d = &self.device;
             self.pipes.contact = ContactPipes::new(d, f);
@@ -248,7 +248,7 @@ impl GpuKernels {
         };
         put(Uniforms::CONTACT, bytemuck::bytes_of(i.contact_params));
         put(Uniforms::COMMIT, bytemuck::bytes_of(i.commit_params));
-        put(Uniforms::SOIL, bytemuck::bytes_of(i.soil));
+        put(Uniforms::SOIL, bytemuck::bytes_of(i.soils));
         put(Uniforms::FPS, bytemuck::cast_slice(i.fps));
         self.pieces.clear();
         let l = self.lists_layout();

@@ -29,7 +29,7 @@ use crate::grid::tiles::{
 use crate::grid::{Cell, ContactGroups, DispatchParams, TILE, TILE_CELLS};
 use crate::kernels::{BackendInfo, Kernels, StepInputs};
 use crate::render::{RenderParams, RenderedMap};
-use crate::soil::SoilGpu;
+use crate::soil::SoilTable;
 use crate::wrench::{MAX_FP, NCOMP};
 
 use buffers::{block_bytes, partial_bytes, partials_usage, storage, uniform, Lists, Uniforms};
@@ -374,7 +374,7 @@ impl Kernels for GpuKernels {
         p: &RenderParams,
         table: &[u32],
         lut: &[u32],
-        soil: &SoilGpu,
+        soil: &SoilTable,
     ) -> Result<RenderedMap, Error> {
         self.render_map(p, table, lut, soil)
     }
@@ -385,7 +385,7 @@ impl Kernels for GpuKernels {
         v: &crate::view::ViewParams,
         table: &[u32],
         lut: &[u32],
-        soil: &SoilGpu,
+        soil: &SoilTable,
         lines: &[[f32; 3]],
         base: &[f32],
         size: (u32, u32),

@@ -82,6 +82,8 @@ pub(super) struct Features {
     pub(super) grouser_plates: bool,
     pub(super) trapezoid: bool,
     pub(super) round_ends: bool,
+    pub(super) varying: bool,
+    pub(super) layers: bool,
 }
 
 impl Features {
@@ -98,12 +100,17 @@ impl Features {
         grouser_plates: true,
         trapezoid: true,
         round_ends: true,
+        varying: true,
+        layers: true,
     };
 
-    /// The features soil `s` and footprints `fps` use; with no footprints (soil flow
-    /// alone) the shape flags of `prev` are kept, since no footprint is evaluated.
-    pub(super) fn of(s: &SoilGpu, fps: &[Footprint], prev: Features) -> Self {
+    /// The features the soils and footprints `fps` use (a model flag is on when any soil
+    /// uses it); with no footprints (soil flow alone) the shape flags of `prev` are kept,
+    /// since no footprint is evaluated.
+    pub(super) fn of(soils: &SoilTable, fps: &[Footprint], prev: Features) -> Self {
         use crate::soil::*;
+        let any = |f: &dyn Fn(&SoilGpu) -> bool| soils.iter().any(f);
+        let s = &soils[0];
         let (grouser_plates, trapezoid, round_ends) = if fps.is_empty() {
             (prev.grouser_plates, prev.trapezoid, prev.round_ends)
         } else {
@@ -116,16 +123,18 @@ impl Features {
         Features {
             bulldozing: s.bulldozing == BULLDOZING_PASSIVE,
             flow: s.flow_fraction > 0.0,
-            peat: s.pressure_model == PRESSURE_PEAT,
-            rutted_reload: s.reload_law == RELOAD_RUTTED,
-            wong: s.shear_model == SHEAR_WONG,
-            ssp: s.shear_model == SHEAR_SSP,
-            reece: s.slip_sinkage == SLIP_REECE,
-            baek: s.slip_sinkage == SLIP_BAEK,
-            residual: s.residual_on_sheared == 1,
+            peat: any(&|s| s.pressure_model == PRESSURE_PEAT),
+            rutted_reload: any(&|s| s.reload_law == RELOAD_RUTTED),
+            wong: any(&|s| s.shear_model == SHEAR_WONG),
+            ssp: any(&|s| s.shear_model == SHEAR_SSP),
+            reece: any(&|s| s.slip_sinkage == SLIP_REECE),
+            baek: any(&|s| s.slip_sinkage == SLIP_BAEK),
+            residual: any(&|s| s.residual_on_sheared == 1),
             grouser_plates,
             trapezoid,
             round_ends,
+            varying: soils.iter().any(|x| x != s),
+            layers: any(&|s| s.n_layers > 0),
         }
     }
 
@@ -145,6 +154,8 @@ impl Features {
             ("GROUSER_PLATES", b(self.grouser_plates)),
             ("TRAPEZOID", b(self.trapezoid)),
             ("ROUND_ENDS", b(self.round_ends)),
+            ("VARYING", b(self.varying)),
+            ("LAYERS", b(self.layers)),
         ]
     }
 }

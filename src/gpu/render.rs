@@ -5,7 +5,7 @@
 use super::{bind, map_read, storage, GpuKernels};
 use crate::error::Error;
 use crate::render::{RenderParams, RenderedMap};
-use crate::soil::SoilGpu;
+use crate::soil::SoilTable;
 
 /// Buffers of the last map, reused while they are large enough.
 pub(super) struct RenderBuffers {
@@ -51,7 +51,7 @@ impl GpuKernels {
                 ),
                 soil: sized(
                     "render soil",
-                    std::mem::size_of::<SoilGpu>() as u64,
+                    std::mem::size_of::<SoilTable>() as u64,
                     wgpu::BufferUsages::UNIFORM,
                 ),
                 table: sized(
@@ -84,7 +84,7 @@ impl GpuKernels {
     /// Upload `pool`'s inputs (params, soil, slot table, colormap, a cleared range) and
     /// make sure the cached bind groups see the current cell buffer: what the map and the
     /// oblique view both start from.
-    fn prepare_pool(&mut self, p: &RenderParams, table: &[u32], lut: &[u32], soil: &SoilGpu) {
+    fn prepare_pool(&mut self, p: &RenderParams, table: &[u32], lut: &[u32], soil: &SoilTable) {
         let px = (p.out_w * p.out_h) as u64;
         self.render_buffers(table.len(), px);
         let cells = self.cells.clone();
@@ -108,7 +108,7 @@ impl GpuKernels {
                     ("cells", &cells),
                     ("pooled", &b.pooled),
                     ("range", &b.range),
-                    ("S", &b.soil),
+                    ("SOILS", &b.soil),
                 ],
             );
             let g_render = bind::group(
@@ -133,7 +133,7 @@ impl GpuKernels {
         p: &RenderParams,
         table: &[u32],
         lut: &[u32],
-        soil: &SoilGpu,
+        soil: &SoilTable,
     ) -> Result<RenderedMap, Error> {
         let px = (p.out_w * p.out_h) as u64;
         self.prepare_pool(p, table, lut, soil);
@@ -305,7 +305,7 @@ impl GpuKernels {
         v: &crate::view::ViewParams,
         table: &[u32],
         lut: &[u32],
-        soil: &SoilGpu,
+        soil: &SoilTable,
         lines: &[[f32; 3]],
         base: &[f32],
         size: (u32, u32),

@@ -10,6 +10,11 @@ pub const F_IN_CONTACT: u32 = 0x1_0000;
 pub const F_SHEARED_PREV: u32 = 0x2_0000;
 /// Flag: peat cell pressed deeper than the surface-mat thickness ("bogged").
 pub const F_BOGGED: u32 = 0x4_0000;
+/// Bits of [`Cell::flags`] from which the cell's soil id (its index in the scene's soils)
+/// is stored (kept in sync with `SOIL_SHIFT` in soil.wgsl).
+pub const SOIL_SHIFT: u32 = 24;
+/// Mask of the soil id after the shift (kept in sync with `SOIL_ID_MASK` in soil.wgsl).
+pub const SOIL_ID_MASK: u32 = 7;
 
 /// One soil cell: 48 bytes (12 × 4-byte words), no padding.
 ///

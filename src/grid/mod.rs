@@ -8,10 +8,11 @@
 mod cell;
 mod dispatch;
 pub mod relax;
+pub mod soil_map;
 mod surface;
 pub mod tiles;
 
-pub use cell::{Cell, F_BOGGED, F_IN_CONTACT, F_SHEARED_PREV, PASS_MASK};
+pub use cell::{Cell, F_BOGGED, F_IN_CONTACT, F_SHEARED_PREV, PASS_MASK, SOIL_ID_MASK, SOIL_SHIFT};
 pub use dispatch::{
     ContactGroups, DispatchParams, MAX_REDUCED_TILES, PASSIVE_STRIP_CELLS, REDUCE_BLOCK,
 };
@@ -109,6 +110,20 @@ impl GridSpec {
             }
         }
     }
+    /// [`GridSpec::virgin_tile`] with each cell's soil id from `map` (soil 0 without one).
+    pub fn virgin_tile_on(
+        &self,
+        tile: u32,
+        surface: &InitialSurface,
+        map: Option<&soil_map::SoilMap>,
+    ) -> Vec<Cell> {
+        let mut cells = self.virgin_tile(tile, surface);
+        if let Some(m) = map {
+            m.label_tile(self, tile, &mut cells);
+        }
+        cells
+    }
+
     /// The 256 virgin cells of tile `tile` on `surface` (cells beyond the grid edge padded).
     pub fn virgin_tile(&self, tile: u32, surface: &InitialSurface) -> Vec<Cell> {
         let (tx, ty) = (tile % self.ntx(), tile / self.ntx());

@@ -610,7 +610,7 @@ pub struct MotorSpec {
     /// Power limit [W] (default max_torque_nm × base speed).
     #[serde(default)]
     pub power_limit_w: Option<f32>,
-    /// A side's drive train and belts at the sprocket [kg·m²] (default 0.05 × mass × the
+    /// A side's drive train and belts at the sprocket [kg·m²] (default 0.5 × mass × the
     /// first track's sprocket radius²).
     #[serde(default)]
     pub inertia_kgm2: Option<f32>,

@@ -28,7 +28,45 @@ pub const BULLDOZING_NONE: u32 = 0;
 /// (docs/physics.md, "Bulldozing and soil flow").
 pub const BULLDOZING_PASSIVE: u32 = 1;
 
-/// Soil parameters in SI units (uniform buffer, 144 bytes).
+/// Most soils in one scene (kept in sync with `MAX_SOILS` in soil.wgsl).
+pub const MAX_SOILS: usize = 8;
+/// Most layers below a soil's top (kept in sync with `MAX_LAYERS` in soil.wgsl).
+pub const MAX_LAYERS: usize = 4;
+
+/// The scene's soils as the kernels see them (a uniform array): entry 0 is `[soil]`, the
+/// others `[[soils]]` in order; unused entries repeat entry 0.
+pub type SoilTable = [SoilGpu; MAX_SOILS];
+
+/// A table with every entry `s` (a scene with one soil).
+pub fn single_soil(s: SoilGpu) -> SoilTable {
+    [s; MAX_SOILS]
+}
+
+/// A layer of a soil from depth `top_m` down (docs/physics.md, "Soils that vary").
+///
+/// Kept in sync with `struct Layer` in `shaders/soil.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct LayerGpu {
+    /// Depth of its top below the original surface, as compression sinkage [m].
+    pub top_m: f32,
+    /// Bekker kc [N/m^(n+1)].
+    pub kc: f32,
+    /// Bekker kφ [N/m^(n+2)].
+    pub kphi: f32,
+    /// Bekker n [-].
+    pub n: f32,
+    /// Cohesion at its top [Pa].
+    pub c: f32,
+    /// tan φ.
+    pub tan_phi: f32,
+    /// Shear deformation modulus of the soil's shear law [m].
+    pub k_m: f32,
+    /// Growth of c with depth [Pa/m].
+    pub c_per_m: f32,
+}
+
+/// Soil parameters in SI units (an entry of the uniform array, 288 bytes).
 ///
 /// Kept in sync with `struct Soil` in `shaders/soil.wgsl`.
 #[repr(C)]
@@ -106,6 +144,16 @@ pub struct SoilGpu {
     pub flow_band_m: f32,
     /// Repose relaxation sweeps per step.
     pub flow_iterations: u32,
+    /// Growth of c with depth below the original surface [Pa/m] (c(z) = c + c_per_m·z).
+    pub c_per_m: f32,
+    /// Layers below the top one (0 … MAX_LAYERS).
+    pub n_layers: u32,
+    /// Padding.
+    pub pad_l0: u32,
+    /// Padding.
+    pub pad_l1: u32,
+    /// The layers, `n_layers` of them in depth order.
+    pub layers: [LayerGpu; MAX_LAYERS],
 }
 
 impl SoilGpu {

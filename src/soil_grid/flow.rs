@@ -17,7 +17,7 @@ impl SoilGrid {
         if !self.flow_on() {
             return Ok(());
         }
-        let f = self.soil.flow_fraction as f64;
+        let f = self.soils[0].flow_fraction as f64;
         for x in w {
             let v = x.displaced as f64;
             self.flow.displaced_m3 += v;
@@ -32,12 +32,12 @@ impl SoilGrid {
         // Each footprint's deposit on its band cells, as the kernels lay it.
         for (fp, x) in self.fps.iter_mut().zip(w) {
             fp.deposit_m = if x.ring_area > 0.0 && x.displaced > 0.0 {
-                self.soil.flow_fraction * x.displaced / x.ring_area
+                self.soils[0].flow_fraction * x.displaced / x.ring_area
             } else {
                 0.0
             };
         }
-        let iterations = self.soil.flow_iterations;
+        let iterations = self.soils[0].flow_iterations;
         let nbr = flow_neighbours(&self.spec, &self.tiles);
         self.run(false, |k, i| k.flow(i, &nbr, true, iterations))
     }
@@ -69,7 +69,7 @@ impl SoilGrid {
         }
         let candidates: BTreeSet<u32> = stored.iter().map(|e| e[0]).collect();
         beside(&g, &self.surface, &self.store.host, &mut known, &candidates);
-        let mut hot = steep_tiles(&g, self.soil.tan_repose, &candidates, &known);
+        let mut hot = steep_tiles(&g, self.soils[0].tan_repose, &candidates, &known);
         let mut done = 0u32;
         while !hot.is_empty() && done < iterations {
             let mut list: BTreeSet<u32> = hot.clone();
@@ -92,7 +92,7 @@ impl SoilGrid {
             let inputs = StepInputs {
                 contact_params: &params,
                 commit_params: &params,
-                soil: &self.soil,
+                soils: &self.soils,
                 fps: &[],
                 tiles: &all,
                 commit_tiles: &[],
@@ -107,7 +107,7 @@ impl SoilGrid {
                 known.insert(e[0], after[i * tc..(i + 1) * tc].to_vec());
             }
             beside(&g, &self.surface, &self.store.host, &mut known, &list);
-            hot = steep_tiles(&g, self.soil.tan_repose, &list, &known);
+            hot = steep_tiles(&g, self.soils[0].tan_repose, &list, &known);
         }
         Ok(())
     }

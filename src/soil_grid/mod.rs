@@ -18,7 +18,8 @@ use crate::footprint::Footprint;
 use crate::grid::tiles::{entry_mask, entry_tile, merge_entries, TILE_ID_MASK};
 use crate::grid::{DispatchParams, GridSpec, InitialSurface};
 use crate::kernels::{BackendInfo, Kernels, StepInputs};
-use crate::soil::SoilGpu;
+use crate::grid::soil_map::SoilMap;
+use crate::soil::{SoilGpu, SoilTable};
 use crate::wrench::{decode, Wrench, MAX_FP};
 
 /// Most cells one map pixel may pool (see [`SoilGrid::render`]).
@@ -27,7 +28,8 @@ pub const MAX_CELLS_PER_PIXEL: u64 = 65_535;
 /// A soil grid with its kernels.
 pub struct SoilGrid {
     spec: GridSpec,
-    soil: SoilGpu,
+    soils: SoilTable,
+    soil_map: Option<std::sync::Arc<SoilMap>>,
     surface: InitialSurface,
     kernels: Box<dyn Kernels>,
     /// The stored tiles and their slots.
@@ -126,7 +128,8 @@ impl SoilGrid {
         let resident_cap = kernels.max_slots();
         Ok(SoilGrid {
             spec,
-            soil,
+            soils: crate::soil::single_soil(soil),
+            soil_map: None,
             surface: surface.clone(),
             kernels,
             store: TileStore::new(spec.n_tiles() as usize, resident_cap),
@@ -143,7 +146,7 @@ impl SoilGrid {
     }
 
     fn flow_on(&self) -> bool {
-        self.soil.flow_fraction > 0.0
+        self.soils[0].flow_fraction > 0.0
     }
 
     /// The soil-flow bookkeeping so far.
@@ -167,7 +170,25 @@ impl SoilGrid {
     }
     /// The soil.
     pub fn soil(&self) -> &SoilGpu {
-        &self.soil
+        &self.soils[0]
+    }
+
+    /// The scene's soils (entry 0: the scene's `[soil]`).
+    pub fn soils(&self) -> &SoilTable {
+        &self.soils
+    }
+
+    /// The soil map, when the scene has several soils.
+    pub fn soil_map(&self) -> Option<&SoilMap> {
+        self.soil_map.as_deref()
+    }
+
+    /// Use `soils` (entry 0 must be the grid's soil) with each virgin cell's soil from
+    /// `map`: before the first step.
+    pub fn with_soils(mut self, soils: SoilTable, map: Option<SoilMap>) -> Self {
+        self.soils = soils;
+        self.soil_map = map.map(std::sync::Arc::new);
+        self
     }
     /// The device running the kernels.
     pub fn backend_info(&self) -> BackendInfo {
@@ -190,7 +211,7 @@ impl SoilGrid {
         self.fps = fps.to_vec();
         self.dt_s = dt_s;
         // Passive bulldozing: also the strip ahead of each face that carries its force.
-        let strip = if self.soil.bulldozing == crate::soil::BULLDOZING_PASSIVE {
+        let strip = if self.soils[0].bulldozing == crate::soil::BULLDOZING_PASSIVE {
             crate::grid::PASSIVE_STRIP_CELLS * self.spec.cell_m
         } else {
             0.0
@@ -199,7 +220,7 @@ impl SoilGrid {
         // a berm spreads within them while the footprint is near, and over every tile when
         // the run ends (relax_all).
         let band = if self.flow_on() {
-            self.soil.flow_band_m
+            self.soils[0].flow_band_m
         } else {
             0.0
         };
@@ -303,7 +324,7 @@ impl SoilGrid {
         let inputs = StepInputs {
             contact_params: &cp,
             commit_params: &mp,
-            soil: &self.soil,
+            soils: &self.soils,
             fps: &self.fps,
             tiles: &self.tiles,
             commit_tiles,

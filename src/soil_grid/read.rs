@@ -40,11 +40,11 @@ impl SoilGrid {
         if self.store.host.is_empty() {
             return self
                 .kernels
-                .render(&p, &self.store.slot_of, &lut, &self.soil);
+                .render(&p, &self.store.slot_of, &lut, &self.soils);
         }
         // Part of the rut is in host memory: render it all with the CPU twin of the kernels.
         let (table, cells) = self.stored()?;
-        let (pooled, top, berm) = crate::cpu::render::pool(&p, &table, &cells, &self.soil);
+        let (pooled, top, berm) = crate::cpu::render::pool(&p, &table, &cells, &self.soils);
         Ok(crate::cpu::render::render(&p, &pooled, top, berm, &lut))
     }
 
@@ -85,7 +85,7 @@ impl SoilGrid {
             &v,
             &self.store.slot_of,
             &lut,
-            &self.soil,
+            &self.soils,
             &lines,
             &base,
             view.size,
@@ -133,7 +133,13 @@ impl SoilGrid {
             .collect();
         let by_tile = self
             .store
-            .tiles(self.kernels.as_mut(), &g, &self.surface, &tiles)?;
+            .tiles(
+                self.kernels.as_mut(),
+                &g,
+                &self.surface,
+                self.soil_map.as_deref(),
+                &tiles,
+            )?;
         let mut out = Vec::with_capacity(nx as usize * ny as usize);
         for iy in iy0..iy0 + ny {
             for ix in ix0..ix0 + nx {
@@ -153,7 +159,11 @@ impl SoilGrid {
         let mut out = Vec::with_capacity(self.spec.storage_len());
         for t in 0..self.spec.n_tiles() {
             match table[t as usize] {
-                NO_SLOT => out.extend(self.spec.virgin_tile(t, &self.surface)),
+                NO_SLOT => out.extend(self.spec.virgin_tile_on(
+                    t,
+                    &self.surface,
+                    self.soil_map.as_deref(),
+                )),
                 i => out.extend_from_slice(&stored[i as usize * tc..(i as usize + 1) * tc]),
             }
         }

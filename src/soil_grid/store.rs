@@ -6,6 +6,7 @@ use std::collections::{BTreeMap, HashMap};
 
 use crate::error::Error;
 use crate::grid::tiles::NO_SLOT;
+use crate::grid::soil_map::SoilMap;
 use crate::grid::{Cell, GridSpec, InitialSurface, TILE, TILE_CELLS};
 use crate::kernels::Kernels;
 
@@ -93,6 +94,7 @@ impl TileStore {
         k: &mut dyn Kernels,
         spec: &GridSpec,
         surface: &InitialSurface,
+        map: Option<&SoilMap>,
         ids: &[u32],
         step: u32,
     ) -> Result<(), Error> {
@@ -127,7 +129,7 @@ impl TileStore {
             self.used_at[s as usize] = step;
             match self.host.remove(&t) {
                 Some(c) => cells.extend(c),
-                None => cells.extend(spec.virgin_tile(t, surface)),
+                None => cells.extend(spec.virgin_tile_on(t, surface, map)),
             }
             slots.push(s);
         }
@@ -251,6 +253,7 @@ impl TileStore {
         k: &mut dyn Kernels,
         spec: &GridSpec,
         surface: &InitialSurface,
+        map: Option<&SoilMap>,
         tiles: &[u32],
     ) -> Result<HashMap<u32, Vec<Cell>>, Error> {
         let slots: Vec<u32> = tiles
@@ -270,7 +273,7 @@ impl TileStore {
             let cells = match self.slot_of[t as usize] {
                 NO_SLOT => match self.host.get(&t) {
                     Some(c) => c.clone(),
-                    None => spec.virgin_tile(t, surface),
+                    None => spec.virgin_tile_on(t, surface, map),
                 },
                 _ => {
                     next += 1;
@@ -326,6 +329,7 @@ impl SoilGrid {
             self.kernels.as_mut(),
             &self.spec,
             &self.surface,
+            self.soil_map.as_deref(),
             ids,
             self.step,
         )

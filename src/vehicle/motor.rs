@@ -90,13 +90,22 @@ mod tests {
         }
         // ω = T/J·t below the base speed.
         assert!((s.omega - 100.0 * t).abs() < 0.2);
-        for _ in 0..2000 {
+        // Above it ω² grows as 2·P·t/J: the power is the limit all the way to the command.
+        // (The envelope is taken at the step's starting speed: at dt = 1e-4 that is a lag of
+        // under 0.5 % in power.)
+        let (w0, mut t, dt) = (s.omega, 0.0, 1e-4);
+        while s.omega < 9.0 {
             s.step(&m, 10.0, 0.0, dt);
+            t += dt;
+            if s.omega > 2.2 {
+                assert!((s.power() - 2000.0).abs() < 10.0, "{s:?}");
+            }
         }
-        assert!(s.omega > 2.0 && (s.power() - 2000.0).abs() < 2.0, "{s:?}");
+        let want = (w0 * w0 + 2.0 * 2000.0 * t / 10.0).sqrt();
+        assert!((s.omega - want).abs() < 0.05, "{} vs {want}", s.omega);
         // Held at the command once reached, with the load balanced.
         for _ in 0..200_000 {
-            s.step(&m, 3.0, 400.0, dt);
+            s.step(&m, 3.0, 400.0, 1e-3);
         }
         assert!((s.omega - 3.0).abs() < 0.01 && (s.torque - 400.0).abs() < 1.0, "{s:?}");
     }
