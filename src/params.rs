@@ -109,6 +109,17 @@ pub fn steps_in(seconds: f32, dt_s: f32) -> i64 {
     (seconds / dt_s).round() as i64
 }
 
+impl Params {
+    /// The kernels' table of the scene's soils (unused entries repeat `[soil]`).
+    pub fn soil_table(&self) -> crate::soil::SoilTable {
+        let mut t = crate::soil::single_soil(self.soil);
+        for (k, s) in self.soils.iter().enumerate().take(t.len()) {
+            t[k] = *s;
+        }
+        t
+    }
+}
+
 impl ClockParams {
     /// Whole steps of the scene's dt in `seconds` ([`steps_in`]).
     pub fn steps_in(&self, seconds: f32) -> i64 {
@@ -359,8 +370,12 @@ pub struct Params {
     pub grid: GridSpec,
     /// The original surface (heightmap read).
     pub surface: InitialSurface,
-    /// The kernels' soil record.
+    /// The kernels' soil record (`[soil]`).
     pub soil: SoilGpu,
+    /// Every soil of the scene: `[soil]`, then `[[soils]]` (docs/guide.md, "Soils that vary").
+    pub soils: Vec<SoilGpu>,
+    /// Which soil each cell starts with (with `[[soils]]`).
+    pub soil_map: Option<crate::grid::soil_map::SoilMap>,
     /// Estimator inputs.
     pub estimators: EstimatorSoil,
     /// The clock.

@@ -81,11 +81,13 @@ pub enum Field {
     Passes,
     /// Slip sinkage [m].
     SlipSinkage,
+    /// The soil each cell has (its index in the scene's soils).
+    Soil,
 }
 
 impl std::str::FromStr for Field {
     type Err = String;
-    /// `depth`, `pressure`, `shear`, `passes` or `slip-sinkage` (as `--map` takes them;
+    /// `depth`, `pressure`, `shear`, `passes`, `slip-sinkage` or `soil` (as `--map` takes them;
     /// `slip_sinkage` too, as Python spells it).
     fn from_str(s: &str) -> Result<Self, String> {
         use clap::ValueEnum;
@@ -109,6 +111,7 @@ impl Field {
             Field::Shear => FIELD_SHEAR,
             Field::Passes => FIELD_PASSES,
             Field::SlipSinkage => FIELD_SLIP_SINKAGE,
+            Field::Soil => FIELD_SOIL,
         }
     }
     /// Title and unit for the colour bar.
@@ -119,6 +122,7 @@ impl Field {
             Field::Shear => ("shear stress", "kPa"),
             Field::Passes => ("passes", ""),
             Field::SlipSinkage => ("slip sinkage", "m"),
+            Field::Soil => ("soil", ""),
         }
     }
     /// Factor from the field's SI value to the unit shown.

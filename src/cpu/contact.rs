@@ -2,11 +2,11 @@
 
 use glam::Vec3;
 
-use super::footprints::{cell_soil, tile_at};
 use super::footprints::{
     best_footprint, face_footprint, footprint_reach, in_band, ring_footprint, row_span,
     span_columns, store_cell, store_committed, Best, FaceOf,
 };
+use super::footprints::{cell_soil, tile_at};
 use super::soil::eval_cell;
 use super::soil::{committed, passive_face, release_changes, released, Eval, Face, MIN_NZ};
 use crate::footprint::Footprint;
@@ -301,7 +301,8 @@ fn contact_tile(
                     // As the kernel: the SINGLE pipeline evaluates its footprint directly.
                     let fo = match single {
                         Some(k) => {
-                            let face = passive_face(cell_soil(soils, &c), &fps[k], &c, x, y, p.cell_m);
+                            let face =
+                                passive_face(cell_soil(soils, &c), &fps[k], &c, x, y, p.cell_m);
                             FaceOf {
                                 face,
                                 k: if face.along != 0.0 { k } else { MAX_FP },

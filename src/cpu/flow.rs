@@ -2,8 +2,8 @@
 //! soil to the repose angle (each sweep's exchange computed from a copy of the old state and
 //! applied in place).
 
-use super::footprints::{flags_soil, in_band};
 use super::footprints::tile_at;
+use super::footprints::{flags_soil, in_band};
 use super::soil::loose_surface;
 use crate::footprint::Footprint;
 use crate::grid::tiles::{texture_places, NO_SLOT};
@@ -271,7 +271,8 @@ pub fn relax(
                 if net != 0.0 {
                     let o = &mut cells[(slot * TILE_CELLS + li) as usize];
                     o.zf = c.c.zf + net;
-                    o.surf = loose_surface(flags_soil(soils, c.c.flags), c.c.z0, c.c.ss, o.zf, c.c.z1);
+                    o.surf =
+                        loose_surface(flags_soil(soils, c.c.flags), c.c.z0, c.c.ss, o.zf, c.c.z1);
                 }
                 left = own;
                 left_ok = true;

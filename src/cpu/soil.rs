@@ -6,7 +6,9 @@
 use glam::{Vec2, Vec3};
 
 use crate::footprint::Footprint;
-use crate::grid::{Cell, F_BOGGED, F_IN_CONTACT, F_SHEARED_PREV, PASS_MASK, SOIL_ID_MASK, SOIL_SHIFT};
+use crate::grid::{
+    Cell, F_BOGGED, F_IN_CONTACT, F_SHEARED_PREV, PASS_MASK, SOIL_ID_MASK, SOIL_SHIFT,
+};
 use crate::soil::{
     SoilGpu, MAX_LAYERS, PRESSURE_PEAT, RELOAD_RUTTED, SHEAR_JH, SHEAR_SSP, SHEAR_WONG, SLIP_BAEK,
     SLIP_NONE, SLIP_REECE,

@@ -27,8 +27,8 @@ impl SoilMap {
     /// The soil id at world (x, y): the pixel under it, the edge pixels beyond the terrain.
     pub fn id_at(&self, x: f32, y: f32) -> u32 {
         let u = ((x - self.origin_m[0]) / self.size_m[0] * self.width as f32).floor();
-        let v = ((self.origin_m[1] + self.size_m[1] - y) / self.size_m[1] * self.height as f32)
-            .floor();
+        let v =
+            ((self.origin_m[1] + self.size_m[1] - y) / self.size_m[1] * self.height as f32).floor();
         let px = (u.max(0.0) as u32).min(self.width - 1);
         let py = (v.max(0.0) as u32).min(self.height - 1);
         self.ids[(py * self.width + px) as usize] as u32

@@ -10,6 +10,7 @@ pub mod compare;
 pub mod export;
 pub mod fields;
 pub mod maps;
+pub mod mission;
 pub mod picture;
 pub mod plots;
 pub mod runs;

@@ -229,6 +229,9 @@ pub fn vehicle(sim: &mut Simulation, out: &Path, o: RunOutputs) -> Result<Done, 
     if let Some(p) = &o.save_state {
         state::save_state(sim, p)?;
     }
+    if sim.vehicle_run().is_some_and(|v| v.driver.is_some()) {
+        super::mission::write(sim, &header, &rows, out)?;
+    }
     let mut s = summary::vehicle(sim, &rows, wall);
     s["soil_volume"] = serde_json::json!(sim.soil_volume()?);
     write_json(&out.join("summary.json"), &s)?;

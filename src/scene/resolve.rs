@@ -4,13 +4,14 @@
 
 use std::path::Path;
 
+use super::schema::{MotorSpec, PathSpec};
 use super::validate::Check;
 use super::{
     Bulldozing, BulldozingFailure, PressureModel, ReloadLaw, Scene, SceneError, ShearModel, Side,
     SlipSinkage, SoilSpec, SurfaceKind, VehicleSpec,
 };
-use super::schema::{MotorSpec, PathSpec};
 use crate::error::Error;
+use crate::grid::soil_map::SoilMap;
 use crate::grid::{GridSpec, InitialSurface};
 use crate::params::{
     defaults, ClockParams, EstimatorSoil, LaneTurn, LanesParams, MotorParams, Params, PathParams,
@@ -55,6 +56,39 @@ impl Params {
             y0,
         };
         let (soil, estimators) = resolve_soil(&s.soil, &c, t.cell_m)?;
+        let mut soils = vec![soil];
+        for (k, extra) in s.soils.iter().enumerate() {
+            if extra.preset.is_some() {
+                return Err(schema(
+                    &c,
+                    &format!("soils[{k}].preset"),
+                    "is not read here; give the soil's keys".into(),
+                )
+                .into());
+            }
+            let (mut g, _) =
+                resolve_soil(extra, &c, t.cell_m).map_err(|e| rename_soil_key(e, k))?;
+            // Soil flow is the scene's: [soil]'s settings hold for every soil.
+            g.flow_fraction = soil.flow_fraction;
+            g.tan_repose = soil.tan_repose;
+            g.flow_band_m = soil.flow_band_m;
+            g.flow_iterations = soil.flow_iterations;
+            g.bulldozing = soil.bulldozing;
+            soils.push(g);
+        }
+        if soils.len() > crate::soil::MAX_SOILS {
+            return Err(schema(
+                &c,
+                "soils",
+                format!(
+                    "has {} entries; at most {}",
+                    s.soils.len(),
+                    crate::soil::MAX_SOILS - 1
+                ),
+            )
+            .into());
+        }
+        let soil_map = resolve_soil_map(s, &c, &grid, soils.len())?;
         let vehicle = s
             .vehicle
             .as_ref()
@@ -83,6 +117,8 @@ impl Params {
                 yaw_deg: p.yaw_deg,
                 center_m: p.center_m,
             }),
+            soils,
+            soil_map,
             rig: s.rig.as_ref().map(|r| RigParams {
                 length_m: r.length_m,
                 width_m: r.width_m,
@@ -174,13 +210,13 @@ fn resolve_vehicle(v: &VehicleSpec, c: &Check) -> Result<VehicleParams, SceneErr
                 reason: "missing; a vehicle needs drive schedules or a [vehicle.path]".into(),
             })
         }
-        (Some(_), Some(_)) => {
-            return Err(SceneError::Schema {
-                path: c.path.to_path_buf(),
-                key: "vehicle.drive".into(),
-                reason: "and vehicle.path both given; the path's driver sets the sprocket speeds, give one".into(),
-            })
-        }
+        (Some(_), Some(_)) => return Err(SceneError::Schema {
+            path: c.path.to_path_buf(),
+            key: "vehicle.drive".into(),
+            reason:
+                "and vehicle.path both given; the path's driver sets the sprocket speeds, give one"
+                    .into(),
+        }),
         _ => {}
     }
     let path = v.path.as_ref().map(|p| resolve_path(p, v, c)).transpose()?;
@@ -301,6 +337,134 @@ fn resolve_motor(m: &MotorSpec, v: &VehicleSpec) -> MotorParams {
             .speed_gain_nms_rad
             .unwrap_or(m.max_torque_nm / (defaults::MOTOR_FULL_TORQUE_ERROR * base.max(1e-6))),
     }
+}
+
+fn schema(c: &Check, key: &str, reason: String) -> SceneError {
+    SceneError::Schema {
+        path: c.path.to_path_buf(),
+        key: key.into(),
+        reason,
+    }
+}
+
+/// A `[[soils]]` entry's errors name it: `soil.kc` → `soils[k].kc`.
+fn rename_soil_key(e: SceneError, k: usize) -> SceneError {
+    let fix = |key: String| match key.strip_prefix("soil.") {
+        Some(rest) => format!("soils[{k}].{rest}"),
+        None => key,
+    };
+    match e {
+        SceneError::Schema { path, key, reason } => SceneError::Schema {
+            path,
+            key: fix(key),
+            reason,
+        },
+        SceneError::Range {
+            path,
+            key,
+            value,
+            range,
+        } => SceneError::Range {
+            path,
+            key: fix(key),
+            value,
+            range,
+        },
+        other => other,
+    }
+}
+
+/// `[soil_map]`: the image read (8-bit, values < the number of soils) or the polygons drawn.
+fn resolve_soil_map(
+    s: &Scene,
+    c: &Check,
+    grid: &GridSpec,
+    n_soils: usize,
+) -> Result<Option<SoilMap>, Error> {
+    let Some(m) = &s.soil_map else {
+        if n_soils > 1 {
+            return Err(schema(c, "soil_map", "missing; required with [[soils]]".into()).into());
+        }
+        return Ok(None);
+    };
+    let map = match (&m.image, m.polygons.is_empty()) {
+        (Some(rel), true) => {
+            let file = s
+                .source
+                .parent()
+                .map(|d| d.join(rel))
+                .unwrap_or(rel.clone());
+            let img = image::open(&file)
+                .map_err(|e| schema(c, "soil_map.image", format!("{}: {e}", file.display())))?;
+            if !matches!(img.color(), image::ColorType::L8) {
+                return Err(schema(
+                    c,
+                    "soil_map.image",
+                    format!(
+                        "{}: an 8-bit grayscale PNG is needed (this one is {:?})",
+                        file.display(),
+                        img.color()
+                    ),
+                )
+                .into());
+            }
+            let g = img.to_luma8();
+            SoilMap {
+                width: g.width(),
+                height: g.height(),
+                ids: g.into_raw(),
+                origin_m: [grid.x0, grid.y0],
+                size_m: [grid.nx as f32 * grid.cell_m, grid.ny as f32 * grid.cell_m],
+            }
+        }
+        (None, false) => {
+            let mut polys = Vec::new();
+            for (k, p) in m.polygons.iter().enumerate() {
+                if p.soil == 0 || p.soil as usize >= n_soils {
+                    return Err(schema(
+                        c,
+                        &format!("soil_map.polygons[{k}].soil"),
+                        format!(
+                            "= {}; allowed 1 … {} (the [[soils]] entries)",
+                            p.soil,
+                            n_soils - 1
+                        ),
+                    )
+                    .into());
+                }
+                if p.points.len() < 3 || p.points.iter().flatten().any(|v| !v.is_finite()) {
+                    return Err(schema(
+                        c,
+                        &format!("soil_map.polygons[{k}].points"),
+                        "needs at least 3 finite corners".into(),
+                    )
+                    .into());
+                }
+                polys.push((p.soil as u8, p.points.clone()));
+            }
+            SoilMap::from_polygons(grid, &polys)
+        }
+        _ => {
+            return Err(schema(
+                c,
+                "soil_map",
+                "needs exactly one of image and polygons".into(),
+            )
+            .into())
+        }
+    };
+    if let Some(&v) = map.ids_used().iter().find(|&&v| v as usize >= n_soils) {
+        return Err(schema(
+            c,
+            "soil_map.image",
+            format!(
+                "has pixel value {v}; the scene has {n_soils} soils (0 … {})",
+                n_soils - 1
+            ),
+        )
+        .into());
+    }
+    Ok(Some(map))
 }
 
 /// The kernels' soil record and the estimators' inputs from `[soil]`, with the keys each
@@ -430,5 +594,75 @@ fn resolve_soil(
         .tan();
     g.flow_band_m = s.flow_band_m.unwrap_or(defaults::FLOW_BAND_CELLS * cell_m);
     g.flow_iterations = s.flow_iterations.unwrap_or(defaults::FLOW_ITERATIONS);
+    g.c_per_m = s.c_gradient_pa_m;
+    if s.layers.len() > soil::MAX_LAYERS {
+        return Err(schema(
+            c,
+            "soil.layers",
+            format!(
+                "has {} layers; at most {}",
+                s.layers.len(),
+                soil::MAX_LAYERS
+            ),
+        ));
+    }
+    if !s.layers.is_empty() && g.pressure_model != soil::PRESSURE_BEKKER {
+        return Err(schema(
+            c,
+            "soil.layers",
+            "need soil.pressure_model = \"bekker\"".into(),
+        ));
+    }
+    let mut above = soil::LayerGpu {
+        top_m: 0.0,
+        kc: g.kc,
+        kphi: g.kphi,
+        n: g.n,
+        c: g.c,
+        tan_phi: g.tan_phi,
+        k_m: match g.shear_model {
+            soil::SHEAR_WONG => g.kw,
+            soil::SHEAR_SSP => g.k_omega,
+            _ => g.k_jh,
+        },
+        c_per_m: g.c_per_m,
+    };
+    for (k, l) in s.layers.iter().enumerate() {
+        let key = |f: &str| format!("soil.layers[{k}].{f}");
+        c.range(&key("top_m"), l.top_m, above.top_m, 100.0, true)?;
+        // c at the layer's top, if not given: the layer above's, grown to here.
+        let c_top = above.c + above.c_per_m * (l.top_m - above.top_m);
+        let layer = soil::LayerGpu {
+            top_m: l.top_m,
+            kc: l.kc.unwrap_or(above.kc),
+            kphi: l.kphi.unwrap_or(above.kphi),
+            n: l.n.unwrap_or(above.n),
+            c: l.c_pa.unwrap_or(c_top),
+            tan_phi: l
+                .phi_deg
+                .map(|d| d.to_radians().tan())
+                .unwrap_or(above.tan_phi),
+            k_m: l.k_m.unwrap_or(above.k_m),
+            c_per_m: l.c_gradient_pa_m.unwrap_or(above.c_per_m),
+        };
+        c.range(&key("n"), layer.n, 0.0, 2.0, true)?;
+        c.pos(
+            &format!("{} (kc/b + kphi of a 1 m plate)", key("kphi")),
+            layer.kc + layer.kphi,
+        )?;
+        c.nonneg(&key("c_pa"), layer.c)?;
+        c.range(
+            &key("phi_deg"),
+            layer.tan_phi.atan().to_degrees(),
+            0.0,
+            60.0,
+            false,
+        )?;
+        c.pos(&key("k_m"), layer.k_m)?;
+        c.range(&key("c_gradient_pa_m"), layer.c_per_m, -1.0e7, 1.0e7, false)?;
+        g.layers[k] = layer;
+        above = layer;
+    }
+    g.n_layers = s.layers.len() as u32;
     Ok((g, est))
 }

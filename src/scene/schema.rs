@@ -42,6 +42,12 @@ pub struct Scene {
     /// Output options.
     #[serde(default)]
     pub output: OutputSpec,
+    /// Further soils, chosen per cell by `[soil_map]` (at most 7; each a `[soil]` table).
+    #[serde(default)]
+    pub soils: Vec<SoilSpec>,
+    /// Which soil each cell has (required with `[[soils]]`).
+    #[serde(default)]
+    pub soil_map: Option<SoilMapSpec>,
     /// The file the scene came from (set by the loader; not a key).
     #[serde(skip)]
     pub source: PathBuf,
@@ -255,6 +261,66 @@ pub struct SoilSpec {
     /// Repose relaxation sweeps per step (default 4).
     #[serde(default)]
     pub flow_iterations: Option<u32>,
+    /// Growth of the cohesion with depth below the original surface [Pa/m]: c(z) = c_pa +
+    /// c_gradient_pa_m·z (default 0).
+    #[serde(default)]
+    pub c_gradient_pa_m: f32,
+    /// Layers below the top one, in depth order (at most 4; default none).
+    #[serde(default)]
+    pub layers: Vec<LayerSpec>,
+}
+
+/// `[[soil.layers]]`: a layer from `top_m` down; a key left out is the layer above's.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LayerSpec {
+    /// Depth of the layer's top below the original surface (as compression sinkage) [m].
+    pub top_m: f32,
+    /// Bekker kc [N/m^(n+1)].
+    #[serde(default)]
+    pub kc: Option<f32>,
+    /// Bekker kφ [N/m^(n+2)].
+    #[serde(default)]
+    pub kphi: Option<f32>,
+    /// Bekker n [-].
+    #[serde(default)]
+    pub n: Option<f32>,
+    /// Cohesion at the layer's top [Pa].
+    #[serde(default)]
+    pub c_pa: Option<f32>,
+    /// Friction angle [deg].
+    #[serde(default)]
+    pub phi_deg: Option<f32>,
+    /// Shear deformation modulus of the soil's shear law [m].
+    #[serde(default)]
+    pub k_m: Option<f32>,
+    /// Growth of c with depth in this layer [Pa/m].
+    #[serde(default)]
+    pub c_gradient_pa_m: Option<f32>,
+}
+
+/// `[soil_map]`: which soil each cell starts with: soil 0 is `[soil]`, soil k the k-th
+/// `[[soils]]` entry.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SoilMapSpec {
+    /// An 8-bit grayscale PNG stretched over the terrain, its top row at the largest y:
+    /// pixel value v is soil v (relative to the scene file).
+    #[serde(default)]
+    pub image: Option<PathBuf>,
+    /// Polygons, a later one over an earlier one; soil 0 outside them all.
+    #[serde(default)]
+    pub polygons: Vec<SoilPolygon>,
+}
+
+/// `[[soil_map.polygons]]`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SoilPolygon {
+    /// The soil inside (1 … the number of `[[soils]]`).
+    pub soil: u32,
+    /// Corners [[x, y], …] [m] (at least 3).
+    pub points: Vec<[f32; 2]>,
 }
 
 /// `[soil.shear]`.

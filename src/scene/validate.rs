@@ -666,7 +666,13 @@ fn check_path_and_motor(c: &Check, v: &VehicleSpec) -> Result<(), SceneError> {
                 });
             }
             for (k, q) in w.iter().enumerate() {
-                each(c, &format!("vehicle.path.waypoints[{k}]"), q, -WORLD_M, WORLD_M)?;
+                each(
+                    c,
+                    &format!("vehicle.path.waypoints[{k}]"),
+                    q,
+                    -WORLD_M,
+                    WORLD_M,
+                )?;
                 if k > 0 && (q[0] - w[k - 1][0]).hypot(q[1] - w[k - 1][1]) < 1e-3 {
                     return Err(SceneError::Schema {
                         path: c.path.to_path_buf(),
@@ -677,19 +683,61 @@ fn check_path_and_motor(c: &Check, v: &VehicleSpec) -> Result<(), SceneError> {
             }
         }
         if let Some(l) = &p.lanes {
-            each(c, "vehicle.path.lanes.origin_m", &l.origin_m, -WORLD_M, WORLD_M)?;
-            c.range("vehicle.path.lanes.heading_deg", l.heading_deg, -360.0, 360.0, false)?;
-            c.range("vehicle.path.lanes.length_m", l.length_m, 0.0, WORLD_M, true)?;
-            c.range("vehicle.path.lanes.spacing_m", l.spacing_m, 0.0, 1000.0, true)?;
-            c.range("vehicle.path.lanes.count", l.count as f32, 1.0, 1000.0, false)?;
+            each(
+                c,
+                "vehicle.path.lanes.origin_m",
+                &l.origin_m,
+                -WORLD_M,
+                WORLD_M,
+            )?;
+            c.range(
+                "vehicle.path.lanes.heading_deg",
+                l.heading_deg,
+                -360.0,
+                360.0,
+                false,
+            )?;
+            c.range(
+                "vehicle.path.lanes.length_m",
+                l.length_m,
+                0.0,
+                WORLD_M,
+                true,
+            )?;
+            c.range(
+                "vehicle.path.lanes.spacing_m",
+                l.spacing_m,
+                0.0,
+                1000.0,
+                true,
+            )?;
+            c.range(
+                "vehicle.path.lanes.count",
+                l.count as f32,
+                1.0,
+                1000.0,
+                false,
+            )?;
             if let Some(r) = l.turn_radius_m {
                 c.range("vehicle.path.lanes.turn_radius_m", r, 0.0, 500.0, true)?;
             }
         }
     }
     if let Some(m) = &v.motor {
-        c.range("vehicle.motor.max_torque_nm", m.max_torque_nm, 0.0, 1.0e9, true)?;
-        c.range("vehicle.motor.base_speed_dps", m.base_speed_dps, 0.0, 1.0e5, true)?;
+        c.range(
+            "vehicle.motor.max_torque_nm",
+            m.max_torque_nm,
+            0.0,
+            1.0e9,
+            true,
+        )?;
+        c.range(
+            "vehicle.motor.base_speed_dps",
+            m.base_speed_dps,
+            0.0,
+            1.0e5,
+            true,
+        )?;
         if let Some(x) = m.power_limit_w {
             c.range("vehicle.motor.power_limit_w", x, 0.0, 1.0e12, true)?;
         }

@@ -125,7 +125,8 @@ pub struct Simulation {
 
 impl Simulation {
     fn with_body(params: Params, kernels: Box<dyn Kernels>, body: Body) -> Result<Self, Error> {
-        let grid = SoilGrid::new(params.grid, params.soil, &params.surface, kernels)?;
+        let grid = SoilGrid::new(params.grid, params.soil, &params.surface, kernels)?
+            .with_soils(params.soil_table(), params.soil_map.clone());
         Ok(Simulation {
             clock: Clock {
                 dt_s: params.clock.dt_s,

@@ -508,7 +508,10 @@ impl VehicleRun {
     }
 
     fn mission_columns(&self, t: f32) -> Vec<f64> {
-        let stalled = self.mission_end.as_ref().is_some_and(|m| m.status == STALLED);
+        let stalled = self
+            .mission_end
+            .as_ref()
+            .is_some_and(|m| m.status == STALLED);
         mission_row(&self.vehicle, self.driver.as_ref(), stalled, t)
     }
 }

@@ -15,10 +15,10 @@ pub use store::TileStore;
 
 use crate::error::Error;
 use crate::footprint::Footprint;
+use crate::grid::soil_map::SoilMap;
 use crate::grid::tiles::{entry_mask, entry_tile, merge_entries, TILE_ID_MASK};
 use crate::grid::{DispatchParams, GridSpec, InitialSurface};
 use crate::kernels::{BackendInfo, Kernels, StepInputs};
-use crate::grid::soil_map::SoilMap;
 use crate::soil::{SoilGpu, SoilTable};
 use crate::wrench::{decode, Wrench, MAX_FP};
 

@@ -37,6 +37,9 @@ impl SoilGrid {
             });
         }
         let lut = crate::render::viridis_lut();
+        if req.field == crate::render::Field::Soil {
+            return Ok(self.render_soil(&p, &lut));
+        }
         if self.store.host.is_empty() {
             return self
                 .kernels
@@ -46,6 +49,33 @@ impl SoilGrid {
         let (table, cells) = self.stored()?;
         let (pooled, top, berm) = crate::cpu::render::pool(&p, &table, &cells, &self.soils);
         Ok(crate::cpu::render::render(&p, &pooled, top, berm, &lut))
+    }
+
+    /// The soil map on the host: each pixel the largest soil id among its cells, flat
+    /// colours. The ids come from the soil map, which every cell's record was labelled
+    /// from (a cell's soil never changes), so untouched tiles need not be stored.
+    fn render_soil(&self, p: &crate::render::RenderParams, lut: &[u32]) -> RenderedMap {
+        let mut pooled = vec![[0.0f32; 2]; (p.out_w * p.out_h) as usize];
+        let mut top = 0.0f32;
+        if let Some(m) = self.soil_map.as_deref() {
+            for py in 0..p.out_h {
+                for px in 0..p.out_w {
+                    let sx = crate::cpu::render::span(px, p.px_x, p.nx);
+                    let sy = crate::cpu::render::span(p.out_h - 1 - py, p.px_y, p.ny);
+                    let mut v = 0u32;
+                    for ry in sy.0..sy.1 {
+                        for rx in sx.0..sx.1 {
+                            let (x, y) = self.spec.center(p.ix0 + rx, p.iy0 + ry);
+                            v = v.max(m.id_at(x, y));
+                        }
+                    }
+                    pooled[(py * p.out_w + px) as usize][0] = v as f32;
+                    top = top.max(v as f32);
+                }
+            }
+        }
+        let flat = crate::render::RenderParams { shade: 0.0, ..*p };
+        crate::cpu::render::render(&flat, &pooled, top, 0.0, lut)
     }
 
     /// Render the oblique 3-D view of `req`'s region (field, range, exaggeration) for
@@ -131,15 +161,13 @@ impl SoilGrid {
         let tiles: Vec<u32> = (ty0..=ty1)
             .flat_map(|ty| (tx0..=tx1).map(move |tx| ty * g.ntx() + tx))
             .collect();
-        let by_tile = self
-            .store
-            .tiles(
-                self.kernels.as_mut(),
-                &g,
-                &self.surface,
-                self.soil_map.as_deref(),
-                &tiles,
-            )?;
+        let by_tile = self.store.tiles(
+            self.kernels.as_mut(),
+            &g,
+            &self.surface,
+            self.soil_map.as_deref(),
+            &tiles,
+        )?;
         let mut out = Vec::with_capacity(nx as usize * ny as usize);
         for iy in iy0..iy0 + ny {
             for ix in ix0..ix0 + nx {

@@ -5,8 +5,8 @@
 use std::collections::{BTreeMap, HashMap};
 
 use crate::error::Error;
-use crate::grid::tiles::NO_SLOT;
 use crate::grid::soil_map::SoilMap;
+use crate::grid::tiles::NO_SLOT;
 use crate::grid::{Cell, GridSpec, InitialSurface, TILE, TILE_CELLS};
 use crate::kernels::Kernels;
 

@@ -19,7 +19,8 @@ pub struct Motor {
 pub fn available_torque(m: &MotorParams, omega: f32) -> f32 {
     let w = omega.abs();
     if w <= m.base_speed_rad_s {
-        m.max_torque_nm.min(m.power_limit_w / m.base_speed_rad_s.max(1e-6))
+        m.max_torque_nm
+            .min(m.power_limit_w / m.base_speed_rad_s.max(1e-6))
     } else {
         m.max_torque_nm.min(m.power_limit_w / w)
     }
@@ -107,6 +108,9 @@ mod tests {
         for _ in 0..200_000 {
             s.step(&m, 3.0, 400.0, 1e-3);
         }
-        assert!((s.omega - 3.0).abs() < 0.01 && (s.torque - 400.0).abs() < 1.0, "{s:?}");
+        assert!(
+            (s.omega - 3.0).abs() < 0.01 && (s.torque - 400.0).abs() < 1.0,
+            "{s:?}"
+        );
     }
 }

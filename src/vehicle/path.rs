@@ -88,11 +88,13 @@ impl Path {
         let origin = Vec2::from(l.origin_m);
         for i in 0..l.count {
             let dir = if i % 2 == 0 { along } else { -along };
-            let start = origin + across * (i as f32 * l.spacing_m) + if i % 2 == 0 {
-                Vec2::ZERO
-            } else {
-                along * l.length_m
-            };
+            let start = origin
+                + across * (i as f32 * l.spacing_m)
+                + if i % 2 == 0 {
+                    Vec2::ZERO
+                } else {
+                    along * l.length_m
+                };
             let end = start + dir * l.length_m;
             p.push(start, i + 1);
             if i + 1 == l.count {
