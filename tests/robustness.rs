@@ -14,7 +14,6 @@ use rutgrid::error::Error;
 use rutgrid::kernels::{BackendInfo, StepInputs};
 use rutgrid::output::state::{parse_state, render_state, save_state};
 use rutgrid::render::{MapRequest, RenderParams, RenderedMap};
-use rutgrid::soil::SoilGpu;
 use rutgrid::{Kernels, Params, Simulation};
 
 fn scene(name: &str) -> PathBuf {
@@ -286,7 +285,7 @@ impl Kernels for Corrupt {
         p: &RenderParams,
         table: &[u32],
         lut: &[u32],
-        soil: &SoilGpu,
+        soil: &rutgrid::soil::SoilTable,
     ) -> Result<RenderedMap, Error> {
         self.inner.render(p, table, lut, soil)
     }

@@ -14,7 +14,7 @@ use common::*;
 use glam::Vec3;
 use rutgrid::footprint::{Footprint, FootprintPose, FootprintShape};
 use rutgrid::grid::{Cell, GridSpec, F_IN_CONTACT, F_SHEARED_PREV};
-use rutgrid::soil::SoilGpu;
+use rutgrid::soil::{single_soil, LayerGpu, SoilGpu, SoilTable};
 use rutgrid::{SoilGrid, Wrench};
 
 fn random_soil(r: &mut Rng) -> SoilGpu {
@@ -248,10 +248,23 @@ fn run_both(
     fps: &[Footprint],
     dt: f32,
 ) -> (Vec<Wrench>, Vec<Cell>) {
+    run_both_soils(case, spec, single_soil(soil), cells, fps, dt)
+}
+
+/// [`run_both`] with a table of soils, each cell's soil by the id in its flags.
+fn run_both_soils(
+    case: &str,
+    spec: GridSpec,
+    soils: SoilTable,
+    cells: &[Cell],
+    fps: &[Footprint],
+    dt: f32,
+) -> (Vec<Wrench>, Vec<Cell>) {
+    let grid = |k| flat_grid(spec, soils[0], k).with_soils(soils, None);
     let mut grids: Vec<SoilGrid> = vec![
-        flat_grid(spec, soil, gpu_kernels()),
-        flat_grid(spec, soil, cpu_kernels()),
-        flat_grid(spec, soil, gpu_kernels_device_reduce()),
+        grid(gpu_kernels()),
+        grid(cpu_kernels()),
+        grid(gpu_kernels_device_reduce()),
     ];
     let mut w = Vec::new();
     let mut out = Vec::new();
@@ -315,6 +328,57 @@ fn gpu_matches_cpu_twin_on_random_grids_and_poses() {
         singles > 0 && multis > 0,
         "single {singles}, multi {multis}"
     );
+}
+
+/// Several soils on one grid (random ids per cell), some layered, some with c growing with
+/// depth: the table lookup, the layered curve and c(z) agree with their twins.
+#[test]
+fn gpu_matches_cpu_twin_with_a_soil_map_layers_and_cohesion_growing_with_depth() {
+    use rutgrid::grid::SOIL_SHIFT;
+    let mut r = Rng(0x5EED_50F1_0000_0031);
+    for case in 0..4 {
+        let spec = GridSpec {
+            nx: 150 + r.pick(40),
+            ny: 90 + r.pick(30),
+            cell_m: 0.02,
+            x0: -1.7,
+            y0: -1.1,
+        };
+        let mut soils = single_soil(random_soil(&mut r));
+        for (k, s) in soils.iter_mut().enumerate().skip(1).take(3) {
+            *s = random_soil(&mut r);
+            s.pressure_model = rutgrid::soil::PRESSURE_BEKKER;
+            s.c_per_m = r.f(0.0, 3.0e4);
+            s.n_layers = (k as u32) % 3;
+            let mut top = 0.0;
+            for l in 0..s.n_layers as usize {
+                top += r.f(0.01, 0.08);
+                s.layers[l] = LayerGpu {
+                    top_m: top,
+                    kc: r.f(0.5e3, 20e3),
+                    kphi: r.f(2e4, 8e5),
+                    n: r.f(0.4, 1.1),
+                    c: r.f(1e3, 8e3),
+                    tan_phi: r.f(0.0, 0.4),
+                    k_m: r.f(0.01, 0.05),
+                    c_per_m: r.f(0.0, 2e4),
+                };
+            }
+        }
+        let mut cells = random_cells(&spec, &soils[0], &mut r);
+        for c in cells.iter_mut() {
+            c.flags |= r.pick(4) << SOIL_SHIFT;
+        }
+        let fps = random_footprints(&spec, &mut r);
+        run_both_soils(
+            &format!("soil map case {case}"),
+            spec,
+            soils,
+            &cells,
+            &fps,
+            r.f(1e-4, 5e-2),
+        );
+    }
 }
 
 /// Tiles in the contact kernel's single-footprint groups and in its multi group when

@@ -427,9 +427,18 @@ mod tests {
                             } else {
                                 0
                             };
-                        let full = best_footprint(&p, &s, &fps, &cell, x, y, live);
+                        let full = best_footprint(
+                            &p,
+                            &crate::soil::single_soil(s),
+                            &fps,
+                            &cell,
+                            x,
+                            y,
+                            live,
+                        );
                         let m = column_mask(live, col, ka, sa, kb, sb);
-                        let cut = best_footprint(&p, &s, &fps, &cell, x, y, m);
+                        let cut =
+                            best_footprint(&p, &crate::soil::single_soil(s), &fps, &cell, x, y, m);
                         assert_eq!(
                             full.e.hit, cut.e.hit,
                             "yaw {yaw}, pitch {pitch}: ({x}, {y})"

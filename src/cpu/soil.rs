@@ -555,6 +555,35 @@ mod tests {
     use super::*;
     use crate::footprint::{test_shape, FootprintPose, FootprintShape};
 
+    #[test]
+    fn cohesion_growing_with_depth_gives_its_closed_form_shear() {
+        // J-H with c(z) = c0 + k·z: τ = (c0 + k·z + p·tan φ)(1 − e^(−j/K)), and below a
+        // layer's top its own c, gradient, φ and K.
+        let mut s = SoilGpu {
+            c: 2000.0,
+            c_per_m: 20000.0,
+            tan_phi: 0.1,
+            k_jh: 0.02,
+            ..Default::default()
+        };
+        let (z, p, j) = (0.05f32, 30000.0f32, 0.03f32);
+        let want = (2000.0 + 20000.0 * z + p * 0.1) * (1.0 - (-j / 0.02).exp());
+        let got = shear_stress(&soil_at(&s, z), j, p, false);
+        assert!((got - want).abs() <= 1e-5 * want, "{got} vs {want}");
+        s.n_layers = 1;
+        s.layers[0] = crate::soil::LayerGpu {
+            top_m: 0.04,
+            c: 5000.0,
+            c_per_m: 1000.0,
+            tan_phi: 0.2,
+            k_m: 0.01,
+            ..Default::default()
+        };
+        let want = (5000.0 + 1000.0 * (z - 0.04) + p * 0.2) * (1.0 - (-j / 0.01).exp());
+        let got = shear_stress(&soil_at(&s, z), j, p, false);
+        assert!((got - want).abs() <= 1e-5 * want, "{got} vs {want}");
+    }
+
     fn fp(trapezoid: Option<(f32, f32)>, r: f32) -> Footprint {
         let shape = FootprintShape {
             length: 1.4,

@@ -1,0 +1,377 @@
+//! Missions (docs/guide.md, "Missions"; docs/physics.md, "Motors" and "Soils that vary"):
+//! the path-following driver on a straight line and round a headland, the motor's
+//! torque–speed envelope on firm and on weakening soil, soils side by side, a stiff layer,
+//! c growing with depth, the GPU path against its twin on a map with layers, and the field
+//! scene at a coarse grid. Runs the binary on the default adapter (and `--adapter cpu`).
+
+mod common;
+
+use common::csv_text;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn file(rel: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join(rel)
+        .to_string_lossy()
+        .into_owned()
+}
+
+fn out_dir(tag: &str) -> PathBuf {
+    std::env::temp_dir().join(format!("rutgrid-missions-{tag}-{}", std::process::id()))
+}
+
+/// `rutgrid CMD SCENE --out DIR --quiet ARGS…`: the out folder; panics unless it succeeds.
+fn rutgrid(cmd: &str, scene: &str, tag: &str, args: &[&str]) -> PathBuf {
+    let out = out_dir(tag);
+    let o = Command::new(env!("CARGO_BIN_EXE_rutgrid"))
+        .args([cmd, &file(scene), "--out", out.to_str().unwrap(), "--quiet"])
+        .args(args)
+        .output()
+        .expect("run rutgrid");
+    assert!(
+        o.status.success(),
+        "{tag}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    out
+}
+
+/// The time series as (header, rows of numbers).
+fn series(out: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let (h, rows) = csv_text(&out.join("timeseries.csv"));
+    let rows = rows
+        .iter()
+        .map(|r| r.iter().map(|v| v.parse().unwrap()).collect())
+        .collect();
+    (h, rows)
+}
+
+fn col(h: &[String], name: &str) -> usize {
+    h.iter()
+        .position(|c| c == name)
+        .unwrap_or_else(|| panic!("no column {name}"))
+}
+
+fn summary(out: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
+}
+
+const CARRIER: &str = "tests/scenes/firm_carrier_path.toml";
+
+#[test]
+fn a_straight_path_started_1_m_off_converges_and_the_mission_completes() {
+    let out = rutgrid("run", CARRIER, "straight", &[]);
+    let (h, rows) = series(&out);
+    let (x, cte) = (col(&h, "x_m"), col(&h, "path.cross_track_m"));
+    // Within 10 cm of the line from 8 m on (the driver's lookahead is one track length,
+    // 1.85 m; the overshoot of a 1 m offset dies out within about four lookaheads).
+    for r in rows.iter().filter(|r| r[x] > 8.0) {
+        assert!(
+            r[cte].abs() < 0.1,
+            "cross-track {} m at x = {}",
+            r[cte],
+            r[x]
+        );
+    }
+    let s = summary(&out);
+    assert_eq!(s["mission"]["status"], "completed", "{s}");
+    let end = s["mission"]["at"]["x_m"].as_f64().unwrap();
+    assert!((end - 16.0).abs() < 0.2, "stopped at x = {end}");
+    std::fs::remove_dir_all(out).ok();
+}
+
+#[test]
+fn a_headland_half_circle_is_driven_at_its_radius() {
+    let out = rutgrid(
+        "run",
+        CARRIER,
+        "uturn",
+        &[
+            "--unset",
+            "vehicle.path.waypoints",
+            "--set",
+            "vehicle.path.lanes={origin_m=[0.0,0.0],length_m=8.0,spacing_m=4.0,count=2}",
+            "--set",
+            "vehicle.start_m=[0.0,0.0]",
+            "--set",
+            "sim.duration_s=60",
+        ],
+    );
+    let (h, rows) = series(&out);
+    let (cte, yaw, radius) = (
+        col(&h, "path.cross_track_m"),
+        col(&h, "yaw_deg"),
+        col(&h, "turn_radius_m"),
+    );
+    // Firm sand: within 25 cm of the path everywhere, the 2 m half circle included.
+    let worst = rows.iter().map(|r| r[cte].abs()).fold(0.0, f64::max);
+    assert!(worst < 0.25, "worst cross-track error {worst} m");
+    // Mid-turn (heading 45°…135°) the CG's path radius is the lanes' 2 m within 10 %.
+    let mid: Vec<f64> = rows
+        .iter()
+        .filter(|r| r[yaw] > 45.0 && r[yaw] < 135.0)
+        .map(|r| r[radius])
+        .collect();
+    assert!(mid.len() > 10);
+    let mean = mid.iter().sum::<f64>() / mid.len() as f64;
+    assert!((mean - 2.0).abs() < 0.2, "turn radius {mean} m");
+    assert_eq!(summary(&out)["mission"]["status"], "completed");
+    std::fs::remove_dir_all(out).ok();
+}
+
+#[test]
+fn the_motor_gives_full_torque_to_base_speed_then_full_power() {
+    let out = rutgrid(
+        "run",
+        CARRIER,
+        "motor",
+        &[
+            "--unset",
+            "vehicle.path",
+            "--set",
+            "vehicle.drive={left=[[0.0,0.5,0.0,240.0]]}",
+            "--set",
+            "vehicle.motor={max_torque_nm=300.0,base_speed_dps=60.0}",
+            "--set",
+            "sim.duration_s=12",
+        ],
+    );
+    let (h, rows) = series(&out);
+    let (t, w, tq, pw, vx) = (
+        col(&h, "t_s"),
+        col(&h, "left.sprocket_dps"),
+        col(&h, "left.motor_torque_Nm"),
+        col(&h, "left.motor_power_W"),
+        col(&h, "vx_mps"),
+    );
+    let limit = 300.0 * 60f64.to_radians();
+    let run: Vec<&Vec<f64>> = rows.iter().filter(|r| r[t] > 0.05).collect();
+    // Commanded 240 °/s: below the base speed the motor gives its 300 N·m…
+    let low: Vec<_> = run.iter().filter(|r| r[w] < 55.0).collect();
+    assert!(!low.is_empty());
+    for r in &low {
+        assert!(
+            (r[tq] - 300.0).abs() < 1.0,
+            "torque {} at {} deg/s",
+            r[tq],
+            r[w]
+        );
+    }
+    // …above it its power limit (the envelope is taken at the step's starting speed).
+    let high: Vec<_> = run.iter().filter(|r| r[w] > 66.0).collect();
+    assert!(high.len() > 50);
+    for r in &high {
+        assert!(r[tq] <= 300.0 + 1e-3);
+        assert!(
+            (r[pw] - limit).abs() < 0.05 * limit,
+            "power {} W at {} deg/s",
+            r[pw],
+            r[w]
+        );
+    }
+    // Power-limited, the carrier still gains speed: faster over the last 2 s than at 3–5 s.
+    let mean = |a: f64, b: f64| {
+        let v: Vec<f64> = run
+            .iter()
+            .filter(|r| r[t] >= a && r[t] < b)
+            .map(|r| r[vx])
+            .collect();
+        v.iter().sum::<f64>() / v.len() as f64
+    };
+    assert!(mean(10.0, 12.0) > mean(3.0, 5.0) + 0.05);
+    std::fs::remove_dir_all(out).ok();
+}
+
+#[test]
+fn on_weaker_clay_the_power_limited_crawler_slows_and_slips_more() {
+    // The Xia crawler with a 2.5 kW motor per side, commanded past what the power allows.
+    let mut last = (f64::MAX, f64::MIN);
+    for c in ["5000", "2750", "1750"] {
+        let out = rutgrid(
+            "run",
+            "scenes/xia2023_four_track.toml",
+            &format!("weak{c}"),
+            &[
+                "--set",
+                "vehicle.drive={left=[[0.0,1.0,0.0,180.0]]}",
+                "--set",
+                "vehicle.motor={max_torque_nm=6000.0,base_speed_dps=60.0,power_limit_w=2500.0}",
+                "--set",
+                "sim.duration_s=15",
+                "--set",
+                "report.window_s=[10.0,15.0]",
+                "--set",
+                &format!("soil.c_pa={c}"),
+                "--allow-stall",
+            ],
+        );
+        let m = &summary(&out)["mean"];
+        let (v, slip) = (
+            m["vx_mps"].as_f64().unwrap(),
+            m["front_left.slip"].as_f64().unwrap(),
+        );
+        assert!(
+            v < last.0 && slip > last.1,
+            "c = {c}: speed {v}, slip {slip} after {last:?}"
+        );
+        // Slower than commanded: the sprockets turn below the 180 °/s asked for on firm
+        // ground (power-limited), or the tracks spin on weak ground.
+        last = (v, slip);
+        std::fs::remove_dir_all(out).ok();
+    }
+}
+
+const TWO: &str = "tests/scenes/two_soils_plate.toml";
+
+/// Bekker's static sinkage of a 0.2 m plate at `p` [Pa].
+fn bekker(kc: f64, kphi: f64, n: f64, p: f64) -> f64 {
+    (p / (kc / 0.2 + kphi)).powf(1.0 / n)
+}
+
+fn plate_sinkage(out: &Path) -> f64 {
+    summary(out)["phases"][0]["sinkage_m"].as_f64().unwrap()
+}
+
+#[test]
+fn soils_side_by_side_each_take_their_own_plate_and_share_a_straddling_one() {
+    let sand = (102e3, 5301e3, 0.79);
+    let clay = (13.19e3, 692.15e3, 0.5);
+    for (cx, s) in [("-0.3", sand), ("0.3", clay)] {
+        let out = rutgrid(
+            "plate",
+            TWO,
+            &format!("side{cx}"),
+            &["--set", &format!("plate.center_m=[{cx},0.0]")],
+        );
+        let z = plate_sinkage(&out);
+        let want = bekker(s.0, s.1, s.2, 40000.0);
+        // The plate's bisection stops within 0.1 % of the target pressure.
+        assert!((z - want).abs() < 0.01 * want, "x = {cx}: {z} vs {want}");
+        std::fs::remove_dir_all(out).ok();
+    }
+    // Half on each: the sinkage where the area-weighted mean of the two laws is 40 kPa.
+    let out = rutgrid(
+        "plate",
+        TWO,
+        "straddle",
+        &["--set", "plate.center_m=[0.0,0.0]"],
+    );
+    let z = plate_sinkage(&out);
+    let p = |z: f64, s: (f64, f64, f64)| (s.0 / 0.2 + s.1) * z.powf(s.2);
+    let (mut lo, mut hi) = (0.0, 0.1);
+    for _ in 0..100 {
+        let m = 0.5 * (lo + hi);
+        if 0.5 * p(m, sand) + 0.5 * p(m, clay) < 40000.0 {
+            lo = m
+        } else {
+            hi = m
+        }
+    }
+    assert!((z - lo).abs() < 0.02 * lo, "straddling: {z} vs {lo}");
+    std::fs::remove_dir_all(out).ok();
+}
+
+#[test]
+fn a_stiff_layer_bends_the_plate_curve_where_the_rule_says() {
+    // Clay over sand from 3 mm down, pressed to 60 kPa on the clay half.
+    let out = rutgrid(
+        "plate",
+        TWO,
+        "layer",
+        &[
+            "--set",
+            "plate.center_m=[0.3,0.0]",
+            "--set",
+            "plate.targets_pa=[60000.0]",
+            "--set",
+            "plate.rate_mps=0.002",
+            "--set",
+            "soils[0].layers=[{top_m=0.003,kc=102e3,kphi=5301e3,n=0.79}]",
+        ],
+    );
+    let (_, rows) = csv_text(&out.join("plate.csv"));
+    let (k1, n1) = (13.19e3 / 0.2 + 692.15e3, 0.5);
+    let (k2, n2) = (102e3 / 0.2 + 5301e3, 0.79);
+    let d = 0.003f64;
+    let zs = (k1 * d.powf(n1) / k2).powf(1.0 / n2);
+    let rule = |z: f64| {
+        if z <= d {
+            k1 * z.powf(n1)
+        } else {
+            k2 * (z - d + zs).powf(n2)
+        }
+    };
+    let mut below = 0;
+    for r in &rows {
+        let (z, p): (f64, f64) = (r[1].parse().unwrap(), r[2].parse().unwrap());
+        if z > 2e-4 {
+            // The plate's cells straddle no boundary (a rigid plate): the rule to 0.5 %.
+            assert!(
+                (p - rule(z)).abs() < 0.005 * rule(z) + 1.0,
+                "z {z}: {p} vs {}",
+                rule(z)
+            );
+            below += (z > d) as usize;
+        }
+    }
+    assert!(below > 3, "the plate reached the layer");
+    std::fs::remove_dir_all(out).ok();
+}
+
+#[test]
+fn the_gpu_path_matches_its_twin_on_a_soil_map_with_layers_and_c_growing_with_depth() {
+    let args = [
+        "--set",
+        "plate.center_m=[0.02,0.0]",
+        "--set",
+        "soils[0].layers=[{top_m=0.002,kc=102e3,kphi=5301e3,n=0.79,c_pa=3000.0}]",
+        "--set",
+        "soil.c_gradient_pa_m=20000.0",
+    ];
+    let gpu = rutgrid("plate", TWO, "twin-gpu", &args);
+    let mut cpu_args = args.to_vec();
+    cpu_args.extend(["--adapter", "cpu"]);
+    let cpu = rutgrid("plate", TWO, "twin-cpu", &cpu_args);
+    let (_, a) = csv_text(&gpu.join("plate.csv"));
+    let (_, b) = csv_text(&cpu.join("plate.csv"));
+    assert_eq!(a.len(), b.len());
+    for (x, y) in a.iter().zip(&b) {
+        for (u, v) in x.iter().zip(y) {
+            let (u, v): (f64, f64) = (u.parse().unwrap(), v.parse().unwrap());
+            assert!(
+                (u - v).abs() <= 1e-5 * u.abs().max(v.abs()) + 1e-9,
+                "{u} vs {v}"
+            );
+        }
+    }
+    std::fs::remove_dir_all(gpu).ok();
+    std::fs::remove_dir_all(cpu).ok();
+}
+
+#[test]
+fn the_field_scene_runs_its_lanes_at_a_coarse_grid() {
+    let out = rutgrid(
+        "run",
+        "scenes/nodule_field_lanes.toml",
+        "field",
+        &[
+            "--set",
+            "terrain.cell_m=0.04",
+            "--set",
+            "vehicle.path.lanes.length_m=6.0",
+            "--set",
+            "vehicle.path.lanes.count=2",
+        ],
+    );
+    assert_eq!(summary(&out)["mission"]["status"], "completed");
+    let f: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("field.json")).unwrap()).unwrap();
+    assert!(f["disturbed_area_m2"].as_f64().unwrap() > 2.0 * 6.0 * 2.0 * 0.8 * 0.8);
+    assert!(f["rut_m3"].as_f64().unwrap() > 0.0);
+    let (h, lanes) = csv_text(&out.join("lanes.csv"));
+    assert_eq!(h[0], "lane");
+    assert_eq!(lanes.len(), 2);
+    assert!(out.join("rut.png").exists());
+    std::fs::remove_dir_all(out).ok();
+}
