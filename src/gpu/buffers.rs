@@ -104,21 +104,27 @@ pub(super) fn block_bytes(tiles: usize) -> u64 {
 }
 
 impl GpuKernels {
-    pub(super) fn ensure_capacity(&mut self, tiles: usize, commit_tiles: usize) {
+    /// Room for lists of `tiles` and `commit_tiles` tiles, and with `reduce` (a contact
+    /// step) for the reduction of `tiles`.
+    pub(super) fn ensure_capacity(&mut self, tiles: usize, commit_tiles: usize, reduce: bool) {
         let lists_grow = tiles > self.tile_cap || commit_tiles > self.commit_tile_cap;
         if tiles > self.tile_cap {
             self.tile_cap = tiles.next_power_of_two();
+            self.bind = None;
+        }
+        if reduce && tiles > self.partial_cap {
+            self.partial_cap = tiles.next_power_of_two();
             self.partials = storage(
                 &self.device,
                 "partials",
-                partial_bytes(self.tile_cap),
+                partial_bytes(self.partial_cap),
                 partials_usage(self.partials_mappable),
             );
             self.partials_staging = None;
             self.blocks = storage(
                 &self.device,
                 "reduction blocks",
-                block_bytes(self.tile_cap),
+                block_bytes(self.partial_cap),
                 wgpu::BufferUsages::empty(),
             );
             self.bind = None;
@@ -221,7 +227,9 @@ impl GpuKernels {
         Lists::new(self.tile_cap, self.commit_tile_cap)
     }
 
-    pub(super) fn upload(&mut self, i: &StepInputs) {
+    /// Upload a dispatch's uniforms and lists (`reduce`: a contact step, whose reduction
+    /// needs room too).
+    pub(super) fn upload(&mut self, i: &StepInputs, reduce: bool) {
         let f = Features::of(i.soils, i.fps, self.features);
         if f != self.features {
             let d = &self.device;
@@ -230,11 +238,11 @@ impl GpuKernels {
             self.features = f;
             self.bind = None;
         }
-        self.ensure_capacity(i.tiles.len(), i.commit_tiles.len());
+        self.ensure_capacity(i.tiles.len(), i.commit_tiles.len(), reduce);
         if self.host_reduce && !self.partials_mappable && self.partials_staging.is_none() {
             self.partials_staging = Some(self.device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("partials readback"),
-                size: partial_bytes(self.tile_cap),
+                size: partial_bytes(self.partial_cap),
                 usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
                 mapped_at_creation: false,
             }));

@@ -15,7 +15,7 @@ impl GpuKernels {
         if i.tiles.is_empty() {
             return Ok(());
         }
-        self.upload(i);
+        self.upload(i, false);
         if nbr.len() > self.nbr_cap {
             self.nbr_cap = nbr.len().next_power_of_two();
             self.nbr = storage(

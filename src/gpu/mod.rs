@@ -86,6 +86,10 @@ pub struct GpuKernels {
     /// memory and the copy was a memcpy of a few MB per step.
     partials_mappable: bool,
     tile_cap: usize,
+    /// Tiles the reduction's partials and blocks hold: grown by contact steps only (a
+    /// soil-flow sweep over a whole field's ruts lists far more tiles than any step and
+    /// needs none; sized for it they passed the storage-binding limit).
+    partial_cap: usize,
     commit_tile_cap: usize,
     bind: Option<[wgpu::BindGroup; 4]>,
     /// Soil flow: the relaxation's neighbour table and the flow kernels' bind groups.
@@ -187,6 +191,7 @@ impl GpuKernels {
             partials_staging: None,
             partials_mappable: mappable,
             tile_cap,
+            partial_cap: tile_cap,
             commit_tile_cap: tile_cap,
             bind: None,
             nbr: storage(&device, "flow neighbours", 16, wgpu::BufferUsages::empty()),
@@ -302,7 +307,7 @@ impl GpuKernels {
                 max,
             });
         }
-        self.upload(i);
+        self.upload(i, true);
         let enc = self.encode(i, evaluate, commit);
         self.queue.submit([enc.finish()]);
         if evaluate && self.host_reduce {
