@@ -323,11 +323,12 @@ fn scene_case_of(
         map: MapRequest::default(),
         frames: Frames::new(None, &out, MapRequest::default()).unwrap(),
         save_state: None,
-        export: false,
+        export: Vec::new(),
         progress: false,
         section: None,
         animation: None,
         view: None,
+        allow_stall: true,
     };
     let done = runs::vehicle(&mut sim, &out, opts).expect("run");
     let wall = t.elapsed().as_secs_f64();

@@ -375,3 +375,56 @@ fn the_field_scene_runs_its_lanes_at_a_coarse_grid() {
     assert!(out.join("rut.png").exists());
     std::fs::remove_dir_all(out).ok();
 }
+
+#[test]
+fn a_vehicle_crossing_a_soft_patch_sinks_there_and_the_map_shows_the_patch() {
+    // The carrier's straight path over LETE sand with a patch of Wong's clayey soil
+    // (Thailand, 55 %) across it from x = 6 m to 10 m.
+    let out = rutgrid(
+        "run",
+        CARRIER,
+        "patch",
+        &[
+            "--set",
+            "vehicle.start_m=[0.0,0.0]",
+            "--set",
+            "soils=[{kc=16.43e3,kphi=1724.69e3,n=0.13,c_pa=1380.0,phi_deg=8.3}]",
+            "--set",
+            "soil_map={polygons=[{soil=1,points=[[6.0,-8.0],[10.0,-8.0],[10.0,8.0],[6.0,8.0]]}]}",
+            "--map",
+            "soil",
+            "--export",
+            "npy",
+        ],
+    );
+    let (h, rows) = series(&out);
+    let (x, sink) = (col(&h, "x_m"), col(&h, "left.sinkage_rear_m"));
+    let mean = |a: f64, b: f64| {
+        let v: Vec<f64> = rows
+            .iter()
+            .filter(|r| r[x] > a && r[x] < b)
+            .map(|r| r[sink])
+            .collect();
+        v.iter().sum::<f64>() / v.len() as f64
+    };
+    let (sand, clay) = (mean(2.0, 5.0), mean(7.5, 9.5));
+    // n = 0.13: the clayey soil sinks several times deeper under the same 9 kPa.
+    assert!(
+        clay > 2.0 * sand,
+        "sinkage on sand {sand} m, on the patch {clay} m"
+    );
+    assert_eq!(summary(&out)["mission"]["status"], "completed");
+    // The soil map: soil 1 on the patch only (every cell, touched or not).
+    let png = image::open(out.join("rut.png")).unwrap().to_rgb8();
+    assert!(png.width() > 100);
+    // soil.npy: a float32 array, soil 1 on the 4 m × 16 m patch (10 000 cells of 4 cm).
+    let npy = std::fs::read(out.join("soil.npy")).expect("soil.npy");
+    let header = u16::from_le_bytes([npy[8], npy[9]]) as usize;
+    assert!(String::from_utf8_lossy(&npy[10..10 + header]).contains("<f4"));
+    let ones = npy[10 + header..]
+        .chunks_exact(4)
+        .filter(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]) == 1.0)
+        .count();
+    assert_eq!(ones, 100 * 400, "cells of soil 1");
+    std::fs::remove_dir_all(out).ok();
+}

@@ -451,6 +451,44 @@ impl Simulation {
         self.lock().sim.status().to_string()
     }
 
+    /// The path the driver follows as an (n, 2) float64 array of points [m] (arcs cut into
+    /// pieces of at most 5 cm), or None without `[vehicle.path]`.
+    #[getter]
+    fn path<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        let g = self.lock();
+        let Some(d) = g.sim.vehicle_run().and_then(|v| v.driver.as_ref()) else {
+            return Ok(None);
+        };
+        let flat: Vec<f64> = d
+            .path
+            .points
+            .iter()
+            .flat_map(|p| [p.x as f64, p.y as f64])
+            .collect();
+        let n = d.path.points.len();
+        Ok(Some(
+            PyArray1::from_vec(py, flat).reshape([n, 2])?.into_any(),
+        ))
+    }
+
+    /// How the mission ended (status, x_m, y_m, t_s, progress_m, path_length_m), or None
+    /// while it runs or without a path.
+    #[getter]
+    fn mission<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let g = self.lock();
+        let Some(m) = g.sim.vehicle_run().and_then(|v| v.mission_end()) else {
+            return Ok(None);
+        };
+        let d = PyDict::new(py);
+        d.set_item("status", m.status)?;
+        d.set_item("x_m", m.at[0] as f64)?;
+        d.set_item("y_m", m.at[1] as f64)?;
+        d.set_item("t_s", m.at[2] as f64)?;
+        d.set_item("progress_m", m.progress_m)?;
+        d.set_item("path_length_m", m.length_m)?;
+        Ok(Some(d))
+    }
+
     /// Time of the last step [s] (negative while settling, before the drive starts).
     #[getter]
     fn t(&self) -> f64 {

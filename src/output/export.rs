@@ -147,5 +147,15 @@ pub fn export_fields(spec: &GridSpec, cells: &[Cell], dir: &Path) -> Result<(), 
         "depth",
         &spec,
         &field_rows(&spec, cells, |c| c.depth()),
-    )
+    )?;
+    // A scene with several soils: each cell's soil id too.
+    if cells.iter().any(|c| crate::cpu::soil::soil_id(c) != 0) {
+        write_field(
+            dir,
+            "soil",
+            &spec,
+            &field_rows(&spec, cells, |c| crate::cpu::soil::soil_id(c) as f32),
+        )?;
+    }
+    Ok(())
 }

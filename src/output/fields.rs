@@ -6,7 +6,7 @@ use crate::grid::{Cell, GridSpec, PASS_MASK};
 use crate::output::decimal;
 use crate::render::MapRequest;
 use crate::sim::Simulation;
-use crate::soil::SoilGpu;
+use crate::soil::SoilTable;
 use crate::soil_grid::SoilGrid;
 
 /// A per-cell quantity.
@@ -24,16 +24,19 @@ pub enum GridField {
     Passes,
     /// Slip sinkage so far [m].
     SlipSinkage,
+    /// The cell's soil: its index in the scene's soils (`[soil]` 0, `[[soils]]` 1, 2, …).
+    Soil,
 }
 
 /// The names [`GridField::parse`] takes, in order.
-pub const FIELD_NAMES: [&str; 6] = [
+pub const FIELD_NAMES: [&str; 7] = [
     "depth",
     "surface",
     "pressure",
     "shear",
     "passes",
     "slip_sinkage",
+    "soil",
 ];
 
 impl GridField {
@@ -46,6 +49,7 @@ impl GridField {
             "shear" => GridField::Shear,
             "passes" => GridField::Passes,
             "slip_sinkage" => GridField::SlipSinkage,
+            "soil" => GridField::Soil,
             _ => {
                 return Err(Error::Argument(format!(
                     "unknown field {name:?}; allowed: {}",
@@ -59,21 +63,23 @@ impl GridField {
     pub fn unit(self) -> &'static str {
         match self {
             GridField::Pressure | GridField::Shear => "Pa",
-            GridField::Passes => "1",
+            GridField::Passes | GridField::Soil => "1",
             _ => "m",
         }
     }
 
     /// The field's value at one cell (the quantities of `render.wgsl`'s `field_value`, and
     /// the surface height).
-    pub fn value(self, soil: &SoilGpu, c: &Cell) -> f32 {
+    pub fn value(self, soils: &SoilTable, c: &Cell) -> f32 {
+        let id = crate::cpu::soil::soil_id(c);
         match self {
             GridField::Depth => c.depth(),
             GridField::Surface => c.surf,
             GridField::Pressure => c.p,
-            GridField::Shear => crate::cpu::soil::cell_shear_stress(soil, c),
+            GridField::Shear => crate::cpu::soil::cell_shear_stress(&soils[id as usize], c),
             GridField::Passes => (c.flags & PASS_MASK) as f32,
             GridField::SlipSinkage => c.ss,
+            GridField::Soil => id as f32,
         }
     }
 }
@@ -100,8 +106,8 @@ pub fn field(
     field: GridField,
     region: Option<[f32; 4]>,
 ) -> Result<FieldArray, Error> {
-    let (g, soil) = (*sim.grid().spec(), *sim.grid().soil());
-    field_of(&g, &soil, field, region, |ix0, iy0, nx, ny| {
+    let (g, soils) = (*sim.grid().spec(), *sim.grid().soils());
+    field_of(&g, &soils, field, region, |ix0, iy0, nx, ny| {
         sim.window_cells(ix0, iy0, nx, ny)
     })
 }
@@ -112,15 +118,15 @@ pub fn grid_field(
     field: GridField,
     region: Option<[f32; 4]>,
 ) -> Result<FieldArray, Error> {
-    let (g, soil) = (*grid.spec(), *grid.soil());
-    field_of(&g, &soil, field, region, |ix0, iy0, nx, ny| {
+    let (g, soils) = (*grid.spec(), *grid.soils());
+    field_of(&g, &soils, field, region, |ix0, iy0, nx, ny| {
         grid.window_cells(ix0, iy0, nx, ny)
     })
 }
 
 fn field_of(
     g: &GridSpec,
-    soil: &SoilGpu,
+    soils: &SoilTable,
     field: GridField,
     region: Option<[f32; 4]>,
     read: impl FnOnce(u32, u32, u32, u32) -> Result<Vec<Cell>, Error>,
@@ -142,6 +148,6 @@ fn field_of(
         cols: nx as usize,
         origin_m: [decimal(x), decimal(y)],
         cell_m: decimal(g.cell_m),
-        values: cells.iter().map(|c| field.value(soil, c)).collect(),
+        values: cells.iter().map(|c| field.value(soils, c)).collect(),
     })
 }

@@ -1,5 +1,7 @@
-//! Saved grid states (`run --save-state`, read by `rutgrid render`): format version 4
-//! (version 4 reordered the cell's fields, [`Cell`]; a version 3 file is refused: save it again).
+//! Saved grid states (`run --save-state`, read by `rutgrid render`): format version 5
+//! (version 5 grew the soil record by its layers and c(z); version 4 reordered the cell's
+//! fields, [`Cell`]; older files are refused: save them again). A scene with several soils
+//! (a soil map) is not saved.
 //!
 //! Layout, all little-endian:
 //!
@@ -35,7 +37,7 @@ use crate::soil_grid::SoilGrid;
 
 const MAGIC: &[u8; 8] = b"RUTGRIDS";
 /// The state format this build writes and reads.
-pub const STATE_VERSION: u32 = 4;
+pub const STATE_VERSION: u32 = 5;
 const PREFIX: usize = 40;
 /// Largest grid a state may describe (cells), as a scene may (`terrain.size_m / cell_m`).
 const MAX_CELLS: u64 = 400_000_000;
@@ -76,6 +78,12 @@ enum SurfaceRecord {
 /// Save the simulation's grid (stored tiles, tile table, geometry, original surface, soil)
 /// to `path`, atomically.
 pub fn save_state(sim: &mut Simulation, path: &Path) -> Result<(), Error> {
+    if sim.grid().soil_map().is_some() {
+        return Err(Error::Argument(format!(
+            "--save-state {}: a scene with several soils ([soil_map]) cannot be saved; the state holds one soil",
+            path.display()
+        )));
+    }
     let spec = *sim.grid().spec();
     let surface = match sim.grid().surface().clone() {
         InitialSurface::Flat { height } => SurfaceRecord::Flat(height),

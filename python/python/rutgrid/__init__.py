@@ -229,6 +229,19 @@ class Simulation:
         return self._sim.progress
 
     @property
+    def path(self):
+        """The path the driver follows, an (n, 2) array of points [m]; ``None`` without
+        ``[vehicle.path]``. Replace the driver by calling ``set_drive`` every step."""
+        return self._sim.path
+
+    @property
+    def mission(self) -> Optional[dict]:
+        """How the mission ended: ``status`` ("completed", "stalled", "incomplete"),
+        ``x_m``, ``y_m``, ``t_s``, ``progress_m``, ``path_length_m``; ``None`` while it runs
+        or without a path."""
+        return self._sim.mission
+
+    @property
     def header(self) -> list:
         """Column names of the time series."""
         return self._sim.header

@@ -59,6 +59,12 @@ class Simulation:
     @property
     def progress(self) -> float: ...
     @property
+    def path(self) -> Optional[Any]:
+        """The driver's path, an (n, 2) float64 array [m], or None."""
+    @property
+    def mission(self) -> Optional[Dict[str, Any]]:
+        """How the mission ended, or None."""
+    @property
     def header(self) -> List[str]: ...
     @property
     def tracks(self) -> List[str]: ...

@@ -1,0 +1,49 @@
+"""Missions from Python (docs/guide.md, "Missions"): the path the driver follows, the
+mission's end, and a Python controller in place of the driver through ``set_drive``."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+import rutgrid
+from conftest import ADAPTER, ROOT
+
+CARRIER = ROOT / "tests" / "scenes" / "firm_carrier_path.toml"
+
+
+def test_the_driver_s_path_and_the_mission_end_are_read_from_python():
+    s = rutgrid.Scene.load(CARRIER)
+    s.update({"sim.duration_s": 40.0})
+    sim = rutgrid.Simulation(s, adapter=ADAPTER)
+    path = sim.path
+    assert path.shape == (2, 2)
+    np.testing.assert_allclose(path, [[0.0, 0.0], [16.0, 0.0]])
+    assert sim.mission is None
+    ts = sim.run(progress=False)
+    m = sim.mission
+    assert m["status"] == "completed" and abs(m["x_m"] - 16.0) < 0.2
+    assert abs(ts["path.cross_track_m"][-1]) < 0.05
+
+
+def test_a_python_controller_replaces_the_driver():
+    # Hold the line y = 1 m (the start) by a proportional heading controller of our own:
+    # the scene's driver would steer to y = 0.
+    s = rutgrid.Scene.load(CARRIER)
+    s.update({"sim.duration_s": 12.0})
+    sim = rutgrid.Simulation(s, adapter=ADAPTER)
+    r = sim.track_specs[0]["sprocket_radius_m"]
+    v = 0.4 / r * 180.0 / math.pi
+    while not sim.finished:
+        st = sim.state
+        if st is not None and st["t_s"] >= 0.0:
+            err = (1.0 - st["y_m"]) * 2.0 - math.radians(st["yaw_deg"]) * 3.0
+            d = max(-0.5, min(0.5, err))
+            sim.set_drive(v * (1.0 - d), v * (1.0 + d))
+        sim.step(20)
+    ts = sim.timeseries()
+    late = ts["t_s"] > 8.0
+    assert np.all(np.abs(ts["y_m"][late] - 1.0) < 0.1)
+    # The driver's cross-track error is still measured: about 1 m left of its path.
+    assert np.all(np.abs(ts["path.cross_track_m"][late] - 1.0) < 0.1)
