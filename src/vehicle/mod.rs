@@ -400,15 +400,23 @@ impl Vehicle {
             self.belt_travel[k] += vb * dt;
         }
         // The motors turn under their torque against the soil's thrust on their side's belts.
+        // That thrust follows the slip velocity v_s within a step, at a rate no more than
+        // S/|v_s| (S = Σ|shear force|: a shear law is concave in j, and j follows v_s), which
+        // the motors take implicitly (`Motor::step`); |v_s| is floored at 1 cm/s.
         if let (Some(mp), true) = (self.spec.motor, t >= 0.0) {
             let mut load = [0.0f32; 2];
+            let mut damping = [0.0f32; 2];
             for (k, wr) in w.iter().enumerate() {
-                load[self.side(k)] += wr.thrust() * self.spec.tracks[k].sprocket_radius_m;
+                let r = self.spec.tracks[k].sprocket_radius_m;
+                let side = self.side(k);
+                load[side] += wr.thrust() * r;
+                let vs = (kins[k].v_belt * kins[k].slip).abs().max(0.01);
+                damping[side] += r * r * wr.shear_force / vs;
             }
             let cmd = [self.command_omega(0, t), self.command_omega(1, t)];
             if let Some(m) = self.motors.as_mut() {
                 for side in 0..2 {
-                    m[side].step(&mp, cmd[side], load[side], dt);
+                    m[side].step(&mp, cmd[side], load[side], damping[side], dt);
                 }
             }
         }

@@ -28,20 +28,31 @@ pub fn available_torque(m: &MotorParams, omega: f32) -> f32 {
 
 impl Motor {
     /// One step of `dt` [s]: the speed loop drives toward `command` [rad/s] against the soil's
-    /// `load_nm` (the side's thrust × sprocket radius, resisting the belt). The loop's
-    /// proportional part is implicit in ω (stable for any gain and dt); where its torque
-    /// exceeds the envelope at the step's speed the envelope's torque is applied explicitly.
-    pub fn step(&mut self, m: &MotorParams, command: f32, load_nm: f32, dt: f32) {
-        let (j, g) = (m.inertia_kgm2, m.speed_gain_nms_rad);
-        let implicit = (self.omega + dt / j * (g * command - load_nm)) / (1.0 + dt * g / j);
-        let torque = g * (command - implicit);
+    /// `load_nm` (the side's thrust × sprocket radius, resisting the belt), which grows with
+    /// ω at up to `soil_damping` [N·m·s/rad]. Both the loop's proportional part and that
+    /// growth are implicit in ω, so the step is stable for any gain, soil and dt (taken
+    /// explicitly, the soil's thrust, which follows the slip within a step, made the belt
+    /// flip between slipping and skidding every other step on firm sand); where the loop's
+    /// torque exceeds the envelope at the step's starting speed, the envelope's torque is
+    /// applied.
+    pub fn step(
+        &mut self,
+        m: &MotorParams,
+        command: f32,
+        load_nm: f32,
+        soil_damping: f32,
+        dt: f32,
+    ) {
+        let (j, g, c) = (m.inertia_kgm2, m.speed_gain_nms_rad, soil_damping.max(0.0));
+        let dw = (g * (command - self.omega) - load_nm) / (j / dt + c + g);
+        let torque = g * (command - self.omega - dw);
         let cap = available_torque(m, self.omega);
         if torque.abs() <= cap {
-            self.omega = implicit;
+            self.omega += dw;
             self.torque = torque;
         } else {
             self.torque = cap * torque.signum();
-            self.omega += dt / j * (self.torque - load_nm);
+            self.omega += (self.torque - load_nm) / (j / dt + c);
         }
     }
 
@@ -85,7 +96,7 @@ mod tests {
         let dt = 1e-3;
         let mut t = 0.0;
         while s.omega < 1.9 {
-            s.step(&m, 10.0, 0.0, dt);
+            s.step(&m, 10.0, 0.0, 0.0, dt);
             t += dt;
             assert_eq!(s.torque, 1000.0);
         }
@@ -96,7 +107,7 @@ mod tests {
         // under 0.5 % in power.)
         let (w0, mut t, dt) = (s.omega, 0.0, 1e-4);
         while s.omega < 9.0 {
-            s.step(&m, 10.0, 0.0, dt);
+            s.step(&m, 10.0, 0.0, 0.0, dt);
             t += dt;
             if s.omega > 2.2 {
                 assert!((s.power() - 2000.0).abs() < 10.0, "{s:?}");
@@ -106,7 +117,7 @@ mod tests {
         assert!((s.omega - want).abs() < 0.05, "{} vs {want}", s.omega);
         // Held at the command once reached, with the load balanced.
         for _ in 0..200_000 {
-            s.step(&m, 3.0, 400.0, 1e-3);
+            s.step(&m, 3.0, 400.0, 0.0, 1e-3);
         }
         assert!(
             (s.omega - 3.0).abs() < 0.01 && (s.torque - 400.0).abs() < 1.0,
