@@ -639,3 +639,44 @@ fn no_passive_force_while_settling_and_no_chatter_at_rest() {
     );
     assert!(r < 500.0, "R_passive {r} N at rest");
 }
+
+/// The final relaxation lists every tile with loose soil in one flow pass: over a field, far
+/// more tiles than any step. Sized for it, and rounded up to a power of two, the reduction's
+/// partials passed the storage-binding limit (9 216 tiles → 16 384 × 12 KiB = 192 MiB,
+/// lavapipe binds 128 MiB; the 2 cm field scene of six 50 m lanes failed there at its end).
+/// The pass needs no reduction; a step's never outgrows the limit when its tiles fit.
+#[test]
+fn the_final_relaxation_of_a_whole_field_lists_more_tiles_than_a_step() {
+    let p = scene_with("xia2023_four_track_bulldozing.toml", &[]);
+    let spec = GridSpec {
+        nx: 1536,
+        ny: 1536,
+        cell_m: 0.02,
+        x0: 0.0,
+        y0: 0.0,
+    };
+    assert!(spec.n_tiles() > 8192);
+    let mut g = flat_grid(spec, p.soil, gpu_kernels());
+    // A ridge of loose soil 5 cm high along every 8th column: every tile has a slope past
+    // repose.
+    let mut cells = vec![rutgrid::grid::Cell::default(); spec.storage_len()];
+    let mut loose = 0.0f64;
+    for iy in 0..spec.ny {
+        for ix in 0..spec.nx {
+            let mut c = rutgrid::grid::Cell::virgin(0.0);
+            if ix % 8 == 0 {
+                c.zf = 0.05;
+                c.surf = 0.05;
+                loose += 0.05;
+            }
+            cells[spec.index(ix, iy)] = c;
+        }
+    }
+    g.upload_cells(&cells).unwrap();
+    g.relax_all(1).expect("one sweep over every tile");
+    let after: f64 = g.cells().unwrap().iter().map(|c| c.zf as f64).sum();
+    assert!(
+        (after - loose).abs() < 1e-4 * loose,
+        "loose soil {after} vs {loose}"
+    );
+}

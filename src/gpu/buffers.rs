@@ -113,7 +113,11 @@ impl GpuKernels {
             self.bind = None;
         }
         if reduce && tiles > self.partial_cap {
-            self.partial_cap = tiles.next_power_of_two();
+            // Doubled, but never past the storage-binding limit when the tiles fit under it
+            // (9 320 tiles rounded up to 16 384 needed 192 MiB of partials, lavapipe binds
+            // 128 MiB).
+            let fit = (self.slot_limit()).max(tiles);
+            self.partial_cap = tiles.next_power_of_two().min(fit);
             self.partials = storage(
                 &self.device,
                 "partials",
