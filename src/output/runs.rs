@@ -248,8 +248,22 @@ pub fn vehicle(sim: &mut Simulation, out: &Path, o: RunOutputs) -> Result<Done, 
         });
     }
     let m = &s["mean"];
+    // Rounded to the digits shown, and +0 so that a rounded −0.004 prints as 0.00.
+    let cm = |v: f32| (v * 100.0).round() / 100.0 + 0.0;
+    let mission = match sim.vehicle_run().and_then(|v| v.mission_end()) {
+        Some(e) => format!(
+            "mission {} at x = {:.2} m, y = {:.2} m, t = {:.1} s ({:.1} of {:.1} m); ",
+            e.status,
+            cm(e.at[0]),
+            cm(e.at[1]),
+            e.at[2],
+            e.progress_m,
+            e.length_m
+        ),
+        None => String::new(),
+    };
     let message = format!(
-        "run: {} steps, {:.1} s simulated in {:.1} s on {}; over {:?} s: speed {:.3} m/s, drawbar pull {:.0} N, body sinkage {:.3} m; wrote {}",
+        "run: {} steps, {:.1} s simulated in {:.1} s on {}; {mission}over {:?} s: speed {:.3} m/s, drawbar pull {:.0} N, body sinkage {:.3} m; wrote {}",
         sim.clock().steps,
         sim.time_s(),
         wall,
