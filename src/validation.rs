@@ -12,6 +12,7 @@ use std::path::Path;
 mod baek;
 mod bulldozing;
 mod plates;
+mod soils;
 mod vehicles;
 
 use crate::error::Error;
@@ -218,6 +219,7 @@ pub fn run(quick: bool, kernels: KernelSource) -> Result<Report, Error> {
     )?;
     rep.plots.push(("plate_lete_sand.png".into(), p));
     plates::peat_plate(quick, kernels, &mut rep.rows)?;
+    soils::soils_that_vary(quick, kernels, &mut rep.rows)?;
     vehicles::vehicle(quick, kernels, &mut rep.rows)?;
     let p = thrust(quick, kernels, &mut rep.rows)?;
     rep.plots.push(("thrust_vs_slip.png".into(), p));
