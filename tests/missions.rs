@@ -121,6 +121,51 @@ fn a_headland_half_circle_is_driven_at_its_radius() {
 }
 
 #[test]
+fn a_right_angle_is_rounded_by_pure_pursuit_or_turned_in_place() {
+    let corner = |tag: &str, pivot_above: &str| {
+        let out = rutgrid(
+            "run",
+            CARRIER,
+            tag,
+            &[
+                "--set",
+                "vehicle.path.waypoints=[[0.0,0.0],[8.0,0.0],[8.0,6.0]]",
+                "--set",
+                "vehicle.start_m=[0.0,0.0]",
+                "--set",
+                &format!("vehicle.path.pivot_above_deg={pivot_above}"),
+                "--set",
+                "sim.duration_s=80",
+            ],
+        );
+        let (h, rows) = series(&out);
+        let (t, cte, state, yaw) = (
+            col(&h, "t_s"),
+            col(&h, "path.cross_track_m"),
+            col(&h, "mission.state"),
+            col(&h, "yaw_deg"),
+        );
+        let run: Vec<&Vec<f64>> = rows.iter().filter(|r| r[t] > 0.0).collect();
+        let worst = run.iter().map(|r| r[cte].abs()).fold(0.0, f64::max);
+        let pivoted = run.iter().any(|r| r[state] == 1.0);
+        let last_yaw = run.last().unwrap()[yaw];
+        assert_eq!(summary(&out)["mission"]["status"], "completed", "{tag}");
+        std::fs::remove_dir_all(out).ok();
+        (worst, pivoted, last_yaw)
+    };
+    // Rounded: the goal point runs round the corner one lookahead (1.85 m) ahead, so the
+    // path is cut by less than the chord's distance from the corner, ℓ/(2√2) = 0.65 m.
+    let (worst, pivoted, yaw) = corner("rounded", "120");
+    assert!(!pivoted && worst < 0.5, "rounded corner: worst {worst} m");
+    assert!((yaw - 90.0).abs() < 3.0, "heading {yaw}°");
+    // Turned in place: the carrier stops on the corner, turns and drives on; off the path by
+    // no more than its stopping error.
+    let (worst, pivoted, yaw) = corner("pivot", "60");
+    assert!(pivoted && worst < 0.1, "pivot: worst {worst} m");
+    assert!((yaw - 90.0).abs() < 3.0, "heading {yaw}°");
+}
+
+#[test]
 fn the_motor_gives_full_torque_to_base_speed_then_full_power() {
     let out = rutgrid(
         "run",

@@ -12,6 +12,7 @@ use super::{Clock, Driven};
 use crate::error::Error;
 use crate::grid::{GridSpec, InitialSurface};
 use crate::params::{Params, VehicleParams};
+use crate::scene::Side;
 use crate::soil::resistance::{Resistances, Rut, TrackLoad};
 use crate::soil_grid::SoilGrid;
 use crate::vehicle::path::{Driver, Pose};
@@ -115,6 +116,7 @@ pub fn mission_header(v: &VehicleParams) -> Vec<String> {
         for side in ["left", "right"] {
             h.push(format!("{side}.cmd_mps"));
             h.push(format!("{side}.belt_mps"));
+            h.push(format!("{side}.ground_mps"));
         }
     }
     if v.motor.is_some() {
@@ -157,6 +159,13 @@ fn mission_row(veh: &Vehicle, driver: Option<&Driver>, stalled: bool, t: f32) ->
             };
             r.push((veh.command_omega(side, t) * rad) as f64);
             r.push((actual * rad) as f64);
+            // The side's tracks' mean ground speed along them.
+            let want = if side == 0 { Side::Left } else { Side::Right };
+            let ground: Vec<f64> = (0..spec.tracks.len())
+                .filter(|&k| spec.tracks[k].side == want)
+                .map(|k| veh.kin(k, t).v_ground as f64)
+                .collect();
+            r.push(ground.iter().sum::<f64>() / ground.len().max(1) as f64);
         }
     }
     if let Some(m) = &veh.motors {

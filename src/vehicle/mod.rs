@@ -46,6 +46,8 @@ pub struct TrackKin {
     pub v_belt: f32,
     /// Slip (v_belt − v_ground)/v_belt [-], 0 without belt speed.
     pub slip: f32,
+    /// Ground speed of the track's centre along its horizontal forward axis [m/s].
+    pub v_ground: f32,
     /// Absolute pitch [rad], nose up > 0.
     pub pitch: f32,
 }
@@ -233,6 +235,7 @@ impl Vehicle {
             forward,
             v_belt,
             slip,
+            v_ground,
             pitch: forward.z.clamp(-1.0, 1.0).asin(),
         }
     }
