@@ -481,3 +481,114 @@ fn a_vehicle_crossing_a_soft_patch_sinks_there_and_the_map_shows_the_patch() {
     assert_eq!(ones, 100 * 400, "cells of soil 1");
     std::fs::remove_dir_all(out).ok();
 }
+
+#[test]
+fn a_soil_map_image_is_stretched_over_the_terrain_and_bad_ones_are_refused() {
+    let dir = out_dir("image");
+    std::fs::create_dir_all(&dir).unwrap();
+    // The two-soil plate scene with its polygon replaced by a 2 × 1 px map: soil 0 on the
+    // left half, soil 1 on the right.
+    let text = std::fs::read_to_string(file(TWO)).unwrap();
+    let cut = text.find("[[soil_map.polygons]]").unwrap();
+    let end = text[cut..].find("[sim]").unwrap() + cut;
+    let scene = format!(
+        "{}[soil_map]\nimage = \"map.png\"\n\n{}",
+        &text[..cut],
+        &text[end..]
+    );
+    let scene_file = dir.join("scene.toml");
+    std::fs::write(&scene_file, scene).unwrap();
+    let map = |name: &str, px: [u8; 2]| {
+        image::GrayImage::from_raw(2, 1, px.to_vec())
+            .unwrap()
+            .save(dir.join(name))
+            .unwrap();
+    };
+    map("map.png", [0, 1]);
+    let plate = |x: &str| {
+        let out = dir.join(format!("out{x}"));
+        let o = Command::new(env!("CARGO_BIN_EXE_rutgrid"))
+            .args(["plate", scene_file.to_str().unwrap(), "--out"])
+            .arg(&out)
+            .args(["--quiet", "--set", &format!("plate.center_m=[{x},0.0]")])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        plate_sinkage(&out)
+    };
+    let (sand, clay) = (plate("-0.3"), plate("0.3"));
+    assert!((sand - bekker(102e3, 5301e3, 0.79, 40000.0)).abs() < 0.01 * sand);
+    assert!((clay - bekker(13.19e3, 692.15e3, 0.5, 40000.0)).abs() < 0.01 * clay);
+    // A value past the scene's soils, and a 16-bit map, are refused in one line naming the key.
+    let refused = |why: &str| {
+        let o = Command::new(env!("CARGO_BIN_EXE_rutgrid"))
+            .args(["plate", scene_file.to_str().unwrap(), "--out"])
+            .arg(dir.join("refused"))
+            .output()
+            .unwrap();
+        let e = String::from_utf8_lossy(&o.stderr).to_string();
+        assert!(!o.status.success() && e.lines().count() == 1, "{why}: {e}");
+        assert!(e.contains("soil_map.image"), "{why}: {e}");
+    };
+    map("map.png", [0, 3]);
+    refused("pixel value 3 with two soils");
+    image::ImageBuffer::<image::Luma<u16>, Vec<u16>>::from_raw(2, 1, vec![0, 1])
+        .unwrap()
+        .save(dir.join("map.png"))
+        .unwrap();
+    refused("a 16-bit map");
+    std::fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn mission_keys_are_checked_before_the_run() {
+    let refuse = |args: &[&str], key: &str| {
+        let out = out_dir("keys");
+        let o = Command::new(env!("CARGO_BIN_EXE_rutgrid"))
+            .args(["run", &file(CARRIER), "--out", out.to_str().unwrap()])
+            .args(args)
+            .output()
+            .unwrap();
+        let e = String::from_utf8_lossy(&o.stderr).to_string();
+        assert!(
+            !o.status.success() && e.lines().count() == 1,
+            "{args:?}: {e}"
+        );
+        assert!(e.contains(key), "{args:?} should name {key}: {e}");
+        assert!(!out.exists(), "{args:?} wrote outputs");
+    };
+    refuse(&["--unset", "vehicle.path"], "vehicle.drive");
+    refuse(
+        &["--set", "vehicle.drive={left=[[0.0,1.0,0.0,90.0]]}"],
+        "vehicle.drive",
+    );
+    refuse(
+        &[
+            "--unset",
+            "vehicle.path.waypoints",
+            "--set",
+            "vehicle.path.lanes={origin_m=[0.0,0.0],length_m=8.0,spacing_m=4.0,count=2,turn_radius_m=2.5}",
+        ],
+        "vehicle.path.lanes.turn_radius_m",
+    );
+    refuse(
+        &["--set", "vehicle.path.waypoints=[[0.0,0.0]]"],
+        "vehicle.path.waypoints",
+    );
+    refuse(
+        &["--set", "vehicle.path.speed_mps=0"],
+        "vehicle.path.speed_mps",
+    );
+    refuse(
+        &[
+            "--set",
+            "vehicle.motor={max_torque_nm=-1.0,base_speed_dps=60.0}",
+        ],
+        "vehicle.motor.max_torque_nm",
+    );
+    refuse(
+        &["--set", "soil.layers=[{top_m=0.1},{top_m=0.05}]"],
+        "soil.layers[1].top_m",
+    );
+    refuse(&["--set", "soils=[{kc=1e3,kphi=1e5,n=0.5}]"], "soil_map");
+}
