@@ -592,3 +592,55 @@ fn mission_keys_are_checked_before_the_run() {
     );
     refuse(&["--set", "soils=[{kc=1e3,kphi=1e5,n=0.5}]"], "soil_map");
 }
+
+#[test]
+fn a_track_straddling_two_soils_feels_their_area_weighted_mix() {
+    // The LETE rig track (2 m × 0.5 m, 50 kN) with its right half on Rubicon sandy loam
+    // (y < 0), at 5 % slip.
+    let out = rutgrid(
+        "drawbar",
+        "scenes/lete_sand_track.toml",
+        "straddle-track",
+        &[
+            "--slip",
+            "0.05",
+            "--set",
+            "terrain.cell_m=0.04",
+            "--set",
+            "soils=[{kc=6.9e3,kphi=752e3,n=0.66,c_pa=3700.0,phi_deg=29.8}]",
+            "--set",
+            "soil_map={polygons=[{soil=1,points=[[-10.0,-5.0],[10.0,-5.0],[10.0,0.0],[-10.0,0.0]]}]}",
+        ],
+    );
+    let (h, rows) = csv_text(&out.join("drawbar.csv"));
+    let get = |name: &str| -> f64 { rows[0][col(&h, name)].parse().unwrap() };
+    let (z, thrust) = (get("sinkage_rear_m"), get("thrust_N"));
+    let (b, l, i) = (0.5f64, 2.0f64, 0.05f64);
+    let p = |z: f64, kc: f64, kphi: f64, n: f64| (kc / b + kphi) * z.powf(n);
+    // Each half carries its soil's pressure at the common sinkage.
+    let (mut lo, mut hi) = (0.0, 0.2);
+    for _ in 0..200 {
+        let m = 0.5 * (lo + hi);
+        if 0.5 * p(m, 102e3, 5301e3, 0.79) + 0.5 * p(m, 6.9e3, 752e3, 0.66) < 50e3 {
+            lo = m
+        } else {
+            hi = m
+        }
+    }
+    assert!((z - lo).abs() < 0.005 * lo, "sinkage {z} vs {lo}");
+    // J-H thrust per half: (A/2·c + W_half·tan φ)·(1 − K/(iL)·(1 − e^(−iL/K))).
+    let half = |c: f64, phi: f64, k: f64, w: f64| {
+        (b * l / 2.0 * c + w * phi.to_radians().tan())
+            * (1.0 - k / (i * l) * (1.0 - (-i * l / k).exp()))
+    };
+    let a2 = b * l / 2.0;
+    let want = half(1300.0, 31.1, 0.012, p(z, 102e3, 5301e3, 0.79) * a2)
+        + half(3700.0, 29.8, 0.025, p(z, 6.9e3, 752e3, 0.66) * a2);
+    // The rig's thrust on one soil at this grid is within 0.6 % of its closed form; the
+    // boundary's cells add about 1 %.
+    assert!(
+        (thrust - want).abs() < 0.03 * want,
+        "thrust {thrust} vs {want}"
+    );
+    std::fs::remove_dir_all(out).ok();
+}
