@@ -644,3 +644,42 @@ fn a_track_straddling_two_soils_feels_their_area_weighted_mix() {
     );
     std::fs::remove_dir_all(out).ok();
 }
+
+#[test]
+fn cohesion_growing_with_depth_raises_the_rig_s_thrust_by_its_closed_form() {
+    // The LETE rig track with c(z) = 1.3 kPa + 2 MPa/m·z (steep, so that the few mm of
+    // sinkage matter): J-H thrust (A·c(z) + W·tan φ)·(1 − K/(iL)·(1 − e^(−iL/K))) at the
+    // rig's sinkage.
+    let out = rutgrid(
+        "drawbar",
+        "scenes/lete_sand_track.toml",
+        "cz-rig",
+        &[
+            "--slip",
+            "0.05",
+            "--set",
+            "terrain.cell_m=0.04",
+            "--set",
+            "soil.c_gradient_pa_m=2e6",
+        ],
+    );
+    let (h, rows) = csv_text(&out.join("drawbar.csv"));
+    let get = |name: &str| -> f64 { rows[0][col(&h, name)].parse().unwrap() };
+    let (z, thrust, w) = (get("sinkage_rear_m"), get("thrust_N"), get("normal_N"));
+    let (b, l, i, k) = (0.5f64, 2.0f64, 0.05f64, 0.012f64);
+    let c = 1300.0 + 2e6 * z;
+    let want = (b * l * c + w * 31.1f64.to_radians().tan())
+        * (1.0 - k / (i * l) * (1.0 - (-i * l / k).exp()));
+    // Measured 1.4 % (0.55 % with c constant at this grid; the extra 0.9 % not traced).
+    assert!(
+        (thrust - want).abs() < 0.03 * want,
+        "thrust {thrust} vs {want}"
+    );
+    // And c grows the thrust: more than the constant-c closed form by most of c's growth.
+    let flat = get("thrust_closed_form_N");
+    assert!(
+        thrust > flat + 0.8 * (want - flat),
+        "{thrust} vs constant-c {flat}"
+    );
+    std::fs::remove_dir_all(out).ok();
+}
