@@ -98,9 +98,9 @@ pub(super) fn soils_that_vary(
     let rule = |z: f64| k2 * (z - d + zs).powf(n2);
     let (z, pr) = curve
         .iter()
+        .rev()
         .map(|r| (r[1], r[2]))
-        .filter(|(z, _)| *z > d)
-        .last()
+        .find(|(z, _)| *z > d)
         .unwrap_or((f64::NAN, f64::NAN));
     rows.push(Row {
         quantity: format!(
