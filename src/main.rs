@@ -151,6 +151,7 @@ fn run(cmd: &Cmd) -> Result<()> {
                 )?),
                 None => None,
             };
+            Simulation::check_vehicle(&p)?;
             let mut sim = Simulation::vehicle(p, adapter::open_kernels(c.adapter)?)?;
             let view = map.view_request_with(*animate_view == cli::ViewKind::Oblique)?;
             let opts = output::runs::RunOutputs {
@@ -211,6 +212,7 @@ fn run(cmd: &Cmd) -> Result<()> {
         } => {
             output::check_out_dir("--out", out)?;
             let p = Params::load(scene, &c.overrides())?;
+            Simulation::check_plate(&p)?;
             let mut sim = Simulation::plate(p, adapter::open_kernels(c.adapter)?)?;
             let done = output::runs::plate(&mut sim, out)?;
             if !c.quiet {

@@ -113,6 +113,11 @@ impl Observer for Recorder {
     }
 }
 
+fn check_first_reach(params: &Params, fps: &[crate::footprint::Footprint]) -> Result<(), Error> {
+    crate::soil_grid::check_tiles(&params.grid)?;
+    crate::soil_grid::check_reach(&params.grid, &params.soil, fps).map(|_| ())
+}
+
 /// A simulation: resolved parameters, the soil grid, the clock and the driven body.
 pub struct Simulation {
     params: Params,
@@ -137,6 +142,21 @@ impl Simulation {
             body,
             stopped: None,
         })
+    }
+
+    /// Refuses, before a device is opened, what a vehicle run's first step would refuse:
+    /// a terrain with more tiles than a tile id names, or tracks whose footprints at the
+    /// start reach more tiles than one step reduces (the CLI calls it before it opens an
+    /// adapter, so a too-fine `terrain.cell_m` is refused at once).
+    pub fn check_vehicle(params: &Params) -> Result<(), Error> {
+        let run = VehicleRun::new(params)?;
+        check_first_reach(params, &run.vehicle.footprints(0.0))
+    }
+
+    /// As [`Simulation::check_vehicle`], for the scene's bevameter plate.
+    pub fn check_plate(params: &Params) -> Result<(), Error> {
+        let run = PlateRun::new(params)?;
+        check_first_reach(params, &[run.first_footprint()])
     }
 
     /// The scene's vehicle on `kernels` (errors if the scene has no `[vehicle]`).

@@ -77,6 +77,11 @@ impl PlateRun {
         })
     }
 
+    /// The plate resting on the surface, as its first step presses it.
+    pub fn first_footprint(&self) -> Footprint {
+        plate_footprint(&self.spec, self.h, 0.0)
+    }
+
     fn row(&self, pressure: f64) -> Vec<f64> {
         vec![self.t, (self.surface_z - self.h) as f64, pressure]
     }

@@ -25,6 +25,61 @@ use crate::wrench::{decode, Wrench, MAX_FP};
 /// Most cells one map pixel may pool (see [`SoilGrid::render`]).
 pub const MAX_CELLS_PER_PIXEL: u64 = 65_535;
 
+/// How far past a footprint's outline its step reaches [m]: two cells, or the passive
+/// bulldozing strip ahead of each face that carries its force, or with soil flow the
+/// deposit band (the relaxation sweeps these tiles too, so a berm spreads within them
+/// while the footprint is near, and over every tile when the run ends).
+fn reach_margin(spec: &GridSpec, soil: &SoilGpu) -> f32 {
+    let strip = if soil.bulldozing == crate::soil::BULLDOZING_PASSIVE {
+        crate::grid::PASSIVE_STRIP_CELLS * spec.cell_m
+    } else {
+        0.0
+    };
+    let band = if soil.flow_fraction > 0.0 {
+        soil.flow_band_m
+    } else {
+        0.0
+    };
+    2.0 * spec.cell_m + band.max(strip)
+}
+
+/// The tiles `fps` reach on `spec` with `soil` (the scene's `[soil]`), counted before
+/// anything is listed or allocated: a footprint larger than a step can reduce is refused
+/// with the number and the limit. [`crate::sim::Simulation::check_reach`] calls it before
+/// a device is opened, [`SoilGrid`] at every step.
+pub(crate) fn check_reach(
+    spec: &GridSpec,
+    soil: &SoilGpu,
+    fps: &[Footprint],
+) -> Result<u64, Error> {
+    let margin = reach_margin(spec, soil);
+    let reach: u64 = fps
+        .iter()
+        .map(|fp| {
+            let (x0, x1, y0, y1) = fp.bounds(margin);
+            spec.tile_count_in_rect(x0, x1, y0, y1)
+        })
+        .sum();
+    if reach > crate::grid::MAX_REDUCED_TILES as u64 {
+        return Err(Error::TooManyActiveTiles {
+            tiles: reach as usize,
+            max: crate::grid::MAX_REDUCED_TILES,
+        });
+    }
+    Ok(reach)
+}
+
+/// Refuses a terrain with more tiles than a tile id names.
+pub(crate) fn check_tiles(spec: &GridSpec) -> Result<(), Error> {
+    if spec.n_tiles() as u64 > TILE_ID_MASK as u64 {
+        return Err(Error::TooManyTiles {
+            tiles: spec.n_tiles() as u64,
+            max: TILE_ID_MASK as u64,
+        });
+    }
+    Ok(())
+}
+
 /// A soil grid with its kernels.
 pub struct SoilGrid {
     spec: GridSpec,
@@ -119,12 +174,7 @@ impl SoilGrid {
         surface: &InitialSurface,
         kernels: Box<dyn Kernels>,
     ) -> Result<Self, Error> {
-        if spec.n_tiles() as u64 > TILE_ID_MASK as u64 {
-            return Err(Error::TooManyTiles {
-                tiles: spec.n_tiles() as u64,
-                max: TILE_ID_MASK as u64,
-            });
-        }
+        check_tiles(&spec)?;
         let resident_cap = kernels.max_slots();
         Ok(SoilGrid {
             spec,
@@ -210,36 +260,8 @@ impl SoilGrid {
         }
         self.fps = fps.to_vec();
         self.dt_s = dt_s;
-        // Passive bulldozing: also the strip ahead of each face that carries its force.
-        let strip = if self.soils[0].bulldozing == crate::soil::BULLDOZING_PASSIVE {
-            crate::grid::PASSIVE_STRIP_CELLS * self.spec.cell_m
-        } else {
-            0.0
-        };
-        // With soil flow, also the deposit band: the relaxation sweeps these tiles too, so
-        // a berm spreads within them while the footprint is near, and over every tile when
-        // the run ends (relax_all).
-        let band = if self.flow_on() {
-            self.soils[0].flow_band_m
-        } else {
-            0.0
-        };
-        let margin = 2.0 * self.spec.cell_m + band.max(strip);
-        // Counted before anything is listed or allocated: a footprint larger than a step
-        // can reduce (or than memory holds) is refused with the number and the limit.
-        let reach: u64 = fps
-            .iter()
-            .map(|fp| {
-                let (x0, x1, y0, y1) = fp.bounds(margin);
-                self.spec.tile_count_in_rect(x0, x1, y0, y1)
-            })
-            .sum();
-        if reach > crate::grid::MAX_REDUCED_TILES as u64 {
-            return Err(Error::TooManyActiveTiles {
-                tiles: reach as usize,
-                max: crate::grid::MAX_REDUCED_TILES,
-            });
-        }
+        let margin = reach_margin(&self.spec, &self.soils[0]);
+        let reach = check_reach(&self.spec, &self.soils[0], fps)?;
         // The tiles stored so far, and for those the footprints reach: the store, the
         // contact kernel's copy and the read-back.
         crate::budget::check(
