@@ -152,6 +152,7 @@ fn run(cmd: &Cmd) -> Result<()> {
                 None => None,
             };
             Simulation::check_vehicle(&p)?;
+            output::runs::check_exports(&p.grid, export)?;
             let mut sim = Simulation::vehicle(p, adapter::open_kernels(c.adapter)?)?;
             let view = map.view_request_with(*animate_view == cli::ViewKind::Oblique)?;
             let opts = output::runs::RunOutputs {

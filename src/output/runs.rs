@@ -7,6 +7,7 @@ use std::time::Instant;
 use super::summary::{self, write_json};
 use super::{export, maps, plots, state, Table};
 use crate::error::Error;
+use crate::grid::GridSpec;
 use crate::render::MapRequest;
 use crate::sim::{Body, Observer, Simulation};
 
@@ -129,26 +130,32 @@ fn progress_bar(show: bool, name: &str) -> indicatif::ProgressBar {
     b
 }
 
+/// Refuses the `--export` files a grid of `g` would need more memory for than the budget
+/// allows (the CLI calls it before it opens an adapter, [`vehicle`] again before the run).
+pub fn check_exports(g: &GridSpec, export: &[super::viewers::ExportKind]) -> Result<(), Error> {
+    use super::viewers::{self, ExportKind};
+    for k in export {
+        match k {
+            ExportKind::Npy => export::check_export(g)?,
+            ExportKind::Vtk => crate::budget::check(
+                &format!("--export vtk of {} × {} cells", g.nx, g.ny),
+                export::export_bytes(g) + viewers::vti_bytes(g),
+            )?,
+            ExportKind::Ply => crate::budget::check(
+                &format!("--export ply of {} × {} cells", g.nx, g.ny),
+                export::export_bytes(g) + viewers::ply_bytes(g),
+            )?,
+        }
+    }
+    Ok(())
+}
+
 /// `rutgrid run`: drive the vehicle to the end, then write `timeseries.csv`, `rut.png`,
 /// `timeseries.png`, the optional exports and state, and `summary.json` into `out`. A run
 /// that stops physically still writes everything and then returns [`Error::Stopped`].
 pub fn vehicle(sim: &mut Simulation, out: &Path, o: RunOutputs) -> Result<Done, Error> {
     // Checked before the run, not after it.
-    let g = *sim.grid().spec();
-    for k in &o.export {
-        use super::viewers::{self, ExportKind};
-        match k {
-            ExportKind::Npy => export::check_export(&g)?,
-            ExportKind::Vtk => crate::budget::check(
-                &format!("--export vtk of {} × {} cells", g.nx, g.ny),
-                export::export_bytes(&g) + viewers::vti_bytes(&g),
-            )?,
-            ExportKind::Ply => crate::budget::check(
-                &format!("--export ply of {} × {} cells", g.nx, g.ny),
-                export::export_bytes(&g) + viewers::ply_bytes(&g),
-            )?,
-        }
-    }
+    check_exports(sim.grid().spec(), &o.export)?;
     if let Some(x) = o.section {
         let g = sim.grid().spec();
         let x1 = g.x0 + g.nx as f32 * g.cell_m;
