@@ -49,6 +49,11 @@ pub trait Kernels: Send {
     fn read_tiles(&mut self, slots: &[u32]) -> Result<Vec<Cell>, Error>;
     /// The most slots one cell store can hold (the device's storage-binding limit).
     fn max_slots(&self) -> usize;
+    /// The most tiles one step may list: [`crate::grid::MAX_REDUCED_TILES`] (what
+    /// `reduce` sums), or fewer where the device binds less.
+    fn max_step_tiles(&self) -> usize {
+        crate::grid::MAX_REDUCED_TILES
+    }
     /// Bytes copied back from the device so far (0 for the CPU twin).
     fn bytes_read_back(&self) -> u64 {
         0

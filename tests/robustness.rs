@@ -1166,3 +1166,64 @@ fn an_interrupted_run_leaves_nothing_behind() {
     let left = names_in(&tmp);
     assert!(left.is_empty(), "left in TMPDIR: {left:?}");
 }
+
+/// A step may list at most `Kernels::max_step_tiles` tiles: on the GPU path the reduction's
+/// partials (12 KiB a tile) must fit one storage binding (10 922 tiles under lavapipe's
+/// 128 MiB). A footprint reaching one tile more is refused with the numbers, not with
+/// wgpu's binding error; one reaching fewer (here about 85 % of the limit, with the
+/// two-cell margin) is pressed and read back.
+#[test]
+fn a_step_reaching_more_tiles_than_the_device_binds_is_refused_with_the_limit() {
+    use glam::Vec3;
+    use rutgrid::footprint::{Footprint, FootprintPose, FootprintShape};
+    use rutgrid::grid::GridSpec;
+    let kernels = gpu_kernels();
+    let limit = kernels.max_step_tiles();
+    assert!((1024..=rutgrid::grid::MAX_REDUCED_TILES).contains(&limit));
+    let cell = 0.02f32;
+    let tile_m = 16.0 * cell;
+    // Square plates centred on a tile corner: the outline plus two cells each side covers
+    // side/tile_m + 1 tiles per row once the side is a whole number of tiles.
+    let plate = |tiles_per_side: usize| {
+        let side = tiles_per_side as f32 * tile_m - 6.0 * cell;
+        Footprint::new(
+            &FootprintShape::plate(side, side),
+            &FootprintPose {
+                center: Vec3::new(0.0, 0.0, -0.01),
+                ..Default::default()
+            },
+        )
+    };
+    let over = (limit as f64).sqrt().ceil() as usize + 1;
+    let n = 2 * over + 4;
+    let spec = GridSpec {
+        nx: (n * 16) as u32,
+        ny: (n * 16) as u32,
+        cell_m: cell,
+        x0: -(n as f32) * tile_m / 2.0,
+        y0: -(n as f32) * tile_m / 2.0,
+    };
+    let mut g = flat_grid(spec, xia_soil(), kernels);
+    match g.evaluate(&[plate(over)], 0.0) {
+        Err(e @ Error::TooManyActiveTiles { tiles, max }) => {
+            assert_eq!(max, limit);
+            assert!(tiles > limit, "{tiles} tiles");
+            let m = e.to_string();
+            assert_eq!(m.lines().count(), 1, "{m}");
+            assert!(
+                m.contains(&limit.to_string()) && m.contains("terrain.cell_m"),
+                "{m}"
+            );
+        }
+        other => panic!("over the limit: {:?}", other.map(|w| w.len())),
+    }
+    let under = ((0.85 * limit as f64).sqrt() as usize).saturating_sub(1);
+    let w = g
+        .evaluate(&[plate(under)], 0.0)
+        .expect("a plate under the limit is pressed");
+    assert!(
+        w[0].force.z > 0.0,
+        "the plate carries load: {:?}",
+        w[0].force
+    );
+}

@@ -139,3 +139,39 @@ fn tiles_moved_off_the_device_come_back_unchanged() {
         assert!((g - c).abs() <= 1e-5 * c.abs().max(1.0), "{g} vs {c}");
     }
 }
+
+/// A step reaching more tiles than the device holds at once is refused, naming what this
+/// step needs: its tiles (here a 1 × 0.5 m plate at 2 cm with its two-cell margin, x 1.46…
+/// 2.54 m and y −0.29…0.29 m, spans 4 × 3 tiles of 0.32 m) against a limit of 8. The count
+/// was the shortfall alone once (4 tiles: "needs 49 152 bytes, more than … 98 304").
+#[test]
+fn a_step_larger_than_the_resident_limit_names_its_own_tiles() {
+    let spec = GridSpec {
+        nx: 200,
+        ny: 100,
+        cell_m: 0.02,
+        x0: 0.0,
+        y0: -1.0,
+    };
+    let plate = Footprint::new(
+        &FootprintShape::plate(1.0, 0.5),
+        &FootprintPose {
+            center: Vec3::new(2.0, 0.0, -0.05),
+            ..Default::default()
+        },
+    );
+    let mut grid = flat_grid(spec, xia_soil(), cpu_kernels());
+    grid.set_resident_limit(8);
+    match grid.step(&[plate], 1e-3) {
+        Err(rutgrid::error::Error::GridTooLarge {
+            cells,
+            bytes,
+            limit,
+        }) => {
+            assert_eq!(cells, 12 * 256);
+            assert!(bytes > limit, "{bytes} bytes against {limit}");
+            assert_eq!(limit, 8 * 256 * 48);
+        }
+        other => panic!("{:?}", other.map(|w| w.len())),
+    }
+}

@@ -116,7 +116,7 @@ impl GpuKernels {
             // Doubled, but never past the storage-binding limit when the tiles fit under it
             // (9 320 tiles rounded up to 16 384 needed 192 MiB of partials, lavapipe binds
             // 128 MiB).
-            let fit = (self.slot_limit()).max(tiles);
+            let fit = self.step_tile_limit().max(tiles);
             self.partial_cap = tiles.next_power_of_two().min(fit);
             self.partials = storage(
                 &self.device,
@@ -330,6 +330,20 @@ impl GpuKernels {
             );
         }
         self.check("uploading tiles")
+    }
+
+    /// The most tiles one step may list ([`Kernels::max_step_tiles`]): the reduction's
+    /// partials within one storage binding, the contact kernel's cell copy within the
+    /// texture's height, and what `reduce` sums. Past it a step would fail binding its
+    /// buffers; the soil grid refuses it first, naming the tiles and this limit.
+    pub(super) fn step_tile_limit(&self) -> usize {
+        let limits = self.device.limits();
+        let binding = limits
+            .max_storage_buffer_binding_size
+            .min(limits.max_buffer_size);
+        ((binding / partial_bytes(1)) as usize)
+            .min(super::texture::max_texture_tiles(&self.device))
+            .min(crate::grid::MAX_REDUCED_TILES)
     }
 
     /// The most tiles one cell store binding holds ([`Kernels::max_slots`]).

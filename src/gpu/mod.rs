@@ -339,6 +339,10 @@ impl Kernels for GpuKernels {
         self.slot_limit()
     }
 
+    fn max_step_tiles(&self) -> usize {
+        self.step_tile_limit()
+    }
+
     fn read_tiles(&mut self, slots: &[u32]) -> Result<Vec<Cell>, Error> {
         self.read_back_tiles(slots, "moving tiles to host memory")
     }

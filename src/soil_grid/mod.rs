@@ -45,12 +45,13 @@ fn reach_margin(spec: &GridSpec, soil: &SoilGpu) -> f32 {
 
 /// The tiles `fps` reach on `spec` with `soil` (the scene's `[soil]`), counted before
 /// anything is listed or allocated: a footprint larger than a step can reduce is refused
-/// with the number and the limit. [`crate::sim::Simulation::check_reach`] calls it before
+/// with the number and the limit `max`. [`crate::sim::Simulation::check_plate`] calls it before
 /// a device is opened, [`SoilGrid`] at every step.
 pub(crate) fn check_reach(
     spec: &GridSpec,
     soil: &SoilGpu,
     fps: &[Footprint],
+    max: usize,
 ) -> Result<u64, Error> {
     let margin = reach_margin(spec, soil);
     let reach: u64 = fps
@@ -60,10 +61,10 @@ pub(crate) fn check_reach(
             spec.tile_count_in_rect(x0, x1, y0, y1)
         })
         .sum();
-    if reach > crate::grid::MAX_REDUCED_TILES as u64 {
+    if reach > max as u64 {
         return Err(Error::TooManyActiveTiles {
             tiles: reach as usize,
-            max: crate::grid::MAX_REDUCED_TILES,
+            max,
         });
     }
     Ok(reach)
@@ -261,7 +262,8 @@ impl SoilGrid {
         self.fps = fps.to_vec();
         self.dt_s = dt_s;
         let margin = reach_margin(&self.spec, &self.soils[0]);
-        let reach = check_reach(&self.spec, &self.soils[0], fps)?;
+        let max_tiles = self.kernels.max_step_tiles();
+        let reach = check_reach(&self.spec, &self.soils[0], fps, max_tiles)?;
         // The tiles stored so far, and for those the footprints reach: the store, the
         // contact kernel's copy and the read-back.
         crate::budget::check(
@@ -290,10 +292,10 @@ impl SoilGrid {
                 .map(|e| [e, slot_of[entry_tile(e) as usize]])
                 .collect()
         };
-        if tiles.len() > crate::grid::MAX_REDUCED_TILES {
+        if tiles.len() > max_tiles {
             return Err(Error::TooManyActiveTiles {
                 tiles: tiles.len(),
-                max: crate::grid::MAX_REDUCED_TILES,
+                max: max_tiles,
             });
         }
         self.tiles = with_slot(tiles, &self.store.slot_of);

@@ -110,7 +110,7 @@ impl TileStore {
         }
         let room = self.free.len() + self.resident_cap.saturating_sub(self.n_slots);
         if new_ids.len() > room {
-            self.evict(k, new_ids.len() - room, step)?;
+            self.evict(k, new_ids.len() - room, new_ids.len(), step)?;
         }
         let mut slots = Vec::with_capacity(new_ids.len());
         let mut cells = Vec::with_capacity(new_ids.len() * TILE_CELLS as usize);
@@ -139,14 +139,21 @@ impl TileStore {
 
     /// Move at least `n` tiles not dispatched at step `step` to host memory, the longest
     /// unused first (an eighth of the device's tiles at once, so the copies are few and
-    /// large).
-    fn evict(&mut self, k: &mut dyn Kernels, n: usize, step: u32) -> Result<(), Error> {
+    /// large), to make room for `wanted` new ones.
+    fn evict(
+        &mut self,
+        k: &mut dyn Kernels,
+        n: usize,
+        wanted: usize,
+        step: u32,
+    ) -> Result<(), Error> {
         let mut cand: Vec<(u32, u32)> = (0..self.n_slots)
             .filter(|&s| self.tile_of_slot[s] != NO_SLOT && self.used_at[s] < step)
             .map(|s| (self.used_at[s], s as u32))
             .collect();
         if cand.len() < n {
-            let reach = self.n_slots - self.free.len() - cand.len() + n;
+            // This step's tiles: those already on the device and dispatched now, and the new.
+            let reach = self.n_slots - self.free.len() - cand.len() + wanted;
             return Err(Error::GridTooLarge {
                 cells: reach * TILE_CELLS as usize,
                 bytes: reach as u64 * TILE_BYTES,
