@@ -103,7 +103,7 @@ pub fn header(v: &VehicleParams) -> Vec<String> {
 pub const STALLED: &str = "stalled";
 /// The stretch at the end of a run the stall test looks at [s].
 pub const STALL_WINDOW_S: f32 = 1.0;
-/// Mean track slip above which a driven vehicle is stalled [-].
+/// Mean track slip (weighted by belt speed) above which a driven vehicle is stalled [-].
 pub const STALL_SLIP: f64 = 0.9;
 /// CG ground speed [m/s] and yaw rate [deg/s] below which a driven vehicle is stalled.
 pub const STALL_SPEED_MPS: f64 = 0.005;
@@ -111,9 +111,9 @@ pub const STALL_SPEED_MPS: f64 = 0.005;
 pub const STALL_YAW_DPS: f64 = 0.5;
 
 /// Sums over the steps at the end of a run for the stall test: a vehicle is stalled when
-/// its sprockets turn and either its tracks' mean slip exceeds [`STALL_SLIP`] or it
-/// neither moves nor turns ([`STALL_SPEED_MPS`], [`STALL_YAW_DPS`]). A pivot turn moves
-/// its tracks (slip well below 1), so it is not a stall.
+/// its sprockets turn and either its tracks' mean slip, weighted by belt speed, exceeds
+/// [`STALL_SLIP`] or it neither moves nor turns ([`STALL_SPEED_MPS`], [`STALL_YAW_DPS`]).
+/// A pivot turn moves its tracks (slip well below 1), so it is not a stall.
 #[derive(Clone, Copy, Debug, Default)]
 struct StallWindow {
     driven: u32,
@@ -124,15 +124,30 @@ struct StallWindow {
 
 impl StallWindow {
     fn add(&mut self, veh: &Vehicle, t: f32) {
-        let kins: Vec<_> = (0..veh.spec.tracks.len()).map(|k| veh.kin(k, t)).collect();
-        let driven: Vec<_> = kins.iter().filter(|k| k.v_belt.abs() > 1e-3).collect();
-        if driven.is_empty() {
+        let tracks: Vec<(f32, f32)> = (0..veh.spec.tracks.len())
+            .map(|k| veh.kin(k, t))
+            .map(|k| (k.v_belt, k.slip))
+            .collect();
+        let speed = (veh.vel.x as f64).hypot(veh.vel.y as f64);
+        self.add_step(&tracks, speed, veh.omega_world().z as f64);
+    }
+
+    /// One step: each track's belt speed [m/s] and slip, the CG's ground speed [m/s] and
+    /// yaw rate [rad/s]. The step's slip is the driven tracks' mean weighted by belt speed
+    /// (with every belt driven forward, 1 − Σ v_ground / Σ v_belt): a slow inner track in a
+    /// turn, whose slip swings far on a small belt speed, counts for what it drives.
+    fn add_step(&mut self, tracks: &[(f32, f32)], speed: f64, yaw_rate: f64) {
+        let driven = tracks.iter().filter(|(v, _)| v.abs() > 1e-3);
+        let (w, ws) = driven.fold((0.0f64, 0.0f64), |(w, ws), &(v, s)| {
+            (w + v.abs() as f64, ws + v.abs() as f64 * s as f64)
+        });
+        if w == 0.0 {
             return;
         }
         self.driven += 1;
-        self.slip += driven.iter().map(|k| k.slip as f64).sum::<f64>() / driven.len() as f64;
-        self.speed += (veh.vel.x as f64).hypot(veh.vel.y as f64);
-        self.yaw_rate += (veh.omega_world().z as f64).abs();
+        self.slip += ws / w;
+        self.speed += speed;
+        self.yaw_rate += yaw_rate.abs();
     }
 
     /// Why the vehicle counts as stalled, or `None`.
@@ -148,7 +163,7 @@ impl StallWindow {
         );
         if slip > STALL_SLIP {
             Some(format!(
-                "mean track slip {slip:.3} over the last {STALL_WINDOW_S} s (above {STALL_SLIP})"
+                "mean track slip {slip:.3} (weighted by belt speed) over the last {STALL_WINDOW_S} s (above {STALL_SLIP})"
             ))
         } else if speed < STALL_SPEED_MPS && yaw < STALL_YAW_DPS {
             Some(format!(
@@ -321,7 +336,7 @@ pub struct VehicleRun {
     status: String,
     done: bool,
     /// Over the run's last second (or the whole run if shorter): driven steps, Σ of their
-    /// mean track slip, Σ |CG ground speed| [m/s], Σ |yaw rate| [rad/s].
+    /// mean track slip (weighted by belt speed), Σ |CG ground speed| [m/s], Σ |yaw rate| [rad/s].
     stall: StallWindow,
     /// Why the run was judged stalled (`status` is then [`STALLED`]).
     stall_reason: Option<String>,
@@ -574,5 +589,40 @@ impl Driven for VehicleRun {
     fn progress(&self) -> f64 {
         let total = (self.settle_steps + self.run_steps).max(1);
         ((self.k + self.settle_steps) as f64 / total as f64).min(1.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn window(tracks: &[(f32, f32)], speed: f64) -> StallWindow {
+        let mut w = StallWindow::default();
+        for _ in 0..10 {
+            w.add_step(tracks, speed, 0.0);
+        }
+        w
+    }
+
+    #[test]
+    fn a_slow_inner_track_counts_for_its_belt_speed_in_the_stall_test() {
+        // Turning: the outer belt at 0.5 m/s slips 10 %, the inner one crawls at 0.02 m/s
+        // and is dragged forward (slip −3): weighted (0.05 − 0.06)/0.52.
+        let w = window(&[(0.5, 0.1), (0.02, -3.0)], 0.3);
+        assert!((w.slip / w.driven as f64 - (0.05 - 0.06) / 0.52).abs() < 1e-6);
+        assert!(w.verdict().is_none());
+        // Dug in: the outer belt spins at 0.5 m/s (slip 0.98), the inner crawls at
+        // 0.02 m/s with slip 0.2. Plainly averaged, 0.59: not stalled; weighted, 0.95.
+        let w = window(&[(0.5, 0.98), (0.02, 0.2)], 0.01);
+        let v = w.verdict().expect("a dug-in crawler is stalled");
+        assert!(v.contains("0.950"), "{v}");
+        // Turning with the inner track held back (slip 2.5 on 0.02 m/s): plainly averaged
+        // 1.3, a false stall; weighted 0.19.
+        let w = window(&[(0.5, 0.1), (0.02, 2.5)], 0.3);
+        assert!(w.verdict().is_none(), "{:?}", w.verdict());
+        // Undriven tracks (belt below 1 mm/s) are left out; no driven track, no verdict.
+        assert!(window(&[(0.0, 0.0), (0.0005, 5.0)], 0.0)
+            .verdict()
+            .is_none());
     }
 }
