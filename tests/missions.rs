@@ -683,3 +683,57 @@ fn cohesion_growing_with_depth_raises_the_rig_s_thrust_by_its_closed_form() {
     );
     std::fs::remove_dir_all(out).ok();
 }
+
+/// A state saved from a scene with several soils keeps its soil table and its map: loaded,
+/// it holds the scene's second soil and the polygon's pixels; `render --map soil` of it
+/// draws the run's own soil map pixel for pixel, the patch where the carrier drove (stored
+/// tiles, their ids in the cells) and where it did not (virgin tiles, labelled from the map).
+#[test]
+fn a_state_with_several_soils_keeps_its_soils_and_map() {
+    let state = std::env::temp_dir().join(format!("rutgrid-missions-{}.state", std::process::id()));
+    let out = rutgrid(
+        "run",
+        CARRIER,
+        "state",
+        &[
+            "--set",
+            "vehicle.start_m=[0.0,0.0]",
+            "--set",
+            "sim.duration_s=4.0",
+            "--set",
+            "soils=[{kc=6.9e3,kphi=752e3,n=0.66,c_pa=3700.0,phi_deg=29.8}]",
+            "--set",
+            "soil_map={polygons=[{soil=1,points=[[1.0,-8.0],[9.0,-8.0],[9.0,0.3],[1.0,0.3]]}]}",
+            "--map",
+            "soil",
+            "--save-state",
+            state.to_str().unwrap(),
+        ],
+    );
+    let st = rutgrid::output::state::load_state(&state).expect("the state loads");
+    assert_eq!(st.soils[0], st.soil);
+    assert!(
+        (st.soils[1].kc - 6.9e3).abs() < 1e-3,
+        "soil 1 kc {}",
+        st.soils[1].kc
+    );
+    let map = st.soil_map.as_ref().expect("the soil map is kept");
+    assert!(map.ids.contains(&1) && map.ids.contains(&0));
+    let rendered = out.join("soil_from_state.png");
+    let o = Command::new(env!("CARGO_BIN_EXE_rutgrid"))
+        .args(["render", state.to_str().unwrap(), "--out"])
+        .arg(&rendered)
+        .args(["--map", "soil", "--quiet"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let a = image::open(out.join("rut.png")).unwrap().to_rgba8();
+    let b = image::open(&rendered).unwrap().to_rgba8();
+    assert_eq!(a.dimensions(), b.dimensions());
+    assert!(
+        a == b,
+        "render --map soil of the state differs from the run's soil map"
+    );
+    std::fs::remove_file(&state).ok();
+    std::fs::remove_dir_all(out).ok();
+}

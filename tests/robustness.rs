@@ -418,6 +418,51 @@ fn refuse_state(b: &[u8], must: &str) {
     assert!(e.contains(must), "{e:?} lacks {must:?}");
 }
 
+/// A state from a scene with a soil map (the left part of the Xia terrain on a second
+/// soil) keeps the table and the map; a forged map id, soil table, map size or extent is
+/// refused in one line, as the rest of the file is.
+#[test]
+fn forged_soil_tables_and_maps_in_states_are_refused() {
+    let p = coarse_xia(&[
+        "sim.duration_s=0.2",
+        "soils=[{kc=6.9e3,kphi=752e3,n=0.66,c_pa=3700.0,phi_deg=29.8}]",
+        "soil_map={polygons=[{soil=1,points=[[-4.0,-2.0],[0.0,-2.0],[0.0,2.0],[-4.0,2.0]]}]}",
+    ]);
+    let mut sim = Simulation::vehicle(p, cpu_kernels()).unwrap();
+    sim.record().unwrap();
+    let path = std::env::temp_dir().join(format!("rutgrid-rob-{}-soils.state", std::process::id()));
+    save_state(&mut sim, &path).unwrap();
+    let good = std::fs::read(&path).unwrap();
+    let _ = std::fs::remove_file(&path);
+    let st = parse_state(&good).expect("a state with a soil map loads");
+    let map = st.soil_map.as_ref().expect("its map");
+    assert!(map.ids.contains(&0) && map.ids.contains(&1));
+    assert_eq!(st.soils, *sim.grid().soils());
+    let mut bad_id = good.clone();
+    *bad_id.last_mut().unwrap() = 9;
+    refuse_state(&reseal(bad_id), "soil id 9; allowed 0…7");
+    let (h, rest) = split_header(&good);
+    let mut few = h.clone();
+    few["soils"].as_array_mut().unwrap().pop();
+    refuse_state(&with_header(&good, &few, &rest), "7 soils with a soil map");
+    let mut none = h.clone();
+    none.as_object_mut().unwrap().remove("soil_map");
+    let without_ids = &rest[..rest.len() - (map.width * map.height) as usize];
+    refuse_state(
+        &with_header(&good, &none, without_ids),
+        "8 soils with no soil map",
+    );
+    let mut wide = h.clone();
+    wide["soil_map"]["width"] = (map.width + 1).into();
+    refuse_state(&with_header(&good, &wide, &rest), "the header describes");
+    let mut flat = h.clone();
+    flat["soil_map"]["size_m"] = serde_json::json!([0.0, 3.2]);
+    refuse_state(&with_header(&good, &flat, &rest), "size > 0");
+    let mut other = h.clone();
+    other["soils"][0] = h["soils"][1].clone();
+    refuse_state(&with_header(&good, &other, &rest), "soils[0] differs");
+}
+
 /// Truncated, padded, bit-flipped, forged and foreign state files are refused in one line;
 /// the crafted 2^20 × 2^20 grid with one tile no longer passes as a tiny one.
 #[test]

@@ -1,7 +1,7 @@
-//! Saved grid states (`run --save-state`, read by `rutgrid render`): format version 5
-//! (version 5 grew the soil record by its layers and c(z); version 4 reordered the cell's
-//! fields, [`Cell`]; older files are refused: save them again). A scene with several soils
-//! (a soil map) is not saved.
+//! Saved grid states (`run --save-state`, read by `rutgrid render`): format version 6
+//! (version 6 added a scene's several soils and its soil map, and reads version 5 files,
+//! which have neither; version 5 grew the soil record by its layers and c(z); version 4
+//! reordered the cell's fields, [`Cell`]; older files are refused: save them again).
 //!
 //! Layout, all little-endian:
 //!
@@ -13,9 +13,10 @@
 //! | 8 | header length H (u64) |
 //! | 8 | payload length (u64): H + tile table + cells, = file length − 40 |
 //! | 8 | CRC-32 of the payload (u64, high half 0) |
-//! | H | JSON header: scene, grid (nx, ny, cell_m, x0, y0), stored tile count, surface, soil |
+//! | H | JSON header: scene, grid (nx, ny, cell_m, x0, y0), stored tile count, surface, soil; with several soils also the soil table and the soil map's size and extent |
 //! | 4·T | tile table: for each of the grid's T tiles, its index among the stored tiles or 0xFFFFFFFF |
 //! | 12 288·S | the S stored tiles, 256 cells of 48 bytes each ([`Cell`]) |
+//! | W·H | with a soil map only: its soil ids, a byte per pixel, row-major from the top row |
 //!
 //! Reading computes every size in u64 with overflow checks and against the file's length
 //! before allocating, verifies the checksum, and range-checks every field, so truncated,
@@ -26,18 +27,21 @@ use std::path::Path;
 
 use super::write_atomic;
 use crate::error::Error;
+use crate::grid::soil_map::SoilMap;
 use crate::grid::tiles::{NO_SLOT, TILE_ID_MASK};
 use crate::grid::{Cell, GridSpec, InitialSurface, TILE, TILE_CELLS};
 use crate::kernels::Kernels;
 use crate::render::{MapRequest, RenderedMap};
 use crate::scene::validate::WORLD_M;
 use crate::sim::Simulation;
-use crate::soil::SoilGpu;
+use crate::soil::{SoilGpu, SoilTable, MAX_SOILS};
 use crate::soil_grid::SoilGrid;
 
 const MAGIC: &[u8; 8] = b"RUTGRIDS";
 /// The state format this build writes and reads.
-pub const STATE_VERSION: u32 = 5;
+pub const STATE_VERSION: u32 = 6;
+/// The oldest state format this build reads (version 5: the same layout, one soil).
+const OLDEST_READ: u32 = 5;
 const PREFIX: usize = 40;
 /// Largest grid a state may describe (cells), as a scene may (`terrain.size_m / cell_m`).
 const MAX_CELLS: u64 = 400_000_000;
@@ -59,6 +63,22 @@ struct StateHeader {
     /// centre x, y, z, cos/sin yaw, cos/sin pitch, half length, half width.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     footprints: Vec<[f32; 9]>,
+    /// With a soil map: the whole soil table ([`MAX_SOILS`] records as words, entry 0 the
+    /// same as `soil`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    soils: Vec<Vec<u32>>,
+    /// The soil map's size and extent; its ids follow the cells.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    soil_map: Option<SoilMapRecord>,
+}
+
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SoilMapRecord {
+    width: u32,
+    height: u32,
+    origin_m: [f32; 2],
+    size_m: [f32; 2],
 }
 
 #[derive(serde::Serialize, serde::Deserialize)]
@@ -75,15 +95,19 @@ enum SurfaceRecord {
     },
 }
 
-/// Save the simulation's grid (stored tiles, tile table, geometry, original surface, soil)
-/// to `path`, atomically.
+/// Save the simulation's grid (stored tiles, tile table, geometry, original surface, soils
+/// and soil map) to `path`, atomically.
 pub fn save_state(sim: &mut Simulation, path: &Path) -> Result<(), Error> {
-    if sim.grid().soil_map().is_some() {
-        return Err(Error::Argument(format!(
-            "--save-state {}: a scene with several soils ([soil_map]) cannot be saved; the state holds one soil",
-            path.display()
-        )));
-    }
+    let map = sim.grid().soil_map().cloned();
+    let soils: Vec<Vec<u32>> = match map {
+        Some(_) => sim
+            .grid()
+            .soils()
+            .iter()
+            .map(|s| bytemuck::cast_slice(bytemuck::bytes_of(s)).to_vec())
+            .collect(),
+        None => Vec::new(),
+    };
     let spec = *sim.grid().spec();
     let surface = match sim.grid().surface().clone() {
         InitialSurface::Flat { height } => SurfaceRecord::Flat(height),
@@ -139,16 +163,26 @@ pub fn save_state(sim: &mut Simulation, path: &Path) -> Result<(), Error> {
                     .collect()
             })
             .unwrap_or_default(),
+        soils,
+        soil_map: map.as_ref().map(|m| SoilMapRecord {
+            width: m.width,
+            height: m.height,
+            origin_m: m.origin_m,
+            size_m: m.size_m,
+        }),
     };
     let json = serde_json::to_vec(&header).map_err(|e| Error::Io {
         path: path.to_path_buf(),
         source: e.into(),
     })?;
-    let mut payload =
-        Vec::with_capacity(json.len() + table.len() * 4 + std::mem::size_of_val(&stored[..]));
+    let ids: &[u8] = map.as_ref().map_or(&[], |m| &m.ids);
+    let mut payload = Vec::with_capacity(
+        json.len() + table.len() * 4 + std::mem::size_of_val(&stored[..]) + ids.len(),
+    );
     payload.extend_from_slice(&json);
     payload.extend_from_slice(bytemuck::cast_slice(&table));
     payload.extend_from_slice(bytemuck::cast_slice(&stored));
+    payload.extend_from_slice(ids);
     let mut out = Vec::with_capacity(PREFIX + payload.len());
     out.extend_from_slice(MAGIC);
     out.extend_from_slice(&STATE_VERSION.to_le_bytes());
@@ -173,8 +207,12 @@ pub struct SavedState {
     pub table: Vec<u32>,
     /// Stored cells, 256 per stored tile.
     pub cells: Vec<Cell>,
-    /// The soil the state was made with.
+    /// The soil the state was made with (`[soil]`, soil 0).
     pub soil: SoilGpu,
+    /// Every soil of the scene (entry 0 is `soil`; all `soil` with one soil).
+    pub soils: SoilTable,
+    /// Which soil each virgin cell starts with, when the scene had several.
+    pub soil_map: Option<SoilMap>,
     /// The vehicle's footprints when it was saved (empty for plates and rigs).
     pub footprints: Vec<crate::footprint::Footprint>,
 }
@@ -227,9 +265,9 @@ pub fn parse_state(bytes: &[u8]) -> Result<SavedState, String> {
         ));
     }
     let version = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"));
-    if version != STATE_VERSION {
+    if !(OLDEST_READ..=STATE_VERSION).contains(&version) {
         return Err(format!(
-            "format version {version}; this build reads version {STATE_VERSION} (save the state again)"
+            "format version {version}; this build reads versions {OLDEST_READ}…{STATE_VERSION} (save the state again)"
         ));
     }
     let header_len = u64_at(bytes, 16);
@@ -276,14 +314,20 @@ pub fn parse_state(bytes: &[u8]) -> Result<SavedState, String> {
         ));
     }
     let tile_bytes = (TILE_CELLS as usize * std::mem::size_of::<Cell>()) as u64;
+    let map_bytes = h
+        .soil_map
+        .as_ref()
+        .map_or(0, |m| m.width as u64 * m.height as u64);
     let expect = (hl as u64)
         .checked_add(n_tiles * 4)
         .and_then(|v| v.checked_add(h.stored_tiles.checked_mul(tile_bytes)?))
+        .and_then(|v| v.checked_add(map_bytes))
         .ok_or("sizes overflow")?;
     if expect != payload_len {
         return Err(format!(
-            "payload of {payload_len} bytes, the header describes {expect} ({n_tiles} tiles, {} stored)",
-            h.stored_tiles
+            "payload of {payload_len} bytes, the header describes {expect} ({n_tiles} tiles, {} stored{})",
+            h.stored_tiles,
+            if map_bytes > 0 { format!(", a soil map of {map_bytes} px") } else { String::new() }
         ));
     }
     if !(h.cell_m.is_finite() && (0.0005..=1.0).contains(&h.cell_m)) {
@@ -346,9 +390,25 @@ pub fn parse_state(bytes: &[u8]) -> Result<SavedState, String> {
             std::mem::size_of::<SoilGpu>() / 4
         ));
     }
-    let soil: SoilGpu = bytemuck::pod_read_unaligned(bytemuck::cast_slice(&h.soil));
-    soil.check_record()
-        .map_err(|e| format!("soil record: {e}"))?;
+    let soil = soil_record(&h.soil).map_err(|e| format!("soil record: {e}"))?;
+    let mut soils = crate::soil::single_soil(soil);
+    match (&h.soil_map, h.soils.len()) {
+        (None, 0) => {}
+        (Some(_), n) if n == MAX_SOILS => {
+            for (k, words) in h.soils.iter().enumerate() {
+                soils[k] = soil_record(words).map_err(|e| format!("soils[{k}]: {e}"))?;
+            }
+            if soils[0] != soil {
+                return Err("soils[0] differs from the soil record".into());
+            }
+        }
+        (map, n) => {
+            return Err(format!(
+                "{n} soils with {} soil map; allowed none without a map, {MAX_SOILS} with one",
+                if map.is_some() { "a" } else { "no" }
+            ))
+        }
+    }
     let t0 = hl;
     let c0 = t0 + n_tiles as usize * 4;
     let table: Vec<u32> = payload[t0..c0]
@@ -374,7 +434,41 @@ pub fn parse_state(bytes: &[u8]) -> Result<SavedState, String> {
     if let Some(s) = seen.iter().position(|v| !v) {
         return Err(format!("tile table: stored tile {s} belongs to no tile"));
     }
-    let cells: Vec<Cell> = bytemuck::pod_collect_to_vec(&payload[c0..]);
+    let m0 = c0 + (h.stored_tiles * tile_bytes) as usize;
+    let cells: Vec<Cell> = bytemuck::pod_collect_to_vec(&payload[c0..m0]);
+    let soil_map = match h.soil_map {
+        None => None,
+        Some(m) => {
+            if m.width == 0 || m.height == 0 {
+                return Err(format!("soil map of {} × {} px", m.width, m.height));
+            }
+            let ok = |v: [f32; 2], positive: bool| {
+                v.iter()
+                    .all(|x| x.is_finite() && x.abs() <= WORLD_M && (!positive || *x > 0.0))
+            };
+            if !ok(m.origin_m, false) || !ok(m.size_m, true) {
+                return Err(format!(
+                    "soil map origin {:?} m, size {:?} m; allowed finite, within ±{WORLD_M} m, size > 0",
+                    m.origin_m, m.size_m
+                ));
+            }
+            let ids = payload[m0..].to_vec();
+            if let Some(&v) = ids.iter().find(|&&v| v as usize >= MAX_SOILS) {
+                return Err(format!(
+                    "soil map: soil id {v}; allowed 0…{}",
+                    MAX_SOILS - 1
+                ));
+            }
+            Some(SoilMap {
+                width: m.width,
+                height: m.height,
+                ids,
+                origin_m: m.origin_m,
+                size_m: m.size_m,
+            })
+        }
+    };
+    // A cell's soil id (3 bits) always names an entry of the table.
     if let Some(i) = cells.iter().position(|c| !c.is_finite()) {
         return Err(format!(
             "stored tile {} holds a non-finite cell value",
@@ -414,7 +508,23 @@ pub fn parse_state(bytes: &[u8]) -> Result<SavedState, String> {
         table,
         cells,
         soil,
+        soils,
+        soil_map,
     })
+}
+
+/// A soil record from its words, checked.
+fn soil_record(words: &[u32]) -> Result<SoilGpu, String> {
+    if words.len() * 4 != std::mem::size_of::<SoilGpu>() {
+        return Err(format!(
+            "{} words, this build's has {}",
+            words.len(),
+            std::mem::size_of::<SoilGpu>() / 4
+        ));
+    }
+    let soil: SoilGpu = bytemuck::pod_read_unaligned(bytemuck::cast_slice(words));
+    soil.check_record()?;
+    Ok(soil)
 }
 
 fn finite_in(name: &str, v: f32, max: f32) -> Result<(), String> {
@@ -435,7 +545,8 @@ fn first_line(s: &str) -> String {
 
 /// The saved state's grid on `kernels`, its stored tiles loaded.
 pub fn grid_of(st: &SavedState, kernels: Box<dyn Kernels>) -> Result<SoilGrid, Error> {
-    let mut grid = SoilGrid::new(st.spec, st.soil, &st.surface, kernels)?;
+    let mut grid = SoilGrid::new(st.spec, st.soil, &st.surface, kernels)?
+        .with_soils(st.soils, st.soil_map.clone());
     grid.load_tiles(&st.table, &st.cells)?;
     Ok(grid)
 }
