@@ -213,7 +213,9 @@ pub fn quiet_mesa() -> Option<std::path::PathBuf> {
     if std::env::var_os("XDG_RUNTIME_DIR").is_some() {
         return None;
     }
-    let dir = std::env::temp_dir().join(format!("rutgrid-xdg-{}", std::process::id()));
+    let tmp = std::env::temp_dir();
+    remove_stale_quiet_dirs(&tmp);
+    let dir = tmp.join(format!("{QUIET_DIR_PREFIX}{}", std::process::id()));
     std::fs::create_dir_all(&dir).ok()?;
     #[cfg(unix)]
     {
@@ -222,6 +224,36 @@ pub fn quiet_mesa() -> Option<std::path::PathBuf> {
     }
     std::env::set_var("XDG_RUNTIME_DIR", &dir);
     Some(dir)
+}
+
+/// The name of a [`quiet_mesa`] folder in the temp directory, before its process id.
+const QUIET_DIR_PREFIX: &str = "rutgrid-xdg-";
+
+/// Remove the folders [`quiet_mesa`] made in `tmp` for processes that no longer exist: a run
+/// killed by SIGKILL cannot remove its own. Only where `/proc` tells which processes run
+/// (Linux); a folder of a live process, or of another user (the sticky temp directory
+/// refuses), stays. A process in another PID namespace sharing this temp directory looks
+/// dead from here: its (empty) folder would be removed, and Mesa would warn again.
+fn remove_stale_quiet_dirs(tmp: &std::path::Path) {
+    if !std::path::Path::new("/proc/self").exists() {
+        return;
+    }
+    let Ok(entries) = std::fs::read_dir(tmp) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let name = e.file_name();
+        let pid = name
+            .to_str()
+            .and_then(|n| n.strip_prefix(QUIET_DIR_PREFIX))
+            .and_then(|p| p.parse::<u32>().ok());
+        if let Some(pid) = pid {
+            let alive = std::path::Path::new(&format!("/proc/{pid}")).exists();
+            if pid != std::process::id() && !alive {
+                let _ = std::fs::remove_dir_all(e.path());
+            }
+        }
+    }
 }
 
 /// Remove the directory [`quiet_mesa`] made (nothing when it made none).

@@ -1041,3 +1041,31 @@ fn run_animate_oblique_frames_are_views() {
         assert!(white > 100, "the footprints' boxes are drawn ({white} px)");
     }
 }
+
+/// The Mesa runtime folder a killed run left (`rutgrid-xdg-PID` of a process that has
+/// ended) is removed by the next run; a live process's folder stays, and the run leaves
+/// none of its own.
+#[test]
+fn a_killed_run_s_runtime_folder_is_removed_by_the_next_run() {
+    let tmp = std::env::temp_dir().join(format!("rutgrid-cli-xdg-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&tmp);
+    std::fs::create_dir_all(&tmp).unwrap();
+    let mut child = Command::new("true").spawn().unwrap();
+    let dead = child.id();
+    child.wait().unwrap();
+    let stale = tmp.join(format!("rutgrid-xdg-{dead}"));
+    let live = tmp.join(format!("rutgrid-xdg-{}", std::process::id()));
+    for d in [&stale, &live] {
+        std::fs::create_dir_all(d).unwrap();
+    }
+    let o = bin().env("TMPDIR", &tmp).arg("soils").output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!stale.exists(), "the dead run's folder is still there");
+    assert!(live.exists(), "a live process's folder was removed");
+    let left: Vec<String> = std::fs::read_dir(&tmp)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(left, vec![format!("rutgrid-xdg-{}", std::process::id())]);
+    std::fs::remove_dir_all(&tmp).ok();
+}
