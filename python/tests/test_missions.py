@@ -47,3 +47,23 @@ def test_a_python_controller_replaces_the_driver():
     assert np.all(np.abs(ts["y_m"][late] - 1.0) < 0.1)
     # The driver's cross-track error is still measured: about 1 m left of its path.
     assert np.all(np.abs(ts["path.cross_track_m"][late] - 1.0) < 0.1)
+
+
+def test_a_state_with_several_soils_keeps_its_soil_map(tmp_path):
+    # A patch of a second soil across the carrier's start: the saved state's soil field,
+    # virgin cells included, is the run's own.
+    s = rutgrid.Scene.load(CARRIER)
+    s.update({
+        "sim.duration_s": 2.0,
+        "vehicle.start_m": [0.0, 0.0],
+        "soils": "[{kc=6.9e3,kphi=752e3,n=0.66,c_pa=3700.0,phi_deg=29.8}]",
+        "soil_map": "{polygons=[{soil=1,points=[[1.0,-8.0],[9.0,-8.0],[9.0,0.3],[1.0,0.3]]}]}",
+    })
+    sim = rutgrid.Simulation(s, adapter=ADAPTER)
+    sim.run(progress=False)
+    sim.save_state(tmp_path / "s.state")
+    st = rutgrid.load_state(tmp_path / "s.state")
+    soil = st.field("soil")
+    np.testing.assert_array_equal(soil, sim.field("soil"))
+    assert set(np.unique(soil).tolist()) == {0.0, 1.0}
+    np.testing.assert_array_equal(st.field("depth"), sim.field("depth"))
