@@ -5,7 +5,7 @@
 //! groups (a 48-byte record of where each group starts), the active-tile lists and the
 //! contact order, and reads back the wrenches (on a CPU adapter, the row
 //! partials, mapped in place). The cell buffer never moves. One step is one list of
-//! dispatches ([`GpuKernels::encode`]): the listed tiles' cells copied to the contact
+//! dispatches (`GpuKernels::encode`): the listed tiles' cells copied to the contact
 //! texture → contact (the single-footprint groups, then the multi group) → reduce → copy
 //! the wrenches out → commit.
 

@@ -63,7 +63,7 @@ fn vtk_binary(values: &[f32]) -> String {
 }
 
 /// Write `grid.vti`: VTK ImageData whose cells are the grid's cells (origin at the grid's
-/// corner, spacing h, one layer), with every field of [`VTI_FIELDS`] as cell data.
+/// corner, spacing h, one layer), with every field of `VTI_FIELDS` as cell data.
 pub fn write_vti(dir: &Path, spec: &GridSpec, soil: &SoilGpu, cells: &[Cell]) -> Result<(), Error> {
     let (nx, ny, h) = (spec.nx, spec.ny, spec.cell_m);
     let mut x = String::new();

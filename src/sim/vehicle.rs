@@ -410,7 +410,7 @@ impl VehicleRun {
         }
     }
 
-    /// Why the run was judged stalled, when [`Driven::status`] is [`STALLED`].
+    /// Why the run was judged stalled, when the run's status is [`STALLED`].
     pub fn stall_reason(&self) -> Option<&str> {
         self.stall_reason.as_deref()
     }

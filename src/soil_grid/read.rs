@@ -122,7 +122,7 @@ impl SoilGrid {
         )
     }
 
-    /// Replace every cell (tile-major order, see [`GridSpec::index`]); for saved states and
+    /// Replace every cell (tile-major order, see [`crate::grid::GridSpec::index`]); for saved states and
     /// tests. Every tile is stored afterwards.
     pub fn upload_cells(&mut self, cells: &[Cell]) -> Result<(), Error> {
         if cells.len() != self.spec.storage_len() {
@@ -178,7 +178,7 @@ impl SoilGrid {
         Ok(out)
     }
 
-    /// Every cell in tile-major order (see [`GridSpec::index`]): stored tiles read back,
+    /// Every cell in tile-major order (see [`crate::grid::GridSpec::index`]): stored tiles read back,
     /// untouched tiles virgin. Costs the stored tiles' size in transfer and the whole grid
     /// in host memory: for tests and small grids; renders pool on the device instead.
     pub fn cells(&mut self) -> Result<Vec<Cell>, Error> {
