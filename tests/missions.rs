@@ -737,3 +737,47 @@ fn a_state_with_several_soils_keeps_its_soils_and_map() {
     std::fs::remove_file(&state).ok();
     std::fs::remove_dir_all(out).ok();
 }
+
+/// Determinism over varying soil: the carrier's path across a patch of a second soil, with
+/// a stiff layer 2 cm down and cohesion growing with depth, run twice on the same adapter,
+/// writes byte-identical `timeseries.csv` and `field.json`.
+#[test]
+fn a_mission_over_varying_soil_is_byte_identical_twice() {
+    let mut outs = Vec::new();
+    for k in 0..2 {
+        let out = rutgrid(
+            "run",
+            CARRIER,
+            &format!("det{k}"),
+            &[
+                "--set",
+                "vehicle.start_m=[0.0,0.0]",
+                "--set",
+                "sim.duration_s=12.0",
+                "--set",
+                "soils=[{kc=6.9e3,kphi=752e3,n=0.66,c_pa=3700.0,phi_deg=29.8}]",
+                "--set",
+                "soil_map={polygons=[{soil=1,points=[[2.0,-8.0],[5.0,-8.0],[5.0,8.0],[2.0,8.0]]}]}",
+                "--set",
+                "soil.layers=[{top_m=0.02,kc=1.0e4,kphi=2.0e6,n=0.8}]",
+                "--set",
+                "soil.c_gradient_pa_m=20000.0",
+            ],
+        );
+        let files: Vec<Vec<u8>> = ["timeseries.csv", "field.json"]
+            .iter()
+            .map(|f| std::fs::read(out.join(f)).unwrap())
+            .collect();
+        std::fs::remove_dir_all(&out).ok();
+        outs.push(files);
+    }
+    assert!(outs[0][0].len() > 10_000);
+    assert!(
+        outs[0][0] == outs[1][0],
+        "timeseries.csv differs between two runs"
+    );
+    assert!(
+        outs[0][1] == outs[1][1],
+        "field.json differs between two runs"
+    );
+}
