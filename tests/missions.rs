@@ -676,11 +676,19 @@ fn cohesion_growing_with_depth_raises_the_rig_s_thrust_by_its_closed_form() {
         "thrust {thrust} vs {want}"
     );
     // And c grows the thrust: more than the constant-c closed form by most of c's growth.
-    let flat = get("thrust_closed_form_N");
+    let flat = (b * l * 1300.0 + w * 31.1f64.to_radians().tan())
+        * (1.0 - k / (i * l) * (1.0 - (-i * l / k).exp()));
     assert!(
         thrust > flat + 0.8 * (want - flat),
         "{thrust} vs constant-c {flat}"
     );
+    // The rig's own closed-form column takes c at its sinkage (with the load for W).
+    let column = get("thrust_closed_form_N");
+    assert!(
+        (column - want).abs() < 1e-3 * want,
+        "column {column} vs {want}"
+    );
+    assert!(get("thrust_rel_error").abs() < 0.03);
     std::fs::remove_dir_all(out).ok();
 }
 

@@ -351,7 +351,11 @@ impl DrawbarRun {
             load_n: rig.load_n as f64,
         });
         let (rc, rb) = (e.compaction_n, e.bulldozing_n);
-        let cf = closed_form_thrust(rig, &p.soil, i as f64, residual);
+        // With cohesion growing with depth, c at the rig's mean sinkage (a level rig has
+        // one sinkage): the closed form then holds for c(z) too.
+        let mut soil = p.soil;
+        soil.c += soil.c_per_m * (0.5 * (pt.sinkage_front_m + pt.sinkage_rear_m)).max(0.0) as f32;
+        let cf = closed_form_thrust(rig, &soil, i as f64, residual);
         let err = if cf.abs() > 0.0 {
             (pt.thrust_n - cf) / cf.abs()
         } else {
