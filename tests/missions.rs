@@ -593,14 +593,12 @@ fn mission_keys_are_checked_before_the_run() {
     refuse(&["--set", "soils=[{kc=1e3,kphi=1e5,n=0.5}]"], "soil_map");
 }
 
-#[test]
-fn a_track_straddling_two_soils_feels_their_area_weighted_mix() {
-    // The LETE rig track (2 m × 0.5 m, 50 kN) with its right half on Rubicon sandy loam
-    // (y < 0), at 5 % slip.
-    let out = rutgrid(
+/// The LETE rig at 4 cm and 5 % slip with Rubicon sandy loam as soil 1 where `map` says.
+fn loam_rig(tag: &str, map: &str) -> PathBuf {
+    rutgrid(
         "drawbar",
         "scenes/lete_sand_track.toml",
-        "straddle-track",
+        tag,
         &[
             "--slip",
             "0.05",
@@ -609,8 +607,18 @@ fn a_track_straddling_two_soils_feels_their_area_weighted_mix() {
             "--set",
             "soils=[{kc=6.9e3,kphi=752e3,n=0.66,c_pa=3700.0,phi_deg=29.8}]",
             "--set",
-            "soil_map={polygons=[{soil=1,points=[[-10.0,-5.0],[10.0,-5.0],[10.0,0.0],[-10.0,0.0]]}]}",
+            map,
         ],
+    )
+}
+
+#[test]
+fn a_track_straddling_two_soils_feels_their_area_weighted_mix() {
+    // The LETE rig track (2 m × 0.5 m, 50 kN) with its right half on Rubicon sandy loam
+    // (y < 0), at 5 % slip.
+    let out = loam_rig(
+        "straddle-track",
+        "soil_map={polygons=[{soil=1,points=[[-10.0,-5.0],[10.0,-5.0],[10.0,0.0],[-10.0,0.0]]}]}",
     );
     let (h, rows) = csv_text(&out.join("drawbar.csv"));
     let get = |name: &str| -> f64 { rows[0][col(&h, name)].parse().unwrap() };
@@ -642,7 +650,57 @@ fn a_track_straddling_two_soils_feels_their_area_weighted_mix() {
         (thrust - want).abs() < 0.03 * want,
         "thrust {thrust} vs {want}"
     );
+    // The rig's own column is this mix, its halves' pressures scaled to carry the load
+    // exactly (measured: within 1.5 % of the grid).
+    let (p0, p1) = (p(z, 102e3, 5301e3, 0.79), p(z, 6.9e3, 752e3, 0.66));
+    let scale = 50e3 / (a2 * (p0 + p1));
+    let column_want =
+        half(1300.0, 31.1, 0.012, scale * p0 * a2) + half(3700.0, 29.8, 0.025, scale * p1 * a2);
+    let column = get("thrust_closed_form_N");
+    assert!(
+        (column - column_want).abs() < 1e-4 * column_want,
+        "column {column} vs {column_want}"
+    );
+    assert!(get("thrust_rel_error").abs() < 0.03);
     std::fs::remove_dir_all(out).ok();
+}
+
+/// `thrust_closed_form_N` over a soil map takes the soils under the rig where it measures:
+/// with the sandy loam over the whole measuring stretch it is the loam's closed form, not
+/// `[soil]`'s (13 % apart here); with the boundary crossed during the measurement the grid
+/// follows it within 3 % (measured 0.9 %).
+#[test]
+fn the_rig_s_closed_form_follows_the_soil_map_under_it() {
+    let run = |xb: f64, tag: &str| {
+        let map = format!(
+            "soil_map={{polygons=[{{soil=1,points=[[{xb},-5.0],[10.0,-5.0],[10.0,5.0],[{xb},5.0]]}}]}}"
+        );
+        let out = loam_rig(tag, &map);
+        let (h, rows) = csv_text(&out.join("drawbar.csv"));
+        let get = |name: &str| -> f64 { rows[0][col(&h, name)].parse().unwrap() };
+        let r = (get("thrust_N"), get("thrust_closed_form_N"));
+        std::fs::remove_dir_all(out).ok();
+        r
+    };
+    let (b, l, i, w) = (0.5f64, 2.0f64, 0.05f64, 50e3f64);
+    let jh = |c: f64, phi: f64, k: f64| {
+        (b * l * c + w * phi.to_radians().tan()) * (1.0 - k / (i * l) * (1.0 - (-i * l / k).exp()))
+    };
+    // The terrain runs from x = −3.7 m; the rig measures with its centre from 0.42 to 2.42 m.
+    let (thrust, column) = run(-1.0, "map-column-loam");
+    let loam = jh(3700.0, 29.8, 0.025);
+    assert!((column - loam).abs() < 1e-5 * loam, "{column} vs {loam}");
+    assert!(
+        (thrust - loam).abs() < 0.03 * loam,
+        "grid {thrust} vs {loam}"
+    );
+    assert!((loam - jh(1300.0, 31.1, 0.012)).abs() > 0.1 * loam);
+    let (thrust, column) = run(2.4, "map-column-crossing");
+    assert!(column > loam && column < jh(1300.0, 31.1, 0.012) * 1.05);
+    assert!(
+        (thrust - column).abs() < 0.03 * column,
+        "grid {thrust} vs {column}"
+    );
 }
 
 #[test]

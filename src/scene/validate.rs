@@ -379,14 +379,7 @@ pub const SSP_PEAK_TOL: f32 = 0.05;
 /// docs/physics.md, "Shear laws": the constants must make τ(∞) = τres, kpm·(1 − 2·cpm) = 0 and
 /// kpr·(2·cpr − 1) = 1, so that τres raises the pull at large slip, and the peak ≈ τmax.
 fn check_ssp(c: &Check, g: &crate::soil::SoilGpu) -> Result<(), SceneError> {
-    let s = crate::soil::closed_form::Ssp {
-        k_omega: g.k_omega as f64,
-        cpm: g.cpm as f64,
-        cpr: g.cpr as f64,
-        kpm: g.kpm as f64,
-        kpr: g.kpr as f64,
-        res_ratio: g.ssp_res_ratio as f64,
-    };
+    let s = crate::soil::closed_form::Ssp::of(g);
     let fail = |key: &str, reason: String| SceneError::Schema {
         path: c.path.to_path_buf(),
         key: key.into(),

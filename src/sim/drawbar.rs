@@ -143,26 +143,137 @@ pub fn closed_form_thrust(
             crate::soil::SHEAR_WONG => {
                 thrust_wong(area, w, c, tphi, slip, l, soil.kr as f64, soil.kw as f64)
             }
-            crate::soil::SHEAR_SSP => thrust_ssp(
-                area,
-                w,
-                c,
-                tphi,
-                slip,
-                l,
-                Ssp {
-                    k_omega: soil.k_omega as f64,
-                    cpm: soil.cpm as f64,
-                    cpr: soil.cpr as f64,
-                    kpm: soil.kpm as f64,
-                    kpr: soil.kpr as f64,
-                    res_ratio: soil.ssp_res_ratio as f64,
-                },
-            ),
+            crate::soil::SHEAR_SSP => thrust_ssp(area, w, c, tphi, slip, l, Ssp::of(soil)),
             _ => thrust_jh(area, w, c, tphi, slip, l, soil.k_jh as f64),
         }
     };
     f * factor
+}
+
+/// Most track positions over the measuring stretch at which the closed form over several
+/// soils is evaluated (evenly spread; the grid averages every step).
+const CLOSED_FORM_POSITIONS: usize = 32;
+
+/// Track centres [m] of the measured steps (after `settle_lengths`), at most
+/// [`CLOSED_FORM_POSITIONS`] of them evenly spread, ends included.
+pub fn measured_centres(spec: &RigParams, x_start: f32, cell_m: f32) -> Vec<f32> {
+    let ds = 0.5 * cell_m;
+    let x0 = x_start + 0.5 * spec.length_m;
+    let last = steps(spec, cell_m);
+    let first = ((spec.length_m * spec.settle_lengths / ds).ceil() as u32 + 1).min(last);
+    let n = ((last - first + 1) as usize).min(CLOSED_FORM_POSITIONS);
+    (0..n)
+        .map(|q| {
+            let k = if n == 1 {
+                first
+            } else {
+                first + ((last - first) as f64 * q as f64 / (n - 1) as f64).round() as u32
+            };
+            x0 + k as f32 * ds
+        })
+        .collect()
+}
+
+/// Closed-form steady thrust [N] of the rig's level track, flat L × b at sinkage `z_m`,
+/// over the scene's soils (docs/physics.md, "Soils that vary" and "Shear laws"), averaged
+/// over the track centres `centres_x`. Each point of the track takes the soil `map` names
+/// there (soil 0 without a map), that soil's shear parameters at `z_m` (its layer, c grown
+/// with depth) and its virgin pressure at `z_m`, the pressures scaled together so that
+/// they carry the load; τ integrates along the track with j = i·s from the front, each
+/// soil's stretch of each strip in closed form. One soil without layers gives
+/// [`closed_form_thrust`].
+#[allow(clippy::too_many_arguments)]
+pub fn closed_form_thrust_over_soils(
+    spec: &RigParams,
+    soils: &[crate::soil::SoilGpu],
+    map: Option<&crate::grid::soil_map::SoilMap>,
+    y: f32,
+    centres_x: &[f32],
+    z_m: f64,
+    slip: f64,
+    residual: bool,
+) -> f64 {
+    use crate::soil::closed_form::{ShearShape, Ssp};
+    // Strips across the track and samples along each: where a soil's stretch of a strip
+    // starts and ends is known to L/SAMPLES, a small share of a stretch of a map's pixels.
+    const STRIPS: usize = 64;
+    const SAMPLES: usize = 1024;
+    let (l, b) = (spec.length_m as f64, spec.width_m as f64);
+    let dh = 2.0 * l * b / (l + b);
+    let factor = if spec.side_shear {
+        (b + 2.0 * spec.grouser_h_m as f64) / b
+    } else {
+        1.0
+    };
+    let at: Vec<crate::soil::SoilGpu> = soils
+        .iter()
+        .map(|s| crate::cpu::soil::soil_at(s, z_m as f32))
+        .collect();
+    let pressure: Vec<f64> = soils
+        .iter()
+        .map(|s| crate::cpu::soil::virgin_pressure(s, b as f32, dh as f32, z_m as f32) as f64)
+        .collect();
+    let shape = |s: &crate::soil::SoilGpu| {
+        if residual {
+            return ShearShape::jh(s.k_jh as f64);
+        }
+        match s.shear_model {
+            crate::soil::SHEAR_WONG => ShearShape::wong(s.kr as f64, s.kw as f64),
+            crate::soil::SHEAR_SSP => ShearShape::ssp(Ssp::of(s)),
+            _ => ShearShape::jh(s.k_jh as f64),
+        }
+    };
+    let shapes: Vec<ShearShape> = at.iter().map(shape).collect();
+    let (dy, ds) = (b / STRIPS as f64, l / SAMPLES as f64);
+    let mut total = 0.0;
+    for &xc in centres_x {
+        let front = xc as f64 + 0.5 * l;
+        // Per soil: area [m²] and ∫ τ/τmax dA [m²].
+        let mut area = vec![0.0; soils.len()];
+        let mut shear = vec![0.0; soils.len()];
+        for q in 0..STRIPS {
+            let yq = y - 0.5 * b as f32 + ((q as f64 + 0.5) * dy) as f32;
+            let id_at = |m: usize| {
+                let x = (front - (m as f64 + 0.5) * ds) as f32;
+                map.map_or(0, |m| m.id_at(x, yq) as usize)
+                    .min(soils.len() - 1)
+            };
+            let mut start = 0;
+            let mut id = id_at(0);
+            for m in 1..=SAMPLES {
+                let next = if m < SAMPLES { id_at(m) } else { usize::MAX };
+                if next != id {
+                    let (sa, sb) = (start as f64 * ds, m as f64 * ds);
+                    area[id] += (sb - sa) * dy;
+                    shear[id] += shapes[id].integral(slip, sa, sb) * dy;
+                    start = m;
+                    id = next;
+                }
+            }
+        }
+        let carried: f64 = area.iter().zip(&pressure).map(|(a, p)| a * p).sum();
+        // The soils' pressures at z_m scaled to carry the load (at z_m = 0, uniform W/A).
+        let w = spec.load_n as f64;
+        let p_of = |k: usize| {
+            if carried > 0.0 {
+                pressure[k] * w / carried
+            } else {
+                w / (l * b)
+            }
+        };
+        total += (0..soils.len())
+            .map(|k| {
+                let s = &at[k];
+                let tmax = if residual {
+                    p_of(k) * s.tan_phir as f64
+                } else {
+                    s.c as f64 + p_of(k) * s.tan_phi as f64
+                };
+                tmax * shear[k]
+            })
+            .sum::<f64>();
+    }
+    factor * total / centres_x.len().max(1) as f64
 }
 
 /// Parse `--slip FROM:TO:STEP` (or one value) into the list of slips, TO included within
@@ -353,9 +464,24 @@ impl DrawbarRun {
         let (rc, rb) = (e.compaction_n, e.bulldozing_n);
         // With cohesion growing with depth, c at the rig's mean sinkage (a level rig has
         // one sinkage): the closed form then holds for c(z) too.
-        let mut soil = p.soil;
-        soil.c += soil.c_per_m * (0.5 * (pt.sinkage_front_m + pt.sinkage_rear_m)).max(0.0) as f32;
-        let cf = closed_form_thrust(rig, &soil, i as f64, residual);
+        let z = (0.5 * (pt.sinkage_front_m + pt.sinkage_rear_m)).max(0.0);
+        let cf = if p.soils.len() > 1 || p.soil.n_layers > 0 {
+            let centres = measured_centres(rig, self.rig.x_start, p.grid.cell_m);
+            closed_form_thrust_over_soils(
+                rig,
+                &p.soils,
+                p.soil_map.as_ref(),
+                self.rig.y,
+                &centres,
+                z,
+                i as f64,
+                residual,
+            )
+        } else {
+            let mut soil = p.soil;
+            soil.c += soil.c_per_m * z as f32;
+            closed_form_thrust(rig, &soil, i as f64, residual)
+        };
         let err = if cf.abs() > 0.0 {
             (pt.thrust_n - cf) / cf.abs()
         } else {
@@ -523,4 +649,80 @@ impl Driven for DrawbarRun {
 /// `x_start + L/2 + steps·h/2`).
 pub fn steps(spec: &RigParams, cell_m: f32) -> u32 {
     (travel_m(spec) / (0.5 * cell_m)).ceil() as u32
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn lete(sets: &[&str]) -> Params {
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        let path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/lete_sand_track.toml");
+        Params::load(&path, &sets).unwrap()
+    }
+
+    #[test]
+    fn one_soil_over_soils_is_the_whole_track_closed_form() {
+        // The LETE rig at a few mm with c growing with depth, and on residual soil: the
+        // strip-by-strip form over one soil is the whole-track one (the pressures scale
+        // to W/A; each strip's stretch is the whole length).
+        let p = lete(&["soil.c_gradient_pa_m=2e6"]);
+        let rig = p.rig.clone().unwrap();
+        let centres = measured_centres(&rig, 0.0, p.grid.cell_m);
+        assert_eq!(centres.len(), CLOSED_FORM_POSITIONS);
+        for residual in [false, true] {
+            for i in [-0.2, 0.05, 0.5] {
+                let z = 0.004;
+                let mut soil = p.soil;
+                soil.c += soil.c_per_m * z as f32;
+                let whole = closed_form_thrust(&rig, &soil, i, residual);
+                let strips = closed_form_thrust_over_soils(
+                    &rig, &p.soils, None, 0.0, &centres, z, i, residual,
+                );
+                assert!(
+                    (strips - whole).abs() < 1e-6 * whole.abs(),
+                    "{i} {residual}: {strips} vs {whole}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn a_soil_boundary_across_the_track_splits_its_thrust_along_it() {
+        // Soil 1 ahead of x = xb: the front stretch [0, s1] of the track on it, the rest on
+        // soil 0, at one track centre. J-H on both: each soil's (c + p·tanφ)·b·∫(1 − e^(−is/K)).
+        let p = lete(&[
+            "soils=[{kc=6.9e3,kphi=752e3,n=0.66,c_pa=3700.0,phi_deg=29.8}]",
+            "soil_map={polygons=[{soil=1,points=[[1.5,-5.0],[10.0,-5.0],[10.0,5.0],[1.5,5.0]]}]}",
+        ]);
+        let rig = p.rig.clone().unwrap();
+        let (l, b, w) = (rig.length_m as f64, rig.width_m as f64, rig.load_n as f64);
+        let xc = 1.0f32;
+        let (i, z) = (0.1, 0.01);
+        let f = closed_form_thrust_over_soils(
+            &rig,
+            &p.soils,
+            p.soil_map.as_ref(),
+            0.0,
+            &[xc],
+            z,
+            i,
+            false,
+        );
+        // The map's boundary lies on a cell edge: the front 0.5 m on soil 1.
+        let s1 = xc as f64 + 0.5 * l - 1.5;
+        let bekker =
+            |s: &crate::soil::SoilGpu| (s.kc as f64 / b + s.kphi as f64) * z.powf(s.n as f64);
+        let (p0, p1) = (bekker(&p.soils[0]), bekker(&p.soils[1]));
+        let scale = w / (b * (s1 * p1 + (l - s1) * p0));
+        let jh = |sa: f64, sb: f64, k: f64| {
+            (sb - sa) - k / i * ((-i * sa / k).exp() - (-i * sb / k).exp())
+        };
+        let t = |s: &crate::soil::SoilGpu, p: f64| s.c as f64 + p * scale * s.tan_phi as f64;
+        let want = b
+            * (t(&p.soils[1], p1) * jh(0.0, s1, p.soils[1].k_jh as f64)
+                + t(&p.soils[0], p0) * jh(s1, l, p.soils[0].k_jh as f64));
+        assert!((f - want).abs() < 2e-3 * want, "{f} vs {want}");
+    }
 }

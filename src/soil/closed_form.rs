@@ -74,6 +74,18 @@ pub fn thrust_ssp(area: f64, w: f64, c: f64, tan_phi: f64, i: f64, l: f64, s: Ss
 }
 
 impl Ssp {
+    /// The SSP parameters of a soil record.
+    pub fn of(g: &crate::soil::SoilGpu) -> Self {
+        Ssp {
+            k_omega: g.k_omega as f64,
+            cpm: g.cpm as f64,
+            cpr: g.cpr as f64,
+            kpm: g.kpm as f64,
+            kpr: g.kpr as f64,
+            res_ratio: g.ssp_res_ratio as f64,
+        }
+    }
+
     /// The peak of τ/τmax over j ≥ 0: τ is a quadratic in e = e^(−j/Kω) ∈ (0, 1], so its
     /// maximum lies at an end or at the vertex.
     pub fn peak_ratio(&self) -> f64 {
@@ -94,6 +106,64 @@ impl Ssp {
             }
         }
         best
+    }
+}
+
+/// A shear law's τ/τmax as α + β·e^(−j/K) + γ·e^(−2j/K) (docs/physics.md, "Shear laws"):
+/// the form the whole-track thrusts above integrate, kept apart so that a track over
+/// several soils can integrate each soil's stretch of it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShearShape {
+    /// α [-].
+    pub alpha: f64,
+    /// β [-].
+    pub beta: f64,
+    /// γ [-].
+    pub gamma: f64,
+    /// K [m].
+    pub k_m: f64,
+}
+
+impl ShearShape {
+    /// Janosi–Hanamoto: 1 − e^(−j/K).
+    pub fn jh(k_m: f64) -> Self {
+        ShearShape {
+            alpha: 1.0,
+            beta: -1.0,
+            gamma: 0.0,
+            k_m,
+        }
+    }
+
+    /// Wong's hump: Kr·(1 + a·e·e^(−j/Kw))·(1 − e^(−j/Kw)), a = 1/(Kr·(1 − 1/e)) − 1.
+    pub fn wong(kr: f64, kw: f64) -> Self {
+        let ae = (1.0 / (kr * (1.0 - (-1.0f64).exp())) - 1.0) * std::f64::consts::E;
+        ShearShape {
+            alpha: kr,
+            beta: kr * (ae - 1.0),
+            gamma: -kr * ae,
+            k_m: kw,
+        }
+    }
+
+    /// SSP: kpm·((1 − cpm)² − (e − cpm)²) + kpr·r·((e − cpr)² − (1 − cpr)²), e = e^(−j/Kω).
+    pub fn ssp(s: Ssp) -> Self {
+        let r = s.res_ratio;
+        ShearShape {
+            alpha: s.kpm * (1.0 - 2.0 * s.cpm) + s.kpr * r * (2.0 * s.cpr - 1.0),
+            beta: 2.0 * (s.kpm * s.cpm - s.kpr * r * s.cpr),
+            gamma: s.kpr * r - s.kpm,
+            k_m: s.k_omega,
+        }
+    }
+
+    /// ∫ τ/τmax ds [m] over [sa, sb] of a track at slip `i`, s measured back from its front
+    /// (j = |i|·s); negative for i < 0.
+    pub fn integral(&self, i: f64, sa: f64, sb: f64) -> f64 {
+        let (ua, du) = (i.abs() * sa / self.k_m, i.abs() * (sb - sa) / self.k_m);
+        let e1 = (-ua).exp() * mean_exp(du);
+        let e2 = (-2.0 * ua).exp() * mean_exp(2.0 * du);
+        (sb - sa) * (self.alpha + self.beta * e1 + self.gamma * e2) * i.signum()
     }
 }
 
@@ -119,6 +189,40 @@ mod tests {
         // Ip = 88.2 % gives φr ≈ 4.46° in the Xia table.
         let phi = phi_r_from_ip_deg(88.2);
         assert!((phi - 4.46).abs() < 0.05, "phi_r = {phi}");
+    }
+
+    #[test]
+    fn shear_shapes_integrate_to_the_whole_track_thrusts() {
+        // Over [0, L] in two pieces, (A·c + W·tanφ)/L times the integral is each law's
+        // whole-track thrust; at the laws' own end values τ/τmax is 0 at j = 0.
+        let (a, w, c, t, l) = (1.0, 50e3, 1300.0, 0.6, 2.0);
+        let tmax_per_m = (a * c + w * t) / l;
+        let ssp = Ssp {
+            k_omega: 0.03,
+            cpm: 0.4,
+            cpr: 0.2,
+            kpm: 1.1,
+            kpr: 0.7,
+            res_ratio: 0.3,
+        };
+        for i in [-0.3, 0.02, 0.1, 0.6] {
+            let cases = [
+                (ShearShape::jh(0.012), thrust_jh(a, w, c, t, i, l, 0.012)),
+                (
+                    ShearShape::wong(0.42, 0.037),
+                    thrust_wong(a, w, c, t, i, l, 0.42, 0.037),
+                ),
+                (ShearShape::ssp(ssp), thrust_ssp(a, w, c, t, i, l, ssp)),
+            ];
+            for (shape, whole) in cases {
+                let f = tmax_per_m * (shape.integral(i, 0.0, 0.7) + shape.integral(i, 0.7, l));
+                assert!(
+                    (f - whole).abs() < 1e-9 * whole.abs(),
+                    "{i}: {f} vs {whole}"
+                );
+                assert!(shape.integral(i, 0.0, 1e-9).abs() < 1e-12);
+            }
+        }
     }
 
     #[test]
