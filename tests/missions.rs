@@ -708,27 +708,28 @@ fn cohesion_growing_with_depth_raises_the_rig_s_thrust_by_its_closed_form() {
     // The LETE rig track with c(z) = 1.3 kPa + 2 MPa/m·z (steep, so that the few mm of
     // sinkage matter): J-H thrust (A·c(z) + W·tan φ)·(1 − K/(iL)·(1 − e^(−iL/K))) at the
     // rig's sinkage.
-    let out = rutgrid(
-        "drawbar",
-        "scenes/lete_sand_track.toml",
-        "cz-rig",
-        &[
+    let rig = |tag: &str, gradient: &str| {
+        let set = format!("soil.c_gradient_pa_m={gradient}");
+        let args = [
             "--slip",
             "0.05",
             "--set",
             "terrain.cell_m=0.04",
             "--set",
-            "soil.c_gradient_pa_m=2e6",
-        ],
-    );
-    let (h, rows) = csv_text(&out.join("drawbar.csv"));
-    let get = |name: &str| -> f64 { rows[0][col(&h, name)].parse().unwrap() };
+            &set,
+        ];
+        let out = rutgrid("drawbar", "scenes/lete_sand_track.toml", tag, &args);
+        let (h, rows) = csv_text(&out.join("drawbar.csv"));
+        std::fs::remove_dir_all(out).ok();
+        move |name: &str| -> f64 { rows[0][col(&h, name)].parse().unwrap() }
+    };
+    let get = rig("cz-rig", "2e6");
     let (z, thrust, w) = (get("sinkage_rear_m"), get("thrust_N"), get("normal_N"));
     let (b, l, i, k) = (0.5f64, 2.0f64, 0.05f64, 0.012f64);
     let c = 1300.0 + 2e6 * z;
     let want = (b * l * c + w * 31.1f64.to_radians().tan())
         * (1.0 - k / (i * l) * (1.0 - (-i * l / k).exp()));
-    // Measured 1.4 % (0.55 % with c constant at this grid; the extra 0.9 % not traced).
+    // Measured 1.4 %, as with c constant: the grid's error at 4 cm (0.7 % at 2 cm).
     assert!(
         (thrust - want).abs() < 0.03 * want,
         "thrust {thrust} vs {want}"
@@ -746,8 +747,15 @@ fn cohesion_growing_with_depth_raises_the_rig_s_thrust_by_its_closed_form() {
         (column - want).abs() < 1e-3 * want,
         "column {column} vs {want}"
     );
-    assert!(get("thrust_rel_error").abs() < 0.03);
-    std::fs::remove_dir_all(out).ok();
+    // The grid misses c(z)'s closed form by what it misses constant c's by: c(z) adds no
+    // error of its own (measured: the same 1.4356 % and 1.4354 %).
+    let flat_error = rig("flat-c-rig", "0.0")("thrust_rel_error");
+    let error = get("thrust_rel_error");
+    assert!(error.abs() < 0.03);
+    assert!(
+        (error - flat_error).abs() < 1e-3,
+        "c(z) {error} vs constant c {flat_error}"
+    );
 }
 
 /// A state saved from a scene with several soils keeps its soil table and its map: loaded,
