@@ -425,6 +425,17 @@ fn the_field_scene_runs_its_lanes_at_a_coarse_grid() {
     let (h, lanes) = csv_text(&out.join("lanes.csv"));
     assert_eq!(h[0], "lane");
     assert_eq!(lanes.len(), 2);
+    // Each lane's middle three fifths: fewer rows than the lane, some, and slips near the
+    // lane's own.
+    for lane in &lanes {
+        let get = |name: &str| -> f64 { lane[col(&h, name)].parse().unwrap() };
+        let (all, mid) = (get("rows"), get("mid.rows"));
+        assert!(mid > 0.4 * all && mid < 0.8 * all, "{mid} of {all} rows");
+        for side in ["left", "right"] {
+            let s = get(&format!("mid.{side}.slip"));
+            assert!(s.is_finite() && s.abs() < 0.5, "{side} {s}");
+        }
+    }
     assert!(out.join("rut.png").exists());
     std::fs::remove_dir_all(out).ok();
 }

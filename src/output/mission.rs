@@ -63,11 +63,24 @@ pub fn write(
             "depth_histogram": bins,
         }),
     )?;
-    // Per lane: the rows on it (path.lane = k), mean slip of each track, mean body sinkage.
+    match lanes_table(header, rows) {
+        Some(text) => write_atomic(&out.join("lanes.csv"), text.as_bytes()),
+        None => Ok(()),
+    }
+}
+
+/// Share of a lane, about its middle, that the `mid.*` columns of `lanes.csv` average: the
+/// driver settles onto a lane after a turn and begins the next turn before the lane ends
+/// (pure pursuit looks ahead), and those few metres carry the turns' slip asymmetry.
+pub const LANE_MIDDLE_SHARE: f64 = 0.6;
+
+/// `lanes.csv` from a time series with `path.lane`, `path.s_m` and `body.sinkage_m`: per
+/// lane its rows (t > 0), mean body sinkage and each track's mean slip, then the same over
+/// the rows in the middle [`LANE_MIDDLE_SHARE`] of the lane's distance along the path.
+/// `None` without those columns.
+pub fn lanes_table(header: &[String], rows: &[Vec<f64>]) -> Option<String> {
     let col = |name: &str| header.iter().position(|h| h == name);
-    let (Some(lane), Some(sink)) = (col("path.lane"), col("body.sinkage_m")) else {
-        return Ok(());
-    };
+    let (lane, sink, s_col) = (col("path.lane")?, col("body.sinkage_m")?, col("path.s_m")?);
     let slips: Vec<(String, usize)> = header
         .iter()
         .enumerate()
@@ -77,8 +90,18 @@ pub fn write(
     for (t, _) in &slips {
         text += &format!(",{t}.slip");
     }
+    text += ",mid.rows,mid.body_sinkage_m";
+    for (t, _) in &slips {
+        text += &format!(",mid.{t}.slip");
+    }
     text += "\n";
     let lanes = rows.iter().map(|r| r[lane] as u32).max().unwrap_or(0);
+    let means = |on: &[&Vec<f64>]| -> Vec<f64> {
+        let mean = |i: usize| on.iter().map(|r| r[i]).sum::<f64>() / on.len() as f64;
+        std::iter::once(mean(sink))
+            .chain(slips.iter().map(|(_, i)| mean(*i)))
+            .collect()
+    };
     for k in 1..=lanes {
         let on: Vec<&Vec<f64>> = rows
             .iter()
@@ -87,12 +110,68 @@ pub fn write(
         if on.is_empty() {
             continue;
         }
-        let mean = |i: usize| on.iter().map(|r| r[i]).sum::<f64>() / on.len() as f64;
-        text += &format!("{k},{},{}", on.len(), mean(sink));
-        for (_, i) in &slips {
-            text += &format!(",{}", mean(*i));
+        let (lo, hi) = on.iter().fold((f64::MAX, f64::MIN), |(lo, hi), r| {
+            (lo.min(r[s_col]), hi.max(r[s_col]))
+        });
+        let margin = 0.5 * (1.0 - LANE_MIDDLE_SHARE) * (hi - lo);
+        let mid: Vec<&Vec<f64>> = on
+            .iter()
+            .filter(|r| r[s_col] >= lo + margin && r[s_col] <= hi - margin)
+            .copied()
+            .collect();
+        text += &format!("{k},{}", on.len());
+        for v in means(&on) {
+            text += &format!(",{v}");
+        }
+        text += &format!(",{}", mid.len());
+        for v in means(&mid) {
+            text += &format!(",{v}");
         }
         text += "\n";
     }
-    write_atomic(&out.join("lanes.csv"), text.as_bytes())
+    Some(text)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_lane_s_middle_leaves_out_its_ends() {
+        // Lane 1 over s = 0 … 10 m: slip 0.3 on the left within 2 m of its ends, 0.1 between;
+        // lane 0 (a turn) and the settle row (t < 0) are left out.
+        let header: Vec<String> = [
+            "t_s",
+            "body.sinkage_m",
+            "left.slip",
+            "right.slip",
+            "path.s_m",
+            "path.lane",
+        ]
+        .map(String::from)
+        .to_vec();
+        let mut rows = vec![vec![-1.0, 9.0, 9.0, 9.0, 0.0, 1.0]];
+        for q in 0..=20 {
+            let s = q as f64 * 0.5;
+            let end = !(2.0..=8.0).contains(&s);
+            let left = if end { 0.3 } else { 0.1 };
+            rows.push(vec![1.0 + s, 0.15, left, 0.1, s, 1.0]);
+        }
+        rows.push(vec![30.0, 0.5, 0.9, 0.9, 11.0, 0.0]);
+        let text = lanes_table(&header, &rows).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(
+            lines[0],
+            "lane,rows,body_sinkage_m,left.slip,right.slip,mid.rows,mid.body_sinkage_m,mid.left.slip,mid.right.slip"
+        );
+        assert_eq!(lines.len(), 2);
+        let v: Vec<f64> = lines[1].split(',').map(|x| x.parse().unwrap()).collect();
+        // All 21 rows: 8 at the ends (0 … 1.5 and 8.5 … 10) at 0.3, 13 at 0.1.
+        assert_eq!(v[1], 21.0);
+        assert!((v[3] - (8.0 * 0.3 + 13.0 * 0.1) / 21.0).abs() < 1e-12);
+        // The middle 60 %: s in [2, 8], 13 rows, all at 0.1.
+        assert_eq!(v[5], 13.0);
+        assert!((v[6] - 0.15).abs() < 1e-12 && (v[7] - 0.1).abs() < 1e-12);
+        assert!(lanes_table(&header[..4], &rows).is_none());
+    }
 }
