@@ -1,8 +1,8 @@
 //! Missions (docs/guide.md, "Missions"; docs/physics.md, "Motors" and "Soils that vary"):
 //! the path-following driver on a straight line and round a headland, the motor's
 //! torque–speed envelope on firm and on weakening soil, soils side by side, a stiff layer,
-//! c growing with depth, the GPU path against its twin on a map with layers, and the field
-//! scene at a coarse grid. Runs the binary on the default adapter (and `--adapter cpu`).
+//! c growing with depth, the GPU path against its twin on a map with layers, the field
+//! scene at a coarse grid and a mission that stalls. Runs the binary on the default adapter (and `--adapter cpu`).
 
 mod common;
 
@@ -438,6 +438,73 @@ fn the_field_scene_runs_its_lanes_at_a_coarse_grid() {
     }
     assert!(out.join("rut.png").exists());
     std::fs::remove_dir_all(out).ok();
+}
+
+/// Stuck is an outcome: the field crawler sent up a 12° plane of its clay spins its tracks
+/// in place; the mission ends `stalled at x, y, t` in summary.json, stderr and the time
+/// series' last row (`mission.state` 3), with the field's outputs written; the run exits
+/// non-zero unless `--allow-stall`.
+#[test]
+fn a_crawler_that_cannot_climb_ends_its_mission_stalled_where_it_stuck() {
+    let run = |tag: &str, extra: &[&str]| {
+        let out = out_dir(tag);
+        let o = Command::new(env!("CARGO_BIN_EXE_rutgrid"))
+            .args(["run", &file("scenes/nodule_field_lanes.toml"), "--out"])
+            .arg(&out)
+            .arg("--quiet")
+            .args([
+                "--set",
+                "terrain.cell_m=0.04",
+                "--set",
+                "vehicle.path.lanes.length_m=10.0",
+                "--set",
+                "vehicle.path.lanes.count=1",
+                "--set",
+                "terrain.surface=plane",
+                "--set",
+                "terrain.slope_x_deg=12",
+            ])
+            .args(extra)
+            .output()
+            .expect("run rutgrid");
+        (o, out)
+    };
+    let (o, out) = run("stall", &[]);
+    let err = String::from_utf8_lossy(&o.stderr).to_string();
+    assert!(!o.status.success(), "a stalled mission exits non-zero");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains(": stalled at x = ") && err.contains("--allow-stall"),
+        "{err}"
+    );
+    let s = summary(&out);
+    let m = &s["mission"];
+    assert_eq!(m["status"], "stalled", "{s}");
+    assert_eq!(s["status"], "stalled");
+    assert!(s["stall"].as_str().unwrap().starts_with("stalled at x = "));
+    let (x, t) = (
+        m["at"]["x_m"].as_f64().unwrap(),
+        m["at"]["t_s"].as_f64().unwrap(),
+    );
+    // Stuck near the start, long before the 10 m lane's end.
+    assert!(m["progress_m"].as_f64().unwrap() < 1.0 && x < 1.0, "{m}");
+    let (h, rows) = series(&out);
+    let last = rows.last().unwrap();
+    assert_eq!(last[col(&h, "mission.state")], 3.0);
+    assert!(
+        (last[col(&h, "t_s")] - t).abs() < 1e-3,
+        "{} vs {t}",
+        last[0]
+    );
+    assert!((last[col(&h, "x_m")] - x).abs() < 1e-3);
+    for f in ["field.json", "lanes.csv", "rut.png"] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+    std::fs::remove_dir_all(&out).ok();
+    let (o, out) = run("stall-allowed", &["--allow-stall"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(summary(&out)["mission"]["status"], "stalled");
+    std::fs::remove_dir_all(&out).ok();
 }
 
 #[test]

@@ -245,6 +245,10 @@ pub fn vehicle(sim: &mut Simulation, out: &Path, o: RunOutputs) -> Result<Done, 
     let stall = sim.vehicle_run().and_then(|v| v.stall_reason());
     if sim.status() != "ok" && !(o.allow_stall && stall.is_some()) {
         let status = match stall {
+            // A mission's reason already says "stalled at x, y, t".
+            Some(why) if why.starts_with(crate::sim::vehicle::STALLED) => {
+                format!("{why} (pass --allow-stall to accept a stall)")
+            }
             Some(why) => format!("stalled: {why} (pass --allow-stall to accept a stall)"),
             None => sim.status().to_string(),
         };
