@@ -440,6 +440,64 @@ fn the_field_scene_runs_its_lanes_at_a_coarse_grid() {
     std::fs::remove_dir_all(out).ok();
 }
 
+/// A headland turn must not leave the crawler surging: at the field scene's own step (5 ms),
+/// 2 cm, the lane after a turn runs nearly as the first (measured: mid-lane slip 1.17/0.85 %
+/// against 0.96 %, thrust varying by 13 % of its mean while it settles from the turn). At
+/// the Xia scene's 7.69 ms the turn kicked it into a limit cycle that kept going (slip
+/// 3.9 %, thrust ±114 % of its mean): both bounds fail there.
+#[test]
+fn the_lane_after_a_turn_runs_as_steadily_as_the_first() {
+    let out = rutgrid(
+        "run",
+        "scenes/nodule_field_lanes.toml",
+        "after-turn",
+        &[
+            "--set",
+            "vehicle.path.lanes.count=2",
+            "--set",
+            "vehicle.path.lanes.spacing_m=3.0",
+            "--set",
+            "vehicle.path.lanes.length_m=16.0",
+            "--set",
+            "terrain.size_m=[26.0,8.0]",
+        ],
+    );
+    let (h, lanes) = csv_text(&out.join("lanes.csv"));
+    let mid = |lane: usize, side: &str| -> f64 {
+        lanes[lane][col(&h, &format!("mid.{side}.slip"))]
+            .parse()
+            .unwrap()
+    };
+    let first = 0.5 * (mid(0, "left") + mid(0, "right"));
+    assert!(first > 0.0);
+    for side in ["left", "right"] {
+        assert!(
+            mid(1, side) < 1.6 * first,
+            "{side}: {} vs {first}",
+            mid(1, side)
+        );
+    }
+    let (h, rows) = series(&out);
+    let (lane, x, thrust) = (
+        col(&h, "path.lane"),
+        col(&h, "x_m"),
+        col(&h, "left.thrust_N"),
+    );
+    let on: Vec<f64> = rows
+        .iter()
+        .filter(|r| r[lane] == 2.0 && r[x] > 4.0 && r[x] < 12.0)
+        .map(|r| r[thrust])
+        .collect();
+    let mean = on.iter().sum::<f64>() / on.len() as f64;
+    let sd = (on.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / on.len() as f64).sqrt();
+    assert!(
+        on.len() > 20 && sd < 0.25 * mean,
+        "thrust {mean} ± {sd} over {} rows",
+        on.len()
+    );
+    std::fs::remove_dir_all(out).ok();
+}
+
 /// Stuck is an outcome: the field crawler sent up a 12° plane of its clay spins its tracks
 /// in place; the mission ends `stalled at x, y, t` in summary.json, stderr and the time
 /// series' last row (`mission.state` 3), with the field's outputs written; the run exits
