@@ -589,8 +589,9 @@ fn fake_rutgrid(d: &Path) -> (PathBuf, PathBuf) {
     std::fs::write(
         &exe,
         format!(
-            "#!/bin/sh\nprintf '%s|' \"$@\" >> '{}'\necho >> '{}'\n",
-            log.display(),
+            // One write per call: GNU parallel runs several at once, and a line written in
+            // two appends can be split by another call's.
+            "#!/bin/sh\nline=$(printf '%s|' \"$@\")\nprintf '%s\\n' \"$line\" >> '{}'\n",
             log.display()
         ),
     )
