@@ -383,13 +383,6 @@ pub fn parse_state(bytes: &[u8]) -> Result<SavedState, String> {
             }
         }
     };
-    if h.soil.len() * 4 != std::mem::size_of::<SoilGpu>() {
-        return Err(format!(
-            "soil record of {} words, this build's has {}",
-            h.soil.len(),
-            std::mem::size_of::<SoilGpu>() / 4
-        ));
-    }
     let soil = soil_record(&h.soil).map_err(|e| format!("soil record: {e}"))?;
     let mut soils = crate::soil::single_soil(soil);
     match (&h.soil_map, h.soils.len()) {

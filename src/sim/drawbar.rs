@@ -160,7 +160,7 @@ pub fn measured_centres(spec: &RigParams, x_start: f32, cell_m: f32) -> Vec<f32>
     let ds = 0.5 * cell_m;
     let x0 = x_start + 0.5 * spec.length_m;
     let last = steps(spec, cell_m);
-    let first = ((spec.length_m * spec.settle_lengths / ds).ceil() as u32 + 1).min(last);
+    let first = (settle_steps(spec, cell_m) + 1).min(last);
     let n = ((last - first + 1) as usize).min(CLOSED_FORM_POSITIONS);
     (0..n)
         .map(|q| {
@@ -568,8 +568,8 @@ impl Driven for DrawbarRun {
             });
             return Ok(None);
         };
-        let steps = (travel_m(&self.spec) / ds).ceil() as u32;
-        let settle_steps = (l * self.spec.settle_lengths / ds).ceil() as u32;
+        let steps = steps(&self.spec, h);
+        let settle_steps = settle_steps(&self.spec, h);
         let k = pass.k;
         let x = x0 + k as f32 * ds;
         let (next, wr) = self
@@ -649,6 +649,12 @@ impl Driven for DrawbarRun {
 /// `x_start + L/2 + steps·h/2`).
 pub fn steps(spec: &RigParams, cell_m: f32) -> u32 {
     (travel_m(spec) / (0.5 * cell_m)).ceil() as u32
+}
+
+/// Steps of a pass before the measuring stretch (`settle_lengths` of travel); the steps
+/// after it are averaged.
+pub fn settle_steps(spec: &RigParams, cell_m: f32) -> u32 {
+    (spec.length_m * spec.settle_lengths / (0.5 * cell_m)).ceil() as u32
 }
 
 #[cfg(test)]
