@@ -116,21 +116,17 @@ fn contribution(fp: Footprint, e: Eval) -> array<f32, NCOMP> {
     var o: array<f32, NCOMP>;
     let inv_nz = 1.0 / max(e.n.z, MIN_NZ);
     let fn_ = e.n * (e.p * e.area * inv_nz);
-    var dir = vec3<f32>(0.0, 0.0, 0.0);
-    let vsl = length(e.vs);
-    let jl = length(e.j);
-    if (vsl > 1.0e-9) {
-        dir = -e.vs / vsl;
-    } else if (jl > 0.0) {
-        dir = -vec3<f32>(e.j.x, e.j.y, 0.0) / jl;
-    }
-    let fs = dir * (e.tau * e.area * inv_nz * fp.shear_width_factor);
+    let w = e.area * inv_nz * fp.shear_width_factor;
+    let fs = e.sf * w;
     let uh = vec3<f32>(fp.cos_yaw, fp.sin_yaw, 0.0);
-    // The shear force's magnitude and where along the track it acts, for the vehicle's
-    // implicit step (src/vehicle/implicit.rs).
-    let smag = e.tau * e.area * inv_nz * fp.shear_width_factor;
-    o[W_SHEAR_FORCE] = smag;
-    o[W_SHEAR_MOMENT] = smag * e.d;
+    let vh = vec3<f32>(-fp.sin_yaw, fp.cos_yaw, 0.0);
+    // The shear force's within-step derivative along and across the track, for the
+    // vehicle's implicit step (src/vehicle/implicit.rs) and the motors: the cell's tangent
+    // (k_par along the yield direction, k_perp across it) projected on each axis.
+    let cu = dot(e.sdir, uh);
+    let cv = dot(e.sdir, vh);
+    o[W_SHEAR_DFDV_ALONG] = w * (e.k_perp + (e.k_par - e.k_perp) * cu * cu);
+    o[W_SHEAR_DFDV_ACROSS] = w * (e.k_perp + (e.k_par - e.k_perp) * cv * cv);
     let f = fn_ + fs;
     let m = cross(e.rel, f);
     let thrust = dot(fs, uh);

@@ -113,8 +113,8 @@ fn near(inside: bool, t_in: u32, li_in: u32, t_out: u32, li_out: u32, on_grid: b
     return Near(t, select(li_out, li_in, inside), on_grid && t != NO_SLOT);
 }
 
-// The first and third vec4 of cell `li` of the tile at place `t` of cell_tex (surf, p, jx,
-// jy; z0, z1s, zf, flags).
+// The first and third vec4 of cell `li` of the tile at place `t` of cell_tex (surf, p, sx,
+// sy; z0, z1s, zf, flags).
 struct Copied {
     a: vec4<f32>,
     b: vec4<f32>,

@@ -38,8 +38,8 @@ fn load_cell(i: u32) -> Cell {
 
 // Write cell `i` of the cell buffer.
 fn store_cell(i: u32, c: Cell) {
-    cells[3u * i] = vec4<f32>(c.surf, c.p, c.jx, c.jy);
-    cells[3u * i + 1u] = vec4<f32>(c.jmax, c.ss, c.z1, c.p1);
+    cells[3u * i] = vec4<f32>(c.surf, c.p, c.sx, c.sy);
+    cells[3u * i + 1u] = vec4<f32>(c.j, c.ss, c.z1, c.p1);
     cells[3u * i + 2u] = vec4<f32>(c.z0, c.z1s, c.zf, bitcast<f32>(c.flags));
 }
 
@@ -47,12 +47,12 @@ fn store_cell(i: u32, c: Cell) {
 // first two vec4s, and its third (z0, z1s, zf, flags) only where `c`'s differs bit for bit
 // from `old`'s, what the buffer holds. That vec4 changes only as a pass begins or ends
 // (z1s, flags) or soil flows (zf); the first two hold what changes every step under a
-// track (surf, p, jx, jy; jmax, ss, z1, p1). Why: on the software adapter each vec4 store
+// track (surf, p, sx, sy; j, ss, z1, p1). Why: on the software adapter each vec4 store
 // is a loop over the lanes, a third of the fused step's time at 2 mm; a masked store skips
 // the lanes whose vec4 is unchanged.
 fn store_committed(i: u32, old: Cell, c: Cell) {
-    cells[3u * i] = vec4<f32>(c.surf, c.p, c.jx, c.jy);
-    cells[3u * i + 1u] = vec4<f32>(c.jmax, c.ss, c.z1, c.p1);
+    cells[3u * i] = vec4<f32>(c.surf, c.p, c.sx, c.sy);
+    cells[3u * i + 1u] = vec4<f32>(c.j, c.ss, c.z1, c.p1);
     let n = vec4<u32>(bitcast<u32>(c.z0), bitcast<u32>(c.z1s), bitcast<u32>(c.zf), c.flags);
     let o = vec4<u32>(bitcast<u32>(old.z0), bitcast<u32>(old.z1s), bitcast<u32>(old.zf), old.flags);
     if (any(n != o)) {

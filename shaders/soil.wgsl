@@ -51,8 +51,8 @@ const W_RUT_Z1: u32 = 18u;         // Σ area·z1s over those: the earlier passe
 const W_PASSIVE: u32 = 19u;        // passive earth pressure force along the track axis [N]
 const W_DISPLACED: u32 = 20u;      // volume pushed below the compression front this step [m³]
 const W_RING_AREA: u32 = 21u;      // area of the cells that receive this footprint's flow [m²]
-const W_SHEAR_FORCE: u32 = 22u;    // Σ |shear force| [N] (the vehicle's implicit step)
-const W_SHEAR_MOMENT: u32 = 23u;   // Σ |shear force|·d [N·m] (d along the track from its centre)
+const W_SHEAR_DFDV_ALONG: u32 = 22u;  // −∂(shear force along the track)/∂(slip velocity along it) within the step [N·s/m]
+const W_SHEAR_DFDV_ACROSS: u32 = 23u; // the same across the track [N·s/m] (the vehicle's implicit step)
 
 // Pipeline-overridable feature switches (kept in sync with `Features` in src/gpu/mod.rs):
 // the GPU path sets them from the soil record and the footprints when it creates the
@@ -128,9 +128,9 @@ const F_BOGGED: u32 = 0x40000u;
 struct Cell {
     surf: f32,  // current surface height [m]
     p: f32,     // this step's normal pressure [Pa] (scratch; τ is recomputed from it)
-    jx: f32,    // shear displacement of this pass, world x [m]
-    jy: f32,    // shear displacement of this pass, world y [m]
-    jmax: f32,  // largest |j| ever reached [m]
+    sx: f32,    // tangential stress of the soil on the track, world x [Pa] (shear state)
+    sy: f32,    // tangential stress of the soil on the track, world y [Pa]
+    j: f32,     // accumulated (yielding) shear displacement of this pass [m]
     ss: f32,    // slip sinkage applied (permanent lowering) [m]
     z1: f32,    // deepest compression sinkage reached [m], below the base
     p1: f32,    // pressure at z1 [Pa]
@@ -194,8 +194,8 @@ struct Soil {
     flow_iterations: u32,   // repose relaxation sweeps per step
     c_per_m: f32,           // growth of c with depth below the original surface [Pa/m]
     n_layers: u32,          // layers below the top one (docs/physics.md, "Soils that vary")
-    pad_l0: u32,
-    pad_l1: u32,
+    elastic_m: f32,         // shear state: displacement over which the elastic branch rises by τmax [m]
+    damping_s: f32,         // shear state: damping time of the elastic branch [s]
     layers: array<Layer, MAX_LAYERS>,
 }
 
@@ -254,11 +254,15 @@ struct Eval {
     zc: f32,       // compression sinkage below the slip-lowered original surface [m]
     bottom: f32,   // track bottom height at the cell [m]
     p: f32,
-    tau: f32,
     area: f32,     // loaded horizontal area h²·coverage [m²]
     n: vec3<f32>,  // unit bottom normal (up, into the track)
     vs: vec3<f32>, // tangential slip velocity of the track relative to the soil [m/s]
-    j: vec2<f32>,  // shear displacement after this step [m]
+    j: f32,        // accumulated shear displacement after this step [m]
+    st: vec2<f32>, // shear state after this step (world x, y) [Pa]: what the cell keeps
+    sf: vec3<f32>, // tangential stress of the soil on the track this step [Pa]: the state plus damping
+    sdir: vec3<f32>, // unit direction of the trial stress (the yield's direction)
+    k_par: f32,    // −∂|stress|/∂(slip velocity) along sdir within the step [Pa·s/m]
+    k_perp: f32,   // the same across sdir [Pa·s/m]
     d: f32,        // along-track coordinate (horizontal) of the cell, + = front half
     rel: vec3<f32>, // cell point relative to the track centre [m]
     rut: bool,     // the cell was loaded in an earlier pass
@@ -367,9 +371,9 @@ fn cell_pressure(s: Soil, b: f32, dh: f32, z1: f32, p1: f32, zc: f32, earlier: b
 }
 
 // τ(j) of the shear law in use (J-H, Wong, SSP; the residual J-H on soil sheared in an
-// earlier pass). Each law needs one e^(−j/K) with its own K: one exp serves whichever
-// applies (Wong's e^(1 − j/Kw) is e·e^(−j/Kw)).
-fn shear_stress(s: Soil, j: f32, p: f32, residual: bool) -> f32 {
+// earlier pass) and its slope dτ/dj. Each law needs one e^(−j/K) with its own K: one exp
+// serves whichever applies (Wong's e^(1 − j/Kw) is e·e^(−j/Kw)).
+fn shear_envelope(s: Soil, j: f32, p: f32, residual: bool) -> vec2<f32> {
     var k = s.k_jh;
     if (WONG && s.shear_model == SHEAR_WONG) {
         k = s.kw;
@@ -382,19 +386,35 @@ fn shear_stress(s: Soil, j: f32, p: f32, residual: bool) -> f32 {
     }
     let e = exp(-j / k);
     if (residual) {
-        return max(p, 0.0) * s.tan_phir * (1.0 - e);
+        let tr = max(p, 0.0) * s.tan_phir;
+        return vec2<f32>(tr * (1.0 - e), tr * e / k);
     }
     let tmax = s.c + max(p, 0.0) * s.tan_phi;
     if (WONG && s.shear_model == SHEAR_WONG) {
-        let a = 1.0 / (s.kr * (1.0 - exp(-1.0))) - 1.0;
-        return tmax * s.kr * (1.0 + a * exp(1.0) * e) * (1.0 - e);
+        let a = (1.0 / (s.kr * (1.0 - exp(-1.0))) - 1.0) * exp(1.0);
+        let w = tmax * s.kr;
+        return vec2<f32>(w * (1.0 + a * e) * (1.0 - e), w * e * (1.0 - a + 2.0 * a * e) / k);
     }
     if (SSP && s.shear_model == SHEAR_SSP) {
         let m = (1.0 - s.cpm) * (1.0 - s.cpm) - (e - s.cpm) * (e - s.cpm);
         let r = (e - s.cpr) * (e - s.cpr) - (1.0 - s.cpr) * (1.0 - s.cpr);
-        return s.kpm * m * tmax + s.kpr * r * (s.ssp_res_ratio * tmax);
+        let dm = 2.0 * (e - s.cpm) * e / k;
+        let dr = -2.0 * (e - s.cpr) * e / k;
+        let rt = s.ssp_res_ratio * tmax;
+        return vec2<f32>(s.kpm * m * tmax + s.kpr * r * rt, s.kpm * dm * tmax + s.kpr * dr * rt);
     }
-    return tmax * (1.0 - e);
+    return vec2<f32>(tmax * (1.0 - e), tmax * e / k);
+}
+
+// τ(j) of the shear law in use (shear_envelope's first part).
+fn shear_stress(s: Soil, j: f32, p: f32, residual: bool) -> f32 {
+    return shear_envelope(s, j, p, residual).x;
+}
+
+// The stress that scales the elastic branch's stiffness k_e = scale/elastic_m [Pa]: the
+// law's τmax (p·tan φr for the residual law).
+fn shear_scale(s: Soil, p: f32, residual: bool) -> f32 {
+    return select(s.c + max(p, 0.0) * s.tan_phi, max(p, 0.0) * s.tan_phir, residual);
 }
 
 // Slip sinkage the cell should have reached for shear displacement |j| with the track
@@ -495,6 +515,47 @@ fn profile_bottom(fp: Footprint, d: f32, h: f32) -> vec4<f32> {
     return vec4<f32>(best, na, nu, cov);
 }
 
+// The stress vector `st` (world x, y) lifted into the bottom's tangent plane of normal n.
+fn lift_stress(st: vec2<f32>, n: vec3<f32>) -> vec3<f32> {
+    return vec3<f32>(st.x, st.y, -(st.x * n.x + st.y * n.y) / max(n.z, MIN_NZ));
+}
+
+// One step of the cell's elasto-plastic shear state (docs/physics.md, "Shear as a state"),
+// into e.st, e.sf, e.j, e.sdir, e.k_par, e.k_perp; e.p, e.n, e.vs and e.j (the yielding
+// step's accumulated displacement) are set. s0 is the state the cell held, jf its
+// accumulated displacement carried by the belt (j0·f). The trial stress is the carried
+// state plus the elastic response to this step's displacement, k_e·v_s·dt·g against the
+// slip; it yields where it reaches the envelope τ(j) of the law at the displacement the
+// step accumulates, radially (its direction kept). Inside, the step is elastic: j keeps
+// its value and a viscous term −η·v_s (η = k_e·damping_s, bounded by the envelope) adds
+// to the force, not to the state.
+fn shear_step(e: ptr<function, Eval>, s: Soil, s0: vec2<f32>, jf: f32, f: f32, g: f32, dt: f32, residual: bool) {
+    let env = shear_envelope(s, (*e).j, (*e).p, residual);
+    let ke = shear_scale(s, (*e).p, residual) / s.elastic_m;
+    let trial = lift_stress(s0, (*e).n) * f - (*e).vs * (ke * dt * g);
+    let tl = length(trial);
+    let plastic = tl >= env.x;
+    let dir = select(vec3<f32>(0.0), trial / tl, tl > 0.0);
+    let eta = ke * s.damping_s;
+    var st = trial;
+    var sf = trial - (*e).vs * eta;
+    let sfl = length(sf);
+    sf = sf * select(1.0, env.x / sfl, sfl > env.x);
+    (*e).k_par = (ke * dt + eta) * g;
+    (*e).k_perp = (*e).k_par;
+    if (plastic) {
+        st = dir * env.x;
+        sf = st;
+        (*e).k_par = env.y * dt * g;
+        (*e).k_perp = select(0.0, env.x * ke * dt * g / tl, tl > 0.0);
+    } else {
+        (*e).j = jf;
+    }
+    (*e).st = st.xy;
+    (*e).sf = sf;
+    (*e).sdir = dir;
+}
+
 // Evaluate cell `c` at world (x, y) against footprint `fp`, without changing anything.
 fn eval_cell(s: Soil, fp: Footprint, c: Cell, x: f32, y: f32, h: f32, dt: f32) -> Eval {
     var e: Eval;
@@ -503,11 +564,15 @@ fn eval_cell(s: Soil, fp: Footprint, c: Cell, x: f32, y: f32, h: f32, dt: f32) -
     e.zc = 0.0;
     e.bottom = BIG;
     e.p = 0.0;
-    e.tau = 0.0;
     e.area = 0.0;
     e.n = vec3<f32>(0.0, 0.0, 1.0);
     e.vs = vec3<f32>(0.0, 0.0, 0.0);
-    e.j = vec2<f32>(0.0, 0.0);
+    e.j = 0.0;
+    e.st = vec2<f32>(0.0, 0.0);
+    e.sf = vec3<f32>(0.0, 0.0, 0.0);
+    e.sdir = vec3<f32>(0.0, 0.0, 0.0);
+    e.k_par = 0.0;
+    e.k_perp = 0.0;
     e.rel = vec3<f32>(0.0, 0.0, 0.0);
     e.rut = false;
     e.z1s = 0.0;
@@ -552,12 +617,16 @@ fn eval_cell(s: Soil, fp: Footprint, c: Cell, x: f32, y: f32, h: f32, dt: f32) -
     // steady slip gives j = v_s·x/v_belt = i·x exactly, and a track spinning on the spot
     // builds j → x from rest. Integrated exactly over the step when it damps (a ≥ 0).
     // Without a belt (plates) j is the plain time integral of the slip velocity.
-    var j0 = vec2<f32>(c.jx, c.jy);
+    var j0 = c.j;
+    var s0 = vec2<f32>(c.sx, c.sy);
     if (new_pass) {
-        j0 = vec2<f32>(0.0, 0.0);
+        j0 = 0.0;
+        s0 = vec2<f32>(0.0, 0.0);
     }
-    let src = vs.xy * dt;
-    var j = j0 + src;
+    // The step carries the belt element's state by (f, g): what it held is kept as ·f, this
+    // step's displacement enters as ·g (1, 1 without a belt).
+    var f = 1.0;
+    var g = 1.0;
     if (abs(fp.v_belt) > 1.0e-6) {
         let sgn = sign(fp.v_belt);
         let a = abs(fp.v_belt) - sgn * dot(vframe, t);
@@ -574,16 +643,18 @@ fn eval_cell(s: Soil, fp: Footprint, c: Cell, x: f32, y: f32, h: f32, dt: f32) -
             // (1 − e^(−q))/q by its series below q = 0.1 (error < 2e-8): 1 − e^(−q) would
             // lose digits there, and the two adapters' exp differ in the last one.
             let q = a * dt / xb;
-            let f = exp(-q);
-            var g = 1.0 - 0.5 * q * (1.0 - q / 3.0 * (1.0 - 0.25 * q * (1.0 - 0.2 * q)));
+            f = exp(-q);
+            g = 1.0 - 0.5 * q * (1.0 - q / 3.0 * (1.0 - 0.25 * q * (1.0 - 0.2 * q)));
             if (q > 0.1) {
                 g = (1.0 - f) / q;
             }
-            j = j0 * f + src * g;
         } else {
-            j = j0 + src - j0 * (a * dt / xb);
+            f = 1.0 - a * dt / xb;
         }
     }
+    // The accumulated shear displacement if the step yields: all of its displacement counts
+    // (so monotonic loading accumulates |j| exactly as the displacement law j = i·x does).
+    let jpl = j0 * f + length(vs.xy) * dt * g;
     // Slip sinkage takes soil off the top of the column this step, before the track
     // presses it: the compression front keeps its height (z1 shrinks with the base), so a
     // cell being lowered stays on the curve it was on (docs/physics.md, "Slip sinkage").
@@ -591,7 +662,7 @@ fn eval_cell(s: Soil, fp: Footprint, c: Cell, x: f32, y: f32, h: f32, dt: f32) -
     var z1 = c.z1;
     var p1 = c.p1;
     if (REECE || BAEK) {
-        ss = max(c.ss, slip_sinkage_target(s, fp, length(j), c.z0 + c.zf - bottom));
+        ss = max(c.ss, slip_sinkage_target(s, fp, jpl, c.z0 + c.zf - bottom));
         if (ss > c.ss) {
             z1 = max(c.z1 - (ss - c.ss), 0.0);
             p1 = virgin_pressure(s, fp.bekker_b, fp.hyd_diam, z1);
@@ -617,17 +688,18 @@ fn eval_cell(s: Soil, fp: Footprint, c: Cell, x: f32, y: f32, h: f32, dt: f32) -
     e.n = nrm;
     e.rel = rel;
     e.vs = vs;
-    e.j = j;
     e.ss = ss;
     e.z1 = z1;
     e.p1 = p1;
     var residual = (c.flags & F_SHEARED_PREV) != 0u;
     if (new_pass) {
-        residual = c.jmax >= s.sheared_after_m && passes > 0u;
+        residual = (residual || c.j >= s.sheared_after_m) && passes > 0u;
     }
     residual = residual && RESIDUAL && s.residual_on_sheared == 1u;
+    // Out of pressure (grousers still in the soil) there is no stress: the soil yields.
+    e.j = jpl;
     if (e.hit) {
-        e.tau = shear_stress(soil_at(s, zc), length(e.j), p, residual);
+        shear_step(&e, soil_at(s, zc), s0, j0 * f, f, g, dt, residual);
     }
     e.rut = earlier_passes > 0u;
     e.z1s = c.z1s;
@@ -720,15 +792,10 @@ fn passive_face(s: Soil, fp: Footprint, c: Cell, x: f32, y: f32, h: f32) -> Face
     return o;
 }
 
-// The shear stress of a cell's last committed step [Pa], from its stored state (the same
-// inputs eval_cell used: |j|, p and the residual flag of the pass).
+// The shear stress of a cell's last committed step [Pa]: the magnitude of its shear state
+// (0 out of pressure).
 fn cell_shear_stress(s: Soil, c: Cell) -> f32 {
-    if (c.p <= 0.0) {
-        return 0.0;
-    }
-    let residual = (c.flags & F_SHEARED_PREV) != 0u && RESIDUAL && s.residual_on_sheared == 1u;
-    let zc = c.z0 - c.ss + c.zf - c.surf;
-    return shear_stress(soil_at(s, zc), length(vec2<f32>(c.jx, c.jy)), c.p, residual);
+    return select(0.0, length(vec2<f32>(c.sx, c.sy)), c.p > 0.0);
 }
 
 // The cell after this step when no footprint engages it: the pass ends, the surface
@@ -767,8 +834,10 @@ fn committed(s: Soil, c: Cell, e: Eval) -> Cell {
     var flags = c.flags;
     if ((c.flags & F_IN_CONTACT) == 0u) {
         o.z1s = c.z1;
+        // Sheared before this pass: in an earlier pass flagged so, or in the last one.
+        let sheared = (c.flags & F_SHEARED_PREV) != 0u || c.j >= s.sheared_after_m;
         flags = flags & ~F_SHEARED_PREV;
-        if (passes > 0u && c.jmax >= s.sheared_after_m) {
+        if (passes > 0u && sheared) {
             flags = flags | F_SHEARED_PREV;
         }
         passes = min(passes + 1u, PASS_MASK);
@@ -784,10 +853,9 @@ fn committed(s: Soil, c: Cell, e: Eval) -> Cell {
         o.z1 = e.zc;
         o.p1 = e.p;
     }
-    let jl = length(e.j);
-    o.jx = e.j.x;
-    o.jy = e.j.y;
-    o.jmax = max(c.jmax, jl);
+    o.sx = e.st.x;
+    o.sy = e.st.y;
+    o.j = e.j;
     o.ss = e.ss;
     if (e.hit) {
         o.surf = e.bottom;

@@ -53,10 +53,11 @@ pub const W_PASSIVE: usize = 19;
 pub const W_DISPLACED: usize = 20;
 /// Area of the cells that receive this footprint's soil flow [m²].
 pub const W_RING_AREA: usize = 21;
-/// Σ |shear force| over the cells [N] (for the vehicle's implicit step).
-pub const W_SHEAR_FORCE: usize = 22;
-/// Σ |shear force|·d over the cells [N·m], d the along-track distance from the centre.
-pub const W_SHEAR_MOMENT: usize = 23;
+/// Σ over the cells of −∂(shear force along the track)/∂(slip velocity along it) within
+/// the step [N·s/m] (the vehicle's implicit step, the motors).
+pub const W_SHEAR_DFDV_ALONG: usize = 22;
+/// The same across the track [N·s/m].
+pub const W_SHEAR_DFDV_ACROSS: usize = 23;
 
 /// Soil forces on one footprint, summed over its cells (world frame).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -97,11 +98,12 @@ pub struct Wrench {
     pub displaced: f32,
     /// Area of the cells receiving this footprint's soil flow [m²].
     pub ring_area: f32,
-    /// Σ |shear force| over the cells [N] (≥ |thrust|: the shear force in every direction).
-    pub shear_force: f32,
-    /// Σ |shear force|·d [N·m], d the cell's along-track distance from the footprint
-    /// centre (> 0 toward the front): shear_moment/shear_force is where the shear acts.
-    pub shear_moment: f32,
+    /// How fast the shear force along the track falls as the slip velocity along it grows,
+    /// within one step [N·s/m]: Σ area·∂τ/∂v over the cells, from each cell's shear state
+    /// (its elastic branch, or the envelope's slope where it yields).
+    pub dfdv_along: f32,
+    /// The same across the track [N·s/m].
+    pub dfdv_across: f32,
 }
 
 impl Wrench {
@@ -126,8 +128,8 @@ impl Wrench {
                 self.passive_along,
                 self.displaced,
                 self.ring_area,
-                self.shear_force,
-                self.shear_moment,
+                self.dfdv_along,
+                self.dfdv_across,
             ]
             .iter()
             .all(|v| v.is_finite())
@@ -154,8 +156,8 @@ impl Wrench {
             passive_along: s[W_PASSIVE],
             displaced: s[W_DISPLACED],
             ring_area: s[W_RING_AREA],
-            shear_force: s[W_SHEAR_FORCE],
-            shear_moment: s[W_SHEAR_MOMENT],
+            dfdv_along: s[W_SHEAR_DFDV_ALONG],
+            dfdv_across: s[W_SHEAR_DFDV_ACROSS],
         }
     }
     /// Total vertical normal force [N].

@@ -122,7 +122,7 @@ fn pod_structs_match_their_wgsl_twins() {
         (
             &soil,
             "Cell",
-            layout!(Cell: surf, p, jx, jy, jmax, ss, z1, p1, z0, z1s, zf, flags),
+            layout!(Cell: surf, p, sx, sy, j, ss, z1, p1, z0, z1s, zf, flags),
         ),
         (
             &soil,
@@ -135,7 +135,7 @@ fn pod_structs_match_their_wgsl_twins() {
             layout!(SoilGpu: pressure_model, reload_law, shear_model, slip_sinkage, kc, kphi, n, rs, kcr, kphir, kp, mm,
                 c, tan_phi, tan_phir, k_jh, kr, kw, k_omega, ssp_res_ratio, cpm, cpr, kpm, kpr, sheared_after_m,
                 mat_thickness_m, residual_on_sheared, bulldozing, passive_c, passive_g, passive_cr, passive_gr,
-                flow_fraction, tan_repose, flow_band_m, flow_iterations, c_per_m, n_layers, pad_l0, pad_l1, layers),
+                flow_fraction, tan_repose, flow_band_m, flow_iterations, c_per_m, n_layers, elastic_m, damping_s, layers),
         ),
         (
             &soil,
@@ -238,8 +238,8 @@ fn wgsl_constants_match_their_rust_twins() {
         ("W_PASSIVE", z(W_PASSIVE)),
         ("W_DISPLACED", z(W_DISPLACED)),
         ("W_RING_AREA", z(W_RING_AREA)),
-        ("W_SHEAR_FORCE", z(W_SHEAR_FORCE)),
-        ("W_SHEAR_MOMENT", z(W_SHEAR_MOMENT)),
+        ("W_SHEAR_DFDV_ALONG", z(W_SHEAR_DFDV_ALONG)),
+        ("W_SHEAR_DFDV_ACROSS", z(W_SHEAR_DFDV_ACROSS)),
         ("BULLDOZING_NONE", u(BULLDOZING_NONE)),
         ("BULLDOZING_PASSIVE", u(BULLDOZING_PASSIVE)),
         ("PRESSURE_BEKKER", u(PRESSURE_BEKKER)),

@@ -184,7 +184,9 @@ fn wong_hump_cell_values_on_cpu_twin_and_gpu() {
         "hump peak {peak} vs τmax {tmax}"
     );
 
-    // GPU: cells in an ongoing pass with a given j under a motionless plate (no slip, so j stays).
+    // GPU: cells in an ongoing pass with a given j, their shear state beyond the envelope
+    // (−1.5·τmax along x, as a cell sheared toward +x holds), under a plate creeping at
+    // 0.1 mm/s: the step yields, the stress falls onto the envelope at j + 1e-7 m.
     let spec = GridSpec {
         nx: 64,
         ny: 32,
@@ -199,7 +201,8 @@ fn wong_hump_cell_values_on_cpu_twin_and_gpu() {
         let i = spec.index(ix, iy);
         let j = if ix == ix_far { 30.0 * s.kw } else { s.kw };
         cells[i] = Cell {
-            jx: j,
+            j,
+            sx: -1.5 * tmax,
             flags: 1 | F_IN_CONTACT,
             ..cells[i]
         };
@@ -211,6 +214,7 @@ fn wong_hump_cell_values_on_cpu_twin_and_gpu() {
         &shape,
         &FootprintPose {
             center: Vec3::new(0.0, 0.0, -zc),
+            velocity: Vec3::new(1e-4, 0.0, 0.0),
             ..Default::default()
         },
     );

@@ -58,9 +58,9 @@ fn random_cells(spec: &GridSpec, soil: &SoilGpu, r: &mut Rng) -> Vec<Cell> {
             } else {
                 0.0
             };
-            c.jx = r.f(-0.05, 0.05);
-            c.jy = r.f(-0.05, 0.05);
-            c.jmax = r.f(0.0, 0.08);
+            c.sx = r.f(-3.0e3, 3.0e3);
+            c.sy = r.f(-3.0e3, 3.0e3);
+            c.j = r.f(0.0, 0.08);
             let passes = r.pick(4);
             c.flags = passes
                 | if passes > 0 && r.pick(2) == 0 {
@@ -135,6 +135,7 @@ fn compare_wrenches(case: &str, g: &[Wrench], c: &[Wrench]) {
         let fscale =
             c.force.length() + c.pressure_force.abs() + c.thrust_front.abs() + c.thrust_rear.abs();
         let mscale = fscale * 3.0;
+        let dscale = c.dfdv_along.abs() + c.dfdv_across.abs();
         let pairs = [
             ("Fx", g.force.x, c.force.x, fscale),
             ("Fy", g.force.y, c.force.y, fscale),
@@ -168,8 +169,11 @@ fn compare_wrenches(case: &str, g: &[Wrench], c: &[Wrench]) {
                 c.ring_area,
                 c.ring_area.max(c.area),
             ),
-            ("shear_force", g.shear_force, c.shear_force, fscale),
-            ("shear_moment", g.shear_moment, c.shear_moment, mscale),
+            // Each cell's term mixes its elastic stiffness with the envelope's slope, which
+            // is negative past a hump's peak: a sum that cancels is held to the scale of
+            // both sums together.
+            ("dfdv_along", g.dfdv_along, c.dfdv_along, dscale),
+            ("dfdv_across", g.dfdv_across, c.dfdv_across, dscale),
         ];
         for (name, a, b, scale) in pairs {
             assert!(
@@ -188,9 +192,9 @@ fn compare_cells(case: &str, spec: &GridSpec, g: &[Cell], c: &[Cell], input: &[C
         ("surf", |x| x.surf),
         ("z1", |x| x.z1),
         ("p1", |x| x.p1),
-        ("jx", |x| x.jx),
-        ("jy", |x| x.jy),
-        ("jmax", |x| x.jmax),
+        ("sx", |x| x.sx),
+        ("sy", |x| x.sy),
+        ("j", |x| x.j),
         ("ss", |x| x.ss),
         ("p", |x| x.p),
         ("z1s", |x| x.z1s),

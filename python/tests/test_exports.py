@@ -35,7 +35,7 @@ def test_vtk_and_ply_exports_open_in_their_readers(cli, tmp_path):
     cd = im.GetCellData()
     names = {cd.GetArrayName(i) for i in range(cd.GetNumberOfArrays())}
     assert {"surface_m", "depth_m", "berm_m", "pressure_pa", "shear_pa", "passes",
-            "shear_displacement_m", "shear_displacement_max_m", "slip_sinkage_m"} <= names
+            "shear_displacement_m", "slip_sinkage_m"} <= names
     # VTK's cell order is x fastest from the origin: the .npy's row-major order from -y.
     np.testing.assert_array_equal(vtk_to_numpy(cd.GetArray("depth_m")), depth.ravel())
     np.testing.assert_array_equal(vtk_to_numpy(cd.GetArray("surface_m")), surface.ravel())

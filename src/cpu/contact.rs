@@ -19,20 +19,14 @@ pub fn contribution(s: &SoilGpu, fp: &Footprint, e: &Eval) -> [f32; NCOMP] {
     let mut o = [0.0f32; NCOMP];
     let inv_nz = 1.0 / e.n.z.max(MIN_NZ);
     let fn_ = e.n * (e.p * e.area * inv_nz);
-    let vsl = e.vs.length();
-    let jl = e.j.length();
-    let dir = if vsl > 1.0e-9 {
-        -e.vs / vsl
-    } else if jl > 0.0 {
-        -Vec3::new(e.j.x, e.j.y, 0.0) / jl
-    } else {
-        Vec3::ZERO
-    };
-    let fs = dir * (e.tau * e.area * inv_nz * fp.shear_width_factor);
+    let w = e.area * inv_nz * fp.shear_width_factor;
+    let fs = e.sf * w;
     let uh = Vec3::new(fp.cos_yaw, fp.sin_yaw, 0.0);
-    let smag = e.tau * e.area * inv_nz * fp.shear_width_factor;
-    o[W_SHEAR_FORCE] = smag;
-    o[W_SHEAR_MOMENT] = smag * e.d;
+    let vh = Vec3::new(-fp.sin_yaw, fp.cos_yaw, 0.0);
+    let cu = e.sdir.dot(uh);
+    let cv = e.sdir.dot(vh);
+    o[W_SHEAR_DFDV_ALONG] = w * (e.k_perp + (e.k_par - e.k_perp) * cu * cu);
+    o[W_SHEAR_DFDV_ACROSS] = w * (e.k_perp + (e.k_par - e.k_perp) * cv * cv);
     let f = fn_ + fs;
     let m = e.rel.cross(f);
     let thrust = fs.dot(uh);
@@ -418,8 +412,8 @@ mod tests {
                         let mut cell = Cell::virgin(z0);
                         cell.z1 = r.f(0.0, 0.25);
                         cell.p1 = virgin_pressure(&s, 0.55, 0.8, cell.z1);
-                        cell.jx = r.f(-0.05, 0.05);
-                        cell.jmax = r.f(0.0, 0.08);
+                        cell.sx = r.f(-3.0e3, 3.0e3);
+                        cell.j = r.f(0.0, 0.08);
                         let passes = (r.f(0.0, 3.99)) as u32;
                         cell.flags = passes
                             | if passes > 0 && r.f(0.0, 1.0) < 0.5 {

@@ -131,9 +131,9 @@ pub fn cell_pressure(
     p1 * (1.0 - (z1 - zc) / (z1 * s.rs))
 }
 
-/// Twin of `shear_stress` in soil.wgsl: τ(j) of the shear law in use, one e^(−j/K) for
-/// whichever law applies (Wong's e^(1 − j/Kw) as e·e^(−j/Kw)).
-pub fn shear_stress(s: &SoilGpu, j: f32, p: f32, residual: bool) -> f32 {
+/// Twin of `shear_envelope` in soil.wgsl: τ(j) of the shear law in use and its slope
+/// dτ/dj, one e^(−j/K) for whichever law applies (Wong's e^(1 − j/Kw) as e·e^(−j/Kw)).
+pub fn shear_envelope(s: &SoilGpu, j: f32, p: f32, residual: bool) -> Vec2 {
     let mut k = s.k_jh;
     if s.shear_model == SHEAR_WONG {
         k = s.kw;
@@ -146,19 +146,93 @@ pub fn shear_stress(s: &SoilGpu, j: f32, p: f32, residual: bool) -> f32 {
     }
     let e = (-j / k).exp();
     if residual {
-        return p.max(0.0) * s.tan_phir * (1.0 - e);
+        let tr = p.max(0.0) * s.tan_phir;
+        return Vec2::new(tr * (1.0 - e), tr * e / k);
     }
     let tmax = s.c + p.max(0.0) * s.tan_phi;
     if s.shear_model == SHEAR_WONG {
-        let a = 1.0 / (s.kr * (1.0 - (-1.0f32).exp())) - 1.0;
-        return tmax * s.kr * (1.0 + a * 1.0f32.exp() * e) * (1.0 - e);
+        let a = (1.0 / (s.kr * (1.0 - (-1.0f32).exp())) - 1.0) * 1.0f32.exp();
+        let w = tmax * s.kr;
+        return Vec2::new(
+            w * (1.0 + a * e) * (1.0 - e),
+            w * e * (1.0 - a + 2.0 * a * e) / k,
+        );
     }
     if s.shear_model == SHEAR_SSP {
         let m = (1.0 - s.cpm) * (1.0 - s.cpm) - (e - s.cpm) * (e - s.cpm);
         let r = (e - s.cpr) * (e - s.cpr) - (1.0 - s.cpr) * (1.0 - s.cpr);
-        return s.kpm * m * tmax + s.kpr * r * (s.ssp_res_ratio * tmax);
+        let dm = 2.0 * (e - s.cpm) * e / k;
+        let dr = -2.0 * (e - s.cpr) * e / k;
+        let rt = s.ssp_res_ratio * tmax;
+        return Vec2::new(
+            s.kpm * m * tmax + s.kpr * r * rt,
+            s.kpm * dm * tmax + s.kpr * dr * rt,
+        );
     }
-    tmax * (1.0 - e)
+    Vec2::new(tmax * (1.0 - e), tmax * e / k)
+}
+
+/// Twin of `shear_stress` in soil.wgsl: τ(j) of the shear law in use ([`shear_envelope`]'s
+/// first part).
+pub fn shear_stress(s: &SoilGpu, j: f32, p: f32, residual: bool) -> f32 {
+    shear_envelope(s, j, p, residual).x
+}
+
+/// Twin of `shear_scale` in soil.wgsl: the stress that scales the elastic branch's
+/// stiffness k_e = scale/elastic_m [Pa], the law's τmax (p·tan φr for the residual law).
+pub fn shear_scale(s: &SoilGpu, p: f32, residual: bool) -> f32 {
+    if residual {
+        p.max(0.0) * s.tan_phir
+    } else {
+        s.c + p.max(0.0) * s.tan_phi
+    }
+}
+
+/// Twin of `lift_stress` in soil.wgsl: the stress vector `st` (world x, y) lifted into the
+/// bottom's tangent plane of normal `n`.
+pub fn lift_stress(st: Vec2, n: Vec3) -> Vec3 {
+    Vec3::new(st.x, st.y, -(st.x * n.x + st.y * n.y) / n.z.max(MIN_NZ))
+}
+
+/// Twin of `shear_step` in soil.wgsl: one step of the cell's elasto-plastic shear state
+/// (docs/physics.md, "Shear as a state") into `e.st`, `e.sf`, `e.j`, `e.sdir`, `e.k_par`,
+/// `e.k_perp`. `s0` is the state the cell held, `jf` its accumulated displacement carried
+/// by the belt (j0·f); `e.j` holds the yielding step's accumulated displacement.
+#[allow(clippy::too_many_arguments)]
+pub fn shear_step(
+    e: &mut Eval,
+    s: &SoilGpu,
+    s0: Vec2,
+    jf: f32,
+    f: f32,
+    g: f32,
+    dt: f32,
+    residual: bool,
+) {
+    let env = shear_envelope(s, e.j, e.p, residual);
+    let ke = shear_scale(s, e.p, residual) / s.elastic_m;
+    let trial = lift_stress(s0, e.n) * f - e.vs * (ke * dt * g);
+    let tl = trial.length();
+    let plastic = tl >= env.x;
+    let dir = if tl > 0.0 { trial / tl } else { Vec3::ZERO };
+    let eta = ke * s.damping_s;
+    let mut st = trial;
+    let mut sf = trial - e.vs * eta;
+    let sfl = sf.length();
+    sf *= if sfl > env.x { env.x / sfl } else { 1.0 };
+    e.k_par = (ke * dt + eta) * g;
+    e.k_perp = e.k_par;
+    if plastic {
+        st = dir * env.x;
+        sf = st;
+        e.k_par = env.y * dt * g;
+        e.k_perp = if tl > 0.0 { env.x * ke * dt * g / tl } else { 0.0 };
+    } else {
+        e.j = jf;
+    }
+    e.st = Vec2::new(st.x, st.y);
+    e.sf = sf;
+    e.sdir = dir;
 }
 
 /// Slip sinkage [m] a cell should have reached at |j| with the track bottom `depth` below
@@ -195,16 +269,24 @@ pub struct Eval {
     pub bottom: f32,
     /// Normal pressure [Pa].
     pub p: f32,
-    /// Shear stress [Pa].
-    pub tau: f32,
     /// Loaded horizontal area [m²].
     pub area: f32,
     /// Unit bottom normal (up).
     pub n: Vec3,
     /// Tangential slip velocity of the track relative to the soil [m/s].
     pub vs: Vec3,
-    /// Shear displacement after this step [m].
-    pub j: Vec2,
+    /// Accumulated shear displacement after this step [m].
+    pub j: f32,
+    /// Shear state after this step (world x, y) [Pa]: what the cell keeps.
+    pub st: Vec2,
+    /// Tangential stress of the soil on the track this step [Pa]: the state plus damping.
+    pub sf: Vec3,
+    /// Unit direction of the trial stress (the yield's direction).
+    pub sdir: Vec3,
+    /// −∂|stress|/∂(slip velocity) along `sdir` within the step [Pa·s/m].
+    pub k_par: f32,
+    /// The same across `sdir` [Pa·s/m].
+    pub k_perp: f32,
     /// Along-track horizontal coordinate [m], ≥ 0 in the front half.
     pub d: f32,
     /// Cell point relative to the footprint centre [m].
@@ -323,13 +405,14 @@ pub fn eval_cell(s: &SoilGpu, fp: &Footprint, c: &Cell, x: f32, y: f32, h: f32, 
     let vframe = Vec3::new(fp.vx, fp.vy, fp.vz) + Vec3::new(fp.wx, fp.wy, fp.wz).cross(rel);
     let vbp = vframe - fp.v_belt * t;
     let vs = vbp - vbp.dot(nrm) * nrm;
-    let j0 = if new_pass {
-        Vec2::ZERO
+    let (j0, s0) = if new_pass {
+        (0.0, Vec2::ZERO)
     } else {
-        Vec2::new(c.jx, c.jy)
+        (c.j, Vec2::new(c.sx, c.sy))
     };
-    let src = Vec2::new(vs.x, vs.y) * dt;
-    let mut j = j0 + src;
+    // The step carries the belt element's state by (f, g) (see the kernel).
+    let mut f = 1.0f32;
+    let mut g = 1.0f32;
     if fp.v_belt.abs() > 1.0e-6 {
         let sgn = fp.v_belt.signum();
         let a = fp.v_belt.abs() - sgn * vframe.dot(t);
@@ -340,16 +423,16 @@ pub fn eval_cell(s: &SoilGpu, fp: &Footprint, c: &Cell, x: f32, y: f32, h: f32, 
         }
         if a >= 0.0 {
             let q = a * dt / xb;
-            let f = (-q).exp();
-            let mut g = 1.0 - 0.5 * q * (1.0 - q / 3.0 * (1.0 - 0.25 * q * (1.0 - 0.2 * q)));
+            f = (-q).exp();
+            g = 1.0 - 0.5 * q * (1.0 - q / 3.0 * (1.0 - 0.25 * q * (1.0 - 0.2 * q)));
             if q > 0.1 {
                 g = (1.0 - f) / q;
             }
-            j = j0 * f + src * g;
         } else {
-            j = j0 + src - j0 * (a * dt / xb);
+            f = 1.0 - a * dt / xb;
         }
     }
+    let jpl = j0 * f + Vec2::new(vs.x, vs.y).length() * dt * g;
     // Slip sinkage takes soil off the top before the track presses it; the compression
     // front keeps its height (see the kernel).
     let mut ss = c.ss;
@@ -357,7 +440,7 @@ pub fn eval_cell(s: &SoilGpu, fp: &Footprint, c: &Cell, x: f32, y: f32, h: f32, 
     let mut p1 = c.p1;
     if s.slip_sinkage != SLIP_NONE {
         ss =
-            c.ss.max(slip_sinkage_target(s, fp, j.length(), c.z0 + c.zf - bottom));
+            c.ss.max(slip_sinkage_target(s, fp, jpl, c.z0 + c.zf - bottom));
         if ss > c.ss {
             z1 = (c.z1 - (ss - c.ss)).max(0.0);
             p1 = virgin_pressure(s, fp.bekker_b, fp.hyd_diam, z1);
@@ -381,17 +464,17 @@ pub fn eval_cell(s: &SoilGpu, fp: &Footprint, c: &Cell, x: f32, y: f32, h: f32, 
     e.n = nrm;
     e.rel = rel;
     e.vs = vs;
-    e.j = j;
     e.ss = ss;
     e.z1 = z1;
     e.p1 = p1;
     let mut residual = c.flags & F_SHEARED_PREV != 0;
     if new_pass {
-        residual = c.jmax >= s.sheared_after_m && passes > 0;
+        residual = (residual || c.j >= s.sheared_after_m) && passes > 0;
     }
     residual = residual && s.residual_on_sheared == 1;
+    e.j = jpl;
     if e.hit {
-        e.tau = shear_stress(&soil_at(s, zc), e.j.length(), p, residual);
+        shear_step(&mut e, &soil_at(s, zc), s0, j0 * f, f, g, dt, residual);
     }
     e.rut = earlier_passes > 0;
     e.z1s = if new_pass { c.z1 } else { c.z1s };
@@ -475,19 +558,14 @@ pub fn passive_face(s: &SoilGpu, fp: &Footprint, c: &Cell, x: f32, y: f32, h: f3
     o
 }
 
-/// Twin of `cell_shear_stress` in soil.wgsl: the last committed step's shear stress [Pa].
-pub fn cell_shear_stress(s: &SoilGpu, c: &Cell) -> f32 {
-    if c.p <= 0.0 {
-        return 0.0;
+/// Twin of `cell_shear_stress` in soil.wgsl: the last committed step's shear stress [Pa],
+/// the magnitude of the cell's shear state (0 out of pressure).
+pub fn cell_shear_stress(_s: &SoilGpu, c: &Cell) -> f32 {
+    if c.p > 0.0 {
+        Vec2::new(c.sx, c.sy).length()
+    } else {
+        0.0
     }
-    let residual = c.flags & F_SHEARED_PREV != 0 && s.residual_on_sheared == 1;
-    let zc = c.z0 - c.ss + c.zf - c.surf;
-    shear_stress(
-        &soil_at(s, zc),
-        Vec2::new(c.jx, c.jy).length(),
-        c.p,
-        residual,
-    )
 }
 
 /// Twin of `released` in soil.wgsl: the pass ends, the surface rebounds elastically.
@@ -519,8 +597,10 @@ pub fn committed(s: &SoilGpu, c: &Cell, e: &Eval) -> Cell {
     let mut flags = c.flags;
     if c.flags & F_IN_CONTACT == 0 {
         o.z1s = c.z1;
+        // Sheared before this pass: in an earlier pass flagged so, or in the last one.
+        let sheared = c.flags & F_SHEARED_PREV != 0 || c.j >= s.sheared_after_m;
         flags &= !F_SHEARED_PREV;
-        if passes > 0 && c.jmax >= s.sheared_after_m {
+        if passes > 0 && sheared {
             flags |= F_SHEARED_PREV;
         }
         passes = (passes + 1).min(PASS_MASK);
@@ -536,10 +616,9 @@ pub fn committed(s: &SoilGpu, c: &Cell, e: &Eval) -> Cell {
         o.z1 = e.zc;
         o.p1 = e.p;
     }
-    let jl = e.j.length();
-    o.jx = e.j.x;
-    o.jy = e.j.y;
-    o.jmax = c.jmax.max(jl);
+    o.sx = e.st.x;
+    o.sy = e.st.y;
+    o.j = e.j;
     o.ss = e.ss;
     o.surf = if e.hit {
         e.bottom

@@ -6,7 +6,8 @@ use bytemuck::{Pod, Zeroable};
 pub const PASS_MASK: u32 = 0xFFFF;
 /// Flag: the cell was in contact at the last commit (a pass is under way).
 pub const F_IN_CONTACT: u32 = 0x1_0000;
-/// Flag: the cell had been sheared (|j| ≥ `soil.shear.sheared_after_m`) before the current pass.
+/// Flag: the cell had been sheared (j ≥ `soil.shear.sheared_after_m` in some earlier pass)
+/// before the current pass.
 pub const F_SHEARED_PREV: u32 = 0x2_0000;
 /// Flag: peat cell pressed deeper than the surface-mat thickness ("bogged").
 pub const F_BOGGED: u32 = 0x4_0000;
@@ -22,8 +23,8 @@ pub const SOIL_ID_MASK: u32 = 7;
 /// Sinkages are positive downward. `z1` and the elastic rebound are measured from the
 /// column's top, its base `z0 − ss + zf` (slip sinkage lowers it, deposited loose soil
 /// raises it); the unloaded surface lies `z1·(1 − rs)` below it. The shear stress of the
-/// last step is not stored: it follows from `jx, jy, p` and the flags
-/// ([`crate::cpu::soil::cell_shear_stress`]).
+/// shear stress is a state of the cell (`sx, sy`, with the accumulated displacement `j`:
+/// docs/physics.md, "Shear as a state").
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct Cell {
@@ -31,12 +32,14 @@ pub struct Cell {
     pub surf: f32,
     /// Normal pressure of the last committed step [Pa] (scratch, for output).
     pub p: f32,
-    /// Shear displacement of the current/last pass, world x [m].
-    pub jx: f32,
-    /// Shear displacement of the current/last pass, world y [m].
-    pub jy: f32,
-    /// Largest |j| ever reached [m].
-    pub jmax: f32,
+    /// Tangential stress of the soil on the track, world x [Pa]: the shear state of the
+    /// current/last pass (0 at its start).
+    pub sx: f32,
+    /// Tangential stress of the soil on the track, world y [Pa].
+    pub sy: f32,
+    /// Accumulated shear displacement of the current/last pass [m]: grows by the step's
+    /// displacement on the steps that yield, carried along the belt as the stress is.
+    pub j: f32,
     /// Slip sinkage applied so far [m] (permanent lowering of the surface).
     pub ss: f32,
     /// Deepest compression sinkage ever reached [m] (virgin-compression front).
@@ -58,7 +61,7 @@ impl Cell {
     /// Whether every float field is finite.
     pub fn is_finite(&self) -> bool {
         [
-            self.z0, self.surf, self.z1, self.p1, self.jx, self.jy, self.jmax, self.ss, self.p,
+            self.z0, self.surf, self.z1, self.p1, self.sx, self.sy, self.j, self.ss, self.p,
             self.z1s, self.zf,
         ]
         .iter()

@@ -1,7 +1,9 @@
-//! Saved grid states (`run --save-state`, read by `rutgrid render`): format version 6
-//! (version 6 added a scene's several soils and its soil map, and reads version 5 files,
-//! which have neither; version 5 grew the soil record by its layers and c(z); version 4
-//! reordered the cell's fields, [`Cell`]; older files are refused: save them again).
+//! Saved grid states (`run --save-state`, read by `rutgrid render`): format version 7
+//! (version 7 made a cell's shear a state: its stress vector and accumulated displacement
+//! in place of the displacement vector and its largest value, and the soil record holds the
+//! shear state's parameters, so older files are refused: save them again; version 6 added
+//! a scene's several soils and its soil map; version 5 grew the soil record by its layers
+//! and c(z); version 4 reordered the cell's fields, [`Cell`]).
 //!
 //! Layout, all little-endian:
 //!
@@ -39,9 +41,9 @@ use crate::soil_grid::SoilGrid;
 
 const MAGIC: &[u8; 8] = b"RUTGRIDS";
 /// The state format this build writes and reads.
-pub const STATE_VERSION: u32 = 6;
-/// The oldest state format this build reads (version 5: the same layout, one soil).
-const OLDEST_READ: u32 = 5;
+pub const STATE_VERSION: u32 = 7;
+/// The oldest state format this build reads (version 7: cells with a shear state).
+const OLDEST_READ: u32 = 7;
 const PREFIX: usize = 40;
 /// Largest grid a state may describe (cells), as a scene may (`terrain.size_m / cell_m`).
 const MAX_CELLS: u64 = 400_000_000;

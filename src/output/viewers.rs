@@ -29,15 +29,14 @@ pub enum ExportKind {
 /// The per-cell fields of `grid.vti`: name, unit, value.
 type CellField = (&'static str, fn(&SoilGpu, &Cell) -> f32);
 
-const VTI_FIELDS: [CellField; 9] = [
+const VTI_FIELDS: [CellField; 8] = [
     ("surface_m", |_, c| c.surf),
     ("depth_m", |_, c| c.depth()),
     ("berm_m", |_, c| (-c.depth()).max(0.0)),
     ("pressure_pa", |_, c| c.p),
     ("shear_pa", |s, c| crate::cpu::soil::cell_shear_stress(s, c)),
     ("passes", |_, c| (c.flags & PASS_MASK) as f32),
-    ("shear_displacement_m", |_, c| c.jx.hypot(c.jy)),
-    ("shear_displacement_max_m", |_, c| c.jmax),
+    ("shear_displacement_m", |_, c| c.j),
     ("slip_sinkage_m", |_, c| c.ss),
 ];
 

@@ -664,5 +664,16 @@ fn resolve_soil(
         above = layer;
     }
     g.n_layers = s.layers.len() as u32;
+    // The shear state's elastic branch, once the laws of every layer are known.
+    let lim = soil::shear_state::elastic_limit_m(&g);
+    g.elastic_m = sh
+        .elastic_m
+        .unwrap_or(soil::shear_state::ELASTIC_SHARE * lim);
+    // A limit that is not positive comes from a K that check_soil refuses by its own key.
+    if lim.is_finite() && lim > 0.0 {
+        c.range("soil.shear.elastic_m", g.elastic_m, 0.0, lim, true)?;
+    }
+    g.damping_s = sh.damping_s.unwrap_or(soil::shear_state::DAMPING_S);
+    c.range("soil.shear.damping_s", g.damping_s, 0.0, 1.0, false)?;
     Ok((g, est))
 }

@@ -363,6 +363,15 @@ pub struct ShearSpec {
     /// |j| [m] from which a cell counts as sheared for later passes (default 0.001).
     #[serde(default)]
     pub sheared_after_m: Option<f32>,
+    /// Shear state: displacement over which the elastic branch rises by τmax [m], so
+    /// k_e = τmax/elastic_m; allowed (0, the law's limit] (τmax over its steepest slope:
+    /// K for J-H); default a tenth of that limit (docs/physics.md, "Shear as a state").
+    #[serde(default)]
+    pub elastic_m: Option<f32>,
+    /// Shear state: damping time of the elastic branch [s], its viscous stress
+    /// −k_e·damping_s·v_s; allowed [0, 1]; default 0.01.
+    #[serde(default)]
+    pub damping_s: Option<f32>,
 }
 
 /// `[sim]`.

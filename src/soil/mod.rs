@@ -7,5 +7,6 @@ pub mod closed_form;
 pub mod estimators;
 mod params;
 pub mod resistance;
+pub mod shear_state;
 
 pub use params::*;

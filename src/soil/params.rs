@@ -68,9 +68,12 @@ pub struct LayerGpu {
 
 /// Soil parameters in SI units (an entry of the uniform array, 288 bytes).
 ///
-/// Kept in sync with `struct Soil` in `shaders/soil.wgsl`.
+/// Kept in sync with `struct Soil` in `shaders/soil.wgsl`. Its `Default` is all zeros
+/// but for the shear state's `elastic_m` (1 mm) and `damping_s`
+/// ([`super::shear_state::DAMPING_S`]), so a record built by hand runs; a scene's soil sets
+/// both from its keys.
 #[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
 pub struct SoilGpu {
     /// `PRESSURE_*`.
     pub pressure_model: u32,
@@ -148,12 +151,24 @@ pub struct SoilGpu {
     pub c_per_m: f32,
     /// Layers below the top one (0 … MAX_LAYERS).
     pub n_layers: u32,
-    /// Padding.
-    pub pad_l0: u32,
-    /// Padding.
-    pub pad_l1: u32,
+    /// Shear state: the displacement over which the elastic branch rises by τmax [m]
+    /// (k_e = τmax/elastic_m; `soil.shear.elastic_m`).
+    pub elastic_m: f32,
+    /// Shear state: the elastic branch's damping time [s] (η = k_e·damping_s;
+    /// `soil.shear.damping_s`).
+    pub damping_s: f32,
     /// The layers, `n_layers` of them in depth order.
     pub layers: [LayerGpu; MAX_LAYERS],
+}
+
+impl Default for SoilGpu {
+    fn default() -> Self {
+        SoilGpu {
+            elastic_m: 1.0e-3,
+            damping_s: super::shear_state::DAMPING_S,
+            ..Zeroable::zeroed()
+        }
+    }
 }
 
 impl SoilGpu {
@@ -204,6 +219,8 @@ impl SoilGpu {
             ("flow_fraction", self.flow_fraction),
             ("tan_repose", self.tan_repose),
             ("flow_band_m", self.flow_band_m),
+            ("elastic_m", self.elastic_m),
+            ("damping_s", self.damping_s),
         ];
         if let Some((name, v)) = floats.iter().find(|(_, v)| !v.is_finite()) {
             return Err(format!("{name} = {v}; must be finite"));
@@ -216,6 +233,16 @@ impl SoilGpu {
                 "flow_fraction = {}; allowed [0, 1]",
                 self.flow_fraction
             ));
+        }
+        let lim = super::shear_state::elastic_limit_m(self);
+        if !(self.elastic_m > 0.0 && self.elastic_m <= lim) {
+            return Err(format!(
+                "elastic_m = {}; allowed (0, {lim}] (the shear law's steepest slope)",
+                self.elastic_m
+            ));
+        }
+        if !(0.0..=1.0).contains(&self.damping_s) {
+            return Err(format!("damping_s = {}; allowed [0, 1]", self.damping_s));
         }
         Ok(())
     }

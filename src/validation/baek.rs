@@ -212,7 +212,7 @@ fn cells_follow_eq6(sim: &mut Simulation, slip: f32, rows: &mut Vec<Row>) -> Res
         .filter(|c| c.flags & F_IN_CONTACT != 0 && c.p > 0.0)
         .map(|c| {
             let zc = (c.z0 - c.ss + c.zf - c.surf) as f64;
-            let j_mm = (c.jx as f64).hypot(c.jy as f64) * 1000.0;
+            let j_mm = c.j as f64 * 1000.0;
             (j_mm, c.ss as f64 / zc)
         })
         .filter(|&(j, _)| j >= 1.0)

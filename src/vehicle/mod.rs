@@ -381,7 +381,7 @@ impl Vehicle {
         };
         force -= self.vel * (damp * spec.mass_kg);
         // Integrate (semi-implicit Euler), the chassis velocities implicit in the tracks'
-        // sideways shear (`implicit_increments`).
+        // shear (`implicit_increments`).
         let i = self.inertia;
         let wb = self.omega_b;
         let tb = self.rot.inverse() * torque - wb * i * damp;
@@ -403,9 +403,9 @@ impl Vehicle {
             self.belt_travel[k] += vb * dt;
         }
         // The motors turn under their torque against the soil's thrust on their side's belts.
-        // That thrust follows the slip velocity v_s within a step, at a rate no more than
-        // S/|v_s| (S = Σ|shear force|: a shear law is concave in j, and j follows v_s), which
-        // the motors take implicitly (`Motor::step`); |v_s| is floored at 1 cm/s.
+        // Within a step that thrust falls as the belt speeds up at the rate the grid's shear
+        // states give (`Wrench::dfdv_along`: the elastic branch's k_e·dt, or the envelope's
+        // slope where the cells yield), which the motors take implicitly (`Motor::step`).
         if let (Some(mp), true) = (self.spec.motor, t >= 0.0) {
             let mut load = [0.0f32; 2];
             let mut damping = [0.0f32; 2];
@@ -413,8 +413,7 @@ impl Vehicle {
                 let r = self.spec.tracks[k].sprocket_radius_m;
                 let side = self.side(k);
                 load[side] += wr.thrust() * r;
-                let vs = (kins[k].v_belt * kins[k].slip).abs().max(0.01);
-                damping[side] += r * r * wr.shear_force / vs;
+                damping[side] += r * r * wr.dfdv_along;
             }
             let cmd = [self.command_omega(0, t), self.command_omega(1, t)];
             if let Some(m) = self.motors.as_mut() {
@@ -433,9 +432,9 @@ impl Vehicle {
         }
     }
 
-    /// The velocity increments (Δv, Δω, world) of one step, implicit in the sideways
-    /// part of the tracks' shear forces (see [`implicit`]); `dv`, `dw` are the explicit ones,
-    /// `kins` the tracks' kinematics at the step's start.
+    /// The velocity increments (Δv, Δω, world) of one step, implicit in the tracks' shear
+    /// forces along and across each track (see [`implicit`]); `dv`, `dw` are the explicit
+    /// ones, `kins` the tracks' kinematics at the step's start.
     fn implicit_increments(
         &self,
         w: &[Wrench],
@@ -447,20 +446,16 @@ impl Vehicle {
         let tracks: Vec<implicit::TrackShear> = w
             .iter()
             .enumerate()
-            .filter(|(_, wr)| wr.shear_force > 0.0)
+            .filter(|(_, wr)| wr.dfdv_along > 0.0 || wr.dfdv_across > 0.0)
             .map(|(k, wr)| {
                 let kin = kins[k];
                 let q = self.track_rot(k);
-                let at = kin.center + kin.forward * (wr.shear_moment / wr.shear_force);
-                // In the bottom's plane, as the grid takes it (its normal part is sinkage).
-                let up = q * Vec3::Z;
-                let vs = self.point_velocity(k, at) - kin.forward * kin.v_belt;
-                let vs = vs - up * vs.dot(up);
                 implicit::TrackShear {
-                    vs0: vs.as_dvec3(),
-                    rel: (at - self.pos).as_dvec3(),
+                    rel: (kin.center - self.pos).as_dvec3(),
+                    forward: kin.forward.as_dvec3(),
                     lateral: (q * Vec3::Y).as_dvec3(),
-                    force: wr.shear_force as f64,
+                    along: wr.dfdv_along as f64,
+                    across: wr.dfdv_across as f64,
                 }
             })
             .collect();
