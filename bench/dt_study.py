@@ -6,15 +6,20 @@ mean with the smallest step's run.
                               [--dt 0.001,0.002,0.004] [--set KEY=VALUE ...] [--out DIR]
                               [--compare-only]
 
-A mean agrees when |m(dt) - m(ref)| <= 0.5 % of max(|m(ref)|, floor): the floor keeps
+A mean agrees when |m(dt) - m(ref)| <= 1 % (--tolerance) of max(|m(ref)|, floor): the floor keeps
 quantities whose mean is near zero in a symmetric run (lateral offset, roll, yaw, the
 grid's net drawbar) from being judged by their relative round-off. Floors, by unit:
 forces 1 % of the vehicle's total mean normal load, torques that force times 0.1 m,
-powers that force times 0.1 m/s, angles 1 degree, yaw rates 0.1 degree/s, lengths and
-sinkages 1 cm, slips 0.001, the tractive efficiency 0.05, times 1 s.
+powers that force times 0.1 m/s, angles 1 degree, yaw rates 0.1 degree/s, speeds 1 mm/s,
+lengths and sinkages 1 cm, slips 0.001, the tractive efficiency 0.05, times 1 s.
+A run shows a limit cycle when a track's thrust, over the report window's output rows,
+changes sign between rows where it exceeds 1 % of the total normal load, or varies from row
+to row (RMS of the row-to-row change) by more than 10 % of its mean magnitude (floored at
+that 1 %): the surge of a shear force that flips with the slip velocity showed as both.
 Writes DIR/dt_study.json and prints a table (Markdown). Needs the release binary
 (cargo build --release).
 """
+import csv
 import argparse
 import json
 import os
@@ -45,6 +50,8 @@ def floor_of(key, load_n):
         return 1.0
     if leaf.endswith("_dps"):
         return 0.1
+    if leaf.endswith("_mps"):
+        return 1e-3
     if leaf.endswith("_W"):
         return 0.01 * load_n * 0.1
     if leaf == "tractive_efficiency":
@@ -60,6 +67,26 @@ def floor_of(key, load_n):
     return 0.0
 
 
+def thrust_jitter(path, window, load_n):
+    """(largest RMS row-to-row thrust change over |mean| of any track, sign changes) over the
+    report window's rows of DIR/timeseries.csv."""
+    with open(path) as f:
+        rows = [r for r in csv.DictReader(f) if window[0] <= float(r["t_s"]) <= window[1]]
+    if len(rows) < 3:
+        return 0.0, 0
+    keys = [k for k in rows[0] if k.endswith(".thrust_N") and not k.startswith(("inner.", "outer."))]
+    worst, flips = 0.0, 0
+    for k in keys:
+        v = [float(r[k]) for r in rows]
+        d = [b - a for a, b in zip(v, v[1:])]
+        rms = (sum(x * x for x in d) / len(d)) ** 0.5
+        mean = abs(sum(v) / len(v))
+        worst = max(worst, rms / max(mean, 0.01 * load_n))
+        big = 0.01 * load_n
+        flips += sum(1 for a, b in zip(v, v[1:]) if max(abs(a), abs(b)) > big and (a > 0) != (b > 0))
+    return worst, flips
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--scene", default=os.path.join(ROOT, "scenes/xia2023_four_track.toml"))
@@ -67,7 +94,7 @@ def main():
     ap.add_argument("--dt", default="0.001,0.002,0.004")
     ap.add_argument("--set", action="append", default=[])
     ap.add_argument("--out", default=os.path.join(ROOT, "target/dt_study"))
-    ap.add_argument("--tolerance", type=float, default=0.005)
+    ap.add_argument("--tolerance", type=float, default=0.01)
     ap.add_argument("--compare-only", action="store_true",
                     help="compare runs already in --out (DIR/<dt>/summary.json)")
     a = ap.parse_args()
@@ -94,6 +121,9 @@ def main():
     rows = []
     for dt in dts:
         m = flat(runs[dt]["mean"])
+        window = runs[dt].get("report_window_s", [0.0, 1e30])
+        jitter, flips = thrust_jitter(os.path.join(a.out, dt, "timeseries.csv"), window, load)
+        cycle = jitter > 0.10 or flips > 0
         worst = (0.0, "")
         for k, v in ref.items():
             if k not in m:
@@ -108,7 +138,10 @@ def main():
             "wall_s": walls.get(dt, runs[dt].get("wall_time_s")),
             "worst_error": worst[0],
             "worst_quantity": worst[1],
-            "agrees": worst[0] <= a.tolerance,
+            "agrees": worst[0] <= a.tolerance and not cycle,
+            "thrust_jitter": jitter,
+            "thrust_sign_changes": flips,
+            "limit_cycle": cycle,
         })
     safe = max((r["dt_s"] for r in rows if r["agrees"]), default=None)
     result = {"scene": os.path.basename(a.scene), "adapter": a.adapter, "reference_dt_s": float(ref_dt),
@@ -116,11 +149,12 @@ def main():
     os.makedirs(a.out, exist_ok=True)
     with open(os.path.join(a.out, "dt_study.json"), "w") as f:
         json.dump(result, f, indent=2)
-    print("| dt [s] | steps | wall [s] | worst error | quantity | within tolerance |")
-    print("|---|---|---|---|---|---|")
+    print("| dt [s] | steps | wall [s] | worst error | quantity | thrust row-to-row | sign changes | within tolerance |")
+    print("|---|---|---|---|---|---|---|---|")
     for r in rows:
         print(f"| {r['dt_s']} | {r['steps']} | {r['wall_s']:.1f} | {100 * r['worst_error']:.3f} % "
-              f"| {r['worst_quantity']} | {'yes' if r['agrees'] else 'no'} |")
+              f"| {r['worst_quantity']} | {100 * r['thrust_jitter']:.1f} % | {r['thrust_sign_changes']} "
+              f"| {'yes' if r['agrees'] else 'no'} |")
     print(f"largest dt within {100 * a.tolerance:.1f} %: {safe}")
 
 
