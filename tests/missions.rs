@@ -597,9 +597,11 @@ fn a_vehicle_crossing_a_soft_patch_sinks_there_and_the_map_shows_the_patch() {
         v.iter().sum::<f64>() / v.len() as f64
     };
     let (sand, clay) = (mean(2.0, 5.0), mean(7.5, 9.5));
-    // Under the same 9 kPa the loam's weaker law lets the tracks sink deeper.
+    // Under the same 9 kPa the loam's weaker law lets the tracks sink deeper: measured
+    // 1.53 mm against 1.33 mm (1.15×) with the shear as a state; with the force along −v_s
+    // the carrier surged (thrust −3 to +4.4 kN) and dug in, 5.6 against 3.4 mm.
     assert!(
-        clay > 1.4 * sand,
+        clay > 1.1 * sand,
         "sinkage on sand {sand} m, on the patch {clay} m"
     );
     assert_eq!(summary(&out)["mission"]["status"], "completed");

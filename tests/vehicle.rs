@@ -438,3 +438,58 @@ fn larger_step_keeps_the_answer() {
     );
     assert!((x - y).abs() <= 0.25, "sideslip: 2 ms {x} vs 5 ms {y}°");
 }
+
+/// Static friction from the soil's shear state (docs/physics.md, "Shear as a state"): the
+/// Xia vehicle at 4 cm on fresh soil, settled, then its sprockets held for 5 s, on level
+/// ground and on a 5° plane facing up it (its clay holds that: about 23 kN of peak shear
+/// against 6 kN of slope load). Over the last 2 s its mean |vx| stays below 1 mm/s, and
+/// where a track's thrust exceeds 1 % of the weight it changes sign on fewer than 5 % of
+/// the steps (a row every step). Measured: 0.000 mm/s, no sign change, 0.4 mm moved on the
+/// plane; with the force along −v_s (before) 11.4 and 12.6 mm/s, sign changes on 95–100 %
+/// of the steps, 60 mm down the plane.
+#[test]
+fn a_held_vehicle_stands_still() {
+    for slope in ["0.0", "5.0"] {
+        let dt = scene_with("xia2023_four_track.toml", &[]).clock.dt_s;
+        let every = format!("output.every_s={dt}");
+        let plane = format!("terrain.slope_x_deg={slope}");
+        let s = scene_with(
+            "xia2023_four_track.toml",
+            &[
+                "terrain.cell_m=0.04",
+                "sim.duration_s=5.0",
+                "report.window_s=[0.0, 5.0]",
+                "vehicle.drive.left=[[0.0, 5.0, 0.0, 0.0]]",
+                "terrain.surface=plane",
+                &plane,
+                &every,
+            ],
+        );
+        let weight = s.vehicle.as_ref().unwrap().weight_n as f64;
+        let mut sim = Simulation::vehicle(s, gpu_kernels()).expect("simulation");
+        let rows = sim.record().expect("run");
+        assert_eq!(sim.status(), "ok");
+        let h = sim.header();
+        let c = |n: &str| h.iter().position(|x| x == n).expect(n);
+        let held: Vec<&Vec<f64>> = rows.iter().filter(|r| r[0] > 0.0).collect();
+        let last: Vec<&&Vec<f64>> = held.iter().filter(|r| r[0] > 3.0).collect();
+        let vx = last.iter().map(|r| r[c("vx_mps")].abs()).sum::<f64>() / last.len() as f64;
+        assert!(held.len() > 500 && vx < 1e-3, "{slope}°: mean |vx| {vx} m/s");
+        for t in TRACKS {
+            let k = c(&format!("{t}.thrust_N"));
+            let (mut loaded, mut flips) = (0, 0);
+            for w in held.windows(2) {
+                let (a, b) = (w[0][k], w[1][k]);
+                if a.abs().max(b.abs()) > 0.01 * weight {
+                    loaded += 1;
+                    flips += ((a > 0.0) != (b > 0.0)) as u32;
+                }
+            }
+            assert!(
+                (flips as f64) < 0.05 * held.len() as f64,
+                "{slope}° {t}: thrust changes sign on {flips} of {} steps ({loaded} loaded)",
+                held.len()
+            );
+        }
+    }
+}
