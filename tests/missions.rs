@@ -440,11 +440,14 @@ fn the_field_scene_runs_its_lanes_at_a_coarse_grid() {
     std::fs::remove_dir_all(out).ok();
 }
 
-/// A headland turn must not leave the crawler surging: at the field scene's own step (5 ms),
-/// 2 cm, the lane after a turn runs nearly as the first (measured: mid-lane slip 1.17/0.85 %
-/// against 0.96 %, thrust varying by 13 % of its mean while it settles from the turn). At
-/// the Xia scene's 7.69 ms the turn kicked it into a limit cycle that kept going (slip
-/// 3.9 %, thrust ±114 % of its mean): both bounds fail there.
+/// A headland turn must not leave the crawler surging (the shear a state of the cells,
+/// docs/physics.md "Shear as a state"): at the field scene's own step (10 ms), 2 cm, the
+/// lane after a turn slips as the first lane does, within 1.3× (the mean of its two sides;
+/// each side within 1.5×), and its thrust varies from row to row by under 10 % of its
+/// mean (RMS of the row-to-row change). Measured: 0.0088 against 0.0092 (left 1.28×,
+/// right 0.64×: the near track runs beside the last lane's berm), 4.1 % and 6.2 %. With the force
+/// along −v_s a 7.69 ms run surged after the turn (slip 3.9 %, thrust ±114 % of its mean)
+/// and the scene ran at 5 ms.
 #[test]
 fn the_lane_after_a_turn_runs_as_steadily_as_the_first() {
     let out = rutgrid(
@@ -469,32 +472,35 @@ fn the_lane_after_a_turn_runs_as_steadily_as_the_first() {
             .unwrap()
     };
     let first = 0.5 * (mid(0, "left") + mid(0, "right"));
-    assert!(first > 0.0);
+    let second = 0.5 * (mid(1, "left") + mid(1, "right"));
+    assert!(first > 0.0 && second > 0.0);
+    assert!(second < 1.3 * first, "lane 2 {second} vs lane 1 {first}");
     for side in ["left", "right"] {
         assert!(
-            mid(1, side) < 1.6 * first,
+            mid(1, side) < 1.5 * first,
             "{side}: {} vs {first}",
             mid(1, side)
         );
     }
     let (h, rows) = series(&out);
-    let (lane, x, thrust) = (
-        col(&h, "path.lane"),
-        col(&h, "x_m"),
-        col(&h, "left.thrust_N"),
-    );
-    let on: Vec<f64> = rows
-        .iter()
-        .filter(|r| r[lane] == 2.0 && r[x] > 4.0 && r[x] < 12.0)
-        .map(|r| r[thrust])
-        .collect();
-    let mean = on.iter().sum::<f64>() / on.len() as f64;
-    let sd = (on.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / on.len() as f64).sqrt();
-    assert!(
-        on.len() > 20 && sd < 0.25 * mean,
-        "thrust {mean} ± {sd} over {} rows",
-        on.len()
-    );
+    let (lane, x) = (col(&h, "path.lane"), col(&h, "x_m"));
+    for side in ["left", "right"] {
+        let thrust = col(&h, &format!("{side}.thrust_N"));
+        let on: Vec<f64> = rows
+            .iter()
+            .filter(|r| r[lane] == 2.0 && r[x] > 4.0 && r[x] < 12.0)
+            .map(|r| r[thrust])
+            .collect();
+        let mean = on.iter().sum::<f64>() / on.len() as f64;
+        let rms = (on.windows(2).map(|w| (w[1] - w[0]).powi(2)).sum::<f64>()
+            / (on.len() - 1) as f64)
+            .sqrt();
+        assert!(
+            on.len() > 20 && rms < 0.1 * mean,
+            "{side} thrust {mean}, row to row {rms} over {} rows",
+            on.len()
+        );
+    }
     std::fs::remove_dir_all(out).ok();
 }
 

@@ -59,7 +59,8 @@ const COARSE: [&str; 8] = [
 fn a_straight_run_writes_exact_times_the_named_pull_and_a_true_soil_volume() {
     let out = out_dir("straight");
     let mut args = COARSE.to_vec();
-    args.push("--export");
+    // 0.1 s / 13: a step that does not divide a row's time in binary.
+    args.extend(["--set", "sim.dt_s=0.0076923", "--export"]);
     let (ok, err) = run(&scene("xia2023_four_track.toml"), &out, &args);
     assert!(ok, "{err}");
     let (h, rows) = csv_text(&out.join("timeseries.csv"));

@@ -362,13 +362,13 @@ fn hinge_height_sets_the_lever_of_the_ground_forces() {
     assert!(high > default + 0.1, "{high} vs {default}");
 }
 
-/// The time step (README "The time step"): with the tracks' sideways shear taken
-/// implicitly (src/vehicle/implicit.rs), the Xia scene's dt = 0.1 s / 13 ≈ 7.7 ms gives the
-/// dt = 2 ms answer: the mean slips, speed and pitch over a window past the rear tracks'
-/// transient. Tolerances: 2 % on slips (the dt study's 45 s runs at 2 cm and 1 cm agree to
-/// 0.7 %; these 20 s runs at 4 cm carry more of the transient), 0.2 % on speed. Explicitly
-/// (as before) an 8 ms run at 2 cm chattered in yaw every other step and its front slip
-/// came out 75 % high. In a skid-steer turn (the Rahman carrier, 4 cm) 5 ms keeps the 2 ms
+/// The time step (docs/physics.md, "The time step"): with the shear a state of the cells
+/// and the tracks' shear taken implicitly (src/vehicle/implicit.rs), the Xia scene's
+/// dt = 10 ms gives the dt = 2 ms answer: the mean slips, speed and pitch over a window past
+/// the rear tracks' transient. Tolerances: 2 % on slips (the dt study's 45 s runs at 2 cm and
+/// 1 cm agree to 0.84 % against 1 ms; these 20 s runs at 4 cm carry more of the transient),
+/// 0.2 % on speed. With the force along −v_s a 10 ms run surged (the along-track slip
+/// changing sign within a step) and its front slip came out 3.5× high. In a skid-steer turn (the Rahman carrier, 4 cm) 5 ms keeps the 2 ms
 /// yaw rate within 0.5 % (14.510 vs 14.508 °/s over 3–15 s) and the sideslip (≈ 0.4°) within
 /// 0.25°.
 #[test]
@@ -394,7 +394,7 @@ fn larger_step_keeps_the_answer() {
     let straight = ["sim.duration_s=20.0"];
     let (a, b) = (
         run_at("sim.dt_s=0.002", &straight),
-        run_at("sim.dt_s=0.0076923", &straight),
+        run_at("sim.dt_s=0.01", &straight),
     );
     for (name, rel, abs) in [
         ("front_left.slip", 0.02, 1e-4),
@@ -405,7 +405,7 @@ fn larger_step_keeps_the_answer() {
         let (x, y) = (mean(&a, name, 12.0, 19.0), mean(&b, name, 12.0, 19.0));
         assert!(
             (x - y).abs() <= rel * x.abs() + abs,
-            "{name}: dt 2 ms {x} vs 7.7 ms {y}"
+            "{name}: dt 2 ms {x} vs 10 ms {y}"
         );
     }
     let turn = |dt: &str| {
