@@ -364,7 +364,7 @@ fn hinge_height_sets_the_lever_of_the_ground_forces() {
 
 /// The time step (docs/physics.md, "The time step"): with the shear a state of the cells
 /// and the tracks' shear taken implicitly (src/vehicle/implicit.rs), the Xia scene's
-/// dt = 10 ms gives the dt = 2 ms answer: the mean slips, speed and pitch over a window past
+/// dt = 0.1 s / 11 ≈ 9.09 ms gives the dt = 2 ms answer: the mean slips, speed and pitch over a window past
 /// the rear tracks' transient. Tolerances: 2 % on slips (the dt study's 45 s runs at 2 cm and
 /// 1 cm agree to 0.84 % against 1 ms; these 20 s runs at 4 cm carry more of the transient),
 /// 0.2 % on speed. With the force along −v_s a 10 ms run surged (the along-track slip
@@ -394,7 +394,7 @@ fn larger_step_keeps_the_answer() {
     let straight = ["sim.duration_s=20.0"];
     let (a, b) = (
         run_at("sim.dt_s=0.002", &straight),
-        run_at("sim.dt_s=0.01", &straight),
+        run_at("sim.dt_s=0.0090909", &straight),
     );
     for (name, rel, abs) in [
         ("front_left.slip", 0.02, 1e-4),
@@ -405,7 +405,7 @@ fn larger_step_keeps_the_answer() {
         let (x, y) = (mean(&a, name, 12.0, 19.0), mean(&b, name, 12.0, 19.0));
         assert!(
             (x - y).abs() <= rel * x.abs() + abs,
-            "{name}: dt 2 ms {x} vs 10 ms {y}"
+            "{name}: dt 2 ms {x} vs 9.09 ms {y}"
         );
     }
     let turn = |dt: &str| {
