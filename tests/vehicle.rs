@@ -474,7 +474,10 @@ fn a_held_vehicle_stands_still() {
         let held: Vec<&Vec<f64>> = rows.iter().filter(|r| r[0] > 0.0).collect();
         let last: Vec<&&Vec<f64>> = held.iter().filter(|r| r[0] > 3.0).collect();
         let vx = last.iter().map(|r| r[c("vx_mps")].abs()).sum::<f64>() / last.len() as f64;
-        assert!(held.len() > 500 && vx < 1e-3, "{slope}°: mean |vx| {vx} m/s");
+        assert!(
+            held.len() > 500 && vx < 1e-3,
+            "{slope}°: mean |vx| {vx} m/s"
+        );
         for t in TRACKS {
             let k = c(&format!("{t}.thrust_N"));
             let (mut loaded, mut flips) = (0, 0);

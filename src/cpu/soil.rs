@@ -226,7 +226,11 @@ pub fn shear_step(
         st = dir * env.x;
         sf = st;
         e.k_par = env.y * dt * g;
-        e.k_perp = if tl > 0.0 { env.x * ke * dt * g / tl } else { 0.0 };
+        e.k_perp = if tl > 0.0 {
+            env.x * ke * dt * g / tl
+        } else {
+            0.0
+        };
     } else {
         e.j = jf;
     }

@@ -99,8 +99,18 @@ mod tests {
             let steep = (0..4000)
                 .map(|i| shear_envelope(g, (i as f64 * 2.5e-3 * k) as f32, 0.0, false).y as f64)
                 .fold(0.0, f64::max);
-            assert!(steep <= 1.0 / lim * (1.0 + 1e-3), "{} > {}", steep, 1.0 / lim);
-            assert!(steep >= 1.0 / lim * (1.0 - 1e-3), "{} < {}", steep, 1.0 / lim);
+            assert!(
+                steep <= 1.0 / lim * (1.0 + 1e-3),
+                "{} > {}",
+                steep,
+                1.0 / lim
+            );
+            assert!(
+                steep >= 1.0 / lim * (1.0 - 1e-3),
+                "{} < {}",
+                steep,
+                1.0 / lim
+            );
         }
     }
 }
