@@ -1272,3 +1272,61 @@ fn a_step_reaching_more_tiles_than_the_device_binds_is_refused_with_the_limit() 
         w[0].force
     );
 }
+
+/// Every soil a scene resolves goes through the same range checks (issue 39, classes 1 and
+/// 2): an entry of `[[soils]]` with a NaN or out-of-range value is refused naming
+/// `soils[k].…` as `[soil]`'s would be, and `c_gradient_pa_m` (top soil, a `[[soils]]`
+/// entry, a layer) must be finite in f32 and keep c ≥ 0 down to 10 m. The shear state's
+/// keys (`soil.shear.elastic_m` against the law's steepest slope, `damping_s`) are refused
+/// the same way.
+#[test]
+fn every_soil_goes_through_the_range_checks() {
+    let xia = "xia2023_four_track.toml";
+    let map = "soil_map={polygons=[{soil=1,points=[[6.0,-8.0],[10.0,-8.0],[10.0,8.0],[6.0,8.0]]}]}";
+    let loam = |extra: &str| {
+        format!("soils=[{{kc=6.9e3,kphi=752e3,n=0.66,c_pa=3700.0,phi_deg=29.8{extra}}}]")
+    };
+    let cases: [(String, &str, &str); 6] = [
+        (
+            "soils=[{kc=nan,kphi=752e3,n=0.66,c_pa=3700.0,phi_deg=29.8}]".into(),
+            "soils[0].kc",
+            "NaN",
+        ),
+        (
+            "soils=[{kc=6.9e3,kphi=752e3,n=0.66,c_pa=3700.0,phi_deg=95.0}]".into(),
+            "soils[0].phi_deg",
+            "[0, 60]",
+        ),
+        (loam(",rs=0.0"), "soils[0].rs", "(0, 1]"),
+        (loam(",c_gradient_pa_m=nan"), "soils[0].c_gradient_pa_m", "NaN"),
+        (loam(",c_gradient_pa_m=-1e3"), "soils[0].c_gradient_pa_m", "[-370, 10000000]"),
+        (
+            loam(",shear={model=\"jh\",k_m=0.02,elastic_m=0.05}"),
+            "soils[0].shear.elastic_m",
+            "(0, 0.02]",
+        ),
+    ];
+    for (soils, key, also) in &cases {
+        refused(xia, &[soils, map], key, also);
+    }
+    for (v, also) in [("nan", "NaN"), ("inf", "inf"), ("1e40", "inf"), ("-600.0", "[-500, 10000000]")] {
+        refused(xia, &[&format!("soil.c_gradient_pa_m={v}")], "soil.c_gradient_pa_m", also);
+    }
+    refused(
+        xia,
+        &["soil.layers=[{top_m=0.1,c_pa=1000.0,c_gradient_pa_m=-200.0}]"],
+        "soil.layers[0].c_gradient_pa_m",
+        "[-100, 10000000]",
+    );
+    refused(xia, &["soil.shear.elastic_m=0.02"], "soil.shear.elastic_m", "(0, 0.010339");
+    refused(xia, &["soil.shear.damping_s=-1.0"], "soil.shear.damping_s", "[0, 1]");
+    // A valid second soil with c(z) and a shear state of its own loads.
+    load(
+        xia,
+        &[
+            &loam(",c_gradient_pa_m=-300.0,shear={model=\"jh\",k_m=0.02,elastic_m=0.002}"),
+            map,
+        ],
+    )
+    .expect("a valid second soil");
+}

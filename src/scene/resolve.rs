@@ -659,11 +659,21 @@ fn resolve_soil(
             false,
         )?;
         c.pos(&key("k_m"), layer.k_m)?;
-        c.range(&key("c_gradient_pa_m"), layer.c_per_m, -1.0e7, 1.0e7, false)?;
+        c.range(
+            &format!(
+                "{} (the layer's c + c_gradient_pa_m·(z − top_m) must stay ≥ 0 down to 10 m below its top)",
+                key("c_gradient_pa_m")
+            ),
+            layer.c_per_m,
+            -0.1 * layer.c,
+            1.0e7,
+            false,
+        )?;
         g.layers[k] = layer;
         above = layer;
     }
     g.n_layers = s.layers.len() as u32;
+    super::validate::check_soil(c, &g, s)?;
     // The shear state's elastic branch, once the laws of every layer are known.
     let lim = soil::shear_state::elastic_limit_m(&g);
     g.elastic_m = sh

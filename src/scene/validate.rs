@@ -246,7 +246,6 @@ pub fn check(p: &Params, s: &Scene) -> Result<(), SceneError> {
     if let Some(scale) = t.heightmap_scale_m {
         c.pos("terrain.heightmap_scale_m", scale)?;
     }
-    check_soil(&c, p, &s.soil)?;
     let k = &p.clock;
     c.range("sim.dt_s", k.dt_s, 1e-6, 0.1, false)?;
     c.pos("sim.duration_s", k.duration_s)?;
@@ -304,8 +303,10 @@ pub fn check(p: &Params, s: &Scene) -> Result<(), SceneError> {
     Ok(())
 }
 
-fn check_soil(c: &Check, p: &Params, s: &SoilSpec) -> Result<(), SceneError> {
-    let g = &p.soil;
+/// The range checks of one soil, `[soil]` or an entry of `[[soils]]` (whose keys
+/// `resolve_soil`'s caller renames from `soil.` to `soils[k].`): every soil a scene
+/// resolves goes through them, with `g` its resolved record and `s` its keys.
+pub(super) fn check_soil(c: &Check, g: &crate::soil::SoilGpu, s: &SoilSpec) -> Result<(), SceneError> {
     c.range("soil.rs", g.rs, 0.0, 1.0, true)?;
     c.nonneg("soil.c_pa", s.c_pa)?;
     c.range("soil.phi_deg", s.phi_deg, 0.0, 60.0, false)?;
@@ -339,6 +340,13 @@ fn check_soil(c: &Check, p: &Params, s: &SoilSpec) -> Result<(), SceneError> {
         c.range("soil.kcr", g.kcr, -1.0e9, 1.0e9, false)?;
         c.range("soil.kphir", g.kphir, 0.0, 1.0e10, true)?;
     }
+    c.range(
+        "soil.c_gradient_pa_m (c_pa + c_gradient_pa_m·z must stay ≥ 0 down to 10 m)",
+        g.c_per_m,
+        -0.1 * g.c,
+        1.0e7,
+        false,
+    )?;
     c.pos("soil.shear.k_m", g.k_jh)?;
     c.nonneg("soil.shear.sheared_after_m", g.sheared_after_m)?;
     if g.shear_model == SHEAR_WONG {
