@@ -1298,8 +1298,16 @@ fn every_soil_goes_through_the_range_checks() {
             "[0, 60]",
         ),
         (loam(",rs=0.0"), "soils[0].rs", "(0, 1]"),
-        (loam(",c_gradient_pa_m=nan"), "soils[0].c_gradient_pa_m", "NaN"),
-        (loam(",c_gradient_pa_m=-1e3"), "soils[0].c_gradient_pa_m", "[-370, 10000000]"),
+        (
+            loam(",c_gradient_pa_m=nan"),
+            "soils[0].c_gradient_pa_m",
+            "NaN",
+        ),
+        (
+            loam(",c_gradient_pa_m=-1e3"),
+            "soils[0].c_gradient_pa_m",
+            "[-370, 10000000]",
+        ),
         (
             loam(",shear={model=\"jh\",k_m=0.02,elastic_m=0.05}"),
             "soils[0].shear.elastic_m",
@@ -1309,8 +1317,18 @@ fn every_soil_goes_through_the_range_checks() {
     for (soils, key, also) in &cases {
         refused(xia, &[soils, map], key, also);
     }
-    for (v, also) in [("nan", "NaN"), ("inf", "inf"), ("1e40", "inf"), ("-600.0", "[-500, 10000000]")] {
-        refused(xia, &[&format!("soil.c_gradient_pa_m={v}")], "soil.c_gradient_pa_m", also);
+    for (v, also) in [
+        ("nan", "NaN"),
+        ("inf", "inf"),
+        ("1e40", "inf"),
+        ("-600.0", "[-500, 10000000]"),
+    ] {
+        refused(
+            xia,
+            &[&format!("soil.c_gradient_pa_m={v}")],
+            "soil.c_gradient_pa_m",
+            also,
+        );
     }
     refused(
         xia,
@@ -1318,8 +1336,18 @@ fn every_soil_goes_through_the_range_checks() {
         "soil.layers[0].c_gradient_pa_m",
         "[-100, 10000000]",
     );
-    refused(xia, &["soil.shear.elastic_m=0.02"], "soil.shear.elastic_m", "(0, 0.010339");
-    refused(xia, &["soil.shear.damping_s=-1.0"], "soil.shear.damping_s", "[0, 1]");
+    refused(
+        xia,
+        &["soil.shear.elastic_m=0.02"],
+        "soil.shear.elastic_m",
+        "(0, 0.010339",
+    );
+    refused(
+        xia,
+        &["soil.shear.damping_s=-1.0"],
+        "soil.shear.damping_s",
+        "[0, 1]",
+    );
     // A valid second soil with c(z) and a shear state of its own loads.
     load(
         xia,
@@ -1329,4 +1357,54 @@ fn every_soil_goes_through_the_range_checks() {
         ],
     )
     .expect("a valid second soil");
+}
+
+/// A saved state's soil record goes through the scene's rules too (issue 39, class 3): a
+/// forged layer count, a layer out of order or NaN, a c gradient that turns c negative, or
+/// a shear state outside its law's range are refused in one line naming the field.
+#[test]
+fn a_states_soil_layers_and_gradient_are_checked() {
+    let good = saved_state(false);
+    parse_state(&good).expect("the state loads");
+    let (h, rest) = split_header(&good);
+    // The soil record's words (src/soil/params.rs `SoilGpu`, kept in sync with soil.wgsl).
+    const C: usize = 12;
+    const C_PER_M: usize = 36;
+    const N_LAYERS: usize = 37;
+    const ELASTIC_M: usize = 38;
+    const LAYER0: usize = 40;
+    let forge = |edits: &[(usize, u32)]| {
+        let mut f = h.clone();
+        for &(i, w) in edits {
+            f["soil"][i] = w.into();
+        }
+        with_header(&good, &f, &rest)
+    };
+    let bits = |v: f32| v.to_bits();
+    let c = f32::from_bits(h["soil"][C].as_u64().unwrap() as u32);
+    assert!(c > 0.0);
+    refuse_state(&forge(&[(N_LAYERS, 99)]), "n_layers = 99; allowed 0…4");
+    refuse_state(&forge(&[(C_PER_M, bits(f32::NAN))]), "c_per_m = NaN");
+    refuse_state(&forge(&[(C_PER_M, bits(-c))]), "c ≥ 0 down to 10 m");
+    // One layer at 0.1 m with the top's Bekker and shear constants, then broken field by field.
+    let layer = |top: f32, n: f32, c_l: f32, grad: f32| -> Vec<(usize, u32)> {
+        [top, 810.0, 38_800.0, n, c_l, 0.1, 0.03, grad]
+            .iter()
+            .enumerate()
+            .map(|(k, v)| (LAYER0 + k, bits(*v)))
+            .chain([(N_LAYERS, 1)])
+            .collect()
+    };
+    parse_state(&forge(&layer(0.1, 0.5, 2000.0, 0.0))).expect("a valid layer");
+    refuse_state(
+        &forge(&layer(f32::NAN, 0.5, 2000.0, 0.0)),
+        "layers[0].top_m = NaN",
+    );
+    refuse_state(&forge(&layer(0.0, 0.5, 2000.0, 0.0)), "layers[0].top_m = 0");
+    refuse_state(&forge(&layer(0.1, 3.0, 2000.0, 0.0)), "layers[0].n = 3");
+    refuse_state(
+        &forge(&layer(0.1, 0.5, 2000.0, -1000.0)),
+        "layers[0].c_per_m = -1000",
+    );
+    refuse_state(&forge(&[(ELASTIC_M, bits(1.0))]), "elastic_m = 1");
 }

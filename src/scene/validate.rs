@@ -306,7 +306,11 @@ pub fn check(p: &Params, s: &Scene) -> Result<(), SceneError> {
 /// The range checks of one soil, `[soil]` or an entry of `[[soils]]` (whose keys
 /// `resolve_soil`'s caller renames from `soil.` to `soils[k].`): every soil a scene
 /// resolves goes through them, with `g` its resolved record and `s` its keys.
-pub(super) fn check_soil(c: &Check, g: &crate::soil::SoilGpu, s: &SoilSpec) -> Result<(), SceneError> {
+pub(super) fn check_soil(
+    c: &Check,
+    g: &crate::soil::SoilGpu,
+    s: &SoilSpec,
+) -> Result<(), SceneError> {
     c.range("soil.rs", g.rs, 0.0, 1.0, true)?;
     c.nonneg("soil.c_pa", s.c_pa)?;
     c.range("soil.phi_deg", s.phi_deg, 0.0, 60.0, false)?;

@@ -234,6 +234,61 @@ impl SoilGpu {
                 self.flow_fraction
             ));
         }
+        // c(z) = c + c_per_m·z stays ≥ 0 down to 10 m, in each layer from its top (the
+        // scene's rule, src/scene/validate.rs `check_soil`).
+        if !(self.c_per_m >= -0.1 * self.c && self.c_per_m <= 1.0e7) {
+            return Err(format!(
+                "c_per_m = {}; allowed [{}, 10000000] (c ≥ 0 down to 10 m)",
+                self.c_per_m,
+                -0.1 * self.c
+            ));
+        }
+        if self.n_layers as usize > MAX_LAYERS {
+            return Err(format!(
+                "n_layers = {}; allowed 0…{MAX_LAYERS}",
+                self.n_layers
+            ));
+        }
+        let mut top = 0.0f32;
+        for (i, l) in self.layers[..self.n_layers as usize].iter().enumerate() {
+            let fields = [
+                ("top_m", l.top_m),
+                ("kc", l.kc),
+                ("kphi", l.kphi),
+                ("n", l.n),
+                ("c", l.c),
+                ("tan_phi", l.tan_phi),
+                ("k_m", l.k_m),
+                ("c_per_m", l.c_per_m),
+            ];
+            if let Some((name, v)) = fields.iter().find(|(_, v)| !v.is_finite()) {
+                return Err(format!("layers[{i}].{name} = {v}; must be finite"));
+            }
+            let why = if !(l.top_m > top && l.top_m <= 100.0) {
+                Some(format!("top_m = {}; allowed ({top}, 100]", l.top_m))
+            } else if !(l.n > 0.0 && l.n <= 2.0) {
+                Some(format!("n = {}; allowed (0, 2]", l.n))
+            } else if !(l.kc + l.kphi > 0.0) {
+                Some(format!("kc + kphi = {}; must be > 0", l.kc + l.kphi))
+            } else if !(l.c >= 0.0 && l.tan_phi >= 0.0 && l.k_m > 0.0) {
+                Some(format!(
+                    "c = {}, tan_phi = {}, k_m = {}; allowed c ≥ 0, tan_phi ≥ 0, k_m > 0",
+                    l.c, l.tan_phi, l.k_m
+                ))
+            } else if !(l.c_per_m >= -0.1 * l.c && l.c_per_m <= 1.0e7) {
+                Some(format!(
+                    "c_per_m = {}; allowed [{}, 10000000] (c ≥ 0 down to 10 m below its top)",
+                    l.c_per_m,
+                    -0.1 * l.c
+                ))
+            } else {
+                None
+            };
+            if let Some(why) = why {
+                return Err(format!("layers[{i}].{why}"));
+            }
+            top = l.top_m;
+        }
         let lim = super::shear_state::elastic_limit_m(self);
         if !(self.elastic_m > 0.0 && self.elastic_m <= lim) {
             return Err(format!(
