@@ -268,7 +268,7 @@ impl SoilGpu {
                 Some(format!("top_m = {}; allowed ({top}, 100]", l.top_m))
             } else if !(l.n > 0.0 && l.n <= 2.0) {
                 Some(format!("n = {}; allowed (0, 2]", l.n))
-            } else if !(l.kc + l.kphi > 0.0) {
+            } else if l.kc + l.kphi <= 0.0 {
                 Some(format!("kc + kphi = {}; must be > 0", l.kc + l.kphi))
             } else if !(l.c >= 0.0 && l.tan_phi >= 0.0 && l.k_m > 0.0) {
                 Some(format!(
