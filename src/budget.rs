@@ -27,14 +27,30 @@ fn source() -> &'static (u64, String) {
     SOURCE.get_or_init(read_source)
 }
 
+/// `RUTGRID_MEMORY_GB` as a budget [GiB]: `None` when unset, `Some(Err(why))` when set to
+/// anything but a finite number of GiB from 1 MiB on.
+fn env_gib() -> Option<Result<f64, String>> {
+    let v = std::env::var_os("RUTGRID_MEMORY_GB")?;
+    let text = v.to_string_lossy().into_owned();
+    Some(match text.trim().parse::<f64>() {
+        Ok(g) if g.is_finite() && g * GIB >= (1u64 << 20) as f64 => Ok(g),
+        _ => Err(format!(
+            "RUTGRID_MEMORY_GB = {text:?} is not a memory budget; allowed a number of GiB from \
+             0.001 (1 MiB) on, e.g. 4 or 0.5; unset it for three quarters of this machine's memory"
+        )),
+    })
+}
+
+/// Why `RUTGRID_MEMORY_GB` cannot be used, if it is set and is not a budget: the command
+/// line refuses to start with this line instead of ignoring the variable.
+pub fn env_problem() -> Option<String> {
+    env_gib().and_then(|r| r.err())
+}
+
 /// The budget from `RUTGRID_MEMORY_GB` or the machine's memory, with its reason.
 fn read_source() -> (u64, String) {
-    if let Ok(v) = std::env::var("RUTGRID_MEMORY_GB") {
-        if let Ok(g) = v.trim().parse::<f64>() {
-            if g.is_finite() && g > 0.0 {
-                return ((g * GIB) as u64, "RUTGRID_MEMORY_GB".into());
-            }
-        }
+    if let Some(Ok(g)) = env_gib() {
+        return ((g * GIB) as u64, "RUTGRID_MEMORY_GB".into());
     }
     let total_kib = std::fs::read_to_string("/proc/meminfo").ok().and_then(|m| {
         m.lines()
@@ -73,10 +89,33 @@ pub fn check(what: &str, need: f64) -> Result<(), OverBudget> {
         return Ok(());
     }
     Err(OverBudget(format!(
-        "{what} would need {:.1} GiB of memory; the budget is {:.1} GiB ({why})",
-        need / GIB,
-        budget as f64 / GIB
+        "{what} would need {} of memory; the budget is {} ({why})",
+        size(need),
+        size(budget as f64)
     )))
+}
+
+/// A size in bytes for a message, in the largest unit that keeps it at least 1 (KiB, MiB,
+/// GiB, TiB) with three significant digits, so a small need is not printed as "0.0 GiB".
+pub fn size(bytes: f64) -> String {
+    if !bytes.is_finite() {
+        return format!("{bytes} bytes");
+    }
+    let units = ["bytes", "KiB", "MiB", "GiB", "TiB"];
+    let mut v = bytes;
+    let mut u = 0;
+    while v >= 1024.0 && u + 1 < units.len() {
+        v /= 1024.0;
+        u += 1;
+    }
+    let digits = if v >= 100.0 || u == 0 {
+        0
+    } else if v >= 10.0 {
+        1
+    } else {
+        2
+    };
+    format!("{v:.digits$} {}", units[u])
 }
 
 #[cfg(test)]
@@ -84,8 +123,18 @@ mod tests {
     #[test]
     fn the_message_names_need_and_limit() {
         let e = super::check("--export", 1e15).unwrap_err().to_string();
-        assert!(e.starts_with("--export would need 931322.6 GiB"), "{e}");
+        assert!(e.starts_with("--export would need 909 TiB"), "{e}");
         assert!(e.contains("the budget is"), "{e}");
         assert!(super::check("x", 1.0).is_ok());
+    }
+
+    /// Sizes keep three digits in a unit that fits, so a small need never reads "0.0 GiB".
+    #[test]
+    fn sizes_are_written_in_a_unit_that_fits() {
+        use super::size;
+        assert_eq!(size(512.0), "512 bytes");
+        assert_eq!(size(40.0 * 1024.0 * 1024.0), "40.0 MiB");
+        assert_eq!(size(1.5 * 1024.0 * 1024.0 * 1024.0), "1.50 GiB");
+        assert_eq!(size(123.4 * 1024.0), "123 KiB");
     }
 }

@@ -306,7 +306,12 @@ pub fn main_with(args: Vec<std::ffi::OsString>, exe: Option<String>) -> i32 {
         }
         rutgrid::sim::request_interrupt();
     });
-    let code = match run(&cli.cmd) {
+    // A memory budget set to nonsense is refused, not ignored.
+    let checked = match rutgrid::budget::env_problem() {
+        Some(p) => Err(anyhow::anyhow!(p)),
+        None => run(&cli.cmd),
+    };
+    let code = match checked {
         Ok(()) => 0,
         Err(e) => {
             let interrupted = matches!(

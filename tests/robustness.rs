@@ -1084,7 +1084,7 @@ fn inputs_needing_more_memory_than_the_budget_are_refused_at_once() {
     }
     let (_, err, _, _) = run_bounded(&big_export, &base.join("tmp"));
     assert!(
-        err.contains("GiB") && err.contains("budget is 8.0 GiB"),
+        err.contains("GiB") && err.contains("budget is 8.00 GiB"),
         "{err}"
     );
     let _ = std::fs::remove_file(&st);
@@ -1407,4 +1407,40 @@ fn a_states_soil_layers_and_gradient_are_checked() {
         "layers[0].c_per_m = -1000",
     );
     refuse_state(&forge(&[(ELASTIC_M, bits(1.0))]), "elastic_m = 1");
+}
+
+/// `RUTGRID_MEMORY_GB` set to something that is not a budget (0, NaN, text, below 1 MiB) is
+/// refused in one line naming the variable before anything runs (issue 39, class 8); a
+/// valid one is taken, and a refusal then writes a small need in a unit that fits.
+#[test]
+fn a_memory_budget_that_is_not_one_is_refused() {
+    let plate = scene("xia2023_plate.toml");
+    let out = std::env::temp_dir().join(format!("rutgrid-rob-budget-{}", std::process::id()));
+    let o = out.to_str().unwrap();
+    let run = |budget: &str, extra: &[&str]| {
+        let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_rutgrid"));
+        c.args(["plate", plate.to_str().unwrap(), "--out", o, "--quiet"])
+            .args(extra)
+            .env("RUTGRID_MEMORY_GB", budget);
+        let r = c.output().unwrap();
+        (
+            r.status.code(),
+            String::from_utf8_lossy(&r.stderr).into_owned(),
+        )
+    };
+    for bad in ["0", "nan", "NaN", "lots", "-4", "inf", "0.0000001", ""] {
+        let (code, err) = run(bad, &[]);
+        assert_eq!(code, Some(1), "{bad:?}: {err}");
+        assert_eq!(err.lines().count(), 1, "{bad:?}: {err}");
+        assert!(
+            err.contains("RUTGRID_MEMORY_GB") && err.contains("not a memory budget"),
+            "{bad:?}: {err}"
+        );
+        assert!(!out.exists(), "{bad:?} wrote outputs");
+    }
+    // 2 MiB: a 2 cm plate's grid is refused with its need in MiB, not as "0.0 GiB".
+    let (code, err) = run("0.002", &["--set", "terrain.cell_m=0.005"]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains("MiB") && !err.contains("0.0 GiB"), "{err}");
+    let _ = std::fs::remove_dir_all(&out);
 }
