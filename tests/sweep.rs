@@ -788,3 +788,38 @@ fn two_run_alls_share_a_folder() {
         .collect();
     assert!(leftovers.is_empty(), "{leftovers:?}");
 }
+
+/// A failed point's recorded reason reaches the terminal and failed.csv with its control
+/// characters escaped (issue 39, class 6): a status file holding a newline and an escape
+/// sequence prints as one line with `\n` and `\u{1b}`, and no raw escape byte.
+#[test]
+fn a_recorded_error_cannot_drive_the_terminal() {
+    let d = dir("escape");
+    let axes = "[[axis]]\nkey = \"soil.c_pa\"\nvalues = [5000.0]\n";
+    let f = sweep_file(&d, "0.6", axes);
+    let out = d.join("s");
+    assert!(plan(&f, &out, &[]).0);
+    let key = manifest(&out)[0]["key"].as_str().unwrap().to_string();
+    let pd = out.join("points/000000");
+    std::fs::create_dir_all(&pd).unwrap();
+    let status = serde_json::json!({
+        "key": key,
+        "status": "failed",
+        "error": "bad\nline two\u{1b}[2J\u{1b}[31mred",
+    });
+    std::fs::write(pd.join("status.json"), status.to_string()).unwrap();
+    let (_, so, se) = run(&["sweep", "status", out.to_str().unwrap()]);
+    assert!(so.contains("1 failed"), "{so}{se}");
+    assert!(!so.contains('\u{1b}') && !se.contains('\u{1b}'), "{so:?}");
+    let line = so.lines().find(|l| l.contains("failed 0:")).expect(&so);
+    assert!(
+        line.contains("bad\\nline two\\u{1b}[2J\\u{1b}[31mred"),
+        "{line:?}"
+    );
+    let (_, _, _) = run(&["sweep", "collect", out.to_str().unwrap()]);
+    let failed = std::fs::read_to_string(out.join("failed.csv")).unwrap();
+    assert!(
+        !failed.contains('\u{1b}') && failed.lines().count() == 2,
+        "{failed:?}"
+    );
+}

@@ -116,6 +116,21 @@ pub enum PointState {
     Missing,
 }
 
+/// A recorded text as it may reach a terminal: control characters (newlines, escape
+/// sequences) written as their Rust escapes, so a status file cannot move the cursor, colour
+/// the screen or split a point's line.
+fn printable(text: &str) -> String {
+    text.chars()
+        .map(|c| {
+            if c.is_control() {
+                c.escape_debug().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect()
+}
+
 fn state_of(dir: &Path, p: &Point) -> PointState {
     let d = point_dir(dir, p.index);
     let Ok(text) = std::fs::read_to_string(d.join("status.json")) else {
@@ -131,7 +146,7 @@ fn state_of(dir: &Path, p: &Point) -> PointState {
     }
     match v["status"].as_str() {
         Some("done") if outputs(p.command).iter().all(|f| d.join(f).is_file()) => PointState::Done,
-        Some("failed") => PointState::Failed(v["error"].as_str().unwrap_or("?").to_string()),
+        Some("failed") => PointState::Failed(printable(v["error"].as_str().unwrap_or("?"))),
         _ => PointState::Missing,
     }
 }
