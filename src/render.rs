@@ -306,7 +306,12 @@ impl MapRequest {
         let region = match region {
             None => None,
             Some(r) => {
-                let v: Vec<f32> = r.split(':').filter_map(|x| x.trim().parse().ok()).collect();
+                // Every field must parse: dropping the ones that do not turned "0:a:1:2:3" into
+                // a valid four-field region.
+                let v: Vec<f32> = r
+                    .split(':')
+                    .map(|x| x.trim().parse().unwrap_or(f32::NAN))
+                    .collect();
                 if v.len() != 4 || v.iter().any(|x| !x.is_finite()) || v[1] <= v[0] || v[3] <= v[2]
                 {
                     return Err(MapArgError {
@@ -417,4 +422,29 @@ pub struct RenderedMap {
     pub vmax: f32,
     /// Tallest berm, soil above the original surface, drawn in the berm hue [m] (0: none).
     pub berm_max: f32,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `--region` takes exactly four numbers: a garbage field is refused, not dropped
+    /// (issue 39, class 12), as are a missing or a fifth field and an empty region.
+    #[test]
+    fn a_region_is_four_numbers() {
+        let ok = MapRequest::from_args(Field::Depth, None, None, Some("0:2:-1:1")).unwrap();
+        assert_eq!(ok.region, Some([0.0, 2.0, -1.0, 1.0]));
+        for bad in [
+            "0:a:1:2:3",
+            "0:1:2:3:4",
+            "0:1:2",
+            "0:x:1:2",
+            "",
+            "0:1:1:0",
+            "0:nan:0:1",
+        ] {
+            let e = MapRequest::from_args(Field::Depth, None, None, Some(bad)).unwrap_err();
+            assert!(e.to_string().contains("--region"), "{bad:?}: {e}");
+        }
+    }
 }
