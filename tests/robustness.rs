@@ -1444,3 +1444,56 @@ fn a_memory_budget_that_is_not_one_is_refused() {
     assert!(err.contains("MiB") && !err.contains("0.0 GiB"), "{err}");
     let _ = std::fs::remove_dir_all(&out);
 }
+
+/// An ffmpeg that floods its standard error (4 MB, far past a pipe's buffer) before it
+/// reads a frame no longer deadlocks `--animate run.mp4` (issue 39, class 7): its stderr is
+/// drained while the frames are written, and the run ends with the file in place. A
+/// stand-in ffmpeg on PATH does the flooding; with stderr read only after the last frame
+/// the run hung here until killed.
+#[test]
+fn an_ffmpeg_that_floods_its_stderr_does_not_hang_the_run() {
+    use std::os::unix::fs::PermissionsExt;
+    let base = std::env::temp_dir().join(format!("rutgrid-rob-ffmpeg-{}", std::process::id()));
+    let bin = base.join("bin");
+    std::fs::create_dir_all(&bin).unwrap();
+    let fake = bin.join("ffmpeg");
+    std::fs::write(
+        &fake,
+        "#!/bin/sh\n\
+         head -c 4000000 /dev/zero | tr '\\000' x >&2\n\
+         for a in \"$@\"; do out=\"$a\"; done\n\
+         cat > /dev/null\n\
+         printf 'stand-in' > \"$out\"\n",
+    )
+    .unwrap();
+    std::fs::set_permissions(&fake, std::fs::Permissions::from_mode(0o755)).unwrap();
+    let path = format!(
+        "{}:{}",
+        bin.display(),
+        std::env::var("PATH").unwrap_or_default()
+    );
+    let out = base.join("out");
+    let mp4 = base.join("run.mp4");
+    let mut c = Command::new(env!("CARGO_BIN_EXE_rutgrid"));
+    c.args(["run", scene("xia2023_four_track.toml").to_str().unwrap()])
+        .args([
+            "--adapter",
+            "cpu",
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .args(["--set", "terrain.cell_m=0.05", "--set", "sim.settle_s=0.5"])
+        .args([
+            "--set",
+            "sim.duration_s=1.0",
+            "--set",
+            "report.window_s=[0.0, 1.0]",
+        ])
+        .args(["--animate", mp4.to_str().unwrap(), "--animate-every", "0.2"])
+        .env("PATH", path);
+    let o = output_within(c, Duration::from_secs(300)).expect("the run hung on ffmpeg's stderr");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(std::fs::read(&mp4).unwrap(), b"stand-in");
+    let _ = std::fs::remove_dir_all(&base);
+}

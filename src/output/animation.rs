@@ -27,10 +27,38 @@ pub const MAX_FRAME_SIDE: u32 = 960;
 pub const FRAME_MS: u32 = 100;
 
 /// Where the frames go: an animated GIF (the `image` crate), or an MP4 through `ffmpeg`
-/// (H.264), fed raw RGBA frames on its standard input.
+/// (H.264), fed raw RGBA frames on its standard input while a thread drains its standard
+/// error (read only at the end, a full stderr pipe blocked ffmpeg and with it our writes).
 enum Sink {
     Gif(GifEncoder<BufWriter<std::fs::File>>),
-    Mp4(std::process::Child),
+    Mp4(
+        std::process::Child,
+        Option<std::thread::JoinHandle<Vec<u8>>>,
+    ),
+}
+
+/// The last this many bytes of ffmpeg's stderr are kept for the error message.
+const STDERR_KEEP: usize = 64 * 1024;
+
+/// Read `r` to its end on a thread, keeping its last [`STDERR_KEEP`] bytes.
+fn drain(mut r: impl std::io::Read + Send + 'static) -> std::thread::JoinHandle<Vec<u8>> {
+    std::thread::spawn(move || {
+        let mut kept = Vec::new();
+        let mut buf = [0u8; 8192];
+        while let Ok(n) = r.read(&mut buf) {
+            if n == 0 {
+                break;
+            }
+            kept.extend_from_slice(&buf[..n]);
+            if kept.len() > 2 * STDERR_KEEP {
+                kept.drain(..kept.len() - STDERR_KEEP);
+            }
+        }
+        if kept.len() > STDERR_KEEP {
+            kept.drain(..kept.len() - STDERR_KEEP);
+        }
+        kept
+    })
 }
 
 /// An animation being written.
@@ -233,7 +261,7 @@ impl Animation {
         }
         let encoder = if mp4 {
             // H.264 needs even sides: pad by a pixel where a side is odd.
-            let child = std::process::Command::new("ffmpeg")
+            let mut child = std::process::Command::new("ffmpeg")
                 .args([
                     "-y",
                     "-loglevel",
@@ -258,7 +286,8 @@ impl Animation {
                         path.display()
                     ))
                 })?;
-            Sink::Mp4(child)
+            let err = child.stderr.take().map(drain);
+            Sink::Mp4(child, err)
         } else {
             let file = std::fs::File::create(&tmp).map_err(|e| Error::Io {
                 path: tmp.clone(),
@@ -336,7 +365,7 @@ impl Animation {
                     Delay::from_numer_denom_ms(FRAME_MS, 1),
                 ))
                 .map_err(|e| bad(e.to_string()))?,
-            Sink::Mp4(child) => {
+            Sink::Mp4(child, _) => {
                 use std::io::Write;
                 let stdin = child
                     .stdin
@@ -353,14 +382,15 @@ impl Animation {
 
     /// Close the file and move it into place; returns the frame count and size.
     pub fn finish(mut self) -> Result<(usize, (u32, u32)), Error> {
-        if let Some(Sink::Mp4(mut child)) = self.encoder.take() {
+        if let Some(Sink::Mp4(mut child, err)) = self.encoder.take() {
             drop(child.stdin.take());
-            let out = child.wait_with_output().map_err(|e| Error::Io {
+            let status = child.wait().map_err(|e| Error::Io {
                 path: self.path.clone(),
                 source: e,
             })?;
-            if !out.status.success() {
-                let why = String::from_utf8_lossy(&out.stderr);
+            let stderr = err.and_then(|h| h.join().ok()).unwrap_or_default();
+            if !status.success() {
+                let why = String::from_utf8_lossy(&stderr);
                 return Err(Error::Argument(format!(
                     "--animate {}: ffmpeg failed: {}",
                     self.path.display(),
@@ -379,10 +409,13 @@ impl Animation {
 impl Drop for Animation {
     /// A run that fails or is interrupted before `finish` leaves no temp file behind.
     fn drop(&mut self) {
-        if let Some(Sink::Mp4(mut child)) = self.encoder.take() {
+        if let Some(Sink::Mp4(mut child, err)) = self.encoder.take() {
             drop(child.stdin.take());
             let _ = child.kill();
             let _ = child.wait();
+            if let Some(h) = err {
+                let _ = h.join();
+            }
         }
         let _ = std::fs::remove_file(&self.tmp);
     }
