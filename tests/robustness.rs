@@ -1497,3 +1497,46 @@ fn an_ffmpeg_that_floods_its_stderr_does_not_hang_the_run() {
     assert_eq!(std::fs::read(&mp4).unwrap(), b"stand-in");
     let _ = std::fs::remove_dir_all(&base);
 }
+
+/// A path that takes the vehicle off the terrain is refused when the scene loads, naming
+/// the key and the first point that does not fit (issue 39, class 11), instead of failing
+/// when a track leaves the terrain tens of seconds into the run: a waypoint beyond the
+/// terrain's end, lanes more than the terrain holds (their headland turns included), lanes
+/// far beyond the world's bounds.
+#[test]
+fn a_path_off_the_terrain_is_refused_at_load() {
+    let field = "nodule_field_lanes.toml";
+    refused(
+        field,
+        &["vehicle.path.lanes.count=12"],
+        "vehicle.path.lanes",
+        "inside the terrain",
+    );
+    refused(
+        field,
+        &["vehicle.path.lanes.length_m=5000.0"],
+        "vehicle.path.lanes",
+        "inside the terrain",
+    );
+    refused(
+        field,
+        &["vehicle.path.lanes.origin_m=[9000.0, 0.0]"],
+        "vehicle.path.lanes",
+        "(its turns included)",
+    );
+    let carrier = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/scenes/firm_carrier_path.toml");
+    let sets = vec!["vehicle.path.waypoints=[[0.0, 0.0], [30.0, 0.0]]".to_string()];
+    let e = Params::load(&carrier, &sets)
+        .err()
+        .expect("accepted")
+        .to_string();
+    assert_eq!(e.lines().count(), 1, "{e}");
+    assert!(
+        e.contains("vehicle.path.waypoints") && e.contains("(30.00, 0.00)"),
+        "{e}"
+    );
+    // The shipped field fits, and so do its lanes at the edge of what the terrain holds.
+    load(field, &[]).expect("the field scene");
+    load(field, &["vehicle.path.lanes.count=5"]).expect("five lanes");
+}

@@ -287,6 +287,7 @@ pub fn check(p: &Params, s: &Scene) -> Result<(), SceneError> {
     if let (Some(v), Some(vp)) = (&s.vehicle, &p.vehicle) {
         validate_vehicle(&c, v, vp)?;
         place_vehicle(&c, p, v)?;
+        place_path(&c, p, v, vp)?;
         check_whole_steps(&c, p)?;
         check_window(&c, p)?;
     }
@@ -757,6 +758,63 @@ fn check_path_and_motor(c: &Check, v: &VehicleSpec) -> Result<(), SceneError> {
 }
 
 /// The vehicle starts with every track's lower run on the terrain.
+/// Every track's lower-run corners with the CG at `at`, heading `yaw` [rad].
+fn track_corners(v: &VehicleSpec, at: [f32; 2], yaw: f32) -> Vec<[f32; 2]> {
+    let (s, co) = yaw.sin_cos();
+    let mut pts = Vec::new();
+    for t in &v.tracks {
+        let [mx, my, _] = t.mount_m;
+        let centre = [at[0] + mx * co - my * s, at[1] + mx * s + my * co];
+        pts.extend(corners(centre, yaw, t.length_m, t.width_m));
+    }
+    pts
+}
+
+/// A path's vehicle must stay on the terrain: at every point of the path (the lanes' turns
+/// included, as `Path` builds them), with the heading of the segment it starts or ends,
+/// every track's corners lie on the terrain; where the driver turns in place, at every
+/// heading. Found only when a track left the terrain, such a path failed tens of seconds
+/// into the run.
+fn place_path(
+    c: &Check,
+    p: &Params,
+    v: &VehicleSpec,
+    vp: &crate::params::VehicleParams,
+) -> Result<(), SceneError> {
+    let Some(pp) = &vp.path else { return Ok(()) };
+    let path = crate::vehicle::path::Path::new(pp);
+    let key = match pp.route {
+        crate::params::Route::Waypoints(_) => "vehicle.path.waypoints",
+        crate::params::Route::Lanes(_) => "vehicle.path.lanes",
+    };
+    let pts = &path.points;
+    for (i, q) in pts.iter().enumerate() {
+        let mut headings = Vec::new();
+        for (a, b) in [(i.wrapping_sub(1), i), (i, i + 1)] {
+            if let (Some(a), Some(b)) = (pts.get(a), pts.get(b)) {
+                let d = *b - *a;
+                if d.length() > 1e-6 {
+                    headings.push(d.y.atan2(d.x));
+                }
+            }
+        }
+        if path.pivots.contains(&i) {
+            headings.extend((0..16).map(|k| k as f32 * std::f32::consts::TAU / 16.0));
+        }
+        for yaw in headings {
+            on_terrain(
+                c,
+                p,
+                key,
+                format!("a path point at ({:.2}, {:.2})", q.x, q.y),
+                "every track's lower-run corners along the path (its turns included)",
+                &track_corners(v, [q.x, q.y], yaw),
+            )?;
+        }
+    }
+    Ok(())
+}
+
 fn place_vehicle(c: &Check, p: &Params, v: &VehicleSpec) -> Result<(), SceneError> {
     let yaw = v.start_yaw_deg.to_radians();
     let (s, co) = yaw.sin_cos();
