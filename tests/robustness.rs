@@ -1528,8 +1528,7 @@ fn a_path_off_the_terrain_is_refused_at_load() {
         .join("tests/scenes/firm_carrier_path.toml");
     let sets = vec!["vehicle.path.waypoints=[[0.0, 0.0], [30.0, 0.0]]".to_string()];
     let e = Params::load(&carrier, &sets)
-        .err()
-        .expect("accepted")
+        .expect_err("accepted")
         .to_string();
     assert_eq!(e.lines().count(), 1, "{e}");
     assert!(
