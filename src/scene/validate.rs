@@ -816,17 +816,7 @@ fn place_path(
 }
 
 fn place_vehicle(c: &Check, p: &Params, v: &VehicleSpec) -> Result<(), SceneError> {
-    let yaw = v.start_yaw_deg.to_radians();
-    let (s, co) = yaw.sin_cos();
-    let mut pts = Vec::new();
-    for t in &v.tracks {
-        let [mx, my, _] = t.mount_m;
-        let centre = [
-            v.start_m[0] + mx * co - my * s,
-            v.start_m[1] + mx * s + my * co,
-        ];
-        pts.extend(corners(centre, yaw, t.length_m, t.width_m));
-    }
+    let pts = track_corners(v, v.start_m, v.start_yaw_deg.to_radians());
     on_terrain(
         c,
         p,
