@@ -71,12 +71,10 @@ fn sweep(cmd: &SweepCmd) -> Result<()> {
             };
             sweep::run_points(dir, &indices, *adapter, *all, |i, ran| {
                 if !quiet {
-                    let what = if ran {
-                        "done"
-                    } else {
-                        "skipped (already done, or running in another process)"
-                    };
-                    say!("point {i}: {what}");
+                    match ran {
+                        Ok(()) => say!("point {i}: done"),
+                        Err(why) => say!("point {i}: skipped ({why})"),
+                    }
                 }
             })?;
         }

@@ -823,3 +823,139 @@ fn a_recorded_error_cannot_drive_the_terminal() {
         "{failed:?}"
     );
 }
+
+/// A lock that is not one (empty, garbage, a host without a PID, a folder) is refused with
+/// its path and what to do, exit 1, instead of leaving its point "skipped" forever (issue 39,
+/// class 4); a live holder is named with its PID, host and lock; a dead holder on this host
+/// is taken over.
+#[test]
+fn a_lock_is_valid_or_named_in_the_refusal() {
+    let d = dir("locks");
+    let axes = "[[axis]]\nkey = \"soil.c_pa\"\nvalues = [5000.0]\n";
+    let f = sweep_file(&d, "0.6", axes);
+    let out = d.join("s");
+    let o = out.to_str().unwrap();
+    assert!(plan(&f, &out, &["--adapter", "cpu"]).0);
+    let lock = out.join("points/.000000.lock");
+    for (what, text) in [
+        ("empty", Some("")),
+        ("garbage", Some("\u{1b}[2Jnot a lock at all")),
+        ("host without a pid", Some("somehost")),
+        ("pid zero", Some("somehost 0")),
+        ("folder", None),
+    ] {
+        let _ = std::fs::remove_file(&lock);
+        match text {
+            Some(t) => std::fs::write(&lock, t).unwrap(),
+            None => std::fs::create_dir(&lock).unwrap(),
+        }
+        let (ok, so, se) = run(&["sweep", "run", o, "--index", "0"]);
+        assert!(!ok, "{what}: {so}{se}");
+        assert_eq!(se.trim().lines().count(), 1, "{what}: {se}");
+        assert!(
+            se.contains(lock.to_str().unwrap()) && se.contains("remove it"),
+            "{what}: {se}"
+        );
+        assert!(!se.contains('\u{1b}'), "{what}: {se:?}");
+        let (ok, _, se) = run(&["sweep", "run", o, "--all"]);
+        assert!(!ok && se.contains(lock.to_str().unwrap()), "{what}: {se}");
+        if lock.is_dir() {
+            std::fs::remove_dir(&lock).unwrap();
+        }
+    }
+    // A live process on another host: skipped, named.
+    std::fs::write(&lock, "elsewhere 4242").unwrap();
+    let (ok, so, se) = run(&["sweep", "run", o, "--index", "0"]);
+    assert!(ok, "{se}");
+    assert!(
+        so.contains("point 0: skipped (running in another process: pid 4242 on host elsewhere")
+            && so.contains(lock.to_str().unwrap()),
+        "{so}"
+    );
+    // A live process on this host (this test): skipped.
+    let host = std::fs::read_to_string("/proc/sys/kernel/hostname").unwrap();
+    std::fs::write(&lock, format!("{} {}", host.trim(), std::process::id())).unwrap();
+    let (ok, so, _) = run(&["sweep", "run", o, "--index", "0"]);
+    assert!(
+        ok && so.contains("skipped (running in another process: pid"),
+        "{so}"
+    );
+    // A dead one on this host: taken over, the point runs, the lock is gone after.
+    std::fs::write(&lock, format!("{} 4194304", host.trim())).unwrap();
+    let (ok, so, se) = run(&["sweep", "run", o, "--index", "0"]);
+    assert!(ok && so.contains("point 0: done"), "{so}{se}");
+    assert!(!lock.exists());
+    let (_, so, _) = run(&["sweep", "run", o, "--index", "0"]);
+    assert!(so.contains("point 0: skipped (already done)"), "{so}");
+    let stray: Vec<_> = std::fs::read_dir(out.join("points"))
+        .unwrap()
+        .flatten()
+        .filter(|e| e.file_name().to_string_lossy().contains(".lock"))
+        .collect();
+    assert!(stray.is_empty(), "{stray:?}");
+}
+
+/// A sweep folder whose path holds a space or a `%` (issue 39, class 5): planned, not
+/// refused; GNU parallel gets it quoted; the Slurm array writes its logs into the folder's
+/// own `logs/`, the `%` doubled (Slurm would expand `%j`) and a space inside double quotes.
+/// Both run for real: parallel with a stand-in rutgrid, Slurm on the single-node cluster,
+/// submitted from another folder.
+#[test]
+fn a_sweep_folder_may_hold_spaces_and_percents() {
+    let d = dir("oddpath");
+    let axes = "[[axis]]\nkey = \"soil.c_pa\"\nvalues = [5000.0]\n";
+    let f = sweep_file(&d, "0.6", axes);
+    for name in ["s%j 50%A", "s%j%%x"] {
+        let out = d.join(name);
+        let (ok, so, se) = plan(&f, &out, &["--adapter", "cpu"]);
+        assert!(ok, "{name}: {se}");
+        let abs = std::fs::canonicalize(&out).unwrap().display().to_string();
+        assert!(so.contains(&format!("sbatch '{abs}/slurm.sbatch'")), "{so}");
+        let sb = std::fs::read_to_string(out.join("slurm.sbatch")).unwrap();
+        let output = sb
+            .lines()
+            .find(|l| l.starts_with("#SBATCH --output="))
+            .unwrap();
+        let want = format!("{}/logs/slurm-%A_%a.out", abs.replace('%', "%%"));
+        let want = if want.contains(' ') {
+            format!("\"{want}\"")
+        } else {
+            want
+        };
+        assert_eq!(output, format!("#SBATCH --output={want}"), "{name}");
+        // GNU parallel, with a stand-in rutgrid: one call per point, the path whole.
+        let (exe, log) = fake_rutgrid(&out);
+        let st = Command::new("sh")
+            .arg(out.join("parallel.sh"))
+            .env("RUTGRID", &exe)
+            .status()
+            .unwrap();
+        assert!(st.success(), "{name}");
+        let calls = std::fs::read_to_string(&log).unwrap();
+        assert_eq!(
+            calls.trim(),
+            format!("sweep|run|{abs}|--adapter|cpu|--index|0|"),
+            "{name}"
+        );
+        let st = Command::new("sbatch")
+            .arg("--wait")
+            .arg(out.join("slurm.sbatch"))
+            .current_dir(&d)
+            .env_remove("XDG_RUNTIME_DIR")
+            .output()
+            .expect("sbatch");
+        assert!(
+            st.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&st.stderr)
+        );
+        let (_, so, _) = run(&["sweep", "status", out.to_str().unwrap()]);
+        assert!(so.contains("1 points: 1 done"), "{name}: {so}");
+        let logs: Vec<_> = std::fs::read_dir(out.join("logs"))
+            .unwrap()
+            .flatten()
+            .filter(|e| e.file_name().to_string_lossy().starts_with("slurm-"))
+            .collect();
+        assert_eq!(logs.len(), 1, "{name}: the array's log in the folder");
+    }
+}

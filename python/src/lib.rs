@@ -864,7 +864,8 @@ fn sweep_plan(
 }
 
 /// Run point `index` of the sweep in `dir` (as `rutgrid sweep run --index`): "done", or
-/// "skipped" when it was done already; a failure raises (and is recorded in the point).
+/// "skipped (already done)" / "skipped (running in another process: …)"; a failure raises
+/// (and is recorded in the point), and so does a lock file that is not a lock.
 /// `adapter` None: the one the plan was made with.
 #[pyfunction]
 #[pyo3(signature = (dir, index, adapter=None))]
@@ -873,11 +874,14 @@ fn sweep_run(
     dir: PathBuf,
     index: usize,
     adapter: Option<&str>,
-) -> PyResult<&'static str> {
+) -> PyResult<String> {
     let c = adapter.map(choice).transpose()?;
     quiet();
     py.detach(|| rutgrid::sweep::run_point(&dir, index, c))
-        .map(|ran| if ran { "done" } else { "skipped" })
+        .map(|ran| match ran {
+            Ok(()) => "done".to_string(),
+            Err(why) => format!("skipped ({why})"),
+        })
         .map_err(err)
 }
 

@@ -45,10 +45,35 @@ impl Default for LauncherOptions {
     }
 }
 
-/// Characters a path may hold to enter a generated script or a Slurm directive: no
+/// Characters a path may hold to enter a generated script or a Slurm directive unquoted: no
 /// whitespace, quotes, `$`, backticks, backslashes, `;&|<>()*?[]{}!#~` or control characters.
 fn path_safe(c: char) -> bool {
     c.is_ascii_alphanumeric() || "/._-+,:=@%^".contains(c) || (!c.is_ascii() && !c.is_control())
+}
+
+/// Characters the sweep folder's path may hold: those of [`path_safe`] and the space (users
+/// keep studies in such folders; the shell lines and the `#SBATCH` line quote it).
+fn dir_safe(c: char) -> bool {
+    path_safe(c) || c == ' '
+}
+
+/// The `#SBATCH --output` value for the logs of the sweep in `d` (absolute): each `%` doubled
+/// (Slurm expands `%x` in it, `%%` is a literal `%`), in double quotes when it holds a space
+/// (sbatch's directive reader takes them: checked on slurm-wlm 22.05). A path relative to
+/// the job's working directory does not escape the `%`: slurmd joins it to that directory
+/// first and expands the whole.
+pub fn slurm_output(d: &str) -> String {
+    let p = format!("{}/logs/slurm-%A_%a.out", d.replace('%', "%%"));
+    if p.contains(' ') {
+        format!("\"{p}\"")
+    } else {
+        p
+    }
+}
+
+/// How to submit the job array of the sweep in `d`, as a shell line.
+pub fn sbatch_line(d: &str) -> String {
+    format!("sbatch {}", q(&format!("{d}/slurm.sbatch")))
 }
 
 impl LauncherOptions {
@@ -75,11 +100,11 @@ impl LauncherOptions {
             ));
         }
         let d = dir.display().to_string();
-        if !d.chars().all(path_safe) {
+        if !d.chars().all(dir_safe) {
             return Err(bad(
                 "sweep plan --out (as an absolute path)",
                 &d,
-                "a path of letters, digits and / . _ - + , : = @ % ^ (no spaces, quotes, $, ` or control characters)",
+                "a path of letters, digits, spaces and / . _ - + , : = @ % ^ (no quotes, $, ` or control characters)",
             ));
         }
         if self.exe.is_empty() || !self.exe.chars().all(path_safe) {
@@ -150,7 +175,9 @@ impl LauncherOptions {
     }
 }
 
-fn q(s: &str) -> String {
+/// `s` as one shell word: bare when it holds only characters no shell reads specially, else
+/// single-quoted.
+pub fn q(s: &str) -> String {
     if s.chars()
         .all(|c| c.is_ascii_alphanumeric() || "/._-:=+,".contains(c))
     {
@@ -211,19 +238,21 @@ pub fn write(
     let slurm = format!(
         r#"#!/bin/bash
 # rutgrid sweep "{name}": {n} points, one array task each (the task id is the point index).
-# Submit: sbatch {d}/slurm.sbatch   Progress: rutgrid sweep status {d}
+# Submit: {submit}   Progress: rutgrid sweep status {dq}
 # Finished points are skipped, so resubmitting the same array reruns only the others.
 #SBATCH --job-name=rutgrid-{job}
 #SBATCH --array=0-{last}%{k}
 #SBATCH --cpus-per-task={cpus}
 #SBATCH --time={time}
-#SBATCH --output={d}/logs/slurm-%A_%a.out
+#SBATCH --output={output}
 set -euo pipefail
 RUTGRID=${{RUTGRID:-{exe}}}
 exec "$RUTGRID" sweep run {dq} --adapter {adapter}
 "#,
         cpus = o.cpus,
         time = o.time,
+        submit = sbatch_line(&d),
+        output = slurm_output(&d),
         dq = q(&d),
         adapter = q(&o.adapter),
     );
@@ -232,7 +261,7 @@ exec "$RUTGRID" sweep run {dq} --adapter {adapter}
         r#"# rutgrid sweep "{name}": {n} points as a Kubernetes Indexed Job (JOB_COMPLETION_INDEX is
 # the point index). The sweep folder lives on the PersistentVolumeClaim {pvc:?}, mounted at
 # the same path it had when planned; the image holds rutgrid at {exe_json}.
-#   kubectl apply -f {d}/k8s-job.yaml
+#   kubectl apply -f {yaml}
 apiVersion: batch/v1
 kind: Job
 metadata:
@@ -262,6 +291,7 @@ spec:
 "#,
         pvc = o.pvc,
         cpus = o.cpus,
+        yaml = q(&format!("{d}/k8s-job.yaml")),
         exe_json = serde_json::to_string(&o.exe).unwrap_or_default(),
         image_json = serde_json::to_string(&o.image).unwrap_or_default(),
         d_json = serde_json::to_string(&d).unwrap_or_default(),
@@ -278,7 +308,8 @@ spec:
     // The script calls "$RUTGRID" (overridable: RUTGRID=/path/to/rutgrid ./parallel.sh);
     // --quote keeps parallel from handing the arguments to a shell a second time.
     let sh = format!(
-        "#!/bin/sh\n# rutgrid sweep \"{name}\": {n} points with GNU parallel, {k} at a time.\n# The binary: RUTGRID=/path/to/rutgrid {d}/parallel.sh\nRUTGRID=${{RUTGRID:-{exe}}}\nexec parallel --quote -j {k} --joblog {} \"$RUTGRID\" sweep run {} --adapter {} --index {{}} ::: $(seq 0 {last})\n",
+        "#!/bin/sh\n# rutgrid sweep \"{name}\": {n} points with GNU parallel, {k} at a time.\n# The binary: RUTGRID=/path/to/rutgrid {}\nRUTGRID=${{RUTGRID:-{exe}}}\nexec parallel --quote -j {k} --joblog {} \"$RUTGRID\" sweep run {} --adapter {} --index {{}} ::: $(seq 0 {last})\n",
+        q(&format!("{d}/parallel.sh")),
         q(&format!("{d}/logs/parallel.log")),
         q(&d),
         q(&o.adapter)

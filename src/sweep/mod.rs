@@ -20,7 +20,7 @@ mod run;
 pub use collect::{collect, CollectOptions, Results};
 pub use file::{Axis, Command, Mode, Sample, SweepFile};
 pub use launchers::LauncherOptions;
-pub use run::{point_dir, read_manifest, run_point, status, PointState, StatusReport};
+pub use run::{point_dir, read_manifest, run_point, status, PointState, Skipped, StatusReport};
 
 use std::path::{Path, PathBuf};
 
@@ -87,24 +87,27 @@ pub struct Planned {
 impl Planned {
     /// What `sweep plan` prints: the point count and how to run them.
     pub fn instructions(&self) -> String {
-        let d = self.dir.display();
+        let d = self.dir.display().to_string();
         format!(
-            "sweep plan: {} points in {d}; run them with\n  {}\n  sbatch {d}/slurm.sbatch\n  kubectl apply -f {d}/k8s-job.yaml",
+            "sweep plan: {} points in {d}; run them with\n  {}\n  {}\n  kubectl apply -f {}",
             self.points.len(),
-            self.parallel
+            self.parallel,
+            launchers::sbatch_line(&d),
+            launchers::q(&format!("{d}/k8s-job.yaml"))
         )
     }
 }
 
-/// Run the points `indices` of the sweep in `dir` on `adapter` (`None`: the plan's), calling `done(i, ran)` after
-/// each (ran: false for a point already done). With `keep_going`, a failed point is recorded
+/// Run the points `indices` of the sweep in `dir` on `adapter` (`None`: the plan's), calling
+/// `done(i, outcome)` after each (`Err(why)` for a point skipped: done already, or running in
+/// another process). With `keep_going`, a failed point is recorded
 /// and the rest run; the error then lists every failure.
 pub fn run_points(
     dir: &Path,
     indices: &[usize],
     adapter: Option<crate::adapter::AdapterChoice>,
     keep_going: bool,
-    mut done: impl FnMut(usize, bool),
+    mut done: impl FnMut(usize, Result<(), Skipped>),
 ) -> Result<(), Error> {
     let mut failed = Vec::new();
     for &i in indices {

@@ -17,45 +17,100 @@ fn host() -> String {
         .unwrap_or_default()
 }
 
-/// `points/.NNNNNN.lock`: held while a process runs the point, created exclusively, holding
-/// `host pid`. A lock whose process is gone (same host, no /proc/PID) is stale and taken
-/// over; removed when dropped.
+/// `points/.NNNNNN.lock`: held while a process runs the point, holding `host pid`. It is
+/// written whole to a temp file and hard-linked into place, so it never exists empty or half
+/// written: a lock that is not `host pid` (empty, garbage, a host without a PID, a folder) was
+/// not left by rutgrid, and is refused with its path rather than read as "held" forever. A
+/// lock whose process is gone (same host, no /proc/PID) is stale and taken over; removed when
+/// dropped.
 struct PointLock(PathBuf);
 
+/// Why a point was not run.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Skipped {
+    /// Its outputs are there, with exit status 0.
+    Done,
+    /// Another process holds its lock: who, and the lock's path.
+    Running(String),
+}
+
+impl std::fmt::Display for Skipped {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Skipped::Done => write!(f, "already done"),
+            Skipped::Running(who) => write!(f, "running in another process: {who}"),
+        }
+    }
+}
+
+/// The holder a lock's text names: `(host, pid)`, or `None` when it is not a lock's text.
+fn lock_holder(text: &str) -> Option<(&str, u32)> {
+    let mut it = text.split_whitespace();
+    let (host, pid) = (it.next()?, it.next()?.parse::<u32>().ok()?);
+    (it.next().is_none() && pid > 0).then_some((host, pid))
+}
+
 impl PointLock {
-    /// The lock, or `None` when a live process holds it.
-    fn take(dir: &Path, index: usize) -> Result<Option<Self>, Error> {
+    /// The lock, or who holds it.
+    fn take(dir: &Path, index: usize) -> Result<Result<Self, Skipped>, Error> {
         let path = dir.join("points").join(format!(".{index:06}.lock"));
         let me = format!("{} {}", host(), std::process::id());
-        for _ in 0..2 {
-            match std::fs::OpenOptions::new()
-                .write(true)
-                .create_new(true)
-                .open(&path)
-            {
-                Ok(mut f) => {
-                    use std::io::Write;
-                    f.write_all(me.as_bytes()).map_err(|e| Error::Io {
-                        path: path.clone(),
-                        source: e,
-                    })?;
-                    return Ok(Some(PointLock(path)));
+        let io = |p: &Path, e| Error::Io {
+            path: p.to_path_buf(),
+            source: e,
+        };
+        let tmp = dir
+            .join("points")
+            .join(format!(".{index:06}.lock-{}", std::process::id()));
+        std::fs::write(&tmp, &me).map_err(|e| io(&tmp, e))?;
+        let result = (|| {
+            for _ in 0..2 {
+                match std::fs::hard_link(&tmp, &path) {
+                    Ok(()) => return Ok(Ok(PointLock(path.clone()))),
+                    Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
+                    Err(e) => return Err(io(&path, e)),
                 }
-                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
-                    let holder = std::fs::read_to_string(&path).unwrap_or_default();
-                    let mut it = holder.split_whitespace();
-                    let (h, pid) = (it.next().unwrap_or(""), it.next().unwrap_or(""));
-                    let gone =
-                        h == host() && !pid.is_empty() && !Path::new("/proc").join(pid).exists();
-                    if !gone {
-                        return Ok(None);
-                    }
-                    let _ = std::fs::remove_file(&path);
+                let bad = |what: String| {
+                    Error::Argument(format!(
+                        "the lock {} {what}, not this point's lock (\"HOST PID\"); if no `sweep run` is running this point, remove it and run again",
+                        path.display()
+                    ))
+                };
+                if path.is_dir() {
+                    return Err(bad("is a folder".into()));
                 }
-                Err(e) => return Err(Error::Io { path, source: e }),
+                let text = match std::fs::read(&path) {
+                    Ok(b) => b,
+                    // Released between the link and the read: try again.
+                    Err(e) if e.kind() == std::io::ErrorKind::NotFound => continue,
+                    Err(e) => return Err(io(&path, e)),
+                };
+                let text = String::from_utf8_lossy(&text);
+                let Some((h, pid)) = lock_holder(&text) else {
+                    let shown: String = text.chars().take(40).collect();
+                    return Err(bad(format!("holds {:?}", shown)));
+                };
+                let gone = h == host() && !Path::new("/proc").join(pid.to_string()).exists();
+                if !gone {
+                    return Ok(Err(Skipped::Running(format!(
+                        "pid {pid} on host {h} holds {}{}",
+                        path.display(),
+                        if h == host() {
+                            ""
+                        } else {
+                            " (another host: remove it if that process is gone)"
+                        }
+                    ))));
+                }
+                let _ = std::fs::remove_file(&path);
             }
-        }
-        Ok(None)
+            Ok(Err(Skipped::Running(format!(
+                "the lock {} was taken again at once",
+                path.display()
+            ))))
+        })();
+        let _ = std::fs::remove_file(&tmp);
+        result
     }
 }
 
@@ -153,9 +208,14 @@ fn state_of(dir: &Path, p: &Point) -> PointState {
 
 /// Run point `index` of the sweep in `dir` on `adapter` (`None`: the adapter the plan
 /// named, else `auto`), unless it is done already.
-/// Returns `Ok(false)` when it was skipped. The outputs appear at once, complete, by a
+/// Returns `Ok(Err(why))` when it was skipped, done or held by another live process; a lock
+/// that is not one is refused with its path. The outputs appear at once, complete, by a
 /// rename; a failure records its reason in `points/NNNNNN/status.json` and is returned.
-pub fn run_point(dir: &Path, index: usize, adapter: Option<AdapterChoice>) -> Result<bool, Error> {
+pub fn run_point(
+    dir: &Path,
+    index: usize,
+    adapter: Option<AdapterChoice>,
+) -> Result<Result<(), Skipped>, Error> {
     let points = read_manifest(dir)?;
     let p = points.get(index).ok_or_else(|| {
         Error::Argument(format!(
@@ -172,14 +232,15 @@ pub fn run_point(dir: &Path, index: usize, adapter: Option<AdapterChoice>) -> Re
         (None, None) => AdapterChoice::Auto,
     };
     if state_of(dir, p) == PointState::Done {
-        return Ok(false);
+        return Ok(Err(Skipped::Done));
     }
     // One runner per point: a point another live process holds is left to it.
-    let Some(_lock) = PointLock::take(dir, index)? else {
-        return Ok(false);
+    let _lock = match PointLock::take(dir, index)? {
+        Ok(l) => l,
+        Err(why) => return Ok(Err(why)),
     };
     if state_of(dir, p) == PointState::Done {
-        return Ok(false);
+        return Ok(Err(Skipped::Done));
     }
     let final_dir = point_dir(dir, index);
     let tmp = dir
@@ -233,7 +294,7 @@ pub fn run_point(dir: &Path, index: usize, adapter: Option<AdapterChoice>) -> Re
         std::fs::remove_dir_all(&final_dir).map_err(io(&final_dir))?;
     }
     std::fs::rename(&tmp, &final_dir).map_err(io(&final_dir))?;
-    result.map(|_| true)
+    result.map(|_| Ok(()))
 }
 
 fn run_into(
