@@ -312,8 +312,7 @@ impl MapRequest {
                     .split(':')
                     .map(|x| x.trim().parse().unwrap_or(f32::NAN))
                     .collect();
-                if v.len() != 4 || v.iter().any(|x| !x.is_finite()) || v[1] <= v[0] || v[3] <= v[2]
-                {
+                if v.len() != 4 || !region_ok([v[0], v[1], v[2], v[3]]) {
                     return Err(MapArgError {
                         option: "region",
                         value: r.into(),
@@ -332,9 +331,16 @@ impl MapRequest {
         })
     }
 
-    /// Whether the request can be drawn from grid `g`: its region must overlap the terrain.
+    /// Whether the request can be drawn from grid `g`: its region must be a region (see
+    /// [`region_ok`]; every caller, the CLI's flags and Python's tuples alike, passes here)
+    /// and overlap the terrain.
     pub fn check_on(&self, g: &GridSpec) -> Result<(), crate::error::Error> {
-        if let Some([x0, x1, y0, y1]) = self.region {
+        if let Some(r @ [x0, x1, y0, y1]) = self.region {
+            if !region_ok(r) {
+                return Err(crate::error::Error::Argument(format!(
+                    "--region {x0}:{x1}:{y0}:{y1}: expected X0:X1:Y0:Y1 in metres, finite, with X1 > X0 and Y1 > Y0"
+                )));
+            }
             let (gx1, gy1) = (g.x0 + g.nx as f32 * g.cell_m, g.y0 + g.ny as f32 * g.cell_m);
             if x1 <= g.x0 || x0 >= gx1 || y1 <= g.y0 || y0 >= gy1 {
                 return Err(crate::error::Error::Argument(format!(
@@ -422,6 +428,12 @@ pub struct RenderedMap {
     pub vmax: f32,
     /// Tallest berm, soil above the original surface, drawn in the berm hue [m] (0: none).
     pub berm_max: f32,
+}
+
+/// Whether `[x0, x1, y0, y1]` [m] is a region: finite, with x1 > x0 and y1 > y0 (a
+/// reversed one is refused, not swapped: it is a typo more often than a wish).
+pub fn region_ok([x0, x1, y0, y1]: [f32; 4]) -> bool {
+    [x0, x1, y0, y1].iter().all(|v| v.is_finite()) && x1 > x0 && y1 > y0
 }
 
 #[cfg(test)]

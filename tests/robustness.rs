@@ -366,6 +366,59 @@ fn a_vehicle_that_never_touches_the_soil_is_reported() {
     );
 }
 
+/// A stiff soil on which the vehicle bounces at the scene's step (issue 39, class 14):
+/// Wong's heavy clay at 25 % moisture (n = 0.13, a nearly rigid contact for this vehicle)
+/// at 9.09 ms, off the soil on a third of the late settling steps. It is stopped at t = 0
+/// with why — the steps off the soil, the step, the static sinkage against the cell — not
+/// run on as a bounce, nor reported as "no track touches"; at 0.5 ms it lands now and
+/// then (0.3 % of the steps) and runs.
+#[test]
+fn a_vehicle_that_does_not_settle_is_stopped_with_why() {
+    let stiff = [
+        "soil.preset=heavy_clay_wes_25",
+        "terrain.cell_m=0.08",
+        "sim.dt_s=0.0090909",
+        "sim.settle_s=2.0",
+        "sim.duration_s=0.5",
+        "report.window_s=[0.0, 0.5]",
+    ];
+    let mut sim = Simulation::vehicle(coarse_xia(&stiff), cpu_kernels()).unwrap();
+    sim.record().unwrap();
+    let st = sim.status().to_string();
+    for want in [
+        "stopped at t = 0.000 s: the vehicle does not settle",
+        "settling steps",
+        "sim.dt_s = 0.0090909 s",
+        "bounces",
+        "static sinkage",
+        "terrain.cell_m",
+    ] {
+        assert!(st.contains(want), "{want:?}: {st}");
+    }
+    let mut fine = stiff.to_vec();
+    fine[2] = "sim.dt_s=0.0005";
+    let mut sim = Simulation::vehicle(coarse_xia(&fine), cpu_kernels()).unwrap();
+    sim.record().unwrap();
+    assert_eq!(sim.status(), "ok");
+}
+
+/// A short run from rest (issue 39, class 13): 0.2 s after settling, the tracks still spin
+/// up (slip 1.14, reported "stalled" before) while the vehicle gains speed; that is a
+/// start, not a stall.
+#[test]
+fn a_short_run_from_rest_is_not_a_stall() {
+    let p = coarse_xia(&[
+        "terrain.cell_m=0.08",
+        "sim.settle_s=0.4",
+        "sim.dt_s=0.0090909",
+        "sim.duration_s=0.2",
+        "report.window_s=[0.0, 0.2]",
+    ]);
+    let mut sim = Simulation::vehicle(p, cpu_kernels()).unwrap();
+    sim.record().unwrap();
+    assert_eq!(sim.status(), "ok");
+}
+
 /// A valid state: a short coarse run's saved grid, and an untouched one.
 fn saved_state(steps: bool) -> Vec<u8> {
     let p = coarse_xia(&["sim.duration_s=0.2"]);

@@ -105,7 +105,10 @@ fn toml_value(v: &Bound<'_, PyAny>) -> PyResult<String> {
         return toml_float(v.extract::<f64>()?);
     }
     if v.is_instance_of::<PyString>() {
-        return v.extract::<String>();
+        // A Python str is a string, never TOML to be read again ("true" stays the text
+        // "true"): written as a JSON string, which is a TOML basic string (JSON's escapes are
+        // a subset of TOML's).
+        return Ok(serde_json::to_string(&v.extract::<String>()?).unwrap_or_default());
     }
     // numpy: arrays as lists of their elements, scalars by their dtype.
     if let Ok(dtype) = v.getattr("dtype") {
@@ -135,27 +138,48 @@ fn toml_value(v: &Bound<'_, PyAny>) -> PyResult<String> {
     if v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>() {
         return list_value(v);
     }
+    // A dict is a table (`soil_map`, an entry of `soils`), its keys names.
+    if let Ok(d) = v.cast::<PyDict>() {
+        let mut parts = Vec::new();
+        for (k, item) in d.iter() {
+            let Ok(k) = k.extract::<String>() else {
+                return Err(msg(format!("value {}: a table's keys are str", v.repr()?)));
+            };
+            parts.push(format!(
+                "{} = {}",
+                serde_json::to_string(&k).unwrap_or_default(),
+                toml_value(&item)?
+            ));
+        }
+        return Ok(format!("{{{}}}", parts.join(", ")));
+    }
     // Other real numbers (e.g. fractions, decimals).
     if let Ok(f) = v.extract::<f64>() {
         return toml_float(f);
     }
     Err(msg(format!(
-        "value {}: expected a bool, number, string or list",
+        "value {}: expected a bool, number, string, list or dict",
         v.repr()?
     )))
 }
 
 /// A list, tuple or numpy array as a TOML array of its elements' values.
+/// `key` if it is a key path (see `rutgrid::scene::key_path_ok`), else the one-line error.
+fn key_path(key: &str) -> PyResult<&str> {
+    if rutgrid::scene::key_path_ok(key) {
+        Ok(key)
+    } else {
+        Err(msg(format!(
+            "key {key:?}: not a key path; allowed names of letters, digits, '_' and '-' joined by '.', each optionally indexed [i] (e.g. \"vehicle.tracks[0].length_m\")"
+        )))
+    }
+}
+
 fn list_value(v: &Bound<'_, PyAny>) -> PyResult<String> {
     let mut parts = Vec::new();
     for item in v.try_iter()? {
         let item = item?;
-        let s = toml_value(&item)?;
-        parts.push(if item.is_instance_of::<PyString>() {
-            format!("{s:?}")
-        } else {
-            s
-        });
+        parts.push(toml_value(&item)?);
     }
     Ok(format!("[{}]", parts.join(", ")))
 }
@@ -213,7 +237,7 @@ impl Scene {
     /// report window inside the duration, a vehicle on the terrain) when the scene is used
     /// or `check()`ed, so several related keys can be changed one after the other.
     fn set(&self, key: &str, value: &Bound<'_, PyAny>) -> PyResult<()> {
-        let arg = format!("{key}={}", toml_value(value)?);
+        let arg = format!("{}={}", key_path(key)?, toml_value(value)?);
         let mut sets = self.sets();
         sets.push(arg);
         rutgrid::scene::parse(&self.text, &self.path, &sets).map_err(scene_err)?;
@@ -225,7 +249,7 @@ impl Scene {
     /// (`--unset KEY`); raises when the scene does not set it.
     fn unset(&self, key: &str) -> PyResult<()> {
         let mut sets = self.sets();
-        sets.push(format!("{}{key}", rutgrid::scene::UNSET));
+        sets.push(format!("{}{}", rutgrid::scene::UNSET, key_path(key)?));
         rutgrid::scene::parse(&self.text, &self.path, &sets).map_err(scene_err)?;
         *self.sets.lock().expect("scene lock") = sets;
         Ok(())
@@ -235,7 +259,11 @@ impl Scene {
     fn update(&self, values: &Bound<'_, PyDict>) -> PyResult<()> {
         let mut sets = self.sets();
         for (k, v) in values.iter() {
-            sets.push(format!("{}={}", k.extract::<String>()?, toml_value(&v)?));
+            sets.push(format!(
+                "{}={}",
+                key_path(&k.extract::<String>()?)?,
+                toml_value(&v)?
+            ));
         }
         rutgrid::scene::parse(&self.text, &self.path, &sets).map_err(scene_err)?;
         *self.sets.lock().expect("scene lock") = sets;
@@ -322,14 +350,11 @@ fn array2<'py>(py: Python<'py>, name: &str, f: FieldArray) -> PyResult<Bound<'py
         .call1((a, x, y, h, name))
 }
 
-fn to_region(r: Option<(f32, f32, f32, f32)>) -> PyResult<Option<[f32; 4]>> {
-    match r {
-        Some((a, b, c, d)) if [a, b, c, d].iter().all(|v| v.is_finite()) => Ok(Some([a, b, c, d])),
-        Some(r) => Err(msg(format!(
-            "region {r:?}: (x0, x1, y0, y1) in metres, all finite"
-        ))),
-        None => Ok(None),
-    }
+/// A region tuple as the library takes it: the library refuses one that is not finite or
+/// is reversed (`MapRequest::check_on`, the CLI's path too), so Python sees the CLI's
+/// message and nothing is swapped.
+fn to_region(r: Option<(f32, f32, f32, f32)>) -> Option<[f32; 4]> {
+    r.map(|(a, b, c, d)| [a, b, c, d])
 }
 
 fn map_request(
@@ -630,7 +655,7 @@ impl Simulation {
         region: Option<(f32, f32, f32, f32)>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let f = GridField::parse(name).map_err(err)?;
-        let r = to_region(region)?;
+        let r = to_region(region);
         let a = py
             .detach(|| fields::field(&mut self.lock().sim, f, r))
             .map_err(err)?;
@@ -706,7 +731,7 @@ impl State {
         region: Option<(f32, f32, f32, f32)>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let f = GridField::parse(name).map_err(err)?;
-        let r = to_region(region)?;
+        let r = to_region(region);
         let mut g = self.grid.lock().unwrap_or_else(|p| p.into_inner());
         let a = fields::grid_field(&mut g, f, r).map_err(err)?;
         array2(py, name, a)

@@ -108,3 +108,45 @@ def test_bad_arguments_raise_and_leave_the_simulation_usable(small_scene):
     # Still the same run after every refusal.
     assert sim.step(2) == 2 and sim.status == "ok"
     assert np.isfinite(sim.field("depth")).all()
+
+
+def test_a_str_is_taken_as_a_string_and_a_key_path_holds_no_equals():
+    """Issue 39, class 9: a Python str is text, never TOML read again, and a key holding
+    '=' (which would be split there) is refused naming it."""
+    s = rutgrid.Scene.load(XIA)
+    for text in ["true", "1.5", "[1, 2]", 'say "hi"\n\\ \x1b[31m', "a = 1"]:
+        s.set("description", text)
+        assert s.get("description") == text
+    s.set("soil.shear.model", "wong")  # a str where the key takes a name
+    assert s.get("soil.shear.model") == "wong"
+    s.update({"description": "false"})
+    assert s.get("description") == "false"
+    s.check()
+    before = s.overrides
+    for key in ["soil.c_pa=5", "soil..c_pa", "", "soil.c pa", "tracks[x].length_m"]:
+        with pytest.raises(rutgrid.RutgridError) as e:
+            s.set(key, 3.0)
+        assert "not a key path" in str(e.value) and repr(key) in str(e.value).replace('"', "'")
+        with pytest.raises(rutgrid.RutgridError, match="not a key path"):
+            s.update({key: 3.0})
+        with pytest.raises(rutgrid.RutgridError, match="not a key path"):
+            s.unset(key)
+    assert s.overrides == before
+
+
+def test_a_reversed_region_is_refused_as_the_cli_refuses_it(cli, small_scene, tmp_path):
+    """Issue 39, class 10: field() on a reversed region raises the CLI's --region refusal,
+    and swaps nothing."""
+    sim = rutgrid.Simulation(small_scene, adapter=ADAPTER)
+    sim.step(1)
+    ok = sim.field("depth", region=(0.0, 1.0, -0.5, 0.5))
+    assert ok.shape[0] > 0 and ok.shape[1] > 0
+    for region in [(1.0, 0.0, -0.5, 0.5), (0.0, 1.0, 0.5, -0.5), (0.0, 0.0, -0.5, 0.5)]:
+        with pytest.raises(rutgrid.RutgridError, match=r"--region .*X1 > X0 and Y1 > Y0"):
+            sim.field("depth", region=region)
+        with pytest.raises(rutgrid.RutgridError, match="region"):
+            sim.render_png(str(tmp_path / "x.png"), region=region)
+    x0, x1, y0, y1 = (1.0, 0.0, -0.5, 0.5)
+    msg = cli_error(cli, "run", str(XIA), "--out", str(tmp_path / "o"),
+                    "--region", f"{x0}:{x1}:{y0}:{y1}")
+    assert "--region" in msg and "X1 > X0" in msg

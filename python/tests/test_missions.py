@@ -56,8 +56,9 @@ def test_a_state_with_several_soils_keeps_its_soil_map(tmp_path):
     s.update({
         "sim.duration_s": 2.0,
         "vehicle.start_m": [0.0, 0.0],
-        "soils": "[{kc=6.9e3,kphi=752e3,n=0.66,c_pa=3700.0,phi_deg=29.8}]",
-        "soil_map": "{polygons=[{soil=1,points=[[1.0,-8.0],[9.0,-8.0],[9.0,0.3],[1.0,0.3]]}]}",
+        "soils": [{"kc": 6.9e3, "kphi": 752e3, "n": 0.66, "c_pa": 3700.0, "phi_deg": 29.8}],
+        "soil_map": {"polygons": [{"soil": 1, "points": [[1.0, -8.0], [9.0, -8.0], [9.0, 0.3],
+                                                         [1.0, 0.3]]}]},
     })
     sim = rutgrid.Simulation(s, adapter=ADAPTER)
     sim.run(progress=False)

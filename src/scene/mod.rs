@@ -10,7 +10,7 @@ mod schema;
 pub mod validate;
 
 pub use crate::error::SceneError;
-pub use overrides::{apply_overrides, UNSET};
+pub use overrides::{apply_overrides, key_path_ok, UNSET};
 pub use schema::*;
 
 use std::path::Path;

@@ -6,6 +6,27 @@ use super::SceneError;
 /// The prefix that marks an override as an unset (`--unset KEY` is passed on as `~KEY`).
 pub const UNSET: char = '~';
 
+/// Whether `key` is a key path as scenes spell them: names of ASCII letters, digits, `_` and
+/// `-`, joined by `.`, each optionally indexed `[i]` (`vehicle.tracks[0].length_m`). An API
+/// that builds `KEY=VALUE` from a key it is handed checks it first: a key holding `=` would
+/// be split there.
+pub fn key_path_ok(key: &str) -> bool {
+    let name_ok = |n: &str| {
+        !n.is_empty()
+            && n.chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+    };
+    !key.is_empty()
+        && key.split('.').all(
+            |part| match part.strip_suffix(']').and_then(|p| p.split_once('[')) {
+                Some((name, idx)) => {
+                    name_ok(name) && !idx.is_empty() && idx.chars().all(|c| c.is_ascii_digit())
+                }
+                None => name_ok(part),
+            },
+        )
+}
+
 /// Apply `KEY.PATH=VALUE` overrides to a parsed TOML table. VALUE is read as a TOML value,
 /// falling back to a plain string (so `--set soil.shear.model=wong` works unquoted).
 /// `soil.preset=NAME` replaces the whole `[soil]` table by `{ preset = NAME }` and is

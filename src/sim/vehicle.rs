@@ -19,8 +19,10 @@ use crate::vehicle::Vehicle;
 use crate::wrench::Wrench;
 
 mod mission;
+mod settle;
 use mission::mission_row;
 pub use mission::{mission_header, MissionEnd, MISSION_STALLED};
+use settle::SettleWatch;
 
 /// The time-series header for a vehicle (docs/guide.md plus per-half forces and hinge angles).
 /// `t_s` is the step's exact decimal time (step index × `sim.dt_s`). `vx_mps`/`vy_mps` are
@@ -113,14 +115,29 @@ pub const STALL_YAW_DPS: f64 = 0.5;
 /// Sums over the steps at the end of a run for the stall test: a vehicle is stalled when
 /// its sprockets turn and either its tracks' mean slip, weighted by belt speed, exceeds
 /// [`STALL_SLIP`] or it neither moves nor turns ([`STALL_SPEED_MPS`], [`STALL_YAW_DPS`]).
-/// A pivot turn moves its tracks (slip well below 1), so it is not a stall.
+/// A pivot turn moves its tracks (slip well below 1), so it is not a stall. Nor is a run
+/// still starting: when its driven belts are still speeding up (their mean speed at the
+/// window's last driven step more than [`STALL_RAMP`] times that at its first: the drive
+/// ramps in, a short run from rest ends while its tracks spin up with slip near 1) or the
+/// vehicle is still gaining speed (by [`STALL_SPEED_MPS`] or more over the window), there is
+/// no verdict: a stall is a steady drive that gets nowhere.
 #[derive(Clone, Copy, Debug, Default)]
 struct StallWindow {
     driven: u32,
     slip: f64,
     speed: f64,
     yaw_rate: f64,
+    /// Speed the way the belts drive and mean driven belt speed at the first and the last
+    /// driven step [m/s].
+    first_speed: f64,
+    last_speed: f64,
+    first_belt: f64,
+    last_belt: f64,
 }
+
+/// Ratio of the driven belts' speed at the end of the stall window to that at its start
+/// above which the drive is still ramping in ([`StallWindow`]) [-].
+pub const STALL_RAMP: f64 = 1.05;
 
 impl StallWindow {
     fn add(&mut self, veh: &Vehicle, t: f32) {
@@ -129,14 +146,19 @@ impl StallWindow {
             .map(|k| (k.v_belt, k.slip))
             .collect();
         let speed = (veh.vel.x as f64).hypot(veh.vel.y as f64);
-        self.add_step(&tracks, speed, veh.omega_world().z as f64);
+        // Progress the way the belts drive: a vehicle sliding back down a slope while its
+        // belts spin forward gains speed, but not progress.
+        let belts: f32 = tracks.iter().map(|(v, _)| v).sum();
+        let heading = veh.rot * Vec3::X;
+        let forward = (veh.vel.dot(heading) * belts.signum()) as f64;
+        self.add_step(&tracks, speed, forward, veh.omega_world().z as f64);
     }
 
-    /// One step: each track's belt speed [m/s] and slip, the CG's ground speed [m/s] and
-    /// yaw rate [rad/s]. The step's slip is the driven tracks' mean weighted by belt speed
+    /// One step: each track's belt speed [m/s] and slip, the CG's ground speed and its speed
+    /// the way the belts drive [m/s], and the yaw rate [rad/s]. The step's slip is the driven tracks' mean weighted by belt speed
     /// (with every belt driven forward, 1 − Σ v_ground / Σ v_belt): a slow inner track in a
     /// turn, whose slip swings far on a small belt speed, counts for what it drives.
-    fn add_step(&mut self, tracks: &[(f32, f32)], speed: f64, yaw_rate: f64) {
+    fn add_step(&mut self, tracks: &[(f32, f32)], speed: f64, forward: f64, yaw_rate: f64) {
         let driven = tracks.iter().filter(|(v, _)| v.abs() > 1e-3);
         let (w, ws) = driven.fold((0.0f64, 0.0f64), |(w, ws), &(v, s)| {
             (w + v.abs() as f64, ws + v.abs() as f64 * s as f64)
@@ -144,6 +166,13 @@ impl StallWindow {
         if w == 0.0 {
             return;
         }
+        let belt = w / driven_count(tracks) as f64;
+        if self.driven == 0 {
+            self.first_speed = forward;
+            self.first_belt = belt;
+        }
+        self.last_speed = forward;
+        self.last_belt = belt;
         self.driven += 1;
         self.slip += ws / w;
         self.speed += speed;
@@ -152,7 +181,9 @@ impl StallWindow {
 
     /// Why the vehicle counts as stalled, or `None`.
     fn verdict(&self) -> Option<String> {
-        if self.driven == 0 {
+        let starting = self.last_belt > STALL_RAMP * self.first_belt
+            || self.last_speed - self.first_speed >= STALL_SPEED_MPS;
+        if self.driven == 0 || starting {
             return None;
         }
         let n = self.driven as f64;
@@ -173,6 +204,11 @@ impl StallWindow {
             None
         }
     }
+}
+
+/// How many of `tracks` (belt speed [m/s], slip) are driven (belt faster than 1 mm/s).
+fn driven_count(tracks: &[(f32, f32)]) -> usize {
+    tracks.iter().filter(|(v, _)| v.abs() > 1e-3).count().max(1)
 }
 
 /// What a row needs to write its time ([`crate::decimal::row_time`]).
@@ -344,6 +380,8 @@ pub struct VehicleRun {
     pub driver: Option<Driver>,
     /// A mission's stall test: the current one-second block.
     block: StallWindow,
+    /// What settling saw of the contact (a vehicle must stand on the soil at t = 0).
+    settle: SettleWatch,
     /// How the mission ended, once it has.
     mission_end: Option<MissionEnd>,
     /// The last committed step's wrenches, loads, step index and clock (for
@@ -380,6 +418,7 @@ impl VehicleRun {
             stall_reason: None,
             driver: None,
             block: StallWindow::default(),
+            settle: SettleWatch::default(),
             mission_end: None,
             last: None,
         }
@@ -520,14 +559,16 @@ impl Driven for VehicleRun {
             self.done = true;
             return Ok(None);
         }
-        // Settled onto nothing: every later row would be a free fall, not a run on soil.
-        if k == 0 && settle_steps > 0 && w.iter().all(|x| x.cells == 0.0) {
-            self.status = format!(
-                "stopped at t = 0.000 s: no track touches the soil after settling ({} s)",
-                p.clock.settle_s
-            );
-            self.done = true;
-            return Ok(None);
+        // Settled onto nothing, or still bouncing: every later row would be a free fall or a
+        // bounce, not a run on soil.
+        if k < 0 {
+            self.settle.add(k, settle_steps, &w);
+        } else if k == 0 && settle_steps > 0 {
+            if let Some(why) = self.settle.verdict(p, &w) {
+                self.status = why;
+                self.done = true;
+                return Ok(None);
+            }
         }
         let tau = if k < 0 { 0.1 * p.clock.settle_s } else { 0.0 };
         let loads = veh.step(&w, t, dt, gravity, tau);
@@ -599,7 +640,7 @@ mod tests {
     fn window(tracks: &[(f32, f32)], speed: f64) -> StallWindow {
         let mut w = StallWindow::default();
         for _ in 0..10 {
-            w.add_step(tracks, speed, 0.0);
+            w.add_step(tracks, speed, speed, 0.0);
         }
         w
     }
@@ -620,6 +661,44 @@ mod tests {
         // 1.3, a false stall; weighted 0.19.
         let w = window(&[(0.5, 0.1), (0.02, 2.5)], 0.3);
         assert!(w.verdict().is_none(), "{:?}", w.verdict());
+        // Starting from rest: the belts spin (slip 1.1) while the vehicle gains 12 mm/s in
+        // the window; the same slip at a steady 4 mm/s is a stall.
+        let mut w = StallWindow::default();
+        for i in 0..10 {
+            let u = 0.012 * i as f64 / 9.0;
+            w.add_step(&[(0.5, 1.1), (0.5, 1.1)], u, u, 0.0);
+        }
+        assert!(w.verdict().is_none(), "{:?}", w.verdict());
+        let w = window(&[(0.5, 1.1), (0.5, 1.1)], 0.004);
+        assert!(w.verdict().is_some());
+        // The drive still ramping in (belts 0.1 → 0.5 m/s), the vehicle slow: no verdict;
+        // belts steady within 5 %, a verdict.
+        let mut w = StallWindow::default();
+        for i in 0..10 {
+            let v = 0.1 + 0.4 * i as f32 / 9.0;
+            w.add_step(&[(v, 0.95), (v, 0.95)], 0.002, 0.002, 0.0);
+        }
+        assert!(w.verdict().is_none(), "{:?}", w.verdict());
+        let mut w = StallWindow::default();
+        for i in 0..10 {
+            let v = 0.5 + 0.02 * i as f32 / 9.0;
+            w.add_step(&[(v, 0.95), (v, 0.95)], 0.002, 0.002, 0.0);
+        }
+        assert!(w.verdict().is_some());
+        // Gaining a little less than STALL_SPEED_MPS over the window is no start.
+        let mut w = StallWindow::default();
+        for i in 0..10 {
+            let u = 0.004 * i as f64 / 9.0;
+            w.add_step(&[(0.5, 0.95)], u, u, 0.0);
+        }
+        assert!(w.verdict().is_some());
+        // Sliding back down a slope, faster and faster, while the belts spin forward: a stall.
+        let mut w = StallWindow::default();
+        for i in 0..10 {
+            let u = 0.02 * i as f64 / 9.0;
+            w.add_step(&[(0.5, 1.5)], u, -u, 0.0);
+        }
+        assert!(w.verdict().is_some());
         // Undriven tracks (belt below 1 mm/s) are left out; no driven track, no verdict.
         assert!(window(&[(0.0, 0.0), (0.0005, 5.0)], 0.0)
             .verdict()

@@ -23,8 +23,10 @@ class Scene:
         """A scene from TOML text; ``path`` names it in errors."""
     def set(self, key: str, value: Any) -> None:
         """Override one key path (as ``--set KEY=VALUE``) with a bool, number, string, list
-        or tuple, or a numpy scalar or array; key and type checked at once, ranges when the
-        scene is used or checked."""
+        or tuple, a dict (a table), or a numpy scalar or array, each taken as the Python type it is (a str is
+        a string, never read as TOML: "true" stays text); the key must be a key path
+        (names joined by '.', optionally indexed [i]: no '='). Key and type checked at once,
+        ranges when the scene is used or checked."""
     def get(self, key: str) -> Any:
         """The value at a dotted key path (``"soil.kphi"``, ``"vehicle.tracks[0].length_m"``)
         as the file and the overrides set it; None when neither sets it (its default applies)."""
@@ -80,7 +82,9 @@ class Simulation:
     def clear_drive(self) -> None: ...
     def field(self, name: str, region: Optional[_Region] = None) -> npt.NDArray[np.float32]:
         """Grid field over the half-open region [x0, x1) x [y0, y1) [m] as a ``rutgrid.Field``
-        (an ndarray subclass with cell centres ``x``, ``y`` and ``extent``), row 0 at -y."""
+        (an ndarray subclass with cell centres ``x``, ``y`` and ``extent``), row 0 at -y.
+        A region must have x1 > x0 and y1 > y0 and overlap the terrain (refused as the CLI's
+        --region is, never swapped)."""
     @property
     def extent(self) -> Tuple[float, float, float, float]: ...
     def render_png(
