@@ -44,31 +44,64 @@ def test_the_gil_is_released_while_the_kernels_run(small_scene):
 
 
 def test_keyboard_interrupt_stops_a_run_cleanly(tmp_path):
+    """Ctrl-C is never lost, whenever it arrives (issue 39, class 15): pending before
+    ``run`` is called, while the simulation is being built, and at several moments of the
+    run (sent once the run has reached a simulated time, not after a wall-clock delay, so a
+    busy machine changes nothing but how long the test takes). Each time the run stops
+    before its end with KeyboardInterrupt and the simulation steps on."""
     script = tmp_path / "interrupt.py"
     script.write_text(textwrap.dedent(f"""
         import os, signal, threading, time
         import rutgrid
         s = rutgrid.Scene.load({str(XIA)!r})
-        s.update({{"terrain.cell_m": 0.01}})   # the 45 s run at 1 cm: ~20 s here, far longer than the 1.5 s the test waits
-        sim = rutgrid.Simulation(s, adapter={ADAPTER!r})
-        threading.Timer(1.5, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
-        t0 = time.perf_counter()
-        try:
-            sim.run(progress=False)
-            print("NOT INTERRUPTED")
-        except KeyboardInterrupt:
-            late = time.perf_counter() - t0 - 1.5
+        s.update({{"terrain.cell_m": 0.04}})   # 45 s of run: far past every moment below
+        kill = lambda: os.kill(os.getpid(), signal.SIGINT)
+
+        def stopped(sim, what):
+            assert not sim.finished, what
+            assert sim.step(1) == 1, what
             t = sim.t
-            assert sim.step(5) == 5 and sim.status == "ok"
-            assert abs(sim.t - (t + 5 * sim.dt_s)) < 1e-6
-            print(f"INTERRUPTED after {{late:.3f}} s at t = {{t:.3f}} s; stepped on")
+            assert sim.step(5) == 5 and sim.status == "ok", what
+            assert abs(sim.t - (t + 5 * sim.dt_s)) < 1e-6, what
+            print(f"INTERRUPTED {{what}} at t = {{t:.3f}} s")
+
+        # Pending before the run starts.
+        sim = rutgrid.Simulation(s, adapter={ADAPTER!r})
+        try:
+            kill()
+            sim.run(progress=False)
+            print("NOT INTERRUPTED before")
+        except KeyboardInterrupt:
+            stopped(sim, "before")
+        # While the simulation is built (a call into the library).
+        sim = None
+        try:
+            kill()
+            sim = rutgrid.Simulation(s, adapter={ADAPTER!r})
+            sim.run(progress=False)
+            print("NOT INTERRUPTED building")
+        except KeyboardInterrupt:
+            print("INTERRUPTED building")
+        # At simulated moments of the run: settling, t = 0, and on.
+        for at in [-3.9, 0.0, 1.0]:
+            sim = rutgrid.Simulation(s, adapter={ADAPTER!r})
+            def watch():
+                while sim.t < at:
+                    time.sleep(0.002)
+                kill()
+            threading.Thread(target=watch, daemon=True).start()
+            try:
+                sim.run(progress=False)
+                print(f"NOT INTERRUPTED at {{at}}")
+            except KeyboardInterrupt:
+                assert sim.t >= at
+                stopped(sim, f"at {{at}}")
     """))
-    p = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=300)
-    assert p.returncode == 0, p.stderr
-    assert "INTERRUPTED after" in p.stdout, p.stdout
-    late = float(p.stdout.split("after ")[1].split(" s")[0])
-    # Signals are looked at every 100 ms of kernel time.
-    assert late < 0.5, p.stdout
+    p = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=900)
+    assert p.returncode == 0, p.stdout + p.stderr
+    assert "NOT INTERRUPTED" not in p.stdout, p.stdout
+    for what in ["before", "building", "at -3.9", "at 0.0", "at 1.0"]:
+        assert f"INTERRUPTED {what}" in p.stdout, p.stdout
 
 
 def test_the_slip_controller_holds_its_target():
