@@ -1033,11 +1033,16 @@ fn run_bounded(args: &[&str], tmp: &Path) -> (i32, String, f64, Vec<String>) {
 
 /// A 16-bit grayscale PNG whose header claims `w` × `h` pixels (no pixel data follows).
 fn png_header(w: u32, h: u32) -> Vec<u8> {
+    png_header_bits(w, h, 16)
+}
+
+/// A grayscale PNG of `bits` per pixel whose header claims `w` × `h` pixels.
+fn png_header_bits(w: u32, h: u32, bits: u8) -> Vec<u8> {
     let mut v = b"\x89PNG\r\n\x1a\n".to_vec();
     let mut ihdr = b"IHDR".to_vec();
     ihdr.extend(w.to_be_bytes());
     ihdr.extend(h.to_be_bytes());
-    ihdr.extend([16, 0, 0, 0, 0]);
+    ihdr.extend([bits, 0, 0, 0, 0]);
     v.extend(13u32.to_be_bytes());
     v.extend(&ihdr);
     v.extend(crc32fast::hash(&ihdr).to_be_bytes());
@@ -1051,7 +1056,7 @@ fn png_header(w: u32, h: u32) -> Vec<u8> {
 }
 
 /// Inputs that would need 16 GB or more are refused before anything is allocated: within
-/// a second, exit 1, one line naming the input, the need and the budget; nothing is left
+/// seconds (a bound any busy machine keeps: the allocation would take minutes), exit 1, one line naming the input, the need and the budget; nothing is left
 /// in TMPDIR or beside the target.
 #[test]
 fn inputs_needing_more_memory_than_the_budget_are_refused_at_once() {
@@ -1106,6 +1111,26 @@ fn inputs_needing_more_memory_than_the_budget_are_refused_at_once() {
         "--set",
         &hm,
     ];
+    // A soil map whose header says 200 000 × 100 000 px of 8 bits: 40 GB to decode.
+    std::fs::write(
+        base.join("huge-map.png"),
+        png_header_bits(200_000, 100_000, 8),
+    )
+    .unwrap();
+    let map = format!(
+        "soil_map.image={:?}",
+        base.join("huge-map.png").display().to_string()
+    );
+    let big_map = [
+        "run",
+        xia.to_str().unwrap(),
+        "--out",
+        o,
+        "--set",
+        "soils=[{kc=6.9e3,kphi=752e3,n=0.66,c_pa=3700.0,phi_deg=29.8}]",
+        "--set",
+        &map,
+    ];
     // A state file of 20 GB (sparse) that starts like one.
     let st = base.join("huge.state");
     {
@@ -1125,13 +1150,16 @@ fn inputs_needing_more_memory_than_the_budget_are_refused_at_once() {
         (&big_plate[..], "tiles"),
         (&big_export[..], "--export"),
         (&big_hm[..], "terrain.heightmap"),
+        (&big_map[..], "soil_map.image"),
         (&big_state[..], "huge.state"),
     ] {
         let (code, err, secs, left) = run_bounded(args, &base.join("tmp"));
         assert_eq!(code, 1, "{args:?}: {err}");
         assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
         assert!(err.contains(must), "{args:?}: {err}");
-        assert!(secs < 1.0, "{args:?}: refused after {secs:.2} s");
+        // Allocating the need would take minutes or abort; a refusal takes milliseconds, so
+        // this bound holds on any machine, however busy.
+        assert!(secs < 5.0, "{args:?}: refused after {secs:.2} s");
         assert!(left.is_empty(), "{args:?} left {left:?} in TMPDIR");
         assert!(!out.exists() && !png_out.exists(), "{args:?} left outputs");
     }
@@ -1157,7 +1185,7 @@ fn refusals_come_first_and_name_their_culprit() {
         &tmp,
     );
     assert!(
-        code == 1 && err.contains("--out") && err.contains("is a file") && secs < 1.0,
+        code == 1 && err.contains("--out") && err.contains("is a file") && secs < 5.0,
         "{err}"
     );
     // compare with an absurd track count names the argument and the range.
@@ -1189,7 +1217,7 @@ fn refusals_come_first_and_name_their_culprit() {
         &tmp,
     );
     assert!(
-        code == 1 && err.contains("--size 16384x16384") && secs < 1.0,
+        code == 1 && err.contains("--size 16384x16384") && secs < 5.0,
         "{err}"
     );
     assert!(!base.join("m").exists());

@@ -394,20 +394,30 @@ fn resolve_soil_map(
                 .parent()
                 .map(|d| d.join(rel))
                 .unwrap_or(rel.clone());
-            let img = image::open(&file)
-                .map_err(|e| schema(c, "soil_map.image", format!("{}: {e}", file.display())))?;
-            if !matches!(img.color(), image::ColorType::L8) {
-                return Err(schema(
-                    c,
-                    "soil_map.image",
-                    format!(
-                        "{}: an 8-bit grayscale PNG is needed (this one is {:?})",
-                        file.display(),
-                        img.color()
-                    ),
-                )
+            // The header first: its colour type and size are checked, the size against the
+            // memory budget, before a pixel is decoded.
+            let bad = |e: String| schema(c, "soil_map.image", format!("{}: {e}", file.display()));
+            let mut reader = image::ImageReader::open(&file)
+                .map_err(|e| bad(e.to_string()))?
+                .with_guessed_format()
+                .map_err(|e| bad(e.to_string()))?;
+            reader.no_limits();
+            let decoder = reader.into_decoder().map_err(|e| bad(e.to_string()))?;
+            let (w, h) = image::ImageDecoder::dimensions(&decoder);
+            let color = image::ImageDecoder::color_type(&decoder);
+            if color != image::ColorType::L8 {
+                return Err(bad(format!(
+                    "an 8-bit grayscale PNG is needed (this one is {color:?})"
+                ))
                 .into());
             }
+            // The decoded pixels and the map's copy of them, a byte each.
+            crate::budget::check(
+                &format!("soil_map.image of {w} × {h} px"),
+                w as f64 * h as f64 * 2.0,
+            )
+            .map_err(|e| bad(e.to_string()))?;
+            let img = image::DynamicImage::from_decoder(decoder).map_err(|e| bad(e.to_string()))?;
             let g = img.to_luma8();
             SoilMap {
                 width: g.width(),
