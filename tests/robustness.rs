@@ -1417,6 +1417,20 @@ fn every_soil_goes_through_the_range_checks() {
         "soil.layers[0].c_gradient_pa_m",
         "[-100, 10000000]",
     );
+    // What no key's own check catches, the record's gate does (the one every soil and a
+    // saved state's pass): a peat mat thickness finite in f64, not in f32.
+    refused(
+        xia,
+        &["soil.mat_thickness_m=1e39"],
+        "soil",
+        "the resolved soil record: mat_thickness_m = inf",
+    );
+    refused(
+        xia,
+        &[&loam(",mat_thickness_m=1e39"), map],
+        "soils[0]",
+        "the resolved soil record: mat_thickness_m = inf",
+    );
     refused(
         xia,
         &["soil.shear.elastic_m=0.02"],

@@ -351,6 +351,7 @@ fn schema(c: &Check, key: &str, reason: String) -> SceneError {
 fn rename_soil_key(e: SceneError, k: usize) -> SceneError {
     let fix = |key: String| match key.strip_prefix("soil.") {
         Some(rest) => format!("soils[{k}].{rest}"),
+        None if key == "soil" => format!("soils[{k}]"),
         None => key,
     };
     match e {
@@ -695,5 +696,10 @@ fn resolve_soil(
     }
     g.damping_s = sh.damping_s.unwrap_or(soil::shear_state::DAMPING_S);
     c.range("soil.shear.damping_s", g.damping_s, 0.0, 1.0, false)?;
+    // Last, the gate every soil record passes, a saved state's too: whatever the keys'
+    // checks above let through that the kernels cannot run (a value finite in f64 but not
+    // in f32, a derived one out of range) is refused here.
+    g.check_record()
+        .map_err(|e| schema(c, "soil", format!("the resolved soil record: {e}")))?;
     Ok((g, est))
 }
