@@ -244,6 +244,10 @@ pub enum Cmd {
         /// Output directory (compare.csv, compare.png).
         #[arg(long)]
         out: PathBuf,
+        /// Which drawbar pull: `estimated` (thrust − the estimators' resistances, the
+        /// papers' form) or `grid` (thrust − the grid's own resistance).
+        #[arg(long, value_enum, default_value = "estimated")]
+        metric: rutgrid::output::compare::Metric,
         /// No progress lines.
         #[arg(long)]
         quiet: bool,

@@ -260,13 +260,19 @@ fn run(cmd: &Cmd) -> Result<()> {
                 say!("{verdict}");
             }
         }
-        Cmd::Compare { a, b, out, quiet } => {
+        Cmd::Compare {
+            a,
+            b,
+            out,
+            metric,
+            quiet,
+        } => {
             output::check_out_dir("--out", out)?;
             let (sa, sb) = (
-                output::compare::read_side(a)?,
-                output::compare::read_side(b)?,
+                output::compare::read_side(a, *metric)?,
+                output::compare::read_side(b, *metric)?,
             );
-            let verdict = output::compare::compare(&sa, &sb, out)?;
+            let verdict = output::compare::compare(&sa, &sb, *metric, out)?;
             if !quiet {
                 say!("{verdict}; wrote {}", out.join("compare.png").display());
             }

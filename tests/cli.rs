@@ -605,41 +605,82 @@ fn validate_quick_passes_on_the_cpu_twin() {
     assert!(rows.iter().all(|r| r.ends_with("| pass |")), "{md}");
 }
 
-/// `rutgrid compare A:N B:M`: drawbar pulls scaled to whole vehicles, the verdict line,
-/// compare.csv with the difference per slip, and the chart; a bad DIR:N is one line.
+/// `rutgrid compare A:N B:M`: drawbar pulls scaled to whole vehicles, the verdict line with
+/// the leader's margin as X/Y − 1 (a known pair: B/A = 1.130 is +13.0 %, not the 11.5 % of
+/// 1 − A/B), slips where both pulls are below 1 % of the weight listed and left out,
+/// compare.csv with the difference per slip, `--metric grid`, and the chart; a bad DIR:N is
+/// one line.
 #[test]
 fn compare_scales_two_drawbar_results_and_says_which_pulls_more() {
     let base = run_dir("compare");
-    let write = |name: &str, pulls: &[(f64, f64)]| {
+    // (slip, estimated pull, grid pull) per row; normal load 10 kN per track.
+    let write = |name: &str, pulls: &[(f64, f64, f64)]| {
         let d = base.join(name);
         std::fs::create_dir_all(&d).unwrap();
-        let mut s = String::from("slip,thrust_N,drawbar_estimated_N\n");
-        for (i, p) in pulls {
-            s += &format!("{i},{},{p}\n", p + 100.0);
+        let mut s = String::from("slip,thrust_N,normal_N,drawbar_estimated_N,drawbar_grid_N\n");
+        for (i, p, g) in pulls {
+            s += &format!("{i},{},10000,{p},{g}\n", p + 100.0);
         }
         std::fs::write(d.join("drawbar.csv"), s).unwrap();
         d
     };
-    let a = write("long", &[(0.1, 1000.0), (0.2, 1100.0)]);
-    let b = write("short", &[(0.1, 480.0), (0.2, 500.0)]);
+    let a = write(
+        "long",
+        &[
+            (0.0, 20.0, 20.0),
+            (0.1, 1000.0, 900.0),
+            (0.2, 1100.0, 1000.0),
+        ],
+    );
+    let b = write(
+        "short",
+        &[(0.0, 5.0, 5.0), (0.1, 480.0, 565.0), (0.2, 500.0, 565.0)],
+    );
     let out = base.join("out");
-    let (ok, stdout, err) = run(&[
-        "compare",
-        &format!("{}:2", a.display()),
-        &format!("{}:4", b.display()),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let cmp = |metric: &str| {
+        run(&[
+            "compare",
+            &format!("{}:2", a.display()),
+            &format!("{}:4", b.display()),
+            "--out",
+            out.to_str().unwrap(),
+            "--metric",
+            metric,
+        ])
+    };
+    let (ok, stdout, err) = cmp("estimated");
     assert!(ok, "{err}");
-    // 2 × 1000 vs 4 × 480 = +4.2 %, 2 × 1100 vs 4 × 500 = +10 %: mean 7.1 %.
+    // 2 × 1000 vs 4 × 480 = +4.2 %, 2 × 1100 vs 4 × 500 = +10 %: mean +7.1 %; at slip 0
+    // both pulls (40 N, 20 N) are below 1 % of the 40 kN vehicle.
     assert!(
-        stdout.contains("long (×2) pulls more than short (×4) at every slip compared: by 7.1 %"),
+        stdout.contains(
+            "long (×2) pulls more than short (×4) at every slip compared: A/B − 1 = +7.1 % on average (+4.2 … +10.0 % over slips 0.10…0.20, drawbar_estimated_N); slips 0 left out (both pulls below 1 % of the weight)"
+        ),
         "{stdout}"
     );
     let csv = std::fs::read_to_string(out.join("compare.csv")).unwrap();
+    let rows: Vec<&str> = csv.lines().collect();
     assert!(
-        csv.lines().nth(1).unwrap().starts_with("0.1,2000,1920,80,"),
+        rows[0].ends_with(",A_over_B_minus_1,B_over_A_minus_1,compared"),
         "{csv}"
+    );
+    assert!(
+        rows[1].starts_with("0,40,20,20,") && rows[1].ends_with(",0"),
+        "{csv}"
+    );
+    assert!(
+        rows[2].starts_with("0.1,2000,1920,80,") && rows[2].ends_with(",1"),
+        "{csv}"
+    );
+    // The grid's pulls: B = 4 × 565 = 2260 against A = 1800 and 2000: B/A = 1.2556 and
+    // 1.130, so B leads by +25.6 % and +13.0 %.
+    let (ok, stdout, err) = cmp("grid");
+    assert!(ok, "{err}");
+    assert!(
+        stdout.contains(
+            "short (×4) pulls more than long (×2) at every slip compared: B/A − 1 = +19.3 % on average (+13.0 … +25.6 % over slips 0.10…0.20, drawbar_grid_N)"
+        ),
+        "{stdout}"
     );
     image::open(out.join("compare.png")).expect("chart decodes");
     expect_error(

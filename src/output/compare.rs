@@ -13,16 +13,40 @@ use crate::error::Error;
 pub struct Side {
     /// Label (the folder's name).
     pub label: String,
-    /// (slip, drawbar pull of the whole vehicle [N]) per row of its drawbar.csv.
-    pub points: Vec<(f64, f64)>,
+    /// (slip, drawbar pull of the whole vehicle [N], its normal load [N]) per row of its
+    /// drawbar.csv.
+    pub points: Vec<(f64, f64, f64)>,
 }
+
+/// Which drawbar pull `compare` reads (`--metric`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Metric {
+    /// `drawbar_estimated_N`: thrust minus the classical estimators' resistances.
+    Estimated,
+    /// `drawbar_grid_N`: thrust minus the grid's own resistance.
+    Grid,
+}
+
+impl Metric {
+    /// The drawbar.csv column.
+    pub fn column(self) -> &'static str {
+        match self {
+            Metric::Estimated => "drawbar_estimated_N",
+            Metric::Grid => "drawbar_grid_N",
+        }
+    }
+}
+
+/// Share of the vehicle's weight below which both pulls at a slip count as none: such a
+/// slip is listed, not averaged (their ratio says nothing) [-].
+pub const NEGLIGIBLE_PULL: f64 = 0.01;
 
 /// The most identical tracks `compare` scales one rig track to (the vehicles the scenes
 /// describe have 2 to 8).
 pub const MAX_TRACKS: f64 = 8.0;
 
-/// Parse `DIR:N` and read `DIR/drawbar.csv`, scaling `drawbar_estimated_N` by N.
-pub fn read_side(arg: &str) -> Result<Side, Error> {
+/// Parse `DIR:N` and read `DIR/drawbar.csv`, scaling `metric`'s column and `normal_N` by N.
+pub fn read_side(arg: &str, metric: Metric) -> Result<Side, Error> {
     let (dir, n) = match arg.rsplit_once(':') {
         Some((d, n)) => (d, n),
         None => (arg, "1"),
@@ -50,7 +74,7 @@ pub fn read_side(arg: &str) -> Result<Side, Error> {
             .position(|h| h == name)
             .ok_or_else(|| bad(format!("no {name} column (not a drawbar.csv)")))
     };
-    let (ci, cd) = (col("slip")?, col("drawbar_estimated_N")?);
+    let (ci, cd, cn) = (col("slip")?, col(metric.column())?, col("normal_N")?);
     let mut points = Vec::new();
     for rec in r.records() {
         let rec = rec.map_err(|e| bad(e.to_string()))?;
@@ -60,7 +84,7 @@ pub fn read_side(arg: &str) -> Result<Side, Error> {
                 .filter(|v| v.is_finite())
                 .ok_or_else(|| bad(format!("row {}: not a number", points.len() + 1)))
         };
-        points.push((get(ci)?, n * get(cd)?));
+        points.push((get(ci)?, n * get(cd)?, n * get(cn)?));
     }
     if points.is_empty() {
         return Err(bad("no rows".into()));
@@ -74,70 +98,134 @@ pub fn read_side(arg: &str) -> Result<Side, Error> {
     })
 }
 
-/// Write `compare.csv` and `compare.png` into `out`; returns the verdict line.
-pub fn compare(a: &Side, b: &Side, out: &Path) -> Result<String, Error> {
+/// Write `compare.csv` and `compare.png` into `out`; returns the verdict line. At each
+/// slip both have, the leader X's margin over the other Y is X/Y − 1 ((X − Y)/|Y|, the
+/// same for positive pulls): B/A − 1 where B pulls more, A/B − 1 where A does. Slips where
+/// both pulls are below [`NEGLIGIBLE_PULL`] of the heavier vehicle's weight are left out of
+/// the average, and the table's `compared` column says which.
+pub fn compare(a: &Side, b: &Side, metric: Metric, out: &Path) -> Result<String, Error> {
+    let col = metric.column();
     let mut t = Table::new(&[
         "slip".to_string(),
-        format!("A_drawbar_estimated_N ({})", a.label),
-        format!("B_drawbar_estimated_N ({})", b.label),
+        format!("A_{col} ({})", a.label),
+        format!("B_{col} ({})", b.label),
         "A_minus_B_N".into(),
         "A_over_B_minus_1".into(),
+        "B_over_A_minus_1".into(),
+        "compared".into(),
     ]);
+    let margin = |x: f64, y: f64| {
+        if y.abs() > 1e-9 {
+            (x - y) / y.abs()
+        } else {
+            f64::NAN
+        }
+    };
     let mut rel = Vec::new();
-    for &(i, da) in &a.points {
-        let Some(&(_, db)) = b.points.iter().find(|(j, _)| (j - i).abs() < 1e-6) else {
+    for &(i, da, wa) in &a.points {
+        let Some(&(_, db, wb)) = b.points.iter().find(|(j, ..)| (j - i).abs() < 1e-6) else {
             continue;
         };
-        let r = if db.abs() > 1e-9 {
-            (da - db) / db.abs()
-        } else {
-            0.0
-        };
-        // Near zero slip both pulls are about zero: their ratio says nothing.
-        if da.abs().max(db.abs()) > 0.05 * a.points.iter().map(|p| p.1.abs()).fold(0.0, f64::max) {
-            rel.push((i, r));
+        let floor = NEGLIGIBLE_PULL * wa.abs().max(wb.abs());
+        let compared = da.abs().max(db.abs()) >= floor;
+        if compared {
+            rel.push((i, da, db));
         }
-        t.row(&[i, da, db, da - db, r]);
+        t.row(&[
+            i,
+            da,
+            db,
+            da - db,
+            margin(da, db),
+            margin(db, da),
+            compared as u8 as f64,
+        ]);
     }
     if rel.is_empty() {
-        return Err(Error::Argument(
-            "compare: the two drawbar results share no slip with a pull to compare".into(),
-        ));
+        return Err(Error::Argument(format!(
+            "compare: the two drawbar results share no slip where either {col} reaches {} % of the weight",
+            NEGLIGIBLE_PULL * 100.0
+        )));
     }
     t.save(&out.join("compare.csv"))?;
     let panel = Panel {
         title: format!(
-            "drawbar pull of the whole vehicle: {} vs {}",
+            "drawbar pull of the whole vehicle ({col}): {} vs {}",
             a.label, b.label
         ),
         x_label: "slip [-]".into(),
         y_label: "drawbar pull [N]".into(),
         series: vec![
-            (a.label.clone(), a.points.clone()),
-            (b.label.clone(), b.points.clone()),
+            (
+                a.label.clone(),
+                a.points.iter().map(|p| (p.0, p.1)).collect(),
+            ),
+            (
+                b.label.clone(),
+                b.points.iter().map(|p| (p.0, p.1)).collect(),
+            ),
         ],
         ..Default::default()
     };
     write_plot_png(&out.join("compare.png"), 1200, 800, &[panel])?;
-    let lo = rel.iter().map(|r| r.1).fold(f64::INFINITY, f64::min);
-    let hi = rel.iter().map(|r| r.1).fold(f64::NEG_INFINITY, f64::max);
-    let mean = rel.iter().map(|r| r.1).sum::<f64>() / rel.len() as f64;
-    let (more, less) = if mean >= 0.0 {
-        (&a.label, &b.label)
+    // The leader over the compared slips: the larger total pull.
+    let (sa, sb): (f64, f64) = rel.iter().fold((0.0, 0.0), |(x, y), r| (x + r.1, y + r.2));
+    let a_leads = sa >= sb;
+    let (more, less, name) = if a_leads {
+        (&a.label, &b.label, "A/B − 1")
     } else {
-        (&b.label, &a.label)
+        (&b.label, &a.label, "B/A − 1")
     };
-    let every = if lo.signum() == hi.signum() {
+    let m: Vec<(f64, f64)> = rel
+        .iter()
+        .map(|&(i, da, db)| {
+            (
+                i,
+                if a_leads {
+                    margin(da, db)
+                } else {
+                    margin(db, da)
+                },
+            )
+        })
+        .filter(|r| r.1.is_finite())
+        .collect();
+    let lo = m.iter().map(|r| r.1).fold(f64::INFINITY, f64::min);
+    let hi = m.iter().map(|r| r.1).fold(f64::NEG_INFINITY, f64::max);
+    let mean = m.iter().map(|r| r.1).sum::<f64>() / m.len().max(1) as f64;
+    let every = if lo >= 0.0 {
         "at every slip compared"
     } else {
         "on average (the lead changes with slip)"
     };
+    let left_out = left_out(a, b, &rel);
     Ok(format!(
-        "{more} pulls more than {less} {every}: by {:.1} % on average ({:+.1} … {:+.1} % over slips {:.2}…{:.2})",
-        100.0 * mean.abs(),
+        "{more} pulls more than {less} {every}: {name} = {:+.1} % on average ({:+.1} … {:+.1} % over slips {:.2}…{:.2}, {col}){left_out}",
+        100.0 * mean,
         100.0 * lo,
         100.0 * hi,
         rel.first().map_or(0.0, |r| r.0),
         rel.last().map_or(0.0, |r| r.0)
     ))
+}
+
+/// ", slips … left out (both pulls below 1 % of the weight)" for the shared slips not
+/// compared, else "".
+fn left_out(a: &Side, b: &Side, rel: &[(f64, f64, f64)]) -> String {
+    let out: Vec<String> = a
+        .points
+        .iter()
+        .filter(|(i, ..)| b.points.iter().any(|(j, ..)| (j - i).abs() < 1e-6))
+        .filter(|(i, ..)| !rel.iter().any(|r| (r.0 - i).abs() < 1e-6))
+        .map(|(i, ..)| format!("{i}"))
+        .collect();
+    if out.is_empty() {
+        String::new()
+    } else {
+        format!(
+            "; slips {} left out (both pulls below {} % of the weight)",
+            out.join(", "),
+            NEGLIGIBLE_PULL * 100.0
+        )
+    }
 }
