@@ -388,6 +388,20 @@ pub struct Params {
     pub plate: Option<PlateParams>,
     /// The rig (`rutgrid drawbar`).
     pub rig: Option<RigParams>,
+    /// Where it came from: the overrides, the soil preset, the resolved scene text.
+    pub provenance: Provenance,
+}
+
+/// How a resolved scene was made (summary.json's `provenance`, `scene.resolved.toml`).
+#[derive(Clone, Debug, Default)]
+pub struct Provenance {
+    /// The `--set` overrides and `~KEY` unsets, in the order applied.
+    pub overrides: Vec<String>,
+    /// `soil.preset`, when the scene names one.
+    pub soil_preset: Option<String>,
+    /// The scene after presets and overrides, as TOML that `rutgrid run` reads from any
+    /// folder ([`crate::scene::Scene::resolved`]).
+    pub resolved_toml: String,
 }
 
 #[cfg(test)]

@@ -226,3 +226,106 @@ fn the_rig_writes_both_pulls() {
     );
     assert!((g("drawbar_grid_N") - (thrust - g("R_grid_N"))).abs() < 1e-9 * thrust.abs());
 }
+
+/// Every output folder says how it was made (issue 38, item 5): `scene.resolved.toml` (the
+/// scene after the preset, `--set` and `--unset`) run again from another folder repeats
+/// the run byte for byte; summary.json records the overrides in order, the preset, the
+/// version and commit; the report window is clipped to the run and printed so; the
+/// drawbar summary's simulated time is the rig's.
+#[test]
+fn an_output_folder_says_how_it_was_made_and_repeats_the_run() {
+    let out = out_dir("provenance");
+    let sets = [
+        "--adapter",
+        "cpu",
+        "--set",
+        "terrain.cell_m=0.08",
+        "--set",
+        "sim.settle_s=1.0",
+        "--set",
+        "sim.duration_s=8.0",
+        "--set",
+        "soil.preset=clayey_soil_thailand_38",
+        "--unset",
+        "vehicle.ci",
+    ];
+    let o = Command::new(env!("CARGO_BIN_EXE_rutgrid"))
+        .args(["run", &scene("xia2023_four_track.toml"), "--out"])
+        .arg(&out)
+        .args(sets)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // The scene's window is [5, 44] s; the run lasts 8 s.
+    assert!(
+        String::from_utf8_lossy(&o.stdout).contains("over [5.0, 8.0] s"),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    let s = summary(&out);
+    assert_eq!(s["report_window_s"], serde_json::json!([5.0, 8.0]));
+    let pv = &s["provenance"];
+    assert_eq!(
+        pv["overrides"],
+        serde_json::json!([
+            "terrain.cell_m=0.08",
+            "sim.settle_s=1.0",
+            "sim.duration_s=8.0",
+            "soil.preset=clayey_soil_thailand_38",
+            "~vehicle.ci"
+        ])
+    );
+    assert_eq!(pv["soil_preset"], "clayey_soil_thailand_38");
+    assert_eq!(pv["rutgrid_version"], env!("CARGO_PKG_VERSION"));
+    let commit = pv["rutgrid_commit"].as_str().unwrap();
+    assert!(
+        commit == "unknown"
+            || (commit.len() == 40 && commit.chars().all(|c| c.is_ascii_hexdigit())),
+        "{commit}"
+    );
+    // Again from the resolved scene alone, run from another folder (no --set at all).
+    let again = out_dir("provenance-again");
+    let o = Command::new(env!("CARGO_BIN_EXE_rutgrid"))
+        .args([
+            "run",
+            "scene.resolved.toml",
+            "--adapter",
+            "cpu",
+            "--quiet",
+            "--out",
+        ])
+        .arg(&again)
+        .current_dir(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let a = std::fs::read(out.join("timeseries.csv")).unwrap();
+    let b = std::fs::read(again.join("timeseries.csv")).unwrap();
+    assert!(a == b, "the resolved scene did not repeat the run");
+    assert_eq!(
+        summary(&again)["provenance"]["overrides"],
+        serde_json::json!([])
+    );
+    // The drawbar rig's summary counts the time its passes simulated.
+    let rig = out_dir("provenance-rig");
+    let o = Command::new(env!("CARGO_BIN_EXE_rutgrid"))
+        .args([
+            "drawbar",
+            &scene("lete_sand_track.toml"),
+            "--adapter",
+            "cpu",
+            "--quiet",
+            "--slip",
+            "0.2",
+            "--set",
+            "terrain.cell_m=0.04",
+            "--out",
+        ])
+        .arg(&rig)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let t = summary(&rig)["sim_time_s"].as_f64().unwrap();
+    assert!(t > 1.0, "drawbar sim_time_s {t}");
+    assert!(rig.join("scene.resolved.toml").is_file());
+}

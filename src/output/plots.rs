@@ -199,19 +199,34 @@ pub fn write_timeseries_png(
     header: &[String],
     rows: &[Vec<f64>],
     tracks: &[String],
+    label: &str,
 ) -> Result<(), Error> {
-    write_plot_png(path, 1500, 1900, &timeseries_panels(header, rows, tracks))
+    let mut panels = timeseries_panels(header, rows, tracks);
+    if let Some(first) = panels.first_mut() {
+        first.title = format!("{label}: {}", first.title);
+    }
+    write_plot_png(path, 1500, 1900, &panels)
 }
 
-/// `plate.png` (1000 × 700): pressure against sinkage, from `plate.csv` rows.
-pub fn write_plate_png(path: &Path, rows: &[Vec<f64>]) -> Result<(), Error> {
+/// What a plot's title names the run by: the scene, and its soil preset when it has one
+/// (a `--set soil.preset=…` run is titled by that soil, not the scene's own).
+pub fn run_label(p: &crate::params::Params) -> String {
+    match &p.provenance.soil_preset {
+        Some(preset) => format!("{}, soil {preset}", p.name),
+        None => p.name.clone(),
+    }
+}
+
+/// `plate.png` (1000 × 700): pressure against sinkage, from `plate.csv` rows; `label` names
+/// the run ([`run_label`]).
+pub fn write_plate_png(path: &Path, rows: &[Vec<f64>], label: &str) -> Result<(), Error> {
     let pts: Vec<(f64, f64)> = rows.iter().map(|r| (r[1], r[2] / 1000.0)).collect();
     write_plot_png(
         path,
         1000,
         700,
         &[Panel {
-            title: "virtual bevameter".into(),
+            title: format!("{label}: virtual bevameter"),
             x_label: "sinkage [m]".into(),
             y_label: "pressure [kPa]".into(),
             series: vec![("plate".into(), pts)],
@@ -222,7 +237,7 @@ pub fn write_plate_png(path: &Path, rows: &[Vec<f64>]) -> Result<(), Error> {
 
 /// `drawbar.png` (1200 × 800): grid thrust, its closed form, the estimators and the
 /// drawbar pull against slip, from `drawbar.csv` rows (columns as
-/// [`crate::sim::drawbar::DRAWBAR_HEADER`]).
+/// [`crate::sim::drawbar::DRAWBAR_HEADER`]); `scene` names the run ([`run_label`]).
 pub fn write_drawbar_png(path: &Path, scene: &str, rows: &[Vec<f64>]) -> Result<(), Error> {
     let names = [
         "thrust (grid)",

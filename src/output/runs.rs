@@ -206,7 +206,13 @@ pub fn vehicle(sim: &mut Simulation, out: &Path, o: RunOutputs) -> Result<Done, 
             .collect(),
         _ => Vec::new(),
     };
-    plots::write_timeseries_png(&out.join("timeseries.png"), &header, &rows, &tracks)?;
+    plots::write_timeseries_png(
+        &out.join("timeseries.png"),
+        &header,
+        &rows,
+        &tracks,
+        &plots::run_label(sim.params()),
+    )?;
     if !o.export.is_empty() {
         use super::viewers::{self, ExportKind};
         let (spec, soil) = (*sim.grid().spec(), *sim.grid().soil());
@@ -242,6 +248,7 @@ pub fn vehicle(sim: &mut Simulation, out: &Path, o: RunOutputs) -> Result<Done, 
     let mut s = summary::vehicle(sim, &rows, wall);
     s["soil_volume"] = serde_json::json!(sim.soil_volume()?);
     write_json(&out.join("summary.json"), &s)?;
+    write_resolved(sim, out)?;
     let stall = sim.vehicle_run().and_then(|v| v.stall_reason());
     if sim.status() != "ok" && !(o.allow_stall && stall.is_some()) {
         let status = match stall {
@@ -303,10 +310,15 @@ pub fn plate(sim: &mut Simulation, out: &Path) -> Result<Done, Error> {
     }
     table.save(&out.join("plate.csv"))?;
     maps::write_sim_map(sim, &MapRequest::default(), &out.join("rut.png"))?;
-    plots::write_plate_png(&out.join("plate.png"), &rows)?;
+    plots::write_plate_png(
+        &out.join("plate.png"),
+        &rows,
+        &plots::run_label(sim.params()),
+    )?;
     let mut s = summary::plate(sim, wall);
     s["soil_volume"] = serde_json::json!(sim.soil_volume()?);
     write_json(&out.join("summary.json"), &s)?;
+    write_resolved(sim, out)?;
     let ends: Vec<String> = sim
         .plate_run()
         .map(|r| {
@@ -365,12 +377,31 @@ pub fn drawbar(sim: &mut Simulation, out: &Path, line: impl FnMut(&str)) -> Resu
         table.row(r);
     }
     table.save(&out.join("drawbar.csv"))?;
-    plots::write_drawbar_png(&out.join("drawbar.png"), &sim.params().name, &obs.rows)?;
+    plots::write_drawbar_png(
+        &out.join("drawbar.png"),
+        &plots::run_label(sim.params()),
+        &obs.rows,
+    )?;
     let mut s = summary::drawbar(sim, wall.elapsed().as_secs_f64());
     s["soil_volume"] = serde_json::json!(sim.soil_volume()?);
     write_json(&out.join("summary.json"), &s)?;
+    write_resolved(sim, out)?;
     Ok(Done {
         message: format!("wrote {}", out.join("drawbar.csv").display()),
         summary: s,
     })
+}
+
+/// `scene.resolved.toml`: the scene as this run resolved it (presets, `--set`, `--unset`),
+/// which `rutgrid run` (or `plate`, `drawbar`) reads from any folder to repeat the run.
+fn write_resolved(sim: &Simulation, out: &Path) -> Result<(), Error> {
+    let p = sim.params();
+    let text = format!(
+        "# {} as rutgrid {} resolved it for this run (presets, --set and --unset applied);\n# run it again from here: rutgrid run|plate|drawbar {}\n{}",
+        p.source.display(),
+        env!("CARGO_PKG_VERSION"),
+        summary::RESOLVED_SCENE,
+        p.provenance.resolved_toml
+    );
+    super::write_atomic(&out.join(summary::RESOLVED_SCENE), text.as_bytes())
 }

@@ -11,16 +11,35 @@ use crate::sim::{Body, Simulation};
 /// The fields every command's summary has: scene, status, adapter, grid, steps, times.
 pub fn base(sim: &Simulation, wall_s: f64) -> Value {
     let g = sim.grid().spec();
+    let p = sim.params();
     json!({
-        "scene": sim.params().name,
+        "scene": p.name,
         "status": sim.status(),
         "adapter": sim.backend_info(),
         "grid": { "nx": g.nx, "ny": g.ny, "cell_m": decimal(g.cell_m) },
         "steps": sim.clock().steps,
         "sim_time_s": sim.time_s(),
         "wall_time_s": wall_s,
+        "provenance": provenance(p),
     })
 }
+
+/// How the run was made: the scene file, its overrides (`--set KEY=VALUE`, `~KEY` for an
+/// `--unset`) in the order applied, the soil preset, and the rutgrid version and the commit
+/// it was built from; `scene.resolved.toml` beside the summary holds the scene they make.
+pub fn provenance(p: &crate::params::Params) -> Value {
+    json!({
+        "scene_file": p.source.display().to_string(),
+        "overrides": p.provenance.overrides,
+        "soil_preset": p.provenance.soil_preset,
+        "resolved_scene": RESOLVED_SCENE,
+        "rutgrid_version": env!("CARGO_PKG_VERSION"),
+        "rutgrid_commit": env!("RUTGRID_COMMIT"),
+    })
+}
+
+/// The name of the resolved scene written beside every run's summary.
+pub const RESOLVED_SCENE: &str = "scene.resolved.toml";
 
 /// The summary of a vehicle run with its time-series `rows`: storage, real-time factor,
 /// mean, min and max of every column over `report.window_s`, the headline pull

@@ -30,6 +30,7 @@ pub fn parse(text: &str, path: &Path, sets: &[String]) -> Result<Scene, SceneErr
         })?;
     apply_overrides(&mut table, sets)?;
     presets::expand(&mut table, path)?;
+    let resolved = resolved_toml(&table, path)?;
     let de = toml::Value::Table(table);
     let mut scene: Scene = serde_path_to_error::deserialize(de).map_err(|e| {
         let key = e.path().to_string();
@@ -47,7 +48,41 @@ pub fn parse(text: &str, path: &Path, sets: &[String]) -> Result<Scene, SceneErr
         scene.scene = path.file_stem().map(|s| s.to_string_lossy().into_owned());
     }
     scene.source = path.to_path_buf();
+    scene.overrides = sets.to_vec();
+    scene.resolved = resolved;
     Ok(scene)
+}
+
+/// The scene table after overrides and presets as TOML that reproduces the run from any
+/// folder: `scene` written out (else a copy would take its own file's stem), and the
+/// heightmap and soil-map image made absolute (they are relative to the scene's folder).
+fn resolved_toml(table: &toml::Table, path: &Path) -> Result<String, SceneError> {
+    let mut t = table.clone();
+    if !t.contains_key("scene") {
+        if let Some(stem) = path.file_stem() {
+            t.insert(
+                "scene".into(),
+                toml::Value::String(stem.to_string_lossy().into_owned()),
+            );
+        }
+    }
+    let dir = path.parent().unwrap_or(Path::new(""));
+    let dir = std::fs::canonicalize(dir).unwrap_or_else(|_| dir.to_path_buf());
+    for (table, key) in [("terrain", "heightmap"), ("soil_map", "image")] {
+        if let Some(toml::Value::Table(sub)) = t.get_mut(table) {
+            if let Some(toml::Value::String(rel)) = sub.get(key) {
+                let p = Path::new(rel);
+                if p.is_relative() {
+                    let abs = dir.join(p).display().to_string();
+                    sub.insert(key.into(), toml::Value::String(abs));
+                }
+            }
+        }
+    }
+    toml::to_string(&t).map_err(|e| SceneError::Syntax {
+        path: path.to_path_buf(),
+        reason: one_line(&e.to_string()),
+    })
 }
 
 /// Scene text (as if read from `path`) with overrides applied, written back as TOML: what

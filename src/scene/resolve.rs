@@ -131,6 +131,11 @@ impl Params {
                 settle_lengths: r.settle_lengths.unwrap_or(defaults::RIG_SETTLE_LENGTHS),
                 measure_lengths: r.measure_lengths.unwrap_or(defaults::RIG_MEASURE_LENGTHS),
             }),
+            provenance: crate::params::Provenance {
+                overrides: s.overrides.clone(),
+                soil_preset: s.soil.preset.clone(),
+                resolved_toml: s.resolved.clone(),
+            },
         };
         super::validate::check(&p, s)?;
         // The heightmap is read last, once, after every value is known to be sane.
@@ -151,7 +156,14 @@ impl Params {
                 )?
             }
         };
-        Ok(Params { surface, ..p })
+        // The window the run reports over, once checked: clipped to the run's duration.
+        let [w0, w1] = p.report_window_s;
+        let report_window_s = [w0, w1.min(p.clock.duration_s)];
+        Ok(Params {
+            surface,
+            report_window_s,
+            ..p
+        })
     }
 }
 

@@ -51,6 +51,15 @@ pub struct Scene {
     /// The file the scene came from (set by the loader; not a key).
     #[serde(skip)]
     pub source: PathBuf,
+    /// The `--set`/`--unset` overrides applied, in order (set by the loader; not a key;
+    /// an unset is written `~KEY`).
+    #[serde(skip)]
+    pub overrides: Vec<String>,
+    /// The scene after presets, overrides and unsets as TOML, its name written out and its
+    /// file paths absolute, so `rutgrid run` on it repeats the run (set by the loader;
+    /// written as `scene.resolved.toml` beside the outputs).
+    #[serde(skip)]
+    pub resolved: String,
 }
 
 /// Original surface shape.

@@ -360,6 +360,9 @@ pub struct DrawbarRun {
     slip_i: usize,
     pass_i: u32,
     pass: Option<Pass>,
+    /// Simulated time over every pass so far [s]: each rolling step's dt (half a cell of
+    /// ground travel at its slip); the static press at a pass's start takes none.
+    sim_t: f64,
     /// Steady state of the last pass at each slip done so far.
     pub points: Vec<DrawbarPoint>,
 }
@@ -405,6 +408,7 @@ impl DrawbarRun {
             slip_i: 0,
             pass_i: 0,
             pass: None,
+            sim_t: 0.0,
             points: Vec::new(),
         })
     }
@@ -578,6 +582,7 @@ impl Driven for DrawbarRun {
         pass.st = next;
         grid.commit()?;
         clock.steps += 1;
+        self.sim_t += clock.dt_s as f64;
         let st = pass.st;
         if k > settle_steps {
             let acc = &mut pass.acc;
@@ -638,7 +643,7 @@ impl Driven for DrawbarRun {
         "ok"
     }
     fn time_s(&self) -> f64 {
-        0.0
+        self.sim_t
     }
     fn progress(&self) -> f64 {
         self.slip_i as f64 / self.slips.len().max(1) as f64
