@@ -281,9 +281,10 @@ pub enum SweepCmd {
         /// Sweep folder.
         #[arg(long)]
         out: PathBuf,
-        /// At most this many points at once in the launchers.
-        #[arg(long, default_value_t = 8)]
-        max_parallel: usize,
+        /// At most this many points at once in the launchers (default: the cores of the
+        /// machine planning, what GNU parallel's line runs here).
+        #[arg(long)]
+        max_parallel: Option<usize>,
         /// The rutgrid the launchers call (default: this executable).
         #[arg(long)]
         exe: Option<String>,

@@ -41,7 +41,7 @@ fn sweep(cmd: &SweepCmd) -> Result<()> {
         } => {
             let mut o = sweep::LauncherOptions {
                 adapter: format!("{:?}", c.adapter).to_lowercase(),
-                max_parallel: *max_parallel,
+                max_parallel: max_parallel.unwrap_or_else(sweep::LauncherOptions::cores),
                 image: image.clone(),
                 pvc: pvc.clone(),
                 time: time.clone(),

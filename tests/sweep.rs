@@ -959,3 +959,25 @@ fn a_sweep_folder_may_hold_spaces_and_percents() {
         assert_eq!(logs.len(), 1, "{name}: the array's log in the folder");
     }
 }
+
+/// Without `--max-parallel` the launchers run as many points at once as the machine
+/// planning has cores (issue 38: the plan used to suggest `-j 8` on 2 cores).
+#[test]
+fn max_parallel_defaults_to_the_cores_present() {
+    let d = dir("cores");
+    let axes = "[[axis]]\nkey = \"soil.c_pa\"\nvalues = [5000.0]\n";
+    let f = sweep_file(&d, "0.6", axes);
+    let out = d.join("s");
+    let (ok, so, se) = run(&[
+        "sweep",
+        "plan",
+        f.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(ok, "{se}");
+    let n = std::thread::available_parallelism().unwrap().get();
+    assert!(so.contains(&format!("parallel --quote -j {n} ")), "{so}");
+    let sb = std::fs::read_to_string(out.join("slurm.sbatch")).unwrap();
+    assert!(sb.contains(&format!("#SBATCH --array=0-0%{n}")), "{sb}");
+}

@@ -867,19 +867,19 @@ fn field_names() -> Vec<&'static str> {
 
 /// Plan a sweep file into `out` (as `rutgrid sweep plan`); returns the number of points.
 #[pyfunction]
-#[pyo3(signature = (file, out, sets=Vec::new(), adapter="auto", max_parallel=8))]
+#[pyo3(signature = (file, out, sets=Vec::new(), adapter="auto", max_parallel=None))]
 fn sweep_plan(
     py: Python<'_>,
     file: PathBuf,
     out: PathBuf,
     sets: Vec<String>,
     adapter: &str,
-    max_parallel: usize,
+    max_parallel: Option<usize>,
 ) -> PyResult<usize> {
     choice(adapter)?;
     let o = rutgrid::sweep::LauncherOptions {
         adapter: adapter.to_string(),
-        max_parallel,
+        max_parallel: max_parallel.unwrap_or_else(rutgrid::sweep::LauncherOptions::cores),
         exe: "rutgrid".into(),
         ..Default::default()
     };

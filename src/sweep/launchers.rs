@@ -14,7 +14,8 @@ pub struct LauncherOptions {
     pub exe: String,
     /// `--adapter` for every point (cluster nodes often have no Vulkan: `cpu`).
     pub adapter: String,
-    /// At most this many points at once (Slurm `%K`, Kubernetes parallelism, parallel -j).
+    /// At most this many points at once (Slurm `%K`, Kubernetes parallelism, parallel -j);
+    /// default [`LauncherOptions::cores`].
     pub max_parallel: usize,
     /// Container image for Kubernetes (holding rutgrid at `exe`).
     pub image: String,
@@ -35,7 +36,7 @@ impl Default for LauncherOptions {
                 .map(|p| p.display().to_string())
                 .unwrap_or_else(|_| "rutgrid".into()),
             adapter: "auto".into(),
-            max_parallel: 8,
+            max_parallel: Self::cores(),
             image: "rutgrid:latest".into(),
             pvc: "rutgrid-sweeps".into(),
             time: "01:00:00".into(),
@@ -77,6 +78,12 @@ pub fn sbatch_line(d: &str) -> String {
 }
 
 impl LauncherOptions {
+    /// The cores of this machine (1 if unknown): the default of `max_parallel`, so the
+    /// GNU parallel line runs no more points at once than the machine planning has cores.
+    pub fn cores() -> usize {
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    }
+
     /// Refuse, before anything is written, every value that would enter a launcher in a
     /// form a shell, Slurm or Kubernetes could read as more than one value: the sweep's
     /// `name`, the sweep folder `dir` (absolute), and each option, naming the culprit and
