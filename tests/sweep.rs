@@ -981,3 +981,22 @@ fn max_parallel_defaults_to_the_cores_present() {
     let sb = std::fs::read_to_string(out.join("slurm.sbatch")).unwrap();
     assert!(sb.contains(&format!("#SBATCH --array=0-0%{n}")), "{sb}");
 }
+
+/// An axis over `tracks[*]` (issue 38, item 6): planned (every point resolved, so each
+/// track takes the value), where `index must be a number` refused it before.
+#[test]
+fn an_axis_may_set_every_track() {
+    let d = dir("startracks");
+    let axes = "[[axis]]\nkey = \"vehicle.tracks[*].grouser_h_m\"\nvalues = [0.02, 0.04]\n";
+    let f = sweep_file(&d, "0.6", axes);
+    let out = d.join("s");
+    let (ok, _, se) = plan(&f, &out, &[]);
+    assert!(ok, "{se}");
+    let m = manifest(&out);
+    assert_eq!(m.len(), 2);
+    assert!(m[1]["sets"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|s| s == "vehicle.tracks[*].grouser_h_m=0.04"));
+}

@@ -7,7 +7,8 @@ use super::SceneError;
 pub const UNSET: char = '~';
 
 /// Whether `key` is a key path as scenes spell them: names of ASCII letters, digits, `_` and
-/// `-`, joined by `.`, each optionally indexed `[i]` (`vehicle.tracks[0].length_m`). An API
+/// `-`, joined by `.`, each optionally indexed `[i]` or `[*]` (every entry:
+/// `vehicle.tracks[*].grouser_h_m`). An API
 /// that builds `KEY=VALUE` from a key it is handed checks it first: a key holding `=` would
 /// be split there.
 pub fn key_path_ok(key: &str) -> bool {
@@ -20,7 +21,9 @@ pub fn key_path_ok(key: &str) -> bool {
         && key.split('.').all(
             |part| match part.strip_suffix(']').and_then(|p| p.split_once('[')) {
                 Some((name, idx)) => {
-                    name_ok(name) && !idx.is_empty() && idx.chars().all(|c| c.is_ascii_digit())
+                    name_ok(name)
+                        && (idx == "*"
+                            || !idx.is_empty() && idx.chars().all(|c| c.is_ascii_digit()))
                 }
                 None => name_ok(part),
             },
@@ -32,7 +35,8 @@ pub fn key_path_ok(key: &str) -> bool {
 /// `soil.preset=NAME` replaces the whole `[soil]` table by `{ preset = NAME }` and is
 /// applied before every other override, so `--set soil.c_pa=…` lands on the preset whatever
 /// the order; `~KEY.PATH` (from `--unset`, which the CLI passes after every `--set`) removes
-/// a key. The rest apply in order (docs/guide.md, "Soils by name").
+/// a key. The rest apply in order (docs/guide.md, "Soils by name"). `name[i]` picks the
+/// i-th entry of an array of tables, `name[*]` every entry.
 pub fn apply_overrides(table: &mut toml::Table, sets: &[String]) -> Result<(), SceneError> {
     let is_preset = |a: &String| {
         a.split_once('=')
@@ -73,38 +77,54 @@ pub fn apply_overrides(table: &mut toml::Table, sets: &[String]) -> Result<(), S
             arg: arg.clone(),
             reason,
         };
-        let mut cur = &mut *table;
-        for part in &parts[..parts.len() - 1] {
-            // `name[i]` steps into the i-th table of an array of tables ([[vehicle.tracks]]).
-            if let Some((name, idx)) = part.strip_suffix(']').and_then(|p| p.split_once('[')) {
-                let i: usize = idx
-                    .parse()
-                    .map_err(|_| bad(format!("{part}: index must be a number")))?;
-                let arr = match cur.get_mut(name) {
-                    Some(toml::Value::Array(a)) => a,
-                    _ => return Err(bad(format!("{name} is not an array of tables"))),
-                };
-                let len = arr.len();
-                cur = match arr.get_mut(i) {
-                    Some(toml::Value::Table(t)) => t,
-                    Some(_) => return Err(bad(format!("{part} is not a table"))),
-                    None => {
-                        return Err(bad(format!("{part}: index out of range; allowed 0..{len}")))
-                    }
-                };
-                continue;
-            }
-            let entry = cur
-                .entry(part.to_string())
-                .or_insert_with(|| toml::Value::Table(toml::Table::new()));
-            cur = match entry {
-                toml::Value::Table(t) => t,
-                _ => return Err(bad(format!("{part} is not a table"))),
-            };
-        }
-        cur.insert(parts[parts.len() - 1].to_string(), value);
+        set_path(table, &parts, &value).map_err(bad)?;
     }
     Ok(())
+}
+
+/// Set `parts` (a key path split at `.`) in `cur` to `value`: `name[i]` steps into the i-th
+/// table of an array of tables ([[vehicle.tracks]]), `name[*]` into each of them.
+fn set_path(cur: &mut toml::Table, parts: &[&str], value: &toml::Value) -> Result<(), String> {
+    let (part, rest) = (parts[0], &parts[1..]);
+    if rest.is_empty() {
+        cur.insert(part.to_string(), value.clone());
+        return Ok(());
+    }
+    if let Some((name, idx)) = part.strip_suffix(']').and_then(|p| p.split_once('[')) {
+        let arr = match cur.get_mut(name) {
+            Some(toml::Value::Array(a)) => a,
+            _ => return Err(format!("{name} is not an array of tables")),
+        };
+        let len = arr.len();
+        let picked: Vec<usize> = if idx == "*" {
+            if len == 0 {
+                return Err(format!("{part}: {name} has no entries"));
+            }
+            (0..len).collect()
+        } else {
+            let i: usize = idx
+                .parse()
+                .map_err(|_| format!("{part}: index must be a number or *"))?;
+            if i >= len {
+                return Err(format!("{part}: index out of range; allowed 0..{len}"));
+            }
+            vec![i]
+        };
+        for i in picked {
+            match &mut arr[i] {
+                toml::Value::Table(t) => set_path(t, rest, value)?,
+                _ => return Err(format!("{name}[{i}] is not a table")),
+            }
+        }
+        return Ok(());
+    }
+    let entry = cur
+        .entry(part.to_string())
+        .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+    match entry {
+        toml::Value::Table(t) => set_path(t, rest, value),
+        _ => Err(format!("{part} is not a table")),
+    }
 }
 
 /// Remove the key `~KEY.PATH` names (`name[i]` steps into an array of tables). A key that
@@ -148,4 +168,49 @@ fn unset(table: &mut toml::Table, arg: &str) -> Result<(), SceneError> {
         )));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn table() -> toml::Table {
+        "[vehicle]\nmass_kg = 1.0\n[[vehicle.tracks]]\nname = \"a\"\nw = 1.0\n[[vehicle.tracks]]\nname = \"b\"\nw = 1.0\n"
+            .parse()
+            .unwrap()
+    }
+
+    fn ws(t: &toml::Table) -> Vec<f64> {
+        t["vehicle"]["tracks"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x["w"].as_float().unwrap())
+            .collect()
+    }
+
+    /// `tracks[*]` sets the key in every entry, `tracks[1]` in one; a bad index is refused.
+    #[test]
+    fn a_star_index_sets_every_entry() {
+        let mut t = table();
+        apply_overrides(&mut t, &["vehicle.tracks[*].w=2.5".into()]).unwrap();
+        assert_eq!(ws(&t), vec![2.5, 2.5]);
+        apply_overrides(&mut t, &["vehicle.tracks[1].w=4.0".into()]).unwrap();
+        assert_eq!(ws(&t), vec![2.5, 4.0]);
+        for bad in [
+            "vehicle.tracks[2].w=1.0",
+            "vehicle.tracks[x].w=1.0",
+            "vehicle.nope[*].w=1",
+        ] {
+            let e = apply_overrides(&mut t, &[bad.into()])
+                .unwrap_err()
+                .to_string();
+            assert!(
+                e.contains(bad.split('=').next().unwrap()) || e.contains("tracks"),
+                "{e}"
+            );
+        }
+        assert!(key_path_ok("vehicle.tracks[*].grouser_h_m"));
+        assert!(!key_path_ok("vehicle.tracks[].w"));
+    }
 }
