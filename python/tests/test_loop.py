@@ -48,10 +48,17 @@ def test_keyboard_interrupt_stops_a_run_cleanly(tmp_path):
     ``run`` is called, while the simulation is being built, and at several moments of the
     run (sent once the run has reached a simulated time, not after a wall-clock delay, so a
     busy machine changes nothing but how long the test takes). Each time the run stops
-    before its end with KeyboardInterrupt and the simulation steps on."""
+    before its end with KeyboardInterrupt and the simulation steps on. The script installs
+    Python's own SIGINT handler first: started with SIGINT ignored (the suite run in the
+    background) Python has none, and the signal is dropped before rutgrid sees it."""
     script = tmp_path / "interrupt.py"
     script.write_text(textwrap.dedent(f"""
         import os, signal, threading, time
+        # Ctrl-C as an interactive interpreter has it. A process started with SIGINT
+        # ignored (a suite launched in the background: `&` in a script, nohup, some CI
+        # runners) passes that on, and Python then installs no handler: every signal below
+        # was lost that way, the cause of this test's failures "under load".
+        signal.signal(signal.SIGINT, signal.default_int_handler)
         import rutgrid
         s = rutgrid.Scene.load({str(XIA)!r})
         s.update({{"terrain.cell_m": 0.04}})   # 45 s of run: far past every moment below
