@@ -76,8 +76,11 @@ pub const LANE_MIDDLE_SHARE: f64 = 0.6;
 
 /// `lanes.csv` from a time series with `path.lane`, `path.s_m` and `body.sinkage_m`: per
 /// lane its rows (t > 0), mean body sinkage and each track's mean slip, then the same over
-/// the rows in the middle [`LANE_MIDDLE_SHARE`] of the lane's distance along the path.
-/// `None` without those columns.
+/// the rows in the middle [`LANE_MIDDLE_SHARE`] of the lane's distance along the path;
+/// then, with `input_power_W` and `path.cross_track_m` in the series, from the lane's first
+/// row to its last: the duration [s], distance along the path [m], mean speed [m/s], the
+/// energy the tracks took in (input power by the trapezoid rule) [kWh], and over its rows
+/// the RMS and largest |cross-track error| [m]. `None` without the first three columns.
 pub fn lanes_table(header: &[String], rows: &[Vec<f64>]) -> Option<String> {
     let col = |name: &str| header.iter().position(|h| h == name);
     let (lane, sink, s_col) = (col("path.lane")?, col("body.sinkage_m")?, col("path.s_m")?);
@@ -94,7 +97,13 @@ pub fn lanes_table(header: &[String], rows: &[Vec<f64>]) -> Option<String> {
     for (t, _) in &slips {
         text += &format!(",mid.{t}.slip");
     }
+    let work = col("input_power_W").zip(col("path.cross_track_m"));
+    if work.is_some() {
+        text +=
+            ",duration_s,distance_m,mean_speed_mps,energy_kWh,cross_track_rms_m,cross_track_max_m";
+    }
     text += "\n";
+
     let lanes = rows.iter().map(|r| r[lane] as u32).max().unwrap_or(0);
     let means = |on: &[&Vec<f64>]| -> Vec<f64> {
         let mean = |i: usize| on.iter().map(|r| r[i]).sum::<f64>() / on.len() as f64;
@@ -126,6 +135,25 @@ pub fn lanes_table(header: &[String], rows: &[Vec<f64>]) -> Option<String> {
         text += &format!(",{}", mid.len());
         for v in means(&mid) {
             text += &format!(",{v}");
+        }
+        if let Some((power, cross)) = work {
+            let (first, last) = (on[0], on[on.len() - 1]);
+            let duration = last[0] - first[0];
+            let distance = last[s_col] - first[s_col];
+            let speed = if duration > 0.0 {
+                distance / duration
+            } else {
+                0.0
+            };
+            let energy_kwh = on
+                .windows(2)
+                .map(|w| 0.5 * (w[0][power] + w[1][power]) * (w[1][0] - w[0][0]))
+                .sum::<f64>()
+                / 3.6e6;
+            let rms =
+                (on.iter().map(|r| r[cross] * r[cross]).sum::<f64>() / on.len() as f64).sqrt();
+            let max = on.iter().map(|r| r[cross].abs()).fold(0.0, f64::max);
+            text += &format!(",{duration},{distance},{speed},{energy_kwh},{rms},{max}");
         }
         text += "\n";
     }
@@ -173,5 +201,41 @@ mod tests {
         assert_eq!(v[5], 13.0);
         assert!((v[6] - 0.15).abs() < 1e-12 && (v[7] - 0.1).abs() < 1e-12);
         assert!(lanes_table(&header[..4], &rows).is_none());
+    }
+
+    /// With input power and cross-track error in the series: each lane's duration, distance,
+    /// mean speed, energy and cross-track RMS and maximum, from rows every 0.5 s.
+    #[test]
+    fn a_lane_s_time_energy_and_cross_track_error() {
+        let header: Vec<String> = [
+            "t_s",
+            "body.sinkage_m",
+            "path.s_m",
+            "path.lane",
+            "input_power_W",
+            "path.cross_track_m",
+        ]
+        .map(String::from)
+        .to_vec();
+        // Lane 1: 8 rows at 0.5 s, 0.25 m apart (0.5 m/s), 3.6 kW, cross-track ±0.1 / 0.2 m.
+        let mut rows = vec![vec![0.0, 0.1, 0.0, 1.0, 0.0, 0.0]];
+        for q in 1..=8 {
+            let e = if q == 4 { -0.2 } else { 0.1 };
+            rows.push(vec![0.5 * q as f64, 0.1, 0.25 * q as f64, 1.0, 3600.0, e]);
+        }
+        let text = lanes_table(&header, &rows).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        assert!(lines[0].ends_with(
+            ",duration_s,distance_m,mean_speed_mps,energy_kWh,cross_track_rms_m,cross_track_max_m"
+        ));
+        let v: Vec<f64> = lines[1].split(',').map(|x| x.parse().unwrap()).collect();
+        let n = v.len();
+        assert_eq!(v[n - 6], 3.5); // rows from t = 0.5 to 4 s
+        assert!((v[n - 5] - 1.75).abs() < 1e-12); // s from 0.25 to 2.0 m
+        assert!((v[n - 4] - 0.5).abs() < 1e-12);
+        assert!((v[n - 3] - 3600.0 * 3.5 / 3.6e6).abs() < 1e-15);
+        let rms = ((7.0 * 0.01 + 0.04) / 8.0f64).sqrt();
+        assert!((v[n - 2] - rms).abs() < 1e-12);
+        assert_eq!(v[n - 1], 0.2);
     }
 }
