@@ -28,23 +28,18 @@ impl Check<'_> {
         if ok {
             return Ok(());
         }
-        let fmt = |x: f32| {
-            if x == f32::MAX {
-                "inf".to_string()
-            } else {
-                format!("{x}")
-            }
+        // No upper bound is written "∞)": the value must still be finite, so "inf]" would
+        // read as if inf were allowed.
+        let upper = if hi == f32::MAX {
+            "∞)".to_string()
+        } else {
+            format!("{hi}]")
         };
         Err(SceneError::Range {
             path: self.path.to_path_buf(),
             key: key.into(),
             value: format!("{v}"),
-            range: format!(
-                "{}{}, {}]",
-                if open_lo { "(" } else { "[" },
-                fmt(lo),
-                fmt(hi)
-            ),
+            range: format!("{}{lo}, {upper}", if open_lo { "(" } else { "[" }),
         })
     }
     /// v > 0, finite.
