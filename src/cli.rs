@@ -208,11 +208,15 @@ pub enum Cmd {
     },
     /// Thrust–slip rig: one rigid track at fixed slips over fresh soil, to steady state.
     Drawbar {
-        /// Scene file (TOML) with a [rig] table.
+        /// Scene file (TOML) with a [rig] table, or a [vehicle] to build the rig from.
         scene: PathBuf,
         /// Slips FROM:TO:STEP (e.g. 0.02:0.5:0.02); each in [-0.95, 0.99].
         #[arg(long, value_name = "FROM:TO:STEP")]
         slip: String,
+        /// Without [rig]: the vehicle track the rig is built from (its geometry, grousers and
+        /// share of the weight); default the first driven track.
+        #[arg(long, value_name = "NAME")]
+        track: Option<String>,
         /// Passes over the same rut at each slip; the last pass is reported (2: residual shear).
         #[arg(long, default_value_t = 1)]
         passes: u32,

@@ -85,8 +85,10 @@ pub enum Error {
         command: &'static str,
     },
     /// The drawbar rig found no pose at which the soil carries its load.
-    #[error("rig: no equilibrium for load {load_n} N at x = {x_m:.3} m (soil force {force_n:.1} N, pitch moment {moment_nm:.1} N·m, centre {sinkage_m:.4} m below the surface, pitch {pitch_deg:.1}°)")]
+    #[error("rig: no equilibrium for load {load_n} N at x = {x_m:.3} m: {miss} (best try: soil force {force_n:.1} N, pitch moment {moment_nm:.1} N·m, centre {sinkage_m:.4} m below the surface, pitch {pitch_deg:.1}°)")]
     NoEquilibrium {
+        /// Which residual stayed above its tolerance, and by how much.
+        miss: String,
         /// The load [N].
         load_n: f32,
         /// Track centre [m].

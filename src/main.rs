@@ -98,6 +98,16 @@ fn sweep(cmd: &SweepCmd) -> Result<()> {
     Ok(())
 }
 
+/// Read a scene and say its warnings (units that look wrong), one `warning:` line each on
+/// stderr, quiet or not: they are about the inputs, not the progress.
+fn load(scene: &std::path::Path, sets: &[String]) -> Result<Params> {
+    let p = Params::load(scene, sets)?;
+    for w in &p.warnings {
+        eprintln!("warning: {}: {w}", scene.display());
+    }
+    Ok(p)
+}
+
 fn run(cmd: &Cmd) -> Result<()> {
     match cmd {
         Cmd::Run {
@@ -133,7 +143,7 @@ fn run(cmd: &Cmd) -> Result<()> {
             }
             let req = map.request()?;
             let frames = Frames::new(*png_every, out, req)?;
-            let p = Params::load(scene, &c.overrides())?;
+            let p = load(scene, &c.overrides())?;
             // Before the run, not after it: a map that cannot be drawn is refused at once.
             req.check_on(&p.grid)?;
             let animation = match animate {
@@ -210,7 +220,7 @@ fn run(cmd: &Cmd) -> Result<()> {
             common: c,
         } => {
             output::check_out_dir("--out", out)?;
-            let p = Params::load(scene, &c.overrides())?;
+            let p = load(scene, &c.overrides())?;
             Simulation::check_plate(&p)?;
             let mut sim = Simulation::plate(p, adapter::open_kernels(c.adapter)?)?;
             let done = output::runs::plate(&mut sim, out)?;
@@ -221,13 +231,22 @@ fn run(cmd: &Cmd) -> Result<()> {
         Cmd::Drawbar {
             scene,
             slip,
+            track,
             passes,
             out,
             common: c,
         } => {
             output::check_out_dir("--out", out)?;
             let slips = rutgrid::sim::parse_slips(slip).map_err(anyhow::Error::msg)?;
-            let p = Params::load(scene, &c.overrides())?;
+            let p = load(scene, &c.overrides())?;
+            let p = rutgrid::sim::rig_of_vehicle::with_rig(p, track.as_deref())?;
+            let r = p.rig.as_ref().expect("with_rig sets it");
+            if let (Some(name), false) = (&r.from_track, c.quiet) {
+                say!(
+                    "rig: track {name} of the vehicle: {} × {} m, load {:.0} N, grousers {} m, leading end radius {} m, belt {:.3} m/s",
+                    r.length_m, r.width_m, r.load_n, r.grouser_h_m, r.wheel_radius_m, r.belt_speed_mps
+                );
+            }
             let kernels = adapter::open_kernels(c.adapter)?;
             let mut sim = Simulation::drawbar(p, kernels, slips, *passes)?;
             let quiet = c.quiet;

@@ -357,6 +357,9 @@ pub struct RigParams {
     pub settle_lengths: f32,
     /// Travel averaged [track lengths].
     pub measure_lengths: f32,
+    /// The vehicle track the rig was built from (a scene without `[rig]`), or `None` for
+    /// the scene's `[rig]`.
+    pub from_track: Option<String>,
 }
 
 /// A scene resolved once: what every run, output and test reads.
@@ -390,6 +393,10 @@ pub struct Params {
     pub rig: Option<RigParams>,
     /// Where it came from: the overrides, the soil preset, the resolved scene text.
     pub provenance: Provenance,
+    /// What the scene sets that runs but looks wrong (an angle under 1°, a nearly rigid
+    /// preset soil; docs/guide.md, "Units caught before the run"), one line each: the CLI
+    /// prints them as `warning:` lines and every summary.json lists them as `notes`.
+    pub warnings: Vec<String>,
 }
 
 /// How a resolved scene was made (summary.json's `provenance`, `scene.resolved.toml`).

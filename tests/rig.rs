@@ -129,3 +129,142 @@ fn cpu_twin_finds_the_baek_equilibrium_the_adapter_finds() {
         }
     }
 }
+
+fn cli(args: &[&str]) -> (bool, String, String) {
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_rutgrid"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        o.status.success(),
+        String::from_utf8_lossy(&o.stdout).into(),
+        String::from_utf8_lossy(&o.stderr).into(),
+    )
+}
+
+fn scene_path(name: &str) -> String {
+    format!("{}/scenes/{name}", env!("CARGO_MANIFEST_DIR"))
+}
+
+/// `rutgrid drawbar` on a vehicle scene (issue 38, item 3): without `[rig]` the rig is the
+/// first driven track, its length, width, grousers and leading end (the idler of a
+/// rear-drive track), under its share of the weight; `--track` picks another; a wrong name,
+/// `--track` beside a `[rig]` and a scene with neither are refused in one line.
+#[test]
+fn a_vehicle_scene_builds_its_rig_from_a_track() {
+    let out = std::env::temp_dir().join(format!("rutgrid-rig-veh-{}", std::process::id()));
+    let o = out.to_str().unwrap();
+    let xia = scene_path("xia2023_four_track.toml");
+    let (ok, so, se) = cli(&["drawbar", &xia, "--slip", "0.1:0.5:0.2", "--out", o]);
+    assert!(ok, "{so}{se}");
+    assert!(so.contains("rig: track front_left of the vehicle"), "{so}");
+    let csv = std::fs::read_to_string(out.join("drawbar.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 4, "{csv}");
+    let s: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    let p = scene_with("xia2023_four_track.toml", &[]);
+    let v = p.vehicle.as_ref().unwrap();
+    let t = &v.tracks[0];
+    assert_eq!(s["rig"]["from_track"], "front_left");
+    let load = s["rig"]["load_n"].as_f64().unwrap();
+    assert!(
+        (load - v.weight_n as f64 / 4.0).abs() < 0.01 * load,
+        "{load}"
+    );
+    assert_eq!(
+        s["rig"]["wheel_radius_m"].as_f64().unwrap() as f32,
+        t.idler_radius_m
+    );
+    assert_eq!(s["rig"]["length_m"].as_f64().unwrap() as f32, t.length_m);
+    let worst = s["balance_residual_max"].as_f64().unwrap();
+    assert!(worst <= 1e-4 + 1e-7, "{worst}");
+
+    let (ok, so, se) = cli(&[
+        "drawbar",
+        &xia,
+        "--slip",
+        "0.2:0.2:0.1",
+        "--track",
+        "rear_right",
+        "--quiet",
+        "--out",
+        o,
+    ]);
+    assert!(ok, "{so}{se}");
+    let s: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["rig"]["from_track"], "rear_right");
+    for (args, want) in [
+        (vec![xia.as_str(), "--track", "nope"], "--track nope: "),
+        (
+            vec![xia.as_str(), "--track", "nope"],
+            "allowed front_left, front_right, rear_left, rear_right",
+        ),
+        (
+            vec![&scene_path("lete_sand_track.toml"), "--track", "left"],
+            "has a [rig]",
+        ),
+        (
+            vec![&scene_path("xia2023_plate.toml")],
+            "rig: missing; `rutgrid drawbar` needs a [rig] table, or a [vehicle]",
+        ),
+    ] {
+        let mut a = vec!["drawbar"];
+        a.extend(&args);
+        a.extend(["--slip", "0.1:0.1:0.1", "--out", o]);
+        let (ok, _, se) = cli(&a);
+        // One error line (a scene's warnings, here the Lete rig's flat ends, come before it).
+        let errors: Vec<&str> = se.lines().filter(|l| !l.starts_with("warning:")).collect();
+        assert!(
+            !ok && errors.len() == 1 && errors[0].contains(want),
+            "{args:?}: {se}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+/// The two cases where the rig once stopped "no equilibrium" (issue 38): rounded ends
+/// (0.2 m) on the Xia clay at slip 0.5, where the grid's force has kinks as the end's cells
+/// enter and reload meets virgin loading; and a 6 m track on Lete sand at 0.3 mm of sinkage,
+/// where a Newton step from the first try overshot above the surface. Both now stand in
+/// equilibrium at every step within the strict 1e-4 of the load, and their thrust is the
+/// closed form's within 4 % (the idler arc and the discrete grid: +0.1 … +3.6 % measured).
+#[test]
+fn the_rig_finds_equilibrium_on_rounded_ends_and_long_tracks() {
+    let cases: [(&str, &[&str]); 2] = [
+        (
+            "xia2023_four_track.toml",
+            &["rig={length_m=1.41,width_m=0.55,load_n=17167.0,wheel_radius_m=0.2,grouser_h_m=0.03}"],
+        ),
+        (
+            "lete_sand_track.toml",
+            &["rig.length_m=6.0", "terrain.size_m=[30.0, 4.0]"],
+        ),
+    ];
+    for (name, sets) in cases {
+        let p = scene_with(name, sets);
+        let slips = [0.1f32, 0.3, 0.5];
+        let mut sim = Simulation::drawbar(p.clone(), gpu_kernels(), slips.to_vec(), 1).unwrap();
+        sim.record().unwrap_or_else(|e| panic!("{name}: {e}"));
+        let Body::Drawbar(d) = sim.body() else {
+            unreachable!()
+        };
+        assert!(
+            d.worst_residual() <= 1e-4 + 1e-7,
+            "{name}: {}",
+            d.worst_residual()
+        );
+        let rig = p.rig.as_ref().unwrap();
+        for pt in &d.points {
+            let cf = rutgrid::sim::drawbar::closed_form_thrust(rig, &p.soil, pt.slip, false);
+            let e = pt.thrust_n / cf - 1.0;
+            eprintln!(
+                "{name}: slip {} thrust {:.1} N, closed form {cf:.1} N ({:+.2} %)",
+                pt.slip,
+                pt.thrust_n,
+                100.0 * e
+            );
+            assert!(e.abs() < 0.04, "{name} at {}: {e}", pt.slip);
+        }
+    }
+}

@@ -105,7 +105,8 @@ fn every_float_key_is_range_checked() {
     ];
     assert!(load("xia2023_plate.toml", &ssp).is_ok(), "a valid SSP soil");
     // SSP constants that miss docs/physics.md's conditions: the earlier Wang constants
-    // (τ(∞) = τmax − 0.4·τres), a residual term off τres, a peak far above τmax.
+    // (τ(∞) = τmax − 0.4·τres), a residual term off τres, a peak far above τmax. Measured
+    // constants are the user's to run: one warning naming the key, not a refusal.
     let ssp_base = &ssp[..3];
     for (shape, key) in [
         (
@@ -124,7 +125,13 @@ fn every_float_key_is_range_checked() {
         let mut sets: Vec<String> = ssp_base.iter().map(|s| s.to_string()).collect();
         sets.extend(shape.iter().map(|s| format!("soil.shear.{s}")));
         let sets: Vec<&str> = sets.iter().map(|s| s.as_str()).collect();
-        refused("xia2023_plate.toml", &sets, key, "allowed");
+        let p = load("xia2023_plate.toml", &sets).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(p.warnings.len(), 1, "{:?}", p.warnings);
+        assert!(
+            p.warnings[0].starts_with(&format!("{key}:")),
+            "{:?}",
+            p.warnings
+        );
     }
     for (k, bad) in [
         ("cpm", "nan"),
@@ -382,19 +389,18 @@ fn a_vehicle_that_does_not_settle_is_stopped_with_why() {
         "sim.duration_s=0.5",
         "report.window_s=[0.0, 0.5]",
     ];
-    let mut sim = Simulation::vehicle(coarse_xia(&stiff), cpu_kernels()).unwrap();
-    sim.record().unwrap();
-    let st = sim.status().to_string();
-    for want in [
-        "stopped at t = 0.000 s: the vehicle does not settle",
-        "settling steps",
-        "sim.dt_s = 0.0090909 s",
-        "bounces",
-        "static sinkage",
-        "terrain.cell_m",
-    ] {
-        assert!(st.contains(want), "{want:?}: {st}");
-    }
+    let st = run_status(coarse_xia(&stiff));
+    contains_all(
+        &st,
+        &[
+            "stopped at t = 0.000 s: the vehicle does not settle",
+            "settling steps",
+            "sim.dt_s = 0.0090909 s",
+            "bounces",
+            "static sinkage",
+            "terrain.cell_m",
+        ],
+    );
     let mut fine = stiff.to_vec();
     fine[2] = "sim.dt_s=0.0005";
     let mut sim = Simulation::vehicle(coarse_xia(&fine), cpu_kernels()).unwrap();
@@ -1569,16 +1575,8 @@ fn an_ffmpeg_that_floods_its_stderr_does_not_hang_the_run() {
     );
     let out = base.join("out");
     let mp4 = base.join("run.mp4");
-    let mut c = Command::new(env!("CARGO_BIN_EXE_rutgrid"));
-    c.args(["run", scene("xia2023_four_track.toml").to_str().unwrap()])
-        .args([
-            "--adapter",
-            "cpu",
-            "--quiet",
-            "--out",
-            out.to_str().unwrap(),
-        ])
-        .args(["--set", "terrain.cell_m=0.05", "--set", "sim.settle_s=0.5"])
+    let mut c = xia_run_on_the_twins(&out);
+    c.args(["--set", "terrain.cell_m=0.05", "--set", "sim.settle_s=0.5"])
         .args([
             "--set",
             "sim.duration_s=1.0",
@@ -1633,4 +1631,197 @@ fn a_path_off_the_terrain_is_refused_at_load() {
     // The shipped field fits, and so do its lanes at the edge of what the terrain holds.
     load(field, &[]).expect("the field scene");
     load(field, &["vehicle.path.lanes.count=5"]).expect("five lanes");
+}
+
+/// Units caught before the run (issue 38, item 4): a mass in tonnes given as kg and a kφ in
+/// kN given as N put the static sinkage under 1 µm or beyond 2 track lengths, refused in
+/// one line naming kc, kφ, n with their units and the load; every soil of the table is
+/// judged; a library preset that is this stiff is said, not refused.
+#[test]
+fn a_unit_mistake_is_refused_before_the_run() {
+    let xia = "xia2023_four_track.toml";
+    refused(
+        xia,
+        &["vehicle.mass_kg=7"],
+        "soil.kc, soil.kphi, soil.n",
+        "under 1 µm",
+    );
+    refused(
+        xia,
+        &["vehicle.mass_kg=7"],
+        "kphi = 38800 N/m^(n+2)",
+        "vehicle.mass_kg = 7 kg",
+    );
+    refused(
+        xia,
+        &["soil.kphi=38.8"],
+        "soil.kphi",
+        "more than 2 × its length",
+    );
+    refused(xia, &["soil.kc=-1e6"], "soil.kc", "bears no load");
+    let map = "soil_map={polygons=[{soil=1,points=[[6.0,-8.0],[10.0,-8.0],[10.0,8.0],[6.0,8.0]]}]}";
+    refused(
+        xia,
+        &[
+            "soils=[{kc=810.0,kphi=38.8,n=0.48,c_pa=3700.0,phi_deg=6.0}]",
+            map,
+        ],
+        "soils[0].kc, soils[0].kphi, soils[0].n",
+        "more than 2 × its length",
+    );
+    // The rig and the plate are judged on their own loads.
+    refused(
+        "xia2023_plate.toml",
+        &["soil.kphi=38.8"],
+        "the plate's static sinkage",
+        "plate.targets_pa",
+    );
+    let p = load(xia, &["soil.preset=heavy_clay_wes_25"]).expect("a preset is not refused");
+    assert_eq!(p.warnings.len(), 1, "{:?}", p.warnings);
+    assert!(p.warnings[0].contains("heavy_clay_wes_25") && p.warnings[0].contains("under 1 µm"));
+}
+
+/// No shipped scene warns about its units: the check does not cry wolf. The four with a
+/// vertical-ended rig (Baek's model track, the Lete sand track: the papers' flat plates) get
+/// the one flat-end note, and nothing else.
+#[test]
+fn no_shipped_scene_warns() {
+    for e in std::fs::read_dir(scene("")).unwrap() {
+        let path = e.unwrap().path();
+        if path.extension().is_some_and(|x| x == "toml") {
+            let p = Params::load(&path, &[]).unwrap_or_else(|e| panic!("{e}"));
+            let name = path.file_name().unwrap().to_string_lossy();
+            let flat_rig = name.starts_with("baek2020") || name == "lete_sand_track.toml";
+            if flat_rig {
+                assert_eq!(p.warnings.len(), 1, "{name}: {:?}", p.warnings);
+                assert!(
+                    p.warnings[0].starts_with("rig.wheel_radius_m = 0:"),
+                    "{name}: {:?}",
+                    p.warnings
+                );
+            } else {
+                assert!(p.warnings.is_empty(), "{name}: {:?}", p.warnings);
+            }
+        }
+    }
+}
+
+/// A footprint whose front end nothing pushes back on is said (issue 38, item 2): the flat
+/// rig, a wheel radius under the static sinkage, a flat vehicle footprint, each with
+/// passive bulldozing off; a rounded end or passive bulldozing silences it.
+#[test]
+fn a_footprint_with_nothing_ahead_of_it_warns() {
+    let warned = |name: &str, sets: &[&str]| load(name, sets).unwrap().warnings;
+    let w = warned("lete_sand_track.toml", &[]);
+    assert!(
+        w.len() == 1 && w[0].contains("soil.bulldozing = \"passive\""),
+        "{w:?}"
+    );
+    assert!(warned("lete_sand_track.toml", &["rig.wheel_radius_m=0.3"]).is_empty());
+    assert!(warned("lete_sand_track.toml", &["soil.bulldozing=\"passive\""]).is_empty());
+    let rig = "rig={length_m=1.41,width_m=0.55,load_n=17167.0,wheel_radius_m=0.05}";
+    let w = warned("xia2023_four_track.toml", &[rig]);
+    assert!(
+        w.len() == 1 && w[0].contains("under the rig's static sinkage"),
+        "{w:?}"
+    );
+    let w = warned("xia2023_four_track.toml", &["vehicle.footprint=\"flat\""]);
+    assert!(
+        w.len() == 1 && w[0].starts_with("vehicle.footprint = \"flat\""),
+        "{w:?}"
+    );
+}
+
+/// An angle given in radians (φ = 0.105) runs with one `warning:` line naming the key, and
+/// summary.json lists it under `notes`; φ = 0 (an undrained clay) is silent.
+#[test]
+fn an_angle_under_one_degree_warns() {
+    let out = std::env::temp_dir().join(format!("rutgrid-rob-radians-{}", std::process::id()));
+    let run = |phi: &str| {
+        let o = xia_run_on_the_twins(&out)
+            .args(["--set", &format!("soil.phi_deg={phi}")])
+            .args(["--set", "terrain.cell_m=0.1", "--set", "sim.settle_s=0.5"])
+            .args([
+                "--set",
+                "sim.duration_s=0.2",
+                "--set",
+                "report.window_s=[0.0, 0.2]",
+            ])
+            .output()
+            .unwrap();
+        let summary: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+        (String::from_utf8_lossy(&o.stderr).to_string(), summary)
+    };
+    let (err, summary) = run("0.105");
+    let warnings: Vec<&str> = err.lines().filter(|l| l.starts_with("warning:")).collect();
+    assert_eq!(warnings.len(), 1, "{err}");
+    assert!(
+        warnings[0].contains("soil.phi_deg = 0.105") && warnings[0].contains("radians?"),
+        "{err}"
+    );
+    assert_eq!(summary["notes"].as_array().unwrap().len(), 1, "{summary}");
+    let (err, summary) = run("0.0");
+    assert!(!err.contains("warning:"), "{err}");
+    assert!(summary["notes"].as_array().unwrap().is_empty());
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+/// A run that diverges names what makes it stiff: a 7 kg vehicle given a 68.7 kN weight
+/// heaves on the Xia clay with a period of 2π·√(m·z0/(n·W)) ≈ 49 ms, 5 steps of 9.09 ms.
+#[test]
+fn a_diverged_run_names_the_mass_against_the_soil_stiffness() {
+    let p = coarse_xia(&[
+        "vehicle.mass_kg=7",
+        "vehicle.weight_n=68670",
+        "sim.dt_s=0.0090909",
+        "terrain.cell_m=0.08",
+    ]);
+    let note = rutgrid::scene::units::stiffness_note(&p).unwrap();
+    let v = p.vehicle.as_ref().unwrap();
+    let load = &rutgrid::scene::units::loads(&p)[0];
+    let z0 = rutgrid::scene::units::static_sinkage_m(&p.soil, load).unwrap();
+    let heave_ms =
+        std::f64::consts::TAU * (7.0 * z0 / (p.soil.n as f64 * v.weight_n as f64)).sqrt() * 1e3;
+    assert!(
+        note.contains(&format!("heaves with a period of {heave_ms:.3} ms")),
+        "{heave_ms}: {note}"
+    );
+    contains_all(
+        &run_status(p),
+        &[
+            "diverged",
+            "vehicle.mass_kg = 7 kg",
+            "static stiffness",
+            "steps of sim.dt_s",
+        ],
+    );
+}
+
+/// `rutgrid run` of the Xia scene on the CPU twins, quiet, into `out`; the caller adds its
+/// `--set`s.
+fn xia_run_on_the_twins(out: &Path) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_rutgrid"));
+    c.args(["run", scene("xia2023_four_track.toml").to_str().unwrap()])
+        .args([
+            "--adapter",
+            "cpu",
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+    c
+}
+
+/// The status a vehicle run of `p` ends with, on the CPU twins.
+fn run_status(p: Params) -> String {
+    let mut sim = Simulation::vehicle(p, cpu_kernels()).unwrap();
+    sim.record().unwrap();
+    sim.status().to_string()
+}
+
+fn contains_all(s: &str, wants: &[&str]) {
+    for want in wants {
+        assert!(s.contains(want), "{want:?}: {s}");
+    }
 }

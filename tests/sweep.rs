@@ -135,7 +135,7 @@ fn plan_expands_axes_and_writes_the_launchers() {
     let zip = r#"mode = "zip"
 [[axis]]
 key = "soil.kphi"
-log_range = [1.0e4, 1.0e6, 3]
+log_range = [1.0e5, 1.0e7, 3]
 [[axis]]
 key = "soil.c_pa"
 values = [4000.0, 5000.0, 6000.0]
@@ -148,7 +148,7 @@ values = [4000.0, 5000.0, 6000.0]
         .iter()
         .map(|p| p["overrides"]["soil.kphi"].as_f64().unwrap())
         .collect();
-    assert_eq!(k, vec![1.0e4, 1.0e5, 1.0e6]);
+    assert_eq!(k, vec![1.0e5, 1.0e6, 1.0e7]);
     assert_eq!(m[2]["overrides"]["soil.c_pa"], 6000.0);
     let sample = format!("{SPEED_C}\n[sample]\ncount = 3\nseed = 7\n");
     let f = sweep_file(&d, "0.6", &sample);

@@ -288,6 +288,14 @@ impl Scene {
         }
     }
 
+    /// What the scene sets that runs but looks wrong (an angle under 1°, a nearly rigid
+    /// preset soil), one line each, as the CLI's `warning:` lines; `Simulation(scene)`
+    /// issues each as a Python `UserWarning`.
+    #[getter]
+    fn warnings(&self) -> PyResult<Vec<String>> {
+        Ok(self.params()?.warnings)
+    }
+
     /// The overrides so far, as `KEY=VALUE` strings.
     #[getter]
     fn overrides(&self) -> Vec<String> {
@@ -399,6 +407,16 @@ impl Simulation {
     #[pyo3(signature = (scene, adapter="auto"))]
     fn new(py: Python<'_>, scene: &Scene, adapter: &str) -> PyResult<Self> {
         let p = scene.params()?;
+        for w in &p.warnings {
+            let msg = std::ffi::CString::new(format!("{}: {w}", scene.path.display()))
+                .unwrap_or_default();
+            PyErr::warn(
+                py,
+                &py.get_type::<pyo3::exceptions::PyUserWarning>(),
+                &msg,
+                1,
+            )?;
+        }
         let k = kernels(py, adapter)?;
         let sim = py
             .detach(|| rutgrid::Simulation::vehicle(p, k))
@@ -827,20 +845,23 @@ fn plate<'py>(py: Python<'py>, scene: &Scene, adapter: &str) -> PyResult<Bound<'
 }
 
 /// The thrust–slip rig of the scene's `[rig]` at each slip (−0.95 … 0.99), `passes` over
-/// the same rut; the table `rutgrid drawbar` writes as drawbar.csv.
+/// the same rut; the table `rutgrid drawbar` writes as drawbar.csv. Without `[rig]` the rig
+/// is built from the vehicle's track `track` (default the first driven one), as
+/// `rutgrid drawbar --track` builds it.
 #[pyfunction]
-#[pyo3(signature = (scene, slips, passes=1, adapter="auto"))]
+#[pyo3(signature = (scene, slips, passes=1, adapter="auto", track=None))]
 fn drawbar<'py>(
     py: Python<'py>,
     scene: &Scene,
     slips: Vec<f32>,
     passes: u32,
     adapter: &str,
+    track: Option<&str>,
 ) -> PyResult<Bound<'py, PyDict>> {
     if slips.is_empty() {
         return Err(msg("drawbar: give at least one slip"));
     }
-    let p = scene.params()?;
+    let p = rutgrid::sim::rig_of_vehicle::with_rig(scene.params()?, track).map_err(err)?;
     let k = kernels(py, adapter)?;
     let sim = rutgrid::Simulation::drawbar(p, k, slips, passes).map_err(err)?;
     let (h, rows) = record(py, sim)?;

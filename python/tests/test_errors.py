@@ -150,3 +150,18 @@ def test_a_reversed_region_is_refused_as_the_cli_refuses_it(cli, small_scene, tm
     msg = cli_error(cli, "run", str(XIA), "--out", str(tmp_path / "o"),
                     "--region", f"{x0}:{x1}:{y0}:{y1}")
     assert "--region" in msg and "X1 > X0" in msg
+
+
+def test_units_are_caught_before_the_run(small_scene):
+    """A unit mistake is refused as the CLI refuses it; an angle in radians is a warning,
+    a UserWarning when the simulation is built (issue 38, item 4)."""
+    s = small_scene
+    assert s.warnings == []
+    light = rutgrid.Scene.load(s.path)
+    light.set("vehicle.mass_kg", 7.0)
+    with pytest.raises(rutgrid.RutgridError, match="under 1 µm"):
+        light.check()
+    s.set("soil.phi_deg", 0.105)
+    assert len(s.warnings) == 1 and "radians?" in s.warnings[0]
+    with pytest.warns(UserWarning, match="soil.phi_deg = 0.105"):
+        rutgrid.Simulation(s, adapter="cpu")

@@ -14,7 +14,11 @@ from conftest import ADAPTER, ROOT, SMALL, XIA
 
 
 def test_the_gil_is_released_while_the_kernels_run(small_scene):
-    small_scene.set("terrain.cell_m", 0.02)  # slower steps, so the step call lasts
+    """A Python thread runs while ``step`` works. Its spin rate inside ``step`` is set
+    against its own rate while the main thread sleeps (which releases the GIL), not against
+    a clock. On a fast machine or a busy one the two rates move together. Holding the GIL
+    would leave it with only the switch interval's few handoffs, a rate near 0."""
+    small_scene.set("terrain.cell_m", 0.02)  # slower steps, so each call lasts
     sim = rutgrid.Simulation(small_scene, adapter=ADAPTER)
     count = 0
     stop = threading.Event()
@@ -28,19 +32,24 @@ def test_the_gil_is_released_while_the_kernels_run(small_scene):
     worker.start()
     try:
         time.sleep(0.05)
-        before = count
-        t0 = time.perf_counter()
-        sim.step(150)
-        busy = time.perf_counter() - t0
-        during = count - before
+        in_step, t_step = 0, 0.0
+        while t_step < 0.3:
+            c0, t0 = count, time.perf_counter()
+            taken = sim.step(20)
+            t_step += time.perf_counter() - t0
+            in_step += count - c0
+            if taken == 0:
+                break
+        c0, t0 = count, time.perf_counter()
+        time.sleep(t_step)
+        t_sleep = time.perf_counter() - t0
+        in_sleep = count - c0
     finally:
         stop.set()
         worker.join()
-    # Without the release the Python thread would get the GIL only at the switch
-    # interval's few handoffs inside `step`'s Python-side checks; with it, it spins freely.
-    rate_free = during / busy
-    assert busy > 0.3, busy
-    assert rate_free > 100_000, f"{during} loops in {busy:.2f} s"
+    assert t_step > 0.05 and in_sleep > 0, (t_step, in_sleep)
+    ratio = (in_step / t_step) / (in_sleep / t_sleep)
+    assert ratio > 0.2, f"{in_step} loops in {t_step:.2f} s of step against {in_sleep} in {t_sleep:.2f} s of sleep"
 
 
 def test_keyboard_interrupt_stops_a_run_cleanly(tmp_path):

@@ -8,7 +8,8 @@ use super::{decimal, write_atomic};
 use crate::error::Error;
 use crate::sim::{Body, Simulation};
 
-/// The fields every command's summary has: scene, status, adapter, grid, steps, times.
+/// The fields every command's summary has: scene, status, adapter, grid, steps, times,
+/// provenance, and `notes` (the scene's warnings, [`crate::params::Params::warnings`]).
 pub fn base(sim: &Simulation, wall_s: f64) -> Value {
     let g = sim.grid().spec();
     let p = sim.params();
@@ -21,6 +22,7 @@ pub fn base(sim: &Simulation, wall_s: f64) -> Value {
         "sim_time_s": sim.time_s(),
         "wall_time_s": wall_s,
         "provenance": provenance(p),
+        "notes": p.warnings,
     })
 }
 
@@ -84,12 +86,28 @@ pub fn plate(sim: &Simulation, wall_s: f64) -> Value {
     s
 }
 
-/// The summary of a drawbar sweep: how many slips and passes.
+/// The summary of a drawbar run: the base fields, the slips and passes, and the rig as run
+/// (`rig.from_track`: the vehicle track it was built from, or null for `[rig]`), and
+/// `balance_residual_max`, the largest equilibrium residual it stood in (share of the load).
 pub fn drawbar(sim: &Simulation, wall_s: f64) -> Value {
     let mut s = base(sim, wall_s);
     if let Body::Drawbar(run) = sim.body() {
         s["slips"] = json!(run.slips().len());
         s["passes"] = json!(run.passes());
+        s["balance_residual_max"] = json!(run.worst_residual());
+    }
+    if let Some(r) = &sim.params().rig {
+        s["rig"] = json!({
+            "from_track": r.from_track,
+            "length_m": decimal(r.length_m),
+            "width_m": decimal(r.width_m),
+            "load_n": decimal(r.load_n),
+            "belt_speed_mps": decimal(r.belt_speed_mps),
+            "grouser_h_m": decimal(r.grouser_h_m),
+            "side_shear": r.side_shear,
+            "wheel_radius_m": decimal(r.wheel_radius_m),
+            "pitch_free": r.pitch_free,
+        });
     }
     s
 }

@@ -3,10 +3,12 @@
 //! [`crate::params::Params`] runs on every resolved value. Every key is documented in
 //! `scenes/README.md`.
 
+mod flat_ends;
 mod overrides;
 pub mod presets;
 mod resolve;
 mod schema;
+pub mod units;
 pub mod validate;
 
 pub use crate::error::SceneError;

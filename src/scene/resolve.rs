@@ -130,14 +130,18 @@ impl Params {
                 pitch_free: r.pitch_free.unwrap_or(defaults::RIG_PITCH_FREE),
                 settle_lengths: r.settle_lengths.unwrap_or(defaults::RIG_SETTLE_LENGTHS),
                 measure_lengths: r.measure_lengths.unwrap_or(defaults::RIG_MEASURE_LENGTHS),
+                from_track: None,
             }),
             provenance: crate::params::Provenance {
                 overrides: s.overrides.clone(),
                 soil_preset: s.soil.preset.clone(),
                 resolved_toml: s.resolved.clone(),
             },
+            warnings: Vec::new(),
         };
         super::validate::check(&p, s)?;
+        let mut warnings = super::units::check(&p, s, &c)?;
+        warnings.extend(super::flat_ends::warnings(&p));
         // The heightmap is read last, once, after every value is known to be sane.
         let surface = match t.surface {
             SurfaceKind::Flat => InitialSurface::Flat { height: t.height_m },
@@ -162,6 +166,7 @@ impl Params {
         Ok(Params {
             surface,
             report_window_s,
+            warnings,
             ..p
         })
     }

@@ -374,7 +374,6 @@ pub(super) fn check_soil(
         c.range("soil.shear.cpr", g.cpr, -10.0, 10.0, false)?;
         c.range("soil.shear.kpm", g.kpm, -100.0, 100.0, false)?;
         c.range("soil.shear.kpr", g.kpr, -100.0, 100.0, false)?;
-        check_ssp(c, g)?;
     }
     Ok(())
 }
@@ -384,30 +383,30 @@ pub const SSP_RESIDUAL_TOL: f32 = 1.0e-3;
 /// Allowed peak of the SSP τ over τmax: [1 − tol, 1 + tol].
 pub const SSP_PEAK_TOL: f32 = 0.05;
 
-/// docs/physics.md, "Shear laws": the constants must make τ(∞) = τres, kpm·(1 − 2·cpm) = 0 and
-/// kpr·(2·cpr − 1) = 1, so that τres raises the pull at large slip, and the peak ≈ τmax.
-fn check_ssp(c: &Check, g: &crate::soil::SoilGpu) -> Result<(), SceneError> {
+/// docs/physics.md, "Shear laws": the constants should make τ(∞) = τres, kpm·(1 − 2·cpm) =
+/// 0 and kpr·(2·cpr − 1) = 1, so that τres raises the pull at large slip, and the peak ≈
+/// τmax. A miss is a warning (measured constants are the user's to run), not a refusal: the
+/// key (after `soil.` or `soils[k].`) and why, or `None` for constants that meet them.
+pub(super) fn ssp_warning(g: &crate::soil::SoilGpu) -> Option<(&'static str, String)> {
+    if g.shear_model != SHEAR_SSP {
+        return None;
+    }
     let s = crate::soil::closed_form::Ssp::of(g);
-    let fail = |key: &str, reason: String| SceneError::Schema {
-        path: c.path.to_path_buf(),
-        key: key.into(),
-        reason,
-    };
     let m = s.kpm * (1.0 - 2.0 * s.cpm);
     if m.abs() > SSP_RESIDUAL_TOL as f64 {
-        return Err(fail(
-            "soil.shear.cpm",
+        return Some((
+            "shear.cpm",
             format!(
-                "kpm·(1 − 2·cpm) = {m:.4}; allowed 0 ± {SSP_RESIDUAL_TOL} (cpm = 0.5), so that τ at large slip is τres (docs/physics.md, \"Shear laws\")"
+                "kpm·(1 − 2·cpm) = {m:.4}, not 0 ± {SSP_RESIDUAL_TOL} (cpm = 0.5): τ at large slip is not τres (docs/physics.md, \"Shear laws\")"
             ),
         ));
     }
     let r = s.kpr * (2.0 * s.cpr - 1.0);
     if (r - 1.0).abs() > SSP_RESIDUAL_TOL as f64 {
-        return Err(fail(
-            "soil.shear.cpr",
+        return Some((
+            "shear.cpr",
             format!(
-                "kpr·(2·cpr − 1) = {r:.4}; allowed 1 ± {SSP_RESIDUAL_TOL} (cpr = {:.4} for kpr = {}), so that τ at large slip is τres (docs/physics.md, \"Shear laws\")",
+                "kpr·(2·cpr − 1) = {r:.4}, not 1 ± {SSP_RESIDUAL_TOL} (cpr = {:.4} for kpr = {}): τ at large slip is not τres (docs/physics.md, \"Shear laws\")",
                 0.5 * (1.0 + 1.0 / s.kpr),
                 s.kpr
             ),
@@ -415,16 +414,16 @@ fn check_ssp(c: &Check, g: &crate::soil::SoilGpu) -> Result<(), SceneError> {
     }
     let peak = s.peak_ratio();
     if (peak - 1.0).abs() > SSP_PEAK_TOL as f64 {
-        return Err(fail(
-            "soil.shear.kpm",
+        return Some((
+            "shear.kpm",
             format!(
-                "the SSP peak is {peak:.4}·τmax; allowed [{}, {}]·τmax (docs/physics.md, \"Shear laws\")",
+                "the SSP peak is {peak:.4}·τmax, outside [{}, {}]·τmax (docs/physics.md, \"Shear laws\")",
                 1.0 - SSP_PEAK_TOL,
                 1.0 + SSP_PEAK_TOL
             ),
         ));
     }
-    Ok(())
+    None
 }
 
 fn validate_vehicle(

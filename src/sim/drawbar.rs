@@ -363,6 +363,9 @@ pub struct DrawbarRun {
     /// Simulated time over every pass so far [s]: each rolling step's dt (half a cell of
     /// ground travel at its slip); the static press at a pass's start takes none.
     sim_t: f64,
+    /// The largest equilibrium residual of any accepted state so far, as a share of the
+    /// load: |Fz − W|, and |My| over half the length with a free pitch [-].
+    worst_residual: f64,
     /// Steady state of the last pass at each slip done so far.
     pub points: Vec<DrawbarPoint>,
 }
@@ -409,6 +412,7 @@ impl DrawbarRun {
             pass_i: 0,
             pass: None,
             sim_t: 0.0,
+            worst_residual: 0.0,
             points: Vec::new(),
         })
     }
@@ -421,6 +425,22 @@ impl DrawbarRun {
     /// The slips, in order.
     pub fn slips(&self) -> &[f32] {
         &self.slips
+    }
+
+    /// The largest equilibrium residual of any state the rig stood in, as a share of its
+    /// load (within 1e-4, or at most `rig_balance::LOOSE_TOL` where the grid's force moves
+    /// in steps) [-].
+    pub fn worst_residual(&self) -> f64 {
+        self.worst_residual
+    }
+
+    fn note_residual(&mut self, w: &crate::wrench::Wrench) {
+        let load = self.spec.load_n as f64;
+        let mut r = (w.force.z as f64 - load).abs();
+        if self.spec.pitch_free {
+            r = r.max((w.moment.y as f64 / (0.5 * self.spec.length_m as f64)).abs());
+        }
+        self.worst_residual = self.worst_residual.max(r / load);
     }
 
     /// Passes per slip.
@@ -549,7 +569,7 @@ impl Driven for DrawbarRun {
             let ground_v = (self.spec.belt_speed_mps * (1.0 - slip)).abs().max(1e-6);
             clock.dt_s = ds / ground_v;
             let mut jac = None;
-            let (st, _) = self.track(slip, 0.0).balance(
+            let (st, w0) = self.track(slip, 0.0).balance(
                 grid,
                 x0,
                 State {
@@ -558,6 +578,7 @@ impl Driven for DrawbarRun {
                 },
                 &mut jac,
             )?;
+            self.note_residual(&w0);
             grid.commit()?;
             clock.steps += 1;
             self.pass = Some(Pass {
@@ -579,6 +600,7 @@ impl Driven for DrawbarRun {
         let (next, wr) = self
             .track(slip, clock.dt_s)
             .balance(grid, x, pass.st, &mut pass.jac)?;
+        self.note_residual(&wr);
         pass.st = next;
         grid.commit()?;
         clock.steps += 1;

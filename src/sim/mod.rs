@@ -13,6 +13,7 @@
 pub mod drawbar;
 pub mod plate;
 mod rig_balance;
+pub mod rig_of_vehicle;
 pub mod vehicle;
 
 use crate::error::Error;
@@ -176,12 +177,15 @@ impl Simulation {
     /// The scene's rig at each of `slips`, `passes` passes over the same rut per slip
     /// (the last one reported), on `kernels` (errors if the scene has no `[rig]` or the
     /// terrain is too small for it).
+    /// The drawbar rig of the scene's `[rig]`, or, without one, of its vehicle's first
+    /// driven track ([`rig_of_vehicle::with_rig`]; `--track` picks another beforehand).
     pub fn drawbar(
         params: Params,
         kernels: Box<dyn Kernels>,
         slips: Vec<f32>,
         passes: u32,
     ) -> Result<Self, Error> {
+        let params = rig_of_vehicle::with_rig(params, None)?;
         let run = DrawbarRun::new(&params, slips, passes)?;
         Self::with_body(params, kernels, Body::Drawbar(Box::new(run)))
     }

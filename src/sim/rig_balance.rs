@@ -10,6 +10,52 @@ use crate::params::RigParams;
 use crate::soil_grid::SoilGrid;
 use crate::wrench::Wrench;
 
+/// Tries within this pitch [rad] bound the same height bracket.
+const PITCH_SAME: f32 = 1e-5;
+
+/// The heights known to give too much (`lo`) and too little (`up`) vertical force at one
+/// pitch: the root lies between.
+struct Bracket {
+    lo: f32,
+    up: f32,
+    pitch: f32,
+}
+
+impl Bracket {
+    fn bound(&mut self, st: State, r0: f32) {
+        if (st.pitch - self.pitch).abs() > PITCH_SAME {
+            *self = Bracket {
+                lo: f32::NEG_INFINITY,
+                up: f32::INFINITY,
+                pitch: st.pitch,
+            };
+        }
+        if r0 > 0.0 {
+            self.lo = self.lo.max(st.cz);
+        } else {
+            self.up = self.up.min(st.cz);
+        }
+        if self.lo >= self.up {
+            // A kink or noise crossed it: keep only this try.
+            (self.lo, self.up) = if r0 > 0.0 {
+                (st.cz, f32::INFINITY)
+            } else {
+                (f32::NEG_INFINITY, st.cz)
+            };
+        }
+    }
+    fn inside(&self, cz: f32) -> bool {
+        cz > self.lo && cz < self.up
+    }
+    fn closed(&self) -> bool {
+        self.lo.is_finite() && self.up.is_finite()
+    }
+}
+
+/// The residual, as a share of the load, within which the rig's best state is kept when
+/// the tries run out (the vertical force, and the pitch moment over half the length) [-].
+pub const LOOSE_TOL: f32 = 2e-3;
+
 pub(super) struct Track<'a> {
     pub(super) spec: &'a RigParams,
     pub(super) shape: FootprintShape,
@@ -91,6 +137,15 @@ impl Track<'_> {
     /// when a step fails to reduce |r|² or progress stalls. A step may at most double the
     /// track's sinkage (or move it by 2 % of its length), so a soft law (n > 1, no
     /// stiffness at the surface) still reaches a deep equilibrium within the iterations.
+    ///
+    /// The height is also kept in a bracket: every try with too little vertical force
+    /// bounds the root from above, every one with too much from below. A Newton step that
+    /// leaves the bracket is replaced by its midpoint, so a concave law (n < 1, whose Newton
+    /// steps from deep overshoot above the surface) and a force with kinks (a rounded end's
+    /// cells entering, reload meeting virgin loading) still close in. Off the soil the
+    /// sinkage doubles per try from 0.1 mm. When the tries run out, the best state is kept
+    /// if its residuals are within [`LOOSE_TOL`] of the load (the grid's force moves in
+    /// steps as cells enter); otherwise the error names the residual that missed.
     pub(super) fn balance(
         &self,
         grid: &mut SoilGrid,
@@ -108,8 +163,18 @@ impl Track<'_> {
             a * a + b * b
         };
         let cap_z = 0.02 * self.spec.length_m.max(0.1);
+        // Bracket on the height at one pitch: the root lies in (lo, up). A try at another
+        // pitch (by more than PITCH_SAME) starts it again from that try: the vertical force
+        // at a height depends on the pitch, so only tries at one pitch bound it.
+        let mut bracket = Bracket {
+            lo: f32::NEG_INFINITY,
+            up: f32::INFINITY,
+            pitch: st.pitch,
+        };
+        bracket.bound(st, r[0]);
+        let mut best = (merit(&r), st, wr, r);
         let mut fresh = false;
-        for it in 0..60 {
+        for it in 0..80 {
             if done(&r) {
                 return Ok((st, wr));
             }
@@ -117,10 +182,12 @@ impl Track<'_> {
                 || it % 12 == 11
                 || r[0] > 0.5 * w && jac.is_some_and(|j| j[0][0] >= 0.0)
             {
-                // Off the surface the soil gives no stiffness: step down until it does.
+                // Off the surface the soil gives no stiffness: sink further until it does.
                 if wr.cells == 0.0 {
-                    st.cz -= 0.25 * cap_z;
+                    let s = (self.surface_z - st.cz).max(0.0);
+                    st.cz = self.surface_z - (2.0 * s).max(1e-4);
                     (wr, r) = self.eval(grid, x, st)?;
+                    bracket.bound(st, r[0]);
                     continue;
                 }
                 *jac = Some(self.jacobian(grid, x, st, r)?);
@@ -146,6 +213,12 @@ impl Track<'_> {
             };
             let cap = cap_z.max(self.surface_z - st.cz);
             let (mut dz, mut dp) = (dz.clamp(-cap, cap), dp.clamp(-0.05, 0.05));
+            let bisect = (st.pitch + dp - bracket.pitch).abs() <= PITCH_SAME
+                && !bracket.inside(st.cz + dz)
+                && bracket.closed();
+            if bisect {
+                dz = 0.5 * (bracket.lo + bracket.up) - st.cz;
+            }
             let m0 = merit(&r);
             let mut trial = None;
             for _ in 0..6 {
@@ -154,16 +227,21 @@ impl Track<'_> {
                     pitch: st.pitch + dp,
                 };
                 let (wn, rn) = self.eval(grid, x, next)?;
+                bracket.bound(next, rn[0]);
                 let better = merit(&rn) < m0;
                 trial = Some((next, wn, rn, dz, dp));
-                if better || !fresh {
+                // A bisection step is taken whatever it does to |r|²: the bracket shrinks.
+                if better || !fresh || bisect {
                     break;
                 }
                 dz *= 0.5;
                 dp *= 0.5;
             }
             let (next, wn, rn, dz, dp) = trial.expect("at least one trial");
-            if merit(&rn) >= m0 && !fresh {
+            if merit(&rn) < best.0 {
+                best = (merit(&rn), next, wn, rn);
+            }
+            if merit(&rn) >= m0 && !fresh && !bisect {
                 // The updated Jacobian has gone stale: measure it again and retry.
                 *jac = Some(self.jacobian(grid, x, st, r)?);
                 fresh = true;
@@ -188,7 +266,31 @@ impl Track<'_> {
             wr = wn;
             r = rn;
         }
+        let (_, bst, bwr, br) = best;
+        let loose = LOOSE_TOL * w;
+        if br[0].abs() <= loose && (!free || br[1].abs() <= loose) {
+            return Ok((bst, bwr));
+        }
+        let (st, wr) = (bst, bwr);
+        let arm = 0.5 * self.spec.length_m;
+        let mut miss = Vec::new();
+        if br[0].abs() > loose {
+            miss.push(format!(
+                "the vertical force missed the load by {:.1} N",
+                br[0]
+            ));
+        }
+        if free && br[1].abs() > loose {
+            miss.push(format!("the pitch moment stayed at {:.1} N·m", br[1] * arm));
+        }
         Err(Error::NoEquilibrium {
+            miss: format!(
+                "{}, allowed {:.1} N and {:.1} N·m ({} % of the load, over half the length for the moment)",
+                miss.join(" and "),
+                loose,
+                loose * arm,
+                100.0 * LOOSE_TOL
+            ),
             load_n: w,
             x_m: x,
             force_n: wr.force.z,

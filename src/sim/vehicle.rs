@@ -473,8 +473,11 @@ impl Driven for VehicleRun {
         };
         self.last = Some((w.clone(), loads, k, clock));
         if !veh.is_sane() {
+            let stiff = crate::scene::units::stiffness_note(p)
+                .map(|n| format!(": {n}"))
+                .unwrap_or_default();
             self.status = format!(
-                "diverged at t = {t:.3} s (non-finite or runaway state); try a smaller sim.dt_s"
+                "diverged at t = {t:.3} s (non-finite or runaway state){stiff}; try a smaller sim.dt_s"
             );
             self.done = true;
             return Ok(None);

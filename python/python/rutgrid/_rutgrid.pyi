@@ -35,6 +35,10 @@ class Scene:
     def check(self) -> None:
         """Resolve the scene as a run would; raises RutgridError."""
     @property
+    def warnings(self) -> List[str]:
+        """What runs but looks wrong (an angle under 1°, a nearly rigid preset soil), one
+        line each; Simulation(scene) issues each as a UserWarning."""
+    @property
     def overrides(self) -> List[str]: ...
     @property
     def path(self) -> str: ...
@@ -118,8 +122,14 @@ class State:
 def load_state(path: _Path) -> State: ...
 def plate(scene: Scene, adapter: str = "auto") -> Dict[str, npt.NDArray[np.float64]]: ...
 def drawbar(
-    scene: Scene, slips: List[float], passes: int = 1, adapter: str = "auto"
-) -> Dict[str, npt.NDArray[np.float64]]: ...
+    scene: Scene,
+    slips: List[float],
+    passes: int = 1,
+    adapter: str = "auto",
+    track: Optional[str] = None,
+) -> Dict[str, npt.NDArray[np.float64]]:
+    """The rig of the scene's [rig], or without one of the vehicle's track `track`
+    (default the first driven one)."""
 def adapters() -> List[Tuple[str, str, bool]]: ...
 def field_names() -> List[str]: ...
 def sweep_plan(

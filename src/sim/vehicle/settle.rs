@@ -5,8 +5,7 @@
 //! each landing), instead of running on as a free fall.
 
 use crate::params::Params;
-use crate::soil::closed_form::static_sinkage;
-use crate::soil::PRESSURE_BEKKER;
+use crate::scene::units;
 use crate::wrench::Wrench;
 
 /// What the settling steps saw of the contact.
@@ -74,23 +73,9 @@ impl SettleWatch {
     /// Bekker's static sinkage of the first track's width under the vehicle's weight over
     /// the tracks' footprints [m], for a Bekker soil with a vehicle.
     fn static_sinkage_m(&self, p: &Params) -> Option<f64> {
-        let v = p.vehicle.as_ref()?;
-        if p.soil.pressure_model != PRESSURE_BEKKER || v.tracks.is_empty() {
-            return None;
-        }
-        let area: f64 = v
-            .tracks
-            .iter()
-            .map(|t| t.length_m as f64 * t.width_m as f64)
-            .sum();
-        let s = &p.soil;
-        let z = static_sinkage(
-            s.kc as f64,
-            s.kphi as f64,
-            s.n as f64,
-            v.tracks[0].width_m as f64,
-            v.weight_n as f64 / area,
-        );
-        z.is_finite().then_some(z)
+        let load = units::loads(p)
+            .into_iter()
+            .find(|l| l.body == "the vehicle's")?;
+        units::static_sinkage_m(&p.soil, &load).filter(|z| z.is_finite())
     }
 }
