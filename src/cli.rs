@@ -248,9 +248,10 @@ pub enum Cmd {
         /// Output directory (compare.csv, compare.png).
         #[arg(long)]
         out: PathBuf,
-        /// Which drawbar pull: `estimated` (thrust − the estimators' resistances, the
-        /// papers' form) or `grid` (thrust − the grid's own resistance).
-        #[arg(long, value_enum, default_value = "estimated")]
+        /// Which drawbar pull: `pull` (drawbar_pull_N, thrust − the grid's own resistance:
+        /// the drawbar pull) or `estimate` (drawbar_pull_estimate_N, thrust − the classical
+        /// estimators' resistances, the papers' form).
+        #[arg(long, default_value = "pull", value_parser = rutgrid::output::compare::Metric::parse)]
         metric: rutgrid::output::compare::Metric,
         /// No progress lines.
         #[arg(long)]
@@ -344,8 +345,9 @@ pub enum SweepCmd {
         /// Over this column (default: the first axis, or slip for drawbar sweeps).
         #[arg(long)]
         x: Option<String>,
-        /// One line per value of this column.
-        #[arg(long)]
+        /// One line per value of this column; `A,B`: one panel per value of A (small
+        /// multiples, at most 12), one line per value of B.
+        #[arg(long, value_name = "COLUMN[,COLUMN]")]
         by: Option<String>,
     },
 }

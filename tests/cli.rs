@@ -608,8 +608,8 @@ fn validate_quick_passes_on_the_cpu_twin() {
 /// `rutgrid compare A:N B:M`: drawbar pulls scaled to whole vehicles, the verdict line with
 /// the leader's margin as X/Y − 1 (a known pair: B/A = 1.130 is +13.0 %, not the 11.5 % of
 /// 1 − A/B), slips where both pulls are below 1 % of the weight listed and left out,
-/// compare.csv with the difference per slip, `--metric grid`, and the chart; a bad DIR:N is
-/// one line.
+/// compare.csv with the difference per slip, `--metric pull` (the default) and `estimate`,
+/// the old names refused with the new ones, and the chart; a bad DIR:N is one line.
 #[test]
 fn compare_scales_two_drawbar_results_and_says_which_pulls_more() {
     let base = run_dir("compare");
@@ -617,7 +617,7 @@ fn compare_scales_two_drawbar_results_and_says_which_pulls_more() {
     let write = |name: &str, pulls: &[(f64, f64, f64)]| {
         let d = base.join(name);
         std::fs::create_dir_all(&d).unwrap();
-        let mut s = String::from("slip,thrust_N,normal_N,drawbar_estimated_N,drawbar_grid_N\n");
+        let mut s = String::from("slip,thrust_N,normal_N,drawbar_pull_estimate_N,drawbar_pull_N\n");
         for (i, p, g) in pulls {
             s += &format!("{i},{},10000,{p},{g}\n", p + 100.0);
         }
@@ -648,13 +648,13 @@ fn compare_scales_two_drawbar_results_and_says_which_pulls_more() {
             metric,
         ])
     };
-    let (ok, stdout, err) = cmp("estimated");
+    let (ok, stdout, err) = cmp("estimate");
     assert!(ok, "{err}");
     // 2 × 1000 vs 4 × 480 = +4.2 %, 2 × 1100 vs 4 × 500 = +10 %: mean +7.1 %; at slip 0
     // both pulls (40 N, 20 N) are below 1 % of the 40 kN vehicle.
     assert!(
         stdout.contains(
-            "long (×2) pulls more than short (×4) at every slip compared: A/B − 1 = +7.1 % on average (+4.2 … +10.0 % over slips 0.10…0.20, drawbar_estimated_N); slips 0 left out (both pulls below 1 % of the weight)"
+            "long (×2) pulls more than short (×4) at every slip compared: A/B − 1 = +7.1 % on average (+4.2 … +10.0 % over slips 0.10…0.20, drawbar_pull_estimate_N); slips 0 left out (both pulls below 1 % of the weight)"
         ),
         "{stdout}"
     );
@@ -672,17 +672,33 @@ fn compare_scales_two_drawbar_results_and_says_which_pulls_more() {
         rows[2].starts_with("0.1,2000,1920,80,") && rows[2].ends_with(",1"),
         "{csv}"
     );
-    // The grid's pulls: B = 4 × 565 = 2260 against A = 1800 and 2000: B/A = 1.2556 and
-    // 1.130, so B leads by +25.6 % and +13.0 %.
-    let (ok, stdout, err) = cmp("grid");
+    // The drawbar pulls (the default): B = 4 × 565 = 2260 against A = 1800 and 2000:
+    // B/A = 1.2556 and 1.130, so B leads by +25.6 % and +13.0 %.
+    let (ok, stdout, err) = cmp("pull");
     assert!(ok, "{err}");
     assert!(
         stdout.contains(
-            "short (×4) pulls more than long (×2) at every slip compared: B/A − 1 = +19.3 % on average (+13.0 … +25.6 % over slips 0.10…0.20, drawbar_grid_N)"
+            "short (×4) pulls more than long (×2) at every slip compared: B/A − 1 = +19.3 % on average (+13.0 … +25.6 % over slips 0.10…0.20, drawbar_pull_N)"
         ),
         "{stdout}"
     );
     image::open(out.join("compare.png")).expect("chart decodes");
+    let (ok, default, _) = run(&[
+        "compare",
+        &format!("{}:2", a.display()),
+        &format!("{}:4", b.display()),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(ok && default == stdout, "{default}");
+    // The names before the rename are refused with the new one.
+    for (old, new) in [("grid", "`pull`"), ("estimated", "`estimate`")] {
+        let (ok, _, err) = cmp(old);
+        assert!(
+            !ok && err.contains(&format!("`{old}` is now {new}")),
+            "{err}"
+        );
+    }
     expect_error(
         &[
             "compare",
@@ -1109,4 +1125,63 @@ fn a_killed_run_s_runtime_folder_is_removed_by_the_next_run() {
         .collect();
     assert_eq!(left, vec![format!("rutgrid-xdg-{}", std::process::id())]);
     std::fs::remove_dir_all(&tmp).ok();
+}
+
+/// `--export ply,vtk` (issue 38, item 6): surface.ply carries each vertex's rut depth as the
+/// float property `depth` (equal to depth.npy's value at that cell), and path.vtp the
+/// speed, slip, sinkage and drawbar pull of every row beside its time.
+#[test]
+fn exports_carry_the_depth_and_the_path_values() {
+    let scene = scene_dir().join("xia2023_four_track.toml");
+    let out = run_dir("exports");
+    let mut args = vec![
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+        "--set",
+        "sim.duration_s=1.0",
+        "--set",
+        "report.window_s=[0.0, 1.0]",
+        "--export",
+        "ply",
+        "--export",
+        "vtk",
+        "--export",
+        "npy",
+    ];
+    args.extend(COARSE);
+    let (ok, _, err) = run(&args);
+    assert!(ok, "{err}");
+    let ply = std::fs::read(out.join("surface.ply")).unwrap();
+    let end = b"end_header\n";
+    let at = ply.windows(end.len()).position(|w| w == end).unwrap() + end.len();
+    let header = String::from_utf8_lossy(&ply[..at]).to_string();
+    assert!(
+        header.contains("property uchar blue\nproperty float depth\n"),
+        "{header}"
+    );
+    let (rows, cols, depth) =
+        rutgrid::output::export::npy_parse(&std::fs::read(out.join("depth.npy")).unwrap()).unwrap();
+    let vertex = 3 * 4 + 3 + 4;
+    let mut deepest = 0.0f32;
+    assert_eq!(depth.len(), rows * cols);
+    for (k, want) in depth.iter().enumerate() {
+        let o = at + k * vertex + 15;
+        let d = f32::from_le_bytes(ply[o..o + 4].try_into().unwrap());
+        assert_eq!(d.to_bits(), want.to_bits(), "vertex {k}");
+        deepest = deepest.max(d);
+    }
+    assert!(deepest > 0.01, "the tracks left ruts: {deepest}");
+    let vtp = std::fs::read_to_string(out.join("path.vtp")).unwrap();
+    let ts = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+    let n = ts.lines().count() - 1;
+    for name in ["t_s", "speed_mps", "slip", "sinkage_m", "drawbar_pull_N"] {
+        let tag = format!("Name=\"{name}\" format=\"ascii\">");
+        let i = vtp.find(&tag).unwrap_or_else(|| panic!("{name} missing"));
+        let body = &vtp[i + tag.len()..];
+        let values = body[..body.find('<').unwrap()].split(' ').count();
+        assert_eq!(values, n, "{name}");
+    }
 }

@@ -66,8 +66,8 @@ fn a_straight_run_writes_exact_times_the_named_pull_and_a_true_soil_volume() {
     let (h, rows) = csv_text(&out.join("timeseries.csv"));
     // The pull's two forms under their own names; the old ambiguous name is gone.
     for c in [
-        "drawbar_estimated_N",
-        "drawbar_grid_N",
+        "drawbar_pull_estimate_N",
+        "drawbar_pull_N",
         "u_mps",
         "v_mps",
         "vy_mps",
@@ -93,7 +93,7 @@ fn a_straight_run_writes_exact_times_the_named_pull_and_a_true_soil_volume() {
     let s = summary(&out);
     assert_eq!(s["status"], "ok");
     // The headline pull is the grid's, its window mean.
-    assert_eq!(s["drawbar_grid_N"], s["mean"]["drawbar_grid_N"]);
+    assert_eq!(s["drawbar_pull_N"], s["mean"]["drawbar_pull_N"]);
     // No soil flow here: every rut is compaction, and the rut volume is what the exported
     // depth map holds below the surface.
     let vol = &s["soil_volume"];
@@ -221,10 +221,10 @@ fn the_rig_writes_both_pulls() {
     let g = |n: &str| rows[0][col(&h, n)].parse::<f64>().unwrap();
     let thrust = g("thrust_N");
     assert!(
-        (g("drawbar_estimated_N") - (thrust - g("R_compaction_N") - g("R_bulldozing_N"))).abs()
+        (g("drawbar_pull_estimate_N") - (thrust - g("R_compaction_N") - g("R_bulldozing_N"))).abs()
             < 1e-9 * thrust.abs()
     );
-    assert!((g("drawbar_grid_N") - (thrust - g("R_grid_N"))).abs() < 1e-9 * thrust.abs());
+    assert!((g("drawbar_pull_N") - (thrust - g("R_grid_N"))).abs() < 1e-9 * thrust.abs());
 }
 
 /// Every output folder says how it was made (issue 38, item 5): `scene.resolved.toml` (the

@@ -16,8 +16,8 @@ fn series(asym: f64) -> (Vec<String>, Vec<Vec<f64>>) {
         "body.pitch_deg",
         "R_internal_N",
         "R_water_N",
-        "drawbar_estimated_N",
-        "drawbar_grid_N",
+        "drawbar_pull_estimate_N",
+        "drawbar_pull_N",
     ]
     .iter()
     .map(|s| s.to_string())
@@ -154,11 +154,11 @@ fn grid_forces_and_estimators_have_their_own_panels() {
     let gn: Vec<&str> = grid.series.iter().map(|(n, _)| n.as_str()).collect();
     let en: Vec<&str> = est.series.iter().map(|(n, _)| n.as_str()).collect();
     assert!(
-        gn.contains(&"drawbar pull (grid)") && !gn.iter().any(|n| n.contains("compaction")),
+        gn.contains(&"drawbar pull") && !gn.iter().any(|n| n.contains("compaction")),
         "{gn:?}"
     );
     assert!(
-        en.contains(&"drawbar pull (estimators)") && !en.iter().any(|n| n.contains("thrust")),
+        en.contains(&"drawbar pull, estimated") && !en.iter().any(|n| n.contains("thrust")),
         "{en:?}"
     );
     assert!(

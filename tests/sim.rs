@@ -238,7 +238,7 @@ fn vehicle_rows_carry_powers_and_tractive_efficiency() {
         c("input_power_W"),
         c("tractive_efficiency"),
         c("vx_mps"),
-        c("drawbar_grid_N"),
+        c("drawbar_pull_N"),
     );
     for r in &rows {
         let sum: f64 = tracks.iter().map(|t| r[c(&format!("{t}.power_W"))]).sum();

@@ -464,6 +464,38 @@ fn gnu_parallel_runs_a_sweep_and_collect_equals_separate_runs() {
     assert!(ok, "{se}");
     assert!(so.contains("8 rows from 8 points"), "{so}");
     image::open(out.join("results.png")).expect("results.png");
+    // Small multiples: a panel per cohesion (2), a line per drive schedule in each.
+    let (ok, _, se) = run(&[
+        "sweep",
+        "collect",
+        o,
+        "--metric",
+        "mean.vx_mps",
+        "--x",
+        "index",
+        "--by",
+        "soil.c_pa,vehicle.drive.left",
+    ]);
+    assert!(ok, "{se}");
+    let img = image::open(out.join("results.png")).expect("results.png");
+    assert_eq!((img.width(), img.height()), (1200, 2 * 450));
+    let (ok, _, se) = run(&[
+        "sweep",
+        "collect",
+        o,
+        "--metric",
+        "mean.vx_mps",
+        "--x",
+        "index",
+        "--by",
+        "a,b,c",
+    ]);
+    assert!(!ok && se.contains("allowed one column or two"), "{se}");
+    let (ok, _, se) = run(&["sweep", "collect", o, "--metric", "mean.drawbar_grid_N"]);
+    assert!(
+        !ok && se.contains("mean.drawbar_grid_N is now mean.drawbar_pull_N"),
+        "{se}"
+    );
     let (h, rows) = csv_table(&out.join("results.csv"));
     assert_eq!(rows.len(), 8);
     assert_eq!(

@@ -55,6 +55,8 @@ def test_vtk_and_ply_exports_open_in_their_readers(cli, tmp_path):
     assert rgb["red"][k] > 200 and rgb["green"][k] > 200 and rgb["blue"][k] < 100
     flat = int(np.argmin(np.abs(depth.ravel())))
     assert rgb["blue"][flat] > 60 and rgb["red"][flat] < 100  # viridis' dark purple at depth 0
+    # The depth itself rides along as a float vertex property.
+    np.testing.assert_array_equal(np.asarray(m.point_data["depth"]), depth.ravel())
 
     p = vtkXMLPolyDataReader()
     p.SetFileName(str(out / "path.vtp"))
@@ -66,3 +68,10 @@ def test_vtk_and_ply_exports_open_in_their_readers(cli, tmp_path):
     pts = vtk_to_numpy(path.GetPoints().GetData())
     np.testing.assert_allclose(pts[:, 0], ts[:, header.index("x_m")])
     np.testing.assert_allclose(vtk_to_numpy(path.GetPointData().GetArray("t_s")), ts[:, 0])
+    col = lambda name: ts[:, header.index(name)]
+    pd_ = path.GetPointData()
+    np.testing.assert_allclose(vtk_to_numpy(pd_.GetArray("speed_mps")), np.hypot(col("vx_mps"), col("vy_mps")))
+    slips = np.mean([ts[:, i] for i, h in enumerate(header) if h.endswith(".slip")], axis=0)
+    np.testing.assert_allclose(vtk_to_numpy(pd_.GetArray("slip")), slips, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(vtk_to_numpy(pd_.GetArray("sinkage_m")), col("body.sinkage_m"))
+    np.testing.assert_allclose(vtk_to_numpy(pd_.GetArray("drawbar_pull_N")), col("drawbar_pull_N"))

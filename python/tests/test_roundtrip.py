@@ -143,3 +143,23 @@ def test_the_cpu_twins_agree_with_the_kernels(small_scene):
     for t in a.tracks:
         za, zb = sa["tracks"][t]["sinkage_rear_m"], sb["tracks"][t]["sinkage_rear_m"]
         assert abs(za - zb) <= 1e-3 * abs(zb) + 1e-6, (t, za, zb)
+
+
+def test_the_rig_from_a_vehicle_track_equals_the_cli(cli, tmp_path):
+    """Without [rig], drawbar builds the rig from the named vehicle track, as
+    ``rutgrid drawbar --track`` does; an old column name says its new one."""
+    sets = {"terrain.cell_m": 0.05}
+    s = rutgrid.Scene.load(XIA)
+    s.update(sets)
+    t = rutgrid.drawbar(s, [0.2], adapter=ADAPTER, track="rear_left")
+    run_cli(cli, "drawbar", str(XIA), "--slip", "0.2:0.2:0.1", "--track", "rear_left",
+            "--out", str(tmp_path / "d"), "--quiet", "--adapter", ADAPTER, *cli_sets(sets))
+    ref = np.loadtxt(tmp_path / "d" / "drawbar.csv", delimiter=",", skiprows=1, ndmin=2)
+    header = (tmp_path / "d" / "drawbar.csv").read_text().splitlines()[0].split(",")
+    for i, name in enumerate(header):
+        np.testing.assert_array_equal(t[name], ref[:, i], err_msg=name)
+    assert t["drawbar_pull_N"][0] == t["thrust_N"][0] - t["R_grid_N"][0]
+    with pytest.raises(KeyError, match="drawbar_grid_N is now drawbar_pull_N"):
+        t["drawbar_grid_N"]
+    with pytest.raises(rutgrid.RutgridError, match="no such track"):
+        rutgrid.drawbar(s, [0.2], adapter=ADAPTER, track="nope")

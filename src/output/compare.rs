@@ -19,23 +19,42 @@ pub struct Side {
 }
 
 /// Which drawbar pull `compare` reads (`--metric`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Metric {
-    /// `drawbar_estimated_N`: thrust minus the classical estimators' resistances.
-    Estimated,
-    /// `drawbar_grid_N`: thrust minus the grid's own resistance.
-    Grid,
+    /// `drawbar_pull_N`, the drawbar pull: thrust minus the grid's own resistance.
+    Pull,
+    /// `drawbar_pull_estimate_N`: thrust minus the classical estimators' resistances.
+    Estimate,
 }
 
 impl Metric {
     /// The drawbar.csv column.
     pub fn column(self) -> &'static str {
         match self {
-            Metric::Estimated => "drawbar_estimated_N",
-            Metric::Grid => "drawbar_grid_N",
+            Metric::Pull => "drawbar_pull_N",
+            Metric::Estimate => "drawbar_pull_estimate_N",
+        }
+    }
+
+    /// `--metric`'s value: `pull` or `estimate`; the names before the rename are refused
+    /// with the new one.
+    pub fn parse(s: &str) -> Result<Metric, String> {
+        match s {
+            "pull" => Ok(Metric::Pull),
+            "estimate" => Ok(Metric::Estimate),
+            "grid" => Err("`grid` is now `pull` (drawbar_pull_N, the drawbar pull)".into()),
+            "estimated" => Err("`estimated` is now `estimate` (drawbar_pull_estimate_N)".into()),
+            _ => Err(format!("{s:?}: allowed pull or estimate")),
         }
     }
 }
+
+/// Result columns renamed when the grid's pull became the drawbar pull: (old, new). A
+/// sweep metric or an axis naming an old one is refused with the new name.
+pub const RENAMED_COLUMNS: [(&str, &str); 2] = [
+    ("drawbar_grid_N", "drawbar_pull_N"),
+    ("drawbar_estimated_N", "drawbar_pull_estimate_N"),
+];
 
 /// Share of the vehicle's weight below which both pulls at a slip count as none: such a
 /// slip is listed, not averaged (their ratio says nothing) [-].

@@ -143,10 +143,7 @@ pub fn timeseries_panels(header: &[String], rows: &[Vec<f64>], tracks: &[String]
     let mut pitch = vec![("body".to_string(), "body.pitch_deg".to_string())];
     pitch.extend(per("pitch_deg"));
     let mut grid = vec![
-        (
-            "drawbar pull (grid)".to_string(),
-            "drawbar_grid_N".to_string(),
-        ),
+        ("drawbar pull".to_string(), "drawbar_pull_N".to_string()),
         ("internal".to_string(), "R_internal_N".to_string()),
         ("water drag".to_string(), "R_water_N".to_string()),
     ];
@@ -155,8 +152,8 @@ pub fn timeseries_panels(header: &[String], rows: &[Vec<f64>], tracks: &[String]
         grid.push((format!("{label} resistance"), format!("{t}.R_grid_N")));
     }
     let mut est = vec![(
-        "drawbar pull (estimators)".to_string(),
-        "drawbar_estimated_N".to_string(),
+        "drawbar pull, estimated".to_string(),
+        "drawbar_pull_estimate_N".to_string(),
     )];
     for (t, label) in &drawn(&["R_compaction_N", "R_bulldozing_N"]) {
         est.push((format!("{label} compaction"), format!("{t}.R_compaction_N")));
@@ -235,19 +232,20 @@ pub fn write_plate_png(path: &Path, rows: &[Vec<f64>], label: &str) -> Result<()
     )
 }
 
-/// `drawbar.png` (1200 × 800): grid thrust, its closed form, the estimators and the
-/// drawbar pull against slip, from `drawbar.csv` rows (columns as
+/// `drawbar.png` (1200 × 800): the drawbar pull, the grid's thrust and resistance, the
+/// thrust's closed form, and the estimated pull with its estimators beside them, against slip, from `drawbar.csv` rows (columns as
 /// [`crate::sim::drawbar::DRAWBAR_HEADER`]); `scene` names the run ([`run_label`]).
 pub fn write_drawbar_png(path: &Path, scene: &str, rows: &[Vec<f64>]) -> Result<(), Error> {
     let names = [
+        "drawbar pull",
         "thrust (grid)",
+        "R_grid",
         "thrust (closed form)",
-        "R_compaction",
-        "R_bulldozing",
-        "drawbar (estimators)",
-        "drawbar (grid)",
+        "drawbar pull, estimated",
+        "R_compaction (estimate)",
+        "R_bulldozing (estimate)",
     ];
-    let cols = [1usize, 11, 3, 4, 5, 19];
+    let cols = [19usize, 1, 10, 11, 5, 3, 4];
     let panel = Panel {
         title: format!("{scene}: thrust, resistances and drawbar pull vs slip"),
         x_label: "slip [-]".into(),

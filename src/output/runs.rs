@@ -229,8 +229,36 @@ pub fn vehicle(sim: &mut Simulation, out: &Path, o: RunOutputs) -> Result<Done, 
                     );
                     let points: Vec<[f64; 3]> =
                         rows.iter().map(|r| [r[ix], r[iy], r[iz]]).collect();
-                    let t: Vec<f64> = rows.iter().map(|r| r[0]).collect();
-                    viewers::write_path_vtp(out, &points, &t)?;
+                    let column = |name: &str| -> Vec<f64> {
+                        let c = col(&header, name);
+                        rows.iter().map(|r| r[c]).collect()
+                    };
+                    let (vx, vy) = (column("vx_mps"), column("vy_mps"));
+                    let speed = vx.iter().zip(&vy).map(|(a, b)| a.hypot(*b)).collect();
+                    // The tracks' mean slip at each point.
+                    let slips: Vec<usize> = header
+                        .iter()
+                        .enumerate()
+                        .filter(|(_, h)| h.ends_with(".slip"))
+                        .map(|(i, _)| i)
+                        .collect();
+                    let slip = rows
+                        .iter()
+                        .map(|r| {
+                            slips.iter().map(|&i| r[i]).sum::<f64>() / slips.len().max(1) as f64
+                        })
+                        .collect();
+                    viewers::write_path_vtp(
+                        out,
+                        &points,
+                        &[
+                            ("t_s", column("t_s")),
+                            ("speed_mps", speed),
+                            ("slip", slip),
+                            ("sinkage_m", column("body.sinkage_m")),
+                            ("drawbar_pull_N", column("drawbar_pull_N")),
+                        ],
+                    )?;
                 }
                 ExportKind::Ply => viewers::write_ply(out, &spec, &cells)?,
             }
@@ -288,7 +316,7 @@ pub fn vehicle(sim: &mut Simulation, out: &Path, o: RunOutputs) -> Result<Done, 
         sim.backend_info().name,
         sim.params().report_window_s,
         m["u_mps"].as_f64().unwrap_or(f64::NAN),
-        m["drawbar_grid_N"].as_f64().unwrap_or(f64::NAN),
+        m["drawbar_pull_N"].as_f64().unwrap_or(f64::NAN),
         m["body.sinkage_m"].as_f64().unwrap_or(f64::NAN),
         out.display()
     );
@@ -351,8 +379,9 @@ struct DrawbarObserver<F: FnMut(&str)> {
 impl<F: FnMut(&str)> Observer for DrawbarObserver<F> {
     fn row(&mut self, r: &[f64]) -> Result<(), Error> {
         (self.line)(&format!(
-            "slip {:>6.3}: thrust {:>10.1} N (closed form {:>10.1} N, {:+.2} %), sinkage {:.4} m",
+            "slip {:>6.3}: drawbar pull {:>10.1} N, thrust {:>10.1} N (closed form {:>10.1} N, {:+.2} %), sinkage {:.4} m",
             r[0],
+            r[19],
             r[1],
             r[11],
             r[12] * 100.0,

@@ -45,7 +45,7 @@ pub const RESOLVED_SCENE: &str = "scene.resolved.toml";
 
 /// The summary of a vehicle run with its time-series `rows`: storage, real-time factor,
 /// mean, min and max of every column over `report.window_s`, the headline pull
-/// `drawbar_grid_N` (its mean there) and, for a stalled run, `stall` saying why.
+/// `drawbar_pull_N` (its mean there) and, for a stalled run, `stall` saying why.
 pub fn vehicle(sim: &Simulation, rows: &[Vec<f64>], wall_s: f64) -> Value {
     let p = sim.params();
     let mut s = base(sim, wall_s);
@@ -58,7 +58,7 @@ pub fn vehicle(sim: &Simulation, rows: &[Vec<f64>], wall_s: f64) -> Value {
         s[key] = stats[key].clone();
     }
     // The headline pull: the grid's, over the report window.
-    s["drawbar_grid_N"] = stats["mean"]["drawbar_grid_N"].clone();
+    s["drawbar_pull_N"] = stats["mean"]["drawbar_pull_N"].clone();
     if let Some(why) = sim.vehicle_run().and_then(|v| v.stall_reason()) {
         s["stall"] = json!(why);
     }

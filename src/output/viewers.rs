@@ -93,9 +93,14 @@ pub fn write_vti(dir: &Path, spec: &GridSpec, soil: &SoilGpu, cells: &[Cell]) ->
     write_atomic(&dir.join("grid.vti"), x.as_bytes())
 }
 
-/// Write `path.vtp`: the CG's path through `points` (x, y, z [m]) as one polyline, with the
-/// time `t_s` of each point as point data.
-pub fn write_path_vtp(dir: &Path, points: &[[f64; 3]], t_s: &[f64]) -> Result<(), Error> {
+/// Write `path.vtp`: the CG's path through `points` (x, y, z [m]) as one polyline, with
+/// each of `data` (name, one value per point) as point data; the first is the default
+/// scalar.
+pub fn write_path_vtp(
+    dir: &Path,
+    points: &[[f64; 3]],
+    data: &[(&str, Vec<f64>)],
+) -> Result<(), Error> {
     let n = points.len();
     let mut x = String::new();
     let _ = writeln!(x, r#"<?xml version="1.0"?>"#);
@@ -108,13 +113,19 @@ pub fn write_path_vtp(dir: &Path, points: &[[f64; 3]], t_s: &[f64]) -> Result<()
         x,
         r#"    <Piece NumberOfPoints="{n}" NumberOfVerts="0" NumberOfLines="1" NumberOfStrips="0" NumberOfPolys="0">"#
     );
-    let _ = writeln!(x, r#"      <PointData Scalars="t_s">"#);
-    let ts: Vec<String> = t_s.iter().map(|t| format!("{t}")).collect();
     let _ = writeln!(
         x,
-        r#"        <DataArray type="Float64" Name="t_s" format="ascii">{}</DataArray>"#,
-        ts.join(" ")
+        r#"      <PointData Scalars="{}">"#,
+        data.first().map_or("t_s", |d| d.0)
     );
+    for (name, values) in data {
+        let vs: Vec<String> = values.iter().map(|v| format!("{v}")).collect();
+        let _ = writeln!(
+            x,
+            r#"        <DataArray type="Float64" Name="{name}" format="ascii">{}</DataArray>"#,
+            vs.join(" ")
+        );
+    }
     let _ = writeln!(x, "      </PointData>");
     let _ = writeln!(x, "      <Points>");
     let ps: Vec<String> = points
@@ -147,7 +158,8 @@ pub fn write_path_vtp(dir: &Path, points: &[[f64; 3]], t_s: &[f64]) -> Result<()
 
 /// Write `surface.ply` (binary little-endian): a vertex at each cell centre at the cell's
 /// surface height, coloured by rut depth (viridis from 0 to the deepest rut; berms take
-/// the 0 colour), two triangles between each four neighbouring centres.
+/// the 0 colour) and carrying the depth itself as the vertex property `depth` [m], two
+/// triangles between each four neighbouring centres.
 pub fn write_ply(dir: &Path, spec: &GridSpec, cells: &[Cell]) -> Result<(), Error> {
     let (nx, ny) = (spec.nx as usize, spec.ny as usize);
     let surf = field_rows(spec, cells, |c| c.surf);
@@ -160,10 +172,10 @@ pub fn write_ply(dir: &Path, spec: &GridSpec, cells: &[Cell]) -> Result<(), Erro
         0
     };
     let header = format!(
-        "ply\nformat binary_little_endian 1.0\ncomment rutgrid surface: vertices at cell centres, colour = rut depth 0 … {deepest} m (viridis)\nelement vertex {}\nproperty float x\nproperty float y\nproperty float z\nproperty uchar red\nproperty uchar green\nproperty uchar blue\nelement face {faces}\nproperty list uchar int vertex_indices\nend_header\n",
+        "ply\nformat binary_little_endian 1.0\ncomment rutgrid surface: vertices at cell centres, colour = rut depth 0 … {deepest} m (viridis), depth = rut depth [m] (below the original surface > 0)\nelement vertex {}\nproperty float x\nproperty float y\nproperty float z\nproperty uchar red\nproperty uchar green\nproperty uchar blue\nproperty float depth\nelement face {faces}\nproperty list uchar int vertex_indices\nend_header\n",
         nx * ny
     );
-    let mut b = Vec::with_capacity(header.len() + nx * ny * 15 + faces * 13);
+    let mut b = Vec::with_capacity(header.len() + nx * ny * 19 + faces * 13);
     b.extend_from_slice(header.as_bytes());
     let h = spec.cell_m as f64;
     for iy in 0..ny {
@@ -181,6 +193,7 @@ pub fn write_ply(dir: &Path, spec: &GridSpec, cells: &[Cell]) -> Result<(), Erro
             };
             let rgb = crate::render::rgb(lut[(u * 255.0).round() as usize]);
             b.extend_from_slice(&rgb);
+            b.extend_from_slice(&depth[k].to_le_bytes());
         }
     }
     for iy in 0..ny.saturating_sub(1) {

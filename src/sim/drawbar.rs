@@ -313,17 +313,17 @@ pub fn parse_slips(arg: &str) -> Result<Vec<f32>, String> {
         .collect())
 }
 
-/// Columns of `drawbar.csv`, one row per slip. `drawbar_estimated_N` is thrust minus the
-/// classical estimators' compaction and bulldozing resistance (what `compare` scales and
-/// the power columns use, as in the papers it is checked against); `drawbar_grid_N` is
-/// thrust minus the grid's own resistance `R_grid_N`.
+/// Columns of `drawbar.csv`, one row per slip. `drawbar_pull_N` is the drawbar pull:
+/// thrust minus the grid's own resistance `R_grid_N` (what `compare` scales by default and
+/// the power columns use); `drawbar_pull_estimate_N` is thrust minus the classical
+/// estimators' compaction and bulldozing resistance, the papers' form, kept beside it.
 pub const DRAWBAR_HEADER: [&str; 20] = [
     "slip",
     "thrust_N",
     "normal_N",
     "R_compaction_N",
     "R_bulldozing_N",
-    "drawbar_estimated_N",
+    "drawbar_pull_estimate_N",
     "sinkage_front_m",
     "sinkage_rear_m",
     "thrust_front_N",
@@ -337,7 +337,7 @@ pub const DRAWBAR_HEADER: [&str; 20] = [
     "drawbar_power_W",
     "input_power_W",
     "tractive_efficiency",
-    "drawbar_grid_N",
+    "drawbar_pull_N",
 ];
 
 /// One pass under way: the rig's pose, its Jacobian and the running sums.
@@ -511,12 +511,13 @@ impl DrawbarRun {
         } else {
             0.0
         };
-        // Belt speed v, ground speed v·(1 − i): drawbar power over sprocket power.
+        // Belt speed v, ground speed v·(1 − i): drawbar power (of the drawbar pull) over
+        // sprocket power.
         let v = rig.belt_speed_mps as f64;
         let drawbar = pt.thrust_n - rc - rb;
-        let p_drawbar = drawbar * v * (1.0 - i as f64);
-        let p_input = pt.thrust_n * v;
         let r_grid = -pt.pressure_along_n - pt.passive_along_n;
+        let p_drawbar = (pt.thrust_n - r_grid) * v * (1.0 - i as f64);
+        let p_input = pt.thrust_n * v;
         vec![
             decimal(i),
             pt.thrust_n,

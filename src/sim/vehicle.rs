@@ -30,11 +30,11 @@ pub use stall::{STALLED, STALL_RAMP, STALL_SLIP, STALL_SPEED_MPS, STALL_WINDOW_S
 /// The time-series header for a vehicle (docs/guide.md plus per-half forces and hinge angles).
 /// `t_s` is the step's exact decimal time (step index × `sim.dt_s`). `vx_mps`/`vy_mps` are
 /// the CG's velocity in the world frame, `u_mps`/`v_mps` the same velocity in the body
-/// frame (forward along the chassis, v > 0 to its left). `drawbar_grid_N` is the pull:
+/// frame (forward along the chassis, v > 0 to its left). `drawbar_pull_N` is the pull:
 /// Σ thrust − Σ R_grid − loads (the tow a steady vehicle holds; `R_grid_N` includes the
-/// passive face force `R_passive_N`); `drawbar_estimated_N` the classical estimator form
+/// passive face force `R_passive_N`); `drawbar_pull_estimate_N` the classical estimator form
 /// Σ thrust − Σ (compaction + bulldozing) − loads, a diagnostic. `drawbar_power_W` =
-/// drawbar_grid_N × vx, `input_power_W` = Σ sprocket torque × ω (`<track>.power_W`),
+/// drawbar_pull_N × vx, `input_power_W` = Σ sprocket torque × ω (`<track>.power_W`),
 /// `tractive_efficiency` = their ratio (0 with no input power). Turning: `yaw_rate_dps`,
 /// `turn_radius_m` (the CG path's radius, 0 while not turning), `sideslip_deg` (velocity
 /// angle from the heading, > 0 to the left) and per side the sums `inner.*`/`outer.*` of
@@ -55,8 +55,8 @@ pub fn header(v: &VehicleParams) -> Vec<String> {
         "body.sinkage_m",
         "R_internal_N",
         "R_water_N",
-        "drawbar_estimated_N",
-        "drawbar_grid_N",
+        "drawbar_pull_estimate_N",
+        "drawbar_pull_N",
         "drawbar_power_W",
         "input_power_W",
         "tractive_efficiency",

@@ -343,10 +343,20 @@ fn plot(
 ) -> Result<(), Error> {
     let col = |name: &str| {
         r.columns.iter().position(|c| c == name).ok_or_else(|| {
-            Error::Argument(format!(
-                "sweep collect: no column {name:?}; the columns are {}",
-                r.columns.join(", ")
-            ))
+            // `drawbar_grid_N`, or a summary's `mean.drawbar_grid_N`.
+            let renamed = crate::output::compare::RENAMED_COLUMNS
+                .iter()
+                .find(|(old, _)| name == *old || name.ends_with(&format!(".{old}")));
+            Error::Argument(match renamed {
+                Some((old, new)) => format!(
+                    "sweep collect: {name} is now {} (the grid's pull is the drawbar pull)",
+                    name.replace(old, new)
+                ),
+                None => format!(
+                    "sweep collect: no column {name:?}; the columns are {}",
+                    r.columns.join(", ")
+                ),
+            })
         })
     };
     let y = col(metric)?;
@@ -369,14 +379,42 @@ fn plot(
             "sweep collect: --x {x_name} is not numeric"
         )));
     }
-    let by = match &opts.by {
-        Some(b) => Some(col(b)?),
+    // `--by A` draws one line per value of A; `--by A,B` one panel per value of A (small
+    // multiples) with one line per value of B, so two axes never join into one zig-zag.
+    let by: Vec<usize> = match &opts.by {
+        Some(b) => {
+            let names: Vec<&str> = b.split(',').map(str::trim).collect();
+            if names.len() > 2 || names.iter().any(|n| n.is_empty()) {
+                return Err(Error::Argument(format!(
+                    "sweep collect: --by {b:?}: allowed one column or two, A,B (a panel per A, a line per B)"
+                )));
+            }
+            names.iter().map(|n| col(n)).collect::<Result<_, _>>()?
+        }
         // Sweeps over several scenes draw one line per scene.
-        None => r.columns.iter().position(|c| c == "scene_name"),
+        None => r
+            .columns
+            .iter()
+            .position(|c| c == "scene_name")
+            .into_iter()
+            .collect(),
     };
-    let mut series: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
+    let (facet, line) = match by.as_slice() {
+        [a, b] => (Some(*a), Some(*b)),
+        [b] => (None, Some(*b)),
+        _ => (None, None),
+    };
+    let mut panels: Vec<(String, Vec<Series>)> = Vec::new();
     for row in &r.rows {
-        let label = match by {
+        let title = match facet {
+            Some(a) => format!(
+                "{metric} over {x_name}, {} = {}",
+                r.columns[a],
+                cell_text(&row[a])
+            ),
+            None => format!("{metric} over {x_name}"),
+        };
+        let label = match line {
             Some(b) => format!("{} = {}", r.columns[b], cell_text(&row[b])),
             None => metric.to_string(),
         };
@@ -384,20 +422,50 @@ fn plot(
             row[x].as_f64().unwrap_or(f64::NAN),
             row[y].as_f64().unwrap_or(f64::NAN),
         );
+        let series = match panels.iter_mut().find(|(t, _)| *t == title) {
+            Some((_, s)) => s,
+            None => {
+                panels.push((title, Vec::new()));
+                &mut panels.last_mut().expect("just pushed").1
+            }
+        };
         match series.iter_mut().find(|(l, _)| *l == label) {
             Some((_, v)) => v.push(pt),
             None => series.push((label, vec![pt])),
         }
     }
-    for (_, v) in &mut series {
-        v.sort_by(|a, b| a.0.total_cmp(&b.0));
+    if panels.len() > MAX_PANELS {
+        return Err(Error::Argument(format!(
+            "sweep collect: --by {}: {} panels, at most {MAX_PANELS}; put the column with fewer values first",
+            opts.by.as_deref().unwrap_or_default(),
+            panels.len()
+        )));
     }
-    let panel = Panel {
-        title: format!("{metric} over {x_name}"),
-        x_label: x_name,
-        y_label: metric.to_string(),
-        series,
-        ..Default::default()
+    let panels: Vec<Panel> = panels
+        .into_iter()
+        .map(|(title, mut series)| {
+            for (_, v) in &mut series {
+                v.sort_by(|a, b| a.0.total_cmp(&b.0));
+            }
+            Panel {
+                title,
+                x_label: x_name.clone(),
+                y_label: metric.to_string(),
+                series,
+                ..Default::default()
+            }
+        })
+        .collect();
+    let h = if panels.len() == 1 {
+        800
+    } else {
+        450 * panels.len() as u32
     };
-    write_plot_png(&dir.join("results.png"), 1200, 800, &[panel])
+    write_plot_png(&dir.join("results.png"), 1200, h, &panels)
 }
+
+/// A plot line: its label and its (x, y) points.
+type Series = (String, Vec<(f64, f64)>);
+
+/// The most panels `--by A,B` draws (one per value of A).
+const MAX_PANELS: usize = 12;

@@ -252,7 +252,10 @@ pub(super) fn two_vs_four(
         let mut side = Vec::new();
         for r in &out {
             let cf = column(&h, r, "thrust_closed_form_N")? - resist;
-            side.push((count * column(&h, r, "drawbar_estimated_N")?, count * cf));
+            side.push((
+                count * column(&h, r, "drawbar_pull_estimate_N")?,
+                count * cf,
+            ));
         }
         pulls.push(side);
     }

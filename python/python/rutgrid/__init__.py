@@ -65,8 +65,21 @@ __all__ = [
 ]
 
 
+# Columns renamed when the grid's pull became the drawbar pull (kept in sync with
+# RENAMED_COLUMNS in src/output/compare.rs): a lookup by an old name says the new one.
+_RENAMED = {
+    "drawbar_grid_N": "drawbar_pull_N",
+    "drawbar_estimated_N": "drawbar_pull_estimate_N",
+}
+
+
 class Table(dict):
     """Columns of a run (name -> float64 numpy array), in the order of the CSV header."""
+
+    def __missing__(self, key):
+        if key in _RENAMED:
+            raise KeyError(f"{key} is now {_RENAMED[key]} (the grid's pull is the drawbar pull)")
+        raise KeyError(key)
 
     def to_pandas(self):
         """The table as a pandas DataFrame (needs pandas)."""
@@ -321,10 +334,13 @@ def plate(scene, adapter: str = "auto") -> Table:
     return Table(_plate(_scene(scene), adapter))
 
 
-def drawbar(scene, slips: Iterable[float], passes: int = 1, adapter: str = "auto") -> Table:
+def drawbar(
+    scene, slips: Iterable[float], passes: int = 1, adapter: str = "auto", track: Optional[str] = None
+) -> Table:
     """The thrust-slip rig of the scene's ``[rig]`` at each slip (as ``rutgrid drawbar``):
-    drawbar.csv's columns as a :class:`Table`."""
-    return Table(_drawbar(_scene(scene), [float(s) for s in slips], int(passes), adapter))
+    drawbar.csv's columns as a :class:`Table`. Without ``[rig]`` the rig is built from the
+    vehicle's track ``track`` (default the first driven one), as ``--track`` builds it."""
+    return Table(_drawbar(_scene(scene), [float(s) for s in slips], int(passes), adapter, track))
 
 
 def _sweep_point(dir: str, index: int, adapter: Optional[str]) -> tuple:
