@@ -757,10 +757,28 @@ fn run_animate_writes_a_gif_of_the_stated_frames() {
         .expect("every frame decodes");
     // t = 0, 0.2, …, 1.2 s.
     assert_eq!(frames.len(), 7);
+    // A 960 × 256 px map composed as rut.png is: axes in metres, the colour bar, the scale.
+    use rutgrid::output::picture::{picture_size, LEFT_MARGIN, TOP};
     for f in &frames {
-        assert_eq!(f.buffer().dimensions(), (960, 256));
+        assert_eq!(f.buffer().dimensions(), picture_size(960, 256, true));
         let (n, d) = f.delay().numer_denom_ms();
         assert_eq!(n / d, 100);
+    }
+    // The colour bar beside the map: viridis from yellow (top) to purple (bottom), in every
+    // frame, after a frame made of "as before" pixels too.
+    let lut = rutgrid::render::viridis_lut();
+    let bx = LEFT_MARGIN + 960 + rutgrid::output::picture::BAR_X + 2;
+    for f in [&frames[0], &frames[6]] {
+        let b = f.buffer();
+        let (top, bottom) = (b.get_pixel(bx, TOP + 1).0, b.get_pixel(bx, TOP + 254).0);
+        let near = |p: [u8; 4], c: u32| {
+            let q = rutgrid::render::rgb(c);
+            (0..3).all(|i| p[i].abs_diff(q[i]) <= 12)
+        };
+        assert!(
+            near(top, lut[255]) && near(bottom, lut[0]),
+            "{top:?} {bottom:?}"
+        );
     }
     // The time stamp (white text on a dark box) differs from frame to frame; the map too.
     assert_ne!(frames[1].buffer().as_raw(), frames[6].buffer().as_raw());
@@ -1042,8 +1060,12 @@ fn run_animate_follow_keeps_the_vehicle_in_a_wide_frame() {
     assert_eq!(frames.len(), 7);
     for f in &frames {
         let b = f.buffer();
-        // The terrain is 29 m × 3.2 m: whole, 960 × 106 px; followed, 9.6 m × 2.8 m.
-        assert_eq!(b.width(), 960);
+        // The terrain is 29 m × 3.2 m: whole, 960 × 106 px; followed, 9.6 m × 2.8 m (its
+        // map 960 px wide, composed with axes and the colour bar).
+        assert_eq!(
+            b.width(),
+            rutgrid::output::picture::picture_size(960, 1, true).0
+        );
         assert!(b.height() > 250, "{} px tall", b.height());
         let white = b.pixels().filter(|p| p.0[..3] == [255, 255, 255]).count();
         assert!(
@@ -1085,7 +1107,10 @@ fn run_animate_oblique_frames_are_views() {
     let sky = rutgrid::view::BACKGROUND.map(|v| (v * 255.0).round() as u8);
     for f in &frames {
         let b = f.buffer();
-        assert_eq!((b.width(), b.height()), (960, 540));
+        assert_eq!(
+            (b.width(), b.height()),
+            rutgrid::output::picture::picture_size(960, 540, false)
+        );
         let ground = b
             .pixels()
             .filter(|p| p.0[..3].iter().zip(&sky).any(|(a, s)| a.abs_diff(*s) > 8))

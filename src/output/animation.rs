@@ -7,11 +7,10 @@
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
-use image::codecs::gif::{GifEncoder, Repeat};
-use image::{Delay, Frame, RgbaImage};
 use plotters::prelude::*;
 
-use super::picture::register_font;
+use super::gif_stream::GifStream;
+use super::picture::{compose_picture, picture_size, register_font};
 use crate::error::Error;
 use crate::footprint::Footprint;
 use crate::grid::GridSpec;
@@ -26,11 +25,11 @@ pub const MAX_FRAME_SIDE: u32 = 960;
 /// Frames are shown for this long each [ms] (10 frames per second).
 pub const FRAME_MS: u32 = 100;
 
-/// Where the frames go: an animated GIF (the `image` crate), or an MP4 through `ffmpeg`
+/// Where the frames go: an animated GIF on one palette ([`GifStream`]), or an MP4 through `ffmpeg`
 /// (H.264), fed raw RGBA frames on its standard input while a thread drains its standard
 /// error (read only at the end, a full stderr pipe blocked ffmpeg and with it our writes).
 enum Sink {
-    Gif(GifEncoder<BufWriter<std::fs::File>>),
+    Gif(Box<GifStream<BufWriter<std::fs::File>>>),
     Mp4(
         std::process::Child,
         Option<std::thread::JoinHandle<Vec<u8>>>,
@@ -69,7 +68,8 @@ pub struct Animation {
     req: MapRequest,
     encoder: Option<Sink>,
     frames: usize,
-    size: (u32, u32),
+    /// The frame's size: the map composed with its axes, colour bar and scale bar [px].
+    out_size: (u32, u32),
     /// `--follow`: the window [x, y] (m) that follows the vehicle, frame by frame.
     follow: Option<[f32; 2]>,
     /// `--animate-view oblique`: each frame is the oblique 3-D view of the region.
@@ -251,6 +251,7 @@ impl Animation {
             )));
         }
         req.check_on(g)?;
+        let out_size = picture_size(size.0, size.1, view.is_none());
         // Unique, so two runs animating into one file never write the same temp file.
         let tmp = crate::output::temp_beside(path);
         if let Some(d) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
@@ -271,7 +272,7 @@ impl Animation {
                     "-pix_fmt",
                     "rgba",
                 ])
-                .args(["-s", &format!("{}x{}", size.0, size.1)])
+                .args(["-s", &format!("{}x{}", out_size.0, out_size.1)])
                 .args(["-framerate", &(1000 / FRAME_MS).to_string(), "-i", "-"])
                 .args(["-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-c:v", "libx264"])
                 .args(["-pix_fmt", "yuv420p", "-f", "mp4"])
@@ -293,11 +294,9 @@ impl Animation {
                 path: tmp.clone(),
                 source: e,
             })?;
-            let mut encoder = GifEncoder::new_with_speed(BufWriter::new(file), 10);
-            encoder
-                .set_repeat(Repeat::Infinite)
+            let stream = GifStream::new(BufWriter::new(file), out_size.0, out_size.1, FRAME_MS)
                 .map_err(|e| Error::Argument(format!("{}: {e}", path.display())))?;
-            Sink::Gif(encoder)
+            Sink::Gif(Box::new(stream))
         };
         Ok(Animation {
             path: path.to_path_buf(),
@@ -309,7 +308,7 @@ impl Animation {
             },
             encoder: Some(encoder),
             frames: 0,
-            size,
+            out_size,
             follow: follow.map(|f| f.0),
             view,
         })
@@ -327,7 +326,9 @@ impl Animation {
             let p = v.vehicle.pos;
             self.req.region = Some(follow_region(w, p.x, p.y, &g));
         }
-        let (w, h, rgba) = match &self.view {
+        // The map (or view) with the footprints and the time drawn on it, then composed as
+        // rut.png is: axes in metres and a scale bar for a map, the colour bar for both.
+        let (map, scale, caption) = match &self.view {
             // The view draws the footprints' boxes itself; only the time is stamped.
             Some(v) => {
                 let img = sim.view(&self.req, v, fps)?;
@@ -341,30 +342,43 @@ impl Animation {
                     out_h: img.height,
                     ..self.req.params(&g)
                 };
-                (img.width, img.height, decorate(&pixels, &p, &g, t, &[])?)
+                let rgba = decorate(&pixels, &p, &g, t, &[])?;
+                let map = crate::render::RenderedMap {
+                    width: img.width,
+                    height: img.height,
+                    pixels: packed(&rgba),
+                    vmin: img.vmin,
+                    vmax: img.vmax,
+                    berm_max: img.berm_max,
+                };
+                (map, None, Some("oblique view"))
             }
             None => {
                 let map = sim.render(&self.req)?;
                 let p = self.req.params(&g);
+                let rgba = decorate(&map.pixels, &p, &g, t, fps)?;
+                let scale = super::maps::map_scale(&g, &self.req, map.width);
                 (
-                    map.width,
-                    map.height,
-                    decorate(&map.pixels, &p, &g, t, fps)?,
+                    crate::render::RenderedMap {
+                        pixels: packed(&rgba),
+                        ..map
+                    },
+                    Some(scale),
+                    None,
                 )
             }
         };
-        let img = RgbaImage::from_raw(w, h, rgba)
-            .ok_or_else(|| Error::Argument("animation: frame size mismatch".into()))?;
+        let (w, h, rgb) = compose_picture(&map, self.req.field, scale, caption)?;
+        if (w, h) != self.out_size {
+            return Err(Error::Argument("animation: frame size mismatch".into()));
+        }
+        let rgba: Vec<u8> = rgb
+            .chunks_exact(3)
+            .flat_map(|c| [c[0], c[1], c[2], 255])
+            .collect();
         let bad = |e: String| Error::Argument(format!("{}: {e}", self.path.display()));
         match self.encoder.as_mut().expect("encoder open until finish") {
-            Sink::Gif(enc) => enc
-                .encode_frame(Frame::from_parts(
-                    img,
-                    0,
-                    0,
-                    Delay::from_numer_denom_ms(FRAME_MS, 1),
-                ))
-                .map_err(|e| bad(e.to_string()))?,
+            Sink::Gif(enc) => enc.frame(&rgba).map_err(bad)?,
             Sink::Mp4(child, _) => {
                 use std::io::Write;
                 let stdin = child
@@ -372,7 +386,7 @@ impl Animation {
                     .as_mut()
                     .ok_or_else(|| bad("ffmpeg closed its input".into()))?;
                 stdin
-                    .write_all(img.as_raw())
+                    .write_all(&rgba)
                     .map_err(|e| bad(format!("ffmpeg stopped reading frames: {e}")))?;
             }
         }
@@ -382,27 +396,39 @@ impl Animation {
 
     /// Close the file and move it into place; returns the frame count and size.
     pub fn finish(mut self) -> Result<(usize, (u32, u32)), Error> {
-        if let Some(Sink::Mp4(mut child, err)) = self.encoder.take() {
-            drop(child.stdin.take());
-            let status = child.wait().map_err(|e| Error::Io {
-                path: self.path.clone(),
-                source: e,
-            })?;
-            let stderr = err.and_then(|h| h.join().ok()).unwrap_or_default();
-            if !status.success() {
-                let why = String::from_utf8_lossy(&stderr);
-                return Err(Error::Argument(format!(
-                    "--animate {}: ffmpeg failed: {}",
-                    self.path.display(),
-                    why.split_whitespace().collect::<Vec<_>>().join(" ")
-                )));
+        match self.encoder.take() {
+            Some(Sink::Gif(stream)) => {
+                use std::io::Write;
+                let bad = |e: String| Error::Argument(format!("{}: {e}", self.path.display()));
+                stream
+                    .finish()
+                    .map_err(bad)?
+                    .flush()
+                    .map_err(|e| bad(e.to_string()))?;
             }
+            Some(Sink::Mp4(mut child, err)) => {
+                drop(child.stdin.take());
+                let status = child.wait().map_err(|e| Error::Io {
+                    path: self.path.clone(),
+                    source: e,
+                })?;
+                let stderr = err.and_then(|h| h.join().ok()).unwrap_or_default();
+                if !status.success() {
+                    let why = String::from_utf8_lossy(&stderr);
+                    return Err(Error::Argument(format!(
+                        "--animate {}: ffmpeg failed: {}",
+                        self.path.display(),
+                        why.split_whitespace().collect::<Vec<_>>().join(" ")
+                    )));
+                }
+            }
+            None => {}
         }
         std::fs::rename(&self.tmp, &self.path).map_err(|e| Error::Io {
             path: self.path.clone(),
             source: e,
         })?;
-        Ok((self.frames, self.size))
+        Ok((self.frames, self.out_size))
     }
 }
 
@@ -419,6 +445,13 @@ impl Drop for Animation {
         }
         let _ = std::fs::remove_file(&self.tmp);
     }
+}
+
+/// RGBA bytes as the renderer's packed pixels (`u32::from_le_bytes([r, g, b, a])`).
+fn packed(rgba: &[u8]) -> Vec<u32> {
+    rgba.chunks_exact(4)
+        .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+        .collect()
 }
 
 /// World (x, y) to frame pixel (x right, y down from the +y edge).

@@ -15,16 +15,21 @@ pub fn write_map(
     map: &RenderedMap,
     path: &Path,
 ) -> Result<(), Error> {
-    let (ix0, iy0, nx, ny) = req.cell_region(g);
     if req.bare {
         return super::picture::write_bare_png(path, map);
     }
-    let h = g.cell_m as f64;
-    let mpp = nx as f64 * h / map.width as f64;
-    // The rendered cells' outer edges, for the axes in metres.
-    let (x0, y0) = (g.x0 as f64 + ix0 as f64 * h, g.y0 as f64 + iy0 as f64 * h);
-    let extent = [x0, x0 + nx as f64 * h, y0, y0 + ny as f64 * h];
+    let (mpp, extent) = map_scale(g, req, map.width);
     write_map_png(path, map, req.field, mpp, extent)
+}
+
+/// Metres per pixel of a map `width` px wide rendered from `g` for `req`, and the rendered
+/// cells' outer edges [x0, x1, y0, y1] (for the axes in metres).
+pub fn map_scale(g: &GridSpec, req: &MapRequest, width: u32) -> (f64, [f64; 4]) {
+    let (ix0, iy0, nx, ny) = req.cell_region(g);
+    let h = g.cell_m as f64;
+    let mpp = nx as f64 * h / width as f64;
+    let (x0, y0) = (g.x0 as f64 + ix0 as f64 * h, g.y0 as f64 + iy0 as f64 * h);
+    (mpp, [x0, x0 + nx as f64 * h, y0, y0 + ny as f64 * h])
 }
 
 /// Render the simulation's grid for `req` and write the map to `path`.

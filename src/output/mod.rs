@@ -9,6 +9,7 @@ pub mod animation;
 pub mod compare;
 pub mod export;
 pub mod fields;
+pub mod gif_stream;
 pub mod maps;
 pub mod mission;
 pub mod picture;

@@ -19,6 +19,17 @@ fn draw_err(path: &Path) -> impl Fn(String) -> Error + '_ {
     }
 }
 
+/// A drawing error from an in-memory picture, told about the file it was for.
+fn at(path: &Path) -> impl Fn(Error) -> Error + '_ {
+    move |e| match e {
+        Error::Draw { reason, .. } => Error::Draw {
+            path: path.to_path_buf(),
+            reason,
+        },
+        other => other,
+    }
+}
+
 /// Make the embedded font known to plotters (once per process).
 pub fn register_font() {
     static ONCE: std::sync::Once = std::sync::Once::new();
@@ -142,7 +153,32 @@ fn write_picture_png(
     scale_bar: Option<(f64, [f64; 4])>,
     caption: Option<&str>,
 ) -> Result<(), Error> {
+    let (w, h, buf) = compose_picture(map, field, scale_bar, caption).map_err(at(path))?;
+    save_rgb(path, w, h, buf)
+}
+
+/// The size [px] of a composed picture of a `mw` × `mh` map: with axes in metres and a
+/// scale bar (`axes`, a map seen from above), or without (the oblique view).
+pub fn picture_size(mw: u32, mh: u32, axes: bool) -> (u32, u32) {
+    let (lm, am) = if axes {
+        (LEFT_MARGIN, AXIS_MARGIN)
+    } else {
+        (0, 0)
+    };
+    (lm + mw + BAR_MARGIN, mh + TOP + am + SCALE_MARGIN)
+}
+
+/// The map composed as `rut.png` is (axes in metres and the scale bar when `scale_bar`
+/// gives metres per pixel and the extent, the colour bar, the berm key, the `caption`):
+/// its width, height and RGB bytes. The animation composes each frame so.
+pub fn compose_picture(
+    map: &RenderedMap,
+    field: Field,
+    scale_bar: Option<(f64, [f64; 4])>,
+    caption: Option<&str>,
+) -> Result<(u32, u32, Vec<u8>), Error> {
     register_font();
+    let path = Path::new("(picture)");
     let (mw, mh) = (map.width, map.height);
     // A map gets axes in metres (left and below); the oblique view has none.
     let (lm, am) = if scale_bar.is_some() {
@@ -150,7 +186,7 @@ fn write_picture_png(
     } else {
         (0, 0)
     };
-    let (w, h) = (lm + mw + BAR_MARGIN, mh + TOP + am + SCALE_MARGIN);
+    let (w, h) = picture_size(mw, mh, scale_bar.is_some());
     let mut buf = vec![255u8; (w * h * 3) as usize];
     for y in 0..mh {
         for x in 0..mw {
@@ -291,7 +327,7 @@ fn write_picture_png(
         }
         root.present().map_err(|e| err(e.to_string()))?;
     }
-    save_rgb(path, w, h, buf)
+    Ok((w, h, buf))
 }
 
 /// One panel of a line plot: a title, axis labels and named series of (x, y) points.
@@ -603,13 +639,7 @@ pub fn draw_plot(w: u32, h: u32, panels: &[Panel]) -> Result<(Vec<u8>, Vec<Panel
 
 /// Stack `panels` vertically into a `w × h` PNG (see [`draw_plot`]).
 pub fn write_plot_png(path: &Path, w: u32, h: u32, panels: &[Panel]) -> Result<(), Error> {
-    let (buf, _) = draw_plot(w, h, panels).map_err(|e| match e {
-        Error::Draw { reason, .. } => Error::Draw {
-            path: path.to_path_buf(),
-            reason,
-        },
-        other => other,
-    })?;
+    let (buf, _) = draw_plot(w, h, panels).map_err(at(path))?;
     save_rgb(path, w, h, buf)
 }
 
