@@ -102,34 +102,62 @@ impl Camera {
         })
     }
 
-    /// The camera's position for `target` and the distance it uses for a region of
-    /// half-diagonal `radius` [m].
-    pub fn eye(&self, target: Vec3, radius: f32) -> Vec3 {
-        let d = self
-            .dist_m
-            .unwrap_or(radius / (0.5 * FOV_Y_DEG.to_radians()).tan() * 1.1);
+    /// The unit vector from the target to the camera, and the camera's up vector (the
+    /// world's +z, or straight down the azimuth turned a quarter back when looking down).
+    fn axes(&self) -> (Vec3, Vec3) {
         let (az, el) = (self.az_deg.to_radians(), self.el_deg.to_radians());
-        target + d * Vec3::new(el.cos() * az.cos(), el.cos() * az.sin(), el.sin())
-    }
-
-    /// Clip from world: perspective (depth 0…1) times look-at; straight down the up
-    /// vector is the azimuth's direction turned a quarter back.
-    pub fn view_proj(&self, target: Vec3, radius: f32, aspect: f32) -> Mat4 {
-        let eye = self.eye(target, radius);
-        let d = (eye - target).length();
+        let back = Vec3::new(el.cos() * az.cos(), el.cos() * az.sin(), el.sin());
         let up = if self.el_deg > 89.0 {
-            let az = self.az_deg.to_radians();
             Vec3::new(-az.cos(), -az.sin(), 0.0)
         } else {
             Vec3::Z
         };
+        (back, up)
+    }
+
+    /// The distance at which the region (half extents `half` [m] along x and y around the
+    /// target, level) just fills the frame of `aspect` (width over height), with 5 % to
+    /// spare: for each corner, the distance that puts it inside both the horizontal and the
+    /// vertical field of view, the nearest corners counted nearer. A bounding sphere fitted
+    /// to the vertical field alone left an elongated strip small in a wide frame.
+    pub fn fit_distance(&self, half: [f32; 2], aspect: f32) -> f32 {
+        let (back, up) = self.axes();
+        let fwd = -back;
+        let right = fwd.cross(up).normalize();
+        let cam_up = right.cross(fwd);
+        let tv = (0.5 * FOV_Y_DEG.to_radians()).tan() / 1.05;
+        let th = tv * aspect;
+        let mut d: f32 = 0.0;
+        for (sx, sy) in [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)] {
+            let q = Vec3::new(sx * half[0], sy * half[1], 0.0);
+            let need = (q.dot(right).abs() / th).max(q.dot(cam_up).abs() / tv) + q.dot(back);
+            d = d.max(need);
+        }
+        d.max(1e-3)
+    }
+
+    /// The camera's position for `target` at its distance (given, or [`Self::fit_distance`]
+    /// for a region of half extents `half` in a frame of `aspect`).
+    pub fn eye(&self, target: Vec3, half: [f32; 2], aspect: f32) -> Vec3 {
+        let d = self
+            .dist_m
+            .unwrap_or_else(|| self.fit_distance(half, aspect));
+        target + d * self.axes().0
+    }
+
+    /// Clip from world: perspective (depth 0…1) times look-at, for a region of half
+    /// extents `half` [m] around `target`.
+    pub fn view_proj(&self, target: Vec3, half: [f32; 2], aspect: f32) -> Mat4 {
+        let eye = self.eye(target, half, aspect);
+        let d = (eye - target).length();
+        let radius = (half[0] * half[0] + half[1] * half[1]).sqrt();
         let proj = Mat4::perspective_rh(
             FOV_Y_DEG.to_radians(),
             aspect,
             d * 0.01,
             d * 10.0 + radius * 4.0,
         );
-        proj * Mat4::look_at_rh(eye, target, up)
+        proj * Mat4::look_at_rh(eye, target, self.axes().1)
     }
 }
 
@@ -167,12 +195,12 @@ pub fn mesh(req: &MapRequest, g: &GridSpec) -> (RenderParams, ViewParams) {
     (pool, v)
 }
 
-/// The region's centre at height `z` (the drawn surface there) and half-diagonal.
-pub fn target(v: &ViewParams, z: f32) -> (Vec3, f32) {
+/// The region's centre at height `z` (the drawn surface there) and half extents [m].
+pub fn target(v: &ViewParams, z: f32) -> (Vec3, [f32; 2]) {
     let (w, h) = ((v.mw - 1) as f32 * v.dx, (v.mh - 1) as f32 * v.dy);
     (
         Vec3::new(v.x0 + 0.5 * w, v.y_top - 0.5 * h, z),
-        0.5 * (w * w + h * h).sqrt(),
+        [0.5 * w, 0.5 * h],
     )
 }
 
@@ -371,10 +399,10 @@ pub fn frame(
     } else {
         surface.height(cx, cy, g)
     };
-    let (target, radius) = target(&v, z_centre);
+    let (target, half) = target(&v, z_centre);
     v.view_proj = view
         .camera
-        .view_proj(target, radius, w as f32 / h as f32)
+        .view_proj(target, half, w as f32 / h as f32)
         .to_cols_array_2d();
     v.light = match view.light {
         Some([x, y, z]) => {
@@ -393,4 +421,43 @@ pub fn frame(
         })
         .collect();
     (pool, v, lines, base)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The automatic distance fits a region to the frame (issue 38, item 6). At every
+    /// camera tried, the region's four corners all land inside the frame. At least one of
+    /// them reaches 90 % of the way to its edge, so the region fills it.
+    #[test]
+    fn the_automatic_distance_fills_the_frame_with_the_region() {
+        let aspect = 16.0 / 9.0;
+        for half in [[14.5f32, 1.6], [1.6, 14.5], [5.0, 5.0], [50.0, 0.4]] {
+            for (az, el) in [
+                (-115.0f32, 30.0f32),
+                (0.0, 45.0),
+                (90.0, 20.0),
+                (30.0, 90.0),
+            ] {
+                let cam = Camera {
+                    az_deg: az,
+                    el_deg: el,
+                    dist_m: None,
+                };
+                let m = cam.view_proj(Vec3::ZERO, half, aspect);
+                let mut reach: f32 = 0.0;
+                for (sx, sy) in [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)] {
+                    let p = m * glam::Vec4::new(sx * half[0], sy * half[1], 0.0, 1.0);
+                    let (x, y) = (p.x / p.w, p.y / p.w);
+                    assert!(
+                        x.abs() <= 1.0 && y.abs() <= 1.0,
+                        "{half:?} {az} {el}: ({x}, {y})"
+                    );
+                    reach = reach.max(x.abs()).max(y.abs());
+                }
+                assert!(reach >= 0.9, "{half:?} {az} {el}: reaches {reach}");
+            }
+        }
+    }
 }
