@@ -183,7 +183,7 @@ pub fn timeseries_panels(header: &[String], rows: &[Vec<f64>], tracks: &[String]
         panel("pitch", "pitch [deg]", pitch),
         panel("soil forces on the tracks (the grid's)", "force [N]", grid),
         panel(
-            "classical estimators (docs/physics.md, \"Resistance estimators\"; diagnostics only)",
+            "classical estimators: the estimated pull and its resistances (docs/physics.md, \"Resistance estimators\")",
             "force [N]",
             est,
         ),
