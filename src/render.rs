@@ -428,6 +428,9 @@ pub struct RenderedMap {
     pub vmax: f32,
     /// Tallest berm, soil above the original surface, drawn in the berm hue [m] (0: none).
     pub berm_max: f32,
+    /// The field's largest value in the region, whatever the colour range (the animation
+    /// grows its pinned range from it).
+    pub field_max: f32,
 }
 
 /// Whether `[x0, x1, y0, y1]` [m] is a region: finite, with x1 > x0 and y1 > y0 (a

@@ -271,6 +271,8 @@ pub struct ViewImage {
     pub vmax: f32,
     /// Tallest berm in the region [m] (0: none).
     pub berm_max: f32,
+    /// The field's largest value in the region, whatever the colour range.
+    pub field_max: f32,
 }
 
 /// What to draw: camera, image size, light (default: high, from the camera's side).

@@ -141,5 +141,6 @@ pub fn render(
         vmin: r.vmin,
         vmax,
         berm_max: berm,
+        field_max: top,
     }
 }

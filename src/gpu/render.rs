@@ -187,6 +187,7 @@ impl GpuKernels {
             vmin: p.vmin,
             vmax,
             berm_max: berm,
+            field_max: top,
         })
     }
 }
@@ -493,6 +494,7 @@ impl GpuKernels {
             vmin: v.vmin,
             vmax: if v.vmax <= v.vmin { top } else { v.vmax },
             berm_max: berm,
+            field_max: top,
         })
     }
 }

@@ -68,6 +68,8 @@ pub struct Animation {
     req: MapRequest,
     encoder: Option<Sink>,
     frames: usize,
+    /// Whether `--range` fixed the colours (else the animation pins and grows its own).
+    range_given: bool,
     /// The frame's size: the map composed with its axes, colour bar and scale bar [px].
     out_size: (u32, u32),
     /// `--follow`: the window [x, y] (m) that follows the vehicle, frame by frame.
@@ -308,10 +310,24 @@ impl Animation {
             },
             encoder: Some(encoder),
             frames: 0,
+            range_given: req.range.is_some(),
             out_size,
             follow: follow.map(|f| f.0),
             view,
         })
+    }
+
+    /// Raise the pinned colour range to hold `field_max` (a round value at or above it);
+    /// whether it changed. A `--range` given stays as it is.
+    fn grow_range(&mut self, field_max: f32) -> bool {
+        if self.range_given || !(field_max.is_finite() && field_max > 0.0) {
+            return false;
+        }
+        if self.req.range.is_some_and(|(_, hi)| field_max <= hi) {
+            return false;
+        }
+        self.req.range = Some((0.0, round_up(field_max)));
+        true
     }
 
     /// Whether step `k` (0 at t = 0) is due a frame.
@@ -328,45 +344,59 @@ impl Animation {
         }
         // The map (or view) with the footprints and the time drawn on it, then composed as
         // rut.png is: axes in metres and a scale bar for a map, the colour bar for both.
-        let (map, scale, caption) = match &self.view {
-            // The view draws the footprints' boxes itself; only the time is stamped.
-            Some(v) => {
-                let img = sim.view(&self.req, v, fps)?;
-                let pixels: Vec<u32> = img
-                    .rgba
-                    .chunks_exact(4)
-                    .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]))
-                    .collect();
-                let p = RenderParams {
-                    out_w: img.width,
-                    out_h: img.height,
-                    ..self.req.params(&g)
-                };
-                let rgba = decorate(&pixels, &p, &g, t, &[])?;
-                let map = crate::render::RenderedMap {
-                    width: img.width,
-                    height: img.height,
-                    pixels: packed(&rgba),
-                    vmin: img.vmin,
-                    vmax: img.vmax,
-                    berm_max: img.berm_max,
-                };
-                (map, None, Some("oblique view"))
-            }
-            None => {
-                let map = sim.render(&self.req)?;
-                let p = self.req.params(&g);
-                let rgba = decorate(&map.pixels, &p, &g, t, fps)?;
-                let scale = super::maps::map_scale(&g, &self.req, map.width);
-                (
-                    crate::render::RenderedMap {
+        // Without a --range the colours keep one scale from frame to frame: 0 to a round
+        // value at or above the deepest so far, raised (and the frame drawn again) only
+        // when the field outgrows it. A range taken afresh from each frame's maximum
+        // recoloured every rut whenever it moved, which reads badly and costs the GIF a
+        // whole new picture.
+        let mut again = true;
+        let (map, scale, caption) = loop {
+            let (map, scale, caption) = match &self.view {
+                // The view draws the footprints' boxes itself; only the time is stamped.
+                Some(v) => {
+                    let img = sim.view(&self.req, v, fps)?;
+                    let pixels: Vec<u32> = img
+                        .rgba
+                        .chunks_exact(4)
+                        .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+                        .collect();
+                    let p = RenderParams {
+                        out_w: img.width,
+                        out_h: img.height,
+                        ..self.req.params(&g)
+                    };
+                    let rgba = decorate(&pixels, &p, &g, t, &[])?;
+                    let map = crate::render::RenderedMap {
+                        width: img.width,
+                        height: img.height,
                         pixels: packed(&rgba),
-                        ..map
-                    },
-                    Some(scale),
-                    None,
-                )
+                        vmin: img.vmin,
+                        vmax: img.vmax,
+                        berm_max: img.berm_max,
+                        field_max: img.field_max,
+                    };
+                    (map, None, Some("oblique view"))
+                }
+                None => {
+                    let map = sim.render(&self.req)?;
+                    let p = self.req.params(&g);
+                    let rgba = decorate(&map.pixels, &p, &g, t, fps)?;
+                    let scale = super::maps::map_scale(&g, &self.req, map.width);
+                    (
+                        crate::render::RenderedMap {
+                            pixels: packed(&rgba),
+                            ..map
+                        },
+                        Some(scale),
+                        None,
+                    )
+                }
+            };
+            if again && self.grow_range(map.field_max) {
+                again = false;
+                continue;
             }
+            break (map, scale, caption);
         };
         let (w, h, rgb) = compose_picture(&map, self.req.field, scale, caption)?;
         if (w, h) != self.out_size {
@@ -447,6 +477,17 @@ impl Drop for Animation {
     }
 }
 
+/// The least of 1, 1.25, 1.5, 2, 2.5, 3, 4, 5, 6, 8 times a power of ten that is at least
+/// `v` (> 0).
+pub fn round_up(v: f32) -> f32 {
+    let p = 10f32.powf(v.log10().floor());
+    [1.0, 1.25, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0]
+        .iter()
+        .map(|m| m * p)
+        .find(|x| *x >= v * (1.0 - 1e-6))
+        .unwrap_or(10.0 * p)
+}
+
 /// RGBA bytes as the renderer's packed pixels (`u32::from_le_bytes([r, g, b, a])`).
 fn packed(rgba: &[u8]) -> Vec<u32> {
     rgba.chunks_exact(4)
@@ -512,4 +553,33 @@ fn decorate(
         .chunks_exact(3)
         .flat_map(|c| [c[0], c[1], c[2], 255])
         .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::round_up;
+
+    /// The pinned range rises in round steps: never below the value, at most a third above
+    /// it (the widest gaps, 1.5 to 2 and 3 to 4).
+    #[test]
+    fn the_pinned_range_rounds_up_to_a_round_value() {
+        let near = |a: f32, b: f32| (a - b).abs() <= 1e-6 * b;
+        for (v, want) in [
+            (0.268, 0.3),
+            (0.3, 0.3),
+            (0.0123, 0.0125),
+            (7.0, 8.0),
+            (81.0, 100.0),
+        ] {
+            assert!(near(round_up(v), want), "{v} -> {}", round_up(v));
+        }
+        for k in 1..2000 {
+            let v = k as f32 * 0.00737;
+            let r = round_up(v);
+            assert!(
+                r >= v * (1.0 - 1e-6) && r <= 4.0 / 3.0 * v * (1.0 + 1e-5),
+                "{v} -> {r}"
+            );
+        }
+    }
 }

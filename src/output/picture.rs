@@ -142,6 +142,7 @@ pub fn write_view_png(
         vmin: view.vmin,
         vmax: view.vmax,
         berm_max: view.berm_max,
+        field_max: view.field_max,
     };
     write_picture_png(path, &map, field, None, Some(caption))
 }
