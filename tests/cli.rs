@@ -269,14 +269,13 @@ fn run_dir(tag: &str) -> PathBuf {
     std::env::temp_dir().join(format!("rutgrid-cli-{tag}-{}", std::process::id()))
 }
 
-const COARSE: [&str; 6] = [
-    "--set",
-    "terrain.cell_m=0.05",
-    "--set",
-    "sim.dt_s=0.005",
-    "--set",
-    "sim.settle_s=1.0",
-];
+/// A coarse, quick Xia run: 5 cm cells, 5 ms steps, 1 s of settling (each a `--set`).
+const COARSE_SETS: [&str; 3] = ["terrain.cell_m=0.05", "sim.dt_s=0.005", "sim.settle_s=1.0"];
+
+/// [`COARSE_SETS`] as command-line flags.
+fn coarse() -> Vec<&'static str> {
+    COARSE_SETS.iter().flat_map(|s| ["--set", *s]).collect()
+}
 
 #[test]
 fn same_scene_twice_gives_byte_identical_timeseries() {
@@ -295,7 +294,7 @@ fn same_scene_twice_gives_byte_identical_timeseries() {
             "--set",
             "report.window_s=[0.0, 1.5]",
         ];
-        args.extend(COARSE);
+        args.extend(coarse());
         let (ok, _, err) = run(&args);
         assert!(ok, "{err}");
         outs.push(std::fs::read(out.join("timeseries.csv")).unwrap());
@@ -359,7 +358,7 @@ fn every_scene_smoke_runs() {
                 "--set",
                 "report.window_s=[0.0, 2.0]",
             ];
-            args.extend(COARSE);
+            args.extend(coarse());
             let r = run(&args);
             for f in ["timeseries.csv", "summary.json", "rut.png"] {
                 assert!(out.join(f).exists(), "{name}: {f} missing");
@@ -474,7 +473,7 @@ fn run_saves_state_frames_and_exports_and_render_rerenders() {
         "--map",
         "pressure",
     ];
-    args.extend(COARSE);
+    args.extend(coarse());
     let (ok, _, err) = run(&args);
     assert!(ok, "{err}");
     let frames: Vec<_> = std::fs::read_dir(out.join("frames")).unwrap().collect();
@@ -946,6 +945,17 @@ fn oblique_view_from_run_and_render() {
 /// `rutgrid run` of the Xia scene on an 8 cm grid with a 0.4 s settle, driving
 /// `duration_s`, into `out`, quiet, with `extra` arguments (the animation tests).
 fn animated_xia(out: &Path, duration_s: &str, extra: &[&str]) -> Vec<String> {
+    xia_run(
+        out,
+        duration_s,
+        &["terrain.cell_m=0.08", "sim.settle_s=0.4"],
+        extra,
+    )
+}
+
+/// `rutgrid run` of the Xia scene into `out`, quiet, for `duration_s` with the report
+/// window over all of it, with `sets` (each a `--set`) and `extra` flags.
+fn xia_run(out: &Path, duration_s: &str, sets: &[&str], extra: &[&str]) -> Vec<String> {
     let scene = scene_dir().join("xia2023_four_track.toml");
     let mut a: Vec<String> = [
         "run",
@@ -958,12 +968,11 @@ fn animated_xia(out: &Path, duration_s: &str, extra: &[&str]) -> Vec<String> {
     .map(|s| s.to_string())
     .collect();
     a.extend(extra.iter().map(|s| s.to_string()));
-    for set in [
-        "terrain.cell_m=0.08".to_string(),
-        "sim.settle_s=0.4".to_string(),
+    let window = [
         format!("sim.duration_s={duration_s}"),
         format!("report.window_s=[0.0, {duration_s}]"),
-    ] {
+    ];
+    for set in sets.iter().map(|s| s.to_string()).chain(window) {
         a.push("--set".into());
         a.push(set);
     }
@@ -1157,27 +1166,14 @@ fn a_killed_run_s_runtime_folder_is_removed_by_the_next_run() {
 /// speed, slip, sinkage and drawbar pull of every row beside its time.
 #[test]
 fn exports_carry_the_depth_and_the_path_values() {
-    let scene = scene_dir().join("xia2023_four_track.toml");
     let out = run_dir("exports");
-    let mut args = vec![
-        "run",
-        scene.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--quiet",
-        "--set",
-        "sim.duration_s=1.0",
-        "--set",
-        "report.window_s=[0.0, 1.0]",
-        "--export",
-        "ply",
-        "--export",
-        "vtk",
-        "--export",
-        "npy",
-    ];
-    args.extend(COARSE);
-    let (ok, _, err) = run(&args);
+    let args = xia_run(
+        &out,
+        "1.0",
+        &COARSE_SETS,
+        &["--export", "ply", "--export", "vtk", "--export", "npy"],
+    );
+    let (ok, _, err) = run(&args.iter().map(String::as_str).collect::<Vec<_>>());
     assert!(ok, "{err}");
     let ply = std::fs::read(out.join("surface.ply")).unwrap();
     let end = b"end_header\n";

@@ -61,6 +61,16 @@ key = "soil.c_pa"
 range = [4000.0, 6000.0, 2]
 "#;
 
+/// The names of the entries of `dir` that `pick` keeps.
+fn names_in(dir: &Path, pick: impl Fn(&str) -> bool) -> Vec<String> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| pick(n))
+        .collect()
+}
+
 fn plan(file: &Path, out: &Path, extra: &[&str]) -> (bool, String, String) {
     let mut a = vec![
         "sweep",
@@ -362,11 +372,7 @@ fn a_killed_point_reruns_alone_and_failures_are_recorded() {
         "{so}"
     );
     assert_eq!((stamp(0), stamp(1)), before, "finished points were rerun");
-    let leftovers: Vec<_> = std::fs::read_dir(out.join("points"))
-        .unwrap()
-        .flatten()
-        .filter(|e| e.file_name().to_string_lossy().starts_with('.'))
-        .collect();
+    let leftovers = names_in(&out.join("points"), |n| n.starts_with('.'));
     assert!(
         leftovers.is_empty(),
         "temporary folders left: {leftovers:?}"
@@ -590,10 +596,7 @@ fn slurm_runs_the_generated_job_array() {
     );
     let (_, so, _) = run(&["sweep", "status", out.to_str().unwrap()]);
     assert!(so.contains("3 points: 3 done, 0 failed, 0 missing"), "{so}");
-    let logs: Vec<_> = std::fs::read_dir(out.join("logs"))
-        .unwrap()
-        .flatten()
-        .collect();
+    let logs = names_in(&out.join("logs"), |_| true);
     assert_eq!(logs.len(), 3, "one log per array task");
     let st = Command::new("sbatch")
         .arg("--wait")
@@ -813,11 +816,7 @@ fn two_run_alls_share_a_folder() {
         (c(), h.join().unwrap())
     });
     assert!(x.status.success() && y.status.success());
-    let leftovers: Vec<_> = std::fs::read_dir(&out)
-        .unwrap()
-        .flatten()
-        .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
-        .collect();
+    let leftovers = names_in(&out, |n| n.ends_with(".tmp"));
     assert!(leftovers.is_empty(), "{leftovers:?}");
 }
 
@@ -919,11 +918,7 @@ fn a_lock_is_valid_or_named_in_the_refusal() {
     assert!(!lock.exists());
     let (_, so, _) = run(&["sweep", "run", o, "--index", "0"]);
     assert!(so.contains("point 0: skipped (already done)"), "{so}");
-    let stray: Vec<_> = std::fs::read_dir(out.join("points"))
-        .unwrap()
-        .flatten()
-        .filter(|e| e.file_name().to_string_lossy().contains(".lock"))
-        .collect();
+    let stray = names_in(&out.join("points"), |n| n.contains(".lock"));
     assert!(stray.is_empty(), "{stray:?}");
 }
 
@@ -983,11 +978,7 @@ fn a_sweep_folder_may_hold_spaces_and_percents() {
         );
         let (_, so, _) = run(&["sweep", "status", out.to_str().unwrap()]);
         assert!(so.contains("1 points: 1 done"), "{name}: {so}");
-        let logs: Vec<_> = std::fs::read_dir(out.join("logs"))
-            .unwrap()
-            .flatten()
-            .filter(|e| e.file_name().to_string_lossy().starts_with("slurm-"))
-            .collect();
+        let logs = names_in(&out.join("logs"), |n| n.starts_with("slurm-"));
         assert_eq!(logs.len(), 1, "{name}: the array's log in the folder");
     }
 }

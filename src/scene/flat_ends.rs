@@ -4,7 +4,7 @@
 //! face has none, so such a run's `R_grid_N` stays near 0 at any sinkage. It is said in one
 //! warning naming the keys that would change that.
 
-use super::units::{loads, static_sinkage_m};
+use super::units::{rig_load, static_sinkage_m};
 use crate::params::{FootprintMode, Params};
 use crate::soil::BULLDOZING_NONE;
 
@@ -20,7 +20,7 @@ pub(super) fn warnings(p: &Params) -> Vec<String> {
                 "rig.wheel_radius_m = 0: the rig's ends are vertical and soil.bulldozing is \"none\", so nothing on the grid resists its travel (R_grid_N ≈ 0 at any sinkage; R_compaction_N estimates it); give rig.wheel_radius_m > 0 (rounded ends carry ~93 % of b·∫p dz) or soil.bulldozing = \"passive\"".to_string(),
             );
         } else {
-            let load = loads(p).into_iter().find(|l| l.body == "the rig's");
+            let load = rig_load(p);
             let z = load.and_then(|l| static_sinkage_m(&p.soil, &l));
             if let Some(z) = z.filter(|z| z.is_finite() && *z > r.wheel_radius_m as f64) {
                 out.push(format!(

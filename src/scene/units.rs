@@ -29,52 +29,60 @@ pub struct Load {
     pub length_m: f64,
 }
 
-/// The loads of every body the scene holds: vehicle (its weight over the tracks'
-/// footprints), plate (its highest target pressure), rig (its load on its footprint).
+/// The loads of every body the scene holds: vehicle, plate, rig.
 pub fn loads(p: &Params) -> Vec<Load> {
-    let mut out = Vec::new();
-    if let Some(v) = &p.vehicle {
-        if !v.tracks.is_empty() {
-            let area: f64 = v
-                .tracks
-                .iter()
-                .map(|t| t.length_m as f64 * t.width_m as f64)
-                .sum();
-            let load_key = if v.weight_given {
-                format!("vehicle.weight_n = {} N", v.weight_n)
-            } else {
-                format!("vehicle.mass_kg = {} kg", v.mass_kg)
-            };
-            out.push(Load {
-                body: "the vehicle's",
-                load_key,
-                pressure_pa: v.weight_n as f64 / area,
-                width_m: v.tracks[0].width_m as f64,
-                length_m: v.tracks.iter().map(|t| t.length_m).fold(0.0, f32::max) as f64,
-            });
-        }
-    }
-    if let Some(pl) = &p.plate {
-        let top = pl.targets_pa.iter().copied().fold(0.0, f32::max) as f64;
-        out.push(Load {
-            body: "the plate's",
-            load_key: format!("plate.targets_pa up to {top} Pa"),
-            pressure_pa: top,
-            width_m: pl.length_m.min(pl.width_m) as f64,
-            length_m: pl.length_m.max(pl.width_m) as f64,
-        });
-    }
-    if let Some(r) = &p.rig {
-        let (l, b) = (r.length_m as f64, r.width_m as f64);
-        out.push(Load {
-            body: "the rig's",
-            load_key: format!("rig.load_n = {} N", r.load_n),
-            pressure_pa: r.load_n as f64 / (l * b),
-            width_m: b,
-            length_m: l,
-        });
-    }
-    out
+    [vehicle_load(p), plate_load(p), rig_load(p)]
+        .into_iter()
+        .flatten()
+        .collect()
+}
+
+/// The vehicle's weight spread over its tracks' footprints, on the first track's width.
+pub fn vehicle_load(p: &Params) -> Option<Load> {
+    let v = p.vehicle.as_ref().filter(|v| !v.tracks.is_empty())?;
+    let area: f64 = v
+        .tracks
+        .iter()
+        .map(|t| t.length_m as f64 * t.width_m as f64)
+        .sum();
+    let load_key = if v.weight_given {
+        format!("vehicle.weight_n = {} N", v.weight_n)
+    } else {
+        format!("vehicle.mass_kg = {} kg", v.mass_kg)
+    };
+    Some(Load {
+        body: "the vehicle's",
+        load_key,
+        pressure_pa: v.weight_n as f64 / area,
+        width_m: v.tracks[0].width_m as f64,
+        length_m: v.tracks.iter().map(|t| t.length_m).fold(0.0, f32::max) as f64,
+    })
+}
+
+/// The plate at its highest target pressure.
+pub fn plate_load(p: &Params) -> Option<Load> {
+    let pl = p.plate.as_ref()?;
+    let top = pl.targets_pa.iter().copied().fold(0.0, f32::max) as f64;
+    Some(Load {
+        body: "the plate's",
+        load_key: format!("plate.targets_pa up to {top} Pa"),
+        pressure_pa: top,
+        width_m: pl.length_m.min(pl.width_m) as f64,
+        length_m: pl.length_m.max(pl.width_m) as f64,
+    })
+}
+
+/// The rig's load on its footprint.
+pub fn rig_load(p: &Params) -> Option<Load> {
+    let r = p.rig.as_ref()?;
+    let (l, b) = (r.length_m as f64, r.width_m as f64);
+    Some(Load {
+        body: "the rig's",
+        load_key: format!("rig.load_n = {} N", r.load_n),
+        pressure_pa: r.load_n as f64 / (l * b),
+        width_m: b,
+        length_m: l,
+    })
 }
 
 /// Bekker's static sinkage of `soil` under `load` [m], for a Bekker soil (`None` for peat).
@@ -217,7 +225,7 @@ fn angle_warnings(name: &str, s: &SoilSpec, out: &mut Vec<String>) {
 /// as the heave and pitch periods in steps of `sim.dt_s`. `None` off a Bekker soil.
 pub fn stiffness_note(p: &Params) -> Option<String> {
     let v = p.vehicle.as_ref()?;
-    let load = loads(p).into_iter().find(|l| l.body == "the vehicle's")?;
+    let load = vehicle_load(p)?;
     let z0 = static_sinkage_m(&p.soils[0], &load).filter(|z| z.is_finite() && *z > 0.0)?;
     let w = v.weight_n as f64;
     let k = p.soils[0].n as f64 * w / z0;

@@ -27,12 +27,14 @@ pub fn with_rig(mut p: Params, track: Option<&str>) -> Result<Params, Error> {
         .into());
     };
     let names: Vec<&str> = v.tracks.iter().map(|t| t.name.as_str()).collect();
+    let schedule = |side: Side| match side {
+        Side::Left => &v.drive_left,
+        Side::Right => &v.drive_right,
+    };
     let driven = |side: Side| {
-        let s = match side {
-            Side::Left => &v.drive_left,
-            Side::Right => &v.drive_right,
-        };
-        s.iter().any(|seg| seg[2] != 0.0 || seg[3] != 0.0)
+        schedule(side)
+            .iter()
+            .any(|seg| seg[2] != 0.0 || seg[3] != 0.0)
     };
     let k = match track {
         Some(name) => names.iter().position(|n| *n == name).ok_or_else(|| {
@@ -49,11 +51,7 @@ pub fn with_rig(mut p: Params, track: Option<&str>) -> Result<Params, Error> {
     let share = t.length_m * t.width_m / area;
     // The belt at the schedule's fastest sprocket speed, so the rig runs at the vehicle's
     // own speed; a track with no schedule takes the rig's default.
-    let sched = match t.side {
-        Side::Left => &v.drive_left,
-        Side::Right => &v.drive_right,
-    };
-    let deg_s = sched
+    let deg_s = schedule(t.side)
         .iter()
         .map(|s| s[2].abs().max(s[3].abs()))
         .fold(0.0, f32::max);

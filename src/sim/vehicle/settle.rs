@@ -73,9 +73,7 @@ impl SettleWatch {
     /// Bekker's static sinkage of the first track's width under the vehicle's weight over
     /// the tracks' footprints [m], for a Bekker soil with a vehicle.
     fn static_sinkage_m(&self, p: &Params) -> Option<f64> {
-        let load = units::loads(p)
-            .into_iter()
-            .find(|l| l.body == "the vehicle's")?;
+        let load = units::vehicle_load(p)?;
         units::static_sinkage_m(&p.soil, &load).filter(|z| z.is_finite())
     }
 }
