@@ -417,6 +417,17 @@ fn shear_scale(s: Soil, p: f32, residual: bool) -> f32 {
     return select(s.c + max(p, 0.0) * s.tan_phi, max(p, 0.0) * s.tan_phir, residual);
 }
 
+// Belt distance [m] from the front end of the lower run for a cell whose centre is `xr`
+// behind it: the cell-mean distance over the covered part of a cell straddling the end,
+// floored at 0.05 cells. Kept in sync with `belt_distance` in src/cpu/soil.rs.
+fn belt_distance(xr: f32, h: f32) -> f32 {
+    var xb = xr;
+    if (xr < 0.5 * h) {
+        xb = max(0.5 * (xr + 0.5 * h), 0.05 * h);
+    }
+    return xb;
+}
+
 // Slip sinkage the cell should have reached for shear displacement |j| with the track
 // bottom `depth` below the cell's base before any slip sinkage (z0 + zf − bottom).
 fn slip_sinkage_target(s: Soil, fp: Footprint, j: f32, depth: f32) -> f32 {
@@ -613,9 +624,11 @@ fn eval_cell(s: Soil, fp: Footprint, c: Cell, x: f32, y: f32, h: f32, dt: f32) -
     // from the front of the contact (Wong: j = i·x at steady slip). Seen from a fixed cell
     // that is dj/dt = v_s − a·∂j/∂x, a = belt speed relative to the ground along the belt,
     // with ∂j/∂x ≈ j/x and x the belt distance from the front end of the lower run
-    // (the cell-mean distance for cells straddling it):
-    // steady slip gives j = v_s·x/v_belt = i·x exactly, and a track spinning on the spot
-    // builds j → x from rest. Integrated exactly over the step when it damps (a ≥ 0).
+    // (`belt_distance`): steady slip gives j = v_s·x/v_belt = i·x exactly, and a track
+    // spinning on the spot builds j → x from rest. Integrated exactly over the step when it
+    // damps (a ≥ 0), with x moving from x0 (where the frame's motion had the cell a step
+    // ago) to xb: x held fixed over the step made j lag the cell's motion along the belt,
+    // a first-order error that drifted the slip with dt (docs/physics.md, "The time step").
     // Without a belt (plates) j is the plain time integral of the slip velocity.
     var j0 = c.j;
     var s0 = vec2<f32>(c.sx, c.sy);
@@ -630,23 +643,35 @@ fn eval_cell(s: Soil, fp: Footprint, c: Cell, x: f32, y: f32, h: f32, dt: f32) -
     if (abs(fp.v_belt) > 1.0e-6) {
         let sgn = sign(fp.v_belt);
         let a = abs(fp.v_belt) - sgn * dot(vframe, t);
-        // Cells straddling the front edge: the mean belt distance over their covered part.
         let xr = fp.half_len * fp.cos_pitch - sgn * d;
-        var xb = xr;
-        if (xr < 0.5 * h) {
-            xb = max(0.5 * (xr + 0.5 * h), 0.05 * h);
-        }
+        let xb = belt_distance(xr, h);
+        let x0 = belt_distance(xr - sgn * dot(vframe, uh) * dt, h);
         if (a >= 0.0) {
-            // Exact over the step for constant v_s and a (q = a·dt/x):
-            // j = j0·e^(−q) + v_s·dt·(1 − e^(−q))/q, so the build-up of j along the contact
-            // does not depend on dt (a first-order update made j, and the thrust, dt-bound).
-            // (1 − e^(−q))/q by its series below q = 0.1 (error < 2e-8): 1 − e^(−q) would
-            // lose digits there, and the two adapters' exp differ in the last one.
-            let q = a * dt / xb;
+            // Exact over the step for constant v_s and a, x linear in time from x0 to xb
+            // (w = (xb − x0)/dt): with q = ∫a/x dt = a·dt·l/xb, l = −ln(1 − u)/u,
+            // u = (xb − x0)/xb (x0 ≥ 0.05 cells, so u < 1),
+            // j = j0·e^(−q) + v_s·(xb − x0·e^(−q))/(a + w), which is i·x at steady slip at
+            // any dt; (xb − x0·e^(−q)) is taken as (xb − x0) + x0·q·(1 − e^(−q))/q, with no
+            // difference of near-equal terms. l and (1 − e^(−q))/q by their series below
+            // 0.1 (errors < 2e-7 and 2e-8): the closed forms lose digits there, and the two
+            // adapters' exp and log differ in the last one.
+            let dx = xb - x0;
+            let u = dx / xb;
+            var l = 1.0 + u * (0.5 + u * (1.0 / 3.0 + u * (0.25 + u * (0.2 + u / 6.0))));
+            if (abs(u) > 0.1) {
+                l = -log(1.0 - u) / u;
+            }
+            let q = a * dt / xb * l;
             f = exp(-q);
-            g = 1.0 - 0.5 * q * (1.0 - q / 3.0 * (1.0 - 0.25 * q * (1.0 - 0.2 * q)));
+            var gs = 1.0 - 0.5 * q * (1.0 - q / 3.0 * (1.0 - 0.25 * q * (1.0 - 0.2 * q)));
             if (q > 0.1) {
-                g = (1.0 - f) / q;
+                gs = (1.0 - f) / q;
+            }
+            // Neither slipping nor moving along the belt: the frozen-x limit.
+            let den = a * dt + dx;
+            g = gs;
+            if (den > 1.0e-6 * xb) {
+                g = (dx + a * dt * (x0 / xb) * l * gs) / den;
             }
         } else {
             f = 1.0 - a * dt / xb;

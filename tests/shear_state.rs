@@ -189,3 +189,59 @@ fn a_held_plates_energy_decays() {
         }
     }
 }
+
+/// A cell passing under a belt at a steady slip i holds Wong's j = i·x, x its belt
+/// distance from the front of the contact, whatever the step: the belt element's
+/// displacement is integrated with the cell moving along the belt during the step
+/// (docs/physics.md, "The time step"). j/(i·x) at 10 and 20 ms equals that at 1 ms to 2e-4
+/// (it moves by 6e-5; with x held fixed over the step, as before, by 5e-4 and 9e-4: j lagged
+/// the cell's motion along the belt). Against i·x itself j is high by what the cell
+/// gathered while it straddled the front edge, under i·h/2 (0.45 cells here), a cell-size
+/// error that shrinks with h.
+#[test]
+fn a_belt_at_steady_slip_holds_slip_times_distance_at_any_step() {
+    let s = xia_soil();
+    let (v_belt, i) = (0.5f32, 0.02f32);
+    let v = v_belt * (1.0 - i);
+    let xc = 0.5 * H;
+    let shape = FootprintShape::plate(1.0, 0.5);
+    let mut ratio_1ms = None;
+    for dt in [0.001f32, 0.01, 0.02] {
+        let mut c = Cell::virgin(0.0);
+        // The front of the contact just behind the cell.
+        let cx0 = xc - 0.5 - 0.5 * H - 1e-4;
+        let mut k = 0u32;
+        let (j, x) = loop {
+            let cx = cx0 + v * k as f32 * dt;
+            let fp = Footprint::new(
+                &shape,
+                &FootprintPose {
+                    center: Vec3::new(cx, 0.0, -zc(&s)),
+                    velocity: Vec3::new(v, 0.0, 0.0),
+                    v_belt,
+                    slip: i,
+                    ..Default::default()
+                },
+            );
+            let e = eval_cell(&s, &fp, &c, xc, 0.5 * H, H, dt);
+            c = committed(&s, &c, &e);
+            let x = 0.5 - (xc - cx);
+            if x > 0.6 {
+                assert!(e.hit, "dt {dt}: the cell left the contact at x = {x}");
+                break (c.j, x);
+            }
+            k += 1;
+        };
+        assert!(
+            (j - i * x).abs() < 0.5 * i * H,
+            "dt {dt}: j = {j} at x = {x}, i·x = {}",
+            i * x
+        );
+        let ratio = j / (i * x);
+        let r1 = *ratio_1ms.get_or_insert(ratio);
+        assert!(
+            (ratio / r1 - 1.0).abs() < 2e-4,
+            "dt {dt}: j/(i·x) = {ratio}, at 1 ms {r1}"
+        );
+    }
+}

@@ -239,6 +239,17 @@ pub fn shear_step(
     e.sdir = dir;
 }
 
+/// Belt distance [m] from the front end of the lower run for a cell whose centre is `xr`
+/// behind it: the cell-mean distance over the covered part of a cell straddling the end,
+/// floored at 0.05 cells. Twin of `belt_distance` in soil.wgsl.
+pub fn belt_distance(xr: f32, h: f32) -> f32 {
+    let mut xb = xr;
+    if xr < 0.5 * h {
+        xb = (0.5 * (xr + 0.5 * h)).max(0.05 * h);
+    }
+    xb
+}
+
 /// Slip sinkage [m] a cell should have reached at |j| with the track bottom `depth` below
 /// the cell's base before any slip sinkage (z0 + zf − bottom), under footprint `fp` (its
 /// slip, grouser height and length). Twin of `slip_sinkage_target`.
@@ -421,16 +432,25 @@ pub fn eval_cell(s: &SoilGpu, fp: &Footprint, c: &Cell, x: f32, y: f32, h: f32, 
         let sgn = fp.v_belt.signum();
         let a = fp.v_belt.abs() - sgn * vframe.dot(t);
         let xr = fp.half_len * fp.cos_pitch - sgn * d;
-        let mut xb = xr;
-        if xr < 0.5 * h {
-            xb = (0.5 * (xr + 0.5 * h)).max(0.05 * h);
-        }
+        let xb = belt_distance(xr, h);
+        let x0 = belt_distance(xr - sgn * vframe.dot(uh) * dt, h);
         if a >= 0.0 {
-            let q = a * dt / xb;
+            let dx = xb - x0;
+            let u = dx / xb;
+            let mut l = 1.0 + u * (0.5 + u * (1.0 / 3.0 + u * (0.25 + u * (0.2 + u / 6.0))));
+            if u.abs() > 0.1 {
+                l = -(1.0 - u).ln() / u;
+            }
+            let q = a * dt / xb * l;
             f = (-q).exp();
-            g = 1.0 - 0.5 * q * (1.0 - q / 3.0 * (1.0 - 0.25 * q * (1.0 - 0.2 * q)));
+            let mut gs = 1.0 - 0.5 * q * (1.0 - q / 3.0 * (1.0 - 0.25 * q * (1.0 - 0.2 * q)));
             if q > 0.1 {
-                g = (1.0 - f) / q;
+                gs = (1.0 - f) / q;
+            }
+            let den = a * dt + dx;
+            g = gs;
+            if den > 1.0e-6 * xb {
+                g = (dx + a * dt * (x0 / xb) * l * gs) / den;
             }
         } else {
             f = 1.0 - a * dt / xb;
