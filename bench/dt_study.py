@@ -16,6 +16,11 @@ A run shows a limit cycle when a track's thrust, over the report window's output
 changes sign between rows where it exceeds 1 % of the total normal load, or varies from row
 to row (RMS of the row-to-row change) by more than 10 % of its mean magnitude (floored at
 that 1 %): the surge of a shear force that flips with the slip velocity showed as both.
+A mission's runs (DIR/<dt>/lanes.csv) are compared lane by lane as well: each lane's
+mid-lane slips (the whole-window means mix in the headland turns, where an inner track
+creeping at a few cm/s has a slip far past 1), its mid-lane sinkage, and the row-to-row
+thrust (RMS of the change over the mean) of every lane after the first, over its mid-lane
+rows.
 Writes DIR/dt_study.json and prints a table (Markdown). Needs the release binary
 (cargo build --release).
 """
@@ -87,6 +92,39 @@ def thrust_jitter(path, window, load_n):
     return worst, flips
 
 
+def lane_means(run_dir):
+    """{lane: {quantity: mid-lane value}} from DIR/lanes.csv (None without one), with each
+    later lane's row-to-row thrust over its mid-lane rows ("thrust_jitter.<side>")."""
+    path = os.path.join(run_dir, "lanes.csv")
+    if not os.path.exists(path):
+        return None
+    with open(path) as f:
+        lanes = list(csv.DictReader(f))
+    with open(os.path.join(run_dir, "timeseries.csv")) as f:
+        rows = list(csv.DictReader(f))
+    out = {}
+    for ln in lanes:
+        k = int(ln["lane"])
+        m = {q: float(v) for q, v in ln.items() if q.startswith("mid.") and q != "mid.rows"}
+        on = [r for r in rows if float(r["path.lane"]) == k and float(r["t_s"]) > 0.0]
+        if not on:
+            continue
+        # The lane's middle as lanes.csv takes it (src/output/mission.rs, LANE_MIDDLE_SHARE):
+        # the rows in the middle 60 % of its distance along the path.
+        s_m = [float(r["path.s_m"]) for r in on]
+        margin = 0.2 * (max(s_m) - min(s_m))
+        mid = [r for r, v in zip(on, s_m) if min(s_m) + margin <= v <= max(s_m) - margin]
+        for side in [q[:-len(".thrust_N")] for q in (rows[0] if rows else {})
+                     if q.endswith(".thrust_N") and not q.startswith(("inner.", "outer."))]:
+            v = [float(r[side + ".thrust_N"]) for r in mid]
+            if k > 1 and len(v) > 2:
+                d = [b - a for a, b in zip(v, v[1:])]
+                mean = abs(sum(v) / len(v))
+                m["thrust_jitter." + side] = (sum(x * x for x in d) / len(d)) ** 0.5 / max(mean, 1e-9)
+        out[k] = m
+    return out
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--scene", default=os.path.join(ROOT, "scenes/xia2023_four_track.toml"))
@@ -156,6 +194,39 @@ def main():
               f"| {r['worst_quantity']} | {100 * r['thrust_jitter']:.1f} % | {r['thrust_sign_changes']} "
               f"| {'yes' if r['agrees'] else 'no'} |")
     print(f"largest dt within {100 * a.tolerance:.1f} %: {safe}")
+    lanes = {dt: lane_means(os.path.join(a.out, dt)) for dt in dts}
+    if lanes[ref_dt]:
+        ref_l = lanes[ref_dt]
+        print()
+        print("| dt [s] | " + " | ".join(f"lane {k} {q[4:]}" for k in sorted(ref_l)
+                                        for q in sorted(ref_l[k]) if q.startswith("mid."))
+              + " | worst against the reference | later lanes' thrust row-to-row |")
+        n = sum(1 for k in ref_l for q in ref_l[k] if q.startswith("mid.")) + 3
+        print("|" + "---|" * n)
+        lane_rows = []
+        for dt in dts:
+            l = lanes[dt] or {}
+            cells, worst, jit = [], (0.0, ""), []
+            for k in sorted(ref_l):
+                for q in sorted(ref_l[k]):
+                    v = l.get(k, {}).get(q)
+                    if q.startswith("thrust_jitter."):
+                        if v is not None:
+                            jit.append(f"lane {k} {q.split('.', 1)[1]} {100 * v:.1f} %")
+                        continue
+                    cells.append("–" if v is None else f"{v:.5g}")
+                    if v is not None:
+                        r = ref_l[k][q]
+                        e = abs(v - r) / max(abs(r), floor_of(q, 0.0), 1e-300)
+                        if e > worst[0]:
+                            worst = (e, f"lane {k} {q[4:]}")
+            lane_rows.append({"dt_s": float(dt), "lanes": l, "worst_error": worst[0],
+                              "worst_quantity": worst[1]})
+            print(f"| {dt} | " + " | ".join(cells)
+                  + f" | {100 * worst[0]:.2f} % ({worst[1]}) | {', '.join(jit)} |")
+        result["lanes"] = lane_rows
+        with open(os.path.join(a.out, "dt_study.json"), "w") as f:
+            json.dump(result, f, indent=2)
 
 
 if __name__ == "__main__":

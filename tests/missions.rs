@@ -441,11 +441,11 @@ fn the_field_scene_runs_its_lanes_at_a_coarse_grid() {
 }
 
 /// A headland turn must not leave the crawler surging (the shear a state of the cells,
-/// docs/physics.md "Shear as a state"): at the field scene's own step (10 ms), 2 cm, the
+/// docs/physics.md "Shear as a state"): at the field scene's own step (16.7 ms), 2 cm, the
 /// lane after a turn slips as the first lane does, within 1.3× (the mean of its two sides;
 /// each side within 1.5×), and its thrust varies from row to row by under 10 % of its
-/// mean (RMS of the row-to-row change). Measured: 0.0088 against 0.0092 (left 1.28×,
-/// right 0.64×: the near track runs beside the last lane's berm), 4.1 % and 6.2 %. With the force
+/// mean (RMS of the row-to-row change). Measured (CPU twin): 0.0087 against 0.0094 (left
+/// 1.24×, right 0.62×: the near track runs beside the last lane's berm), 4.1 % and 6.1 %. With the force
 /// along −v_s a 7.69 ms run surged after the turn (slip 3.9 %, thrust ±114 % of its mean)
 /// and the scene ran at 5 ms.
 #[test]
@@ -573,8 +573,12 @@ fn a_crawler_that_cannot_climb_ends_its_mission_stalled_where_it_stuck() {
 
 #[test]
 fn a_vehicle_crossing_a_soft_patch_sinks_there_and_the_map_shows_the_patch() {
-    // The carrier's straight path over LETE sand with a patch of Wong's Rubicon sandy loam
-    // across it from x = 6 m to 10 m.
+    // The carrier's straight path over LETE sand with a soft patch across it from x = 6 m
+    // to 10 m: Wong's Rubicon sandy loam with kφ lowered from 752 to 200 kN/m^(n+2), so that
+    // Bekker's static sinkage under the carrier's 9.2 kPa (8.4 mm) stands well clear of the
+    // sand's (0.3 mm) and of what the 4 cm grid adds under a firm track (about 1 mm; on the
+    // loam itself, 1.2 mm, the two sinkages differed by 1.04–1.15× with the adapter and the
+    // shear update).
     let out = rutgrid(
         "run",
         CARRIER,
@@ -583,7 +587,7 @@ fn a_vehicle_crossing_a_soft_patch_sinks_there_and_the_map_shows_the_patch() {
             "--set",
             "vehicle.start_m=[0.0,0.0]",
             "--set",
-            "soils=[{kc=6.9e3,kphi=752e3,n=0.66,c_pa=3700.0,phi_deg=29.8}]",
+            "soils=[{kc=6.9e3,kphi=200e3,n=0.66,c_pa=3700.0,phi_deg=29.8}]",
             "--set",
             "soil_map={polygons=[{soil=1,points=[[6.0,-8.0],[10.0,-8.0],[10.0,8.0],[6.0,8.0]]}]}",
             "--map",
@@ -603,11 +607,10 @@ fn a_vehicle_crossing_a_soft_patch_sinks_there_and_the_map_shows_the_patch() {
         v.iter().sum::<f64>() / v.len() as f64
     };
     let (sand, clay) = (mean(2.0, 5.0), mean(7.5, 9.5));
-    // Under the same 9 kPa the loam's weaker law lets the tracks sink deeper: measured
-    // 1.53 mm against 1.33 mm (1.15×) with the shear as a state; with the force along −v_s
-    // the carrier surged (thrust −3 to +4.4 kN) and dug in, 5.6 against 3.4 mm.
+    // Under the same 9 kPa the patch's weaker law lets the tracks sink deeper: measured
+    // 11.2 mm against 1.4 mm (lavapipe and the CPU twin).
     assert!(
-        clay > 1.1 * sand,
+        clay > 4.0 * sand && clay > 0.008,
         "sinkage on sand {sand} m, on the patch {clay} m"
     );
     assert_eq!(summary(&out)["mission"]["status"], "completed");

@@ -364,10 +364,10 @@ fn hinge_height_sets_the_lever_of_the_ground_forces() {
 
 /// The time step (docs/physics.md, "The time step"): with the shear a state of the cells
 /// and the tracks' shear taken implicitly (src/vehicle/implicit.rs), the Xia scene's
-/// dt = 0.1 s / 11 ≈ 9.09 ms gives the dt = 2 ms answer: the mean slips, speed and pitch over a window past
-/// the rear tracks' transient. Tolerances: 2 % on slips (the dt study's 45 s runs at 2 cm and
-/// 1 cm agree to 0.84 % against 1 ms; these 20 s runs at 4 cm carry more of the transient),
-/// 0.2 % on speed. With the force along −v_s a 10 ms run surged (the along-track slip
+/// dt = 0.1 s / 6 ≈ 16.7 ms gives the dt = 2 ms answer: the mean slips, speed and pitch over a
+/// window past the rear tracks' transient. Tolerances: 2 % on slips (the dt study's 45 s runs
+/// at 2 cm and 1 cm agree to 0.83 % against 1 ms; these 20 s runs at 4 cm carry more of the
+/// transient), 0.2 % on speed. With the force along −v_s a 10 ms run surged (the along-track slip
 /// changing sign within a step) and its front slip came out 3.5× high. In a skid-steer turn (the Rahman carrier, 4 cm) 5 ms keeps the 2 ms
 /// yaw rate within 0.5 % (14.510 vs 14.508 °/s over 3–15 s) and the sideslip (≈ 0.4°) within
 /// 0.25°.
@@ -394,7 +394,7 @@ fn larger_step_keeps_the_answer() {
     let straight = ["sim.duration_s=20.0"];
     let (a, b) = (
         run_at("sim.dt_s=0.002", &straight),
-        run_at("sim.dt_s=0.0090909", &straight),
+        run_at("sim.dt_s=0.0166667", &straight),
     );
     for (name, rel, abs) in [
         ("front_left.slip", 0.02, 1e-4),
@@ -405,7 +405,7 @@ fn larger_step_keeps_the_answer() {
         let (x, y) = (mean(&a, name, 12.0, 19.0), mean(&b, name, 12.0, 19.0));
         assert!(
             (x - y).abs() <= rel * x.abs() + abs,
-            "{name}: dt 2 ms {x} vs 9.09 ms {y}"
+            "{name}: dt 2 ms {x} vs 16.7 ms {y}"
         );
     }
     let turn = |dt: &str| {
@@ -475,7 +475,7 @@ fn a_held_vehicle_stands_still() {
         let last: Vec<&&Vec<f64>> = held.iter().filter(|r| r[0] > 3.0).collect();
         let vx = last.iter().map(|r| r[c("vx_mps")].abs()).sum::<f64>() / last.len() as f64;
         assert!(
-            held.len() > 500 && vx < 1e-3,
+            held.len() as f32 > 0.9 * 5.0 / dt && vx < 1e-3,
             "{slope}°: mean |vx| {vx} m/s"
         );
         for t in TRACKS {
