@@ -199,7 +199,7 @@ fn inputs_that_select_nothing_are_refused() {
     );
     refused(
         xia,
-        &["sim.settle_s=4.05"],
+        &["sim.settle_s=4.01"],
         "sim.settle_s",
         "a whole number of sim.dt_s",
     );
@@ -1273,7 +1273,14 @@ fn an_interrupted_run_leaves_nothing_behind() {
             out.to_str().unwrap(),
             "--quiet",
         ])
-        .args(["--set", "terrain.cell_m=0.01", "--animate"])
+        // A run far longer than the wait, so the signal finds it running on any machine.
+        .args([
+            "--set",
+            "terrain.cell_m=0.01",
+            "--set",
+            "sim.duration_s=900",
+        ])
+        .arg("--animate")
         .arg(out.join("a.gif"))
         .env_remove("XDG_RUNTIME_DIR")
         .env("TMPDIR", &tmp)

@@ -209,23 +209,7 @@ impl Animation {
                 path.display()
             )));
         }
-        let every = match every_s {
-            Some(e) if !(e.is_finite() && e > 0.0) => {
-                return Err(Error::Argument(format!(
-                    "--animate-every {e}: allowed > 0 seconds"
-                )))
-            }
-            Some(e) => e,
-            None => (run_s / (MAX_FRAMES - 1) as f32).max(0.1),
-        };
-        let every_steps = steps_in(every, dt_s).max(1);
-        let n = steps_in(run_s, dt_s) / every_steps + 1;
-        if n as usize > MAX_FRAMES {
-            return Err(Error::Argument(format!(
-                "--animate-every {every}: {n} frames, at most {MAX_FRAMES}; use at least {:.3} s",
-                run_s / (MAX_FRAMES - 1) as f32
-            )));
-        }
+        let every_steps = frame_steps(every_s, run_s, dt_s)?;
         // An oblique animation looks at a fixed region (the whole terrain unless a region
         // or --follow says otherwise), not at wherever the tracks have been so far.
         let req = if view.is_some() && req.region.is_none() {
@@ -555,6 +539,33 @@ fn decorate(
         .collect())
 }
 
+/// Steps between frames for `--animate-every` `every_s` (default: the fewest whole steps,
+/// at least 0.1 s, that keep a run of `run_s` in steps of `dt_s` within [`MAX_FRAMES`]
+/// frames); an interval that gives more frames is refused, naming one that does not.
+fn frame_steps(every_s: Option<f32>, run_s: f32, dt_s: f32) -> Result<i64, Error> {
+    let run_steps = steps_in(run_s, dt_s).max(0);
+    // run_s/(MAX_FRAMES − 1) rounded to whole steps can come out short of it.
+    let fewest = (run_steps as u64).div_ceil(MAX_FRAMES as u64 - 1).max(1) as i64;
+    let every_steps = match every_s {
+        Some(e) if !(e.is_finite() && e > 0.0) => {
+            return Err(Error::Argument(format!(
+                "--animate-every {e}: allowed > 0 seconds"
+            )))
+        }
+        Some(e) => steps_in(e, dt_s).max(1),
+        None => fewest.max(steps_in(0.1, dt_s)),
+    };
+    let n = run_steps / every_steps + 1;
+    if n as usize > MAX_FRAMES {
+        return Err(Error::Argument(format!(
+            "--animate-every {}: {n} frames, at most {MAX_FRAMES}; use at least {:.3} s",
+            every_s.unwrap_or_default(),
+            (fewest as f64 * dt_s as f64 * 1000.0).ceil() / 1000.0
+        )));
+    }
+    Ok(every_steps)
+}
+
 #[cfg(test)]
 mod tests {
     use super::round_up;
@@ -581,5 +592,35 @@ mod tests {
                 "{v} -> {r}"
             );
         }
+    }
+
+    /// The default interval keeps every run within MAX_FRAMES, where run/(MAX_FRAMES − 1)
+    /// rounds to a step short of it (45 s at 0.1 s / 6: 0.1505 s is 9 steps, 301 frames);
+    /// a refused interval names one that is taken.
+    #[test]
+    fn the_default_frame_interval_keeps_within_the_frame_limit() {
+        use super::{frame_steps, MAX_FRAMES};
+        for (run, dt) in [
+            (45.0f32, 0.0166667f32),
+            (45.0, 0.0090909),
+            (900.0, 0.01),
+            (1.0, 0.001),
+        ] {
+            let k = frame_steps(None, run, dt).unwrap();
+            let steps = crate::params::steps_in(run, dt);
+            assert!(
+                steps / k + 1 <= MAX_FRAMES as i64,
+                "{run} s at {dt}: every {k}"
+            );
+            assert!(k as f32 * dt >= 0.1 - 1e-6);
+        }
+        let e = frame_steps(Some(0.15), 45.0, 0.0166667)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("301 frames") && e.contains("use at least 0.167 s"),
+            "{e}"
+        );
+        assert!(frame_steps(Some(0.167), 45.0, 0.0166667).is_ok());
     }
 }
