@@ -474,6 +474,10 @@ fn a_held_vehicle_stands_still() {
         let held: Vec<&Vec<f64>> = rows.iter().filter(|r| r[0] > 0.0).collect();
         let last: Vec<&&Vec<f64>> = held.iter().filter(|r| r[0] > 3.0).collect();
         let vx = last.iter().map(|r| r[c("vx_mps")].abs()).sum::<f64>() / last.len() as f64;
+        eprintln!(
+            "{slope}°: mean |vx| over the last 2 s {vx:.2e} m/s over {} steps",
+            held.len()
+        );
         assert!(
             held.len() as f32 > 0.9 * 5.0 / dt && vx < 1e-3,
             "{slope}°: mean |vx| {vx} m/s"
@@ -488,6 +492,10 @@ fn a_held_vehicle_stands_still() {
                     flips += ((a > 0.0) != (b > 0.0)) as u32;
                 }
             }
+            eprintln!(
+                "{slope}° {t}: thrust changes sign on {flips} of {} steps ({loaded} loaded)",
+                held.len()
+            );
             assert!(
                 (flips as f64) < 0.05 * held.len() as f64,
                 "{slope}° {t}: thrust changes sign on {flips} of {} steps ({loaded} loaded)",
