@@ -99,6 +99,8 @@ pub struct ClockParams {
     pub duration_s: f32,
     /// Settle time before t = 0 [s] (`sim.settle_s`, default 0).
     pub settle_s: f32,
+    /// How a vehicle run begins (`sim.start`, default settled).
+    pub start: Start,
     /// Interval between time-series rows [s] (`output.every_s`).
     pub output_every_s: f32,
 }
@@ -498,6 +500,19 @@ pub enum Side {
     Left,
     /// `vehicle.drive.right`.
     Right,
+}
+
+/// How a vehicle run begins (`sim.start`; docs/physics.md, "The vehicle").
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Start {
+    /// Gravity ramped in over `sim.settle_s` with the drive off, then driven from t = 0
+    /// (the default).
+    #[default]
+    Settled,
+    /// The tracks placed with their grouser tips on the surface and driven from t = 0 under
+    /// full gravity, with no settling (`sim.settle_s` must be 0): Xia 2023's start.
+    Touching,
 }
 
 /// Internal-resistance model (docs/physics.md, "Resistance estimators").

@@ -358,7 +358,14 @@ fn every_scene_smoke_runs() {
                 "--set",
                 "report.window_s=[0.0, 2.0]",
             ];
-            args.extend(coarse());
+            // A touching start has no settling (sim.settle_s must stay 0).
+            let touching = text.contains("start = \"touching\"");
+            args.extend(
+                COARSE_SETS
+                    .iter()
+                    .filter(|s| !(touching && s.starts_with("sim.settle_s")))
+                    .flat_map(|s| ["--set", *s]),
+            );
             let r = run(&args);
             for f in ["timeseries.csv", "summary.json", "rut.png"] {
                 assert!(out.join(f).exists(), "{name}: {f} missing");

@@ -247,7 +247,7 @@ fn an_output_folder_says_how_it_was_made_and_repeats_the_run() {
         "--set",
         "soil.preset=clayey_soil_thailand_38",
         "--unset",
-        "vehicle.ci",
+        "vehicle.frontal_area_m2",
     ];
     let o = Command::new(env!("CARGO_BIN_EXE_rutgrid"))
         .args(["run", &scene("xia2023_four_track.toml"), "--out"])
@@ -272,7 +272,7 @@ fn an_output_folder_says_how_it_was_made_and_repeats_the_run() {
             "sim.settle_s=1.0",
             "sim.duration_s=8.0",
             "soil.preset=clayey_soil_thailand_38",
-            "~vehicle.ci"
+            "~vehicle.frontal_area_m2"
         ])
     );
     assert_eq!(pv["soil_preset"], "clayey_soil_thailand_38");

@@ -203,6 +203,14 @@ fn inputs_that_select_nothing_are_refused() {
         "sim.settle_s",
         "a whole number of sim.dt_s",
     );
+    // Xia's start has no settling: a settle time beside it is refused, not ignored.
+    refused(
+        xia,
+        &["sim.start=\"touching\""],
+        "sim.settle_s",
+        "4 s with sim.start = \"touching\"",
+    );
+    refused(xia, &["sim.start=\"dropped\""], "sim", "touching");
     assert!(load(xia, &["sim.dt_s=0.005"]).is_ok());
     // A region entirely off the terrain, refused before the run starts.
     let t = Instant::now();

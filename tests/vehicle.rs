@@ -504,3 +504,59 @@ fn a_held_vehicle_stands_still() {
         }
     }
 }
+
+/// Xia's start (docs/physics.md, "The vehicle"): `sim.start = "touching"` places the tracks
+/// on the surface at t = 0 with no settling and drives from t = 0 under full gravity; the
+/// 7 t vehicle then drops past the depth the settled start gives it (at 4 cm: 0.40 m
+/// against 0.17 m at t = 0 settled) and is under way within the schedule's 1 s ramp.
+/// With discrete grousers the tips, h_g below the lower run, are what touch.
+#[test]
+fn a_touching_start_drops_from_the_surface_and_drives_at_once() {
+    let run = |sets: &[&str]| {
+        let mut all = vec![
+            "terrain.cell_m=0.04",
+            "sim.duration_s=2.0",
+            "report.window_s=[0.0, 2.0]",
+        ];
+        all.extend_from_slice(sets);
+        let s = scene_with("xia2023_four_track.toml", &all);
+        let mut sim = Simulation::vehicle(s, cpu_kernels()).expect("simulation");
+        let rows = sim.record().expect("run");
+        assert_eq!(sim.status(), "ok");
+        (sim.header(), rows)
+    };
+    let at = |(h, rows): &(Vec<String>, Vec<Vec<f64>>), name: &str, t: f64| {
+        let i = h.iter().position(|x| x == name).expect(name);
+        rows.iter()
+            .find(|r| (r[0] - t).abs() < 1e-6)
+            .map(|r| r[i])
+            .expect("row")
+    };
+    let deepest = |(h, rows): &(Vec<String>, Vec<Vec<f64>>)| {
+        let i = h.iter().position(|x| x == "body.sinkage_m").unwrap();
+        rows.iter().map(|r| r[i]).fold(f64::MIN, f64::max)
+    };
+    let settled = run(&[]);
+    let touching = run(&["sim.start=\"touching\"", "sim.settle_s=0.0"]);
+    let z0 = at(&touching, "body.sinkage_m", 0.0);
+    assert!(z0.abs() < 0.005, "touching: sinkage {z0} m at t = 0");
+    let settled_z0 = at(&settled, "body.sinkage_m", 0.0);
+    assert!(settled_z0 > 0.1, "settled: {settled_z0} m at t = 0");
+    let drop = deepest(&touching);
+    assert!(
+        drop > 1.5 * settled_z0,
+        "the drop {drop} m vs settled {settled_z0} m"
+    );
+    assert!(at(&touching, "vx_mps", 1.0) > 0.3, "under way by 1 s");
+    // Discrete grousers: the tips touch, so the lower run starts h_g = 45 mm up.
+    let plates = run(&[
+        "sim.start=\"touching\"",
+        "sim.settle_s=0.0",
+        "vehicle.grousers=true",
+    ]);
+    let zg = at(&plates, "body.sinkage_m", 0.0);
+    assert!(
+        (zg + 0.045).abs() < 0.005,
+        "grousers: sinkage {zg} m at t = 0"
+    );
+}

@@ -608,10 +608,7 @@ mod tests {
         ] {
             let k = frame_steps(None, run, dt).unwrap();
             let steps = crate::params::steps_in(run, dt);
-            assert!(
-                steps / k < MAX_FRAMES as i64,
-                "{run} s at {dt}: every {k}"
-            );
+            assert!(steps / k < MAX_FRAMES as i64, "{run} s at {dt}: every {k}");
             assert!(k as f32 * dt >= 0.1 - 1e-6);
         }
         let e = frame_steps(Some(0.15), 45.0, 0.0166667)

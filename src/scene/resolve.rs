@@ -105,6 +105,7 @@ impl Params {
                 dt_s: s.sim.dt_s.unwrap_or(defaults::DT_S),
                 duration_s: s.sim.duration_s,
                 settle_s: s.sim.settle_s,
+                start: s.sim.start,
                 output_every_s: s.output.every_s.unwrap_or(defaults::OUTPUT_EVERY_S),
             },
             report_window_s: s.report.window_s,

@@ -395,6 +395,11 @@ pub struct Sim {
     /// Settle time before t = 0 [s] (default 0).
     #[serde(default)]
     pub settle_s: f32,
+    /// How a vehicle run begins: `"settled"` (gravity ramped in over `settle_s`, then driven
+    /// from t = 0) or `"touching"` (grouser tips on the surface, driven from t = 0 under full
+    /// gravity, no settling; `settle_s` must be 0) (default `"settled"`).
+    #[serde(default)]
+    pub start: crate::params::Start,
 }
 
 /// `[report]`.

@@ -245,6 +245,16 @@ pub fn check(p: &Params, s: &Scene) -> Result<(), SceneError> {
     c.range("sim.dt_s", k.dt_s, 1e-6, 0.1, false)?;
     c.pos("sim.duration_s", k.duration_s)?;
     c.nonneg("sim.settle_s", k.settle_s)?;
+    if k.start == crate::params::Start::Touching && k.settle_s > 0.0 {
+        return Err(SceneError::Schema {
+            path: c.path.to_path_buf(),
+            key: "sim.settle_s".into(),
+            reason: format!(
+                "{} s with sim.start = \"touching\" (grouser tips on the surface, driven from t = 0 with no settling); allowed 0, or sim.start = \"settled\"",
+                k.settle_s
+            ),
+        });
+    }
     let [w0, w1] = p.report_window_s;
     c.nonneg("report.window_s[0]", w0)?;
     c.range("report.window_s[1]", w1, w0, f32::MAX, false)?;

@@ -298,7 +298,7 @@ impl VehicleRun {
         );
         let settle_steps = p.clock.steps_in(p.clock.settle_s);
         Ok(VehicleRun {
-            vehicle: Vehicle::new(spec, &p.surface, &p.grid),
+            vehicle: Vehicle::new(spec, &p.surface, &p.grid, p.clock.start),
             est,
             k: -settle_steps,
             settle_steps,

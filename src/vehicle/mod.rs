@@ -96,8 +96,16 @@ pub struct Vehicle {
 }
 
 impl Vehicle {
-    /// Place the vehicle with its lower runs level on the original surface at its start point.
-    pub fn new(spec: &VehicleParams, surface: &InitialSurface, grid: &GridSpec) -> Self {
+    /// Place the vehicle with its lower runs level on the original surface at its start point;
+    /// with `start` touching and discrete grousers (`vehicle.grousers`), higher by the
+    /// tallest grouser, so that the grouser tips touch it (without discrete grousers the
+    /// lower run is the tips' level).
+    pub fn new(
+        spec: &VehicleParams,
+        surface: &InitialSurface,
+        grid: &GridSpec,
+        start: crate::params::Start,
+    ) -> Self {
         let shapes = spec
             .tracks
             .iter()
@@ -123,7 +131,15 @@ impl Vehicle {
         let pitch_inertia = spec.tracks.iter().map(|t| t.pitch_inertia_kgm2).collect();
         let inertia = Vec3::from(spec.inertia_kgm2);
         let [x, y] = spec.start_m;
-        let z = surface.height(x, y, grid) + spec.cg_height_m;
+        let tips = if start == crate::params::Start::Touching && spec.grousers {
+            spec.tracks
+                .iter()
+                .map(|t| t.grouser_h_m)
+                .fold(0.0, f32::max)
+        } else {
+            0.0
+        };
+        let z = surface.height(x, y, grid) + spec.cg_height_m + tips;
         Vehicle {
             spec: spec.clone(),
             pos: Vec3::new(x, y, z),
