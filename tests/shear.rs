@@ -419,3 +419,62 @@ fn ssp_residual_is_tau_res_and_raises_the_pull() {
         last = pt.thrust_n;
     }
 }
+
+/// Where the SSP peak falls (docs/physics.md, "Shear laws"; the Wang scene's comment): with
+/// τ(∞) = τres (cpm = 1/2, kpr·(2·cpr − 1) = 1) and a peak of τmax, the peak's e* = e^(−j*/Kω)
+/// depends on r = τres/τmax alone, whatever kpr: it solves
+/// (1 − 2e*)/(e*·(1 − e*)) = r/(1 − r·(1 − e*)). Checked against the law's own peak (the
+/// vertex of its quadratic in e, kpm bisected to a peak of τmax) for kpr = 0.5 and 1 at
+/// r = 0.3, 0.5, 0.7, to 1e-6: 0.79, 0.88 and 1.04·Kω; at r = 0.661 it is Kω itself.
+#[test]
+fn the_ssp_peak_falls_where_the_residual_ratio_puts_it() {
+    use rutgrid::soil::closed_form::Ssp;
+    let law = |kpm: f64, kpr: f64, r: f64| Ssp {
+        k_omega: 1.0,
+        cpm: 0.5,
+        cpr: (1.0 + kpr) / (2.0 * kpr),
+        kpm,
+        kpr,
+        res_ratio: r,
+    };
+    // The closed form: bisect e* in (0, 1/2) on the condition above.
+    let e_star = |r: f64| {
+        let g = |e: f64| (1.0 - 2.0 * e) / (e * (1.0 - e)) - r / (1.0 - r * (1.0 - e));
+        let (mut lo, mut hi) = (1e-9, 0.5);
+        for _ in 0..100 {
+            let m = 0.5 * (lo + hi);
+            if g(m) > 0.0 {
+                lo = m;
+            } else {
+                hi = m;
+            }
+        }
+        0.5 * (lo + hi)
+    };
+    for (r, want_j) in [(0.3, 0.79), (0.5, 0.88), (0.661_3, 1.0), (0.7, 1.04)] {
+        let e = e_star(r);
+        assert!(
+            (-e.ln() - want_j).abs() < 0.005,
+            "r {r}: j* = {}·Kω",
+            -e.ln()
+        );
+        for kpr in [0.5, 1.0] {
+            let (mut lo, mut hi) = (0.0, 20.0);
+            for _ in 0..80 {
+                let m = 0.5 * (lo + hi);
+                if law(m, kpr, r).peak_ratio() > 1.0 {
+                    hi = m;
+                } else {
+                    lo = m;
+                }
+            }
+            let s = law(lo, kpr, r);
+            // The vertex of τ(e): −2·kpm·(e − cpm) + 2·kpr·r·(e − cpr) = 0.
+            let vertex = (s.kpm * s.cpm - s.kpr * r * s.cpr) / (s.kpm - s.kpr * r);
+            assert!(
+                (vertex - e).abs() < 1e-6,
+                "r {r}, kpr {kpr}: {vertex} vs {e}"
+            );
+        }
+    }
+}
