@@ -47,6 +47,14 @@ const FOUR_TRACK: (&str, &str) = (
     "scenes/janarthanan2024_four_track.toml",
     include_str!("../scenes/janarthanan2024_four_track.toml"),
 );
+const RAHMAN: (&str, &str) = (
+    "scenes/rahman_peat_carrier.toml",
+    include_str!("../scenes/rahman_peat_carrier.toml"),
+);
+const RAHMAN_DESIGNED: (&str, &str) = (
+    "scenes/rahman_designed_vehicle.toml",
+    include_str!("../scenes/rahman_designed_vehicle.toml"),
+);
 const TURNING: (&str, &str) = (
     "scenes/rahman_peat_carrier_turning.toml",
     include_str!("../scenes/rahman_peat_carrier_turning.toml"),
@@ -219,6 +227,7 @@ pub fn run(quick: bool, kernels: KernelSource) -> Result<Report, Error> {
     )?;
     rep.plots.push(("plate_lete_sand.png".into(), p));
     plates::peat_plate(quick, kernels, &mut rep.rows)?;
+    plates::rahman_peat(quick, kernels, &mut rep.rows)?;
     soils::soils_that_vary(quick, kernels, &mut rep.rows)?;
     vehicles::vehicle(quick, kernels, &mut rep.rows)?;
     let p = thrust(quick, kernels, &mut rep.rows)?;

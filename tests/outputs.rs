@@ -245,6 +245,8 @@ fn an_output_folder_says_how_it_was_made_and_repeats_the_run() {
         "--set",
         "sim.duration_s=8.0",
         "--set",
+        "sim.dt_s=0.005",
+        "--set",
         "soil.preset=clayey_soil_thailand_38",
         "--unset",
         "vehicle.frontal_area_m2",
@@ -271,6 +273,7 @@ fn an_output_folder_says_how_it_was_made_and_repeats_the_run() {
             "terrain.cell_m=0.08",
             "sim.settle_s=1.0",
             "sim.duration_s=8.0",
+            "sim.dt_s=0.005",
             "soil.preset=clayey_soil_thailand_38",
             "~vehicle.frontal_area_m2"
         ])

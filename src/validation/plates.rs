@@ -1,5 +1,6 @@
 //! `validate`'s plate rows: the bevameter on Xia clay and LETE sand (load, unload, reload,
-//! load on) and Wong's peat mat, against Bekker's and Wong's closed forms.
+//! load on) and Wong's peat mat, against Bekker's and Wong's closed forms; Rahman's peat as
+//! the scenes take it: its calibrated kp and each vehicle's track.
 
 use super::*;
 
@@ -149,5 +150,89 @@ pub(super) fn peat_plate(
         tolerance: 0.01,
         why: "coverage-weighted edge cells",
     });
+    Ok(())
+}
+
+/// Rahman's Sepang peat (`scenes/rahman_*.toml`): a plate of each vehicle's track footprint
+/// at its mean track pressure, on the scenes' peat. First the case kp is calibrated on (the
+/// designed vehicle's lightest, 11.77 kN on two 0.30 × 2.00 m tracks, 61 mm of sinkage in
+/// the paper), labelled calibration; then the Kubota carrier and the designed vehicle at
+/// their weights against the peat law's closed form.
+pub(super) fn rahman_peat(
+    quick: bool,
+    kernels: KernelSource,
+    rows: &mut Vec<Row>,
+) -> Result<(), Error> {
+    let cases = [
+        (RAHMAN_DESIGNED, Some((11_770.0, 0.061))),
+        (RAHMAN_DESIGNED, None),
+        (RAHMAN, None),
+    ];
+    for (src, paper) in cases {
+        let v = scene(src, &[])?;
+        let veh = v.vehicle.as_ref().expect("the Rahman scenes are vehicles");
+        let t = &veh.tracks[0];
+        let (l, b) = (t.length_m as f64, t.width_m as f64);
+        let weight = paper.map_or(veh.weight_n as f64, |(w, _)| w);
+        let target = weight / (veh.tracks.len() as f64 * l * b);
+        let (kp, mm) = (v.soil.kp as f64, v.soil.mm as f64);
+        let p = scene(
+            PLATE,
+            &sets(&[
+                if quick {
+                    "terrain.cell_m=0.02"
+                } else {
+                    "terrain.cell_m=0.01"
+                },
+                "terrain.size_m=[2.6, 1.0]",
+                "plate.rate_mps=0.2",
+                "soil.pressure_model=peat",
+                &format!("soil.kp={kp}"),
+                &format!("soil.mm={mm}"),
+                &format!("soil.mat_thickness_m={}", v.soil.mat_thickness_m),
+                &format!("plate.length_m={l}"),
+                &format!("plate.width_m={b}"),
+                &format!("plate.targets_pa=[{target:.1}]"),
+            ]),
+        )?;
+        let dh = 2.0 * l * b / (l + b);
+        let a = 4.0 * mm / dh;
+        let exact = (-kp + (kp * kp + 4.0 * a * target).sqrt()) / (2.0 * a);
+        let mut sim = Simulation::plate(p, kernels()?)?;
+        sim.record()?;
+        let Body::Plate(run) = sim.body() else {
+            unreachable!("a plate simulation drives a plate")
+        };
+        let what = format!(
+            "{} ({:.2} kN on two {b:.2} × {l:.2} m tracks, {:.2} kPa)",
+            if src.0 == RAHMAN.0 {
+                "Kubota RC20P carrier"
+            } else {
+                "Rahman's designed vehicle"
+            },
+            weight * 1e-3,
+            target * 1e-3
+        );
+        rows.push(match paper {
+            Some((_, z)) => Row {
+                quantity: format!("Rahman peat: sinkage of the {what} (calibration of kp)"),
+                reference: "Rahman et al. §4.1, 61 mm; kp solved from it with the printed mm (docs/physics.md, \"Reference cases and their inputs\")".into(),
+                expected: z,
+                value: run.phases[0].sinkage_m,
+                unit: "m",
+                tolerance: 0.01,
+                why: "calibration: kp (3 figures) solved from this case; coverage-weighted edge cells",
+            },
+            None => Row {
+                quantity: format!("Rahman peat: plate sinkage of the {what}"),
+                reference: "surface mat p = kp·z + 4·mm·z²/D_h, D_h = 2Lb/(L + b) (docs/physics.md, \"Pressure–sinkage\")".into(),
+                expected: exact,
+                value: run.phases[0].sinkage_m,
+                unit: "m",
+                tolerance: 0.01,
+                why: "coverage-weighted edge cells",
+            },
+        });
+    }
     Ok(())
 }
