@@ -7,8 +7,8 @@ use std::path::Path;
 use super::schema::{MotorSpec, PathSpec};
 use super::validate::Check;
 use super::{
-    Bulldozing, BulldozingFailure, PressureModel, ReloadLaw, Scene, SceneError, ShearModel, Side,
-    SlipSinkage, SoilSpec, SurfaceKind, VehicleSpec,
+    Bulldozing, BulldozingEstimator, BulldozingFailure, PressureModel, ReloadLaw, Scene,
+    SceneError, ShearModel, Side, SlipSinkage, SoilSpec, SurfaceKind, VehicleSpec,
 };
 use crate::error::Error;
 use crate::grid::soil_map::SoilMap;
@@ -587,6 +587,7 @@ fn resolve_soil(
         ngammar: s.ngammar.map_or(ngr0, f64::from),
         kcr: s.kcr.map_or(g.kc as f64 / rs_n, f64::from),
         kphir: s.kphir.map_or(g.kphi as f64 / rs_n, f64::from),
+        wong_bulldozing: s.bulldozing_estimator == BulldozingEstimator::Wong,
     };
     // The grid's passive earth pressure (docs/physics.md, Bulldozing): 0.67·c·Kc and γs·Kγ for virgin soil
     // and for soil loaded in an earlier pass (φr, Ncr, Nγr, cohesion kept, as Xia's Rb,r).

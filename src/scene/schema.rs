@@ -178,6 +178,20 @@ pub enum BulldozingFailure {
     Local,
 }
 
+/// `soil.bulldozing_estimator`: the bulldozing estimator's formula (docs/physics.md,
+/// "Resistance estimators").
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum BulldozingEstimator {
+    /// Rankine passive pressure with the bearing factors:
+    /// Rb = b·[0.67·c·z·Kc + 0.5·z²·γs·Kγ].
+    #[default]
+    Bekker,
+    /// Wong's, as Rahman et al. take it (their eq. 6):
+    /// Rb = b·[½·γs·z²·tan²(45° + φ/2) + 2·c·z·tan(45° + φ/2)].
+    Wong,
+}
+
 /// `[soil]`.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -258,6 +272,10 @@ pub struct SoilSpec {
     /// Shear failure for the grid's passive pressure (default "general").
     #[serde(default)]
     pub bulldozing_failure: BulldozingFailure,
+    /// The bulldozing estimator's formula: "bekker" (Rankine with Nc, Nγ) or "wong" (Rahman's
+    /// eq. 6) (default "bekker"). A diagnostic: the grid's own resistance is unchanged.
+    #[serde(default)]
+    pub bulldozing_estimator: BulldozingEstimator,
     /// Share of the displaced volume moved to berms [-] (default 0: no soil flow).
     #[serde(default)]
     pub flow_fraction: f32,

@@ -35,7 +35,10 @@ pub use stall::{STALLED, STALL_RAMP, STALL_SLIP, STALL_SPEED_MPS, STALL_WINDOW_S
 /// passive face force `R_passive_N`); `drawbar_pull_estimate_N` the classical estimator form
 /// Σ thrust − Σ (compaction + bulldozing) − loads, a diagnostic. `drawbar_power_W` =
 /// drawbar_pull_N × vx, `input_power_W` = Σ sprocket torque × ω (`<track>.power_W`),
-/// `tractive_efficiency` = their ratio (0 with no input power). Turning: `yaw_rate_dps`,
+/// `tractive_efficiency` = their ratio (0 with no input power).
+/// `motion_resistance_coefficient` = Σ R_grid / W, the soil's motion resistance over the
+/// weight with no internal term (Rahman's), `motion_resistance_coefficient_estimate` the
+/// same of the estimators, Σ (compaction + bulldozing) / W. Turning: `yaw_rate_dps`,
 /// `turn_radius_m` (the CG path's radius, 0 while not turning), `sideslip_deg` (velocity
 /// angle from the heading, > 0 to the left) and per side the sums `inner.*`/`outer.*` of
 /// normal load, thrust, sprocket torque and power (inner: toward the turn's centre).
@@ -60,6 +63,8 @@ pub fn header(v: &VehicleParams) -> Vec<String> {
         "drawbar_power_W",
         "input_power_W",
         "tractive_efficiency",
+        "motion_resistance_coefficient",
+        "motion_resistance_coefficient_estimate",
         "yaw_rate_dps",
         "turn_radius_m",
         "sideslip_deg",
@@ -218,6 +223,8 @@ fn row(
         drawbar_grid * vx,
         input_power,
         tractive_efficiency(drawbar_grid * vx, input_power),
+        grid_sum / veh.weight_n as f64,
+        res_sum / veh.weight_n as f64,
     ];
     // Turning: yaw rate, radius of the CG's path (0 while not turning), sideslip (the
     // angle of the CG's velocity from the heading); the inner side is the one toward the

@@ -77,6 +77,16 @@ pub fn bulldozing(b: f64, c: f64, phi_rad: f64, gamma: f64, nc: f64, ngamma: f64
     b * (0.67 * c * z * kc + 0.5 * z * z * gamma * kg)
 }
 
+/// Wong's bulldozing resistance as Rahman et al. take it (their eq. 6):
+/// Rb = b·[½·γs·z²·tan²(45° + φ/2) + 2·c·z·tan(45° + φ/2)] [N], z the sinkage at the front.
+pub fn bulldozing_wong(b: f64, c: f64, phi_rad: f64, gamma: f64, z: f64) -> f64 {
+    if z <= 0.0 {
+        return 0.0;
+    }
+    let t = (std::f64::consts::FRAC_PI_4 + 0.5 * phi_rad).tan();
+    b * (0.5 * gamma * z * z * t * t + 2.0 * c * z * t)
+}
+
 /// Xia's velocity coefficient CsV = 2·[1 − 1/(1 + (Vx/V0)^0.75)].
 pub fn velocity_coefficient(vx: f64, v0: f64) -> f64 {
     2.0 * (1.0 - 1.0 / (1.0 + (vx.abs() / v0).powf(0.75)))
@@ -124,6 +134,23 @@ mod tests {
         let b = compaction_baek(100.0, 0.8, 0.5, 0.155);
         assert!(a > 100.0 && b > a);
         assert!((compaction_baek(100.0, 0.8, 0.0, 0.155) - 100.0).abs() < 1e-9);
+    }
+
+    /// Wong's form against a hand calculation (φ = 30°: tan 60° = √3), and against Rankine's
+    /// with the bearing factors at equal inputs: on Rahman's peat (c 1.36 kPa, φ 26°, γ
+    /// 1.53 kN/m³, Nc and Nγ from φ) at 0.1 m Rankine's is 4.23× Wong's (578 N against 137 N
+    /// on a 0.3 m track): the factor the Rahman scenes' estimate changes by.
+    #[test]
+    fn wong_bulldozing_is_rahmans_eq_6() {
+        let (b, c, g, z) = (0.3, 1000.0, 10_000.0, 0.1);
+        let want = b * (0.5 * g * z * z * 3.0 + 2.0 * c * z * 3f64.sqrt());
+        let got = bulldozing_wong(b, c, 30f64.to_radians(), g, z);
+        assert!((got - want).abs() < 1e-9 * want, "{got} vs {want}");
+        let phi = 26f64.to_radians();
+        let (nc, ng) = bearing_factors(phi);
+        let ratio = bulldozing(0.3, 1360.0, phi, 1530.0, nc, ng, 0.1)
+            / bulldozing_wong(0.3, 1360.0, phi, 1530.0, 0.1);
+        assert!((ratio - 4.234).abs() < 0.01, "Rankine over Wong {ratio}");
     }
 
     #[test]

@@ -35,6 +35,7 @@ pub struct Resistances {
     slip_sinkage: u32,
     v0: f64,
     velocity: bool,
+    wong_bulldozing: bool,
 }
 
 /// The rut a track runs on, as the grid reports it under the track.
@@ -120,6 +121,8 @@ pub struct EstimatorSoil {
     pub kcr: f64,
     /// kφr for the rutted estimators (`soil.kphir`, default kφ/rs^n).
     pub kphir: f64,
+    /// Wong's bulldozing formula instead of Rankine's (`soil.bulldozing_estimator = "wong"`).
+    pub wong_bulldozing: bool,
 }
 
 /// The estimators of one track.
@@ -159,6 +162,16 @@ impl Resistances {
             slip_sinkage: s.slip_sinkage,
             v0,
             velocity,
+            wong_bulldozing: e.wong_bulldozing,
+        }
+    }
+
+    /// The bulldozing estimator at depth `z` with (φ, Nc, Nγ): Rankine's, or Wong's.
+    fn bulldozing_at(&self, b: f64, phi: f64, nc: f64, ngamma: f64, z: f64) -> f64 {
+        if self.wong_bulldozing {
+            estimators::bulldozing_wong(b, self.c, phi, self.gamma, z)
+        } else {
+            estimators::bulldozing(b, self.c, phi, self.gamma, nc, ngamma, z)
         }
     }
 
@@ -223,8 +236,7 @@ impl Resistances {
                 }
             }
         } + extra;
-        let mut rb =
-            estimators::bulldozing(b, self.c, self.phi, self.gamma, self.nc, self.ngamma, z) * csv;
+        let mut rb = self.bulldozing_at(b, self.phi, self.nc, self.ngamma, z) * csv;
         let rut = t.rut;
         let mut out = Estimate {
             z_r_m: z,
@@ -241,15 +253,7 @@ impl Resistances {
                 rc_r += self.compaction_at(b, l, z) - self.compaction_at(b, l, rut.front_m);
             }
             rc_r += extra;
-            let rb_r = estimators::bulldozing(
-                b,
-                self.c,
-                self.phi_r,
-                self.gamma,
-                self.ncr,
-                self.ngammar,
-                zr,
-            ) * csv;
+            let rb_r = self.bulldozing_at(b, self.phi_r, self.ncr, self.ngammar, zr) * csv;
             let s = rut.share;
             rc = (1.0 - s) * rc + s * rc_r;
             rb = (1.0 - s) * rb + s * rb_r;
