@@ -392,6 +392,10 @@ fn a_vehicle_that_does_not_settle_is_stopped_with_why() {
     let stiff = [
         "soil.preset=heavy_clay_wes_25",
         "terrain.cell_m=0.08",
+        // The bounce as it was measured: Ci = 5 % (Xia's velocity law, the scene's now,
+        // gives almost no internal resistance at rest, and this vehicle then lands).
+        "vehicle.internal_resistance=constant",
+        "vehicle.ci=0.05",
         "sim.dt_s=0.0090909",
         "sim.settle_s=2.0",
         "sim.duration_s=0.5",
@@ -410,7 +414,7 @@ fn a_vehicle_that_does_not_settle_is_stopped_with_why() {
         ],
     );
     let mut fine = stiff.to_vec();
-    fine[2] = "sim.dt_s=0.0005";
+    fine[4] = "sim.dt_s=0.0005";
     let mut sim = Simulation::vehicle(coarse_xia(&fine), cpu_kernels()).unwrap();
     sim.record().unwrap();
     assert_eq!(sim.status(), "ok");

@@ -36,7 +36,8 @@ pub use stall::{STALLED, STALL_RAMP, STALL_SLIP, STALL_SPEED_MPS, STALL_WINDOW_S
 /// Σ thrust − Σ (compaction + bulldozing) − loads, a diagnostic. `drawbar_power_W` =
 /// drawbar_pull_N × vx, `input_power_W` = Σ sprocket torque × ω (`<track>.power_W`),
 /// `tractive_efficiency` = their ratio (0 with no input power).
-/// `motion_resistance_coefficient` = Σ R_grid / W, the soil's motion resistance over the
+/// `tow_N` the tow's pull against +x (the constant tow and the tow spring, > 0 holding the
+/// vehicle back). `motion_resistance_coefficient` = Σ R_grid / W, the soil's motion resistance over the
 /// weight with no internal term (Rahman's), `motion_resistance_coefficient_estimate` the
 /// same of the estimators, Σ (compaction + bulldozing) / W. Turning: `yaw_rate_dps`,
 /// `turn_radius_m` (the CG path's radius, 0 while not turning), `sideslip_deg` (velocity
@@ -58,6 +59,7 @@ pub fn header(v: &VehicleParams) -> Vec<String> {
         "body.sinkage_m",
         "R_internal_N",
         "R_water_N",
+        "tow_N",
         "drawbar_pull_estimate_N",
         "drawbar_pull_N",
         "drawbar_power_W",
@@ -218,6 +220,7 @@ fn row(
         body_sink as f64,
         loads.internal_n as f64,
         loads.water_n as f64,
+        loads.tow_n as f64,
         drawbar,
         drawbar_grid,
         drawbar_grid * vx,

@@ -344,3 +344,50 @@ pub(super) fn turn(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> R
     });
     Ok(())
 }
+
+/// Janarthanan's drawbar spring (`[vehicle.loads]` tow spring on the two-track scene): the
+/// pull the run reports (`tow_N`) against k·x, x the hitch's travel past the anchor
+/// (the hitch at its body offset turned by the chassis pitch), at the run's last row.
+pub(super) fn tow_spring(
+    quick: bool,
+    kernels: KernelSource,
+    rows: &mut Vec<Row>,
+) -> Result<(), Error> {
+    let p = scene(
+        TWO_TRACK,
+        &sets(&[
+            if quick {
+                "terrain.cell_m=0.04"
+            } else {
+                "terrain.cell_m=0.02"
+            },
+            "sim.duration_s=10.0",
+            "report.window_s=[0.0, 10.0]",
+        ]),
+    )?;
+    let l = p.vehicle.as_ref().expect("a vehicle").loads.clone();
+    let mut sim = Simulation::vehicle(p, kernels()?)?;
+    let out = sim.record()?;
+    let h = sim.header();
+    let last = out.last().expect("rows");
+    let pitch = column(&h, last, "body.pitch_deg")?.to_radians();
+    let yaw = column(&h, last, "yaw_deg")?.to_radians();
+    // Body x forward, z up: a point at (hx, 0, hz) sits at hx·cos θ + hz·sin θ along the
+    // heading when the nose pitches down by θ (pitch > 0 nose down, as the rows report).
+    let (hx, hz) = (l.hitch_m[0] as f64, l.hitch_m[2] as f64);
+    let along = hx * pitch.cos() + hz * pitch.sin();
+    let hitch_x = column(&h, last, "x_m")? + along * yaw.cos();
+    rows.push(Row {
+        quantity: format!(
+            "Janarthanan's drawbar spring ({:.0} N/m, two-track vehicle, 10 s): its pull",
+            l.tow_spring_n_m
+        ),
+        reference: "k·x, x the hitch's travel past the spring's anchor (docs/physics.md, \"Reference cases and their inputs\")".into(),
+        expected: l.tow_spring_n_m as f64 * (hitch_x - l.tow_anchor_x_m as f64),
+        value: column(&h, last, "tow_N")?,
+        unit: "N",
+        tolerance: 1e-3,
+        why: "the same force the chassis takes, recomputed from the row's pose; the pitch's sign and the f32 pose",
+    });
+    Ok(())
+}

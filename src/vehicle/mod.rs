@@ -59,6 +59,9 @@ pub struct Loads {
     pub internal_n: f32,
     /// Water drag magnitude [N].
     pub water_n: f32,
+    /// The tow's pull on the vehicle against +x, the constant tow and the tow spring
+    /// together (`[vehicle.loads]`) [N]: > 0 when it holds the vehicle back.
+    pub tow_n: f32,
 }
 
 /// The vehicle's state and fixed data.
@@ -445,6 +448,7 @@ impl Vehicle {
         Loads {
             internal_n: rin_now,
             water_n: drag,
+            tow_n: -tow.x,
         }
     }
 
