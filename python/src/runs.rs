@@ -1,0 +1,192 @@
+//! Whole runs and listings: the plate and the rig, adapters, fields, sweeps, the soil
+//! library and the command line.
+
+use super::*;
+
+/// Run a whole body (plate or rig) with the GIL released, checking signals between steps.
+pub(crate) fn record(
+    py: Python<'_>,
+    mut sim: rutgrid::Simulation,
+) -> PyResult<(Vec<String>, Vec<Vec<f64>>)> {
+    let mut rows = Vec::new();
+    loop {
+        let r = py.detach(|| {
+            let start = Instant::now();
+            while !sim.finished() {
+                if let Some(row) = sim.step()? {
+                    rows.push(row);
+                }
+                if start.elapsed() > SIGNAL_EVERY {
+                    return Ok(false);
+                }
+            }
+            sim.settle_flow()?;
+            Ok::<bool, rutgrid::Error>(true)
+        });
+        if r.map_err(err)? {
+            break;
+        }
+        py.check_signals()?;
+    }
+    if sim.status() != "ok" {
+        return Err(msg(format!(
+            "{}: {}",
+            sim.params().source.display(),
+            sim.status()
+        )));
+    }
+    Ok((sim.header(), rows))
+}
+
+/// The bevameter plate of the scene's `[plate]` through its target pressures; the table
+/// `rutgrid plate` writes as plate.csv, as a dict of float64 arrays.
+#[pyfunction]
+#[pyo3(signature = (scene, adapter="auto"))]
+pub(crate) fn plate<'py>(
+    py: Python<'py>,
+    scene: &Scene,
+    adapter: &str,
+) -> PyResult<Bound<'py, PyDict>> {
+    let p = scene.params()?;
+    let k = kernels(py, adapter)?;
+    let sim = rutgrid::Simulation::plate(p, k).map_err(err)?;
+    let (h, rows) = record(py, sim)?;
+    columns(py, &h, &rows)
+}
+
+/// The thrust–slip rig of the scene's `[rig]` at each slip (−0.95 … 0.99), `passes` over
+/// the same rut; the table `rutgrid drawbar` writes as drawbar.csv. Without `[rig]` the rig
+/// is built from the vehicle's track `track` (default the first driven one), as
+/// `rutgrid drawbar --track` builds it.
+#[pyfunction]
+#[pyo3(signature = (scene, slips, passes=1, adapter="auto", track=None))]
+pub(crate) fn drawbar<'py>(
+    py: Python<'py>,
+    scene: &Scene,
+    slips: Vec<f32>,
+    passes: u32,
+    adapter: &str,
+    track: Option<&str>,
+) -> PyResult<Bound<'py, PyDict>> {
+    if slips.is_empty() {
+        return Err(msg("drawbar: give at least one slip"));
+    }
+    let p = rutgrid::sim::rig_of_vehicle::with_rig(scene.params()?, track).map_err(err)?;
+    let k = kernels(py, adapter)?;
+    let sim = rutgrid::Simulation::drawbar(p, k, slips, passes).map_err(err)?;
+    let (h, rows) = record(py, sim)?;
+    columns(py, &h, &rows)
+}
+
+/// The adapters present, as `rutgrid adapters` lists them: (name, backend, software).
+#[pyfunction]
+pub(crate) fn adapters() -> Vec<(String, String, bool)> {
+    quiet();
+    let mut v: Vec<(String, String, bool)> = adapter::list()
+        .into_iter()
+        .map(|a| (a.info.name, format!("{:?}", a.info.backend), a.software))
+        .collect();
+    v.push(("CPU twin".into(), "cpu".into(), false));
+    v
+}
+
+/// The grid fields `Simulation.field` takes.
+#[pyfunction]
+pub(crate) fn field_names() -> Vec<&'static str> {
+    fields::FIELD_NAMES.to_vec()
+}
+
+/// Plan a sweep file into `out` (as `rutgrid sweep plan`); returns the number of points.
+#[pyfunction]
+#[pyo3(signature = (file, out, sets=Vec::new(), adapter="auto", max_parallel=None))]
+pub(crate) fn sweep_plan(
+    py: Python<'_>,
+    file: PathBuf,
+    out: PathBuf,
+    sets: Vec<String>,
+    adapter: &str,
+    max_parallel: Option<usize>,
+) -> PyResult<usize> {
+    choice(adapter)?;
+    let o = rutgrid::sweep::LauncherOptions {
+        adapter: adapter.to_string(),
+        max_parallel: max_parallel.unwrap_or_else(rutgrid::sweep::LauncherOptions::cores),
+        exe: "rutgrid".into(),
+        ..Default::default()
+    };
+    py.detach(|| rutgrid::sweep::plan(&file, &sets, &out, &o))
+        .map(|p| p.points.len())
+        .map_err(err)
+}
+
+/// Run point `index` of the sweep in `dir` (as `rutgrid sweep run --index`): "done", or
+/// "skipped (already done)" / "skipped (running in another process: …)"; a failure raises
+/// (and is recorded in the point), and so does a lock file that is not a lock.
+/// `adapter` None: the one the plan was made with.
+#[pyfunction]
+#[pyo3(signature = (dir, index, adapter=None))]
+pub(crate) fn sweep_run(
+    py: Python<'_>,
+    dir: PathBuf,
+    index: usize,
+    adapter: Option<&str>,
+) -> PyResult<String> {
+    let c = adapter.map(choice).transpose()?;
+    quiet();
+    py.detach(|| rutgrid::sweep::run_point(&dir, index, c))
+        .map(|ran| match ran {
+            Ok(()) => "done".to_string(),
+            Err(why) => format!("skipped ({why})"),
+        })
+        .map_err(err)
+}
+
+/// The points of a sweep folder: their count, and per point (index, "done" | "failed: …" |
+/// "missing").
+#[pyfunction]
+pub(crate) fn sweep_status(dir: PathBuf) -> PyResult<Vec<(usize, String)>> {
+    let r = rutgrid::sweep::status(&dir).map_err(err)?;
+    Ok(r.points
+        .into_iter()
+        .map(|(i, s)| {
+            let s = match s {
+                rutgrid::sweep::PointState::Done => "done".to_string(),
+                rutgrid::sweep::PointState::Failed(why) => format!("failed: {why}"),
+                rutgrid::sweep::PointState::Missing => "missing".to_string(),
+            };
+            (i, s)
+        })
+        .collect())
+}
+
+/// Collect the sweep in `dir` (as `rutgrid sweep collect`): writes results.csv and
+/// results.parquet; returns the number of rows.
+#[pyfunction]
+pub(crate) fn sweep_collect(py: Python<'_>, dir: PathBuf) -> PyResult<usize> {
+    py.detach(|| rutgrid::sweep::collect(&dir, &Default::default()))
+        .map(|r| r.rows.len())
+        .map_err(err)
+}
+
+/// The soil library (`soil.preset = "NAME"`): per soil (name, source, note, its [soil]
+/// table as JSON text).
+#[pyfunction]
+pub(crate) fn soils() -> Vec<(String, String, String, String)> {
+    rutgrid::scene::presets::all()
+        .into_iter()
+        .map(|p| {
+            let json = serde_json::to_string(&p.soil).unwrap_or_default();
+            (p.name, p.source, p.note, json)
+        })
+        .collect()
+}
+
+/// The `rutgrid` command line (what the wheel's console entry runs): `argv` with the
+/// program first; returns the exit code. `exe` is the program sweep launchers call (the
+/// console script, not the Python interpreter).
+#[pyfunction]
+#[pyo3(signature = (argv, exe=None))]
+pub(crate) fn cli(py: Python<'_>, argv: Vec<String>, exe: Option<String>) -> i32 {
+    let args = argv.into_iter().map(Into::into).collect();
+    py.detach(|| cli_main::main_with(args, exe))
+}
