@@ -63,3 +63,16 @@ pub(crate) fn extent(g: &rutgrid::grid::GridSpec) -> (f64, f64, f64, f64) {
     let h = d(g.cell_m);
     (x0, x0 + g.nx as f64 * h, y0, y0 + g.ny as f64 * h)
 }
+
+/// Grid field `name` over `region` as a 2-D array (`Simulation.field`, `State.field`): the
+/// name parsed, the region converted, the field read by `read`.
+pub(crate) fn field_of<'py>(
+    py: Python<'py>,
+    name: &str,
+    region: Option<(f32, f32, f32, f32)>,
+    read: impl FnOnce(GridField, Option<[f32; 4]>) -> Result<FieldArray, rutgrid::Error>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let f = GridField::parse(name).map_err(err)?;
+    let a = read(f, to_region(region)).map_err(err)?;
+    array2(py, name, a)
+}

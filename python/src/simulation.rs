@@ -295,12 +295,9 @@ impl Simulation {
         name: &str,
         region: Option<(f32, f32, f32, f32)>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let f = GridField::parse(name).map_err(err)?;
-        let r = to_region(region);
-        let a = py
-            .detach(|| fields::field(&mut self.lock().sim, f, r))
-            .map_err(err)?;
-        array2(py, name, a)
+        field_of(py, name, region, |f, r| {
+            py.detach(|| fields::field(&mut self.lock().sim, f, r))
+        })
     }
 
     /// The extent of the terrain (x0, x1, y0, y1) [m], for `imshow(extent=...)`.

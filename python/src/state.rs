@@ -18,11 +18,10 @@ impl State {
         name: &str,
         region: Option<(f32, f32, f32, f32)>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let f = GridField::parse(name).map_err(err)?;
-        let r = to_region(region);
-        let mut g = self.grid.lock().unwrap_or_else(|p| p.into_inner());
-        let a = fields::grid_field(&mut g, f, r).map_err(err)?;
-        array2(py, name, a)
+        field_of(py, name, region, |f, r| {
+            let mut g = self.grid.lock().unwrap_or_else(|p| p.into_inner());
+            fields::grid_field(&mut g, f, r)
+        })
     }
 
     /// The extent of the terrain (x0, x1, y0, y1) [m].
