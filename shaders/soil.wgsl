@@ -1,5 +1,6 @@
-// soil.wgsl — structs, shared constants and per-cell soil functions, prepended to every
-// kernel at load time (see src/gpu/shaders.rs).
+// soil.wgsl — structs, shared constants and the per-cell contact, passive face and commit;
+// with pressure.wgsl (pressure–sinkage) and shear.wgsl (the shear law and state, slip
+// sinkage) prepended to every kernel at load time (see src/gpu/shaders.rs).
 //
 // Every struct here is kept in sync with its #[repr(C)] Pod twin in Rust:
 //   Cell           <-> src/grid/cell.rs    `Cell`
@@ -7,7 +8,8 @@
 //   Soil           <-> src/soil/params.rs  `SoilGpu`
 //   Footprint      <-> src/footprint.rs    `Footprint`
 // every constant below has a Rust twin of the same name (kept in sync with the file named
-// beside it), and every function has a CPU twin of the same name in src/cpu/soil.rs.
+// beside it), and every function has a CPU twin of the same name in src/cpu/soil.rs
+// (pressure.wgsl's in src/cpu/pressure.rs, shear.wgsl's in src/cpu/shear.rs).
 // tests/layout.rs checks sizes, field offsets, constants and twin names with naga.
 
 // Tiles (kept in sync with src/grid/tiles.rs).
@@ -274,183 +276,6 @@ struct Eval {
     p1: f32,       // pressure at z1 [Pa]
 }
 
-// The soil id of a cell (its index in the scene's soils).
-fn soil_id(c: Cell) -> u32 {
-    return (c.flags >> SOIL_SHIFT) & SOIL_ID_MASK;
-}
-
-fn virgin_pressure(s: Soil, b: f32, dh: f32, z: f32) -> f32 {
-    if (z <= 0.0) {
-        return 0.0;
-    }
-    if (PEAT && s.pressure_model == PRESSURE_PEAT) {
-        return s.kp * z + (4.0 * s.mm / dh) * z * z;
-    }
-    if (LAYERS && s.n_layers > 0u) {
-        return layered_pressure(s, b, z);
-    }
-    return (s.kc / b + s.kphi) * pow(z, s.n);
-}
-
-// Virgin pressure of a layered soil at sinkage z (docs/physics.md, "Soils that vary"): each
-// layer's own Bekker curve, entered at the pressure the layer above reached at its top, so
-// the curve is continuous and bends at each boundary: below the top d_i of layer i,
-// p = k_i·(z − d_i + z_i)^n_i with k_i·z_i^n_i = p(d_i).
-fn layered_pressure(s: Soil, b: f32, z: f32) -> f32 {
-    var k = s.kc / b + s.kphi;
-    var n = s.n;
-    var top = 0.0;
-    var off = 0.0;
-    for (var i = 0u; i < min(s.n_layers, MAX_LAYERS); i++) {
-        let l = s.layers[i];
-        if (z > l.top_m) {
-            let pb = k * pow(l.top_m - top + off, n);
-            k = l.kc / b + l.kphi;
-            n = l.n;
-            off = pow(pb / k, 1.0 / n);
-            top = l.top_m;
-        }
-    }
-    return k * pow(z - top + off, n);
-}
-
-// The soil's shear parameters at depth z (compression sinkage below the original surface):
-// the layer's c, tan φ and K where a layer lies there, and c grown by c_per_m·z.
-fn soil_at(s: Soil, z: f32) -> Soil {
-    var o = s;
-    var grow = s.c_per_m;
-    if (LAYERS) {
-        for (var i = 0u; i < min(s.n_layers, MAX_LAYERS); i++) {
-            let l = s.layers[i];
-            if (z > l.top_m) {
-                o.c = l.c - l.c_per_m * l.top_m;
-                grow = l.c_per_m;
-                o.tan_phi = l.tan_phi;
-                o.k_jh = select(o.k_jh, l.k_m, s.shear_model == SHEAR_JH);
-                o.kw = select(o.kw, l.k_m, s.shear_model == SHEAR_WONG);
-                o.k_omega = select(o.k_omega, l.k_m, s.shear_model == SHEAR_SSP);
-            }
-        }
-    }
-    o.c = o.c + grow * max(z, 0.0);
-    return o;
-}
-
-// Sinkage (below the slip-lowered original surface) of the unloaded, rebounded surface.
-fn rebound_sinkage(s: Soil, z1: f32) -> f32 {
-    return z1 * (1.0 - s.rs);
-}
-
-// Pressure at compression sinkage zc for a cell whose history is (z1, p1).
-// `earlier` is true when the cell was loaded in an earlier pass (rutted-soil reload).
-// Bekker's virgin curve and the rutted reload are the same power law of different bases,
-// so one pow serves both: the software adapter evaluates every branch.
-fn cell_pressure(s: Soil, b: f32, dh: f32, z1: f32, p1: f32, zc: f32, earlier: bool) -> f32 {
-    let virgin = zc >= z1 || z1 <= 0.0;
-    let zu = rebound_sinkage(s, z1);
-    let rutted = RUTTED_RELOAD && s.reload_law == RELOAD_RUTTED && earlier;
-    let k = select(s.kcr / b + s.kphir, s.kc / b + s.kphi, virgin);
-    let power = k * pow(max(select(zc - zu, zc, virgin), 0.0), s.n);
-    if (virgin) {
-        if (zc <= 0.0) {
-            return 0.0;
-        }
-        if ((PEAT && s.pressure_model == PRESSURE_PEAT) || (LAYERS && s.n_layers > 0u)) {
-            return virgin_pressure(s, b, dh, zc);
-        }
-        return power;
-    }
-    if (zc <= zu) {
-        return 0.0;
-    }
-    if (rutted) {
-        return min(power, p1);
-    }
-    // Linear law: k = p1/(z1·rs) so that p(zu) = 0.
-    return p1 * (1.0 - (z1 - zc) / (z1 * s.rs));
-}
-
-// τ(j) of the shear law in use (J-H, Wong, SSP; the residual J-H on soil sheared in an
-// earlier pass) and its slope dτ/dj. Each law needs one e^(−j/K) with its own K: one exp
-// serves whichever applies (Wong's e^(1 − j/Kw) is e·e^(−j/Kw)).
-fn shear_envelope(s: Soil, j: f32, p: f32, residual: bool) -> vec2<f32> {
-    var k = s.k_jh;
-    if (WONG && s.shear_model == SHEAR_WONG) {
-        k = s.kw;
-    }
-    if (SSP && s.shear_model == SHEAR_SSP) {
-        k = s.k_omega;
-    }
-    if (residual) {
-        k = s.k_jh;
-    }
-    let e = exp(-j / k);
-    if (residual) {
-        let tr = max(p, 0.0) * s.tan_phir;
-        return vec2<f32>(tr * (1.0 - e), tr * e / k);
-    }
-    let tmax = s.c + max(p, 0.0) * s.tan_phi;
-    if (WONG && s.shear_model == SHEAR_WONG) {
-        let a = (1.0 / (s.kr * (1.0 - exp(-1.0))) - 1.0) * exp(1.0);
-        let w = tmax * s.kr;
-        return vec2<f32>(w * (1.0 + a * e) * (1.0 - e), w * e * (1.0 - a + 2.0 * a * e) / k);
-    }
-    if (SSP && s.shear_model == SHEAR_SSP) {
-        let m = (1.0 - s.cpm) * (1.0 - s.cpm) - (e - s.cpm) * (e - s.cpm);
-        let r = (e - s.cpr) * (e - s.cpr) - (1.0 - s.cpr) * (1.0 - s.cpr);
-        let dm = 2.0 * (e - s.cpm) * e / k;
-        let dr = -2.0 * (e - s.cpr) * e / k;
-        let rt = s.ssp_res_ratio * tmax;
-        return vec2<f32>(s.kpm * m * tmax + s.kpr * r * rt, s.kpm * dm * tmax + s.kpr * dr * rt);
-    }
-    return vec2<f32>(tmax * (1.0 - e), tmax * e / k);
-}
-
-// τ(j) of the shear law in use (shear_envelope's first part).
-fn shear_stress(s: Soil, j: f32, p: f32, residual: bool) -> f32 {
-    return shear_envelope(s, j, p, residual).x;
-}
-
-// The stress that scales the elastic branch's stiffness k_e = scale/elastic_m [Pa]: the
-// law's τmax (p·tan φr for the residual law).
-fn shear_scale(s: Soil, p: f32, residual: bool) -> f32 {
-    return select(s.c + max(p, 0.0) * s.tan_phi, max(p, 0.0) * s.tan_phir, residual);
-}
-
-// Belt distance [m] from the front end of the lower run for a cell whose centre is `xr`
-// behind it: the cell-mean distance over the covered part of a cell straddling the end,
-// floored at 0.05 cells. Kept in sync with `belt_distance` in src/cpu/soil.rs.
-fn belt_distance(xr: f32, h: f32) -> f32 {
-    var xb = xr;
-    if (xr < 0.5 * h) {
-        xb = max(0.5 * (xr + 0.5 * h), 0.05 * h);
-    }
-    return xb;
-}
-
-// Slip sinkage the cell should have reached for shear displacement |j| with the track
-// bottom `depth` below the cell's base before any slip sinkage (z0 + zf − bottom).
-fn slip_sinkage_target(s: Soil, fp: Footprint, j: f32, depth: f32) -> f32 {
-    if (REECE && s.slip_sinkage == SLIP_REECE) {
-        // Reece's h_g·i/(1 − i), reached where j = i·L (the rear of the contact); the cell
-        // is lowered in proportion to its shear displacement on the way there.
-        let i = clamp(fp.slip, 0.0, 0.95);
-        if (i <= 0.0) {
-            return 0.0;
-        }
-        return fp.grouser_h * i / (1.0 - i) * min(1.0, j / (i * 2.0 * fp.half_len));
-    }
-    if (BAEK && s.slip_sinkage == SLIP_BAEK) {
-        // Baek's z_j = 2.78·(1 − e^(−0.009·j^1.77))·z (j in mm) on top of the compression
-        // z = depth − z_j: solved for z_j, so the target follows the track's depth alone
-        // and a cell is never lowered past the fixed point (a target taken from the
-        // compression left after the last lowering overshoots once 2.78·(1 − e) > 1).
-        let a = 2.78 * (1.0 - exp(-0.009 * pow(j * 1000.0, 1.77)));
-        return a / (1.0 + a) * depth;
-    }
-    return 0.0;
-}
-
 // Height of the track bottom above fp.cz along the horizontal along-track coordinate d,
 // as (height, normal_along, normal_up, along_coverage). height = BIG where no bottom.
 // The bottom is the lower envelope of the convex hull of the lower run and both end
@@ -524,47 +349,6 @@ fn profile_bottom(fp: Footprint, d: f32, h: f32) -> vec4<f32> {
         }
     }
     return vec4<f32>(best, na, nu, cov);
-}
-
-// The stress vector `st` (world x, y) lifted into the bottom's tangent plane of normal n.
-fn lift_stress(st: vec2<f32>, n: vec3<f32>) -> vec3<f32> {
-    return vec3<f32>(st.x, st.y, -(st.x * n.x + st.y * n.y) / max(n.z, MIN_NZ));
-}
-
-// One step of the cell's elasto-plastic shear state (docs/physics.md, "Shear as a state"),
-// into e.st, e.sf, e.j, e.sdir, e.k_par, e.k_perp; e.p, e.n, e.vs and e.j (the yielding
-// step's accumulated displacement) are set. s0 is the state the cell held, jf its
-// accumulated displacement carried by the belt (j0·f). The trial stress is the carried
-// state plus the elastic response to this step's displacement, k_e·v_s·dt·g against the
-// slip; it yields where it reaches the envelope τ(j) of the law at the displacement the
-// step accumulates, radially (its direction kept). Inside, the step is elastic: j keeps
-// its value and a viscous term −η·v_s (η = k_e·damping_s, bounded by the envelope) adds
-// to the force, not to the state.
-fn shear_step(e: ptr<function, Eval>, s: Soil, s0: vec2<f32>, jf: f32, f: f32, g: f32, dt: f32, residual: bool) {
-    let env = shear_envelope(s, (*e).j, (*e).p, residual);
-    let ke = shear_scale(s, (*e).p, residual) / s.elastic_m;
-    let trial = lift_stress(s0, (*e).n) * f - (*e).vs * (ke * dt * g);
-    let tl = length(trial);
-    let plastic = tl >= env.x;
-    let dir = select(vec3<f32>(0.0), trial / tl, tl > 0.0);
-    let eta = ke * s.damping_s;
-    var st = trial;
-    var sf = trial - (*e).vs * eta;
-    let sfl = length(sf);
-    sf = sf * select(1.0, env.x / sfl, sfl > env.x);
-    (*e).k_par = (ke * dt + eta) * g;
-    (*e).k_perp = (*e).k_par;
-    if (plastic) {
-        st = dir * env.x;
-        sf = st;
-        (*e).k_par = env.y * dt * g;
-        (*e).k_perp = select(0.0, env.x * ke * dt * g / tl, tl > 0.0);
-    } else {
-        (*e).j = jf;
-    }
-    (*e).st = st.xy;
-    (*e).sf = sf;
-    (*e).sdir = dir;
 }
 
 // Evaluate cell `c` at world (x, y) against footprint `fp`, without changing anything.

@@ -8,8 +8,10 @@ mod commit;
 mod contact;
 pub mod flow;
 pub mod footprints;
+pub mod pressure;
 pub mod reduce;
 pub mod render;
+pub mod shear;
 pub mod soil;
 
 pub use commit::{commit, commit_cell};

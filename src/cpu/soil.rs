@@ -1,18 +1,15 @@
-//! CPU twins of the per-cell functions of `shaders/soil.wgsl`, one Rust function per WGSL
-//! function with the same name, arguments and branches (tests/layout.rs checks that every
-//! WGSL function has its twin here). The kernels' twins (`contact`, `commit`, `reduce`,
-//! `render`) call these exactly where the WGSL kernels call theirs.
+//! CPU twins of the per-cell functions of `shaders/soil.wgsl` (the contact of a cell, the
+//! passive face, the commit), one Rust function per WGSL function with the same name,
+//! arguments and branches (tests/layout.rs checks that every WGSL function has its twin
+//! here). The kernels' twins (`contact`, `commit`, `reduce`, `render`) call these exactly
+//! where the WGSL kernels call theirs. The pressure–sinkage twins are in
+//! [`super::pressure`], the shear's in [`super::shear`]; both are re-exported here.
 
 use glam::{Vec2, Vec3};
 
 use crate::footprint::Footprint;
-use crate::grid::{
-    Cell, F_BOGGED, F_IN_CONTACT, F_SHEARED_PREV, PASS_MASK, SOIL_ID_MASK, SOIL_SHIFT,
-};
-use crate::soil::{
-    SoilGpu, MAX_LAYERS, PRESSURE_PEAT, RELOAD_RUTTED, SHEAR_JH, SHEAR_SSP, SHEAR_WONG, SLIP_BAEK,
-    SLIP_NONE, SLIP_REECE,
-};
+use crate::grid::{Cell, F_BOGGED, F_IN_CONTACT, F_SHEARED_PREV, PASS_MASK};
+use crate::soil::{SoilGpu, PRESSURE_PEAT, SLIP_NONE};
 
 /// Cap on 1/n_z on steep arc ends (kept in sync with `MIN_NZ` in soil.wgsl): the Bekker
 /// law is a vertical-pressure law, so the reaction on an inclined element is p·A_h·n/n_z;
@@ -22,254 +19,13 @@ pub const MIN_NZ: f32 = 0.3;
 pub const BIG: f32 = 1.0e30;
 pub use crate::grid::PASSIVE_STRIP_CELLS;
 
-/// Virgin loading pressure [Pa] at sinkage `z` [m] (Bekker, or peat with hydraulic diameter `dh`).
-/// Twin of `virgin_pressure` in soil.wgsl.
-pub fn virgin_pressure(s: &SoilGpu, b: f32, dh: f32, z: f32) -> f32 {
-    if z <= 0.0 {
-        return 0.0;
-    }
-    if s.pressure_model == PRESSURE_PEAT {
-        return s.kp * z + (4.0 * s.mm / dh) * z * z;
-    }
-    if s.n_layers > 0 {
-        return layered_pressure(s, b, z);
-    }
-    (s.kc / b + s.kphi) * z.powf(s.n)
-}
-
-/// Twin of `soil_id` in soil.wgsl: the cell's index in the scene's soils.
-pub fn soil_id(c: &Cell) -> u32 {
-    (c.flags >> SOIL_SHIFT) & SOIL_ID_MASK
-}
-
-/// Twin of `layered_pressure` in soil.wgsl: the virgin pressure of a layered soil, each
-/// layer's curve entered at the pressure the layer above reached at its top.
-pub fn layered_pressure(s: &SoilGpu, b: f32, z: f32) -> f32 {
-    let mut k = s.kc / b + s.kphi;
-    let mut n = s.n;
-    let mut top = 0.0;
-    let mut off = 0.0;
-    for l in &s.layers[..(s.n_layers as usize).min(MAX_LAYERS)] {
-        if z > l.top_m {
-            let pb = k * (l.top_m - top + off).powf(n);
-            k = l.kc / b + l.kphi;
-            n = l.n;
-            off = (pb / k).powf(1.0 / n);
-            top = l.top_m;
-        }
-    }
-    k * (z - top + off).powf(n)
-}
-
-/// Twin of `soil_at` in soil.wgsl: the shear parameters at depth `z` (the layer's c, tan φ
-/// and K, c grown by its c_per_m).
-pub fn soil_at(s: &SoilGpu, z: f32) -> SoilGpu {
-    let mut o = *s;
-    let mut grow = s.c_per_m;
-    for l in &s.layers[..(s.n_layers as usize).min(MAX_LAYERS)] {
-        if z > l.top_m {
-            o.c = l.c - l.c_per_m * l.top_m;
-            grow = l.c_per_m;
-            o.tan_phi = l.tan_phi;
-            if s.shear_model == SHEAR_JH {
-                o.k_jh = l.k_m;
-            }
-            if s.shear_model == SHEAR_WONG {
-                o.kw = l.k_m;
-            }
-            if s.shear_model == SHEAR_SSP {
-                o.k_omega = l.k_m;
-            }
-        }
-    }
-    o.c += grow * z.max(0.0);
-    o
-}
-
-/// Sinkage of the rebounded surface after unloading from `z1`. Twin of `rebound_sinkage`.
-pub fn rebound_sinkage(s: &SoilGpu, z1: f32) -> f32 {
-    z1 * (1.0 - s.rs)
-}
-
-/// Twin of `cell_pressure` in soil.wgsl: pressure at compression sinkage `zc` for a cell
-/// whose history is (z1, p1); `earlier`: loaded in an earlier pass (rutted reload). One
-/// power law serves the virgin curve and the rutted reload, as in the kernel.
-#[allow(clippy::too_many_arguments)]
-pub fn cell_pressure(
-    s: &SoilGpu,
-    b: f32,
-    dh: f32,
-    z1: f32,
-    p1: f32,
-    zc: f32,
-    earlier: bool,
-) -> f32 {
-    let virgin = zc >= z1 || z1 <= 0.0;
-    let zu = rebound_sinkage(s, z1);
-    let rutted = s.reload_law == RELOAD_RUTTED && earlier;
-    let k = if virgin {
-        s.kc / b + s.kphi
-    } else {
-        s.kcr / b + s.kphir
-    };
-    let power = k * (if virgin { zc } else { zc - zu }).max(0.0).powf(s.n);
-    if virgin {
-        if zc <= 0.0 {
-            return 0.0;
-        }
-        if s.pressure_model == PRESSURE_PEAT || s.n_layers > 0 {
-            return virgin_pressure(s, b, dh, zc);
-        }
-        return power;
-    }
-    if zc <= zu {
-        return 0.0;
-    }
-    if rutted {
-        return power.min(p1);
-    }
-    p1 * (1.0 - (z1 - zc) / (z1 * s.rs))
-}
-
-/// Twin of `shear_envelope` in soil.wgsl: τ(j) of the shear law in use and its slope
-/// dτ/dj, one e^(−j/K) for whichever law applies (Wong's e^(1 − j/Kw) as e·e^(−j/Kw)).
-pub fn shear_envelope(s: &SoilGpu, j: f32, p: f32, residual: bool) -> Vec2 {
-    let mut k = s.k_jh;
-    if s.shear_model == SHEAR_WONG {
-        k = s.kw;
-    }
-    if s.shear_model == SHEAR_SSP {
-        k = s.k_omega;
-    }
-    if residual {
-        k = s.k_jh;
-    }
-    let e = (-j / k).exp();
-    if residual {
-        let tr = p.max(0.0) * s.tan_phir;
-        return Vec2::new(tr * (1.0 - e), tr * e / k);
-    }
-    let tmax = s.c + p.max(0.0) * s.tan_phi;
-    if s.shear_model == SHEAR_WONG {
-        let a = (1.0 / (s.kr * (1.0 - (-1.0f32).exp())) - 1.0) * 1.0f32.exp();
-        let w = tmax * s.kr;
-        return Vec2::new(
-            w * (1.0 + a * e) * (1.0 - e),
-            w * e * (1.0 - a + 2.0 * a * e) / k,
-        );
-    }
-    if s.shear_model == SHEAR_SSP {
-        let m = (1.0 - s.cpm) * (1.0 - s.cpm) - (e - s.cpm) * (e - s.cpm);
-        let r = (e - s.cpr) * (e - s.cpr) - (1.0 - s.cpr) * (1.0 - s.cpr);
-        let dm = 2.0 * (e - s.cpm) * e / k;
-        let dr = -2.0 * (e - s.cpr) * e / k;
-        let rt = s.ssp_res_ratio * tmax;
-        return Vec2::new(
-            s.kpm * m * tmax + s.kpr * r * rt,
-            s.kpm * dm * tmax + s.kpr * dr * rt,
-        );
-    }
-    Vec2::new(tmax * (1.0 - e), tmax * e / k)
-}
-
-/// Twin of `shear_stress` in soil.wgsl: τ(j) of the shear law in use ([`shear_envelope`]'s
-/// first part).
-pub fn shear_stress(s: &SoilGpu, j: f32, p: f32, residual: bool) -> f32 {
-    shear_envelope(s, j, p, residual).x
-}
-
-/// Twin of `shear_scale` in soil.wgsl: the stress that scales the elastic branch's
-/// stiffness k_e = scale/elastic_m [Pa], the law's τmax (p·tan φr for the residual law).
-pub fn shear_scale(s: &SoilGpu, p: f32, residual: bool) -> f32 {
-    if residual {
-        p.max(0.0) * s.tan_phir
-    } else {
-        s.c + p.max(0.0) * s.tan_phi
-    }
-}
-
-/// Twin of `lift_stress` in soil.wgsl: the stress vector `st` (world x, y) lifted into the
-/// bottom's tangent plane of normal `n`.
-pub fn lift_stress(st: Vec2, n: Vec3) -> Vec3 {
-    Vec3::new(st.x, st.y, -(st.x * n.x + st.y * n.y) / n.z.max(MIN_NZ))
-}
-
-/// Twin of `shear_step` in soil.wgsl: one step of the cell's elasto-plastic shear state
-/// (docs/physics.md, "Shear as a state") into `e.st`, `e.sf`, `e.j`, `e.sdir`, `e.k_par`,
-/// `e.k_perp`. `s0` is the state the cell held, `jf` its accumulated displacement carried
-/// by the belt (j0·f); `e.j` holds the yielding step's accumulated displacement.
-#[allow(clippy::too_many_arguments)]
-pub fn shear_step(
-    e: &mut Eval,
-    s: &SoilGpu,
-    s0: Vec2,
-    jf: f32,
-    f: f32,
-    g: f32,
-    dt: f32,
-    residual: bool,
-) {
-    let env = shear_envelope(s, e.j, e.p, residual);
-    let ke = shear_scale(s, e.p, residual) / s.elastic_m;
-    let trial = lift_stress(s0, e.n) * f - e.vs * (ke * dt * g);
-    let tl = trial.length();
-    let plastic = tl >= env.x;
-    let dir = if tl > 0.0 { trial / tl } else { Vec3::ZERO };
-    let eta = ke * s.damping_s;
-    let mut st = trial;
-    let mut sf = trial - e.vs * eta;
-    let sfl = sf.length();
-    sf *= if sfl > env.x { env.x / sfl } else { 1.0 };
-    e.k_par = (ke * dt + eta) * g;
-    e.k_perp = e.k_par;
-    if plastic {
-        st = dir * env.x;
-        sf = st;
-        e.k_par = env.y * dt * g;
-        e.k_perp = if tl > 0.0 {
-            env.x * ke * dt * g / tl
-        } else {
-            0.0
-        };
-    } else {
-        e.j = jf;
-    }
-    e.st = Vec2::new(st.x, st.y);
-    e.sf = sf;
-    e.sdir = dir;
-}
-
-/// Belt distance [m] from the front end of the lower run for a cell whose centre is `xr`
-/// behind it: the cell-mean distance over the covered part of a cell straddling the end,
-/// floored at 0.05 cells. Twin of `belt_distance` in soil.wgsl.
-pub fn belt_distance(xr: f32, h: f32) -> f32 {
-    let mut xb = xr;
-    if xr < 0.5 * h {
-        xb = (0.5 * (xr + 0.5 * h)).max(0.05 * h);
-    }
-    xb
-}
-
-/// Slip sinkage [m] a cell should have reached at |j| with the track bottom `depth` below
-/// the cell's base before any slip sinkage (z0 + zf − bottom), under footprint `fp` (its
-/// slip, grouser height and length). Twin of `slip_sinkage_target`.
-pub fn slip_sinkage_target(s: &SoilGpu, fp: &Footprint, j: f32, depth: f32) -> f32 {
-    if s.slip_sinkage == SLIP_REECE {
-        // Reece's h_g·i/(1 − i), reached where j = i·L (the rear of the contact).
-        let i = fp.slip.clamp(0.0, 0.95);
-        if i <= 0.0 {
-            return 0.0;
-        }
-        return fp.grouser_h * i / (1.0 - i) * (j / (i * 2.0 * fp.half_len)).min(1.0);
-    }
-    if s.slip_sinkage == SLIP_BAEK {
-        // Baek's z_j = 2.78·(1 − e^(−0.009·j^1.77))·z (j in mm) on top of the compression
-        // z = depth − z_j, solved for z_j (see the kernel for why).
-        let a = 2.78 * (1.0 - (-0.009 * (j * 1000.0).powf(1.77)).exp());
-        return a / (1.0 + a) * depth;
-    }
-    0.0
-}
+pub use super::pressure::{
+    cell_pressure, layered_pressure, rebound_sinkage, soil_at, soil_id, virgin_pressure,
+};
+pub use super::shear::{
+    belt_distance, lift_stress, shear_envelope, shear_scale, shear_step, shear_stress,
+    slip_sinkage_target,
+};
 
 /// Result of evaluating one cell against one footprint (twin of `struct Eval`).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

@@ -4,8 +4,20 @@
 
 use super::bind::{self, Binding};
 
-/// Shared structs, constants and per-cell soil functions, prepended to every kernel.
-pub const SOIL: &str = include_str!("../../shaders/soil.wgsl");
+/// Shared structs, constants and the per-cell contact, passive face and commit.
+pub const SOIL_CORE: &str = include_str!("../../shaders/soil.wgsl");
+/// Pressure–sinkage of a cell.
+pub const PRESSURE: &str = include_str!("../../shaders/pressure.wgsl");
+/// The cell's shear law, its stress state and slip sinkage.
+pub const SHEAR: &str = include_str!("../../shaders/shear.wgsl");
+/// soil.wgsl, pressure.wgsl and shear.wgsl together: what every kernel is composed after.
+pub const SOIL: &str = concat!(
+    include_str!("../../shaders/soil.wgsl"),
+    "\n",
+    include_str!("../../shaders/pressure.wgsl"),
+    "\n",
+    include_str!("../../shaders/shear.wgsl")
+);
 /// Bindings and the footprint choice shared by the per-step kernels.
 pub const FOOTPRINTS: &str = include_str!("../../shaders/footprints.wgsl");
 /// The contact kernel.
@@ -113,7 +125,9 @@ pub const KERNELS: &[KernelSource] = &[
 
 /// The shared fragments with their CPU twins (checked like the kernels).
 pub const FRAGMENTS: &[(&str, &str, &str)] = &[
-    ("soil", SOIL, "src/cpu/soil.rs"),
+    ("soil", SOIL_CORE, "src/cpu/soil.rs"),
+    ("pressure", PRESSURE, "src/cpu/pressure.rs"),
+    ("shear", SHEAR, "src/cpu/shear.rs"),
     ("footprints", FOOTPRINTS, "src/cpu/footprints.rs"),
 ];
 
