@@ -17,7 +17,7 @@ mod vehicles;
 
 use crate::error::Error;
 use crate::kernels::Kernels;
-use crate::output::picture::Panel;
+use crate::output::line_plot::Panel;
 use crate::params::Params;
 use crate::sim::{Body, Simulation};
 use crate::soil::closed_form::{phi_r_from_ip_deg, static_sinkage};
@@ -168,7 +168,7 @@ impl Report {
     /// Write `validation.md` and the plots into `dir`.
     pub fn write(&self, dir: &Path) -> Result<(), Error> {
         for (name, p) in &self.plots {
-            crate::output::picture::write_plot_png(
+            crate::output::line_plot::write_plot_png(
                 &dir.join(name),
                 1200,
                 800,

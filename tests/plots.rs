@@ -2,7 +2,7 @@
 //! outside every plotting rectangle), mirror-image tracks drawn once as "left = right",
 //! the grid's forces and the estimators in panels of their own, the settle phase shaded.
 
-use rutgrid::output::picture::{draw_plot, LEGEND_W};
+use rutgrid::output::line_plot::{draw_plot, LEGEND_W};
 use rutgrid::output::plots::{drawn_tracks, timeseries_panels};
 
 const TRACKS: [&str; 4] = ["front_left", "front_right", "rear_left", "rear_right"];

@@ -10,6 +10,7 @@ pub mod compare;
 pub mod export;
 pub mod fields;
 pub mod gif_stream;
+pub mod line_plot;
 pub mod maps;
 pub mod mission;
 pub mod picture;

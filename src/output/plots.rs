@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use super::picture::{write_plot_png, Panel};
+use super::line_plot::{write_plot_png, Panel};
 use crate::error::Error;
 
 /// (t, value) pairs of column `col` (empty when there is no such column).

@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use super::picture::{write_plot_png, Panel};
+use super::line_plot::{write_plot_png, Panel};
 use super::Table;
 use crate::error::Error;
 use crate::sim::Simulation;

@@ -13,7 +13,7 @@ use parquet::schema::parser::parse_message_type;
 use super::run::{point_dir, read_manifest, PointState};
 use super::{Command, Point};
 use crate::error::Error;
-use crate::output::picture::{write_plot_png, Panel};
+use crate::output::line_plot::{write_plot_png, Panel};
 
 /// What to plot.
 #[derive(Clone, Debug, Default)]

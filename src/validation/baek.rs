@@ -6,7 +6,7 @@
 use super::{column, scene, sets, KernelSource, Row};
 use crate::error::Error;
 use crate::grid::F_IN_CONTACT;
-use crate::output::picture::Panel;
+use crate::output::line_plot::Panel;
 use crate::sim::Simulation;
 use crate::soil::estimators;
 
