@@ -497,11 +497,30 @@ fn gnu_parallel_runs_a_sweep_and_collect_equals_separate_runs() {
         "a,b,c",
     ]);
     assert!(!ok && se.contains("allowed one column or two"), "{se}");
+    // A refused collect writes nothing: no results.csv is left to look like its answer.
+    std::fs::remove_file(out.join("results.csv")).unwrap();
     let (ok, _, se) = run(&["sweep", "collect", o, "--metric", "mean.drawbar_grid_N"]);
     assert!(
         !ok && se.contains("mean.drawbar_grid_N is now mean.drawbar_pull_N"),
         "{se}"
     );
+    assert!(
+        !out.join("results.csv").exists(),
+        "a refused collect wrote results.csv"
+    );
+    let (ok, _, se) = run(&[
+        "sweep",
+        "collect",
+        o,
+        "--metric",
+        "mean.vx_mps",
+        "--by",
+        "nope",
+    ]);
+    assert!(!ok && se.contains("no column \"nope\""), "{se}");
+    assert!(!out.join("results.csv").exists());
+    let (ok, _, se) = run(&["sweep", "collect", o]);
+    assert!(ok, "{se}");
     let (h, rows) = csv_table(&out.join("results.csv"));
     assert_eq!(rows.len(), 8);
     assert_eq!(

@@ -205,6 +205,21 @@ pub fn collect(dir: &Path, opts: &CollectOptions) -> Result<Results, Error> {
             res.rows.push(row);
         }
     }
+    // A metric, x axis or --by column the results lack is refused before anything is
+    // written.
+    let by = match &opts.by {
+        Some(b) => by_names(b)?,
+        None => Vec::new(),
+    };
+    for name in opts
+        .metric
+        .iter()
+        .map(String::as_str)
+        .chain(opts.x.as_deref())
+        .chain(by)
+    {
+        result_column(&res, name)?;
+    }
     write_csv(&dir.join("results.csv"), &res)?;
     write_parquet(&dir.join("results.parquet"), &res)?;
     write_failed(&dir.join("failed.csv"), &res)?;
@@ -334,6 +349,38 @@ fn write_parquet(path: &Path, r: &Results) -> Result<(), Error> {
     crate::output::write_atomic(path, &bytes)
 }
 
+/// The columns `--by` names: one, or two as A,B.
+fn by_names(b: &str) -> Result<Vec<&str>, Error> {
+    let names: Vec<&str> = b.split(',').map(str::trim).collect();
+    if names.len() > 2 || names.iter().any(|n| n.is_empty()) {
+        return Err(Error::Argument(format!(
+            "sweep collect: --by {b:?}: allowed one column or two, A,B (a panel per A, a line per B)"
+        )));
+    }
+    Ok(names)
+}
+
+/// The index of result column `name`, or a one-line refusal naming the columns (and the
+/// new name of a renamed one).
+fn result_column(r: &Results, name: &str) -> Result<usize, Error> {
+    r.columns.iter().position(|c| c == name).ok_or_else(|| {
+        // `drawbar_grid_N`, or a summary's `mean.drawbar_grid_N`.
+        let renamed = crate::output::compare::RENAMED_COLUMNS
+            .iter()
+            .find(|(old, _)| name == *old || name.ends_with(&format!(".{old}")));
+        Error::Argument(match renamed {
+            Some((old, new)) => format!(
+                "sweep collect: {name} is now {} (the grid's pull is the drawbar pull)",
+                name.replace(old, new)
+            ),
+            None => format!(
+                "sweep collect: no column {name:?}; the columns are {}",
+                r.columns.join(", ")
+            ),
+        })
+    })
+}
+
 fn plot(
     dir: &Path,
     r: &Results,
@@ -341,24 +388,7 @@ fn plot(
     opts: &CollectOptions,
     axes: &[String],
 ) -> Result<(), Error> {
-    let col = |name: &str| {
-        r.columns.iter().position(|c| c == name).ok_or_else(|| {
-            // `drawbar_grid_N`, or a summary's `mean.drawbar_grid_N`.
-            let renamed = crate::output::compare::RENAMED_COLUMNS
-                .iter()
-                .find(|(old, _)| name == *old || name.ends_with(&format!(".{old}")));
-            Error::Argument(match renamed {
-                Some((old, new)) => format!(
-                    "sweep collect: {name} is now {} (the grid's pull is the drawbar pull)",
-                    name.replace(old, new)
-                ),
-                None => format!(
-                    "sweep collect: no column {name:?}; the columns are {}",
-                    r.columns.join(", ")
-                ),
-            })
-        })
-    };
+    let col = |name: &str| result_column(r, name);
     let y = col(metric)?;
     let x_name = match &opts.x {
         Some(x) => x.clone(),
@@ -382,15 +412,10 @@ fn plot(
     // `--by A` draws one line per value of A; `--by A,B` one panel per value of A (small
     // multiples) with one line per value of B, so two axes never join into one zig-zag.
     let by: Vec<usize> = match &opts.by {
-        Some(b) => {
-            let names: Vec<&str> = b.split(',').map(str::trim).collect();
-            if names.len() > 2 || names.iter().any(|n| n.is_empty()) {
-                return Err(Error::Argument(format!(
-                    "sweep collect: --by {b:?}: allowed one column or two, A,B (a panel per A, a line per B)"
-                )));
-            }
-            names.iter().map(|n| col(n)).collect::<Result<_, _>>()?
-        }
+        Some(b) => by_names(b)?
+            .iter()
+            .map(|n| col(n))
+            .collect::<Result<_, _>>()?,
         // Sweeps over several scenes draw one line per scene.
         None => r
             .columns
