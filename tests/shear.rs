@@ -13,8 +13,8 @@ use rutgrid::cpu::soil::{cell_shear_stress, shear_stress};
 use rutgrid::footprint::{Footprint, FootprintPose, FootprintShape};
 use rutgrid::grid::{Cell, GridSpec, F_IN_CONTACT};
 use rutgrid::sim::drawbar::DrawbarPoint;
+use rutgrid::sim::rig_closed_form::closed_form_thrust;
 use rutgrid::sim::Body;
-use rutgrid::soil::closed_form::closed_form_thrust;
 use rutgrid::soil::SHEAR_WONG;
 use rutgrid::{Params as Scene, Simulation};
 

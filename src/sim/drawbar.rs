@@ -10,6 +10,7 @@
 //! averaged over `measure_lengths` after `settle_lengths`.
 
 use super::rig_balance::{State, Track};
+use super::rig_closed_form::{closed_form_thrust, closed_form_thrust_over_soils};
 use super::{Clock, Driven};
 use crate::decimal::decimal;
 use crate::error::Error;
@@ -17,7 +18,6 @@ use crate::footprint::FootprintShape;
 use crate::grid::{GridSpec, InitialSurface};
 use crate::params::{defaults, Params, RigParams};
 use crate::scene::SceneError;
-use crate::soil::closed_form::{closed_form_thrust, closed_form_thrust_over_soils};
 use crate::soil::resistance::{Resistances, Rut, TrackLoad};
 use crate::soil_grid::SoilGrid;
 

@@ -13,6 +13,7 @@
 pub mod drawbar;
 pub mod plate;
 mod rig_balance;
+pub mod rig_closed_form;
 pub mod rig_of_vehicle;
 pub mod vehicle;
 
