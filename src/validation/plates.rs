@@ -107,33 +107,34 @@ pub(super) fn plate(
     Ok(panel)
 }
 
-pub(super) fn peat_plate(
+/// The plate scene on Wong's peat mat (kp, mm [N/m³]; `extra` sets, e.g. the plate's size
+/// and the mat thickness) pressed to `target` [Pa]: (the closed form's sinkage, the
+/// grid's) [m], the closed form p = kp·z + 4·mm·z²/D_h solved for z on the plate's L × b.
+fn peat_plate_sinkage(
     quick: bool,
     kernels: KernelSource,
-    rows: &mut Vec<Row>,
-) -> Result<(), Error> {
-    // Inputs chosen for a closed-form check (the stored Rahman source lost its peat table):
-    // kp = 1.5e5 N/m³, mm = 3e4 N/m³ on the 1.41 × 0.55 m plate at 10 kPa.
-    let (kp, mm, target) = (1.5e5, 3.0e4, 10_000.0);
-    let p = scene(
-        PLATE,
-        &sets(&[
-            if quick {
-                "terrain.cell_m=0.02"
-            } else {
-                "terrain.cell_m=0.01"
-            },
-            "plate.rate_mps=0.2",
-            "soil.pressure_model=peat",
-            &format!("soil.kp={kp}"),
-            &format!("soil.mm={mm}"),
-            &format!("plate.targets_pa=[{target:.1}]"),
-        ]),
-    )?;
+    kp: f64,
+    mm: f64,
+    target: f64,
+    extra: &[String],
+) -> Result<(f64, f64), Error> {
+    let mut s = sets(&[
+        if quick {
+            "terrain.cell_m=0.02"
+        } else {
+            "terrain.cell_m=0.01"
+        },
+        "plate.rate_mps=0.2",
+        "soil.pressure_model=peat",
+        &format!("soil.kp={kp}"),
+        &format!("soil.mm={mm}"),
+        &format!("plate.targets_pa=[{target:.1}]"),
+    ]);
+    s.extend_from_slice(extra);
+    let p = scene(PLATE, &s)?;
     let pl = p.plate.clone().expect("plate");
     let (l, b) = (pl.length_m as f64, pl.width_m as f64);
     let dh = 2.0 * l * b / (l + b);
-    // p = kp·z + 4·mm·z²/D_h, solved for z.
     let a = 4.0 * mm / dh;
     let exact = (-kp + (kp * kp + 4.0 * a * target).sqrt()) / (2.0 * a);
     let mut sim = Simulation::plate(p, kernels()?)?;
@@ -141,11 +142,22 @@ pub(super) fn peat_plate(
     let Body::Plate(run) = sim.body() else {
         unreachable!("a plate simulation drives a plate")
     };
+    Ok((exact, run.phases[0].sinkage_m))
+}
+
+pub(super) fn peat_plate(
+    quick: bool,
+    kernels: KernelSource,
+    rows: &mut Vec<Row>,
+) -> Result<(), Error> {
+    // Inputs chosen for a closed-form check (the stored Rahman source lost its peat table):
+    // kp = 1.5e5 N/m³, mm = 3e4 N/m³ on the 1.41 × 0.55 m plate at 10 kPa.
+    let (exact, value) = peat_plate_sinkage(quick, kernels, 1.5e5, 3.0e4, 10_000.0, &[])?;
     rows.push(Row {
         quantity: "peat plate sinkage at 10 kPa (kp 1.5e5, mm 3e4 N/m³)".into(),
         reference: "surface mat p = kp·z + 4·mm·z²/D_h, D_h = 2Lb/(L + b) (docs/physics.md, \"Pressure–sinkage\")".into(),
         expected: exact,
-        value: run.phases[0].sinkage_m,
+        value,
         unit: "m",
         tolerance: 0.01,
         why: "coverage-weighted edge cells",
@@ -175,34 +187,19 @@ pub(super) fn rahman_peat(
         let (l, b) = (t.length_m as f64, t.width_m as f64);
         let weight = paper.map_or(veh.weight_n as f64, |(w, _)| w);
         let target = weight / (veh.tracks.len() as f64 * l * b);
-        let (kp, mm) = (v.soil.kp as f64, v.soil.mm as f64);
-        let p = scene(
-            PLATE,
-            &sets(&[
-                if quick {
-                    "terrain.cell_m=0.02"
-                } else {
-                    "terrain.cell_m=0.01"
-                },
-                "terrain.size_m=[2.6, 1.0]",
-                "plate.rate_mps=0.2",
-                "soil.pressure_model=peat",
-                &format!("soil.kp={kp}"),
-                &format!("soil.mm={mm}"),
-                &format!("soil.mat_thickness_m={}", v.soil.mat_thickness_m),
-                &format!("plate.length_m={l}"),
-                &format!("plate.width_m={b}"),
-                &format!("plate.targets_pa=[{target:.1}]"),
-            ]),
+        let (exact, value) = peat_plate_sinkage(
+            quick,
+            kernels,
+            v.soil.kp as f64,
+            v.soil.mm as f64,
+            target,
+            &[
+                "terrain.size_m=[2.6, 1.0]".to_string(),
+                format!("soil.mat_thickness_m={}", v.soil.mat_thickness_m),
+                format!("plate.length_m={l}"),
+                format!("plate.width_m={b}"),
+            ],
         )?;
-        let dh = 2.0 * l * b / (l + b);
-        let a = 4.0 * mm / dh;
-        let exact = (-kp + (kp * kp + 4.0 * a * target).sqrt()) / (2.0 * a);
-        let mut sim = Simulation::plate(p, kernels()?)?;
-        sim.record()?;
-        let Body::Plate(run) = sim.body() else {
-            unreachable!("a plate simulation drives a plate")
-        };
         let what = format!(
             "{} ({:.2} kN on two {b:.2} × {l:.2} m tracks, {:.2} kPa)",
             if src.0 == RAHMAN.0 {
@@ -218,7 +215,7 @@ pub(super) fn rahman_peat(
                 quantity: format!("Rahman peat: sinkage of the {what} (calibration of kp)"),
                 reference: "Rahman et al. §4.1, 61 mm; kp solved from it with the printed mm (docs/physics.md, \"Reference cases and their inputs\")".into(),
                 expected: z,
-                value: run.phases[0].sinkage_m,
+                value,
                 unit: "m",
                 tolerance: 0.01,
                 why: "calibration: kp (3 figures) solved from this case; coverage-weighted edge cells",
@@ -227,7 +224,7 @@ pub(super) fn rahman_peat(
                 quantity: format!("Rahman peat: plate sinkage of the {what}"),
                 reference: "surface mat p = kp·z + 4·mm·z²/D_h, D_h = 2Lb/(L + b) (docs/physics.md, \"Pressure–sinkage\")".into(),
                 expected: exact,
-                value: run.phases[0].sinkage_m,
+                value,
                 unit: "m",
                 tolerance: 0.01,
                 why: "coverage-weighted edge cells",
