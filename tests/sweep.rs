@@ -456,10 +456,12 @@ fn gnu_parallel_runs_a_sweep_and_collect_equals_separate_runs() {
     assert!(st.success());
     let (_, so, _) = run(&["sweep", "status", o]);
     assert!(so.contains("8 points: 8 done, 0 failed, 0 missing"), "{so}");
-    let (ok, so, se) = run(&[
-        "sweep",
-        "collect",
-        o,
+    let collect = |extra: &[&str]| {
+        let mut args = vec!["sweep", "collect", o];
+        args.extend_from_slice(extra);
+        run(&args)
+    };
+    let (ok, so, se) = collect(&[
         "--metric",
         "mean.vx_mps",
         "--x",
@@ -471,10 +473,7 @@ fn gnu_parallel_runs_a_sweep_and_collect_equals_separate_runs() {
     assert!(so.contains("8 rows from 8 points"), "{so}");
     image::open(out.join("results.png")).expect("results.png");
     // Small multiples: a panel per cohesion (2), a line per drive schedule in each.
-    let (ok, _, se) = run(&[
-        "sweep",
-        "collect",
-        o,
+    let (ok, _, se) = collect(&[
         "--metric",
         "mean.vx_mps",
         "--x",
@@ -485,21 +484,11 @@ fn gnu_parallel_runs_a_sweep_and_collect_equals_separate_runs() {
     assert!(ok, "{se}");
     let img = image::open(out.join("results.png")).expect("results.png");
     assert_eq!((img.width(), img.height()), (1200, 2 * 450));
-    let (ok, _, se) = run(&[
-        "sweep",
-        "collect",
-        o,
-        "--metric",
-        "mean.vx_mps",
-        "--x",
-        "index",
-        "--by",
-        "a,b,c",
-    ]);
+    let (ok, _, se) = collect(&["--metric", "mean.vx_mps", "--x", "index", "--by", "a,b,c"]);
     assert!(!ok && se.contains("allowed one column or two"), "{se}");
     // A refused collect writes nothing: no results.csv is left to look like its answer.
     std::fs::remove_file(out.join("results.csv")).unwrap();
-    let (ok, _, se) = run(&["sweep", "collect", o, "--metric", "mean.drawbar_grid_N"]);
+    let (ok, _, se) = collect(&["--metric", "mean.drawbar_grid_N"]);
     assert!(
         !ok && se.contains("mean.drawbar_grid_N is now mean.drawbar_pull_N"),
         "{se}"
@@ -508,18 +497,10 @@ fn gnu_parallel_runs_a_sweep_and_collect_equals_separate_runs() {
         !out.join("results.csv").exists(),
         "a refused collect wrote results.csv"
     );
-    let (ok, _, se) = run(&[
-        "sweep",
-        "collect",
-        o,
-        "--metric",
-        "mean.vx_mps",
-        "--by",
-        "nope",
-    ]);
+    let (ok, _, se) = collect(&["--metric", "mean.vx_mps", "--by", "nope"]);
     assert!(!ok && se.contains("no column \"nope\""), "{se}");
     assert!(!out.join("results.csv").exists());
-    let (ok, _, se) = run(&["sweep", "collect", o]);
+    let (ok, _, se) = collect(&[]);
     assert!(ok, "{se}");
     let (h, rows) = csv_table(&out.join("results.csv"));
     assert_eq!(rows.len(), 8);
