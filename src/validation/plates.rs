@@ -153,16 +153,25 @@ pub(super) fn peat_plate(
     // Inputs chosen for a closed-form check (the stored Rahman source lost its peat table):
     // kp = 1.5e5 N/m³, mm = 3e4 N/m³ on the 1.41 × 0.55 m plate at 10 kPa.
     let (exact, value) = peat_plate_sinkage(quick, kernels, 1.5e5, 3.0e4, 10_000.0, &[])?;
-    rows.push(Row {
-        quantity: "peat plate sinkage at 10 kPa (kp 1.5e5, mm 3e4 N/m³)".into(),
+    rows.push(peat_row(
+        "peat plate sinkage at 10 kPa (kp 1.5e5, mm 3e4 N/m³)".into(),
+        exact,
+        value,
+    ));
+    Ok(())
+}
+
+/// A peat plate's row against the mat law's closed form.
+fn peat_row(quantity: String, exact: f64, value: f64) -> Row {
+    Row {
+        quantity,
         reference: "surface mat p = kp·z + 4·mm·z²/D_h, D_h = 2Lb/(L + b) (docs/physics.md, \"Pressure–sinkage\")".into(),
         expected: exact,
         value,
         unit: "m",
         tolerance: 0.01,
         why: "coverage-weighted edge cells",
-    });
-    Ok(())
+    }
 }
 
 /// Rahman's Sepang peat (`scenes/rahman_*.toml`): a plate of each vehicle's track footprint
@@ -220,15 +229,11 @@ pub(super) fn rahman_peat(
                 tolerance: 0.01,
                 why: "calibration: kp (3 figures) solved from this case; coverage-weighted edge cells",
             },
-            None => Row {
-                quantity: format!("Rahman peat: plate sinkage of the {what}"),
-                reference: "surface mat p = kp·z + 4·mm·z²/D_h, D_h = 2Lb/(L + b) (docs/physics.md, \"Pressure–sinkage\")".into(),
-                expected: exact,
+            None => peat_row(
+                format!("Rahman peat: plate sinkage of the {what}"),
+                exact,
                 value,
-                unit: "m",
-                tolerance: 0.01,
-                why: "coverage-weighted edge cells",
-            },
+            ),
         });
     }
     Ok(())
