@@ -44,6 +44,18 @@ struct ContactGroups {
 }
 @group(0) @binding(7) var<uniform> G: ContactGroups;
 @group(0) @binding(8) var<storage, read> order: array<vec2<u32>>;
+// Belt lower runs: each footprint's pressure force and shear force along the track [N], by
+// profile node (belt_row), as [footprint][node][2] integers of 1/BELT_ROW_SCALE N. Cleared
+// before each contact dispatch pair; integer adds in any order give the same sums.
+@group(0) @binding(9) var<storage, read_write> belt_rows: array<atomic<i32>>;
+
+// Add a pressed cell's pressure force and shear force along the track (from its
+// contribution `o`) to its belt row.
+fn add_belt_row(fp: Footprint, e: Eval, o: array<f32, NCOMP>) {
+    let at = 2u * ((fp.belt >> 16u) * MAX_BELT_NODES + belt_row(fp, e.d / fp.cos_pitch));
+    atomicAdd(&belt_rows[at], i32(round(o[W_PRESSURE_FORCE] * BELT_ROW_SCALE)));
+    atomicAdd(&belt_rows[at + 1u], i32(round((o[W_THRUST_FRONT] + o[W_THRUST_REAR]) * BELT_ROW_SCALE)));
+}
 
 // The first entry in `order` of dispatch group g.
 fn group_first(g: u32) -> u32 {
@@ -300,6 +312,13 @@ fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
         if (best.e.hit) {
             o = contribution(best.fp, best.e);
             own = best.k;
+            // A loop of at most one trip, not an `if`: the software adapter skips a loop
+            // no lane enters (a rigid run's cells, or a scene without belts).
+            if (BELT) {
+                for (var r = select(1u, 0u, best.fp.belt != 0u); r < 1u; r++) {
+                    add_belt_row(best.fp, best.e, o);
+                }
+            }
         } else if (!best.e.engaged) {
             if (FLOW && SOILS[0].flow_fraction > 0.0) {
                 // A cell of a footprint's deposit band: it counts toward the band's area.

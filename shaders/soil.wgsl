@@ -76,6 +76,19 @@ override TRAPEZOID: bool = true;      // some footprint has trap_len > 0
 override ROUND_ENDS: bool = true;     // some footprint has r_front > 0 or r_rear > 0
 override VARYING: bool = true;        // the scene has several soils (a soil map)
 override LAYERS: bool = true;         // some soil has layers below its top (n_layers > 0)
+override BELT: bool = true;           // some footprint has a belt lower run (belt != 0)
+
+// Belt lower runs (docs/physics.md, "Track systems"; kept in sync with src/wrench.rs): a
+// footprint with a belt carries a height profile of at most MAX_BELT_NODES nodes over its
+// straight run, and the contact kernel sums its pressure and shear force by node (rows) in
+// fixed point of 1/BELT_ROW_SCALE N, so the integer sums are the same in any order.
+const MAX_BELT_NODES: u32 = 128u;
+const BELT_ROW_SCALE: f32 = 4096.0;
+// Node heights of every footprint's belt above the straight run's line [m], footprint k's
+// from k·MAX_BELT_NODES on (set by the host each step from the belt solve). A uniform: the
+// software adapter reads a storage buffer lane by lane with a bounds check each. Bound by
+// the contact and commit kernels; kernels that never reach profile_bottom leave it unbound.
+@group(0) @binding(15) var<uniform> BELT_H: array<vec4<f32>, 256>;
 
 // Soils (kept in sync with src/soil/params.rs): a scene's soils, chosen per cell by the
 // soil id in its flags (bits SOIL_SHIFT…, kept in sync with src/grid/cell.rs); each soil
@@ -246,7 +259,7 @@ struct Footprint {
     trap_rise: f32,     // rise of the lower run at its ends [m]
     passive_gain: f32,  // tanh(along-track speed / 0.01 m/s), 0 while settling (passive_face)
     deposit_m: f32,     // soil flow: this step's deposit on its band cells [m] (flow.wgsl deposit_share)
-    pad2: f32,          // 128 bytes: a uniform array's stride is a multiple of 16
+    belt: u32,          // belt lower run: its profile's nodes n (0 = rigid run) | footprint index << 16 (BELT_H)
 }
 
 // Result of evaluating one cell against one footprint.
@@ -274,6 +287,33 @@ struct Eval {
     ss: f32,       // slip sinkage after this step [m]
     z1: f32,       // compression front after this step's slip sinkage, before loading [m]
     p1: f32,       // pressure at z1 [Pa]
+}
+
+// Node i of footprint fp's belt profile [m].
+fn belt_node(fp: Footprint, i: u32) -> f32 {
+    let at = (fp.belt >> 16u) * MAX_BELT_NODES + i;
+    return BELT_H[at / 4u][at % 4u];
+}
+
+// The belt's height above the straight run's line [m] and its slope at x' [m] along the
+// run (from its rear end −half_len to its front end half_len, the nodes evenly spaced),
+// linear between nodes; the ends hold their node's height.
+fn belt_offset(fp: Footprint, xp: f32) -> vec2<f32> {
+    let n = fp.belt & 0xFFFFu;
+    let ds = 2.0 * fp.half_len / f32(n - 1u);
+    let u = clamp((xp + fp.half_len) / ds, 0.0, f32(n - 1u));
+    let i = min(u32(u), n - 2u);
+    let h0 = belt_node(fp, i);
+    let h1 = belt_node(fp, i + 1u);
+    return vec2<f32>(h0 + (h1 - h0) * (u - f32(i)), (h1 - h0) / ds);
+}
+
+// The belt profile node whose row holds x' [m] along the run (rows are centred on the
+// nodes; the end rows also take the end wheels' arcs).
+fn belt_row(fp: Footprint, xp: f32) -> u32 {
+    let n = fp.belt & 0xFFFFu;
+    let ds = 2.0 * fp.half_len / f32(n - 1u);
+    return u32(clamp(floor((xp + fp.half_len) / ds + 0.5), 0.0, f32(n - 1u)));
 }
 
 // Height of the track bottom above fp.cz along the horizontal along-track coordinate d,
@@ -309,6 +349,14 @@ fn profile_bottom(fp: Footprint, d: f32, h: f32) -> vec4<f32> {
             let nl = inverseSqrt(1.0 + slope * slope);
             na = (-slope * ct - st) * nl;
             nu = (-slope * st + ct) * nl;
+        }
+        // A belt lower run: its height and slope from the profile between its nodes.
+        if (BELT && fp.belt != 0u) {
+            let bo = belt_offset(fp, d / ct);
+            best = best + bo.x * ct;
+            let nl = inverseSqrt(1.0 + bo.y * bo.y);
+            na = (-bo.y * ct - st) * nl;
+            nu = (-bo.y * st + ct) * nl;
         }
         // Discrete plates: grouser tips stand h_g proud of the belt and move with it.
         if (GROUSER_PLATES && fp.grouser_pitch > 0.0) {

@@ -82,8 +82,11 @@ pub struct Footprint {
     /// volume / band area from the step's reduction (set by the grid before its flow
     /// kernels; 0 otherwise).
     pub deposit_m: f32,
-    /// Padding (the struct is 128 bytes: a uniform array's stride is a multiple of 16).
-    pub pad2: f32,
+    /// A belt lower run (docs/physics.md, "Track systems"): the number of nodes of its
+    /// height profile in the low 16 bits (0: a rigid run), the footprint's index in the
+    /// step's list (its place in `BELT_H` and the belt rows) above them; set by the grid.
+    /// The struct stays 128 bytes: a uniform array's stride is a multiple of 16.
+    pub belt: u32,
 }
 
 /// Geometry of a footprint in its own frame.
@@ -188,7 +191,7 @@ impl Footprint {
                 / PASSIVE_V_REG_MPS)
                 .tanh(),
             deposit_m: 0.0,
-            pad2: 0.0,
+            belt: 0,
         }
     }
 

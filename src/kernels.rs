@@ -126,6 +126,9 @@ pub struct StepInputs<'a> {
     /// The sweeps' neighbour table ([`crate::grid::relax::flow_neighbours`] of `tiles`;
     /// empty for lists without a sweep).
     pub nbr: &'a [[u32; 4]],
+    /// The footprints' belt profiles (`BELT_H`: [`crate::wrench::MAX_BELT_NODES`] node
+    /// heights [m] per footprint, in list order; empty when no footprint has a belt).
+    pub belt: &'a [f32],
 }
 
 /// Which device ran the kernels (for summary.json).
@@ -164,6 +167,13 @@ pub trait Kernels: Send {
     /// Run `passes` in order ([`Schedule`]); returns the `MAX_FP × NCOMP` reduced
     /// components when the list has [`Pass::Reduce`], else nothing.
     fn run(&mut self, passes: &[Pass], i: &StepInputs) -> Result<Vec<f32>, Error>;
+    /// The belt rows of the last list with [`Pass::Reduce`] whose footprints had a belt:
+    /// per footprint and profile node, the pressure force and the shear force along the
+    /// track, in integers of 1/[`crate::wrench::BELT_ROW_SCALE`] N
+    /// (`2 × MAX_FP × MAX_BELT_NODES`); empty otherwise.
+    fn belt_rows(&self) -> &[i32] {
+        &[]
+    }
     /// Render a rut map from the stored tiles (`table`: tile id → slot) with colormap `lut`
     /// (`soils`: for fields recomputed from the cell state, the shear stress).
     fn render(

@@ -9,6 +9,13 @@ use glam::Vec3;
 pub const NCOMP: usize = 24;
 /// Most footprints one grid evaluates at once.
 pub const MAX_FP: usize = 8;
+/// Most nodes of one footprint's belt profile (kept in sync with soil.wgsl): the profile
+/// heights `BELT_H` and the belt rows are `MAX_FP × MAX_BELT_NODES` long.
+pub const MAX_BELT_NODES: usize = 128;
+/// The belt rows' fixed point: a row sums its cells' forces as integers of 1/BELT_ROW_SCALE
+/// N (kept in sync with soil.wgsl), so the sums are the same in any order, on either
+/// backend, and exact to 0.25 mN a cell.
+pub const BELT_ROW_SCALE: f32 = 4096.0;
 /// Force x, world [N].
 pub const W_FX: usize = 0;
 /// Force y [N].

@@ -148,7 +148,7 @@ fn pod_structs_match_their_wgsl_twins() {
             "Footprint",
             layout!(Footprint: cx, cy, cz, cos_yaw, sin_yaw, cos_pitch, sin_pitch, tan_roll, half_len, half_width,
                 r_front, r_rear, bekker_b, hyd_diam, v_belt, slip, vx, vy, vz, wx, wy, wz, grouser_h,
-                shear_width_factor, grouser_pitch, grouser_t, belt_phase, trap_len, trap_rise, passive_gain, deposit_m, pad2),
+                shear_width_factor, grouser_pitch, grouser_t, belt_phase, trap_len, trap_rise, passive_gain, deposit_m, belt),
         ),
         (&contact, "ContactGroups", layout!(ContactGroups: first)),
         (
@@ -216,6 +216,8 @@ fn wgsl_constants_match_their_rust_twins() {
         ("TEX_TILES_PER_ROW", u(TEX_TILES_PER_ROW)),
         ("REDUCE_BLOCK", u(rutgrid::grid::REDUCE_BLOCK)),
         ("MAX_FP", z(MAX_FP)),
+        ("MAX_BELT_NODES", z(MAX_BELT_NODES)),
+        ("BELT_ROW_SCALE", BELT_ROW_SCALE as f64),
         ("NCOMP", z(NCOMP)),
         ("W_FX", z(W_FX)),
         ("W_FY", z(W_FY)),

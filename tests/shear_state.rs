@@ -35,13 +35,13 @@ fn plate(s: &SoilGpu, vx: f32) -> Footprint {
 /// is under way and its history holds p = P).
 fn pressed(s: &SoilGpu) -> Cell {
     let c = Cell::virgin(0.0);
-    let e = eval_cell(s, &plate(s, 0.0), &c, 0.5 * H, 0.5 * H, H, 1e-3);
+    let e = eval_cell(s, &plate(s, 0.0), &[], &c, 0.5 * H, 0.5 * H, H, 1e-3);
     assert!(e.hit);
     committed(s, &c, &e)
 }
 
 fn step(s: &SoilGpu, c: &Cell, vx: f32, dt: f32) -> (Cell, Eval) {
-    let e = eval_cell(s, &plate(s, vx), c, 0.5 * H, 0.5 * H, H, dt);
+    let e = eval_cell(s, &plate(s, vx), &[], c, 0.5 * H, 0.5 * H, H, dt);
     assert!(e.hit && e.engaged);
     (committed(s, c, &e), e)
 }
@@ -223,7 +223,7 @@ fn a_belt_at_steady_slip_holds_slip_times_distance_at_any_step() {
                     ..Default::default()
                 },
             );
-            let e = eval_cell(&s, &fp, &c, xc, 0.5 * H, H, dt);
+            let e = eval_cell(&s, &fp, &[], &c, xc, 0.5 * H, H, dt);
             c = committed(&s, &c, &e);
             let x = 0.5 - (xc - cx);
             if x > 0.6 {

@@ -12,12 +12,13 @@ pub fn commit_cell(
     p: &DispatchParams,
     soils: &SoilTable,
     fps: &[Footprint],
+    belt: &[f32],
     c: &Cell,
     x: f32,
     y: f32,
     mask: u32,
 ) -> Cell {
-    let best = best_footprint(p, soils, fps, c, x, y, mask);
+    let best = best_footprint(p, soils, fps, belt, c, x, y, mask);
     let s = cell_soil(soils, c);
     if !best.e.engaged {
         return released(s, c);
@@ -30,6 +31,7 @@ pub fn commit(
     p: &DispatchParams,
     soils: &SoilTable,
     fps: &[Footprint],
+    belt: &[f32],
     tiles: &[[u32; 2]],
     cells: &mut [Cell],
 ) {
@@ -45,7 +47,7 @@ pub fn commit(
                 let idx = (at.slot * TILE_CELLS + row * TILE + col) as usize;
                 let x = p.x0 + (ix as f32 + 0.5) * p.cell_m;
                 let y = p.y0 + (iy as f32 + 0.5) * p.cell_m;
-                let c = commit_cell(p, soils, fps, &load_cell(cells, idx), x, y, at.mask);
+                let c = commit_cell(p, soils, fps, belt, &load_cell(cells, idx), x, y, at.mask);
                 store_cell(cells, idx, c);
             }
         }
@@ -58,6 +60,7 @@ pub(super) fn commit_pass(k: &mut super::CpuKernels, i: &crate::kernels::StepInp
         i.commit_params,
         i.soils,
         i.fps,
+        i.belt,
         i.commit_tiles,
         &mut k.cells,
     );

@@ -7,7 +7,7 @@ use super::footprints::{
     span_columns, store_cell, store_committed, Best, FaceOf,
 };
 use super::footprints::{cell_soil, tile_at};
-use super::soil::eval_cell;
+use super::soil::{belt_row, eval_cell};
 use super::soil::{committed, passive_face, release_changes, released, Eval, Face, MIN_NZ};
 use crate::footprint::Footprint;
 use crate::grid::{Cell, ContactGroups, DispatchParams, TILE, TILE_CELLS};
@@ -75,6 +75,18 @@ pub fn face_contribution(face: &Face, o: &mut [f32; NCOMP]) {
     o[W_PASSIVE] = face.along;
 }
 
+/// Twin of `add_belt_row` in contact.wgsl: a pressed cell's pressure force and shear force
+/// along the track, from its contribution `o`, added to its belt row of `rows` (the twin
+/// of `belt_rows`) in fixed point; integer sums are the same in any order, so the twin's
+/// threads each keep their own rows and add them up after.
+pub fn add_belt_row(rows: &mut [i32], fp: &Footprint, e: &Eval, o: &[f32; NCOMP]) {
+    let at =
+        2 * ((fp.belt >> 16) as usize * MAX_BELT_NODES + belt_row(fp, e.d / fp.cos_pitch) as usize);
+    let fixed = |v: f32| (v * BELT_ROW_SCALE).round_ties_even() as i32;
+    rows[at] = rows[at].wrapping_add(fixed(o[W_PRESSURE_FORCE]));
+    rows[at + 1] = rows[at + 1].wrapping_add(fixed(o[W_THRUST_FRONT] + o[W_THRUST_REAR]));
+}
+
 /// Twin of `accumulate` in contact.wgsl: add a cell's contribution to the row partial
 /// `part` (sums, the max-reduced slot W_MAX_ZC by max).
 pub fn accumulate(part: &mut [f32], o: &[f32; NCOMP]) {
@@ -86,10 +98,15 @@ pub fn accumulate(part: &mut [f32], o: &[f32; NCOMP]) {
 /// [`crate::kernels::Pass::Contact`]: `contact` over the list's tiles.
 pub(super) fn contact_pass(k: &mut super::CpuKernels, i: &crate::kernels::StepInputs) {
     let threads = k.threads;
+    let belt = Belt {
+        heights: i.belt,
+        rows: &mut k.belt_rows,
+    };
     contact(
         i.contact_params,
         i.soils,
         i.fps,
+        belt,
         i.tiles,
         &mut k.cells,
         &mut k.partials,
@@ -97,20 +114,40 @@ pub(super) fn contact_pass(k: &mut super::CpuKernels, i: &crate::kernels::StepIn
     );
 }
 
+/// The twins of the contact kernel's belt bindings: `BELT_H` (every footprint's profile
+/// heights, `MAX_BELT_NODES` each; empty without belts) and `belt_rows` (cleared by each
+/// contact pass, `2 × MAX_FP × MAX_BELT_NODES` when some footprint has a belt).
+pub struct Belt<'a> {
+    /// `BELT_H`.
+    pub heights: &'a [f32],
+    /// `belt_rows`.
+    pub rows: &'a mut Vec<i32>,
+}
+
 /// Twin of the `contact` kernel (with `p.fused == 1` it also commits each cell, as the
 /// fused step does): per tile row (one invocation each), its cells in column order, each
 /// added to its footprint's row partial `[row][footprint][component]`. Tiles are spread
 /// over up to `threads` threads, as workgroups over a device's cores: every row's sum is
 /// the same whichever thread runs it, so the result does not depend on `threads`.
+#[allow(clippy::too_many_arguments)]
 pub fn contact(
     p: &DispatchParams,
     soils: &SoilTable,
     fps: &[Footprint],
+    belt: Belt,
     tiles: &[[u32; 2]],
     cells: &mut [Cell],
     partials: &mut Vec<f32>,
     threads: usize,
 ) {
+    let heights = belt.heights;
+    let n_rows = if fps.iter().any(|f| f.belt != 0) {
+        2 * MAX_FP * MAX_BELT_NODES
+    } else {
+        0
+    };
+    belt.rows.clear();
+    belt.rows.resize(n_rows, 0);
     let per_tile = TILE as usize * MAX_FP * NCOMP;
     partials.clear();
     partials.resize(tiles.len() * per_tile, 0.0);
@@ -132,20 +169,35 @@ pub fn contact(
     let threads = threads.clamp(1, 1 + work.len() / MIN_TILES_PER_THREAD);
     if threads == 1 {
         for (entry, cells, part) in work.iter_mut() {
-            contact_tile(p, soils, fps, *entry, cells, part);
+            contact_tile(p, soils, fps, heights, *entry, cells, part, belt.rows);
         }
         return;
     }
     let chunk = work.len().div_ceil(threads);
+    let mut sums: Vec<Vec<i32>> = Vec::new();
     std::thread::scope(|sc| {
-        for batch in work.chunks_mut(chunk) {
-            sc.spawn(move || {
-                for (entry, cells, part) in batch.iter_mut() {
-                    contact_tile(p, soils, fps, *entry, cells, part);
-                }
-            });
-        }
+        let handles: Vec<_> = work
+            .chunks_mut(chunk)
+            .map(|batch| {
+                sc.spawn(move || {
+                    let mut rows = vec![0i32; n_rows];
+                    for (entry, cells, part) in batch.iter_mut() {
+                        contact_tile(p, soils, fps, heights, *entry, cells, part, &mut rows);
+                    }
+                    rows
+                })
+            })
+            .collect();
+        sums = handles
+            .into_iter()
+            .map(|h| h.join().expect("a contact thread does not panic"))
+            .collect();
     });
+    for part in sums {
+        for (a, b) in belt.rows.iter_mut().zip(part) {
+            *a = a.wrapping_add(b);
+        }
+    }
 }
 
 /// Twin of `single_footprint` in contact.wgsl: footprint `k` (`fp`) and its evaluation of
@@ -156,13 +208,14 @@ pub fn single_footprint(
     p: &DispatchParams,
     soils: &SoilTable,
     fp: &Footprint,
+    belt: &[f32],
     k: usize,
     c: &Cell,
     x: f32,
     y: f32,
 ) -> Best {
     Best {
-        e: eval_cell(cell_soil(soils, c), fp, c, x, y, p.cell_m, p.dt_s),
+        e: eval_cell(cell_soil(soils, c), fp, belt, c, x, y, p.cell_m, p.dt_s),
         k,
         fp: *fp,
     }
@@ -221,13 +274,16 @@ const MIN_TILES_PER_THREAD: usize = 16;
 
 /// One workgroup of the `contact` kernel: the tile `entry` (id and footprint mask) with its
 /// stored cells `cells` and its rows' partials `part`.
+#[allow(clippy::too_many_arguments)]
 fn contact_tile(
     p: &DispatchParams,
     soils: &SoilTable,
     fps: &[Footprint],
+    belt: &[f32],
     entry: u32,
     cells: &mut [Cell],
     part: &mut [f32],
+    rows: &mut [i32],
 ) {
     // The scene's soil: its flow and bulldozing settings hold for every soil.
     let s = &soils[0];
@@ -281,10 +337,10 @@ fn contact_tile(
             let c = tile_cell(cells, at);
             let x = p.x0 + (ix as f32 + 0.5) * p.cell_m;
             let best = match single {
-                Some(k) => single_footprint(p, soils, &fps[k], k, &c, x, y),
+                Some(k) => single_footprint(p, soils, &fps[k], belt, k, &c, x, y),
                 None => {
                     let m = column_mask(live, col, ka, sa, kb, sb);
-                    best_footprint(p, soils, fps, &c, x, y, m)
+                    best_footprint(p, soils, fps, belt, &c, x, y, m)
                 }
             };
             let mut o = [0.0f32; NCOMP];
@@ -292,6 +348,9 @@ fn contact_tile(
             if best.e.hit {
                 o = contribution(s, &best.fp, &best.e);
                 own = best.k;
+                if best.fp.belt != 0 {
+                    add_belt_row(rows, &best.fp, &best.e, &o);
+                }
             } else if !best.e.engaged {
                 if s.flow_fraction > 0.0 {
                     // As the kernel: the SINGLE pipeline tests its footprint directly.
@@ -439,14 +498,23 @@ mod tests {
                             &p,
                             &crate::soil::single_soil(s),
                             &fps,
+                            &[],
                             &cell,
                             x,
                             y,
                             live,
                         );
                         let m = column_mask(live, col, ka, sa, kb, sb);
-                        let cut =
-                            best_footprint(&p, &crate::soil::single_soil(s), &fps, &cell, x, y, m);
+                        let cut = best_footprint(
+                            &p,
+                            &crate::soil::single_soil(s),
+                            &fps,
+                            &[],
+                            &cell,
+                            x,
+                            y,
+                            m,
+                        );
                         assert_eq!(
                             full.e.hit, cut.e.hit,
                             "yaw {yaw}, pitch {pitch}: ({x}, {y})"

@@ -152,6 +152,7 @@ pub fn best_footprint(
     p: &DispatchParams,
     soils: &SoilTable,
     fps: &[Footprint],
+    belt: &[f32],
     c: &Cell,
     x: f32,
     y: f32,
@@ -163,7 +164,7 @@ pub fn best_footprint(
         let k = m.trailing_zeros() as usize;
         m &= m - 1;
         let fp = &fps[k];
-        let e = eval_cell(cell_soil(soils, c), fp, c, x, y, p.cell_m, p.dt_s);
+        let e = eval_cell(cell_soil(soils, c), fp, belt, c, x, y, p.cell_m, p.dt_s);
         if (e.hit && (!best.e.hit || e.bottom < best.e.bottom)) || (e.engaged && !best.e.engaged) {
             best.e = e;
             best.k = k;
@@ -302,7 +303,7 @@ mod tests {
                             let (dx, dy) = (x - fp.cx, y - fp.cy);
                             let d = dx * fp.cos_yaw + dy * fp.sin_yaw;
                             let sl = -dx * fp.sin_yaw + dy * fp.cos_yaw;
-                            let pb = profile_bottom(fp, d, h);
+                            let pb = profile_bottom(fp, &[], d, h);
                             let covered = (fp.half_width - sl.abs()) / h + 0.5 > 0.0;
                             if pb[0] >= BIG || pb[3] <= 0.0 || !covered {
                                 continue;

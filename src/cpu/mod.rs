@@ -34,6 +34,8 @@ pub struct CpuKernels {
     tex: Vec<Cell>,
     /// The last reduction's components.
     wrenches: Vec<f32>,
+    /// The last contact pass's belt rows (the GPU's `belt_rows`).
+    belt_rows: Vec<i32>,
 }
 
 /// A pass's CPU twin: one signature for all, the kernels' state and the list's inputs.
@@ -78,6 +80,7 @@ impl CpuKernels {
             partials: Vec::new(),
             tex: Vec::new(),
             wrenches: Vec::new(),
+            belt_rows: Vec::new(),
         }
     }
 }
@@ -122,6 +125,9 @@ impl Kernels for CpuKernels {
         } else {
             Vec::new()
         })
+    }
+    fn belt_rows(&self) -> &[i32] {
+        &self.belt_rows
     }
     fn render(
         &mut self,

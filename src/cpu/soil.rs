@@ -10,6 +10,7 @@ use glam::{Vec2, Vec3};
 use crate::footprint::Footprint;
 use crate::grid::{Cell, F_BOGGED, F_IN_CONTACT, F_SHEARED_PREV, PASS_MASK};
 use crate::soil::{SoilGpu, PRESSURE_PEAT, SLIP_NONE};
+use crate::wrench::MAX_BELT_NODES;
 
 /// Cap on 1/n_z on steep arc ends (kept in sync with `MIN_NZ` in soil.wgsl): the Bekker
 /// law is a vertical-pressure law, so the reaction on an inclined element is p·A_h·n/n_z;
@@ -78,8 +79,36 @@ pub struct Eval {
     pub p1: f32,
 }
 
-/// Twin of `profile_bottom` in soil.wgsl: (height above cz, normal along, normal up, along coverage).
-pub fn profile_bottom(fp: &Footprint, d: f32, h: f32) -> [f32; 4] {
+/// Twin of `belt_node` in soil.wgsl: node `i` of `fp`'s belt profile [m] in `belt` (the
+/// twin of the kernels' `BELT_H`: every footprint's nodes, `MAX_BELT_NODES` each).
+pub fn belt_node(belt: &[f32], fp: &Footprint, i: u32) -> f32 {
+    belt[((fp.belt >> 16) * MAX_BELT_NODES as u32 + i) as usize]
+}
+
+/// Twin of `belt_offset` in soil.wgsl: the belt's height above the straight run's line
+/// [m] and its slope at `xp` [m] along the run.
+pub fn belt_offset(belt: &[f32], fp: &Footprint, xp: f32) -> [f32; 2] {
+    let n = fp.belt & 0xFFFF;
+    let ds = 2.0 * fp.half_len / (n - 1) as f32;
+    let u = ((xp + fp.half_len) / ds).clamp(0.0, (n - 1) as f32);
+    let i = (u as u32).min(n - 2);
+    let h0 = belt_node(belt, fp, i);
+    let h1 = belt_node(belt, fp, i + 1);
+    [h0 + (h1 - h0) * (u - i as f32), (h1 - h0) / ds]
+}
+
+/// Twin of `belt_row` in soil.wgsl: the profile node whose row holds `xp` [m].
+pub fn belt_row(fp: &Footprint, xp: f32) -> u32 {
+    let n = fp.belt & 0xFFFF;
+    let ds = 2.0 * fp.half_len / (n - 1) as f32;
+    ((xp + fp.half_len) / ds + 0.5)
+        .floor()
+        .clamp(0.0, (n - 1) as f32) as u32
+}
+
+/// Twin of `profile_bottom` in soil.wgsl: (height above cz, normal along, normal up, along
+/// coverage); `belt` is the twin of `BELT_H` (read only for a footprint with a belt).
+pub fn profile_bottom(fp: &Footprint, belt: &[f32], d: f32, h: f32) -> [f32; 4] {
     let ct = fp.cos_pitch;
     let st = fp.sin_pitch;
     let seg = fp.half_len * ct;
@@ -110,6 +139,13 @@ pub fn profile_bottom(fp: &Footprint, d: f32, h: f32) -> [f32; 4] {
             na = (-slope * ct - st) * nl;
             nu = (-slope * st + ct) * nl;
         }
+        if fp.belt != 0 {
+            let bo = belt_offset(belt, fp, d / ct);
+            best += bo[0] * ct;
+            let nl = 1.0 / (1.0 + bo[1] * bo[1]).sqrt();
+            na = (-bo[1] * ct - st) * nl;
+            nu = (-bo[1] * st + ct) * nl;
+        }
         if fp.grouser_pitch > 0.0 {
             let q = (d / ct + fp.belt_phase) / fp.grouser_pitch;
             let g = (q - q.floor()) * fp.grouser_pitch;
@@ -137,8 +173,19 @@ pub fn profile_bottom(fp: &Footprint, d: f32, h: f32) -> [f32; 4] {
     [best, na, nu, cov]
 }
 
-/// Twin of `eval_cell` in soil.wgsl: evaluate cell `c` at world (x, y), changing nothing.
-pub fn eval_cell(s: &SoilGpu, fp: &Footprint, c: &Cell, x: f32, y: f32, h: f32, dt: f32) -> Eval {
+/// Twin of `eval_cell` in soil.wgsl: evaluate cell `c` at world (x, y), changing nothing
+/// (`belt`: the twin of the kernels' `BELT_H`, empty where no footprint has a belt).
+#[allow(clippy::too_many_arguments)]
+pub fn eval_cell(
+    s: &SoilGpu,
+    fp: &Footprint,
+    belt: &[f32],
+    c: &Cell,
+    x: f32,
+    y: f32,
+    h: f32,
+    dt: f32,
+) -> Eval {
     let mut e = Eval {
         bottom: BIG,
         n: Vec3::Z,
@@ -156,7 +203,7 @@ pub fn eval_cell(s: &SoilGpu, fp: &Footprint, c: &Cell, x: f32, y: f32, h: f32, 
     if cov_s <= 0.0 {
         return e;
     }
-    let pb = profile_bottom(fp, d, h);
+    let pb = profile_bottom(fp, belt, d, h);
     if pb[0] >= BIG || pb[3] <= 0.0 {
         return e;
     }
@@ -453,9 +500,9 @@ mod tests {
     fn trapezoid_ends_rise_linearly_and_tilt_the_normal() {
         let f = fp(Some((0.2, 0.03)), 0.2);
         let h = 0.01;
-        assert_eq!(profile_bottom(&f, 0.0, h)[0], 0.0);
-        assert_eq!(profile_bottom(&f, 0.45, h)[0], 0.0);
-        let mid = profile_bottom(&f, 0.6, h);
+        assert_eq!(profile_bottom(&f, &[], 0.0, h)[0], 0.0);
+        assert_eq!(profile_bottom(&f, &[], 0.45, h)[0], 0.0);
+        let mid = profile_bottom(&f, &[], 0.6, h);
         assert!(
             (mid[0] - 0.015).abs() < 1e-6,
             "half way up the raised end: {mid:?}"
@@ -465,13 +512,13 @@ mod tests {
             (mid[1] + 0.15 * nl).abs() < 1e-5 && (mid[2] - nl).abs() < 1e-5,
             "front end leans back: {mid:?}"
         );
-        let rear = profile_bottom(&f, -0.6, h);
+        let rear = profile_bottom(&f, &[], -0.6, h);
         assert!((rear[0] - 0.015).abs() < 1e-6 && rear[1] > 0.0);
         // The wheel sits on the raised end: its lowest point is at the rise.
-        assert!((profile_bottom(&f, 0.7, h)[0] - 0.03).abs() < 1e-5);
-        assert!(profile_bottom(&f, 0.8, h)[0] > 0.03);
+        assert!((profile_bottom(&f, &[], 0.7, h)[0] - 0.03).abs() < 1e-5);
+        assert!(profile_bottom(&f, &[], 0.8, h)[0] > 0.03);
         // Without the trapezoid the run is straight to its ends.
-        assert_eq!(profile_bottom(&fp(None, 0.2), 0.6, h)[0], 0.0);
+        assert_eq!(profile_bottom(&fp(None, 0.2), &[], 0.6, h)[0], 0.0);
     }
 
     /// Every point of the bottom lies inside `bounds`, at any pitch and yaw, so the tiles a
@@ -501,7 +548,7 @@ mod tests {
                     let mut points = 0;
                     for i in -3000..=3000 {
                         let d = i as f32 * h;
-                        let pb = profile_bottom(&fp, d, h);
+                        let pb = profile_bottom(&fp, &[], d, h);
                         if pb[0] >= BIG || pb[3] <= 0.0 {
                             continue;
                         }

@@ -37,7 +37,8 @@ const fn b(binding: u32, name: &'static str, slot: Slot) -> Binding {
 
 use Slot::{StorageRead as RO, StorageReadWrite as RW, Texture as T, Uniform as U};
 
-/// `contact` (footprints.wgsl's bindings 0–4 plus the row partials).
+/// `contact` (footprints.wgsl's bindings 0–4, the row partials, and the belt rows and
+/// profiles).
 pub const CONTACT: &[Binding] = &[
     b(0, "P", U),
     b(1, "SOILS", U),
@@ -48,6 +49,8 @@ pub const CONTACT: &[Binding] = &[
     b(6, "cell_tex", T),
     b(7, "G", U),
     b(8, "order", RO),
+    b(9, "belt_rows", RW),
+    b(15, "BELT_H", U),
 ];
 /// `reduce_blocks`.
 pub const REDUCE_BLOCKS: &[Binding] = &[
@@ -58,13 +61,14 @@ pub const REDUCE_BLOCKS: &[Binding] = &[
 ];
 /// `reduce`.
 pub const REDUCE: &[Binding] = &[b(0, "P", U), b(2, "wrenches", RW), b(3, "blocks", RW)];
-/// `commit` (footprints.wgsl's bindings 0–4).
+/// `commit` (footprints.wgsl's bindings 0–4, and soil.wgsl's belt profiles).
 pub const COMMIT: &[Binding] = &[
     b(0, "P", U),
     b(1, "SOILS", U),
     b(2, "fps", U),
     b(3, "tiles", RO),
     b(4, "cells", RW),
+    b(15, "BELT_H", U),
 ];
 /// `deposit` in flow.wgsl.
 pub const DEPOSIT: &[Binding] = &[

@@ -45,7 +45,9 @@ impl Uniforms {
     pub(super) const SOIL: u64 = Self::COMMIT + aligned(Self::PARAMS_BYTES as usize);
     pub(super) const FPS: u64 = Self::SOIL + aligned(Self::SOIL_BYTES as usize);
     pub(super) const GROUPS: u64 = Self::FPS + aligned(Self::FPS_BYTES as usize);
-    pub(super) const BYTES: usize = (Self::GROUPS + Self::GROUPS_BYTES) as usize;
+    pub(super) const BELT_BYTES: u64 = (MAX_FP * crate::wrench::MAX_BELT_NODES * 4) as u64;
+    pub(super) const BELT: u64 = Self::GROUPS + aligned(Self::GROUPS_BYTES as usize);
+    pub(super) const BYTES: usize = (Self::BELT + Self::BELT_BYTES) as usize;
 }
 
 /// Where a step's tile lists lie in the one list buffer, for capacities of `tiles` listed
@@ -173,6 +175,8 @@ impl GpuKernels {
                         ("partials", self.partials.as_entire_binding()),
                         ("G", u(Uniforms::GROUPS, Uniforms::GROUPS_BYTES)),
                         ("order", list(l.order, l.tiles_bytes)),
+                        ("belt_rows", self.belt_rows.as_entire_binding()),
+                        ("BELT_H", u(Uniforms::BELT, Uniforms::BELT_BYTES)),
                         (
                             "cell_tex",
                             wgpu::BindingResource::TextureView(&self.cell_tex.1),
@@ -195,6 +199,7 @@ impl GpuKernels {
                         fps,
                         ("tiles", list(l.commit, l.commit_bytes)),
                         ("cells", self.cells.as_entire_binding()),
+                        ("BELT_H", u(Uniforms::BELT, Uniforms::BELT_BYTES)),
                     ],
                 ),
                 group(
@@ -262,6 +267,7 @@ impl GpuKernels {
         put(Uniforms::COMMIT, bytemuck::bytes_of(i.commit_params));
         put(Uniforms::SOIL, bytemuck::bytes_of(i.soils));
         put(Uniforms::FPS, bytemuck::cast_slice(i.fps));
+        put(Uniforms::BELT, bytemuck::cast_slice(i.belt));
         self.pieces.clear();
         let l = self.lists_layout();
         let mut lists: Vec<u8> = Vec::with_capacity(l.bytes() as usize);

@@ -111,7 +111,15 @@ pub struct GpuKernels {
     view: Option<render::ViewState>,
     /// What the contact and commit pipelines are specialised for.
     features: Features,
+    /// Belt lower runs: the contact kernel's rows (contact.wgsl `belt_rows`), their
+    /// readback, and the last reduced list's rows (empty without belts).
+    belt_rows: wgpu::Buffer,
+    belt_staging: wgpu::Buffer,
+    rows: Vec<i32>,
 }
+
+/// Bytes of the belt rows: two integers per footprint and profile node.
+const BELT_ROW_BYTES: u64 = (2 * MAX_FP * crate::wrench::MAX_BELT_NODES * 4) as u64;
 
 impl GpuKernels {
     /// Compile the kernels on `device`. `info` names the adapter for reports.
@@ -210,6 +218,19 @@ impl GpuKernels {
             render_bufs: None,
             view: None,
             features,
+            belt_rows: storage(
+                &device,
+                "belt rows",
+                BELT_ROW_BYTES,
+                wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
+            ),
+            belt_staging: device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("belt rows readback"),
+                size: BELT_ROW_BYTES,
+                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            }),
+            rows: Vec::new(),
             device,
             queue,
             info,
@@ -242,6 +263,9 @@ impl GpuKernels {
         match p {
             Pass::Contact => {
                 self.copy_listed_cells(enc);
+                if self.features.belt {
+                    enc.clear_buffer(&self.belt_rows, 0, None);
+                }
                 let mut pass = compute_pass(enc, "contact");
                 if !i.tiles.is_empty() {
                     let fused = i.contact_params.fused == 1;
@@ -261,6 +285,15 @@ impl GpuKernels {
                 }
             }
             Pass::Reduce => {
+                if self.features.belt {
+                    enc.copy_buffer_to_buffer(
+                        &self.belt_rows,
+                        0,
+                        &self.belt_staging,
+                        0,
+                        BELT_ROW_BYTES,
+                    );
+                }
                 if !self.host_reduce {
                     let mut pass = compute_pass(enc, "reduce");
                     let rows = i.tiles.len() * TILE as usize;
@@ -328,6 +361,17 @@ impl GpuKernels {
             self.record(p, i, &mut enc);
         }
         self.queue.submit([enc.finish()]);
+        if passes.contains(&Pass::Reduce) {
+            let belts = i.fps.iter().any(|f| f.belt != 0);
+            self.rows.clear();
+            if belts && self.features.belt {
+                let rows = self.with_mapped(&self.belt_staging, BELT_ROW_BYTES, |v| {
+                    bytemuck::cast_slice::<f32, i32>(v).to_vec()
+                })?;
+                self.read_back += BELT_ROW_BYTES;
+                self.rows = rows;
+            }
+        }
         if !passes.contains(&Pass::Reduce) {
             self.check(if flow_only {
                 "moving soil (flow kernels)"
@@ -380,6 +424,10 @@ impl Kernels for GpuKernels {
 
     fn run(&mut self, passes: &[Pass], i: &StepInputs) -> Result<Vec<f32>, Error> {
         self.run_passes(passes, i)
+    }
+
+    fn belt_rows(&self) -> &[i32] {
+        &self.rows
     }
 
     fn render(

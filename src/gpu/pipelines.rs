@@ -84,6 +84,7 @@ pub(super) struct Features {
     pub(super) round_ends: bool,
     pub(super) varying: bool,
     pub(super) layers: bool,
+    pub(super) belt: bool,
 }
 
 impl Features {
@@ -102,6 +103,7 @@ impl Features {
         round_ends: true,
         varying: true,
         layers: true,
+        belt: true,
     };
 
     /// The features the soils and footprints `fps` use (a model flag is on when any soil
@@ -111,13 +113,19 @@ impl Features {
         use crate::soil::*;
         let any = |f: &dyn Fn(&SoilGpu) -> bool| soils.iter().any(f);
         let s = &soils[0];
-        let (grouser_plates, trapezoid, round_ends) = if fps.is_empty() {
-            (prev.grouser_plates, prev.trapezoid, prev.round_ends)
+        let (grouser_plates, trapezoid, round_ends, belt) = if fps.is_empty() {
+            (
+                prev.grouser_plates,
+                prev.trapezoid,
+                prev.round_ends,
+                prev.belt,
+            )
         } else {
             (
                 fps.iter().any(|f| f.grouser_pitch > 0.0),
                 fps.iter().any(|f| f.trap_len > 0.0),
                 fps.iter().any(|f| f.r_front > 0.0 || f.r_rear > 0.0),
+                fps.iter().any(|f| f.belt != 0),
             )
         };
         Features {
@@ -135,6 +143,7 @@ impl Features {
             round_ends,
             varying: soils.iter().any(|x| x != s),
             layers: any(&|s| s.n_layers > 0),
+            belt,
         }
     }
 
@@ -156,6 +165,7 @@ impl Features {
             ("ROUND_ENDS", b(self.round_ends)),
             ("VARYING", b(self.varying)),
             ("LAYERS", b(self.layers)),
+            ("BELT", b(self.belt)),
         ]
     }
 }

@@ -97,6 +97,7 @@ impl SoilGrid {
                 tiles: &all,
                 commit_tiles: &[],
                 nbr: &nbr,
+                belt: &[],
             };
             self.kernels.run(&Schedule::sweeps(n, false), &inputs)?;
             done += n;

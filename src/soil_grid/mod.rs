@@ -101,6 +101,9 @@ pub struct SoilGrid {
     step: u32,
     /// Wrenches of the last evaluation (what a commit commits).
     last_wrenches: Vec<Wrench>,
+    /// The footprints' belt profiles for the next evaluation or step (`BELT_H`; empty
+    /// without belts).
+    belt_h: Vec<f32>,
     flow: FlowTotals,
     /// The pass lists of its calls, from the soil's switches.
     schedule: Schedule,
@@ -197,6 +200,7 @@ impl SoilGrid {
             last_committed: Vec::new(),
             step: 0,
             last_wrenches: Vec::new(),
+            belt_h: Vec::new(),
             flow: FlowTotals::default(),
             schedule: Schedule::new(soils[0].flow_fraction > 0.0, soils[0].flow_iterations),
         })
@@ -314,6 +318,18 @@ impl SoilGrid {
         Ok(())
     }
 
+    /// The belt profiles of the footprints the next evaluation or step is given: for each
+    /// footprint whose `belt` field is set, [`crate::wrench::MAX_BELT_NODES`] node heights
+    /// [m] from its index on (`MAX_FP` blocks; empty when no footprint has a belt).
+    pub fn set_belt_heights(&mut self, heights: Vec<f32>) {
+        self.belt_h = heights;
+    }
+
+    /// The last evaluation's or step's belt rows (see [`Kernels::belt_rows`]).
+    pub fn belt_rows(&self) -> &[i32] {
+        self.kernels.belt_rows()
+    }
+
     /// Tiles under the current footprints, as [tile entry, slot].
     pub fn active_tiles(&self) -> &[[u32; 2]] {
         &self.tiles
@@ -360,6 +376,7 @@ impl SoilGrid {
             tiles: &self.tiles,
             commit_tiles,
             nbr,
+            belt: &self.belt_h,
         };
         self.kernels.run(which(&self.schedule), &inputs)
     }
