@@ -11,7 +11,7 @@ use crate::grid::InitialSurface;
 use crate::kernels::Kernels;
 use crate::params::Params;
 use crate::soil_grid::SoilGrid;
-use crate::wrench::{Wrench, MAX_FP};
+use crate::wrench::{Wrench, BELT_ROW_SCALE, MAX_BELT_NODES, MAX_FP};
 
 /// A body's handle: the order it was added in (its footprint's place in every step).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -36,6 +36,8 @@ struct Body {
     state: FootprintPose,
     /// Whether the grid's passive bulldozing acts on the body (off while a vehicle settles).
     bulldozing: bool,
+    /// A belt lower run's node heights above its straight line [m] (empty: rigid run).
+    belt: Vec<f32>,
 }
 
 /// The soil grid with the contact bodies on it.
@@ -74,6 +76,7 @@ impl Terrain {
             shape,
             state: FootprintPose::default(),
             bulldozing: true,
+            belt: Vec::new(),
         });
         Ok(BodyId(self.bodies.len() - 1))
     }
@@ -157,24 +160,93 @@ impl Terrain {
         Ok(())
     }
 
+    /// Give body `id` a belt lower run (docs/physics.md, "Track systems"): `heights` [m]
+    /// above the straight run's line at 2 to [`MAX_BELT_NODES`] evenly spaced nodes from its
+    /// rear end to its front end (linear between them); empty: a rigid run again. The next
+    /// evaluations press the soil with that shape, and [`Terrain::belt_rows`] gives the
+    /// run's load by node.
+    pub fn set_belt(&mut self, id: BodyId, heights: &[f32]) -> Result<(), Error> {
+        let n = heights.len();
+        if n == 1 || n > MAX_BELT_NODES {
+            return Err(Error::Argument(format!(
+                "body {}: belt profile of {n} nodes; allowed 2 to {MAX_BELT_NODES} (or none for a rigid run)",
+                id.0
+            )));
+        }
+        if let Some(h) = heights.iter().find(|h| !h.is_finite()) {
+            return Err(Error::Argument(format!(
+                "body {}: belt profile height {h}; allowed finite heights [m]",
+                id.0
+            )));
+        }
+        let b = self.body(id)?;
+        if n > 0 && b.shape.length <= 0.0 {
+            return Err(Error::Argument(format!(
+                "body {}: a belt profile needs a straight run of length > 0",
+                id.0
+            )));
+        }
+        b.belt = heights.to_vec();
+        Ok(())
+    }
+
+    /// Body `id`'s load by belt node in the last evaluation or step, rear end first:
+    /// (pressure force [N], shear force along the track [N]) of the cells whose along-run
+    /// position is nearest each node (the end nodes also take the end wheels' arcs); `None`
+    /// for a rigid run or before any step.
+    pub fn belt_rows(&self, id: BodyId) -> Option<Vec<[f64; 2]>> {
+        let b = self.bodies.get(id.0)?;
+        let rows = self.grid.belt_rows();
+        if b.belt.is_empty() || rows.is_empty() {
+            return None;
+        }
+        let at = 2 * id.0 * MAX_BELT_NODES;
+        let unit = 1.0 / BELT_ROW_SCALE as f64;
+        Some(
+            (0..b.belt.len())
+                .map(|i| {
+                    let r = &rows[at + 2 * i..at + 2 * i + 2];
+                    [r[0] as f64 * unit, r[1] as f64 * unit]
+                })
+                .collect(),
+        )
+    }
+
     /// Every body's footprint in its current state, in the order they were added.
     pub fn footprints(&self) -> Vec<Footprint> {
         self.bodies
             .iter()
-            .map(|b| {
+            .enumerate()
+            .map(|(k, b)| {
                 let mut f = Footprint::new(&b.shape, &b.state);
                 if !b.bulldozing {
                     f.passive_gain = 0.0;
+                }
+                if !b.belt.is_empty() {
+                    f.belt = b.belt.len() as u32 | (k as u32) << 16;
                 }
                 f
             })
             .collect()
     }
 
+    /// The belt profiles for the grid (`BELT_H`), empty when no body has a belt.
+    fn belt_heights(&self) -> Vec<f32> {
+        if self.bodies.iter().all(|b| b.belt.is_empty()) {
+            return Vec::new();
+        }
+        let mut h = vec![0.0f32; MAX_FP * MAX_BELT_NODES];
+        for (k, b) in self.bodies.iter().enumerate() {
+            h[k * MAX_BELT_NODES..k * MAX_BELT_NODES + b.belt.len()].copy_from_slice(&b.belt);
+        }
+        h
+    }
+
     /// Every body's wrench over `dt_s` [s] in its current state, without changing the soil;
     /// [`Terrain::commit`] then commits exactly this.
     pub fn evaluate(&mut self, dt_s: f32) -> Result<Vec<Wrench>, Error> {
         let fps = self.footprints();
+        self.grid.set_belt_heights(self.belt_heights());
         self.grid.evaluate(&fps, dt_s)
     }
 
@@ -187,6 +259,7 @@ impl Terrain {
     /// `dt_s` [s], the soil's history updated.
     pub fn step(&mut self, dt_s: f32) -> Result<Vec<Wrench>, Error> {
         let fps = self.footprints();
+        self.grid.set_belt_heights(self.belt_heights());
         self.grid.step(&fps, dt_s)
     }
 

@@ -267,6 +267,17 @@ impl SoilGrid {
                 max: MAX_FP,
             });
         }
+        let nodes = crate::wrench::MAX_BELT_NODES;
+        for (k, f) in fps.iter().enumerate().filter(|(_, f)| f.belt != 0) {
+            let (n, at) = ((f.belt & 0xFFFF) as usize, (f.belt >> 16) as usize);
+            if n < 2 || n > nodes || at >= MAX_FP || self.belt_h.len() != MAX_FP * nodes {
+                return Err(Error::Argument(format!(
+                    "footprint {k}: belt of {n} nodes at profile {at} with {} heights set; allowed 2 to {nodes} nodes, profile below {MAX_FP}, {} heights",
+                    self.belt_h.len(),
+                    MAX_FP * nodes
+                )));
+            }
+        }
         self.fps = fps.to_vec();
         self.dt_s = dt_s;
         let margin = reach_margin(&self.spec, &self.soils[0]);

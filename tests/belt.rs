@@ -1,0 +1,221 @@
+//! Belt lower runs on the grid (docs/physics.md, "Track systems"): the profile the contact
+//! kernel presses with and the rows it sums the run's load into, on the GPU path against
+//! the CPU twin, and against the rigid run they generalise.
+//!
+//! Tolerances: wrenches and cells as tests/twin.rs (1e-5 relative with a floor of 1e-5 of
+//! the sum's scale: pow/exp differ by ULPs between lavapipe and libm). A row is a sum of
+//! its cells' forces each rounded to 1/4096 N: a cell whose force differs by an ULP between
+//! the backends can round the other way, so a row may differ by one unit per cell in it;
+//! the rows are held to that plus 1e-5 of the row.
+
+mod common;
+
+use common::*;
+use glam::Vec3;
+use rutgrid::footprint::{Footprint, FootprintPose, FootprintShape};
+use rutgrid::grid::{GridSpec, InitialSurface};
+use rutgrid::soil::SoilGpu;
+use rutgrid::wrench::{BELT_ROW_SCALE, MAX_BELT_NODES, MAX_FP};
+use rutgrid::{SoilGrid, Wrench};
+
+fn spec() -> GridSpec {
+    GridSpec {
+        nx: 450,
+        ny: 240,
+        cell_m: 0.01,
+        x0: -2.25,
+        y0: -1.2,
+    }
+}
+
+/// The four Xia tracks (as tests/twin.rs `xia_tracks`), centred at height `z`, pitched.
+fn xia_tracks(z: f32, pitch: f32) -> Vec<Footprint> {
+    let shape = FootprintShape {
+        length: 1.41,
+        width: 0.55,
+        r_front: 0.175,
+        r_rear: 0.226,
+        grouser_h: 0.045,
+        side_shear: true,
+        grousers: None,
+        trapezoid: None,
+    };
+    [(0.905, 0.8), (0.905, -0.8), (-0.905, 0.8), (-0.905, -0.8)]
+        .iter()
+        .map(|&(x, y)| {
+            Footprint::new(
+                &shape,
+                &FootprintPose {
+                    center: Vec3::new(x, y, z),
+                    pitch,
+                    velocity: Vec3::new(0.4, 0.0, 0.0),
+                    v_belt: 0.5,
+                    slip: 0.2,
+                    ..Default::default()
+                },
+            )
+        })
+        .collect()
+}
+
+/// Give footprints `with` (index, nodes) belts whose heights come from `h(k, node, n)`;
+/// returns the footprints and the `BELT_H` block.
+fn with_belts(
+    mut fps: Vec<Footprint>,
+    with: &[(usize, usize)],
+    h: impl Fn(usize, usize, usize) -> f32,
+) -> (Vec<Footprint>, Vec<f32>) {
+    let mut heights = vec![0.0f32; MAX_FP * MAX_BELT_NODES];
+    for &(k, n) in with {
+        fps[k].belt = n as u32 | (k as u32) << 16;
+        for i in 0..n {
+            heights[k * MAX_BELT_NODES + i] = h(k, i, n);
+        }
+    }
+    (fps, heights)
+}
+
+/// Two steps on `kernels` (an evaluation and its commit, then a fused step 3 cm on): the
+/// wrenches and rows of both and the cells after.
+fn two_steps(
+    soil: SoilGpu,
+    kernels: Box<dyn rutgrid::Kernels>,
+    fps: &[Footprint],
+    heights: &[f32],
+) -> (Vec<Vec<Wrench>>, Vec<Vec<i32>>, Vec<rutgrid::grid::Cell>) {
+    let mut g = SoilGrid::new(
+        spec(),
+        rutgrid::soil::single_soil(soil),
+        None,
+        &InitialSurface::Flat { height: 0.0 },
+        kernels,
+    )
+    .unwrap();
+    g.set_belt_heights(heights.to_vec());
+    let dt = 1e-3;
+    let w1 = g.evaluate(fps, dt).unwrap();
+    let r1 = g.belt_rows().to_vec();
+    g.commit().unwrap();
+    let moved: Vec<Footprint> = fps
+        .iter()
+        .map(|f| Footprint {
+            cx: f.cx + 0.03,
+            cz: f.cz - 0.005,
+            ..*f
+        })
+        .collect();
+    let w2 = g.step(&moved, dt).unwrap();
+    let r2 = g.belt_rows().to_vec();
+    (vec![w1, w2], vec![r1, r2], g.cells().unwrap())
+}
+
+fn close(a: f32, b: f32, scale: f32) -> bool {
+    (a - b).abs() <= 1e-5 * b.abs() + 1e-5 * scale
+}
+
+#[test]
+fn gpu_matches_cpu_twin_with_belt_profiles() {
+    // Two tracks with belts (37 and 128 nodes, sagging and rising by a few cm), two rigid.
+    let (fps, heights) = with_belts(xia_tracks(-0.26, 0.03), &[(0, 37), (3, 128)], |k, i, n| {
+        let x = i as f32 / (n - 1) as f32;
+        let wave = (x * std::f32::consts::PI * (3 + k) as f32).sin();
+        0.03 * wave * (1.0 - (2.0 * x - 1.0).powi(8))
+    });
+    let soil = xia_soil();
+    let (wg, rg, cg) = two_steps(soil, gpu_kernels(), &fps, &heights);
+    let (wc, rc, cc) = two_steps(soil, cpu_kernels(), &fps, &heights);
+    for step in 0..2 {
+        for (k, (g, c)) in wg[step].iter().zip(&wc[step]).enumerate() {
+            let scale = c.force.length() + c.pressure_force.abs();
+            for (name, a, b) in [
+                ("Fx", g.force.x, c.force.x),
+                ("Fz", g.force.z, c.force.z),
+                ("My", g.moment.y, c.moment.y),
+                ("pressure_force", g.pressure_force, c.pressure_force),
+            ] {
+                assert!(
+                    close(a, b, scale),
+                    "step {step} footprint {k} {name}: gpu {a} vs cpu {b}"
+                );
+            }
+        }
+        assert_eq!(rg[step].len(), 2 * MAX_FP * MAX_BELT_NODES);
+        assert_eq!(rc[step].len(), rg[step].len());
+        for (i, (a, b)) in rg[step].iter().zip(&rc[step]).enumerate() {
+            // One unit per cell a row may hold (a 1 cm row across a 0.55 m track: 56).
+            let tol = 60.0 + 1e-5 * b.abs() as f64;
+            assert!(
+                ((a - b) as f64).abs() <= tol,
+                "step {step} row {i}: gpu {a} vs cpu {b}"
+            );
+        }
+        // Only the belt footprints have rows, and their rows carry their pressure force.
+        for (k, w) in wc[step].iter().enumerate() {
+            let at = 2 * k * MAX_BELT_NODES;
+            let sum: f64 = (0..MAX_BELT_NODES)
+                .map(|i| rc[step][at + 2 * i] as f64)
+                .sum::<f64>()
+                / BELT_ROW_SCALE as f64;
+            if k == 0 || k == 3 {
+                // Each cell's force is rounded to 1/4096 N: at most half a unit a cell.
+                let tol = 0.5 * w.cells as f64 / BELT_ROW_SCALE as f64 + 1e-5 * sum.abs();
+                assert!(
+                    (sum - w.pressure_force as f64).abs() <= tol,
+                    "step {step} footprint {k}: rows {sum} N vs pressure force {} N",
+                    w.pressure_force
+                );
+                assert!(sum > 1e3, "footprint {k} carried {sum} N");
+            } else {
+                assert_eq!(sum, 0.0, "rigid footprint {k} has rows");
+            }
+        }
+    }
+    let mut differ = 0;
+    for (g, c) in cg.iter().zip(&cc) {
+        if !close(g.surf, c.surf, 0.3) || !close(g.p, c.p, 1e5) {
+            differ += 1;
+        }
+    }
+    assert_eq!(differ, 0, "{differ} cells differ between gpu and cpu");
+}
+
+/// A belt with every node at height 0 is the rigid run: the same bits on either backend.
+#[test]
+fn a_flat_belt_presses_exactly_as_the_rigid_run() {
+    let soil = xia_soil();
+    let rigid = xia_tracks(-0.26, 0.03);
+    let (flat, heights) = with_belts(rigid.clone(), &[(0, 2), (1, 64), (2, 128)], |_, _, _| 0.0);
+    for make in [
+        gpu_kernels as fn() -> Box<dyn rutgrid::Kernels>,
+        cpu_kernels,
+    ] {
+        let (wr, _, cr) = two_steps(soil, make(), &rigid, &[]);
+        let (wb, rows, cb) = two_steps(soil, make(), &flat, &heights);
+        assert_eq!(wr, wb, "wrenches");
+        assert!(cr == cb, "cells");
+        assert!(rows[1].iter().any(|&r| r != 0));
+    }
+}
+
+/// A belt sagging below the run's line between its ends presses deeper there: more force
+/// in the middle rows than the rigid run gives them, and a larger total at the same height.
+#[test]
+fn a_sagging_belt_loads_its_middle_rows() {
+    let soil = xia_soil();
+    let n = 64;
+    let sag = |_: usize, i: usize, n: usize| {
+        let x = i as f32 / (n - 1) as f32;
+        -0.02 * (std::f32::consts::PI * x).sin()
+    };
+    let (flat, h0) = with_belts(xia_tracks(-0.2, 0.0), &[(0, n)], |_, _, _| 0.0);
+    let (sagged, h1) = with_belts(xia_tracks(-0.2, 0.0), &[(0, n)], sag);
+    let (wf, rf, _) = two_steps(soil, cpu_kernels(), &flat, &h0);
+    let (ws, rs, _) = two_steps(soil, cpu_kernels(), &sagged, &h1);
+    let mid = 2 * (n / 2);
+    assert!(rs[0][mid] > rf[0][mid], "{} vs {}", rs[0][mid], rf[0][mid]);
+    // p ∝ z^0.48: a mean 1.3 cm deeper at 0.2 m presses about 3 % harder.
+    let gain = ws[0][0].pressure_force / wf[0][0].pressure_force;
+    assert!(gain > 1.02 && gain < 1.06, "gain {gain}");
+    // The other tracks are untouched.
+    assert_eq!(ws[0][1], wf[0][1]);
+}
