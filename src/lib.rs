@@ -35,6 +35,7 @@ pub mod soil;
 pub mod soil_grid;
 pub mod sweep;
 pub mod terrain;
+pub mod track_system;
 pub mod validation;
 pub mod vehicle;
 pub mod view;

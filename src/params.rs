@@ -233,6 +233,8 @@ pub struct VehicleParams {
     /// The motor on each side (`[vehicle.motor]`): the sprockets turn under torque, not at
     /// the commanded speed.
     pub motor: Option<MotorParams>,
+    /// The tracks' running gear (`[vehicle.track_system]`): `None` for rigid lower runs.
+    pub track_system: Option<crate::track_system::TrackSystem>,
 }
 
 /// `[vehicle.path]`, resolved: what the path-following driver needs (docs/guide.md,

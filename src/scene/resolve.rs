@@ -241,6 +241,17 @@ fn resolve_vehicle(v: &VehicleSpec, c: &Check) -> Result<VehicleParams, SceneErr
     }
     let path = v.path.as_ref().map(|p| resolve_path(p, v, c)).transpose()?;
     let motor = v.motor.as_ref().map(|m| resolve_motor(m, v));
+    let track_system = v
+        .track_system
+        .as_ref()
+        .map(crate::track_system::TrackSystem::resolve)
+        .transpose()
+        .map_err(|(key, reason)| SceneError::Schema {
+            path: c.path.to_path_buf(),
+            key,
+            reason,
+        })?
+        .flatten();
     let inertia_kgm2 = match (v.inertia_kgm2, v.inertia_box_m) {
         (Some(i), _) => i,
         (None, Some(b)) => box_inertia(v.mass_kg, b),
@@ -278,6 +289,7 @@ fn resolve_vehicle(v: &VehicleSpec, c: &Check) -> Result<VehicleParams, SceneErr
         loads: v.loads.clone(),
         path,
         motor,
+        track_system,
     })
 }
 

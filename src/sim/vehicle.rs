@@ -306,6 +306,8 @@ pub struct VehicleRun {
     mission_end: Option<MissionEnd>,
     /// Each track's contact body on the terrain.
     bodies: Vec<BodyId>,
+    /// The tracks' belt lower runs (docs/physics.md, "Track systems"; none for rigid runs).
+    belts: crate::track_system::Belts,
     /// The last committed step's wrenches, loads, step index and clock (for
     /// [`VehicleRun::current_row`]).
     last: Option<(Vec<Wrench>, crate::vehicle::Loads, i64, RowClock)>,
@@ -343,6 +345,7 @@ impl VehicleRun {
             settle: SettleWatch::default(),
             mission_end: None,
             bodies: Vec::new(),
+            belts: crate::track_system::Belts::default(),
             last: None,
         }
         .with_driver())
@@ -398,6 +401,7 @@ impl VehicleRun {
             *loads,
         );
         r.extend(self.mission_columns(*k as f32 * clock.dt));
+        r.extend(self.belts.columns());
         Some(r)
     }
 
@@ -415,11 +419,16 @@ impl Driven for VehicleRun {
         for shape in self.vehicle.shapes() {
             self.bodies.push(terrain.add_body(*shape)?);
         }
+        let cell_m = terrain.grid().spec().cell_m;
+        self.belts =
+            crate::track_system::Belts::new(&self.vehicle.spec, self.vehicle.shapes(), cell_m);
         Ok(())
     }
 
     fn header(&self) -> Vec<String> {
-        header(&self.vehicle.spec, self.est.segmented())
+        let mut h = header(&self.vehicle.spec, self.est.segmented());
+        h.extend(self.belts.header());
+        h
     }
 
     fn step(
@@ -469,6 +478,10 @@ impl Driven for VehicleRun {
             // No bulldozing while the vehicle settles (docs/physics.md, "Bulldozing").
             terrain.set_bulldozing(id, k >= 0)?;
         }
+        if self.belts.any() {
+            let phases: Vec<f32> = veh.poses(t).iter().map(|s| s.belt_phase).collect();
+            self.belts.press(terrain, &self.bodies, &phases)?;
+        }
         let fps = terrain.footprints();
         if let Some(fp) = fps.iter().find(|f| {
             let (x0, x1, y0, y1) = f.bounds(0.0);
@@ -482,6 +495,7 @@ impl Driven for VehicleRun {
             return Ok(None);
         }
         let w = terrain.step(dt)?;
+        self.belts.settle(terrain, &self.bodies, dt);
         if let Some(i) = w.iter().position(|x| !x.is_finite()) {
             self.status = format!(
                 "stopped at t = {t:.3} s: the soil force on track {} is not finite",
@@ -547,6 +561,7 @@ impl Driven for VehicleRun {
                 loads,
             );
             r.extend(self.mission_columns(t));
+            r.extend(self.belts.columns());
             return Ok(Some(r));
         }
         Ok(None)

@@ -79,6 +79,10 @@ pub struct VehicleSpec {
     /// A motor per side: the sprockets turn under torque (docs/physics.md, "Motors").
     #[serde(default)]
     pub motor: Option<MotorSpec>,
+    /// The running gear every track shares: road wheels, belt tension, suspension
+    /// (docs/physics.md, "Track systems"; default none: rigid lower runs).
+    #[serde(default)]
+    pub track_system: Option<crate::track_system::TrackSystemSpec>,
     /// External loads.
     #[serde(default)]
     pub loads: LoadsSpec,

@@ -207,6 +207,80 @@ pub(super) fn validate_vehicle(
             50.0,
         )?;
     }
+    if let (Some(ts), Some(tsp)) = (&v.track_system, &vp.track_system) {
+        validate_track_system(c, v, ts, tsp)?;
+    }
+    Ok(())
+}
+
+/// `[vehicle.track_system]` of a belt lower run: every road wheel within every track's
+/// straight run, no trapezoid beside it, and each value in its range.
+fn validate_track_system(
+    c: &Check,
+    v: &VehicleSpec,
+    s: &crate::track_system::TrackSystemSpec,
+    ts: &crate::track_system::TrackSystem,
+) -> Result<(), SceneError> {
+    let key = |f: &str| format!("vehicle.track_system.{f}");
+    c.range(&key("initial_tension_n"), ts.initial_tension_n, 0.0, 1.0e8, true)?;
+    c.range(&key("stiffness_n"), ts.stiffness_n, 1.0e3, 1.0e12, false)?;
+    c.range(&key("tensioner_n_m"), ts.tensioner_n_m, 0.0, 1.0e10, false)?;
+    c.range(&key("road_wheel_drop_m"), s.road_wheel_drop_m, -0.5, 0.5, false)?;
+    c.range(&key("suspension_n_m"), s.suspension_n_m, 0.0, 1.0e10, false)?;
+    c.range(
+        &key("suspension_damping_ns_m"),
+        s.suspension_damping_ns_m,
+        0.0,
+        1.0e9,
+        false,
+    )?;
+    c.range(
+        &key("suspension_preload_n"),
+        s.suspension_preload_n,
+        0.0,
+        1.0e8,
+        false,
+    )?;
+    if let Some(t) = ts.suspension {
+        c.range(&key("suspension_travel_m"), t.travel_m, 0.0, 1.0, true)?;
+    }
+    c.range(
+        &key("road_wheels_x_m (count)"),
+        ts.road_wheels.len() as f32,
+        0.0,
+        32.0,
+        false,
+    )?;
+    let shortest = v.tracks.iter().map(|t| t.length_m).fold(f32::MAX, f32::min);
+    for (k, w) in ts.road_wheels.iter().enumerate() {
+        c.range(&key("road_wheel_radius_m"), w.radius_m, 0.0, 2.0, true)?;
+        c.range(
+            &format!(
+                "{} (within the shortest track's straight run, ± length_m/2)",
+                key(&format!("road_wheels_x_m[{k}]"))
+            ),
+            w.x_m,
+            -0.5 * shortest,
+            0.5 * shortest,
+            true,
+        )?;
+    }
+    for (k, t) in v.tracks.iter().enumerate() {
+        if t.trapezoid_end_m > 0.0 {
+            return Err(SceneError::Schema {
+                path: c.path.to_path_buf(),
+                key: format!("vehicle.tracks[{k}].trapezoid_end_m"),
+                reason: "with a belt lower run (vehicle.track_system); the belt's shape comes from its wheels, give one".into(),
+            });
+        }
+    }
+    if v.footprint != FootprintMode::Profiled {
+        return Err(SceneError::Schema {
+            path: c.path.to_path_buf(),
+            key: "vehicle.footprint".into(),
+            reason: "must be \"profiled\" with a belt lower run (vehicle.track_system)".into(),
+        });
+    }
     Ok(())
 }
 

@@ -1,0 +1,422 @@
+//! Tracks as their makers build them (docs/physics.md, "Track systems"): sprocket, idler
+//! and road wheels under a belt in tension, whose lower run hangs between its supports
+//! under the soil's load instead of standing as a rigid hull. The scene's
+//! `[vehicle.track_system]` ([`TrackSystemSpec`]) is resolved to a [`TrackSystem`]; each
+//! track carries a [`BeltRun`] that, every step, turns the grid's rows of load along the
+//! run into the run's shape for the next step and its wheels' loads and travel.
+
+pub mod belt;
+
+use serde::Deserialize;
+
+use belt::{BeltLoad, BeltShape, Wheel};
+
+/// How a track's lower run is modelled (`track_system.model`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RunModel {
+    /// A rigid hull: flat (or trapezoid) bottom, rounded ends (the default).
+    #[default]
+    Rigid,
+    /// A belt under tension between sprocket, idler and road wheels.
+    Belt,
+}
+
+/// `[vehicle.track_system]`: the running gear every track of the vehicle shares.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrackSystemSpec {
+    /// "belt" or "rigid" (default "belt" when road wheels are given, else "rigid").
+    #[serde(default)]
+    pub model: Option<RunModel>,
+    /// Road wheel positions along the track from its centre, forward positive [m]
+    /// (default none).
+    #[serde(default)]
+    pub road_wheels_x_m: Vec<f32>,
+    /// Road wheel radius [m] (required with road wheels).
+    #[serde(default)]
+    pub road_wheel_radius_m: Option<f32>,
+    /// How far the road wheels' lowest points stand below the line of the sprocket's and
+    /// idler's bottoms [m] (default 0: in line).
+    #[serde(default)]
+    pub road_wheel_drop_m: f32,
+    /// Suspension spring per road wheel [N/m] (default 0: the wheels are on the frame).
+    #[serde(default)]
+    pub suspension_n_m: f32,
+    /// Suspension damper per road wheel [N·s/m] (default 0).
+    #[serde(default)]
+    pub suspension_damping_ns_m: f32,
+    /// Upward travel of a sprung road wheel from its rest position [m] (default 0.05).
+    #[serde(default)]
+    pub suspension_travel_m: Option<f32>,
+    /// Preload of a sprung road wheel's spring at rest [N] (default 0).
+    #[serde(default)]
+    pub suspension_preload_n: f32,
+    /// Carrier roller positions along the track from its centre [m] (they hold the top
+    /// run; drawn in the exports, no part in the contact; default none).
+    #[serde(default)]
+    pub carrier_rollers_x_m: Vec<f32>,
+    /// Tension of the belt at rest [N] (required for "belt").
+    #[serde(default)]
+    pub initial_tension_n: Option<f32>,
+    /// Tensioner spring on the idler [N/m] (default 0: the idler is fixed).
+    #[serde(default)]
+    pub tensioner_n_m: f32,
+    /// The track's longitudinal stiffness EA [N] (default 1e8: a steel link track).
+    #[serde(default)]
+    pub stiffness_n: Option<f32>,
+}
+
+/// One road wheel, resolved.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RoadWheel {
+    /// Along the track from its centre, forward positive [m].
+    pub x_m: f32,
+    /// Radius [m].
+    pub radius_m: f32,
+    /// Lowest point below the sprocket's and idler's bottoms at rest [m].
+    pub drop_m: f32,
+}
+
+/// A sprung road wheel's suspension (the same for every wheel).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Suspension {
+    /// Spring [N/m].
+    pub k_n_m: f32,
+    /// Damper [N·s/m].
+    pub c_ns_m: f32,
+    /// Upward travel [m].
+    pub travel_m: f32,
+    /// Spring preload at rest [N].
+    pub preload_n: f32,
+}
+
+/// `[vehicle.track_system]`, resolved.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrackSystem {
+    /// The road wheels, rear first.
+    pub road_wheels: Vec<RoadWheel>,
+    /// Their suspension (`None`: on the frame).
+    pub suspension: Option<Suspension>,
+    /// Carrier rollers along the track from its centre [m].
+    pub carrier_rollers_x_m: Vec<f32>,
+    /// Tension at rest [N].
+    pub initial_tension_n: f32,
+    /// Tensioner spring [N/m] (0: fixed idler).
+    pub tensioner_n_m: f32,
+    /// Longitudinal stiffness EA [N].
+    pub stiffness_n: f32,
+}
+
+impl TrackSystem {
+    /// `spec` resolved, or `None` for a rigid run; `Err((key, reason))` for a missing key.
+    pub fn resolve(spec: &TrackSystemSpec) -> Result<Option<Self>, (String, String)> {
+        let model = spec.model.unwrap_or(if spec.road_wheels_x_m.is_empty() {
+            RunModel::Rigid
+        } else {
+            RunModel::Belt
+        });
+        if model == RunModel::Rigid {
+            return Ok(None);
+        }
+        let key = |k: &str| format!("vehicle.track_system.{k}");
+        let radius = match (spec.road_wheel_radius_m, spec.road_wheels_x_m.is_empty()) {
+            (Some(r), _) => r,
+            (None, true) => 0.0,
+            (None, false) => {
+                return Err((
+                    key("road_wheel_radius_m"),
+                    "missing; road wheels need a radius [m]".into(),
+                ))
+            }
+        };
+        let t0 = spec.initial_tension_n.ok_or_else(|| {
+            (
+                key("initial_tension_n"),
+                "missing; a belt lower run needs its tension at rest [N]".into(),
+            )
+        })?;
+        let mut xs = spec.road_wheels_x_m.clone();
+        xs.sort_by(f32::total_cmp);
+        Ok(Some(TrackSystem {
+            road_wheels: xs
+                .iter()
+                .map(|&x_m| RoadWheel {
+                    x_m,
+                    radius_m: radius,
+                    drop_m: spec.road_wheel_drop_m,
+                })
+                .collect(),
+            suspension: (spec.suspension_n_m > 0.0).then(|| Suspension {
+                k_n_m: spec.suspension_n_m,
+                c_ns_m: spec.suspension_damping_ns_m,
+                travel_m: spec
+                    .suspension_travel_m
+                    .unwrap_or(DEFAULT_SUSPENSION_TRAVEL_M),
+                preload_n: spec.suspension_preload_n,
+            }),
+            carrier_rollers_x_m: spec.carrier_rollers_x_m.clone(),
+            initial_tension_n: t0,
+            tensioner_n_m: spec.tensioner_n_m,
+            stiffness_n: spec.stiffness_n.unwrap_or(DEFAULT_STIFFNESS_N),
+        }))
+    }
+}
+
+/// Default upward travel of a sprung road wheel [m].
+pub const DEFAULT_SUSPENSION_TRAVEL_M: f32 = 0.05;
+/// Default longitudinal stiffness of a track, EA [N]: a steel link track.
+pub const DEFAULT_STIFFNESS_N: f32 = 1.0e8;
+
+/// The number of belt nodes for a run of `length` [m] on cells of `cell_m` [m]: as many as
+/// fit at least a cell apart (a row narrower than a cell would catch no cell at some
+/// headings), at most [`crate::wrench::MAX_BELT_NODES`].
+pub fn node_count(length: f32, cell_m: f32) -> usize {
+    ((length / cell_m).floor() as usize + 1).clamp(3, crate::wrench::MAX_BELT_NODES)
+}
+
+/// One track's belt lower run as it runs: its shape, its wheels' travel and its tension.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BeltRun {
+    /// Length of the straight run [m].
+    pub length_m: f64,
+    /// Smallest end-wheel radius [m]: how high the run may rise.
+    pub cap_m: f64,
+    /// Length of the whole loop [m] (the belt stretch's reference length).
+    pub loop_m: f64,
+    /// Link pitch [m] (0: a belt).
+    pub pitch_m: f64,
+    /// Node count.
+    pub nodes: usize,
+    /// Each road wheel's upward travel [m].
+    pub travel_m: Vec<f64>,
+    /// Tension where the run leaves the front wheel [N].
+    pub t_front_n: f64,
+    /// The last solve.
+    pub shape: BeltShape,
+    /// The run's excess length at rest, unloaded, wheels at rest [m]: the tension is T0 there.
+    pub excess_rest_m: f64,
+}
+
+impl BeltRun {
+    /// A run of `length` [m] with end wheels `r_front`, `r_rear` [m] and links of `pitch`
+    /// [m], on `nodes` nodes, at rest under `ts`'s tension.
+    pub fn new(ts: &TrackSystem, length: f32, r_front: f32, r_rear: f32, pitch: f32, nodes: usize) -> Self {
+        let (l, rf, rr) = (length as f64, r_front as f64, r_rear as f64);
+        let mut run = BeltRun {
+            length_m: l,
+            cap_m: rf.min(rr).max(0.01),
+            loop_m: 2.0 * l + std::f64::consts::PI * (rf + rr),
+            pitch_m: pitch as f64,
+            nodes,
+            travel_m: vec![0.0; ts.road_wheels.len()],
+            t_front_n: ts.initial_tension_n as f64,
+            shape: BeltShape {
+                z: vec![0.0; nodes],
+                ..Default::default()
+            },
+            excess_rest_m: 0.0,
+        };
+        let zero = vec![0.0; nodes];
+        let wheels = run.wheels(ts);
+        run.shape = belt::solve(&BeltLoad {
+            length: l,
+            q: &zero,
+            shear: &zero,
+            t_front: run.t_front_n,
+            wheels: &wheels,
+            cap: run.cap_m,
+        });
+        run.excess_rest_m = run.shape.excess_m;
+        run
+    }
+
+    /// The road wheels where they stand now, in the solver's frame (x from the rear end).
+    fn wheels(&self, ts: &TrackSystem) -> Vec<Wheel> {
+        ts.road_wheels
+            .iter()
+            .zip(&self.travel_m)
+            .map(|(w, &u)| Wheel {
+                x: w.x_m as f64 + 0.5 * self.length_m,
+                z: -(w.drop_m as f64) + u,
+                r: w.radius_m as f64,
+            })
+            .collect()
+    }
+
+    /// The run's node heights for the grid [m] (the chain through its joints when it has
+    /// links; `phase`: the belt's travel [m]).
+    pub fn profile(&self, phase: f32) -> Vec<f32> {
+        let ds = self.length_m / (self.nodes - 1) as f64;
+        belt::chain(&self.shape.z, ds, self.pitch_m, -(phase as f64))
+            .into_iter()
+            .map(|z| z as f32)
+            .collect()
+    }
+
+    /// Take the step's rows (`rows`: per node the pressure force and the shear force along
+    /// the track [N], rear first) and settle the run under them: its shape, its sprung
+    /// wheels' travel (spring and damper over `dt` [s]) and its tension (the stretch the
+    /// sag takes up, against the belt's stiffness and the tensioner).
+    pub fn update(&mut self, ts: &TrackSystem, rows: &[[f64; 2]], dt: f64) {
+        let q: Vec<f64> = rows.iter().map(|r| r[0].max(0.0)).collect();
+        let shear: Vec<f64> = rows.iter().map(|r| r[1]).collect();
+        let t0 = ts.initial_tension_n as f64;
+        // Compliance of the tension against the loop's length: the belt's stretch, and a
+        // tensioner's idler travel (two strands on it: a length change dL moves it dL/2,
+        // and its spring's force change is shared by the strands).
+        let mut compliance = self.loop_m / ts.stiffness_n as f64;
+        if ts.tensioner_n_m > 0.0 {
+            compliance += 4.0 / ts.tensioner_n_m as f64;
+        }
+        let prev = self.travel_m.clone();
+        let spacing = self.length_m / (ts.road_wheels.len() + 1) as f64;
+        for _ in 0..8 {
+            let wheels = self.wheels(ts);
+            let shape = belt::solve(&BeltLoad {
+                length: self.length_m,
+                q: &q,
+                shear: &shear,
+                t_front: self.t_front_n,
+                wheels: &wheels,
+                cap: self.cap_m,
+            });
+            let t_new = (t0 + (shape.excess_m - self.excess_rest_m) / compliance).max(0.01 * t0);
+            let mut moved = (t_new - self.t_front_n).abs() / t0.max(1.0);
+            self.t_front_n = t_new;
+            if let Some(s) = ts.suspension {
+                // Each sprung wheel: the belt's load against spring, preload and damper,
+                // stepped by the stiffness of the spans beside it (the belt stiffens the
+                // wheel by about 2T/spacing on each side).
+                let (k, c) = (s.k_n_m as f64, s.c_ns_m as f64);
+                let stiff = k + c / dt + 4.0 * self.t_front_n / spacing;
+                for (i, u) in self.travel_m.iter_mut().enumerate() {
+                    let force = s.preload_n as f64 + k * *u + c * (*u - prev[i]) / dt;
+                    let next = (*u + (shape.wheel_loads[i] - force) / stiff)
+                        .clamp(0.0, s.travel_m as f64);
+                    moved = moved.max((next - *u).abs() / s.travel_m as f64);
+                    *u = next;
+                }
+            }
+            self.shape = shape;
+            if moved < 1e-6 {
+                break;
+            }
+        }
+    }
+}
+
+/// Every track's belt lower run on a vehicle (none without `[vehicle.track_system]`).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Belts {
+    system: Option<TrackSystem>,
+    /// Per track, in the scene's order.
+    pub runs: Vec<BeltRun>,
+    names: Vec<String>,
+}
+
+impl Belts {
+    /// The belt runs of `v`'s tracks (their contact shapes `shapes`, in track order) on
+    /// cells of `cell_m` [m]; a track with a plate pitch is a chain of links that long.
+    pub fn new(
+        v: &crate::params::VehicleParams,
+        shapes: &[crate::footprint::FootprintShape],
+        cell_m: f32,
+    ) -> Self {
+        let Some(ts) = v.track_system.clone() else {
+            return Belts::default();
+        };
+        let runs = v
+            .tracks
+            .iter()
+            .zip(shapes)
+            .map(|(t, s)| {
+                BeltRun::new(
+                    &ts,
+                    s.length,
+                    s.r_front,
+                    s.r_rear,
+                    t.plate_pitch_m,
+                    node_count(s.length, cell_m),
+                )
+            })
+            .collect();
+        Belts {
+            system: Some(ts),
+            runs,
+            names: v.tracks.iter().map(|t| t.name.clone()).collect(),
+        }
+    }
+
+    /// Whether the tracks have belt lower runs.
+    pub fn any(&self) -> bool {
+        self.system.is_some()
+    }
+
+    /// Give each track's body (`bodies`, in track order) its run's current shape;
+    /// `phases`: each belt's travel [m].
+    pub fn press(
+        &self,
+        terrain: &mut crate::terrain::Terrain,
+        bodies: &[crate::terrain::BodyId],
+        phases: &[f32],
+    ) -> Result<(), crate::error::Error> {
+        for ((run, &id), &phase) in self.runs.iter().zip(bodies).zip(phases) {
+            terrain.set_belt(id, &run.profile(phase))?;
+        }
+        Ok(())
+    }
+
+    /// After a committed step of `dt` [s]: settle each run under the rows the step left.
+    pub fn settle(
+        &mut self,
+        terrain: &crate::terrain::Terrain,
+        bodies: &[crate::terrain::BodyId],
+        dt: f32,
+    ) {
+        let Some(ts) = &self.system else { return };
+        for (run, &id) in self.runs.iter_mut().zip(bodies) {
+            if let Some(rows) = terrain.belt_rows(id) {
+                run.update(ts, &rows, dt as f64);
+            }
+        }
+    }
+
+    /// The time-series columns the runs add: per track the tension where the run leaves
+    /// its front wheel, then each road wheel's load and, when sprung, its travel.
+    pub fn header(&self) -> Vec<String> {
+        let Some(ts) = &self.system else {
+            return Vec::new();
+        };
+        let mut h = Vec::new();
+        for name in &self.names {
+            h.push(format!("{name}_belt_tension_N"));
+            for i in 0..ts.road_wheels.len() {
+                h.push(format!("{name}_wheel{}_load_N", i + 1));
+            }
+            if ts.suspension.is_some() {
+                for i in 0..ts.road_wheels.len() {
+                    h.push(format!("{name}_wheel{}_travel_m", i + 1));
+                }
+            }
+        }
+        h
+    }
+
+    /// The values of [`Belts::header`]'s columns now.
+    pub fn columns(&self) -> Vec<f64> {
+        let Some(ts) = &self.system else {
+            return Vec::new();
+        };
+        let mut r = Vec::new();
+        for run in &self.runs {
+            r.push(run.t_front_n);
+            let n = ts.road_wheels.len();
+            r.extend((0..n).map(|i| run.shape.wheel_loads.get(i).copied().unwrap_or(0.0)));
+            if ts.suspension.is_some() {
+                r.extend(run.travel_m.iter().copied());
+            }
+        }
+        r
+    }
+}
