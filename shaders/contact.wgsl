@@ -49,8 +49,8 @@ struct ContactGroups {
 // before each contact dispatch pair; integer adds in any order give the same sums.
 @group(0) @binding(9) var<storage, read_write> belt_rows: array<atomic<i32>>;
 
-// Add a pressed cell's pressure force and shear force along the track (from its
-// contribution `o`) to its belt row.
+// Add a pressed cell of the straight run's pressure force and shear force along the track
+// (from its contribution `o`) to its belt row.
 fn add_belt_row(fp: Footprint, e: Eval, o: array<f32, NCOMP>) {
     let at = 2u * ((fp.belt >> 16u) * MAX_BELT_NODES + belt_row(fp, e.d / fp.cos_pitch));
     atomicAdd(&belt_rows[at], i32(round(o[W_PRESSURE_FORCE] * BELT_ROW_SCALE)));
@@ -313,9 +313,11 @@ fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
             o = contribution(best.fp, best.e);
             own = best.k;
             // A loop of at most one trip, not an `if`: the software adapter skips a loop
-            // no lane enters (a rigid run's cells, or a scene without belts).
+            // no lane enters (a rigid run's cells, or a scene without belts). Only the
+            // straight run's cells: the end wheels' arcs bear on those wheels directly.
             if (BELT) {
-                for (var r = select(1u, 0u, best.fp.belt != 0u); r < 1u; r++) {
+                let on_run = best.fp.belt != 0u && abs(best.e.d) <= best.fp.half_len * best.fp.cos_pitch;
+                for (var r = select(1u, 0u, on_run); r < 1u; r++) {
                     add_belt_row(best.fp, best.e, o);
                 }
             }

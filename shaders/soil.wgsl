@@ -309,7 +309,7 @@ fn belt_offset(fp: Footprint, xp: f32) -> vec2<f32> {
 }
 
 // The belt profile node whose row holds x' [m] along the run (rows are centred on the
-// nodes; the end rows also take the end wheels' arcs).
+// nodes, the end rows half as long; the end wheels' arcs are in none).
 fn belt_row(fp: Footprint, xp: f32) -> u32 {
     let n = fp.belt & 0xFFFFu;
     let ds = 2.0 * fp.half_len / f32(n - 1u);

@@ -192,7 +192,8 @@ impl Terrain {
 
     /// Body `id`'s load by belt node in the last evaluation or step, rear end first:
     /// (pressure force [N], shear force along the track [N]) of the cells whose along-run
-    /// position is nearest each node (the end nodes also take the end wheels' arcs); `None`
+    /// position on the straight run is nearest each node (the end wheels' arcs bear on those
+    /// wheels and are in no row); `None`
     /// for a rigid run or before any step.
     pub fn belt_rows(&self, id: BodyId) -> Option<Vec<[f64; 2]>> {
         let b = self.bodies.get(id.0)?;

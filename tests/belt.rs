@@ -149,7 +149,8 @@ fn gpu_matches_cpu_twin_with_belt_profiles() {
                 "step {step} row {i}: gpu {a} vs cpu {b}"
             );
         }
-        // Only the belt footprints have rows, and their rows carry their pressure force.
+        // Only the belt footprints have rows: their straight runs' share of the pressure
+        // force (the end wheels' arcs carry the rest).
         for (k, w) in wc[step].iter().enumerate() {
             let at = 2 * k * MAX_BELT_NODES;
             let sum: f64 = (0..MAX_BELT_NODES)
@@ -159,12 +160,11 @@ fn gpu_matches_cpu_twin_with_belt_profiles() {
             if k == 0 || k == 3 {
                 // Each cell's force is rounded to 1/4096 N: at most half a unit a cell.
                 let tol = 0.5 * w.cells as f64 / BELT_ROW_SCALE as f64 + 1e-5 * sum.abs();
+                let all = w.pressure_force as f64;
                 assert!(
-                    (sum - w.pressure_force as f64).abs() <= tol,
-                    "step {step} footprint {k}: rows {sum} N vs pressure force {} N",
-                    w.pressure_force
+                    sum <= all + tol && sum > 0.5 * all,
+                    "step {step} footprint {k}: rows {sum} N of pressure force {all} N"
                 );
-                assert!(sum > 1e3, "footprint {k} carried {sum} N");
             } else {
                 assert_eq!(sum, 0.0, "rigid footprint {k} has rows");
             }

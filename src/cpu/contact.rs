@@ -75,8 +75,8 @@ pub fn face_contribution(face: &Face, o: &mut [f32; NCOMP]) {
     o[W_PASSIVE] = face.along;
 }
 
-/// Twin of `add_belt_row` in contact.wgsl: a pressed cell's pressure force and shear force
-/// along the track, from its contribution `o`, added to its belt row of `rows` (the twin
+/// Twin of `add_belt_row` in contact.wgsl: a pressed cell of the straight run's pressure
+/// force and shear force along the track, from its contribution `o`, added to its belt row of `rows` (the twin
 /// of `belt_rows`) in fixed point; integer sums are the same in any order, so the twin's
 /// threads each keep their own rows and add them up after.
 pub fn add_belt_row(rows: &mut [i32], fp: &Footprint, e: &Eval, o: &[f32; NCOMP]) {
@@ -348,7 +348,10 @@ fn contact_tile(
             if best.e.hit {
                 o = contribution(s, &best.fp, &best.e);
                 own = best.k;
-                if best.fp.belt != 0 {
+                // As the kernel: the straight run's cells only.
+                let on_run =
+                    best.fp.belt != 0 && best.e.d.abs() <= best.fp.half_len * best.fp.cos_pitch;
+                if on_run {
                     add_belt_row(rows, &best.fp, &best.e, &o);
                 }
             } else if !best.e.engaged {

@@ -97,7 +97,8 @@ pub fn belt_offset(belt: &[f32], fp: &Footprint, xp: f32) -> [f32; 2] {
     [h0 + (h1 - h0) * (u - i as f32), (h1 - h0) / ds]
 }
 
-/// Twin of `belt_row` in soil.wgsl: the profile node whose row holds `xp` [m].
+/// Twin of `belt_row` in soil.wgsl: the profile node whose row holds `xp` [m] (the end
+/// rows half as long as the others).
 pub fn belt_row(fp: &Footprint, xp: f32) -> u32 {
     let n = fp.belt & 0xFFFF;
     let ds = 2.0 * fp.half_len / (n - 1) as f32;

@@ -6,6 +6,7 @@
 //! never leaves half a file.
 
 pub mod animation;
+pub mod belts;
 pub mod compare;
 pub mod export;
 pub mod fields;

@@ -264,6 +264,9 @@ pub fn vehicle(sim: &mut Simulation, out: &Path, o: RunOutputs) -> Result<Done, 
             }
         }
     }
+    if let Some(v) = sim.vehicle_run() {
+        super::belts::write(v.belts(), out)?;
+    }
     if let Some(x) = o.section {
         super::section::write(sim, x, out)?;
     }

@@ -414,6 +414,13 @@ impl VehicleRun {
     }
 }
 
+impl VehicleRun {
+    /// The tracks' belt lower runs (empty for rigid runs).
+    pub fn belts(&self) -> &crate::track_system::Belts {
+        &self.belts
+    }
+}
+
 impl Driven for VehicleRun {
     fn attach(&mut self, terrain: &mut Terrain) -> Result<(), Error> {
         for shape in self.vehicle.shapes() {
@@ -562,6 +569,7 @@ impl Driven for VehicleRun {
             );
             r.extend(self.mission_columns(t));
             r.extend(self.belts.columns());
+            self.belts.record();
             return Ok(Some(r));
         }
         Ok(None)

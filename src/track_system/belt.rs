@@ -7,11 +7,13 @@
 //! q(x) per unit length from the soil balances as −(H·z′)′ = q − λ, where λ ≥ 0 is the
 //! downward load of a road wheel wherever the belt touches it (z = the wheel's lower arc)
 //! and 0 elsewhere (z below the arc). Loads per horizontal length make this exact for any
-//! sag, not only a small one; H = T/√(1 + z′²) takes the slope into the tension T, which
-//! grows rearward by the shear the soil puts on the run (dT/dx = −τ·b going forward), so
-//! T(x) = T_front + the thrust of the rows ahead of x. The equation is solved on the grid's
-//! belt nodes by finite differences (exact for a parabola: a uniform load's sag), with the
-//! contact set found by an active-set iteration.
+//! sag, not only a small one: H is the tension's horizontal part, T = H·√(1 + z′²). Along a
+//! free span H is constant but for the soil's shear, which adds to it rearward
+//! (dH/dx = −τ·b going forward); across a road wheel the tension T itself carries on (a
+//! free-rolling wheel turns the belt without pulling it), so H changes there with the
+//! slope. T_front is the tension where the run leaves its front wheel. The equation is
+//! solved on the grid's belt nodes by finite differences (exact for a parabola: a uniform
+//! load's sag), with the contact set found by an active-set iteration.
 
 /// A road wheel under the run: where its lowest point is and its radius.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -128,8 +130,16 @@ fn reactions(q: &[f64], h: &[f64], ds: f64, z: &[f64]) -> Vec<f64> {
     let n = q.len();
     (0..n)
         .map(|i| {
-            let left = if i > 0 { h[i - 1] * (z[i] - z[i - 1]) / ds } else { 0.0 };
-            let right = if i + 1 < n { h[i] * (z[i + 1] - z[i]) / ds } else { 0.0 };
+            let left = if i > 0 {
+                h[i - 1] * (z[i] - z[i - 1]) / ds
+            } else {
+                0.0
+            };
+            let right = if i + 1 < n {
+                h[i] * (z[i + 1] - z[i]) / ds
+            } else {
+                0.0
+            };
             q[i] - (left - right)
         })
         .collect()
@@ -142,22 +152,33 @@ pub fn solve(load: &BeltLoad) -> BeltShape {
     let ds = load.length / (n - 1) as f64;
     let xs: Vec<f64> = (0..n).map(|i| i as f64 * ds).collect();
     let bounds = upper_bounds(load, &xs);
-    // Tension on segment j (nodes j, j+1): the front tension plus the thrust of the rows
-    // ahead of it; a belt cannot push, so at least a thousandth of the front tension.
-    let mut tension = vec![0.0; n - 1];
-    let mut ahead = 0.0;
-    for j in (0..n - 1).rev() {
-        ahead += load.shear[j + 1];
-        tension[j] = (load.t_front + ahead).max(1e-3 * load.t_front);
-    }
     let mut z = vec![0.0; n];
     let mut held: Vec<Option<f64>> = vec![None; n];
-    let mut h = tension.clone();
+    let mut h = vec![load.t_front; n - 1];
+    let mut tension = h.clone();
     for _ in 0..4 {
-        // The horizontal tension from the slope of the last shape.
-        for j in 0..n - 1 {
+        // The horizontal tension of each segment from the last shape, walking rearward from
+        // the front end, where the run leaves its wheel at T_front: across a free node the
+        // horizontal tension is kept (the soil's load there is normal to the run's line),
+        // across a wheel the tension itself (a free-rolling wheel turns the belt, it does
+        // not pull it); either way the row's shear adds. A belt cannot push: at least a
+        // thousandth of the front tension.
+        let floor = 1e-3 * load.t_front;
+        let cos = |j: usize| {
             let s = (z[j + 1] - z[j]) / ds;
-            h[j] = tension[j] / (1.0 + s * s).sqrt();
+            1.0 / (1.0 + s * s).sqrt()
+        };
+        tension[n - 2] = (load.t_front + load.shear[n - 1]).max(floor);
+        h[n - 2] = tension[n - 2] * cos(n - 2);
+        for j in (0..n - 2).rev() {
+            let i = j + 1;
+            if held[i].is_some() {
+                tension[j] = (tension[j + 1] + load.shear[i]).max(floor);
+                h[j] = tension[j] * cos(j);
+            } else {
+                h[j] = (h[j + 1] + load.shear[i]).max(floor);
+                tension[j] = h[j] / cos(j);
+            }
         }
         // Active set: pin nodes that rise past their bound, free pinned nodes the support
         // would have to pull down on (a wheel only pushes).
@@ -205,7 +226,10 @@ pub fn solve(load: &BeltLoad) -> BeltShape {
 
 /// The run as a chain of rigid links of `pitch` [m] (0: a belt): the polygon through
 /// `z` (node heights, spacing `ds`) at the joints, which sit `phase` [m] along from the
-/// rear end and every pitch after it (they move with the belt's travel).
+/// rear end and every pitch after it (they move with the belt's travel), and nowhere above
+/// `z`: where a road wheel presses a link, the link lies on the wheel's arc (a polygon's
+/// chord across a wheel would stand above it), and between wheels, where the run bulges
+/// up, the chords lie below the curve anyway.
 pub fn chain(z: &[f64], ds: f64, pitch: f64, phase: f64) -> Vec<f64> {
     if pitch <= ds {
         return z.to_vec();
@@ -230,10 +254,12 @@ pub fn chain(z: &[f64], ds: f64, pitch: f64, phase: f64) -> Vec<f64> {
     (0..n)
         .map(|i| {
             let x = i as f64 * ds;
-            let k = joints.partition_point(|&j| j <= x).clamp(1, joints.len() - 1);
+            let k = joints
+                .partition_point(|&j| j <= x)
+                .clamp(1, joints.len() - 1);
             let (x0, x1) = (joints[k - 1], joints[k]);
             let t = if x1 > x0 { (x - x0) / (x1 - x0) } else { 0.0 };
-            at(x0) + (at(x1) - at(x0)) * t
+            (at(x0) + (at(x1) - at(x0)) * t).min(z[i])
         })
         .collect()
 }
@@ -246,49 +272,63 @@ mod tests {
         vec![per_node; n]
     }
 
-    /// A uniform load w per length over a span s under tension T rises w·s²/(8T) at
-    /// mid-span (the parabola, which the differences solve exactly).
+    /// A uniform load w per length over a span s under horizontal tension H rises
+    /// w·s²/(8H) at mid-span (the parabola, which the differences solve exactly); H is the
+    /// front tension's horizontal part, and for a small sag w·s²/(8T) holds within 2 %.
     #[test]
     fn a_uniform_load_sags_by_the_closed_form() {
-        let (n, len, t, w) = (101, 0.5, 2.0e4, 0.55 * 3.0e4);
-        let ds = len / (n - 1) as f64;
-        let q = uniform(n, w * ds);
-        let s = solve(&BeltLoad {
-            length: len,
-            q: &q,
-            shear: &vec![0.0; n],
-            t_front: t,
-            wheels: &[],
-            cap: 1.0,
-        });
-        let closed = w * len * len / (8.0 * t);
-        let mid = s.z[n / 2];
-        // H < T by the slope's cosine: 1e-4 here.
-        assert!((mid - closed).abs() < 1e-3 * closed, "{mid} vs {closed}");
-        // The ends carry everything: half each.
-        let total: f64 = q.iter().sum();
-        assert!((s.end_loads[0] + s.end_loads[1] - total).abs() < 1e-9 * total);
+        for (t, small) in [(3.0e4, false), (3.0e5, true)] {
+            let (n, len, w) = (101, 0.5, 0.55 * 3.0e4);
+            let ds = len / (n - 1) as f64;
+            let q = uniform(n, w * ds);
+            let s = solve(&BeltLoad {
+                length: len,
+                q: &q,
+                shear: &vec![0.0; n],
+                t_front: t,
+                wheels: &[],
+                cap: 1.0,
+            });
+            let slope = (s.z[n - 1] - s.z[n - 2]) / ds;
+            let h = t / (1.0 + slope * slope).sqrt();
+            let mid = s.z[n / 2];
+            let exact = w * len * len / (8.0 * h);
+            // (The slope iteration converges to 1e-6.)
+            assert!((mid - exact).abs() < 1e-5 * exact, "{mid} vs {exact}");
+            let closed = w * len * len / (8.0 * t);
+            let tol = if small { 1e-3 } else { 2e-2 };
+            assert!((mid - closed).abs() < tol * closed, "{mid} vs {closed}");
+            // The ends carry everything.
+            let total: f64 = q.iter().sum();
+            assert!((s.end_loads[0] + s.end_loads[1] - total).abs() < 1e-9 * total);
+        }
     }
 
     /// Three road wheels in line: the belt touches each at its bottom, the supports carry
-    /// the whole load, and each road wheel carries the tent-weighted load of its two spans.
+    /// the whole load, and each road wheel carries the tent-weighted load of its two spans
+    /// (exact where H is the same on both sides of it: here the slopes are 1e-4).
     #[test]
     fn road_wheels_carry_the_load_of_their_spans() {
         let (n, len) = (121, 1.2);
         let ds = len / (n - 1) as f64;
-        let q: Vec<f64> = (0..n).map(|i| 200.0 + 50.0 * (i as f64 * 0.37).sin()).collect();
+        let q: Vec<f64> = (0..n)
+            .map(|i| 200.0 + 50.0 * (i as f64 * 0.37).sin())
+            .collect();
         let wheels = [0.3, 0.6, 0.9].map(|x| Wheel { x, z: 0.0, r: 0.1 });
         let s = solve(&BeltLoad {
             length: len,
             q: &q,
             shear: &vec![0.0; n],
-            t_front: 1.0e4,
+            t_front: 1.0e6,
             wheels: &wheels,
             cap: 0.1,
         });
         let total: f64 = q.iter().sum();
         let carried: f64 = s.wheel_loads.iter().sum::<f64>() + s.end_loads[0] + s.end_loads[1];
-        assert!((carried - total).abs() < 1e-9 * total, "{carried} vs {total}");
+        assert!(
+            (carried - total).abs() < 1e-9 * total,
+            "{carried} vs {total}"
+        );
         for (k, w) in wheels.iter().enumerate() {
             let tent: f64 = (0..n)
                 .map(|i| {
@@ -303,7 +343,7 @@ mod tests {
             );
             assert!(s.z[(w.x / ds).round() as usize].abs() < 1e-12);
         }
-        assert!(s.z.iter().all(|&z| z >= -1e-12 && z <= 0.1));
+        assert!(s.z.iter().all(|z| (-1e-12..=0.1).contains(z)));
     }
 
     /// With the tension unbounded the run is the straight line.
@@ -326,20 +366,21 @@ mod tests {
         assert!(s.z.iter().all(|z| z.abs() < 1e-10), "{:?}", s.z);
     }
 
-    /// Tension rises rearward by the thrust the run carries.
+    /// Tension rises rearward by the thrust the run carries (a light load: the run nearly
+    /// straight, so T ≈ H).
     #[test]
     fn tension_grows_rearward_by_the_thrust() {
         let n = 11;
         let s = solve(&BeltLoad {
             length: 1.0,
-            q: &uniform(n, 100.0),
+            q: &uniform(n, 0.01),
             shear: &uniform(n, 50.0),
             t_front: 1000.0,
             wheels: &[],
             cap: 1.0,
         });
-        assert_eq!(s.tension[n - 2], 1050.0);
-        assert_eq!(s.tension[0], 1000.0 + 50.0 * (n - 1) as f64);
+        assert!((s.tension[n - 2] - 1050.0).abs() < 1e-6);
+        assert!((s.tension[0] - (1000.0 + 50.0 * (n - 1) as f64)).abs() < 1e-6);
     }
 
     /// A wheel that the soil cannot reach takes no load: the belt leaves it.
@@ -368,6 +409,7 @@ mod tests {
     fn a_chain_is_straight_between_its_joints() {
         let n = 101;
         let ds = 0.01;
+        // A bulge (concave): the chords lie under it, the chain is the polygon.
         let z: Vec<f64> = (0..n).map(|i| (i as f64 * ds * 3.0).sin() * 0.02).collect();
         let c = chain(&z, ds, 0.2, 0.05);
         // Joints at 0, 0.05, 0.25, 0.45, …: the chain meets the curve there.
@@ -379,5 +421,10 @@ mod tests {
         let (a, b) = (c[25], c[45]);
         assert!((c[35] - 0.5 * (a + b)).abs() < 1e-12);
         assert_eq!(chain(&z, ds, 0.0, 0.0), z);
+        // A dip (a wheel's arc): the chain follows it, never above the curve.
+        let dip: Vec<f64> = (0..n).map(|i| (i as f64 * ds - 0.5).abs() * 0.1).collect();
+        let c = chain(&dip, ds, 0.2, 0.05);
+        assert!(c.iter().zip(&dip).all(|(a, b)| a <= b));
+        assert_eq!(c[50], 0.0);
     }
 }

@@ -196,13 +196,27 @@ pub struct BeltRun {
     pub shape: BeltShape,
     /// The run's excess length at rest, unloaded, wheels at rest [m]: the tension is T0 there.
     pub excess_rest_m: f64,
+    /// Width of the track [m] (a row's pressure is its force over its area).
+    pub width_m: f64,
+    /// The last rows the run settled under: per node the pressure force and the shear
+    /// force along the track [N].
+    pub rows: Vec<[f64; 2]>,
 }
 
 impl BeltRun {
     /// A run of `length` [m] with end wheels `r_front`, `r_rear` [m] and links of `pitch`
     /// [m], on `nodes` nodes, at rest under `ts`'s tension.
-    pub fn new(ts: &TrackSystem, length: f32, r_front: f32, r_rear: f32, pitch: f32, nodes: usize) -> Self {
-        let (l, rf, rr) = (length as f64, r_front as f64, r_rear as f64);
+    pub fn new(
+        ts: &TrackSystem,
+        shape: &crate::footprint::FootprintShape,
+        pitch: f32,
+        nodes: usize,
+    ) -> Self {
+        let (l, rf, rr) = (
+            shape.length as f64,
+            shape.r_front as f64,
+            shape.r_rear as f64,
+        );
         let mut run = BeltRun {
             length_m: l,
             cap_m: rf.min(rr).max(0.01),
@@ -216,6 +230,8 @@ impl BeltRun {
                 ..Default::default()
             },
             excess_rest_m: 0.0,
+            width_m: shape.width as f64,
+            rows: vec![[0.0; 2]; nodes],
         };
         let zero = vec![0.0; nodes];
         let wheels = run.wheels(ts);
@@ -254,11 +270,35 @@ impl BeltRun {
             .collect()
     }
 
+    /// Along-run position of each node from the run's centre, forward positive [m].
+    pub fn node_x_m(&self) -> Vec<f64> {
+        let ds = self.length_m / (self.nodes - 1) as f64;
+        (0..self.nodes)
+            .map(|i| i as f64 * ds - 0.5 * self.length_m)
+            .collect()
+    }
+
+    /// The mean pressure on each node's row in the last rows [Pa]: its force over its
+    /// area (the end rows are half a spacing long).
+    pub fn pressure_pa(&self) -> Vec<f64> {
+        let ds = self.length_m / (self.nodes - 1) as f64;
+        let n = self.nodes;
+        self.rows
+            .iter()
+            .enumerate()
+            .map(|(i, r)| {
+                let len = if i == 0 || i == n - 1 { 0.5 * ds } else { ds };
+                r[0] / (len * self.width_m)
+            })
+            .collect()
+    }
+
     /// Take the step's rows (`rows`: per node the pressure force and the shear force along
     /// the track [N], rear first) and settle the run under them: its shape, its sprung
     /// wheels' travel (spring and damper over `dt` [s]) and its tension (the stretch the
     /// sag takes up, against the belt's stiffness and the tensioner).
     pub fn update(&mut self, ts: &TrackSystem, rows: &[[f64; 2]], dt: f64) {
+        self.rows = rows.to_vec();
         let q: Vec<f64> = rows.iter().map(|r| r[0].max(0.0)).collect();
         let shear: Vec<f64> = rows.iter().map(|r| r[1]).collect();
         let t0 = ts.initial_tension_n as f64;
@@ -273,15 +313,23 @@ impl BeltRun {
         let spacing = self.length_m / (ts.road_wheels.len() + 1) as f64;
         for _ in 0..8 {
             let wheels = self.wheels(ts);
-            let shape = belt::solve(&BeltLoad {
-                length: self.length_m,
-                q: &q,
-                shear: &shear,
-                t_front: self.t_front_n,
-                wheels: &wheels,
-                cap: self.cap_m,
-            });
-            let t_new = (t0 + (shape.excess_m - self.excess_rest_m) / compliance).max(0.01 * t0);
+            let solve_at = |t: f64| {
+                belt::solve(&BeltLoad {
+                    length: self.length_m,
+                    q: &q,
+                    shear: &shear,
+                    t_front: t,
+                    wheels: &wheels,
+                    cap: self.cap_m,
+                })
+            };
+            // The tension the run's stretch balances: T = T0 + (excess − excess at rest) /
+            // compliance, where the excess falls as T rises, so f(T) = T − T0 − … rises
+            // with T and has one root; bracketed from the last step's tension and found by
+            // regula falsi (Illinois). A plain fixed-point iteration diverges on a stiff belt.
+            let f =
+                |t: f64, sh: &BeltShape| t - t0 - (sh.excess_m - self.excess_rest_m) / compliance;
+            let (t_new, shape) = root(self.t_front_n.max(1e-3 * t0.max(1.0)), &solve_at, &f);
             let mut moved = (t_new - self.t_front_n).abs() / t0.max(1.0);
             self.t_front_n = t_new;
             if let Some(s) = ts.suspension {
@@ -292,8 +340,8 @@ impl BeltRun {
                 let stiff = k + c / dt + 4.0 * self.t_front_n / spacing;
                 for (i, u) in self.travel_m.iter_mut().enumerate() {
                     let force = s.preload_n as f64 + k * *u + c * (*u - prev[i]) / dt;
-                    let next = (*u + (shape.wheel_loads[i] - force) / stiff)
-                        .clamp(0.0, s.travel_m as f64);
+                    let next =
+                        (*u + (shape.wheel_loads[i] - force) / stiff).clamp(0.0, s.travel_m as f64);
                     moved = moved.max((next - *u).abs() / s.travel_m as f64);
                     *u = next;
                 }
@@ -306,6 +354,63 @@ impl BeltRun {
     }
 }
 
+/// The root of `f(t, solve(t))`, increasing in `t > 0`, near `guess`: a bracket grown by
+/// factors of 2 from the guess, then regula falsi with the Illinois step to a relative
+/// 1e-9 (or 60 solves); returns the tension and its shape.
+fn root(
+    guess: f64,
+    solve: &dyn Fn(f64) -> BeltShape,
+    f: &dyn Fn(f64, &BeltShape) -> f64,
+) -> (f64, BeltShape) {
+    let eval = |t: f64| {
+        let s = solve(t);
+        (f(t, &s), s)
+    };
+    let (mut a, mut b) = (guess / 1.05, guess * 1.05);
+    let (mut fa, mut sa) = eval(a);
+    let (mut fb, mut sb) = eval(b);
+    let mut solves = 2;
+    while fa > 0.0 && solves < 60 {
+        (b, fb, sb) = (a, fa, sa);
+        a *= 0.5;
+        (fa, sa) = eval(a);
+        solves += 1;
+    }
+    while fb < 0.0 && solves < 60 {
+        (a, fa, sa) = (b, fb, sb);
+        b *= 2.0;
+        (fb, sb) = eval(b);
+        solves += 1;
+    }
+    let mut side = 0;
+    while solves < 60 && (b - a) > 1e-9 * b {
+        let t = (a * fb - b * fa) / (fb - fa);
+        let (ft, st) = eval(t);
+        solves += 1;
+        if ft == 0.0 {
+            return (t, st);
+        }
+        if (ft < 0.0) == (fa < 0.0) {
+            (a, fa, sa) = (t, ft, st);
+            if side == -1 {
+                fb *= 0.5;
+            }
+            side = -1;
+        } else {
+            (b, fb, sb) = (t, ft, st);
+            if side == 1 {
+                fa *= 0.5;
+            }
+            side = 1;
+        }
+    }
+    if fa.abs() < fb.abs() {
+        (a, sa)
+    } else {
+        (b, sb)
+    }
+}
+
 /// Every track's belt lower run on a vehicle (none without `[vehicle.track_system]`).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Belts {
@@ -313,6 +418,8 @@ pub struct Belts {
     /// Per track, in the scene's order.
     pub runs: Vec<BeltRun>,
     names: Vec<String>,
+    /// Each output row's pressure profile per track [kPa] (rows × nodes, in track order).
+    pub history: Vec<Vec<Vec<f32>>>,
 }
 
 impl Belts {
@@ -326,22 +433,14 @@ impl Belts {
         let Some(ts) = v.track_system.clone() else {
             return Belts::default();
         };
-        let runs = v
+        let runs: Vec<BeltRun> = v
             .tracks
             .iter()
             .zip(shapes)
-            .map(|(t, s)| {
-                BeltRun::new(
-                    &ts,
-                    s.length,
-                    s.r_front,
-                    s.r_rear,
-                    t.plate_pitch_m,
-                    node_count(s.length, cell_m),
-                )
-            })
+            .map(|(t, s)| BeltRun::new(&ts, s, t.plate_pitch_m, node_count(s.length, cell_m)))
             .collect();
         Belts {
+            history: vec![Vec::new(); runs.len()],
             system: Some(ts),
             runs,
             names: v.tracks.iter().map(|t| t.name.clone()).collect(),
@@ -401,6 +500,28 @@ impl Belts {
             }
         }
         h
+    }
+
+    /// The tracks' names, in order.
+    pub fn names(&self) -> &[String] {
+        &self.names
+    }
+
+    /// The running gear (`None` for rigid runs).
+    pub fn system(&self) -> Option<&TrackSystem> {
+        self.system.as_ref()
+    }
+
+    /// Keep each track's pressure profile now for [`Belts::history`] (at each output row).
+    pub fn record(&mut self) {
+        for (h, run) in self.history.iter_mut().zip(&self.runs) {
+            h.push(
+                run.pressure_pa()
+                    .iter()
+                    .map(|p| (p * 1e-3) as f32)
+                    .collect(),
+            );
+        }
     }
 
     /// The values of [`Belts::header`]'s columns now.

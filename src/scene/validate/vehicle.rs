@@ -222,10 +222,22 @@ fn validate_track_system(
     ts: &crate::track_system::TrackSystem,
 ) -> Result<(), SceneError> {
     let key = |f: &str| format!("vehicle.track_system.{f}");
-    c.range(&key("initial_tension_n"), ts.initial_tension_n, 0.0, 1.0e8, true)?;
+    c.range(
+        &key("initial_tension_n"),
+        ts.initial_tension_n,
+        0.0,
+        1.0e8,
+        true,
+    )?;
     c.range(&key("stiffness_n"), ts.stiffness_n, 1.0e3, 1.0e12, false)?;
     c.range(&key("tensioner_n_m"), ts.tensioner_n_m, 0.0, 1.0e10, false)?;
-    c.range(&key("road_wheel_drop_m"), s.road_wheel_drop_m, -0.5, 0.5, false)?;
+    c.range(
+        &key("road_wheel_drop_m"),
+        s.road_wheel_drop_m,
+        -0.5,
+        0.5,
+        false,
+    )?;
     c.range(&key("suspension_n_m"), s.suspension_n_m, 0.0, 1.0e10, false)?;
     c.range(
         &key("suspension_damping_ns_m"),
