@@ -14,6 +14,11 @@ use crate::soil::SoilGpu;
 
 /// Every default of a scene key that is not zero, false or empty, with its unit.
 pub mod defaults {
+    /// `vehicle.track_system.suspension_travel_m`: upward travel of a sprung road wheel [m].
+    pub const SUSPENSION_TRAVEL_M: f32 = 0.05;
+    /// `vehicle.track_system.stiffness_n`: a track's longitudinal stiffness EA [N] (a steel
+    /// link track).
+    pub const TRACK_STIFFNESS_N: f32 = 1.0e8;
     /// `soil.rs`: sinkage ratio [-] (Ce ≈ 0.1–0.2·Cc for cohesive soil).
     pub const RS: f32 = 0.1;
     /// `soil.shear.k_m`: J-H shear deformation modulus K [m].

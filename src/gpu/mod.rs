@@ -39,7 +39,7 @@ pub use pipelines::feature_switches;
 use pipelines::{
     build_pipe, build_pipe_with, innermost_cause, ContactPipes, Features, Pipe, Pipelines,
 };
-use readback::map_read;
+use readback::{map_read, map_read_wait};
 use texture::{
     cell_texture, max_texture_tiles, slot_runs, texture_pieces, TexturePiece, TILE_BYTES,
 };
@@ -361,17 +361,53 @@ impl GpuKernels {
             self.record(p, i, &mut enc);
         }
         self.queue.submit([enc.finish()]);
+        // The belt rows are mapped while the wrenches are read: one wait for both.
+        let belt_map = (passes.contains(&Pass::Reduce)
+            && self.features.belt
+            && i.fps.iter().any(|f| f.belt != 0))
+        .then(|| {
+            let done: Arc<Mutex<Option<Result<(), wgpu::BufferAsyncError>>>> =
+                Arc::new(Mutex::new(None));
+            let sink = done.clone();
+            self.belt_staging
+                .slice(..)
+                .map_async(wgpu::MapMode::Read, move |r| {
+                    *sink.lock().unwrap_or_else(|p| p.into_inner()) = Some(r);
+                });
+            done
+        });
         if passes.contains(&Pass::Reduce) {
-            let belts = i.fps.iter().any(|f| f.belt != 0);
             self.rows.clear();
-            if belts && self.features.belt {
-                let rows = self.with_mapped(&self.belt_staging, BELT_ROW_BYTES, |v| {
-                    bytemuck::cast_slice::<f32, i32>(v).to_vec()
-                })?;
-                self.read_back += BELT_ROW_BYTES;
-                self.rows = rows;
-            }
         }
+        let out = self.finish_list(passes, i, flow_only)?;
+        if let Some(done) = belt_map {
+            if done.lock().unwrap_or_else(|p| p.into_inner()).is_none() {
+                map_read_wait(&self.device)?;
+            }
+            let mapped = done.lock().unwrap_or_else(|p| p.into_inner()).take();
+            if let Some(Err(e)) = mapped {
+                return Err(Error::Gpu(format!("mapping the belt rows failed: {e}")));
+            }
+            let slice = self.belt_staging.slice(..);
+            self.rows = {
+                let view = slice
+                    .get_mapped_range()
+                    .map_err(|e| Error::Gpu(e.to_string()))?;
+                bytemuck::cast_slice::<u8, i32>(&view).to_vec()
+            };
+            self.belt_staging.unmap();
+            self.read_back += BELT_ROW_BYTES;
+        }
+        Ok(out)
+    }
+
+    /// After a list's submission: wait for it, and read the wrenches back when it reduces.
+    fn finish_list(
+        &mut self,
+        passes: &[Pass],
+        i: &StepInputs,
+        flow_only: bool,
+    ) -> Result<Vec<f32>, Error> {
         if !passes.contains(&Pass::Reduce) {
             self.check(if flow_only {
                 "moving soil (flow kernels)"

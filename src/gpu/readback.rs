@@ -23,6 +23,14 @@ pub(super) fn map_read(device: &wgpu::Device, slice: wgpu::BufferSlice<'_>) -> R
     }
 }
 
+/// Wait until the device is idle (a map requested before completes).
+pub(super) fn map_read_wait(device: &wgpu::Device) -> Result<(), Error> {
+    device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .map(|_| ())
+        .map_err(|e| Error::Gpu(e.to_string()))
+}
+
 impl GpuKernels {
     /// Map the first `bytes` of readback buffer `buf`, hand its floats to `f`, unmap.
     pub(super) fn with_mapped<T>(

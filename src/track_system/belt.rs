@@ -43,6 +43,9 @@ pub struct BeltLoad<'a> {
     pub wheels: &'a [Wheel],
     /// Highest the belt can rise above the line [m] (where the track frame stops it).
     pub cap: f64,
+    /// Where to start: the last solve's shape (its held nodes and heights), or `None`
+    /// (the straight run, nothing held). The result does not depend on it; the work does.
+    pub start: Option<&'a BeltShape>,
 }
 
 /// The run's equilibrium shape and the loads its supports carry.
@@ -61,6 +64,8 @@ pub struct BeltShape {
     pub tension: Vec<f64>,
     /// The run's length along the belt less its straight length [m].
     pub excess_m: f64,
+    /// The nodes a support holds (the end nodes always).
+    pub held: Vec<bool>,
 }
 
 /// The highest each node may rise: the lowest road-wheel arc above it, else the frame cap;
@@ -152,11 +157,19 @@ pub fn solve(load: &BeltLoad) -> BeltShape {
     let ds = load.length / (n - 1) as f64;
     let xs: Vec<f64> = (0..n).map(|i| i as f64 * ds).collect();
     let bounds = upper_bounds(load, &xs);
-    let mut z = vec![0.0; n];
-    let mut held: Vec<Option<f64>> = vec![None; n];
+    let (mut z, mut held): (Vec<f64>, Vec<Option<f64>>) = match load.start {
+        Some(s) if s.z.len() == n && s.held.len() == n => (
+            s.z.clone(),
+            (0..n)
+                .map(|i| (s.held[i] && i > 0 && i < n - 1).then_some(bounds[i].0))
+                .collect(),
+        ),
+        _ => (vec![0.0; n], vec![None; n]),
+    };
     let mut h = vec![load.t_front; n - 1];
     let mut tension = h.clone();
-    for _ in 0..4 {
+    for _ in 0..8 {
+        let before = z.clone();
         // The horizontal tension of each segment from the last shape, walking rearward from
         // the front end, where the run leaves its wheel at T_front: across a free node the
         // horizontal tension is kept (the soil's load there is normal to the run's line),
@@ -203,6 +216,15 @@ pub fn solve(load: &BeltLoad) -> BeltShape {
                 break;
             }
         }
+        // The horizontal tension follows the slopes: done once the shape stands still.
+        let step = z
+            .iter()
+            .zip(&before)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        if step < 1e-10 {
+            break;
+        }
     }
     let reaction = reactions(load.q, &h, ds, &z);
     let mut wheel_loads = vec![0.0; load.wheels.len()];
@@ -214,6 +236,9 @@ pub fn solve(load: &BeltLoad) -> BeltShape {
     let excess_m = (0..n - 1)
         .map(|j| ((z[j + 1] - z[j]).powi(2) + ds * ds).sqrt() - ds)
         .sum();
+    let mut held: Vec<bool> = held.iter().map(Option::is_some).collect();
+    held[0] = true;
+    held[n - 1] = true;
     BeltShape {
         end_loads: [reaction[0], reaction[n - 1]],
         z,
@@ -221,6 +246,7 @@ pub fn solve(load: &BeltLoad) -> BeltShape {
         wheel_loads,
         tension,
         excess_m,
+        held,
     }
 }
 
@@ -288,6 +314,7 @@ mod tests {
                 t_front: t,
                 wheels: &[],
                 cap: 1.0,
+                start: None,
             });
             let slope = (s.z[n - 1] - s.z[n - 2]) / ds;
             let h = t / (1.0 + slope * slope).sqrt();
@@ -322,6 +349,7 @@ mod tests {
             t_front: 1.0e6,
             wheels: &wheels,
             cap: 0.1,
+            start: None,
         });
         let total: f64 = q.iter().sum();
         let carried: f64 = s.wheel_loads.iter().sum::<f64>() + s.end_loads[0] + s.end_loads[1];
@@ -362,6 +390,7 @@ mod tests {
                 r: 0.1,
             }],
             cap: 0.1,
+            start: None,
         });
         assert!(s.z.iter().all(|z| z.abs() < 1e-10), "{:?}", s.z);
     }
@@ -378,6 +407,7 @@ mod tests {
             t_front: 1000.0,
             wheels: &[],
             cap: 1.0,
+            start: None,
         });
         assert!((s.tension[n - 2] - 1050.0).abs() < 1e-6);
         assert!((s.tension[0] - (1000.0 + 50.0 * (n - 1) as f64)).abs() < 1e-6);
@@ -399,6 +429,7 @@ mod tests {
                 r: 0.1,
             }],
             cap: 0.2,
+            start: None,
         });
         assert_eq!(s.wheel_loads[0], 0.0);
         assert!(s.z[40] < 0.05);

@@ -152,21 +152,18 @@ impl TrackSystem {
                 c_ns_m: spec.suspension_damping_ns_m,
                 travel_m: spec
                     .suspension_travel_m
-                    .unwrap_or(DEFAULT_SUSPENSION_TRAVEL_M),
+                    .unwrap_or(crate::params::defaults::SUSPENSION_TRAVEL_M),
                 preload_n: spec.suspension_preload_n,
             }),
             carrier_rollers_x_m: spec.carrier_rollers_x_m.clone(),
             initial_tension_n: t0,
             tensioner_n_m: spec.tensioner_n_m,
-            stiffness_n: spec.stiffness_n.unwrap_or(DEFAULT_STIFFNESS_N),
+            stiffness_n: spec
+                .stiffness_n
+                .unwrap_or(crate::params::defaults::TRACK_STIFFNESS_N),
         }))
     }
 }
-
-/// Default upward travel of a sprung road wheel [m].
-pub const DEFAULT_SUSPENSION_TRAVEL_M: f32 = 0.05;
-/// Default longitudinal stiffness of a track, EA [N]: a steel link track.
-pub const DEFAULT_STIFFNESS_N: f32 = 1.0e8;
 
 /// The number of belt nodes for a run of `length` [m] on cells of `cell_m` [m]: as many as
 /// fit at least a cell apart (a row narrower than a cell would catch no cell at some
@@ -242,6 +239,7 @@ impl BeltRun {
             t_front: run.t_front_n,
             wheels: &wheels,
             cap: run.cap_m,
+            start: None,
         });
         run.excess_rest_m = run.shape.excess_m;
         run
@@ -313,6 +311,7 @@ impl BeltRun {
         let spacing = self.length_m / (ts.road_wheels.len() + 1) as f64;
         for _ in 0..8 {
             let wheels = self.wheels(ts);
+            let last = self.shape.clone();
             let solve_at = |t: f64| {
                 belt::solve(&BeltLoad {
                     length: self.length_m,
@@ -321,6 +320,7 @@ impl BeltRun {
                     t_front: t,
                     wheels: &wheels,
                     cap: self.cap_m,
+                    start: Some(&last),
                 })
             };
             // The tension the run's stretch balances: T = T0 + (excess − excess at rest) /
@@ -347,16 +347,18 @@ impl BeltRun {
                 }
             }
             self.shape = shape;
-            if moved < 1e-6 {
+            // Without springs the root is the whole answer; with them, until they settle.
+            if ts.suspension.is_none() || moved < 1e-6 {
                 break;
             }
         }
     }
 }
 
-/// The root of `f(t, solve(t))`, increasing in `t > 0`, near `guess`: a bracket grown by
-/// factors of 2 from the guess, then regula falsi with the Illinois step to a relative
-/// 1e-9 (or 60 solves); returns the tension and its shape.
+/// The root of `f(t, solve(t))` [N], increasing in `t > 0`, near `guess`: a bracket grown
+/// by factors of 2 from the guess, then regula falsi with the Illinois step until |f| is
+/// under 1e-7 of the guess (a µN on a belt of 10 N) or the bracket under 1e-9 of itself (or
+/// 60 solves); returns the tension and its shape.
 fn root(
     guess: f64,
     solve: &dyn Fn(f64) -> BeltShape,
@@ -366,7 +368,7 @@ fn root(
         let s = solve(t);
         (f(t, &s), s)
     };
-    let (mut a, mut b) = (guess / 1.05, guess * 1.05);
+    let (mut a, mut b) = (guess / 1.01, guess * 1.01);
     let (mut fa, mut sa) = eval(a);
     let (mut fb, mut sb) = eval(b);
     let mut solves = 2;
@@ -383,11 +385,18 @@ fn root(
         solves += 1;
     }
     let mut side = 0;
+    let tol = 1e-7 * guess;
+    if fa.abs() < tol {
+        return (a, sa);
+    }
+    if fb.abs() < tol {
+        return (b, sb);
+    }
     while solves < 60 && (b - a) > 1e-9 * b {
         let t = (a * fb - b * fa) / (fb - fa);
         let (ft, st) = eval(t);
         solves += 1;
-        if ft == 0.0 {
+        if ft.abs() < tol {
             return (t, st);
         }
         if (ft < 0.0) == (fa < 0.0) {
