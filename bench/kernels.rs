@@ -18,6 +18,11 @@
 //! - `RUTGRID_BENCH_BULLDOZING_S` — simulated seconds of the bulldozing case (default 45):
 //!   `scenes/xia2023_four_track_bulldozing.toml` and the plain scene at 2 cm on the adapter,
 //!   one after the other, and the ratio of their wall times (0 skips it);
+//! - `RUTGRID_BENCH_BELT_S` — simulated seconds of the belt case (default 15; 0 skips it):
+//!   `scenes/xia2023_four_track_road_wheels.toml` (belt lower runs on three road wheels) and
+//!   the rigid Xia scene at 1 cm on the adapter, taking turns twice, and the ratio of their
+//!   wall times per step (`belt_vs_rigid_1cm`: what the belt rows, the solve and the
+//!   profile cost a step);
 //! - `RUTGRID_BENCH_API_STEPS` — steps of the terrain-API case (default 1500; 0 skips it): the
 //!   Xia vehicle's steps at 2 cm through `Simulation::step`, then the same track states
 //!   replayed through `Terrain::step`, and the ratio of their costs per step.
@@ -439,6 +444,7 @@ fn main() {
     let terrain = env_f64("RUTGRID_BENCH_TERRAIN", 1.0) != 0.0;
     let bulldozing_s = env_f64("RUTGRID_BENCH_BULLDOZING_S", 45.0);
     let api_steps = env_f64("RUTGRID_BENCH_API_STEPS", 1500.0) as usize;
+    let belt_s = env_f64("RUTGRID_BENCH_BELT_S", 15.0);
     let ctx = adapter::open(AdapterChoice::Auto).expect("adapter");
     let mut results = Vec::new();
     let mut speedups = Vec::new();
@@ -501,6 +507,31 @@ fn main() {
         emit(plain, &mut results);
         emit(b, &mut results);
     }
+    let mut belt = Value::Null;
+    if belt_s > 0.0 {
+        let per_step = |v: &Value| v["wall_s"].as_f64().unwrap() / v["steps"].as_f64().unwrap();
+        let (mut rigid, mut belts) = (Vec::new(), Vec::new());
+        for _ in 0..2 {
+            let r = scene_case("gpu", gpu(&ctx), 0.01, belt_s);
+            let b = scene_case_of(
+                "xia2023_four_track_road_wheels",
+                "gpu",
+                gpu(&ctx),
+                0.01,
+                belt_s,
+            );
+            rigid.push(per_step(&r));
+            belts.push(per_step(&b));
+            emit(r, &mut results);
+            emit(b, &mut results);
+        }
+        belt = json!({
+            "simulated_s": belt_s,
+            "rigid_step_s": rigid,
+            "belt_step_s": belts,
+            "belt_over_rigid_step": belts.iter().zip(&rigid).map(|(b, r)| b / r).collect::<Vec<f64>>(),
+        });
+    }
     let mut api = Value::Null;
     if api_steps > 0 {
         api = api_case(&ctx, 0.02, api_steps);
@@ -535,6 +566,7 @@ fn main() {
         },
         "bulldozing_vs_plain_2cm": bulldozing,
         "api_vs_internal_2cm": api,
+        "belt_vs_rigid_1cm": belt,
         "bytes_per_stored_cell": std::mem::size_of::<Cell>(),
         "peak_resident_bytes": peak_rss(),
     });

@@ -10,6 +10,7 @@
 use std::path::Path;
 
 mod baek;
+mod belts;
 mod bulldozing;
 mod plates;
 mod soils;
@@ -254,6 +255,7 @@ pub fn run(quick: bool, kernels: KernelSource) -> Result<Report, Error> {
     vehicles::two_vs_four(quick, kernels, &mut rep.rows)?;
     vehicles::turn(quick, kernels, &mut rep.rows)?;
     vehicles::tow_spring(quick, kernels, &mut rep.rows)?;
+    belts::belts(quick, kernels, &mut rep.rows)?;
     rep.rows.push(Row {
         quantity: "residual friction angle φr from Ip = 88.2 % (Xia soil)".into(),
         reference: "Xia et al. 2023: φr = 4.46° (docs/physics.md, \"Shear laws\", φr = 1988·Ip^−1.36)".into(),

@@ -219,3 +219,97 @@ fn a_sagging_belt_loads_its_middle_rows() {
     // The other tracks are untouched.
     assert_eq!(ws[0][1], wf[0][1]);
 }
+
+/// Road wheels are repeated loads (issue 41, item 3): a cell the run passes over is pressed
+/// under each of five road wheels, unloads where the belt rises between them and reloads
+/// under the next, out of its own history. The run is held at a constant height and level
+/// while it drives over the cell, its profile five dips 0.4 m apart (the belt 1 cm higher
+/// between them) on a soil that rebounds by half its sinkage (rs = 0.5, so the cell stays
+/// in contact between the wheels: a cell out of contact keeps its last pressure); the
+/// cell's pressure has five peaks, one under each wheel. The same run with a straight
+/// bottom loads it once.
+#[test]
+fn a_cell_under_five_road_wheels_sees_five_load_peaks() {
+    let spec = GridSpec {
+        nx: 400,
+        ny: 48,
+        cell_m: 0.01,
+        x0: -1.5,
+        y0: -0.24,
+    };
+    let (n, len) = (121usize, 2.4f32);
+    let wheels = [-0.8f32, -0.4, 0.0, 0.4, 0.8];
+    // Heights above the line: 0 at each wheel, up to 2 cm between (parabolic arcs); the
+    // ends, 0.4 m from the outer wheels, on the line too.
+    let dip = |x: f32| {
+        let mut z: f32 = 0.01;
+        for w in wheels {
+            let d = ((x - w).abs() / 0.2).min(1.0);
+            z = z.min(0.01 * d * (2.0 - d));
+        }
+        z
+    };
+    let soil = SoilGpu {
+        rs: 0.5,
+        ..xia_soil()
+    };
+    let peaks = |belt: bool| -> usize {
+        let mut g = SoilGrid::new(
+            spec,
+            rutgrid::soil::single_soil(soil),
+            None,
+            &InitialSurface::Flat { height: 0.0 },
+            gpu_kernels(),
+        )
+        .unwrap();
+        let shape = FootprintShape::plate(len, 0.3);
+        let mut heights = vec![0.0f32; MAX_FP * MAX_BELT_NODES];
+        for i in 0..n {
+            let x = -0.5 * len + len * i as f32 / (n - 1) as f32;
+            heights[i] = dip(x);
+        }
+        g.set_belt_heights(if belt { heights } else { Vec::new() });
+        // The cell at x = 0.5 m, on the centre line.
+        let (ix, iy) = (200usize, 24usize);
+        let ntx = spec.nx as usize / 16;
+        let at = ((iy / 16) * ntx + ix / 16) * 256 + (iy % 16) * 16 + ix % 16;
+        let mut p = Vec::new();
+        for step in 0..300 {
+            let mut fp = Footprint::new(
+                &shape,
+                &FootprintPose {
+                    center: Vec3::new(-1.3 + 0.01 * step as f32, 0.0, -0.06),
+                    velocity: Vec3::new(0.5, 0.0, 0.0),
+                    v_belt: 0.5,
+                    ..Default::default()
+                },
+            );
+            if belt {
+                fp.belt = n as u32;
+            }
+            g.step(&[fp], 0.02).unwrap();
+            p.push(g.cells().unwrap()[at].p);
+        }
+        // Peaks: local maxima standing 20 % above the trough before them.
+        let top = p.iter().cloned().fold(0.0f32, f32::max);
+        assert!(top > 1e3, "the cell was pressed ({top} Pa)");
+        let mut count = 0;
+        let mut low = f32::MAX;
+        let mut rising = false;
+        for w in p.windows(2) {
+            low = low.min(w[0]);
+            if w[1] > w[0] {
+                rising = true;
+            } else if rising && w[1] < w[0] {
+                if w[0] > 1.2 * low.max(0.05 * top) {
+                    count += 1;
+                }
+                low = w[1];
+                rising = false;
+            }
+        }
+        count
+    };
+    assert_eq!(peaks(true), 5, "under the belt");
+    assert!(peaks(false) <= 1, "under the straight run");
+}

@@ -226,7 +226,7 @@ fn validate_track_system(
         &key("initial_tension_n"),
         ts.initial_tension_n,
         0.0,
-        1.0e8,
+        1.0e15,
         true,
     )?;
     c.range(&key("stiffness_n"), ts.stiffness_n, 1.0e3, 1.0e12, false)?;
