@@ -264,9 +264,8 @@ fn a_cell_under_five_road_wheels_sees_five_load_peaks() {
         .unwrap();
         let shape = FootprintShape::plate(len, 0.3);
         let mut heights = vec![0.0f32; MAX_FP * MAX_BELT_NODES];
-        for i in 0..n {
-            let x = -0.5 * len + len * i as f32 / (n - 1) as f32;
-            heights[i] = dip(x);
+        for (i, h) in heights.iter_mut().take(n).enumerate() {
+            *h = dip(-0.5 * len + len * i as f32 / (n - 1) as f32);
         }
         g.set_belt_heights(if belt { heights } else { Vec::new() });
         // The cell at x = 0.5 m, on the centre line.
