@@ -168,6 +168,7 @@ pub fn solve(load: &BeltLoad) -> BeltShape {
     };
     let mut h = vec![load.t_front; n - 1];
     let mut tension = h.clone();
+    let release = 1e-6 * load.q.iter().fold(1.0, |m: f64, q| m.max(q.abs()));
     for _ in 0..8 {
         let before = z.clone();
         // The horizontal tension of each segment from the last shape, walking rearward from
@@ -194,18 +195,20 @@ pub fn solve(load: &BeltLoad) -> BeltShape {
             }
         }
         // Active set: pin nodes that rise past their bound, free pinned nodes the support
-        // would have to pull down on (a wheel only pushes).
+        // would have to pull down on (a wheel only pushes). Within a nanometre and a
+        // millionth of the largest row load, so a node on the edge of an arc does not
+        // flip between the two.
         for _ in 0..4 * n {
             z = shape_with(load.q, &h, ds, &held);
             let r = reactions(load.q, &h, ds, &z);
             let mut changed = false;
             for i in 1..n - 1 {
                 match held[i] {
-                    None if z[i] > bounds[i].0 + 1e-12 => {
+                    None if z[i] > bounds[i].0 + 1e-9 => {
                         held[i] = Some(bounds[i].0);
                         changed = true;
                     }
-                    Some(_) if r[i] < 0.0 => {
+                    Some(_) if r[i] < -release => {
                         held[i] = None;
                         changed = true;
                     }
@@ -216,7 +219,8 @@ pub fn solve(load: &BeltLoad) -> BeltShape {
                 break;
             }
         }
-        // The horizontal tension follows the slopes: done once the shape stands still.
+        // The horizontal tension follows the slopes: done once the shape stands still (to
+        // a µm: a thousandth of a 1 mm cell, far below what a cell's sinkage resolves).
         let step = z
             .iter()
             .zip(&before)

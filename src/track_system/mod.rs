@@ -62,7 +62,8 @@ pub struct TrackSystemSpec {
     /// Tensioner spring on the idler [N/m] (default 0: the idler is fixed).
     #[serde(default)]
     pub tensioner_n_m: f32,
-    /// The track's longitudinal stiffness EA [N] (default 1e8: a steel link track).
+    /// The track's longitudinal stiffness EA [N] (default 1e8: a steel link track; 0: the
+    /// tension held at `initial_tension_n`, as a source that assumes it constant).
     #[serde(default)]
     pub stiffness_n: Option<f32>,
 }
@@ -177,7 +178,8 @@ pub fn node_count(length: f32, cell_m: f32) -> usize {
 pub struct BeltRun {
     /// Length of the straight run [m].
     pub length_m: f64,
-    /// Smallest end-wheel radius [m]: how high the run may rise.
+    /// How high the run may rise [m]: the smallest wheel radius (the wheels' axles and the
+    /// frame stand there).
     pub cap_m: f64,
     /// Length of the whole loop [m] (the belt stretch's reference length).
     pub loop_m: f64,
@@ -216,7 +218,13 @@ impl BeltRun {
         );
         let mut run = BeltRun {
             length_m: l,
-            cap_m: rf.min(rr).max(0.01),
+            // The run rises no higher than the road wheels' axles (the frame is there).
+            cap_m: ts
+                .road_wheels
+                .iter()
+                .map(|w| w.radius_m as f64)
+                .fold(rf.min(rr), f64::min)
+                .max(0.01),
             loop_m: 2.0 * l + std::f64::consts::PI * (rf + rr),
             pitch_m: pitch as f64,
             nodes,
@@ -303,6 +311,7 @@ impl BeltRun {
         // Compliance of the tension against the loop's length: the belt's stretch, and a
         // tensioner's idler travel (two strands on it: a length change dL moves it dL/2,
         // and its spring's force change is shared by the strands).
+        // (`stiffness_n = 0`: the tension held at T0, as a source that assumes it constant.)
         let mut compliance = self.loop_m / ts.stiffness_n as f64;
         if ts.tensioner_n_m > 0.0 {
             compliance += 4.0 / ts.tensioner_n_m as f64;
@@ -311,25 +320,31 @@ impl BeltRun {
         let spacing = self.length_m / (ts.road_wheels.len() + 1) as f64;
         for _ in 0..8 {
             let wheels = self.wheels(ts);
-            let last = self.shape.clone();
-            let solve_at = |t: f64| {
-                belt::solve(&BeltLoad {
-                    length: self.length_m,
-                    q: &q,
-                    shear: &shear,
-                    t_front: t,
-                    wheels: &wheels,
-                    cap: self.cap_m,
-                    start: Some(&last),
-                })
-            };
+            let shape = belt::solve(&BeltLoad {
+                length: self.length_m,
+                q: &q,
+                shear: &shear,
+                t_front: self.t_front_n,
+                wheels: &wheels,
+                cap: self.cap_m,
+                start: Some(&self.shape),
+            });
             // The tension the run's stretch balances: T = T0 + (excess − excess at rest) /
-            // compliance, where the excess falls as T rises, so f(T) = T − T0 − … rises
-            // with T and has one root; bracketed from the last step's tension and found by
-            // regula falsi (Illinois). A plain fixed-point iteration diverges on a stiff belt.
-            let f =
-                |t: f64, sh: &BeltShape| t - t0 - (sh.excess_m - self.excess_rest_m) / compliance;
-            let (t_new, shape) = root(self.t_front_n.max(1e-3 * t0.max(1.0)), &solve_at, &f);
+            // compliance. The excess falls as T rises, about as 1/T² (a parabola's is
+            // 8δ²/(3s), δ ∝ 1/T), so f(T) = T − T0 − (excess − rest)/C has the slope
+            // f′ ≈ 1 + 2·(excess − rest)/(T·C); one Newton step a solve (within a factor 2),
+            // so the tension follows the run's stretch a step behind, as the shape follows
+            // the soil. A plain fixed-point step T ← T0 + (excess − rest)/C diverges on a
+            // stiff belt.
+            let t = self.t_front_n;
+            let stretch = (shape.excess_m - self.excess_rest_m).max(0.0);
+            let t_new = if compliance.is_finite() {
+                let f = t - t0 - stretch / compliance;
+                let slope = 1.0 + 2.0 * stretch / (t * compliance);
+                (t - f / slope).clamp(0.5 * t, 2.0 * t).max(1e-3 * t0)
+            } else {
+                t0
+            };
             let mut moved = (t_new - self.t_front_n).abs() / t0.max(1.0);
             self.t_front_n = t_new;
             if let Some(s) = ts.suspension {
@@ -347,76 +362,11 @@ impl BeltRun {
                 }
             }
             self.shape = shape;
-            // Without springs the root is the whole answer; with them, until they settle.
+            // Without springs one solve a step; with them, until they settle.
             if ts.suspension.is_none() || moved < 1e-6 {
                 break;
             }
         }
-    }
-}
-
-/// The root of `f(t, solve(t))` [N], increasing in `t > 0`, near `guess`: a bracket grown
-/// by factors of 2 from the guess, then regula falsi with the Illinois step until |f| is
-/// under 1e-7 of the guess (a µN on a belt of 10 N) or the bracket under 1e-9 of itself (or
-/// 60 solves); returns the tension and its shape.
-fn root(
-    guess: f64,
-    solve: &dyn Fn(f64) -> BeltShape,
-    f: &dyn Fn(f64, &BeltShape) -> f64,
-) -> (f64, BeltShape) {
-    let eval = |t: f64| {
-        let s = solve(t);
-        (f(t, &s), s)
-    };
-    let (mut a, mut b) = (guess / 1.01, guess * 1.01);
-    let (mut fa, mut sa) = eval(a);
-    let (mut fb, mut sb) = eval(b);
-    let mut solves = 2;
-    while fa > 0.0 && solves < 60 {
-        (b, fb, sb) = (a, fa, sa);
-        a *= 0.5;
-        (fa, sa) = eval(a);
-        solves += 1;
-    }
-    while fb < 0.0 && solves < 60 {
-        (a, fa, sa) = (b, fb, sb);
-        b *= 2.0;
-        (fb, sb) = eval(b);
-        solves += 1;
-    }
-    let mut side = 0;
-    let tol = 1e-7 * guess;
-    if fa.abs() < tol {
-        return (a, sa);
-    }
-    if fb.abs() < tol {
-        return (b, sb);
-    }
-    while solves < 60 && (b - a) > 1e-9 * b {
-        let t = (a * fb - b * fa) / (fb - fa);
-        let (ft, st) = eval(t);
-        solves += 1;
-        if ft.abs() < tol {
-            return (t, st);
-        }
-        if (ft < 0.0) == (fa < 0.0) {
-            (a, fa, sa) = (t, ft, st);
-            if side == -1 {
-                fb *= 0.5;
-            }
-            side = -1;
-        } else {
-            (b, fb, sb) = (t, ft, st);
-            if side == 1 {
-                fa *= 0.5;
-            }
-            side = 1;
-        }
-    }
-    if fa.abs() < fb.abs() {
-        (a, sa)
-    } else {
-        (b, sb)
     }
 }
 
@@ -548,5 +498,95 @@ impl Belts {
             }
         }
         r
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn system(suspension: Option<Suspension>, stiffness_n: f32) -> TrackSystem {
+        TrackSystem {
+            road_wheels: [-0.35f32, 0.0, 0.35]
+                .iter()
+                .map(|&x_m| RoadWheel {
+                    x_m,
+                    radius_m: 0.1,
+                    drop_m: 0.0,
+                })
+                .collect(),
+            suspension,
+            carrier_rollers_x_m: Vec::new(),
+            initial_tension_n: 5000.0,
+            tensioner_n_m: 0.0,
+            stiffness_n,
+        }
+    }
+
+    fn run(ts: &TrackSystem) -> BeltRun {
+        let shape = crate::footprint::FootprintShape {
+            r_front: 0.2,
+            r_rear: 0.2,
+            ..crate::footprint::FootprintShape::plate(1.4, 0.5)
+        };
+        BeltRun::new(ts, &shape, 0.0, 71)
+    }
+
+    /// Sprung road wheels settle where spring and preload carry the belt's load on them.
+    #[test]
+    fn sprung_wheels_settle_where_their_springs_carry_the_load() {
+        let s = Suspension {
+            k_n_m: 2.0e5,
+            c_ns_m: 0.0,
+            travel_m: 0.05,
+            preload_n: 500.0,
+        };
+        let ts = system(Some(s), 0.0);
+        let mut r = run(&ts);
+        let rows = vec![[100.0, 0.0]; r.nodes];
+        for _ in 0..50 {
+            r.update(&ts, &rows, 0.01);
+        }
+        for (i, u) in r.travel_m.iter().enumerate() {
+            let spring = s.preload_n as f64 + s.k_n_m as f64 * u;
+            let load = r.shape.wheel_loads[i];
+            assert!(*u > 0.0 && *u < 0.05, "wheel {i}: travel {u}");
+            assert!(
+                (spring - load).abs() < 1e-3 * load,
+                "wheel {i}: {spring} vs {load}"
+            );
+        }
+        // A stiffer spring travels less.
+        let stiff = Suspension { k_n_m: 2.0e6, ..s };
+        let ts2 = system(Some(stiff), 0.0);
+        let mut r2 = run(&ts2);
+        for _ in 0..50 {
+            r2.update(&ts2, &rows, 0.01);
+        }
+        assert!(r2.travel_m[1] < r.travel_m[1]);
+    }
+
+    /// The tension held (stiffness 0) stays at T0; with a stiffness the sag stretches the
+    /// belt and the tension rises until the stretch balances it.
+    #[test]
+    fn the_tension_rises_with_the_stretch_it_balances() {
+        let held = system(None, 0.0);
+        let mut r = run(&held);
+        let rows = vec![[200.0, 0.0]; r.nodes];
+        r.update(&held, &rows, 0.01);
+        assert_eq!(r.t_front_n, 5000.0);
+        let ts = system(None, 1.0e7);
+        let mut r = run(&ts);
+        for _ in 0..100 {
+            r.update(&ts, &rows, 0.01);
+        }
+        let stretch = r.shape.excess_m - r.excess_rest_m;
+        let balance = 5000.0 + stretch * 1.0e7 / r.loop_m;
+        assert!(r.t_front_n > 5000.0);
+        assert!(
+            (r.t_front_n - balance).abs() < 1e-3 * balance,
+            "{} vs {balance}",
+            r.t_front_n
+        );
     }
 }

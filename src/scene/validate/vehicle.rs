@@ -229,7 +229,15 @@ fn validate_track_system(
         1.0e15,
         true,
     )?;
-    c.range(&key("stiffness_n"), ts.stiffness_n, 1.0e3, 1.0e12, false)?;
+    if ts.stiffness_n != 0.0 {
+        c.range(
+            &format!("{} (or 0: the tension held)", key("stiffness_n")),
+            ts.stiffness_n,
+            1.0e3,
+            1.0e12,
+            false,
+        )?;
+    }
     c.range(&key("tensioner_n_m"), ts.tensioner_n_m, 0.0, 1.0e10, false)?;
     c.range(
         &key("road_wheel_drop_m"),
