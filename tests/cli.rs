@@ -1213,3 +1213,54 @@ fn exports_carry_the_depth_and_the_path_values() {
         assert_eq!(values, n, "{name}");
     }
 }
+
+/// A run with belt lower runs (issue 41) writes each track's pressure profile over time
+/// (`belt_pressure_<track>.npy`, one row per time-series row), its plot, the belt tension
+/// and road-wheel load columns, and with `--export vtk` every run's shape (`belts.vtp`, one
+/// polyline per track); the road wheels and end wheels carry the run's load.
+#[test]
+fn a_belt_run_writes_its_pressure_profiles_columns_and_shapes() {
+    let out = run_dir("belts");
+    let scene = scene_dir().join("xia2023_four_track_road_wheels.toml");
+    let mut args = vec![
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+        "--export",
+        "vtk",
+        "--set",
+        "sim.duration_s=2.0",
+        "--set",
+        "report.window_s=[0.0, 2.0]",
+    ];
+    args.extend(coarse());
+    let (ok, _, err) = run(&args);
+    assert!(ok, "{err}");
+    let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let rows = csv.lines().count() - 1;
+    for c in [
+        "front_left_belt_tension_N",
+        "front_left_wheel1_load_N",
+        "rear_right_wheel3_load_N",
+    ] {
+        assert!(header.contains(&c), "no column {c}");
+    }
+    for t in ["front_left", "front_right", "rear_left", "rear_right"] {
+        let bytes = std::fs::read(out.join(format!("belt_pressure_{t}.npy"))).unwrap();
+        let (r, c, v) = rutgrid::output::export::npy_parse(&bytes).unwrap();
+        assert_eq!(r, rows, "{t}: a profile per time-series row");
+        assert!(c >= 3 && v.iter().all(|p| p.is_finite() && *p >= 0.0));
+        assert!(
+            v[(r - 1) * c..].iter().any(|&p| p > 1.0),
+            "{t}: pressed at the end"
+        );
+    }
+    assert!(out.join("belt_pressure.png").exists());
+    let vtp = std::fs::read_to_string(out.join("belts.vtp")).unwrap();
+    assert!(vtp.contains(r#"NumberOfLines="4""#), "{vtp:.300}");
+    assert!(vtp.contains(r#"Name="pressure_kPa""#));
+    let _ = std::fs::remove_dir_all(&out);
+}

@@ -1,7 +1,8 @@
 //! A belt lower run's pressure along its length (docs/physics.md, "Track systems"): per
 //! track, `belt_pressure_<track>.npy` (float32 [kPa], one row per output row of the time
 //! series, one column per belt node from the rear end) and `belt_pressure.png`, every
-//! track's last profile over its position along the run with its road wheels marked.
+//! track's last profile over its position along the run with its road wheels marked; and,
+//! with `--export vtk`, `belts.vtp`: each run's last shape in the world, with its pressure.
 
 use std::path::Path;
 
@@ -55,4 +56,51 @@ pub fn write(belts: &Belts, out: &Path) -> Result<(), Error> {
         shade: None,
     };
     write_plot_png(&out.join("belt_pressure.png"), 1000, 500, &[panel])
+}
+
+/// `belts.vtp`: each track's lower run as it stood at the end (the shape the grid pressed,
+/// links and all), placed by its footprint `fps` (in track order), one polyline per track
+/// with its nodes' pressure [kPa] and track number.
+pub fn write_vtp(
+    belts: &Belts,
+    fps: &[crate::footprint::Footprint],
+    out: &Path,
+) -> Result<(), Error> {
+    if !belts.any() {
+        return Ok(());
+    }
+    let mut lines = Vec::new();
+    let (mut pressure, mut track) = (Vec::new(), Vec::new());
+    for (k, (run, fp)) in belts.runs.iter().zip(fps).enumerate() {
+        let z = run.profile(fp.belt_phase);
+        let along = [
+            fp.cos_yaw * fp.cos_pitch,
+            fp.sin_yaw * fp.cos_pitch,
+            fp.sin_pitch,
+        ];
+        let up = [
+            -fp.cos_yaw * fp.sin_pitch,
+            -fp.sin_yaw * fp.sin_pitch,
+            fp.cos_pitch,
+        ];
+        let c = [fp.cx, fp.cy, fp.cz];
+        lines.push(
+            run.node_x_m()
+                .iter()
+                .zip(&z)
+                .map(|(&x, &h)| {
+                    let h = h as f64;
+                    [0, 1, 2].map(|i| c[i] as f64 + x * along[i] as f64 + h * up[i] as f64)
+                })
+                .collect::<Vec<[f64; 3]>>(),
+        );
+        pressure.extend(run.pressure_pa().iter().map(|p| p * 1e-3));
+        track.extend(std::iter::repeat_n(k as f64, run.nodes));
+    }
+    super::viewers::write_lines_vtp(
+        &out.join("belts.vtp"),
+        &lines,
+        &[("pressure_kPa", pressure), ("track", track)],
+        "pressure_kPa",
+    )
 }

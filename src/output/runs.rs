@@ -259,6 +259,10 @@ pub fn vehicle(sim: &mut Simulation, out: &Path, o: RunOutputs) -> Result<Done, 
                             ("drawbar_pull_N", column("drawbar_pull_N")),
                         ],
                     )?;
+                    if let Some(v) = sim.vehicle_run() {
+                        let fps = v.vehicle.footprints(sim.time_s() as f32);
+                        super::belts::write_vtp(v.belts(), &fps, out)?;
+                    }
                 }
                 ExportKind::Ply => viewers::write_ply(out, &spec, &cells)?,
             }

@@ -101,7 +101,19 @@ pub fn write_path_vtp(
     points: &[[f64; 3]],
     data: &[(&str, Vec<f64>)],
 ) -> Result<(), Error> {
-    let n = points.len();
+    write_lines_vtp(&dir.join("path.vtp"), &[points.to_vec()], data, "t_s")
+}
+
+/// Write a VTK PolyData file at `path`: one polyline per entry of `lines` (x, y, z [m]),
+/// with per-point `data` over all lines' points in order (`first`: the default scalar's
+/// name when there is no data).
+pub fn write_lines_vtp(
+    path: &Path,
+    lines: &[Vec<[f64; 3]>],
+    data: &[(&str, Vec<f64>)],
+    first: &str,
+) -> Result<(), Error> {
+    let n: usize = lines.iter().map(Vec::len).sum();
     let mut x = String::new();
     let _ = writeln!(x, r#"<?xml version="1.0"?>"#);
     let _ = writeln!(
@@ -111,12 +123,13 @@ pub fn write_path_vtp(
     let _ = writeln!(x, "  <PolyData>");
     let _ = writeln!(
         x,
-        r#"    <Piece NumberOfPoints="{n}" NumberOfVerts="0" NumberOfLines="1" NumberOfStrips="0" NumberOfPolys="0">"#
+        r#"    <Piece NumberOfPoints="{n}" NumberOfVerts="0" NumberOfLines="{}" NumberOfStrips="0" NumberOfPolys="0">"#,
+        lines.len()
     );
     let _ = writeln!(
         x,
         r#"      <PointData Scalars="{}">"#,
-        data.first().map_or("t_s", |d| d.0)
+        data.first().map_or(first, |d| d.0)
     );
     for (name, values) in data {
         let vs: Vec<String> = values.iter().map(|v| format!("{v}")).collect();
@@ -128,8 +141,9 @@ pub fn write_path_vtp(
     }
     let _ = writeln!(x, "      </PointData>");
     let _ = writeln!(x, "      <Points>");
-    let ps: Vec<String> = points
+    let ps: Vec<String> = lines
         .iter()
+        .flatten()
         .map(|p| format!("{} {} {}", p[0], p[1], p[2]))
         .collect();
     let _ = writeln!(
@@ -145,15 +159,23 @@ pub fn write_path_vtp(
         r#"        <DataArray type="Int64" Name="connectivity" format="ascii">{}</DataArray>"#,
         ids.join(" ")
     );
+    let offsets: Vec<String> = lines
+        .iter()
+        .scan(0usize, |at, l| {
+            *at += l.len();
+            Some(at.to_string())
+        })
+        .collect();
     let _ = writeln!(
         x,
-        r#"        <DataArray type="Int64" Name="offsets" format="ascii">{n}</DataArray>"#
+        r#"        <DataArray type="Int64" Name="offsets" format="ascii">{}</DataArray>"#,
+        offsets.join(" ")
     );
     let _ = writeln!(x, "      </Lines>");
     let _ = writeln!(x, "    </Piece>");
     let _ = writeln!(x, "  </PolyData>");
     let _ = writeln!(x, "</VTKFile>");
-    write_atomic(&dir.join("path.vtp"), x.as_bytes())
+    write_atomic(path, x.as_bytes())
 }
 
 /// Write `surface.ply` (binary little-endian): a vertex at each cell centre at the cell's
