@@ -367,6 +367,9 @@ pub struct RigParams {
     /// The vehicle track the rig was built from (a scene without `[rig]`), or `None` for
     /// the scene's `[rig]`.
     pub from_track: Option<String>,
+    /// A belt lower run, from the vehicle's `[vehicle.track_system]`: its running gear and
+    /// the track's link pitch [m] (`None`: the rigid run).
+    pub belt: Option<(crate::track_system::TrackSystem, f32)>,
 }
 
 impl RigParams {

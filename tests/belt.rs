@@ -312,3 +312,34 @@ fn a_cell_under_five_road_wheels_sees_five_load_peaks() {
     assert_eq!(peaks(true), 5, "under the belt");
     assert!(peaks(false) <= 1, "under the straight run");
 }
+
+/// The rig built from a vehicle with road wheels runs the same belt lower run (issue 41,
+/// item 5): on Rahman's seven-wheel design it carries the same load as the rigid rig, its
+/// thrust within 2 % of it (the shear law is the same; the run's shape moves where along
+/// it the soil presses), and it sinks deeper, the wheels pressing the soil the run between
+/// them leaves.
+#[test]
+fn the_rig_runs_the_vehicles_belt() {
+    use rutgrid::{Params, Simulation};
+    let scenes = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    let sets = ["terrain.cell_m=0.04".to_string()];
+    let point = |name: &str| {
+        let p = Params::load(&scenes.join(name), &sets).unwrap();
+        let mut sim = Simulation::drawbar(p, gpu_kernels(), vec![0.15], 1).unwrap();
+        let out = sim.record().unwrap();
+        let h = sim.header();
+        let col = |c: &str| out[0][h.iter().position(|x| x == c).unwrap()];
+        (col("thrust_N"), col("normal_N"), col("sinkage_rear_m"))
+    };
+    let rigid = point("rahman_designed_vehicle.toml");
+    let belt = point("rahman_designed_vehicle_road_wheels.toml");
+    assert!(
+        (belt.1 - rigid.1).abs() < 1e-3 * rigid.1,
+        "{belt:?} vs {rigid:?}"
+    );
+    assert!(
+        (belt.0 - rigid.0).abs() < 0.02 * rigid.0,
+        "{belt:?} vs {rigid:?}"
+    );
+    assert!(belt.2 > rigid.2, "{belt:?} vs {rigid:?}");
+}

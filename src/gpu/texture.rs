@@ -165,7 +165,10 @@ mod texture_tests {
             assert_eq!(w[1].0 % 256, 0);
             assert!(w[0].0 + w[0].1 <= w[1].0, "{w:?}");
         }
-        assert_eq!(Uniforms::BYTES as u64, Uniforms::BELT + Uniforms::BELT_BYTES);
+        assert_eq!(
+            Uniforms::BYTES as u64,
+            Uniforms::BELT + Uniforms::BELT_BYTES
+        );
         for (t, c) in [(1, 1), (64, 1), (65, 300), (1024, 7)] {
             let l = Lists::new(t, c);
             assert_eq!((l.order % 256, l.commit % 256), (0, 0));

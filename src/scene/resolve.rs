@@ -134,6 +134,7 @@ impl Params {
                 settle_lengths: r.settle_lengths.unwrap_or(defaults::RIG_SETTLE_LENGTHS),
                 measure_lengths: r.measure_lengths.unwrap_or(defaults::RIG_MEASURE_LENGTHS),
                 from_track: None,
+                belt: None,
             }),
             provenance: crate::params::Provenance {
                 overrides: s.overrides.clone(),

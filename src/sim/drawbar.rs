@@ -236,6 +236,9 @@ pub struct DrawbarRun {
     dt_s: f32,
     /// The rig's contact body on the terrain.
     body: Option<BodyId>,
+    /// Its belt lower run, when the vehicle's tracks have one (docs/physics.md, "Track
+    /// systems"): settled after each committed step, pressed into the next.
+    belt: Option<crate::track_system::BeltRun>,
     /// The largest equilibrium residual of any accepted state so far, as a share of the
     /// load: |Fz − W|, and |My| over half the length with a free pitch [-].
     worst_residual: f64,
@@ -244,6 +247,20 @@ pub struct DrawbarRun {
 }
 
 impl DrawbarRun {
+    /// After a committed step: settle the belt run under its rows and press the next step
+    /// with its shape (the chain's joints held where the rig's start put them).
+    fn settle_belt(&mut self, terrain: &mut Terrain) -> Result<(), Error> {
+        let (Some(run), Some(body), Some((ts, _))) =
+            (self.belt.as_mut(), self.body, &self.spec.belt)
+        else {
+            return Ok(());
+        };
+        if let Some(rows) = terrain.belt_rows(body) {
+            run.update(ts, &rows, self.dt_s.max(1e-6) as f64);
+        }
+        terrain.set_belt(body, &run.profile(0.0))
+    }
+
     /// The scene's rig placed at the terrain's −x end (errors if the scene has no `[rig]`,
     /// the terrain is too small for it, or `passes` is 0).
     pub fn new(p: &Params, slips: Vec<f32>, passes: u32) -> Result<Self, Error> {
@@ -287,6 +304,7 @@ impl DrawbarRun {
             sim_t: 0.0,
             dt_s: p.clock.dt_s,
             body: None,
+            belt: None,
             worst_residual: 0.0,
             points: Vec::new(),
         })
@@ -432,7 +450,15 @@ impl DrawbarRun {
 
 impl Driven for DrawbarRun {
     fn attach(&mut self, terrain: &mut Terrain) -> Result<(), Error> {
-        self.body = Some(terrain.add_body(rig_shape(&self.spec))?);
+        let shape = rig_shape(&self.spec);
+        let body = terrain.add_body(shape)?;
+        self.body = Some(body);
+        if let Some((ts, pitch)) = &self.spec.belt {
+            let nodes = crate::track_system::node_count(shape.length, terrain.grid().spec().cell_m);
+            let run = crate::track_system::BeltRun::new(ts, &shape, *pitch, nodes);
+            terrain.set_belt(body, &run.profile(0.0))?;
+            self.belt = Some(run);
+        }
         Ok(())
     }
 
@@ -477,6 +503,7 @@ impl Driven for DrawbarRun {
             )?;
             self.note_residual(&w0);
             terrain.commit()?;
+            self.settle_belt(terrain)?;
             clock.steps += 1;
             self.pass = Some(Pass {
                 k: 1,
@@ -500,6 +527,7 @@ impl Driven for DrawbarRun {
         self.note_residual(&wr);
         pass.st = next;
         terrain.commit()?;
+        self.settle_belt(terrain)?;
         clock.steps += 1;
         self.sim_t += self.dt_s as f64;
         let st = pass.st;

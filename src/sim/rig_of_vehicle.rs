@@ -83,6 +83,7 @@ pub fn with_rig(mut p: Params, track: Option<&str>) -> Result<Params, Error> {
         settle_lengths: defaults::RIG_SETTLE_LENGTHS,
         measure_lengths: defaults::RIG_MEASURE_LENGTHS,
         from_track: Some(t.name.clone()),
+        belt: v.track_system.clone().map(|ts| (ts, t.plate_pitch_m)),
     });
     Ok(p)
 }
