@@ -50,8 +50,9 @@ fn every_wgsl_file_parses_validates_and_is_registered() {
         seen += 1;
         if let Some((_, body, _)) = FRAGMENTS.iter().find(|(n, _, _)| *n == stem) {
             assert_eq!(*body, text, "{stem}.wgsl differs from its embedded copy");
-            // soil.wgsl, pressure.wgsl and shear.wgsl call each other: validated together.
-            let src = if ["soil", "pressure", "shear"].contains(&stem.as_str()) {
+            // soil.wgsl, pressure.wgsl, shear.wgsl and belt.wgsl call each other: validated
+            // together.
+            let src = if ["soil", "pressure", "shear", "belt"].contains(&stem.as_str()) {
                 shaders::SOIL.to_string()
             } else {
                 format!("{}\n{text}", shaders::SOIL)

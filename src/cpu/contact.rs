@@ -2,12 +2,13 @@
 
 use glam::Vec3;
 
+use super::belt::belt_row;
 use super::footprints::{
     best_footprint, face_footprint, footprint_reach, in_band, ring_footprint, row_span,
     span_columns, store_cell, store_committed, Best, FaceOf,
 };
 use super::footprints::{cell_soil, tile_at};
-use super::soil::{belt_row, eval_cell};
+use super::soil::eval_cell;
 use super::soil::{committed, passive_face, release_changes, released, Eval, Face, MIN_NZ};
 use crate::footprint::Footprint;
 use crate::grid::{Cell, ContactGroups, DispatchParams, TILE, TILE_CELLS};

@@ -4,6 +4,7 @@
 //! machines without any Vulkan driver. Their structure follows the kernels, never the
 //! other way round.
 
+pub mod belt;
 mod commit;
 mod contact;
 pub mod flow;

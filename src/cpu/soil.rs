@@ -7,10 +7,10 @@
 
 use glam::{Vec2, Vec3};
 
+use super::belt::belt_offset;
 use crate::footprint::Footprint;
 use crate::grid::{Cell, F_BOGGED, F_IN_CONTACT, F_SHEARED_PREV, PASS_MASK};
 use crate::soil::{SoilGpu, PRESSURE_PEAT, SLIP_NONE};
-use crate::wrench::MAX_BELT_NODES;
 
 /// Cap on 1/n_z on steep arc ends (kept in sync with `MIN_NZ` in soil.wgsl): the Bekker
 /// law is a vertical-pressure law, so the reaction on an inclined element is p·A_h·n/n_z;
@@ -77,34 +77,6 @@ pub struct Eval {
     pub z1: f32,
     /// Pressure at `z1` [Pa].
     pub p1: f32,
-}
-
-/// Twin of `belt_node` in soil.wgsl: node `i` of `fp`'s belt profile [m] in `belt` (the
-/// twin of the kernels' `BELT_H`: every footprint's nodes, `MAX_BELT_NODES` each).
-pub fn belt_node(belt: &[f32], fp: &Footprint, i: u32) -> f32 {
-    belt[((fp.belt >> 16) * MAX_BELT_NODES as u32 + i) as usize]
-}
-
-/// Twin of `belt_offset` in soil.wgsl: the belt's height above the straight run's line
-/// [m] and its slope at `xp` [m] along the run.
-pub fn belt_offset(belt: &[f32], fp: &Footprint, xp: f32) -> [f32; 2] {
-    let n = fp.belt & 0xFFFF;
-    let ds = 2.0 * fp.half_len / (n - 1) as f32;
-    let u = ((xp + fp.half_len) / ds).clamp(0.0, (n - 1) as f32);
-    let i = (u as u32).min(n - 2);
-    let h0 = belt_node(belt, fp, i);
-    let h1 = belt_node(belt, fp, i + 1);
-    [h0 + (h1 - h0) * (u - i as f32), (h1 - h0) / ds]
-}
-
-/// Twin of `belt_row` in soil.wgsl: the profile node whose row holds `xp` [m] (the end
-/// rows half as long as the others).
-pub fn belt_row(fp: &Footprint, xp: f32) -> u32 {
-    let n = fp.belt & 0xFFFF;
-    let ds = 2.0 * fp.half_len / (n - 1) as f32;
-    ((xp + fp.half_len) / ds + 0.5)
-        .floor()
-        .clamp(0.0, (n - 1) as f32) as u32
 }
 
 /// Twin of `profile_bottom` in soil.wgsl: (height above cz, normal along, normal up, along

@@ -10,13 +10,18 @@ pub const SOIL_CORE: &str = include_str!("../../shaders/soil.wgsl");
 pub const PRESSURE: &str = include_str!("../../shaders/pressure.wgsl");
 /// The cell's shear law, its stress state and slip sinkage.
 pub const SHEAR: &str = include_str!("../../shaders/shear.wgsl");
-/// soil.wgsl, pressure.wgsl and shear.wgsl together: what every kernel is composed after.
+/// A belt lower run's profile and rows.
+pub const BELT: &str = include_str!("../../shaders/belt.wgsl");
+/// soil.wgsl, pressure.wgsl, shear.wgsl and belt.wgsl together: what every kernel is
+/// composed after.
 pub const SOIL: &str = concat!(
     include_str!("../../shaders/soil.wgsl"),
     "\n",
     include_str!("../../shaders/pressure.wgsl"),
     "\n",
-    include_str!("../../shaders/shear.wgsl")
+    include_str!("../../shaders/shear.wgsl"),
+    "\n",
+    include_str!("../../shaders/belt.wgsl")
 );
 /// Bindings and the footprint choice shared by the per-step kernels.
 pub const FOOTPRINTS: &str = include_str!("../../shaders/footprints.wgsl");
@@ -128,6 +133,7 @@ pub const FRAGMENTS: &[(&str, &str, &str)] = &[
     ("soil", SOIL_CORE, "src/cpu/soil.rs"),
     ("pressure", PRESSURE, "src/cpu/pressure.rs"),
     ("shear", SHEAR, "src/cpu/shear.rs"),
+    ("belt", BELT, "src/cpu/belt.rs"),
     ("footprints", FOOTPRINTS, "src/cpu/footprints.rs"),
 ];
 

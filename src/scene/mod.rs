@@ -3,6 +3,7 @@
 //! [`crate::params::Params`] runs on every resolved value. Every key is documented in
 //! `scenes/README.md`.
 
+mod drive;
 mod flat_ends;
 mod overrides;
 pub mod presets;

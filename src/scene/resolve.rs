@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use super::schema::{MotorSpec, PathSpec};
+use super::drive::{resolve_motor, resolve_path};
 use super::validate::{self, Check};
 use super::{
     Bulldozing, BulldozingEstimator, BulldozingFailure, PressureModel, ReloadLaw, Scene,
@@ -14,8 +14,8 @@ use crate::error::Error;
 use crate::grid::soil_map::SoilMap;
 use crate::grid::{GridSpec, InitialSurface};
 use crate::params::{
-    defaults, ClockParams, EstimatorSoil, LaneTurn, LanesParams, MotorParams, Params, PathParams,
-    PlateParams, RigParams, Route, TrackParams, VehicleParams,
+    defaults, ClockParams, EstimatorSoil, Params, PlateParams, RigParams, TrackParams,
+    VehicleParams,
 };
 use crate::soil::{self, estimators, SoilGpu};
 
@@ -242,17 +242,7 @@ fn resolve_vehicle(v: &VehicleSpec, c: &Check) -> Result<VehicleParams, SceneErr
     }
     let path = v.path.as_ref().map(|p| resolve_path(p, v, c)).transpose()?;
     let motor = v.motor.as_ref().map(|m| resolve_motor(m, v));
-    let track_system = v
-        .track_system
-        .as_ref()
-        .map(crate::track_system::TrackSystem::resolve)
-        .transpose()
-        .map_err(|(key, reason)| SceneError::Schema {
-            path: c.path.to_path_buf(),
-            key,
-            reason,
-        })?
-        .flatten();
+    let track_system = super::drive::resolve_track_system(v, c)?;
     let inertia_kgm2 = match (v.inertia_kgm2, v.inertia_box_m) {
         (Some(i), _) => i,
         (None, Some(b)) => box_inertia(v.mass_kg, b),
@@ -292,84 +282,6 @@ fn resolve_vehicle(v: &VehicleSpec, c: &Check) -> Result<VehicleParams, SceneErr
         motor,
         track_system,
     })
-}
-
-/// `[vehicle.path]` with its defaults; the lanes' turn radius checked against their spacing.
-fn resolve_path(p: &PathSpec, v: &VehicleSpec, c: &Check) -> Result<PathParams, SceneError> {
-    let schema = |key: &str, reason: String| SceneError::Schema {
-        path: c.path.to_path_buf(),
-        key: key.into(),
-        reason,
-    };
-    let route = match (&p.waypoints, &p.lanes) {
-        (Some(w), None) => Route::Waypoints(w.clone()),
-        (None, Some(l)) => {
-            let radius = l.turn_radius_m.unwrap_or(0.5 * l.spacing_m);
-            if l.turn == LaneTurn::Arc && radius > 0.5 * l.spacing_m * (1.0 + 1e-6) {
-                return Err(schema(
-                    "vehicle.path.lanes.turn_radius_m",
-                    format!(
-                        "= {radius} is more than half of lanes.spacing_m ({}); an arc turn joins neighbouring lanes",
-                        l.spacing_m
-                    ),
-                ));
-            }
-            Route::Lanes(LanesParams {
-                origin_m: l.origin_m,
-                heading_deg: l.heading_deg,
-                length_m: l.length_m,
-                spacing_m: l.spacing_m,
-                count: l.count,
-                turn: l.turn,
-                turn_radius_m: radius,
-                side: match l.side.unwrap_or(Side::Left) {
-                    Side::Left => 1.0,
-                    Side::Right => -1.0,
-                },
-            })
-        }
-        _ => {
-            return Err(schema(
-                "vehicle.path",
-                "needs exactly one of waypoints and lanes".into(),
-            ))
-        }
-    };
-    let longest = v.tracks.iter().map(|t| t.length_m).fold(0.0f32, f32::max);
-    Ok(PathParams {
-        route,
-        speed_mps: p.speed_mps,
-        lookahead_m: p
-            .lookahead_m
-            .unwrap_or(defaults::LOOKAHEAD_TRACK_LENGTHS * longest),
-        accel_mps2: p.accel_mps2.unwrap_or(defaults::PATH_ACCEL_MPS2),
-        steer_gain: p.steer_gain.unwrap_or(defaults::STEER_GAIN),
-        yaw_rate_gain_per_s: p
-            .yaw_rate_gain_per_s
-            .unwrap_or(defaults::YAW_RATE_GAIN_PER_S),
-        pivot_speed_mps: p
-            .pivot_speed_mps
-            .unwrap_or(defaults::PIVOT_SPEED_FRACTION * p.speed_mps),
-        pivot_above_deg: p.pivot_above_deg.unwrap_or(defaults::PIVOT_ABOVE_DEG),
-        end_tolerance_m: p.end_tolerance_m.unwrap_or(defaults::END_TOLERANCE_M),
-    })
-}
-
-/// `[vehicle.motor]` with its defaults.
-fn resolve_motor(m: &MotorSpec, v: &VehicleSpec) -> MotorParams {
-    let base = m.base_speed_dps.to_radians();
-    let r = v.tracks.first().map(|t| t.sprocket_radius_m).unwrap_or(0.0);
-    MotorParams {
-        max_torque_nm: m.max_torque_nm,
-        base_speed_rad_s: base,
-        power_limit_w: m.power_limit_w.unwrap_or(m.max_torque_nm * base),
-        inertia_kgm2: m
-            .inertia_kgm2
-            .unwrap_or(defaults::MOTOR_INERTIA_MASS_FRACTION * v.mass_kg * r * r),
-        speed_gain_nms_rad: m
-            .speed_gain_nms_rad
-            .unwrap_or(m.max_torque_nm / (defaults::MOTOR_FULL_TORQUE_ERROR * base.max(1e-6))),
-    }
 }
 
 fn schema(c: &Check, key: &str, reason: String) -> SceneError {

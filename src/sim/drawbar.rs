@@ -236,8 +236,8 @@ pub struct DrawbarRun {
     dt_s: f32,
     /// The rig's contact body on the terrain.
     body: Option<BodyId>,
-    /// Its belt lower run, when the vehicle's tracks have one (docs/physics.md, "Track
-    /// systems"): settled after each committed step, pressed into the next.
+    /// Its belt lower run, when the vehicle's tracks have one: settled after each
+    /// committed step, pressed into the next (docs/physics.md, "Track systems").
     belt: Option<crate::track_system::BeltRun>,
     /// The largest equilibrium residual of any accepted state so far, as a share of the
     /// load: |Fz − W|, and |My| over half the length with a free pitch [-].
