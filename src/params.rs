@@ -239,7 +239,7 @@ pub struct VehicleParams {
     /// the commanded speed.
     pub motor: Option<MotorParams>,
     /// The tracks' running gear (`[vehicle.track_system]`): `None` for rigid lower runs.
-    pub track_system: Option<crate::track_system::TrackSystem>,
+    pub track_system: Option<TrackSystem>,
 }
 
 /// `[vehicle.path]`, resolved: what the path-following driver needs (docs/guide.md,
@@ -369,7 +369,7 @@ pub struct RigParams {
     pub from_track: Option<String>,
     /// A belt lower run, from the vehicle's `[vehicle.track_system]`: its running gear and
     /// the track's link pitch [m] (`None`: the rigid run).
-    pub belt: Option<(crate::track_system::TrackSystem, f32)>,
+    pub belt: Option<(TrackSystem, f32)>,
 }
 
 impl RigParams {
@@ -565,4 +565,45 @@ pub struct LoadsSpec {
     /// World x of the tow spring's anchor [m].
     #[serde(default)]
     pub tow_anchor_x_m: f32,
+}
+
+/// One road wheel, resolved.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RoadWheel {
+    /// Along the track from its centre, forward positive [m].
+    pub x_m: f32,
+    /// Radius [m].
+    pub radius_m: f32,
+    /// Lowest point below the sprocket's and idler's bottoms at rest [m].
+    pub drop_m: f32,
+}
+
+/// A sprung road wheel's suspension (the same for every wheel).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Suspension {
+    /// Spring [N/m].
+    pub k_n_m: f32,
+    /// Damper [N·s/m].
+    pub c_ns_m: f32,
+    /// Upward travel [m].
+    pub travel_m: f32,
+    /// Spring preload at rest [N].
+    pub preload_n: f32,
+}
+
+/// `[vehicle.track_system]`, resolved.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrackSystem {
+    /// The road wheels, rear first.
+    pub road_wheels: Vec<RoadWheel>,
+    /// Their suspension (`None`: on the frame).
+    pub suspension: Option<Suspension>,
+    /// Carrier rollers along the track from its centre [m].
+    pub carrier_rollers_x_m: Vec<f32>,
+    /// Tension at rest [N].
+    pub initial_tension_n: f32,
+    /// Tensioner spring [N/m] (0: fixed idler).
+    pub tensioner_n_m: f32,
+    /// Longitudinal stiffness EA [N].
+    pub stiffness_n: f32,
 }

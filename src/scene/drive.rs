@@ -1,20 +1,23 @@
 //! The vehicle's drive and running gear, resolved: `[vehicle.path]` (the route and its
 //! driver's gains), `[vehicle.motor]` and `[vehicle.track_system]`, with their defaults.
 
-use super::schema::{MotorSpec, PathSpec};
+use super::schema::{MotorSpec, PathSpec, RunModel, TrackSystemSpec};
 use super::validate::Check;
 use super::{SceneError, Side, VehicleSpec};
-use crate::params::{defaults, LaneTurn, LanesParams, MotorParams, PathParams, Route};
+use crate::params::{
+    defaults, LaneTurn, LanesParams, MotorParams, PathParams, RoadWheel, Route, Suspension,
+    TrackSystem,
+};
 
 /// `[vehicle.track_system]` resolved (`None` without one, or for a rigid run), a missing
 /// key named.
 pub(super) fn resolve_track_system(
     v: &VehicleSpec,
     c: &Check,
-) -> Result<Option<crate::track_system::TrackSystem>, SceneError> {
+) -> Result<Option<TrackSystem>, SceneError> {
     v.track_system
         .as_ref()
-        .map(crate::track_system::TrackSystem::resolve)
+        .map(track_system)
         .transpose()
         .map_err(|(key, reason)| SceneError::Schema {
             path: c.path.to_path_buf(),
@@ -104,4 +107,59 @@ pub(super) fn resolve_motor(m: &MotorSpec, v: &VehicleSpec) -> MotorParams {
             .speed_gain_nms_rad
             .unwrap_or(m.max_torque_nm / (defaults::MOTOR_FULL_TORQUE_ERROR * base.max(1e-6))),
     }
+}
+
+/// `spec` resolved, or `None` for a rigid run; `Err((key, reason))` for a missing key.
+fn track_system(spec: &TrackSystemSpec) -> Result<Option<TrackSystem>, (String, String)> {
+    let model = spec.model.unwrap_or(if spec.road_wheels_x_m.is_empty() {
+        RunModel::Rigid
+    } else {
+        RunModel::Belt
+    });
+    if model == RunModel::Rigid {
+        return Ok(None);
+    }
+    let key = |k: &str| format!("vehicle.track_system.{k}");
+    let radius = match (spec.road_wheel_radius_m, spec.road_wheels_x_m.is_empty()) {
+        (Some(r), _) => r,
+        (None, true) => 0.0,
+        (None, false) => {
+            return Err((
+                key("road_wheel_radius_m"),
+                "missing; road wheels need a radius [m]".into(),
+            ))
+        }
+    };
+    let t0 = spec.initial_tension_n.ok_or_else(|| {
+        (
+            key("initial_tension_n"),
+            "missing; a belt lower run needs its tension at rest [N]".into(),
+        )
+    })?;
+    let mut xs = spec.road_wheels_x_m.clone();
+    xs.sort_by(f32::total_cmp);
+    Ok(Some(TrackSystem {
+        road_wheels: xs
+            .iter()
+            .map(|&x_m| RoadWheel {
+                x_m,
+                radius_m: radius,
+                drop_m: spec.road_wheel_drop_m,
+            })
+            .collect(),
+        suspension: (spec.suspension_n_m > 0.0).then(|| Suspension {
+            k_n_m: spec.suspension_n_m,
+            c_ns_m: spec.suspension_damping_ns_m,
+            travel_m: spec
+                .suspension_travel_m
+                .unwrap_or(crate::params::defaults::SUSPENSION_TRAVEL_M),
+            preload_n: spec.suspension_preload_n,
+        }),
+        carrier_rollers_x_m: spec.carrier_rollers_x_m.clone(),
+        initial_tension_n: t0,
+        tensioner_n_m: spec.tensioner_n_m,
+        stiffness_n: spec
+            .stiffness_n
+            .unwrap_or(crate::params::defaults::TRACK_STIFFNESS_N),
+    }))
 }

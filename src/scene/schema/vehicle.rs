@@ -82,7 +82,7 @@ pub struct VehicleSpec {
     /// The running gear every track shares: road wheels, belt tension, suspension
     /// (docs/physics.md, "Track systems"; default none: rigid lower runs).
     #[serde(default)]
-    pub track_system: Option<crate::track_system::TrackSystemSpec>,
+    pub track_system: Option<TrackSystemSpec>,
     /// External loads.
     #[serde(default)]
     pub loads: LoadsSpec,
@@ -248,4 +248,61 @@ pub struct MotorSpec {
     /// Speed-loop gain [N·m·s/rad] (default: full torque at 2 % of the base speed as error).
     #[serde(default)]
     pub speed_gain_nms_rad: Option<f32>,
+}
+
+/// How a track's lower run is modelled (`track_system.model`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RunModel {
+    /// A rigid hull: flat (or trapezoid) bottom, rounded ends (the default).
+    #[default]
+    Rigid,
+    /// A belt under tension between sprocket, idler and road wheels.
+    Belt,
+}
+
+/// `[vehicle.track_system]`: the running gear every track of the vehicle shares.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrackSystemSpec {
+    /// "belt" or "rigid" (default "belt" when road wheels are given, else "rigid").
+    #[serde(default)]
+    pub model: Option<RunModel>,
+    /// Road wheel positions along the track from its centre, forward positive [m]
+    /// (default none).
+    #[serde(default)]
+    pub road_wheels_x_m: Vec<f32>,
+    /// Road wheel radius [m] (required with road wheels).
+    #[serde(default)]
+    pub road_wheel_radius_m: Option<f32>,
+    /// How far the road wheels' lowest points stand below the line of the sprocket's and
+    /// idler's bottoms [m] (default 0: in line).
+    #[serde(default)]
+    pub road_wheel_drop_m: f32,
+    /// Suspension spring per road wheel [N/m] (default 0: the wheels are on the frame).
+    #[serde(default)]
+    pub suspension_n_m: f32,
+    /// Suspension damper per road wheel [N·s/m] (default 0).
+    #[serde(default)]
+    pub suspension_damping_ns_m: f32,
+    /// Upward travel of a sprung road wheel from its rest position [m] (default 0.05).
+    #[serde(default)]
+    pub suspension_travel_m: Option<f32>,
+    /// Preload of a sprung road wheel's spring at rest [N] (default 0).
+    #[serde(default)]
+    pub suspension_preload_n: f32,
+    /// Carrier roller positions along the track from its centre [m] (they hold the top
+    /// run: kept with the scene, no part in the contact, not yet drawn; default none).
+    #[serde(default)]
+    pub carrier_rollers_x_m: Vec<f32>,
+    /// Tension of the belt at rest [N] (required for "belt").
+    #[serde(default)]
+    pub initial_tension_n: Option<f32>,
+    /// Tensioner spring on the idler [N/m] (default 0: the idler is fixed).
+    #[serde(default)]
+    pub tensioner_n_m: f32,
+    /// The track's longitudinal stiffness EA [N] (default 1e8: a steel link track; 0: the
+    /// tension held at `initial_tension_n`, as a source that assumes it constant).
+    #[serde(default)]
+    pub stiffness_n: Option<f32>,
 }

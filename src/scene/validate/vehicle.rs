@@ -218,8 +218,8 @@ pub(super) fn validate_vehicle(
 fn validate_track_system(
     c: &Check,
     v: &VehicleSpec,
-    s: &crate::track_system::TrackSystemSpec,
-    ts: &crate::track_system::TrackSystem,
+    s: &TrackSystemSpec,
+    ts: &crate::params::TrackSystem,
 ) -> Result<(), SceneError> {
     let key = |f: &str| format!("vehicle.track_system.{f}");
     c.range(
