@@ -193,6 +193,28 @@ impl Terrain {
             .map_err(err)
     }
 
+    /// Give body `id` a belt lower run (docs/physics.md, "Track systems"): `heights_m`, 2
+    /// to 128 node heights [m] above the straight run's line, evenly spaced from its rear
+    /// end to its front end (any sequence; empty: the rigid run again). The next steps
+    /// press the soil with that shape.
+    fn set_belt(&self, id: usize, heights_m: Vec<f32>) -> PyResult<()> {
+        self.lock().set_belt(BodyId(id), &heights_m).map_err(err)
+    }
+
+    /// Body `id`'s load by belt node in the last step (rear end first), an (n, 2) array:
+    /// the pressure force and the shear force along the track [N] of the straight run's
+    /// cells nearest each node; `None` for a rigid run or before a step.
+    fn belt_rows<'py>(&self, py: Python<'py>, id: usize) -> PyResult<Option<Bound<'py, PyAny>>> {
+        let Some(rows) = self.lock().belt_rows(BodyId(id)) else {
+            return Ok(None);
+        };
+        let n = rows.len();
+        let flat: Vec<f64> = rows.into_iter().flatten().collect();
+        Ok(Some(
+            PyArray1::from_vec(py, flat).reshape([n, 2])?.into_any(),
+        ))
+    }
+
     /// The bodies added so far.
     #[getter]
     fn n_bodies(&self) -> usize {

@@ -77,3 +77,23 @@ def test_the_terrains_fields_read_back():
     depth = t.field("depth", (-0.3, 0.3, -0.2, 0.2))
     # Under the plate the soil is 3 cm down, less its rebound on lifting (none: still pressed).
     assert np.nanmax(np.asarray(depth)) == pytest.approx(0.03, rel=1e-3)
+
+
+def test_a_belt_profile_moves_the_load_along_the_run():
+    """A body given a belt profile (issue 41) presses with it: rows come back per node, they
+    carry the straight run's load, and a belt sagging 1 cm below its line in the middle
+    presses the middle rows harder than the ends."""
+    t, i = plate_terrain()
+    assert t.belt_rows(i) is None
+    n = 21
+    x = np.linspace(0.0, 1.0, n)
+    t.set_belt(i, list(-0.01 * np.sin(np.pi * x)))
+    t.set_state(i, [0.0, 0.0, -0.02])
+    w = t.step(1e-3)
+    rows = t.belt_rows(i)
+    assert rows.shape == (n, 2)
+    assert rows[:, 0].sum() == pytest.approx(w["normal_N"][0], rel=1e-3)
+    # 3 cm deep in the middle, about 2 cm at the ends: (3/2)^0.48 = 1.21 on Bekker's curve.
+    assert rows[n // 2, 0] > 1.15 * rows[1, 0]
+    with pytest.raises(rutgrid.RutgridError, match="belt profile of 1 nodes"):
+        t.set_belt(i, [0.0])
