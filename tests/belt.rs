@@ -28,36 +28,6 @@ fn spec() -> GridSpec {
     }
 }
 
-/// The four Xia tracks (as tests/twin.rs `xia_tracks`), centred at height `z`, pitched.
-fn xia_tracks(z: f32, pitch: f32) -> Vec<Footprint> {
-    let shape = FootprintShape {
-        length: 1.41,
-        width: 0.55,
-        r_front: 0.175,
-        r_rear: 0.226,
-        grouser_h: 0.045,
-        side_shear: true,
-        grousers: None,
-        trapezoid: None,
-    };
-    [(0.905, 0.8), (0.905, -0.8), (-0.905, 0.8), (-0.905, -0.8)]
-        .iter()
-        .map(|&(x, y)| {
-            Footprint::new(
-                &shape,
-                &FootprintPose {
-                    center: Vec3::new(x, y, z),
-                    pitch,
-                    velocity: Vec3::new(0.4, 0.0, 0.0),
-                    v_belt: 0.5,
-                    slip: 0.2,
-                    ..Default::default()
-                },
-            )
-        })
-        .collect()
-}
-
 /// Give footprints `with` (index, nodes) belts whose heights come from `h(k, node, n)`;
 /// returns the footprints and the `BELT_H` block.
 fn with_belts(
@@ -116,11 +86,15 @@ fn close(a: f32, b: f32, scale: f32) -> bool {
 #[test]
 fn gpu_matches_cpu_twin_with_belt_profiles() {
     // Two tracks with belts (37 and 128 nodes, sagging and rising by a few cm), two rigid.
-    let (fps, heights) = with_belts(xia_tracks(-0.26, 0.03), &[(0, 37), (3, 128)], |k, i, n| {
-        let x = i as f32 / (n - 1) as f32;
-        let wave = (x * std::f32::consts::PI * (3 + k) as f32).sin();
-        0.03 * wave * (1.0 - (2.0 * x - 1.0).powi(8))
-    });
+    let (fps, heights) = with_belts(
+        xia_tracks(0.0, -0.26, 0.03),
+        &[(0, 37), (3, 128)],
+        |k, i, n| {
+            let x = i as f32 / (n - 1) as f32;
+            let wave = (x * std::f32::consts::PI * (3 + k) as f32).sin();
+            0.03 * wave * (1.0 - (2.0 * x - 1.0).powi(8))
+        },
+    );
     let soil = xia_soil();
     let (wg, rg, cg) = two_steps(soil, gpu_kernels(), &fps, &heights);
     let (wc, rc, cc) = two_steps(soil, cpu_kernels(), &fps, &heights);
@@ -183,7 +157,7 @@ fn gpu_matches_cpu_twin_with_belt_profiles() {
 #[test]
 fn a_flat_belt_presses_exactly_as_the_rigid_run() {
     let soil = xia_soil();
-    let rigid = xia_tracks(-0.26, 0.03);
+    let rigid = xia_tracks(0.0, -0.26, 0.03);
     let (flat, heights) = with_belts(rigid.clone(), &[(0, 2), (1, 64), (2, 128)], |_, _, _| 0.0);
     for make in [
         gpu_kernels as fn() -> Box<dyn rutgrid::Kernels>,
@@ -207,8 +181,8 @@ fn a_sagging_belt_loads_its_middle_rows() {
         let x = i as f32 / (n - 1) as f32;
         -0.02 * (std::f32::consts::PI * x).sin()
     };
-    let (flat, h0) = with_belts(xia_tracks(-0.2, 0.0), &[(0, n)], |_, _, _| 0.0);
-    let (sagged, h1) = with_belts(xia_tracks(-0.2, 0.0), &[(0, n)], sag);
+    let (flat, h0) = with_belts(xia_tracks(0.0, -0.2, 0.0), &[(0, n)], |_, _, _| 0.0);
+    let (sagged, h1) = with_belts(xia_tracks(0.0, -0.2, 0.0), &[(0, n)], sag);
     let (wf, rf, _) = two_steps(soil, cpu_kernels(), &flat, &h0);
     let (ws, rs, _) = two_steps(soil, cpu_kernels(), &sagged, &h1);
     let mid = 2 * (n / 2);

@@ -442,37 +442,6 @@ fn gpu_matches_cpu_twin_with_bulldozing_and_soil_flow() {
     assert!(moved > 100, "soil flow moved only {moved} cells");
 }
 
-/// The four Xia tracks (1.41 × 0.55 m, 1.6 m apart, 0.4 m front/rear gap) shifted by `dx`
-/// along x, their centres at height `z`, pitched by `pitch` [rad], at 20 % slip.
-fn xia_tracks(dx: f32, z: f32, pitch: f32) -> Vec<Footprint> {
-    let shape = FootprintShape {
-        length: 1.41,
-        width: 0.55,
-        r_front: 0.175,
-        r_rear: 0.226,
-        grouser_h: 0.045,
-        side_shear: true,
-        grousers: None,
-        trapezoid: None,
-    };
-    [(0.905, 0.8), (0.905, -0.8), (-0.905, 0.8), (-0.905, -0.8)]
-        .iter()
-        .map(|&(x, y)| {
-            Footprint::new(
-                &shape,
-                &FootprintPose {
-                    center: Vec3::new(x + dx, y, z),
-                    pitch,
-                    velocity: Vec3::new(0.4, 0.0, 0.0),
-                    v_belt: 0.5,
-                    slip: 0.2,
-                    ..Default::default()
-                },
-            )
-        })
-        .collect()
-}
-
 #[test]
 fn gpu_matches_cpu_twin_on_xia_tracks() {
     let spec = GridSpec {

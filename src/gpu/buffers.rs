@@ -259,7 +259,13 @@ impl GpuKernels {
         // One write for the uniforms and one for the lists: each write_buffer costs wgpu a
         // staging buffer of its own (eight of them were a quarter of the host's time per
         // step at 2 cm on lavapipe).
-        let mut u = vec![0u8; Uniforms::BYTES];
+        // The belt profiles only where some footprint has one: nothing reads them otherwise.
+        let bytes = if i.belt.is_empty() {
+            Uniforms::BELT as usize
+        } else {
+            Uniforms::BYTES
+        };
+        let mut u = vec![0u8; bytes];
         let mut put = |at: u64, bytes: &[u8]| {
             u[at as usize..at as usize + bytes.len()].copy_from_slice(bytes);
         };
@@ -267,7 +273,9 @@ impl GpuKernels {
         put(Uniforms::COMMIT, bytemuck::bytes_of(i.commit_params));
         put(Uniforms::SOIL, bytemuck::bytes_of(i.soils));
         put(Uniforms::FPS, bytemuck::cast_slice(i.fps));
-        put(Uniforms::BELT, bytemuck::cast_slice(i.belt));
+        if !i.belt.is_empty() {
+            put(Uniforms::BELT, bytemuck::cast_slice(i.belt));
+        }
         self.pieces.clear();
         let l = self.lists_layout();
         let mut lists: Vec<u8> = Vec::with_capacity(l.bytes() as usize);

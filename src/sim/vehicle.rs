@@ -480,13 +480,14 @@ impl Driven for VehicleRun {
             }
         }
         let veh = &mut self.vehicle;
-        for (&id, pose) in self.bodies.iter().zip(veh.poses(t)) {
-            terrain.set_state(id, pose)?;
+        let poses = veh.poses(t);
+        for (&id, pose) in self.bodies.iter().zip(&poses) {
+            terrain.set_state(id, *pose)?;
             // No bulldozing while the vehicle settles (docs/physics.md, "Bulldozing").
             terrain.set_bulldozing(id, k >= 0)?;
         }
         if self.belts.any() {
-            let phases: Vec<f32> = veh.poses(t).iter().map(|s| s.belt_phase).collect();
+            let phases: Vec<f32> = poses.iter().map(|s| s.belt_phase).collect();
             self.belts.press(terrain, &self.bodies, &phases)?;
         }
         let fps = terrain.footprints();
