@@ -19,10 +19,13 @@
 //!   `scenes/xia2023_four_track_bulldozing.toml` and the plain scene at 2 cm on the adapter,
 //!   one after the other, and the ratio of their wall times (0 skips it);
 //! - `RUTGRID_BENCH_BELT_S` — simulated seconds of the belt case (default 15; 0 skips it):
-//!   `scenes/xia2023_four_track_road_wheels.toml` (belt lower runs on three road wheels) and
-//!   the rigid Xia scene at 1 cm on the adapter, taking turns twice, and the ratio of their
-//!   wall times per step (`belt_vs_rigid_1cm`: what the belt rows, the solve and the
-//!   profile cost a step);
+//!   `scenes/xia2023_four_track_road_wheels.toml` (belt lower runs on three road wheels),
+//!   the same scene held straight (T0 = 1e12 N, held) and the rigid Xia scene at 1 cm on
+//!   the adapter, taking turns (`RUTGRID_BENCH_BELT_TURNS`, default 3), and the ratios of their wall times per step
+//!   (`belt_vs_rigid_1cm`: `straight_belt_over_rigid_step` is what the belt rows, the solve
+//!   and the profile cost a step at the rigid run's grid work; `belt_over_rigid_step` adds
+//!   what the belt's own physics changes: deeper ruts, more cells in contact; each turn's
+//!   ratio and their median);
 //! - `RUTGRID_BENCH_API_STEPS` — steps of the terrain-API case (default 1500; 0 skips it): the
 //!   Xia vehicle's steps at 2 cm through `Simulation::step`, then the same track states
 //!   replayed through `Terrain::step`, and the ratio of their costs per step.
@@ -304,16 +307,18 @@ fn terrain_cases(
 /// The Xia scene through `Simulation` and the `run` outputs (CSV, JSON, PNG), wall time
 /// including the outputs.
 fn scene_case(backend: &str, kernels: Box<dyn Kernels>, cell_m: f32, duration_s: f64) -> Value {
-    scene_case_of("xia2023_four_track", backend, kernels, cell_m, duration_s)
+    scene_case_of("xia2023_four_track", backend, kernels, cell_m, duration_s, &[])
 }
 
-/// As [`scene_case`] for scene `scenes/{scene}.toml`.
+/// As [`scene_case`] for scene `scenes/{scene}.toml`, with the overrides `extra`
+/// (`key=value`, as `--set` takes them).
 fn scene_case_of(
     scene: &str,
     backend: &str,
     kernels: Box<dyn Kernels>,
     cell_m: f32,
     duration_s: f64,
+    extra: &[&str],
 ) -> Value {
     let path =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("scenes/{scene}.toml"));
@@ -324,7 +329,10 @@ fn scene_case_of(
             "report.window_s=[{:?}, {duration_s:?}]",
             (duration_s - 40.0).clamp(0.0, 5.0)
         ),
-    ];
+    ]
+    .into_iter()
+    .chain(extra.iter().map(|s| s.to_string()))
+    .collect::<Vec<_>>();
     let p = Params::load(&path, &sets).expect("scene");
     let out = std::env::temp_dir().join(format!("rutgrid-bench-{}-{cell_m}", std::process::id()));
     std::fs::create_dir_all(&out).expect("bench output folder");
@@ -445,6 +453,7 @@ fn main() {
     let bulldozing_s = env_f64("RUTGRID_BENCH_BULLDOZING_S", 45.0);
     let api_steps = env_f64("RUTGRID_BENCH_API_STEPS", 1500.0) as usize;
     let belt_s = env_f64("RUTGRID_BENCH_BELT_S", 15.0);
+    let belt_turns = (env_f64("RUTGRID_BENCH_BELT_TURNS", 3.0) as usize).max(1);
     let ctx = adapter::open(AdapterChoice::Auto).expect("adapter");
     let mut results = Vec::new();
     let mut speedups = Vec::new();
@@ -497,6 +506,7 @@ fn main() {
             gpu(&ctx),
             0.02,
             bulldozing_s,
+            &[],
         );
         bulldozing = json!({
             "simulated_s": bulldozing_s,
@@ -510,8 +520,16 @@ fn main() {
     let mut belt = Value::Null;
     if belt_s > 0.0 {
         let per_step = |v: &Value| v["wall_s"].as_f64().unwrap() / v["steps"].as_f64().unwrap();
-        let (mut rigid, mut belts) = (Vec::new(), Vec::new());
-        for _ in 0..2 {
+        let (mut rigid, mut belts, mut straight) = (Vec::new(), Vec::new(), Vec::new());
+        // The straight arm: the same belt scene held straight (the tension out of reach of
+        // any load, the run's rise 1e-8 of a sag), so its grid work is the rigid run's and
+        // its cost over the rigid run's is the belt's own machinery: the rows, the solve,
+        // the profile's upload and the kernels' reading of it.
+        let held = [
+            "vehicle.track_system.initial_tension_n=1e12",
+            "vehicle.track_system.stiffness_n=0",
+        ];
+        for _ in 0..belt_turns {
             let r = scene_case("gpu", gpu(&ctx), 0.01, belt_s);
             let b = scene_case_of(
                 "xia2023_four_track_road_wheels",
@@ -519,17 +537,41 @@ fn main() {
                 gpu(&ctx),
                 0.01,
                 belt_s,
+                &[],
+            );
+            let s = scene_case_of(
+                "xia2023_four_track_road_wheels",
+                "gpu",
+                gpu(&ctx),
+                0.01,
+                belt_s,
+                &held,
             );
             rigid.push(per_step(&r));
             belts.push(per_step(&b));
+            straight.push(per_step(&s));
             emit(r, &mut results);
             emit(b, &mut results);
+            emit(s, &mut results);
         }
+        let over = |a: &[f64]| a.iter().zip(&rigid).map(|(b, r)| b / r).collect::<Vec<f64>>();
+        // Each turn's ratio is of runs next to each other; the median of the turns is the
+        // figure (the VM's neighbours move single runs by tens of percent).
+        let median = |mut v: Vec<f64>| {
+            v.sort_by(f64::total_cmp);
+            let n = v.len();
+            0.5 * (v[(n - 1) / 2] + v[n / 2])
+        };
         belt = json!({
             "simulated_s": belt_s,
+            "turns": belt_turns,
+            "median_belt_over_rigid_step": median(over(&belts)),
+            "median_straight_belt_over_rigid_step": median(over(&straight)),
             "rigid_step_s": rigid,
             "belt_step_s": belts,
-            "belt_over_rigid_step": belts.iter().zip(&rigid).map(|(b, r)| b / r).collect::<Vec<f64>>(),
+            "straight_belt_step_s": straight,
+            "belt_over_rigid_step": over(&belts),
+            "straight_belt_over_rigid_step": over(&straight),
         });
     }
     let mut api = Value::Null;

@@ -144,6 +144,30 @@ impl BeltRun {
             .collect()
     }
 
+    /// Under each of `ts`'s road wheels: the pressure peak there over the run's mean
+    /// pressure, where the last rows' pressure has a local maximum under the wheel (the
+    /// highest node within a wheel radius of its axle stands above the nodes at both ends
+    /// of that window), else `None`.
+    pub fn wheel_peaks(&self, ts: &TrackSystem) -> Vec<Option<f64>> {
+        let p = self.pressure_pa();
+        let mean = p.iter().sum::<f64>() / p.len() as f64;
+        let x = self.node_x_m();
+        ts.road_wheels
+            .iter()
+            .map(|w| {
+                let under: Vec<usize> = (0..p.len())
+                    .filter(|&i| (x[i] - w.x_m as f64).abs() <= w.radius_m as f64)
+                    .collect();
+                let (&first, &last) = (under.first()?, under.last()?);
+                let top = under
+                    .iter()
+                    .copied()
+                    .max_by(|&a, &b| p[a].total_cmp(&p[b]))?;
+                (mean > 0.0 && p[top] > p[first] && p[top] > p[last]).then(|| p[top] / mean)
+            })
+            .collect()
+    }
+
     /// Take the step's rows (`rows`: per node the pressure force and the shear force along
     /// the track [N], rear first) and settle the run under them: its shape, its sprung
     /// wheels' travel (spring and damper over `dt` [s]) and its tension (the stretch the
@@ -375,6 +399,35 @@ mod tests {
             ..crate::footprint::FootprintShape::plate(1.4, 0.5)
         };
         BeltRun::new(ts, &shape, 0.0, 71)
+    }
+
+    /// The peak finder: bumps under the wheels on a rearward rise are peaks; the rise
+    /// alone (pressure highest at a window's rear end) has none.
+    #[test]
+    fn a_peak_under_a_wheel_is_found_and_a_monotone_rise_is_not() {
+        let ts = system(None, 1e8);
+        let mut r = run(&ts);
+        let x = r.node_x_m();
+        let n = r.nodes;
+        let ds = r.length_m / (n - 1) as f64;
+        let area = |i: usize| if i == 0 || i == n - 1 { 0.5 * ds } else { ds } * r.width_m;
+        // A rise toward the rear with a bump of 30 % under each wheel.
+        let bump = |xi: f64| {
+            ts.road_wheels
+                .iter()
+                .map(|w| 0.3 * (-((xi - w.x_m as f64) / 0.03).powi(2)).exp())
+                .sum::<f64>()
+        };
+        r.rows = (0..n)
+            .map(|i| [(1.0 - 0.2 * x[i] + bump(x[i])) * 1e4 * area(i), 0.0])
+            .collect();
+        let peaks = r.wheel_peaks(&ts);
+        assert_eq!(peaks.len(), ts.road_wheels.len());
+        assert!(peaks.iter().all(|p| p.is_some_and(|v| v > 1.0)), "{peaks:?}");
+        r.rows = (0..n)
+            .map(|i| [(1.0 - 0.2 * x[i]) * 1e4 * area(i), 0.0])
+            .collect();
+        assert!(r.wheel_peaks(&ts).iter().all(Option::is_none));
     }
 
     /// Sprung road wheels settle where spring and preload carry the belt's load on them.

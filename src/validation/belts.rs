@@ -74,6 +74,11 @@ fn supports(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Result<(
         ]),
     )?;
     let weight = p.vehicle.as_ref().map_or(1.0, |v| v.weight_n as f64);
+    let system = p
+        .vehicle
+        .as_ref()
+        .and_then(|v| v.track_system.clone())
+        .expect("the scene has a track system");
     let mut sim = Simulation::vehicle(p, kernels()?)?;
     sim.record()?;
     let run = sim
@@ -91,6 +96,26 @@ fn supports(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Result<(
         unit: "",
         tolerance: 1e-4 * weight / load,
         why: "1e-4 of the weight: the rows are summed in f64 from the grid's fixed-point rows",
+    });
+    // The road wheels as repeated loads: a local pressure maximum under each (the issue's
+    // 1.2 × the mean is not reached under the front two: the 6.8° trim, docs/physics.md,
+    // "Track systems", "Its limits"; the peaks' heights are in the row's name).
+    let peaks = run.wheel_peaks(&system);
+    let shown: Vec<String> = peaks
+        .iter()
+        .map(|p| p.map_or("none".into(), |v| format!("{v:.2}")))
+        .collect();
+    rows.push(Row {
+        quantity: format!(
+            "Xia with road wheels, front-left run: road wheels (rear first) with a local pressure maximum under them, their peaks over the run's mean {}",
+            shown.join(" / ")
+        ),
+        reference: "every road wheel a reload peak (docs/physics.md, \"Track systems\")".into(),
+        expected: peaks.len() as f64,
+        value: peaks.iter().filter(|p| p.is_some()).count() as f64,
+        unit: "",
+        tolerance: 0.0,
+        why: "a count: the highest node within a wheel radius of the axle above both ends of that window",
     });
     // The middle wheel: the tent-weighted load of its two spans, plus the tension's turn
     // where the run's slopes either side differ (exact for the string).
