@@ -138,6 +138,38 @@ int32_t rutgrid_terrain_evaluate(struct RutgridTerrain *t,
                                  struct RutgridWrench *out,
                                  uintptr_t n_out);
 
+/**
+ * Give body `id` a belt lower run (docs/physics.md, "Track systems"): `n` heights [m] at
+ * `heights_m` above the straight run's line, at evenly spaced nodes from its rear end to
+ * its front end, linear between them (2 to 128 nodes; `n` = 0: a rigid run again). The
+ * next steps and evaluations press the soil with that shape, and
+ * [`rutgrid_terrain_belt_rows`] gives the run's load by node. Returns [`RUTGRID_OK`] or
+ * [`RUTGRID_ERROR`].
+ *
+ * # Safety
+ * `t` is a live handle and `heights_m` points to `n` floats (it may be null when `n` is 0).
+ */
+int32_t rutgrid_terrain_set_belt(struct RutgridTerrain *t,
+                                 int32_t id,
+                                 const float *heights_m,
+                                 uintptr_t n);
+
+/**
+ * Body `id`'s load by belt node in the last step or evaluation, rear end first: per node
+ * its pressure force [N] and its shear force along the track [N], written as pairs to
+ * `out` (room for `n_out` pairs, 2·`n_out` doubles). The cells count toward the node
+ * nearest their along-run position on the straight run; the end wheels' arcs are in no
+ * row. Returns the number of nodes written (0 for a rigid run or before any step), or
+ * [`RUTGRID_ERROR`] (also when `n_out` is less than the profile's node count).
+ *
+ * # Safety
+ * `t` is a live handle and `out` has room for 2·`n_out` doubles.
+ */
+int32_t rutgrid_terrain_belt_rows(struct RutgridTerrain *t,
+                                  int32_t id,
+                                  double *out,
+                                  uintptr_t n_out);
+
 #ifdef __cplusplus
 }  // extern "C"
 #endif  // __cplusplus

@@ -314,3 +314,89 @@ pub unsafe extern "C" fn rutgrid_terrain_evaluate(
 ) -> i32 {
     wrench_call(t, dt_s, out, n_out, Terrain::evaluate)
 }
+
+/// The body id `id` of handle `t`'s terrain, refused with the terrain's message when there
+/// is no such body.
+fn body(t: &Terrain, id: i32) -> Result<BodyId, String> {
+    let n = t.n_bodies();
+    usize::try_from(id)
+        .ok()
+        .filter(|&k| k < n)
+        .map(BodyId)
+        .ok_or_else(|| format!("body {id} of {n}: no such body"))
+}
+
+/// Give body `id` a belt lower run (docs/physics.md, "Track systems"): `n` heights [m] at
+/// `heights_m` above the straight run's line, at evenly spaced nodes from its rear end to
+/// its front end, linear between them (2 to 128 nodes; `n` = 0: a rigid run again). The
+/// next steps and evaluations press the soil with that shape, and
+/// [`rutgrid_terrain_belt_rows`] gives the run's load by node. Returns [`RUTGRID_OK`] or
+/// [`RUTGRID_ERROR`].
+///
+/// # Safety
+/// `t` is a live handle and `heights_m` points to `n` floats (it may be null when `n` is 0).
+#[no_mangle]
+pub unsafe extern "C" fn rutgrid_terrain_set_belt(
+    t: *mut RutgridTerrain,
+    id: i32,
+    heights_m: *const f32,
+    n: usize,
+) -> i32 {
+    guarded(RUTGRID_ERROR, || {
+        let t = handle(t)?;
+        let id = body(t, id)?;
+        let max = core_lib::wrench::MAX_BELT_NODES;
+        if n == 1 || n > max {
+            return Err(format!(
+                "body {}: belt profile of {n} nodes; allowed 2 to {max} (or 0 for a rigid run)",
+                id.0
+            ));
+        }
+        let heights: &[f32] = if n == 0 {
+            &[]
+        } else if heights_m.is_null() {
+            return Err("heights_m: a null pointer".into());
+        } else {
+            // SAFETY: the caller gave `n` floats at `heights_m`, n ≤ MAX_BELT_NODES.
+            std::slice::from_raw_parts(heights_m, n)
+        };
+        t.set_belt(id, heights).map_err(one_line)?;
+        Ok(RUTGRID_OK)
+    })
+}
+
+/// Body `id`'s load by belt node in the last step or evaluation, rear end first: per node
+/// its pressure force [N] and its shear force along the track [N], written as pairs to
+/// `out` (room for `n_out` pairs, 2·`n_out` doubles). The cells count toward the node
+/// nearest their along-run position on the straight run; the end wheels' arcs are in no
+/// row. Returns the number of nodes written (0 for a rigid run or before any step), or
+/// [`RUTGRID_ERROR`] (also when `n_out` is less than the profile's node count).
+///
+/// # Safety
+/// `t` is a live handle and `out` has room for 2·`n_out` doubles.
+#[no_mangle]
+pub unsafe extern "C" fn rutgrid_terrain_belt_rows(
+    t: *mut RutgridTerrain,
+    id: i32,
+    out: *mut f64,
+    n_out: usize,
+) -> i32 {
+    guarded(RUTGRID_ERROR, || {
+        let t = handle(t)?;
+        let id = body(t, id)?;
+        let rows = t.belt_rows(id).unwrap_or_default();
+        if rows.len() > n_out || (out.is_null() && !rows.is_empty()) {
+            return Err(format!(
+                "out: room for {n_out} belt nodes, body {} has {}",
+                id.0,
+                rows.len()
+            ));
+        }
+        for (i, r) in rows.iter().enumerate() {
+            // SAFETY: the caller gave room for 2·n_out ≥ 2·rows.len() doubles at `out`.
+            out.add(2 * i).write(r[0]);
+            out.add(2 * i + 1).write(r[1]);
+        }
+        Ok(rows.len() as i32)
+    })
+}

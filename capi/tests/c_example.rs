@@ -1,7 +1,9 @@
 //! examples/c/plate_and_track.c compiled with `cc` against include/rutgrid.h and
 //! librutgrid.so, and run on the CPU twins and on the test adapter: the plate's static
 //! sinkage agrees with Bekker's closed form to 0.1 % (the example's own exit code), a track
-//! at 20 % slip pulls forward, and a handle never given is refused with its message.
+//! at 20 % slip pulls forward, its belt profile raised off the soil unloads the raised rows
+//! (`rutgrid_terrain_set_belt`, `_belt_rows`), and a handle never given is refused with its
+//! message.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -61,6 +63,11 @@ fn the_c_example_compiles_and_matches_bekker() {
             String::from_utf8_lossy(&out.stderr)
         );
         assert!(text.contains("plate: sinkage"), "{text}");
+        assert!(text.contains("belt: rows carry"), "{text}");
+        assert!(
+            text.contains("refused: body 1: belt profile of 1 nodes; allowed 2 to 128"),
+            "{text}"
+        );
         assert!(
             text.contains("refused: body 7 of 2: no such body"),
             "{text}"

@@ -69,6 +69,8 @@ fn the_header_is_what_cbindgen_makes_of_the_source() {
         "rutgrid_terrain_set_state",
         "rutgrid_terrain_step",
         "rutgrid_terrain_evaluate",
+        "rutgrid_terrain_set_belt",
+        "rutgrid_terrain_belt_rows",
     ] {
         assert!(made.contains(f), "the header lacks {f}");
     }

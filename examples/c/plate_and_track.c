@@ -1,11 +1,13 @@
 /* A C client of librutgrid (capi/include/rutgrid.h): a plate pressed into the terrain of
  * tests/scenes/terrain_only.toml until it carries its load, its sinkage checked against
- * Bekker's closed form, then a track driven at 20 % slip for a second.
+ * Bekker's closed form, then a track driven at 20 % slip for a second, then that track
+ * pressed as a belt lower run whose middle is raised off the soil.
  *
  *   cc examples/c/plate_and_track.c -I capi/include -L target/release -lrutgrid -lm
  *   LD_LIBRARY_PATH=target/release ./a.out tests/scenes/terrain_only.toml cpu
  *
- * Exits 0 when the sinkage agrees with Bekker's to 0.1 % and the track pulls forward. */
+ * Exits 0 when the sinkage agrees with Bekker's to 0.1 %, the track pulls forward and the
+ * raised middle of the belt carries nothing. */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -73,9 +75,32 @@ int main(int argc, char **argv) {
     printf("track: thrust %.1f N, normal %.1f N, resistance %.1f N at 20 %% slip\n",
            w[1].thrust_n, w[1].normal_n, w[1].resistance_n);
 
+    /* The track as a belt lower run of 21 nodes: flat, then with its middle raised 2 cm
+     * (off the soil the straight run pressed 5 cm deep), each pressed once without
+     * changing the soil; the middle node's load falls to nothing. */
+    enum { NODES = 21 };
+    float heights[NODES] = {0};
+    double rows[2 * NODES];
+    if (rutgrid_terrain_set_belt(t, track, heights, NODES) != RUTGRID_OK) return fail("set_belt");
+    if (rutgrid_terrain_evaluate(t, 0.0f, w, 8) != 2) return fail("evaluate");
+    if (rutgrid_terrain_belt_rows(t, track, rows, NODES) != NODES) return fail("belt_rows");
+    double flat_mid = rows[2 * (NODES / 2)], flat_sum = 0.0;
+    for (int i = 0; i < NODES; i++) flat_sum += rows[2 * i];
+    for (int i = NODES / 2 - 2; i <= NODES / 2 + 2; i++) heights[i] = 0.02f;
+    if (rutgrid_terrain_set_belt(t, track, heights, NODES) != RUTGRID_OK) return fail("set_belt");
+    if (rutgrid_terrain_evaluate(t, 0.0f, w, 8) != 2) return fail("evaluate");
+    if (rutgrid_terrain_belt_rows(t, track, rows, NODES) != NODES) return fail("belt_rows");
+    double raised_mid = rows[2 * (NODES / 2)];
+    printf("belt: rows carry %.1f N flat; middle node %.1f N flat, %.1f N raised\n", flat_sum,
+           flat_mid, raised_mid);
+    int belt_ok = flat_mid > 0.0 && raised_mid < 0.01 * flat_mid && flat_sum > 0.0;
+    /* A profile of one node is no profile, and is refused. */
+    if (rutgrid_terrain_set_belt(t, track, heights, 1) != RUTGRID_ERROR) return 1;
+    printf("refused: %s\n", rutgrid_last_error());
+
     /* A body that was never added is refused, and says so. */
     if (rutgrid_terrain_set_state(t, 7, &s) != RUTGRID_ERROR) return 1;
     printf("refused: %s\n", rutgrid_last_error());
     rutgrid_terrain_free(t);
-    return fabs(z - bekker) / bekker < 1e-3 && w[1].thrust_n > 0.0f ? 0 : 1;
+    return fabs(z - bekker) / bekker < 1e-3 && w[1].thrust_n > 0.0f && belt_ok ? 0 : 1;
 }
