@@ -164,18 +164,22 @@ fn exchange(net: f32, c: Loose, live: bool, n: Loose, ok: bool) -> f32 {
     return out + select(0.0, repose_flux(n.surf, c.surf, n.zf), use_it);
 }
 
-// One workgroup per listed tile, one invocation per tile row, its 16 cells in column
-// order: each cell's left neighbour is the cell before it and its right neighbour the cell
-// after it (fetched once for both), so a cell costs three fetches (right, up, down). Rows
-// and columns at the tile's edges read the neighbouring tiles at the places `nbr` gives.
-// A cell's new state goes straight to `cells` (only where soil moved).
+// One workgroup per listed tile, one invocation per two tile rows (a and b = a + 1), their
+// 16 cells in column order: each cell's left neighbour is the cell before it and its right
+// neighbour the cell after it (fetched once for both); row a's upper neighbour is row b's
+// own cell and row b's lower one row a's, so two cells cost ten texel fetches (the two right
+// neighbours' three each, a's lower and b's upper two each) instead of seven apiece on one
+// row. Eight invocations: one vector of the software adapter. Rows and columns at the
+// tile's edges read the neighbouring tiles at the places `nbr` gives. A cell's new state
+// goes straight to `cells` (only where soil moved); what it computes, and in what order
+// (right, left, up, down), is a cell's own, so the pairing leaves every bit as it was.
 // The relaxation's first sweep of a step is built with DEPOSIT = true: it also adds the
 // step's deposit to each band cell (deposit_share), so no separate pass visits every cell
 // for it. Both sum to the same volume: the exchange is antisymmetric, the deposits add up
 // to flow_fraction × the displaced volume.
 override DEPOSIT: bool = false;
 
-@compute @workgroup_size(16)
+@compute @workgroup_size(8)
 fn relax(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>) {
     let ti = wid.y * MAX_GROUPS_X + wid.x;
     if (ti >= P.n_tiles) {
@@ -186,41 +190,70 @@ fn relax(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) li
     let slot = at.slot;
     let nb = nbr[2u * ti];
     let t = nbr[2u * ti + 1u].x;
-    let row = lid.x;
-    let iy = at.iy0 + row;
-    let up = near(row + 1u < TILE, t, (row + 1u) * TILE, nb.z, 0u, iy + 1u < P.ny);
-    let down = near(row > 0u, t, (row - 1u) * TILE, nb.w, (TILE - 1u) * TILE, iy > 0u);
-    let left0 = near(false, t, 0u, nb.y, row * TILE + TILE - 1u, at.ix0 > 0u);
-    var left = near_loose(left0, t, row * TILE);
-    var left_ok = left0.ok;
-    var c = copied(t, row * TILE);
+    let ra = 2u * lid.x;
+    let rb = ra + 1u;
+    let iya = at.iy0 + ra;
+    let iyb = iya + 1u;
+    let down = near(ra > 0u, t, (ra - 1u) * TILE, nb.w, (TILE - 1u) * TILE, iya > 0u);
+    let up = near(rb + 1u < TILE, t, (rb + 1u) * TILE, nb.z, 0u, iyb + 1u < P.ny);
+    // Row a's upper neighbour is row b (there when row b is on the grid); row b's lower
+    // neighbour is row a, always there.
+    let a_up_ok = iya + 1u < P.ny;
+    let left0a = near(false, t, 0u, nb.y, ra * TILE + TILE - 1u, at.ix0 > 0u);
+    let left0b = near(false, t, 0u, nb.y, rb * TILE + TILE - 1u, at.ix0 > 0u);
+    var left_a = near_loose(left0a, t, ra * TILE);
+    var left_b = near_loose(left0b, t, rb * TILE);
+    var left_ok = left0a.ok;
+    var ca = copied(t, ra * TILE);
+    var cb = copied(t, rb * TILE);
     for (var col = 0u; col < TILE; col++) {
         let ix = at.ix0 + col;
-        let li = row * TILE + col;
-        let r = near(col + 1u < TILE, t, li + 1u, nb.x, row * TILE, ix + 1u < P.nx);
-        let right = copied(select(t, r.t, r.ok), select(li, r.li, r.ok));
-        let u = Near(up.t, up.li + col, up.ok);
+        let lia = ra * TILE + col;
+        let lib = rb * TILE + col;
+        let right_ok = ix + 1u < P.nx;
+        let r_a = near(col + 1u < TILE, t, lia + 1u, nb.x, ra * TILE, right_ok);
+        let r_b = near(col + 1u < TILE, t, lib + 1u, nb.x, rb * TILE, right_ok);
+        let right_a = copied(select(t, r_a.t, r_a.ok), select(lia, r_a.li, r_a.ok));
+        let right_b = copied(select(t, r_b.t, r_b.ok), select(lib, r_b.li, r_b.ok));
         let d = Near(down.t, down.li + col, down.ok);
-        let own = loose_of(c);
-        let live = ix < P.nx && iy < P.ny && own.free;
-        var net = 0.0;
-        net = exchange(net, own, live, loose_of(right), r.ok);
-        net = exchange(net, own, live, left, left_ok);
-        net = exchange(net, own, live, near_loose(u, t, li), u.ok);
-        net = exchange(net, own, live, near_loose(d, t, li), d.ok);
+        let u = Near(up.t, up.li + col, up.ok);
+        let own_a = loose_of(ca);
+        let own_b = loose_of(cb);
+        let live_a = ix < P.nx && iya < P.ny && own_a.free;
+        let live_b = ix < P.nx && iyb < P.ny && own_b.free;
+        var net_a = 0.0;
+        net_a = exchange(net_a, own_a, live_a, loose_of(right_a), r_a.ok);
+        net_a = exchange(net_a, own_a, live_a, left_a, left_ok);
+        net_a = exchange(net_a, own_a, live_a, own_b, a_up_ok);
+        net_a = exchange(net_a, own_a, live_a, near_loose(d, t, lia), d.ok);
+        var net_b = 0.0;
+        net_b = exchange(net_b, own_b, live_b, loose_of(right_b), r_b.ok);
+        net_b = exchange(net_b, own_b, live_b, left_b, left_ok);
+        net_b = exchange(net_b, own_b, live_b, near_loose(u, t, lib), u.ok);
+        net_b = exchange(net_b, own_b, live_b, own_a, true);
         if (DEPOSIT) {
             let x = P.x0 + (f32(ix) + 0.5) * P.cell_m;
-            let y = P.y0 + (f32(iy) + 0.5) * P.cell_m;
-            net = net + select(0.0, deposit_share(x, y, mask), live);
+            let ya = P.y0 + (f32(iya) + 0.5) * P.cell_m;
+            let yb = P.y0 + (f32(iyb) + 0.5) * P.cell_m;
+            net_a = net_a + select(0.0, deposit_share(x, ya, mask), live_a);
+            net_b = net_b + select(0.0, deposit_share(x, yb, mask), live_b);
         }
-        if (net != 0.0) {
-            let i = slot * TILE_CELLS + li;
-            let zf = c.d.z + net;
-            cells[3u * i] = vec4<f32>(loose_surface(flags_soil(bitcast<u32>(c.d.w)), c.d.x, c.b.y, zf, c.b.z), c.a.y, c.a.z, c.a.w);
-            cells[3u * i + 2u] = vec4<f32>(c.d.x, c.d.y, zf, c.d.w);
+        if (net_a != 0.0) {
+            let i = slot * TILE_CELLS + lia;
+            let zf = ca.d.z + net_a;
+            cells[3u * i] = vec4<f32>(loose_surface(flags_soil(bitcast<u32>(ca.d.w)), ca.d.x, ca.b.y, zf, ca.b.z), ca.a.y, ca.a.z, ca.a.w);
+            cells[3u * i + 2u] = vec4<f32>(ca.d.x, ca.d.y, zf, ca.d.w);
         }
-        left = own;
+        if (net_b != 0.0) {
+            let i = slot * TILE_CELLS + lib;
+            let zf = cb.d.z + net_b;
+            cells[3u * i] = vec4<f32>(loose_surface(flags_soil(bitcast<u32>(cb.d.w)), cb.d.x, cb.b.y, zf, cb.b.z), cb.a.y, cb.a.z, cb.a.w);
+            cells[3u * i + 2u] = vec4<f32>(cb.d.x, cb.d.y, zf, cb.d.w);
+        }
+        left_a = own_a;
+        left_b = own_b;
         left_ok = true;
-        c = right;
+        ca = right_a;
+        cb = right_b;
     }
 }

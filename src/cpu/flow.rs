@@ -197,12 +197,13 @@ pub fn exchange(
 }
 
 /// Twin of the `relax` kernel (`deposit`: the DEPOSIT variant, the step's first sweep,
-/// which also adds the step's deposit to each band cell): one sweep over the listed tiles, read from the copy `tex`
-/// of their cells as they stood before it ([`copy_listed_cells`]), written to `cells` in
-/// place; tile row by tile row, its cells in column order (the left neighbour the cell
-/// before, the right one the cell after). `nbr` holds two entries per listed tile: the
-/// places of its listed neighbours (right, left, up, down; `NO_SLOT` for none), then its
-/// own place first.
+/// which also adds the step's deposit to each band cell): one sweep over the listed tiles,
+/// read from the copy `tex` of their cells as they stood before it ([`copy_listed_cells`]),
+/// written to `cells` in place; two tile rows at a time (a and b = a + 1, one invocation of
+/// the kernel), their cells in column order (the left neighbour the cell before, the right
+/// one the cell after; a's upper neighbour is b's own cell, b's lower one a's). `nbr` holds
+/// two entries per listed tile: the places of its listed neighbours (right, left, up, down;
+/// `NO_SLOT` for none), then its own place first.
 #[allow(clippy::too_many_arguments)]
 pub fn relax(
     p: &DispatchParams,
@@ -220,63 +221,92 @@ pub fn relax(
         let (mask, slot) = (at.mask, at.slot);
         let nb = nbr[2 * ti];
         let t = nbr[2 * ti + 1][0];
-        for row in 0..TILE {
-            let iy = at.iy0 + row;
-            let up = near(row + 1 < TILE, t, (row + 1) * TILE, nb[2], 0, iy + 1 < p.ny);
+        for ra in (0..TILE).step_by(2) {
+            let rb = ra + 1;
+            let (iya, iyb) = (at.iy0 + ra, at.iy0 + rb);
             let down = near(
-                row > 0,
+                ra > 0,
                 t,
-                row.wrapping_sub(1).wrapping_mul(TILE),
+                ra.wrapping_sub(1).wrapping_mul(TILE),
                 nb[3],
                 (TILE - 1) * TILE,
-                iy > 0,
+                iya > 0,
             );
-            let left0 = near(false, t, 0, nb[1], row * TILE + TILE - 1, at.ix0 > 0);
-            let mut left = near_loose(tex, left0, t, row * TILE);
-            let mut left_ok = left0.ok;
-            let mut c = copied(tex, t, row * TILE);
+            let up = near(rb + 1 < TILE, t, (rb + 1) * TILE, nb[2], 0, iyb + 1 < p.ny);
+            let a_up_ok = iya + 1 < p.ny;
+            let left0a = near(false, t, 0, nb[1], ra * TILE + TILE - 1, at.ix0 > 0);
+            let left0b = near(false, t, 0, nb[1], rb * TILE + TILE - 1, at.ix0 > 0);
+            let mut left_a = near_loose(tex, left0a, t, ra * TILE);
+            let mut left_b = near_loose(tex, left0b, t, rb * TILE);
+            let mut left_ok = left0a.ok;
+            let mut ca = copied(tex, t, ra * TILE);
+            let mut cb = copied(tex, t, rb * TILE);
             for col in 0..TILE {
                 let ix = at.ix0 + col;
-                let li = row * TILE + col;
-                let r = near(col + 1 < TILE, t, li + 1, nb[0], row * TILE, ix + 1 < p.nx);
-                let right = copied(
-                    tex,
-                    if r.ok { r.t } else { t },
-                    if r.ok { r.li } else { li },
-                );
-                let u = Near {
-                    li: up.li + col,
-                    ..up
+                let (lia, lib) = (ra * TILE + col, rb * TILE + col);
+                let right_ok = ix + 1 < p.nx;
+                let r_a = near(col + 1 < TILE, t, lia + 1, nb[0], ra * TILE, right_ok);
+                let r_b = near(col + 1 < TILE, t, lib + 1, nb[0], rb * TILE, right_ok);
+                let right = |r: Near, li: u32| {
+                    copied(
+                        tex,
+                        if r.ok { r.t } else { t },
+                        if r.ok { r.li } else { li },
+                    )
                 };
+                let (right_a, right_b) = (right(r_a, lia), right(r_b, lib));
                 let d = Near {
                     li: down.li + col,
                     ..down
                 };
-                let own = loose_of(c);
-                let live = ix < p.nx && iy < p.ny && own.free;
-                let mut net = 0.0f32;
-                net = exchange(p, s, net, own, live, loose_of(right), r.ok);
-                net = exchange(p, s, net, own, live, left, left_ok);
-                net = exchange(p, s, net, own, live, near_loose(tex, u, t, li), u.ok);
-                net = exchange(p, s, net, own, live, near_loose(tex, d, t, li), d.ok);
+                let u = Near {
+                    li: up.li + col,
+                    ..up
+                };
+                let (own_a, own_b) = (loose_of(ca), loose_of(cb));
+                let live_a = ix < p.nx && iya < p.ny && own_a.free;
+                let live_b = ix < p.nx && iyb < p.ny && own_b.free;
+                let mut net_a = 0.0f32;
+                net_a = exchange(p, s, net_a, own_a, live_a, loose_of(right_a), r_a.ok);
+                net_a = exchange(p, s, net_a, own_a, live_a, left_a, left_ok);
+                net_a = exchange(p, s, net_a, own_a, live_a, own_b, a_up_ok);
+                net_a = exchange(p, s, net_a, own_a, live_a, near_loose(tex, d, t, lia), d.ok);
+                let mut net_b = 0.0f32;
+                net_b = exchange(p, s, net_b, own_b, live_b, loose_of(right_b), r_b.ok);
+                net_b = exchange(p, s, net_b, own_b, live_b, left_b, left_ok);
+                net_b = exchange(p, s, net_b, own_b, live_b, near_loose(tex, u, t, lib), u.ok);
+                net_b = exchange(p, s, net_b, own_b, live_b, own_a, true);
                 if deposit {
                     let x = p.x0 + (ix as f32 + 0.5) * p.cell_m;
-                    let y = p.y0 + (iy as f32 + 0.5) * p.cell_m;
-                    net += if live {
-                        deposit_share(p, s, fps, x, y, mask)
-                    } else {
-                        0.0
+                    let share = |iy: u32, live: bool| {
+                        let y = p.y0 + (iy as f32 + 0.5) * p.cell_m;
+                        if live {
+                            deposit_share(p, s, fps, x, y, mask)
+                        } else {
+                            0.0
+                        }
                     };
+                    net_a += share(iya, live_a);
+                    net_b += share(iyb, live_b);
                 }
-                if net != 0.0 {
-                    let o = &mut cells[(slot * TILE_CELLS + li) as usize];
-                    o.zf = c.c.zf + net;
-                    o.surf =
-                        loose_surface(flags_soil(soils, c.c.flags), c.c.z0, c.c.ss, o.zf, c.c.z1);
+                for (net, c, li) in [(net_a, &ca, lia), (net_b, &cb, lib)] {
+                    if net != 0.0 {
+                        let o = &mut cells[(slot * TILE_CELLS + li) as usize];
+                        o.zf = c.c.zf + net;
+                        o.surf = loose_surface(
+                            flags_soil(soils, c.c.flags),
+                            c.c.z0,
+                            c.c.ss,
+                            o.zf,
+                            c.c.z1,
+                        );
+                    }
                 }
-                left = own;
+                left_a = own_a;
+                left_b = own_b;
                 left_ok = true;
-                c = right;
+                ca = right_a;
+                cb = right_b;
             }
         }
     }
