@@ -17,15 +17,16 @@
 //! - `RUTGRID_BENCH_TERRAIN` — `0` skips the terrain-length cases;
 //! - `RUTGRID_BENCH_BULLDOZING_S` — simulated seconds of the bulldozing case (default 45):
 //!   `scenes/xia2023_four_track_bulldozing.toml` and the plain scene at 2 cm on the adapter,
-//!   one after the other, and the ratio of their wall times (0 skips it);
+//!   whole runs one after the other at their own time steps and the ratio of their wall
+//!   times, then both at the bulldozing scene's dt stepping in turns (`interleaved`) and the
+//!   ratio of their costs per step (0 skips it);
 //! - `RUTGRID_BENCH_BELT_S` — simulated seconds of the belt case (default 15; 0 skips it):
-//!   `scenes/xia2023_four_track_road_wheels.toml` (belt lower runs on three road wheels),
-//!   the same scene held straight (T0 = 1e12 N, held) and the rigid Xia scene at 1 cm on
-//!   the adapter, taking turns (`RUTGRID_BENCH_BELT_TURNS`, default 3), and the ratios of their wall times per step
+//!   the rigid Xia scene, `scenes/xia2023_four_track_road_wheels.toml` (belt lower runs on
+//!   three road wheels) and that scene held straight (T0 = 1e12 N, held) at 1 cm on the
+//!   adapter, stepping in turns, and their costs per step over the rigid run's
 //!   (`belt_vs_rigid_1cm`: `straight_belt_over_rigid_step` is what the belt rows, the solve
 //!   and the profile cost a step at the rigid run's grid work; `belt_over_rigid_step` adds
-//!   what the belt's own physics changes: deeper ruts, more cells in contact; each turn's
-//!   ratio and their median);
+//!   what the belt's own physics changes: deeper ruts, more cells in contact);
 //! - `RUTGRID_BENCH_API_STEPS` — steps of the terrain-API case (default 1500; 0 skips it): the
 //!   Xia vehicle's steps at 2 cm through `Simulation::step`, then the same track states
 //!   replayed through `Terrain::step`, and the ratio of their costs per step.
@@ -307,18 +308,16 @@ fn terrain_cases(
 /// The Xia scene through `Simulation` and the `run` outputs (CSV, JSON, PNG), wall time
 /// including the outputs.
 fn scene_case(backend: &str, kernels: Box<dyn Kernels>, cell_m: f32, duration_s: f64) -> Value {
-    scene_case_of("xia2023_four_track", backend, kernels, cell_m, duration_s, &[])
+    scene_case_of("xia2023_four_track", backend, kernels, cell_m, duration_s)
 }
 
-/// As [`scene_case`] for scene `scenes/{scene}.toml`, with the overrides `extra`
-/// (`key=value`, as `--set` takes them).
+/// As [`scene_case`] for scene `scenes/{scene}.toml`.
 fn scene_case_of(
     scene: &str,
     backend: &str,
     kernels: Box<dyn Kernels>,
     cell_m: f32,
     duration_s: f64,
-    extra: &[&str],
 ) -> Value {
     let path =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("scenes/{scene}.toml"));
@@ -329,10 +328,7 @@ fn scene_case_of(
             "report.window_s=[{:?}, {duration_s:?}]",
             (duration_s - 40.0).clamp(0.0, 5.0)
         ),
-    ]
-    .into_iter()
-    .chain(extra.iter().map(|s| s.to_string()))
-    .collect::<Vec<_>>();
+    ];
     let p = Params::load(&path, &sets).expect("scene");
     let out = std::env::temp_dir().join(format!("rutgrid-bench-{}-{cell_m}", std::process::id()));
     std::fs::create_dir_all(&out).expect("bench output folder");
@@ -416,6 +412,59 @@ fn api_case(ctx: &adapter::GpuContext, cell_m: f32, steps: usize) -> Value {
     })
 }
 
+/// Scenes stepped in turns in one process: each arm (`scenes/{scene}.toml` with its
+/// overrides) a `Simulation` on the adapter, all stepped for `seconds` of the first arm's
+/// steps in turns of `block` steps, each turn timed. Taking turns this finely puts the VM's drifts on every arm alike,
+/// where whole runs one after the other differ by tens of percent; `over_first` is each
+/// arm's time per step over the first arm's.
+fn interleaved_case(
+    ctx: &adapter::GpuContext,
+    name: &str,
+    arms: &[(&str, Vec<String>)],
+    seconds: f64,
+    block: usize,
+) -> Value {
+    let mut steps = 0;
+    let mut sims: Vec<Simulation> = arms
+        .iter()
+        .map(|(scene, sets)| {
+            let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join(format!("scenes/{scene}.toml"));
+            let p = Params::load(&path, sets).expect("scene");
+            if steps == 0 {
+                steps = (seconds / p.clock.dt_s as f64).round().max(1.0) as usize;
+            }
+            let mut sim = Simulation::vehicle(p, gpu(ctx)).expect("simulation");
+            sim.step().expect("step");
+            sim
+        })
+        .collect();
+    let mut spent = vec![0.0f64; sims.len()];
+    let mut done = 0;
+    while done < steps {
+        let n = block.min(steps - done);
+        for (sim, s) in sims.iter_mut().zip(&mut spent) {
+            let t = Instant::now();
+            for _ in 0..n {
+                sim.step().expect("step");
+            }
+            *s += t.elapsed().as_secs_f64();
+        }
+        done += n;
+    }
+    let per_step: Vec<f64> = spent.iter().map(|s| s / steps as f64).collect();
+    json!({
+        "case": "interleaved",
+        "name": name,
+        "backend": "gpu",
+        "arms": arms.iter().map(|(scene, sets)| json!({"scene": scene, "sets": sets})).collect::<Vec<_>>(),
+        "steps": steps,
+        "block": block,
+        "step_s": per_step,
+        "over_first": per_step.iter().map(|s| s / per_step[0]).collect::<Vec<f64>>(),
+    })
+}
+
 /// Peak resident memory of this process [bytes] (Linux; 0 elsewhere).
 fn peak_rss() -> u64 {
     std::fs::read_to_string("/proc/self/status")
@@ -453,7 +502,6 @@ fn main() {
     let bulldozing_s = env_f64("RUTGRID_BENCH_BULLDOZING_S", 45.0);
     let api_steps = env_f64("RUTGRID_BENCH_API_STEPS", 1500.0) as usize;
     let belt_s = env_f64("RUTGRID_BENCH_BELT_S", 15.0);
-    let belt_turns = (env_f64("RUTGRID_BENCH_BELT_TURNS", 3.0) as usize).max(1);
     let ctx = adapter::open(AdapterChoice::Auto).expect("adapter");
     let mut results = Vec::new();
     let mut speedups = Vec::new();
@@ -506,73 +554,63 @@ fn main() {
             gpu(&ctx),
             0.02,
             bulldozing_s,
-            &[],
+        );
+        // Step for step at the bulldozing scene's dt (0.1 s/13) for both, in turns.
+        let dt = "sim.dt_s=0.0076923".to_string();
+        let cell = "terrain.cell_m=0.02".to_string();
+        let turns = interleaved_case(
+            &ctx,
+            "bulldozing_vs_plain_equal_dt_2cm",
+            &[
+                ("xia2023_four_track", vec![cell.clone(), dt.clone()]),
+                ("xia2023_four_track_bulldozing", vec![cell, dt]),
+            ],
+            bulldozing_s,
+            20,
         );
         bulldozing = json!({
             "simulated_s": bulldozing_s,
             "plain_wall_s": plain["wall_s"],
             "bulldozing_wall_s": b["wall_s"],
             "bulldozing_over_plain_wall": b["wall_s"].as_f64().unwrap() / plain["wall_s"].as_f64().unwrap(),
+            "equal_dt_step_s": turns["step_s"],
+            "bulldozing_over_plain_step_equal_dt": turns["over_first"][1],
         });
+        emit(turns, &mut results);
         emit(plain, &mut results);
         emit(b, &mut results);
     }
     let mut belt = Value::Null;
     if belt_s > 0.0 {
-        let per_step = |v: &Value| v["wall_s"].as_f64().unwrap() / v["steps"].as_f64().unwrap();
-        let (mut rigid, mut belts, mut straight) = (Vec::new(), Vec::new(), Vec::new());
-        // The straight arm: the same belt scene held straight (the tension out of reach of
-        // any load, the run's rise 1e-8 of a sag), so its grid work is the rigid run's and
-        // its cost over the rigid run's is the belt's own machinery: the rows, the solve,
-        // the profile's upload and the kernels' reading of it.
-        let held = [
-            "vehicle.track_system.initial_tension_n=1e12",
-            "vehicle.track_system.stiffness_n=0",
+        // Three arms at 1 cm stepping in turns: the rigid Xia scene, the road-wheel scene,
+        // and the road-wheel scene held straight (the tension out of reach of any load, the
+        // run's rise 1e-8 of a sag), whose grid work is the rigid run's, so its cost over
+        // the rigid run's is the belt's own machinery: the rows, the solve, the profile's
+        // upload and the kernels' reading of it.
+        let cell = "terrain.cell_m=0.01".to_string();
+        let held = vec![
+            cell.clone(),
+            "vehicle.track_system.initial_tension_n=1e12".to_string(),
+            "vehicle.track_system.stiffness_n=0".to_string(),
         ];
-        for _ in 0..belt_turns {
-            let r = scene_case("gpu", gpu(&ctx), 0.01, belt_s);
-            let b = scene_case_of(
-                "xia2023_four_track_road_wheels",
-                "gpu",
-                gpu(&ctx),
-                0.01,
-                belt_s,
-                &[],
-            );
-            let s = scene_case_of(
-                "xia2023_four_track_road_wheels",
-                "gpu",
-                gpu(&ctx),
-                0.01,
-                belt_s,
-                &held,
-            );
-            rigid.push(per_step(&r));
-            belts.push(per_step(&b));
-            straight.push(per_step(&s));
-            emit(r, &mut results);
-            emit(b, &mut results);
-            emit(s, &mut results);
-        }
-        let over = |a: &[f64]| a.iter().zip(&rigid).map(|(b, r)| b / r).collect::<Vec<f64>>();
-        // Each turn's ratio is of runs next to each other; the median of the turns is the
-        // figure (the VM's neighbours move single runs by tens of percent).
-        let median = |mut v: Vec<f64>| {
-            v.sort_by(f64::total_cmp);
-            let n = v.len();
-            0.5 * (v[(n - 1) / 2] + v[n / 2])
-        };
+        let turns = interleaved_case(
+            &ctx,
+            "belt_vs_rigid_1cm",
+            &[
+                ("xia2023_four_track", vec![cell.clone()]),
+                ("xia2023_four_track_road_wheels", vec![cell]),
+                ("xia2023_four_track_road_wheels", held),
+            ],
+            belt_s,
+            20,
+        );
         belt = json!({
             "simulated_s": belt_s,
-            "turns": belt_turns,
-            "median_belt_over_rigid_step": median(over(&belts)),
-            "median_straight_belt_over_rigid_step": median(over(&straight)),
-            "rigid_step_s": rigid,
-            "belt_step_s": belts,
-            "straight_belt_step_s": straight,
-            "belt_over_rigid_step": over(&belts),
-            "straight_belt_over_rigid_step": over(&straight),
+            "step_s": turns["step_s"],
+            "belt_over_rigid_step": turns["over_first"][1],
+            "straight_belt_over_rigid_step": turns["over_first"][2],
         });
+        emit(turns, &mut results);
     }
     let mut api = Value::Null;
     if api_steps > 0 {

@@ -423,7 +423,10 @@ mod tests {
             .collect();
         let peaks = r.wheel_peaks(&ts);
         assert_eq!(peaks.len(), ts.road_wheels.len());
-        assert!(peaks.iter().all(|p| p.is_some_and(|v| v > 1.0)), "{peaks:?}");
+        assert!(
+            peaks.iter().all(|p| p.is_some_and(|v| v > 1.0)),
+            "{peaks:?}"
+        );
         r.rows = (0..n)
             .map(|i| [(1.0 - 0.2 * x[i]) * 1e4 * area(i), 0.0])
             .collect();
