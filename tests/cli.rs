@@ -3,6 +3,19 @@
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
+use std::sync::LazyLock;
+
+/// Output paths for the refusals: a name of this process's own under the temp folder, never
+/// created, so no file another run left (a `/tmp/x` of someone's) can answer first.
+static X: LazyLock<String> = LazyLock::new(|| {
+    std::env::temp_dir()
+        .join(format!("rutgrid-cli-refused-{}", std::process::id()))
+        .display()
+        .to_string()
+});
+static X_PNG: LazyLock<String> = LazyLock::new(|| format!("{}.png", *X));
+static X_GIF: LazyLock<String> = LazyLock::new(|| format!("{}.gif", *X));
+static X_WEBM: LazyLock<String> = LazyLock::new(|| format!("{}.webm", *X));
 
 fn bin() -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_rutgrid"));
@@ -53,7 +66,7 @@ fn plate_scene() -> String {
 #[test]
 fn missing_file_is_one_line() {
     expect_error(
-        &["plate", "no/such/scene.toml", "--out", "/tmp/x"],
+        &["plate", "no/such/scene.toml", "--out", X.as_str()],
         &["no/such/scene.toml", "cannot read scene"],
     );
 }
@@ -62,7 +75,7 @@ fn missing_file_is_one_line() {
 fn malformed_toml_is_one_line() {
     let p = write_tmp("bad.toml", "[terrain\ncell_m = 0.01\n");
     expect_error(
-        &["plate", p.to_str().unwrap(), "--out", "/tmp/x"],
+        &["plate", p.to_str().unwrap(), "--out", X.as_str()],
         &["bad.toml", "malformed TOML"],
     );
 }
@@ -74,7 +87,7 @@ fn negative_n_names_key_and_range() {
             "plate",
             &plate_scene(),
             "--out",
-            "/tmp/x",
+            X.as_str(),
             "--set",
             "soil.n=-0.5",
         ],
@@ -89,7 +102,7 @@ fn negative_plate_width_names_key_and_range() {
             "plate",
             &plate_scene(),
             "--out",
-            "/tmp/x",
+            X.as_str(),
             "--set",
             "plate.width_m=-0.55",
         ],
@@ -104,7 +117,7 @@ fn unknown_key_is_an_error() {
             "plate",
             &plate_scene(),
             "--out",
-            "/tmp/x",
+            X.as_str(),
             "--set",
             "soil.kphii=1",
         ],
@@ -115,7 +128,7 @@ fn unknown_key_is_an_error() {
         .replace("[sim]", "[sim]\nfoo = 1");
     let p = write_tmp("unknown.toml", &text);
     expect_error(
-        &["plate", p.to_str().unwrap(), "--out", "/tmp/x"],
+        &["plate", p.to_str().unwrap(), "--out", X.as_str()],
         &["unknown.toml", "sim", "unknown field `foo`"],
     );
 }
@@ -128,7 +141,7 @@ fn indexed_override_reaches_one_track() {
             "run",
             scene.to_str().unwrap(),
             "--out",
-            "/tmp/x",
+            X.as_str(),
             "--set",
             "vehicle.tracks[2].limit_deg=95",
         ],
@@ -139,7 +152,7 @@ fn indexed_override_reaches_one_track() {
             "run",
             scene.to_str().unwrap(),
             "--out",
-            "/tmp/x",
+            X.as_str(),
             "--set",
             "vehicle.tracks[7].width_m=1",
         ],
@@ -154,7 +167,7 @@ fn wrong_type_names_key() {
             "plate",
             &plate_scene(),
             "--out",
-            "/tmp/x",
+            X.as_str(),
             "--set",
             "terrain.cell_m=\"fine\"",
         ],
@@ -169,7 +182,7 @@ fn missing_required_model_key_names_it() {
             "plate",
             &plate_scene(),
             "--out",
-            "/tmp/x",
+            X.as_str(),
             "--set",
             "soil.pressure_model=peat",
         ],
@@ -427,7 +440,7 @@ fn every_scene_smoke_runs() {
 #[test]
 fn run_without_vehicle_is_one_line() {
     expect_error(
-        &["run", &plate_scene(), "--out", "/tmp/x"],
+        &["run", &plate_scene(), "--out", X.as_str()],
         &["vehicle: missing"],
     );
 }
@@ -440,7 +453,7 @@ fn bad_track_key_names_the_track() {
             "run",
             scene.to_str().unwrap(),
             "--out",
-            "/tmp/x",
+            X.as_str(),
             "--set",
             "vehicle.drive.left=[[1.0, 0.5, 0.0, 10.0]]",
         ],
@@ -452,7 +465,7 @@ fn bad_track_key_names_the_track() {
             .replacen("width_m = 0.55", "width_m = -0.55", 1);
     let p = write_tmp("badtrack.toml", &text);
     expect_error(
-        &["run", p.to_str().unwrap(), "--out", "/tmp/x"],
+        &["run", p.to_str().unwrap(), "--out", X.as_str()],
         &["vehicle.tracks[0].width_m", "(0, 20]"],
     );
 }
@@ -517,14 +530,14 @@ fn run_saves_state_frames_and_exports_and_render_rerenders() {
             "render",
             state.to_str().unwrap(),
             "--out",
-            "/tmp/x.png",
+            X_PNG.as_str(),
             "--size",
             "0x5",
         ],
         &["--size 0x5", "1…16384"],
     );
     expect_error(
-        &["render", scene.to_str().unwrap(), "--out", "/tmp/x.png"],
+        &["render", scene.to_str().unwrap(), "--out", X_PNG.as_str()],
         &["not a rutgrid state"],
     );
 }
@@ -711,7 +724,7 @@ fn compare_scales_two_drawbar_results_and_says_which_pulls_more() {
             &format!("{}:0", a.display()),
             "x:1",
             "--out",
-            "/tmp/x",
+            X.as_str(),
         ],
         &["expected DIR:N"],
     );
@@ -800,16 +813,19 @@ fn run_animate_writes_a_gif_of_the_stated_frames() {
         a.extend_from_slice(&sets);
         expect_error(&a, &[must]);
     };
-    bad(&["--animate", "/tmp/x.webm"], "allowed a .gif or .mp4 file");
     bad(
-        &["--animate", "/tmp/x.gif", "--animate-every", "0"],
+        &["--animate", X_WEBM.as_str()],
+        "allowed a .gif or .mp4 file",
+    );
+    bad(
+        &["--animate", X_GIF.as_str(), "--animate-every", "0"],
         "allowed > 0 seconds",
     );
     // A frame is at most one per step: 1 ms frames of 2 ms steps over 1.6 s are 800.
     bad(
         &[
             "--animate",
-            "/tmp/x.gif",
+            X_GIF.as_str(),
             "--animate-every",
             "0.001",
             "--set",
@@ -818,7 +834,7 @@ fn run_animate_writes_a_gif_of_the_stated_frames() {
         "at most 300",
     );
     bad(
-        &["--animate", "/tmp/x.gif", "--size", "2000x100"],
+        &["--animate", X_GIF.as_str(), "--size", "2000x100"],
         "at most 960 px",
     );
 }
