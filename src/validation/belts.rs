@@ -97,9 +97,9 @@ fn supports(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Result<(
         tolerance: 1e-4 * weight / load,
         why: "1e-4 of the weight: the rows are summed in f64 from the grid's fixed-point rows",
     });
-    // The road wheels as repeated loads: a local pressure maximum under each (the issue's
-    // 1.2 × the mean is not reached under the front two: the 6.8° trim, docs/physics.md,
-    // "Track systems", "Its limits"; the peaks' heights are in the row's name).
+    // The road wheels as repeated loads: a local pressure maximum under each. How high the
+    // peaks stand over the run's mean (in the row's name) follows the track's trim more
+    // than the belt (docs/physics.md, "Track systems").
     let peaks = run.wheel_peaks(&system);
     let shown: Vec<String> = peaks
         .iter()
