@@ -1230,10 +1230,10 @@ fn exports_carry_the_depth_and_the_path_values() {
     }
 }
 
-/// A run with belt lower runs (issue 41) writes each track's pressure profile over time
+/// A run with belt lower runs writes each track's pressure profile over time
 /// (`belt_pressure_<track>.npy`, one row per time-series row), its plot, the belt tension
-/// and road-wheel load columns, and with `--export vtk` every run's shape (`belts.vtp`, one
-/// polyline per track); the road wheels and end wheels carry the run's load.
+/// and road-wheel load columns, the window's profile and peaks in summary.json, and with
+/// `--export vtk` every run's shape (`belts.vtp`, one polyline per track).
 #[test]
 fn a_belt_run_writes_its_pressure_profiles_columns_and_shapes() {
     let out = run_dir("belts");
@@ -1275,6 +1275,24 @@ fn a_belt_run_writes_its_pressure_profiles_columns_and_shapes() {
         );
     }
     assert!(out.join("belt_pressure.png").exists());
+    // summary.json's belts: per track the window's mean pressure and a peak (or null) per
+    // road wheel.
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let belts = &summary["belts"];
+    assert_eq!(belts["window_s"], serde_json::json!([0.0, 2.0]), "{belts}");
+    for t in ["front_left", "front_right", "rear_left", "rear_right"] {
+        let b = &belts["tracks"][t];
+        assert!(b["mean_pressure_kPa"].as_f64().unwrap() > 1.0, "{t}: {b}");
+        let peaks = b["road_wheel_peak_over_mean"].as_array().unwrap();
+        assert_eq!(peaks.len(), 3, "{t}: {b}");
+        assert!(
+            peaks
+                .iter()
+                .all(|p| p.is_null() || p.as_f64().unwrap() > 0.0),
+            "{t}: {b}"
+        );
+    }
     let vtp = std::fs::read_to_string(out.join("belts.vtp")).unwrap();
     assert!(vtp.contains(r#"NumberOfLines="4""#), "{vtp:.300}");
     assert!(vtp.contains(r#"Name="pressure_kPa""#));

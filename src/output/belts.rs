@@ -1,7 +1,8 @@
 //! A belt lower run's pressure along its length (docs/physics.md, "Track systems"): per
 //! track, `belt_pressure_<track>.npy` (float32 [kPa], one row per output row of the time
 //! series, one column per belt node from the rear end) and `belt_pressure.png`, every
-//! track's last profile over its position along the run with its road wheels marked; and,
+//! track's mean profile over the report window along the run with its road wheels marked
+//! (its peaks under the wheels go to summary.json, [`summary`]); and,
 //! with `--export vtk`, `belts.vtp`: each run's last shape in the world, with its pressure.
 
 use std::path::Path;
@@ -12,8 +13,64 @@ use super::write_atomic;
 use crate::error::Error;
 use crate::track_system::Belts;
 
-/// Write the profiles of `belts` into `out` (nothing for rigid runs).
-pub fn write(belts: &Belts, out: &Path) -> Result<(), Error> {
+/// Each track's mean pressure profile [kPa] over the output rows at times `t_s` [s] (one
+/// per row of the belts' history) within `window` [s]; the last row's where none falls
+/// in it. With the window's bounds as used.
+fn window_profiles(belts: &Belts, t_s: &[f64], window: [f64; 2]) -> (Vec<Vec<f64>>, [f64; 2]) {
+    let inside: Vec<usize> = (0..t_s.len())
+        .filter(|&i| t_s[i] >= window[0] - 1e-9 && t_s[i] <= window[1] + 1e-9)
+        .collect();
+    let profiles = belts
+        .history
+        .iter()
+        .map(|h| {
+            let rows: Vec<&Vec<f32>> = if inside.is_empty() {
+                h.last().into_iter().collect()
+            } else {
+                inside.iter().filter_map(|&i| h.get(i)).collect()
+            };
+            let n = rows.first().map_or(0, |r| r.len());
+            (0..n)
+                .map(|j| rows.iter().map(|r| r[j] as f64).sum::<f64>() / rows.len() as f64)
+                .collect()
+        })
+        .collect();
+    let used = match (inside.first(), inside.last()) {
+        (Some(&a), Some(&b)) => [t_s[a], t_s[b]],
+        _ => {
+            let t = t_s.last().copied().unwrap_or(0.0);
+            [t, t]
+        }
+    };
+    (profiles, used)
+}
+
+/// summary.json's `belts` (none for rigid runs): per track, over the report window
+/// `window` [s] (the output rows at times `t_s`), its mean pressure profile's mean
+/// [kPa] and, for each road wheel (rear first), the profile's local peak under it over
+/// that mean (null where the profile has no local maximum under the wheel).
+pub fn summary(belts: &Belts, t_s: &[f64], window: [f64; 2]) -> Option<serde_json::Value> {
+    let ts = belts.system()?;
+    let (profiles, used) = window_profiles(belts, t_s, window);
+    let mut tracks = serde_json::Map::new();
+    for ((name, run), p) in belts.names().iter().zip(&belts.runs).zip(&profiles) {
+        let mean = p.iter().sum::<f64>() / p.len().max(1) as f64;
+        let peaks = crate::track_system::wheel_peaks(p, &run.node_x_m(), ts);
+        tracks.insert(
+            name.clone(),
+            serde_json::json!({
+                "mean_pressure_kPa": mean,
+                "road_wheel_peak_over_mean": peaks,
+            }),
+        );
+    }
+    Some(serde_json::json!({ "window_s": used, "tracks": tracks }))
+}
+
+/// Write the profiles of `belts` into `out` (nothing for rigid runs); the plot shows each
+/// track's mean profile over the report window `window` [s] (the output rows at times
+/// `t_s` [s]).
+pub fn write(belts: &Belts, out: &Path, t_s: &[f64], window: [f64; 2]) -> Result<(), Error> {
     let Some(ts) = belts.system() else {
         return Ok(());
     };
@@ -25,18 +82,16 @@ pub fn write(belts: &Belts, out: &Path) -> Result<(), Error> {
             &npy_bytes(h.len(), cols, &data),
         )?;
     }
+    let (profiles, used) = window_profiles(belts, t_s, window);
     let mut series: Vec<(String, Vec<(f64, f64)>)> = belts
         .names()
         .iter()
         .zip(&belts.runs)
-        .map(|(name, run)| {
-            let p = run.pressure_pa();
+        .zip(&profiles)
+        .map(|((name, run), p)| {
             (
                 name.clone(),
-                run.node_x_m()
-                    .into_iter()
-                    .zip(p.iter().map(|p| p * 1e-3))
-                    .collect(),
+                run.node_x_m().into_iter().zip(p.iter().copied()).collect(),
             )
         })
         .collect();
@@ -49,7 +104,10 @@ pub fn write(belts: &Belts, out: &Path) -> Result<(), Error> {
         series.push((format!("road wheel {}", k + 1), vec![(x, 0.0), (x, top)]));
     }
     let panel = Panel {
-        title: "Pressure along the lower run, last step".into(),
+        title: format!(
+            "Pressure along the lower run, mean over {:.1}–{:.1} s",
+            used[0], used[1]
+        ),
         x_label: "along the track from its centre, forward [m]".into(),
         y_label: "mean pressure of the row [kPa]".into(),
         series,

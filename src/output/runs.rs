@@ -268,8 +268,12 @@ pub fn vehicle(sim: &mut Simulation, out: &Path, o: RunOutputs) -> Result<Done, 
             }
         }
     }
+    // The belts' profiles over the report window, by the output rows' times.
+    let t_col = col(&header, "t_s");
+    let t_s: Vec<f64> = rows.iter().map(|r| r[t_col]).collect();
+    let window = sim.params().report_window_s.map(f64::from);
     if let Some(v) = sim.vehicle_run() {
-        super::belts::write(v.belts(), out)?;
+        super::belts::write(v.belts(), out, &t_s, window)?;
     }
     if let Some(x) = o.section {
         super::section::write(sim, x, out)?;
@@ -282,6 +286,12 @@ pub fn vehicle(sim: &mut Simulation, out: &Path, o: RunOutputs) -> Result<Done, 
     }
     let mut s = summary::vehicle(sim, &rows, wall);
     s["soil_volume"] = serde_json::json!(sim.soil_volume()?);
+    if let Some(b) = sim
+        .vehicle_run()
+        .and_then(|v| super::belts::summary(v.belts(), &t_s, window))
+    {
+        s["belts"] = b;
+    }
     write_json(&out.join("summary.json"), &s)?;
     write_resolved(sim, out)?;
     let stall = sim.vehicle_run().and_then(|v| v.stall_reason());

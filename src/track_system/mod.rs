@@ -18,6 +18,28 @@ pub fn node_count(length: f32, cell_m: f32) -> usize {
     ((length / cell_m).floor() as usize + 1).clamp(3, crate::wrench::MAX_BELT_NODES)
 }
 
+/// Under each of `ts`'s road wheels: the peak of the pressure profile `p` (any unit, at the
+/// nodes `x` [m] along the run from its centre, forward positive) over the profile's mean,
+/// where it has a local maximum under the wheel (the highest node within a wheel radius of
+/// its axle stands above the nodes at both ends of that window), else `None`.
+pub fn wheel_peaks(p: &[f64], x: &[f64], ts: &TrackSystem) -> Vec<Option<f64>> {
+    let mean = p.iter().sum::<f64>() / p.len().max(1) as f64;
+    ts.road_wheels
+        .iter()
+        .map(|w| {
+            let under: Vec<usize> = (0..p.len().min(x.len()))
+                .filter(|&i| (x[i] - w.x_m as f64).abs() <= w.radius_m as f64)
+                .collect();
+            let (&first, &last) = (under.first()?, under.last()?);
+            let top = under
+                .iter()
+                .copied()
+                .max_by(|&a, &b| p[a].total_cmp(&p[b]))?;
+            (mean > 0.0 && p[top] > p[first] && p[top] > p[last]).then(|| p[top] / mean)
+        })
+        .collect()
+}
+
 /// One track's belt lower run as it runs: its shape, its wheels' travel and its tension.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BeltRun {
@@ -149,23 +171,7 @@ impl BeltRun {
     /// highest node within a wheel radius of its axle stands above the nodes at both ends
     /// of that window), else `None`.
     pub fn wheel_peaks(&self, ts: &TrackSystem) -> Vec<Option<f64>> {
-        let p = self.pressure_pa();
-        let mean = p.iter().sum::<f64>() / p.len() as f64;
-        let x = self.node_x_m();
-        ts.road_wheels
-            .iter()
-            .map(|w| {
-                let under: Vec<usize> = (0..p.len())
-                    .filter(|&i| (x[i] - w.x_m as f64).abs() <= w.radius_m as f64)
-                    .collect();
-                let (&first, &last) = (under.first()?, under.last()?);
-                let top = under
-                    .iter()
-                    .copied()
-                    .max_by(|&a, &b| p[a].total_cmp(&p[b]))?;
-                (mean > 0.0 && p[top] > p[first] && p[top] > p[last]).then(|| p[top] / mean)
-            })
-            .collect()
+        wheel_peaks(&self.pressure_pa(), &self.node_x_m(), ts)
     }
 
     /// Take the step's rows (`rows`: per node the pressure force and the shear force along
