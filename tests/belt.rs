@@ -66,15 +66,7 @@ fn two_steps(
     let w1 = g.evaluate(fps, dt).unwrap();
     let r1 = g.belt_rows().to_vec();
     g.commit().unwrap();
-    let moved: Vec<Footprint> = fps
-        .iter()
-        .map(|f| Footprint {
-            cx: f.cx + 0.03,
-            cz: f.cz - 0.005,
-            ..*f
-        })
-        .collect();
-    let w2 = g.step(&moved, dt).unwrap();
+    let w2 = g.step(&common::moved(fps), dt).unwrap();
     let r2 = g.belt_rows().to_vec();
     (vec![w1, w2], vec![r1, r2], g.cells().unwrap())
 }

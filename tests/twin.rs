@@ -291,15 +291,7 @@ fn run_both_soils(
         w.push(g.evaluate(fps, dt).unwrap());
         g.commit().unwrap();
         // A second, moved step exercises the pass logic on committed state.
-        let moved: Vec<Footprint> = fps
-            .iter()
-            .map(|f| Footprint {
-                cx: f.cx + 0.03,
-                cz: f.cz - 0.005,
-                ..*f
-            })
-            .collect();
-        w.push(g.step(&moved, dt).unwrap());
+        w.push(g.step(&common::moved(fps), dt).unwrap());
         out.push(g.cells().unwrap());
     }
     compare_wrenches(&format!("{case} step 1"), &w[0], &w[2]);
@@ -682,14 +674,7 @@ fn one_schedule_runs_alike_on_both_backends() {
         let cells = random_cells(&spec, &soil, &mut r);
         let fps = random_footprints(&spec, &mut r);
         let dt = r.f(1e-4, 5e-2);
-        let moved_fps: Vec<Footprint> = fps
-            .iter()
-            .map(|f| Footprint {
-                cx: f.cx + 0.03,
-                cz: f.cz - 0.005,
-                ..*f
-            })
-            .collect();
+        let moved_fps = common::moved(&fps);
         let logs: Vec<_> = (0..2)
             .map(|_| std::sync::Arc::new(std::sync::Mutex::new(Vec::new())))
             .collect();

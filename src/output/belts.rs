@@ -13,10 +13,19 @@ use super::write_atomic;
 use crate::error::Error;
 use crate::track_system::Belts;
 
+/// Each track's mean pressure profile over a window of the run's output rows, which the
+/// plot and summary.json's `belts` both show.
+pub struct WindowProfiles {
+    /// Per track, per node from the rear end [kPa].
+    pub profiles: Vec<Vec<f64>>,
+    /// The first and last output row's time it averages [s].
+    pub window_s: [f64; 2],
+}
+
 /// Each track's mean pressure profile [kPa] over the output rows at times `t_s` [s] (one
 /// per row of the belts' history) within `window` [s]; the last row's where none falls
-/// in it. With the window's bounds as used.
-fn window_profiles(belts: &Belts, t_s: &[f64], window: [f64; 2]) -> (Vec<Vec<f64>>, [f64; 2]) {
+/// in it.
+pub fn window_profiles(belts: &Belts, t_s: &[f64], window: [f64; 2]) -> WindowProfiles {
     let inside: Vec<usize> = (0..t_s.len())
         .filter(|&i| t_s[i] >= window[0] - 1e-9 && t_s[i] <= window[1] + 1e-9)
         .collect();
@@ -35,25 +44,24 @@ fn window_profiles(belts: &Belts, t_s: &[f64], window: [f64; 2]) -> (Vec<Vec<f64
                 .collect()
         })
         .collect();
-    let used = match (inside.first(), inside.last()) {
+    let window_s = match (inside.first(), inside.last()) {
         (Some(&a), Some(&b)) => [t_s[a], t_s[b]],
         _ => {
             let t = t_s.last().copied().unwrap_or(0.0);
             [t, t]
         }
     };
-    (profiles, used)
+    WindowProfiles { profiles, window_s }
 }
 
-/// summary.json's `belts` (none for rigid runs): per track, over the report window
-/// `window` [s] (the output rows at times `t_s`), its mean pressure profile's mean
-/// [kPa] and, for each road wheel (rear first), the profile's local peak under it over
-/// that mean (null where the profile has no local maximum under the wheel).
-pub fn summary(belts: &Belts, t_s: &[f64], window: [f64; 2]) -> Option<serde_json::Value> {
+/// summary.json's `belts` (none for rigid runs): per track, over the window of `w`, its
+/// mean pressure profile's mean [kPa] and, for each road wheel (rear first), the
+/// profile's local peak under it over that mean (null where the profile has no local
+/// maximum under the wheel).
+pub fn summary(belts: &Belts, w: &WindowProfiles) -> Option<serde_json::Value> {
     let ts = belts.system()?;
-    let (profiles, used) = window_profiles(belts, t_s, window);
     let mut tracks = serde_json::Map::new();
-    for ((name, run), p) in belts.names().iter().zip(&belts.runs).zip(&profiles) {
+    for ((name, run), p) in belts.names().iter().zip(&belts.runs).zip(&w.profiles) {
         let mean = p.iter().sum::<f64>() / p.len().max(1) as f64;
         let peaks = crate::track_system::wheel_peaks(p, &run.node_x_m(), ts);
         tracks.insert(
@@ -64,13 +72,12 @@ pub fn summary(belts: &Belts, t_s: &[f64], window: [f64; 2]) -> Option<serde_jso
             }),
         );
     }
-    Some(serde_json::json!({ "window_s": used, "tracks": tracks }))
+    Some(serde_json::json!({ "window_s": w.window_s, "tracks": tracks }))
 }
 
 /// Write the profiles of `belts` into `out` (nothing for rigid runs); the plot shows each
-/// track's mean profile over the report window `window` [s] (the output rows at times
-/// `t_s` [s]).
-pub fn write(belts: &Belts, out: &Path, t_s: &[f64], window: [f64; 2]) -> Result<(), Error> {
+/// track's mean profile over the window of `w`.
+pub fn write(belts: &Belts, out: &Path, w: &WindowProfiles) -> Result<(), Error> {
     let Some(ts) = belts.system() else {
         return Ok(());
     };
@@ -82,12 +89,11 @@ pub fn write(belts: &Belts, out: &Path, t_s: &[f64], window: [f64; 2]) -> Result
             &npy_bytes(h.len(), cols, &data),
         )?;
     }
-    let (profiles, used) = window_profiles(belts, t_s, window);
     let mut series: Vec<(String, Vec<(f64, f64)>)> = belts
         .names()
         .iter()
         .zip(&belts.runs)
-        .zip(&profiles)
+        .zip(&w.profiles)
         .map(|((name, run), p)| {
             (
                 name.clone(),
@@ -99,14 +105,14 @@ pub fn write(belts: &Belts, out: &Path, t_s: &[f64], window: [f64; 2]) -> Result
         .iter()
         .flat_map(|s| s.1.iter().map(|p| p.1))
         .fold(0.0f64, f64::max);
-    for (k, w) in ts.road_wheels.iter().enumerate() {
-        let x = w.x_m as f64;
+    for (k, wheel) in ts.road_wheels.iter().enumerate() {
+        let x = wheel.x_m as f64;
         series.push((format!("road wheel {}", k + 1), vec![(x, 0.0), (x, top)]));
     }
     let panel = Panel {
         title: format!(
             "Pressure along the lower run, mean over {:.1}–{:.1} s",
-            used[0], used[1]
+            w.window_s[0], w.window_s[1]
         ),
         x_label: "along the track from its centre, forward [m]".into(),
         y_label: "mean pressure of the row [kPa]".into(),

@@ -268,12 +268,16 @@ pub fn vehicle(sim: &mut Simulation, out: &Path, o: RunOutputs) -> Result<Done, 
             }
         }
     }
-    // The belts' profiles over the report window, by the output rows' times.
+    // The belts' profiles over the report window, by the output rows' times: the plot's
+    // and summary.json's.
     let t_col = col(&header, "t_s");
     let t_s: Vec<f64> = rows.iter().map(|r| r[t_col]).collect();
     let window = sim.params().report_window_s.map(f64::from);
-    if let Some(v) = sim.vehicle_run() {
-        super::belts::write(v.belts(), out, &t_s, window)?;
+    let belt_window = sim
+        .vehicle_run()
+        .map(|v| super::belts::window_profiles(v.belts(), &t_s, window));
+    if let (Some(v), Some(w)) = (sim.vehicle_run(), &belt_window) {
+        super::belts::write(v.belts(), out, w)?;
     }
     if let Some(x) = o.section {
         super::section::write(sim, x, out)?;
@@ -286,11 +290,10 @@ pub fn vehicle(sim: &mut Simulation, out: &Path, o: RunOutputs) -> Result<Done, 
     }
     let mut s = summary::vehicle(sim, &rows, wall);
     s["soil_volume"] = serde_json::json!(sim.soil_volume()?);
-    if let Some(b) = sim
-        .vehicle_run()
-        .and_then(|v| super::belts::summary(v.belts(), &t_s, window))
-    {
-        s["belts"] = b;
+    if let (Some(v), Some(w)) = (sim.vehicle_run(), &belt_window) {
+        if let Some(b) = super::belts::summary(v.belts(), w) {
+            s["belts"] = b;
+        }
     }
     write_json(&out.join("summary.json"), &s)?;
     write_resolved(sim, out)?;

@@ -26,6 +26,15 @@ pub(super) fn belts(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> 
     Ok(())
 }
 
+/// The grid the belt rows run on: 4 cm for the quick run, 2 cm for the full one.
+fn grid_cell(quick: bool) -> &'static str {
+    if quick {
+        "terrain.cell_m=0.04"
+    } else {
+        "terrain.cell_m=0.02"
+    }
+}
+
 /// A belt between two road wheels 0.35 m apart (Xia's spacing) under a uniform 20 kPa on a
 /// 0.55 m track at 20 kN: its mid-span rise against b·p·s²/(8T), the small-sag closed form.
 /// The wheels are 1 cm in radius: a belt wrapping a wheel of radius r leaves it a distance
@@ -64,11 +73,7 @@ fn supports(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Result<(
     let p = scene(
         XIA_WHEELS,
         &sets(&[
-            if quick {
-                "terrain.cell_m=0.04"
-            } else {
-                "terrain.cell_m=0.02"
-            },
+            grid_cell(quick),
             "sim.duration_s=3.0",
             "report.window_s=[1.0, 3.0]",
         ]),
@@ -152,11 +157,7 @@ fn supports(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Result<(
 /// With the tension unbounded the belt run is the rigid run: the Xia scene with road wheels
 /// at 1e12 N against the rigid scene, body sinkage and drawbar pull over the same window.
 fn rigid_limit(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Result<(), Error> {
-    let cell = if quick {
-        "terrain.cell_m=0.04"
-    } else {
-        "terrain.cell_m=0.02"
-    };
+    let cell = grid_cell(quick);
     let common = ["sim.duration_s=3.0", "report.window_s=[1.0, 3.0]", cell];
     let mut run = |src: (&str, &str), extra: &[&str]| -> Result<(f64, f64), Error> {
         let mut all: Vec<&str> = common.to_vec();
@@ -199,11 +200,7 @@ fn rigid_limit(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Resul
 /// Rahman's designed vehicle with seven road wheels against three, at the same load and
 /// tension: the peak pressure along the run, the sinkage and the motion resistance fall.
 fn more_wheels(quick: bool, kernels: KernelSource, rows: &mut Vec<Row>) -> Result<(), Error> {
-    let cell = if quick {
-        "terrain.cell_m=0.04"
-    } else {
-        "terrain.cell_m=0.02"
-    };
+    let cell = grid_cell(quick);
     let mut run = |extra: &[&str]| -> Result<[f64; 3], Error> {
         let mut all = vec!["sim.duration_s=3.0", "report.window_s=[2.0, 3.0]", cell];
         all.extend_from_slice(extra);

@@ -137,3 +137,15 @@ pub fn xia_tracks(dx: f32, z: f32, pitch: f32) -> Vec<rutgrid::footprint::Footpr
         })
         .collect()
 }
+
+/// The footprints `fps` 3 cm further along x and 5 mm deeper: the second, moved step that
+/// exercises the pass logic on committed state.
+pub fn moved(fps: &[rutgrid::footprint::Footprint]) -> Vec<rutgrid::footprint::Footprint> {
+    fps.iter()
+        .map(|f| rutgrid::footprint::Footprint {
+            cx: f.cx + 0.03,
+            cz: f.cz - 0.005,
+            ..*f
+        })
+        .collect()
+}
