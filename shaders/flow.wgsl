@@ -68,6 +68,22 @@ fn deposit(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
     add_loose(idx, add);
 }
 
+// deposit_share for a tile whose mask's two lowest footprints are `fpa` (there when `a_ok`)
+// and `fpb` (when `b_ok`), read once per invocation by the sweep, and whose further ones are
+// `others`: the same first footprint in mask order and the same share, from two band tests
+// in registers where deposit_share reads and tests every footprint of the scene for each
+// cell. The further footprints (tiles three footprints reach) are tested in a loop of at
+// most one trip, which the software adapter skips when no lane enters it.
+fn deposit_two(x: f32, y: f32, fpa: Footprint, a_ok: bool, fpb: Footprint, b_ok: bool, others: u32) -> f32 {
+    let hit_a = a_ok && in_band(fpa, x, y);
+    let hit_b = b_ok && in_band(fpb, x, y);
+    var share = select(select(0.0, fpb.deposit_m, hit_b), fpa.deposit_m, hit_a);
+    for (var r = select(1u, 0u, others != 0u && !hit_a && !hit_b); r < 1u; r++) {
+        share = deposit_share(x, y, others);
+    }
+    return share;
+}
+
 // The loose soil [m] this step's flow deposits on the cell at (x, y) of a tile with
 // footprint mask `mask`: the deposit of the first footprint whose band holds it (its
 // `deposit_m`, flow_fraction · volume / band area, set by the host from this step's
@@ -174,7 +190,7 @@ fn exchange(net: f32, c: Loose, live: bool, n: Loose, ok: bool) -> f32 {
 // goes straight to `cells` (only where soil moved); what it computes, and in what order
 // (right, left, up, down), is a cell's own, so the pairing leaves every bit as it was.
 // The relaxation's first sweep of a step is built with DEPOSIT = true: it also adds the
-// step's deposit to each band cell (deposit_share), so no separate pass visits every cell
+// step's deposit to each band cell (deposit_two), so no separate pass visits every cell
 // for it. Both sum to the same volume: the exchange is antisymmetric, the deposits add up
 // to flow_fraction × the displaced volume.
 override DEPOSIT: bool = false;
@@ -201,6 +217,13 @@ fn relax(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) li
     let a_up_ok = iya + 1u < P.ny;
     let left0a = near(false, t, 0u, nb.y, ra * TILE + TILE - 1u, at.ix0 > 0u);
     let left0b = near(false, t, 0u, nb.y, rb * TILE + TILE - 1u, at.ix0 > 0u);
+    // The deposit's footprints: the tile's two lowest in its mask, read once (a per-lane
+    // gather of each field, outside the column loop), the others by bits.
+    let live_fp = mask & ((1u << P.n_fp) - 1u);
+    let rest_a = live_fp & (live_fp - 1u);
+    let fpa = fps[min(firstTrailingBit(live_fp), MAX_FP - 1u)];
+    let fpb = fps[min(firstTrailingBit(rest_a), MAX_FP - 1u)];
+    let others = rest_a & (rest_a - 1u);
     var left_a = near_loose(left0a, t, ra * TILE);
     var left_b = near_loose(left0b, t, rb * TILE);
     var left_ok = left0a.ok;
@@ -235,8 +258,8 @@ fn relax(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) li
             let x = P.x0 + (f32(ix) + 0.5) * P.cell_m;
             let ya = P.y0 + (f32(iya) + 0.5) * P.cell_m;
             let yb = P.y0 + (f32(iyb) + 0.5) * P.cell_m;
-            net_a = net_a + select(0.0, deposit_share(x, ya, mask), live_a);
-            net_b = net_b + select(0.0, deposit_share(x, yb, mask), live_b);
+            net_a = net_a + select(0.0, deposit_two(x, ya, fpa, live_fp != 0u, fpb, rest_a != 0u, others), live_a);
+            net_b = net_b + select(0.0, deposit_two(x, yb, fpa, live_fp != 0u, fpb, rest_a != 0u, others), live_b);
         }
         if (net_a != 0.0) {
             let i = slot * TILE_CELLS + lia;

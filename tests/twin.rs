@@ -746,3 +746,114 @@ fn one_schedule_runs_alike_on_both_backends() {
     }
     assert!(moved > 100, "soil flow moved only {moved} cells");
 }
+
+/// Four footprints over one spot at random yaws: tiles that three or four of them reach.
+fn crowded_footprints(spec: &GridSpec, r: &mut Rng) -> Vec<Footprint> {
+    let w = spec.nx as f32 * spec.cell_m;
+    let h = spec.ny as f32 * spec.cell_m;
+    let (cx, cy) = (spec.x0 + 0.5 * w, spec.y0 + 0.5 * h);
+    (0..4)
+        .map(|_| {
+            let shape = FootprintShape {
+                length: r.f(0.3, 0.8),
+                width: r.f(0.1, 0.3),
+                r_front: r.f(0.05, 0.2),
+                r_rear: r.f(0.05, 0.2),
+                grouser_h: 0.0,
+                side_shear: false,
+                grousers: None,
+                trapezoid: None,
+            };
+            let pose = FootprintPose {
+                center: Vec3::new(cx + r.f(-0.1, 0.1), cy + r.f(-0.1, 0.1), r.f(-0.2, -0.02)),
+                yaw: r.f(-std::f32::consts::PI, std::f32::consts::PI),
+                velocity: Vec3::new(r.f(-1.0, 1.0), r.f(-0.3, 0.3), 0.0),
+                v_belt: r.f(-1.0, 1.0),
+                slip: r.f(-0.5, 0.9),
+                ..Default::default()
+            };
+            Footprint::new(&shape, &pose)
+        })
+        .collect()
+}
+
+/// The sweep's deposit from the tile's two lowest footprints (`deposit_two`, the others by
+/// bits) is `deposit_share`'s, bit for bit: the same first band footprint in mask order at
+/// every point, for every mask of four crowded footprints. Exact: both pick one footprint's
+/// `deposit_m`. Then the GPU's sweeps agree with the twin's where three and four footprints
+/// share tiles (the further footprints' path).
+#[test]
+fn the_sweeps_deposit_picks_the_first_band_footprint_of_the_tiles_mask() {
+    use rutgrid::cpu::flow::{deposit_share, deposit_two};
+    let mut r = Rng(0x9E37_79B9_7F4A_7C15);
+    let (mut by_others, mut hits) = (0, 0);
+    for case in 0..6 {
+        let spec = random_spec(&mut r);
+        let mut soil = random_soil(&mut r);
+        soil.flow_band_m = r.f(0.05, 0.3);
+        let mut fps = crowded_footprints(&spec, &mut r);
+        for (k, fp) in fps.iter_mut().enumerate() {
+            fp.deposit_m = 1e-3 * (k + 1) as f32;
+        }
+        let p = rutgrid::grid::DispatchParams {
+            nx: spec.nx,
+            ny: spec.ny,
+            ntx: spec.ntx(),
+            n_tiles: 1,
+            cell_m: spec.cell_m,
+            dt_s: 0.01,
+            step: 0,
+            n_fp: fps.len() as u32,
+            x0: spec.x0,
+            y0: spec.y0,
+            fused: 0,
+            pad1: 0,
+        };
+        let none = Footprint::default();
+        for mask in 0u32..16 {
+            let rest = mask & mask.wrapping_sub(1);
+            let fpa = fps.get(mask.trailing_zeros() as usize).unwrap_or(&none);
+            let fpb = fps.get(rest.trailing_zeros() as usize).unwrap_or(&none);
+            let others = rest & rest.wrapping_sub(1);
+            for _ in 0..400 {
+                let (x, y) = (fps[0].cx + r.f(-0.8, 0.8), fps[0].cy + r.f(-0.8, 0.8));
+                let want = deposit_share(&p, &soil, &fps, x, y, mask);
+                let got = deposit_two(
+                    &p,
+                    &soil,
+                    &fps,
+                    x,
+                    y,
+                    (fpa, mask != 0),
+                    (fpb, rest != 0),
+                    others,
+                );
+                assert_eq!(
+                    got.to_bits(),
+                    want.to_bits(),
+                    "case {case} mask {mask:#b} at ({x}, {y})"
+                );
+                hits += (want != 0.0) as usize;
+                let k = (want * 1e3).round() as u32;
+                by_others += (k > 0 && others & (1 << (k - 1)) != 0) as usize;
+            }
+        }
+        soil.flow_fraction = r.f(0.1, 0.6);
+        soil.tan_repose = r.f(0.3, 1.0);
+        soil.flow_iterations = 1 + r.pick(3);
+        let cells = random_cells(&spec, &soil, &mut r);
+        run_both(
+            &format!("crowded flow case {case}"),
+            spec,
+            soil,
+            &cells,
+            &fps,
+            r.f(1e-4, 5e-2),
+        );
+    }
+    assert!(hits > 1000, "only {hits} points in a band");
+    assert!(
+        by_others > 100,
+        "the further footprints decided only {by_others} points"
+    );
+}
