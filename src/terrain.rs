@@ -106,7 +106,17 @@ impl Terrain {
         let n = self.bodies.len();
         self.bodies
             .get_mut(id.0)
-            .ok_or_else(|| Error::Argument(format!("body {} of {n}: no such body", id.0)))
+            .ok_or_else(|| no_such_body(id.0 as i64, n))
+    }
+
+    /// The id of the body added `k`-th (from 0), refused with one line naming the count
+    /// when there is none (a caller's integer, as the C and Python surfaces pass it).
+    pub fn body_id(&self, k: i64) -> Result<BodyId, Error> {
+        usize::try_from(k)
+            .ok()
+            .filter(|&i| i < self.bodies.len())
+            .map(BodyId)
+            .ok_or_else(|| no_such_body(k, self.bodies.len()))
     }
 
     /// Set body `id`'s state for the next evaluation or step.
@@ -193,24 +203,28 @@ impl Terrain {
     /// Body `id`'s load by belt node in the last evaluation or step, rear end first:
     /// (pressure force [N], shear force along the track [N]) of the cells whose along-run
     /// position on the straight run is nearest each node (the end wheels' arcs bear on those
-    /// wheels and are in no row); `None`
-    /// for a rigid run or before any step.
-    pub fn belt_rows(&self, id: BodyId) -> Option<Vec<[f64; 2]>> {
-        let b = self.bodies.get(id.0)?;
+    /// wheels and are in no row); `None` for a rigid run or before any step; an error for an
+    /// id no body has.
+    pub fn belt_rows(&self, id: BodyId) -> Result<Option<Vec<[f64; 2]>>, Error> {
+        let n = self.bodies.len();
+        let b = self
+            .bodies
+            .get(id.0)
+            .ok_or_else(|| no_such_body(id.0 as i64, n))?;
         let rows = self.grid.belt_rows();
         if b.belt.is_empty() || rows.is_empty() {
-            return None;
+            return Ok(None);
         }
         let at = 2 * id.0 * MAX_BELT_NODES;
         let unit = 1.0 / BELT_ROW_SCALE as f64;
-        Some(
+        Ok(Some(
             (0..b.belt.len())
                 .map(|i| {
                     let r = &rows[at + 2 * i..at + 2 * i + 2];
                     [r[0] as f64 * unit, r[1] as f64 * unit]
                 })
                 .collect(),
-        )
+        ))
     }
 
     /// Every body's footprint in its current state, in the order they were added.
@@ -278,4 +292,9 @@ impl Terrain {
     pub fn grid_mut(&mut self) -> &mut SoilGrid {
         &mut self.grid
     }
+}
+
+/// The refusal of body id `k` on a terrain of `n` bodies.
+fn no_such_body(k: i64, n: usize) -> Error {
+    Error::Argument(format!("body {k} of {n}: no such body"))
 }

@@ -120,6 +120,17 @@ fn too_many_bodies_and_unknown_handles_are_refused() {
         .unwrap_err()
         .to_string();
     assert_eq!(e, "body 99 of 8: no such body");
+    // Every call that takes an id refuses the same way; a body without a belt has no rows.
+    let e = t.belt_rows(BodyId(8)).unwrap_err().to_string();
+    assert_eq!(e, "body 8 of 8: no such body");
+    let e = t.set_belt(BodyId(8), &[]).unwrap_err().to_string();
+    assert_eq!(e, "body 8 of 8: no such body");
+    assert_eq!(
+        t.body_id(-1).unwrap_err().to_string(),
+        "body -1 of 8: no such body"
+    );
+    assert_eq!(t.body_id(7).unwrap(), BodyId(7));
+    assert_eq!(t.belt_rows(BodyId(7)).unwrap(), None);
     assert_eq!(t.n_bodies(), rutgrid::MAX_FP);
 }
 

@@ -208,7 +208,7 @@ pub unsafe extern "C" fn rutgrid_terrain_set_state(
         {
             return Err(format!("body {id}: a state value is not finite"));
         }
-        let id = usize::try_from(id).map_err(|_| format!("body {id}: no such body"))?;
+        let id = body(t, id)?;
         let pose = FootprintPose {
             center: v(s.center_m),
             yaw: s.yaw,
@@ -220,7 +220,7 @@ pub unsafe extern "C" fn rutgrid_terrain_set_state(
             slip: s.slip,
             belt_phase: 0.0,
         };
-        t.set_state(BodyId(id), pose).map_err(one_line)?;
+        t.set_state(id, pose).map_err(one_line)?;
         Ok(RUTGRID_OK)
     })
 }
@@ -318,12 +318,7 @@ pub unsafe extern "C" fn rutgrid_terrain_evaluate(
 /// The body id `id` of handle `t`'s terrain, refused with the terrain's message when there
 /// is no such body.
 fn body(t: &Terrain, id: i32) -> Result<BodyId, String> {
-    let n = t.n_bodies();
-    usize::try_from(id)
-        .ok()
-        .filter(|&k| k < n)
-        .map(BodyId)
-        .ok_or_else(|| format!("body {id} of {n}: no such body"))
+    t.body_id(id as i64).map_err(one_line)
 }
 
 /// Give body `id` a belt lower run (docs/physics.md, "Track systems"): `n` heights [m] at
@@ -384,7 +379,7 @@ pub unsafe extern "C" fn rutgrid_terrain_belt_rows(
     guarded(RUTGRID_ERROR, || {
         let t = handle(t)?;
         let id = body(t, id)?;
-        let rows = t.belt_rows(id).unwrap_or_default();
+        let rows = t.belt_rows(id).map_err(one_line)?.unwrap_or_default();
         if rows.len() > n_out || (out.is_null() && !rows.is_empty()) {
             return Err(format!(
                 "out: room for {n_out} belt nodes, body {} has {}",

@@ -203,9 +203,10 @@ impl Terrain {
 
     /// Body `id`'s load by belt node in the last step (rear end first), an (n, 2) array:
     /// the pressure force and the shear force along the track [N] of the straight run's
-    /// cells nearest each node; `None` for a rigid run or before a step.
+    /// cells nearest each node; `None` for a rigid run or before a step; refused for an id
+    /// no body has.
     fn belt_rows<'py>(&self, py: Python<'py>, id: usize) -> PyResult<Option<Bound<'py, PyAny>>> {
-        let Some(rows) = self.lock().belt_rows(BodyId(id)) else {
+        let Some(rows) = self.lock().belt_rows(BodyId(id)).map_err(err)? else {
             return Ok(None);
         };
         let n = rows.len();

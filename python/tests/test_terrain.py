@@ -54,6 +54,9 @@ def test_bad_handles_are_refused_in_one_line():
     t, _ = plate_terrain()
     with pytest.raises(rutgrid.RutgridError, match="^body 5 of 1: no such body$"):
         t.set_state(5, (0.0, 0.0, 0.0))
+    for call in (lambda: t.belt_rows(5), lambda: t.set_belt(5, [])):
+        with pytest.raises(rutgrid.RutgridError, match="^body 5 of 1: no such body$"):
+            call()
     assert t.n_bodies == 1
     arrays = t.evaluate(0.0)
     assert all(isinstance(v, np.ndarray) for v in arrays.values())

@@ -255,7 +255,7 @@ impl DrawbarRun {
         else {
             return Ok(());
         };
-        if let Some(rows) = terrain.belt_rows(body) {
+        if let Some(rows) = terrain.belt_rows(body)? {
             run.update(ts, &rows, self.dt_s.max(1e-6) as f64);
         }
         terrain.set_belt(body, &run.profile(0.0))

@@ -503,7 +503,7 @@ impl Driven for VehicleRun {
             return Ok(None);
         }
         let w = terrain.step(dt)?;
-        self.belts.settle(terrain, &self.bodies, dt);
+        self.belts.settle(terrain, &self.bodies, dt)?;
         if let Some(i) = w.iter().position(|x| !x.is_finite()) {
             self.status = format!(
                 "stopped at t = {t:.3} s: the soil force on track {} is not finite",

@@ -306,13 +306,16 @@ impl Belts {
         terrain: &crate::terrain::Terrain,
         bodies: &[crate::terrain::BodyId],
         dt: f32,
-    ) {
-        let Some(ts) = &self.system else { return };
+    ) -> Result<(), crate::error::Error> {
+        let Some(ts) = &self.system else {
+            return Ok(());
+        };
         for (run, &id) in self.runs.iter_mut().zip(bodies) {
-            if let Some(rows) = terrain.belt_rows(id) {
+            if let Some(rows) = terrain.belt_rows(id)? {
                 run.update(ts, &rows, dt as f64);
             }
         }
+        Ok(())
     }
 
     /// The time-series columns the runs add: per track the tension where the run leaves
