@@ -1233,7 +1233,8 @@ fn exports_carry_the_depth_and_the_path_values() {
 /// A run with belt lower runs writes each track's pressure profile over time
 /// (`belt_pressure_<track>.npy`, one row per time-series row), its plot, the belt tension
 /// and road-wheel load columns, the window's profile and peaks in summary.json, and with
-/// `--export vtk` every run's shape (`belts.vtp`, one polyline per track).
+/// `--export vtk` every track system's shape (`belts.vtp`: the lower run, the wheels, the top
+/// run, the carrier rollers).
 #[test]
 fn a_belt_run_writes_its_pressure_profiles_columns_and_shapes() {
     let out = run_dir("belts");
@@ -1294,7 +1295,14 @@ fn a_belt_run_writes_its_pressure_profiles_columns_and_shapes() {
         );
     }
     let vtp = std::fs::read_to_string(out.join("belts.vtp")).unwrap();
-    assert!(vtp.contains(r#"NumberOfLines="4""#), "{vtp:.300}");
-    assert!(vtp.contains(r#"Name="pressure_kPa""#));
+    // Per track: the lower run, three road wheels, two end wheels, the top run; a vertex
+    // at its carrier roller.
+    assert!(
+        vtp.contains(r#"NumberOfVerts="4" NumberOfLines="28""#),
+        "{vtp:.300}"
+    );
+    for name in ["pressure_kPa", "track", "part"] {
+        assert!(vtp.contains(&format!(r#"Name="{name}""#)), "{name}");
+    }
     let _ = std::fs::remove_dir_all(&out);
 }

@@ -1,5 +1,5 @@
 """`rutgrid run --export vtk --export ply` opened by the readers people use: VTK's own XML
-readers (what ParaView runs) for grid.vti and path.vtp, meshio for surface.ply; the values
+readers (what ParaView runs) for grid.vti, path.vtp and belts.vtp, meshio for surface.ply; the values
 equal the .npy export and the time series."""
 
 from __future__ import annotations
@@ -75,3 +75,34 @@ def test_vtk_and_ply_exports_open_in_their_readers(cli, tmp_path):
     np.testing.assert_allclose(vtk_to_numpy(pd_.GetArray("slip")), slips, rtol=1e-12, atol=1e-15)
     np.testing.assert_allclose(vtk_to_numpy(pd_.GetArray("sinkage_m")), col("body.sinkage_m"))
     np.testing.assert_allclose(vtk_to_numpy(pd_.GetArray("drawbar_pull_N")), col("drawbar_pull_N"))
+
+
+def test_a_track_systems_outline_opens_in_vtks_reader(cli, tmp_path):
+    """belts.vtp (issue 41): VTK's reader finds per track the lower run, its three road
+    wheels, the two end wheels and the top run as lines and the carrier roller as a vertex;
+    the lower run carries the pressure, and each road wheel's rim reaches down to the run
+    it holds."""
+    out = tmp_path / "belts"
+    scene = XIA.parent / "xia2023_four_track_road_wheels.toml"
+    run_cli(cli, "run", str(scene), "--out", str(out), "--quiet", "--adapter", ADAPTER,
+            "--export", "vtk", *cli_sets(SMALL))
+    p = vtkXMLPolyDataReader()
+    p.SetFileName(str(out / "belts.vtp"))
+    p.Update()
+    poly = p.GetOutput()
+    assert poly.GetNumberOfVerts() == 4 and poly.GetNumberOfLines() == 4 * 7
+    pts = vtk_to_numpy(poly.GetPoints().GetData())
+    pd_ = poly.GetPointData()
+    part, track, kpa = (vtk_to_numpy(pd_.GetArray(n)) for n in ("part", "track", "pressure_kPa"))
+    assert set(np.unique(part)) == {0.0, 1.0, 2.0, 3.0, 4.0}
+    assert kpa[part == 0].max() > 1.0 and not kpa[part != 0].any()
+    for k in range(4):
+        run = pts[(part == 0) & (track == k)]
+        wheels = pts[(part == 1) & (track == k)].reshape(3, -1, 3)
+        top = pts[(part == 3) & (track == k)]
+        assert top[:, 2].min() > run[:, 2].max()
+        for rim in wheels:
+            # The run's node nearest the axle (in the horizontal) lies at the rim's bottom.
+            axle = rim.mean(axis=0)
+            node = run[np.argmin(np.hypot(*(run[:, :2] - axle[:2]).T))]
+            assert abs(node[2] - rim[:, 2].min()) < 0.02, (k, node, rim[:, 2].min())

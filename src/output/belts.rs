@@ -3,7 +3,8 @@
 //! series, one column per belt node from the rear end) and `belt_pressure.png`, every
 //! track's mean profile over the report window along the run with its road wheels marked
 //! (its peaks under the wheels go to summary.json, [`summary`]); and,
-//! with `--export vtk`, `belts.vtp`: each run's last shape in the world, with its pressure.
+//! with `--export vtk`, `belts.vtp`: each track system's last shape in the world (the lower
+//! run with its pressure, the wheels, the top run and its carrier rollers).
 
 use std::path::Path;
 
@@ -11,6 +12,7 @@ use super::export::npy_bytes;
 use super::line_plot::{write_plot_png, Panel};
 use super::write_atomic;
 use crate::error::Error;
+use crate::track_system::outline::outline;
 use crate::track_system::Belts;
 
 /// Each track's mean pressure profile over a window of the run's output rows, which the
@@ -122,21 +124,26 @@ pub fn write(belts: &Belts, out: &Path, w: &WindowProfiles) -> Result<(), Error>
     write_plot_png(&out.join("belt_pressure.png"), 1000, 500, &[panel])
 }
 
-/// `belts.vtp`: each track's lower run as it stood at the end (the shape the grid pressed,
-/// links and all), placed by its footprint `fps` (in track order), one polyline per track
-/// with its nodes' pressure [kPa] and track number.
+/// `belts.vtp`: each track system as it stood at the end, placed by its footprint `fps`
+/// (in track order): the lower run (the shape the grid pressed, links and all) with its
+/// nodes' pressure [kPa], each road wheel's rim where its suspension held it, the end
+/// wheels, the top run between their tops (polylines), and a vertex where each carrier
+/// roller holds the top run ([`crate::track_system::outline`]). Point data: `pressure_kPa`
+/// (0 off the lower run), `track` (its number in the scene) and `part` (0 lower run, 1
+/// road wheel, 2 end wheel, 3 top run, 4 carrier roller).
 pub fn write_vtp(
     belts: &Belts,
     fps: &[crate::footprint::Footprint],
     out: &Path,
 ) -> Result<(), Error> {
-    if !belts.any() {
+    let Some(ts) = belts.system() else {
         return Ok(());
-    }
-    let mut lines = Vec::new();
-    let (mut pressure, mut track) = (Vec::new(), Vec::new());
+    };
+    let (mut lines, mut verts) = (Vec::new(), Vec::new());
+    let (mut pressure, mut track, mut part) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut v_track, mut v_part) = (Vec::new(), Vec::new());
     for (k, (run, fp)) in belts.runs.iter().zip(fps).enumerate() {
-        let z = run.profile(fp.belt_phase);
+        let o = outline(run, ts, fp.r_rear as f64, fp.r_front as f64, fp.belt_phase);
         let along = [
             fp.cos_yaw * fp.cos_pitch,
             fp.sin_yaw * fp.cos_pitch,
@@ -148,23 +155,43 @@ pub fn write_vtp(
             fp.cos_pitch,
         ];
         let c = [fp.cx, fp.cy, fp.cz];
-        lines.push(
-            run.node_x_m()
-                .iter()
-                .zip(&z)
-                .map(|(&x, &h)| {
-                    let h = h as f64;
-                    [0, 1, 2].map(|i| c[i] as f64 + x * along[i] as f64 + h * up[i] as f64)
-                })
-                .collect::<Vec<[f64; 3]>>(),
+        let world = |p: &[f64; 2]| {
+            [0, 1, 2].map(|i| c[i] as f64 + p[0] * along[i] as f64 + p[1] * up[i] as f64)
+        };
+        let mut add = |pts: &[[f64; 2]], what: f64, p: Option<Vec<f64>>| {
+            lines.push(pts.iter().map(world).collect::<Vec<_>>());
+            pressure.extend(p.unwrap_or_else(|| vec![0.0; pts.len()]));
+            track.extend(std::iter::repeat_n(k as f64, pts.len()));
+            part.extend(std::iter::repeat_n(what, pts.len()));
+        };
+        add(
+            &o.lower,
+            0.0,
+            Some(run.pressure_pa().iter().map(|p| p * 1e-3).collect()),
         );
-        pressure.extend(run.pressure_pa().iter().map(|p| p * 1e-3));
-        track.extend(std::iter::repeat_n(k as f64, run.nodes));
+        for rim in &o.road_wheels {
+            add(rim, 1.0, None);
+        }
+        for rim in &o.ends {
+            add(rim, 2.0, None);
+        }
+        add(&o.top, 3.0, None);
+        verts.extend(o.carrier_rollers.iter().map(world));
+        v_track.extend(std::iter::repeat_n(k as f64, o.carrier_rollers.len()));
+        v_part.extend(std::iter::repeat_n(4.0, o.carrier_rollers.len()));
     }
-    super::viewers::write_lines_vtp(
+    // The vertices' points come first.
+    let n_v = verts.len();
+    let data = [
+        ("pressure_kPa", [vec![0.0; n_v], pressure].concat()),
+        ("track", [v_track, track].concat()),
+        ("part", [v_part, part].concat()),
+    ];
+    super::viewers::write_polydata_vtp(
         &out.join("belts.vtp"),
+        &verts,
         &lines,
-        &[("pressure_kPa", pressure), ("track", track)],
+        &data,
         "pressure_kPa",
     )
 }

@@ -113,7 +113,20 @@ pub fn write_lines_vtp(
     data: &[(&str, Vec<f64>)],
     first: &str,
 ) -> Result<(), Error> {
-    let n: usize = lines.iter().map(Vec::len).sum();
+    write_polydata_vtp(path, &[], lines, data, first)
+}
+
+/// [`write_lines_vtp`] with a vertex at each of `verts` too: the points are the vertices
+/// first, then the lines' points, and `data` runs over them in that order.
+pub fn write_polydata_vtp(
+    path: &Path,
+    verts: &[[f64; 3]],
+    lines: &[Vec<[f64; 3]>],
+    data: &[(&str, Vec<f64>)],
+    first: &str,
+) -> Result<(), Error> {
+    let nv = verts.len();
+    let n: usize = nv + lines.iter().map(Vec::len).sum::<usize>();
     let mut x = String::new();
     let _ = writeln!(x, r#"<?xml version="1.0"?>"#);
     let _ = writeln!(
@@ -123,7 +136,7 @@ pub fn write_lines_vtp(
     let _ = writeln!(x, "  <PolyData>");
     let _ = writeln!(
         x,
-        r#"    <Piece NumberOfPoints="{n}" NumberOfVerts="0" NumberOfLines="{}" NumberOfStrips="0" NumberOfPolys="0">"#,
+        r#"    <Piece NumberOfPoints="{n}" NumberOfVerts="{nv}" NumberOfLines="{}" NumberOfStrips="0" NumberOfPolys="0">"#,
         lines.len()
     );
     let _ = writeln!(
@@ -141,9 +154,9 @@ pub fn write_lines_vtp(
     }
     let _ = writeln!(x, "      </PointData>");
     let _ = writeln!(x, "      <Points>");
-    let ps: Vec<String> = lines
+    let ps: Vec<String> = verts
         .iter()
-        .flatten()
+        .chain(lines.iter().flatten())
         .map(|p| format!("{} {} {}", p[0], p[1], p[2]))
         .collect();
     let _ = writeln!(
@@ -152,8 +165,24 @@ pub fn write_lines_vtp(
         ps.join(" ")
     );
     let _ = writeln!(x, "      </Points>");
+    if nv > 0 {
+        let ids: Vec<String> = (0..nv).map(|i| i.to_string()).collect();
+        let offsets: Vec<String> = (1..=nv).map(|i| i.to_string()).collect();
+        let _ = writeln!(x, "      <Verts>");
+        let _ = writeln!(
+            x,
+            r#"        <DataArray type="Int64" Name="connectivity" format="ascii">{}</DataArray>"#,
+            ids.join(" ")
+        );
+        let _ = writeln!(
+            x,
+            r#"        <DataArray type="Int64" Name="offsets" format="ascii">{}</DataArray>"#,
+            offsets.join(" ")
+        );
+        let _ = writeln!(x, "      </Verts>");
+    }
     let _ = writeln!(x, "      <Lines>");
-    let ids: Vec<String> = (0..n).map(|i| i.to_string()).collect();
+    let ids: Vec<String> = (nv..n).map(|i| i.to_string()).collect();
     let _ = writeln!(
         x,
         r#"        <DataArray type="Int64" Name="connectivity" format="ascii">{}</DataArray>"#,

@@ -7,6 +7,7 @@
 //! wheels' loads and travel.
 
 pub mod belt;
+pub mod outline;
 
 pub use crate::params::{RoadWheel, Suspension, TrackSystem};
 use belt::{BeltLoad, BeltShape, Wheel};

@@ -292,7 +292,7 @@ pub struct TrackSystemSpec {
     #[serde(default)]
     pub suspension_preload_n: f32,
     /// Carrier roller positions along the track from its centre [m] (they hold the top
-    /// run: kept with the scene, no part in the contact, not yet drawn; default none).
+    /// run: no part in the contact; drawn in `belts.vtp`; default none).
     #[serde(default)]
     pub carrier_rollers_x_m: Vec<f32>,
     /// Tension of the belt at rest [N] (required for "belt").
