@@ -68,18 +68,40 @@ fn deposit(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) 
     add_loose(idx, add);
 }
 
-// deposit_share for a tile whose mask's two lowest footprints are `fpa` (there when `a_ok`)
-// and `fpb` (when `b_ok`), read once per invocation by the sweep, and whose further ones are
-// `others`: the same first footprint in mask order and the same share, from two band tests
-// in registers where deposit_share reads and tests every footprint of the scene for each
-// cell. The further footprints (tiles three footprints reach) are tested in a loop of at
-// most one trip, which the software adapter skips when no lane enters it.
-fn deposit_two(x: f32, y: f32, fpa: Footprint, a_ok: bool, fpb: Footprint, b_ok: bool, others: u32) -> f32 {
-    let hit_a = a_ok && in_band(fpa, x, y);
-    let hit_b = b_ok && in_band(fpb, x, y);
-    var share = select(select(0.0, fpb.deposit_m, hit_b), fpa.deposit_m, hit_a);
-    for (var r = select(1u, 0u, others != 0u && !hit_a && !hit_b); r < 1u; r++) {
-        share = deposit_share(x, y, others);
+// A tile's footprints as the sweep's deposit reads them: the two lowest of its mask (`a`,
+// there when `a_ok`; `b`, when `b_ok`), read once per invocation (a per-lane gather of each
+// field, outside the column loop), and the bits of any further ones.
+struct TileFps {
+    a: Footprint,
+    b: Footprint,
+    a_ok: bool,
+    b_ok: bool,
+    others: u32,
+}
+
+fn tile_fps(mask: u32) -> TileFps {
+    let live = mask & ((1u << P.n_fp) - 1u);
+    let rest = live & (live - 1u);
+    return TileFps(
+        fps[min(firstTrailingBit(live), MAX_FP - 1u)],
+        fps[min(firstTrailingBit(rest), MAX_FP - 1u)],
+        live != 0u,
+        rest != 0u,
+        rest & (rest - 1u),
+    );
+}
+
+// deposit_share for a tile with footprints `t`: the same first footprint in mask order and
+// the same share, from two band tests in registers where deposit_share reads and tests
+// every footprint of the scene for each cell. The further footprints (tiles three
+// footprints reach) are tested in a loop of at most one trip, which the software adapter
+// skips when no lane enters it.
+fn deposit_two(x: f32, y: f32, t: TileFps) -> f32 {
+    let hit_a = t.a_ok && in_band(t.a, x, y);
+    let hit_b = t.b_ok && in_band(t.b, x, y);
+    var share = select(select(0.0, t.b.deposit_m, hit_b), t.a.deposit_m, hit_a);
+    for (var r = select(1u, 0u, t.others != 0u && !hit_a && !hit_b); r < 1u; r++) {
+        share = deposit_share(x, y, t.others);
     }
     return share;
 }
@@ -217,13 +239,7 @@ fn relax(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) li
     let a_up_ok = iya + 1u < P.ny;
     let left0a = near(false, t, 0u, nb.y, ra * TILE + TILE - 1u, at.ix0 > 0u);
     let left0b = near(false, t, 0u, nb.y, rb * TILE + TILE - 1u, at.ix0 > 0u);
-    // The deposit's footprints: the tile's two lowest in its mask, read once (a per-lane
-    // gather of each field, outside the column loop), the others by bits.
-    let live_fp = mask & ((1u << P.n_fp) - 1u);
-    let rest_a = live_fp & (live_fp - 1u);
-    let fpa = fps[min(firstTrailingBit(live_fp), MAX_FP - 1u)];
-    let fpb = fps[min(firstTrailingBit(rest_a), MAX_FP - 1u)];
-    let others = rest_a & (rest_a - 1u);
+    let band = tile_fps(mask);
     var left_a = near_loose(left0a, t, ra * TILE);
     var left_b = near_loose(left0b, t, rb * TILE);
     var left_ok = left0a.ok;
@@ -258,8 +274,8 @@ fn relax(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) li
             let x = P.x0 + (f32(ix) + 0.5) * P.cell_m;
             let ya = P.y0 + (f32(iya) + 0.5) * P.cell_m;
             let yb = P.y0 + (f32(iyb) + 0.5) * P.cell_m;
-            net_a = net_a + select(0.0, deposit_two(x, ya, fpa, live_fp != 0u, fpb, rest_a != 0u, others), live_a);
-            net_b = net_b + select(0.0, deposit_two(x, yb, fpa, live_fp != 0u, fpb, rest_a != 0u, others), live_b);
+            net_a = net_a + select(0.0, deposit_two(x, ya, band), live_a);
+            net_b = net_b + select(0.0, deposit_two(x, yb, band), live_b);
         }
         if (net_a != 0.0) {
             let i = slot * TILE_CELLS + lia;

@@ -784,7 +784,7 @@ fn crowded_footprints(spec: &GridSpec, r: &mut Rng) -> Vec<Footprint> {
 /// share tiles (the further footprints' path).
 #[test]
 fn the_sweeps_deposit_picks_the_first_band_footprint_of_the_tiles_mask() {
-    use rutgrid::cpu::flow::{deposit_share, deposit_two};
+    use rutgrid::cpu::flow::{deposit_share, deposit_two, tile_fps};
     let mut r = Rng(0x9E37_79B9_7F4A_7C15);
     let (mut by_others, mut hits) = (0, 0);
     for case in 0..6 {
@@ -809,25 +809,13 @@ fn the_sweeps_deposit_picks_the_first_band_footprint_of_the_tiles_mask() {
             fused: 0,
             pad1: 0,
         };
-        let none = Footprint::default();
         for mask in 0u32..16 {
-            let rest = mask & mask.wrapping_sub(1);
-            let fpa = fps.get(mask.trailing_zeros() as usize).unwrap_or(&none);
-            let fpb = fps.get(rest.trailing_zeros() as usize).unwrap_or(&none);
-            let others = rest & rest.wrapping_sub(1);
+            let band = tile_fps(&p, &fps, mask);
+            let others = band.others;
             for _ in 0..400 {
                 let (x, y) = (fps[0].cx + r.f(-0.8, 0.8), fps[0].cy + r.f(-0.8, 0.8));
                 let want = deposit_share(&p, &soil, &fps, x, y, mask);
-                let got = deposit_two(
-                    &p,
-                    &soil,
-                    &fps,
-                    x,
-                    y,
-                    (fpa, mask != 0),
-                    (fpb, rest != 0),
-                    others,
-                );
+                let got = deposit_two(&p, &soil, &fps, x, y, &band);
                 assert_eq!(
                     got.to_bits(),
                     want.to_bits(),

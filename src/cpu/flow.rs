@@ -69,30 +69,59 @@ pub fn deposit_share(
     share
 }
 
-/// Twin of `deposit_two`: [`deposit_share`] for a tile whose mask's two lowest footprints are
-/// `fpa` (there when `a_ok`) and `fpb` (when `b_ok`) and whose further ones are `others`.
-#[allow(clippy::too_many_arguments)]
+/// Twin of `struct TileFps`: a tile's footprints as the sweep's deposit reads them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TileFps {
+    /// The lowest footprint of the tile's mask (default where the mask is empty).
+    pub a: Footprint,
+    /// The next one (default where there is none).
+    pub b: Footprint,
+    /// `a` is one of the tile's.
+    pub a_ok: bool,
+    /// `b` is one of the tile's.
+    pub b_ok: bool,
+    /// The bits of any further footprints.
+    pub others: u32,
+}
+
+/// Twin of `tile_fps`: the footprints of a tile with mask `mask`.
+pub fn tile_fps(p: &DispatchParams, fps: &[Footprint], mask: u32) -> TileFps {
+    let live = mask & ((1u32 << p.n_fp) - 1);
+    let rest = live & live.wrapping_sub(1);
+    let at = |m: u32| {
+        fps.get(m.trailing_zeros() as usize)
+            .copied()
+            .unwrap_or_default()
+    };
+    TileFps {
+        a: at(live),
+        b: at(rest),
+        a_ok: live != 0,
+        b_ok: rest != 0,
+        others: rest & rest.wrapping_sub(1),
+    }
+}
+
+/// Twin of `deposit_two`: [`deposit_share`] for a tile with footprints `t`.
 pub fn deposit_two(
     p: &DispatchParams,
     s: &SoilGpu,
     fps: &[Footprint],
     x: f32,
     y: f32,
-    (fpa, a_ok): (&Footprint, bool),
-    (fpb, b_ok): (&Footprint, bool),
-    others: u32,
+    t: &TileFps,
 ) -> f32 {
-    let hit_a = a_ok && in_band(s, fpa, x, y);
-    let hit_b = b_ok && in_band(s, fpb, x, y);
+    let hit_a = t.a_ok && in_band(s, &t.a, x, y);
+    let hit_b = t.b_ok && in_band(s, &t.b, x, y);
     let mut share = if hit_a {
-        fpa.deposit_m
+        t.a.deposit_m
     } else if hit_b {
-        fpb.deposit_m
+        t.b.deposit_m
     } else {
         0.0
     };
-    if others != 0 && !hit_a && !hit_b {
-        share = deposit_share(p, s, fps, x, y, others);
+    if t.others != 0 && !hit_a && !hit_b {
+        share = deposit_share(p, s, fps, x, y, t.others);
     }
     share
 }
@@ -264,13 +293,7 @@ pub fn relax(
             let a_up_ok = iya + 1 < p.ny;
             let left0a = near(false, t, 0, nb[1], ra * TILE + TILE - 1, at.ix0 > 0);
             let left0b = near(false, t, 0, nb[1], rb * TILE + TILE - 1, at.ix0 > 0);
-            // The deposit's footprints: the tile's two lowest in its mask, the others by bits.
-            let live_fp = mask & ((1u32 << p.n_fp) - 1);
-            let rest_a = live_fp & live_fp.wrapping_sub(1);
-            let none = Footprint::default();
-            let fpa = fps.get(live_fp.trailing_zeros() as usize).unwrap_or(&none);
-            let fpb = fps.get(rest_a.trailing_zeros() as usize).unwrap_or(&none);
-            let others = rest_a & rest_a.wrapping_sub(1);
+            let band = tile_fps(p, fps, mask);
             let mut left_a = near_loose(tex, left0a, t, ra * TILE);
             let mut left_b = near_loose(tex, left0b, t, rb * TILE);
             let mut left_ok = left0a.ok;
@@ -316,16 +339,7 @@ pub fn relax(
                     let share = |iy: u32, live: bool| {
                         let y = p.y0 + (iy as f32 + 0.5) * p.cell_m;
                         if live {
-                            deposit_two(
-                                p,
-                                s,
-                                fps,
-                                x,
-                                y,
-                                (fpa, live_fp != 0),
-                                (fpb, rest_a != 0),
-                                others,
-                            )
+                            deposit_two(p, s, fps, x, y, &band)
                         } else {
                             0.0
                         }
