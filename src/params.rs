@@ -598,7 +598,7 @@ pub struct TrackSystem {
     pub road_wheels: Vec<RoadWheel>,
     /// Their suspension (`None`: on the frame).
     pub suspension: Option<Suspension>,
-    /// Carrier rollers along the track from its centre [m].
+    /// Carrier rollers along the track from its centre [m], rear first.
     pub carrier_rollers_x_m: Vec<f32>,
     /// Tension at rest [N].
     pub initial_tension_n: f32,

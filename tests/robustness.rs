@@ -90,6 +90,27 @@ fn every_float_key_is_range_checked() {
             &["plate.center_m=[nan, 0.0]"],
             "plate.center_m[0]",
         ),
+        // A track system's positions by their index in the scene, whatever their order.
+        (
+            "xia2023_four_track_road_wheels.toml",
+            &["vehicle.track_system.road_wheels_x_m=[0.3, 0.0, 5.0, -0.3]"],
+            "vehicle.track_system.road_wheels_x_m[2]",
+        ),
+        (
+            "xia2023_four_track_road_wheels.toml",
+            &["vehicle.track_system.road_wheels_x_m=[nan, 0.0]"],
+            "vehicle.track_system.road_wheels_x_m[0]",
+        ),
+        (
+            "xia2023_four_track_road_wheels.toml",
+            &["vehicle.track_system.carrier_rollers_x_m=[0.0, 3.0]"],
+            "vehicle.track_system.carrier_rollers_x_m[1]",
+        ),
+        (
+            "xia2023_four_track_road_wheels.toml",
+            &["vehicle.track_system.road_wheel_drop_m=nan"],
+            "vehicle.track_system.road_wheel_drop_m",
+        ),
     ];
     for (name, sets, key) in cases {
         refused(name, sets, key, "allowed");

@@ -155,7 +155,11 @@ fn track_system(spec: &TrackSystemSpec) -> Result<Option<TrackSystem>, (String, 
                 .unwrap_or(crate::params::defaults::SUSPENSION_TRAVEL_M),
             preload_n: spec.suspension_preload_n,
         }),
-        carrier_rollers_x_m: spec.carrier_rollers_x_m.clone(),
+        carrier_rollers_x_m: {
+            let mut xs = spec.carrier_rollers_x_m.clone();
+            xs.sort_by(f32::total_cmp);
+            xs
+        },
         initial_tension_n: t0,
         tensioner_n_m: spec.tensioner_n_m,
         stiffness_n: spec

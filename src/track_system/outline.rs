@@ -21,7 +21,7 @@ pub struct Outline {
     pub ends: [Vec<[f64; 2]>; 2],
     /// The top run: from the top of the front end wheel to the top of the rear one.
     pub top: [[f64; 2]; 2],
-    /// Where each carrier roller holds the top run, rear first as the scene lists them.
+    /// Where each carrier roller holds the top run, rear first.
     pub carrier_rollers: Vec<[f64; 2]>,
 }
 

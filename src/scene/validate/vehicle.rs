@@ -272,17 +272,39 @@ fn validate_track_system(
         false,
     )?;
     let shortest = v.tracks.iter().map(|t| t.length_m).fold(f32::MAX, f32::min);
-    for (k, w) in ts.road_wheels.iter().enumerate() {
+    for w in &ts.road_wheels {
         c.range(&key("road_wheel_radius_m"), w.radius_m, 0.0, 2.0, true)?;
+    }
+    // Positions by their index in the scene (the resolved lists are sorted rear first).
+    for (k, &x) in s.road_wheels_x_m.iter().enumerate() {
         c.range(
             &format!(
                 "{} (within the shortest track's straight run, ± length_m/2)",
                 key(&format!("road_wheels_x_m[{k}]"))
             ),
-            w.x_m,
+            x,
             -0.5 * shortest,
             0.5 * shortest,
             true,
+        )?;
+    }
+    c.range(
+        &key("carrier_rollers_x_m (count)"),
+        s.carrier_rollers_x_m.len() as f32,
+        0.0,
+        32.0,
+        false,
+    )?;
+    for (k, &x) in s.carrier_rollers_x_m.iter().enumerate() {
+        c.range(
+            &format!(
+                "{} (along the shortest track's straight run, ± length_m/2)",
+                key(&format!("carrier_rollers_x_m[{k}]"))
+            ),
+            x,
+            -0.5 * shortest,
+            0.5 * shortest,
+            false,
         )?;
     }
     for (k, t) in v.tracks.iter().enumerate() {
