@@ -115,6 +115,13 @@ fn every_float_key_is_range_checked() {
     for (name, sets, key) in cases {
         refused(name, sets, key, "allowed");
     }
+    // Road wheels whose rims would overlap (0.1 m wheels 0.15 m apart).
+    refused(
+        "xia2023_four_track_road_wheels.toml",
+        &["vehicle.track_system.road_wheels_x_m=[0.15, 0.0, -0.3525]"],
+        "vehicle.track_system.road_wheels_x_m",
+        "allowed at least two radii (0.2 m)",
+    );
     let ssp = [
         "soil.shear.model=ssp",
         "soil.shear.k_omega_m=0.02",

@@ -288,6 +288,23 @@ fn validate_track_system(
             true,
         )?;
     }
+    // Neighbouring road wheels' rims may touch, not overlap (the list is sorted rear first).
+    for pair in ts.road_wheels.windows(2) {
+        let (a, b) = (&pair[0], &pair[1]);
+        let gap = b.x_m - a.x_m;
+        if gap < a.radius_m + b.radius_m {
+            return Err(SceneError::Schema {
+                path: c.path.to_path_buf(),
+                key: key("road_wheels_x_m"),
+                reason: format!(
+                    "road wheels at x = {} and {} m stand {gap} m apart; allowed at least two radii ({} m): their rims would overlap",
+                    a.x_m,
+                    b.x_m,
+                    a.radius_m + b.radius_m
+                ),
+            });
+        }
+    }
     c.range(
         &key("carrier_rollers_x_m (count)"),
         s.carrier_rollers_x_m.len() as f32,
