@@ -171,6 +171,7 @@ impl Terrain {
     }
 
     /// Give body `id` a belt lower run (docs/physics.md, "Track systems"): `heights` [m]
+    /// (finite, each within ± the straight run's length)
     /// above the straight run's line at 2 to [`MAX_BELT_NODES`] evenly spaced nodes from its
     /// rear end to its front end (linear between them); empty: a rigid run again. The next
     /// evaluations press the soil with that shape, and [`Terrain::belt_rows`] gives the
@@ -193,6 +194,15 @@ impl Terrain {
         if n > 0 && b.shape.length <= 0.0 {
             return Err(Error::Argument(format!(
                 "body {}: a belt profile needs a straight run of length > 0",
+                id.0
+            )));
+        }
+        // A run cannot rise or sag by more than its own length; past it the profile's slopes
+        // overflow the contact's geometry.
+        let l = b.shape.length;
+        if let Some(h) = heights.iter().find(|h| h.abs() > l) {
+            return Err(Error::Argument(format!(
+                "body {}: belt profile height {h} m; allowed within ± the straight run's length ({l} m)",
                 id.0
             )));
         }

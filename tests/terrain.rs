@@ -131,6 +131,18 @@ fn too_many_bodies_and_unknown_handles_are_refused() {
     );
     assert_eq!(t.body_id(7).unwrap(), BodyId(7));
     assert_eq!(t.belt_rows(BodyId(7)).unwrap(), None);
+    // A profile no run can take (heights of kilometres on a 0.1 m plate; 1e30 overflowed
+    // the contact's slopes into NaN forces) is refused in one line; one within it is taken.
+    for h in [1e30f32, -1.0e3, 0.11] {
+        let e = t.set_belt(BodyId(7), &[h, 0.0]).unwrap_err().to_string();
+        assert!(
+            e.starts_with(&format!(
+                "body 7: belt profile height {h} m; allowed within ±"
+            )),
+            "{e}"
+        );
+    }
+    t.set_belt(BodyId(7), &[0.1, -0.1]).unwrap();
     assert_eq!(t.n_bodies(), rutgrid::MAX_FP);
 }
 

@@ -141,8 +141,9 @@ int32_t rutgrid_terrain_evaluate(struct RutgridTerrain *t,
 /**
  * Give body `id` a belt lower run (docs/physics.md, "Track systems"): `n` heights [m] at
  * `heights_m` above the straight run's line, at evenly spaced nodes from its rear end to
- * its front end, linear between them (2 to 128 nodes; `n` = 0: a rigid run again). The
- * next steps and evaluations press the soil with that shape, and
+ * its front end, linear between them (2 to 128 nodes, each height finite and within ± the
+ * straight run's length; `n` = 0: a rigid run again). The next steps and evaluations press
+ * the soil with that shape, and
  * [`rutgrid_terrain_belt_rows`] gives the run's load by node. Returns [`RUTGRID_OK`] or
  * [`RUTGRID_ERROR`].
  *

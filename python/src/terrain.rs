@@ -195,8 +195,8 @@ impl Terrain {
 
     /// Give body `id` a belt lower run (docs/physics.md, "Track systems"): `heights_m`, 2
     /// to 128 node heights [m] above the straight run's line, evenly spaced from its rear
-    /// end to its front end (any sequence; empty: the rigid run again). The next steps
-    /// press the soil with that shape.
+    /// end to its front end (any sequence of finite heights within ± the run's length;
+    /// empty: the rigid run again). The next steps press the soil with that shape.
     fn set_belt(&self, id: usize, heights_m: Vec<f32>) -> PyResult<()> {
         self.lock().set_belt(BodyId(id), &heights_m).map_err(err)
     }
