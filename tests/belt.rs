@@ -309,3 +309,31 @@ fn the_rig_runs_the_vehicles_belt() {
     );
     assert!(belt.2 > rigid.2, "{belt:?} vs {rigid:?}");
 }
+
+/// Xia's road-wheel track on the rig built from his vehicle (issue 41, item 5) pitches to
+/// where its pitch moment jumps: the run's links and wheels make the grid's moment jump by
+/// more than the rig's loose tolerance as one row of cells changes (+44 to −46 of the
+/// tolerance's units across 1e-5 rad at slip 0.1), so no pitch zeroes it and the rig
+/// stopped with "no equilibrium". It now takes the pitch that moments of both signs bracket
+/// within `PITCH_JUMP`: the load is carried within the loose tolerance, the moment's
+/// residual stands a little past it (a jump's half), and the rear end, the sprocket's,
+/// sinks deeper.
+#[test]
+fn the_rig_balances_a_belted_track_where_its_moment_jumps() {
+    use rutgrid::sim::Body;
+    use rutgrid::{Params, Simulation};
+    let scenes = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    let p = Params::load(&scenes.join("xia2023_four_track_road_wheels.toml"), &[]).unwrap();
+    let mut sim = Simulation::drawbar(p, gpu_kernels(), vec![0.1], 1).unwrap();
+    let out = sim.record().unwrap_or_else(|e| panic!("{e}"));
+    let h = sim.header();
+    let col = |c: &str| out[0][h.iter().position(|x| x == c).unwrap()];
+    let Body::Drawbar(d) = sim.body() else {
+        unreachable!()
+    };
+    // The vertical force within the loose tolerance (2e-3 of the load) at every step, the
+    // moment past it by a jump's half at most, not by a failed search.
+    assert!(d.worst_residual() < 5e-3, "{}", d.worst_residual());
+    assert!(col("sinkage_rear_m") > col("sinkage_front_m"));
+    assert!(col("thrust_N") > 0.0);
+}

@@ -56,6 +56,43 @@ impl Bracket {
 /// the tries run out (the vertical force, and the pitch moment over half the length) [-].
 pub const LOOSE_TOL: f32 = 2e-3;
 
+/// Pitches [rad] this close with pitch moments of opposite sign (and the vertical force
+/// within [`LOOSE_TOL`]) bracket the equilibrium at a jump of the moment: a belt's links and
+/// wheels make the grid's moment jump by more than the loose tolerance as one row of cells
+/// changes, so no pitch zeroes it.
+pub const PITCH_JUMP: f32 = 1e-4;
+
+/// The tries with the smallest pitch moment of each sign whose vertical force is within
+/// the loose tolerance: [positive, negative].
+#[derive(Default)]
+struct Jump([Option<(State, Wrench, [f32; 2])>; 2]);
+
+impl Jump {
+    fn note(&mut self, st: State, wr: Wrench, r: [f32; 2], loose: f32) {
+        if r[0].abs() > loose || r[1] == 0.0 {
+            return;
+        }
+        let side = &mut self.0[(r[1] < 0.0) as usize];
+        if side.as_ref().is_none_or(|s| r[1].abs() < s.2[1].abs()) {
+            *side = Some((st, wr, r));
+        }
+    }
+
+    /// The side nearer zero when the two sides lie within [`PITCH_JUMP`] of each other.
+    fn closed(&self) -> Option<(State, Wrench, [f32; 2])> {
+        let [Some(a), Some(b)] = &self.0 else {
+            return None;
+        };
+        ((a.0.pitch - b.0.pitch).abs() <= PITCH_JUMP).then(|| {
+            if a.2[1].abs() <= b.2[1].abs() {
+                *a
+            } else {
+                *b
+            }
+        })
+    }
+}
+
 pub(super) struct Track<'a> {
     pub(super) spec: &'a RigParams,
     /// The rig's contact body on the terrain.
@@ -158,6 +195,9 @@ impl Track<'_> {
         let tol = 1e-4 * w;
         let (mut wr, mut r) = self.eval(terrain, x, st)?;
         let free = self.spec.pitch_free;
+        let loose = LOOSE_TOL * w;
+        let mut jump = Jump::default();
+        jump.note(st, wr, r, loose);
         let done = |r: &[f32; 2]| r[0].abs() <= tol && (!free || r[1].abs() <= tol);
         let merit = |r: &[f32; 2]| {
             let (a, b) = (r[0] as f64, if free { r[1] as f64 } else { 0.0 });
@@ -229,6 +269,7 @@ impl Track<'_> {
                 };
                 let (wn, rn) = self.eval(terrain, x, next)?;
                 bracket.bound(next, rn[0]);
+                jump.note(next, wn, rn, loose);
                 let better = merit(&rn) < m0;
                 trial = Some((next, wn, rn, dz, dp));
                 // A bisection step is taken whatever it does to |r|²: the bracket shrinks.
@@ -268,9 +309,11 @@ impl Track<'_> {
             r = rn;
         }
         let (_, bst, bwr, br) = best;
-        let loose = LOOSE_TOL * w;
         if br[0].abs() <= loose && (!free || br[1].abs() <= loose) {
             return Ok((bst, bwr));
+        }
+        if let Some((jst, jwr, _)) = jump.closed().filter(|_| free) {
+            return Ok((jst, jwr));
         }
         let (st, wr) = (bst, bwr);
         let arm = 0.5 * self.spec.length_m;
