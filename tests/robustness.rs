@@ -111,6 +111,16 @@ fn every_float_key_is_range_checked() {
             &["vehicle.track_system.road_wheel_drop_m=nan"],
             "vehicle.track_system.road_wheel_drop_m",
         ),
+        // A road wheel larger than half its run (the run's profile must stay one a run
+        // can take: within ± its length).
+        (
+            "xia2023_four_track_road_wheels.toml",
+            &[
+                "vehicle.track_system.road_wheel_radius_m=0.8",
+                "vehicle.track_system.road_wheels_x_m=[0.0]",
+            ],
+            "vehicle.track_system.road_wheel_radius_m (at most half the shortest track's length)",
+        ),
     ];
     for (name, sets, key) in cases {
         refused(name, sets, key, "allowed");

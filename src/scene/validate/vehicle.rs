@@ -272,9 +272,30 @@ fn validate_track_system(
         false,
     )?;
     let shortest = v.tracks.iter().map(|t| t.length_m).fold(f32::MAX, f32::min);
+    // The run's shape stays within a wheel's radius above its line and the wheels' drop
+    // below it; both within half the run keep its profile one a run can take.
     for w in &ts.road_wheels {
-        c.range(&key("road_wheel_radius_m"), w.radius_m, 0.0, 2.0, true)?;
+        c.range(
+            &format!(
+                "{} (at most half the shortest track's length)",
+                key("road_wheel_radius_m")
+            ),
+            w.radius_m,
+            0.0,
+            (0.5 * shortest).min(2.0),
+            true,
+        )?;
     }
+    c.range(
+        &format!(
+            "{} (within half the shortest track's length)",
+            key("road_wheel_drop_m")
+        ),
+        s.road_wheel_drop_m,
+        -0.5 * shortest,
+        0.5 * shortest,
+        false,
+    )?;
     // Positions by their index in the scene (the resolved lists are sorted rear first).
     for (k, &x) in s.road_wheels_x_m.iter().enumerate() {
         c.range(
