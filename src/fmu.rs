@@ -162,6 +162,17 @@ pub fn library(given: Option<&Path>) -> Result<std::path::PathBuf, Error> {
     }
 }
 
+/// What the FMU of scene `p` leaves out, as `warning:` lines for the command line (empty
+/// when nothing): a scene's road wheels, whose belt profiles are not among an FMU's
+/// variables.
+pub fn warnings(p: &Params) -> String {
+    if p.vehicle.as_ref().is_some_and(|v| v.track_system.is_some()) {
+        "warning: vehicle.track_system: not in the FMU; its tracks press as rigid lower runs (a belt profile is not among an FMU's variables: docs/guide.md, \"The terrain as a contact partner\")\n".to_string()
+    } else {
+        String::new()
+    }
+}
+
 /// Write the FMU of scene `p` to `out`: modelDescription.xml, the resolved scene as
 /// `resources/scene.toml`, and `library` (librutgrid.so) as
 /// `binaries/linux64/rutgrid.so`; through a temporary file, renamed when complete.

@@ -6,10 +6,9 @@
 #[path = "cli.rs"]
 mod cli;
 
-use std::io::Write;
-
 use anyhow::Result;
 use clap::Parser;
+use std::io::Write;
 
 use rutgrid::adapter;
 use rutgrid::output::{self, animation::Animation, runs::Frames};
@@ -204,6 +203,7 @@ fn run(cmd: &Cmd) -> Result<()> {
             output::check_out_file("--out", out, "an .fmu file path")?;
             let p = load(scene, &c.overrides())?;
             let n = rutgrid::fmu::write(&p, &rutgrid::fmu::library(library.as_deref())?, out)?;
+            eprint!("{}", rutgrid::fmu::warnings(&p));
             say!(c.quiet; "fmu: {} ({n} bodies) → {}", p.name, out.display());
         }
         Cmd::Sweep { cmd } => sweep(cmd)?,

@@ -112,3 +112,17 @@ def test_the_fmu_gives_the_python_apis_forces(fmu, monkeypatch):
     assert got[-1, 4] == pytest.approx(0.05, abs=1e-6), "the run's rear end 5 cm down, level"
     scale = np.abs(api).max(axis=0)
     np.testing.assert_allclose(got, api, rtol=1e-6, atol=1e-6 * scale.max())
+
+
+def test_an_fmu_of_a_road_wheel_scene_says_its_tracks_are_rigid(cli, tmp_path):
+    """The FMU carries no belt profile (docs/guide.md): `rutgrid fmu` on a scene with
+    `[vehicle.track_system]` says so in one warning on stderr, --quiet or not; on a rigid
+    scene it says nothing."""
+    wheels = XIA.parent / "xia2023_four_track_road_wheels.toml"
+    p = run_cli(cli, "fmu", str(wheels), "--set", f"terrain.cell_m={CELL}",
+                "--out", str(tmp_path / "w.fmu"), "--quiet")
+    lines = p.stderr.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("warning: vehicle.track_system: not in the FMU"), p.stderr
+    assert "rigid lower runs" in lines[0] and p.stdout == ""
+    p = run_cli(cli, "fmu", str(XIA), "--set", f"terrain.cell_m={CELL}", "--out", str(tmp_path / "r.fmu"))
+    assert p.stderr == "" and p.stdout.startswith("fmu: xia2023_four_track (4 bodies)")
