@@ -296,19 +296,23 @@ fn validate_track_system(
         0.5 * shortest,
         false,
     )?;
-    // Positions by their index in the scene (the resolved lists are sorted rear first).
-    for (k, &x) in s.road_wheels_x_m.iter().enumerate() {
-        c.range(
-            &format!(
-                "{} (within the shortest track's straight run, ± length_m/2)",
-                key(&format!("road_wheels_x_m[{k}]"))
-            ),
-            x,
-            -0.5 * shortest,
-            0.5 * shortest,
-            true,
-        )?;
-    }
+    // Positions along the run by their index in the scene (the resolved lists are sorted
+    // rear first).
+    let along = |name: &str, xs: &[f32], open_lo: bool| {
+        xs.iter().enumerate().try_for_each(|(k, &x)| {
+            c.range(
+                &format!(
+                    "{} (within the shortest track's straight run, ± length_m/2)",
+                    key(&format!("{name}[{k}]"))
+                ),
+                x,
+                -0.5 * shortest,
+                0.5 * shortest,
+                open_lo,
+            )
+        })
+    };
+    along("road_wheels_x_m", &s.road_wheels_x_m, true)?;
     // Neighbouring road wheels' rims may touch, not overlap (the list is sorted rear first).
     for pair in ts.road_wheels.windows(2) {
         let (a, b) = (&pair[0], &pair[1]);
@@ -333,18 +337,7 @@ fn validate_track_system(
         32.0,
         false,
     )?;
-    for (k, &x) in s.carrier_rollers_x_m.iter().enumerate() {
-        c.range(
-            &format!(
-                "{} (along the shortest track's straight run, ± length_m/2)",
-                key(&format!("carrier_rollers_x_m[{k}]"))
-            ),
-            x,
-            -0.5 * shortest,
-            0.5 * shortest,
-            false,
-        )?;
-    }
+    along("carrier_rollers_x_m", &s.carrier_rollers_x_m, false)?;
     for (k, t) in v.tracks.iter().enumerate() {
         if t.trapezoid_end_m > 0.0 {
             return Err(SceneError::Schema {
