@@ -316,8 +316,8 @@ fn the_rig_runs_the_vehicles_belt() {
 /// tolerance's units across 1e-5 rad at slip 0.1), so no pitch zeroes it and the rig
 /// stopped with "no equilibrium". It now takes the pitch that moments of both signs bracket
 /// within `PITCH_JUMP`: the load is carried within the loose tolerance, the moment's
-/// residual stands a little past it (a jump's half), and the rear end, the sprocket's,
-/// sinks deeper.
+/// residual stands a little past it (a jump's half), the rear end, the sprocket's, sinks
+/// deeper, and the thrust is the closed form's.
 #[test]
 fn the_rig_balances_a_belted_track_where_its_moment_jumps() {
     use rutgrid::sim::Body;
@@ -335,5 +335,13 @@ fn the_rig_balances_a_belted_track_where_its_moment_jumps() {
     // moment past it by a jump's half at most, not by a failed search.
     assert!(d.worst_residual() < 5e-3, "{}", d.worst_residual());
     assert!(col("sinkage_rear_m") > col("sinkage_front_m"));
-    assert!(col("thrust_N") > 0.0);
+    // The thrust is the closed form's within the 4 % the rigid rig holds (the idler arc and
+    // the discrete grid, tests/rig.rs): 3 999 N against 4 026 N measured.
+    let e = col("thrust_N") / col("thrust_closed_form_N") - 1.0;
+    assert!(
+        e.abs() < 0.04,
+        "thrust {} vs {}",
+        col("thrust_N"),
+        col("thrust_closed_form_N")
+    );
 }
