@@ -35,6 +35,22 @@ pub enum Error {
         /// Limit.
         max: usize,
     },
+    /// [`Error::TooManyActiveTiles`] in a scene's run: with the scene file, its cell size
+    /// and about how coarse a cell the adapter would take.
+    #[error("{path}: terrain.cell_m = {cell_m} is out of range for this adapter: the footprints reach {tiles} tiles in one step, at most {max} are reduced per step; allowed about {coarser} m or coarser")]
+    SceneStepTooLarge {
+        /// The scene file.
+        path: PathBuf,
+        /// The scene's cell size [m].
+        cell_m: f32,
+        /// Tiles reached.
+        tiles: usize,
+        /// The adapter's limit.
+        max: usize,
+        /// The cell size [m] at which the same footprints would reach about `max` tiles
+        /// (tiles scale with the inverse square of the cell size), rounded up.
+        coarser: f32,
+    },
     /// The stored cells do not fit the device's buffer limits.
     #[error("grid of {cells} stored cells needs {bytes} bytes, more than this adapter's storage-buffer limit of {limit} bytes; use a coarser terrain.cell_m or a smaller terrain")]
     GridTooLarge {

@@ -119,6 +119,27 @@ fn check_first_reach(params: &Params, fps: &[crate::footprint::Footprint]) -> Re
     crate::soil_grid::check_reach(&params.grid, params.soil(), fps, max).map(|_| ())
 }
 
+/// A step's error as the scene's user reads it: a step that reaches more tiles than the
+/// adapter reduces names the scene file, its cell size and a coarser one that would do.
+fn in_scene(params: &Params, e: Error) -> Error {
+    match e {
+        Error::TooManyActiveTiles { tiles, max } => {
+            let cell_m = params.grid.cell_m;
+            let exact = cell_m as f64 * (tiles as f64 / max as f64).sqrt();
+            // Two significant digits, rounded up.
+            let unit = 10f64.powf(exact.log10().floor() - 1.0);
+            Error::SceneStepTooLarge {
+                path: params.source.clone(),
+                cell_m,
+                tiles,
+                max,
+                coarser: ((exact / unit).ceil() * unit) as f32,
+            }
+        }
+        e => e,
+    }
+}
+
 /// A simulation: resolved parameters, the terrain, the clock and the driven body.
 pub struct Simulation {
     params: Params,
@@ -216,7 +237,9 @@ impl Simulation {
             Body::Plate(p) => p,
             Body::Drawbar(d) => d.as_mut(),
         };
-        let row = driven.step(params, terrain, clock)?;
+        let row = driven
+            .step(params, terrain, clock)
+            .map_err(|e| in_scene(params, e))?;
         if let Some(r) = &row {
             if let Some(i) = r.iter().position(|v| !v.is_finite()) {
                 let header = self.header();
@@ -407,5 +430,47 @@ impl Simulation {
             Body::Plate(p) => Some(p),
             _ => None,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_step_past_the_adapters_tiles_names_the_scene_its_cell_and_a_coarser_one() {
+        let path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/xia2023_four_track.toml");
+        let p = Params::load(&path, &["terrain.cell_m = 0.0005".to_string()]).unwrap();
+        let e = in_scene(
+            &p,
+            Error::TooManyActiveTiles {
+                tiles: 65_520,
+                max: 10_922,
+            },
+        );
+        let Error::SceneStepTooLarge { coarser, .. } = &e else {
+            panic!("not mapped: {e}");
+        };
+        // Tiles scale with 1/h²: the suggestion brings 65 520 tiles to at most the limit,
+        // and is the smallest two-digit value that does.
+        let tiles_at = |h: f32| 65_520.0 * (0.0005 / h as f64).powi(2);
+        assert!(tiles_at(*coarser) <= 10_922.0, "{coarser}");
+        assert!(tiles_at(*coarser - 0.0001) > 10_922.0, "{coarser}");
+        let msg = e.to_string();
+        assert!(
+            msg.starts_with(&format!("{}: terrain.cell_m = 0.0005 ", path.display())),
+            "{msg}"
+        );
+        assert!(
+            msg.contains("65520 tiles")
+                && msg.contains("at most 10922")
+                && msg.contains("about 0.0013 m or coarser"),
+            "{msg}"
+        );
+        assert!(!msg.contains('\n'));
+        // Any other error passes through as it is.
+        let other = in_scene(&p, Error::Argument("x".into()));
+        assert!(matches!(other, Error::Argument(_)));
     }
 }
