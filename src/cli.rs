@@ -57,10 +57,10 @@ pub struct MapArgs {
     #[arg(long, value_name = "WxH")]
     size: Option<String>,
     /// Colour range LO:HI in the field's SI unit (default: 0 to the field's maximum).
-    #[arg(long, value_name = "LO:HI")]
+    #[arg(long, value_name = "LO:HI", allow_hyphen_values = true)]
     range: Option<String>,
     /// Render only the world rectangle X0:X1:Y0:Y1 [m] (a close-up).
-    #[arg(long, value_name = "X0:X1:Y0:Y1")]
+    #[arg(long, value_name = "X0:X1:Y0:Y1", allow_hyphen_values = true)]
     region: Option<String>,
     /// top: the map seen from above; oblique: a lit 3-D view of the surface (render: the
     /// output is the view; run: view.png beside rut.png). Needs a Vulkan adapter.
@@ -165,7 +165,7 @@ pub enum Cmd {
         /// Scene file (TOML) with a [rig] table, or a [vehicle] to build the rig from.
         scene: PathBuf,
         /// Slips FROM:TO:STEP (e.g. 0.02:0.5:0.02); each in [-0.95, 0.99].
-        #[arg(long, value_name = "FROM:TO:STEP")]
+        #[arg(long, value_name = "FROM:TO:STEP", allow_hyphen_values = true)]
         slip: String,
         /// Without [rig]: the vehicle track the rig is built from (its geometry, grousers and
         /// share of the weight); default the first driven track.
@@ -269,7 +269,7 @@ pub struct RunArgs {
     #[arg(long, value_enum, num_args = 0..=1, default_missing_value = "npy", action = clap::ArgAction::Append, value_name = "FORMAT")]
     pub export: Vec<rutgrid::output::viewers::ExportKind>,
     /// Also write section.csv and section.png: the surface across the ruts at world x [m].
-    #[arg(long, value_name = "X")]
+    #[arg(long, value_name = "X", allow_negative_numbers = true)]
     pub section: Option<f32>,
     /// Also write an animation of the run (GIF; the map options apply; at most 300
     /// frames of at most 960 px a side).

@@ -343,9 +343,9 @@ impl MapRequest {
             }
             let (gx1, gy1) = (g.x0 + g.nx as f32 * g.cell_m, g.y0 + g.ny as f32 * g.cell_m);
             if x1 <= g.x0 || x0 >= gx1 || y1 <= g.y0 || y0 >= gy1 {
+                let [ex0, ex1, ey0, ey1] = g.extent_shown();
                 return Err(crate::error::Error::Argument(format!(
-                    "--region {x0}:{x1}:{y0}:{y1} lies outside the terrain; allowed a region overlapping x ∈ [{}, {gx1}], y ∈ [{}, {gy1}] m",
-                    g.x0, g.y0
+                    "--region {x0}:{x1}:{y0}:{y1} lies outside the terrain; allowed a region overlapping x ∈ [{ex0}, {ex1}], y ∈ [{ey0}, {ey1}] m"
                 )));
             }
         }

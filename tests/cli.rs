@@ -1306,3 +1306,83 @@ fn a_belt_run_writes_its_pressure_profiles_columns_and_shapes() {
     }
     let _ = std::fs::remove_dir_all(&out);
 }
+
+/// Flags whose values may start with a minus sign take them as values: a region or a
+/// section left of the origin, a colour range below zero, braking slips. clap read
+/// `--region -1:1:-1:1` as an unknown flag `-1`, so negatives needed `--region=…`.
+#[test]
+fn negative_values_reach_the_flags_that_take_them() {
+    let xia = scene_dir().join("xia2023_four_track.toml");
+    let xia = xia.to_str().unwrap();
+    let out = run_dir("negative-flags");
+    let out = out.to_str().unwrap();
+    let run_with = |flag: &[&str], expect: &[&str]| {
+        let mut args = vec!["run", xia, "--adapter", "cpu", "--quiet", "--out", out];
+        args.extend_from_slice(flag);
+        expect_error(&args, expect);
+    };
+    // Each refused by rutgrid's own check of the value, not by the parser; the terrain's
+    // extent as a scene states it (f32 sums gave 25.499999 and 1.5999998).
+    run_with(
+        &["--region", "-100:-99:-1:1"],
+        &[
+            "--region -100:-99:-1:1 lies outside the terrain",
+            "x ∈ [-3.5, 25.5], y ∈ [-1.6, 1.6] m",
+        ],
+    );
+    run_with(
+        &["--section", "-500"],
+        &["--section -500: allowed -3.5 … 25.5 m"],
+    );
+    run_with(
+        &["--range", "-0.05:-0.1"],
+        &["--range -0.05:-0.1: expected LO:HI with HI > LO"],
+    );
+    let rahman = scene_dir().join("rahman_designed_vehicle.toml");
+    expect_error(
+        &[
+            "drawbar",
+            rahman.to_str().unwrap(),
+            "--slip",
+            "-0.96:-0.5:0.1",
+            "--adapter",
+            "cpu",
+            "--out",
+            out,
+        ],
+        &["--slip -0.96:-0.5:0.1: expected FROM:TO:STEP with -0.95 <= FROM"],
+    );
+    // Accepted where they are in range: a close-up left of the origin, rendered (bare:
+    // the map's own pixels, one a cell).
+    let (ok, _, err) = run(&[
+        "run",
+        xia,
+        "--adapter",
+        "cpu",
+        "--quiet",
+        "--out",
+        out,
+        "--set",
+        "terrain.cell_m=0.05",
+        "--set",
+        "sim.dt_s=0.005",
+        "--set",
+        "sim.duration_s=0.2",
+        "--set",
+        "sim.settle_s=0",
+        "--set",
+        "report.window_s=[0, 0.2]",
+        "--region",
+        "-1:1:-1:1",
+        "--range",
+        "-0.01:0.3",
+        "--section",
+        "-0.5",
+        "--bare",
+    ]);
+    assert!(ok, "{err}");
+    let png = image::open(Path::new(out).join("rut.png")).unwrap();
+    assert_eq!((png.width(), png.height()), (40, 40));
+    assert!(Path::new(out).join("section.csv").exists());
+    let _ = std::fs::remove_dir_all(out);
+}

@@ -251,7 +251,6 @@ fn inputs_that_select_nothing_are_refused() {
     refused(xia, &["sim.start=\"dropped\""], "sim", "touching");
     assert!(load(xia, &["sim.dt_s=0.005"]).is_ok());
     // A region entirely off the terrain, refused before the run starts.
-    let t = Instant::now();
     let out = std::env::temp_dir().join(format!("rutgrid-rob-region-{}", std::process::id()));
     let o = Command::new(env!("CARGO_BIN_EXE_rutgrid"))
         .args([
@@ -271,10 +270,7 @@ fn inputs_that_select_nothing_are_refused() {
         err.contains("--region") && err.contains("outside the terrain"),
         "{err}"
     );
-    assert!(
-        t.elapsed() < Duration::from_secs(10),
-        "refused only after running"
-    );
+    // Refused before the run, not after it: a run writes its time series first.
     assert!(!out.join("timeseries.csv").exists());
 }
 

@@ -34,6 +34,16 @@ pub struct GridSpec {
     pub y0: f32,
 }
 
+/// `v` to six significant digits, as a message shows a length computed in f32 (which
+/// holds about seven): 2.6650002 reads 2.665.
+pub fn shown(v: f64) -> f64 {
+    if v == 0.0 || !v.is_finite() {
+        return v;
+    }
+    let scale = 10f64.powi(5 - v.abs().log10().floor() as i32);
+    (v * scale).round() / scale
+}
+
 impl GridSpec {
     /// Tiles along x.
     pub fn ntx(&self) -> u32 {
@@ -55,6 +65,17 @@ impl GridSpec {
     pub fn index(&self, ix: u32, iy: u32) -> usize {
         let tile = (iy / TILE) * self.ntx() + ix / TILE;
         (tile * TILE_CELLS + (iy % TILE) * TILE + ix % TILE) as usize
+    }
+    /// The terrain's x0, x1, y0, y1 [m] as messages show them ([`shown`]): 1450 cells of
+    /// 0.02 m from −3.5 end at 25.5, where f32 arithmetic gives 25.499999.
+    pub fn extent_shown(&self) -> [f64; 4] {
+        let (x0, y0, h) = (self.x0 as f64, self.y0 as f64, self.cell_m as f64);
+        [
+            shown(x0),
+            shown(x0 + self.nx as f64 * h),
+            shown(y0),
+            shown(y0 + self.ny as f64 * h),
+        ]
     }
     /// World (x, y) of the centre of cell (ix, iy).
     pub fn center(&self, ix: u32, iy: u32) -> (f32, f32) {

@@ -160,9 +160,9 @@ pub fn vehicle(sim: &mut Simulation, out: &Path, o: RunOutputs) -> Result<Done, 
         let g = sim.grid().spec();
         let x1 = g.x0 + g.nx as f32 * g.cell_m;
         if !(x.is_finite() && x >= g.x0 && x < x1) {
+            let [ex0, ex1, ..] = g.extent_shown();
             return Err(Error::Argument(format!(
-                "--section {x}: allowed {} … {x1} m (the terrain's x extent)",
-                g.x0
+                "--section {x}: allowed {ex0} … {ex1} m (the terrain's x extent)"
             )));
         }
     }

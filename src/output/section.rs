@@ -12,10 +12,9 @@ use crate::sim::Simulation;
 pub fn cross_section(sim: &mut Simulation, x: f32) -> Result<Vec<[f64; 3]>, Error> {
     let g = *sim.grid().spec();
     let Some((ix, _)) = g.cell_at(x, g.y0 + 0.5 * g.cell_m) else {
+        let [x0, x1, ..] = g.extent_shown();
         return Err(Error::Argument(format!(
-            "--section {x}: allowed {} … {} m (the terrain's x extent)",
-            g.x0,
-            g.x0 + g.nx as f32 * g.cell_m
+            "--section {x}: allowed {x0} … {x1} m (the terrain's x extent)"
         )));
     };
     let cells = sim.cells()?;

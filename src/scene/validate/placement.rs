@@ -32,13 +32,15 @@ pub(super) fn on_terrain(
         q[0].is_finite() && q[1].is_finite() && q[0] >= x0 && q[0] <= x1 && q[1] >= y0 && q[1] <= y1
     };
     if let Some(q) = pts.iter().find(|q| !inside(q)) {
+        let [ex0, ex1, ey0, ey1] = p.grid.extent_shown();
         return Err(SceneError::Range {
             path: c.path.to_path_buf(),
             key: key.into(),
             value,
             range: format!(
-                "{what} inside the terrain x ∈ [{x0}, {x1}], y ∈ [{y0}, {y1}] m (one is at ({}, {}))",
-                q[0], q[1]
+                "{what} inside the terrain x ∈ [{ex0}, {ex1}], y ∈ [{ey0}, {ey1}] m (one is at ({}, {}))",
+                crate::grid::shown(q[0] as f64),
+                crate::grid::shown(q[1] as f64)
             ),
         });
     }
