@@ -66,6 +66,7 @@ impl Terrain {
     /// Add a body of `shape` (at rest at the origin until its state is set); at most
     /// [`MAX_FP`] bodies.
     pub fn add_body(&mut self, shape: FootprintShape) -> Result<BodyId, Error> {
+        check_shape(&shape)?;
         if self.bodies.len() >= MAX_FP {
             return Err(Error::TooManyFootprints {
                 n: self.bodies.len() + 1,
@@ -119,9 +120,12 @@ impl Terrain {
             .ok_or_else(|| no_such_body(k, self.bodies.len()))
     }
 
-    /// Set body `id`'s state for the next evaluation or step.
+    /// Set body `id`'s state for the next evaluation or step: every value finite, pitch and
+    /// roll within (−90°, 90°) (a lower run turned past vertical has no bottom to press).
     pub fn set_state(&mut self, id: BodyId, state: FootprintPose) -> Result<(), Error> {
-        self.body(id)?.state = state;
+        let body = self.body(id)?;
+        check_pose(id, &state)?;
+        body.state = state;
         Ok(())
     }
 
@@ -270,6 +274,7 @@ impl Terrain {
     /// Every body's wrench over `dt_s` [s] in its current state, without changing the soil;
     /// [`Terrain::commit`] then commits exactly this.
     pub fn evaluate(&mut self, dt_s: f32) -> Result<Vec<Wrench>, Error> {
+        check_dt("dt_s", dt_s as f64)?;
         let fps = self.footprints();
         self.grid.set_belt_heights(self.belt_heights());
         self.grid.evaluate(&fps, dt_s)
@@ -283,6 +288,7 @@ impl Terrain {
     /// Evaluate and commit in one go (one submission on the GPU): every body's wrench over
     /// `dt_s` [s], the soil's history updated.
     pub fn step(&mut self, dt_s: f32) -> Result<Vec<Wrench>, Error> {
+        check_dt("dt_s", dt_s as f64)?;
         let fps = self.footprints();
         self.grid.set_belt_heights(self.belt_heights());
         self.grid.step(&fps, dt_s)
@@ -305,6 +311,78 @@ impl Terrain {
 }
 
 /// The refusal of body id `k` on a terrain of `n` bodies.
+/// A step length `name` = `dt_s` [s] as a caller passes it: finite, within [0, 1] s (0: a
+/// static press). The C calls and the FMU's communication step use it too.
+pub fn check_dt(name: &str, dt_s: f64) -> Result<(), Error> {
+    if dt_s.is_finite() && (0.0..=1.0).contains(&dt_s) {
+        Ok(())
+    } else {
+        Err(Error::Argument(format!(
+            "{name} = {dt_s}; allowed [0, 1] s"
+        )))
+    }
+}
+
+/// A body's shape as a caller passes it: length and width within (0, 100] m, wheel radii
+/// within [0, 5] m and grousers within [0, 1] m (the scene's bounds for a track); a
+/// trapezoid's raised ends within half the length, rising [0, 0.5] m; discrete grousers'
+/// pitch within (0, 100] m, their thickness within (0, pitch].
+fn check_shape(s: &FootprintShape) -> Result<(), Error> {
+    let within = |v: f32, lo: f32, hi: f32, open_lo: bool| {
+        v.is_finite() && v <= hi && (v > lo || (!open_lo && v == lo))
+    };
+    let mut ok = within(s.length, 0.0, 100.0, true)
+        && within(s.width, 0.0, 100.0, true)
+        && within(s.r_front, 0.0, 5.0, false)
+        && within(s.r_rear, 0.0, 5.0, false)
+        && within(s.grouser_h, 0.0, 1.0, false);
+    if let Some((len, rise)) = s.trapezoid {
+        ok &= within(len, 0.0, 0.5 * s.length, false) && within(rise, 0.0, 0.5, false);
+    }
+    if let Some((pitch, thick)) = s.grousers {
+        ok &= within(pitch, 0.0, 100.0, true) && within(thick, 0.0, pitch, true);
+    }
+    if ok {
+        return Ok(());
+    }
+    Err(Error::Argument(format!(
+        "track: length {} m, width {} m, wheel radii {} and {} m, grousers {} m; allowed length and width (0, 100] m, radii [0, 5] m, grousers [0, 1] m",
+        s.length, s.width, s.r_front, s.r_rear, s.grouser_h
+    )))
+}
+
+/// A body's state as a caller passes it: every value finite; pitch and roll within
+/// (−90°, 90°).
+fn check_pose(id: BodyId, p: &FootprintPose) -> Result<(), Error> {
+    let values = [
+        p.center.to_array(),
+        p.velocity.to_array(),
+        p.omega.to_array(),
+        [p.yaw, p.v_belt, p.slip],
+    ];
+    if let Some(v) = values
+        .iter()
+        .flatten()
+        .chain(&[p.pitch, p.roll, p.belt_phase])
+        .find(|v| !v.is_finite())
+    {
+        return Err(Error::Argument(format!(
+            "body {}: a state value is {v}; allowed finite values",
+            id.0
+        )));
+    }
+    let right = std::f32::consts::FRAC_PI_2;
+    for (name, v) in [("pitch", p.pitch), ("roll", p.roll)] {
+        if v.abs() >= right {
+            return Err(Error::Argument(format!(
+                "body {}: {name} = {v} rad; allowed (−π/2, π/2)",
+                id.0
+            )));
+        }
+    }
+    Ok(())
+}
+
 fn no_such_body(k: i64, n: usize) -> Error {
     Error::Argument(format!("body {k} of {n}: no such body"))
 }

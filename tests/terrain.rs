@@ -146,6 +146,99 @@ fn too_many_bodies_and_unknown_handles_are_refused() {
     assert_eq!(t.n_bodies(), rutgrid::MAX_FP);
 }
 
+/// What a caller passes in is checked where the terrain takes it, for every surface (the
+/// C calls and Python hold no checks of their own): a shape without length or with a NaN,
+/// a state with a NaN or a lower run turned past vertical, a step of negative or NaN
+/// length. Each is refused in one line and leaves the terrain as it was.
+#[test]
+fn shapes_states_and_steps_no_run_can_take_are_refused() {
+    let mut t = Terrain::new(&terrain_scene(), cpu_kernels()).unwrap();
+    let plate = |l: f32, w: f32| FootprintShape::plate(l, w);
+    let mut bad_shapes = vec![
+        plate(0.0, 0.2),
+        plate(f32::NAN, 0.2),
+        plate(1e6, 0.2),
+        plate(0.4, -1.0),
+    ];
+    for (r, g) in [(-0.1, 0.0), (0.0, 100.0), (f32::INFINITY, 0.0)] {
+        let mut s = plate(0.4, 0.2);
+        s.r_front = r;
+        s.grouser_h = g;
+        bad_shapes.push(s);
+    }
+    for s in bad_shapes {
+        let e = t.add_body(s).unwrap_err().to_string();
+        assert!(
+            e.starts_with("track: length ")
+                && e.ends_with(
+                    "allowed length and width (0, 100] m, radii [0, 5] m, grousers [0, 1] m"
+                ),
+            "{e}"
+        );
+    }
+    assert_eq!(t.n_bodies(), 0);
+    let id = t.add_body(plate(0.4, 0.2)).unwrap();
+    let bad_states = [
+        (
+            FootprintPose {
+                center: Vec3::new(f32::NAN, 0.0, 0.0),
+                ..plate_at(0.01)
+            },
+            "body 0: a state value is NaN; allowed finite values",
+        ),
+        (
+            FootprintPose {
+                yaw: f32::INFINITY,
+                ..plate_at(0.01)
+            },
+            "body 0: a state value is inf; allowed finite values",
+        ),
+        (
+            FootprintPose {
+                pitch: 1.6,
+                ..plate_at(0.01)
+            },
+            "body 0: pitch = 1.6 rad; allowed (−π/2, π/2)",
+        ),
+        (
+            FootprintPose {
+                roll: -1.6,
+                ..plate_at(0.01)
+            },
+            "body 0: roll = -1.6 rad; allowed (−π/2, π/2)",
+        ),
+    ];
+    for (pose, msg) in bad_states {
+        assert_eq!(t.set_state(id, pose).unwrap_err().to_string(), msg);
+    }
+    // The state set before a refusal stays.
+    t.set_state(id, plate_at(0.02)).unwrap();
+    assert!(t
+        .set_state(
+            id,
+            FootprintPose {
+                pitch: 2.0,
+                ..plate_at(0.05)
+            }
+        )
+        .is_err());
+    assert_eq!(t.state(id).unwrap().0, plate_at(0.02));
+    let before = t.grid_mut().cells().unwrap();
+    for dt in [-1e-3f32, f32::NAN, 1.5] {
+        for e in [t.evaluate(dt).unwrap_err(), t.step(dt).unwrap_err()] {
+            assert_eq!(
+                e.to_string(),
+                format!("dt_s = {}; allowed [0, 1] s", dt as f64)
+            );
+        }
+    }
+    // The refused steps pressed nothing; a good one presses.
+    assert!(t.grid_mut().cells().unwrap() == before);
+    let w = t.step(1e-3).unwrap();
+    assert!(w[0].force.z > 0.0);
+    assert!(t.grid_mut().cells().unwrap() != before);
+}
+
 /// rutgrid's own bodies are clients of the terrain: a vehicle's tracks, the plate and the
 /// rig are its bodies, one each.
 #[test]

@@ -274,7 +274,7 @@ pub unsafe extern "C" fn fmi2SetReal(
 pub unsafe extern "C" fn fmi2DoStep(c: *mut c_void, _t: f64, h: f64, _no_set_prior: i32) -> Status {
     guarded(ERROR, || {
         let inst = instance(c)?;
-        super::check_dt("communicationStepSize", h)?;
+        core_lib::terrain::check_dt("communicationStepSize", h).map_err(|e| e.to_string())?;
         for (b, &id) in inst.bodies.iter().enumerate() {
             let x = inst.inputs[b].map(|v| v as f32);
             let pose = FootprintPose {

@@ -171,12 +171,6 @@ pub unsafe extern "C" fn rutgrid_terrain_add_track(
 ) -> i32 {
     guarded(RUTGRID_ERROR, || {
         let t = handle(t)?;
-        let dims = [length_m, width_m, r_front_m, r_rear_m, grouser_h_m];
-        if dims.iter().any(|v| !v.is_finite() || *v < 0.0) || length_m <= 0.0 || width_m <= 0.0 {
-            return Err(format!(
-                "track: length {length_m} m, width {width_m} m, radii {r_front_m} and {r_rear_m} m, grousers {grouser_h_m} m; allowed finite, length and width > 0, the rest ≥ 0"
-            ));
-        }
         let mut shape = FootprintShape::plate(length_m, width_m);
         shape.r_front = r_front_m;
         shape.r_rear = r_rear_m;
@@ -200,14 +194,6 @@ pub unsafe extern "C" fn rutgrid_terrain_set_state(
         let t = handle(t)?;
         let s = state.as_ref().ok_or("state: a null pointer")?;
         let v = |a: [f32; 3]| glam::Vec3::from_array(a);
-        let all = [s.center_m, s.velocity_mps, s.omega_rps].concat();
-        if all
-            .iter()
-            .chain(&[s.yaw, s.pitch, s.roll, s.belt_mps, s.slip])
-            .any(|x| !x.is_finite())
-        {
-            return Err(format!("body {id}: a state value is not finite"));
-        }
         let id = body(t, id)?;
         let pose = FootprintPose {
             center: v(s.center_m),
@@ -225,15 +211,6 @@ pub unsafe extern "C" fn rutgrid_terrain_set_state(
     })
 }
 
-/// A step length `name` = `dt_s` within [0, 1] s (the C calls' and the FMU's bound).
-pub(crate) fn check_dt(name: &str, dt_s: f64) -> Result<(), String> {
-    if dt_s.is_finite() && (0.0..=1.0).contains(&dt_s) {
-        Ok(())
-    } else {
-        Err(format!("{name} = {dt_s}; allowed [0, 1] s"))
-    }
-}
-
 /// `rutgrid_terrain_step` and `_evaluate`: `call` over `dt_s` on handle `t`, each body's
 /// wrench and diagnostics written to `out`.
 ///
@@ -248,7 +225,6 @@ unsafe fn wrench_call(
 ) -> i32 {
     guarded(RUTGRID_ERROR, || {
         let t = handle(t)?;
-        check_dt("dt_s", dt_s as f64)?;
         let w = call(t, dt_s).map_err(one_line)?;
         write_wrenches(&w, &t.all_diagnostics(), out, n_out)
     })

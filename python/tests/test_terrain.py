@@ -100,3 +100,23 @@ def test_a_belt_profile_moves_the_load_along_the_run():
     assert rows[n // 2, 0] > 1.15 * rows[1, 0]
     with pytest.raises(rutgrid.RutgridError, match="belt profile of 1 nodes"):
         t.set_belt(i, [0.0])
+
+
+def test_values_no_run_can_take_are_refused_in_one_line():
+    """The library checks what a caller passes (shapes, states, step lengths), so Python
+    refuses what the C calls refuse, with the same words; the terrain stays as it was."""
+    t, i = plate_terrain()
+    for args in ((0.0, 0.2), (float("nan"), 0.2), (1e6, 0.2), (0.4, 0.2, -0.1), (0.4, 0.2, 0.0, 0.0, 100.0)):
+        with pytest.raises(rutgrid.RutgridError, match=r"^track: length .*; allowed length and width \(0, 100\] m"):
+            t.add_track(*args)
+    assert t.n_bodies == 1
+    with pytest.raises(rutgrid.RutgridError, match="^body 0: a state value is NaN; allowed finite values$"):
+        t.set_state(i, (float("nan"), 0.0, 0.0))
+    with pytest.raises(rutgrid.RutgridError, match=r"^body 0: pitch = 1.6 rad; allowed \(−π/2, π/2\)$"):
+        t.set_state(i, (0.0, 0.0, 0.0), pitch=1.6)
+    for dt in (-1.0, float("nan"), 2.0):
+        for call in (t.step, t.evaluate):
+            with pytest.raises(rutgrid.RutgridError, match=r"^dt_s = .*; allowed \[0, 1\] s$"):
+                call(dt)
+    t.set_state(i, (0.0, 0.0, -0.03))
+    assert t.evaluate(0.0)["force_N"][0, 2] == pytest.approx(bekker_force(0.03), rel=1e-5)
