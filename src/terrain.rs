@@ -310,7 +310,6 @@ impl Terrain {
     }
 }
 
-/// The refusal of body id `k` on a terrain of `n` bodies.
 /// A step length `name` = `dt_s` [s] as a caller passes it: finite, within [0, 1] s (0: a
 /// static press). The C calls and the FMU's communication step use it too.
 pub fn check_dt(name: &str, dt_s: f64) -> Result<(), Error> {
@@ -331,24 +330,32 @@ fn check_shape(s: &FootprintShape) -> Result<(), Error> {
     let within = |v: f32, lo: f32, hi: f32, open_lo: bool| {
         v.is_finite() && v <= hi && (v > lo || (!open_lo && v == lo))
     };
-    let mut ok = within(s.length, 0.0, 100.0, true)
+    let ok = within(s.length, 0.0, 100.0, true)
         && within(s.width, 0.0, 100.0, true)
         && within(s.r_front, 0.0, 5.0, false)
         && within(s.r_rear, 0.0, 5.0, false)
         && within(s.grouser_h, 0.0, 1.0, false);
+    if !ok {
+        return Err(Error::Argument(format!(
+            "track: length {} m, width {} m, wheel radii {} and {} m, grousers {} m; allowed length and width (0, 100] m, radii [0, 5] m, grousers [0, 1] m",
+            s.length, s.width, s.r_front, s.r_rear, s.grouser_h
+        )));
+    }
     if let Some((len, rise)) = s.trapezoid {
-        ok &= within(len, 0.0, 0.5 * s.length, false) && within(rise, 0.0, 0.5, false);
+        if !(within(len, 0.0, 0.5 * s.length, false) && within(rise, 0.0, 0.5, false)) {
+            return Err(Error::Argument(format!(
+                "track: trapezoid ends {len} m rising {rise} m; allowed ends within [0, length/2], a rise within [0, 0.5] m"
+            )));
+        }
     }
     if let Some((pitch, thick)) = s.grousers {
-        ok &= within(pitch, 0.0, 100.0, true) && within(thick, 0.0, pitch, true);
+        if !(within(pitch, 0.0, 100.0, true) && within(thick, 0.0, pitch, true)) {
+            return Err(Error::Argument(format!(
+                "track: grouser pitch {pitch} m, thickness {thick} m; allowed a pitch within (0, 100] m, a thickness within (0, pitch]"
+            )));
+        }
     }
-    if ok {
-        return Ok(());
-    }
-    Err(Error::Argument(format!(
-        "track: length {} m, width {} m, wheel radii {} and {} m, grousers {} m; allowed length and width (0, 100] m, radii [0, 5] m, grousers [0, 1] m",
-        s.length, s.width, s.r_front, s.r_rear, s.grouser_h
-    )))
+    Ok(())
 }
 
 /// A body's state as a caller passes it: every value finite; pitch and roll within
@@ -383,6 +390,7 @@ fn check_pose(id: BodyId, p: &FootprintPose) -> Result<(), Error> {
     Ok(())
 }
 
+/// The refusal of body id `k` on a terrain of `n` bodies.
 fn no_such_body(k: i64, n: usize) -> Error {
     Error::Argument(format!("body {k} of {n}: no such body"))
 }
