@@ -702,6 +702,19 @@ fn compare_scales_two_drawbar_results_and_says_which_pulls_more() {
         "{stdout}"
     );
     image::open(out.join("compare.png")).expect("chart decodes");
+    // A result against itself has no leader.
+    let (ok, same, err) = run(&[
+        "compare",
+        &format!("{}:2", a.display()),
+        &format!("{}:2", a.display()),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    assert!(
+        same.contains("long (×2) and long (×2) pull the same at every slip compared (0.10…0.20, drawbar_pull_N); slips 0 left out (both pulls below 1 % of the weight)"),
+        "{same}"
+    );
     let (ok, default, _) = run(&[
         "compare",
         &format!("{}:2", a.display()),

@@ -187,6 +187,16 @@ pub fn compare(a: &Side, b: &Side, metric: Metric, out: &Path) -> Result<String,
         ..Default::default()
     };
     write_plot_png(&out.join("compare.png"), 1200, 800, &[panel])?;
+    let left_out = left_out(a, b, &rel);
+    let (first, last) = (rel[0].0, rel[rel.len() - 1].0);
+    // The same pull at every slip (a result against itself, or two that agree to the
+    // last digit): no leader to name.
+    if rel.iter().all(|r| r.1 == r.2) {
+        return Ok(format!(
+            "{} and {} pull the same at every slip compared ({first:.2}…{last:.2}, {col}){left_out}",
+            a.label, b.label
+        ));
+    }
     // The leader over the compared slips: the larger total pull.
     let (sa, sb): (f64, f64) = rel.iter().fold((0.0, 0.0), |(x, y), r| (x + r.1, y + r.2));
     let a_leads = sa >= sb;
@@ -217,14 +227,11 @@ pub fn compare(a: &Side, b: &Side, metric: Metric, out: &Path) -> Result<String,
     } else {
         "on average (the lead changes with slip)"
     };
-    let left_out = left_out(a, b, &rel);
     Ok(format!(
-        "{more} pulls more than {less} {every}: {name} = {:+.1} % on average ({:+.1} … {:+.1} % over slips {:.2}…{:.2}, {col}){left_out}",
+        "{more} pulls more than {less} {every}: {name} = {:+.1} % on average ({:+.1} … {:+.1} % over slips {first:.2}…{last:.2}, {col}){left_out}",
         100.0 * mean,
         100.0 * lo,
         100.0 * hi,
-        rel.first().map_or(0.0, |r| r.0),
-        rel.last().map_or(0.0, |r| r.0)
     ))
 }
 
