@@ -716,7 +716,18 @@ fn mission_keys_are_checked_before_the_run() {
             "--set",
             "vehicle.path.lanes={origin_m=[0.0,0.0],length_m=8.0,spacing_m=4.0,count=2,turn_radius_m=2.5}",
         ],
-        "vehicle.path.lanes.turn_radius_m",
+        "vehicle.path.lanes.turn_radius_m = 2.5 is out of range; allowed (0, 2] m, half of vehicle.path.lanes.spacing_m = 4",
+    );
+    // A spacing out of its own range is named as such, not through the turn radius it
+    // halves (it read "turn_radius_m: = -2 is more than half of lanes.spacing_m (-4)").
+    refuse(
+        &[
+            "--unset",
+            "vehicle.path.waypoints",
+            "--set",
+            "vehicle.path.lanes={origin_m=[0.0,0.0],length_m=8.0,spacing_m=-4.0,count=2}",
+        ],
+        "vehicle.path.lanes.spacing_m = -4 is out of range; allowed (0, 1000]",
     );
     refuse(
         &["--set", "vehicle.path.waypoints=[[0.0,0.0]]"],

@@ -42,14 +42,19 @@ pub(super) fn resolve_path(
         (Some(w), None) => Route::Waypoints(w.clone()),
         (None, Some(l)) => {
             let radius = l.turn_radius_m.unwrap_or(0.5 * l.spacing_m);
-            if l.turn == LaneTurn::Arc && radius > 0.5 * l.spacing_m * (1.0 + 1e-6) {
-                return Err(schema(
-                    "vehicle.path.lanes.turn_radius_m",
-                    format!(
-                        "= {radius} is more than half of lanes.spacing_m ({}); an arc turn joins neighbouring lanes",
+            // Against the spacing only where both are in their own ranges (scene/validate
+            // names a spacing or radius of zero or less on its own).
+            let half = 0.5 * l.spacing_m;
+            if l.turn == LaneTurn::Arc && half > 0.0 && radius > half * (1.0 + 1e-6) {
+                return Err(SceneError::Range {
+                    path: c.path.to_path_buf(),
+                    key: "vehicle.path.lanes.turn_radius_m".into(),
+                    value: radius.to_string(),
+                    range: format!(
+                        "(0, {half}] m, half of vehicle.path.lanes.spacing_m = {}: an arc turn joins neighbouring lanes",
                         l.spacing_m
                     ),
-                ));
+                });
             }
             Route::Lanes(LanesParams {
                 origin_m: l.origin_m,
