@@ -684,6 +684,22 @@ fn a_soil_map_image_is_stretched_over_the_terrain_and_bad_ones_are_refused() {
         .save(dir.join("map.png"))
         .unwrap();
     refused("a 16-bit map");
+    // A polygon's soil past the scene's soils, as a range (it read "soil: = 5; allowed …").
+    let o = Command::new(env!("CARGO_BIN_EXE_rutgrid"))
+        .args(["plate", &file(TWO), "--out"])
+        .arg(dir.join("refused"))
+        .args([
+            "--set",
+            "soil_map.polygons=[{soil=5,points=[[0.0,0.0],[1.0,0.0],[1.0,1.0]]}]",
+        ])
+        .output()
+        .unwrap();
+    let e = String::from_utf8_lossy(&o.stderr).to_string();
+    assert!(
+        !o.status.success()
+            && e.trim_end().ends_with("soil_map.polygons[0].soil = 5 is out of range; allowed 1 … 1 (the [[soils]] entries)"),
+        "{e}"
+    );
     std::fs::remove_dir_all(dir).ok();
 }
 

@@ -377,15 +377,12 @@ fn resolve_soil_map(
             let mut polys = Vec::new();
             for (k, p) in m.polygons.iter().enumerate() {
                 if p.soil == 0 || p.soil as usize >= n_soils {
-                    return Err(schema(
-                        c,
-                        &format!("soil_map.polygons[{k}].soil"),
-                        format!(
-                            "= {}; allowed 1 … {} (the [[soils]] entries)",
-                            p.soil,
-                            n_soils - 1
-                        ),
-                    )
+                    return Err(SceneError::Range {
+                        path: c.path.to_path_buf(),
+                        key: format!("soil_map.polygons[{k}].soil"),
+                        value: p.soil.to_string(),
+                        range: format!("1 … {} (the [[soils]] entries)", n_soils - 1),
+                    }
                     .into());
                 }
                 if p.points.len() < 3 || p.points.iter().flatten().any(|v| !v.is_finite()) {
