@@ -275,19 +275,21 @@ fn inputs_that_select_nothing_are_refused() {
 }
 
 /// Kernels that corrupt the soil force on the first footprint from step `after` on (to
-/// exercise the run's own checks; the CPU twin does the work).
+/// exercise the run's own checks; the CPU twin does the work): component `slot` becomes
+/// `value`.
 struct Corrupt {
     inner: Box<dyn Kernels>,
     after: u32,
     steps: u32,
     slot: usize,
+    value: f32,
 }
 
 impl Corrupt {
     fn spoil(&mut self, mut w: Vec<f32>) -> Vec<f32> {
         self.steps += 1;
         if self.steps > self.after {
-            w[self.slot] = f32::NAN;
+            w[self.slot] = self.value;
         }
         w
     }
@@ -352,6 +354,7 @@ fn a_non_finite_soil_force_stops_the_run_and_names_it() {
         after: 400,
         steps: 0,
         slot: rutgrid::wrench::W_FZ,
+        value: f32::NAN,
     };
     let mut sim = Simulation::vehicle(coarse_xia(&[]), Box::new(k)).unwrap();
     let rows = sim.record().unwrap();
@@ -359,6 +362,44 @@ fn a_non_finite_soil_force_stops_the_run_and_names_it() {
     assert!(
         status.starts_with("stopped at t = ")
             && status.contains("soil force on track front_left is not finite"),
+        "{status}"
+    );
+    assert!(!rows.is_empty());
+    assert!(rows.iter().flatten().all(|v| v.is_finite()));
+}
+
+/// A vehicle rolled over (a soil moment no vehicle meets, finite) stops physically once a
+/// track turns past vertical, naming it, and keeps its rows, as when a track leaves the
+/// terrain. Its poses' roll, an arcsine, reads a track upside down as level.
+#[test]
+fn a_vehicle_rolled_past_vertical_stops_the_run_and_names_the_track() {
+    let k = Corrupt {
+        inner: cpu_kernels(),
+        after: 400,
+        steps: 0,
+        slot: rutgrid::wrench::W_MX,
+        value: 2.0e6,
+    };
+    // Its tracks on the frame, on a terrain wide enough to roll over on.
+    let p = scene_with(
+        "xia2023_four_track_fixed.toml",
+        &[
+            "terrain.cell_m=0.05",
+            "sim.dt_s=0.004",
+            "sim.settle_s=1.0",
+            "sim.duration_s=2.0",
+            "report.window_s=[0.0, 2.0]",
+            "terrain.size_m=[29.0, 20.0]",
+            "terrain.origin_m=[-3.5, -10.0]",
+        ],
+    );
+    let mut sim = Simulation::vehicle(p, Box::new(k)).unwrap();
+    let rows = sim.record().unwrap();
+    let status = sim.status().to_string();
+    assert!(
+        status.starts_with("stopped at t = ")
+            && status.contains(": track front_left turned past vertical (")
+            && status.ends_with("° from upright)"),
         "{status}"
     );
     assert!(!rows.is_empty());
@@ -373,6 +414,7 @@ fn a_non_finite_row_stops_the_run_and_names_the_column() {
         after: 20,
         steps: 0,
         slot: rutgrid::wrench::W_FZ,
+        value: f32::NAN,
     };
     let p = scene_with(
         "xia2023_plate.toml",

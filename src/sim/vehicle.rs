@@ -481,6 +481,17 @@ impl Driven for VehicleRun {
         }
         let veh = &mut self.vehicle;
         let poses = veh.poses(t);
+        // A track turned past vertical (the vehicle rolled or pitched over) has no bottom to
+        // press: a physical end of the run, as leaving the terrain is.
+        if let Some((i, tilt)) = veh.turned_over() {
+            self.status = format!(
+                "stopped at t = {t:.3} s: track {} turned past vertical ({:.0}° from upright)",
+                veh.spec.tracks[i].name,
+                tilt.to_degrees()
+            );
+            self.done = true;
+            return Ok(None);
+        }
         for (&id, pose) in self.bodies.iter().zip(&poses) {
             terrain.set_state(id, *pose)?;
             // No bulldozing while the vehicle settles (docs/physics.md, "Bulldozing").

@@ -235,6 +235,17 @@ impl Vehicle {
         self.rot * Quat::from_rotation_y(-self.hinges[k].angle)
     }
 
+    /// The first track whose lower run no longer faces the ground (its normal level or
+    /// pointing up: the vehicle rolled or pitched over), with the angle [rad] between that
+    /// normal and the vertical. The poses' pitch and roll (arcsines, within ±90°) cannot
+    /// show it: a track upside down reads as level.
+    pub fn turned_over(&self) -> Option<(usize, f32)> {
+        (0..self.spec.tracks.len()).find_map(|k| {
+            let up = (self.track_rot(k) * Vec3::Z).z;
+            (up <= 0.0).then(|| (k, up.clamp(-1.0, 1.0).acos()))
+        })
+    }
+
     /// Kinematics of track `k` at time `t`.
     pub fn kin(&self, k: usize, t: f32) -> TrackKin {
         let tr = &self.spec.tracks[k];
