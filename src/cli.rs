@@ -71,7 +71,7 @@ pub struct MapArgs {
     #[arg(long, value_name = "AZ:EL:DIST", allow_hyphen_values = true)]
     camera: Option<String>,
     /// Vertical exaggeration (oblique view; hill-shading of the top view), (0, 100].
-    #[arg(long, value_name = "E")]
+    #[arg(long, value_name = "E", allow_negative_numbers = true)]
     exaggeration: Option<f32>,
     /// Oblique view: heights relative to the original surface (a flat plate with the ruts
     /// and berms on it) instead of the true surface (heightmap, slope, ruts, berms).
@@ -257,7 +257,7 @@ pub struct RunArgs {
     #[command(flatten)]
     pub map: MapArgs,
     /// Also write numbered map frames every SECONDS of simulated time into DIR/frames/.
-    #[arg(long, value_name = "SECONDS")]
+    #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
     pub png_every: Option<f32>,
     /// Save the final grid state to FILE (re-render it with `rutgrid render`).
     #[arg(long, value_name = "FILE")]
@@ -277,7 +277,12 @@ pub struct RunArgs {
     pub animate: Option<PathBuf>,
     /// Seconds of simulated time between animation frames (default: the run in at most
     /// 300 frames, at least 0.1 s apart).
-    #[arg(long, value_name = "SECONDS", requires = "animate")]
+    #[arg(
+        long,
+        value_name = "SECONDS",
+        requires = "animate",
+        allow_negative_numbers = true
+    )]
     pub animate_every: Option<f32>,
     /// Animation frames follow the vehicle: a window of three vehicle lengths by three
     /// widths around it (clipped to the terrain), instead of the whole region.

@@ -1347,6 +1347,15 @@ fn negative_values_reach_the_flags_that_take_them() {
         &["--section", "-500"],
         &["--section -500: allowed -3.5 … 25.5 m"],
     );
+    // Numbers that cannot be negative are refused by their own range, not as unknown flags.
+    run_with(
+        &["--exaggeration", "-5"],
+        &["--exaggeration -5: allowed (0, 100]"],
+    );
+    run_with(
+        &["--png-every", "-1"],
+        &["--png-every -1: allowed > 0 seconds"],
+    );
     run_with(
         &["--range", "-0.05:-0.1"],
         &["--range -0.05:-0.1: expected LO:HI with HI > LO"],
