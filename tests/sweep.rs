@@ -1023,3 +1023,81 @@ fn an_axis_may_set_every_track() {
         .iter()
         .any(|s| s == "vehicle.tracks[*].grouser_h_m=0.04"));
 }
+
+/// A sweep over a belted scene collects each point's pressure peaks under its road wheels
+/// (summary.json's `belts`) as columns named as the time series names the wheels, equal
+/// to the point's own summary; a wheel with no local maximum under it is left empty.
+#[test]
+fn collect_carries_the_belt_peaks_of_each_point() {
+    let d = dir("belts");
+    let f = d.join("sweep.toml");
+    std::fs::write(
+        &f,
+        format!(
+            r#"name = "belts"
+scene = "{}"
+command = "run"
+set = ["terrain.cell_m=0.05", "sim.dt_s=0.005", "sim.duration_s=1.5", "sim.settle_s=0.5", "report.window_s=[0.5, 1.5]"]
+[[axis]]
+key = "vehicle.track_system.initial_tension_n"
+values = [2000.0, 20000.0]
+"#,
+            root()
+                .join("scenes/xia2023_four_track_road_wheels.toml")
+                .display()
+        ),
+    )
+    .unwrap();
+    let out = d.join("s");
+    let o = out.to_str().unwrap();
+    assert!(plan(&f, &out, &["--adapter", "cpu"]).0);
+    let (ok, _, err) = run(&["sweep", "run", o, "--all", "--quiet"]);
+    assert!(ok, "{err}");
+    let (ok, _, err) = run(&["sweep", "collect", o]);
+    assert!(ok, "{err}");
+    let mut r = csv::Reader::from_path(out.join("results.csv")).unwrap();
+    let h = r.headers().unwrap().clone();
+    let rows: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
+    assert_eq!(rows.len(), 2);
+    let mut filled = 0;
+    for (i, row) in rows.iter().enumerate() {
+        let col = |name: &str| {
+            let k = h
+                .iter()
+                .position(|x| x == name)
+                .unwrap_or_else(|| panic!("no {name}: {h:?}"));
+            row[k].to_string()
+        };
+        let summary: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(out.join(format!(
+                "points/{:06}/summary.json",
+                col("index").parse::<usize>().unwrap()
+            )))
+            .unwrap(),
+        )
+        .unwrap();
+        for t in ["front_left", "rear_right"] {
+            let b = &summary["belts"]["tracks"][t];
+            let mean: f64 = col(&format!("belts.{t}.mean_pressure_kPa"))
+                .parse()
+                .unwrap();
+            assert_eq!(
+                mean,
+                b["mean_pressure_kPa"].as_f64().unwrap(),
+                "point {i} {t}"
+            );
+            for w in 0..3 {
+                let cell = col(&format!("belts.{t}.wheel{}_peak_over_mean", w + 1));
+                match b["road_wheel_peak_over_mean"][w].as_f64() {
+                    Some(p) => {
+                        assert_eq!(cell.parse::<f64>().unwrap(), p, "point {i} {t} wheel {w}");
+                        filled += 1;
+                    }
+                    None => assert!(cell.is_empty(), "point {i} {t} wheel {w}: {cell}"),
+                }
+            }
+        }
+    }
+    assert!(filled > 0);
+    let _ = std::fs::remove_dir_all(&d);
+}

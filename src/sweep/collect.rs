@@ -79,6 +79,31 @@ fn flatten(prefix: &str, v: &serde_json::Value, out: &mut Vec<(String, f64)>) {
     }
 }
 
+/// A belted run's pressure peaks (summary.json's `belts`) as columns, named as the time
+/// series names its road wheels: `belts.<track>.mean_pressure_kPa` and
+/// `belts.<track>.wheel<i>_peak_over_mean` (i from 1, in the scene's order; left empty
+/// where the profile has no local maximum under that wheel).
+fn belt_columns(belts: &serde_json::Value, out: &mut Vec<(String, f64)>) {
+    let Some(tracks) = belts["tracks"].as_object() else {
+        return;
+    };
+    for (name, b) in tracks {
+        if let Some(m) = b["mean_pressure_kPa"].as_f64() {
+            out.push((format!("belts.{name}.mean_pressure_kPa"), m));
+        }
+        for (i, x) in b["road_wheel_peak_over_mean"]
+            .as_array()
+            .into_iter()
+            .flatten()
+            .enumerate()
+        {
+            if let Some(v) = x.as_f64() {
+                out.push((format!("belts.{name}.wheel{}_peak_over_mean", i + 1), v));
+            }
+        }
+    }
+}
+
 /// The metrics of a done point: (name, value) rows.
 fn point_rows(dir: &Path, p: &Point) -> Result<Vec<Vec<(String, f64)>>, Error> {
     let d = point_dir(dir, p.index);
@@ -97,6 +122,7 @@ fn point_rows(dir: &Path, p: &Point) -> Result<Vec<Vec<(String, f64)>>, Error> {
                     flatten(&format!("mean.{k}"), x, &mut out);
                 }
             }
+            belt_columns(&v["belts"], &mut out);
             Ok(vec![out])
         }
         Command::Drawbar | Command::Plate => {
