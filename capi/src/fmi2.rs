@@ -5,22 +5,100 @@
 //! stores every body's wrench in the outputs. No event, no state saving, no derivatives.
 //! A failing call returns `fmi2Error` and leaves its message for `rutgrid_last_error`.
 
-use std::ffi::{c_char, c_void};
+use std::ffi::{c_char, c_void, CString};
 
 use core_lib::fmu::{BODY_STRIDE, INPUTS, OUTPUTS, OUTPUT_BASE};
 use core_lib::footprint::FootprintPose;
 use core_lib::terrain::{BodyId, Terrain};
 use core_lib::Params;
 
-use super::{guarded, set_error, text};
+use super::{guarded, last_error_text, set_error, text};
 
 type Status = i32;
 const OK: Status = 0;
 const ERROR: Status = 3;
 
+/// FMI 2.0's `fmi2CallbackLogger`: (environment, instance name, status, category,
+/// message, …).
+type Logger =
+    unsafe extern "C" fn(*mut c_void, *const c_char, Status, *const c_char, *const c_char, ...);
+
+/// FMI 2.0's `fmi2CallbackFunctions`, as the host passes it to `fmi2Instantiate`.
+#[repr(C)]
+struct CallbackFunctions {
+    logger: Option<Logger>,
+    allocate_memory: *const c_void,
+    free_memory: *const c_void,
+    step_finished: *const c_void,
+    component_environment: *mut c_void,
+}
+
+/// Where an instance reports why a call failed: the host's logger (FMI 2.0 §2.1.5), with
+/// the environment and instance name it gave. A host that shows no log still reads the
+/// message through `rutgrid_last_error()`.
+#[derive(Clone)]
+struct Log {
+    logger: Option<Logger>,
+    env: *mut c_void,
+    name: CString,
+}
+
+impl Log {
+    /// # Safety
+    /// `functions` is null or a host's `fmi2CallbackFunctions`; `name` is null or
+    /// NUL-terminated.
+    unsafe fn of(functions: *const c_void, name: *const c_char) -> Log {
+        let f = (functions as *const CallbackFunctions).as_ref();
+        Log {
+            logger: f.and_then(|f| f.logger),
+            env: f.map_or(std::ptr::null_mut(), |f| f.component_environment),
+            name: if name.is_null() {
+                CString::default()
+            } else {
+                std::ffi::CStr::from_ptr(name).to_owned()
+            },
+        }
+    }
+
+    /// Log `msg` as an error (category "logError"). The message is the logger's format
+    /// string, so its '%' and '#' are doubled (FMI: "%%" and "##" stand for themselves).
+    fn error(&self, msg: &str) {
+        let Some(logger) = self.logger else { return };
+        let text = msg.replace('%', "%%").replace('#', "##").replace('\0', "");
+        let Ok(text) = CString::new(text) else { return };
+        // SAFETY: the host gave this logger for this environment; every string is
+        // NUL-terminated and lives through the call.
+        unsafe {
+            logger(
+                self.env,
+                self.name.as_ptr(),
+                ERROR,
+                c"logError".as_ptr(),
+                text.as_ptr(),
+            );
+        }
+    }
+}
+
+/// `st`, logging the thread's last error to instance `c`'s host where `st` is an error.
+///
+/// # Safety
+/// `c` is null or an instance.
+unsafe fn logged(c: *mut c_void, st: Status) -> Status {
+    if st == ERROR {
+        if let Some(inst) = (c as *const Instance).as_ref() {
+            inst.log.error(&last_error_text());
+        }
+    }
+    st
+}
+
 struct Instance {
+    log: Log,
     terrain: Terrain,
     bodies: Vec<BodyId>,
+    /// Per body, its track's name (its variables' prefix).
+    names: Vec<String>,
     /// Per body, its inputs then its outputs.
     inputs: Vec<[f64; INPUTS.len()]>,
     outputs: Vec<[f64; OUTPUTS.len()]>,
@@ -54,7 +132,7 @@ fn uri_path(uri: &str) -> Result<std::path::PathBuf, String> {
     ))
 }
 
-fn open(resources: &std::path::Path) -> Result<Instance, String> {
+fn open(resources: &std::path::Path, log: Log) -> Result<Instance, String> {
     let scene = resources.join("scene.toml");
     let one = |e: core_lib::Error| core_lib::error::one_line(&e);
     let p = Params::load(&scene, &[]).map_err(one)?;
@@ -65,10 +143,13 @@ fn open(resources: &std::path::Path) -> Result<Instance, String> {
     let kernels = core_lib::adapter::open_kernels(choice).map_err(one)?;
     let mut terrain = Terrain::new(&p, kernels).map_err(one)?;
     let bodies = terrain.add_tracks_of(&p).map_err(one)?;
+    let names = core_lib::fmu::body_names(&p).map_err(one)?;
     let n = bodies.len();
     Ok(Instance {
+        log,
         terrain,
         bodies,
+        names,
         inputs: vec![[0.0; INPUTS.len()]; n],
         outputs: vec![[0.0; OUTPUTS.len()]; n],
         resources: resources.to_path_buf(),
@@ -130,24 +211,30 @@ pub extern "C" fn fmi2GetVersion() -> *const c_char {
 /// (a `file:` URI); null on failure. The adapter: `RUTGRID_FMU_ADAPTER` ("auto" unset).
 ///
 /// # Safety
-/// The strings are NUL-terminated; `_functions` is not used.
+/// The strings are NUL-terminated; `functions` is null or the host's callbacks (its
+/// logger hears every failed call's one-line reason).
 #[no_mangle]
 pub unsafe extern "C" fn fmi2Instantiate(
-    _instance_name: *const c_char,
+    instance_name: *const c_char,
     fmu_type: i32,
     _guid: *const c_char,
     resource_location: *const c_char,
-    _functions: *const c_void,
+    functions: *const c_void,
     _visible: i32,
     _logging_on: i32,
 ) -> *mut c_void {
-    guarded(std::ptr::null_mut(), || {
+    let log = Log::of(functions, instance_name);
+    let c = guarded(std::ptr::null_mut(), || {
         if fmu_type != 1 {
             return Err("fmi2Instantiate: this FMU is for co-simulation only".into());
         }
         let dir = uri_path(text(resource_location, "fmuResourceLocation")?)?;
-        Ok(Box::into_raw(Box::new(open(&dir)?)) as *mut c_void)
-    })
+        Ok(Box::into_raw(Box::new(open(&dir, log.clone())?)) as *mut c_void)
+    });
+    if c.is_null() {
+        log.error(&last_error_text());
+    }
+    c
 }
 
 /// Free an instance (null is ignored).
@@ -209,12 +296,13 @@ pub extern "C" fn fmi2Terminate(_c: *mut c_void) -> Status {
 /// `c` is an instance.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2Reset(c: *mut c_void) -> Status {
-    guarded(ERROR, || {
+    let st = guarded(ERROR, || {
         let inst = instance(c)?;
-        let fresh = open(&inst.resources.clone())?;
+        let fresh = open(&inst.resources.clone(), inst.log.clone())?;
         *inst = fresh;
         Ok(OK)
-    })
+    });
+    logged(c, st)
 }
 
 /// Read reals: inputs as set, outputs as the last step left them.
@@ -228,7 +316,7 @@ pub unsafe extern "C" fn fmi2GetReal(
     n: usize,
     value: *mut f64,
 ) -> Status {
-    guarded(ERROR, || {
+    let st = guarded(ERROR, || {
         let inst = instance(c)?;
         for k in 0..n {
             let v = match slot(inst, *vr.add(k))? {
@@ -238,7 +326,8 @@ pub unsafe extern "C" fn fmi2GetReal(
             *value.add(k) = v;
         }
         Ok(OK)
-    })
+    });
+    logged(c, st)
 }
 
 /// Set inputs (outputs are refused).
@@ -252,7 +341,7 @@ pub unsafe extern "C" fn fmi2SetReal(
     n: usize,
     value: *const f64,
 ) -> Status {
-    guarded(ERROR, || {
+    let st = guarded(ERROR, || {
         let inst = instance(c)?;
         for k in 0..n {
             let r = *vr.add(k);
@@ -262,7 +351,8 @@ pub unsafe extern "C" fn fmi2SetReal(
             }
         }
         Ok(OK)
-    })
+    });
+    logged(c, st)
 }
 
 /// Step the soil over `h` [s]: every body's state from its inputs, its wrench into its
@@ -272,7 +362,7 @@ pub unsafe extern "C" fn fmi2SetReal(
 /// `c` is an instance.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2DoStep(c: *mut c_void, _t: f64, h: f64, _no_set_prior: i32) -> Status {
-    guarded(ERROR, || {
+    let st = guarded(ERROR, || {
         let inst = instance(c)?;
         core_lib::terrain::check_dt("communicationStepSize", h).map_err(|e| e.to_string())?;
         for (b, &id) in inst.bodies.iter().enumerate() {
@@ -288,9 +378,10 @@ pub unsafe extern "C" fn fmi2DoStep(c: *mut c_void, _t: f64, h: f64, _no_set_pri
                 slip: 0.0,
                 belt_phase: 0.0,
             };
-            inst.terrain
-                .set_state(id, pose)
-                .map_err(|e| core_lib::error::one_line(&e))?;
+            // Named by the track, as its variables are (front_left.pitch).
+            inst.terrain.set_state(id, pose).map_err(|e| {
+                format!("track {}: {}", inst.names[b], core_lib::error::one_line(&e))
+            })?;
         }
         let w = inst
             .terrain
@@ -316,17 +407,20 @@ pub unsafe extern "C" fn fmi2DoStep(c: *mut c_void, _t: f64, h: f64, _no_set_pri
             inst.outputs[b] = o.map(f64::from);
         }
         Ok(OK)
-    })
+    });
+    logged(c, st)
 }
 
 macro_rules! refused {
-    ($($name:ident($($arg:ident: $ty:ty),*);)*) => {
+    ($($name:ident($c:ident: $cty:ty $(, $arg:ident: $ty:ty)*);)*) => {
         $(
             #[doc = concat!("Not supported by this FMU: `", stringify!($name), "` returns fmi2Error.")]
             #[no_mangle]
-            pub extern "C" fn $name($($arg: $ty),*) -> Status {
+            pub extern "C" fn $name($c: $cty $(, $arg: $ty)*) -> Status {
                 $(let _ = $arg;)*
-                status(Err(concat!(stringify!($name), ": not supported by this FMU").into()))
+                let st = status(Err(concat!(stringify!($name), ": not supported by this FMU").into()));
+                // SAFETY: the first argument of every FMI call is null or an instance.
+                unsafe { logged($c as *mut c_void, st) }
             }
         )*
     };

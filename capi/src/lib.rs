@@ -76,6 +76,11 @@ pub(crate) fn set_error(msg: &str) {
     LAST_ERROR.with(|e| *e.borrow_mut() = m);
 }
 
+/// The calling thread's last error message.
+pub(crate) fn last_error_text() -> String {
+    LAST_ERROR.with(|e| e.borrow().to_string_lossy().into_owned())
+}
+
 /// Run `f`, turning an error or a panic into `on_error` and the thread's last error.
 pub(crate) fn guarded<T>(on_error: T, f: impl FnOnce() -> Result<T, String>) -> T {
     match catch_unwind(AssertUnwindSafe(f)) {

@@ -126,3 +126,27 @@ def test_an_fmu_of_a_road_wheel_scene_says_its_tracks_are_rigid(cli, tmp_path):
     assert "rigid lower runs" in lines[0] and p.stdout == ""
     p = run_cli(cli, "fmu", str(XIA), "--set", f"terrain.cell_m={CELL}", "--out", str(tmp_path / "r.fmu"))
     assert p.stderr == "" and p.stdout.startswith("fmu: xia2023_four_track (4 bodies)")
+
+
+def test_a_refused_step_tells_the_hosts_logger_why(fmu, monkeypatch):
+    """A step the terrain refuses (a track turned past vertical) fails with fmi2Error, and
+    the host's logger hears the one-line reason, naming the track as its variables do."""
+    monkeypatch.setenv("RUTGRID_FMU_ADAPTER", ADAPTER)
+    md = fmpy.read_model_description(str(fmu))
+    names = [v.name for v in md.modelVariables if v.causality == "input"]
+    t = np.array([0.0, H])
+    sig = np.zeros(len(t), dtype=[("time", np.float64)] + [(n, np.float64) for n in names])
+    sig["time"] = t
+    for body, (x, y, z) in STAND.items():
+        sig[f"{body}.x"], sig[f"{body}.y"], sig[f"{body}.z"] = x, y, z
+    sig["front_left.pitch"] = 1.6
+    heard = []
+
+    def logger(env, instance, status, category, message):
+        heard.append((status, category.decode(), message.decode()))
+
+    with pytest.raises(Exception, match="fmi2DoStep"):
+        fmpy.simulate_fmu(
+            str(fmu), start_time=0.0, stop_time=H, step_size=H, input=sig, logger=logger
+        )
+    assert (3, "logError", "track front_left: body 0: pitch = 1.6 rad; allowed (−π/2, π/2)") in heard, heard
