@@ -203,7 +203,7 @@ impl Scene {
 
     /// The value at dotted key `key` (e.g. `"soil.kphi"`, `"vehicle.tracks[0].length_m"`)
     /// as the file and the overrides set it; `None` when neither sets it (its default
-    /// applies, see scenes/README.md).
+    /// applies, see scenes/README.md); a key path no scene holds raises, as `set` would.
     fn get<'py>(&self, py: Python<'py>, key: &str) -> PyResult<Bound<'py, PyAny>> {
         match rutgrid::scene::value_json(&self.text, &self.path, &self.sets(), key)
             .map_err(scene_err)?

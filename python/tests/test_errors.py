@@ -165,3 +165,15 @@ def test_units_are_caught_before_the_run(small_scene):
     assert len(s.warnings) == 1 and "radians?" in s.warnings[0]
     with pytest.warns(UserWarning, match="soil.phi_deg = 0.105"):
         rutgrid.Simulation(s, adapter="cpu")
+
+
+def test_get_refuses_a_key_path_no_scene_holds():
+    """A misspelt key path is refused by get as set refuses it (it read None, as a key left
+    to its default does); a key the scene leaves unset still gives None."""
+    s = rutgrid.Scene.load(XIA)
+    for key, field in [("soil.kphy", "kphy"), ("vehicle.tracks[0].lenght_m", "lenght_m"), ("nope", "nope")]:
+        with pytest.raises(rutgrid.RutgridError, match=f"unknown field `{field}`"):
+            s.get(key)
+    assert s.get("vehicle.track_system.road_wheel_radius_m") is None
+    assert s.get("vehicle.tracks[9].width_m") is None
+    assert s.get("vehicle.tracks[0].length_m") == 1.41

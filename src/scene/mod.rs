@@ -107,7 +107,8 @@ pub fn merged_toml(text: &str, path: &Path, sets: &[String]) -> Result<String, S
 
 /// The value at dotted key `key` (`soil.shear.kw_m`, `vehicle.tracks[0].length_m`) of the
 /// scene text with its overrides, as JSON text (Python's `Scene.get`); `None` when the file
-/// and the overrides leave it unset (its default applies, see `scenes/README.md`).
+/// and the overrides leave it unset (its default applies, see `scenes/README.md`); a key
+/// path no scene holds is refused as `--set` refuses it.
 pub fn value_json(
     text: &str,
     path: &Path,
@@ -137,7 +138,7 @@ pub fn value_json(
             None => (part, None),
         };
         let Some(next) = at.get(name).cloned() else {
-            return Ok(None);
+            return unset_or_unknown(text, path, sets, key);
         };
         at = match index {
             Some(i) => match next.get(i) {
@@ -153,6 +154,23 @@ pub fn value_json(
             reason: e.to_string(),
         }
     })?))
+}
+
+/// `None` for a key the scene leaves unset, or the refusal `--set KEY=…` would give a key
+/// path no scene holds (a misspelt key read as its default otherwise). The probe sets it
+/// to 0 and parses: a key that exists fails, if at all, on the value's type, not its name.
+fn unset_or_unknown(
+    text: &str,
+    path: &Path,
+    sets: &[String],
+    key: &str,
+) -> Result<Option<String>, SceneError> {
+    let mut probe = sets.to_vec();
+    probe.push(format!("{key}=0"));
+    match parse(text, path, &probe) {
+        Err(e @ SceneError::Schema { .. }) if e.to_string().contains("unknown field") => Err(e),
+        _ => Ok(None),
+    }
 }
 
 /// Read a scene file and apply overrides (schema-checked, not yet resolved).

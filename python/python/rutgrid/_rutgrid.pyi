@@ -29,7 +29,8 @@ class Scene:
         ranges when the scene is used or checked."""
     def get(self, key: str) -> Any:
         """The value at a dotted key path (``"soil.kphi"``, ``"vehicle.tracks[0].length_m"``)
-        as the file and the overrides set it; None when neither sets it (its default applies)."""
+        as the file and the overrides set it; None when neither sets it (its default applies).
+        A key path no scene holds (a misspelt name) raises RutgridError, as ``set`` would."""
     def update(self, values: Dict[str, Union[bool, int, float, str, list, tuple]]) -> None:
         """Several overrides at once."""
     def check(self) -> None:
