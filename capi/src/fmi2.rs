@@ -3,7 +3,8 @@
 //! `resources/scene.toml` with the scene's vehicle tracks as bodies. Each `fmi2DoStep`
 //! sets every body's state from the inputs, steps the soil over the communication step and
 //! stores every body's wrench in the outputs. No event, no state saving, no derivatives.
-//! A failing call returns `fmi2Error` and leaves its message for `rutgrid_last_error`.
+//! A failing call returns `fmi2Error`, tells the host's logger why, and leaves the same
+//! message for `rutgrid_last_error`.
 
 use std::ffi::{c_char, c_void, CString};
 
