@@ -143,7 +143,8 @@ pub fn model_description(p: &Params, guid: &str) -> Result<String, Error> {
 }
 
 /// librutgrid.so: `given`, else the one beside the running executable; an error saying how
-/// to build it when there is none.
+/// to build it when there is none, or when the file is not an ELF library exporting the
+/// FMU's entry points (a host would fail to load it, far from the cause).
 pub fn library(given: Option<&Path>) -> Result<std::path::PathBuf, Error> {
     let path = match given {
         Some(p) => p.to_path_buf(),
@@ -152,14 +153,25 @@ pub fn library(given: Option<&Path>) -> Result<std::path::PathBuf, Error> {
             .and_then(|e| e.parent().map(|d| d.join("librutgrid.so")))
             .unwrap_or_else(|| "librutgrid.so".into()),
     };
-    if path.is_file() {
-        Ok(path)
-    } else {
-        Err(Error::Argument(format!(
-            "--library {}: no such file; build it with `cargo build --release -p rutgrid-capi` (it lands beside the rutgrid executable)",
+    let build = "build it with `cargo build --release -p rutgrid-capi` (it lands beside the rutgrid executable)";
+    if !path.is_file() {
+        return Err(Error::Argument(format!(
+            "--library {}: no such file; {build}",
             path.display()
-        )))
+        )));
     }
+    let bytes = std::fs::read(&path).map_err(|e| Error::Io {
+        path: path.clone(),
+        source: e,
+    })?;
+    let entry = b"fmi2Instantiate";
+    if !bytes.starts_with(b"\x7fELF") || !bytes.windows(entry.len()).any(|w| w == entry) {
+        return Err(Error::Argument(format!(
+            "--library {}: not librutgrid (no ELF library with fmi2Instantiate in it); {build}",
+            path.display()
+        )));
+    }
+    Ok(path)
 }
 
 /// What the FMU of scene `p` leaves out, as `warning:` lines for the command line (empty

@@ -150,3 +150,15 @@ def test_a_refused_step_tells_the_hosts_logger_why(fmu, monkeypatch):
             str(fmu), start_time=0.0, stop_time=H, step_size=H, input=sig, logger=logger
         )
     assert (3, "logError", "track front_left: body 0: pitch = 1.6 rad; allowed (−π/2, π/2)") in heard, heard
+
+
+def test_a_library_that_is_not_librutgrid_is_refused(cli, tmp_path):
+    """`--library` must name librutgrid: a file that is no ELF library with the FMU's entry
+    points is refused in one line (packed, it failed in the host's loader), and no FMU is
+    written."""
+    out = tmp_path / "x.fmu"
+    for lib in ("/etc/passwd", "/bin/ls"):
+        p = run_cli(cli, "fmu", str(XIA), "--out", str(out), "--library", lib, check=False)
+        assert p.returncode != 0 and p.stderr.count("\n") == 1, p.stderr
+        assert p.stderr.startswith(f"error: --library {lib}: not librutgrid (no ELF library with fmi2Instantiate in it)"), p.stderr
+        assert not out.exists()
