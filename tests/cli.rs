@@ -1356,6 +1356,14 @@ fn negative_values_reach_the_flags_that_take_them() {
         &["--png-every", "-1"],
         &["--png-every -1: allowed > 0 seconds"],
     );
+    // A state file that is a folder, refused before the run (it failed after it, with the
+    // run's outputs half written and no summary.json).
+    let folder = std::env::temp_dir();
+    run_with(
+        &["--save-state", folder.to_str().unwrap()],
+        &["--save-state ", ": is a folder; allowed a state file path"],
+    );
+    assert!(!Path::new(out).exists());
     run_with(
         &["--range", "-0.05:-0.1"],
         &["--range -0.05:-0.1: expected LO:HI with HI > LO"],

@@ -156,6 +156,9 @@ pub fn check_exports(g: &GridSpec, export: &[super::viewers::ExportKind]) -> Res
 pub fn vehicle(sim: &mut Simulation, out: &Path, o: RunOutputs) -> Result<Done, Error> {
     // Checked before the run, not after it.
     check_exports(sim.grid().spec(), &o.export)?;
+    if let Some(p) = &o.save_state {
+        super::check_out_file("--save-state", p, "a state file path")?;
+    }
     if let Some(x) = o.section {
         let g = sim.grid().spec();
         let x1 = g.x0 + g.nx as f32 * g.cell_m;
