@@ -176,20 +176,28 @@ fn shapes_states_and_steps_no_run_can_take_are_refused() {
             "{e}"
         );
     }
-    let mut s = plate(0.4, 0.2);
-    s.trapezoid = Some((0.3, 0.01));
-    let e = t.add_body(s).unwrap_err().to_string();
-    assert!(
-        e.starts_with("track: trapezoid ends 0.3 m rising 0.01 m; allowed"),
-        "{e}"
-    );
-    let mut s = plate(0.4, 0.2);
-    s.grousers = Some((0.1, 0.2));
-    let e = t.add_body(s).unwrap_err().to_string();
-    assert!(
-        e.starts_with("track: grouser pitch 0.1 m, thickness 0.2 m; allowed"),
-        "{e}"
-    );
+    // A trapezoid's ends past half the length, grousers thicker than their pitch.
+    let trapezoid = FootprintShape {
+        trapezoid: Some((0.3, 0.01)),
+        ..plate(0.4, 0.2)
+    };
+    let grousers = FootprintShape {
+        grousers: Some((0.1, 0.2)),
+        ..plate(0.4, 0.2)
+    };
+    for (s, refusal) in [
+        (
+            trapezoid,
+            "track: trapezoid ends 0.3 m rising 0.01 m; allowed",
+        ),
+        (
+            grousers,
+            "track: grouser pitch 0.1 m, thickness 0.2 m; allowed",
+        ),
+    ] {
+        let e = t.add_body(s).unwrap_err().to_string();
+        assert!(e.starts_with(refusal), "{e}");
+    }
     assert_eq!(t.n_bodies(), 0);
     let id = t.add_body(plate(0.4, 0.2)).unwrap();
     let bad_states = [

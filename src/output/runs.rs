@@ -160,14 +160,7 @@ pub fn vehicle(sim: &mut Simulation, out: &Path, o: RunOutputs) -> Result<Done, 
         super::check_out_file("--save-state", p, "a state file path")?;
     }
     if let Some(x) = o.section {
-        let g = sim.grid().spec();
-        let x1 = g.x0 + g.nx as f32 * g.cell_m;
-        if !(x.is_finite() && x >= g.x0 && x < x1) {
-            let [ex0, ex1, ..] = g.extent_shown();
-            return Err(Error::Argument(format!(
-                "--section {x}: allowed {ex0} … {ex1} m (the terrain's x extent)"
-            )));
-        }
+        super::section::column_at(sim.grid().spec(), x)?;
     }
     let mut obs = RunObserver {
         rows: Vec::new(),

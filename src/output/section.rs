@@ -6,17 +6,29 @@ use std::path::Path;
 use super::line_plot::{write_plot_png, Panel};
 use super::Table;
 use crate::error::Error;
+use crate::grid::GridSpec;
 use crate::sim::Simulation;
+
+/// The grid column of `g` that a section at world x = `x` [m] cuts: `x` finite, within
+/// the terrain's x extent [x0, x1) and in one of its cells, else the `--section` refusal.
+/// `rutgrid run` asks before the run, [`cross_section`] after it.
+pub fn column_at(g: &GridSpec, x: f32) -> Result<u32, Error> {
+    let x1 = g.x0 + g.nx as f32 * g.cell_m;
+    match g.cell_at(x, g.y0 + 0.5 * g.cell_m) {
+        Some((ix, _)) if x.is_finite() && x >= g.x0 && x < x1 => Ok(ix),
+        _ => {
+            let [ex0, ex1, ..] = g.extent_shown();
+            Err(Error::Argument(format!(
+                "--section {x}: allowed {ex0} … {ex1} m (the terrain's x extent)"
+            )))
+        }
+    }
+}
 
 /// (y, surface, original) of the cells of the grid column containing world x = `x` [m].
 pub fn cross_section(sim: &mut Simulation, x: f32) -> Result<Vec<[f64; 3]>, Error> {
     let g = *sim.grid().spec();
-    let Some((ix, _)) = g.cell_at(x, g.y0 + 0.5 * g.cell_m) else {
-        let [x0, x1, ..] = g.extent_shown();
-        return Err(Error::Argument(format!(
-            "--section {x}: allowed {x0} … {x1} m (the terrain's x extent)"
-        )));
-    };
+    let ix = column_at(&g, x)?;
     let cells = sim.cells()?;
     Ok((0..g.ny)
         .map(|iy| {
