@@ -59,7 +59,7 @@ impl GpuKernels {
         };
         let (gx, gy) = Self::groups(i.tiles.len());
         let mut pass = compute_pass(enc, label);
-        pass.set_pipeline(&pipe.pipeline);
+        pass.set_pipeline(pipe.pipeline());
         pass.set_bind_group(0, group, &[]);
         pass.dispatch_workgroups(gx, gy, 1);
     }

@@ -144,7 +144,8 @@ impl GpuKernels {
             && device
                 .features()
                 .contains(wgpu::Features::MAPPABLE_PRIMARY_BUFFERS);
-        let pipe = |name: &str, entry: &str| build_pipe(&device, name, entry, features);
+        let pipe =
+            |name: &'static str, entry: &'static str| build_pipe(&device, name, entry, features);
         let pipes = Pipelines {
             contact: ContactPipes::new(&device, features),
             reduce_blocks: pipe("reduce", "reduce_blocks"),
@@ -278,7 +279,7 @@ impl GpuKernels {
                         }
                         let contact = self.pipes.contact.pick(fused, single);
                         let (gx, gy) = Self::groups(count as usize);
-                        pass.set_pipeline(&contact.pipeline);
+                        pass.set_pipeline(contact.pipeline());
                         pass.set_bind_group(0, &bind[0], &[]);
                         pass.dispatch_workgroups(gx, gy, 1);
                     }
@@ -300,11 +301,11 @@ impl GpuKernels {
                     let n_blocks = rows.div_ceil(crate::grid::REDUCE_BLOCK as usize);
                     if n_blocks > 0 {
                         let (gx, gy) = Self::groups((n_blocks * MAX_FP * NCOMP / 4).div_ceil(64));
-                        pass.set_pipeline(&self.pipes.reduce_blocks.pipeline);
+                        pass.set_pipeline(self.pipes.reduce_blocks.pipeline());
                         pass.set_bind_group(0, &bind[3], &[]);
                         pass.dispatch_workgroups(gx, gy, 1);
                     }
-                    pass.set_pipeline(&self.pipes.reduce.pipeline);
+                    pass.set_pipeline(self.pipes.reduce.pipeline());
                     pass.set_bind_group(0, &bind[1], &[]);
                     pass.dispatch_workgroups(((MAX_FP * NCOMP) as u32).div_ceil(64), 1, 1);
                     drop(pass);
@@ -321,7 +322,7 @@ impl GpuKernels {
                 if !i.commit_tiles.is_empty() {
                     let mut pass = compute_pass(enc, "commit");
                     let (gx, gy) = Self::groups(i.commit_tiles.len());
-                    pass.set_pipeline(&self.pipes.commit.pipeline);
+                    pass.set_pipeline(self.pipes.commit.pipeline());
                     pass.set_bind_group(0, &bind[2], &[]);
                     pass.dispatch_workgroups(gx, gy, 1);
                 }

@@ -1,13 +1,64 @@
 //! The compute pipelines, specialised by the scene's features (override constants), each
-//! with its explicit bind-group layout.
+//! with its explicit bind-group layout, each compiled when a pass first records it.
+
+use std::sync::OnceLock;
 
 use super::*;
 
-/// A compute pipeline with its explicit bind-group layout.
+/// A compute pipeline with its explicit bind-group layout. The layout is made at once (bind
+/// groups are built on it before any dispatch); the pipeline is compiled on the first
+/// [`Pipe::pipeline`] call: compiling is most of what opening the kernels costs on the
+/// software adapter, and a run records only some of them (no flow kernels without soil
+/// flow, no reduction kernels where the host sums the partials, the contact variants its
+/// steps use).
 pub(super) struct Pipe {
-    pub(super) pipeline: wgpu::ComputePipeline,
+    pipeline: OnceLock<wgpu::ComputePipeline>,
     pub(super) layout: wgpu::BindGroupLayout,
     pub(super) bindings: &'static [bind::Binding],
+    device: wgpu::Device,
+    name: &'static str,
+    entry: &'static str,
+    constants: Vec<(&'static str, f64)>,
+}
+
+impl Pipe {
+    /// The pipeline, compiled on first use.
+    pub(super) fn pipeline(&self) -> &wgpu::ComputePipeline {
+        self.pipeline.get_or_init(|| {
+            let k = shaders::kernel(self.name);
+            let module = self
+                .device
+                .create_shader_module(wgpu::ShaderModuleDescriptor {
+                    label: Some(self.name),
+                    source: wgpu::ShaderSource::Wgsl(shaders::compose(k).into()),
+                });
+            let pl = self
+                .device
+                .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                    label: Some(self.entry),
+                    bind_group_layouts: &[Some(&self.layout)],
+                    immediate_size: 0,
+                });
+            self.device
+                .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some(self.entry),
+                    layout: Some(&pl),
+                    module: &module,
+                    entry_point: Some(self.entry),
+                    compilation_options: wgpu::PipelineCompilationOptions {
+                        constants: &self.constants,
+                        ..Default::default()
+                    },
+                    cache: None,
+                })
+        })
+    }
+
+    /// Whether the pipeline has been compiled (tests).
+    #[cfg(test)]
+    pub(super) fn compiled(&self) -> bool {
+        self.pipeline.get().is_some()
+    }
 }
 
 pub(super) struct Pipelines {
@@ -180,7 +231,12 @@ pub fn feature_switches() -> Vec<&'static str> {
 }
 
 /// Build entry point `entry` of kernel `name` specialised for `f`, with its own layout.
-pub(super) fn build_pipe(device: &wgpu::Device, name: &str, entry: &str, f: Features) -> Pipe {
+pub(super) fn build_pipe(
+    device: &wgpu::Device,
+    name: &'static str,
+    entry: &'static str,
+    f: Features,
+) -> Pipe {
     let bindings = entry_bindings(name, entry);
     let layout = bind::layout(device, entry, bindings);
     build_pipe_with(device, name, entry, f, &[], layout)
@@ -216,40 +272,22 @@ pub(super) fn entry_bindings(name: &str, entry: &str) -> &'static [bind::Binding
 /// others.
 pub(super) fn build_pipe_with(
     device: &wgpu::Device,
-    name: &str,
-    entry: &str,
+    name: &'static str,
+    entry: &'static str,
     f: Features,
     switches: &[(&'static str, f64)],
     layout: wgpu::BindGroupLayout,
 ) -> Pipe {
-    let bindings = entry_bindings(name, entry);
-    let k = shaders::kernel(name);
-    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some(name),
-        source: wgpu::ShaderSource::Wgsl(shaders::compose(k).into()),
-    });
-    let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-        label: Some(entry),
-        bind_group_layouts: &[Some(&layout)],
-        immediate_size: 0,
-    });
     let mut constants = f.constants();
     constants.extend_from_slice(switches);
-    let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-        label: Some(entry),
-        layout: Some(&pl),
-        module: &module,
-        entry_point: Some(entry),
-        compilation_options: wgpu::PipelineCompilationOptions {
-            constants: &constants,
-            ..Default::default()
-        },
-        cache: None,
-    });
     Pipe {
-        pipeline,
+        pipeline: OnceLock::new(),
         layout,
-        bindings,
+        bindings: entry_bindings(name, entry),
+        device: device.clone(),
+        name,
+        entry,
+        constants,
     }
 }
 
@@ -267,4 +305,42 @@ pub(super) fn innermost_cause(msg: &str) -> String {
         out.push('…');
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    /// Opening the kernels compiles nothing; a pipeline compiles on its first use, once,
+    /// and the others stay as they were. (Needs an adapter: lavapipe in CI.)
+    #[test]
+    fn pipelines_compile_on_first_use() {
+        let ctx = crate::adapter::open(crate::adapter::AdapterChoice::Auto)
+            .expect("an adapter (lavapipe in CI)");
+        let k = ctx.kernels().expect("kernels");
+        let p = &k.pipes;
+        let all = |p: &super::Pipelines| {
+            [
+                &p.contact.eval,
+                &p.contact.fused,
+                &p.contact.single,
+                &p.contact.single_fused,
+                &p.reduce_blocks,
+                &p.reduce,
+                &p.commit,
+                &p.deposit,
+                &p.relax,
+                &p.relax_deposit,
+                &p.pool,
+                &p.render,
+            ]
+            .map(|x| x.compiled())
+        };
+        assert_eq!(all(p), [false; 12]);
+        let first = p.contact.single_fused.pipeline().clone();
+        assert_eq!(p.contact.single_fused.pipeline(), &first);
+        let mut want = [false; 12];
+        want[3] = true;
+        assert_eq!(all(p), want);
+        k.check("compiling the fused single-footprint contact kernel")
+            .expect("it compiles");
+    }
 }

@@ -153,10 +153,10 @@ impl GpuKernels {
                 timestamp_writes: None,
             });
             let (gx, gy) = (p.out_w.div_ceil(8), p.out_h.div_ceil(8));
-            pass.set_pipeline(&pool_pipe.pipeline);
+            pass.set_pipeline(pool_pipe.pipeline());
             pass.set_bind_group(0, g_pool, &[]);
             pass.dispatch_workgroups(gx, gy, 1);
-            pass.set_pipeline(&render_pipe.pipeline);
+            pass.set_pipeline(render_pipe.pipeline());
             pass.set_bind_group(0, g_render, &[]);
             pass.dispatch_workgroups(gx, gy, 1);
         }
@@ -398,7 +398,7 @@ impl GpuKernels {
                 label: Some("view mesh"),
                 timestamp_writes: None,
             });
-            pass.set_pipeline(&pool_pipe.pipeline);
+            pass.set_pipeline(pool_pipe.pipeline());
             pass.set_bind_group(0, g_pool, &[]);
             pass.dispatch_workgroups(pool.out_w.div_ceil(8), pool.out_h.div_ceil(8), 1);
         }
