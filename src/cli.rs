@@ -183,7 +183,7 @@ pub enum Cmd {
     /// Check the physics against closed forms and the sources; writes DIR/validation.md and
     /// exits non-zero if a row fails.
     Validate {
-        /// Coarse grids and one slip per shear law (about a minute on 2 cores).
+        /// Coarse grids and one slip per shear law (about half a minute on 2 cores with lavapipe).
         #[arg(long)]
         quick: bool,
         /// Output directory (validation.md).
