@@ -206,6 +206,15 @@ fn plan_refuses_a_bad_point_or_file() {
         assert!(!ok && err.contains(must), "{axes}: {err}");
         assert_eq!(err.lines().count(), 1, "{err}");
     }
+    // A command whose table the scene lacks, named as the sweep file spells it.
+    let f = sweep_file(&d, "0.6", "[[axis]]\nkey = \"soil.n\"\nvalues = [0.5]\n");
+    let text = std::fs::read_to_string(&f).unwrap();
+    std::fs::write(&f, text.replace("command = \"run\"", "command = \"plate\"")).unwrap();
+    let (ok, _, err) = plan(&f, &d.join("u"), &[]);
+    assert!(
+        !ok && err.contains("has no [plate] table for command = \"plate\""),
+        "{err}"
+    );
 }
 
 /// The plan builds each point's body as its run will: a rig that does not fit its terrain

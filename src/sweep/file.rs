@@ -280,16 +280,15 @@ impl SweepFile {
 
     /// The resolved scene has the table the command drives.
     pub fn check_body(&self, p: &Params, index: usize) -> Result<(), Error> {
-        let (has, table) = match self.command {
-            Command::Run => (p.vehicle.is_some(), "vehicle"),
-            Command::Drawbar => (p.rig.is_some(), "rig"),
-            Command::Plate => (p.plate.is_some(), "plate"),
+        let (has, table, command) = match self.command {
+            Command::Run => (p.vehicle.is_some(), "vehicle", "run"),
+            Command::Drawbar => (p.rig.is_some(), "rig", "drawbar"),
+            Command::Plate => (p.plate.is_some(), "plate", "plate"),
         };
         if !has {
             return Err(Error::Argument(format!(
-                "sweep point {index}: {} has no [{table}] table for command = {:?}",
+                "sweep point {index}: {} has no [{table}] table for command = \"{command}\"",
                 p.source.display(),
-                self.command
             )));
         }
         // The body the point's run will build, built now: what only the body checks (the
