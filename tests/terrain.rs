@@ -52,6 +52,34 @@ fn a_plate_pressed_into_the_terrain_carries_bekkers_force() {
     }
 }
 
+/// Bodies evaluated and stepped before any state is set stand stacked at the origin
+/// (every tile shared: the contact kernel's multi group alone, which crashed lavapipe the
+/// first time it ran, src/gpu/mod.rs). Two plates pressed to one depth on one spot carry
+/// one plate's Bekker force, all of it on the first: a cell belongs to one body.
+#[test]
+fn bodies_stacked_on_one_spot_evaluate_before_their_first_state() {
+    for kernels in [gpu_kernels(), cpu_kernels()] {
+        let mut t = Terrain::new(&terrain_scene(), kernels).unwrap();
+        let ids: Vec<BodyId> = (0..2)
+            .map(|_| t.add_body(FootprintShape::plate(0.40, 0.20)).unwrap())
+            .collect();
+        for w in [t.evaluate(0.0).unwrap(), t.step(0.01).unwrap()] {
+            assert!(w.iter().all(|w| w.force.z == 0.0), "{w:?}");
+        }
+        for &id in &ids {
+            t.set_state(id, plate_at(0.03)).unwrap();
+        }
+        let w = t.evaluate(0.0).unwrap();
+        let want = bekker_force(0.03);
+        assert!(
+            (w[0].force.z as f64 - want).abs() < 1e-5 * want && w[1].force.z == 0.0,
+            "{} N and {} N; one plate {want} N",
+            w[0].force.z,
+            w[1].force.z
+        );
+    }
+}
+
 /// An evaluation leaves the soil as it was; a step presses it: afterwards the plate at
 /// half the depth is on the rebound, carrying less than virgin soil there would.
 #[test]

@@ -449,6 +449,43 @@ fn gpu_matches_cpu_twin_on_xia_tracks() {
     run_both("xia four tracks", spec, soil, &cells, &fps, 1e-3);
 }
 
+/// Footprints stacked on one spot (as the terrain API's bodies stand before their first
+/// state): every tile is shared, so the contact kernel's only groups are the multi group's,
+/// the first dispatch each fresh device sees (lavapipe crashed there, src/gpu/mod.rs). The
+/// GPU agrees with the twin, and the stack carries what one footprint alone carries: a cell
+/// belongs to one footprint (the first that presses it), so the others get nothing.
+#[test]
+fn footprints_stacked_on_one_spot_match_the_twin_and_one_footprint() {
+    let spec = GridSpec {
+        nx: 225,
+        ny: 120,
+        cell_m: 0.02,
+        x0: -2.25,
+        y0: -1.2,
+    };
+    let soil = xia_soil();
+    let cells = spec.build_cells(&rutgrid::grid::InitialSurface::Flat { height: 0.0 });
+    let one = vec![xia_tracks(-0.905, -0.1, 0.02)[0]];
+    let (alone, _) = run_both("one footprint", spec, soil, &cells, &one, 1e-3);
+    for n in [2, 4] {
+        let fps = vec![one[0]; n];
+        assert_eq!(dispatch_groups(spec, soil, &fps).0, 0, "no single group");
+        let (w, _) = run_both(&format!("{n} stacked"), spec, soil, &cells, &fps, 1e-3);
+        // Both steps: the evaluation, then the fused step, moved.
+        for (step, (a, stack)) in alone.iter().zip(w.chunks(n)).enumerate() {
+            let fz = stack[0].force[2];
+            assert!(
+                (fz - a.force[2]).abs() <= 1e-5 * a.force[2].abs() && a.force[2] > 1e3,
+                "{n} stacked, step {step}: {fz} N against {} N alone",
+                a.force[2]
+            );
+            for (k, other) in stack.iter().enumerate().skip(1) {
+                assert_eq!(other.cells, 0.0, "{n} stacked, step {step}, footprint {k}");
+            }
+        }
+    }
+}
+
 /// The fused step (contact commits as it evaluates) leaves exactly the state and wrenches
 /// of a separate evaluate + commit, on the GPU and on the CPU twin.
 #[test]

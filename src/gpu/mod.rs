@@ -274,11 +274,22 @@ impl GpuKernels {
                     // The multi group starts where the single groups end.
                     let (singles, multi) = self.contact_counts;
                     for (single, count) in [(true, singles), (false, multi)] {
-                        if count == 0 {
+                        // Where every tile is shared (bodies stacked on one spot, as the
+                        // terrain's bodies stand before their first state), the single
+                        // pipeline still runs first, one workgroup that finds no group and
+                        // returns (contact.wgsl): lavapipe (Mesa 22.3) crashed in its queue
+                        // thread when the general pipeline's first dispatch ever was the
+                        // first of its pass, and never once it had followed another.
+                        let groups = if count == 0 && single && multi > 0 {
+                            1
+                        } else {
+                            count
+                        };
+                        if groups == 0 {
                             continue;
                         }
                         let contact = self.pipes.contact.pick(fused, single);
-                        let (gx, gy) = Self::groups(count as usize);
+                        let (gx, gy) = Self::groups(groups as usize);
                         pass.set_pipeline(contact.pipeline());
                         pass.set_bind_group(0, &bind[0], &[]);
                         pass.dispatch_workgroups(gx, gy, 1);
