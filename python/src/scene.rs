@@ -23,6 +23,13 @@ pub(crate) fn toml_value(v: &Bound<'_, PyAny>) -> PyResult<String> {
         .into());
     }
     if v.is_instance_of::<PyInt>() {
+        // TOML's integers are 64-bit: a larger one would be read back as a bare string.
+        if v.extract::<i64>().is_err() {
+            return Err(msg(format!(
+                "value {}: an integer past TOML's 64-bit range; write it as a float (e.g. 1e30)",
+                v.repr()?
+            )));
+        }
         return Ok(v.str()?.to_string());
     }
     if v.is_instance_of::<PyFloat>() {

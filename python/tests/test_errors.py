@@ -134,6 +134,22 @@ def test_a_str_is_taken_as_a_string_and_a_key_path_holds_no_equals():
     assert s.overrides == before
 
 
+def test_an_integer_past_64_bits_is_refused_as_such():
+    """TOML's integers are 64-bit: a larger Python int is refused naming it, not read back
+    as a string ("invalid type: string"), and the scene stays as it was."""
+    s = rutgrid.Scene.load(XIA)
+    before = s.overrides
+    for key in ["soil.n", "sim.duration_s"]:
+        with pytest.raises(rutgrid.RutgridError, match=r"10{30}: an integer past TOML's 64-bit"):
+            s.set(key, 10**30)
+    with pytest.raises(rutgrid.RutgridError, match="64-bit"):
+        s.update({"soil.layers": [{"top_m": -(2**64)}]})
+    assert s.overrides == before
+    s.set("terrain.size_m", [2**62, 3])  # in range: on to the scene's own check
+    with pytest.raises(rutgrid.RutgridError, match="terrain.size_m"):
+        s.check()
+
+
 def test_a_reversed_region_is_refused_as_the_cli_refuses_it(cli, small_scene, tmp_path):
     """Issue 39, class 10: field() on a reversed region raises the CLI's --region refusal,
     and swaps nothing."""
