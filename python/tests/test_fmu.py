@@ -162,3 +162,21 @@ def test_a_library_that_is_not_librutgrid_is_refused(cli, tmp_path):
         assert p.returncode != 0 and p.stderr.count("\n") == 1, p.stderr
         assert p.stderr.startswith(f"error: --library {lib}: not librutgrid (no ELF library with fmi2Instantiate in it)"), p.stderr
         assert not out.exists()
+
+
+def test_a_host_stepping_before_it_sets_any_input(fmu, monkeypatch):
+    """fmpy with no input signal: every track stands at its inputs' start values, all at
+    the origin, stacked (the contact kernel's general pipeline alone, which crashed
+    lavapipe there, src/gpu/mod.rs). The steps run, and the stack at the surface carries
+    nothing."""
+    monkeypatch.setenv("RUTGRID_FMU_ADAPTER", ADAPTER)
+    r = fmpy.simulate_fmu(
+        str(fmu),
+        start_time=0.0,
+        stop_time=3 * H,
+        step_size=H,
+        output_interval=H,
+        output=["front_left.Fz", "rear_right.Fz"],
+    )
+    assert len(r) >= 3
+    assert np.all(r["front_left.Fz"] == 0.0) and np.all(r["rear_right.Fz"] == 0.0)
