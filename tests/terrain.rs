@@ -55,7 +55,8 @@ fn a_plate_pressed_into_the_terrain_carries_bekkers_force() {
 /// Bodies evaluated and stepped before any state is set stand stacked at the origin
 /// (every tile shared: the contact kernel's multi group alone, which crashed lavapipe the
 /// first time it ran, src/gpu/mod.rs). Two plates pressed to one depth on one spot carry
-/// one plate's Bekker force, all of it on the first: a cell belongs to one body.
+/// one plate's Bekker force, all of it on the first: a cell belongs to one body (the
+/// lowest there, the first on a tie).
 #[test]
 fn bodies_stacked_on_one_spot_evaluate_before_their_first_state() {
     for kernels in [gpu_kernels(), cpu_kernels()] {

@@ -453,7 +453,7 @@ fn gpu_matches_cpu_twin_on_xia_tracks() {
 /// state): every tile is shared, so the contact kernel's only groups are the multi group's,
 /// the first dispatch each fresh device sees (lavapipe crashed there, src/gpu/mod.rs). The
 /// GPU agrees with the twin, and the stack carries what one footprint alone carries: a cell
-/// belongs to one footprint (the first that presses it), so the others get nothing.
+/// belongs to one footprint (the lowest there, the first on a tie), so the others get nothing.
 #[test]
 fn footprints_stacked_on_one_spot_match_the_twin_and_one_footprint() {
     let spec = GridSpec {
