@@ -309,3 +309,81 @@ fn the_vehicle_plate_and_rig_drive_their_bodies_through_the_terrain() {
     let sim = Simulation::drawbar(rig, cpu_kernels(), vec![0.1], 1).unwrap();
     assert_eq!(sim.terrain().n_bodies(), 1);
 }
+
+/// Random bodies (1 to 8, random shapes, poses and motions), stacked on one spot, 1 cm
+/// apart, overlapping or apart, on the Xia scene's terrain at 4 cm: three steps (a fused
+/// step, an evaluation then its commit, a fused step, each a little further and deeper)
+/// give the same wrenches on the GPU as on the twin (1e-5 of the largest force component,
+/// f32 sums in another grouping), and none takes the process down.
+#[test]
+fn random_bodies_stacked_overlapping_or_apart_match_the_twin() {
+    let p = common::scene_with("xia2023_four_track.toml", &["terrain.cell_m=0.04"]);
+    let mut r = Rng(0x5EED_0F_B0D1E5);
+    for case in 0..12 {
+        let n = 1 + r.pick(8) as usize;
+        let shapes: Vec<FootprintShape> = (0..n)
+            .map(|_| FootprintShape {
+                length: r.f(0.2, 2.0),
+                width: r.f(0.1, 0.8),
+                r_front: r.f(0.0, 0.2),
+                r_rear: r.f(0.0, 0.2),
+                grouser_h: r.f(0.0, 0.05),
+                side_shear: r.pick(2) == 0,
+                grousers: None,
+                trapezoid: None,
+            })
+            .collect();
+        let base = Vec3::new(r.f(-2.0, 20.0), r.f(-1.0, 1.0), 0.0);
+        let spread = [0.0, 0.01, 0.3, 2.0][case % 4];
+        let poses: Vec<FootprintPose> = (0..n)
+            .map(|_| FootprintPose {
+                center: base
+                    + Vec3::new(
+                        r.f(-spread, spread + 1e-9),
+                        r.f(-spread, spread + 1e-9),
+                        r.f(-0.15, 0.05),
+                    ),
+                yaw: r.f(-3.0, 3.0),
+                pitch: r.f(-0.3, 0.3),
+                roll: r.f(-0.2, 0.2),
+                velocity: Vec3::new(r.f(-1.0, 1.0), r.f(-0.3, 0.3), r.f(-0.1, 0.1)),
+                omega: Vec3::new(r.f(-0.2, 0.2), r.f(-0.2, 0.2), r.f(-0.5, 0.5)),
+                v_belt: r.f(-1.0, 1.0),
+                slip: r.f(-0.5, 0.5),
+                ..Default::default()
+            })
+            .collect();
+        let mut runs = Vec::new();
+        for kernels in [gpu_kernels(), cpu_kernels()] {
+            let mut t = Terrain::new(&p, kernels).unwrap();
+            let ids: Vec<BodyId> = shapes.iter().map(|s| t.add_body(*s).unwrap()).collect();
+            let mut out = Vec::new();
+            for step in 0..3 {
+                for (id, pose) in ids.iter().zip(&poses) {
+                    let mut q = *pose;
+                    q.center += Vec3::new(0.02, 0.0, -0.005) * step as f32;
+                    t.set_state(*id, q).unwrap();
+                }
+                out.push(if step == 1 {
+                    let w = t.evaluate(0.01).unwrap();
+                    t.commit().unwrap();
+                    w
+                } else {
+                    t.step(0.01).unwrap()
+                });
+            }
+            runs.push(out);
+        }
+        for (step, (g, c)) in runs[0].iter().zip(&runs[1]).enumerate() {
+            for (k, (g, c)) in g.iter().zip(c).enumerate() {
+                let scale = c.force.abs().max_element().max(1.0);
+                assert!(
+                    (g.force - c.force).abs().max_element() <= 1e-5 * scale,
+                    "case {case} ({n} bodies, spread {spread} m), step {step}, body {k}: GPU {:?}, twin {:?}",
+                    g.force,
+                    c.force
+                );
+            }
+        }
+    }
+}
