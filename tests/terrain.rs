@@ -318,7 +318,7 @@ fn the_vehicle_plate_and_rig_drive_their_bodies_through_the_terrain() {
 #[test]
 fn random_bodies_stacked_overlapping_or_apart_match_the_twin() {
     let p = common::scene_with("xia2023_four_track.toml", &["terrain.cell_m=0.04"]);
-    let mut r = Rng(0x5EED_0F_B0D1E5);
+    let mut r = Rng(0x5EED_0FB0_D1E5);
     for case in 0..12 {
         let n = 1 + r.pick(8) as usize;
         let shapes: Vec<FootprintShape> = (0..n)
