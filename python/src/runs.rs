@@ -105,12 +105,18 @@ pub(crate) fn sweep_plan(
     out: PathBuf,
     sets: Vec<String>,
     adapter: &str,
-    max_parallel: Option<usize>,
+    max_parallel: Option<i64>,
 ) -> PyResult<usize> {
     choice(adapter)?;
+    let max_parallel = match max_parallel {
+        None => rutgrid::sweep::LauncherOptions::cores(),
+        Some(k) => {
+            usize::try_from(k).map_err(|_| msg(format!("max_parallel {k}: allowed 1 to 100000")))?
+        }
+    };
     let o = rutgrid::sweep::LauncherOptions {
         adapter: adapter.to_string(),
-        max_parallel: max_parallel.unwrap_or_else(rutgrid::sweep::LauncherOptions::cores),
+        max_parallel,
         exe: "rutgrid".into(),
         ..Default::default()
     };
@@ -128,10 +134,12 @@ pub(crate) fn sweep_plan(
 pub(crate) fn sweep_run(
     py: Python<'_>,
     dir: PathBuf,
-    index: usize,
+    index: i64,
     adapter: Option<&str>,
 ) -> PyResult<String> {
     let c = adapter.map(choice).transpose()?;
+    let index = usize::try_from(index)
+        .map_err(|_| msg(format!("sweep point {index}: a point index is 0 or more")))?;
     quiet();
     py.detach(|| rutgrid::sweep::run_point(&dir, index, c))
         .map(|ran| match ran {

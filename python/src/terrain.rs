@@ -5,7 +5,6 @@
 use super::*;
 
 use rutgrid::footprint::{FootprintPose, FootprintShape};
-use rutgrid::terrain::BodyId;
 
 /// Three numbers from any sequence (a tuple, a list, a numpy array) named `what`.
 fn vec3(what: &str, v: Vec<f32>) -> PyResult<glam::Vec3> {
@@ -121,7 +120,7 @@ impl Terrain {
     #[allow(clippy::too_many_arguments)]
     fn set_state(
         &self,
-        id: usize,
+        id: i64,
         center_m: Vec<f32>,
         yaw: f32,
         pitch: f32,
@@ -142,7 +141,9 @@ impl Terrain {
             slip,
             belt_phase: 0.0,
         };
-        self.lock().set_state(BodyId(id), pose).map_err(err)
+        let mut t = self.lock();
+        let id = t.body_id(id).map_err(err)?;
+        t.set_state(id, pose).map_err(err)
     }
 
     /// Every body's wrench over `dt_s` [s] in its current state, the soil unchanged: a dict
@@ -197,16 +198,19 @@ impl Terrain {
     /// to 128 node heights [m] above the straight run's line, evenly spaced from its rear
     /// end to its front end (any sequence of finite heights within ± the run's length;
     /// empty: the rigid run again). The next steps press the soil with that shape.
-    fn set_belt(&self, id: usize, heights_m: Vec<f32>) -> PyResult<()> {
-        self.lock().set_belt(BodyId(id), &heights_m).map_err(err)
+    fn set_belt(&self, id: i64, heights_m: Vec<f32>) -> PyResult<()> {
+        let mut t = self.lock();
+        let id = t.body_id(id).map_err(err)?;
+        t.set_belt(id, &heights_m).map_err(err)
     }
 
     /// Body `id`'s load by belt node in the last step (rear end first), an (n, 2) array:
     /// the pressure force and the shear force along the track [N] of the straight run's
     /// cells nearest each node; `None` for a rigid run or before a step; refused for an id
     /// no body has.
-    fn belt_rows<'py>(&self, py: Python<'py>, id: usize) -> PyResult<Option<Bound<'py, PyAny>>> {
-        let Some(rows) = self.lock().belt_rows(BodyId(id)).map_err(err)? else {
+    fn belt_rows<'py>(&self, py: Python<'py>, id: i64) -> PyResult<Option<Bound<'py, PyAny>>> {
+        let t = self.lock();
+        let Some(rows) = t.belt_rows(t.body_id(id).map_err(err)?).map_err(err)? else {
             return Ok(None);
         };
         let n = rows.len();

@@ -56,3 +56,9 @@ def test_sweep_errors_are_rutgrid_errors(tmp_path):
         rutgrid.sweep(bad)
     with pytest.raises(rutgrid.RutgridError):
         rutgrid.sweep_status(tmp_path / "nothing-here")
+    # Negative numbers are refused in one line, not as OverflowError.
+    with pytest.raises(rutgrid.RutgridError, match="^sweep point -1: a point index is 0 or more$"):
+        rutgrid.sweep_run(tmp_path / "nothing-here", -1)
+    with pytest.raises(rutgrid.RutgridError, match="^max_parallel -2: allowed 1 to 100000$"):
+        rutgrid.sweep_plan(SWEEP, tmp_path / "p", max_parallel=-2)
+    assert not (tmp_path / "p" / "manifest.jsonl").exists()

@@ -57,6 +57,14 @@ def test_bad_handles_are_refused_in_one_line():
     for call in (lambda: t.belt_rows(5), lambda: t.set_belt(5, [])):
         with pytest.raises(rutgrid.RutgridError, match="^body 5 of 1: no such body$"):
             call()
+    # A negative handle is refused the same way, not as an OverflowError.
+    for call in (
+        lambda: t.set_state(-1, (0.0, 0.0, 0.0)),
+        lambda: t.belt_rows(-1),
+        lambda: t.set_belt(-1, []),
+    ):
+        with pytest.raises(rutgrid.RutgridError, match="^body -1 of 1: no such body$"):
+            call()
     assert t.n_bodies == 1
     arrays = t.evaluate(0.0)
     assert all(isinstance(v, np.ndarray) for v in arrays.values())
