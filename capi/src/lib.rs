@@ -230,9 +230,21 @@ unsafe fn wrench_call(
 ) -> i32 {
     guarded(RUTGRID_ERROR, || {
         let t = handle(t)?;
+        // The room is checked before the call: a refused step leaves the soil as it was.
+        check_room(t.n_bodies(), out, n_out)?;
         let w = call(t, dt_s).map_err(one_line)?;
         write_wrenches(&w, &t.all_diagnostics(), out, n_out)
     })
+}
+
+/// `out` has room for `n` wrenches.
+fn check_room(n: usize, out: *mut RutgridWrench, n_out: usize) -> Result<(), String> {
+    if n > n_out || (out.is_null() && n > 0) {
+        return Err(format!(
+            "out: room for {n_out} wrenches, the terrain has {n} bodies"
+        ));
+    }
+    Ok(())
 }
 
 fn write_wrenches(
@@ -241,12 +253,7 @@ fn write_wrenches(
     out: *mut RutgridWrench,
     n_out: usize,
 ) -> Result<i32, String> {
-    if w.len() > n_out || (out.is_null() && !w.is_empty()) {
-        return Err(format!(
-            "out: room for {n_out} wrenches, the terrain has {} bodies",
-            w.len()
-        ));
-    }
+    check_room(w.len(), out, n_out)?;
     for (k, (x, d)) in w.iter().zip(diag).enumerate() {
         let r = RutgridWrench {
             force_n: x.force.to_array(),

@@ -2,7 +2,8 @@
 //! librutgrid.so, and run on the CPU twins and on the test adapter: the plate's static
 //! sinkage agrees with Bekker's closed form to 0.1 % (the example's own exit code), a track
 //! at 20 % slip pulls forward, its belt profile raised off the soil unloads the raised rows
-//! (`rutgrid_terrain_set_belt`, `_belt_rows`), and a handle never given is refused with its
+//! (`rutgrid_terrain_set_belt`, `_belt_rows`), a step with too little room for the wrenches
+//! is refused before it changes the soil, and a handle never given is refused with its
 //! message.
 
 use std::path::{Path, PathBuf};
@@ -66,6 +67,10 @@ fn the_c_example_compiles_and_matches_bekker() {
         assert!(text.contains("belt: rows carry"), "{text}");
         assert!(
             text.contains("refused: body 1: belt profile of 1 nodes; allowed 2 to 128"),
+            "{text}"
+        );
+        assert!(
+            text.contains("refused: out: room for 1 wrenches, the terrain has 2 bodies"),
             "{text}"
         );
         assert!(

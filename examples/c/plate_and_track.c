@@ -6,8 +6,8 @@
  *   cc examples/c/plate_and_track.c -I capi/include -L target/release -lrutgrid -lm
  *   LD_LIBRARY_PATH=target/release ./a.out tests/scenes/terrain_only.toml cpu
  *
- * Exits 0 when the sinkage agrees with Bekker's to 0.1 %, the track pulls forward and the
- * raised middle of the belt carries nothing. */
+ * Exits 0 when the sinkage agrees with Bekker's to 0.1 %, the track pulls forward, the
+ * raised middle of the belt carries nothing and a refused step leaves the soil as it was. */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -97,6 +97,15 @@ int main(int argc, char **argv) {
     /* A profile of one node is no profile, and is refused. */
     if (rutgrid_terrain_set_belt(t, track, heights, 1) != RUTGRID_ERROR) return 1;
     printf("refused: %s\n", rutgrid_last_error());
+
+    /* A step with room for one wrench of two is refused before it runs: the soil stays as
+     * it was, the same evaluation before and after. */
+    if (rutgrid_terrain_evaluate(t, dt, w, 8) != 2) return fail("evaluate");
+    RutgridWrench before = w[1];
+    if (rutgrid_terrain_step(t, dt, w, 1) != RUTGRID_ERROR) return 1;
+    printf("refused: %s\n", rutgrid_last_error());
+    if (rutgrid_terrain_evaluate(t, dt, w, 8) != 2) return fail("evaluate");
+    if (memcmp(&w[1], &before, sizeof before) != 0) return 1;
 
     /* A body that was never added is refused, and says so. */
     if (rutgrid_terrain_set_state(t, 7, &s) != RUTGRID_ERROR) return 1;
