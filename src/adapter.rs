@@ -60,7 +60,7 @@ pub enum AdapterError {
     NotFound {
         /// What was asked for.
         wanted: &'static str,
-        /// The WGPU_ADAPTER_NAME filter in force, if any.
+        /// The WGPU_ADAPTER_NAME and WGPU_BACKEND filters in force, if any.
         filter: String,
     },
     /// The device could not be created.
@@ -103,6 +103,24 @@ fn name_filter() -> Option<String> {
         .ok()
         .filter(|s| !s.is_empty())
         .map(|s| s.to_lowercase())
+}
+
+/// The environment's adapter filters as a refusal names them: " matching
+/// WGPU_ADAPTER_NAME=…", " with WGPU_BACKEND=…" (and, when wgpu knows none of its names,
+/// the names it knows), or nothing.
+fn filters_in_force() -> String {
+    let mut out = name_filter()
+        .map(|f| format!(" matching WGPU_ADAPTER_NAME={f}"))
+        .unwrap_or_default();
+    if let Some(b) = std::env::var("WGPU_BACKEND").ok().filter(|s| !s.is_empty()) {
+        out.push_str(&format!(" with WGPU_BACKEND={b}"));
+        if wgpu::Backends::from_comma_list(&b).is_empty() {
+            out.push_str(
+                " (no backend of that name; allowed vulkan, metal, dx12, gl, comma-separated)",
+            );
+        }
+    }
+    out
 }
 
 fn matches(choice: AdapterChoice, info: &wgpu::AdapterInfo) -> bool {
@@ -177,9 +195,7 @@ pub fn open(choice: AdapterChoice) -> Result<GpuContext, AdapterError> {
                 AdapterChoice::Software => "software (CPU)",
                 AdapterChoice::Cpu => "wgpu (--adapter cpu needs none)",
             },
-            filter: name_filter()
-                .map(|f| format!(" matching WGPU_ADAPTER_NAME={f}"))
-                .unwrap_or_default(),
+            filter: filters_in_force(),
         });
     };
     let info = adapter.get_info();

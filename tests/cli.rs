@@ -278,6 +278,57 @@ fn adapters_lists_and_chooses() {
     assert!(stdout.contains("would use"), "{stdout}");
 }
 
+/// The environment's adapter filters are named when nothing passes them, and a
+/// WGPU_BACKEND that names no backend says which names there are (wgpu itself would only
+/// find nothing), in one line; the CPU twins need no adapter and still run.
+#[test]
+fn adapter_filters_that_match_nothing_are_named() {
+    let plate = scene_dir().join("xia2023_plate.toml");
+    let out = run_dir("filters");
+    for (env, must) in [
+        (
+            [("WGPU_BACKEND", "nonsense"), ("WGPU_ADAPTER_NAME", "")],
+            vec![
+                "WGPU_BACKEND=nonsense",
+                "no backend of that name",
+                "allowed vulkan",
+            ],
+        ),
+        (
+            [
+                ("WGPU_BACKEND", "vulkan"),
+                ("WGPU_ADAPTER_NAME", "no-such-card"),
+            ],
+            vec!["matching WGPU_ADAPTER_NAME=no-such-card with WGPU_BACKEND=vulkan"],
+        ),
+    ] {
+        let o = bin()
+            .envs(env)
+            .args([
+                "plate",
+                plate.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+            ])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            !o.status.success() && err.lines().count() == 1,
+            "{env:?}: {err}"
+        );
+        for m in must {
+            assert!(err.contains(m), "{env:?}: {err}");
+        }
+    }
+    let o = bin()
+        .env("WGPU_BACKEND", "nonsense")
+        .args(["adapters", "--adapter", "cpu"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
 fn run_dir(tag: &str) -> PathBuf {
     std::env::temp_dir().join(format!("rutgrid-cli-{tag}-{}", std::process::id()))
 }
