@@ -172,7 +172,7 @@ impl GpuContext {
         }
     }
 
-    /// Compile the soil kernels on this device.
+    /// The soil kernels on this device (each compiled on first use).
     pub fn kernels(&self) -> Result<GpuKernels, crate::error::Error> {
         GpuKernels::new(self.device.clone(), self.queue.clone(), self.backend_info())
     }

@@ -122,7 +122,8 @@ pub struct GpuKernels {
 const BELT_ROW_BYTES: u64 = (2 * MAX_FP * crate::wrench::MAX_BELT_NODES * 4) as u64;
 
 impl GpuKernels {
-    /// Compile the kernels on `device`. `info` names the adapter for reports.
+    /// The kernels on `device`, each compiled when a step first records it. `info` names the
+    /// adapter for reports.
     pub fn new(device: wgpu::Device, queue: wgpu::Queue, info: BackendInfo) -> Result<Self, Error> {
         let errors: Arc<Mutex<Option<String>>> = Arc::new(Mutex::new(None));
         let sink = errors.clone();

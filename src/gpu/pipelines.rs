@@ -230,7 +230,8 @@ pub fn feature_switches() -> Vec<&'static str> {
     v
 }
 
-/// Build entry point `entry` of kernel `name` specialised for `f`, with its own layout.
+/// The pipe of entry point `entry` of kernel `name` specialised for `f`, with its own layout
+/// (compiled on first use).
 pub(super) fn build_pipe(
     device: &wgpu::Device,
     name: &'static str,
@@ -266,7 +267,7 @@ pub(super) fn entry_bindings(name: &str, entry: &str) -> &'static [bind::Binding
         .expect("entry points are registered with their kernel")
 }
 
-/// Build entry point `entry` of kernel `name` specialised for `f` and the kernel's own
+/// The pipe of entry point `entry` of kernel `name` specialised for `f` and the kernel's own
 /// `switches` (the contact kernel's FUSED and SINGLE; absent ones keep their defaults) on
 /// an existing bind-group `layout`, so that the bind groups made for one variant serve the
 /// others.
