@@ -239,7 +239,7 @@ impl GpuKernels {
             pipes,
             errors,
         };
-        k.check("compiling the soil kernels")?;
+        k.check("making the soil kernels' buffers and layouts")?;
         Ok(k)
     }
 
