@@ -434,15 +434,21 @@ fn gpu_matches_cpu_twin_with_bulldozing_and_soil_flow() {
     assert!(moved > 100, "soil flow moved only {moved} cells");
 }
 
-#[test]
-fn gpu_matches_cpu_twin_on_xia_tracks() {
-    let spec = GridSpec {
-        nx: 450,
-        ny: 240,
-        cell_m: 0.01,
+/// The 4.5 × 2.4 m grid centred on the origin that holds the four Xia tracks
+/// (`xia_tracks`), at `cell_m`.
+fn xia_tracks_grid(cell_m: f32) -> GridSpec {
+    GridSpec {
+        nx: (4.5 / cell_m).round() as u32,
+        ny: (2.4 / cell_m).round() as u32,
+        cell_m,
         x0: -2.25,
         y0: -1.2,
-    };
+    }
+}
+
+#[test]
+fn gpu_matches_cpu_twin_on_xia_tracks() {
+    let spec = xia_tracks_grid(0.01);
     let soil = xia_soil();
     let fps = xia_tracks(0.0, -0.28, 0.02);
     let cells = spec.build_cells(&rutgrid::grid::InitialSurface::Flat { height: 0.0 });
@@ -456,13 +462,7 @@ fn gpu_matches_cpu_twin_on_xia_tracks() {
 /// belongs to one footprint (the lowest there, the first on a tie), so the others get nothing.
 #[test]
 fn footprints_stacked_on_one_spot_match_the_twin_and_one_footprint() {
-    let spec = GridSpec {
-        nx: 225,
-        ny: 120,
-        cell_m: 0.02,
-        x0: -2.25,
-        y0: -1.2,
-    };
+    let spec = xia_tracks_grid(0.02);
     let soil = xia_soil();
     let cells = spec.build_cells(&rutgrid::grid::InitialSurface::Flat { height: 0.0 });
     let one = vec![xia_tracks(-0.905, -0.1, 0.02)[0]];
@@ -593,13 +593,7 @@ fn gpu_matches_cpu_twin_over_many_tiles() {
 /// tracks at 2 cm drive 0.3 m, so cells enter and leave contact; without soil flow.
 #[test]
 fn cells_out_of_contact_are_as_released_left_them() {
-    let spec = GridSpec {
-        nx: 225,
-        ny: 120,
-        cell_m: 0.02,
-        x0: -2.25,
-        y0: -1.2,
-    };
+    let spec = xia_tracks_grid(0.02);
     let soil = xia_soil();
     assert_eq!(soil.flow_fraction, 0.0);
     for (name, make) in [
