@@ -777,14 +777,16 @@ fn a_sweep_folder_holds_one_plan() {
         "0.6",
         "mode = \"zip\"\n[[axis]]\nkey = \"soil.c_pa\"\nrange = [1.0, 2.0, 1000000]\n[[axis]]\nkey = \"soil.kc\"\nrange = [1.0, 2.0, 1000000]\n",
     );
-    let t = std::time::Instant::now();
     let (ok, _, err) = plan(&big, &d.join("big"), &[]);
     assert!(!ok && err.contains("at most 100000"), "{err}");
-    assert!(
-        t.elapsed().as_secs_f64() < 5.0,
-        "the refusal took {:?}",
-        t.elapsed()
+    // A grid of 10^18 points, which no machine could expand: refused by its count alone.
+    let huge = sweep_file(
+        &d,
+        "0.6",
+        "[[axis]]\nkey = \"soil.c_pa\"\nrange = [1.0, 2.0, 1000000]\n[[axis]]\nkey = \"soil.kc\"\nrange = [1.0, 2.0, 1000000]\n[[axis]]\nkey = \"soil.kphi\"\nrange = [1.0, 2.0, 1000000]\n",
     );
+    let (ok, _, err) = plan(&huge, &d.join("huge"), &[]);
+    assert!(!ok && err.contains("1000000000000000000 points"), "{err}");
 }
 
 /// Two `sweep run --all` on one folder at once: neither fails, and every point runs
