@@ -83,6 +83,12 @@ pub fn body_names(p: &Params) -> Result<Vec<String>, Error> {
     Ok(v.tracks.iter().map(|t| t.name.clone()).collect())
 }
 
+/// Whether the scene has what an FMU is made of (a vehicle's tracks); the refusal names the
+/// missing table.
+pub fn check(p: &Params) -> Result<(), Error> {
+    body_names(p).map(drop)
+}
+
 /// A GUID for the scene: a digest of its resolved text, so one scene gives one GUID.
 pub fn guid(resolved: &str) -> String {
     // FNV-1a over the text, twice with different offsets: 128 bits in GUID form.

@@ -8,11 +8,11 @@ mod cli;
 
 use anyhow::Result;
 use clap::Parser;
-use std::io::Write;
+use std::{io::Write, path::Path};
 
-use rutgrid::adapter;
 use rutgrid::output::{self, animation::Animation, runs::Frames};
-use rutgrid::{Params, Simulation};
+use rutgrid::{adapter, sim::rig_of_vehicle as rig, Params, Simulation};
+type Checked = std::result::Result<(), rutgrid::Error>;
 
 use cli::{Cli, Cmd, SweepCmd};
 
@@ -63,10 +63,12 @@ fn sweep(cmd: &SweepCmd) -> Result<()> {
     Ok(())
 }
 
-/// Read a scene and say its warnings (units that look wrong), one `warning:` line each on
-/// stderr, quiet or not: they are about the inputs, not the progress.
-fn load(scene: &std::path::Path, sets: &[String]) -> Result<Params> {
+/// Read a scene, pass it through the command's `check` (the table it drives), then say its
+/// warnings (units that look wrong), one `warning:` line each on stderr, quiet or not: they
+/// are about the inputs, not the progress, and none comes before a refusal of the scene.
+fn load(scene: &Path, sets: &[String], check: impl FnOnce(&Params) -> Checked) -> Result<Params> {
     let p = Params::load(scene, sets)?;
+    check(&p)?;
     for w in &p.warnings {
         eprintln!("warning: {}: {w}", scene.display());
     }
@@ -85,7 +87,7 @@ fn run_vehicle(a: &cli::RunArgs) -> Result<()> {
     }
     let req = a.map.request()?;
     let frames = Frames::new(a.png_every, &a.out, req)?;
-    let p = load(&a.scene, &a.common.overrides())?;
+    let p = load(&a.scene, &a.common.overrides(), Simulation::check_vehicle)?;
     // Before the run, not after it: a map that cannot be drawn is refused at once.
     req.check_on(&p.grid)?;
     let anim_view = (oblique && a.animate.is_some())
@@ -96,7 +98,6 @@ fn run_vehicle(a: &cli::RunArgs) -> Result<()> {
         .as_deref()
         .map(|gif| Animation::for_run(gif, a.animate_every, &p, req, a.follow, anim_view))
         .transpose()?;
-    Simulation::check_vehicle(&p)?;
     output::runs::check_exports(&p.grid, &a.export)?;
     let mut sim = Simulation::vehicle(p, adapter::open_kernels(a.common.adapter)?)?;
     let opts = output::runs::RunOutputs {
@@ -138,8 +139,7 @@ fn run(cmd: &Cmd) -> Result<()> {
             common: c,
         } => {
             output::check_out_dir("--out", out)?;
-            let p = load(scene, &c.overrides())?;
-            Simulation::check_plate(&p)?;
+            let p = load(scene, &c.overrides(), Simulation::check_plate)?;
             let mut sim = Simulation::plate(p, adapter::open_kernels(c.adapter)?)?;
             let done = output::runs::plate(&mut sim, out)?;
             say!(c.quiet; "{}", done.message);
@@ -154,8 +154,8 @@ fn run(cmd: &Cmd) -> Result<()> {
         } => {
             output::check_out_dir("--out", out)?;
             let slips = rutgrid::sim::parse_slips(slip).map_err(anyhow::Error::msg)?;
-            let p = load(scene, &c.overrides())?;
-            let p = rutgrid::sim::rig_of_vehicle::with_rig(p, track.as_deref())?;
+            let p = load(scene, &c.overrides(), |p| rig::check(p, track.as_deref()))?;
+            let p = rig::with_rig(p, track.as_deref())?;
             let line = p.rig.as_ref().and_then(|r| r.from_track_line());
             if let Some(line) = line {
                 say!(c.quiet; "{line}");
@@ -201,7 +201,7 @@ fn run(cmd: &Cmd) -> Result<()> {
             common: c,
         } => {
             output::check_out_file("--out", out, "an .fmu file path")?;
-            let p = load(scene, &c.overrides())?;
+            let p = load(scene, &c.overrides(), rutgrid::fmu::check)?;
             let n = rutgrid::fmu::write(&p, &rutgrid::fmu::library(library.as_deref())?, out)?;
             eprint!("{}", rutgrid::fmu::warnings(&p));
             say!(c.quiet; "fmu: {} ({n} bodies) → {}", p.name, out.display());

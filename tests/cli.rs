@@ -63,6 +63,51 @@ fn plate_scene() -> String {
         .into_owned()
 }
 
+/// A command refusing a scene that lacks its table says that in one line, without the
+/// scene's warnings about the table it has (the Lete rig's flat ends): they are said only for
+/// a scene the command runs.
+#[test]
+fn a_refused_scene_gets_no_warnings_first() {
+    let lete = scene_dir().join("lete_sand_track.toml");
+    let lete = lete.to_str().unwrap();
+    let out = std::env::temp_dir().join(format!("rutgrid-cli-nowarn-{}", std::process::id()));
+    let o = out.to_str().unwrap();
+    let fmu = out.join("t.fmu");
+    for (cmd, want) in [
+        (
+            vec!["run", lete, "--out", o],
+            "`rutgrid run` needs a [vehicle] table",
+        ),
+        (
+            vec!["plate", lete, "--out", o],
+            "`rutgrid plate` needs a [plate] table",
+        ),
+        (
+            vec!["fmu", lete, "--out", fmu.to_str().unwrap()],
+            "`rutgrid fmu` needs a [vehicle] table",
+        ),
+    ] {
+        expect_error(&cmd, &[lete, want]);
+    }
+    // The same scene run by the command that drives its rig says the warning.
+    let (ok, _, err) = run(&[
+        "drawbar",
+        lete,
+        "--slip",
+        "0.2:0.2:0.1",
+        "--out",
+        o,
+        "--set",
+        "terrain.cell_m=0.05",
+    ]);
+    assert!(ok, "{err}");
+    assert!(
+        err.starts_with(&format!("warning: {lete}: rig.wheel_radius_m = 0")),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&out);
+}
+
 #[test]
 fn missing_file_is_one_line() {
     expect_error(

@@ -213,10 +213,11 @@ fn a_vehicle_scene_builds_its_rig_from_a_track() {
         a.extend(&args);
         a.extend(["--slip", "0.1:0.1:0.1", "--out", o]);
         let (ok, _, se) = cli(&a);
-        // One error line (a scene's warnings, here the Lete rig's flat ends, come before it).
-        let errors: Vec<&str> = se.lines().filter(|l| !l.starts_with("warning:")).collect();
+        // One line: the scene's warnings (here the Lete rig's flat ends) are not said for a
+        // scene the command refuses.
+        let lines: Vec<&str> = se.lines().collect();
         assert!(
-            !ok && errors.len() == 1 && errors[0].contains(want),
+            !ok && lines.len() == 1 && lines[0].contains(want),
             "{args:?}: {se}"
         );
     }

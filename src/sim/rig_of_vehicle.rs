@@ -3,12 +3,17 @@
 //! length, width, grousers, side shear and leading end, under its share of the weight.
 
 use crate::error::Error;
-use crate::params::{defaults, FootprintMode, Params, RigParams, Side, SprocketEnd};
+use crate::params::{defaults, FootprintMode, Params, RigParams, Side, SprocketEnd, VehicleParams};
 
-/// The scene with its rig: `[rig]` as written, or built from the vehicle's track `track`
-/// (default: the first driven track, else the first). `--track` with a `[rig]` is refused,
-/// as is a scene with neither.
-pub fn with_rig(mut p: Params, track: Option<&str>) -> Result<Params, Error> {
+/// Whether [`with_rig`] can give the scene a rig with `track`: its refusals, made without
+/// building anything (the CLI checks the scene before it says its warnings).
+pub fn check(p: &Params, track: Option<&str>) -> Result<(), Error> {
+    rig_track(p, track).map(drop)
+}
+
+/// The vehicle track the rig is built from (`None`: the scene's own `[rig]`), or the
+/// refusal: `--track` with a `[rig]`, a track the vehicle lacks, neither table.
+fn rig_track(p: &Params, track: Option<&str>) -> Result<Option<usize>, Error> {
     if p.rig.is_some() {
         if let Some(t) = track {
             return Err(Error::Argument(format!(
@@ -16,7 +21,7 @@ pub fn with_rig(mut p: Params, track: Option<&str>) -> Result<Params, Error> {
                 p.source.display()
             )));
         }
-        return Ok(p);
+        return Ok(None);
     }
     let Some(v) = &p.vehicle else {
         return Err(crate::scene::SceneError::Schema {
@@ -26,32 +31,51 @@ pub fn with_rig(mut p: Params, track: Option<&str>) -> Result<Params, Error> {
         }
         .into());
     };
-    let names: Vec<&str> = v.tracks.iter().map(|t| t.name.as_str()).collect();
-    let schedule = |side: Side| match side {
-        Side::Left => &v.drive_left,
-        Side::Right => &v.drive_right,
-    };
     let driven = |side: Side| {
-        schedule(side)
+        drive(v, side)
             .iter()
             .any(|seg| seg[2] != 0.0 || seg[3] != 0.0)
     };
     let k = match track {
-        Some(name) => names.iter().position(|n| *n == name).ok_or_else(|| {
-            Error::Argument(format!(
-                "--track {name}: {} has no such track; allowed {}",
-                p.source.display(),
-                names.join(", ")
-            ))
-        })?,
+        Some(name) => v
+            .tracks
+            .iter()
+            .position(|t| t.name == name)
+            .ok_or_else(|| {
+                let names: Vec<&str> = v.tracks.iter().map(|t| t.name.as_str()).collect();
+                Error::Argument(format!(
+                    "--track {name}: {} has no such track; allowed {}",
+                    p.source.display(),
+                    names.join(", ")
+                ))
+            })?,
         None => v.tracks.iter().position(|t| driven(t.side)).unwrap_or(0),
     };
+    Ok(Some(k))
+}
+
+/// The drive schedule of the vehicle's `side`.
+fn drive(v: &VehicleParams, side: Side) -> &[[f32; 4]] {
+    match side {
+        Side::Left => &v.drive_left,
+        Side::Right => &v.drive_right,
+    }
+}
+
+/// The scene with its rig: `[rig]` as written, or built from the vehicle's track `track`
+/// (default: the first driven track, else the first). `--track` with a `[rig]` is refused,
+/// as is a scene with neither ([`check`]).
+pub fn with_rig(mut p: Params, track: Option<&str>) -> Result<Params, Error> {
+    let Some(k) = rig_track(&p, track)? else {
+        return Ok(p);
+    };
+    let v = p.vehicle.as_ref().expect("rig_track found a vehicle track");
     let t = &v.tracks[k];
     let area: f32 = v.tracks.iter().map(|t| t.length_m * t.width_m).sum();
     let share = t.length_m * t.width_m / area;
     // The belt at the schedule's fastest sprocket speed, so the rig runs at the vehicle's
     // own speed; a track with no schedule takes the rig's default.
-    let deg_s = schedule(t.side)
+    let deg_s = drive(v, t.side)
         .iter()
         .map(|s| s[2].abs().max(s[3].abs()))
         .fold(0.0, f32::max);
