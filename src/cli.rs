@@ -172,7 +172,7 @@ pub enum Cmd {
         #[arg(long, value_name = "NAME")]
         track: Option<String>,
         /// Passes over the same rut at each slip; the last pass is reported (2: residual shear).
-        #[arg(long, default_value_t = 1)]
+        #[arg(long, default_value_t = 1, allow_negative_numbers = true, value_parser = whole::<u32>)]
         passes: u32,
         /// Output directory (drawbar.csv, drawbar.png, summary.json).
         #[arg(long)]
@@ -313,7 +313,7 @@ pub enum SweepCmd {
         out: PathBuf,
         /// At most this many points at once in the launchers (default: the cores of the
         /// machine planning, what GNU parallel's line runs here).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true, value_parser = whole::<usize>)]
         max_parallel: Option<usize>,
         /// The rutgrid the launchers call (default: this executable).
         #[arg(long)]
@@ -328,7 +328,7 @@ pub enum SweepCmd {
         #[arg(long, default_value = "01:00:00")]
         time: String,
         /// CPUs per point (Slurm, Kubernetes).
-        #[arg(long, default_value_t = 2)]
+        #[arg(long, default_value_t = 2, allow_negative_numbers = true, value_parser = whole::<u32>)]
         cpus: u32,
         /// Replace another plan in the folder (deletes its points and results).
         #[arg(long)]
@@ -342,7 +342,7 @@ pub enum SweepCmd {
         /// Sweep folder.
         dir: PathBuf,
         /// The point.
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true, value_parser = whole::<usize>)]
         index: Option<usize>,
         /// Every point not done yet, one after the other.
         #[arg(long, conflicts_with = "index")]
@@ -437,4 +437,12 @@ impl SweepCmd {
         }
         Some(o)
     }
+}
+
+/// A count or an index as clap reads it: a whole number, 0 or more. A leading minus reaches
+/// it (`allow_negative_numbers`), so `--index -1` is named as a bad value, not taken for a
+/// flag; the library says each one's own range.
+fn whole<T: std::str::FromStr>(s: &str) -> Result<T, String> {
+    s.parse()
+        .map_err(|_| "expected a whole number, 0 or more".to_string())
 }

@@ -1478,6 +1478,60 @@ fn negative_values_reach_the_flags_that_take_them() {
         ],
         &["--slip -0.96:-0.5:0.1: expected FROM:TO:STEP with -0.95 <= FROM"],
     );
+    // Counts and indices: a negative one is a bad value of its flag (clap's own lines), not
+    // an unknown argument "-1".
+    let lete = scene_dir().join("lete_sand_track.toml");
+    let sweep = Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps/small_xia_speed.toml");
+    for (args, flag) in [
+        (
+            vec!["sweep", "run", out, "--index", "-1"],
+            "--index <INDEX>",
+        ),
+        (
+            vec![
+                "drawbar",
+                lete.to_str().unwrap(),
+                "--slip",
+                "0.1:0.1:0.1",
+                "--passes",
+                "-2",
+                "--out",
+                out,
+            ],
+            "--passes <PASSES>",
+        ),
+        (
+            vec![
+                "sweep",
+                "plan",
+                sweep.to_str().unwrap(),
+                "--out",
+                out,
+                "--cpus",
+                "-1",
+            ],
+            "--cpus <CPUS>",
+        ),
+        (
+            vec![
+                "sweep",
+                "plan",
+                sweep.to_str().unwrap(),
+                "--out",
+                out,
+                "--max-parallel",
+                "-3",
+            ],
+            "--max-parallel <MAX_PARALLEL>",
+        ),
+    ] {
+        let (ok, _, err) = run(&args);
+        let first = err.lines().next().unwrap_or_default();
+        assert!(
+            !ok && first.contains(&format!("for '{flag}': expected a whole number, 0 or more")),
+            "{args:?}: {err}"
+        );
+    }
     // Accepted where they are in range: a close-up left of the origin, rendered (bare:
     // the map's own pixels, one a cell).
     let (ok, _, err) = run(&[
