@@ -837,6 +837,31 @@ fn compare_scales_two_drawbar_results_and_says_which_pulls_more() {
         ],
         &["expected DIR:N"],
     );
+    // A folder of another command's outputs, and a value that is no number, named.
+    let run_out = base.join("a-run");
+    std::fs::create_dir_all(&run_out).unwrap();
+    let not_drawbar = format!("{}:2", run_out.display());
+    expect_error(
+        &[
+            "compare",
+            &format!("{}:2", a.display()),
+            &not_drawbar,
+            "--out",
+            X.as_str(),
+        ],
+        &[&format!("compare {not_drawbar}: "), "holds no drawbar.csv"],
+    );
+    let nan = write("nan", &[(0.1, 5.0, f64::NAN)]);
+    expect_error(
+        &[
+            "compare",
+            &format!("{}:2", a.display()),
+            &format!("{}:2", nan.display()),
+            "--out",
+            X.as_str(),
+        ],
+        &["drawbar.csv: row 1: drawbar_pull_N = \"NaN\" is not a finite number"],
+    );
 }
 
 /// `run --animate FILE.gif`: the stated number of frames (the run's duration over

@@ -80,6 +80,11 @@ pub fn read_side(arg: &str, metric: Metric) -> Result<Side, Error> {
             ))
         })?;
     let path = Path::new(dir).join("drawbar.csv");
+    if Path::new(dir).is_dir() && !path.exists() {
+        return Err(Error::Argument(format!(
+            "compare {arg}: {dir} holds no drawbar.csv; allowed a folder `rutgrid drawbar --out` wrote"
+        )));
+    }
     let text = std::fs::read_to_string(&path).map_err(|e| Error::Io {
         path: path.clone(),
         source: e,
@@ -101,7 +106,14 @@ pub fn read_side(arg: &str, metric: Metric) -> Result<Side, Error> {
             rec.get(c)
                 .and_then(|v| v.parse::<f64>().ok())
                 .filter(|v| v.is_finite())
-                .ok_or_else(|| bad(format!("row {}: not a number", points.len() + 1)))
+                .ok_or_else(|| {
+                    bad(format!(
+                        "row {}: {} = {:?} is not a finite number",
+                        points.len() + 1,
+                        &header[c],
+                        rec.get(c).unwrap_or_default()
+                    ))
+                })
         };
         points.push((get(ci)?, n * get(cd)?, n * get(cn)?));
     }
