@@ -21,14 +21,33 @@ pub struct Cli {
     pub cmd: Cmd,
 }
 
+/// The flags that change the scene a command reads.
 #[derive(Args, Clone)]
-pub struct Common {
+pub struct SceneArgs {
     /// Override a scene key: KEY.PATH=VALUE (VALUE is read as TOML). Repeatable.
     #[arg(long = "set", value_name = "KEY.PATH=VALUE", global = true)]
     pub sets: Vec<String>,
     /// Remove a key the scene sets, so its default applies (after every --set). Repeatable.
     #[arg(long = "unset", value_name = "KEY.PATH", global = true)]
     pub unsets: Vec<String>,
+}
+
+impl SceneArgs {
+    /// The scene overrides: every `--set`, then every `--unset` as `~KEY`.
+    pub fn overrides(&self) -> Vec<String> {
+        let unsets = self
+            .unsets
+            .iter()
+            .map(|k| format!("{}{k}", rutgrid::scene::UNSET));
+        self.sets.iter().cloned().chain(unsets).collect()
+    }
+}
+
+/// The flags of a command that reads a scene and runs kernels.
+#[derive(Args, Clone)]
+pub struct Common {
+    #[command(flatten)]
+    pub scene: SceneArgs,
     /// Which adapter runs the kernels (cpu: the CPU twins, no Vulkan needed).
     #[arg(long, value_enum, default_value = "auto", global = true)]
     pub adapter: AdapterChoice,
@@ -37,14 +56,40 @@ pub struct Common {
     pub quiet: bool,
 }
 
-impl Common {
-    /// The scene overrides: every `--set`, then every `--unset` as `~KEY`.
+/// The flags of `fmu`, which reads a scene and runs nothing: no `--adapter` (the FMU opens
+/// its adapter when a host instantiates it, from `RUTGRID_FMU_ADAPTER`).
+#[derive(Args, Clone)]
+pub struct Packing {
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// Print nothing but errors.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// The flags of a command that reads no scene (`render`, `adapters`): no `--set` or
+/// `--unset`, which would change nothing there.
+#[derive(Args, Clone)]
+pub struct Device {
+    /// Which adapter runs the kernels (cpu: the CPU twins, no Vulkan needed).
+    #[arg(long, value_enum, default_value = "auto")]
+    pub adapter: AdapterChoice,
+    /// Print nothing but errors.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+impl Packing {
+    /// The scene overrides, as [`SceneArgs::overrides`].
     pub fn overrides(&self) -> Vec<String> {
-        let unsets = self
-            .unsets
-            .iter()
-            .map(|k| format!("{}{k}", rutgrid::scene::UNSET));
-        self.sets.iter().cloned().chain(unsets).collect()
+        self.scene.overrides()
+    }
+}
+
+impl Common {
+    /// The scene overrides, as [`SceneArgs::overrides`].
+    pub fn overrides(&self) -> Vec<String> {
+        self.scene.overrides()
     }
 }
 
@@ -148,7 +193,7 @@ pub enum Cmd {
         #[command(flatten)]
         map: MapArgs,
         #[command(flatten)]
-        common: Common,
+        common: Device,
     },
     /// Virtual bevameter: press a rigid plate through the scene's target pressures.
     Plate {
@@ -231,12 +276,12 @@ pub enum Cmd {
         #[arg(long)]
         library: Option<PathBuf>,
         #[command(flatten)]
-        common: Common,
+        common: Packing,
     },
     /// List the adapters and say which one would be used.
     Adapters {
         #[command(flatten)]
-        common: Common,
+        common: Device,
     },
     /// List the soil library (`soil.preset = "NAME"`): each soil's name and source; with a
     /// NAME, that soil's keys as a [soil] table to paste into a scene.

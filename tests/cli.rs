@@ -63,6 +63,40 @@ fn plate_scene() -> String {
         .into_owned()
 }
 
+/// A flag that would change nothing is not a flag of that command: `--set`/`--unset` where
+/// no scene is read (`render` draws a state as saved, `adapters`), `--adapter` for `fmu`
+/// (the FMU opens its adapter when a host instantiates it). They were taken and ignored.
+#[test]
+fn flags_that_would_change_nothing_are_refused() {
+    let xia = scene_dir().join("xia2023_four_track.toml");
+    let fmu = std::env::temp_dir().join(format!("rutgrid-cli-noflag-{}.fmu", std::process::id()));
+    for (args, flag) in [
+        (
+            vec!["render", "x.state", "--out", "x.png", "--set", "soil.kc=5"],
+            "--set",
+        ),
+        (vec!["adapters", "--unset", "soil.kc"], "--unset"),
+        (
+            vec![
+                "fmu",
+                xia.to_str().unwrap(),
+                "--out",
+                fmu.to_str().unwrap(),
+                "--adapter",
+                "cpu",
+            ],
+            "--adapter",
+        ),
+    ] {
+        let (ok, _, err) = run(&args);
+        assert!(
+            !ok && err.starts_with(&format!("error: unexpected argument '{flag}' found")),
+            "{args:?}: {err}"
+        );
+    }
+    assert!(!fmu.exists());
+}
+
 /// A command refusing a scene that lacks its table says that in one line, without the
 /// scene's warnings about the table it has (the Lete rig's flat ends): they are said only for
 /// a scene the command runs.
