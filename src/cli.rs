@@ -67,8 +67,8 @@ pub struct Packing {
     pub quiet: bool,
 }
 
-/// The flags of a command that reads no scene (`render`, `adapters`): no `--set` or
-/// `--unset`, which would change nothing there.
+/// The flags of `render`, which reads no scene: no `--set` or `--unset`, which would change
+/// nothing there.
 #[derive(Args, Clone)]
 pub struct Device {
     /// Which adapter runs the kernels (cpu: the CPU twins, no Vulkan needed).
@@ -280,8 +280,9 @@ pub enum Cmd {
     },
     /// List the adapters and say which one would be used.
     Adapters {
-        #[command(flatten)]
-        common: Device,
+        /// The choice to explain (which adapter it would open).
+        #[arg(long, value_enum, default_value = "auto")]
+        adapter: AdapterChoice,
     },
     /// List the soil library (`soil.preset = "NAME"`): each soil's name and source; with a
     /// NAME, that soil's keys as a [soil] table to paste into a scene.

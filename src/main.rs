@@ -208,7 +208,7 @@ fn run(cmd: &Cmd) -> Result<()> {
         }
         Cmd::Sweep { cmd } => sweep(cmd)?,
         Cmd::Soils { name } => say!("{}", rutgrid::scene::presets::listing(name.as_deref())?),
-        Cmd::Adapters { common: c } => say!("{}", adapter::report(c.adapter)?.trim_end()),
+        Cmd::Adapters { adapter } => say!("{}", adapter::report(*adapter)?.trim_end()),
     }
     Ok(())
 }
