@@ -1081,6 +1081,29 @@ fn oblique_view_from_run_and_render() {
         .filter(|p| p.0 != [255, 255, 255] && p.0 != [sky[0], sky[1], sky[2]])
         .count();
     assert!(drawn > 10_000, "{drawn}");
+    // --bare: the view's own pixels, the same as the composed picture's (it was ignored).
+    let bare = out.join("bare.png");
+    let (ok, _, err) = run(&[
+        "render",
+        state.to_str().unwrap(),
+        "--view",
+        "oblique",
+        "--camera",
+        "-90:45:12",
+        "--size",
+        "800x500",
+        "--bare",
+        "--out",
+        bare.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(ok, "{err}");
+    let b = image::open(&bare).unwrap().to_rgb8();
+    assert_eq!(b.dimensions(), (800, 500), "the view alone");
+    assert!(
+        (0..500).all(|y| (0..800).all(|x| b.get_pixel(x, y) == r.get_pixel(x, y + 28))),
+        "the bare view is the composed one's view"
+    );
     expect_error(
         &[
             "render",

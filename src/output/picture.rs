@@ -125,11 +125,12 @@ fn ticks(lo: f64, hi: f64, n: f64) -> Vec<f64> {
 }
 
 /// [`write_map_png`] for the oblique view: no scale bar (a perspective has none), the
-/// `caption` (camera, exaggeration) above the picture.
+/// `caption` (camera, exaggeration) above the picture; with `req.bare` the view's pixels
+/// alone, as [`write_bare_png`] writes a map.
 pub fn write_view_png(
     path: &Path,
     view: &crate::view::ViewImage,
-    field: Field,
+    req: &crate::render::MapRequest,
     caption: &str,
 ) -> Result<(), Error> {
     let map = RenderedMap {
@@ -145,7 +146,10 @@ pub fn write_view_png(
         berm_max: view.berm_max,
         field_max: view.field_max,
     };
-    write_picture_png(path, &map, field, None, Some(caption))
+    if req.bare {
+        return write_bare_png(path, &map);
+    }
+    write_picture_png(path, &map, req.field, None, Some(caption))
 }
 
 fn write_picture_png(

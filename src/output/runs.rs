@@ -190,7 +190,7 @@ pub fn vehicle(sim: &mut Simulation, out: &Path, o: RunOutputs) -> Result<Done, 
         };
         let img = sim.view(&o.map, v, &fps)?;
         let caption = crate::view::caption(&sim.params().name, &o.map, v);
-        super::picture::write_view_png(&out.join("view.png"), &img, o.map.field, &caption)?;
+        super::picture::write_view_png(&out.join("view.png"), &img, &o.map, &caption)?;
     }
     let tracks: Vec<String> = match sim.body() {
         Body::Vehicle(v) => v

@@ -598,5 +598,5 @@ pub fn write_state_view(
 ) -> Result<(), Error> {
     let img = grid_of(st, kernels)?.view(req, view, &st.footprints)?;
     let caption = crate::view::caption(&st.scene, req, view);
-    super::picture::write_view_png(path, &img, req.field, &caption)
+    super::picture::write_view_png(path, &img, req, &caption)
 }
