@@ -247,8 +247,8 @@ pub enum SceneError {
         /// What is wrong.
         reason: String,
     },
-    /// An `--unset` of a key the scene does not set.
-    #[error("--unset {key}: {reason}")]
+    /// An unset (`--unset`, Python's `Scene.unset`) of a key the scene does not set.
+    #[error("unset {key}: {reason}")]
     Unset {
         /// The key as given.
         key: String,

@@ -141,7 +141,11 @@ fn keys_beside_a_preset_override_it_and_unset_drops_a_key() {
     );
     // Unsetting what the scene does not set, or an unknown preset, is refused by name.
     let e = load("xia2023_four_track.toml", &["~soil.nope"]).unwrap_err();
-    assert!(e.contains("--unset soil.nope"), "{e}");
+    assert!(
+        e.contains("unset soil.nope: the scene does not set it; [soil] sets: ")
+            && e.contains("c_pa"),
+        "{e}"
+    );
     let e = load("xia2023_four_track.toml", &["soil.preset=peat_moss"]).unwrap_err();
     assert!(e.contains("soil.preset") && e.contains("lete_sand"), "{e}");
 }

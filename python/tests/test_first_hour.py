@@ -88,7 +88,7 @@ def test_soils_by_name_and_unset():
     x = rutgrid.Scene.load(XIA)
     x.unset("soil.nc")
     assert x.get("soil.nc") is None
-    with pytest.raises(rutgrid.RutgridError, match="--unset soil.nope"):
+    with pytest.raises(rutgrid.RutgridError, match=r"unset soil.nope: the scene does not set it; \[soil\] sets: "):
         x.unset("soil.nope")
     with pytest.raises(rutgrid.RutgridError, match="soil.preset"):
         rutgrid.Scene.load(XIA).set("soil.preset", "no_such_soil")

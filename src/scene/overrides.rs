@@ -162,8 +162,14 @@ fn unset(table: &mut toml::Table, arg: &str) -> Result<(), SceneError> {
         let mut keys: Vec<&String> = cur.keys().collect();
         keys.sort();
         let keys: Vec<&str> = keys.iter().map(|s| s.as_str()).collect();
+        let parent = parts[..parts.len() - 1].join(".");
+        let within = if parent.is_empty() {
+            "its top level".to_string()
+        } else {
+            format!("[{parent}]")
+        };
         return Err(bad(format!(
-            "the scene sets no {last} here; it sets: {}",
+            "the scene does not set it; {within} sets: {}",
             keys.join(", ")
         )));
     }
