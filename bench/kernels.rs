@@ -492,7 +492,7 @@ fn cpu_all() -> Box<dyn Kernels> {
 }
 
 fn main() {
-    let _ = adapter::quiet_mesa();
+    let _ = adapter::prepare_mesa();
     let cells = env_list("RUTGRID_BENCH_CELLS", "0.02,0.01,0.005,0.002");
     let budget = env_f64("RUTGRID_BENCH_SECONDS", 2.0);
     let block_s = env_f64("RUTGRID_BENCH_BLOCK_S", 0.04);
@@ -632,6 +632,9 @@ fn main() {
         "device_type": info.device_type,
         "api": info.backend,
         "cpu_cores": std::thread::available_parallelism().map_or(0, |n| n.get()),
+        // lavapipe's worker threads as this run had them (adapter::prepare_mesa's default
+        // or the caller's LP_NUM_THREADS); a hardware adapter ignores it.
+        "lp_num_threads": std::env::var("LP_NUM_THREADS").ok(),
         "kernel_block_s": block_s,
         "results": results,
         "speedups": speedups,
@@ -661,7 +664,10 @@ fn main() {
 
 /// The results as a Markdown table, for the terminal and the README.
 fn table(s: &Value) -> String {
-    let mut t = format!("adapter: {} ({})\n\n", s["adapter"], s["api"]);
+    let mut t = format!(
+        "adapter: {} ({}), LP_NUM_THREADS={}\n\n",
+        s["adapter"], s["api"], s["lp_num_threads"]
+    );
     t += "| case | backend | cell [m] | visited | in contact | evaluate [ms] | step [ms] | ns/contact cell (step) |\n|---|---|---|---|---|---|---|---|\n";
     let rs = s["results"].as_array().unwrap();
     for r in rs.iter().filter(|r| r["case"] == "kernels") {

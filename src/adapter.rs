@@ -19,7 +19,7 @@ pub enum AdapterChoice {
     Gpu,
     /// Only the software adapter (Mesa lavapipe).
     Software,
-    /// No Vulkan at all: the kernels' CPU twins on one core.
+    /// No Vulkan at all: the kernels' CPU twins, on every core the process may use.
     Cpu,
 }
 
@@ -234,6 +234,46 @@ pub fn open_kernels(choice: AdapterChoice) -> Result<Box<dyn Kernels>, crate::er
     Ok(Box::new(ctx.kernels()?))
 }
 
+/// Set this process up for Mesa's software adapter: lavapipe's worker threads
+/// ([`LAVAPIPE_THREADS_PER_CORE`]) and its runtime folder ([`quiet_mesa`]). Call it at the
+/// start of a program, before any thread is spawned and before an adapter is opened (Mesa
+/// reads both when it loads). Returns [`quiet_mesa`]'s folder.
+pub fn prepare_mesa() -> Option<std::path::PathBuf> {
+    let preset = *PRESET_THREADS.get_or_init(|| std::env::var_os("LP_NUM_THREADS").is_some());
+    if !preset && std::env::var_os("LP_NUM_THREADS").is_none() {
+        std::env::set_var("LP_NUM_THREADS", lavapipe_threads().to_string());
+    }
+    quiet_mesa()
+}
+
+/// llvmpipe's worker threads per core where `LP_NUM_THREADS` is unset (its own default is
+/// one per core, the first set a user's `LP_NUM_THREADS` replaces). Two per core ran the
+/// kernels' step faster on this project's 2-core machine, one per core never did
+/// (docs/performance.md's log, 2026-12-24, seventh session). No result depends on it: each
+/// invocation writes its own cells, the row sums are integers and the host adds the
+/// partials in a fixed order.
+pub const LAVAPIPE_THREADS_PER_CORE: usize = 2;
+
+/// Where this process's `LP_NUM_THREADS` came from, for `rutgrid adapters`.
+fn threads_source() -> String {
+    let ours = lavapipe_threads().to_string();
+    match (PRESET_THREADS.get(), std::env::var("LP_NUM_THREADS")) {
+        (Some(false), Ok(v)) if v == ours => {
+            format!("rutgrid's default, {LAVAPIPE_THREADS_PER_CORE} per core")
+        }
+        _ => "set before rutgrid started".into(),
+    }
+}
+
+/// Whether `LP_NUM_THREADS` was set before [`prepare_mesa`] first ran.
+static PRESET_THREADS: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+
+/// The worker threads [`prepare_mesa`] gives lavapipe: [`LAVAPIPE_THREADS_PER_CORE`] per core
+/// this process may use.
+pub fn lavapipe_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get()) * LAVAPIPE_THREADS_PER_CORE
+}
+
 /// Mesa's software driver complains on stderr when XDG_RUNTIME_DIR is unset (as in CI);
 /// give it a private directory so a command's output stays clean. Call it at the start of
 /// a program, before any thread is spawned. Returns the directory when it made one: the
@@ -310,6 +350,13 @@ pub fn report(choice: AdapterChoice) -> Result<String, AdapterError> {
         );
     }
     out += &format!("{:<40} {:<14} {:<8} cpu\n", "CPU twin", "Cpu", "rust");
+    if all.iter().any(|a| a.software) {
+        out += &format!(
+            "lavapipe threads: LP_NUM_THREADS={} ({})\n",
+            std::env::var("LP_NUM_THREADS").unwrap_or_default(),
+            threads_source()
+        );
+    }
     if choice == AdapterChoice::Cpu {
         out += "would use (Cpu): CPU twin (rust)\n";
     } else {

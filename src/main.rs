@@ -218,7 +218,7 @@ fn run(cmd: &Cmd) -> Result<()> {
 pub fn main_with(args: Vec<std::ffi::OsString>, exe: Option<String>) -> i32 {
     let mut cli = Cli::parse_from(args);
     cli.default_exe(exe);
-    let xdg = adapter::quiet_mesa();
+    let xdg = adapter::prepare_mesa();
     // The first SIGINT/SIGTERM stops the run between steps so every clean-up runs (temp
     // files, the runtime dir); a second one ends the process at once.
     let _ = ctrlc::set_handler(|| {

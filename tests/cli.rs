@@ -350,11 +350,48 @@ fn cpu_adapter_runs_the_twins_and_matches_the_gpu_path() {
     }
 }
 
+/// `adapters` lists what there is and what it would use, and lavapipe's thread count:
+/// rutgrid's default of two per core where `LP_NUM_THREADS` is unset, the caller's own where
+/// it is set.
 #[test]
 fn adapters_lists_and_chooses() {
     let (ok, stdout, err) = run(&["adapters"]);
     assert!(ok, "{err}");
     assert!(stdout.contains("would use"), "{stdout}");
+    if !stdout.contains(" software\n") {
+        // A run on a hardware GPU alone (RUTGRID_TEST_ADAPTER=gpu) has no lavapipe to ask.
+        assert_eq!(
+            std::env::var("RUTGRID_TEST_ADAPTER").as_deref(),
+            Ok("gpu"),
+            "{stdout}"
+        );
+        return;
+    }
+    let threads = |env: Option<&str>| {
+        let mut c = bin();
+        c.arg("adapters").env_remove("LP_NUM_THREADS");
+        if let Some(v) = env {
+            c.env("LP_NUM_THREADS", v);
+        }
+        let o = c.output().unwrap();
+        let so = String::from_utf8_lossy(&o.stdout).into_owned();
+        so.lines()
+            .find(|l| l.starts_with("lavapipe threads: "))
+            .unwrap_or_else(|| panic!("no thread line: {so}"))
+            .to_string()
+    };
+    let cores = std::thread::available_parallelism().unwrap().get();
+    assert_eq!(
+        threads(None),
+        format!(
+            "lavapipe threads: LP_NUM_THREADS={} (rutgrid's default, 2 per core)",
+            2 * cores
+        )
+    );
+    assert_eq!(
+        threads(Some("3")),
+        "lavapipe threads: LP_NUM_THREADS=3 (set before rutgrid started)"
+    );
 }
 
 /// The environment's adapter filters are named when nothing passes them, and a

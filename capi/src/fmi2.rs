@@ -140,7 +140,7 @@ fn open(resources: &std::path::Path, log: Log) -> Result<Instance, String> {
     let choice: core_lib::adapter::AdapterChoice = std::env::var("RUTGRID_FMU_ADAPTER")
         .unwrap_or_else(|_| "auto".into())
         .parse()?;
-    let _ = core_lib::adapter::quiet_mesa();
+    let _ = core_lib::adapter::prepare_mesa();
     let kernels = core_lib::adapter::open_kernels(choice).map_err(one)?;
     let mut terrain = Terrain::new(&p, kernels).map_err(one)?;
     let bodies = terrain.add_tracks_of(&p).map_err(one)?;

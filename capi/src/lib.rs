@@ -133,7 +133,7 @@ pub unsafe extern "C" fn rutgrid_terrain_new(
         let path = text(scene_path, "scene_path")?;
         let choice: AdapterChoice = text(adapter, "adapter")?.parse()?;
         let p = Params::load(std::path::Path::new(path), &[]).map_err(one_line)?;
-        let _ = adapter::quiet_mesa();
+        let _ = adapter::prepare_mesa();
         let kernels = adapter::open_kernels(choice).map_err(one_line)?;
         let terrain = Terrain::new(&p, kernels).map_err(one_line)?;
         Ok(Box::into_raw(Box::new(RutgridTerrain { terrain })))

@@ -50,16 +50,16 @@ fn choice(adapter: &str) -> PyResult<AdapterChoice> {
     adapter.parse().map_err(msg)
 }
 
-/// The runtime folder `adapter::quiet_mesa` made for this process (when XDG_RUNTIME_DIR
+/// The runtime folder `adapter::prepare_mesa` made for this process (when XDG_RUNTIME_DIR
 /// was unset), removed at interpreter exit by `_remove_runtime_dir` (registered with
 /// `atexit` in rutgrid/__init__.py).
 static RUNTIME_DIR: Mutex<Option<PathBuf>> = Mutex::new(None);
 
-/// Quiet Mesa once, remembering the folder it made.
+/// Prepare Mesa once (lavapipe's threads, its runtime folder), remembering the folder it made.
 fn quiet() {
     let mut d = RUNTIME_DIR.lock().unwrap_or_else(|p| p.into_inner());
     if d.is_none() {
-        *d = adapter::quiet_mesa();
+        *d = adapter::prepare_mesa();
     }
 }
 
