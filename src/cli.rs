@@ -413,12 +413,13 @@ pub enum SweepCmd {
         /// Plot this result column.
         #[arg(long)]
         metric: Option<String>,
-        /// Over this column (default: the first axis, or slip for drawbar sweeps).
-        #[arg(long)]
+        /// Over this column (default: the first axis, or slip for drawbar sweeps); with
+        /// --metric.
+        #[arg(long, requires = "metric")]
         x: Option<String>,
         /// One line per value of this column; `A,B`: one panel per value of A (small
-        /// multiples, at most 12), one line per value of B.
-        #[arg(long, value_name = "COLUMN[,COLUMN]")]
+        /// multiples, at most 12), one line per value of B; with --metric.
+        #[arg(long, value_name = "COLUMN[,COLUMN]", requires = "metric")]
         by: Option<String>,
     },
 }

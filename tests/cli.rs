@@ -65,7 +65,8 @@ fn plate_scene() -> String {
 
 /// A flag that would change nothing is not a flag of that command: `--set`/`--unset` where
 /// no scene is read (`render` draws a state as saved, `adapters`), `--adapter` for `fmu`
-/// (the FMU opens its adapter when a host instantiates it). They were taken and ignored.
+/// (the FMU opens its adapter when a host instantiates it), `sweep collect --by`/`--x`
+/// without `--metric` (no plot to shape). They were taken and ignored.
 #[test]
 fn flags_that_would_change_nothing_are_refused() {
     let xia = scene_dir().join("xia2023_four_track.toml");
@@ -95,6 +96,14 @@ fn flags_that_would_change_nothing_are_refused() {
         );
     }
     assert!(!fmu.exists());
+    // A plot's options without the plot.
+    for opt in ["--by", "--x"] {
+        let (ok, _, err) = run(&["sweep", "collect", "no-sweep-here", opt, "scene"]);
+        assert!(
+            !ok && err.contains("required arguments were not provided") && err.contains("--metric"),
+            "{opt}: {err}"
+        );
+    }
 }
 
 /// A command refusing a scene that lacks its table says that in one line, without the
