@@ -246,9 +246,9 @@ pub fn prepare_mesa() -> Option<std::path::PathBuf> {
     quiet_mesa()
 }
 
-/// llvmpipe's worker threads per core where `LP_NUM_THREADS` is unset (its own default is
-/// one per core, the first set a user's `LP_NUM_THREADS` replaces). Two per core ran the
-/// kernels' step faster on this project's 2-core machine, one per core never did
+/// llvmpipe's worker threads per core where `LP_NUM_THREADS` is unset (llvmpipe's own
+/// default is one per core; a value the user sets wins over both). Two per core ran the
+/// kernels' step faster than one on this project's 2-core machine, alternating processes
 /// (docs/performance.md's log, 2026-12-24, seventh session). No result depends on it: each
 /// invocation writes its own cells, the row sums are integers and the host adds the
 /// partials in a fixed order.
