@@ -261,6 +261,7 @@ fn threads_source() -> String {
         (Some(false), Ok(v)) if v == ours => {
             format!("rutgrid's default, {LAVAPIPE_THREADS_PER_CORE} per core")
         }
+        (_, Err(_)) => "unset: llvmpipe's default, one per core".into(),
         _ => "set before rutgrid started".into(),
     }
 }
