@@ -71,6 +71,37 @@ fn names_in(dir: &Path, pick: impl Fn(&str) -> bool) -> Vec<String> {
         .collect()
 }
 
+/// A point whose status.json was damaged after its run is a failure naming the file, not a
+/// point silently counted as never run; `sweep run` runs it again.
+#[test]
+fn a_damaged_status_is_a_failure_that_reruns() {
+    let d = dir("damaged");
+    let f = sweep_file(
+        &d,
+        "0.6",
+        "[[axis]]\nkey = \"soil.c_pa\"\nvalues = [4000.0]\n",
+    );
+    let out = d.join("s");
+    let (ok, _, err) = plan(&f, &out, &["--adapter", "cpu"]);
+    assert!(ok, "{err}");
+    let o = out.to_str().unwrap();
+    let (ok, _, err) = run(&["sweep", "run", o, "--index", "0", "--quiet"]);
+    assert!(ok, "{err}");
+    std::fs::write(out.join("points/000000/status.json"), "{\"status\": \"do").unwrap();
+    let (ok, so, err) = run(&["sweep", "status", o]);
+    assert!(ok, "{err}");
+    assert!(
+        so.contains("1 points: 0 done, 1 failed, 0 missing")
+            && so.contains("failed 0: its status.json is damaged (EOF while parsing"),
+        "{so}"
+    );
+    let (ok, _, err) = run(&["sweep", "run", o, "--all", "--quiet"]);
+    assert!(ok, "{err}");
+    let (_, so, _) = run(&["sweep", "status", o]);
+    assert!(so.contains("1 points: 1 done"), "{so}");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
 fn plan(file: &Path, out: &Path, extra: &[&str]) -> (bool, String, String) {
     let mut a = vec![
         "sweep",

@@ -191,8 +191,13 @@ fn state_of(dir: &Path, p: &Point) -> PointState {
     let Ok(text) = std::fs::read_to_string(d.join("status.json")) else {
         return PointState::Missing;
     };
-    let Ok(v) = serde_json::from_str::<serde_json::Value>(&text) else {
-        return PointState::Missing;
+    // A point's status is written whole (a temp file renamed into place), so one that does
+    // not parse was damaged after the run: said as a failure, which `sweep run` reruns.
+    let v = match serde_json::from_str::<serde_json::Value>(&text) {
+        Ok(v) => v,
+        Err(e) => {
+            return PointState::Failed(printable(&format!("its status.json is damaged ({e})")))
+        }
     };
     // A result recorded for another version of the point (another scene text, other
     // overrides) is stale: the point counts as not run.
