@@ -1099,22 +1099,28 @@ fn oblique_view_from_run_and_render() {
         v.dimensions()
     );
     image::open(out.join("rut.png")).expect("rut.png");
+    // The saved state's oblique view, 800 × 500 from the camera given, into `png`.
+    let render_view = |png: &Path, extra: &[&str]| {
+        let mut args = vec![
+            "render",
+            state.to_str().unwrap(),
+            "--view",
+            "oblique",
+            "--camera",
+            "-90:45:12",
+            "--size",
+            "800x500",
+            "--out",
+            png.to_str().unwrap(),
+            "--quiet",
+        ];
+        args.extend_from_slice(extra);
+        let (ok, _, err) = run(&args);
+        assert!(ok, "{err}");
+        image::open(png).unwrap().to_rgb8()
+    };
     let png = out.join("v.png");
-    let (ok, _, err) = run(&[
-        "render",
-        state.to_str().unwrap(),
-        "--view",
-        "oblique",
-        "--camera",
-        "-90:45:12",
-        "--size",
-        "800x500",
-        "--out",
-        png.to_str().unwrap(),
-        "--quiet",
-    ]);
-    assert!(ok, "{err}");
-    let r = image::open(&png).unwrap().to_rgb8();
+    let r = render_view(&png, &[]);
     assert_eq!(
         r.dimensions(),
         (800 + 150, 500 + 28 + 44),
@@ -1128,23 +1134,7 @@ fn oblique_view_from_run_and_render() {
         .count();
     assert!(drawn > 10_000, "{drawn}");
     // --bare: the view's own pixels, the same as the composed picture's (it was ignored).
-    let bare = out.join("bare.png");
-    let (ok, _, err) = run(&[
-        "render",
-        state.to_str().unwrap(),
-        "--view",
-        "oblique",
-        "--camera",
-        "-90:45:12",
-        "--size",
-        "800x500",
-        "--bare",
-        "--out",
-        bare.to_str().unwrap(),
-        "--quiet",
-    ]);
-    assert!(ok, "{err}");
-    let b = image::open(&bare).unwrap().to_rgb8();
+    let b = render_view(&out.join("bare.png"), &["--bare"]);
     assert_eq!(b.dimensions(), (800, 500), "the view alone");
     assert!(
         (0..500).all(|y| (0..800).all(|x| b.get_pixel(x, y) == r.get_pixel(x, y + 28))),
