@@ -110,9 +110,12 @@ pub(crate) fn sweep_plan(
     choice(adapter)?;
     let max_parallel = match max_parallel {
         None => rutgrid::sweep::LauncherOptions::cores(),
-        Some(k) => {
-            usize::try_from(k).map_err(|_| msg(format!("max_parallel {k}: allowed 1 to 100000")))?
-        }
+        Some(k) => usize::try_from(k).map_err(|_| {
+            msg(format!(
+                "max_parallel {k}: allowed 1 to {}",
+                rutgrid::sweep::MAX_PARALLEL
+            ))
+        })?,
     };
     let o = rutgrid::sweep::LauncherOptions {
         adapter: adapter.to_string(),

@@ -7,6 +7,9 @@ use std::path::Path;
 use super::SweepFile;
 use crate::error::Error;
 
+/// The most points the launchers run at once (`--max-parallel`; as many as a sweep holds).
+pub const MAX_PARALLEL: usize = super::file::MAX_POINTS;
+
 /// Choices for the launchers.
 #[derive(Clone, Debug)]
 pub struct LauncherOptions {
@@ -147,9 +150,9 @@ impl LauncherOptions {
                 self.cpus
             )));
         }
-        if self.max_parallel == 0 || self.max_parallel > 100_000 {
+        if self.max_parallel == 0 || self.max_parallel > MAX_PARALLEL {
             return Err(Error::Argument(format!(
-                "sweep plan --max-parallel {}: allowed 1 to 100000",
+                "sweep plan --max-parallel {}: allowed 1 to {MAX_PARALLEL}",
                 self.max_parallel
             )));
         }

@@ -19,7 +19,7 @@ mod run;
 
 pub use collect::{collect, CollectOptions, Results};
 pub use file::{Axis, Command, Mode, Sample, SweepFile};
-pub use launchers::LauncherOptions;
+pub use launchers::{LauncherOptions, MAX_PARALLEL};
 pub use run::{point_dir, read_manifest, run_point, status, PointState, Skipped, StatusReport};
 
 use std::path::{Path, PathBuf};
