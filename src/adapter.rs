@@ -29,7 +29,8 @@ impl AdapterChoice {
     pub fn check_raster(self, what: &str) -> Result<(), crate::error::Error> {
         if self == AdapterChoice::Cpu {
             return Err(crate::error::Error::Argument(format!(
-                "{what} needs a Vulkan adapter (a GPU or the software one); --adapter cpu has no raster pipeline"
+                "{what} needs a Vulkan adapter (a GPU or the software one); {} has no raster pipeline",
+                crate::face::opt_str("adapter", "cpu")
             )));
         }
         Ok(())
@@ -56,7 +57,7 @@ impl std::str::FromStr for AdapterChoice {
 #[derive(Debug, thiserror::Error)]
 pub enum AdapterError {
     /// Nothing matched.
-    #[error("no {wanted} adapter found{filter}; install a Vulkan driver for the software adapter (apt-get install mesa-vulkan-drivers), or pass --adapter cpu to run the CPU twins")]
+    #[error("no {wanted} adapter found{filter}; install a Vulkan driver for the software adapter (apt-get install mesa-vulkan-drivers), or pass {} to run the CPU twins", crate::face::opt_str("adapter", "cpu"))]
     NotFound {
         /// What was asked for.
         wanted: &'static str,

@@ -91,7 +91,10 @@ pub enum Error {
         reason: String,
     },
     /// The scene lacks the table a command drives.
-    #[error("{path}: {table}: missing; `rutgrid {command}` needs a [{table}] table")]
+    #[error(
+        "{path}: {table}: missing; {} needs a [{table}] table",
+        crate::face::command(command)
+    )]
     MissingBody {
         /// The scene file.
         path: PathBuf,
@@ -239,8 +242,8 @@ pub enum SceneError {
         /// The allowed range, e.g. "(0, 2]".
         range: String,
     },
-    /// A malformed `--set` override.
-    #[error("--set {arg}: {reason}")]
+    /// A malformed override (`--set`, Python's `Scene.set` and `sets=` entries).
+    #[error("{} {arg}: {reason}", crate::face::pick("--set", "set"))]
     Override {
         /// The argument as given.
         arg: String,

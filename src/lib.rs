@@ -20,6 +20,7 @@ pub mod budget;
 pub mod cpu;
 pub mod decimal;
 pub mod error;
+pub mod face;
 pub mod fmu;
 pub mod footprint;
 pub mod gpu;

@@ -13,7 +13,6 @@ use std::{io::Write, path::Path};
 use rutgrid::output::{self, animation::Animation, runs::Frames};
 use rutgrid::{adapter, sim::rig_of_vehicle as rig, Params, Simulation};
 type Checked = std::result::Result<(), rutgrid::Error>;
-
 use cli::{Cli, Cmd, SweepCmd};
 
 /// Print a line to stdout, ignoring a closed pipe (`rutgrid ... | head` must not panic);
@@ -154,6 +153,7 @@ fn run(cmd: &Cmd) -> Result<()> {
         } => {
             output::check_out_dir("--out", out)?;
             let slips = rutgrid::sim::parse_slips(slip).map_err(anyhow::Error::msg)?;
+            rutgrid::sim::check_passes(*passes)?;
             let p = load(scene, &c.overrides(), |p| rig::check(p, track.as_deref()))?;
             let p = rig::with_rig(p, track.as_deref())?;
             let line = p.rig.as_ref().and_then(|r| r.from_track_line());

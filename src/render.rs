@@ -5,6 +5,7 @@
 
 use bytemuck::{Pod, Zeroable};
 
+use crate::face::{self, Face};
 use crate::grid::GridSpec;
 
 /// Largest side of a rendered map [px].
@@ -232,16 +233,82 @@ impl Default for MapRequest {
     }
 }
 
-/// A map option given on the command line that cannot be used.
+/// A map option that cannot be used, in the caller's words ([`crate::face`]): the CLI's
+/// `--size 0x0: …` or Python's `size=(0, 0): …`.
 #[derive(Debug, thiserror::Error)]
-#[error("--{option} {value}: {expected}")]
-pub struct MapArgError {
-    /// The option (`size`, `range`, `region`).
-    pub option: &'static str,
-    /// The value given.
-    pub value: String,
-    /// What is allowed.
-    pub expected: &'static str,
+#[error("{0}")]
+pub struct MapArgError(pub String);
+
+/// The map options, with the words each face spells them in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MapOption {
+    /// The image size: `--size WxH`, `size=(w, h)` [px].
+    Size,
+    /// The colour range: `--range LO:HI`, `range=(lo, hi)` [the field's SI unit].
+    Range,
+    /// The world rectangle: `--region X0:X1:Y0:Y1`, `region=(x0, x1, y0, y1)` [m].
+    Region,
+}
+
+impl MapOption {
+    /// The option with the values given, as `face` writes it: `--size 0x0`, `size=(0, 0)`.
+    pub fn given(self, face: Face, values: &[String]) -> String {
+        let (flag, sep) = match self {
+            MapOption::Size => ("size", "x"),
+            MapOption::Range => ("range", ":"),
+            MapOption::Region => ("region", ":"),
+        };
+        face::pick_for(
+            face,
+            format!("--{flag} {}", values.join(sep)),
+            format!("{flag}=({})", values.join(", ")),
+        )
+    }
+
+    /// What the option allows, as `face` writes it.
+    pub fn expected(self, face: Face) -> &'static str {
+        match self {
+            MapOption::Size => face::pick_for(
+                face,
+                "expected WIDTHxHEIGHT, each 1…16384 and at most 134 217 728 pixels in all (e.g. 2000x400)",
+                "expected (width, height) in pixels, each 1…16384 and at most 134 217 728 pixels in all (e.g. (2000, 400))",
+            ),
+            MapOption::Range => face::pick_for(
+                face,
+                "expected LO:HI with HI > LO (e.g. 0:0.3)",
+                "expected (lo, hi), finite, with hi > lo (e.g. (0, 0.3))",
+            ),
+            MapOption::Region => face::pick_for(
+                face,
+                "expected X0:X1:Y0:Y1 in metres, finite, with X1 > X0 and Y1 > Y0",
+                "expected (x0, x1, y0, y1) in metres, finite, with x1 > x0 and y1 > y0",
+            ),
+        }
+    }
+
+    /// The refusal of `values` given for this option, in this process's words.
+    fn refusal(self, values: &[String]) -> MapArgError {
+        let f = face::get();
+        MapArgError(format!("{}: {}", self.given(f, values), self.expected(f)))
+    }
+}
+
+/// Each value's own text (`{}`), for [`MapOption::given`].
+fn texts<T: std::fmt::Display>(v: &[T]) -> Vec<String> {
+    v.iter().map(|x| x.to_string()).collect()
+}
+
+/// Whether `(w, h)` is a map size the kernels draw: each side 1…[`MAX_MAP_SIDE`] and at
+/// most [`MAX_MAP_PIXELS`] in all.
+fn size_ok((w, h): (u32, u32)) -> bool {
+    (1..=MAX_MAP_SIDE).contains(&w)
+        && (1..=MAX_MAP_SIDE).contains(&h)
+        && w as u64 * h as u64 <= MAX_MAP_PIXELS
+}
+
+/// Whether `(lo, hi)` is a colour range: finite, hi > lo.
+fn range_ok((lo, hi): (f32, f32)) -> bool {
+    lo.is_finite() && hi.is_finite() && hi > lo
 }
 
 impl MapRequest {
@@ -250,11 +317,7 @@ impl MapRequest {
     pub fn with_exaggeration(mut self, e: Option<f32>) -> Result<Self, MapArgError> {
         if let Some(e) = e {
             if !(e.is_finite() && e > 0.0 && e <= 100.0) {
-                return Err(MapArgError {
-                    option: "exaggeration",
-                    value: format!("{e}"),
-                    expected: "allowed (0, 100]",
-                });
+                return Err(MapArgError(format!("--exaggeration {e}: allowed (0, 100]")));
             }
             self.exaggeration = e;
         }
@@ -262,66 +325,81 @@ impl MapRequest {
     }
 
     /// A request from the CLI's map options: `size` "WxH", `range` "LO:HI" (SI units),
-    /// `region` "X0:X1:Y0:Y1" (world metres).
+    /// `region` "X0:X1:Y0:Y1" (world metres). A refusal quotes the text given.
     pub fn from_args(
         field: Field,
         size: Option<&str>,
         range: Option<&str>,
         region: Option<&str>,
     ) -> Result<Self, MapArgError> {
-        let size = match size {
-            None => None,
-            Some(s) => Some(
+        let bad = |o: MapOption, text: &str| {
+            MapArgError(format!(
+                "{}: {}",
+                o.given(Face::Cli, &[text.to_string()]),
+                o.expected(Face::Cli)
+            ))
+        };
+        let size = size
+            .map(|s| {
                 s.split_once(['x', 'X'])
                     .and_then(|(w, h)| {
                         Some((w.trim().parse::<u32>().ok()?, h.trim().parse::<u32>().ok()?))
                     })
-                    .filter(|&(w, h)| {
-                        (1..=MAX_MAP_SIDE).contains(&w)
-                            && (1..=MAX_MAP_SIDE).contains(&h)
-                            && w as u64 * h as u64 <= MAX_MAP_PIXELS
-                    })
-                    .ok_or_else(|| MapArgError {
-                        option: "size",
-                        value: s.into(),
-                        expected: "expected WIDTHxHEIGHT, each 1…16384 and at most 134 217 728 pixels in all (e.g. 2000x400)",
-                    })?,
-            ),
-        };
-        let range = match range {
-            None => None,
-            Some(r) => Some(
+                    .filter(|&wh| size_ok(wh))
+                    .ok_or_else(|| bad(MapOption::Size, s))
+            })
+            .transpose()?;
+        let range = range
+            .map(|r| {
                 r.split_once(':')
                     .and_then(|(a, b)| {
                         Some((a.trim().parse::<f32>().ok()?, b.trim().parse::<f32>().ok()?))
                     })
-                    .filter(|&(a, b)| a.is_finite() && b.is_finite() && b > a)
-                    .ok_or_else(|| MapArgError {
-                        option: "range",
-                        value: r.into(),
-                        expected: "expected LO:HI with HI > LO (e.g. 0:0.3)",
-                    })?,
-            ),
-        };
-        let region = match region {
-            None => None,
-            Some(r) => {
-                // Every field must parse: dropping the ones that do not turned "0:a:1:2:3" into
-                // a valid four-field region.
+                    .filter(|&lh| range_ok(lh))
+                    .ok_or_else(|| bad(MapOption::Range, r))
+            })
+            .transpose()?;
+        let region = region
+            .map(|r| {
+                // Every field must parse: dropping the ones that do not turned "0:a:1:2:3"
+                // into a valid four-field region.
                 let v: Vec<f32> = r
                     .split(':')
                     .map(|x| x.trim().parse().unwrap_or(f32::NAN))
                     .collect();
-                if v.len() != 4 || !region_ok([v[0], v[1], v[2], v[3]]) {
-                    return Err(MapArgError {
-                        option: "region",
-                        value: r.into(),
-                        expected: "expected X0:X1:Y0:Y1 in metres with X1 > X0 and Y1 > Y0",
-                    });
-                }
-                Some([v[0], v[1], v[2], v[3]])
-            }
-        };
+                <[f32; 4]>::try_from(v)
+                    .ok()
+                    .filter(|&v| region_ok(v))
+                    .ok_or_else(|| bad(MapOption::Region, r))
+            })
+            .transpose()?;
+        Ok(MapRequest {
+            field,
+            size,
+            range,
+            region,
+            ..Default::default()
+        })
+    }
+
+    /// A request from map options given as numbers (Python's `size=(w, h)`,
+    /// `range=(lo, hi)`, `region=(x0, x1, y0, y1)`), checked as [`MapRequest::from_args`]
+    /// checks text; a refusal is in this process's words ([`crate::face`]).
+    pub fn from_values(
+        field: Field,
+        size: Option<(u32, u32)>,
+        range: Option<(f32, f32)>,
+        region: Option<[f32; 4]>,
+    ) -> Result<Self, MapArgError> {
+        if let Some((w, h)) = size.filter(|&wh| !size_ok(wh)) {
+            return Err(MapOption::Size.refusal(&texts(&[w, h])));
+        }
+        if let Some((lo, hi)) = range.filter(|&lh| !range_ok(lh)) {
+            return Err(MapOption::Range.refusal(&texts(&[lo, hi])));
+        }
+        if let Some(r) = region.filter(|&r| !region_ok(r)) {
+            return Err(MapOption::Region.refusal(&texts(&r)));
+        }
         Ok(MapRequest {
             field,
             size,
@@ -337,15 +415,16 @@ impl MapRequest {
     pub fn check_on(&self, g: &GridSpec) -> Result<(), crate::error::Error> {
         if let Some(r @ [x0, x1, y0, y1]) = self.region {
             if !region_ok(r) {
-                return Err(crate::error::Error::Argument(format!(
-                    "--region {x0}:{x1}:{y0}:{y1}: expected X0:X1:Y0:Y1 in metres, finite, with X1 > X0 and Y1 > Y0"
-                )));
+                return Err(crate::error::Error::Argument(
+                    MapOption::Region.refusal(&texts(&r)).0,
+                ));
             }
             let (gx1, gy1) = (g.x0 + g.nx as f32 * g.cell_m, g.y0 + g.ny as f32 * g.cell_m);
             if x1 <= g.x0 || x0 >= gx1 || y1 <= g.y0 || y0 >= gy1 {
                 let [ex0, ex1, ey0, ey1] = g.extent_shown();
                 return Err(crate::error::Error::Argument(format!(
-                    "--region {x0}:{x1}:{y0}:{y1} lies outside the terrain; allowed a region overlapping x ∈ [{ex0}, {ex1}], y ∈ [{ey0}, {ey1}] m"
+                    "{} lies outside the terrain; allowed a region overlapping x ∈ [{ex0}, {ex1}], y ∈ [{ey0}, {ey1}] m",
+                    MapOption::Region.given(face::get(), &texts(&r))
                 )));
             }
         }

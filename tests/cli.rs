@@ -132,6 +132,12 @@ fn a_refused_scene_gets_no_warnings_first() {
     ] {
         expect_error(&cmd, &[lete, want]);
     }
+    // A flag the command refuses comes before the scene's warnings too.
+    let (ok, _, err) = run(&[
+        "drawbar", lete, "--slip", "0.2", "--passes", "0", "--out", o,
+    ]);
+    assert!(!ok);
+    assert_eq!(err, "error: --passes 0: allowed 1 or more\n");
     // The same scene run by the command that drives its rig says the warning.
     let (ok, _, err) = run(&[
         "drawbar",

@@ -37,8 +37,8 @@ pub(crate) fn array2<'py>(
 }
 
 /// A region tuple as the library takes it: the library refuses one that is not finite or
-/// is reversed (`MapRequest::check_on`, the CLI's path too), so Python sees the CLI's
-/// message and nothing is swapped.
+/// is reversed (`MapRequest::check_on`, the CLI's path too), so Python is refused where the
+/// CLI is (in its own words, `region=(…)`) and nothing is swapped.
 pub(crate) fn to_region(r: Option<(f32, f32, f32, f32)>) -> Option<[f32; 4]> {
     r.map(|(a, b, c, d)| [a, b, c, d])
 }
@@ -50,11 +50,7 @@ pub(crate) fn map_request(
     region: Option<(f32, f32, f32, f32)>,
 ) -> PyResult<MapRequest> {
     let field: Field = map.parse().map_err(msg)?;
-    let size = size.map(|(w, h)| format!("{w}x{h}"));
-    let range = range.map(|(a, b)| format!("{a}:{b}"));
-    let region = region.map(|(a, b, c, d)| format!("{a}:{b}:{c}:{d}"));
-    MapRequest::from_args(field, size.as_deref(), range.as_deref(), region.as_deref())
-        .map_err(|e| msg(e.to_string()))
+    MapRequest::from_values(field, size, range, to_region(region)).map_err(|e| msg(e.0))
 }
 
 pub(crate) fn extent(g: &rutgrid::grid::GridSpec) -> (f64, f64, f64, f64) {

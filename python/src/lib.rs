@@ -95,6 +95,8 @@ use terrain::Terrain;
 
 #[pymodule]
 fn _rutgrid(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    // Refusals name keyword arguments (`size=(0, 0)`), not the CLI's flags.
+    rutgrid::face::set(rutgrid::face::Face::Python);
     m.add("RutgridError", m.py().get_type::<RutgridError>())?;
     m.add_class::<Scene>()?;
     m.add_class::<Simulation>()?;

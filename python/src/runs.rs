@@ -97,8 +97,9 @@ pub(crate) fn field_names() -> Vec<&'static str> {
 }
 
 /// Plan a sweep file into `out` (as `rutgrid sweep plan`); returns the number of points.
+/// `force`: replace another plan already in `out` (its points and results are deleted).
 #[pyfunction]
-#[pyo3(signature = (file, out, sets=Vec::new(), adapter="auto", max_parallel=None))]
+#[pyo3(signature = (file, out, sets=Vec::new(), adapter="auto", max_parallel=None, force=false))]
 pub(crate) fn sweep_plan(
     py: Python<'_>,
     file: PathBuf,
@@ -106,13 +107,14 @@ pub(crate) fn sweep_plan(
     sets: Vec<String>,
     adapter: &str,
     max_parallel: Option<i64>,
+    force: bool,
 ) -> PyResult<usize> {
     choice(adapter)?;
     let max_parallel = match max_parallel {
         None => rutgrid::sweep::LauncherOptions::cores(),
         Some(k) => usize::try_from(k).map_err(|_| {
             msg(format!(
-                "max_parallel {k}: allowed 1 to {}",
+                "max_parallel={k}: allowed 1 to {}",
                 rutgrid::sweep::MAX_PARALLEL
             ))
         })?,
@@ -121,6 +123,7 @@ pub(crate) fn sweep_plan(
         adapter: adapter.to_string(),
         max_parallel,
         exe: "rutgrid".into(),
+        force,
         ..Default::default()
     };
     py.detach(|| rutgrid::sweep::plan(&file, &sets, &out, &o))
@@ -199,5 +202,10 @@ pub(crate) fn soils() -> Vec<(String, String, String, String)> {
 #[pyo3(signature = (argv, exe=None))]
 pub(crate) fn cli(py: Python<'_>, argv: Vec<String>, exe: Option<String>) -> i32 {
     let args = argv.into_iter().map(Into::into).collect();
-    py.detach(|| cli_main::main_with(args, exe))
+    // The command line speaks in its flags, also inside this Python process; the module's
+    // own calls go on in keyword arguments afterwards.
+    let was = rutgrid::face::set(rutgrid::face::Face::Cli);
+    let code = py.detach(|| cli_main::main_with(args, exe));
+    rutgrid::face::set(was);
+    code
 }

@@ -30,6 +30,8 @@ impl Simulation {
     #[pyo3(signature = (scene, adapter="auto"))]
     fn new(py: Python<'_>, scene: &Scene, adapter: &str) -> PyResult<Self> {
         let p = scene.params()?;
+        // A scene it cannot run is refused before its warnings are said (as the CLI does).
+        rutgrid::Simulation::check_vehicle(&p).map_err(err)?;
         for w in &p.warnings {
             let msg = std::ffi::CString::new(format!("{}: {w}", scene.path.display()))
                 .unwrap_or_default();

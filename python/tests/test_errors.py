@@ -3,6 +3,8 @@ interpreter (a crash would take pytest down with it and fail the run)."""
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pytest
 
@@ -31,8 +33,9 @@ def test_a_bad_key_or_type_raises_the_cli_message_at_set(cli, key, value, cli_va
     s = rutgrid.Scene.load(XIA)
     with pytest.raises(rutgrid.RutgridError) as e:
         s.set(key, value)
-    assert str(e.value) == cli_error(cli, "run", str(XIA), "--out", "/tmp/never",
-                                     "--set", f"{key}={cli_value}")
+    # The CLI's message, in Python's words: an override is `set KEY=VALUE`, not `--set`.
+    want = cli_error(cli, "run", str(XIA), "--out", "/tmp/never", "--set", f"{key}={cli_value}")
+    assert str(e.value) == want.replace("--set ", "set ", 1)
     assert s.overrides == []  # unchanged
     s.check()
 
@@ -151,21 +154,57 @@ def test_an_integer_past_64_bits_is_refused_as_such():
 
 
 def test_a_reversed_region_is_refused_as_the_cli_refuses_it(cli, small_scene, tmp_path):
-    """Issue 39, class 10: field() on a reversed region raises the CLI's --region refusal,
-    and swaps nothing."""
+    """Issue 39, class 10: field() on a reversed region is refused where the CLI refuses
+    --region (the same check), in Python's words, and swaps nothing."""
     sim = rutgrid.Simulation(small_scene, adapter=ADAPTER)
     sim.step(1)
     ok = sim.field("depth", region=(0.0, 1.0, -0.5, 0.5))
     assert ok.shape[0] > 0 and ok.shape[1] > 0
     for region in [(1.0, 0.0, -0.5, 0.5), (0.0, 1.0, 0.5, -0.5), (0.0, 0.0, -0.5, 0.5)]:
-        with pytest.raises(rutgrid.RutgridError, match=r"--region .*X1 > X0 and Y1 > Y0"):
+        want = r"^region=\(.*\): expected \(x0, x1, y0, y1\) in metres, finite, with x1 > x0 and y1 > y0$"
+        with pytest.raises(rutgrid.RutgridError, match=want):
             sim.field("depth", region=region)
-        with pytest.raises(rutgrid.RutgridError, match="region"):
+        with pytest.raises(rutgrid.RutgridError, match=want):
             sim.render_png(str(tmp_path / "x.png"), region=region)
     x0, x1, y0, y1 = (1.0, 0.0, -0.5, 0.5)
     msg = cli_error(cli, "run", str(XIA), "--out", str(tmp_path / "o"),
                     "--region", f"{x0}:{x1}:{y0}:{y1}")
     assert "--region" in msg and "X1 > X0" in msg
+
+
+def test_refusals_name_keyword_arguments_not_flags(cli, small_scene, tmp_path):
+    """A refusal of a call's argument names the keyword and its value as Python writes them
+    (size=(0, 0)), not the CLI's flag (--size 0x0), which the same check names on the
+    command line; where a refusal suggests another argument, it is one the call takes."""
+    sim = rutgrid.Simulation(small_scene, adapter=ADAPTER)
+    sim.step(1)
+    png = str(tmp_path / "x.png")
+    rig = XIA.parent / "lete_sand_track.toml"
+    cases = [
+        (lambda: sim.render_png(png, size=(0, 0)), r"^size=\(0, 0\): expected \(width, height\) in pixels"),
+        (lambda: sim.render_png(png, range=(1.0, 0.0)), r"^range=\(1, 0\): expected \(lo, hi\), finite, with hi > lo"),
+        (lambda: sim.render_png(png, region=(100.0, 101.0, 0.0, 1.0)), r"^region=\(100, 101, 0, 1\) lies outside the terrain"),
+        (lambda: rutgrid.drawbar(rig, [0.1], passes=0, adapter="cpu"), r"^passes=0: allowed 1 or more$"),
+        (lambda: rutgrid.drawbar(small_scene, [0.1], track="nope", adapter="cpu"), r'^track="nope": .* has no such track; allowed front_left'),
+        (lambda: rutgrid.drawbar(rig, [0.1], track="x", adapter="cpu"), r'^track="x": .* has a \[rig\]; track builds .*or leave track unset\)$'),
+        (lambda: rutgrid.plate(XIA, adapter="cpu"), r"plate: missing; `rutgrid.plate` needs a \[plate\] table$"),
+        (lambda: rutgrid.Simulation(rig, adapter="cpu"), r"vehicle: missing; `rutgrid.Simulation` needs a \[vehicle\] table$"),
+    ]
+    # A pixel of a 1 x 1 map of a 2 cm grid would pool more cells than a kernel loop visits.
+    fine = rutgrid.Scene.load(XIA)
+    fine.set("terrain.cell_m", 0.02)
+    fine_sim = rutgrid.Simulation(fine, adapter=ADAPTER)
+    cases.append((lambda: fine_sim.render_png(png, size=(1, 1)),
+                  r"^size=\(1, 1\): a pixel would pool .* use at least \(\d+, \d+\) px$"))
+    for call, want in cases:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")  # a refused scene says no warnings first
+            with pytest.raises(rutgrid.RutgridError, match=want) as e:
+                call()
+        assert "--" not in str(e.value), str(e.value)
+    # The CLI, the same checks: its flags.
+    assert cli_error(cli, "drawbar", str(rig), "--slip", "0.1:0.1:0.1", "--passes", "0",
+                     "--out", str(tmp_path / "d")) == "--passes 0: allowed 1 or more"
 
 
 def test_units_are_caught_before_the_run(small_scene):

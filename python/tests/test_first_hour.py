@@ -104,6 +104,11 @@ def test_the_wheel_puts_rutgrid_on_path(tmp_path):
     bad = subprocess.run([exe, "run", "no/such.toml", "--out", str(tmp_path)], capture_output=True,
                          text=True, timeout=120)
     assert bad.returncode == 1 and bad.stderr.count("\n") == 1 and "no/such.toml" in bad.stderr
+    # It speaks in flags, though it runs inside a Python process (whose calls name keywords).
+    bad = subprocess.run([exe, "drawbar", str(ROOT / "scenes" / "lete_sand_track.toml"), "--slip",
+                          "0.1:0.1:0.1", "--passes", "0", "--out", str(tmp_path / "d")],
+                         capture_output=True, text=True, timeout=120)
+    assert bad.stderr == "error: --passes 0: allowed 1 or more\n", bad.stderr
     # A sweep planned from the console entry calls the console entry, not python.
     p = subprocess.run([exe, "sweep", "plan", str(ROOT / "sweeps" / "small_xia_speed.toml"), "--out",
                         str(tmp_path / "s"), "--quiet"], capture_output=True, text=True, timeout=300)

@@ -59,6 +59,18 @@ def test_sweep_errors_are_rutgrid_errors(tmp_path):
     # Negative numbers are refused in one line, not as OverflowError.
     with pytest.raises(rutgrid.RutgridError, match="^sweep point -1: a point index is 0 or more$"):
         rutgrid.sweep_run(tmp_path / "nothing-here", -1)
-    with pytest.raises(rutgrid.RutgridError, match="^max_parallel -2: allowed 1 to 100000$"):
-        rutgrid.sweep_plan(SWEEP, tmp_path / "p", max_parallel=-2)
+    for k in [-2, 0, 100001]:
+        with pytest.raises(rutgrid.RutgridError, match=f"^max_parallel={k}: allowed 1 to 100000$"):
+            rutgrid.sweep_plan(SWEEP, tmp_path / "p", max_parallel=k)
     assert not (tmp_path / "p" / "manifest.jsonl").exists()
+    # In Python's words: the index, and the argument that replaces another plan.
+    assert rutgrid.sweep_plan(SWEEP, tmp_path / "p") == 6
+    with pytest.raises(rutgrid.RutgridError, match=r"^index=6: the sweep in .* has points 0 … 5$"):
+        rutgrid.sweep_run(tmp_path / "p", 6)
+    with pytest.raises(rutgrid.RutgridError, match=r"^out .*: the folder holds another plan \(6 points\); "
+                       r"plan into a new folder, or pass force=True to clear it$"):
+        rutgrid.sweep_plan(SWEEP, tmp_path / "p", sets=["soil.n=1.1"])
+    assert rutgrid.sweep_plan(SWEEP, tmp_path / "p", sets=["soil.n=1.1"], force=True) == 6
+    assert "soil.n=1.1" in (tmp_path / "p" / "manifest.jsonl").read_text()
+    with pytest.raises(rutgrid.RutgridError, match=r'^sweep point 0 \(.*\): set bad: expected KEY.PATH=VALUE$'):
+        rutgrid.sweep_plan(SWEEP, tmp_path / "q", sets=["bad"])

@@ -143,6 +143,17 @@ pub fn measured_centres(spec: &RigParams, x_start: f32, cell_m: f32) -> Vec<f32>
         .collect()
 }
 
+/// Refuse 0 passes (`--passes`, Python's `passes=`): the rig runs each slip at least once.
+pub fn check_passes(passes: u32) -> Result<(), Error> {
+    match passes {
+        0 => Err(Error::Argument(format!(
+            "{}: allowed 1 or more",
+            crate::face::opt("passes", 0)
+        ))),
+        _ => Ok(()),
+    }
+}
+
 /// Parse `--slip FROM:TO:STEP` (or one value) into the list of slips, TO included within
 /// round-off; each in [-0.95, 0.99], at most 10 001 of them.
 pub fn parse_slips(arg: &str) -> Result<Vec<f32>, String> {
@@ -269,9 +280,7 @@ impl DrawbarRun {
             table: "rig",
             command: "drawbar",
         })?;
-        if passes == 0 {
-            return Err(Error::Argument("--passes 0: allowed 1 or more".into()));
-        }
+        check_passes(passes)?;
         if slips.is_empty() || slips.len() > 10_001 {
             return Err(Error::Argument(format!(
                 "{} slips: allowed 1 to 10001",

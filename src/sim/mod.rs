@@ -25,7 +25,7 @@ use crate::render::{MapRequest, RenderedMap};
 use crate::soil_grid::SoilGrid;
 use crate::terrain::Terrain;
 
-pub use drawbar::{parse_slips, DrawbarRun};
+pub use drawbar::{check_passes, parse_slips, DrawbarRun};
 pub use plate::PlateRun;
 pub use vehicle::VehicleRun;
 

@@ -3,6 +3,7 @@
 //! length, width, grousers, side shear and leading end, under its share of the weight.
 
 use crate::error::Error;
+use crate::face;
 use crate::params::{defaults, FootprintMode, Params, RigParams, Side, SprocketEnd, VehicleParams};
 
 /// Whether [`with_rig`] can give the scene a rig with `track`: its refusals, made without
@@ -16,8 +17,11 @@ pub fn check(p: &Params, track: Option<&str>) -> Result<(), Error> {
 fn rig_track(p: &Params, track: Option<&str>) -> Result<Option<usize>, Error> {
     if p.rig.is_some() {
         if let Some(t) = track {
+            let (flag, drop) =
+                face::pick(("--track", "drop --track"), ("track", "leave track unset"));
             return Err(Error::Argument(format!(
-                "--track {t}: {} has a [rig]; --track builds the rig from a vehicle track (remove [rig], or drop --track)",
+                "{}: {} has a [rig]; {flag} builds the rig from a vehicle track (remove [rig], or {drop})",
+                face::opt_str("track", t),
                 p.source.display()
             )));
         }
@@ -27,7 +31,10 @@ fn rig_track(p: &Params, track: Option<&str>) -> Result<Option<usize>, Error> {
         return Err(crate::scene::SceneError::Schema {
             path: p.source.clone(),
             key: "rig".into(),
-            reason: "missing; `rutgrid drawbar` needs a [rig] table, or a [vehicle] to build the rig from one of its tracks".into(),
+            reason: format!(
+                "missing; {} needs a [rig] table, or a [vehicle] to build the rig from one of its tracks",
+                face::command("drawbar")
+            ),
         }
         .into());
     };
@@ -44,7 +51,8 @@ fn rig_track(p: &Params, track: Option<&str>) -> Result<Option<usize>, Error> {
             .ok_or_else(|| {
                 let names: Vec<&str> = v.tracks.iter().map(|t| t.name.as_str()).collect();
                 Error::Argument(format!(
-                    "--track {name}: {} has no such track; allowed {}",
+                    "{}: {} has no such track; allowed {}",
+                    face::opt_str("track", name),
                     p.source.display(),
                     names.join(", ")
                 ))

@@ -7,7 +7,7 @@ use crate::error::Error;
 use crate::footprint::Footprint;
 use crate::grid::tiles::NO_SLOT;
 use crate::grid::{Cell, TILE, TILE_CELLS};
-use crate::render::{MapRequest, RenderedMap, MAX_MAP_SIDE};
+use crate::render::{MapOption, MapRequest, RenderedMap, MAX_MAP_SIDE};
 
 impl SoilGrid {
     /// Render a rut map on the kernels' device; only the image comes back.
@@ -19,14 +19,14 @@ impl SoilGrid {
         let per_px = (p.px_x.ceil() as u64 + 1) * (p.px_y.ceil() as u64 + 1);
         if per_px > MAX_CELLS_PER_PIXEL {
             let side = |n: u32| n.div_ceil(250).max(1);
+            let f = crate::face::get();
+            let (lw, lh) = (side(p.nx), side(p.ny));
             return Err(Error::Argument(format!(
-                "--size {}x{}: a pixel would pool up to {per_px} cells of the {}×{} region, at most {MAX_CELLS_PER_PIXEL}; use at least {}x{} px",
-                p.out_w,
-                p.out_h,
+                "{}: a pixel would pool up to {per_px} cells of the {}×{} region, at most {MAX_CELLS_PER_PIXEL}; use at least {} px",
+                MapOption::Size.given(f, &[p.out_w.to_string(), p.out_h.to_string()]),
                 p.nx,
                 p.ny,
-                side(p.nx),
-                side(p.ny)
+                crate::face::pick_for(f, format!("{lw}x{lh}"), format!("({lw}, {lh})")),
             )));
         }
         if p.out_w == 0 || p.out_h == 0 || p.out_w > MAX_MAP_SIDE || p.out_h > MAX_MAP_SIDE {

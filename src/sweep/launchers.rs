@@ -112,7 +112,10 @@ impl LauncherOptions {
         let d = dir.display().to_string();
         if !d.chars().all(dir_safe) {
             return Err(bad(
-                "sweep plan --out (as an absolute path)",
+                crate::face::pick(
+                    "sweep plan --out (as an absolute path)",
+                    "out (as an absolute path)",
+                ),
                 &d,
                 "a path of letters, digits, spaces and / . _ - + , : = @ % ^ (no quotes, $, ` or control characters)",
             ));
@@ -151,9 +154,13 @@ impl LauncherOptions {
             )));
         }
         if self.max_parallel == 0 || self.max_parallel > MAX_PARALLEL {
+            let k = self.max_parallel;
             return Err(Error::Argument(format!(
-                "sweep plan --max-parallel {}: allowed 1 to {MAX_PARALLEL}",
-                self.max_parallel
+                "{}: allowed 1 to {MAX_PARALLEL}",
+                crate::face::pick(
+                    format!("sweep plan --max-parallel {k}"),
+                    format!("max_parallel={k}")
+                )
             )));
         }
         let dns = |v: &str| {

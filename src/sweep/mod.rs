@@ -178,7 +178,7 @@ pub fn plan(
     })?;
     let sweep = SweepFile::parse(&text, sweep_file)?;
     // Every value bound for a launcher is checked before anything is written.
-    crate::output::check_out_dir("sweep plan --out", out)?;
+    crate::output::check_out_dir(crate::face::pick("sweep plan --out", "out"), out)?;
     let abs = std::path::absolute(out).unwrap_or_else(|_| out.to_path_buf());
     launch.check(&launchers::job_name(&sweep, &abs), &abs, sweep_file)?;
     let base = sweep_file.parent().unwrap_or(Path::new("."));
@@ -280,8 +280,10 @@ pub fn plan(
     if let Ok(before) = std::fs::read_to_string(&old) {
         if before != manifest {
             if !launch.force {
+                let (flag, force) =
+                    crate::face::pick(("sweep plan --out", "--force"), ("out", "force=True"));
                 return Err(Error::Argument(format!(
-                    "sweep plan --out {}: the folder holds another plan ({} points); plan into a new folder, or pass --force to clear it",
+                    "{flag} {}: the folder holds another plan ({} points); plan into a new folder, or pass {force} to clear it",
                     out.display(),
                     before.lines().filter(|l| !l.trim().is_empty()).count()
                 )));

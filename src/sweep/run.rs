@@ -224,7 +224,11 @@ pub fn run_point(
     let points = read_manifest(dir)?;
     let p = points.get(index).ok_or_else(|| {
         Error::Argument(format!(
-            "sweep run --index {index}: the sweep in {} has points 0 … {}",
+            "{}: the sweep in {} has points 0 … {}",
+            crate::face::pick(
+                format!("sweep run --index {index}"),
+                format!("index={index}")
+            ),
             dir.display(),
             points.len().saturating_sub(1)
         ))

@@ -354,7 +354,8 @@ def _sweep_point(dir: str, index: int, adapter: Optional[str]) -> tuple:
         return index, f"failed: {e}"
 
 
-def sweep(plan, client=None, out=None, sets: Sequence[str] = (), adapter: Optional[str] = None):
+def sweep(plan, client=None, out=None, sets: Sequence[str] = (), adapter: Optional[str] = None,
+          force: bool = False):
     """Run a sweep and return its results as a pandas DataFrame (``results.csv``).
 
     ``plan`` is a sweep folder (planned by ``rutgrid sweep plan``) or a sweep file, which is
@@ -364,7 +365,8 @@ def sweep(plan, client=None, out=None, sets: Sequence[str] = (), adapter: Option
     one after the other. Points already done are skipped, so a rerun finishes a sweep.
     The shards and outputs are the same as ``rutgrid sweep run`` writes. ``adapter``
     None: a planned folder runs on the adapter it was planned with; a file is planned
-    with ``"auto"``.
+    with ``"auto"``. ``force``: a file planned into an ``out`` that holds another plan
+    replaces it (its points and results are deleted); without it that is refused.
     """
     import os
 
@@ -374,7 +376,7 @@ def sweep(plan, client=None, out=None, sets: Sequence[str] = (), adapter: Option
     if os.path.isfile(plan):
         if out is None:
             raise ValueError("sweep(file, out=DIR): a sweep file needs a folder to plan into")
-        sweep_plan(plan, os.fspath(out), list(sets), adapter or "auto")
+        sweep_plan(plan, os.fspath(out), list(sets), adapter or "auto", force=force)
         folder = os.path.abspath(os.fspath(out))
     else:
         folder = os.path.abspath(plan)

@@ -189,7 +189,11 @@ pub fn check(p: &Params, s: &Scene) -> Result<(), SceneError> {
                 path: c.path.to_path_buf(),
                 key: key.into(),
                 reason: format!(
-                    "{v}° has no effect unless terrain.surface = \"plane\" (add --set terrain.surface=plane)"
+                    "{v}° has no effect unless terrain.surface = \"plane\" (add {})",
+                    crate::face::pick(
+                        "--set terrain.surface=plane",
+                        "Scene.set(\"terrain.surface\", \"plane\")"
+                    )
                 ),
             });
         }
