@@ -6,8 +6,9 @@
 //! the CLI's back for the command's run. Why a process-wide setting and not an argument:
 //! the same library checks (a map's region, a sweep's folder, a rig's track) refuse for
 //! both faces, deep under calls that know nothing of who asked, and a message is composed
-//! where it is refused. The C library and the FMU keep the CLI's words (their options are
-//! the CLI's scene keys and flags, as the C header says).
+//! where it is refused. The C library and the FMU speak the CLI's: what they refuse is
+//! nearly all scene keys, which read the same in every face (the one exception, a missing
+//! adapter's remedy, says `--adapter cpu` for the C call's adapter string "cpu").
 
 use std::sync::atomic::{AtomicU8, Ordering};
 
