@@ -90,7 +90,7 @@ def test_soils_by_name_and_unset():
     assert x.get("soil.nc") is None
     with pytest.raises(rutgrid.RutgridError, match=r"unset soil.nope: the scene does not set it; \[soil\] sets: "):
         x.unset("soil.nope")
-    with pytest.raises(rutgrid.RutgridError, match="soil.preset"):
+    with pytest.raises(rutgrid.RutgridError, match=r"soil.preset.*\(`rutgrid.soils\(\)` lists them\)"):
         rutgrid.Scene.load(XIA).set("soil.preset", "no_such_soil")
 
 

@@ -93,8 +93,9 @@ pub fn expand(table: &mut toml::Table, path: &Path) -> Result<(), SceneError> {
     };
     let Some(p) = get(name) else {
         return Err(bad(format!(
-            "unknown soil {name:?}; allowed: {} (`rutgrid soils` lists them)",
-            names().join(", ")
+            "unknown soil {name:?}; allowed: {} ({} lists them)",
+            names().join(", "),
+            crate::face::pick("`rutgrid soils`", "`rutgrid.soils()`")
         )));
     };
     let mut merged = p.soil;
