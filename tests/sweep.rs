@@ -820,6 +820,52 @@ fn a_sweep_folder_holds_one_plan() {
     assert!(!ok && err.contains("1000000000000000000 points"), "{err}");
 }
 
+/// A refused plan leaves the folder as it was: the plan already in it keeps its scene
+/// copies (a base scene changed since is another plan), and a folder that did not exist is
+/// not made. A scene copy changed after the plan fails its point, named, without a run;
+/// planning again writes it anew.
+#[test]
+fn a_refused_plan_leaves_the_folder_as_it_was() {
+    let d = dir("refused");
+    let xia = root().join("scenes/xia2023_four_track.toml");
+    let base = std::fs::read_to_string(&xia).unwrap();
+    let scene = d.join("a.toml");
+    std::fs::write(&scene, &base).unwrap();
+    let own = std::fs::read_to_string(sweep_file(&d, "0.6", SPEED_C))
+        .unwrap()
+        .replace(&xia.display().to_string(), &scene.display().to_string());
+    let f = d.join("own.toml");
+    std::fs::write(&f, own).unwrap();
+    let out = d.join("s");
+    let o = out.to_str().unwrap();
+    assert!(plan(&f, &out, &["--adapter", "cpu"]).0);
+    let copy = out.join("scenes/00_a.toml");
+    let read = |p: &Path| std::fs::read(p).unwrap();
+    let before = (read(&copy), read(&out.join("manifest.jsonl")));
+    std::fs::write(&scene, format!("{base}# changed after the plan\n")).unwrap();
+    let (ok, _, err) = plan(&f, &out, &["--adapter", "cpu"]);
+    assert!(!ok && err.contains("another plan"), "{err}");
+    assert_eq!((read(&copy), read(&out.join("manifest.jsonl"))), before);
+    let fresh = d.join("fresh");
+    let (ok, _, err) = plan(&f, &fresh, &["--set", "bad"]);
+    assert!(!ok && err.contains("bad: expected KEY.PATH=VALUE"), "{err}");
+    assert!(!fresh.exists());
+    // The copy edited by hand: point 0 fails, naming it.
+    std::fs::write(&scene, &base).unwrap();
+    std::fs::write(&copy, format!("{base}# edited\n")).unwrap();
+    let (ok, _, err) = run(&["sweep", "run", o, "--index", "0", "--quiet"]);
+    let want = "00_a.toml is not the scene this point was planned with";
+    assert!(!ok && err.contains(want), "{err}");
+    let (_, so, _) = run(&["sweep", "status", o]);
+    assert!(so.contains("0 done, 1 failed") && so.contains(want), "{so}");
+    // The same plan again writes the copy anew, and the point runs.
+    assert!(plan(&f, &out, &["--adapter", "cpu"]).0);
+    assert_eq!(read(&copy), before.0);
+    let (ok, _, err) = run(&["sweep", "run", o, "--index", "0", "--quiet"]);
+    assert!(ok, "{err}");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
 /// Two `sweep run --all` on one folder at once: neither fails, and every point runs
 /// exactly once (the other process skips a point that is held).
 #[test]

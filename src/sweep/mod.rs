@@ -61,6 +61,20 @@ pub struct Point {
     pub key: String,
 }
 
+impl Point {
+    /// The key of this point's inputs with its scene's text `scene_text`: what
+    /// [`Point::key`] holds when the scene copy is the one planned.
+    fn key_with(&self, scene_text: &str) -> String {
+        point_key(&[
+            scene_text,
+            &format!("{:?}", self.command),
+            self.slip.as_deref().unwrap_or(""),
+            &self.passes.unwrap_or(1).to_string(),
+            &self.sets.join("\n"),
+        ])
+    }
+}
+
 /// 64-bit FNV-1a of `parts` (each followed by a 0 byte), as 16 hex digits: a point's key.
 fn point_key(parts: &[&str]) -> String {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
@@ -183,12 +197,10 @@ pub fn plan(
     launch.check(&launchers::job_name(&sweep, &abs), &abs, sweep_file)?;
     let base = sweep_file.parent().unwrap_or(Path::new("."));
     let scenes = sweep.scene_paths(base)?;
-    std::fs::create_dir_all(out.join("scenes")).map_err(|e| Error::Io {
-        path: out.join("scenes"),
-        source: e,
-    })?;
     // Copies of the base scenes under unique names; a heightmap keeps pointing at the
-    // original file (by absolute path), so the copy resolves where the original did.
+    // original file (by absolute path), so the copy resolves where the original did. They
+    // are written once every point has passed its checks and the folder is known to take
+    // this plan: a refused plan leaves the folder, and the plan already in it, as they were.
     let mut copies = Vec::new();
     for (k, s) in scenes.iter().enumerate() {
         let scene_text = std::fs::read_to_string(s).map_err(|e| Error::Io {
@@ -199,7 +211,6 @@ pub fn plan(
             .file_stem()
             .map_or("scene".into(), |x| x.to_string_lossy().into_owned());
         let name = format!("{k:02}_{stem}.toml");
-        crate::output::write_atomic(&out.join("scenes").join(&name), scene_text.as_bytes())?;
         let parsed = crate::scene::parse(&scene_text, s, &[])?;
         let mut extra = Vec::new();
         if let Some(h) = &parsed.terrain.heightmap {
@@ -207,12 +218,12 @@ pub fn plan(
             let abs = abs.canonicalize().unwrap_or(abs);
             extra.push(format!("terrain.heightmap={:?}", abs.display().to_string()));
         }
-        copies.push((format!("scenes/{name}"), s.clone(), extra));
+        copies.push((format!("scenes/{name}"), s.clone(), extra, scene_text));
     }
     let combos = sweep.combinations(scenes.len())?;
     let mut points = Vec::with_capacity(combos.len());
     for (index, (scene_k, values)) in combos.into_iter().enumerate() {
-        let (rel, original, extra) = &copies[scene_k];
+        let (rel, original, extra, scene_text) = &copies[scene_k];
         let mut all = extra.clone();
         all.extend(sweep.set.iter().cloned());
         all.extend(sets.iter().cloned());
@@ -234,11 +245,7 @@ pub fn plan(
             overrides.insert(axis.key.clone(), file::to_json(v));
         }
         // Checked now, not on the cluster: the scene as the point will load it.
-        let scene_text = std::fs::read_to_string(out.join(rel)).map_err(|e| Error::Io {
-            path: out.join(rel),
-            source: e,
-        })?;
-        let parsed = crate::scene::parse(&scene_text, original, &all)
+        let parsed = crate::scene::parse(scene_text, original, &all)
             .map_err(Error::from)
             .and_then(|s| crate::params::Params::from_scene(&s))
             .map_err(|e| {
@@ -249,14 +256,7 @@ pub fn plan(
                 ))
             })?;
         sweep.check_body(&parsed, index)?;
-        let key = point_key(&[
-            &scene_text,
-            &format!("{:?}", sweep.command),
-            sweep.slip.as_deref().unwrap_or(""),
-            &sweep.passes.unwrap_or(1).to_string(),
-            &all.join("\n"),
-        ]);
-        points.push(Point {
+        let mut point = Point {
             index,
             scene: rel.clone(),
             command: sweep.command,
@@ -266,8 +266,10 @@ pub fn plan(
             sets: all,
             out: format!("points/{index:06}"),
             adapter: Some(launch.adapter.clone()),
-            key,
-        });
+            key: String::new(),
+        };
+        point.key = point.key_with(scene_text);
+        points.push(point);
     }
     let mut manifest = String::new();
     for p in &points {
@@ -288,7 +290,7 @@ pub fn plan(
                     before.lines().filter(|l| !l.trim().is_empty()).count()
                 )));
             }
-            for sub in ["points", "logs"] {
+            for sub in ["points", "logs", "scenes"] {
                 let d = out.join(sub);
                 if d.exists() {
                     std::fs::remove_dir_all(&d).map_err(|e| Error::Io { path: d, source: e })?;
@@ -303,6 +305,9 @@ pub fn plan(
                 let _ = std::fs::remove_file(out.join(f));
             }
         }
+    }
+    for (rel, _, _, scene_text) in &copies {
+        crate::output::write_atomic(&out.join(rel), scene_text.as_bytes())?;
     }
     crate::output::write_atomic(&out.join("manifest.jsonl"), manifest.as_bytes())?;
     crate::output::write_atomic(&out.join("sweep.toml"), text.as_bytes())?;

@@ -312,7 +312,20 @@ fn run_into(
     adapter: AdapterChoice,
     out: &Path,
 ) -> Result<serde_json::Value, Error> {
-    let params = Params::load(&dir.join(&p.scene), &p.sets)?;
+    // The scene copy must be the one planned: results run on another would be filed under
+    // this point's key as if they were its own. (A manifest from before keys has none.)
+    let scene = dir.join(&p.scene);
+    let text = std::fs::read_to_string(&scene).map_err(|e| Error::Io {
+        path: scene.clone(),
+        source: e,
+    })?;
+    if !p.key.is_empty() && p.key_with(&text) != p.key {
+        return Err(Error::Argument(format!(
+            "{} is not the scene this point was planned with (it changed after the plan); plan the sweep again, which writes it anew",
+            scene.display()
+        )));
+    }
+    let params = Params::load(&scene, &p.sets)?;
     let kernels = crate::adapter::open_kernels(adapter)?;
     let backend = serde_json::to_value(kernels.describe()).unwrap_or_default();
     match p.command {
