@@ -438,7 +438,8 @@ fn a_killed_point_reruns_alone_and_failures_are_recorded() {
         std::fs::read(out.join("points/000002/timeseries.csv")).unwrap(),
         std::fs::read(d.join("plain/timeseries.csv")).unwrap()
     );
-    // A point that fails when it runs (its scene copy broken after the plan).
+    // A point that fails when it runs (its scene copy broken after the plan: refused as not
+    // the scene planned, before it is read).
     let axes = "[[axis]]\nkey = \"soil.c_pa\"\nvalues = [5000.0]\n";
     let f = sweep_file(&d, "0.6", axes);
     let out = d.join("f");
@@ -456,7 +457,10 @@ fn a_killed_point_reruns_alone_and_failures_are_recorded() {
     assert_eq!(lines[0], "index,state,reason");
     assert_eq!(lines.len(), 2, "{failed}");
     assert!(
-        lines[1].starts_with("0,failed,") && lines[1].contains("malformed TOML"),
+        lines[1].starts_with("0,failed,")
+            && lines[1].contains(
+                "00_xia2023_four_track.toml is not the scene this point was planned with"
+            ),
         "{failed}"
     );
     let (ok, _, err) = run(&["sweep", "run", out.to_str().unwrap(), "--index", "5"]);
