@@ -246,6 +246,24 @@ fn plan_refuses_a_bad_point_or_file() {
         !ok && err.contains("has no [plate] table for command = \"plate\""),
         "{err}"
     );
+    // An override that is not KEY=VALUE, named where it was written: the sweep file's
+    // `set` entry, or the plan's own --set (not as a failure of point 0).
+    let f = sweep_file(&d, "0.6", "[[axis]]\nkey = \"soil.n\"\nvalues = [0.5]\n");
+    let text = std::fs::read_to_string(&f).unwrap();
+    std::fs::write(&f, text.replace("set = [", "set = [\"oops\", ")).unwrap();
+    let (ok, _, err) = plan(&f, &d.join("v"), &[]);
+    let want = format!(
+        "error: {}: set[0]: \"oops\": expected KEY.PATH=VALUE\n",
+        f.display()
+    );
+    assert!(!ok && err == want, "{err}");
+    std::fs::write(&f, text).unwrap();
+    let (ok, _, err) = plan(&f, &d.join("v"), &["--set", "oops"]);
+    assert!(
+        !ok && err == "error: --set oops: expected KEY.PATH=VALUE\n",
+        "{err}"
+    );
+    assert!(!d.join("v").exists());
 }
 
 /// The plan builds each point's body as its run will: a rig that does not fit its terrain

@@ -72,5 +72,5 @@ def test_sweep_errors_are_rutgrid_errors(tmp_path):
         rutgrid.sweep_plan(SWEEP, tmp_path / "p", sets=["soil.n=1.1"])
     assert rutgrid.sweep_plan(SWEEP, tmp_path / "p", sets=["soil.n=1.1"], force=True) == 6
     assert "soil.n=1.1" in (tmp_path / "p" / "manifest.jsonl").read_text()
-    with pytest.raises(rutgrid.RutgridError, match=r'^sweep point 0 \(.*\): set bad: expected KEY.PATH=VALUE$'):
+    with pytest.raises(rutgrid.RutgridError, match=r'^set bad: expected KEY.PATH=VALUE$'):
         rutgrid.sweep_plan(SWEEP, tmp_path / "q", sets=["bad"])

@@ -13,7 +13,7 @@ pub mod units;
 pub mod validate;
 
 pub use crate::error::SceneError;
-pub use overrides::{apply_overrides, key_path_ok, UNSET};
+pub use overrides::{apply_overrides, check_shape, key_path_ok, UNSET};
 pub use schema::*;
 
 use std::path::Path;

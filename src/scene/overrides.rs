@@ -30,6 +30,40 @@ pub fn key_path_ok(key: &str) -> bool {
         )
 }
 
+/// Whether `arg` has an override's shape: `KEY.PATH=VALUE`, or `~KEY.PATH` (an unset), with
+/// no empty key segment; refused as [`apply_overrides`] would refuse it. What the value is
+/// and whether the key is the scene's are checked when it is applied. A caller that holds
+/// overrides for later (a sweep's plan) checks them at once with this.
+pub fn check_shape(arg: &str) -> Result<(), SceneError> {
+    let (key, unset) = match arg.strip_prefix(UNSET) {
+        Some(k) => (k, true),
+        None => match arg.split_once('=') {
+            Some((k, _)) => (k, false),
+            None => {
+                return Err(SceneError::Override {
+                    arg: arg.to_string(),
+                    reason: "expected KEY.PATH=VALUE".into(),
+                })
+            }
+        },
+    };
+    let key = key.trim();
+    if key.is_empty() || key.split('.').any(|p| p.is_empty()) {
+        let reason = "empty key segment".to_string();
+        return Err(match unset {
+            true => SceneError::Unset {
+                key: key.to_string(),
+                reason,
+            },
+            false => SceneError::Override {
+                arg: arg.to_string(),
+                reason,
+            },
+        });
+    }
+    Ok(())
+}
+
 /// Apply `KEY.PATH=VALUE` overrides to a parsed TOML table. VALUE is read as a TOML value,
 /// falling back to a plain string (so `--set soil.shear.model=wong` works unquoted).
 /// `soil.preset=NAME` replaces the whole `[soil]` table by `{ preset = NAME }` and is
@@ -55,17 +89,9 @@ pub fn apply_overrides(table: &mut toml::Table, sets: &[String]) -> Result<(), S
         if is_preset(arg) {
             table.insert("soil".into(), toml::Value::Table(toml::Table::new()));
         }
-        let (key, raw) = arg.split_once('=').ok_or_else(|| SceneError::Override {
-            arg: arg.clone(),
-            reason: "expected KEY.PATH=VALUE".into(),
-        })?;
+        check_shape(arg)?;
+        let (key, raw) = arg.split_once('=').expect("an override's shape holds '='");
         let key = key.trim();
-        if key.is_empty() || key.split('.').any(|p| p.is_empty()) {
-            return Err(SceneError::Override {
-                arg: arg.clone(),
-                reason: "empty key segment".into(),
-            });
-        }
         let value = match format!("v = {raw}").parse::<toml::Table>() {
             Ok(mut t) => t
                 .remove("v")
@@ -130,14 +156,12 @@ fn set_path(cur: &mut toml::Table, parts: &[&str], value: &toml::Value) -> Resul
 /// Remove the key `~KEY.PATH` names (`name[i]` steps into an array of tables). A key that
 /// is not there is an error: a typo must not pass silently.
 fn unset(table: &mut toml::Table, arg: &str) -> Result<(), SceneError> {
+    check_shape(arg)?;
     let key = arg.trim_start_matches(UNSET).trim();
     let bad = |reason: String| SceneError::Unset {
         key: key.to_string(),
         reason,
     };
-    if key.is_empty() || key.split('.').any(|p| p.is_empty()) {
-        return Err(bad("empty key segment".into()));
-    }
     let parts: Vec<&str> = key.split('.').collect();
     let mut cur = &mut *table;
     for part in &parts[..parts.len() - 1] {

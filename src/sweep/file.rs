@@ -131,6 +131,15 @@ impl SweepFile {
         if s.passes == Some(0) {
             return Err(bad("passes", "allowed 1 or more".into()));
         }
+        for (i, a) in s.set.iter().enumerate() {
+            crate::scene::check_shape(a).map_err(|e| match e {
+                crate::scene::SceneError::Override { reason, .. }
+                | crate::scene::SceneError::Unset { reason, .. } => {
+                    bad(&format!("set[{i}]"), format!("{a:?}: {reason}"))
+                }
+                other => other.into(),
+            })?;
+        }
         for (i, a) in s.axis.iter().enumerate() {
             let k = |f: &str| format!("axis[{i}].{f}");
             if a.key.trim().is_empty() || a.key.contains('=') {

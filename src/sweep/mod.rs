@@ -191,6 +191,10 @@ pub fn plan(
         source: e,
     })?;
     let sweep = SweepFile::parse(&text, sweep_file)?;
+    // The plan's own overrides, as given (not as point 0's failure).
+    for a in sets {
+        crate::scene::check_shape(a)?;
+    }
     // Every value bound for a launcher is checked before anything is written.
     crate::output::check_out_dir(crate::face::pick("sweep plan --out", "out"), out)?;
     let abs = std::path::absolute(out).unwrap_or_else(|_| out.to_path_buf());
