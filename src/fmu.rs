@@ -1,8 +1,9 @@
 //! FMI 2.0 co-simulation (`rutgrid fmu`): the soil under another tool's vehicle as an FMU.
 //! Its bodies are the scene's `[vehicle]` tracks, built as rutgrid's own run builds them.
 //! Each body's state is an input and its wrench an output. The FMU packs the scene,
-//! resolved, in `resources/scene.toml` and librutgrid (capi/) as its binary, whose `fmi2*`
-//! functions (capi/src/fmi2.rs) read the variables by the value references made here.
+//! resolved, in `resources/scene.toml`, the images it reads (a heightmap, a soil map) beside
+//! it, and librutgrid (capi/) as its binary, whose `fmi2*` functions (capi/src/fmi2.rs) read
+//! the variables by the value references made here.
 
 use std::io::Write;
 use std::path::Path;
@@ -91,9 +92,15 @@ pub fn check(p: &Params) -> Result<(), Error> {
 
 /// A GUID for the scene: a digest of its resolved text, so one scene gives one GUID.
 pub fn guid(resolved: &str) -> String {
-    // FNV-1a over the text, twice with different offsets: 128 bits in GUID form.
+    guid_of(&[resolved.as_bytes()])
+}
+
+/// A GUID for the FMU's resources: a digest of each in turn (the scene's text and the
+/// images it reads), so another heightmap gives another GUID.
+fn guid_of(parts: &[&[u8]]) -> String {
+    // FNV-1a over the bytes, twice with different offsets: 128 bits in GUID form.
     let h = |seed: u64| {
-        resolved.bytes().fold(seed, |a, b| {
+        parts.iter().flat_map(|p| p.iter()).fold(seed, |a, &b| {
             (a ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
         })
     };
@@ -191,18 +198,61 @@ pub fn warnings(p: &Params) -> String {
     }
 }
 
+/// A file the FMU carries: its name inside the FMU and its bytes.
+type Packed = (String, Vec<u8>);
+
+/// The resolved scene as the FMU holds it, with the images it reads: each of
+/// `terrain.heightmap` and `soil_map.image` (absolute in the resolved scene) read and named
+/// beside the scene in `resources/`, so the FMU reads its own copies wherever it is
+/// unpacked. Returns the scene's text and (name in `resources/`, bytes) per image.
+fn packed_scene(p: &Params) -> Result<(String, Vec<Packed>), Error> {
+    let resolved = &p.provenance.resolved_toml;
+    let syntax = |reason: String| Error::Io {
+        path: p.source.clone(),
+        source: std::io::Error::other(reason),
+    };
+    let mut t: toml::Table = resolved.parse().map_err(|e| syntax(format!("{e}")))?;
+    let mut files = Vec::new();
+    for (table, key, name) in [
+        ("terrain", "heightmap", "heightmap.png"),
+        ("soil_map", "image", "soil_map.png"),
+    ] {
+        let Some(toml::Value::Table(sub)) = t.get_mut(table) else {
+            continue;
+        };
+        let Some(toml::Value::String(file)) = sub.get(key) else {
+            continue;
+        };
+        let file = Path::new(file).to_path_buf();
+        let bytes = std::fs::read(&file).map_err(|e| Error::Io {
+            path: file,
+            source: e,
+        })?;
+        sub.insert(key.into(), toml::Value::String(name.into()));
+        files.push((format!("resources/{name}"), bytes));
+    }
+    if files.is_empty() {
+        return Ok((resolved.clone(), files));
+    }
+    let text = toml::to_string(&t).map_err(|e| syntax(format!("{e}")))?;
+    Ok((text, files))
+}
+
 /// Write the FMU of scene `p` to `out`: modelDescription.xml, the resolved scene as
-/// `resources/scene.toml`, and `library` (librutgrid.so) as
-/// `binaries/linux64/rutgrid.so`; through a temporary file, renamed when complete.
-/// Returns the number of bodies.
+/// `resources/scene.toml` with the images it reads beside it ([`packed_scene`]), and
+/// `library` (librutgrid.so) as `binaries/linux64/rutgrid.so`; through a temporary file,
+/// renamed when complete. Returns the number of bodies.
 pub fn write(p: &Params, library: &Path, out: &Path) -> Result<usize, Error> {
     let io = |path: &Path| {
         let path = path.to_path_buf();
         move |e: std::io::Error| Error::Io { path, source: e }
     };
     let lib = std::fs::read(library).map_err(io(library))?;
-    let scene = &p.provenance.resolved_toml;
-    let xml = model_description(p, &guid(scene))?;
+    let (scene, images) = packed_scene(p)?;
+    let scene = &scene;
+    let mut digest: Vec<&[u8]> = vec![scene.as_bytes()];
+    digest.extend(images.iter().map(|(_, b)| b.as_slice()));
+    let xml = model_description(p, &guid_of(&digest))?;
     let zip_err = |e: zip::result::ZipError| Error::Io {
         path: out.to_path_buf(),
         source: std::io::Error::other(e.to_string()),
@@ -210,11 +260,15 @@ pub fn write(p: &Params, library: &Path, out: &Path) -> Result<usize, Error> {
     let mut z = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
     let opts =
         zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Stored);
-    for (name, bytes, mode) in [
+    let entries = [
         ("modelDescription.xml", xml.as_bytes(), 0o644),
         ("resources/scene.toml", scene.as_bytes(), 0o644),
         ("binaries/linux64/rutgrid.so", lib.as_slice(), 0o755),
-    ] {
+    ];
+    let images = images
+        .iter()
+        .map(|(n, b)| (n.as_str(), b.as_slice(), 0o644));
+    for (name, bytes, mode) in entries.into_iter().chain(images) {
         z.start_file(name, opts.unix_permissions(mode))
             .map_err(zip_err)?;
         z.write_all(bytes).map_err(io(out))?;

@@ -332,3 +332,107 @@ fn an_output_folder_says_how_it_was_made_and_repeats_the_run() {
     assert!(t > 1.0, "drawbar sim_time_s {t}");
     assert!(rig.join("scene.resolved.toml").is_file());
 }
+
+/// The images a scene reads travel with what is made of it: a scene named by its bare file
+/// name, its heightmap beside it, writes a `scene.resolved.toml` that finds the heightmap
+/// from any folder and repeats the run; its FMU holds the heightmap beside its own scene,
+/// so the FMU, unpacked elsewhere with the original gone, reads the same surface.
+#[test]
+fn a_scenes_images_travel_with_its_resolved_scene_and_its_fmu() {
+    let d = out_dir("images");
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    let mut img = image::ImageBuffer::<image::Luma<u16>, Vec<u16>>::new(8, 4);
+    for (x, y, p) in img.enumerate_pixels_mut() {
+        *p = image::Luma([(x * 6000 + y * 2000) as u16]);
+    }
+    img.save(d.join("hm.png")).unwrap();
+    let base = std::fs::read_to_string(scene("xia2023_four_track.toml")).unwrap();
+    let text = base.replace(
+        "origin_m = [-3.5, -1.6]",
+        "origin_m = [-3.5, -1.6]\nsurface = \"heightmap\"\nheightmap = \"hm.png\"\nheightmap_scale_m = 0.05",
+    );
+    assert_ne!(text, base);
+    std::fs::write(d.join("hm.toml"), text).unwrap();
+    let sets = [
+        "terrain.cell_m=0.08",
+        "sim.settle_s=0.2",
+        "sim.duration_s=0.4",
+        "report.window_s=[0.0, 0.4]",
+    ];
+    let set_args: Vec<&str> = sets.iter().flat_map(|s| ["--set", *s]).collect();
+    let rutgrid = |dir: &Path, args: &[&str]| {
+        let o = Command::new(env!("CARGO_BIN_EXE_rutgrid"))
+            .args(args)
+            .current_dir(dir)
+            .output()
+            .unwrap();
+        assert!(
+            o.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    };
+    let mut first = vec![
+        "run",
+        "hm.toml",
+        "--adapter",
+        "cpu",
+        "--quiet",
+        "--out",
+        "o",
+    ];
+    first.extend(&set_args);
+    rutgrid(&d, &first);
+    let again = d.join("again");
+    let again_s = again.to_str().unwrap();
+    rutgrid(
+        &d.join("o"),
+        &[
+            "run",
+            "scene.resolved.toml",
+            "--adapter",
+            "cpu",
+            "--quiet",
+            "--out",
+            again_s,
+        ],
+    );
+    assert!(
+        std::fs::read(d.join("o/timeseries.csv")).unwrap()
+            == std::fs::read(again.join("timeseries.csv")).unwrap(),
+        "the resolved scene did not repeat the run"
+    );
+    // The FMU (any file stands in for the library: only its bytes are packed).
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    let p = rutgrid::Params::load(&d.join("hm.toml"), &sets).unwrap();
+    let fmu = d.join("t.fmu");
+    rutgrid::fmu::write(&p, &d.join("hm.toml"), &fmu).unwrap();
+    let mut zip = zip::ZipArchive::new(std::fs::File::open(&fmu).unwrap()).unwrap();
+    let res = d.join("unpacked/resources");
+    std::fs::create_dir_all(&res).unwrap();
+    for name in ["scene.toml", "heightmap.png"] {
+        let mut f = zip.by_name(&format!("resources/{name}")).unwrap();
+        let mut bytes = Vec::new();
+        std::io::Read::read_to_end(&mut f, &mut bytes).unwrap();
+        std::fs::write(res.join(name), bytes).unwrap();
+    }
+    assert_eq!(
+        std::fs::read(res.join("heightmap.png")).unwrap(),
+        std::fs::read(d.join("hm.png")).unwrap()
+    );
+    std::fs::remove_file(d.join("hm.png")).unwrap();
+    let q = rutgrid::Params::load(&res.join("scene.toml"), &[]).unwrap();
+    for (x, y) in [(-3.0f32, -1.2f32), (0.0, 0.0), (10.0, 1.0), (20.0, -0.5)] {
+        let (a, b) = (
+            p.surface.height(x, y, &p.grid),
+            q.surface.height(x, y, &q.grid),
+        );
+        assert_eq!(
+            a.to_bits(),
+            b.to_bits(),
+            "surface at ({x}, {y}): {a} vs {b}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}

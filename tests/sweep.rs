@@ -1211,3 +1211,43 @@ values = [2000.0, 20000.0]
     assert!(filled > 0);
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// A scene's soil-map image, like its heightmap, is found from the sweep folder's copy of
+/// the scene: the plan points the copy at the original file (the copy sits in `scenes/`,
+/// where no image is).
+#[test]
+fn a_soil_map_image_is_found_from_the_sweep_folder() {
+    let d = dir("soilmap");
+    let text = std::fs::read_to_string(root().join("tests/scenes/two_soils_plate.toml")).unwrap();
+    let cut = text.find("[[soil_map.polygons]]").unwrap();
+    let end = text[cut..].find("[sim]").unwrap() + cut;
+    let scene = format!(
+        "{}[soil_map]\nimage = \"map.png\"\n\n{}",
+        &text[..cut],
+        &text[end..]
+    );
+    std::fs::write(d.join("scene.toml"), scene).unwrap();
+    image::GrayImage::from_raw(2, 1, vec![0, 1])
+        .unwrap()
+        .save(d.join("map.png"))
+        .unwrap();
+    let f = d.join("s.toml");
+    std::fs::write(
+        &f,
+        "name = \"soilmap\"\nscene = \"scene.toml\"\ncommand = \"plate\"\n[[axis]]\nkey = \"soil.n\"\nvalues = [0.8]\n",
+    )
+    .unwrap();
+    let out = d.join("p");
+    assert!(plan(&f, &out, &["--adapter", "cpu"]).0);
+    let (ok, _, err) = run(&[
+        "sweep",
+        "run",
+        out.to_str().unwrap(),
+        "--index",
+        "0",
+        "--quiet",
+    ]);
+    assert!(ok, "{err}");
+    assert!(out.join("points/000000/plate.csv").is_file());
+    let _ = std::fs::remove_dir_all(&d);
+}

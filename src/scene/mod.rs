@@ -69,7 +69,12 @@ fn resolved_toml(table: &toml::Table, path: &Path) -> Result<String, SceneError>
             );
         }
     }
-    let dir = path.parent().unwrap_or(Path::new(""));
+    // A scene named by its file name alone has the empty parent, which canonicalize
+    // refuses: the current folder, or the paths would stay relative.
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
     let dir = std::fs::canonicalize(dir).unwrap_or_else(|_| dir.to_path_buf());
     for (table, key) in [("terrain", "heightmap"), ("soil_map", "image")] {
         if let Some(toml::Value::Table(sub)) = t.get_mut(table) {

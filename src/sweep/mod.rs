@@ -201,8 +201,9 @@ pub fn plan(
     launch.check(&launchers::job_name(&sweep, &abs), &abs, sweep_file)?;
     let base = sweep_file.parent().unwrap_or(Path::new("."));
     let scenes = sweep.scene_paths(base)?;
-    // Copies of the base scenes under unique names; a heightmap keeps pointing at the
-    // original file (by absolute path), so the copy resolves where the original did. They
+    // Copies of the base scenes under unique names; a heightmap and a soil-map image keep
+    // pointing at the original files (by absolute path), so the copy resolves where the
+    // original did. They
     // are written once every point has passed its checks and the folder is known to take
     // this plan: a refused plan leaves the folder, and the plan already in it, as they were.
     let mut copies = Vec::new();
@@ -217,10 +218,16 @@ pub fn plan(
         let name = format!("{k:02}_{stem}.toml");
         let parsed = crate::scene::parse(&scene_text, s, &[])?;
         let mut extra = Vec::new();
-        if let Some(h) = &parsed.terrain.heightmap {
-            let abs = s.parent().unwrap_or(Path::new(".")).join(h);
-            let abs = abs.canonicalize().unwrap_or(abs);
-            extra.push(format!("terrain.heightmap={:?}", abs.display().to_string()));
+        let image = parsed.soil_map.as_ref().and_then(|m| m.image.as_ref());
+        for (key, file) in [
+            ("terrain.heightmap", parsed.terrain.heightmap.as_ref()),
+            ("soil_map.image", image),
+        ] {
+            if let Some(f) = file {
+                let abs = s.parent().unwrap_or(Path::new(".")).join(f);
+                let abs = abs.canonicalize().unwrap_or(abs);
+                extra.push(format!("{key}={:?}", abs.display().to_string()));
+            }
         }
         copies.push((format!("scenes/{name}"), s.clone(), extra, scene_text));
     }
