@@ -301,7 +301,9 @@ pub fn plan(
                     before.lines().filter(|l| !l.trim().is_empty()).count()
                 )));
             }
-            for sub in ["points", "logs", "scenes"] {
+            // Not `scenes/`: the new copies replace the old ones by name, and a folder planned
+            // into beside a user's own `scenes/` must not lose it.
+            for sub in ["points", "logs"] {
                 let d = out.join(sub);
                 if d.exists() {
                     std::fs::remove_dir_all(&d).map_err(|e| Error::Io { path: d, source: e })?;
