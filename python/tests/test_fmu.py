@@ -5,6 +5,8 @@ ground at 0.4 m/s) gives the forces the same motion gives through rutgrid.Terrai
 
 from __future__ import annotations
 
+import subprocess
+
 import fmpy
 import numpy as np
 import pytest
@@ -180,3 +182,59 @@ def test_a_host_stepping_before_it_sets_any_input(fmu, monkeypatch):
     )
     assert len(r) >= 3
     assert np.all(r["front_left.Fz"] == 0.0) and np.all(r["rear_right.Fz"] == 0.0)
+
+
+def _png16(path, rows):
+    """A 16-bit grayscale PNG of `rows` (lists of 0…65535), written by hand (no imaging
+    library in the test environment)."""
+    import struct
+    import zlib
+
+    h, w = len(rows), len(rows[0])
+    raw = b"".join(b"\x00" + b"".join(struct.pack(">H", v) for v in r) for r in rows)
+
+    def chunk(kind, data):
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
+
+    ihdr = struct.pack(">IIBBBBB", w, h, 16, 0, 0, 0, 0)
+    path.write_bytes(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", ihdr) + chunk(b"IDAT", zlib.compress(raw))
+                     + chunk(b"IEND", b""))
+
+
+def test_an_fmu_carries_its_heightmap(cli, tmp_path, monkeypatch):
+    """A scene's heightmap travels inside its FMU (resources/heightmap.png): the FMU of a
+    scene named by its bare file name, beside its heightmap, steps after the original image
+    is gone, and its pressed track carries what rutgrid.Terrain gives on the original."""
+    monkeypatch.setenv("RUTGRID_FMU_ADAPTER", ADAPTER)
+    _png16(tmp_path / "hm.png", [[(x * 1500 + y * 700) % 65536 for x in range(40)] for y in range(8)])
+    text = XIA.read_text().replace(
+        "origin_m = [-3.5, -1.6]",
+        'origin_m = [-3.5, -1.6]\nsurface = "heightmap"\nheightmap = "hm.png"\nheightmap_scale_m = 0.05',
+    )
+    assert "heightmap = " in text
+    (tmp_path / "hm.toml").write_text(text)
+    out = tmp_path / "hm.fmu"
+    p = subprocess.run([str(cli), "fmu", "hm.toml", "--set", f"terrain.cell_m={CELL}", "--out", str(out),
+                        "--quiet"], capture_output=True, text=True, timeout=600, cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    s = rutgrid.Scene.load(str(tmp_path / "hm.toml"))
+    s.set("terrain.cell_m", CELL)
+    terrain = rutgrid.Terrain(s, adapter=ADAPTER)
+    ids = dict(zip(STAND, terrain.add_scene_tracks()))
+    for body, (x, y, z) in STAND.items():
+        terrain.set_state(ids[body], (x, y, z))
+    for _ in range(3):
+        w = terrain.step(H)
+    api_fz = w["force_N"][ids["front_left"], 2]
+    assert api_fz > 100.0, "the front-left track is pressed into the soil"
+    (tmp_path / "hm.png").unlink()
+    md = fmpy.read_model_description(str(out))
+    names = [v.name for v in md.modelVariables if v.causality == "input"]
+    t = np.round(np.arange(4) * H, 10)
+    sig = np.zeros(len(t), dtype=[("time", np.float64)] + [(n, np.float64) for n in names])
+    sig["time"] = t
+    for body, (x, y, z) in STAND.items():
+        sig[f"{body}.x"], sig[f"{body}.y"], sig[f"{body}.z"] = x, y, z
+    r = fmpy.simulate_fmu(str(out), start_time=0.0, stop_time=3 * H, step_size=H, output_interval=H,
+                          input=sig, output=["front_left.Fz"])
+    assert r["front_left.Fz"][-1] == pytest.approx(api_fz, rel=1e-6)
