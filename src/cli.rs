@@ -413,8 +413,8 @@ pub enum SweepCmd {
         /// Plot this result column.
         #[arg(long)]
         metric: Option<String>,
-        /// Over this column (default: the first axis, or slip for drawbar sweeps); with
-        /// --metric.
+        /// Over this column (default: the first axis of numbers, or slip for drawbar sweeps);
+        /// with --metric.
         #[arg(long, requires = "metric")]
         x: Option<String>,
         /// One line per value of this column; `A,B`: one panel per value of A (small

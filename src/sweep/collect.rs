@@ -20,7 +20,8 @@ use crate::output::line_plot::{write_plot_png, Panel};
 pub struct CollectOptions {
     /// The metric (a result column) on the y axis; `None`: no plot.
     pub metric: Option<String>,
-    /// The column on the x axis (default: the first axis, or `slip` for drawbar sweeps).
+    /// The column on the x axis (default: the first axis of numbers, or `slip` for drawbar
+    /// sweeps).
     pub x: Option<String>,
     /// A second axis: one line per value.
     pub by: Option<String>,
@@ -246,11 +247,23 @@ pub fn collect(dir: &Path, opts: &CollectOptions) -> Result<Results, Error> {
     {
         result_column(&res, name)?;
     }
+    // The plot is laid out before anything is written too: its refusals (an x axis that is
+    // not numbers, too many panels) leave no tables behind that look like its answer.
+    let plot = opts
+        .metric
+        .as_ref()
+        .map(|metric| plot_panels(&res, metric, opts, &axis_keys))
+        .transpose()?;
     write_csv(&dir.join("results.csv"), &res)?;
     write_parquet(&dir.join("results.parquet"), &res)?;
     write_failed(&dir.join("failed.csv"), &res)?;
-    if let Some(metric) = &opts.metric {
-        plot(dir, &res, metric, opts, &axis_keys)?;
+    if let Some(panels) = plot {
+        let h = if panels.len() == 1 {
+            800
+        } else {
+            450 * panels.len() as u32
+        };
+        write_plot_png(&dir.join("results.png"), 1200, h, &panels)?;
     }
     Ok(res)
 }
@@ -407,13 +420,16 @@ fn result_column(r: &Results, name: &str) -> Result<usize, Error> {
     })
 }
 
-fn plot(
-    dir: &Path,
+/// The `--metric` plot's panels: `metric` over `--x` (or the default axis), a panel per
+/// value of `--by`'s first column when it names two, a line per value of its last one;
+/// without `--by`, a line per combination of the other axes' values (and of the scenes), so
+/// points of different settings are never joined into one zig-zag.
+fn plot_panels(
     r: &Results,
     metric: &str,
     opts: &CollectOptions,
     axes: &[String],
-) -> Result<(), Error> {
+) -> Result<Vec<Panel>, Error> {
     let col = |name: &str| result_column(r, name);
     let y = col(metric)?;
     let x_name = match &opts.x {
@@ -421,12 +437,17 @@ fn plot(
         None if r.columns.iter().any(|c| c == "slip") && !axes.iter().any(|a| a == "slip") => {
             "slip".into()
         }
+        // The first axis of numbers: an axis of lists (a drive schedule) or of text has no
+        // place on an x axis, and the user did not name it.
         None => axes
             .iter()
-            .find(|a| *a != "scene")
+            .find(|a| *a != "scene" && result_column(r, a).is_ok_and(|c| !r.text[c]))
             .cloned()
             .ok_or_else(|| {
-                Error::Argument("sweep collect: no axis to plot over; give --x".into())
+                Error::Argument(format!(
+                    "sweep collect: no axis of numbers to plot over (axes: {}); give --x",
+                    axes.join(", ")
+                ))
             })?,
     };
     let x = col(&x_name)?;
@@ -442,18 +463,23 @@ fn plot(
             .iter()
             .map(|n| col(n))
             .collect::<Result<_, _>>()?,
-        // Sweeps over several scenes draw one line per scene.
-        None => r
-            .columns
+        // One line per scene (a sweep over several) and per value of every other axis.
+        None => axes
             .iter()
-            .position(|c| c == "scene_name")
-            .into_iter()
+            .filter(|a| **a != x_name)
+            .map(|a| {
+                if a == "scene" {
+                    "scene_name"
+                } else {
+                    a.as_str()
+                }
+            })
+            .filter_map(|a| col(a).ok())
             .collect(),
     };
-    let (facet, line) = match by.as_slice() {
-        [a, b] => (Some(*a), Some(*b)),
-        [b] => (None, Some(*b)),
-        _ => (None, None),
+    let (facet, lines): (Option<usize>, &[usize]) = match (&opts.by, by.as_slice()) {
+        (Some(_), [a, b]) => (Some(*a), std::slice::from_ref(b)),
+        _ => (None, &by),
     };
     let mut panels: Vec<(String, Vec<Series>)> = Vec::new();
     for row in &r.rows {
@@ -465,9 +491,14 @@ fn plot(
             ),
             None => format!("{metric} over {x_name}"),
         };
-        let label = match line {
-            Some(b) => format!("{} = {}", r.columns[b], cell_text(&row[b])),
-            None => metric.to_string(),
+        let label = if lines.is_empty() {
+            metric.to_string()
+        } else {
+            lines
+                .iter()
+                .map(|&b| format!("{} = {}", r.columns[b], cell_text(&row[b])))
+                .collect::<Vec<_>>()
+                .join(", ")
         };
         let pt = (
             row[x].as_f64().unwrap_or(f64::NAN),
@@ -492,7 +523,7 @@ fn plot(
             panels.len()
         )));
     }
-    let panels: Vec<Panel> = panels
+    Ok(panels
         .into_iter()
         .map(|(title, mut series)| {
             for (_, v) in &mut series {
@@ -506,13 +537,7 @@ fn plot(
                 ..Default::default()
             }
         })
-        .collect();
-    let h = if panels.len() == 1 {
-        800
-    } else {
-        450 * panels.len() as u32
-    };
-    write_plot_png(&dir.join("results.png"), 1200, h, &panels)
+        .collect())
 }
 
 /// A plot line: its label and its (x, y) points.
@@ -520,3 +545,74 @@ type Series = (String, Vec<(f64, f64)>);
 
 /// The most panels `--by A,B` draws (one per value of A).
 const MAX_PANELS: usize = 12;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    /// Six points over a drive schedule (a list, so text) and a cohesion: without `--x`
+    /// the plot runs over the cohesion, the one axis of numbers, with a line per schedule;
+    /// no line joins points of different schedules.
+    #[test]
+    fn the_default_plot_runs_over_numbers_with_a_line_per_other_setting() {
+        let axes = vec!["vehicle.drive.left".to_string(), "soil.c_pa".to_string()];
+        let mut r = Results {
+            columns: [
+                "index",
+                "scene",
+                "vehicle.drive.left",
+                "soil.c_pa",
+                "mean.vx_mps",
+            ]
+            .map(String::from)
+            .to_vec(),
+            text: vec![false, true, true, false, false],
+            ..Default::default()
+        };
+        for (i, (drive, c)) in [("a", 4000.0), ("a", 6000.0), ("b", 4000.0), ("b", 6000.0)]
+            .into_iter()
+            .enumerate()
+        {
+            r.rows.push(vec![
+                json!(i),
+                json!("s"),
+                json!(drive),
+                json!(c),
+                json!(i as f64),
+            ]);
+        }
+        let opts = CollectOptions {
+            metric: Some("mean.vx_mps".into()),
+            ..Default::default()
+        };
+        let panels = plot_panels(&r, "mean.vx_mps", &opts, &axes).unwrap();
+        assert_eq!(panels.len(), 1);
+        assert_eq!(panels[0].x_label, "soil.c_pa");
+        let series: Vec<(&str, &[(f64, f64)])> = panels[0]
+            .series
+            .iter()
+            .map(|(l, v)| (l.as_str(), v.as_slice()))
+            .collect();
+        assert_eq!(
+            series,
+            [
+                (
+                    "vehicle.drive.left = a",
+                    &[(4000.0, 0.0), (6000.0, 1.0)][..]
+                ),
+                (
+                    "vehicle.drive.left = b",
+                    &[(4000.0, 2.0), (6000.0, 3.0)][..]
+                ),
+            ]
+        );
+        // Only text axes: no axis to plot over, said so.
+        let e = plot_panels(&r, "mean.vx_mps", &opts, &axes[..1]).unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("no axis of numbers to plot over (axes: vehicle.drive.left); give --x"),
+            "{e}"
+        );
+    }
+}
