@@ -541,4 +541,44 @@ mod tests {
             assert!(e.to_string().contains("--region"), "{bad:?}: {e}");
         }
     }
+
+    /// Options given as numbers pass the same checks as text; in this (the CLI's) face
+    /// their refusals read as the flags would (Python's words are tested from Python).
+    #[test]
+    fn options_as_numbers_are_checked_as_text_is() {
+        let ok = MapRequest::from_values(Field::Depth, Some((40, 10)), Some((0.0, 0.3)), None);
+        assert_eq!(ok.unwrap().size, Some((40, 10)));
+        let e = |r: Result<MapRequest, MapArgError>| r.unwrap_err().to_string();
+        let size = e(MapRequest::from_values(
+            Field::Depth,
+            Some((0, 10)),
+            None,
+            None,
+        ));
+        assert!(
+            size.starts_with("--size 0x10: expected WIDTHxHEIGHT"),
+            "{size}"
+        );
+        let range = e(MapRequest::from_values(
+            Field::Depth,
+            None,
+            Some((1.0, 0.5)),
+            None,
+        ));
+        assert_eq!(
+            range,
+            "--range 1:0.5: expected LO:HI with HI > LO (e.g. 0:0.3)"
+        );
+        let region = [0.0, f32::NAN, 0.0, 1.0];
+        let reg = e(MapRequest::from_values(
+            Field::Depth,
+            None,
+            None,
+            Some(region),
+        ));
+        assert!(
+            reg.starts_with("--region 0:NaN:0:1: expected X0:X1:Y0:Y1"),
+            "{reg}"
+        );
+    }
 }

@@ -564,7 +564,10 @@ fn gnu_parallel_runs_a_sweep_and_collect_equals_separate_runs() {
     assert!(!out.join("results.csv").exists());
     // The plot's own refusals too: an x axis that is not numbers.
     let (ok, _, se) = collect(&["--metric", "mean.vx_mps", "--x", "vehicle.drive.left"]);
-    assert!(!ok && se.contains("--x vehicle.drive.left is not numeric"), "{se}");
+    assert!(
+        !ok && se.contains("--x vehicle.drive.left is not numeric"),
+        "{se}"
+    );
     assert!(!out.join("results.csv").exists());
     // Without --x: over the cohesion, the first axis of numbers (the schedule is a list).
     let (ok, _, se) = collect(&["--metric", "mean.vx_mps"]);
