@@ -172,7 +172,7 @@ def test_a_reversed_region_is_refused_as_the_cli_refuses_it(cli, small_scene, tm
     assert "--region" in msg and "X1 > X0" in msg
 
 
-def test_refusals_name_keyword_arguments_not_flags(cli, small_scene, tmp_path):
+def test_refusals_name_keyword_arguments_not_flags(cli, small_scene, tmp_path, monkeypatch):
     """A refusal of a call's argument names the keyword and its value as Python writes them
     (size=(0, 0)), not the CLI's flag (--size 0x0), which the same check names on the
     command line; where a refusal suggests another argument, it is one the call takes."""
@@ -202,6 +202,11 @@ def test_refusals_name_keyword_arguments_not_flags(cli, small_scene, tmp_path):
             with pytest.raises(rutgrid.RutgridError, match=want) as e:
                 call()
         assert "--" not in str(e.value), str(e.value)
+    # No adapter to open: the remedy is the argument, not the flag.
+    monkeypatch.setenv("WGPU_ADAPTER_NAME", "no adapter is named this")
+    with pytest.raises(rutgrid.RutgridError, match=r'; install a Vulkan driver .* or pass adapter="cpu" to run the CPU twins$'):
+        rutgrid.Simulation(small_scene, adapter="auto")
+    monkeypatch.delenv("WGPU_ADAPTER_NAME")
     # The CLI, the same checks: its flags.
     assert cli_error(cli, "drawbar", str(rig), "--slip", "0.1:0.1:0.1", "--passes", "0",
                      "--out", str(tmp_path / "d")) == "--passes 0: allowed 1 or more"
