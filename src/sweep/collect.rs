@@ -489,16 +489,22 @@ fn plot_panels(
                 r.columns[a],
                 cell_text(&row[a])
             ),
+            // The lines' columns named once in the title, so each label holds only values:
+            // the legend's column is narrow, and a cut label loses what tells lines apart.
+            None if opts.by.is_none() && !lines.is_empty() => {
+                let names: Vec<&str> = lines.iter().map(|&b| r.columns[b].as_str()).collect();
+                format!("{metric} over {x_name}, a line per {}", names.join(", "))
+            }
             None => format!("{metric} over {x_name}"),
         };
-        let label = if lines.is_empty() {
-            metric.to_string()
-        } else {
-            lines
+        let label = match (lines, opts.by.is_some()) {
+            ([], _) => metric.to_string(),
+            ([b], true) => format!("{} = {}", r.columns[*b], cell_text(&row[*b])),
+            _ => lines
                 .iter()
-                .map(|&b| format!("{} = {}", r.columns[b], cell_text(&row[b])))
+                .map(|&b| cell_text(&row[b]))
                 .collect::<Vec<_>>()
-                .join(", ")
+                .join(", "),
         };
         let pt = (
             row[x].as_f64().unwrap_or(f64::NAN),
@@ -589,6 +595,10 @@ mod tests {
         let panels = plot_panels(&r, "mean.vx_mps", &opts, &axes).unwrap();
         assert_eq!(panels.len(), 1);
         assert_eq!(panels[0].x_label, "soil.c_pa");
+        assert_eq!(
+            panels[0].title,
+            "mean.vx_mps over soil.c_pa, a line per vehicle.drive.left"
+        );
         let series: Vec<(&str, &[(f64, f64)])> = panels[0]
             .series
             .iter()
@@ -597,14 +607,8 @@ mod tests {
         assert_eq!(
             series,
             [
-                (
-                    "vehicle.drive.left = a",
-                    &[(4000.0, 0.0), (6000.0, 1.0)][..]
-                ),
-                (
-                    "vehicle.drive.left = b",
-                    &[(4000.0, 2.0), (6000.0, 3.0)][..]
-                ),
+                ("a", &[(4000.0, 0.0), (6000.0, 1.0)][..]),
+                ("b", &[(4000.0, 2.0), (6000.0, 3.0)][..]),
             ]
         );
         // Only text axes: no axis to plot over, said so.
