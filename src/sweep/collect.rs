@@ -423,7 +423,8 @@ fn result_column(r: &Results, name: &str) -> Result<usize, Error> {
 /// The `--metric` plot's panels: `metric` over `--x` (or the default axis), a panel per
 /// value of `--by`'s first column when it names two, a line per value of its last one;
 /// without `--by`, a line per combination of the other axes' values (and of the scenes), so
-/// points of different settings are never joined into one zig-zag.
+/// points of different settings are never joined into one zig-zag. The title names the
+/// lines' columns; a line's label is its values.
 fn plot_panels(
     r: &Results,
     metric: &str,
@@ -483,23 +484,25 @@ fn plot_panels(
     };
     let mut panels: Vec<(String, Vec<Series>)> = Vec::new();
     for row in &r.rows {
+        // The lines' columns are named once in the title, so each label holds only values:
+        // the legend's column is narrow, and a cut label loses what tells lines apart.
+        let per_line = match lines {
+            [] => String::new(),
+            _ => {
+                let names: Vec<&str> = lines.iter().map(|&b| r.columns[b].as_str()).collect();
+                format!(", a line per {}", names.join(", "))
+            }
+        };
         let title = match facet {
             Some(a) => format!(
-                "{metric} over {x_name}, {} = {}",
+                "{metric} over {x_name}, {} = {}{per_line}",
                 r.columns[a],
                 cell_text(&row[a])
             ),
-            // The lines' columns named once in the title, so each label holds only values:
-            // the legend's column is narrow, and a cut label loses what tells lines apart.
-            None if opts.by.is_none() && !lines.is_empty() => {
-                let names: Vec<&str> = lines.iter().map(|&b| r.columns[b].as_str()).collect();
-                format!("{metric} over {x_name}, a line per {}", names.join(", "))
-            }
-            None => format!("{metric} over {x_name}"),
+            None => format!("{metric} over {x_name}{per_line}"),
         };
-        let label = match (lines, opts.by.is_some()) {
-            ([], _) => metric.to_string(),
-            ([b], true) => format!("{} = {}", r.columns[*b], cell_text(&row[*b])),
+        let label = match lines {
+            [] => metric.to_string(),
             _ => lines
                 .iter()
                 .map(|&b| cell_text(&row[b]))
