@@ -67,7 +67,7 @@ def test_sweep_errors_are_rutgrid_errors(tmp_path):
     assert rutgrid.sweep_plan(SWEEP, tmp_path / "p") == 6
     with pytest.raises(rutgrid.RutgridError, match=r"^index=6: the sweep in .* has points 0 … 5$"):
         rutgrid.sweep_run(tmp_path / "p", 6)
-    with pytest.raises(rutgrid.RutgridError, match=r"^out .*: the folder holds another plan \(6 points\); "
+    with pytest.raises(rutgrid.RutgridError, match=r'^out=".*": the folder holds another plan \(6 points\); '
                        r"plan into a new folder, or pass force=True to clear it$"):
         rutgrid.sweep_plan(SWEEP, tmp_path / "p", sets=["soil.n=1.1"])
     assert rutgrid.sweep_plan(SWEEP, tmp_path / "p", sets=["soil.n=1.1"], force=True) == 6

@@ -293,11 +293,15 @@ pub fn plan(
     if let Ok(before) = std::fs::read_to_string(&old) {
         if before != manifest {
             if !launch.force {
-                let (flag, force) =
-                    crate::face::pick(("sweep plan --out", "--force"), ("out", "force=True"));
+                let (given, force) = crate::face::pick(
+                    (format!("sweep plan --out {}", out.display()), "--force"),
+                    (
+                        crate::face::opt_str("out", &out.display().to_string()),
+                        "force=True",
+                    ),
+                );
                 return Err(Error::Argument(format!(
-                    "{flag} {}: the folder holds another plan ({} points); plan into a new folder, or pass {force} to clear it",
-                    out.display(),
+                    "{given}: the folder holds another plan ({} points); plan into a new folder, or pass {force} to clear it",
                     before.lines().filter(|l| !l.trim().is_empty()).count()
                 )));
             }
