@@ -325,7 +325,7 @@ fn run_into(
             scene.display()
         )));
     }
-    let params = Params::load(&scene, &p.sets)?;
+    let params = Params::from_scene(&crate::scene::parse(&text, &scene, &p.sets)?)?;
     let kernels = crate::adapter::open_kernels(adapter)?;
     let backend = serde_json::to_value(kernels.describe()).unwrap_or_default();
     match p.command {
