@@ -213,10 +213,8 @@ fn packed_scene(p: &Params) -> Result<(String, Vec<Packed>), Error> {
     };
     let mut t: toml::Table = resolved.parse().map_err(|e| syntax(format!("{e}")))?;
     let mut files = Vec::new();
-    for (table, key, name) in [
-        ("terrain", "heightmap", "heightmap.png"),
-        ("soil_map", "image", "soil_map.png"),
-    ] {
+    let names = ["heightmap.png", "soil_map.png"];
+    for ((table, key), name) in crate::scene::IMAGE_KEYS.into_iter().zip(names) {
         let Some(toml::Value::Table(sub)) = t.get_mut(table) else {
             continue;
         };

@@ -56,6 +56,10 @@ pub fn parse(text: &str, path: &Path, sets: &[String]) -> Result<Scene, SceneErr
     Ok(scene)
 }
 
+/// The scene keys that name an image file, relative to the scene's folder: (table, key).
+/// A scene's resolved text makes them absolute; an FMU packs the files they name.
+pub const IMAGE_KEYS: [(&str, &str); 2] = [("terrain", "heightmap"), ("soil_map", "image")];
+
 /// The scene table after overrides and presets as TOML that reproduces the run from any
 /// folder: `scene` written out (else a copy would take its own file's stem), and the
 /// heightmap and soil-map image made absolute (they are relative to the scene's folder).
@@ -76,7 +80,7 @@ fn resolved_toml(table: &toml::Table, path: &Path) -> Result<String, SceneError>
         .filter(|d| !d.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
     let dir = std::fs::canonicalize(dir).unwrap_or_else(|_| dir.to_path_buf());
-    for (table, key) in [("terrain", "heightmap"), ("soil_map", "image")] {
+    for (table, key) in IMAGE_KEYS {
         if let Some(toml::Value::Table(sub)) = t.get_mut(table) {
             if let Some(toml::Value::String(rel)) = sub.get(key) {
                 let p = Path::new(rel);
