@@ -635,14 +635,7 @@ fn a_soil_map_image_is_stretched_over_the_terrain_and_bad_ones_are_refused() {
     std::fs::create_dir_all(&dir).unwrap();
     // The two-soil plate scene with its polygon replaced by a 2 × 1 px map: soil 0 on the
     // left half, soil 1 on the right.
-    let text = std::fs::read_to_string(file(TWO)).unwrap();
-    let cut = text.find("[[soil_map.polygons]]").unwrap();
-    let end = text[cut..].find("[sim]").unwrap() + cut;
-    let scene = format!(
-        "{}[soil_map]\nimage = \"map.png\"\n\n{}",
-        &text[..cut],
-        &text[end..]
-    );
+    let scene = common::two_soils_plate_with_image_map();
     let scene_file = dir.join("scene.toml");
     std::fs::write(&scene_file, scene).unwrap();
     let map = |name: &str, px: [u8; 2]| {

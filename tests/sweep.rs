@@ -1229,15 +1229,11 @@ values = [2000.0, 20000.0]
 #[test]
 fn a_soil_map_image_is_found_from_the_sweep_folder() {
     let d = dir("soilmap");
-    let text = std::fs::read_to_string(root().join("tests/scenes/two_soils_plate.toml")).unwrap();
-    let cut = text.find("[[soil_map.polygons]]").unwrap();
-    let end = text[cut..].find("[sim]").unwrap() + cut;
-    let scene = format!(
-        "{}[soil_map]\nimage = \"map.png\"\n\n{}",
-        &text[..cut],
-        &text[end..]
-    );
-    std::fs::write(d.join("scene.toml"), scene).unwrap();
+    std::fs::write(
+        d.join("scene.toml"),
+        common::two_soils_plate_with_image_map(),
+    )
+    .unwrap();
     image::GrayImage::from_raw(2, 1, vec![0, 1])
         .unwrap()
         .save(d.join("map.png"))

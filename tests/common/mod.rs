@@ -149,3 +149,18 @@ pub fn moved(fps: &[rutgrid::footprint::Footprint]) -> Vec<rutgrid::footprint::F
         })
         .collect()
 }
+
+/// tests/scenes/two_soils_plate.toml with its soil-map polygon replaced by
+/// `[soil_map] image = "map.png"` (the image itself is the caller's, beside the scene).
+pub fn two_soils_plate_with_image_map() -> String {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/scenes/two_soils_plate.toml");
+    let text = std::fs::read_to_string(path).unwrap();
+    let cut = text.find("[[soil_map.polygons]]").unwrap();
+    let end = text[cut..].find("[sim]").unwrap() + cut;
+    format!(
+        "{}[soil_map]\nimage = \"map.png\"\n\n{}",
+        &text[..cut],
+        &text[end..]
+    )
+}
