@@ -23,23 +23,23 @@ pub enum Face {
 
 static FACE: AtomicU8 = AtomicU8::new(0);
 
-/// Speak `face` from now on; returns the face spoken before.
-pub fn set(face: Face) -> Face {
-    let old = FACE.swap(face as u8, Ordering::Relaxed);
-    if old == Face::Python as u8 {
+/// The face stored as `v` in [`FACE`].
+fn stored(v: u8) -> Face {
+    if v == Face::Python as u8 {
         Face::Python
     } else {
         Face::Cli
     }
 }
 
+/// Speak `face` from now on; returns the face spoken before.
+pub fn set(face: Face) -> Face {
+    stored(FACE.swap(face as u8, Ordering::Relaxed))
+}
+
 /// The face this process speaks.
 pub fn get() -> Face {
-    if FACE.load(Ordering::Relaxed) == Face::Python as u8 {
-        Face::Python
-    } else {
-        Face::Cli
-    }
+    stored(FACE.load(Ordering::Relaxed))
 }
 
 /// `cli` or `python`, whichever `face` speaks.
