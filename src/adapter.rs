@@ -57,7 +57,7 @@ impl std::str::FromStr for AdapterChoice {
 #[derive(Debug, thiserror::Error)]
 pub enum AdapterError {
     /// Nothing matched.
-    #[error("no {wanted} adapter found{filter}; install a Vulkan driver for the software adapter (apt-get install mesa-vulkan-drivers), or pass {} to run the CPU twins", crate::face::opt_str("adapter", "cpu"))]
+    #[error("no {wanted} adapter found{filter}; install a Vulkan driver for the software adapter (apt-get install mesa-vulkan-drivers), or {} to run the CPU twins", crate::face::cpu_remedy())]
     NotFound {
         /// What was asked for.
         wanted: &'static str,

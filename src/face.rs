@@ -6,9 +6,10 @@
 //! the CLI's back for the command's run. Why a process-wide setting and not an argument:
 //! the same library checks (a map's region, a sweep's folder, a rig's track) refuse for
 //! both faces, deep under calls that know nothing of who asked, and a message is composed
-//! where it is refused. The C library and the FMU speak the CLI's: what they refuse is
-//! nearly all scene keys, which read the same in every face (the one exception, a missing
-//! adapter's remedy, says `--adapter cpu` for the C call's adapter string "cpu").
+//! where it is refused. The C library and the FMU speak the CLI's words, but for one
+//! thing: what they refuse is nearly all scene keys, which read the same in every face,
+//! while a missing adapter's remedy names how each caller asks for the CPU twins
+//! ([`cpu_remedy`]: the C call's adapter string "cpu", the FMU's `RUTGRID_FMU_ADAPTER`).
 
 use std::sync::atomic::{AtomicU8, Ordering};
 
@@ -19,17 +20,22 @@ pub enum Face {
     Cli,
     /// The `rutgrid` Python module: keyword arguments such as `size=(w, h)`.
     Python,
+    /// The C library (`rutgrid_terrain_new` and the rest): the CLI's words, but for the
+    /// adapter, which is the call's string argument.
+    C,
+    /// The FMU (librutgrid's FMI 2.0 entry points): the CLI's words, but for the adapter,
+    /// which is the `RUTGRID_FMU_ADAPTER` variable of the host's environment.
+    Fmu,
 }
 
 static FACE: AtomicU8 = AtomicU8::new(0);
 
 /// The face stored as `v` in [`FACE`].
 fn stored(v: u8) -> Face {
-    if v == Face::Python as u8 {
-        Face::Python
-    } else {
-        Face::Cli
-    }
+    [Face::Python, Face::C, Face::Fmu]
+        .into_iter()
+        .find(|f| *f as u8 == v)
+        .unwrap_or(Face::Cli)
 }
 
 /// Speak `face` from now on; returns the face spoken before.
@@ -45,7 +51,7 @@ pub fn get() -> Face {
 /// `cli` or `python`, whichever `face` speaks.
 pub fn pick_for<T>(face: Face, cli: T, python: T) -> T {
     match face {
-        Face::Cli => cli,
+        Face::Cli | Face::C | Face::Fmu => cli,
         Face::Python => python,
     }
 }
@@ -69,9 +75,25 @@ pub fn opt_str(flag: &str, value: &str) -> String {
 /// [`opt`] (`quoted` false) or [`opt_str`] for `face`.
 pub fn opt_for(face: Face, flag: &str, value: &str, quoted: bool) -> String {
     match face {
-        Face::Cli => format!("--{flag} {value}"),
+        Face::Cli | Face::C | Face::Fmu => format!("--{flag} {value}"),
         Face::Python if quoted => format!("{}={value:?}", flag.replace('-', "_")),
         Face::Python => format!("{}={value}", flag.replace('-', "_")),
+    }
+}
+
+/// How this process's caller runs the kernels' CPU twins, as a remedy for a missing
+/// adapter: `pass --adapter cpu`, `pass adapter="cpu"`, the C call's adapter string, or the
+/// FMU's environment variable.
+pub fn cpu_remedy() -> String {
+    cpu_remedy_for(get())
+}
+
+/// [`cpu_remedy`] for `face`.
+pub fn cpu_remedy_for(face: Face) -> String {
+    match face {
+        Face::Cli | Face::Python => format!("pass {}", opt_for(face, "adapter", "cpu", true)),
+        Face::C => "pass \"cpu\" as the adapter".into(),
+        Face::Fmu => "set RUTGRID_FMU_ADAPTER=cpu in the host's environment".into(),
     }
 }
 
@@ -128,6 +150,19 @@ mod tests {
             command_for(Face::Python, "sweep run"),
             "`rutgrid.sweep_run`"
         );
+        assert_eq!(cpu_remedy_for(Face::Cli), "pass --adapter cpu");
+        assert_eq!(cpu_remedy_for(Face::Python), "pass adapter=\"cpu\"");
+        assert_eq!(cpu_remedy_for(Face::C), "pass \"cpu\" as the adapter");
+        assert_eq!(
+            cpu_remedy_for(Face::Fmu),
+            "set RUTGRID_FMU_ADAPTER=cpu in the host's environment"
+        );
+        // The C library and the FMU speak the CLI's words elsewhere.
+        assert_eq!(opt_for(Face::C, "passes", "0", false), "--passes 0");
+        assert_eq!(command_for(Face::Fmu, "plate"), "`rutgrid plate`");
+        for f in [Face::Cli, Face::Python, Face::C, Face::Fmu] {
+            assert_eq!(stored(f as u8), f);
+        }
         // A command Python has no call for keeps the CLI's name.
         assert_eq!(command_for(Face::Python, "validate"), "`rutgrid validate`");
         // Tests run in threads of one process; the face stays the CLI's here.

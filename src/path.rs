@@ -61,12 +61,14 @@ impl Path {
         }
     }
 
-    /// Straight segments between waypoints; corners that turn by more than `pivot_above_deg`
-    /// are turned in place.
+    /// Straight segments between waypoints, each its own lane (1, 2, … in order: a survey's
+    /// legs, reported one by one as the lanes of a lanes path are); corners that turn by
+    /// more than `pivot_above_deg` are turned in place.
     pub fn from_waypoints(w: &[[f32; 2]], pivot_above_deg: f32) -> Self {
         let mut p = Self::empty();
         for q in w {
-            p.push(Vec2::from(*q), 0);
+            let leg = p.points.len() as u32 + 1;
+            p.push(Vec2::from(*q), leg);
         }
         for i in 1..p.points.len().saturating_sub(1) {
             let a = p.points[i] - p.points[i - 1];
@@ -411,6 +413,9 @@ mod tests {
         assert!((p.length() - (30.0 + 8.0)).abs() < 1e-4);
         let w = Path::from_waypoints(&[[0.0, 0.0], [5.0, 0.0], [5.0, 5.0], [6.0, 6.0]], 60.0);
         assert_eq!(w.pivots, vec![1]);
+        // Each leg between waypoints is a lane of its own, numbered in order.
+        assert_eq!(w.lane[..3], [1, 2, 3]);
+        assert_eq!(w.lane[w.at(7.0).1], 2);
     }
 
     #[test]

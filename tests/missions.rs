@@ -150,6 +150,32 @@ fn a_right_angle_is_rounded_by_pure_pursuit_or_turned_in_place() {
         let pivoted = run.iter().any(|r| r[state] == 1.0);
         let last_yaw = run.last().unwrap()[yaw];
         assert_eq!(summary(&out)["mission"]["status"], "completed", "{tag}");
+        // Each leg is a lane of lanes.csv: 8 m then 6 m along the path, and a turn in place
+        // is in neither leg's rows (its slips, near ±1, would swamp the leg's).
+        let (lh, legs) = csv_text(&out.join("lanes.csv"));
+        assert_eq!(legs.len(), 2, "{tag}: {legs:?}");
+        let turning = run.iter().filter(|r| r[state] == 1.0).count();
+        for (leg, want_m) in legs.iter().zip([8.0, 6.0]) {
+            let get = |name: &str| -> f64 { leg[col(&lh, name)].parse().unwrap() };
+            let d = get("distance_m");
+            assert!(
+                d > want_m - 1.0 && d <= want_m + 0.05,
+                "{tag}: leg of {d} m"
+            );
+            for side in ["left", "right"] {
+                let slip = get(&format!("{side}.slip"));
+                assert!(slip.abs() < 0.2, "{tag}: {side} slip {slip}");
+            }
+        }
+        let leg_rows: f64 = legs
+            .iter()
+            .map(|l| l[col(&lh, "rows")].parse::<f64>().unwrap())
+            .sum();
+        assert_eq!(
+            leg_rows as usize + turning,
+            run.len(),
+            "{tag}: every other row a leg's"
+        );
         std::fs::remove_dir_all(out).ok();
         (worst, pivoted, last_yaw)
     };

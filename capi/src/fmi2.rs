@@ -136,10 +136,13 @@ fn uri_path(uri: &str) -> Result<std::path::PathBuf, String> {
 fn open(resources: &std::path::Path, log: Log) -> Result<Instance, String> {
     let scene = resources.join("scene.toml");
     let one = |e: core_lib::Error| core_lib::error::one_line(&e);
+    // The FMU's refusals name what its host controls: RUTGRID_FMU_ADAPTER for the adapter.
+    core_lib::face::set(core_lib::face::Face::Fmu);
     let p = Params::load(&scene, &[]).map_err(one)?;
     let choice: core_lib::adapter::AdapterChoice = std::env::var("RUTGRID_FMU_ADAPTER")
         .unwrap_or_else(|_| "auto".into())
-        .parse()?;
+        .parse()
+        .map_err(|e: String| format!("RUTGRID_FMU_ADAPTER: {e}"))?;
     let _ = core_lib::adapter::prepare_mesa();
     let kernels = core_lib::adapter::open_kernels(choice).map_err(one)?;
     let mut terrain = Terrain::new(&p, kernels).map_err(one)?;

@@ -130,6 +130,8 @@ pub unsafe extern "C" fn rutgrid_terrain_new(
     adapter: *const c_char,
 ) -> *mut RutgridTerrain {
     guarded(std::ptr::null_mut(), || {
+        // This library's refusals name its own arguments (see core_lib::face).
+        core_lib::face::set(core_lib::face::Face::C);
         let path = text(scene_path, "scene_path")?;
         let choice: AdapterChoice = text(adapter, "adapter")?.parse()?;
         let p = Params::load(std::path::Path::new(path), &[]).map_err(one_line)?;

@@ -3,8 +3,8 @@
 //! sinkage agrees with Bekker's closed form to 0.1 % (the example's own exit code), a track
 //! at 20 % slip pulls forward, its belt profile raised off the soil unloads the raised rows
 //! (`rutgrid_terrain_set_belt`, `_belt_rows`), a step with too little room for the wrenches
-//! is refused before it changes the soil, and a handle never given is refused with its
-//! message.
+//! is refused before it changes the soil, a handle never given is refused with its
+//! message, and a missing adapter's remedy names the call's adapter argument.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -84,5 +84,21 @@ fn the_c_example_compiles_and_matches_bekker() {
             String::from_utf8_lossy(&out.stderr)
         );
     }
+    // No adapter to be had: the remedy names the C call's argument, not the CLI's flag.
+    let out = Command::new(&exe)
+        .arg(root().join("tests/scenes/terrain_only.toml"))
+        .arg("software")
+        .env("LD_LIBRARY_PATH", &lib)
+        .env("WGPU_ADAPTER_NAME", "no adapter is called this")
+        .output()
+        .expect("the example runs");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{err}");
+    assert!(
+        err.starts_with("rutgrid_terrain_new: no software (CPU) adapter found")
+            && err.contains("or pass \"cpu\" as the adapter to run the CPU twins")
+            && !err.contains("--adapter"),
+        "{err}"
+    );
     let _ = std::fs::remove_file(&exe);
 }

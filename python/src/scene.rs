@@ -246,9 +246,13 @@ impl Scene {
         Ok(self.params()?.name)
     }
 
-    /// The scene with its overrides as TOML text (comments are not kept).
+    /// The scene with its overrides as TOML text that gives the same scene from any folder
+    /// (`scene.resolved.toml`'s text): `scene` written out, presets expanded, the
+    /// heightmap and soil-map image absolute; comments are not kept.
     fn to_toml(&self) -> PyResult<String> {
-        rutgrid::scene::merged_toml(&self.text, &self.path, &self.sets()).map_err(scene_err)
+        Ok(rutgrid::scene::parse(&self.text, &self.path, &self.sets())
+            .map_err(scene_err)?
+            .resolved)
     }
 
     fn __repr__(&self) -> String {

@@ -53,3 +53,20 @@ def small_scene() -> rutgrid.Scene:
     s = rutgrid.Scene.load(XIA)
     s.update(SMALL)
     return s
+
+
+def png16(path, rows):
+    """A 16-bit grayscale PNG of `rows` (lists of 0…65535), written by hand (no imaging
+    library in the test environment)."""
+    import struct
+    import zlib
+
+    h, w = len(rows), len(rows[0])
+    raw = b"".join(b"\x00" + b"".join(struct.pack(">H", v) for v in r) for r in rows)
+
+    def chunk(kind, data):
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
+
+    ihdr = struct.pack(">IIBBBBB", w, h, 16, 0, 0, 0, 0)
+    path.write_bytes(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", ihdr) + chunk(b"IDAT", zlib.compress(raw))
+                     + chunk(b"IEND", b""))

@@ -14,7 +14,7 @@ from fmpy.validation import validate_fmu
 
 import rutgrid
 
-from conftest import ADAPTER, XIA, run_cli
+from conftest import ADAPTER, XIA, png16, run_cli
 
 CELL = 0.04
 H = 0.01
@@ -154,6 +154,27 @@ def test_a_refused_step_tells_the_hosts_logger_why(fmu, monkeypatch):
     assert (3, "logError", "track front_left: body 0: pitch = 1.6 rad; allowed (−π/2, π/2)") in heard, heard
 
 
+def test_an_fmu_without_its_adapter_names_the_hosts_variable(fmu, monkeypatch):
+    """An FMU whose adapter cannot be had fails to instantiate, and the host's logger hears
+    the remedy in the FMU's own terms (RUTGRID_FMU_ADAPTER), not the command line's flag."""
+    heard = []
+
+    def logger(env, instance, status, category, message):
+        heard.append(message.decode())
+
+    monkeypatch.setenv("WGPU_ADAPTER_NAME", "no adapter is called this")
+    for value, want in (
+        ("software", "or set RUTGRID_FMU_ADAPTER=cpu in the host's environment to run the CPU twins"),
+        ("bogus", 'RUTGRID_FMU_ADAPTER: adapter "bogus": allowed auto, gpu, software, cpu'),
+    ):
+        monkeypatch.setenv("RUTGRID_FMU_ADAPTER", value)
+        heard.clear()
+        with pytest.raises(Exception):
+            fmpy.simulate_fmu(str(fmu), start_time=0.0, stop_time=H, step_size=H, logger=logger)
+        assert any(want in m for m in heard), heard
+        assert not any("--adapter" in m for m in heard), heard
+
+
 def test_a_library_that_is_not_librutgrid_is_refused(cli, tmp_path):
     """`--library` must name librutgrid: a file that is no ELF library with the FMU's entry
     points is refused in one line (packed, it failed in the host's loader), and no FMU is
@@ -184,29 +205,12 @@ def test_a_host_stepping_before_it_sets_any_input(fmu, monkeypatch):
     assert np.all(r["front_left.Fz"] == 0.0) and np.all(r["rear_right.Fz"] == 0.0)
 
 
-def _png16(path, rows):
-    """A 16-bit grayscale PNG of `rows` (lists of 0…65535), written by hand (no imaging
-    library in the test environment)."""
-    import struct
-    import zlib
-
-    h, w = len(rows), len(rows[0])
-    raw = b"".join(b"\x00" + b"".join(struct.pack(">H", v) for v in r) for r in rows)
-
-    def chunk(kind, data):
-        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
-
-    ihdr = struct.pack(">IIBBBBB", w, h, 16, 0, 0, 0, 0)
-    path.write_bytes(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", ihdr) + chunk(b"IDAT", zlib.compress(raw))
-                     + chunk(b"IEND", b""))
-
-
 def test_an_fmu_carries_its_heightmap(cli, tmp_path, monkeypatch):
     """A scene's heightmap travels inside its FMU (resources/heightmap.png): the FMU of a
     scene named by its bare file name, beside its heightmap, steps after the original image
     is gone, and its pressed track carries what rutgrid.Terrain gives on the original."""
     monkeypatch.setenv("RUTGRID_FMU_ADAPTER", ADAPTER)
-    _png16(tmp_path / "hm.png", [[(x * 1500 + y * 700) % 65536 for x in range(40)] for y in range(8)])
+    png16(tmp_path / "hm.png", [[(x * 1500 + y * 700) % 65536 for x in range(40)] for y in range(8)])
     text = XIA.read_text().replace(
         "origin_m = [-3.5, -1.6]",
         'origin_m = [-3.5, -1.6]\nsurface = "heightmap"\nheightmap = "hm.png"\nheightmap_scale_m = 0.05',

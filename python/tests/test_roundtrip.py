@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import rutgrid
-from conftest import ADAPTER, SMALL, XIA, cli_sets, run_cli
+from conftest import ADAPTER, SMALL, XIA, cli_sets, png16, run_cli
 
 
 @pytest.fixture(scope="module")
@@ -163,3 +163,30 @@ def test_the_rig_from_a_vehicle_track_equals_the_cli(cli, tmp_path):
         t["drawbar_grid_N"]
     with pytest.raises(rutgrid.RutgridError, match="no such track"):
         rutgrid.drawbar(s, [0.2], adapter=ADAPTER, track="nope")
+
+
+def test_a_scenes_text_gives_the_same_scene_from_another_folder(tmp_path):
+    """Scene.to_toml() is the scene, not the file's words: written into another folder (or
+    read back with no path at all), it keeps the scene's name, its overrides and its
+    heightmap, which the file names relative to its own folder."""
+    src = tmp_path / "a"
+    src.mkdir()
+    png16(src / "hm.png", [[(x * 1500 + y * 700) % 65536 for x in range(40)] for y in range(8)])
+    text = XIA.read_text().replace('scene = "xia2023_four_track"\n', "").replace(
+        "origin_m = [-3.5, -1.6]",
+        'origin_m = [-3.5, -1.6]\nsurface = "heightmap"\nheightmap = "hm.png"\nheightmap_scale_m = 0.05',
+    )
+    assert "heightmap = " in text and "\nscene = " not in text
+    (src / "hill.toml").write_text(text)
+    s = rutgrid.Scene.load(str(src / "hill.toml"))
+    s.set("terrain.cell_m", 0.08)
+    want = rutgrid.Terrain(s, adapter="cpu").field("surface")
+    assert np.ptp(want) > 0.01, "the heightmap shapes the surface"
+    (tmp_path / "b").mkdir()
+    copy = tmp_path / "b" / "copy.toml"
+    copy.write_text(s.to_toml())
+    for again in (rutgrid.Scene.load(str(copy)), rutgrid.Scene.from_toml(s.to_toml())):
+        assert again.name == "hill"
+        assert again.get("terrain.cell_m") == 0.08
+        np.testing.assert_array_equal(rutgrid.Terrain(again, adapter="cpu").field("surface"), want)
+

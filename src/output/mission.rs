@@ -75,12 +75,14 @@ pub fn write(
 pub const LANE_MIDDLE_SHARE: f64 = 0.6;
 
 /// `lanes.csv` from a time series with `path.lane`, `path.s_m` and `body.sinkage_m`: per
-/// lane its rows (t > 0), mean body sinkage and each track's mean slip, then the same over
-/// the rows in the middle [`LANE_MIDDLE_SHARE`] of the lane's distance along the path;
-/// then, with `input_power_W` and `path.cross_track_m` in the series, from the lane's first
-/// row to its last: the duration [s], distance along the path [m], mean speed [m/s], the
-/// energy the tracks took in (input power by the trapezoid rule) [kWh], and over its rows
-/// the RMS and largest |cross-track error| [m]. `None` without the first three columns.
+/// lane (a waypoint path's legs are its lanes) its rows (t > 0, not turning in place by
+/// `mission.state`), mean body sinkage and each track's mean slip, then the same over the
+/// rows in the middle [`LANE_MIDDLE_SHARE`] of the lane's distance along the path; then,
+/// with `input_power_W` and `path.cross_track_m` in the series: the time on the lane [s]
+/// (first row to last of each run of consecutive rows), the distance along the path from
+/// its first row to its last [m], mean speed [m/s], the energy the tracks took in over that
+/// time (input power by the trapezoid rule) [kWh], and over its rows the RMS and largest
+/// |cross-track error| [m]. `None` without the first three columns.
 pub fn lanes_table(header: &[String], rows: &[Vec<f64>]) -> Option<String> {
     let col = |name: &str| header.iter().position(|h| h == name);
     let (lane, sink, s_col) = (col("path.lane")?, col("body.sinkage_m")?, col("path.s_m")?);
@@ -111,11 +113,18 @@ pub fn lanes_table(header: &[String], rows: &[Vec<f64>]) -> Option<String> {
             .chain(slips.iter().map(|(_, i)| mean(*i)))
             .collect()
     };
+    // A turn in place is no part of the lane it ends (its rows keep that lane's number):
+    // its slip is the turn's, and the lane's time is the time spent driving it. So a lane's
+    // rows can come in runs (the few rows after a turn whose CG is still short of the
+    // corner), and its time and energy add up over each run of consecutive rows.
+    let state = col("mission.state");
+    let pivoting = crate::path::Mode::Pivoting as u8 as f64;
     for k in 1..=lanes {
-        let on: Vec<&Vec<f64>> = rows
-            .iter()
-            .filter(|r| r[lane] as u32 == k && r[0] > 0.0)
+        let at: Vec<usize> = (0..rows.len())
+            .filter(|&i| rows[i][lane] as u32 == k && rows[i][0] > 0.0)
+            .filter(|&i| state.is_none_or(|c| rows[i][c] != pivoting))
             .collect();
+        let on: Vec<&Vec<f64>> = at.iter().map(|&i| &rows[i]).collect();
         if on.is_empty() {
             continue;
         }
@@ -137,17 +146,24 @@ pub fn lanes_table(header: &[String], rows: &[Vec<f64>]) -> Option<String> {
             text += &format!(",{v}");
         }
         if let Some((power, cross)) = work {
-            let (first, last) = (on[0], on[on.len() - 1]);
-            let duration = last[0] - first[0];
-            let distance = last[s_col] - first[s_col];
+            let runs: Vec<&[usize]> = at.chunk_by(|a, b| b == &(a + 1)).collect();
+            let duration: f64 = runs
+                .iter()
+                .map(|r| rows[r[r.len() - 1]][0] - rows[r[0]][0])
+                .sum();
+            let distance = on[on.len() - 1][s_col] - on[0][s_col];
             let speed = if duration > 0.0 {
                 distance / duration
             } else {
                 0.0
             };
-            let energy_kwh = on
-                .windows(2)
-                .map(|w| 0.5 * (w[0][power] + w[1][power]) * (w[1][0] - w[0][0]))
+            let energy_kwh = runs
+                .iter()
+                .flat_map(|r| r.windows(2))
+                .map(|w| {
+                    let (a, b) = (&rows[w[0]], &rows[w[1]]);
+                    0.5 * (a[power] + b[power]) * (b[0] - a[0])
+                })
                 .sum::<f64>()
                 / 3.6e6;
             let rms =
@@ -237,5 +253,53 @@ mod tests {
         let rms = ((7.0 * 0.01 + 0.04) / 8.0f64).sqrt();
         assert!((v[n - 2] - rms).abs() < 1e-12);
         assert_eq!(v[n - 1], 0.2);
+    }
+
+    /// A turn in place at a waypoint corner keeps the leg's number in `path.lane`, but its
+    /// rows (mission.state 1) are not the leg's: not in its slip, its time or its energy.
+    /// The leg's last rows, after the turn (the CG a few cm short of the corner), count.
+    #[test]
+    fn a_turn_in_place_is_no_part_of_the_leg_it_ends() {
+        let header: Vec<String> = [
+            "t_s",
+            "body.sinkage_m",
+            "left.slip",
+            "path.s_m",
+            "path.lane",
+            "mission.state",
+            "input_power_W",
+            "path.cross_track_m",
+        ]
+        .map(String::from)
+        .to_vec();
+        // Leg 1: 4 rows driving at slip 0.1, 1 kW; 6 rows turning at slip 0.9, 9 kW; 2 rows
+        // driving on; then leg 2.
+        let mut rows = Vec::new();
+        let mut t = 0.0f64;
+        for (n, slip, state, power, lane) in [
+            (4, 0.1, 0.0, 1000.0, 1.0),
+            (6, 0.9, 1.0, 9000.0, 1.0),
+            (2, 0.1, 0.0, 1000.0, 1.0),
+            (3, 0.2, 0.0, 1000.0, 2.0),
+        ] {
+            for _ in 0..n {
+                t += 0.5;
+                rows.push(vec![t, 0.1, slip, t.min(2.0), lane, state, power, 0.0]);
+            }
+        }
+        let text = lanes_table(&header, &rows).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines.len(), 3, "{text}");
+        let v: Vec<f64> = lines[1].split(',').map(|x| x.parse().unwrap()).collect();
+        let n = v.len();
+        assert_eq!(v[1], 6.0); // 4 + 2 rows driving
+        assert!((v[3] - 0.1).abs() < 1e-12, "slip {}", v[3]);
+        // Time: 0.5 … 2.0 s and 5.5 … 6.0 s.
+        assert!((v[n - 6] - 2.0).abs() < 1e-12, "duration {}", v[n - 6]);
+        assert!(
+            (v[n - 3] - 1000.0 * 2.0 / 3.6e6).abs() < 1e-15,
+            "energy {}",
+            v[n - 3]
+        );
     }
 }

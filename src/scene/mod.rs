@@ -25,14 +25,7 @@ fn one_line(s: &str) -> String {
 /// Parse scene text (as if read from `path`) with overrides against the schema. Ranges are
 /// checked when the scene is resolved ([`crate::params::Params::from_scene`]).
 pub fn parse(text: &str, path: &Path, sets: &[String]) -> Result<Scene, SceneError> {
-    let mut table: toml::Table = text
-        .parse()
-        .map_err(|e: toml::de::Error| SceneError::Syntax {
-            path: path.to_path_buf(),
-            reason: one_line(e.message()),
-        })?;
-    apply_overrides(&mut table, sets)?;
-    presets::expand(&mut table, path)?;
+    let table = merged_table(text, path, sets)?;
     let resolved = resolved_toml(&table, path)?;
     let de = toml::Value::Table(table);
     let mut scene: Scene = serde_path_to_error::deserialize(de).map_err(|e| {
@@ -97,9 +90,9 @@ fn resolved_toml(table: &toml::Table, path: &Path) -> Result<String, SceneError>
     })
 }
 
-/// Scene text (as if read from `path`) with overrides applied, written back as TOML: what
-/// the overrides make of the file (Python's `Scene.to_toml`). Comments are not kept.
-pub fn merged_toml(text: &str, path: &Path, sets: &[String]) -> Result<String, SceneError> {
+/// Scene text (as if read from `path`) with overrides and presets applied: what the
+/// overrides make of the file, its paths as written ([`Scene::resolved`] makes them absolute).
+fn merged_table(text: &str, path: &Path, sets: &[String]) -> Result<toml::Table, SceneError> {
     let mut table: toml::Table = text
         .parse()
         .map_err(|e: toml::de::Error| SceneError::Syntax {
@@ -108,10 +101,7 @@ pub fn merged_toml(text: &str, path: &Path, sets: &[String]) -> Result<String, S
         })?;
     apply_overrides(&mut table, sets)?;
     presets::expand(&mut table, path)?;
-    toml::to_string(&table).map_err(|e| SceneError::Syntax {
-        path: path.to_path_buf(),
-        reason: one_line(&e.to_string()),
-    })
+    Ok(table)
 }
 
 /// The value at dotted key `key` (`soil.shear.kw_m`, `vehicle.tracks[0].length_m`) of the
@@ -124,14 +114,7 @@ pub fn value_json(
     sets: &[String],
     key: &str,
 ) -> Result<Option<String>, SceneError> {
-    let merged = merged_toml(text, path, sets)?;
-    let table: toml::Table = merged
-        .parse()
-        .map_err(|e: toml::de::Error| SceneError::Syntax {
-            path: path.to_path_buf(),
-            reason: one_line(e.message()),
-        })?;
-    let mut at = toml::Value::Table(table);
+    let mut at = toml::Value::Table(merged_table(text, path, sets)?);
     for part in key.split('.') {
         let (name, index) = match part.split_once('[') {
             Some((n, rest)) => {

@@ -46,7 +46,9 @@ class Scene:
     @property
     def name(self) -> str: ...
     def to_toml(self) -> str:
-        """The scene with its overrides as TOML text."""
+        """The scene with its overrides as TOML text that gives the same scene from any
+        folder (as ``scene.resolved.toml``): its name written out, presets expanded, the
+        heightmap and soil-map image absolute; comments are not kept."""
 
 class Simulation:
     def __init__(self, scene: Scene, adapter: str = "auto") -> None: ...
