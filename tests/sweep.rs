@@ -1258,3 +1258,94 @@ fn a_soil_map_image_is_found_from_the_sweep_folder() {
     assert!(out.join("points/000000/plate.csv").is_file());
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// A sweep of missions tells which points finished their path: `collect` carries each
+/// point's `mission.status` (text, in the CSV and as a UTF-8 Parquet column), its progress
+/// and where it ended, and the field's totals from field.json, each equal to the point's
+/// own files; a text column is refused as the plot's metric.
+#[test]
+fn collect_carries_each_missions_outcome_and_field() {
+    let d = dir("missions");
+    let f = d.join("sweep.toml");
+    std::fs::write(
+        &f,
+        format!(
+            r#"name = "missions"
+scene = "{}"
+command = "run"
+set = ["terrain.cell_m=0.08", "terrain.size_m=[16.0, 10.0]", "vehicle.path.lanes.length_m=8.0", "vehicle.path.lanes.count=2"]
+[[axis]]
+key = "sim.duration_s"
+values = [60.0, 20.0]
+"#,
+            root().join("scenes/nodule_field_lanes.toml").display()
+        ),
+    )
+    .unwrap();
+    let out = d.join("s");
+    let o = out.to_str().unwrap();
+    assert!(plan(&f, &out, &["--adapter", "cpu"]).0);
+    let (ok, _, err) = run(&["sweep", "run", o, "--all", "--quiet"]);
+    assert!(ok, "{err}");
+    let (ok, _, err) = run(&["sweep", "collect", o]);
+    assert!(ok, "{err}");
+    let mut r = csv::Reader::from_path(out.join("results.csv")).unwrap();
+    let h = r.headers().unwrap().clone();
+    let rows: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
+    assert_eq!(rows.len(), 2);
+    let col = |row: &csv::StringRecord, name: &str| {
+        let k = h
+            .iter()
+            .position(|x| x == name)
+            .unwrap_or_else(|| panic!("no {name}: {h:?}"));
+        row[k].to_string()
+    };
+    let json = |i: usize, file: &str| -> serde_json::Value {
+        serde_json::from_str(
+            &std::fs::read_to_string(out.join(format!("points/{i:06}/{file}"))).unwrap(),
+        )
+        .unwrap()
+    };
+    let mut statuses = Vec::new();
+    for (i, row) in rows.iter().enumerate() {
+        let (s, field) = (json(i, "summary.json"), json(i, "field.json"));
+        let m = &s["mission"];
+        statuses.push(col(row, "mission.status"));
+        assert_eq!(col(row, "mission.status"), m["status"].as_str().unwrap());
+        let num = |name: &str| col(row, name).parse::<f64>().unwrap();
+        assert_eq!(num("mission.progress_m"), m["progress_m"].as_f64().unwrap());
+        assert_eq!(
+            num("mission.path_length_m"),
+            m["path_length_m"].as_f64().unwrap()
+        );
+        assert_eq!(num("mission.at.t_s"), m["at"]["t_s"].as_f64().unwrap());
+        for k in ["disturbed_area_m2", "deepest_rut_m", "stored_tiles"] {
+            assert_eq!(
+                num(&format!("field.{k}")),
+                field[k].as_f64().unwrap(),
+                "{k}"
+            );
+        }
+        for k in ["rut_m3", "berm_m3", "compacted_m3"] {
+            assert_eq!(
+                num(&format!("soil_volume.{k}")),
+                s["soil_volume"][k].as_f64().unwrap(),
+                "{k}"
+            );
+        }
+    }
+    // 20 s of driving ends on the first lane; 60 s is time for both.
+    assert_eq!(statuses, ["completed", "incomplete"]);
+    use parquet::file::reader::{FileReader, SerializedFileReader};
+    use parquet::record::RowAccessor;
+    let p = SerializedFileReader::new(std::fs::File::open(out.join("results.parquet")).unwrap())
+        .unwrap();
+    let c = h.iter().position(|x| x == "mission.status").unwrap();
+    for (i, rec) in p.get_row_iter(None).unwrap().enumerate() {
+        assert_eq!(rec.unwrap().get_string(c).unwrap(), &statuses[i]);
+    }
+    let (ok, _, err) = run(&["sweep", "collect", o, "--metric", "mission.status"]);
+    assert!(!ok);
+    assert!(err.contains("mission.status is text, not numbers"), "{err}");
+    let _ = std::fs::remove_dir_all(&d);
+}

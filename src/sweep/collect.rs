@@ -66,11 +66,16 @@ fn csv_rows(path: &Path) -> Result<(Vec<String>, Vec<Vec<f64>>), Error> {
     Ok((header, rows))
 }
 
-fn flatten(prefix: &str, v: &serde_json::Value, out: &mut Vec<(String, f64)>) {
+/// A point's metrics: (column, value) pairs, the value a number or, for a status, text.
+type Metrics = Vec<(String, serde_json::Value)>;
+
+/// The numbers under `v` as columns `prefix.key.key…` (text and lists left out).
+fn flatten(prefix: &str, v: &serde_json::Value, out: &mut Metrics) {
     match v {
-        serde_json::Value::Number(n) => {
-            out.push((prefix.to_string(), n.as_f64().unwrap_or(f64::NAN)))
-        }
+        serde_json::Value::Number(n) => out.push((
+            prefix.to_string(),
+            serde_json::json!(n.as_f64().unwrap_or(f64::NAN)),
+        )),
         serde_json::Value::Object(m) => {
             for (k, x) in m {
                 flatten(&format!("{prefix}.{k}"), x, out);
@@ -80,17 +85,51 @@ fn flatten(prefix: &str, v: &serde_json::Value, out: &mut Vec<(String, f64)>) {
     }
 }
 
+/// A JSON file of a done point, parsed.
+fn read_json(path: &Path) -> Result<serde_json::Value, Error> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
+        path: path.to_path_buf(),
+        source: e,
+    })?;
+    serde_json::from_str(&text).map_err(|e| Error::Argument(format!("{}: {e}", path.display())))
+}
+
+/// A mission's outcome as columns: `mission.status` (text: completed, incomplete — a
+/// stalled point is failed, not done), `mission.progress_m`, `mission.path_length_m` and
+/// where it ended, `mission.at.t_s`, `mission.at.x_m`, `mission.at.y_m`; then from
+/// field.json `field.disturbed_area_m2`, `field.deepest_rut_m` and `field.stored_tiles`
+/// (its rut and berm volumes are the `soil_volume.*` columns already; its depth histogram
+/// stays in the point's folder).
+fn mission_columns(
+    mission: &serde_json::Value,
+    field: Option<&serde_json::Value>,
+    out: &mut Metrics,
+) {
+    if let Some(s) = mission["status"].as_str() {
+        out.push(("mission.status".into(), serde_json::Value::from(s)));
+    }
+    flatten("mission", mission, out);
+    if let Some(f) = field {
+        for k in ["disturbed_area_m2", "deepest_rut_m", "stored_tiles"] {
+            flatten(&format!("field.{k}"), &f[k], out);
+        }
+    }
+}
+
 /// A belted run's pressure peaks (summary.json's `belts`) as columns, named as the time
 /// series names its road wheels: `belts.<track>.mean_pressure_kPa` and
 /// `belts.<track>.wheel<i>_peak_over_mean` (i from 1, in the scene's order; left empty
 /// where the profile has no local maximum under that wheel).
-fn belt_columns(belts: &serde_json::Value, out: &mut Vec<(String, f64)>) {
+fn belt_columns(belts: &serde_json::Value, out: &mut Metrics) {
     let Some(tracks) = belts["tracks"].as_object() else {
         return;
     };
     for (name, b) in tracks {
         if let Some(m) = b["mean_pressure_kPa"].as_f64() {
-            out.push((format!("belts.{name}.mean_pressure_kPa"), m));
+            out.push((
+                format!("belts.{name}.mean_pressure_kPa"),
+                serde_json::json!(m),
+            ));
         }
         for (i, x) in b["road_wheel_peak_over_mean"]
             .as_array()
@@ -99,31 +138,38 @@ fn belt_columns(belts: &serde_json::Value, out: &mut Vec<(String, f64)>) {
             .enumerate()
         {
             if let Some(v) = x.as_f64() {
-                out.push((format!("belts.{name}.wheel{}_peak_over_mean", i + 1), v));
+                out.push((
+                    format!("belts.{name}.wheel{}_peak_over_mean", i + 1),
+                    serde_json::json!(v),
+                ));
             }
         }
     }
 }
 
 /// The metrics of a done point: (name, value) rows.
-fn point_rows(dir: &Path, p: &Point) -> Result<Vec<Vec<(String, f64)>>, Error> {
+fn point_rows(dir: &Path, p: &Point) -> Result<Vec<Metrics>, Error> {
     let d = point_dir(dir, p.index);
     match p.command {
         Command::Run => {
-            let path = d.join("summary.json");
-            let text = std::fs::read_to_string(&path).map_err(|e| Error::Io {
-                path: path.clone(),
-                source: e,
-            })?;
-            let v: serde_json::Value = serde_json::from_str(&text)
-                .map_err(|e| Error::Argument(format!("{}: {e}", path.display())))?;
+            let v = read_json(&d.join("summary.json"))?;
             let mut out = Vec::new();
             if let Some(m) = v["mean"].as_object() {
                 for (k, x) in m {
                     flatten(&format!("mean.{k}"), x, &mut out);
                 }
             }
+            flatten("soil_volume", &v["soil_volume"], &mut out);
             belt_columns(&v["belts"], &mut out);
+            if v["mission"].is_object() {
+                let field = d.join("field.json");
+                let field = if field.exists() {
+                    Some(read_json(&field)?)
+                } else {
+                    None
+                };
+                mission_columns(&v["mission"], field.as_ref(), &mut out);
+            }
             Ok(vec![out])
         }
         Command::Drawbar | Command::Plate => {
@@ -135,7 +181,12 @@ fn point_rows(dir: &Path, p: &Point) -> Result<Vec<Vec<(String, f64)>>, Error> {
             let (h, rows) = csv_rows(&d.join(file))?;
             Ok(rows
                 .into_iter()
-                .map(|r| h.iter().cloned().zip(r).collect())
+                .map(|r| {
+                    h.iter()
+                        .cloned()
+                        .zip(r.into_iter().map(|x| serde_json::json!(x)))
+                        .collect()
+                })
                 .collect())
         }
     }
@@ -205,7 +256,12 @@ pub fn collect(dir: &Path, opts: &CollectOptions) -> Result<Results, Error> {
     res.text = [false, true]
         .into_iter()
         .chain(text_axis.iter().copied())
-        .chain(metric_keys.iter().map(|_| false))
+        .chain(metric_keys.iter().map(|k| {
+            per_point
+                .iter()
+                .flat_map(|(_, rows)| rows)
+                .any(|r| r.iter().any(|(n, x)| n == k && x.is_string()))
+        }))
         .collect();
     for (p, rows) in per_point {
         for r in rows {
@@ -226,8 +282,8 @@ pub fn collect(dir: &Path, opts: &CollectOptions) -> Result<Results, Error> {
                 });
             }
             for k in &metric_keys {
-                let x = r.iter().find(|(n, _)| n == k).map_or(f64::NAN, |(_, x)| *x);
-                row.push(serde_json::json!(x));
+                let x = r.iter().find(|(n, _)| n == k).map(|(_, x)| x.clone());
+                row.push(x.unwrap_or(serde_json::Value::Null));
             }
             res.rows.push(row);
         }
@@ -433,6 +489,11 @@ fn plot_panels(
 ) -> Result<Vec<Panel>, Error> {
     let col = |name: &str| result_column(r, name);
     let y = col(metric)?;
+    if r.text[y] {
+        return Err(Error::Argument(format!(
+            "sweep collect: --metric {metric} is text, not numbers"
+        )));
+    }
     let x_name = match &opts.x {
         Some(x) => x.clone(),
         None if r.columns.iter().any(|c| c == "slip") && !axes.iter().any(|a| a == "slip") => {
