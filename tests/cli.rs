@@ -704,8 +704,12 @@ fn run_saves_state_frames_and_exports_and_render_rerenders() {
     ]);
     assert!(ok, "{err}");
     let img = image::open(&png).unwrap();
-    use rutgrid::output::picture::{AXIS_MARGIN, BAR_MARGIN, LEFT_MARGIN, SCALE_MARGIN, TOP};
-    assert_eq!(img.width(), LEFT_MARGIN + 300 + BAR_MARGIN);
+    use rutgrid::output::picture::{
+        picture_size, AXIS_MARGIN, BAR_MARGIN, LEFT_MARGIN, SCALE_MARGIN, TOP,
+    };
+    // As wide as the map with its margins, or as its berm key needs, if wider.
+    assert_eq!((img.width(), img.height()), picture_size(300, 40, true));
+    assert!(img.width() >= LEFT_MARGIN + 300 + BAR_MARGIN);
     assert_eq!(img.height(), 40 + TOP + AXIS_MARGIN + SCALE_MARGIN);
     expect_error(
         &[

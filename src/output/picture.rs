@@ -163,15 +163,52 @@ fn write_picture_png(
     save_rgb(path, w, h, buf)
 }
 
+/// The berm key's words for berms up to `max_m`.
+fn berm_key_text(max_m: f64) -> String {
+    format!(
+        "berm: soil above the original surface, up to {} m",
+        fmt_value(max_m)
+    )
+}
+
+/// The width [px] of the berm key drawn for `text`: its swatch, the gap, the words.
+fn berm_key_width(text: &str) -> u32 {
+    register_font();
+    let words = (FONT, 13)
+        .into_font()
+        .box_size(text)
+        .map_or(7 * text.len() as u32, |(w, _)| w);
+    28 + words
+}
+
+/// Where the berm key may start at the earliest, right of the scale bar and its label, in
+/// a picture of a `mw` px wide map (`axes`: a map seen from above, with its scale bar
+/// `len_px` long; the oblique view has none).
+fn berm_key_x0(axes: bool, len_px: i32) -> i32 {
+    if axes {
+        (LEFT_MARGIN + 10) as i32 + len_px + 90
+    } else {
+        10
+    }
+}
+
 /// The size [px] of a composed picture of a `mw` × `mh` map: with axes in metres and a
-/// scale bar (`axes`, a map seen from above), or without (the oblique view).
+/// scale bar (`axes`, a map seen from above), or without (the oblique view). At least as
+/// wide as the berm key needs beside the scale bar, so a narrow map's key is never cut
+/// (reserved whether or not the map has berms: an animation's frames share one size).
 pub fn picture_size(mw: u32, mh: u32, axes: bool) -> (u32, u32) {
     let (lm, am) = if axes {
         (LEFT_MARGIN, AXIS_MARGIN)
     } else {
         (0, 0)
     };
-    (lm + mw + BAR_MARGIN, mh + TOP + am + SCALE_MARGIN)
+    // The scale bar is a round length near a fifth of the map: at most 4/15 of it.
+    let bar = (mw as f64 * 4.0 / 15.0).ceil() as i32 + 1;
+    let key = berm_key_x0(axes, bar) as u32 + berm_key_width(&berm_key_text(88.888)) + 8;
+    (
+        (lm + mw + BAR_MARGIN).max(key),
+        mh + TOP + am + SCALE_MARGIN,
+    )
 }
 
 /// The map composed as `rut.png` is (axes in metres and the scale bar when `scale_bar`
@@ -315,21 +352,18 @@ pub fn compose_picture(
         if map.berm_max > 0.0 {
             // Berms are drawn in their own hue (render.wgsl `berm_rgb`): say so and how tall.
             let [r, g, b] = crate::render::BERM_RGB.map(|v| v as u8);
-            let x = (x0 + len_px + 90).max(w as i32 / 3);
+            let text = berm_key_text(map.berm_max as f64);
+            // A third of the way across a wide picture, never past its right edge.
+            let x = berm_key_x0(scale_bar.is_some(), len_px)
+                .max(w as i32 / 3)
+                .min(w as i32 - berm_key_width(&text) as i32 - 8);
             root.draw(&Rectangle::new(
                 [(x, y0 - 7), (x + 22, y0 + 7)],
                 RGBColor(r, g, b).filled(),
             ))
             .map_err(|e| err(e.to_string()))?;
-            root.draw(&Text::new(
-                format!(
-                    "berm: soil above the original surface, up to {} m",
-                    fmt_value(map.berm_max as f64)
-                ),
-                (x + 28, y0 - 8),
-                font(13),
-            ))
-            .map_err(|e| err(e.to_string()))?;
+            root.draw(&Text::new(text, (x + 28, y0 - 8), font(13)))
+                .map_err(|e| err(e.to_string()))?;
         }
         root.present().map_err(|e| err(e.to_string()))?;
     }
@@ -349,4 +383,53 @@ pub fn tick_label(v: f64, span: f64) -> String {
         t = "0".into();
     }
     t
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The berm key of a map a few dozen pixels wide lies whole inside the picture, right of
+    /// the scale bar's label, with white to its right: the picture widens for it (a 200 px
+    /// map once cut it at "…the original surfac").
+    #[test]
+    fn a_narrow_maps_berm_key_is_never_cut() {
+        for (mw, mpp) in [(24u32, 0.08), (200, 0.08), (600, 0.02)] {
+            let mh = 30;
+            let map = RenderedMap {
+                width: mw,
+                height: mh,
+                pixels: vec![0xff00_0000; (mw * mh) as usize],
+                vmin: 0.0,
+                vmax: 0.2,
+                berm_max: 0.084,
+                field_max: 0.2,
+            };
+            let extent = [0.0, mw as f64 * mpp, 0.0, mh as f64 * mpp];
+            let (w, h, buf) =
+                compose_picture(&map, Field::Depth, Some((mpp, extent)), None).unwrap();
+            assert_eq!((w, h), picture_size(mw, mh, true));
+            let dark = |x: u32, y: u32| {
+                let i = ((y * w + x) * 3) as usize;
+                buf[i..i + 3].iter().map(|&v| v as u32).sum::<u32>() < 3 * 160
+            };
+            // The key's row, below the x axis: its last dark pixel is its text's last.
+            let y0 = TOP + mh + AXIS_MARGIN + 16;
+            let rows = y0 - 8..y0 + 8;
+            let right = (0..w)
+                .rev()
+                .find(|&x| rows.clone().any(|y| dark(x, y)))
+                .unwrap();
+            assert!(
+                right + 4 < w,
+                "map {mw} px: key text reaches column {right} of {w}"
+            );
+            // And it is the key's text, not the scale bar's label.
+            let len = (nice(mw as f64 * mpp / 5.0) / mpp).round() as u32;
+            assert!(
+                right > LEFT_MARGIN + 10 + len + 90 + 28 + 200,
+                "map {mw} px"
+            );
+        }
+    }
 }
