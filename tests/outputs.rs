@@ -436,3 +436,121 @@ fn a_scenes_images_travel_with_its_resolved_scene_and_its_fmu() {
     }
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// The files in `dir` (and its `frames/`), as `name` or `frames/name`, sorted.
+fn listing(dir: &Path) -> Vec<String> {
+    let mut out = Vec::new();
+    for (sub, prefix) in [(dir.to_path_buf(), ""), (dir.join("frames"), "frames/")] {
+        for e in std::fs::read_dir(&sub).into_iter().flatten().flatten() {
+            if e.file_type().unwrap().is_file() {
+                out.push(format!("{prefix}{}", e.file_name().to_string_lossy()));
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+/// A folder holds one command's outputs: a mission with every export, then a road-wheel
+/// run with every export, then a plate, each into the same folder, leave exactly what each
+/// writes into a fresh folder (no earlier lanes.csv beside a later summary.json), and keep
+/// a file that is not an output. Every file the three write is one
+/// `output::stale::OUTPUT_FILES` names, so the list cannot fall behind a new output.
+#[test]
+fn a_folder_holds_only_the_last_commands_outputs() {
+    let (shared, fresh) = (out_dir("one-folder"), out_dir("one-folder-fresh"));
+    let _ = std::fs::remove_dir_all(&shared);
+    std::fs::create_dir_all(&shared).unwrap();
+    std::fs::write(shared.join("notes.txt"), "mine").unwrap();
+    let exports = [
+        "--export",
+        "npy",
+        "--export",
+        "vtk",
+        "--export",
+        "ply",
+        "--section",
+        "1.0",
+        "--png-every",
+        "0.5",
+        "--adapter",
+        "cpu",
+    ];
+    let mission = [
+        "--set",
+        "terrain.cell_m=0.08",
+        "--set",
+        "terrain.size_m=[16.0, 10.0]",
+        "--set",
+        "vehicle.path.lanes.length_m=4.0",
+        "--set",
+        "vehicle.path.lanes.count=1",
+        "--set",
+        "sim.duration_s=3.0",
+        "--set",
+        "report.window_s=[0.5, 3.0]",
+    ];
+    let wheels = [
+        "--set",
+        "terrain.cell_m=0.08",
+        "--set",
+        "sim.settle_s=0.4",
+        "--set",
+        "sim.duration_s=1.0",
+        "--set",
+        "report.window_s=[0.2, 1.0]",
+    ];
+    let mut seen = Vec::new();
+    for (name, sets) in [
+        ("nodule_field_lanes.toml", &mission[..]),
+        ("xia2023_four_track_road_wheels.toml", &wheels[..]),
+    ] {
+        let args: Vec<&str> = sets.iter().chain(&exports).copied().collect();
+        let _ = std::fs::remove_dir_all(&fresh);
+        for dir in [&fresh, &shared] {
+            let (ok, err) = run(&scene(name), dir, &args);
+            assert!(ok, "{name}: {err}");
+        }
+        let want = listing(&fresh);
+        let mut got = listing(&shared);
+        got.retain(|f| f != "notes.txt");
+        assert_eq!(got, want, "{name}");
+        seen.extend(want);
+    }
+    assert!(seen.iter().any(|f| f == "lanes.csv"));
+    assert!(seen.iter().any(|f| f.starts_with("belt_pressure_")));
+    let o = Command::new(env!("CARGO_BIN_EXE_rutgrid"))
+        .args(["plate", &scene("xia2023_plate.toml"), "--out"])
+        .arg(&shared)
+        .args([
+            "--quiet",
+            "--adapter",
+            "cpu",
+            "--set",
+            "terrain.cell_m=0.02",
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let after_plate = listing(&shared);
+    assert_eq!(
+        after_plate,
+        [
+            "notes.txt",
+            "plate.csv",
+            "plate.png",
+            "rut.png",
+            "scene.resolved.toml",
+            "summary.json"
+        ]
+    );
+    seen.extend(after_plate);
+    for f in seen {
+        assert!(
+            rutgrid::output::stale::is_output(&f) || f == "scene.resolved.toml" || f == "notes.txt",
+            "{f} is written but not in output::stale::OUTPUT_FILES"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&shared);
+    let _ = std::fs::remove_dir_all(&fresh);
+}

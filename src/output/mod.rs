@@ -18,6 +18,7 @@ pub mod picture;
 pub mod plots;
 pub mod runs;
 pub mod section;
+pub mod stale;
 pub mod state;
 pub mod summary;
 pub mod viewers;
