@@ -157,6 +157,22 @@ impl Simulation {
         Ok(Some(d))
     }
 
+    /// lanes.csv's table from the rows so far (per lane its mean slips and sinkage, time,
+    /// distance, energy, cross-track errors) as columns, or None without `[vehicle.path]`.
+    fn lanes<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let g = self.lock();
+        rutgrid::output::mission::lanes(&self.header, &g.rows)
+            .map(|(h, r)| columns(py, &h, &r))
+            .transpose()
+    }
+
+    /// field.json's content for the grid as it stands, as JSON text.
+    fn field_report_json(&self, py: Python<'_>) -> PyResult<String> {
+        py.detach(|| rutgrid::output::mission::field_report(&mut self.lock().sim))
+            .map(|v| v.to_string())
+            .map_err(err)
+    }
+
     /// Time of the last step [s] (negative while settling, before the drive starts).
     #[getter]
     fn t(&self) -> f64 {

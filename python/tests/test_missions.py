@@ -3,12 +3,13 @@ mission's end, and a Python controller in place of the driver through ``set_driv
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
 
 import rutgrid
-from conftest import ADAPTER, ROOT
+from conftest import ADAPTER, ROOT, SMALL, XIA, cli_sets, run_cli
 
 CARRIER = ROOT / "tests" / "scenes" / "firm_carrier_path.toml"
 
@@ -68,3 +69,37 @@ def test_a_state_with_several_soils_keeps_its_soil_map(tmp_path):
     np.testing.assert_array_equal(soil, sim.field("soil"))
     assert set(np.unique(soil).tolist()) == {0.0, 1.0}
     np.testing.assert_array_equal(st.field("depth"), sim.field("depth"))
+
+
+def test_lanes_and_the_field_report_equal_the_cli_s_files(cli, tmp_path):
+    # Two 4 m lanes of the field crawler at 8 cm: sim.lanes() is lanes.csv, column by
+    # column, and sim.field_report() is field.json.
+    scene = ROOT / "scenes" / "nodule_field_lanes.toml"
+    sets = {
+        "terrain.cell_m": 0.08,
+        "terrain.size_m": [12.0, 10.0],
+        "vehicle.path.lanes.length_m": 4.0,
+        "vehicle.path.lanes.count": 2,
+        "sim.duration_s": 60.0,
+    }
+    s = rutgrid.Scene.load(scene)
+    s.update(sets)
+    sim = rutgrid.Simulation(s, adapter=ADAPTER)
+    sim.run(progress=False)
+    assert sim.mission["status"] == "completed"
+    run_cli(cli, "run", str(scene), "--out", str(tmp_path / "m"), "--quiet",
+            "--adapter", ADAPTER, *cli_sets(sets))
+    lanes = sim.lanes()
+    header = (tmp_path / "m" / "lanes.csv").read_text().splitlines()[0].split(",")
+    ref = np.loadtxt(tmp_path / "m" / "lanes.csv", delimiter=",", skiprows=1, ndmin=2)
+    assert list(lanes.keys()) == header and lanes.rows == 2
+    for i, name in enumerate(header):
+        np.testing.assert_array_equal(lanes[name], ref[:, i], err_msg=name)
+    assert sim.field_report() == json.loads((tmp_path / "m" / "field.json").read_text())
+    # Without a path there are no lanes; the field report is the grid's all the same.
+    plain = rutgrid.Scene.load(XIA)
+    plain.update(SMALL)
+    other = rutgrid.Simulation(plain, adapter=ADAPTER)
+    other.step(10)
+    assert other.lanes() is None
+    assert other.field_report()["depth_histogram"][0]["from_m"] == 0.0

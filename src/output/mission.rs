@@ -22,6 +22,17 @@ pub fn write(
     rows: &[Vec<f64>],
     out: &Path,
 ) -> Result<(), Error> {
+    write_json(&out.join("field.json"), &field_report(sim)?)?;
+    match lanes_table(header, rows) {
+        Some(text) => write_atomic(&out.join("lanes.csv"), text.as_bytes()),
+        None => Ok(()),
+    }
+}
+
+/// `field.json`'s content: the area some track passed over [m²], the rut and berm volumes
+/// [m³], the deepest rut [m], the stored tiles and the rut-depth histogram over
+/// [`DEPTH_BINS_M`] (cells and area per bin). Reads every stored tile back once.
+pub fn field_report(sim: &mut Simulation) -> Result<serde_json::Value, Error> {
     let cell_m = sim.grid().spec().cell_m as f64;
     let area = cell_m * cell_m;
     let (_, cells) = sim.stored()?;
@@ -52,21 +63,14 @@ pub fn write(
             })
         })
         .collect();
-    write_json(
-        &out.join("field.json"),
-        &json!({
-            "disturbed_area_m2": disturbed as f64 * area,
-            "rut_m3": vol.rut_m3,
-            "berm_m3": vol.berm_m3,
-            "deepest_rut_m": deepest,
-            "stored_tiles": sim.grid().stored_tiles(),
-            "depth_histogram": bins,
-        }),
-    )?;
-    match lanes_table(header, rows) {
-        Some(text) => write_atomic(&out.join("lanes.csv"), text.as_bytes()),
-        None => Ok(()),
-    }
+    Ok(json!({
+        "disturbed_area_m2": disturbed as f64 * area,
+        "rut_m3": vol.rut_m3,
+        "berm_m3": vol.berm_m3,
+        "deepest_rut_m": deepest,
+        "stored_tiles": sim.grid().stored_tiles(),
+        "depth_histogram": bins,
+    }))
 }
 
 /// Share of a lane, about its middle, that the `mid.*` columns of `lanes.csv` average: the
@@ -84,6 +88,18 @@ pub const LANE_MIDDLE_SHARE: f64 = 0.6;
 /// time (input power by the trapezoid rule) [kWh], and over its rows the RMS and largest
 /// |cross-track error| [m]. `None` without the first three columns.
 pub fn lanes_table(header: &[String], rows: &[Vec<f64>]) -> Option<String> {
+    let (names, table) = lanes(header, rows)?;
+    let mut text = names.join(",") + "\n";
+    for r in table {
+        let cells: Vec<String> = r.iter().map(|v| v.to_string()).collect();
+        text += &(cells.join(",") + "\n");
+    }
+    Some(text)
+}
+
+/// [`lanes_table`]'s columns and rows, one row per lane, as numbers (the lane and row
+/// counts are whole numbers).
+pub fn lanes(header: &[String], rows: &[Vec<f64>]) -> Option<(Vec<String>, Vec<Vec<f64>>)> {
     let col = |name: &str| header.iter().position(|h| h == name);
     let (lane, sink, s_col) = (col("path.lane")?, col("body.sinkage_m")?, col("path.s_m")?);
     let slips: Vec<(String, usize)> = header
@@ -91,20 +107,27 @@ pub fn lanes_table(header: &[String], rows: &[Vec<f64>]) -> Option<String> {
         .enumerate()
         .filter_map(|(i, h)| h.strip_suffix(".slip").map(|t| (t.to_string(), i)))
         .collect();
-    let mut text = String::from("lane,rows,body_sinkage_m");
-    for (t, _) in &slips {
-        text += &format!(",{t}.slip");
-    }
-    text += ",mid.rows,mid.body_sinkage_m";
-    for (t, _) in &slips {
-        text += &format!(",mid.{t}.slip");
-    }
+    let mut names: Vec<String> = ["lane", "rows", "body_sinkage_m"]
+        .map(String::from)
+        .to_vec();
+    names.extend(slips.iter().map(|(t, _)| format!("{t}.slip")));
+    names.extend(["mid.rows", "mid.body_sinkage_m"].map(String::from));
+    names.extend(slips.iter().map(|(t, _)| format!("mid.{t}.slip")));
     let work = col("input_power_W").zip(col("path.cross_track_m"));
     if work.is_some() {
-        text +=
-            ",duration_s,distance_m,mean_speed_mps,energy_kWh,cross_track_rms_m,cross_track_max_m";
+        names.extend(
+            [
+                "duration_s",
+                "distance_m",
+                "mean_speed_mps",
+                "energy_kWh",
+                "cross_track_rms_m",
+                "cross_track_max_m",
+            ]
+            .map(String::from),
+        );
     }
-    text += "\n";
+    let mut table = Vec::new();
 
     let lanes = rows.iter().map(|r| r[lane] as u32).max().unwrap_or(0);
     let means = |on: &[&Vec<f64>]| -> Vec<f64> {
@@ -137,14 +160,10 @@ pub fn lanes_table(header: &[String], rows: &[Vec<f64>]) -> Option<String> {
             .filter(|r| r[s_col] >= lo + margin && r[s_col] <= hi - margin)
             .copied()
             .collect();
-        text += &format!("{k},{}", on.len());
-        for v in means(&on) {
-            text += &format!(",{v}");
-        }
-        text += &format!(",{}", mid.len());
-        for v in means(&mid) {
-            text += &format!(",{v}");
-        }
+        let mut row = vec![k as f64, on.len() as f64];
+        row.extend(means(&on));
+        row.push(mid.len() as f64);
+        row.extend(means(&mid));
         if let Some((power, cross)) = work {
             let runs: Vec<&[usize]> = at.chunk_by(|a, b| b == &(a + 1)).collect();
             let duration: f64 = runs
@@ -169,11 +188,11 @@ pub fn lanes_table(header: &[String], rows: &[Vec<f64>]) -> Option<String> {
             let rms =
                 (on.iter().map(|r| r[cross] * r[cross]).sum::<f64>() / on.len() as f64).sqrt();
             let max = on.iter().map(|r| r[cross].abs()).fold(0.0, f64::max);
-            text += &format!(",{duration},{distance},{speed},{energy_kwh},{rms},{max}");
+            row.extend([duration, distance, speed, energy_kwh, rms, max]);
         }
-        text += "\n";
+        table.push(row);
     }
-    Some(text)
+    Some((names, table))
 }
 
 #[cfg(test)]

@@ -16,6 +16,7 @@ Errors raise :class:`RutgridError` with the CLI's one-line message.
 
 from __future__ import annotations
 
+import json
 import sys
 from typing import Dict, Iterable, Optional, Sequence
 
@@ -255,6 +256,24 @@ class Simulation:
         ``x_m``, ``y_m``, ``t_s``, ``progress_m``, ``path_length_m``; ``None`` while it runs
         or without a path."""
         return self._sim.mission
+
+    def lanes(self) -> Optional[Table]:
+        """Per lane (a waypoint path's legs are its lanes), from the rows so far, the table
+        ``rutgrid run`` writes as lanes.csv: ``lane``, ``rows``, mean ``body_sinkage_m`` and
+        each track's ``<track>.slip``, the same over the lane's middle (``mid.*``), then
+        ``duration_s``, ``distance_m``, ``mean_speed_mps``, ``energy_kWh``,
+        ``cross_track_rms_m``, ``cross_track_max_m``; ``None`` without ``[vehicle.path]``.
+        A turn in place is no part of the lane it ends (docs/guide.md, "Missions")."""
+        cols = self._sim.lanes()
+        return None if cols is None else Table(cols)
+
+    def field_report(self) -> dict:
+        """The field as it stands, as ``rutgrid run`` writes field.json for a mission:
+        ``disturbed_area_m2`` (cells some track passed over), ``rut_m3``, ``berm_m3``,
+        ``deepest_rut_m``, ``stored_tiles`` and ``depth_histogram`` (a list of
+        ``{from_m, to_m, cells, area_m2}``, ``to_m`` ``None`` for the deepest bin). Reads every
+        stored tile back once."""
+        return json.loads(self._sim.field_report_json())
 
     @property
     def header(self) -> list:
