@@ -63,8 +63,7 @@ fn sweep(cmd: &SweepCmd) -> Result<()> {
 }
 
 /// Read a scene, pass it through the command's `check` (the table it drives), then say its
-/// warnings (units that look wrong), one `warning:` line each on stderr, quiet or not: they
-/// are about the inputs, not the progress, and none comes before a refusal of the scene.
+/// warnings on stderr, quiet or not (inputs, not progress), none before a refusal of it.
 fn load(scene: &Path, sets: &[String], check: impl FnOnce(&Params) -> Checked) -> Result<Params> {
     let p = Params::load(scene, sets)?;
     check(&p)?;
@@ -111,6 +110,7 @@ fn run_vehicle(a: &cli::RunArgs) -> Result<()> {
         allow_stall: a.allow_stall,
     };
     let done = output::runs::vehicle(&mut sim, &a.out, opts)?;
+    done.warnings.iter().for_each(|w| eprintln!("warning: {w}"));
     say!(a.common.quiet; "{}", done.message);
     Ok(())
 }

@@ -1048,3 +1048,79 @@ fn a_mission_over_varying_soil_is_byte_identical_twice() {
         "field.json differs between two runs"
     );
 }
+
+/// A GIF's frame count.
+fn gif_frames(path: &Path) -> usize {
+    use image::AnimationDecoder;
+    let dec = image::codecs::gif::GifDecoder::new(std::io::BufReader::new(
+        std::fs::File::open(path).unwrap(),
+    ))
+    .unwrap();
+    dec.into_frames().count()
+}
+
+/// A mission's `sim.duration_s` is an upper limit, so `--animate-every` is taken as given:
+/// every 0.5 s over a 400 s limit (801 frames planned, once refused) gives a frame every
+/// 0.5 s of the mission actually driven; an interval whose frames outrun the 300 allowed
+/// stops at 300 and says so, naming one that holds the whole run.
+#[test]
+fn a_missions_animation_takes_its_interval_and_stops_at_the_frame_limit() {
+    let coarse = [
+        "--set",
+        "terrain.cell_m=0.08",
+        "--set",
+        "sim.dt_s=0.01",
+        "--adapter",
+        "cpu",
+    ];
+    let tag = "animate-every";
+    let gif = out_dir(tag).with_extension("gif");
+    let g = gif.to_str().unwrap();
+    let mut args = vec![
+        "--set",
+        "sim.duration_s=400",
+        "--animate",
+        g,
+        "--animate-every",
+        "0.5",
+    ];
+    args.extend(coarse);
+    let out = rutgrid("run", CARRIER, tag, &args);
+    let s = summary(&out);
+    assert_eq!(s["mission"]["status"], "completed", "{s}");
+    let t_end = s["sim_time_s"].as_f64().unwrap();
+    assert!(t_end < 60.0, "{t_end}");
+    assert_eq!(gif_frames(&gif), (t_end / 0.5 + 1e-6).floor() as usize + 1);
+
+    let o = Command::new(env!("CARGO_BIN_EXE_rutgrid"))
+        .args([
+            "run",
+            &file(CARRIER),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ])
+        .args(["--animate", g, "--animate-every", "0.08"])
+        .args(coarse)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert_eq!(gif_frames(&gif), 300);
+    // 300 frames 0.08 s apart: the last at 23.92 s.
+    let want = format!("the animation stops at its 300 frames, before t = 24.0 s, and the mission ran to t = {:.1} s", summary(&out)["sim_time_s"].as_f64().unwrap());
+    assert!(
+        err.starts_with("warning: --animate ") && err.contains(&want),
+        "{err}"
+    );
+    let every: f64 = err
+        .split("--animate-every ")
+        .nth(1)
+        .and_then(|r| r.split_whitespace().next())
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(every > 0.08 && every < 0.2, "{err}");
+    std::fs::remove_dir_all(out).ok();
+    std::fs::remove_file(gif).ok();
+}

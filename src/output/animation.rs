@@ -76,6 +76,9 @@ pub struct Animation {
     follow: Option<[f32; 2]>,
     /// `--animate-view oblique`: each frame is the oblique 3-D view of the region.
     view: Option<crate::view::ViewRequest>,
+    /// The time [s] of the first frame left out for want of room (a mission's run, whose
+    /// interval was taken as given, [`Plan::open_ended`]), if any.
+    cut_at_s: Option<f64>,
 }
 
 /// The size of an oblique animation frame [px] (16:9 at the frame limit).
@@ -140,6 +143,19 @@ pub fn frame_size(req: &MapRequest, g: &GridSpec) -> (u32, u32) {
     )
 }
 
+/// How long the animated run lasts, for spacing its frames.
+#[derive(Clone, Copy, Debug)]
+pub struct Plan {
+    /// The run's length after settling [s] (`sim.duration_s`).
+    pub run_s: f32,
+    /// Its step [s].
+    pub dt_s: f32,
+    /// Whether `run_s` is only an upper limit (a mission ends when its path is done): an
+    /// interval that would give more than [`MAX_FRAMES`] over it is taken, and the frames
+    /// stop there ([`Animation::cut_at_s`]).
+    pub open_ended: bool,
+}
+
 impl Animation {
     /// Frames every `every_s` of simulated time (default: the run in at most
     /// [`MAX_FRAMES`] frames, at least 0.1 s apart) of a run of `run_s` in steps of `dt_s`.
@@ -161,8 +177,11 @@ impl Animation {
         Self::new(
             path,
             every_s,
-            p.clock.duration_s,
-            p.clock.dt_s,
+            Plan {
+                run_s: p.clock.duration_s,
+                dt_s: p.clock.dt_s,
+                open_ended: p.vehicle.as_ref().is_some_and(|v| v.path.is_some()),
+            },
             req,
             &p.grid,
             follow,
@@ -171,12 +190,10 @@ impl Animation {
     }
 
     /// With `follow`, each frame shows that window [m] around the vehicle (`--follow`).
-    #[allow(clippy::too_many_arguments)]
     pub fn new(
         path: &Path,
         every_s: Option<f32>,
-        run_s: f32,
-        dt_s: f32,
+        plan: Plan,
         req: MapRequest,
         g: &GridSpec,
         follow: Option<([f32; 2], [f32; 2])>,
@@ -209,7 +226,7 @@ impl Animation {
                 path.display()
             )));
         }
-        let every_steps = frame_steps(every_s, run_s, dt_s)?;
+        let every_steps = frame_steps(every_s, &plan)?;
         // An oblique animation looks at a fixed region (the whole terrain unless a region
         // or --follow says otherwise), not at wherever the tracks have been so far.
         let req = if view.is_some() && req.region.is_none() {
@@ -298,6 +315,7 @@ impl Animation {
             out_size,
             follow: follow.map(|f| f.0),
             view,
+            cut_at_s: None,
         })
     }
 
@@ -314,9 +332,26 @@ impl Animation {
         true
     }
 
-    /// Whether step `k` (0 at t = 0) is due a frame.
-    pub fn due(&self, k: i64) -> bool {
-        k >= 0 && k % self.every_steps == 0
+    /// Whether step `k` (0 at t = 0) is due a frame: on the interval, and while there is
+    /// room for one (an open-ended run's frames stop at [`MAX_FRAMES`]; the first left out
+    /// is remembered, at `dt_s` a step).
+    pub fn due(&mut self, k: i64, dt_s: f32) -> bool {
+        let on = k >= 0 && k % self.every_steps == 0;
+        if on && self.frames >= MAX_FRAMES {
+            self.cut_at_s.get_or_insert(k as f64 * dt_s as f64);
+            return false;
+        }
+        on
+    }
+
+    /// The file being written.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// The time [s] of the first frame an open-ended run had no room for, if any.
+    pub fn cut_at_s(&self) -> Option<f64> {
+        self.cut_at_s
     }
 
     /// Render, draw and encode one frame of `sim` at time `t` with the footprints `fps`.
@@ -542,8 +577,9 @@ fn decorate(
 /// Steps between frames for `--animate-every` `every_s` (default: the fewest whole steps,
 /// at least 0.1 s, that keep a run of `run_s` in steps of `dt_s` within [`MAX_FRAMES`]
 /// frames); an interval that gives more frames is refused, naming one that does not.
-fn frame_steps(every_s: Option<f32>, run_s: f32, dt_s: f32) -> Result<i64, Error> {
-    let run_steps = steps_in(run_s, dt_s).max(0);
+fn frame_steps(every_s: Option<f32>, plan: &Plan) -> Result<i64, Error> {
+    let dt_s = plan.dt_s;
+    let run_steps = steps_in(plan.run_s, dt_s).max(0);
     // run_s/(MAX_FRAMES − 1) rounded to whole steps can come out short of it.
     let fewest = (run_steps as u64).div_ceil(MAX_FRAMES as u64 - 1).max(1) as i64;
     let every_steps = match every_s {
@@ -556,7 +592,7 @@ fn frame_steps(every_s: Option<f32>, run_s: f32, dt_s: f32) -> Result<i64, Error
         None => fewest.max(steps_in(0.1, dt_s)),
     };
     let n = run_steps / every_steps + 1;
-    if n as usize > MAX_FRAMES {
+    if n as usize > MAX_FRAMES && !plan.open_ended {
         return Err(Error::Argument(format!(
             "--animate-every {}: {n} frames, at most {MAX_FRAMES}; use at least {:.3} s",
             every_s.unwrap_or_default(),
@@ -599,25 +635,35 @@ mod tests {
     /// a refused interval names one that is taken.
     #[test]
     fn the_default_frame_interval_keeps_within_the_frame_limit() {
-        use super::{frame_steps, MAX_FRAMES};
+        use super::{frame_steps, Plan, MAX_FRAMES};
+        let plan = |run_s: f32, dt_s: f32, open_ended: bool| Plan {
+            run_s,
+            dt_s,
+            open_ended,
+        };
         for (run, dt) in [
             (45.0f32, 0.0166667f32),
             (45.0, 0.0090909),
             (900.0, 0.01),
             (1.0, 0.001),
         ] {
-            let k = frame_steps(None, run, dt).unwrap();
+            let k = frame_steps(None, &plan(run, dt, false)).unwrap();
             let steps = crate::params::steps_in(run, dt);
             assert!(steps / k < MAX_FRAMES as i64, "{run} s at {dt}: every {k}");
             assert!(k as f32 * dt >= 0.1 - 1e-6);
         }
-        let e = frame_steps(Some(0.15), 45.0, 0.0166667)
+        let e = frame_steps(Some(0.15), &plan(45.0, 0.0166667, false))
             .unwrap_err()
             .to_string();
         assert!(
             e.contains("301 frames") && e.contains("use at least 0.167 s"),
             "{e}"
         );
-        assert!(frame_steps(Some(0.167), 45.0, 0.0166667).is_ok());
+        assert!(frame_steps(Some(0.167), &plan(45.0, 0.0166667, false)).is_ok());
+        // A mission's duration is an upper limit: the interval is taken as given.
+        assert_eq!(
+            frame_steps(Some(0.15), &plan(45.0, 0.0166667, true)).unwrap(),
+            9
+        );
     }
 }

@@ -18,6 +18,9 @@ pub struct Done {
     pub message: String,
     /// summary.json as written.
     pub summary: serde_json::Value,
+    /// What the user should know about the outputs (the CLI prints each as a `warning:`
+    /// line, also with `--quiet`).
+    pub warnings: Vec<String>,
 }
 
 /// Numbered map frames written into `DIR/frames/` every `every_s` of simulated time.
@@ -92,7 +95,7 @@ impl Observer for RunObserver {
         }
         if let (Some(a), Some(v)) = (self.animation.as_mut(), sim.vehicle_run()) {
             let k = v.step_index();
-            if a.due(k) {
+            if a.due(k, sim.dt_s()) {
                 let t = k as f64 * sim.dt_s() as f64;
                 let fps = v.vehicle.footprints(t as f32);
                 a.frame(sim, t, &fps)?;
@@ -174,7 +177,20 @@ pub fn vehicle(sim: &mut Simulation, out: &Path, o: RunOutputs) -> Result<Done, 
     sim.run(&mut obs)?;
     obs.bar.finish_and_clear();
     let wall = wall.elapsed().as_secs_f64();
+    let mut warnings = Vec::new();
     if let Some(a) = obs.animation.take() {
+        if let Some(t) = a.cut_at_s() {
+            // The run's whole length is known now: the interval that would have held it.
+            let steps = crate::params::steps_in(sim.time_s() as f32, sim.dt_s()).max(1) as u64;
+            let every = steps.div_ceil(super::animation::MAX_FRAMES as u64 - 1);
+            warnings.push(format!(
+                "--animate {}: the animation stops at its {} frames, before t = {t:.1} s, and the mission ran to t = {:.1} s; --animate-every {:.3} would hold the whole run",
+                a.path().display(),
+                super::animation::MAX_FRAMES,
+                sim.time_s(),
+                (every as f64 * sim.dt_s() as f64 * 1000.0).ceil() / 1000.0
+            ));
+        }
         a.finish()?;
     }
     let (header, rows) = (sim.header(), obs.rows);
@@ -340,6 +356,7 @@ pub fn vehicle(sim: &mut Simulation, out: &Path, o: RunOutputs) -> Result<Done, 
     Ok(Done {
         message,
         summary: s,
+        warnings,
     })
 }
 
@@ -386,6 +403,7 @@ pub fn plate(sim: &mut Simulation, out: &Path) -> Result<Done, Error> {
     Ok(Done {
         message,
         summary: s,
+        warnings: Vec::new(),
     })
 }
 
@@ -437,6 +455,7 @@ pub fn drawbar(sim: &mut Simulation, out: &Path, line: impl FnMut(&str)) -> Resu
     Ok(Done {
         message: format!("wrote {}", out.join("drawbar.csv").display()),
         summary: s,
+        warnings: Vec::new(),
     })
 }
 
