@@ -202,3 +202,74 @@ fn mirror_images_are_judged_per_panel() {
         "{grid:?}"
     );
 }
+
+/// A standing belt's slip (written 0: no belt speed to divide by) and a slip past ±1 are
+/// gaps in the slip panel, and a gap is drawn as one: no segment joins the points on its
+/// two sides.
+#[test]
+fn a_standing_belts_slip_is_a_gap_in_the_line() {
+    let h: Vec<String> = ["t_s", "left.slip", "left.power_W", "left.torque_Nm"]
+        .map(String::from)
+        .to_vec();
+    // Belt standing (power 0 at a torque) from t = 2 to 4 s, slip 3 at t = 6 s, an idle
+    // track (no torque, no power) at t = 8 s.
+    let rows: Vec<Vec<f64>> = (0..10)
+        .map(|k| {
+            let t = k as f64;
+            let stands = (2.0..=4.0).contains(&t);
+            let slip = if stands {
+                0.0
+            } else if k == 6 {
+                3.0
+            } else {
+                0.1
+            };
+            let (power, torque) = match k {
+                _ if stands => (-0.0, -700.0),
+                8 => (0.0, 0.0),
+                _ => (50.0, 500.0),
+            };
+            vec![t, slip, power, torque]
+        })
+        .collect();
+    let panels = timeseries_panels(&h, &rows, &["left".to_string()]);
+    let slip = panels.iter().find(|p| p.title.starts_with("slip")).unwrap();
+    let pts = &slip.series[0].1;
+    let drawn: Vec<bool> = pts.iter().map(|q| q.1.is_finite()).collect();
+    assert_eq!(
+        drawn,
+        [true, true, false, false, false, true, false, true, true, true]
+    );
+    // Drawn alone: the points at t = 1 and t = 5 differ in height, so a segment between
+    // them would cross the plot's middle column (t = 3 of 0…6 in the middle of the range).
+    let gap = rutgrid::output::line_plot::Panel {
+        series: vec![(
+            "left".into(),
+            vec![
+                (0.0, 0.0),
+                (1.0, 0.0),
+                (3.0, f64::NAN),
+                (5.0, 1.0),
+                (6.0, 1.0),
+            ],
+        )],
+        shade: None,
+        ..slip.clone()
+    };
+    let (w, ht) = (800u32, 400u32);
+    let (buf, rects) = draw_plot(w, ht, std::slice::from_ref(&gap)).unwrap();
+    let p = rects[0].plot;
+    let (r, g, b) = rutgrid::output::line_plot::SERIES_COLOURS[0];
+    let coloured = |x: i32| {
+        (p[1]..p[3]).any(|y| {
+            let i = ((y as u32 * w + x as u32) * 3) as usize;
+            buf[i..i + 3] == [r, g, b]
+        })
+    };
+    let mid = (p[0] + p[2]) / 2;
+    assert!(!coloured(mid), "a segment crosses the gap");
+    assert!(
+        coloured(p[0] + (p[2] - p[0]) / 12),
+        "the line before the gap"
+    );
+}

@@ -219,15 +219,19 @@ pub fn draw_plot(w: u32, h: u32, panels: &[Panel]) -> Result<(Vec<u8>, Vec<Panel
             for ((_, pts), st) in series.iter().zip(&styles) {
                 let (r, g, b) = SERIES_COLOURS[st.colour];
                 let color = RGBColor(r, g, b);
-                let finite = pts.iter().copied().filter(|q| q.1.is_finite());
-                if st.dashed {
-                    chart
-                        .draw_series(DashedLineSeries::new(finite, 9, 6, color.stroke_width(2)))
-                        .map_err(|e| err(e.to_string()))?;
-                } else {
-                    chart
-                        .draw_series(LineSeries::new(finite, color.stroke_width(2)))
-                        .map_err(|e| err(e.to_string()))?;
+                // A value that is not finite breaks the line: no segment joins the points
+                // on either side of a gap, as if the quantity were known there.
+                for run in pts.split(|q| !q.1.is_finite()).filter(|r| !r.is_empty()) {
+                    let run = run.iter().copied();
+                    if st.dashed {
+                        chart
+                            .draw_series(DashedLineSeries::new(run, 9, 6, color.stroke_width(2)))
+                            .map_err(|e| err(e.to_string()))?;
+                    } else {
+                        chart
+                            .draw_series(LineSeries::new(run, color.stroke_width(2)))
+                            .map_err(|e| err(e.to_string()))?;
+                    }
                 }
                 if st.markers {
                     chart

@@ -159,15 +159,27 @@ pub fn timeseries_panels(header: &[String], rows: &[Vec<f64>], tracks: &[String]
         est.push((format!("{label} compaction"), format!("{t}.R_compaction_N")));
         est.push((format!("{label} bulldozing"), format!("{t}.R_bulldozing_N")));
     }
-    // Slip diverges as a belt slows to a stop (v_belt → 0 at a schedule's end): points
-    // with |slip| > 1 are left out, and the title says so.
+    // Slip diverges as a belt slows to a stop (v_belt → 0 at a schedule's end), and a
+    // standing belt's is written 0 (there is no belt speed to divide by; a mission's inner
+    // belt held at 0 in a tight turn): such points are gaps in the line, and the title says
+    // so. A belt stands where its power is zero at a nonzero torque (power = torque × ω).
     let mut slip = panel(
-        "slip (|slip| > 1 not drawn: the belt is stopping)",
+        "slip (not drawn: |slip| > 1, a belt slowing to a stop, and a standing belt's)",
         "slip [-]",
         per("slip"),
     );
-    for (_, pts) in &mut slip.series {
-        pts.retain(|q| q.1.abs() <= 1.0);
+    for ((_, pts), (_, col)) in slip.series.iter_mut().zip(per("slip")) {
+        let track = col.strip_suffix(".slip").unwrap_or(&col);
+        let at = |n: &str| header.iter().position(|h| *h == format!("{track}.{n}"));
+        let standing = |r: &[f64]| match (at("power_W"), at("torque_Nm")) {
+            (Some(p), Some(q)) => r[p] == 0.0 && r[q] != 0.0,
+            _ => false,
+        };
+        for (q, r) in pts.iter_mut().zip(rows) {
+            if q.1.abs() > 1.0 || standing(r) {
+                q.1 = f64::NAN;
+            }
+        }
     }
     vec![
         panel(
