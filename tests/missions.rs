@@ -1121,6 +1121,16 @@ fn a_missions_animation_takes_its_interval_and_stops_at_the_frame_limit() {
         .parse()
         .unwrap();
     assert!(every > 0.08 && every < 0.2, "{err}");
+    // summary.json keeps it with the scene's warnings (a stopped run returns no `Done`).
+    let notes = summary(&out)["notes"].clone();
+    assert!(
+        notes
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|n| n.as_str().unwrap().contains(&want)),
+        "{notes}"
+    );
     std::fs::remove_dir_all(out).ok();
     std::fs::remove_file(gif).ok();
 }

@@ -308,6 +308,11 @@ pub fn vehicle(sim: &mut Simulation, out: &Path, o: RunOutputs) -> Result<Done, 
             s["belts"] = b;
         }
     }
+    // With the scene's warnings in the file, so a run that stops (an error, not `Done`)
+    // keeps them too.
+    if let Some(notes) = s["notes"].as_array_mut() {
+        notes.extend(warnings.iter().map(|w| serde_json::json!(w)));
+    }
     write_json(&out.join("summary.json"), &s)?;
     write_resolved(sim, out)?;
     let stall = sim.vehicle_run().and_then(|v| v.stall_reason());

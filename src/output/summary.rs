@@ -9,7 +9,8 @@ use crate::error::Error;
 use crate::sim::{Body, Simulation};
 
 /// The fields every command's summary has: scene, status, adapter, grid, steps, times,
-/// provenance, and `notes` (the scene's warnings, [`crate::params::Params::warnings`]).
+/// provenance, and `notes` (the scene's warnings, [`crate::params::Params::warnings`]; a
+/// run adds its own after them).
 pub fn base(sim: &Simulation, wall_s: f64) -> Value {
     let g = sim.grid().spec();
     let p = sim.params();
