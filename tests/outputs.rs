@@ -554,3 +554,39 @@ fn a_folder_holds_only_the_last_commands_outputs() {
     let _ = std::fs::remove_dir_all(&shared);
     let _ = std::fs::remove_dir_all(&fresh);
 }
+
+/// A run's own inputs are never taken for an earlier run's outputs: a plate scene whose
+/// soil map is `soil.png` (the name of the soil export), run from and into its own folder
+/// twice, keeps its map, and the second run gives the first's table.
+#[test]
+fn an_input_named_like_an_output_is_kept() {
+    let d = out_dir("inputs-kept");
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    let scene = common::two_soils_plate_with_image_map().replace("map.png", "soil.png");
+    std::fs::write(d.join("scene.toml"), &scene).unwrap();
+    let map = image::GrayImage::from_raw(2, 1, vec![0, 1]).unwrap();
+    map.save(d.join("soil.png")).unwrap();
+    let mut tables = Vec::new();
+    for _ in 0..2 {
+        let o = Command::new(env!("CARGO_BIN_EXE_rutgrid"))
+            .args([
+                "plate",
+                "scene.toml",
+                "--out",
+                ".",
+                "--quiet",
+                "--adapter",
+                "cpu",
+            ])
+            .current_dir(&d)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert_eq!(image::open(d.join("soil.png")).unwrap().to_luma8(), map);
+        tables.push(std::fs::read(d.join("plate.csv")).unwrap());
+    }
+    assert_eq!(tables[0], tables[1]);
+    assert!(d.join("scene.toml").is_file());
+    let _ = std::fs::remove_dir_all(&d);
+}

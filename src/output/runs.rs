@@ -172,7 +172,7 @@ pub fn vehicle(sim: &mut Simulation, out: &Path, o: RunOutputs) -> Result<Done, 
         frame_no: 0,
         animation: o.animation,
     };
-    super::stale::clear_earlier_outputs(out)?;
+    super::stale::clear_earlier_outputs(out, &super::stale::inputs(sim.params()))?;
     let wall = Instant::now();
     sim.run(&mut obs)?;
     obs.bar.finish_and_clear();
@@ -368,7 +368,7 @@ pub fn vehicle(sim: &mut Simulation, out: &Path, o: RunOutputs) -> Result<Done, 
 /// `rutgrid plate`: press the plate through its targets, then write `plate.csv`, `rut.png`,
 /// `plate.png` and `summary.json` into `out`.
 pub fn plate(sim: &mut Simulation, out: &Path) -> Result<Done, Error> {
-    super::stale::clear_earlier_outputs(out)?;
+    super::stale::clear_earlier_outputs(out, &super::stale::inputs(sim.params()))?;
     let wall = Instant::now();
     let rows = sim.record()?;
     let wall = wall.elapsed().as_secs_f64();
@@ -440,7 +440,7 @@ pub fn drawbar(sim: &mut Simulation, out: &Path, line: impl FnMut(&str)) -> Resu
         rows: Vec::new(),
         line,
     };
-    super::stale::clear_earlier_outputs(out)?;
+    super::stale::clear_earlier_outputs(out, &super::stale::inputs(sim.params()))?;
     let wall = Instant::now();
     sim.run(&mut obs)?;
     let mut table = Table::new(&sim.header());

@@ -3,7 +3,7 @@
 //! holds a mission's `lanes.csv` beside a later schedule run's `summary.json`, and a run
 //! that stops half way leaves only its own files.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use crate::error::Error;
 
@@ -12,7 +12,7 @@ use crate::error::Error;
 /// runs each command with every output switched on and finds no file missing here. Not
 /// listed, so kept: `scene.resolved.toml` (the scene a rerun may be reading from this very
 /// folder; every command rewrites it), `--save-state` and `--animate` files (named by the
-/// user), and anything else.
+/// user), the run's [`inputs`] whatever their names, and anything else.
 pub const OUTPUT_FILES: &[&str] = &[
     "timeseries.csv",
     "timeseries.png",
@@ -67,9 +67,30 @@ pub fn is_output(rel: &str) -> bool {
         })
 }
 
-/// Remove from `dir` (and its `frames/`) the files [`OUTPUT_FILES`] names; a folder that
-/// does not exist yet has none. Only plain files are removed, never a folder.
-pub fn clear_earlier_outputs(dir: &Path) -> Result<(), Error> {
+/// The files the run of `p` reads: its scene, and its heightmap and soil-map image (by
+/// the absolute paths the resolved scene holds), so that an input named like an output
+/// (a soil map `soil.png` in the folder the run writes into) is never removed.
+pub fn inputs(p: &crate::params::Params) -> Vec<PathBuf> {
+    let mut out = vec![p.source.clone()];
+    if let Ok(t) = p.provenance.resolved_toml.parse::<toml::Table>() {
+        for (table, key) in crate::scene::IMAGE_KEYS {
+            if let Some(f) = t
+                .get(table)
+                .and_then(|v| v.get(key))
+                .and_then(|v| v.as_str())
+            {
+                out.push(PathBuf::from(f));
+            }
+        }
+    }
+    out
+}
+
+/// Remove from `dir` (and its `frames/`) the files [`OUTPUT_FILES`] names, but for those
+/// in `keep` (the run's [`inputs`]); a folder that does not exist yet has none. Only plain
+/// files are removed, never a folder.
+pub fn clear_earlier_outputs(dir: &Path, keep: &[PathBuf]) -> Result<(), Error> {
+    let keep: Vec<PathBuf> = keep.iter().filter_map(|k| k.canonicalize().ok()).collect();
     for (sub, prefix) in [(dir.to_path_buf(), ""), (dir.join("frames"), "frames/")] {
         let Ok(entries) = std::fs::read_dir(&sub) else {
             continue;
@@ -80,7 +101,8 @@ pub fn clear_earlier_outputs(dir: &Path) -> Result<(), Error> {
                 continue;
             };
             let is_file = e.file_type().is_ok_and(|t| t.is_file());
-            if is_file && is_output(&format!("{prefix}{name}")) {
+            let kept = || e.path().canonicalize().is_ok_and(|c| keep.contains(&c));
+            if is_file && is_output(&format!("{prefix}{name}")) && !kept() {
                 std::fs::remove_file(e.path()).map_err(|source| Error::Io {
                     path: e.path(),
                     source,
