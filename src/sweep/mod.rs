@@ -15,6 +15,7 @@
 mod collect;
 mod file;
 mod launchers;
+mod results_files;
 mod run;
 
 pub use collect::{collect, CollectOptions, Results};
