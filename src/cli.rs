@@ -421,6 +421,10 @@ pub enum SweepCmd {
         /// multiples, at most 12), one line per value of B; with --metric.
         #[arg(long, value_name = "COLUMN[,COLUMN]", requires = "metric")]
         by: Option<String>,
+        /// One row per lane of each mission point (lanes.csv's columns, `lane` first)
+        /// instead of one per point.
+        #[arg(long)]
+        per_lane: bool,
     },
 }
 
@@ -442,13 +446,21 @@ impl Cli {
 impl SweepCmd {
     /// `sweep collect`'s options (`None` for the other sweep commands).
     pub fn collect_options(&self) -> Option<rutgrid::sweep::CollectOptions> {
-        let SweepCmd::Collect { metric, x, by, .. } = self else {
+        let SweepCmd::Collect {
+            metric,
+            x,
+            by,
+            per_lane,
+            ..
+        } = self
+        else {
             return None;
         };
         Some(rutgrid::sweep::CollectOptions {
             metric: metric.clone(),
             x: x.clone(),
             by: by.clone(),
+            per_lane: *per_lane,
         })
     }
 

@@ -1347,5 +1347,49 @@ values = [60.0, 20.0]
     let (ok, _, err) = run(&["sweep", "collect", o, "--metric", "mission.status"]);
     assert!(!ok);
     assert!(err.contains("mission.status is text, not numbers"), "{err}");
+
+    // --per-lane: a row per lane of each point, its lanes.csv row after the axes, and the
+    // plot's default lines one per lane.
+    let (ok, _, err) = run(&[
+        "sweep",
+        "collect",
+        o,
+        "--per-lane",
+        "--metric",
+        "mid.left.slip",
+    ]);
+    assert!(ok, "{err}");
+    let mut r = csv::Reader::from_path(out.join("results.csv")).unwrap();
+    let h: Vec<String> = r.headers().unwrap().iter().map(String::from).collect();
+    let rows: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
+    let mut want = Vec::new();
+    for i in 0..2 {
+        let (lh, lrows) = csv_table(&out.join(format!("points/{i:06}/lanes.csv")));
+        assert_eq!(h[..3], ["index", "scene", "sim.duration_s"]);
+        assert_eq!(h[3..], lh[..]);
+        want.extend(lrows.into_iter().map(|l| (i, l)));
+    }
+    assert_eq!(rows.len(), want.len());
+    assert!(rows.len() >= 3, "{} lanes", rows.len());
+    for (row, (i, l)) in rows.iter().zip(&want) {
+        assert_eq!(row[0].parse::<usize>().unwrap(), *i);
+        for (k, v) in l.iter().enumerate() {
+            let (got, exp): (f64, f64) = (row[3 + k].parse().unwrap(), v.parse().unwrap());
+            assert!(
+                got == exp || (got.is_nan() && exp.is_nan()),
+                "{} {got} {exp}",
+                h[3 + k]
+            );
+        }
+    }
+    assert!(out.join("results.png").is_file());
+    // A point without lanes is refused, by its index.
+    std::fs::remove_file(out.join("points/000001/lanes.csv")).unwrap();
+    let (ok, _, err) = run(&["sweep", "collect", o, "--per-lane"]);
+    assert!(!ok);
+    assert!(
+        err.contains("--per-lane: point 1 has no lanes.csv"),
+        "{err}"
+    );
     let _ = std::fs::remove_dir_all(&d);
 }

@@ -173,11 +173,17 @@ pub(crate) fn sweep_status(dir: PathBuf) -> PyResult<Vec<(usize, String)>> {
         .collect())
 }
 
-/// Collect the sweep in `dir` (as `rutgrid sweep collect`): writes results.csv and
-/// results.parquet; returns the number of rows.
+/// Collect the sweep in `dir` (as `rutgrid sweep collect`, `per_lane` as `--per-lane`: a
+/// row per lane of each mission point): writes results.csv and results.parquet; returns
+/// the number of rows.
 #[pyfunction]
-pub(crate) fn sweep_collect(py: Python<'_>, dir: PathBuf) -> PyResult<usize> {
-    py.detach(|| rutgrid::sweep::collect(&dir, &Default::default()))
+#[pyo3(signature = (dir, per_lane=false))]
+pub(crate) fn sweep_collect(py: Python<'_>, dir: PathBuf, per_lane: bool) -> PyResult<usize> {
+    let opts = rutgrid::sweep::CollectOptions {
+        per_lane,
+        ..Default::default()
+    };
+    py.detach(|| rutgrid::sweep::collect(&dir, &opts))
         .map(|r| r.rows.len())
         .map_err(err)
 }

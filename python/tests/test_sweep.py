@@ -74,3 +74,22 @@ def test_sweep_errors_are_rutgrid_errors(tmp_path):
     assert "soil.n=1.1" in (tmp_path / "p" / "manifest.jsonl").read_text()
     with pytest.raises(rutgrid.RutgridError, match=r'^set bad: expected KEY.PATH=VALUE$'):
         rutgrid.sweep_plan(SWEEP, tmp_path / "q", sets=["bad"])
+
+
+def test_a_mission_sweep_collects_a_row_per_lane(tmp_path):
+    f = tmp_path / "lanes.toml"
+    f.write_text(
+        f'name = "lanes"\nscene = "{ROOT / "scenes" / "nodule_field_lanes.toml"}"\ncommand = "run"\n'
+        'set = ["terrain.cell_m=0.08", "terrain.size_m=[12.0, 10.0]", '
+        '"vehicle.path.lanes.length_m=4.0", "vehicle.path.lanes.count=2", "sim.duration_s=60.0"]\n'
+        '[[axis]]\nkey = "vehicle.path.lanes.spacing_m"\nvalues = [2.6]\n'
+    )
+    out = tmp_path / "s"
+    rutgrid.sweep_plan(f, out, adapter=ADAPTER)
+    rutgrid.sweep_run(out, 0)
+    assert rutgrid.sweep_collect(out) == 1
+    assert rutgrid.sweep_collect(out, per_lane=True) == 2
+    df = pd.read_csv(out / "results.csv")
+    lanes = pd.read_csv(out / "points" / "000000" / "lanes.csv")
+    assert list(df["lane"]) == [1, 2]
+    np.testing.assert_array_equal(df["mid.left.slip"], lanes["mid.left.slip"])

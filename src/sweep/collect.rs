@@ -20,6 +20,9 @@ pub struct CollectOptions {
     pub x: Option<String>,
     /// A second axis: one line per value.
     pub by: Option<String>,
+    /// One row per lane of each mission point (its lanes.csv's columns) instead of one per
+    /// point; a `run` point without lanes (not a mission) is refused.
+    pub per_lane: bool,
 }
 
 /// A results table: text columns first (index, scene), then numbers.
@@ -143,9 +146,19 @@ fn belt_columns(belts: &serde_json::Value, out: &mut Metrics) {
 }
 
 /// The metrics of a done point: (name, value) rows.
-fn point_rows(dir: &Path, p: &Point) -> Result<Vec<Metrics>, Error> {
+fn point_rows(dir: &Path, p: &Point, per_lane: bool) -> Result<Vec<Metrics>, Error> {
     let d = point_dir(dir, p.index);
     match p.command {
+        Command::Run if per_lane => {
+            let lanes = d.join("lanes.csv");
+            if !lanes.is_file() {
+                return Err(Error::Argument(format!(
+                    "sweep collect --per-lane: point {} has no lanes.csv (not a mission: its scene has no [vehicle.path]); allowed a sweep of missions",
+                    p.index
+                )));
+            }
+            Ok(table_rows(&lanes)?)
+        }
         Command::Run => {
             let v = read_json(&d.join("summary.json"))?;
             let mut out = Vec::new();
@@ -173,18 +186,23 @@ fn point_rows(dir: &Path, p: &Point) -> Result<Vec<Metrics>, Error> {
             } else {
                 "plate.csv"
             };
-            let (h, rows) = csv_rows(&d.join(file))?;
-            Ok(rows
-                .into_iter()
-                .map(|r| {
-                    h.iter()
-                        .cloned()
-                        .zip(r.into_iter().map(|x| serde_json::json!(x)))
-                        .collect()
-                })
-                .collect())
+            table_rows(&d.join(file))
         }
     }
+}
+
+/// A point's CSV table (drawbar.csv, plate.csv, lanes.csv) as rows of metrics.
+fn table_rows(path: &Path) -> Result<Vec<Metrics>, Error> {
+    let (h, rows) = csv_rows(path)?;
+    Ok(rows
+        .into_iter()
+        .map(|r| {
+            h.iter()
+                .cloned()
+                .zip(r.into_iter().map(|x| serde_json::json!(x)))
+                .collect()
+        })
+        .collect())
 }
 
 /// Gather every done point of the sweep in `dir` into `results.csv`, `results.parquet`
@@ -215,7 +233,7 @@ pub fn collect(dir: &Path, opts: &CollectOptions) -> Result<Results, Error> {
     for (p, (_, st)) in points.iter().zip(&status.points) {
         match st {
             PointState::Done => {
-                let rows = point_rows(dir, p)?;
+                let rows = point_rows(dir, p, opts.per_lane)?;
                 for r in &rows {
                     for (k, _) in r {
                         if !metric_keys.contains(k) {
@@ -400,7 +418,8 @@ fn plot_panels(
             .iter()
             .map(|n| col(n))
             .collect::<Result<_, _>>()?,
-        // One line per scene (a sweep over several) and per value of every other axis.
+        // One line per scene (a sweep over several) and per value of every other axis, and
+        // per lane of a per-lane table.
         None => axes
             .iter()
             .filter(|a| **a != x_name)
@@ -411,6 +430,7 @@ fn plot_panels(
                     a.as_str()
                 }
             })
+            .chain(opts.per_lane.then_some("lane").filter(|l| *l != x_name))
             .filter_map(|a| col(a).ok())
             .collect(),
     };
