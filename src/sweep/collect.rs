@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use super::results_files::{cell_text, write_csv, write_failed, write_parquet};
+use super::results_files::{cell_text, write_csv, write_failed, write_parquet, Results};
 use super::run::{point_dir, read_manifest, PointState};
 use super::{Command, Point};
 use crate::error::Error;
@@ -23,33 +23,6 @@ pub struct CollectOptions {
     /// One row per lane of each mission point (its lanes.csv's columns) instead of one per
     /// point; a `run` point without lanes (not a mission) is refused.
     pub per_lane: bool,
-}
-
-/// A results table: text columns first (index, scene), then numbers.
-#[derive(Clone, Debug, Default)]
-pub struct Results {
-    /// Column names.
-    pub columns: Vec<String>,
-    /// Per column whether it holds text (else f64).
-    pub text: Vec<bool>,
-    /// Rows of cells, as JSON values (numbers or strings).
-    pub rows: Vec<Vec<serde_json::Value>>,
-    /// Points not done (index, why).
-    pub skipped: Vec<(usize, String)>,
-}
-
-impl Results {
-    /// What `sweep collect` prints for the sweep in `dir` (`plot`: a results.png was drawn).
-    pub fn summary(&self, dir: &std::path::Path, plot: bool) -> Result<String, Error> {
-        Ok(format!(
-            "sweep collect: {} rows from {} points ({} not done, listed in failed.csv) → {}/results.csv, results.parquet{}",
-            self.rows.len(),
-            super::read_manifest(dir)?.len() - self.skipped.len(),
-            self.skipped.len(),
-            dir.display(),
-            if plot { ", results.png" } else { "" }
-        ))
-    }
 }
 
 fn csv_rows(path: &Path) -> Result<(Vec<String>, Vec<Vec<f64>>), Error> {

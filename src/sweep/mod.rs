@@ -18,9 +18,10 @@ mod launchers;
 mod results_files;
 mod run;
 
-pub use collect::{collect, CollectOptions, Results};
+pub use collect::{collect, CollectOptions};
 pub use file::{Axis, Command, Mode, Sample, SweepFile};
 pub use launchers::{LauncherOptions, MAX_PARALLEL};
+pub use results_files::Results;
 pub use run::{point_dir, read_manifest, run_point, status, PointState, Skipped, StatusReport};
 
 use std::path::{Path, PathBuf};

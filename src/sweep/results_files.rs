@@ -1,5 +1,5 @@
-//! The results table of `sweep collect` written out: `results.csv`, `results.parquet` (the
-//! same table, text columns UTF-8, integer columns INT64, other numbers double) and
+//! The results table of `sweep collect` and its files: `results.csv`, `results.parquet`
+//! (the same table, text columns UTF-8, integer columns INT64, other numbers double) and
 //! `failed.csv` (every point not in it, and why).
 
 use std::path::Path;
@@ -10,8 +10,34 @@ use parquet::file::properties::WriterProperties;
 use parquet::file::writer::SerializedFileWriter;
 use parquet::schema::parser::parse_message_type;
 
-use super::collect::Results;
 use crate::error::Error;
+
+/// A results table: text columns first (index, scene), then numbers.
+#[derive(Clone, Debug, Default)]
+pub struct Results {
+    /// Column names.
+    pub columns: Vec<String>,
+    /// Per column whether it holds text (else f64).
+    pub text: Vec<bool>,
+    /// Rows of cells, as JSON values (numbers or strings).
+    pub rows: Vec<Vec<serde_json::Value>>,
+    /// Points not done (index, why).
+    pub skipped: Vec<(usize, String)>,
+}
+
+impl Results {
+    /// What `sweep collect` prints for the sweep in `dir` (`plot`: a results.png was drawn).
+    pub fn summary(&self, dir: &std::path::Path, plot: bool) -> Result<String, Error> {
+        Ok(format!(
+            "sweep collect: {} rows from {} points ({} not done, listed in failed.csv) → {}/results.csv, results.parquet{}",
+            self.rows.len(),
+            super::read_manifest(dir)?.len() - self.skipped.len(),
+            self.skipped.len(),
+            dir.display(),
+            if plot { ", results.png" } else { "" }
+        ))
+    }
+}
 
 /// A cell as the CSV writes it: text as it is, a number as Rust prints an f64, null empty.
 pub(super) fn cell_text(v: &serde_json::Value) -> String {
