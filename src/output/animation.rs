@@ -76,9 +76,9 @@ pub struct Animation {
     follow: Option<[f32; 2]>,
     /// `--animate-view oblique`: each frame is the oblique 3-D view of the region.
     view: Option<crate::view::ViewRequest>,
-    /// The time [s] of the first frame left out for want of room (a mission's run, whose
+    /// The step of the first frame left out for want of room (a mission's run, whose
     /// interval was taken as given, [`Plan::open_ended`]), if any.
-    cut_at_s: Option<f64>,
+    cut_at_step: Option<i64>,
 }
 
 /// The size of an oblique animation frame [px] (16:9 at the frame limit).
@@ -152,7 +152,7 @@ pub struct Plan {
     pub dt_s: f32,
     /// Whether `run_s` is only an upper limit (a mission ends when its path is done): an
     /// interval that would give more than [`MAX_FRAMES`] over it is taken, and the frames
-    /// stop there ([`Animation::cut_at_s`]).
+    /// stop there ([`Animation::cut_note`]).
     pub open_ended: bool,
 }
 
@@ -315,7 +315,7 @@ impl Animation {
             out_size,
             follow: follow.map(|f| f.0),
             view,
-            cut_at_s: None,
+            cut_at_step: None,
         })
     }
 
@@ -334,24 +334,27 @@ impl Animation {
 
     /// Whether step `k` (0 at t = 0) is due a frame: on the interval, and while there is
     /// room for one (an open-ended run's frames stop at [`MAX_FRAMES`]; the first left out
-    /// is remembered, at `dt_s` a step).
-    pub fn due(&mut self, k: i64, dt_s: f32) -> bool {
+    /// is remembered).
+    pub fn due(&mut self, k: i64) -> bool {
         let on = k >= 0 && k % self.every_steps == 0;
         if on && self.frames >= MAX_FRAMES {
-            self.cut_at_s.get_or_insert(k as f64 * dt_s as f64);
+            self.cut_at_step.get_or_insert(k);
             return false;
         }
         on
     }
 
-    /// The file being written.
-    pub fn path(&self) -> &Path {
-        &self.path
-    }
-
-    /// The time [s] of the first frame an open-ended run had no room for, if any.
-    pub fn cut_at_s(&self) -> Option<f64> {
-        self.cut_at_s
+    /// What to tell the user when an open-ended run outran its frames (`None` when every
+    /// due frame was drawn): where the animation stops, how long the run of `ran_s` in
+    /// steps of `dt_s` went on, and the least interval that would have held it.
+    pub fn cut_note(&self, ran_s: f64, dt_s: f32) -> Option<String> {
+        let k = self.cut_at_step?;
+        Some(format!(
+            "--animate {}: the animation stops at its {MAX_FRAMES} frames, before t = {:.1} s, and the mission ran to t = {ran_s:.1} s; --animate-every {:.3} would hold the whole run",
+            self.path.display(),
+            k as f64 * dt_s as f64,
+            least_interval_s(steps_in(ran_s as f32, dt_s).max(0), dt_s)
+        ))
     }
 
     /// Render, draw and encode one frame of `sim` at time `t` with the footprints `fps`.
@@ -574,14 +577,25 @@ fn decorate(
         .collect())
 }
 
+/// The fewest whole steps between frames that keep a run of `run_steps` within
+/// [`MAX_FRAMES`] frames (run/(MAX_FRAMES − 1) rounded to whole steps can come out short of
+/// it).
+fn fewest_steps(run_steps: i64) -> i64 {
+    (run_steps as u64).div_ceil(MAX_FRAMES as u64 - 1).max(1) as i64
+}
+
+/// [`fewest_steps`] as the interval `--animate-every` takes [s], rounded up to the
+/// millisecond a refusal or warning prints.
+fn least_interval_s(run_steps: i64, dt_s: f32) -> f64 {
+    (fewest_steps(run_steps) as f64 * dt_s as f64 * 1000.0).ceil() / 1000.0
+}
+
 /// Steps between frames for `--animate-every` `every_s` (default: the fewest whole steps,
 /// at least 0.1 s, that keep a run of `run_s` in steps of `dt_s` within [`MAX_FRAMES`]
 /// frames); an interval that gives more frames is refused, naming one that does not.
 fn frame_steps(every_s: Option<f32>, plan: &Plan) -> Result<i64, Error> {
     let dt_s = plan.dt_s;
     let run_steps = steps_in(plan.run_s, dt_s).max(0);
-    // run_s/(MAX_FRAMES − 1) rounded to whole steps can come out short of it.
-    let fewest = (run_steps as u64).div_ceil(MAX_FRAMES as u64 - 1).max(1) as i64;
     let every_steps = match every_s {
         Some(e) if !(e.is_finite() && e > 0.0) => {
             return Err(Error::Argument(format!(
@@ -589,14 +603,14 @@ fn frame_steps(every_s: Option<f32>, plan: &Plan) -> Result<i64, Error> {
             )))
         }
         Some(e) => steps_in(e, dt_s).max(1),
-        None => fewest.max(steps_in(0.1, dt_s)),
+        None => fewest_steps(run_steps).max(steps_in(0.1, dt_s)),
     };
     let n = run_steps / every_steps + 1;
     if n as usize > MAX_FRAMES && !plan.open_ended {
         return Err(Error::Argument(format!(
             "--animate-every {}: {n} frames, at most {MAX_FRAMES}; use at least {:.3} s",
             every_s.unwrap_or_default(),
-            (fewest as f64 * dt_s as f64 * 1000.0).ceil() / 1000.0
+            least_interval_s(run_steps, dt_s)
         )));
     }
     Ok(every_steps)

@@ -163,13 +163,14 @@ pub fn timeseries_panels(header: &[String], rows: &[Vec<f64>], tracks: &[String]
     // standing belt's is written 0 (there is no belt speed to divide by; a mission's inner
     // belt held at 0 in a tight turn): such points are gaps in the line, and the title says
     // so. A belt stands where its power is zero at a nonzero torque (power = torque × ω).
+    let slips = per("slip");
     let mut slip = panel(
         "slip (not drawn: |slip| > 1, a belt slowing to a stop, and a standing belt's)",
         "slip [-]",
-        per("slip"),
+        slips.clone(),
     );
-    for ((_, pts), (_, col)) in slip.series.iter_mut().zip(per("slip")) {
-        let track = col.strip_suffix(".slip").unwrap_or(&col);
+    for ((_, pts), (_, col)) in slip.series.iter_mut().zip(&slips) {
+        let track = col.strip_suffix(".slip").unwrap_or(col);
         let at = |n: &str| header.iter().position(|h| *h == format!("{track}.{n}"));
         let standing = |r: &[f64]| match (at("power_W"), at("torque_Nm")) {
             (Some(p), Some(q)) => r[p] == 0.0 && r[q] != 0.0,

@@ -95,7 +95,7 @@ impl Observer for RunObserver {
         }
         if let (Some(a), Some(v)) = (self.animation.as_mut(), sim.vehicle_run()) {
             let k = v.step_index();
-            if a.due(k, sim.dt_s()) {
+            if a.due(k) {
                 let t = k as f64 * sim.dt_s() as f64;
                 let fps = v.vehicle.footprints(t as f32);
                 a.frame(sim, t, &fps)?;
@@ -179,18 +179,7 @@ pub fn vehicle(sim: &mut Simulation, out: &Path, o: RunOutputs) -> Result<Done, 
     let wall = wall.elapsed().as_secs_f64();
     let mut warnings = Vec::new();
     if let Some(a) = obs.animation.take() {
-        if let Some(t) = a.cut_at_s() {
-            // The run's whole length is known now: the interval that would have held it.
-            let steps = crate::params::steps_in(sim.time_s() as f32, sim.dt_s()).max(1) as u64;
-            let every = steps.div_ceil(super::animation::MAX_FRAMES as u64 - 1);
-            warnings.push(format!(
-                "--animate {}: the animation stops at its {} frames, before t = {t:.1} s, and the mission ran to t = {:.1} s; --animate-every {:.3} would hold the whole run",
-                a.path().display(),
-                super::animation::MAX_FRAMES,
-                sim.time_s(),
-                (every as f64 * sim.dt_s() as f64 * 1000.0).ceil() / 1000.0
-            ));
-        }
+        warnings.extend(a.cut_note(sim.time_s(), sim.dt_s()));
         a.finish()?;
     }
     let (header, rows) = (sim.header(), obs.rows);
