@@ -1170,25 +1170,11 @@ values = [2000.0, 20000.0]
     )
     .unwrap();
     let out = d.join("s");
-    let o = out.to_str().unwrap();
-    assert!(plan(&f, &out, &["--adapter", "cpu"]).0);
-    let (ok, _, err) = run(&["sweep", "run", o, "--all", "--quiet"]);
-    assert!(ok, "{err}");
-    let (ok, _, err) = run(&["sweep", "collect", o]);
-    assert!(ok, "{err}");
-    let mut r = csv::Reader::from_path(out.join("results.csv")).unwrap();
-    let h = r.headers().unwrap().clone();
-    let rows: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
+    let (h, rows) = planned_run_collected(&f, &out);
     assert_eq!(rows.len(), 2);
     let mut filled = 0;
     for (i, row) in rows.iter().enumerate() {
-        let col = |name: &str| {
-            let k = h
-                .iter()
-                .position(|x| x == name)
-                .unwrap_or_else(|| panic!("no {name}: {h:?}"));
-            row[k].to_string()
-        };
+        let col = |name: &str| cell(&h, row, name);
         let summary: serde_json::Value = serde_json::from_str(
             &std::fs::read_to_string(out.join(format!(
                 "points/{:06}/summary.json",
@@ -1221,6 +1207,34 @@ values = [2000.0, 20000.0]
     }
     assert!(filled > 0);
     let _ = std::fs::remove_dir_all(&d);
+}
+
+/// results.csv of the sweep folder `out`: its header and rows.
+fn results(out: &Path) -> (csv::StringRecord, Vec<csv::StringRecord>) {
+    let mut r = csv::Reader::from_path(out.join("results.csv")).unwrap();
+    let h = r.headers().unwrap().clone();
+    (h, r.records().map(|x| x.unwrap()).collect())
+}
+
+/// Plan the sweep file `f` into `out` on the CPU twins, run every point and collect:
+/// [`results`].
+fn planned_run_collected(f: &Path, out: &Path) -> (csv::StringRecord, Vec<csv::StringRecord>) {
+    let o = out.to_str().unwrap();
+    assert!(plan(f, out, &["--adapter", "cpu"]).0);
+    let (ok, _, err) = run(&["sweep", "run", o, "--all", "--quiet"]);
+    assert!(ok, "{err}");
+    let (ok, _, err) = run(&["sweep", "collect", o]);
+    assert!(ok, "{err}");
+    results(out)
+}
+
+/// The cell of results row `row` under column `name` of header `h`.
+fn cell(h: &csv::StringRecord, row: &csv::StringRecord, name: &str) -> String {
+    let k = h
+        .iter()
+        .position(|x| x == name)
+        .unwrap_or_else(|| panic!("no {name}: {h:?}"));
+    row[k].to_string()
 }
 
 /// A scene's soil-map image, like its heightmap, is found from the sweep folder's copy of
@@ -1284,22 +1298,9 @@ values = [60.0, 20.0]
     .unwrap();
     let out = d.join("s");
     let o = out.to_str().unwrap();
-    assert!(plan(&f, &out, &["--adapter", "cpu"]).0);
-    let (ok, _, err) = run(&["sweep", "run", o, "--all", "--quiet"]);
-    assert!(ok, "{err}");
-    let (ok, _, err) = run(&["sweep", "collect", o]);
-    assert!(ok, "{err}");
-    let mut r = csv::Reader::from_path(out.join("results.csv")).unwrap();
-    let h = r.headers().unwrap().clone();
-    let rows: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
+    let (h, rows) = planned_run_collected(&f, &out);
     assert_eq!(rows.len(), 2);
-    let col = |row: &csv::StringRecord, name: &str| {
-        let k = h
-            .iter()
-            .position(|x| x == name)
-            .unwrap_or_else(|| panic!("no {name}: {h:?}"));
-        row[k].to_string()
-    };
+    let col = |row: &csv::StringRecord, name: &str| cell(&h, row, name);
     let json = |i: usize, file: &str| -> serde_json::Value {
         serde_json::from_str(
             &std::fs::read_to_string(out.join(format!("points/{i:06}/{file}"))).unwrap(),
@@ -1359,9 +1360,8 @@ values = [60.0, 20.0]
         "mid.left.slip",
     ]);
     assert!(ok, "{err}");
-    let mut r = csv::Reader::from_path(out.join("results.csv")).unwrap();
-    let h: Vec<String> = r.headers().unwrap().iter().map(String::from).collect();
-    let rows: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
+    let (h, rows) = results(&out);
+    let h: Vec<&str> = h.iter().collect();
     let mut want = Vec::new();
     for i in 0..2 {
         let (lh, lrows) = csv_table(&out.join(format!("points/{i:06}/lanes.csv")));
