@@ -322,7 +322,7 @@ pub struct RunArgs {
     #[arg(long, value_name = "FILE.gif")]
     pub animate: Option<PathBuf>,
     /// Seconds of simulated time between animation frames (default: the run in at most
-    /// 300 frames, at least 0.1 s apart).
+    /// 300 frames, at least 0.1 s apart; a mission's over twice its path's least time).
     #[arg(
         long,
         value_name = "SECONDS",

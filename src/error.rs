@@ -142,6 +142,9 @@ pub enum Error {
         status: String,
         /// Where the outputs are.
         out: PathBuf,
+        /// What the run found to warn of on the way (an animation cut at its frame limit),
+        /// as [`crate::output::runs::Done::warnings`]; not part of the one-line message.
+        warnings: Vec<String>,
     },
     /// A command-line value outside its allowed range.
     #[error("{0}")]

@@ -67,9 +67,7 @@ fn sweep(cmd: &SweepCmd) -> Result<()> {
 fn load(scene: &Path, sets: &[String], check: impl FnOnce(&Params) -> Checked) -> Result<Params> {
     let p = Params::load(scene, sets)?;
     check(&p)?;
-    for w in &p.warnings {
-        eprintln!("warning: {}: {w}", scene.display());
-    }
+    (p.warnings.iter()).for_each(|w| eprintln!("warning: {}: {w}", scene.display()));
     Ok(p)
 }
 
@@ -109,8 +107,10 @@ fn run_vehicle(a: &cli::RunArgs) -> Result<()> {
         section: a.section,
         allow_stall: a.allow_stall,
     };
-    let done = output::runs::vehicle(&mut sim, &a.out, opts)?;
-    done.warnings.iter().for_each(|w| eprintln!("warning: {w}"));
+    // A run that stops still says what it warned of, before its error.
+    let done = output::runs::vehicle(&mut sim, &a.out, opts);
+    (output::runs::warnings_of(&done).iter()).for_each(|w| eprintln!("warning: {w}"));
+    let done = done?;
     say!(a.common.quiet; "{}", done.message);
     Ok(())
 }

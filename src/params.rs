@@ -242,6 +242,23 @@ pub struct VehicleParams {
     pub track_system: Option<TrackSystem>,
 }
 
+impl VehicleParams {
+    /// Distance between the left and the right tracks' centre lines [m] (the mean mount y
+    /// of each side's tracks).
+    pub fn gauge_m(&self) -> f32 {
+        let mean = |side: Side| {
+            let ys: Vec<f32> = self
+                .tracks
+                .iter()
+                .filter(|t| t.side == side)
+                .map(|t| t.mount_m[1])
+                .collect();
+            ys.iter().sum::<f32>() / ys.len().max(1) as f32
+        };
+        (mean(Side::Left) - mean(Side::Right)).abs()
+    }
+}
+
 /// `[vehicle.path]`, resolved: what the path-following driver needs (docs/guide.md,
 /// "Missions").
 #[derive(Clone, Debug, PartialEq)]

@@ -262,6 +262,11 @@ pub struct Driver {
 
 /// A turn in place ends when the heading is this close to the next segment's [deg].
 const PIVOT_DONE_DEG: f32 = 2.0;
+/// Within this angle of the next segment's heading a turn in place slows in proportion
+/// [deg] ...
+const PIVOT_SLOW_DEG: f32 = 20.0;
+/// ... to no less than this fraction of the pivot speed.
+const PIVOT_SLOWEST: f32 = 0.2;
 /// The driver's progress may step back this far to the nearest point [m].
 const BACKTRACK_M: f32 = 0.5;
 
@@ -280,6 +285,41 @@ impl Driver {
             yaw_int: 0.0,
             last: DriverOutput::default(),
         }
+    }
+
+    /// The least time [s] this driver takes over its path, on a vehicle whose tracks do not
+    /// slip: each stretch between stops (the turns in place, the end) from rest at
+    /// `accel_mps2` up to `speed_mps` and down again as the driver slows for the stop
+    /// (v ≤ √(2·a·d), until it is within `end_tolerance_m`), and each turn in place at the
+    /// yaw rate 2·`pivot_speed_mps`/gauge, slowed within [`PIVOT_SLOW_DEG`] of the heading as
+    /// the driver slows it. Slip, the motor's and the body's lag and the way from the start
+    /// onto the path only add to it; a pure-pursuit arc, cut inside its radius, takes a few
+    /// per mille off.
+    pub fn least_time_s(&self) -> f32 {
+        let p = &self.p;
+        let (v, a, tol) = (
+            p.speed_mps as f64,
+            p.accel_mps2 as f64,
+            p.end_tolerance_m as f64,
+        );
+        let path = &self.path;
+        let stops = path.pivots.iter().map(|&i| path.s[i]);
+        let mut from = 0.0f64;
+        let mut t = 0.0f64;
+        for to in stops.chain([path.length()]) {
+            t += stretch_s(to as f64 - from, v, a, tol);
+            from = to as f64;
+        }
+        let yaw_deg_s = (2.0 * p.pivot_speed_mps as f64 / self.gauge_m as f64).to_degrees();
+        for &i in &path.pivots {
+            let turn = path
+                .tangent(i - 1)
+                .angle_to(path.tangent(i))
+                .abs()
+                .to_degrees();
+            t += pivot_s(turn as f64, yaw_deg_s);
+        }
+        t as f32
     }
 
     /// The last step's output.
@@ -350,9 +390,10 @@ impl Driver {
                     self.yaw_int = 0.0;
                     self.s = self.pivot_s + 1e-3;
                 } else {
-                    // Slow down into the heading: full pivot speed beyond 20°.
-                    let v = self.p.pivot_speed_mps * (err.abs() / 20f32.to_radians()).min(1.0);
-                    let v = v.max(0.2 * self.p.pivot_speed_mps) * err.signum();
+                    // Slow down into the heading: full pivot speed beyond PIVOT_SLOW_DEG.
+                    let v =
+                        self.p.pivot_speed_mps * (err.abs() / PIVOT_SLOW_DEG.to_radians()).min(1.0);
+                    let v = v.max(PIVOT_SLOWEST * self.p.pivot_speed_mps) * err.signum();
                     belt = [-v, v];
                 }
             }
@@ -368,6 +409,44 @@ impl Driver {
         };
         self.last
     }
+}
+
+/// The time [s] to drive a stretch of `l` [m] from rest toward a stop at its end: the speed
+/// min(v, √(2·a·x), √(2·a·(l − x))) at x, until x = l − `tol` ([`Driver::least_time_s`]).
+fn stretch_s(l: f64, v: f64, a: f64, tol: f64) -> f64 {
+    let end = l - tol;
+    if end <= 0.0 {
+        return 0.0;
+    }
+    let ramp = v * v / (2.0 * a);
+    // The ramp up ends at full speed, halfway, or at the stop, whichever comes first; the
+    // cruise at full speed where the ramp down starts.
+    let x1 = ramp.min(0.5 * l).min(end);
+    let x2 = (l - ramp).max(x1).min(end);
+    let mut t = (2.0 * x1 / a).sqrt() + (x2 - x1) / v;
+    if end > x2 {
+        t += (2.0 * (l - x2) / a).sqrt() - (2.0 * tol / a).sqrt();
+    }
+    t
+}
+
+/// The time [s] of a turn in place through `turn_deg` at full yaw rate `yaw_deg_s`, which
+/// the driver lowers in proportion within [`PIVOT_SLOW_DEG`] of the heading (so the error
+/// falls exponentially there), to no less than [`PIVOT_SLOWEST`] of it, until the error is
+/// under [`PIVOT_DONE_DEG`].
+fn pivot_s(turn_deg: f64, yaw_deg_s: f64) -> f64 {
+    let (slow, done) = (PIVOT_SLOW_DEG as f64, PIVOT_DONE_DEG as f64);
+    let floor = done.max(PIVOT_SLOWEST as f64 * slow);
+    let mut t = (turn_deg - slow).max(0.0) / yaw_deg_s;
+    let e1 = turn_deg.min(slow);
+    if e1 > floor {
+        t += slow / yaw_deg_s * (e1 / floor).ln();
+    }
+    let e2 = e1.min(floor);
+    if e2 > done {
+        t += (e2 - done) / (PIVOT_SLOWEST as f64 * yaw_deg_s);
+    }
+    t
 }
 
 #[cfg(test)]
@@ -416,6 +495,92 @@ mod tests {
         // Each leg between waypoints is a lane of its own, numbered in order.
         assert_eq!(w.lane[..3], [1, 2, 3]);
         assert_eq!(w.lane[w.at(7.0).1], 2);
+    }
+
+    fn driving(route: Route) -> PathParams {
+        use crate::params::defaults as d;
+        PathParams {
+            route,
+            speed_mps: 0.5,
+            lookahead_m: 1.85,
+            accel_mps2: d::PATH_ACCEL_MPS2,
+            steer_gain: d::STEER_GAIN,
+            yaw_rate_gain_per_s: d::YAW_RATE_GAIN_PER_S,
+            pivot_speed_mps: 0.25,
+            pivot_above_deg: d::PIVOT_ABOVE_DEG,
+            end_tolerance_m: d::END_TOLERANCE_M,
+        }
+    }
+
+    /// A straight 16 m at 0.5 m/s, ramped at 0.1 m/s² and done 5 cm short of the end:
+    /// 5 s up to speed (1.25 m), 4 s down to √(2·0.1·0.05) = 0.1 m/s (1.2 m), 13.5 m at
+    /// speed (27 s): 36 s. A 90° turn in place at yaw rate 2·0.25/1.2 rad/s (23.87°/s): 70°
+    /// at full rate, 16° at a rate falling with the error (20/23.87·ln 5 s), the last 2° at
+    /// a fifth of it.
+    #[test]
+    fn the_least_time_is_the_drivers_speed_profile_by_hand() {
+        let straight = Driver::new(
+            &driving(Route::Waypoints(vec![[0.0, 0.0], [16.0, 0.0]])),
+            1.2,
+        );
+        let t = straight.least_time_s() as f64;
+        assert!((t - 36.0).abs() < 1e-4, "{t}");
+        let w = (2.0f64 * 0.25 / 1.2).to_degrees();
+        let turn = 70.0 / w + 20.0 / w * 5f64.ln() + 2.0 / (0.2 * w);
+        // A short leg never reaches full speed: 0.8 m up to √(0.1·0.8) and down.
+        let short = 2.0 * (0.8f64 / 0.1).sqrt() - (2.0f64 * 0.05 / 0.1).sqrt();
+        let corner = Driver::new(
+            &driving(Route::Waypoints(vec![[0.0, 0.0], [16.0, 0.0], [16.0, 0.8]])),
+            1.2,
+        );
+        let t = corner.least_time_s() as f64;
+        let want = 36.0 + turn + short;
+        assert!((t - want).abs() < 1e-3, "{t} vs {want}");
+    }
+
+    /// The driver on a vehicle that goes where its belts say (no slip, no lag: speed the
+    /// mean of the belts, yaw rate their difference over the gauge), stepped at 1 ms until
+    /// it is done, takes the least time: to 0.1 % on straight legs and turns in place (the
+    /// ramps are taken a·dt a step, the pure pursuit settles after each turn), to 1 % on
+    /// lanes joined by arcs (cut inside their radius, which shortens them).
+    #[test]
+    fn a_vehicle_that_does_not_slip_takes_the_least_time() {
+        let gauge = 1.2f32;
+        let cases = [
+            (
+                Route::Waypoints(vec![[0.0, 0.0], [8.0, 0.0], [8.0, 6.0], [2.0, 6.0]]),
+                0.001,
+            ),
+            (Route::Lanes(lanes(LaneTurn::InPlace)), 0.001),
+            (Route::Lanes(lanes(LaneTurn::Arc)), 0.01),
+        ];
+        for (route, tol) in cases {
+            let p = driving(route);
+            let mut d = Driver::new(&p, gauge);
+            let start = d.path.points[0];
+            let mut q = Pose {
+                pos: start,
+                yaw: d.path.tangent(0).to_angle(),
+                yaw_rate: 0.0,
+            };
+            let dt = 1e-3f32;
+            let mut t = 0.0f64;
+            while !d.done() && t < 1000.0 {
+                let b = d.step(q, dt).belt_mps;
+                let v = 0.5 * (b[0] + b[1]);
+                q.yaw_rate = (b[1] - b[0]) / gauge;
+                q.yaw += q.yaw_rate * dt;
+                q.pos += v * Vec2::new(q.yaw.cos(), q.yaw.sin()) * dt;
+                t += dt as f64;
+            }
+            let least = d.least_time_s() as f64;
+            assert!(d.done(), "{:?}: not done in {t} s", p.route);
+            assert!(
+                (t - least).abs() <= tol * least,
+                "{:?}: driven in {t:.3} s, least {least:.3} s",
+                p.route
+            );
+        }
     }
 
     #[test]

@@ -595,6 +595,25 @@ fn a_crawler_that_cannot_climb_ends_its_mission_stalled_where_it_stuck() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(summary(&out)["mission"]["status"], "stalled");
     std::fs::remove_dir_all(&out).ok();
+    // An animation cut at its frame limit is said before the stall's error (300 frames of
+    // one 16.7 ms step reach 5 s; the stall is found at 6 s), and the run still fails.
+    let gif = out_dir("stall-animated").with_extension("gif");
+    let g = gif.to_str().unwrap();
+    let (o, out) = run(
+        "stall-animated",
+        &["--animate", g, "--animate-every", "0.01"],
+    );
+    let err = String::from_utf8_lossy(&o.stderr).to_string();
+    assert!(!o.status.success(), "{err}");
+    let lines: Vec<&str> = err.lines().collect();
+    assert_eq!(lines.len(), 2, "{err}");
+    assert!(
+        lines[0].starts_with("warning: --animate ") && lines[0].contains("stops at its 300 frames"),
+        "{err}"
+    );
+    assert!(lines[1].contains(": stalled at x = "), "{err}");
+    std::fs::remove_dir_all(&out).ok();
+    std::fs::remove_file(gif).ok();
 }
 
 #[test]
@@ -1121,6 +1140,8 @@ fn a_missions_animation_takes_its_interval_and_stops_at_the_frame_limit() {
         .parse()
         .unwrap();
     assert!(every > 0.08 && every < 0.2, "{err}");
+    // The scene's 40 s hold the path's 36 s (src/path.rs works them out by hand).
+    assert!(!err.contains("shorter than vehicle.path"), "{err}");
     // summary.json keeps it with the scene's warnings (a stopped run returns no `Done`).
     let notes = summary(&out)["notes"].clone();
     assert!(
@@ -1131,6 +1152,54 @@ fn a_missions_animation_takes_its_interval_and_stops_at_the_frame_limit() {
             .any(|n| n.as_str().unwrap().contains(&want)),
         "{notes}"
     );
+
+    // Without --animate-every, a mission's frames span twice its path's least time, 36 s
+    // (within its 400 s): 7 200 steps of 10 ms in 299 intervals, 25 steps (0.25 s) apart, so
+    // its 36–37 s give about 150 frames. Spread over the 400 s they were 1.34 s apart (28).
+    let o = Command::new(env!("CARGO_BIN_EXE_rutgrid"))
+        .args([
+            "run",
+            &file(CARRIER),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ])
+        .args(["--animate", g, "--set", "sim.duration_s=400"])
+        .args(coarse)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let t_end = summary(&out)["sim_time_s"].as_f64().unwrap();
+    assert_eq!(gif_frames(&gif), (t_end / 0.25 + 1e-6).floor() as usize + 1);
+    assert!(gif_frames(&gif) > 140, "{}", gif_frames(&gif));
     std::fs::remove_dir_all(out).ok();
     std::fs::remove_file(gif).ok();
+}
+
+/// A mission whose `sim.duration_s` cannot hold its path even without slip is told so
+/// before the run (16 m at 0.5 m/s, ramped at 0.1 m/s²: 36 s), and ends incomplete.
+#[test]
+fn a_mission_shorter_than_its_path_is_warned_of_before_the_run() {
+    let out = out_dir("short-mission");
+    let o = Command::new(env!("CARGO_BIN_EXE_rutgrid"))
+        .args([
+            "run",
+            &file(CARRIER),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ])
+        .args(["--set", "sim.duration_s=2", "--set", "terrain.cell_m=0.08"])
+        .args(["--set", "sim.dt_s=0.01", "--adapter", "cpu"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    let want = format!(
+        "warning: {}: sim.duration_s = 2 s is shorter than vehicle.path takes without slip, 36.0 s (16.0 m at speed_mps = 0.5 m/s): the mission will end incomplete",
+        file(CARRIER)
+    );
+    assert_eq!(err.trim_end(), want);
+    assert_eq!(summary(&out)["mission"]["status"], "incomplete");
+    std::fs::remove_dir_all(out).ok();
 }

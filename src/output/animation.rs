@@ -143,10 +143,18 @@ pub fn frame_size(req: &MapRequest, g: &GridSpec) -> (u32, u32) {
     )
 }
 
+/// A mission's default frame interval spreads [`MAX_FRAMES`] over this many times the
+/// least time its path takes ([`crate::path::Driver::least_time_s`]; within its
+/// `sim.duration_s`): room for the belts to slip by up to a half before the frames run out,
+/// and should they, the animation stops there and the run says so.
+pub const MISSION_LEAST_TIMES: f32 = 2.0;
+
 /// How long the animated run lasts, for spacing its frames.
 #[derive(Clone, Copy, Debug)]
 pub struct Plan {
-    /// The run's length after settling [s] (`sim.duration_s`).
+    /// The span the default interval spreads the frames over [s]: the run's length after
+    /// settling (`sim.duration_s`), for a mission at most [`MISSION_LEAST_TIMES`] times its
+    /// path's least time.
     pub run_s: f32,
     /// Its step [s].
     pub dt_s: f32,
@@ -154,6 +162,25 @@ pub struct Plan {
     /// interval that would give more than [`MAX_FRAMES`] over it is taken, and the frames
     /// stop there ([`Animation::cut_note`]).
     pub open_ended: bool,
+}
+
+impl Plan {
+    /// The plan of the vehicle run `p`: over its `sim.duration_s` at its `sim.dt_s`; a
+    /// mission's is open-ended and spans at most [`MISSION_LEAST_TIMES`] times its path's
+    /// least time.
+    pub fn of(p: &crate::params::Params) -> Self {
+        let least = p.vehicle.as_ref().and_then(|v| {
+            let path = v.path.as_ref()?;
+            Some(crate::path::Driver::new(path, v.gauge_m()).least_time_s())
+        });
+        Plan {
+            run_s: least.map_or(p.clock.duration_s, |t| {
+                p.clock.duration_s.min(MISSION_LEAST_TIMES * t)
+            }),
+            dt_s: p.clock.dt_s,
+            open_ended: least.is_some(),
+        }
+    }
 }
 
 impl Animation {
@@ -174,19 +201,7 @@ impl Animation {
             (true, Some(v)) => Some((follow_window(&v.tracks), v.start_m)),
             _ => None,
         };
-        Self::new(
-            path,
-            every_s,
-            Plan {
-                run_s: p.clock.duration_s,
-                dt_s: p.clock.dt_s,
-                open_ended: p.vehicle.as_ref().is_some_and(|v| v.path.is_some()),
-            },
-            req,
-            &p.grid,
-            follow,
-            view,
-        )
+        Self::new(path, every_s, Plan::of(p), req, &p.grid, follow, view)
     }
 
     /// With `follow`, each frame shows that window [m] around the vehicle (`--follow`).

@@ -23,6 +23,16 @@ pub struct Done {
     pub warnings: Vec<String>,
 }
 
+/// The warnings of a command's outcome, done or stopped ([`Error::Stopped`] keeps them
+/// beside its one-line message), for the CLI's `warning:` lines.
+pub fn warnings_of(r: &Result<Done, Error>) -> &[String] {
+    match r {
+        Ok(d) => &d.warnings,
+        Err(Error::Stopped { warnings, .. }) => warnings,
+        Err(_) => &[],
+    }
+}
+
 /// Numbered map frames written into `DIR/frames/` every `every_s` of simulated time.
 #[derive(Clone, Debug)]
 pub struct Frames {
@@ -318,6 +328,7 @@ pub fn vehicle(sim: &mut Simulation, out: &Path, o: RunOutputs) -> Result<Done, 
             path: sim.params().source.clone(),
             status,
             out: out.to_path_buf(),
+            warnings,
         });
     }
     let m = &s["mean"];

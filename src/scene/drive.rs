@@ -97,6 +97,29 @@ pub(super) fn resolve_path(
     })
 }
 
+/// A mission whose path takes longer than `sim.duration_s` even on tracks that do not slip
+/// ([`crate::path::Driver::least_time_s`]) can only end incomplete: said before the run.
+pub(super) fn mission_duration_warning(p: &crate::params::Params) -> Option<String> {
+    let v = p.vehicle.as_ref()?;
+    let path = v.path.as_ref()?;
+    let driver = crate::path::Driver::new(path, v.gauge_m());
+    let least = driver.least_time_s();
+    let turns = driver.path.pivots.len();
+    (p.clock.duration_s < least).then(|| {
+        format!(
+            "sim.duration_s = {} s is shorter than vehicle.path takes without slip, {least:.1} s ({:.1} m at speed_mps = {} m/s{}): the mission will end incomplete",
+            p.clock.duration_s,
+            driver.path.length(),
+            path.speed_mps,
+            match turns {
+                0 => String::new(),
+                1 => ", 1 turn in place".to_string(),
+                n => format!(", {n} turns in place"),
+            }
+        )
+    })
+}
+
 /// `[vehicle.motor]` with its defaults.
 pub(super) fn resolve_motor(m: &MotorSpec, v: &VehicleSpec) -> MotorParams {
     let base = m.base_speed_dps.to_radians();

@@ -146,6 +146,7 @@ impl Params {
         validate::check(&p, s)?;
         let mut warnings = super::units::check(&p, s, &c)?;
         warnings.extend(super::flat_ends::warnings(&p));
+        warnings.extend(super::drive::mission_duration_warning(&p));
         // The heightmap is read last, once, after every value is known to be sane.
         let surface = match t.surface {
             SurfaceKind::Flat => InitialSurface::Flat { height: t.height_m },

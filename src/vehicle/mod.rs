@@ -176,20 +176,10 @@ impl Vehicle {
         }
     }
 
-    /// Distance between the left and the right tracks' centre lines [m] (the mean mount y
-    /// of each side's tracks).
+    /// Distance between the left and the right tracks' centre lines [m]
+    /// ([`VehicleParams::gauge_m`]).
     pub fn gauge_m(&self) -> f32 {
-        let mean = |side: Side| {
-            let ys: Vec<f32> = self
-                .spec
-                .tracks
-                .iter()
-                .filter(|t| t.side == side)
-                .map(|t| t.mount_m[1])
-                .collect();
-            ys.iter().sum::<f32>() / ys.len().max(1) as f32
-        };
-        (mean(Side::Left) - mean(Side::Right)).abs()
+        self.spec.gauge_m()
     }
 
     /// The sprocket speed side `side` is commanded at `t` [rad/s] (0 during settle): the
