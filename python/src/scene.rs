@@ -221,7 +221,7 @@ impl Scene {
     }
 
     /// What the scene sets that runs but looks wrong (an angle under 1°, a nearly rigid
-    /// preset soil), one line each, as the CLI's `warning:` lines; `Simulation(scene)`
+    /// preset soil, a mission whose `sim.duration_s` cannot hold its path), one line each, as the CLI's `warning:` lines; `Simulation(scene)`
     /// issues each as a Python `UserWarning`.
     #[getter]
     fn warnings(&self) -> PyResult<Vec<String>> {

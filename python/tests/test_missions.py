@@ -7,6 +7,7 @@ import json
 import math
 
 import numpy as np
+import pytest
 
 import rutgrid
 from conftest import ADAPTER, ROOT, SMALL, XIA, cli_sets, run_cli
@@ -33,7 +34,11 @@ def test_a_python_controller_replaces_the_driver():
     # the scene's driver would steer to y = 0.
     s = rutgrid.Scene.load(CARRIER)
     s.update({"sim.duration_s": 12.0})
-    sim = rutgrid.Simulation(s, adapter=ADAPTER)
+    # The 12 s cannot hold the path's 36 s (16 m at 0.5 m/s): said as the CLI says it.
+    assert any("sim.duration_s = 12 s is shorter than vehicle.path takes without slip, 36.0 s"
+               in w for w in s.warnings)
+    with pytest.warns(UserWarning, match="the mission will end incomplete"):
+        sim = rutgrid.Simulation(s, adapter=ADAPTER)
     r = sim.track_specs[0]["sprocket_radius_m"]
     v = 0.4 / r * 180.0 / math.pi
     while not sim.finished:
@@ -61,7 +66,8 @@ def test_a_state_with_several_soils_keeps_its_soil_map(tmp_path):
         "soil_map": {"polygons": [{"soil": 1, "points": [[1.0, -8.0], [9.0, -8.0], [9.0, 0.3],
                                                          [1.0, 0.3]]}]},
     })
-    sim = rutgrid.Simulation(s, adapter=ADAPTER)
+    with pytest.warns(UserWarning, match="shorter than vehicle.path takes without slip"):
+        sim = rutgrid.Simulation(s, adapter=ADAPTER)
     sim.run(progress=False)
     sim.save_state(tmp_path / "s.state")
     st = rutgrid.load_state(tmp_path / "s.state")

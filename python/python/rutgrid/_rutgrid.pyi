@@ -37,8 +37,9 @@ class Scene:
         """Resolve the scene as a run would; raises RutgridError."""
     @property
     def warnings(self) -> List[str]:
-        """What runs but looks wrong (an angle under 1°, a nearly rigid preset soil), one
-        line each; Simulation(scene) issues each as a UserWarning."""
+        """What runs but looks wrong (an angle under 1°, a nearly rigid preset soil, a
+        mission whose sim.duration_s cannot hold its path), one line each;
+        Simulation(scene) issues each as a UserWarning."""
     @property
     def overrides(self) -> List[str]: ...
     @property
