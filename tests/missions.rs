@@ -78,6 +78,12 @@ fn a_straight_path_started_1_m_off_converges_and_the_mission_completes() {
     assert_eq!(s["mission"]["status"], "completed", "{s}");
     let end = s["mission"]["at"]["x_m"].as_f64().unwrap();
     assert!((end - 16.0).abs() < 0.2, "stopped at x = {end}");
+    // 16 m at 0.5 m/s ramped at 0.1 m/s², done 5 cm short: 36 s by hand (src/path.rs); the
+    // crawler, slipping and started 1 m off the line, takes longer, but not by a tenth.
+    let least = s["mission"]["least_time_s"].as_f64().unwrap();
+    assert!((least - 36.0).abs() < 1e-4, "{least}");
+    let t = s["mission"]["at"]["t_s"].as_f64().unwrap();
+    assert!(t > least && t < 1.1 * least, "{t} s against {least} s");
     std::fs::remove_dir_all(out).ok();
 }
 

@@ -1320,6 +1320,10 @@ values = [60.0, 20.0]
             m["path_length_m"].as_f64().unwrap()
         );
         assert_eq!(num("mission.at.t_s"), m["at"]["t_s"].as_f64().unwrap());
+        assert_eq!(
+            num("mission.least_time_s"),
+            m["least_time_s"].as_f64().unwrap()
+        );
         for k in ["disturbed_area_m2", "deepest_rut_m", "stored_tiles"] {
             assert_eq!(
                 num(&format!("field.{k}")),

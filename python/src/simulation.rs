@@ -139,7 +139,8 @@ impl Simulation {
         ))
     }
 
-    /// How the mission ended (status, x_m, y_m, t_s, progress_m, path_length_m), or None
+    /// How the mission ended (status, x_m, y_m, t_s, progress_m, path_length_m,
+    /// least_time_s), or None
     /// while it runs or without a path.
     #[getter]
     fn mission<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
@@ -154,6 +155,7 @@ impl Simulation {
         d.set_item("t_s", m.at[2] as f64)?;
         d.set_item("progress_m", m.progress_m)?;
         d.set_item("path_length_m", m.length_m)?;
+        d.set_item("least_time_s", m.least_time_s)?;
         Ok(Some(d))
     }
 

@@ -26,6 +26,8 @@ def test_the_driver_s_path_and_the_mission_end_are_read_from_python():
     ts = sim.run(progress=False)
     m = sim.mission
     assert m["status"] == "completed" and abs(m["x_m"] - 16.0) < 0.2
+    # 16 m at 0.5 m/s, ramped at 0.1 m/s²: 36 s without slip; the crawler takes a little longer.
+    assert abs(m["least_time_s"] - 36.0) < 1e-4 and m["least_time_s"] < m["t_s"]
     assert abs(ts["path.cross_track_m"][-1]) < 0.05
 
 

@@ -69,6 +69,7 @@ pub fn vehicle(sim: &Simulation, rows: &[Vec<f64>], wall_s: f64) -> Value {
             "at": {"x_m": decimal(m.at[0]), "y_m": decimal(m.at[1]), "t_s": decimal(m.at[2])},
             "progress_m": m.progress_m,
             "path_length_m": m.length_m,
+            "least_time_s": m.least_time_s,
         });
     }
     s

@@ -371,6 +371,7 @@ impl VehicleRun {
                 at: [v.pos.x, v.pos.y, t],
                 progress_m: d.output().s_m as f64,
                 length_m: d.path.length() as f64,
+                least_time_s: d.least_time_s() as f64,
             });
         }
     }

@@ -66,7 +66,8 @@ fn read_json(path: &Path) -> Result<serde_json::Value, Error> {
 }
 
 /// A mission's outcome as columns: `mission.status` (text: completed, incomplete — a
-/// stalled point is failed, not done), `mission.progress_m`, `mission.path_length_m` and
+/// stalled point is failed, not done), `mission.progress_m`, `mission.path_length_m`,
+/// `mission.least_time_s` and
 /// where it ended, `mission.at.t_s`, `mission.at.x_m`, `mission.at.y_m`; then from
 /// field.json `field.disturbed_area_m2`, `field.deepest_rut_m` and `field.stored_tiles`
 /// (its rut and berm volumes are the `soil_volume.*` columns already; its depth histogram

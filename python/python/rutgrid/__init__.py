@@ -253,8 +253,8 @@ class Simulation:
     @property
     def mission(self) -> Optional[dict]:
         """How the mission ended: ``status`` ("completed", "stalled", "incomplete"),
-        ``x_m``, ``y_m``, ``t_s``, ``progress_m``, ``path_length_m``; ``None`` while it runs
-        or without a path."""
+        ``x_m``, ``y_m``, ``t_s``, ``progress_m``, ``path_length_m``, ``least_time_s`` (the
+        path's time on tracks that do not slip); ``None`` while it runs or without a path."""
         return self._sim.mission
 
     def lanes(self) -> Optional[Table]:

@@ -103,10 +103,14 @@ pub struct MissionEnd {
     pub status: &'static str,
     /// Where and when [x_m, y_m, t_s].
     pub at: [f32; 3],
-    /// Progress along the path [m] and the path's length [m].
+    /// Progress along the path [m].
     pub progress_m: f64,
     /// The path's length [m].
     pub length_m: f64,
+    /// The least time the path takes on tracks that do not slip [s]
+    /// ([`crate::path::Driver::least_time_s`]): the mission's time over it is what slip,
+    /// lag and the way onto the path cost.
+    pub least_time_s: f64,
 }
 
 impl VehicleRun {
