@@ -10,6 +10,7 @@ pub mod belts;
 pub mod compare;
 pub mod export;
 pub mod fields;
+pub mod frame_plan;
 pub mod gif_stream;
 pub mod line_plot;
 pub mod maps;
