@@ -224,6 +224,13 @@ fn inputs_that_select_nothing_are_refused() {
         "report.window_s",
         "at least one output row",
     );
+    // A run shortened below the scene's window is told the window that covers it.
+    refused(
+        xia,
+        &["sim.duration_s=3"],
+        "report.window_s",
+        "to sim.duration_s = 3 s (the whole run: [0, 3])",
+    );
     assert!(
         load(xia, &["report.window_s=[40.0, 100.0]"]).is_ok(),
         "overlapping windows are fine"

@@ -111,8 +111,8 @@ fn check_window(c: &Check, p: &Params) -> Result<(), SceneError> {
             key: "report.window_s".into(),
             value: format!("[{w0}, {w1}]"),
             range: format!(
-                "a window holding at least one output row: rows every {} s from 0 to sim.duration_s = {} s",
-                k.output_every_s, k.duration_s
+                "a window holding at least one output row: rows every {} s from 0 to sim.duration_s = {} s (the whole run: [0, {}])",
+                k.output_every_s, k.duration_s, k.duration_s
             ),
         });
     }
