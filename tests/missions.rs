@@ -1183,18 +1183,13 @@ fn a_missions_animation_takes_its_interval_and_stops_at_the_frame_limit() {
 }
 
 /// A mission whose `sim.duration_s` cannot hold its path even without slip is told so
-/// before the run (16 m at 0.5 m/s, ramped at 0.1 m/s²: 36 s), and ends incomplete.
+/// before the run (16 m at 0.5 m/s, ramped at 0.1 m/s²: 36 s), and ends incomplete, its
+/// last line naming that time.
 #[test]
 fn a_mission_shorter_than_its_path_is_warned_of_before_the_run() {
     let out = out_dir("short-mission");
     let o = Command::new(env!("CARGO_BIN_EXE_rutgrid"))
-        .args([
-            "run",
-            &file(CARRIER),
-            "--out",
-            out.to_str().unwrap(),
-            "--quiet",
-        ])
+        .args(["run", &file(CARRIER), "--out", out.to_str().unwrap()])
         .args(["--set", "sim.duration_s=2", "--set", "terrain.cell_m=0.08"])
         .args(["--set", "sim.dt_s=0.01", "--adapter", "cpu"])
         .output()
@@ -1207,5 +1202,12 @@ fn a_mission_shorter_than_its_path_is_warned_of_before_the_run() {
     );
     assert_eq!(err.trim_end(), want);
     assert_eq!(summary(&out)["mission"]["status"], "incomplete");
+    // The last line says how far it got, and the path's time without slip beside it.
+    let said = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        said.contains("mission incomplete at ")
+            && said.contains(" of 16.0 m; 36.0 s without slip); over "),
+        "{said}"
+    );
     std::fs::remove_dir_all(out).ok();
 }

@@ -336,13 +336,14 @@ pub fn vehicle(sim: &mut Simulation, out: &Path, o: RunOutputs) -> Result<Done, 
     let cm = |v: f32| (v * 100.0).round() / 100.0 + 0.0;
     let mission = match sim.vehicle_run().and_then(|v| v.mission_end()) {
         Some(e) => format!(
-            "mission {} at x = {:.2} m, y = {:.2} m, t = {:.1} s ({:.1} of {:.1} m); ",
+            "mission {} at x = {:.2} m, y = {:.2} m, t = {:.1} s ({:.1} of {:.1} m; {:.1} s without slip); ",
             e.status,
             cm(e.at[0]),
             cm(e.at[1]),
             e.at[2],
             e.progress_m,
-            e.length_m
+            e.length_m,
+            e.least_time_s
         ),
         None => String::new(),
     };
