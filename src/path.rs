@@ -292,9 +292,9 @@ impl Driver {
     /// `accel_mps2` up to `speed_mps` and down again as the driver slows for the stop
     /// (v ≤ √(2·a·d), until it is within `end_tolerance_m`), and each turn in place at the
     /// yaw rate 2·`pivot_speed_mps`/gauge, slowed within [`PIVOT_SLOW_DEG`] of the heading as
-    /// the driver slows it. Slip, the motor's and the body's lag and the way from the start
-    /// onto the path only add to it; a pure-pursuit arc, cut inside its radius, takes a few
-    /// per mille off.
+    /// the driver slows it. A vehicle that goes where its belts say takes it to 0.1 %, arcs
+    /// cut inside their radius up to 1 % less (the tests below); slip, the motor's and the
+    /// body's lag and the way from the start onto the path add to it.
     pub fn least_time_s(&self) -> f32 {
         let p = &self.p;
         let (v, a, tol) = (
