@@ -287,6 +287,12 @@ impl Driver {
         }
     }
 
+    /// The driver of vehicle `v`'s path (`[vehicle.path]`) on its gauge, as its run follows
+    /// it; `None` without a path.
+    pub fn of_vehicle(v: &crate::params::VehicleParams) -> Option<Self> {
+        v.path.as_ref().map(|p| Self::new(p, v.gauge_m()))
+    }
+
     /// The least time [s] this driver takes over its path, on a vehicle whose tracks do not
     /// slip: each stretch between stops (the turns in place, the end) from rest at
     /// `accel_mps2` up to `speed_mps` and down again as the driver slows for the stop

@@ -1117,18 +1117,18 @@ fn a_missions_animation_takes_its_interval_and_stops_at_the_frame_limit() {
     assert!(t_end < 60.0, "{t_end}");
     assert_eq!(gif_frames(&gif), (t_end / 0.5 + 1e-6).floor() as usize + 1);
 
-    let o = Command::new(env!("CARGO_BIN_EXE_rutgrid"))
-        .args([
-            "run",
-            &file(CARRIER),
-            "--out",
-            out.to_str().unwrap(),
-            "--quiet",
-        ])
-        .args(["--animate", g, "--animate-every", "0.08"])
-        .args(coarse)
-        .output()
-        .unwrap();
+    // The carrier again into the same folder and GIF, on the coarse grid, with `args`.
+    let again = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_rutgrid"))
+            .args(["run", &file(CARRIER), "--out", out.to_str().unwrap()])
+            .arg("--quiet")
+            .args(["--animate", g])
+            .args(args)
+            .args(coarse)
+            .output()
+            .unwrap()
+    };
+    let o = again(&["--animate-every", "0.08"]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{err}");
     assert_eq!(gif_frames(&gif), 300);
@@ -1162,18 +1162,7 @@ fn a_missions_animation_takes_its_interval_and_stops_at_the_frame_limit() {
     // Without --animate-every, a mission's frames span twice its path's least time, 36 s
     // (within its 400 s): 7 200 steps of 10 ms in 299 intervals, 25 steps (0.25 s) apart, so
     // its 36–37 s give about 150 frames. Spread over the 400 s they were 1.34 s apart (28).
-    let o = Command::new(env!("CARGO_BIN_EXE_rutgrid"))
-        .args([
-            "run",
-            &file(CARRIER),
-            "--out",
-            out.to_str().unwrap(),
-            "--quiet",
-        ])
-        .args(["--animate", g, "--set", "sim.duration_s=400"])
-        .args(coarse)
-        .output()
-        .unwrap();
+    let o = again(&["--set", "sim.duration_s=400"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let t_end = summary(&out)["sim_time_s"].as_f64().unwrap();
     assert_eq!(gif_frames(&gif), (t_end / 0.25 + 1e-6).floor() as usize + 1);

@@ -34,10 +34,9 @@ impl Plan {
     /// mission's is open-ended and spans at most [`MISSION_LEAST_TIMES`] times its path's
     /// least time.
     pub fn of(p: &crate::params::Params) -> Self {
-        let least = p.vehicle.as_ref().and_then(|v| {
-            let path = v.path.as_ref()?;
-            Some(crate::path::Driver::new(path, v.gauge_m()).least_time_s())
-        });
+        let least = (p.vehicle.as_ref())
+            .and_then(crate::path::Driver::of_vehicle)
+            .map(|d| d.least_time_s());
         Plan {
             run_s: least.map_or(p.clock.duration_s, |t| {
                 p.clock.duration_s.min(MISSION_LEAST_TIMES * t)

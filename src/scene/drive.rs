@@ -101,8 +101,7 @@ pub(super) fn resolve_path(
 /// ([`crate::path::Driver::least_time_s`]) can only end incomplete: said before the run.
 pub(super) fn mission_duration_warning(p: &crate::params::Params) -> Option<String> {
     let v = p.vehicle.as_ref()?;
-    let path = v.path.as_ref()?;
-    let driver = crate::path::Driver::new(path, v.gauge_m());
+    let (driver, path) = (crate::path::Driver::of_vehicle(v)?, v.path.as_ref()?);
     let least = driver.least_time_s();
     let turns = driver.path.pivots.len();
     (p.clock.duration_s < least).then(|| {

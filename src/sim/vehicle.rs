@@ -352,9 +352,7 @@ impl VehicleRun {
     }
 
     fn with_driver(mut self) -> Self {
-        if let Some(pp) = &self.vehicle.spec.path {
-            self.driver = Some(Driver::new(pp, self.vehicle.gauge_m()));
-        }
+        self.driver = Driver::of_vehicle(&self.vehicle.spec);
         self
     }
 
